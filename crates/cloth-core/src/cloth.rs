@@ -1,0 +1,311 @@
+//! The cloth as data: mass points in structure-of-arrays form and springs as index pairs.
+//!
+//! Geometry and topology only; forces and time stepping live in their own modules.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// How a mass point is driven.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PointState {
+    /// Moves under the forces.
+    Free,
+    /// Never moves (velocity zero).
+    Pinned,
+    /// Follows a target the caller sets each frame ([`Cloth::set_target`]); within a frame the
+    /// target is extrapolated linearly with its velocity.
+    Attached,
+}
+
+/// The three spring families of the paper's mass-spring grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SpringKind {
+    /// Neighbours along the grid: resists stretch.
+    Structural,
+    /// Diagonal neighbours: resists shear.
+    Shear,
+    /// Two steps along the grid: resists bending.
+    Bending,
+}
+
+/// One spring between points `a` and `b` (Hooke's law, eq. 1, plus an optional dashpot).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Spring {
+    /// First point index.
+    pub a: u32,
+    /// Second point index.
+    pub b: u32,
+    /// Rest length, m.
+    pub rest_length: f64,
+    /// Spring constant k, N/m.
+    pub stiffness: f64,
+    /// Dashpot along the spring (relative velocity projected on its direction), N s/m.
+    pub damping: f64,
+}
+
+/// Stiffness and dashpot of one spring family, used by the builders.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpringParams {
+    /// Spring constant, N/m.
+    pub stiffness: f64,
+    /// Dashpot along the spring, N s/m.
+    pub damping: f64,
+}
+
+impl SpringParams {
+    /// A spring of constant `stiffness` (N/m) without dashpot.
+    pub const fn new(stiffness: f64) -> Self {
+        Self { stiffness, damping: 0.0 }
+    }
+}
+
+/// Spring constants of the three families for a grid or tube builder.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridSprings {
+    /// Along-grid neighbours.
+    pub structural: SpringParams,
+    /// Diagonals.
+    pub shear: SpringParams,
+    /// Two steps along the grid.
+    pub bending: SpringParams,
+}
+
+/// A cloth: mass points (structure of arrays) and springs.
+///
+/// All arrays indexed by point have the same length, [`Cloth::len`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Cloth {
+    /// Positions, m.
+    pub pos: Vec<DVec3>,
+    /// Velocities, m/s.
+    pub vel: Vec<DVec3>,
+    /// Masses, kg (> 0).
+    pub mass: Vec<f64>,
+    /// How each point is driven.
+    pub state: Vec<PointState>,
+    /// Target position of attached points at the start of the frame, m (ignored for others).
+    pub target_pos: Vec<DVec3>,
+    /// Target velocity of attached points, m/s (ignored for others).
+    pub target_vel: Vec<DVec3>,
+    /// Springs, each an index pair with its rest length and constants.
+    pub springs: Vec<Spring>,
+    /// Family of each spring (parallel to `springs`).
+    pub spring_kinds: Vec<SpringKind>,
+}
+
+impl Cloth {
+    /// An empty cloth.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of mass points.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when the cloth has no points.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Adds a free point at `pos` (m) of `mass` (kg), at rest; returns its index.
+    pub fn add_point(&mut self, pos: DVec3, mass: f64) -> u32 {
+        let i = self.pos.len() as u32;
+        self.pos.push(pos);
+        self.vel.push(DVec3::ZERO);
+        self.mass.push(mass);
+        self.state.push(PointState::Free);
+        self.target_pos.push(pos);
+        self.target_vel.push(DVec3::ZERO);
+        i
+    }
+
+    /// Adds a spring between `a` and `b` whose rest length is their current distance.
+    pub fn add_spring(&mut self, a: u32, b: u32, kind: SpringKind, params: SpringParams) {
+        let rest = self.pos[a as usize].distance(self.pos[b as usize]);
+        self.add_spring_with_rest(a, b, kind, params, rest);
+    }
+
+    /// Adds a spring with an explicit rest length (m).
+    pub fn add_spring_with_rest(
+        &mut self,
+        a: u32,
+        b: u32,
+        kind: SpringKind,
+        params: SpringParams,
+        rest_length: f64,
+    ) {
+        debug_assert!(a != b);
+        self.springs.push(Spring {
+            a,
+            b,
+            rest_length,
+            stiffness: params.stiffness,
+            damping: params.damping,
+        });
+        self.spring_kinds.push(kind);
+    }
+
+    /// Pins point `i` where it is.
+    pub fn pin(&mut self, i: u32) {
+        self.state[i as usize] = PointState::Pinned;
+        self.vel[i as usize] = DVec3::ZERO;
+    }
+
+    /// Marks point `i` as attached to a moving target, starting where it is.
+    pub fn attach(&mut self, i: u32) {
+        let i = i as usize;
+        self.state[i] = PointState::Attached;
+        self.target_pos[i] = self.pos[i];
+        self.target_vel[i] = DVec3::ZERO;
+    }
+
+    /// Sets the target of an attached point for the coming frame: position (m) and velocity (m/s).
+    pub fn set_target(&mut self, i: u32, pos: DVec3, vel: DVec3) {
+        let i = i as usize;
+        self.target_pos[i] = pos;
+        self.target_vel[i] = vel;
+    }
+
+    /// Total mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+
+    /// Number of springs of one family.
+    pub fn spring_count(&self, kind: SpringKind) -> usize {
+        self.spring_kinds.iter().filter(|k| **k == kind).count()
+    }
+
+    /// A rectangular grid of `nx` x `ny` points; point (i, j) is at `origin + i*du + j*dv`, index
+    /// `j * nx + i`, each of mass `point_mass` (kg). Springs: structural (i,j)-(i+1,j),
+    /// (i,j)-(i,j+1); shear (i,j)-(i+1,j+1), (i+1,j)-(i,j+1); bending (i,j)-(i+2,j), (i,j)-(i,j+2);
+    /// rest length = initial distance.
+    pub fn grid(
+        nx: usize,
+        ny: usize,
+        origin: DVec3,
+        du: DVec3,
+        dv: DVec3,
+        point_mass: f64,
+        springs: GridSprings,
+    ) -> Self {
+        let mut cloth = Cloth::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                cloth.add_point(origin + du * i as f64 + dv * j as f64, point_mass);
+            }
+        }
+        let id = |i: usize, j: usize| (j * nx + i) as u32;
+        add_grid_springs(&mut cloth, nx, ny, false, id, springs);
+        cloth
+    }
+
+    /// A tube: `columns` points around a circle (the columns wrap, as a skirt does) and `rows`
+    /// rings down. `ring(j, i)` gives the position of column `i` of row `j`; index `j * columns + i`.
+    /// Same spring families as [`Cloth::grid`], with neighbours across the seam joined.
+    pub fn tube(
+        columns: usize,
+        rows: usize,
+        ring: impl Fn(usize, usize) -> DVec3,
+        point_mass: f64,
+        springs: GridSprings,
+    ) -> Self {
+        let mut cloth = Cloth::new();
+        for j in 0..rows {
+            for i in 0..columns {
+                cloth.add_point(ring(j, i), point_mass);
+            }
+        }
+        let id = move |i: usize, j: usize| (j * columns + (i % columns)) as u32;
+        add_grid_springs(&mut cloth, columns, rows, true, id, springs);
+        cloth
+    }
+}
+
+fn add_grid_springs(
+    cloth: &mut Cloth,
+    nx: usize,
+    ny: usize,
+    wrap: bool,
+    id: impl Fn(usize, usize) -> u32,
+    p: GridSprings,
+) {
+    // Along i, a neighbour at i+step exists if it is inside the grid, or always when wrapping
+    // (provided the tube has more than 2*step columns, so that no pair is counted twice).
+    let has_i = |i: usize, step: usize| if wrap { nx > 2 * step } else { i + step < nx };
+    for j in 0..ny {
+        for i in 0..nx {
+            if has_i(i, 1) {
+                cloth.add_spring(id(i, j), id(i + 1, j), SpringKind::Structural, p.structural);
+            }
+            if j + 1 < ny {
+                cloth.add_spring(id(i, j), id(i, j + 1), SpringKind::Structural, p.structural);
+            }
+        }
+    }
+    for j in 0..ny.saturating_sub(1) {
+        for i in 0..nx {
+            if has_i(i, 1) {
+                cloth.add_spring(id(i, j), id(i + 1, j + 1), SpringKind::Shear, p.shear);
+                cloth.add_spring(id(i + 1, j), id(i, j + 1), SpringKind::Shear, p.shear);
+            }
+        }
+    }
+    for j in 0..ny {
+        for i in 0..nx {
+            if has_i(i, 2) {
+                cloth.add_spring(id(i, j), id(i + 2, j), SpringKind::Bending, p.bending);
+            }
+            if j + 2 < ny {
+                cloth.add_spring(id(i, j), id(i, j + 2), SpringKind::Bending, p.bending);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn springs() -> GridSprings {
+        GridSprings {
+            structural: SpringParams::new(50.0),
+            shear: SpringParams::new(20.0),
+            bending: SpringParams::new(2.0),
+        }
+    }
+
+    #[test]
+    fn grid_has_the_expected_springs() {
+        let c = Cloth::grid(17, 17, DVec3::ZERO, DVec3::X / 16.0, DVec3::Z / 16.0, 1.0, springs());
+        assert_eq!(c.len(), 289);
+        assert_eq!(c.spring_count(SpringKind::Structural), 2 * 16 * 17);
+        assert_eq!(c.spring_count(SpringKind::Shear), 2 * 16 * 16);
+        assert_eq!(c.spring_count(SpringKind::Bending), 2 * 15 * 17);
+        assert!((c.springs[0].rest_length - 1.0 / 16.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn tube_wraps_around() {
+        let cols = 12;
+        let rows = 5;
+        let c = Cloth::tube(
+            cols,
+            rows,
+            |j, i| {
+                let a = i as f64 / cols as f64 * std::f64::consts::TAU;
+                DVec3::new(a.cos(), -(j as f64) * 0.1, a.sin())
+            },
+            0.01,
+            springs(),
+        );
+        assert_eq!(c.len(), cols * rows);
+        assert_eq!(c.spring_count(SpringKind::Structural), cols * rows + cols * (rows - 1));
+        assert_eq!(c.spring_count(SpringKind::Shear), 2 * cols * (rows - 1));
+        assert_eq!(c.spring_count(SpringKind::Bending), cols * rows + cols * (rows - 2));
+        // the seam spring joins the last column to the first
+        assert!(c.springs.iter().any(|s| s.a == (cols - 1) as u32 && s.b == 0));
+    }
+}
