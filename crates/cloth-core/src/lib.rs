@@ -1,16 +1,70 @@
 //! # cloth-core
 //!
-//! The mass-spring cloth simulation every other hula-cad crate stands on (being written: see
-//! the crate modules). It owns the cloth data (structure-of-arrays mass points, springs as index
-//! pairs), the forces, the integrators, and the capsule contact. SI units throughout.
+//! The mass-spring cloth simulation every other hula-cad crate stands on, after Kamasaka et al.
+//! (IJRTE 2021). It owns:
+//! - the cloth data ([`cloth`]): mass points in structure-of-arrays form (position, velocity,
+//!   mass, state free / pinned / attached to a moving target) and springs (structural, shear,
+//!   bending, or added by hand) with their rest lengths, constants and dashpots; grid and tube
+//!   builders;
+//! - capsule geometry ([`capsule`]): the paper's point test (eq. 11-13);
+//! - the forces ([`forces`]): springs (eq. 1) with dashpots along each spring, gravity (eq. 2),
+//!   air damping `-ρ v` (eq. 3) and the paper's wind (eq. 4-5, read as in [`forces`]);
+//! - penalty contact with friction ([`contact`], eq. 14);
+//! - the time stepping ([`solver`]): explicit Euler (eq. 8), forward-backward Euler (eq. 9),
+//!   classical RK4 (eq. 10), backward Euler and XPBD, in fixed substeps without heap
+//!   allocation, bit-for-bit deterministic;
+//! - diagnostics ([`diagnostics`]: energy, penetration, finiteness, stretch) and the built-in
+//!   benchmark scenes ([`scenes`]).
+//!
+//! ## Units (SI, f64 everywhere)
+//! | quantity | unit |
+//! |---|---|
+//! | position, rest length, capsule radius and margin, penetration | m |
+//! | velocity (points, targets, capsule ends) | m/s |
+//! | mass | kg |
+//! | time, Δt | s |
+//! | force, wind amplitude α | N |
+//! | spring stiffness k, contact stiffness | N/m |
+//! | spring dashpot, air damping ρ, contact damping b | N s/m |
+//! | gravity | m/s² |
+//! | friction coefficient μ | 1 |
+//! | energy | J |
+//!
+//! ## The paper's RK4 and ours
+//! The paper's listing (eq. 10) stages the positions with `kx_n = (v + kv_{n-1}/2) Δt` but
+//! evaluates the damping of every stage with the velocity `v(t)` at the start of the step, and
+//! the wind at the start time. We run the classical method: every force, damping, wind (at the
+//! staged time) and capsule contact (capsules moved to the staged time, with the staged
+//! velocities) is re-evaluated at each of the four stages, weights 1/6, 2/6, 2/6, 1/6. Contact
+//! evaluated only at the start of the step is one way the paper's skirt could pass through the
+//! legs; ours is tested to stay on the capsule.
+//!
+//! ## Typical use
+//! ```
+//! use cloth_core::{scenes, Solver};
+//! let (mut cloth, settings, capsules) = scenes::drape_capsules(16, 8);
+//! let mut solver = Solver::new(settings, &cloth);
+//! let report = solver.advance(&mut cloth, &capsules, 1.0 / 60.0);
+//! assert_eq!(report.substeps, 32);
+//! assert!(report.finite);
+//! ```
 
 pub mod capsule;
 pub mod cloth;
+pub mod contact;
+pub mod diagnostics;
+pub mod forces;
+mod implicit;
+pub mod scenes;
 pub mod settings;
+pub mod solver;
+mod xpbd;
 
 pub use capsule::{Capsule, CapsuleContact, CapsulePart};
 pub use cloth::{Cloth, GridSprings, PointState, Spring, SpringKind, SpringParams};
+pub use diagnostics::{Energy, all_finite, energy, max_penetration, max_stretch_ratio};
 pub use settings::{
     ContactSettings, ImplicitSettings, Integrator, SimSettings, UnknownIntegrator, WindSettings,
     XpbdSettings,
 };
+pub use solver::{Solver, StepReport};

@@ -1,0 +1,189 @@
+//! Force evaluation: springs (eq. 1) with dashpots, gravity (eq. 2), air damping (eq. 3) and the
+//! paper's wind (eq. 4-5). Contact forces live in [`crate::contact`].
+//!
+//! Every function here writes into caller-owned buffers (no allocation) and skips a term that is
+//! zero instead of adding zeros: no wind loop when the amplitude is 0, no `-ρ v` loop when ρ is 0,
+//! and springs with `k = 0` and no dashpot are not in the force loop at all ([`SpringSet`]).
+//!
+//! ## How we read the wind (eq. 4-5)
+//! The paper writes `f_wind = α (cos β sin γ + sin β sin γ)` with `β = 100 t / 10`,
+//! `γ = 100 t / 15` (t in seconds, angles in radians) "applied along x and along z". We read it as
+//! one scalar `w(t) = α (cos β + sin β) sin γ` (N) added to both the x and the z component of the
+//! force on every point: `f_wind = w(t) (1, 0, 1)`. It is the same on every point and does not
+//! depend on the point's velocity.
+
+use crate::cloth::{Cloth, Spring};
+use crate::settings::SimSettings;
+use glam::DVec3;
+
+/// The active springs of a cloth, laid out for the force loop: springs with neither stiffness
+/// nor dashpot are dropped, and the undamped ones come first (`springs[..undamped]`), so that
+/// the hot loop over them reads no velocities.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SpringSet {
+    /// Active springs: `[..undamped]` have `damping == 0`, the rest have a dashpot.
+    pub(crate) springs: Vec<Spring>,
+    /// Number of undamped springs at the front of `springs`.
+    pub(crate) undamped: usize,
+}
+
+impl SpringSet {
+    /// Snapshot of the active springs of `cloth` (order otherwise preserved, so results are
+    /// deterministic).
+    pub(crate) fn new(cloth: &Cloth) -> Self {
+        let mut springs: Vec<Spring> = Vec::with_capacity(cloth.springs.len());
+        springs.extend(cloth.springs.iter().filter(|s| s.damping == 0.0 && s.stiffness != 0.0));
+        let undamped = springs.len();
+        springs.extend(cloth.springs.iter().filter(|s| s.damping != 0.0));
+        Self { springs, undamped }
+    }
+
+    /// Undamped springs (no velocity needed).
+    pub(crate) fn undamped(&self) -> &[Spring] {
+        &self.springs[..self.undamped]
+    }
+
+    /// Springs with a dashpot.
+    pub(crate) fn damped(&self) -> &[Spring] {
+        &self.springs[self.undamped..]
+    }
+}
+
+/// Adds the spring forces (eq. 1, plus the dashpot along each spring) into `out` (N).
+///
+/// For a spring from `a` to `b` with `P = x_b - x_a`, `u = P / |P|`, the force on `a` is
+/// `k (|P| - L) u + c ((v_b - v_a)·u) u`, and its opposite acts on `b`. A spring of zero length
+/// has no direction and exerts no force.
+pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+    for s in set.undamped() {
+        let (a, b) = (s.a as usize, s.b as usize);
+        let d = pos[b] - pos[a];
+        let len2 = d.length_squared();
+        // k (|d| - L) d/|d| = k (1 - L/|d|) d
+        let scale = if len2 > 0.0 { s.stiffness * (1.0 - s.rest_length / len2.sqrt()) } else { 0.0 };
+        let f = d * scale;
+        out[a] += f;
+        out[b] -= f;
+    }
+    for s in set.damped() {
+        let (a, b) = (s.a as usize, s.b as usize);
+        let d = pos[b] - pos[a];
+        let len2 = d.length_squared();
+        if len2 > 0.0 {
+            let len = len2.sqrt();
+            let u = d / len;
+            let rel = (vel[b] - vel[a]).dot(u);
+            let f = u * (s.stiffness * (len - s.rest_length) + s.damping * rel);
+            out[a] += f;
+            out[b] -= f;
+        }
+    }
+}
+
+/// The paper's wind scalar `w(t) = α (cos β + sin β) sin γ`, N, with `β = 10 t`, `γ = 100 t / 15`.
+pub fn wind_scalar(amplitude: f64, t: f64) -> f64 {
+    let beta = 100.0 * t / 10.0;
+    let gamma = 100.0 * t / 15.0;
+    amplitude * (beta.cos() * gamma.sin() + beta.sin() * gamma.sin())
+}
+
+/// The wind force on every point at time `t` (s): `w(t) (1, 0, 1)`, N.
+pub fn wind_force(amplitude: f64, t: f64) -> DVec3 {
+    let w = wind_scalar(amplitude, t);
+    DVec3::new(w, 0.0, w)
+}
+
+/// Sets `out[i]` to the external force on point `i` at time `t` (s): gravity `m g`, air damping
+/// `-ρ v` and wind, N. Overwrites `out` (it is the first term of a force evaluation).
+pub(crate) fn set_external_forces(
+    settings: &SimSettings,
+    mass: &[f64],
+    vel: &[DVec3],
+    t: f64,
+    out: &mut [DVec3],
+) {
+    let g = settings.gravity;
+    for (o, &m) in out.iter_mut().zip(mass) {
+        *o = g * m;
+    }
+    let rho = settings.air_damping;
+    if rho != 0.0 {
+        for (o, v) in out.iter_mut().zip(vel) {
+            *o -= *v * rho;
+        }
+    }
+    if settings.wind.amplitude != 0.0 {
+        let w = wind_force(settings.wind.amplitude, t);
+        for o in out.iter_mut() {
+            *o += w;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cloth::{SpringKind, SpringParams};
+
+    #[test]
+    fn spring_pulls_stretched_ends_together_and_dashpot_resists_separation() {
+        let mut c = Cloth::new();
+        c.add_point(DVec3::ZERO, 1.0);
+        c.add_point(DVec3::X, 1.0);
+        c.add_spring_with_rest(0, 1, SpringKind::Structural, SpringParams::new(10.0), 0.5);
+        let set = SpringSet::new(&c);
+        let mut out = vec![DVec3::ZERO; 2];
+        add_spring_forces(&set, &c.pos, &c.vel, &mut out);
+        assert_eq!(out[0], DVec3::new(5.0, 0.0, 0.0));
+        assert_eq!(out[1], DVec3::new(-5.0, 0.0, 0.0));
+
+        c.springs[0].stiffness = 0.0;
+        c.springs[0].damping = 2.0;
+        c.vel[1] = DVec3::new(3.0, 7.0, 0.0); // only the along-spring part (3) counts
+        let set = SpringSet::new(&c);
+        assert_eq!(set.undamped, 0);
+        let mut out = vec![DVec3::ZERO; 2];
+        add_spring_forces(&set, &c.pos, &c.vel, &mut out);
+        assert_eq!(out[0], DVec3::new(6.0, 0.0, 0.0));
+        assert_eq!(out[1], DVec3::new(-6.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn inactive_springs_are_dropped() {
+        let mut c = Cloth::new();
+        c.add_point(DVec3::ZERO, 1.0);
+        c.add_point(DVec3::X, 1.0);
+        c.add_point(DVec3::Y, 1.0);
+        c.add_spring(0, 1, SpringKind::Structural, SpringParams::new(0.0));
+        c.add_spring(1, 2, SpringKind::Shear, SpringParams { stiffness: 1.0, damping: 0.5 });
+        c.add_spring(0, 2, SpringKind::Bending, SpringParams::new(3.0));
+        let set = SpringSet::new(&c);
+        assert_eq!(set.springs.len(), 2);
+        assert_eq!(set.undamped, 1);
+        assert_eq!(set.undamped()[0].stiffness, 3.0);
+        assert_eq!(set.damped()[0].damping, 0.5);
+    }
+
+    #[test]
+    fn wind_follows_the_formula_on_x_and_z() {
+        let t = 0.37;
+        let (b, g) = (10.0 * t, 100.0 * t / 15.0);
+        let expect = 0.002 * (f64::cos(b) * f64::sin(g) + f64::sin(b) * f64::sin(g));
+        let f = wind_force(0.002, t);
+        assert!((f.x - expect).abs() < 1e-18 && (f.z - expect).abs() < 1e-18 && f.y == 0.0);
+        assert_eq!(wind_force(0.002, 0.0), DVec3::ZERO);
+    }
+
+    #[test]
+    fn external_forces_add_gravity_damping_and_wind() {
+        let mut s = SimSettings { air_damping: 0.5, ..SimSettings::default() };
+        s.wind.amplitude = 1.0;
+        let mass = [2.0];
+        let vel = [DVec3::new(1.0, 0.0, 0.0)];
+        let mut out = [DVec3::splat(99.0)];
+        set_external_forces(&s, &mass, &vel, 0.2, &mut out);
+        let w = wind_force(1.0, 0.2);
+        let expect = s.gravity * 2.0 - vel[0] * 0.5 + w;
+        assert!((out[0] - expect).length() < 1e-15);
+    }
+}

@@ -1,0 +1,206 @@
+//! Built-in scenes: the fixed benchmark scenes of `docs/benchmark-scenes.md` (their numbers are
+//! part of the contract) and a simple pa'u-like tube over 13 capsules for benchmarks with a
+//! skirt topology.
+
+use crate::capsule::Capsule;
+use crate::cloth::{Cloth, GridSprings, SpringParams};
+use crate::settings::{ContactSettings, Integrator, SimSettings, WindSettings};
+use glam::DVec3;
+
+/// Number of points along each side of `sheet-swing`.
+pub const SHEET_SWING_N: usize = 17;
+
+/// `sheet-swing`: 17 x 17 points, side 1 m, horizontal in the x-z plane at y = 0, point (i, j)
+/// at (i/16, 0, j/16) m with index `j * 17 + i`; (0, 0) and (16, 0) pinned; 0.2 kg in all;
+/// structural 50 N/m, shear 20 N/m, bending 2 N/m, rest length = initial distance; gravity
+/// (0, -9.81, 0) m/s², `-ρ v` with ρ = 0.001 N s/m; no spring damping, wind or collision.
+/// The settings choose classical RK4 at Δt = 1e-4 s (the caller may change them).
+pub fn sheet_swing() -> (Cloth, SimSettings) {
+    let n = SHEET_SWING_N;
+    let spacing = 1.0 / 16.0;
+    let mut cloth = Cloth::grid(
+        n,
+        n,
+        DVec3::ZERO,
+        DVec3::new(spacing, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, spacing),
+        0.2 / (n * n) as f64,
+        GridSprings {
+            structural: SpringParams::new(50.0),
+            shear: SpringParams::new(20.0),
+            bending: SpringParams::new(2.0),
+        },
+    );
+    cloth.pin(0);
+    cloth.pin(16);
+    let settings = SimSettings {
+        integrator: Integrator::Rk4,
+        dt: 1e-4,
+        gravity: DVec3::new(0.0, -9.81, 0.0),
+        air_damping: 0.001,
+        wind: WindSettings { amplitude: 0.0 },
+        ..SimSettings::default()
+    };
+    (cloth, settings)
+}
+
+/// `sheet-wind`: [`sheet_swing`] with the paper's wind on every point, α = 0.002 N.
+pub fn sheet_wind() -> (Cloth, SimSettings) {
+    let (cloth, mut settings) = sheet_swing();
+    settings.wind.amplitude = 0.002;
+    (cloth, settings)
+}
+
+/// `drape-capsules` with `nx` x `ny` points (default 64 x 24; also 128 x 48, 256 x 96): spacing
+/// 0.1 m, 0.1 kg each, at rest, horizontal at y = 4 m, point (i, j) at (0.1 i, 4, 0.1 j), row
+/// j = 0 pinned; structural, shear and bending springs all 1000 N/m with a 1.0 N s/m dashpot;
+/// no `-ρ v`, no wind; gravity (0, -9.81, 0). 13 vertical capsules of radius 0.15 Lx / 6.3
+/// (Lx = 0.1 (nx - 1)), axis half-height 0.5 m, capsule k centred at
+/// ((k + 0.5) / 13 Lx, 4 - 0.55 Ly, 0.35 Ly / 2.3) with Ly = 0.1 (ny - 1). Contact 1e4 N/m and
+/// 10 N s/m on the inward normal speed, no friction. FB Euler at Δt = 1/1920 s (32 substeps of a
+/// 60 Hz frame).
+pub fn drape_capsules(nx: usize, ny: usize) -> (Cloth, SimSettings, Vec<Capsule>) {
+    let sp = SpringParams { stiffness: 1000.0, damping: 1.0 };
+    let mut cloth = Cloth::grid(
+        nx,
+        ny,
+        DVec3::new(0.0, 4.0, 0.0),
+        DVec3::new(0.1, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, 0.1),
+        0.1,
+        GridSprings { structural: sp, shear: sp, bending: sp },
+    );
+    for i in 0..nx {
+        cloth.pin(i as u32);
+    }
+    let lx = 0.1 * (nx as f64 - 1.0);
+    let ly = 0.1 * (ny as f64 - 1.0);
+    let radius = 0.15 * lx / 6.3;
+    let capsules = (0..13)
+        .map(|k| {
+            let c = DVec3::new((k as f64 + 0.5) / 13.0 * lx, 4.0 - 0.55 * ly, 0.35 * ly / 2.3);
+            Capsule::new(c - DVec3::new(0.0, 0.5, 0.0), c + DVec3::new(0.0, 0.5, 0.0), radius)
+        })
+        .collect();
+    let settings = SimSettings {
+        integrator: Integrator::FbEuler,
+        dt: 1.0 / 1920.0,
+        gravity: DVec3::new(0.0, -9.81, 0.0),
+        air_damping: 0.0,
+        wind: WindSettings { amplitude: 0.0 },
+        contact: ContactSettings { stiffness: 1.0e4, damping: 10.0, friction: 0.0, margin: 0.0 },
+        ..SimSettings::default()
+    };
+    (cloth, settings, capsules)
+}
+
+/// Waist height of [`pau_tube`], m.
+pub const PAU_WAIST_Y: f64 = 1.0;
+
+/// A simple pa'u-like skirt: a tube of `columns` points around and `rows` rings down, rest
+/// spacing `spacing` (m) both ways, hanging from a waist ring at y = 1.0 m of radius
+/// `columns * spacing / (2π)` centred on the y axis (z forward, x to the dancer's left), over a
+/// static lower body of 13 capsules (waist, belly, pelvis, and per leg upper thigh, lower
+/// thigh, knee, shin, foot) whose widest part fits within 0.19 m of the axis.
+///
+/// Top ring attached (the waistband; its targets start where it is, at rest). Fabric 0.15
+/// kg/m² (each point `0.15 spacing²` kg); structural 20 N/m, shear 5 N/m, bending 0.5 N/m, each
+/// spring with a 0.002 N s/m dashpot; `-ρ v` with ρ = 1e-5 N s/m; contact 200 N/m, 0.05 N s/m,
+/// friction 0.3, margin 5 mm. FB Euler at Δt = 1/1920 s. Use `columns * spacing` ≥ 1.3 m (the
+/// default is 64 x 24 at 0.02 m) so the skirt starts outside the hips.
+pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSettings, Vec<Capsule>) {
+    let radius = columns as f64 * spacing / std::f64::consts::TAU;
+    let sp = |k: f64| SpringParams { stiffness: k, damping: 0.002 };
+    let mut cloth = Cloth::tube(
+        columns,
+        rows,
+        |j, i| {
+            let a = i as f64 / columns as f64 * std::f64::consts::TAU;
+            DVec3::new(radius * a.sin(), PAU_WAIST_Y - j as f64 * spacing, radius * a.cos())
+        },
+        0.15 * spacing * spacing,
+        GridSprings { structural: sp(20.0), shear: sp(5.0), bending: sp(0.5) },
+    );
+    for i in 0..columns {
+        cloth.attach(i as u32);
+    }
+    let settings = SimSettings {
+        integrator: Integrator::FbEuler,
+        dt: 1.0 / 1920.0,
+        gravity: DVec3::new(0.0, -9.81, 0.0),
+        air_damping: 1e-5,
+        wind: WindSettings { amplitude: 0.0 },
+        contact: ContactSettings { stiffness: 200.0, damping: 0.05, friction: 0.3, margin: 0.005 },
+        ..SimSettings::default()
+    };
+    (cloth, settings, lower_body_capsules())
+}
+
+/// The 13 static capsules of [`pau_tube`]'s lower body (y up, z forward), m.
+pub fn lower_body_capsules() -> Vec<Capsule> {
+    let v = DVec3::new;
+    let mut caps = vec![
+        // waist and belly: horizontal across the body, pelvis below them
+        Capsule::new(v(-0.06, 1.05, 0.0), v(0.06, 1.05, 0.0), 0.11),
+        Capsule::new(v(-0.05, 0.98, 0.01), v(0.05, 0.98, 0.01), 0.12),
+        Capsule::new(v(-0.07, 0.90, 0.0), v(0.07, 0.90, 0.0), 0.12),
+    ];
+    for side in [-1.0, 1.0] {
+        let x = 0.09 * side;
+        caps.extend([
+            Capsule::new(v(x, 0.86, 0.0), v(x * 0.95, 0.70, 0.01), 0.085),
+            Capsule::new(v(x * 0.95, 0.70, 0.01), v(x * 0.9, 0.54, 0.01), 0.07),
+            Capsule::new(v(x * 0.9, 0.54, 0.01), v(x * 0.9, 0.48, 0.01), 0.055),
+            Capsule::new(v(x * 0.9, 0.48, 0.0), v(x * 0.85, 0.10, -0.01), 0.05),
+            Capsule::new(v(x * 0.85, 0.05, -0.02), v(x * 0.85, 0.04, 0.14), 0.04),
+        ]);
+    }
+    caps
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cloth::PointState;
+
+    #[test]
+    fn sheet_swing_matches_the_spec() {
+        let (c, s) = sheet_swing();
+        assert_eq!(c.len(), 289);
+        assert_eq!(c.pos[5 * 17 + 3], DVec3::new(3.0 / 16.0, 0.0, 5.0 / 16.0));
+        assert_eq!(c.state[0], PointState::Pinned);
+        assert_eq!(c.state[16], PointState::Pinned);
+        assert_eq!(c.state.iter().filter(|s| **s == PointState::Pinned).count(), 2);
+        assert!((c.total_mass() - 0.2).abs() < 1e-14);
+        assert_eq!(s.air_damping, 0.001);
+        assert_eq!(s.wind.amplitude, 0.0);
+        assert!(c.springs.iter().all(|s| s.damping == 0.0));
+        assert_eq!(sheet_wind().1.wind.amplitude, 0.002);
+    }
+
+    #[test]
+    fn drape_capsules_matches_the_spec() {
+        let (c, s, caps) = drape_capsules(64, 24);
+        assert_eq!(c.len(), 64 * 24);
+        assert_eq!(caps.len(), 13);
+        assert_eq!(c.state.iter().filter(|s| **s == PointState::Pinned).count(), 64);
+        let lx = 6.3;
+        assert!((caps[0].radius - 0.15).abs() < 1e-12);
+        let centre = (caps[12].a + caps[12].b) * 0.5;
+        let ly = 2.3;
+        assert!((centre - DVec3::new(12.5 / 13.0 * lx, 4.0 - 0.55 * ly, 0.35)).length() < 1e-12);
+        assert!(((caps[3].b - caps[3].a).length() - 1.0).abs() < 1e-12);
+        assert!(c.springs.iter().all(|s| s.stiffness == 1000.0 && s.damping == 1.0));
+        assert_eq!((s.contact.stiffness, s.contact.damping), (1.0e4, 10.0));
+        assert_eq!(s.dt, 1.0 / 1920.0);
+    }
+
+    #[test]
+    fn pau_tube_starts_outside_the_body() {
+        let (c, s, caps) = pau_tube(64, 24, 0.02);
+        assert_eq!(caps.len(), 13);
+        assert_eq!(c.len(), 64 * 24);
+        assert_eq!(crate::diagnostics::max_penetration(&c, &caps, s.contact.margin), 0.0);
+        assert_eq!(c.state.iter().filter(|s| **s == PointState::Attached).count(), 64);
+    }
+}
