@@ -1,0 +1,360 @@
+//! Extended position-based dynamics with small steps (Macklin, Müller & Chentanez 2016; Macklin
+//! et al. 2019, "Small Steps in Physics Simulation"): many substeps, one constraint iteration
+//! each ([`crate::XpbdSettings::iterations`], default 1).
+//!
+//! ## One substep of `h = Δt`
+//! 1. **Predict.** Pinned points stay, attached points go to their target at the end of the
+//!    substep. A free point gets `v += h (g + f_wind / m)` (wind at the substep start), then the
+//!    air damping `−ρ v` exactly, `v *= exp(−h ρ / m)` (stable for any ρ and h), and
+//!    `x* = x + h v`; the start position is kept as `x_prev`.
+//! 2. **Springs** (Gauss-Seidel in the solver's spring order). Each spring is the distance
+//!    constraint `C = |x_a − x_b| − L` with compliance `α = 1/k` (m/N), so that the same fabric
+//!    constants mean the same stiffness as for the force-based integrators, at any Δt or
+//!    iteration count; `α̃ = α / h²`. The XPBD update with damping (Macklin 2016, eq. 26) is
+//!    `Δλ = (−C − α̃ λ − γ ∇C·(x − x_prev)) / ((1 + γ)(w_a + w_b) + α̃)`, `Δx_a = w_a ∇C_a Δλ`,
+//!    `Δx_b = w_b ∇C_b Δλ`, with `w = 1/m` (0 for pinned and attached points). The spring's
+//!    dashpot `c` (N s/m) enters as the constraint damping `β = c`, `γ = α̃ h² β / h = c/(k h)`:
+//!    in the small-step limit it is the force `c (u·Δv) u` of the other integrators. Multiplied
+//!    through by `k h²` (no division by k, so a pure dashpot `k = 0` works too):
+//!    `Δλ' = (−k h² C − λ' − c h ∇C·(x − x_prev)) / ((k h² + c h)(w_a + w_b) + 1)`.
+//!    With one iteration `λ = 0` and nothing is stored per spring.
+//! 3. **Capsule contact**, an inequality constraint `C = |x − axis point| − (r + margin) ≥ 0` of
+//!    zero compliance against the capsules at the end of the substep: a point inside is moved
+//!    along the outward normal onto the surface (plus a 1 nm skin, so that the exact test of
+//!    eq. 11-13 sees it outside). A point moved out of one capsule into an overlapping one is
+//!    projected again (up to [`CONTACT_PASSES`] passes), so **no free point ends a substep
+//!    inside a capsule**. The penalty constants of [`crate::ContactSettings`] do not apply
+//!    (the contact is hard); its margin and friction do.
+//! 4. **Friction**, position-level static/dynamic Coulomb friction (Macklin et al. 2014,
+//!    "Unified particle physics", §6.1) with `μ_s = μ_k = μ` ([`crate::ContactSettings::friction`]):
+//!    with `d` the depth just corrected and `Δx_t` the tangential part of the point's
+//!    displacement relative to the capsule surface over the substep, the point keeps
+//!    `Δx_t` removed entirely when `|Δx_t| < μ d` (sticking), else reduced by `μ d`.
+//! 5. **Velocity** `v = (x − x_prev) / h`; attached points take their target's velocity.
+//!
+//! ## Cost, stability, damping
+//! Per substep: two passes over the points (predict, velocity), one over the springs (one square
+//! root and one division each), and the contact pass (a box test of the cloth against each
+//! capsule, then a box test per point against each overlapping capsule and the exact test only
+//! inside the box). No force evaluation, no linear solve.
+//!
+//! Stability: positions are projected, never integrated from stiff forces, so no stiffness or
+//! step size makes it blow up (the constraint solve is a Gauss-Seidel sweep on a well-posed
+//! problem; at large steps a stiff spring simply behaves stiffer than `k` rather than
+//! exploding). Accuracy is first order in `h`; the fabric becomes softer than `k` when one
+//! iteration per substep cannot converge a stiff chain (`k h² / m` large), which is why the small
+//! steps are the quality setting. Damping: `−ρ v` exactly, the dashpots through `γ` above, and
+//! contact is inelastic (the normal velocity relative to the surface is removed).
+//!
+//! No allocation in a step: the buffers are in [`XpbdState`].
+
+use crate::capsule::Capsule;
+use crate::cloth::{Cloth, PointState};
+use crate::contact::points_aabb;
+use crate::forces::{SpringSet, wind_force};
+use crate::settings::SimSettings;
+use crate::solver::{Solver, drive_kinematic};
+use glam::DVec3;
+
+/// Most contact projection passes per substep (for points pushed from one capsule into an
+/// overlapping one).
+pub(crate) const CONTACT_PASSES: usize = 4;
+
+/// Distance outside the surface a projected point is put at, m (1 nm).
+const SKIN: f64 = 1e-9;
+
+/// Scratch of the XPBD solver, sized for one cloth.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct XpbdState {
+    /// Positions at the start of the substep, m.
+    prev: Vec<DVec3>,
+    /// Inverse masses, 1/kg (0 for pinned and attached points).
+    inv_mass: Vec<f64>,
+    /// Accumulated Lagrange multipliers `λ k h²` per spring (used with more than one iteration).
+    lambda: Vec<f64>,
+    /// Points corrected by the first contact pass (re-tested by the later passes).
+    touched: Vec<u32>,
+}
+
+impl XpbdState {
+    /// Scratch for a cloth of `points` points and `springs` active springs.
+    pub(crate) fn new(points: usize, springs: usize) -> Self {
+        Self {
+            prev: vec![DVec3::ZERO; points],
+            inv_mass: vec![0.0; points],
+            lambda: vec![0.0; springs],
+            touched: Vec::with_capacity(points),
+        }
+    }
+
+    fn fit(&mut self, points: usize, springs: usize) {
+        if self.prev.len() != points || self.lambda.len() != springs {
+            *self = Self::new(points, springs);
+        }
+    }
+}
+
+/// One XPBD substep of `solver.settings.dt` (dispatched from [`Solver::step`]).
+pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule]) {
+    let tau = solver.tau();
+    let t = solver.time;
+    let Solver { settings, springs, xpbd, last_penetration, .. } = solver;
+    xpbd.fit(cloth.len(), springs.springs.len());
+    let h = settings.dt;
+    drive_kinematic(cloth, tau);
+    predict(xpbd, settings, cloth, t);
+    drive_kinematic(cloth, tau + h);
+
+    let iterations = settings.xpbd.iterations.max(1);
+    if iterations > 1 {
+        xpbd.lambda.fill(0.0);
+    }
+    let mut residual = 0.0;
+    for _ in 0..iterations {
+        if iterations == 1 {
+            project_springs_once(springs, &xpbd.inv_mass, &xpbd.prev, &mut cloth.pos, h);
+        } else {
+            project_springs(springs, &xpbd.inv_mass, &xpbd.prev, &mut xpbd.lambda, &mut cloth.pos, h);
+        }
+        residual = project_contacts(xpbd, settings, capsules, tau + h, cloth);
+    }
+    *last_penetration = residual;
+
+    let inv_h = 1.0 / h;
+    let Cloth { pos, vel, state, .. } = cloth;
+    for i in 0..pos.len() {
+        if state[i] == PointState::Free {
+            vel[i] = (pos[i] - xpbd.prev[i]) * inv_h;
+        }
+    }
+}
+
+/// Step 1: explicit external velocity update, exact air damping, predicted positions.
+fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64) {
+    let h = settings.dt;
+    let g = settings.gravity;
+    let wind = if settings.wind.amplitude != 0.0 {
+        wind_force(settings.wind.amplitude, t)
+    } else {
+        DVec3::ZERO
+    };
+    let rho = settings.air_damping;
+    let Cloth { pos, vel, mass, state, .. } = cloth;
+    for i in 0..pos.len() {
+        st.prev[i] = pos[i];
+        if state[i] != PointState::Free {
+            st.inv_mass[i] = 0.0;
+            continue;
+        }
+        let w = 1.0 / mass[i];
+        st.inv_mass[i] = w;
+        let mut v = vel[i] + (g + wind * w) * h;
+        if rho != 0.0 {
+            v *= (-h * rho * w).exp();
+        }
+        vel[i] = v;
+        pos[i] += v * h;
+    }
+}
+
+/// Step 2 with one iteration (`λ = 0`): the undamped springs first, then the damped ones.
+fn project_springs_once(set: &SpringSet, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
+    let h2 = h * h;
+    for s in set.undamped() {
+        let (a, b) = (s.a as usize, s.b as usize);
+        let wsum = w[a] + w[b];
+        let d = pos[a] - pos[b];
+        let len2 = d.length_squared();
+        if wsum == 0.0 || len2 == 0.0 {
+            continue;
+        }
+        let len = len2.sqrt();
+        let kh2 = s.stiffness * h2;
+        // Δλ / len, so that Δx_a = w_a d (Δλ / len)
+        let scale = -kh2 * (len - s.rest_length) / ((kh2 * wsum + 1.0) * len);
+        pos[a] += d * (w[a] * scale);
+        pos[b] -= d * (w[b] * scale);
+    }
+    for s in set.damped() {
+        let (a, b) = (s.a as usize, s.b as usize);
+        let wsum = w[a] + w[b];
+        let d = pos[a] - pos[b];
+        let len2 = d.length_squared();
+        if wsum == 0.0 || len2 == 0.0 {
+            continue;
+        }
+        let len = len2.sqrt();
+        let kh2 = s.stiffness * h2;
+        let ch = s.damping * h;
+        let grad_dx = d.dot((pos[a] - prev[a]) - (pos[b] - prev[b])) / len;
+        let scale = (-kh2 * (len - s.rest_length) - ch * grad_dx) / (((kh2 + ch) * wsum + 1.0) * len);
+        pos[a] += d * (w[a] * scale);
+        pos[b] -= d * (w[b] * scale);
+    }
+}
+
+/// Step 2 with accumulated multipliers (more than one iteration per substep).
+fn project_springs(
+    set: &SpringSet,
+    w: &[f64],
+    prev: &[DVec3],
+    lambda: &mut [f64],
+    pos: &mut [DVec3],
+    h: f64,
+) {
+    let h2 = h * h;
+    for (k, s) in set.springs.iter().enumerate() {
+        let (a, b) = (s.a as usize, s.b as usize);
+        let wsum = w[a] + w[b];
+        let d = pos[a] - pos[b];
+        let len2 = d.length_squared();
+        if wsum == 0.0 || len2 == 0.0 {
+            continue;
+        }
+        let len = len2.sqrt();
+        let kh2 = s.stiffness * h2;
+        let ch = s.damping * h;
+        let grad_dx = if ch != 0.0 {
+            d.dot((pos[a] - prev[a]) - (pos[b] - prev[b])) / len
+        } else {
+            0.0
+        };
+        let dl = (-kh2 * (len - s.rest_length) - lambda[k] - ch * grad_dx) / ((kh2 + ch) * wsum + 1.0);
+        lambda[k] += dl;
+        let scale = dl / len;
+        pos[a] += d * (w[a] * scale);
+        pos[b] -= d * (w[b] * scale);
+    }
+}
+
+/// Projects one free point out of one capsule (with friction); returns the depth corrected (0
+/// if it was outside).
+#[inline]
+fn project_point(c: &Capsule, x: &mut DVec3, prev: DVec3, h: f64, mu: f64) -> f64 {
+    let Some(hit) = c.contact(*x) else { return 0.0 };
+    let n = hit.normal;
+    let depth = hit.depth;
+    *x += n * (depth + SKIN);
+    if mu > 0.0 {
+        let rel = (*x - prev) - hit.surface_velocity * h;
+        let dt = rel - n * rel.dot(n);
+        let len = dt.length();
+        if len > 0.0 {
+            let limit = mu * depth;
+            if len < limit {
+                *x -= dt;
+            } else {
+                *x -= dt * (limit / len);
+            }
+        }
+    }
+    depth
+}
+
+/// Steps 3-4: projects the free points out of the capsules moved to `tau_end` (s after the
+/// frame start). Returns the deepest penetration left after the last pass, m (0 normally).
+fn project_contacts(
+    st: &mut XpbdState,
+    settings: &SimSettings,
+    capsules: &[Capsule],
+    tau_end: f64,
+    cloth: &mut Cloth,
+) -> f64 {
+    if capsules.is_empty() || cloth.is_empty() {
+        return 0.0;
+    }
+    let h = settings.dt;
+    let mu = settings.contact.friction;
+    let margin = settings.contact.margin;
+    let moved = |cap: &Capsule| {
+        let mut c = if tau_end != 0.0 { cap.advanced(tau_end) } else { *cap };
+        c.radius += margin;
+        c
+    };
+    let cloth_box = points_aabb(&cloth.pos);
+    let Cloth { pos, state, .. } = cloth;
+    st.touched.clear();
+    // Pass 1: every capsule whose box meets the cloth's, every free point in its box.
+    for cap in capsules {
+        let c = moved(cap);
+        let (lo, hi) = c.aabb(0.0);
+        if !(cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all()) {
+            continue;
+        }
+        for i in 0..pos.len() {
+            let x = pos[i];
+            if !(x.cmpge(lo).all() && x.cmple(hi).all()) || state[i] != PointState::Free {
+                continue;
+            }
+            if project_point(&c, &mut pos[i], st.prev[i], h, mu) > 0.0 {
+                st.touched.push(i as u32);
+            }
+        }
+    }
+    // Later passes: only the points moved so far can have been pushed into another capsule.
+    let mut residual = 0.0f64;
+    for pass in 1..CONTACT_PASSES {
+        let mut any = false;
+        residual = 0.0;
+        for &i in &st.touched {
+            let i = i as usize;
+            for cap in capsules {
+                let c = moved(cap);
+                let d = if pass + 1 < CONTACT_PASSES {
+                    project_point(&c, &mut pos[i], st.prev[i], h, mu)
+                } else {
+                    c.contact(pos[i]).map_or(0.0, |hit| hit.depth)
+                };
+                if d > 0.0 {
+                    any = true;
+                    residual = residual.max(d);
+                }
+            }
+        }
+        if !any {
+            return 0.0;
+        }
+    }
+    residual
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cloth::{SpringKind, SpringParams};
+    use crate::settings::Integrator;
+
+    #[test]
+    fn a_single_projection_matches_the_compliant_formula() {
+        // Two free unit masses 1.5 m apart, rest 1 m, k = 100 N/m, h = 0.1 s, no gravity.
+        let mut c = Cloth::new();
+        c.add_point(DVec3::ZERO, 1.0);
+        c.add_point(DVec3::new(1.5, 0.0, 0.0), 1.0);
+        c.add_spring_with_rest(0, 1, SpringKind::Structural, SpringParams::new(100.0), 1.0);
+        let settings = SimSettings {
+            integrator: Integrator::Xpbd,
+            dt: 0.1,
+            gravity: DVec3::ZERO,
+            ..SimSettings::default()
+        };
+        let mut solver = Solver::new(settings, &c);
+        solver.step(&mut c, &[]);
+        // Δλ = -C / (w + α̃) with C = 0.5, w = 2, α̃ = 1 / (100 * 0.01) = 1: each end moves 1/6.
+        let gap = c.pos[1].x - c.pos[0].x;
+        assert!((gap - (1.5 - 2.0 / 6.0)).abs() < 1e-12, "gap {gap}");
+        assert!((c.vel[0].x - (1.0 / 6.0) / 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn contact_projection_puts_points_on_the_surface() {
+        let cap = Capsule::new(DVec3::new(0.0, 0.0, -1.0), DVec3::new(0.0, 0.0, 1.0), 0.5);
+        let mut c = Cloth::new();
+        c.add_point(DVec3::new(0.0, 0.45, 0.0), 0.01);
+        let settings = SimSettings { integrator: Integrator::Xpbd, dt: 1e-3, ..SimSettings::default() };
+        let mut solver = Solver::new(settings, &c);
+        solver.step(&mut c, &[cap]);
+        let (sd, n, _, _) = cap.signed_distance(c.pos[0]);
+        assert!(sd >= 0.0 && sd < 1e-8, "sd {sd}");
+        assert!((n - DVec3::Y).length() < 1e-9);
+    }
+}
