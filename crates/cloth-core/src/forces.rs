@@ -120,6 +120,36 @@ pub(crate) fn set_external_forces(
     }
 }
 
+/// The total force on every point of `cloth` (N) at time `t` (s) and its current state, with
+/// `capsules` where they are: everything [`crate::Solver`] integrates (external, springs,
+/// contact). Allocates its result; for diagnostics and tests, not for the stepping loop.
+/// Entries of pinned and attached points hold the force the model would apply to them.
+pub fn total_forces(
+    cloth: &Cloth,
+    settings: &SimSettings,
+    capsules: &[crate::capsule::Capsule],
+    t: f64,
+) -> Vec<DVec3> {
+    let mut out = vec![DVec3::ZERO; cloth.len()];
+    let springs = SpringSet::new(cloth);
+    set_external_forces(settings, &cloth.mass, &cloth.vel, t, &mut out);
+    add_spring_forces(&springs, &cloth.pos, &cloth.vel, &mut out);
+    // Contact on every point regardless of state: pretend all are free for the report.
+    let free = vec![crate::cloth::PointState::Free; cloth.len()];
+    crate::contact::add_contact_forces(
+        &settings.contact,
+        settings.dt,
+        capsules,
+        0.0,
+        &cloth.pos,
+        &cloth.vel,
+        &cloth.mass,
+        &free,
+        &mut out,
+    );
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
