@@ -1,0 +1,96 @@
+//! Older project formats, frozen as they were written, and their migration to the current one.
+//!
+//! Version 1 (the first release) was a flat record with lengths in centimetres, the step as a
+//! name, a fixed 60 Hz frame with a substep count, and no wind or contact settings. Version 2
+//! nests the parts under their owning crates' types, stores every length in metres and the
+//! substep in seconds, and adds wind and contact.
+
+use crate::document::{AvatarChoice, Project};
+use cloth_core::Integrator;
+use serde::Deserialize;
+
+/// A version-1 project file, exactly as it was written (frozen: never change this struct).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(rename = "Project")]
+pub struct ProjectV1 {
+    /// Always 1.
+    pub format_version: u32,
+    /// Name for people.
+    pub name: String,
+    /// Name of the avatar preset the measurements started from.
+    pub avatar_preset: String,
+    /// Standing height, cm.
+    pub height_cm: f64,
+    /// Waist circumference, cm.
+    pub waist_cm: f64,
+    /// Hip circumference, cm.
+    pub hip_cm: f64,
+    /// Finished skirt length from the waist, cm.
+    pub skirt_length_cm: f64,
+    /// Hem width ÷ waist.
+    pub fullness: f64,
+    /// Fabric preset name.
+    pub fabric: String,
+    /// Hula step name (`kaholo`, `kao`, `hela`, `uwehe`, `ami`).
+    pub step: String,
+    /// Tempo, beats per minute.
+    pub tempo_bpm: f64,
+    /// Integrator name (`euler`, `fb-euler`, `rk4`).
+    pub integrator: String,
+    /// Substeps per 60 Hz frame.
+    pub substeps_per_frame: u32,
+    /// Cloth point spacing, cm.
+    pub mesh_spacing_cm: f64,
+    /// Imported print image, relative to the project file (optional).
+    #[serde(default)]
+    pub print_image: Option<String>,
+}
+
+/// Centimetres to metres.
+fn cm(v: f64) -> f64 {
+    v / 100.0
+}
+
+/// Migrates a version-1 project: lengths cm → m, the substep count of a 60 Hz frame → a substep
+/// in seconds, default wind and contact (v1 had none). Fails on names v1 never allowed.
+pub fn v1_to_v2(old: ProjectV1) -> Result<Project, String> {
+    let mut p = Project { name: old.name.clone(), ..Project::default() };
+
+    let integrator: Integrator =
+        old.integrator.parse().map_err(|e| format!("integrator: {e}"))?;
+    if old.substeps_per_frame == 0 {
+        return Err("substeps_per_frame must be at least 1".into());
+    }
+    p.simulation.frame_rate_hz = 60.0;
+    p.simulation.solver.integrator = integrator;
+    p.simulation.solver.dt = 1.0 / (60.0 * old.substeps_per_frame as f64);
+    p.simulation.particle_spacing_m = cm(old.mesh_spacing_cm);
+
+    set_avatar(&mut p.avatar, &old)?;
+    set_costume(&mut p, &old)?;
+    set_motion(&mut p, &old)?;
+    Ok(p)
+}
+
+fn set_avatar(avatar: &mut AvatarChoice, old: &ProjectV1) -> Result<(), String> {
+    let mut m = crate::interim::MeasurementPreset::default().measurements();
+    m.height_m = cm(old.height_cm);
+    m.waist_m = cm(old.waist_cm);
+    m.hip_m = cm(old.hip_cm);
+    *avatar = AvatarChoice::Parametric { preset: old.avatar_preset.clone(), measurements: m };
+    Ok(())
+}
+
+fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
+    p.costume.design.length_m = cm(old.skirt_length_cm);
+    p.costume.design.fullness = old.fullness;
+    p.costume.fabric.preset = old.fabric.clone();
+    p.costume.print.image = old.print_image.as_ref().map(Into::into);
+    Ok(())
+}
+
+fn set_motion(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
+    p.motion.dance.step = old.step.clone();
+    p.motion.dance.tempo_bpm = old.tempo_bpm;
+    Ok(())
+}

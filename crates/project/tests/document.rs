@@ -1,0 +1,169 @@
+//! The project file: round trip, migration of every fixture, refusal of broken and newer files,
+//! atomic saving.
+
+use project::{FORMAT_VERSION, Project, ProjectError, file::temp_path_for};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+fn fixtures_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures")
+}
+
+/// A fresh empty folder under the target dir for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("project-doc-{name}"));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn edited_project() -> Project {
+    let mut p = Project::default();
+    p.name = "Edited \"quotes\" and ʻokina".to_string();
+    p.simulation.solver.dt = 1.0 / 3000.0;
+    p.simulation.solver.wind.amplitude = 0.003;
+    p.simulation.solver.contact.friction = 0.4;
+    p.simulation.particle_spacing_m = 0.025;
+    p.motion.speed = 0.5;
+    p.motion.looping = false;
+    p
+}
+
+#[test]
+fn default_round_trips_through_a_file() {
+    let dir = scratch("roundtrip");
+    for p in [Project::default(), edited_project()] {
+        let path = dir.join("p.ron");
+        p.save(&path).unwrap();
+        let back = Project::load(&path).unwrap();
+        assert_eq!(back, p);
+        // saving again gives the same bytes (stable, diff-friendly output)
+        let text1 = fs::read_to_string(&path).unwrap();
+        back.save(&path).unwrap();
+        assert_eq!(fs::read_to_string(&path).unwrap(), text1);
+        assert!(!temp_path_for(&path).exists(), "the temporary file is gone after saving");
+    }
+}
+
+#[test]
+fn saved_text_is_human_readable_one_field_per_line() {
+    let text = Project::default().to_ron_string().unwrap();
+    assert!(text.contains(&format!("format_version: {FORMAT_VERSION},")), "{text}");
+    assert!(text.lines().count() > 20, "pretty printed over many lines:\n{text}");
+    assert!(text.lines().any(|l| l.trim_start().starts_with("integrator: ")), "{text}");
+    assert!(text.lines().any(|l| l.trim_start().starts_with("particle_spacing_m: ")), "{text}");
+}
+
+#[test]
+fn every_fixture_loads_and_migrates_to_the_current_version() {
+    let mut n = 0;
+    for entry in fs::read_dir(fixtures_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let p = Project::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_eq!(p.format_version, FORMAT_VERSION);
+            p.validate().unwrap();
+            // a migrated project saves as the current version and loads back equal
+            let text = p.to_ron_string().unwrap();
+            assert_eq!(Project::from_ron_str(&text, "resaved").unwrap(), p);
+            n += 1;
+        }
+    }
+    assert!(n >= 2, "expected at least two fixtures, found {n}");
+}
+
+#[test]
+fn v1_lengths_are_converted_from_centimetres() {
+    let p = Project::load(&fixtures_dir().join("v1-with-image.ron")).unwrap();
+    assert_eq!(p.name, "Tapa border");
+    assert!((p.simulation.particle_spacing_m - 0.03).abs() < 1e-12);
+    assert_eq!(p.simulation.solver.integrator, cloth_core::Integrator::Rk4);
+    assert!((p.simulation.solver.dt - 1.0 / 1200.0).abs() < 1e-15);
+    assert_eq!(p.simulation.substeps_per_frame(), 20);
+    let v1 = Project::load(&fixtures_dir().join("v1-default.ron")).unwrap();
+    assert_eq!(v1.simulation.solver.wind, Project::default().simulation.solver.wind);
+}
+
+#[test]
+fn broken_files_name_line_and_column() {
+    let good = Project::default().to_ron_string().unwrap();
+    // cut the file in the middle
+    let cut = &good[..good.len() / 2];
+    match Project::from_ron_str(cut, "cut.ron") {
+        Err(ProjectError::Parse { origin, line, .. }) => {
+            assert_eq!(origin, "cut.ron");
+            assert!(line > 1);
+        }
+        other => panic!("expected a parse error, got {other:?}"),
+    }
+    // a mistyped value on a known line
+    let bad = good.replace("frame_rate_hz: 60.0", "frame_rate_hz: \"sixty\"");
+    assert_ne!(bad, good);
+    let line_of = bad.lines().position(|l| l.contains("\"sixty\"")).unwrap() + 1;
+    match Project::from_ron_str(&bad, "typo.ron") {
+        Err(e @ ProjectError::Parse { .. }) => {
+            let ProjectError::Parse { line, .. } = e else { unreachable!() };
+            assert_eq!(line, line_of, "{e}");
+            assert!(e.to_string().starts_with(&format!("typo.ron:{line_of}:")), "{e}");
+        }
+        other => panic!("expected a parse error, got {other:?}"),
+    }
+    // no version at all
+    assert!(matches!(
+        Project::from_ron_str("(name: \"x\")", "nov.ron"),
+        Err(ProjectError::Parse { .. })
+    ));
+    // an out-of-range value
+    let neg = good.replace("frame_rate_hz: 60.0", "frame_rate_hz: -1.0");
+    let e = Project::from_ron_str(&neg, "neg.ron").unwrap_err();
+    assert!(matches!(e, ProjectError::Invalid { .. }) && e.to_string().contains("frame_rate_hz"), "{e}");
+}
+
+#[test]
+fn newer_versions_are_refused() {
+    let text = Project::default()
+        .to_ron_string()
+        .unwrap()
+        .replace(&format!("format_version: {FORMAT_VERSION}"), "format_version: 99");
+    let e = Project::from_ron_str(&text, "future.ron").unwrap_err();
+    assert!(matches!(e, ProjectError::NewerVersion { found: 99, supported: FORMAT_VERSION, .. }));
+    assert!(e.to_string().contains("newer"), "{e}");
+}
+
+#[test]
+fn a_failed_load_leaves_the_open_project_and_the_file_untouched() {
+    let dir = scratch("untouched");
+    let open = edited_project();
+    let before = open.clone();
+    let path = dir.join("broken.ron");
+    fs::write(&path, "(format_version: 2, name: ").unwrap();
+    let mut current = open;
+    match Project::load(&path) {
+        Ok(p) => current = p,
+        Err(e) => assert!(matches!(e, ProjectError::Parse { .. })),
+    }
+    assert_eq!(current, before);
+    assert_eq!(fs::read_to_string(&path).unwrap(), "(format_version: 2, name: ");
+    assert!(matches!(Project::load(&dir.join("missing.ron")), Err(ProjectError::Read { .. })));
+}
+
+#[test]
+fn a_failed_save_leaves_the_old_file() {
+    let dir = scratch("atomic");
+    let path = dir.join("p.ron");
+    Project::default().save(&path).unwrap();
+    let old = fs::read_to_string(&path).unwrap();
+    // a directory where the temporary file would go makes the write fail
+    fs::create_dir(temp_path_for(&path)).unwrap();
+    let e = edited_project().save(&path).unwrap_err();
+    assert!(matches!(e, ProjectError::Write { .. }), "{e}");
+    assert_eq!(fs::read_to_string(&path).unwrap(), old);
+    assert_eq!(Project::load(&path).unwrap(), Project::default());
+}
+
+#[test]
+fn struct_names_in_a_hand_written_file_are_accepted() {
+    let text = Project::default().to_ron_string().unwrap();
+    let named = format!("Project{}", text.trim_start());
+    assert_eq!(Project::from_ron_str(&named, "named.ron").unwrap(), Project::default());
+}
