@@ -109,7 +109,7 @@ impl ImplicitState {
             sp_u: vec![DVec3::ZERO; springs],
             sp_p: vec![0.0; springs],
             sp_q: vec![0.0; springs],
-            contacts: Vec::with_capacity(points),
+            contacts: Vec::with_capacity(2 * points),
             last_iterations: 0,
         }
     }

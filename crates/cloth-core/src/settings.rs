@@ -108,16 +108,38 @@ impl Default for ImplicitSettings {
     }
 }
 
-/// Settings of the XPBD solver.
+/// Settings of the XPBD solver (small steps: many substeps, few iterations each).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct XpbdSettings {
     /// Constraint iterations per substep (small-steps XPBD uses one).
     pub iterations: u32,
+    /// Longest XPBD substep, s: a solver step of `SimSettings::dt` is split into
+    /// `ceil(dt / max_substep)` equal substeps (Macklin et al. 2019 split each frame the same
+    /// way). With `dt <= max_substep` every step is one substep. The default, 1/600 s (10
+    /// substeps per 60 Hz frame), keeps a 1 m sheet within a few per cent of its exact stretch.
+    #[serde(default = "default_max_substep")]
+    pub max_substep: f64,
+}
+
+fn default_max_substep() -> f64 {
+    1.0 / 600.0
+}
+
+impl XpbdSettings {
+    /// Number of XPBD substeps in one solver step of `dt` seconds (at least 1).
+    pub fn substeps(&self, dt: f64) -> u32 {
+        if self.max_substep > 0.0 && dt > self.max_substep {
+            // a tiny relative slack so that dt = n * max_substep gives exactly n
+            ((dt / self.max_substep) * (1.0 - 1e-12)).ceil().max(1.0) as u32
+        } else {
+            1
+        }
+    }
 }
 
 impl Default for XpbdSettings {
     fn default() -> Self {
-        Self { iterations: 1 }
+        Self { iterations: 1, max_substep: default_max_substep() }
     }
 }
 

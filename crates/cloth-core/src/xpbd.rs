@@ -2,11 +2,17 @@
 //! et al. 2019, "Small Steps in Physics Simulation"): many substeps, one constraint iteration
 //! each ([`crate::XpbdSettings::iterations`], default 1).
 //!
+//! A solver step of `Δt` ([`crate::SimSettings::dt`]) is split into
+//! `n = ceil(Δt / max_substep)` substeps of `h = Δt / n` ([`crate::XpbdSettings::max_substep`],
+//! default 1/600 s), as the small-steps paper splits a frame: with `Δt` = 1/60 s one step is 10
+//! substeps. For `Δt <= max_substep` one step is one substep, the raw method.
+//!
 //! ## One substep of `h = Δt`
 //! 1. **Predict.** Pinned points stay, attached points go to their target at the end of the
-//!    substep. A free point gets `v += h (g + f_wind / m)` (wind at the substep start), then the
-//!    air damping `−ρ v` exactly, `v *= exp(−h ρ / m)` (stable for any ρ and h), and
-//!    `x* = x + h v`; the start position is kept as `x_prev`.
+//!    substep. A free point's velocity first decays by the air damping `−ρ v` exactly,
+//!    `v *= exp(−h ρ / m)` (stable for any ρ and h), then gets `v += h (g + f_wind / m)` (wind at
+//!    the substep start; in this order a point at rest feels the full gravity, so static
+//!    equilibria are exact), and `x* = x + h v`; the start position is kept as `x_prev`.
 //! 2. **Springs** (Gauss-Seidel in the solver's spring order). Each spring is the distance
 //!    constraint `C = |x_a − x_b| − L` with compliance `α = 1/k` (m/N), so that the same fabric
 //!    constants mean the same stiffness as for the force-based integrators, at any Δt or
@@ -94,15 +100,36 @@ impl XpbdState {
     }
 }
 
-/// One XPBD substep of `solver.settings.dt` (dispatched from [`Solver::step`]).
+/// One solver step of `solver.settings.dt` (dispatched from [`Solver::step`]): `n` XPBD
+/// substeps of `dt / n`, `n` from [`crate::XpbdSettings::substeps`].
 pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule]) {
-    let tau = solver.tau();
-    let t = solver.time;
+    let tau0 = solver.tau();
+    let t0 = solver.time;
     let Solver { settings, springs, xpbd, last_penetration, .. } = solver;
     xpbd.fit(cloth.len(), springs.springs.len());
-    let h = settings.dt;
+    let n = settings.xpbd.substeps(settings.dt);
+    let h = settings.dt / n as f64;
+    for k in 0..n {
+        let off = k as f64 * h;
+        *last_penetration = substep(xpbd, settings, springs, cloth, capsules, h, t0 + off, tau0 + off);
+    }
+}
+
+/// One XPBD substep of `h` seconds starting at time `t`, `tau` after the frame start; returns
+/// the deepest penetration left, m.
+#[allow(clippy::too_many_arguments)]
+fn substep(
+    xpbd: &mut XpbdState,
+    settings: &SimSettings,
+    springs: &SpringSet,
+    cloth: &mut Cloth,
+    capsules: &[Capsule],
+    h: f64,
+    t: f64,
+    tau: f64,
+) -> f64 {
     drive_kinematic(cloth, tau);
-    predict(xpbd, settings, cloth, t);
+    predict(xpbd, settings, cloth, t, h);
     drive_kinematic(cloth, tau + h);
 
     let iterations = settings.xpbd.iterations.max(1);
@@ -116,9 +143,8 @@ pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule])
         } else {
             project_springs(springs, &xpbd.inv_mass, &xpbd.prev, &mut xpbd.lambda, &mut cloth.pos, h);
         }
-        residual = project_contacts(xpbd, settings, capsules, tau + h, cloth);
+        residual = project_contacts(xpbd, settings, capsules, tau + h, h, cloth);
     }
-    *last_penetration = residual;
 
     let inv_h = 1.0 / h;
     let Cloth { pos, vel, state, .. } = cloth;
@@ -127,11 +153,11 @@ pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule])
             vel[i] = (pos[i] - xpbd.prev[i]) * inv_h;
         }
     }
+    residual
 }
 
 /// Step 1: explicit external velocity update, exact air damping, predicted positions.
-fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64) {
-    let h = settings.dt;
+fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64, h: f64) {
     let g = settings.gravity;
     let wind = if settings.wind.amplitude != 0.0 {
         wind_force(settings.wind.amplitude, t)
@@ -148,10 +174,11 @@ fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64
         }
         let w = 1.0 / mass[i];
         st.inv_mass[i] = w;
-        let mut v = vel[i] + (g + wind * w) * h;
+        let mut v = vel[i];
         if rho != 0.0 {
             v *= (-h * rho * w).exp();
         }
+        v += (g + wind * w) * h;
         vel[i] = v;
         pos[i] += v * h;
     }
@@ -258,12 +285,12 @@ fn project_contacts(
     settings: &SimSettings,
     capsules: &[Capsule],
     tau_end: f64,
+    h: f64,
     cloth: &mut Cloth,
 ) -> f64 {
     if capsules.is_empty() || cloth.is_empty() {
         return 0.0;
     }
-    let h = settings.dt;
     let mu = settings.contact.friction;
     let margin = settings.contact.margin;
     let moved = |cap: &Capsule| {
@@ -335,6 +362,7 @@ mod tests {
             integrator: Integrator::Xpbd,
             dt: 0.1,
             gravity: DVec3::ZERO,
+            xpbd: crate::settings::XpbdSettings { iterations: 1, max_substep: 1.0 },
             ..SimSettings::default()
         };
         let mut solver = Solver::new(settings, &c);
@@ -343,6 +371,16 @@ mod tests {
         let gap = c.pos[1].x - c.pos[0].x;
         assert!((gap - (1.5 - 2.0 / 6.0)).abs() < 1e-12, "gap {gap}");
         assert!((c.vel[0].x - (1.0 / 6.0) / 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_frame_step_is_split_into_substeps() {
+        let x = crate::settings::XpbdSettings::default();
+        assert_eq!(x.substeps(1.0 / 60.0), 10);
+        assert_eq!(x.substeps(1.0 / 600.0), 1);
+        assert_eq!(x.substeps(1e-4), 1);
+        assert_eq!(x.substeps(1.0 / 100.0), 6);
+        assert_eq!(x.substeps(0.0105), 7);
     }
 
     #[test]
