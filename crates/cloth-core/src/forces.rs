@@ -71,9 +71,10 @@ pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], o
         let len2 = d.length_squared();
         if len2 > 0.0 {
             let len = len2.sqrt();
-            let u = d / len;
-            let rel = (vel[b] - vel[a]).dot(u);
-            let f = u * (s.stiffness * (len - s.rest_length) + s.damping * rel);
+            let inv = 1.0 / len;
+            // u = d / len; force = u (k (len - L) + c (Δv·u)) = d (k (1 - L/len) + c (Δv·d)/len²)
+            let rel = (vel[b] - vel[a]).dot(d) * inv * inv;
+            let f = d * (s.stiffness * (1.0 - s.rest_length * inv) + s.damping * rel);
             out[a] += f;
             out[b] -= f;
         }
