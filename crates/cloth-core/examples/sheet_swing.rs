@@ -20,8 +20,7 @@ struct Args {
     wind: bool,
 }
 
-const USAGE: &str =
-    "usage: sheet_swing [--integrator euler|fb-euler|rk4|implicit-euler|xpbd] [--dt SECONDS] [--seconds SECONDS] [--wind]";
+const USAGE: &str = "usage: sheet_swing [--integrator euler|fb-euler|rk4|implicit-euler|xpbd] [--dt SECONDS] [--seconds SECONDS] [--wind]";
 
 fn parse_positive(flag: &str, value: Option<String>, allow_zero: bool) -> Result<f64, String> {
     let value = value.ok_or_else(|| format!("{flag} needs a value"))?;
@@ -33,9 +32,15 @@ fn parse_positive(flag: &str, value: Option<String>, allow_zero: bool) -> Result
     Ok(x)
 }
 
-fn parse_args() -> Result<Args, String> {
+/// What the command line asks for: run with these arguments, or print the usage.
+enum Command {
+    Run(Args),
+    Help,
+}
+
+fn parse_args(cli: impl IntoIterator<Item = String>) -> Result<Command, String> {
     let mut args = Args { integrator: Integrator::Rk4, dt: 1e-4, seconds: 1.0, wind: false };
-    let mut it = std::env::args().skip(1);
+    let mut it = cli.into_iter();
     while let Some(flag) = it.next() {
         match flag.as_str() {
             "--integrator" => {
@@ -45,14 +50,11 @@ fn parse_args() -> Result<Args, String> {
             "--dt" => args.dt = parse_positive("--dt", it.next(), false)?,
             "--seconds" => args.seconds = parse_positive("--seconds", it.next(), true)?,
             "--wind" => args.wind = true,
-            "-h" | "--help" => {
-                println!("{USAGE}");
-                std::process::exit(0);
-            }
+            "-h" | "--help" => return Ok(Command::Help),
             other => return Err(format!("unknown flag '{other}'")),
         }
     }
-    Ok(args)
+    Ok(Command::Run(args))
 }
 
 /// Writes `index,x,y,z` rows to stdout; f64 `Display` is the shortest form that round-trips.
@@ -66,14 +68,19 @@ fn write_csv(pos: &[glam::DVec3]) -> std::io::Result<()> {
 }
 
 fn main() -> ExitCode {
-    let args = match parse_args() {
-        Ok(a) => a,
+    let args = match parse_args(std::env::args().skip(1)) {
+        Ok(Command::Run(a)) => a,
+        Ok(Command::Help) => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
         Err(e) => {
             eprintln!("error: {e}\n{USAGE}");
             return ExitCode::from(2);
         }
     };
-    let (mut cloth, mut settings) = if args.wind { scenes::sheet_wind() } else { scenes::sheet_swing() };
+    let (mut cloth, mut settings) =
+        if args.wind { scenes::sheet_wind() } else { scenes::sheet_swing() };
     settings.integrator = args.integrator;
     settings.dt = args.dt;
     let mut solver = Solver::new(settings, &cloth);
@@ -90,5 +97,41 @@ fn main() -> ExitCode {
             eprintln!("error: writing the output: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<Command, String> {
+        parse_args(args.iter().map(|s| s.to_string()))
+    }
+
+    #[test]
+    fn flags_are_parsed() {
+        let Ok(Command::Run(a)) =
+            parse(&["--integrator", "fb-euler", "--dt", "0.001", "--seconds", "2"])
+        else {
+            panic!("should parse");
+        };
+        assert_eq!(
+            (a.integrator, a.dt, a.seconds, a.wind),
+            (Integrator::FbEuler, 0.001, 2.0, false)
+        );
+        let Ok(Command::Run(a)) = parse(&[]) else { panic!("defaults") };
+        assert_eq!((a.integrator, a.dt, a.seconds), (Integrator::Rk4, 1e-4, 1.0));
+        assert!(matches!(parse(&["--help"]), Ok(Command::Help)));
+    }
+
+    #[test]
+    fn bad_values_are_clear_errors() {
+        let e = parse(&["--integrator", "verlet"]).err().unwrap();
+        assert!(e.contains("verlet") && e.contains("rk4"), "{e}");
+        assert!(parse(&["--dt", "0"]).err().unwrap().contains("> 0"));
+        assert!(parse(&["--dt", "abc"]).err().unwrap().contains("not a number"));
+        assert!(parse(&["--seconds", "-1"]).is_err());
+        assert!(parse(&["--dt"]).err().unwrap().contains("needs a value"));
+        assert!(parse(&["--frobnicate"]).err().unwrap().contains("unknown flag"));
     }
 }

@@ -70,6 +70,59 @@ pub struct GridSprings {
     pub bending: SpringParams,
 }
 
+/// What [`Cloth::validate`] found wrong.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ClothError {
+    /// A per-point (or per-spring) array has the wrong length.
+    ArrayLength {
+        /// Field name.
+        array: &'static str,
+        /// Its length.
+        len: usize,
+        /// The length it should have.
+        points: usize,
+    },
+    /// A mass that is not finite and positive, kg.
+    BadMass {
+        /// Point index.
+        point: usize,
+        /// Its mass, kg.
+        mass: f64,
+    },
+    /// A position or velocity that is NaN or infinite.
+    NotFinite {
+        /// Point index.
+        point: usize,
+    },
+    /// A spring with an out-of-range index, equal ends, or a negative or non-finite constant.
+    BadSpring {
+        /// Spring index.
+        spring: usize,
+    },
+}
+
+impl std::fmt::Display for ClothError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::ArrayLength { array, len, points } => {
+                write!(f, "cloth array {array} has {len} entries, expected {points}")
+            }
+            Self::BadMass { point, mass } => {
+                write!(f, "point {point} has mass {mass} kg (must be > 0)")
+            }
+            Self::NotFinite { point } => {
+                write!(f, "point {point} has a non-finite position or velocity")
+            }
+            Self::BadSpring { spring } => write!(
+                f,
+                "spring {spring} joins missing or equal points, or has a negative or non-finite constant"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ClothError {}
+
 /// A cloth: mass points (structure of arrays) and springs.
 ///
 /// All arrays indexed by point have the same length, [`Cloth::len`].
@@ -166,6 +219,48 @@ impl Cloth {
         let i = i as usize;
         self.target_pos[i] = pos;
         self.target_vel[i] = vel;
+    }
+
+    /// Checks the cloth is consistent: every per-point array has [`Cloth::len`] entries, every
+    /// mass is finite and > 0, positions and velocities are finite, and every spring joins two
+    /// distinct existing points with finite, non-negative rest length and constants.
+    pub fn validate(&self) -> Result<(), ClothError> {
+        let n = self.len();
+        for (name, len) in [
+            ("vel", self.vel.len()),
+            ("mass", self.mass.len()),
+            ("state", self.state.len()),
+            ("target_pos", self.target_pos.len()),
+            ("target_vel", self.target_vel.len()),
+        ] {
+            if len != n {
+                return Err(ClothError::ArrayLength { array: name, len, points: n });
+            }
+        }
+        if self.spring_kinds.len() != self.springs.len() {
+            return Err(ClothError::ArrayLength {
+                array: "spring_kinds",
+                len: self.spring_kinds.len(),
+                points: self.springs.len(),
+            });
+        }
+        for i in 0..n {
+            if !(self.mass[i].is_finite() && self.mass[i] > 0.0) {
+                return Err(ClothError::BadMass { point: i, mass: self.mass[i] });
+            }
+            if !(self.pos[i].is_finite() && self.vel[i].is_finite()) {
+                return Err(ClothError::NotFinite { point: i });
+            }
+        }
+        for (k, s) in self.springs.iter().enumerate() {
+            let ok_index = (s.a as usize) < n && (s.b as usize) < n && s.a != s.b;
+            let ok_values =
+                [s.rest_length, s.stiffness, s.damping].iter().all(|v| v.is_finite() && *v >= 0.0);
+            if !(ok_index && ok_values) {
+                return Err(ClothError::BadSpring { spring: k });
+            }
+        }
+        Ok(())
     }
 
     /// Total mass, kg.
@@ -285,6 +380,20 @@ mod tests {
         assert_eq!(c.spring_count(SpringKind::Shear), 2 * 16 * 16);
         assert_eq!(c.spring_count(SpringKind::Bending), 2 * 15 * 17);
         assert!((c.springs[0].rest_length - 1.0 / 16.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn validate_finds_inconsistencies() {
+        let mut c = Cloth::grid(3, 3, DVec3::ZERO, DVec3::X, DVec3::Z, 1.0, springs());
+        assert_eq!(c.validate(), Ok(()));
+        c.mass[4] = 0.0;
+        assert_eq!(c.validate(), Err(ClothError::BadMass { point: 4, mass: 0.0 }));
+        c.mass[4] = 1.0;
+        c.springs[2].b = 99;
+        assert_eq!(c.validate(), Err(ClothError::BadSpring { spring: 2 }));
+        c.springs[2].b = 1;
+        c.vel.pop();
+        assert!(c.validate().unwrap_err().to_string().contains("vel"));
     }
 
     #[test]

@@ -100,15 +100,19 @@ pub(crate) fn add_contact_forces(
 mod tests {
     use super::*;
 
-    fn one(
-        contact: &ContactSettings,
-        cap: Capsule,
-        x: DVec3,
-        v: DVec3,
-        m: f64,
-    ) -> (DVec3, f64) {
+    fn one(contact: &ContactSettings, cap: Capsule, x: DVec3, v: DVec3, m: f64) -> (DVec3, f64) {
         let mut out = [DVec3::ZERO];
-        let d = add_contact_forces(contact, 0.01, &[cap], 0.0, &[x], &[v], &[m], &[PointState::Free], &mut out);
+        let d = add_contact_forces(
+            contact,
+            0.01,
+            &[cap],
+            0.0,
+            &[x],
+            &[v],
+            &[m],
+            &[PointState::Free],
+            &mut out,
+        );
         (out[0], d)
     }
 
@@ -142,12 +146,32 @@ mod tests {
         cap.vel_b = DVec3::X;
         let c0 = ContactSettings { margin: 0.0, ..c };
         let mut out = [DVec3::ZERO];
-        let d = add_contact_forces(&c0, 0.01, &[cap], 0.6, &[DVec3::new(1.0, 0.5, 0.0)], &[DVec3::ZERO], &[1.0], &[PointState::Free], &mut out);
+        let d = add_contact_forces(
+            &c0,
+            0.01,
+            &[cap],
+            0.6,
+            &[DVec3::new(1.0, 0.5, 0.0)],
+            &[DVec3::ZERO],
+            &[1.0],
+            &[PointState::Free],
+            &mut out,
+        );
         assert!((d - 0.1).abs() < 1e-12);
         // relative normal velocity -1 m/s (the surface comes at the point): damping applies
         let cd = ContactSettings { damping: 3.0, ..c0 };
         let mut out = [DVec3::ZERO];
-        add_contact_forces(&cd, 0.01, &[cap], 0.6, &[DVec3::new(1.0, 0.5, 0.0)], &[DVec3::ZERO], &[1.0], &[PointState::Free], &mut out);
+        add_contact_forces(
+            &cd,
+            0.01,
+            &[cap],
+            0.6,
+            &[DVec3::new(1.0, 0.5, 0.0)],
+            &[DVec3::ZERO],
+            &[1.0],
+            &[PointState::Free],
+            &mut out,
+        );
         assert!((out[0].x - 13.0).abs() < 1e-9);
     }
 
@@ -169,7 +193,17 @@ mod tests {
         let cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
         let c = ContactSettings::default();
         let mut out = [DVec3::ZERO];
-        add_contact_forces(&c, 0.01, &[cap], 0.0, &[DVec3::new(0.1, 0.5, 0.0)], &[DVec3::ZERO], &[1.0], &[PointState::Pinned], &mut out);
+        add_contact_forces(
+            &c,
+            0.01,
+            &[cap],
+            0.0,
+            &[DVec3::new(0.1, 0.5, 0.0)],
+            &[DVec3::ZERO],
+            &[1.0],
+            &[PointState::Pinned],
+            &mut out,
+        );
         assert_eq!(out[0], DVec3::ZERO);
     }
 }

@@ -60,7 +60,8 @@ pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], o
         let d = pos[b] - pos[a];
         let len2 = d.length_squared();
         // k (|d| - L) d/|d| = k (1 - L/|d|) d
-        let scale = if len2 > 0.0 { s.stiffness * (1.0 - s.rest_length / len2.sqrt()) } else { 0.0 };
+        let scale =
+            if len2 > 0.0 { s.stiffness * (1.0 - s.rest_length / len2.sqrt()) } else { 0.0 };
         let f = d * scale;
         out[a] += f;
         out[b] -= f;

@@ -61,10 +61,10 @@ pub mod solver;
 mod xpbd;
 
 pub use capsule::{Capsule, CapsuleContact, CapsulePart};
-pub use cloth::{Cloth, GridSprings, PointState, Spring, SpringKind, SpringParams};
+pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, SpringParams};
 pub use diagnostics::{Energy, all_finite, energy, max_penetration, max_stretch_ratio};
 pub use settings::{
-    ContactSettings, ImplicitSettings, Integrator, SimSettings, UnknownIntegrator, WindSettings,
+    ContactSettings, ImplicitSettings, Integrator, InvalidSettings, SimSettings, UnknownIntegrator, WindSettings,
     XpbdSettings,
 };
 pub use solver::{Solver, StepReport};

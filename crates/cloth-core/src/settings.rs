@@ -179,6 +179,68 @@ impl Default for SimSettings {
     }
 }
 
+/// A setting out of its range, found by [`SimSettings::validate`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct InvalidSettings {
+    /// The setting, as a field path (`dt`, `contact.stiffness`, ...).
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// What it must be.
+    pub expected: &'static str,
+}
+
+impl fmt::Display for InvalidSettings {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "invalid simulation setting {} = {}: must be {}",
+            self.field, self.value, self.expected
+        )
+    }
+}
+
+impl std::error::Error for InvalidSettings {}
+
+impl SimSettings {
+    /// Checks every number is in range: `dt` finite and > 0; gravity finite; air damping, wind
+    /// amplitude, contact stiffness, damping, friction and margin finite and >= 0 (wind may be
+    /// negative: it only flips the direction); CG tolerance finite and > 0.
+    pub fn validate(&self) -> Result<(), InvalidSettings> {
+        let bad = |field, value, expected| Err(InvalidSettings { field, value, expected });
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad("dt", self.dt, "finite and > 0 s");
+        }
+        for (field, v) in [
+            ("gravity.x", self.gravity.x),
+            ("gravity.y", self.gravity.y),
+            ("gravity.z", self.gravity.z),
+        ] {
+            if !v.is_finite() {
+                return bad(field, v, "finite");
+            }
+        }
+        if !self.wind.amplitude.is_finite() {
+            return bad("wind.amplitude", self.wind.amplitude, "finite");
+        }
+        for (field, v) in [
+            ("air_damping", self.air_damping),
+            ("contact.stiffness", self.contact.stiffness),
+            ("contact.damping", self.contact.damping),
+            ("contact.friction", self.contact.friction),
+            ("contact.margin", self.contact.margin),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, v, "finite and >= 0");
+            }
+        }
+        if !(self.implicit.cg_tolerance.is_finite() && self.implicit.cg_tolerance > 0.0) {
+            return bad("implicit.cg_tolerance", self.implicit.cg_tolerance, "finite and > 0");
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,5 +252,18 @@ mod tests {
         }
         let e = "verlet".parse::<Integrator>().unwrap_err();
         assert!(e.to_string().contains("verlet") && e.to_string().contains("fb-euler"));
+    }
+
+    #[test]
+    fn validate_rejects_out_of_range_numbers() {
+        assert_eq!(SimSettings::default().validate(), Ok(()));
+        let e = SimSettings { dt: 0.0, ..SimSettings::default() }.validate().unwrap_err();
+        assert_eq!(e.field, "dt");
+        assert!(e.to_string().contains("dt = 0"));
+        let mut s = SimSettings::default();
+        s.contact.friction = -0.1;
+        assert_eq!(s.validate().unwrap_err().field, "contact.friction");
+        let s = SimSettings { air_damping: f64::NAN, ..SimSettings::default() };
+        assert_eq!(s.validate().unwrap_err().field, "air_damping");
     }
 }

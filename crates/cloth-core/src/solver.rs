@@ -10,7 +10,9 @@
 //! start of the frame and moves them linearly over it: capsule end points by their velocities
 //! ([`Capsule::advanced`]), attached points to `target_pos + target_vel τ`, τ measured from the
 //! start of the advance (the *frame start*). [`Solver::step`] alone measures τ from the last frame
-//! start (the start of the last `advance`, or the last [`Solver::set_time`]).
+//! start (the start of the last `advance`, the last [`Solver::set_time`] or
+//! [`Solver::begin_frame`]): a caller that steps by hand and passes fresh capsules every substep
+//! calls `begin_frame` before each step, so they are not moved twice.
 //!
 //! No step allocates: every buffer is sized in [`Solver::new`].
 
@@ -109,6 +111,12 @@ impl Solver {
         self.frame_start = t;
     }
 
+    /// Makes the current time the frame start: the capsules and attached targets passed to the
+    /// following [`Solver::step`] calls are taken as given now.
+    pub fn begin_frame(&mut self) {
+        self.frame_start = self.time;
+    }
+
     /// One substep of `settings.dt` with the chosen integrator. `capsules` and the attached
     /// points' targets are those of the frame start (see the module doc).
     pub fn step(&mut self, cloth: &mut Cloth, capsules: &[Capsule]) {
@@ -126,8 +134,27 @@ impl Solver {
     /// Advances by `duration` seconds in `n = max(1, round(duration / dt))` substeps of
     /// `settings.dt`, with `capsules` and the attached targets given at the start and moved
     /// linearly within (see the module doc).
-    pub fn advance(&mut self, cloth: &mut Cloth, capsules: &[Capsule], duration: f64) -> StepReport {
+    ///
+    /// Settings that [`SimSettings::validate`] rejects (e.g. `dt <= 0`) or a non-finite
+    /// `duration` take no step and report `substeps: 0`.
+    pub fn advance(
+        &mut self,
+        cloth: &mut Cloth,
+        capsules: &[Capsule],
+        duration: f64,
+    ) -> StepReport {
         let dt = self.settings.dt;
+        if self.settings.validate().is_err() || !duration.is_finite() {
+            return StepReport {
+                substeps: 0,
+                max_penetration_m: diagnostics::max_penetration(
+                    cloth,
+                    capsules,
+                    self.settings.contact.margin,
+                ),
+                finite: diagnostics::all_finite(cloth),
+            };
+        }
         let n = ((duration / dt).round() as usize).max(1);
         self.frame_start = self.time;
         for _ in 0..n {
@@ -139,7 +166,11 @@ impl Solver {
         for c in capsules {
             deepest = deepest.max(diagnostics::max_penetration(cloth, &[c.advanced(tau)], margin));
         }
-        StepReport { substeps: n, max_penetration_m: deepest, finite: diagnostics::all_finite(cloth) }
+        StepReport {
+            substeps: n,
+            max_penetration_m: deepest,
+            finite: diagnostics::all_finite(cloth),
+        }
     }
 
     /// Time since the frame start, s (the τ of the current substep's start).
@@ -190,7 +221,17 @@ impl Solver {
         let n = cloth.len();
 
         // stage 1 at (x0, v0, t)
-        let p1 = eval_forces(&self.settings, &self.springs, cloth, capsules, t, tau, &cloth.pos, &cloth.vel, &mut self.force);
+        let p1 = eval_forces(
+            &self.settings,
+            &self.springs,
+            cloth,
+            capsules,
+            t,
+            tau,
+            &cloth.pos,
+            &cloth.vel,
+            &mut self.force,
+        );
         for i in 0..n {
             let a = self.force[i] / cloth.mass[i];
             self.acc_x[i] = cloth.vel[i];
@@ -203,7 +244,17 @@ impl Solver {
         // stages 2 and 3 at t + Δt/2, then the stage-4 state at t + Δt
         let mut deepest = p1;
         for (stage_dt, weight) in [(h, 2.0), (dt, 2.0)] {
-            let p = eval_forces(&self.settings, &self.springs, cloth, capsules, t + h, tau + h, &self.xs, &self.vs, &mut self.force);
+            let p = eval_forces(
+                &self.settings,
+                &self.springs,
+                cloth,
+                capsules,
+                t + h,
+                tau + h,
+                &self.xs,
+                &self.vs,
+                &mut self.force,
+            );
             deepest = deepest.max(p);
             for i in 0..n {
                 let a = self.force[i] / cloth.mass[i];
@@ -217,7 +268,17 @@ impl Solver {
         }
 
         // stage 4 at t + Δt, and the combination
-        let p4 = eval_forces(&self.settings, &self.springs, cloth, capsules, t + dt, tau + dt, &self.xs, &self.vs, &mut self.force);
+        let p4 = eval_forces(
+            &self.settings,
+            &self.springs,
+            cloth,
+            capsules,
+            t + dt,
+            tau + dt,
+            &self.xs,
+            &self.vs,
+            &mut self.force,
+        );
         self.last_penetration = deepest.max(p4);
         let w = dt / 6.0;
         let Cloth { pos, vel, mass, state, .. } = cloth;

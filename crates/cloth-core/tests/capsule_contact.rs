@@ -2,8 +2,7 @@
 //! integrator including RK4.
 
 use cloth_core::{
-    Capsule, CapsulePart, Cloth, Integrator, SimSettings, Solver, max_penetration,
-    scenes,
+    Capsule, CapsulePart, Cloth, Integrator, SimSettings, Solver, max_penetration, scenes,
 };
 use glam::DVec3;
 
@@ -58,7 +57,12 @@ fn on_the_surface_and_outside() {
         assert!(sd.abs() < 1e-15, "{x}: {sd}");
         assert!(cap().contact(x).is_none(), "a point exactly on the surface is not inside");
     }
-    for x in [DVec3::new(1.0, 0.6, 0.0), DVec3::new(2.6, 0.0, 0.0), DVec3::new(-0.4, 0.4, 0.0), DVec3::new(1.0, 0.0, 3.0)] {
+    for x in [
+        DVec3::new(1.0, 0.6, 0.0),
+        DVec3::new(2.6, 0.0, 0.0),
+        DVec3::new(-0.4, 0.4, 0.0),
+        DVec3::new(1.0, 0.0, 3.0),
+    ] {
         assert!(cap().contact(x).is_none(), "{x} is outside");
         assert!(cap().signed_distance(x).0 > 0.0);
     }
@@ -78,7 +82,9 @@ fn on_the_axis_gets_a_unit_normal() {
 fn degenerate_capsule_is_a_sphere() {
     let centre = DVec3::new(1.0, 2.0, 3.0);
     let s = Capsule::new(centre, centre, 0.4);
-    for dir in [DVec3::X, -DVec3::Y, DVec3::new(1.0, 1.0, 1.0).normalize(), DVec3::new(-0.6, 0.0, 0.8)] {
+    for dir in
+        [DVec3::X, -DVec3::Y, DVec3::new(1.0, 1.0, 1.0).normalize(), DVec3::new(-0.6, 0.0, 0.8)]
+    {
         let c = s.contact(centre + dir * 0.1).expect("inside the sphere");
         assert!(close(c.depth, 0.3), "{dir}: {}", c.depth);
         assert!(vclose(c.normal, dir));
@@ -126,7 +132,9 @@ fn drop_on_capsule(integrator: Integrator, dt: f64) -> (f64, f64, f64) {
 fn dropped_point_rests_on_the_capsule_with_every_integrator() {
     for integrator in [Integrator::Euler, Integrator::FbEuler, Integrator::Rk4] {
         let (depth, deepest, mg_k) = drop_on_capsule(integrator, 2e-4);
-        println!("{integrator}: final depth {depth:.4e} m, deepest {deepest:.4e} m, m g / k {mg_k:.4e} m");
+        println!(
+            "{integrator}: final depth {depth:.4e} m, deepest {deepest:.4e} m, m g / k {mg_k:.4e} m"
+        );
         // at rest the penalty carries the weight: depth = m g / k
         assert!(depth <= mg_k * 1.01 + 1e-6, "{integrator}: rests {depth} m deep");
         assert!(depth >= mg_k * 0.99, "{integrator}: not resting on the capsule ({depth} m)");
@@ -170,7 +178,10 @@ fn rk4_cloth_does_not_pass_through_the_capsules() {
     );
     assert!(rk4_touching > 0 && fb_touching > 0, "the cloth never reached the capsules");
     assert!(rk4_deepest < 0.35 * radius, "rk4 went {rk4_deepest} m deep");
-    assert!(rk4_deepest < 1.5 * fb_deepest + 1e-3, "rk4 {rk4_deepest} m vs fb-euler {fb_deepest} m");
+    assert!(
+        rk4_deepest < 1.5 * fb_deepest + 1e-3,
+        "rk4 {rk4_deepest} m vs fb-euler {fb_deepest} m"
+    );
 }
 
 #[test]
@@ -185,8 +196,12 @@ fn friction_holds_a_point_on_a_tilted_capsule() {
     let run = |mu: f64| {
         let mut c = Cloth::new();
         c.add_point(start, 0.01);
-        let mut settings =
-            SimSettings { integrator: Integrator::FbEuler, dt: 2e-4, air_damping: 0.01, ..SimSettings::default() };
+        let mut settings = SimSettings {
+            integrator: Integrator::FbEuler,
+            dt: 2e-4,
+            air_damping: 0.01,
+            ..SimSettings::default()
+        };
         settings.contact.stiffness = 100.0;
         settings.contact.damping = 1.0;
         settings.contact.friction = mu;

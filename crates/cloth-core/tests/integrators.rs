@@ -15,8 +15,13 @@ fn oscillator(m: f64, k: f64, amp: f64, integrator: Integrator, dt: f64) -> (Clo
     c.add_point(DVec3::new(1.0 + amp, 0.0, 0.0), m);
     c.add_spring_with_rest(0, 1, SpringKind::Structural, SpringParams::new(k), 1.0);
     c.pin(0);
-    let settings =
-        SimSettings { integrator, dt, gravity: DVec3::ZERO, air_damping: 0.0, ..SimSettings::default() };
+    let settings = SimSettings {
+        integrator,
+        dt,
+        gravity: DVec3::ZERO,
+        air_damping: 0.0,
+        ..SimSettings::default()
+    };
     let s = Solver::new(settings, &c);
     (c, s)
 }
@@ -67,7 +72,13 @@ fn convergence_orders_match_theory() {
 /// Total energy of the oscillator after `periods` periods at `steps_per_period`, relative to
 /// the start: (largest |E - E0| / E0 seen, final E / E0).
 fn energy_history(integrator: Integrator, steps_per_period: usize, periods: usize) -> (f64, f64) {
-    let (mut c, mut s) = oscillator(1.0, 4.0 * std::f64::consts::PI.powi(2), 0.1, integrator, 1.0 / steps_per_period as f64);
+    let (mut c, mut s) = oscillator(
+        1.0,
+        4.0 * std::f64::consts::PI.powi(2),
+        0.1,
+        integrator,
+        1.0 / steps_per_period as f64,
+    );
     let e0 = energy(&c, &s.settings).total_j;
     let mut worst = 0.0f64;
     for _ in 0..steps_per_period * periods {
@@ -149,7 +160,10 @@ fn sheet_swing_euler_diverges_fb_euler_bounded() {
     let euler = run_sheet(Integrator::Euler, 1.0 / 600.0, 1.0);
     let euler_stretch = max_stretch_ratio(&euler);
     println!("euler 1/600: finite {}, max stretch {euler_stretch:e}", all_finite(&euler));
-    assert!(!all_finite(&euler) || !(euler_stretch < 10.0), "explicit Euler at 1/600 s stayed bounded");
+    assert!(
+        !all_finite(&euler) || !(euler_stretch < 10.0),
+        "explicit Euler at 1/600 s stayed bounded"
+    );
 
     let (c0, settings) = scenes::sheet_swing();
     let e0 = energy(&c0, &settings).total_j;
@@ -185,8 +199,10 @@ fn pinned_points_never_move_and_attached_points_follow_their_targets() {
     let target = cloth.pos[5];
     let tv = DVec3::new(0.3, 0.1, -0.2);
     cloth.set_target(5, target, tv);
-    let pinned: Vec<(usize, DVec3)> =
-        (0..cloth.len()).filter(|&i| cloth.state[i] == PointState::Pinned).map(|i| (i, cloth.pos[i])).collect();
+    let pinned: Vec<(usize, DVec3)> = (0..cloth.len())
+        .filter(|&i| cloth.state[i] == PointState::Pinned)
+        .map(|i| (i, cloth.pos[i]))
+        .collect();
     for integrator in [Integrator::Euler, Integrator::FbEuler, Integrator::Rk4] {
         let mut c = cloth.clone();
         let mut s = Solver::new(SimSettings { integrator, ..settings }, &c);
