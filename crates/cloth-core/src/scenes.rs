@@ -94,6 +94,10 @@ pub fn drape_capsules(nx: usize, ny: usize) -> (Cloth, SimSettings, Vec<Capsule>
     (cloth, settings, capsules)
 }
 
+/// Amplitude α of the paper's wind in [`pau_tube`], N per point: about a third of a point's
+/// weight, enough to blow the skirt against the legs so that contact is exercised.
+pub const PAU_WIND_N: f64 = 2e-4;
+
 /// Waist height of [`pau_tube`], m.
 pub const PAU_WAIST_Y: f64 = 1.0;
 
@@ -105,8 +109,9 @@ pub const PAU_WAIST_Y: f64 = 1.0;
 ///
 /// Top ring attached (the waistband; its targets start where it is, at rest). Fabric 0.15
 /// kg/m² (each point `0.15 spacing²` kg); structural 20 N/m, shear 5 N/m, bending 0.5 N/m, each
-/// spring with a 0.002 N s/m dashpot; `-ρ v` with ρ = 1e-5 N s/m; contact 200 N/m, 0.05 N s/m,
-/// friction 0.3, margin 5 mm. FB Euler at Δt = 1/1920 s. Use `columns * spacing` ≥ 1.3 m (the
+/// spring with a 0.002 N s/m dashpot; `-ρ v` with ρ = 1e-5 N s/m; the paper's wind with
+/// α = [`PAU_WIND_N`] (blows the skirt onto the legs); contact 200 N/m, 0.05 N s/m, friction
+/// 0.3, margin 5 mm. FB Euler at Δt = 1/1920 s. Use `columns * spacing` ≥ 1.3 m (the
 /// default is 64 x 24 at 0.02 m) so the skirt starts outside the hips.
 pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSettings, Vec<Capsule>) {
     let radius = columns as f64 * spacing / std::f64::consts::TAU;
@@ -129,7 +134,7 @@ pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSetting
         dt: 1.0 / 1920.0,
         gravity: DVec3::new(0.0, -9.81, 0.0),
         air_damping: 1e-5,
-        wind: WindSettings { amplitude: 0.0 },
+        wind: WindSettings { amplitude: PAU_WIND_N },
         contact: ContactSettings { stiffness: 200.0, damping: 0.05, friction: 0.3, margin: 0.005 },
         ..SimSettings::default()
     };
@@ -202,5 +207,34 @@ mod tests {
         assert_eq!(c.len(), 64 * 24);
         assert_eq!(crate::diagnostics::max_penetration(&c, &caps, s.contact.margin), 0.0);
         assert_eq!(c.state.iter().filter(|s| **s == PointState::Attached).count(), 64);
+    }
+}
+
+#[cfg(test)]
+mod pau_tests {
+    use super::*;
+    use crate::{Solver, diagnostics};
+
+    #[test]
+    fn pau_tube_hangs_on_the_body_without_passing_through() {
+        let (mut cloth, settings, caps) = pau_tube(64, 24, 0.02);
+        let mut s = Solver::new(settings, &cloth);
+        let mut deepest = 0.0f64;
+        let mut touched = 0usize;
+        for _ in 0..90 {
+            let r = s.advance(&mut cloth, &caps, 1.0 / 60.0);
+            assert!(r.finite);
+            deepest = deepest.max(r.max_penetration_m);
+            let margin = settings.contact.margin + 0.002;
+            touched = touched.max(
+                cloth.pos.iter().filter(|p| caps.iter().any(|c| c.signed_distance(**p).0 < margin)).count(),
+            );
+        }
+        let stretch = diagnostics::max_stretch_ratio(&cloth);
+        let hem_y = cloth.pos[23 * 64].y;
+        println!("pau: deepest {deepest:e} m, {touched} points touching, stretch {stretch}, hem at y = {hem_y}");
+        assert!(touched > 20, "the wind should blow the skirt onto the legs");
+        assert!(deepest < 0.005, "deepest {deepest} m");
+        assert!(stretch < 1.3, "stretch {stretch}");
     }
 }
