@@ -45,13 +45,24 @@ pub fn energy(cloth: &Cloth, settings: &SimSettings) -> Energy {
 /// Deepest penetration of any point of `cloth` into any capsule grown by `margin` (m), m;
 /// 0 when no point is inside.
 pub fn max_penetration(cloth: &Cloth, capsules: &[Capsule], margin: f64) -> f64 {
+    max_penetration_at(cloth, capsules, margin, 0.0)
+}
+
+/// [`max_penetration`] with every capsule first moved by its end velocities over `tau` s.
+pub(crate) fn max_penetration_at(
+    cloth: &Cloth,
+    capsules: &[Capsule],
+    margin: f64,
+    tau: f64,
+) -> f64 {
     if cloth.is_empty() {
         return 0.0;
     }
     let (lo, hi) = points_aabb(&cloth.pos);
     let mut deepest = 0.0f64;
     for cap in capsules {
-        let c = Capsule { radius: cap.radius + margin, ..*cap };
+        let moved = if tau != 0.0 { cap.advanced(tau) } else { *cap };
+        let c = Capsule { radius: cap.radius + margin, ..moved };
         let (clo, chi) = c.aabb(0.0);
         if !(lo.cmple(chi).all() && clo.cmple(hi).all()) {
             continue;

@@ -161,11 +161,8 @@ impl Solver {
             self.step(cloth, capsules);
         }
         let tau = self.time - self.frame_start;
-        let mut deepest = 0.0f64;
         let margin = self.settings.contact.margin;
-        for c in capsules {
-            deepest = deepest.max(diagnostics::max_penetration(cloth, &[c.advanced(tau)], margin));
-        }
+        let deepest = diagnostics::max_penetration_at(cloth, capsules, margin, tau);
         StepReport {
             substeps: n,
             max_penetration_m: deepest,

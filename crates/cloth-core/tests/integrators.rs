@@ -118,12 +118,11 @@ fn damped_pinned_sheet_settles_to_zero_net_force() {
     solver.advance(&mut cloth, &[], 20.0);
     let forces = total_forces(&cloth, &settings, &[], solver.time());
     let weight = cloth.mass[1] * 9.81;
-    let mut worst = 0.0f64;
-    for i in 0..cloth.len() {
-        if cloth.state[i] == PointState::Free {
-            worst = worst.max(forces[i].length());
-        }
-    }
+    let worst = forces
+        .iter()
+        .zip(&cloth.state)
+        .filter(|(_, s)| **s == PointState::Free)
+        .fold(0.0f64, |w, (f, _)| w.max(f.length()));
     println!("largest residual force {worst:.3e} N (point weight {weight:.3e} N)");
     assert!(worst < 1e-6 * weight, "residual force {worst} N");
     // it really hangs (the free corners dropped well below the pins)
@@ -161,7 +160,7 @@ fn sheet_swing_euler_diverges_fb_euler_bounded() {
     let euler_stretch = max_stretch_ratio(&euler);
     println!("euler 1/600: finite {}, max stretch {euler_stretch:e}", all_finite(&euler));
     assert!(
-        !all_finite(&euler) || !(euler_stretch < 10.0),
+        !all_finite(&euler) || euler_stretch.is_nan() || euler_stretch > 10.0,
         "explicit Euler at 1/600 s stayed bounded"
     );
 
