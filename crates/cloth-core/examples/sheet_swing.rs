@@ -88,8 +88,11 @@ fn main() -> ExitCode {
     for _ in 0..steps {
         solver.step(&mut cloth, &[]);
     }
+    let stretch = cloth_core::max_stretch_ratio(&cloth);
     if !cloth_core::all_finite(&cloth) {
         eprintln!("warning: the simulation became unstable (non-finite positions)");
+    } else if stretch > 10.0 {
+        eprintln!("warning: the simulation diverged (a spring is {stretch:e} times its rest length)");
     }
     match write_csv(&cloth.pos) {
         Ok(()) => ExitCode::SUCCESS,

@@ -25,7 +25,7 @@ use crate::settings::{Integrator, SimSettings};
 use glam::DVec3;
 
 /// What an [`Solver::advance`] did.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StepReport {
     /// Substeps taken.
     pub substeps: usize,
