@@ -170,6 +170,37 @@ impl Solver {
         }
     }
 
+    /// The total force on every point (N) at the cloth's current state and the solver's time,
+    /// with `capsules` as given at the frame start: exactly what the integrators evaluate.
+    /// Returns the solver's force buffer (no allocation).
+    pub fn forces(&mut self, cloth: &Cloth, capsules: &[Capsule]) -> &[DVec3] {
+        let tau = self.tau();
+        self.last_penetration = eval_forces(
+            &self.settings,
+            &self.springs,
+            cloth,
+            capsules,
+            self.time,
+            tau,
+            &cloth.pos,
+            &cloth.vel,
+            &mut self.force,
+        );
+        &self.force
+    }
+
+    /// Adds the spring forces alone (N, eq. 1 and the dashpots) of the solver's active springs
+    /// at positions `pos` (m) and velocities `vel` (m/s) into `out`: the hot loop, public so
+    /// that benchmarks can time it. All three slices must have one entry per point.
+    pub fn add_spring_forces(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+        add_spring_forces(&self.springs, pos, vel, out);
+    }
+
+    /// Number of springs in the force loop (springs with `k = 0` and no dashpot are dropped).
+    pub fn active_springs(&self) -> usize {
+        self.springs.springs.len()
+    }
+
     /// Time since the frame start, s (the τ of the current substep's start).
     pub(crate) fn tau(&self) -> f64 {
         self.time - self.frame_start

@@ -268,3 +268,21 @@ fn advance_moves_the_capsules_within_the_frame() {
     assert!(c.pos[0].x > 1.25, "point was not pushed: {}", c.pos[0]);
     assert!((s.time() - 0.8).abs() < 1e-12);
 }
+
+#[test]
+fn solver_force_views_agree_with_total_forces() {
+    let (cloth, settings, capsules) = scenes::drape_capsules(10, 6);
+    let mut s = Solver::new(settings, &cloth);
+    let expect = total_forces(&cloth, &settings, &capsules, 0.0);
+    let got = s.forces(&cloth, &capsules).to_vec();
+    for i in 0..cloth.len() {
+        if cloth.state[i] == PointState::Free {
+            assert_eq!(got[i], expect[i]);
+        }
+    }
+    // at rest in the initial state the springs are at their rest lengths: no spring force
+    let mut out = vec![DVec3::ZERO; cloth.len()];
+    s.add_spring_forces(&cloth.pos, &cloth.vel, &mut out);
+    assert!(out.iter().all(|f| f.length() < 1e-9));
+    assert_eq!(s.active_springs(), cloth.springs.len());
+}
