@@ -286,3 +286,59 @@ fn solver_force_views_agree_with_total_forces() {
     assert!(out.iter().all(|f| f.length() < 1e-9));
     assert_eq!(s.active_springs(), cloth.springs.len());
 }
+
+/// Error at `t_end` of a mass on a spring with air damping `-ρ v` against the analytic
+/// underdamped solution, state norm as in [`oscillator_error`].
+fn damped_oscillator_error(integrator: Integrator, dt: f64, t_end: f64) -> f64 {
+    let (m, k, amp, rho) = (1.0, 4.0 * std::f64::consts::PI.powi(2), 0.1, 0.8);
+    let (mut c, mut s) = oscillator(m, k, amp, integrator, dt);
+    s.settings.air_damping = rho;
+    let w0 = (k / m).sqrt();
+    let gamma = rho / (2.0 * m);
+    let wd = (w0 * w0 - gamma * gamma).sqrt();
+    let n = (t_end / dt).round() as usize;
+    for _ in 0..n {
+        s.step(&mut c, &[]);
+    }
+    let t = n as f64 * dt;
+    let e = (-gamma * t).exp();
+    let x = amp * e * ((wd * t).cos() + gamma / wd * (wd * t).sin());
+    let v = -amp * e * (w0 * w0 / wd) * (wd * t).sin();
+    let dx = c.pos[1].x - 1.0 - x;
+    let dv = c.vel[1].x - v;
+    (dx * dx + (dv / w0).powi(2)).sqrt()
+}
+
+#[test]
+fn rk4_stays_fourth_order_with_damping() {
+    // The paper's listing evaluates the damping of every stage with v(t), which would make it
+    // first order here; ours stages the velocity.
+    let dts = [0.04f64, 0.02, 0.01, 0.005];
+    let pts: Vec<(f64, f64)> = dts
+        .iter()
+        .map(|&dt| (dt.ln(), damped_oscillator_error(Integrator::Rk4, dt, 1.3).ln()))
+        .collect();
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    println!("damped rk4 order {slope:.3}");
+    assert!((slope - 4.0).abs() <= 0.3, "order {slope}");
+}
+
+#[test]
+fn sheet_wind_rk4_converged_at_1e_4() {
+    // The wind is evaluated at each stage's time: with it at the step's start time only, the
+    // two runs would differ by ~1e-5 m.
+    let run = |dt: f64| {
+        let (mut cloth, mut settings) = scenes::sheet_wind();
+        settings.dt = dt;
+        let mut s = Solver::new(settings, &cloth);
+        s.advance(&mut cloth, &[], 1.0);
+        cloth
+    };
+    let rms = rms_distance(&run(1e-4), &run(5e-5));
+    println!("sheet-wind rk4 1e-4 vs 5e-5: RMS {rms:.3e} m");
+    assert!(rms < 1e-8, "RMS {rms} m");
+}
