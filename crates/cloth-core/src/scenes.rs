@@ -94,9 +94,10 @@ pub fn drape_capsules(nx: usize, ny: usize) -> (Cloth, SimSettings, Vec<Capsule>
     (cloth, settings, capsules)
 }
 
-/// Amplitude α of the paper's wind in [`pau_tube`], N per point: about a third of a point's
-/// weight, enough to blow the skirt against the legs so that contact is exercised.
-pub const PAU_WIND_N: f64 = 2e-4;
+/// Amplitude α of the paper's wind in [`pau_tube`] as a fraction of a point's weight (so the
+/// scene behaves the same at every resolution): enough to blow the skirt against the legs so
+/// that contact is exercised.
+pub const PAU_WIND_WEIGHT_FRACTION: f64 = 1.0 / 3.0;
 
 /// Waist height of [`pau_tube`], m.
 pub const PAU_WAIST_Y: f64 = 1.0;
@@ -109,13 +110,16 @@ pub const PAU_WAIST_Y: f64 = 1.0;
 ///
 /// Top ring attached (the waistband; its targets start where it is, at rest). Fabric 0.15
 /// kg/m² (each point `0.15 spacing²` kg); structural 20 N/m, shear 5 N/m, bending 0.5 N/m, each
-/// spring with a 0.002 N s/m dashpot; `-ρ v` with ρ = 1e-5 N s/m; the paper's wind with
-/// α = [`PAU_WIND_N`] (blows the skirt onto the legs); contact 200 N/m, 0.05 N s/m, friction
-/// 0.3, margin 5 mm. FB Euler at Δt = 1/1920 s. Use `columns * spacing` ≥ 1.3 m (the
-/// default is 64 x 24 at 0.02 m) so the skirt starts outside the hips.
+/// spring with a 0.002 N s/m dashpot; `-ρ v` with ρ = 1e-5 N s/m; the paper's wind with α =
+/// [`PAU_WIND_WEIGHT_FRACTION`] of a point's weight (blows the skirt onto the legs); contact
+/// 200 N/m, 0.05 N s/m, friction 0.3, margin 5 mm. FB Euler at Δt = 1/1920 s (32 substeps of a
+/// 60 Hz frame) for `spacing` ≥ 0.02 m; finer meshes have lighter points and stiffer modes, so
+/// Δt shrinks with the spacing: `1 / (1920 ceil(0.02 / spacing))`. Use `columns * spacing`
+/// ≥ 1.3 m (e.g. 64 x 24 at 0.02 m) so the skirt starts outside the hips.
 pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSettings, Vec<Capsule>) {
     let radius = columns as f64 * spacing / std::f64::consts::TAU;
     let sp = |k: f64| SpringParams { stiffness: k, damping: 0.002 };
+    let point_mass = 0.15 * spacing * spacing;
     let mut cloth = Cloth::tube(
         columns,
         rows,
@@ -123,18 +127,19 @@ pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSetting
             let a = i as f64 / columns as f64 * std::f64::consts::TAU;
             DVec3::new(radius * a.sin(), PAU_WAIST_Y - j as f64 * spacing, radius * a.cos())
         },
-        0.15 * spacing * spacing,
+        point_mass,
         GridSprings { structural: sp(20.0), shear: sp(5.0), bending: sp(0.5) },
     );
     for i in 0..columns {
         cloth.attach(i as u32);
     }
+    let refine = if spacing < 0.02 { (0.02 / spacing).ceil() } else { 1.0 };
     let settings = SimSettings {
         integrator: Integrator::FbEuler,
-        dt: 1.0 / 1920.0,
+        dt: 1.0 / (1920.0 * refine),
         gravity: DVec3::new(0.0, -9.81, 0.0),
         air_damping: 1e-5,
-        wind: WindSettings { amplitude: PAU_WIND_N },
+        wind: WindSettings { amplitude: PAU_WIND_WEIGHT_FRACTION * point_mass * 9.81 },
         contact: ContactSettings { stiffness: 200.0, damping: 0.05, friction: 0.3, margin: 0.005 },
         ..SimSettings::default()
     };
@@ -214,6 +219,17 @@ mod tests {
 mod pau_tests {
     use super::*;
     use crate::{Solver, diagnostics};
+
+    #[test]
+    fn fine_pau_tube_is_stable_at_its_own_step() {
+        let (mut cloth, settings, caps) = pau_tube(128, 40, 0.01);
+        assert_eq!(settings.dt, 1.0 / 3840.0);
+        let mut s = Solver::new(settings, &cloth);
+        for _ in 0..15 {
+            assert!(s.advance(&mut cloth, &caps, 1.0 / 60.0).finite);
+        }
+        assert!(diagnostics::max_stretch_ratio(&cloth) < 1.3);
+    }
 
     #[test]
     fn pau_tube_hangs_on_the_body_without_passing_through() {
