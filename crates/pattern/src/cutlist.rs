@@ -1,0 +1,307 @@
+//! What follows from a design on a body: row heights, elastic lengths, gather ratio, the pieces
+//! to cut and the fabric and elastic to buy (the shopping list).
+
+use crate::body::BodyMeasurements;
+use crate::design::{DesignError, PauDesign};
+use crate::units::{show, to_yards, UnitSystem, YARD};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// One stitched row of the waistband.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RowLayout {
+    /// 0 for the top row.
+    pub index: u32,
+    /// Distance below the fold, m.
+    pub below_fold_m: f64,
+    /// Height above the floor when worn (top row at the waistline), m.
+    pub height_m: f64,
+    /// Whether the row's casing carries elastic.
+    pub elastic: bool,
+    /// Finished elastic loop length (waist + ease), m, for elastic rows.
+    pub elastic_length_m: Option<f64>,
+    /// Circumference the row is gathered to when worn, m: the elastic length, or the body's
+    /// circumference at that height if that is larger (the elastic then stretches over it).
+    pub worn_circumference_m: f64,
+}
+
+/// A piece to cut from the bolt.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CutPiece {
+    /// What it is ("Main panel, layer 1", "Tier 1 strip").
+    pub name: String,
+    /// How many identical pieces.
+    pub count: u32,
+    /// Length along the bolt (selvage direction), m.
+    pub length_m: f64,
+    /// Height across the bolt, m.
+    pub height_m: f64,
+}
+
+/// A gathered hem tier as cut.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TierLayout {
+    /// Visible height, m.
+    pub depth_m: f64,
+    /// Circumference before gathering, m.
+    pub circumference_m: f64,
+    /// Cross-grain strips (selvage to selvage) joined end to end per layer.
+    pub strips: u32,
+    /// Height of each strip as cut, m.
+    pub strip_height_m: f64,
+}
+
+/// Everything derived from a valid design on a body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PauLayout {
+    /// Waist circumference, m.
+    pub waist_m: f64,
+    /// Fabric length ÷ waist.
+    pub gather_ratio: f64,
+    /// Panel circumference before gathering (the design's fabric length), m.
+    pub fabric_length_m: f64,
+    /// Bolt width, m.
+    pub fabric_width_m: f64,
+    /// Waistline (top row) to hem, m.
+    pub finished_length_m: f64,
+    /// Fold to the bottom of the main panel (heading + main part of the finished length), m.
+    pub main_visible_m: f64,
+    /// Fold-down depth, m.
+    pub fold_depth_m: f64,
+    /// Height of the fold above the floor when worn, m.
+    pub fold_height_m: f64,
+    /// Hem height above the floor, m.
+    pub hem_height_m: f64,
+    /// The stitched rows, top first.
+    pub rows: Vec<RowLayout>,
+    /// Main panel as cut: length along the bolt (fabric length + 2 seam allowances), m.
+    pub panel_cut_length_m: f64,
+    /// Main panel as cut: height across the bolt, m.
+    pub panel_cut_height_m: f64,
+    /// Bolt width trimmed off the main panel along one selvage, m.
+    pub trim_m: f64,
+    /// Hem tiers, top first.
+    pub tiers: Vec<TierLayout>,
+    /// All pieces.
+    pub pieces: Vec<CutPiece>,
+    /// Fabric to buy (all pieces, allowances included), m.
+    pub yardage_m: f64,
+    /// Elastic to buy (all loops with their overlap), m.
+    pub elastic_total_m: f64,
+    /// Number of elastic loops.
+    pub elastic_loops: u32,
+    /// Layers.
+    pub layers: u32,
+}
+
+/// The `hula-cad pattern --json` record (field names are a contract).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PatternSummary {
+    /// Panel circumference before gathering, m.
+    pub fabric_length_m: f64,
+    /// Bolt width, m.
+    pub fabric_width_m: f64,
+    /// Waist circumference, m.
+    pub waist_m: f64,
+    /// Fabric length ÷ waist.
+    pub gather_ratio: f64,
+    /// The rows, top first.
+    pub rows: Vec<RowSummary>,
+    /// Fabric to buy including allowances, m.
+    pub yardage_m: f64,
+    /// The same in yards.
+    pub yardage_yd: f64,
+}
+
+/// One row of [`PatternSummary`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RowSummary {
+    /// Height above the floor when worn, m.
+    pub height_m: f64,
+    /// Carries elastic.
+    pub elastic: bool,
+    /// Elastic loop length, m, or null.
+    pub elastic_length_m: Option<f64>,
+}
+
+impl PauDesign {
+    /// Validates the design and derives its layout on `body`.
+    pub fn layout(&self, body: &BodyMeasurements) -> Result<PauLayout, DesignError> {
+        self.validate(body)?;
+        let wb = &self.waistband;
+        let offsets = self.row_offsets();
+        let waist_h = body.waist_height_m;
+        let elastic = self.elastic_length(body);
+        let rows: Vec<RowLayout> = offsets
+            .iter()
+            .enumerate()
+            .map(|(k, &o)| {
+                let height = waist_h - (o - offsets[0]);
+                let is_elastic = wb.elastic_rows.contains(&(k as u32));
+                RowLayout {
+                    index: k as u32,
+                    below_fold_m: o,
+                    height_m: height,
+                    elastic: is_elastic,
+                    elastic_length_m: is_elastic.then_some(elastic),
+                    worn_circumference_m: elastic.max(body.circumference_at(height)),
+                }
+            })
+            .collect();
+        let finished = self.length.resolve(body);
+        let tiers_depth: f64 = self.hem_tiers.iter().map(|t| t.depth_m).sum();
+        let main_visible = offsets[0] + finished - tiers_depth;
+        let layers = self.layers;
+        let cut_len = self.fabric_length_m + 2.0 * self.seam_allowance_m;
+        let cut_h = self.panel_cut_height(body);
+        let mut pieces = vec![CutPiece {
+            name: "Main panel".into(),
+            count: layers,
+            length_m: cut_len,
+            height_m: cut_h,
+        }];
+        let mut yardage = layers as f64 * cut_len;
+        let mut tiers = Vec::new();
+        let mut parent = self.fabric_length_m;
+        let usable = self.fabric_width_m - 2.0 * self.seam_allowance_m;
+        for (i, t) in self.hem_tiers.iter().enumerate() {
+            let circ = parent * t.fullness;
+            let strips = (circ / usable - 1e-9).ceil().max(1.0) as u32;
+            let last = i + 1 == self.hem_tiers.len();
+            let strip_h =
+                t.depth_m + self.seam_allowance_m + if last { self.hem_allowance_m } else { self.seam_allowance_m };
+            tiers.push(TierLayout { depth_m: t.depth_m, circumference_m: circ, strips, strip_height_m: strip_h });
+            pieces.push(CutPiece {
+                name: format!("Tier {} strip (cross-grain)", i + 1),
+                count: strips * layers,
+                length_m: self.fabric_width_m,
+                height_m: strip_h,
+            });
+            yardage += (strips * layers) as f64 * strip_h;
+            parent = circ;
+        }
+        let loops = wb.elastic_rows.len() as u32;
+        Ok(PauLayout {
+            waist_m: body.waist_circumference_m,
+            gather_ratio: self.fabric_length_m / body.waist_circumference_m,
+            fabric_length_m: self.fabric_length_m,
+            fabric_width_m: self.fabric_width_m,
+            finished_length_m: finished,
+            main_visible_m: main_visible,
+            fold_depth_m: wb.fold_depth_m,
+            fold_height_m: waist_h + offsets[0],
+            hem_height_m: waist_h - finished,
+            rows,
+            panel_cut_length_m: cut_len,
+            panel_cut_height_m: cut_h,
+            trim_m: self.fabric_width_m - cut_h,
+            tiers,
+            pieces,
+            yardage_m: yardage,
+            elastic_total_m: loops as f64 * (elastic + wb.elastic_overlap_m),
+            elastic_loops: loops,
+            layers,
+        })
+    }
+}
+
+impl PauLayout {
+    /// Fabric to buy, yd.
+    pub fn yardage_yd(&self) -> f64 {
+        to_yards(self.yardage_m)
+    }
+
+    /// Fabric to buy rounded up to the 1/8 yd a shop cuts, yd.
+    pub fn yardage_to_buy_yd(&self) -> f64 {
+        (self.yardage_yd() * 8.0 - 1e-9).ceil() / 8.0
+    }
+
+    /// The `--json` record.
+    pub fn summary(&self) -> PatternSummary {
+        PatternSummary {
+            fabric_length_m: self.fabric_length_m,
+            fabric_width_m: self.fabric_width_m,
+            waist_m: self.waist_m,
+            gather_ratio: self.gather_ratio,
+            rows: self
+                .rows
+                .iter()
+                .map(|r| RowSummary { height_m: r.height_m, elastic: r.elastic, elastic_length_m: r.elastic_length_m })
+                .collect(),
+            yardage_m: self.yardage_m,
+            yardage_yd: self.yardage_yd(),
+        }
+    }
+
+    /// The cut list and shopping list as text for people, lengths in `units`.
+    pub fn cut_list_text(&self, name: &str, fabric: &str, units: UnitSystem) -> String {
+        let s = |m: f64| show(m, units).to_string();
+        let mut out = String::new();
+        let _ = writeln!(out, "{name} — cut list");
+        let _ = writeln!(
+            out,
+            "  fabric: {fabric}, {} wide; panel circumference {} on a {} waist = {:.2}:1 gathers",
+            s(self.fabric_width_m),
+            s(self.fabric_length_m),
+            s(self.waist_m),
+            self.gather_ratio
+        );
+        let _ = writeln!(
+            out,
+            "  finished length {} (waist to hem, hem {} off the floor), fold-down {}",
+            s(self.finished_length_m),
+            s(self.hem_height_m),
+            s(self.fold_depth_m)
+        );
+        let _ = writeln!(out, "Cut:");
+        for p in &self.pieces {
+            let _ = writeln!(out, "  {} × {}: {} long × {} high", p.count, p.name, s(p.length_m), s(p.height_m));
+        }
+        if self.trim_m > 1e-4 {
+            let _ = writeln!(out, "  (trim {} off one selvage of each main panel)", s(self.trim_m));
+        }
+        let _ = writeln!(out, "Rows (from the fold down):");
+        for r in &self.rows {
+            let el = match r.elastic_length_m {
+                Some(l) => format!("elastic {}", s(l)),
+                None => "no elastic".into(),
+            };
+            let _ = writeln!(
+                out,
+                "  row {}: {} below the fold, worn at {} — {el}",
+                r.index + 1,
+                s(r.below_fold_m),
+                s(r.height_m)
+            );
+        }
+        let _ = writeln!(out, "Buy:");
+        let _ = writeln!(
+            out,
+            "  fabric: {:.2} m = {:.2} yd (ask for {} yd)",
+            self.yardage_m,
+            self.yardage_yd(),
+            fmt_eighths(self.yardage_to_buy_yd())
+        );
+        let _ = writeln!(
+            out,
+            "  elastic: {} loop(s), {:.2} m = {:.2} yd in all (overlap included)",
+            self.elastic_loops,
+            self.elastic_total_m,
+            self.elastic_total_m / YARD
+        );
+        out
+    }
+}
+
+fn fmt_eighths(yd: f64) -> String {
+    let e = (yd * 8.0).round() as i64;
+    let (w, r) = (e / 8, e % 8);
+    let frac = match r {
+        0 => String::new(),
+        2 => " 1/4".into(),
+        4 => " 1/2".into(),
+        6 => " 3/4".into(),
+        n => format!(" {n}/8"),
+    };
+    format!("{w}{frac}")
+}

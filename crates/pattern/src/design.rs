@@ -1,0 +1,388 @@
+//! The pa'u as the maker designs it: one long panel of fabric sewn into a tube, its top folded
+//! down into a casing band stitched in rows (some carrying elastic), gathered onto the waist.
+//!
+//! Everything is stored in metres. [`PauDesign::validate`] rejects designs that cannot be sewn,
+//! naming the offending field; [`PauDesign::layout`](crate::PauDesign::layout) derives the
+//! heights, circumferences and cut sizes from a valid design.
+
+use crate::body::BodyMeasurements;
+use crate::fabric::Fabric;
+use crate::print::PrintSpec;
+use crate::units::{inches, yards};
+use serde::{Deserialize, Serialize};
+
+/// Where the hem falls.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum FinishedLength {
+    /// 5 cm below the knee, ankles and feet visible.
+    BelowKnee,
+    /// Halfway between knee and ankle (the usual pa'u length).
+    MidCalf,
+    /// 2 cm above the ankle bone.
+    Ankle,
+    /// Hem this far off the floor, m (so a whole group matches).
+    OffFloor(f64),
+    /// This finished length from the waistline (top stitched row) to the hem, m.
+    Custom(f64),
+}
+
+impl FinishedLength {
+    /// Finished length from the waistline to the hem on `body`, m.
+    pub fn resolve(&self, body: &BodyMeasurements) -> f64 {
+        let w = body.waist_height_m;
+        match *self {
+            Self::BelowKnee => w - (body.knee_height_m - 0.05),
+            Self::MidCalf => w - 0.5 * (body.knee_height_m + body.ankle_height_m),
+            Self::Ankle => w - (body.ankle_height_m + 0.02),
+            Self::OffFloor(h) => w - h,
+            Self::Custom(l) => l,
+        }
+    }
+}
+
+/// The folded-down casing band at the top and its stitched rows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Waistband {
+    /// How far the top edge is folded down (doubling the fabric), m. Typically 4–8".
+    pub fold_depth_m: f64,
+    /// Number of stitched rows (≥ 1).
+    pub row_count: u32,
+    /// Distances between consecutive rows, m, used cyclically (e.g. `[1", 3/4"]` alternates).
+    pub row_spacing_m: Vec<f64>,
+    /// Which rows carry elastic, counted from 0 at the top.
+    pub elastic_rows: Vec<u32>,
+    /// Elastic length minus waist, m (elastic = waist + ease; 2" is common).
+    pub elastic_ease_m: f64,
+    /// Width of the elastic, m (1/4–1/2"); the casings are wider by a little.
+    pub elastic_width_m: f64,
+    /// Extra elastic per loop to overlap and stitch its ends, m.
+    pub elastic_overlap_m: f64,
+}
+
+/// A gathered tier sewn to the hem of the piece above it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HemTier {
+    /// Visible height of the tier, m.
+    pub depth_m: f64,
+    /// Its length before gathering ÷ the hem it is sewn to (≥ 1; 1.5–2 is usual).
+    pub fullness: f64,
+}
+
+/// A pa'u design in the maker's own terms (SI units inside).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PauDesign {
+    /// A name for the design.
+    pub name: String,
+    /// Length of the fabric panel between the seam lines, m: the skirt's circumference before
+    /// gathering (4 yd is common).
+    pub fabric_length_m: f64,
+    /// Bolt width, selvage to selvage, m (44/45" or 58/60"): it becomes the skirt's height.
+    pub fabric_width_m: f64,
+    /// Where the hem falls.
+    pub length: FinishedLength,
+    /// The casing band and its rows.
+    pub waistband: Waistband,
+    /// Height of the ruffle heading above the first row, m; `None` for no ruffle (the first
+    /// row then sits one row spacing below the fold).
+    pub top_ruffle_m: Option<f64>,
+    /// Gathered tiers below the main panel, top to bottom; their depths are part of the
+    /// finished length.
+    pub hem_tiers: Vec<HemTier>,
+    /// Seam allowance of the one vertical seam that closes the tube (and of tier seams), m.
+    pub seam_allowance_m: f64,
+    /// Fabric taken up by the hem (e.g. 1/2" + 1/2" double fold = 1"), m.
+    pub hem_allowance_m: f64,
+    /// Layers of fabric sewn together at the waistband (1, 2, historically 5).
+    pub layers: u32,
+    /// The fabric.
+    pub fabric: Fabric,
+    /// The print on it.
+    pub print: PrintSpec,
+}
+
+/// A design that cannot be sewn: which field, and why.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct DesignError {
+    /// The offending field, as named in the design (e.g. `waistband.row_count`).
+    pub field: String,
+    /// What is wrong with it, for a person.
+    pub message: String,
+}
+
+impl DesignError {
+    pub(crate) fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { field: field.into(), message: message.into() }
+    }
+}
+
+impl Default for Waistband {
+    /// An 8" fold-down with six rows alternating 1" and 3/4" apart, elastic (waist + 2") in every
+    /// other row starting with the second (littlebirdthreads / casabouquet, domain notes 1.2).
+    fn default() -> Self {
+        Self {
+            fold_depth_m: inches(8.0),
+            row_count: 6,
+            row_spacing_m: vec![inches(1.0), inches(0.75)],
+            elastic_rows: vec![1, 3, 5],
+            elastic_ease_m: inches(2.0),
+            elastic_width_m: inches(0.375),
+            elastic_overlap_m: inches(1.0),
+        }
+    }
+}
+
+impl Default for PauDesign {
+    /// The classic adult pa'u: 4 yd of 45" poly-cotton, mid-calf, one 5/8" seam, 1" ruffle
+    /// heading, six rows, double-fold 1" hem, one layer, hibiscus print.
+    fn default() -> Self {
+        Self {
+            name: "Classic pa'u".into(),
+            fabric_length_m: yards(4.0),
+            fabric_width_m: inches(45.0),
+            length: FinishedLength::MidCalf,
+            waistband: Waistband::default(),
+            top_ruffle_m: Some(inches(1.0)),
+            hem_tiers: Vec::new(),
+            seam_allowance_m: inches(0.625),
+            hem_allowance_m: inches(1.0),
+            layers: 1,
+            fabric: Fabric::poly_cotton_broadcloth(),
+            print: PrintSpec::default(),
+        }
+    }
+}
+
+fn positive(field: &str, v: f64, max: f64) -> Result<(), DesignError> {
+    if !v.is_finite() || v <= 0.0 {
+        return Err(DesignError::new(field, format!("must be a positive length, got {v} m")));
+    }
+    if v > max {
+        return Err(DesignError::new(field, format!("{v} m is more than the {max} m limit")));
+    }
+    Ok(())
+}
+
+fn non_negative(field: &str, v: f64, max: f64) -> Result<(), DesignError> {
+    if !v.is_finite() || v < 0.0 {
+        return Err(DesignError::new(field, format!("must not be negative, got {v} m")));
+    }
+    if v > max {
+        return Err(DesignError::new(field, format!("{v} m is more than the {max} m limit")));
+    }
+    Ok(())
+}
+
+impl PauDesign {
+    /// Distances of the stitched rows below the fold, m, top row first.
+    pub fn row_offsets(&self) -> Vec<f64> {
+        let wb = &self.waistband;
+        let n = wb.row_count as usize;
+        let mut out = Vec::with_capacity(n);
+        if wb.row_spacing_m.is_empty() {
+            return out;
+        }
+        let mut y = self.top_ruffle_m.unwrap_or(wb.row_spacing_m[0]);
+        for k in 0..n {
+            out.push(y);
+            y += wb.row_spacing_m[k % wb.row_spacing_m.len()];
+        }
+        out
+    }
+
+    /// Elastic loop length (waist + ease), m.
+    pub fn elastic_length(&self, body: &BodyMeasurements) -> f64 {
+        body.waist_circumference_m + self.waistband.elastic_ease_m
+    }
+
+    /// Checks that the design can be sewn and worn by `body`; the error names the field.
+    pub fn validate(&self, body: &BodyMeasurements) -> Result<(), DesignError> {
+        validate_body(body)?;
+        positive("fabric_length_m", self.fabric_length_m, 50.0)?;
+        positive("fabric_width_m", self.fabric_width_m, 3.5)?;
+        non_negative("seam_allowance_m", self.seam_allowance_m, 0.1)?;
+        non_negative("hem_allowance_m", self.hem_allowance_m, 0.2)?;
+        if self.layers == 0 || self.layers > 8 {
+            return Err(DesignError::new("layers", format!("must be 1 to 8, got {}", self.layers)));
+        }
+        let wb = &self.waistband;
+        positive("waistband.fold_depth_m", wb.fold_depth_m, 0.6)?;
+        if wb.row_count == 0 {
+            return Err(DesignError::new(
+                "waistband.row_count",
+                "a pa'u needs at least one stitched row to gather it",
+            ));
+        }
+        if wb.row_count > 20 {
+            return Err(DesignError::new("waistband.row_count", "more than 20 rows"));
+        }
+        if wb.row_spacing_m.is_empty() {
+            return Err(DesignError::new("waistband.row_spacing_m", "give at least one spacing"));
+        }
+        for (i, s) in wb.row_spacing_m.iter().enumerate() {
+            positive(&format!("waistband.row_spacing_m[{i}]"), *s, 0.2)?;
+        }
+        if let Some(r) = self.top_ruffle_m {
+            positive("top_ruffle_m", r, 0.3)?;
+        }
+        let mut seen = Vec::new();
+        for &r in &wb.elastic_rows {
+            if r >= wb.row_count {
+                return Err(DesignError::new(
+                    "waistband.elastic_rows",
+                    format!("row {r} does not exist (rows are 0 to {})", wb.row_count - 1),
+                ));
+            }
+            if seen.contains(&r) {
+                return Err(DesignError::new("waistband.elastic_rows", format!("row {r} is listed twice")));
+            }
+            seen.push(r);
+        }
+        if !wb.elastic_ease_m.is_finite() || wb.elastic_ease_m < -0.25 * body.waist_circumference_m {
+            return Err(DesignError::new(
+                "waistband.elastic_ease_m",
+                format!("{} m would make the elastic far tighter than the waist", wb.elastic_ease_m),
+            ));
+        }
+        positive("waistband.elastic_width_m", wb.elastic_width_m, 0.05)?;
+        non_negative("waistband.elastic_overlap_m", wb.elastic_overlap_m, 0.1)?;
+        let elastic = self.elastic_length(body);
+        if elastic > self.fabric_length_m {
+            return Err(DesignError::new(
+                "waistband.elastic_ease_m",
+                format!(
+                    "the elastic ({elastic:.3} m) is longer than the fabric ({:.3} m): nothing to gather",
+                    self.fabric_length_m
+                ),
+            ));
+        }
+        if self.fabric_length_m < body.hip_circumference_m {
+            return Err(DesignError::new(
+                "fabric_length_m",
+                format!(
+                    "{:.3} m is less than the hip ({:.3} m): the skirt cannot be pulled on",
+                    self.fabric_length_m, body.hip_circumference_m
+                ),
+            ));
+        }
+        let offsets = self.row_offsets();
+        let last = *offsets.last().expect("row_count >= 1");
+        if last + 0.5 * wb.elastic_width_m > wb.fold_depth_m {
+            return Err(DesignError::new(
+                "waistband.fold_depth_m",
+                format!(
+                    "the rows reach {:.3} m below the fold, deeper than the {:.3} m fold-down",
+                    last, wb.fold_depth_m
+                ),
+            ));
+        }
+        let finished = self.length.resolve(body);
+        let field = "length";
+        if !finished.is_finite() || finished <= 0.0 {
+            return Err(DesignError::new(field, format!("finished length {finished} m is not positive")));
+        }
+        if finished > body.waist_height_m {
+            return Err(DesignError::new(
+                field,
+                format!("finished length {finished:.3} m is longer than the waist is high ({:.3} m)", body.waist_height_m),
+            ));
+        }
+        let mut tiers = 0.0;
+        for (i, t) in self.hem_tiers.iter().enumerate() {
+            positive(&format!("hem_tiers[{i}].depth_m"), t.depth_m, 1.0)?;
+            if !(1.0..=4.0).contains(&t.fullness) {
+                return Err(DesignError::new(
+                    format!("hem_tiers[{i}].fullness"),
+                    format!("must be 1 to 4, got {}", t.fullness),
+                ));
+            }
+            tiers += t.depth_m;
+        }
+        let span = last - offsets[0];
+        if finished - tiers <= span {
+            return Err(DesignError::new(
+                "hem_tiers",
+                format!("the tiers ({tiers:.3} m) leave no skirt below the waistband rows"),
+            ));
+        }
+        let need = self.panel_cut_height(body);
+        if need > self.fabric_width_m + 1e-9 {
+            return Err(DesignError::new(
+                "fabric_width_m",
+                format!(
+                    "the panel needs {:.3} m (fold-down + heading + length + hem) but the fabric is {:.3} m wide",
+                    need, self.fabric_width_m
+                ),
+            ));
+        }
+        if self.hem_tiers.iter().any(|_| self.fabric_width_m <= 2.0 * self.seam_allowance_m) {
+            return Err(DesignError::new("seam_allowance_m", "tier strips would be all seam allowance"));
+        }
+        self.fabric.validate()?;
+        self.print.validate()?;
+        Ok(())
+    }
+
+    /// Height of the main panel as cut (across the bolt), m: fold-down + heading + visible
+    /// main panel + hem allowance (or a seam allowance when a tier is sewn below).
+    pub fn panel_cut_height(&self, body: &BodyMeasurements) -> f64 {
+        let offsets = self.row_offsets();
+        let heading = offsets.first().copied().unwrap_or(0.0);
+        let tiers: f64 = self.hem_tiers.iter().map(|t| t.depth_m).sum();
+        let bottom = if self.hem_tiers.is_empty() { self.hem_allowance_m } else { self.seam_allowance_m };
+        self.waistband.fold_depth_m + heading + (self.length.resolve(body) - tiers) + bottom
+    }
+
+    /// Sets the fold-down so that the panel uses the full bolt width (noodlecraft: "use the full
+    /// 45" width, just fold over the excess to make the casing").
+    pub fn fold_to_use_full_width(&mut self, body: &BodyMeasurements) {
+        let excess = self.fabric_width_m - self.panel_cut_height(body);
+        self.waistband.fold_depth_m += excess;
+    }
+}
+
+fn validate_body(b: &BodyMeasurements) -> Result<(), DesignError> {
+    positive("body.waist_circumference_m", b.waist_circumference_m, 3.0)?;
+    positive("body.hip_circumference_m", b.hip_circumference_m, 3.0)?;
+    positive("body.waist_height_m", b.waist_height_m, 2.0)?;
+    positive("body.hip_height_m", b.hip_height_m, 2.0)?;
+    positive("body.knee_height_m", b.knee_height_m, 1.5)?;
+    positive("body.ankle_height_m", b.ankle_height_m, 0.5)?;
+    if !(b.ankle_height_m < b.knee_height_m && b.knee_height_m < b.hip_height_m && b.hip_height_m < b.waist_height_m) {
+        return Err(DesignError::new("body", "heights must rise ankle < knee < hip < waist"));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_design_is_valid_and_round_trips_through_ron() {
+        let d = PauDesign::default();
+        d.validate(&BodyMeasurements::default()).unwrap();
+        let s = ron::to_string(&d).unwrap();
+        let back: PauDesign = ron::from_str(&s).unwrap();
+        assert_eq!(back, d);
+    }
+
+    #[test]
+    fn row_offsets_alternate_spacings() {
+        let d = PauDesign::default();
+        let o: Vec<f64> = d.row_offsets().iter().map(|m| m / inches(1.0)).collect();
+        let want = [1.0, 2.0, 2.75, 3.75, 4.5, 5.5];
+        for (a, b) in o.iter().zip(want) {
+            assert!((a - b).abs() < 1e-9, "{o:?}");
+        }
+    }
+
+    #[test]
+    fn full_width_fold_uses_the_whole_bolt() {
+        let body = BodyMeasurements::default();
+        let mut d = PauDesign::default();
+        d.fold_to_use_full_width(&body);
+        assert!((d.panel_cut_height(&body) - d.fabric_width_m).abs() < 1e-12);
+        d.validate(&body).unwrap();
+    }
+}

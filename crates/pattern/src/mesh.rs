@@ -1,0 +1,431 @@
+//! Cloth from a design: the pa'u as a cloth-core mass-spring tube whose stitched rows are
+//! attached to rings around the body, so that the gathers form from the physics.
+//!
+//! Mesh coordinates: columns go around the skirt (they wrap across the seam), rings go down from
+//! the fold. Every stitched row, ruffle edge, tier seam and the hem is a ring of the mesh; rings
+//! in between are spaced at most `spacing_m` apart. Rest lengths come from the flat fabric, not
+//! from the (gathered) start positions; spring constants and masses come from the fabric via
+//! [`Fabric::cell_springs`](crate::Fabric::cell_springs), so they follow the actual cell sizes.
+//!
+//! At rest the stitched rows sit exactly on their rings (ellipses of the worn circumference at
+//! the row's height, body frame) and the free rings start pleated in a zigzag whose segments
+//! have the fabric's rest length, so the first frame already shows the gathers.
+
+use crate::body::{Ellipse, WaistBody};
+use crate::design::{DesignError, PauDesign};
+use crate::fabric::Fabric;
+use crate::units::CM;
+use cloth_core::{Cloth, SpringKind, SpringParams};
+use glam::{DMat4, DVec3, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// Mesh resolution.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeshResolution {
+    /// Largest distance between simulation points on the flat fabric, m (Marvelous Designer's
+    /// "particle distance": 0.02 for drafting, 0.01 for fine work).
+    pub spacing_m: f64,
+    /// Render vertices per simulation cell edge (1 = render the simulation mesh).
+    pub render_subdivisions: u32,
+}
+
+impl Default for MeshResolution {
+    fn default() -> Self {
+        Self { spacing_m: 0.025, render_subdivisions: 2 }
+    }
+}
+
+/// A stitched row of the mesh and the ring it is held on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RowRing {
+    /// Which stitched row (0 = top).
+    pub row: u32,
+    /// Which ring of the mesh it is.
+    pub mesh_ring: usize,
+    /// Carries elastic.
+    pub elastic: bool,
+    /// The ring at rest, body frame (circumference = the row's worn circumference).
+    pub ellipse: Ellipse,
+    /// The cloth points of the row, one per column.
+    pub points: Vec<u32>,
+    /// Their targets in hips-local coordinates (relative to `WaistBody::hips_origin`, body
+    /// axes): transform by the hips' world matrix to get world targets.
+    pub local_targets: Vec<DVec3>,
+}
+
+/// A render mesh finer than (or equal to) the simulation mesh; each vertex is a weighted sum of
+/// simulation points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RenderMesh {
+    /// Fabric coordinates, cm: [along the circumference from the seam, up from the hem].
+    pub uvs_cm: Vec<[f64; 2]>,
+    /// Triangles (counter-clockwise seen from outside the skirt).
+    pub triangles: Vec<[u32; 3]>,
+    /// Each vertex's simulation points and weights (bilinear, weights sum to 1).
+    pub sources: Vec<[(u32, f32); 4]>,
+}
+
+impl RenderMesh {
+    /// Vertex positions from the current cloth, m.
+    pub fn positions(&self, cloth: &Cloth) -> Vec<Vec3> {
+        self.sources
+            .iter()
+            .map(|s| {
+                let mut p = DVec3::ZERO;
+                for &(i, w) in s {
+                    p += cloth.pos[i as usize] * w as f64;
+                }
+                p.as_vec3()
+            })
+            .collect()
+    }
+}
+
+/// The pa'u as cloth.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SkirtMesh {
+    /// The simulation cloth (stitched-row points attached).
+    pub cloth: Cloth,
+    /// Points per ring (around the skirt).
+    pub columns: usize,
+    /// Distance of each ring below the fold, measured on the flat fabric, m.
+    pub ring_below_fold_m: Vec<f64>,
+    /// Fabric coordinates of each simulation point, cm: [along the circumference from the seam,
+    /// up from the hem].
+    pub uvs_cm: Vec<[f64; 2]>,
+    /// Triangles over the simulation points (the seam shares points; use `render` for
+    /// textures, which duplicates the seam column).
+    pub triangles: Vec<[u32; 3]>,
+    /// The render mesh.
+    pub render: RenderMesh,
+    /// The stitched rows and their rings.
+    pub rows: Vec<RowRing>,
+    /// Hips joint at rest, body frame, m.
+    pub hips_origin: DVec3,
+}
+
+impl SkirtMesh {
+    /// World targets of every attached point when the hips' world transform is `hips`.
+    pub fn targets(&self, hips: DMat4) -> impl Iterator<Item = (u32, DVec3)> + '_ {
+        self.rows.iter().flat_map(move |r| {
+            r.points.iter().zip(&r.local_targets).map(move |(&i, &l)| (i, hips.transform_point3(l)))
+        })
+    }
+
+    /// Sets the targets of the attached points for a frame that starts with the hips at
+    /// `hips_now` and ends at `hips_next`, `frame_dt` seconds later (target velocity is the
+    /// finite difference).
+    pub fn set_targets(&self, cloth: &mut Cloth, hips_now: DMat4, hips_next: DMat4, frame_dt: f64) {
+        for r in &self.rows {
+            for (&i, &l) in r.points.iter().zip(&r.local_targets) {
+                let a = hips_now.transform_point3(l);
+                let b = hips_next.transform_point3(l);
+                let v = if frame_dt > 0.0 { (b - a) / frame_dt } else { DVec3::ZERO };
+                cloth.set_target(i, a, v);
+            }
+        }
+    }
+
+    /// Number of rings.
+    pub fn ring_count(&self) -> usize {
+        self.ring_below_fold_m.len()
+    }
+
+    /// Index of the point at `column`, `ring`.
+    pub fn index(&self, column: usize, ring: usize) -> u32 {
+        (ring * self.columns + column % self.columns) as u32
+    }
+}
+
+/// Builds the cloth of `design` in `fabric` on `body` at `resolution`.
+pub fn build_cloth(
+    design: &PauDesign,
+    fabric: &Fabric,
+    body: &WaistBody,
+    resolution: MeshResolution,
+) -> Result<SkirtMesh, DesignError> {
+    let layout = design.layout(&body.measurements)?;
+    fabric.validate()?;
+    let h = resolution.spacing_m;
+    if !h.is_finite() || h < 0.002 || h > 0.2 {
+        return Err(DesignError::new("resolution.spacing_m", format!("must be 2 mm to 20 cm, got {h} m")));
+    }
+    if resolution.render_subdivisions == 0 || resolution.render_subdivisions > 8 {
+        return Err(DesignError::new("resolution.render_subdivisions", "must be 1 to 8"));
+    }
+    let circ0 = design.fabric_length_m;
+    let mut n = (circ0 / h).round() as usize;
+    n = n.max(16);
+    n += n % 2;
+    if n > 4000 {
+        return Err(DesignError::new("resolution.spacing_m", format!("{n} columns is too fine")));
+    }
+
+    // Pieces down the fabric: (v_top, v_bottom, circumference before gathering).
+    let hem_v = layout.main_visible_m + layout.tiers.iter().map(|t| t.depth_m).sum::<f64>();
+    let mut pieces = vec![(0.0, layout.main_visible_m, circ0)];
+    let mut v = layout.main_visible_m;
+    for t in &layout.tiers {
+        pieces.push((v, v + t.depth_m, t.circumference_m));
+        v += t.depth_m;
+    }
+
+    // Ring positions: every row, piece boundary and the hem, filled to at most h apart.
+    let mut breaks: Vec<f64> = vec![0.0, hem_v];
+    breaks.extend(layout.rows.iter().map(|r| r.below_fold_m));
+    breaks.extend(pieces.iter().map(|p| p.1));
+    breaks.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    breaks.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let mut rings = vec![breaks[0]];
+    for w in breaks.windows(2) {
+        let k = ((w[1] - w[0]) / h - 1e-9).ceil().max(1.0) as usize;
+        for s in 1..=k {
+            rings.push(w[0] + (w[1] - w[0]) * s as f64 / k as f64);
+        }
+    }
+    let nr = rings.len();
+    let piece_of = |v: f64| -> usize {
+        // the piece whose interval contains v (a boundary belongs to the piece above)
+        pieces.iter().position(|p| v <= p.1 + 1e-9).unwrap_or(pieces.len() - 1)
+    };
+    let interval_piece = |j: usize| piece_of(0.5 * (rings[j] + rings[j + 1]));
+    let ring_circ: Vec<f64> = rings.iter().map(|&v| pieces[piece_of(v)].2).collect();
+    let interval_circ: Vec<f64> = (0..nr - 1).map(|j| pieces[interval_piece(j)].2).collect();
+
+    // Layers of fabric at v (fold-down doubles the band; the double-fold hem adds two layers
+    // over half its allowance): the integral of it over [a, b].
+    let base = design.layers as f64;
+    let fold = layout.fold_depth_m;
+    let hem_a = design.hem_allowance_m;
+    let overlap = |a: f64, b: f64, lo: f64, hi: f64| (b.min(hi) - a.max(lo)).max(0.0);
+    let layer_integral = |a: f64, b: f64| {
+        base * ((b - a) + overlap(a, b, 0.0, fold) + 2.0 * overlap(a, b, hem_v - 0.5 * hem_a, hem_v))
+    };
+    let rho = fabric.areal_density_kg_m2;
+
+    // Rest geometry of each ring on the body.
+    let fold_height = layout.fold_height_m;
+    let row_ring: Vec<Option<usize>> = rings
+        .iter()
+        .map(|&v| layout.rows.iter().position(|r| (r.below_fold_m - v).abs() < 1e-9))
+        .collect();
+    let last_row_v = layout.rows.last().unwrap().below_fold_m;
+    let clearance = 2.0 * std::f64::consts::PI * 0.015;
+    let mean_circ: Vec<f64> = rings
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| {
+            if let Some(r) = row_ring[j] {
+                return layout.rows[r].worn_circumference_m;
+            }
+            let y = fold_height - v;
+            let c = if v < layout.rows[0].below_fold_m {
+                layout.rows[0].worn_circumference_m
+            } else if v < last_row_v {
+                // between two rows: interpolate their worn circumferences
+                let k = layout.rows.iter().position(|r| r.below_fold_m > v).unwrap();
+                let (a, b) = (&layout.rows[k - 1], &layout.rows[k]);
+                let t = (v - a.below_fold_m) / (b.below_fold_m - a.below_fold_m);
+                a.worn_circumference_m + t * (b.worn_circumference_m - a.worn_circumference_m)
+            } else {
+                let last = layout.rows.last().unwrap().worn_circumference_m;
+                last.max(body.measurements.circumference_at(y) + clearance)
+            };
+            c.min(ring_circ[j])
+        })
+        .collect();
+    let row_vs: Vec<f64> = layout.rows.iter().map(|r| r.below_fold_m).collect();
+
+    let mut cloth = Cloth::new();
+    let mut uvs = Vec::with_capacity(n * nr);
+    for j in 0..nr {
+        let v = rings[j];
+        let y = fold_height - v;
+        let ellipse = body.ring(y, mean_circ[j]);
+        let ts = ellipse.equal_arc_parameters(n);
+        let du = ring_circ[j] / n as f64;
+        let chord = mean_circ[j] / n as f64;
+        let amp = if row_ring[j].is_some() {
+            0.0
+        } else {
+            let full = 0.5 * (du * du - chord * chord).max(0.0).sqrt();
+            let dist = row_vs.iter().map(|r| (r - v).abs()).fold(f64::MAX, f64::min);
+            full * (dist / (2.0 * h)).min(1.0)
+        };
+        // mass: half of each neighbouring interval, with that interval's fabric circumference
+        let mut lin = 0.0;
+        if j > 0 {
+            lin += interval_circ[j - 1] * layer_integral(0.5 * (rings[j - 1] + v), v);
+        }
+        if j + 1 < nr {
+            lin += interval_circ[j] * layer_integral(v, 0.5 * (v + rings[j + 1]));
+        }
+        let m = rho * lin / n as f64;
+        for (i, &t) in ts.iter().enumerate() {
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            let p = ellipse.point(t) + ellipse.normal(t) * (sign * amp);
+            cloth.add_point(p, m);
+            uvs.push([i as f64 * du / CM, (hem_v - v) / CM]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * n + i % n) as u32;
+
+    // Springs, from the flat fabric.
+    let cell = |j: usize| {
+        let dv = rings[j + 1] - rings[j];
+        let du = interval_circ[j] / n as f64;
+        let mid = 0.5 * (rings[j] + rings[j + 1]);
+        let layers = layer_integral(rings[j], rings[j + 1]) / (rings[j + 1] - rings[j]);
+        let _ = mid;
+        (du, dv, fabric.cell_springs(du, dv, layers))
+    };
+    let half = |a: SpringParams, b: Option<SpringParams>| match b {
+        Some(b) => SpringParams { stiffness: 0.5 * (a.stiffness + b.stiffness), damping: 0.5 * (a.damping + b.damping) },
+        None => SpringParams { stiffness: 0.5 * a.stiffness, damping: 0.5 * a.damping },
+    };
+    let cells: Vec<_> = (0..nr - 1).map(cell).collect();
+    let around = |j: usize, pick: &dyn Fn(&crate::fabric::CellSprings) -> SpringParams| {
+        let above = (j > 0).then(|| pick(&cells[j - 1].2));
+        let below = (j + 1 < nr).then(|| pick(&cells[j].2));
+        match (above, below) {
+            (Some(a), b) => half(a, b),
+            (None, Some(b)) => half(b, None),
+            (None, None) => unreachable!(),
+        }
+    };
+    for j in 0..nr {
+        let du = ring_circ[j] / n as f64;
+        let p = around(j, &|c| c.structural_u);
+        for i in 0..n {
+            cloth.add_spring_with_rest(id(i, j), id(i + 1, j), SpringKind::Structural, p, du);
+        }
+        if j + 1 < nr {
+            let (_, dv, c) = cells[j];
+            for i in 0..n {
+                cloth.add_spring_with_rest(id(i, j), id(i, j + 1), SpringKind::Structural, c.structural_v, dv);
+            }
+        }
+    }
+    for j in 0..nr - 1 {
+        let (du, dv, c) = cells[j];
+        let d = (du * du + dv * dv).sqrt();
+        for i in 0..n {
+            cloth.add_spring_with_rest(id(i, j), id(i + 1, j + 1), SpringKind::Shear, c.shear, d);
+            cloth.add_spring_with_rest(id(i + 1, j), id(i, j + 1), SpringKind::Shear, c.shear, d);
+        }
+    }
+    for j in 0..nr {
+        let du = ring_circ[j] / n as f64;
+        let p = around(j, &|c| c.bending_u);
+        for i in 0..n {
+            cloth.add_spring_with_rest(id(i, j), id(i + 2, j), SpringKind::Bending, p, 2.0 * du);
+        }
+        if j + 2 < nr {
+            let dv = rings[j + 2] - rings[j];
+            let du_c = 0.5 * (cells[j].0 + cells[j + 1].0);
+            let layers = layer_integral(rings[j], rings[j + 2]) / dv;
+            let c = fabric.cell_springs(du_c, 0.5 * dv, layers);
+            for i in 0..n {
+                cloth.add_spring_with_rest(id(i, j), id(i, j + 2), SpringKind::Bending, c.bending_v, dv);
+            }
+        }
+    }
+
+    // Attach the stitched rows.
+    let mut rows = Vec::new();
+    for (j, r) in row_ring.iter().enumerate() {
+        if let Some(r) = *r {
+            let rl = &layout.rows[r];
+            let points: Vec<u32> = (0..n).map(|i| id(i, j)).collect();
+            for &p in &points {
+                cloth.attach(p);
+            }
+            let local_targets = points.iter().map(|&p| cloth.pos[p as usize] - body.hips_origin).collect();
+            rows.push(RowRing {
+                row: rl.index,
+                mesh_ring: j,
+                elastic: rl.elastic,
+                ellipse: body.ring(fold_height - rings[j], rl.worn_circumference_m),
+                points,
+                local_targets,
+            });
+        }
+    }
+
+    // Triangles, oriented outward.
+    let mut triangles = Vec::with_capacity(2 * n * (nr - 1));
+    let outward = {
+        let (a, b, c) = (cloth.pos[id(0, 0) as usize], cloth.pos[id(1, 0) as usize], cloth.pos[id(0, 1) as usize]);
+        let nrm = (b - a).cross(c - a);
+        let radial = DVec3::new(a.x, 0.0, a.z);
+        nrm.dot(radial) > 0.0
+    };
+    for j in 0..nr - 1 {
+        for i in 0..n {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            if outward {
+                triangles.push([a, b, d]);
+                triangles.push([b, c, d]);
+            } else {
+                triangles.push([a, d, b]);
+                triangles.push([b, d, c]);
+            }
+        }
+    }
+
+    let render = render_mesh(n, &rings, &ring_circ, hem_v, resolution.render_subdivisions as usize, outward);
+    Ok(SkirtMesh {
+        cloth,
+        columns: n,
+        ring_below_fold_m: rings,
+        uvs_cm: uvs,
+        triangles,
+        render,
+        rows,
+        hips_origin: body.hips_origin,
+    })
+}
+
+fn render_mesh(n: usize, rings: &[f64], ring_circ: &[f64], hem_v: f64, s: usize, outward: bool) -> RenderMesh {
+    let nr = rings.len();
+    let cols = n * s + 1;
+    let rows = (nr - 1) * s + 1;
+    let mut uvs = Vec::with_capacity(cols * rows);
+    let mut sources = Vec::with_capacity(cols * rows);
+    for rj in 0..rows {
+        let j0 = (rj / s).min(nr - 2);
+        let fv = (rj - j0 * s) as f64 / s as f64;
+        let j1 = j0 + 1;
+        let v = rings[j0] + fv * (rings[j1] - rings[j0]);
+        let circ = ring_circ[j0] + fv * (ring_circ[j1] - ring_circ[j0]);
+        for ci in 0..cols {
+            let i0 = (ci / s).min(n - 1);
+            let fu = (ci - i0 * s) as f64 / s as f64;
+            let i1 = i0 + 1;
+            let p = |i: usize, j: usize| (j * n + i % n) as u32;
+            let (fu32, fv32) = (fu as f32, fv as f32);
+            sources.push([
+                (p(i0, j0), (1.0 - fu32) * (1.0 - fv32)),
+                (p(i1, j0), fu32 * (1.0 - fv32)),
+                (p(i0, j1), (1.0 - fu32) * fv32),
+                (p(i1, j1), fu32 * fv32),
+            ]);
+            uvs.push([ci as f64 / s as f64 * circ / n as f64 / CM, (hem_v - v) / CM]);
+        }
+    }
+    let mut triangles = Vec::with_capacity(2 * (cols - 1) * (rows - 1));
+    for rj in 0..rows - 1 {
+        for ci in 0..cols - 1 {
+            let a = (rj * cols + ci) as u32;
+            let (b, c, d) = (a + 1, a + 1 + cols as u32, a + cols as u32);
+            if outward {
+                triangles.push([a, b, d]);
+                triangles.push([b, c, d]);
+            } else {
+                triangles.push([a, d, b]);
+                triangles.push([b, d, c]);
+            }
+        }
+    }
+    RenderMesh { uvs_cm: uvs, triangles, sources }
+}
