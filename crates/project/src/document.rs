@@ -67,15 +67,12 @@ impl Default for AvatarChoice {
     }
 }
 
-/// The costume: the pa'u design, its fabric and its print.
+/// The costume: the pa'u design with its fabric and print (pattern's [`pattern::PauDesign`]
+/// holds all three; an imported print image's path is relative to the project folder).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Costume {
-    /// Cut and construction of the skirt.
-    pub design: interim::PauDesign,
-    /// Fabric (physical constants).
-    pub fabric: interim::Fabric,
-    /// Print on the fabric; an imported image path is relative to the project folder.
-    pub print: interim::PrintSpec,
+    /// Cut, construction, fabric and print of the skirt.
+    pub pau: pattern::PauDesign,
 }
 
 /// The dance and its playback.
@@ -103,14 +100,14 @@ pub struct Simulation {
     /// Frames per second of the pipeline: capsules and waist targets are updated once per frame,
     /// Hz.
     pub frame_rate_hz: f64,
-    /// Distance between neighbouring cloth points when the skirt mesh is built, m (smaller is
-    /// finer and slower).
-    pub particle_spacing_m: f64,
+    /// Skirt mesh resolution: point spacing on the flat fabric (m; smaller is finer and
+    /// slower) and render subdivisions.
+    pub mesh: pattern::MeshResolution,
 }
 
 impl Default for Simulation {
     fn default() -> Self {
-        Self { solver: SimSettings::default(), frame_rate_hz: 60.0, particle_spacing_m: 0.04 }
+        Self { solver: SimSettings::default(), frame_rate_hz: 60.0, mesh: pattern::MeshResolution::default() }
     }
 }
 
@@ -140,8 +137,8 @@ impl Project {
             &mut bad,
         );
         check(
-            s.particle_spacing_m.is_finite() && s.particle_spacing_m >= 0.002,
-            "simulation.particle_spacing_m must be at least 0.002 m",
+            s.mesh.spacing_m.is_finite() && (0.002..=0.2).contains(&s.mesh.spacing_m),
+            "simulation.mesh.spacing_m must be 0.002 to 0.2 m",
             &mut bad,
         );
         let c = &s.solver.contact;
@@ -155,6 +152,12 @@ impl Project {
             "motion.speed must be >= 0",
             &mut bad,
         );
+        if let Err(e) = self.costume.pau.fabric.validate() {
+            bad.push(format!("costume.pau.{e}"));
+        }
+        if let Err(e) = self.costume.pau.print.validate() {
+            bad.push(format!("costume.pau.{e}"));
+        }
         if bad.is_empty() { Ok(()) } else { Err(bad.join("; ")) }
     }
 }

@@ -2,7 +2,6 @@
 //! owner's type (same role, same field meaning) as soon as it lands.
 
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 
 /// Body measurements, m (stands in for `body_capsules::Measurements`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,43 +31,6 @@ impl MeasurementPreset {
     pub fn measurements(self) -> Measurements {
         Measurements { height_m: 1.65, waist_m: 0.74, hip_m: 0.98 }
     }
-}
-
-/// The pa'u cut (stands in for `pattern::PauDesign`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PauDesign {
-    /// Finished length from the waist, m.
-    pub length_m: f64,
-    /// Hem width ÷ waist.
-    pub fullness: f64,
-}
-
-impl Default for PauDesign {
-    fn default() -> Self {
-        Self { length_m: 0.75, fullness: 4.0 }
-    }
-}
-
-/// Fabric (stands in for `pattern::Fabric`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Fabric {
-    /// Preset name.
-    pub preset: String,
-    /// Mass per area, kg/m².
-    pub areal_density_kg_m2: f64,
-}
-
-impl Default for Fabric {
-    fn default() -> Self {
-        Self { preset: "poly-cotton".into(), areal_density_kg_m2: 0.11 }
-    }
-}
-
-/// Print (stands in for `pattern::PrintSpec`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct PrintSpec {
-    /// Imported image, relative to the project folder.
-    pub image: Option<PathBuf>,
 }
 
 /// The dance (stands in for `anim::DanceSpec`).

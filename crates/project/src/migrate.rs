@@ -7,6 +7,7 @@
 
 use crate::document::{AvatarChoice, Project};
 use cloth_core::Integrator;
+use pattern::{Fabric, FabricPreset, FinishedLength, PrintSpec};
 use serde::Deserialize;
 
 /// A version-1 project file, exactly as it was written (frozen: never change this struct).
@@ -64,7 +65,7 @@ pub fn v1_to_v2(old: ProjectV1) -> Result<Project, String> {
     p.simulation.frame_rate_hz = 60.0;
     p.simulation.solver.integrator = integrator;
     p.simulation.solver.dt = 1.0 / (60.0 * old.substeps_per_frame as f64);
-    p.simulation.particle_spacing_m = cm(old.mesh_spacing_cm);
+    p.simulation.mesh.spacing_m = cm(old.mesh_spacing_cm);
 
     set_avatar(&mut p.avatar, &old)?;
     set_costume(&mut p, &old)?;
@@ -81,11 +82,34 @@ fn set_avatar(avatar: &mut AvatarChoice, old: &ProjectV1) -> Result<(), String> 
     Ok(())
 }
 
+/// v1 fabric names and the presets they became.
+fn fabric_preset(name: &str) -> Option<FabricPreset> {
+    Some(match name {
+        "poly-cotton" | "poly-cotton-broadcloth" => FabricPreset::PolyCottonBroadcloth,
+        "quilting-cotton" => FabricPreset::QuiltingCotton,
+        "satin" => FabricPreset::Satin,
+        "chiffon" => FabricPreset::Chiffon,
+        _ => return None,
+    })
+}
+
+/// Size a v1 imported image was printed at (v1 had no size field: it always used 30 cm).
+const V1_IMAGE_SIZE_CM: [f64; 2] = [30.0, 30.0];
+
 fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
-    p.costume.design.length_m = cm(old.skirt_length_cm);
-    p.costume.design.fullness = old.fullness;
-    p.costume.fabric.preset = old.fabric.clone();
-    p.costume.print.image = old.print_image.as_ref().map(Into::into);
+    let pau = &mut p.costume.pau;
+    // v1 gave the fullness (panel length ÷ waist) rather than the panel length.
+    if !(old.fullness.is_finite() && old.fullness >= 1.0) {
+        return Err(format!("fullness must be at least 1, got {}", old.fullness));
+    }
+    pau.fabric_length_m = old.fullness * cm(old.waist_cm);
+    pau.length = FinishedLength::Custom(cm(old.skirt_length_cm));
+    let preset = fabric_preset(&old.fabric)
+        .ok_or_else(|| format!("unknown fabric '{}' in a version-1 file", old.fabric))?;
+    pau.fabric = Fabric::preset(preset);
+    if let Some(img) = &old.print_image {
+        pau.print = PrintSpec::image(img, V1_IMAGE_SIZE_CM);
+    }
     Ok(())
 }
 

@@ -23,7 +23,9 @@ fn edited_project() -> Project {
     p.simulation.solver.dt = 1.0 / 3000.0;
     p.simulation.solver.wind.amplitude = 0.003;
     p.simulation.solver.contact.friction = 0.4;
-    p.simulation.particle_spacing_m = 0.025;
+    p.simulation.mesh.spacing_m = 0.03;
+    p.costume.pau.fabric = pattern::Fabric::preset(pattern::FabricPreset::Satin);
+    p.costume.pau.print = pattern::PrintSpec::image("prints/tapa.png", [25.0, 12.5]);
     p.motion.speed = 0.5;
     p.motion.looping = false;
     p
@@ -51,7 +53,7 @@ fn saved_text_is_human_readable_one_field_per_line() {
     assert!(text.contains(&format!("format_version: {FORMAT_VERSION},")), "{text}");
     assert!(text.lines().count() > 20, "pretty printed over many lines:\n{text}");
     assert!(text.lines().any(|l| l.trim_start().starts_with("integrator: ")), "{text}");
-    assert!(text.lines().any(|l| l.trim_start().starts_with("particle_spacing_m: ")), "{text}");
+    assert!(text.lines().any(|l| l.trim_start().starts_with("spacing_m: ")), "{text}");
 }
 
 #[test]
@@ -76,7 +78,11 @@ fn every_fixture_loads_and_migrates_to_the_current_version() {
 fn v1_lengths_are_converted_from_centimetres() {
     let p = Project::load(&fixtures_dir().join("v1-with-image.ron")).unwrap();
     assert_eq!(p.name, "Tapa border");
-    assert!((p.simulation.particle_spacing_m - 0.03).abs() < 1e-12);
+    assert!((p.simulation.mesh.spacing_m - 0.03).abs() < 1e-12);
+    assert!((p.costume.pau.fabric_length_m - 5.0 * 0.80).abs() < 1e-12);
+    assert_eq!(p.costume.pau.length, pattern::FinishedLength::Custom(0.825));
+    assert_eq!(p.costume.pau.fabric.preset, pattern::FabricPreset::QuiltingCotton);
+    assert_eq!(p.costume.pau.print.pattern, pattern::PrintPattern::Image { path: "prints/tapa.png".into() });
     assert_eq!(p.simulation.solver.integrator, cloth_core::Integrator::Rk4);
     assert!((p.simulation.solver.dt - 1.0 / 1200.0).abs() < 1e-15);
     assert_eq!(p.simulation.substeps_per_frame(), 20);
