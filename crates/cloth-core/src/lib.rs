@@ -67,4 +67,4 @@ pub use settings::{
     ContactSettings, ImplicitSettings, Integrator, InvalidSettings, SimSettings, UnknownIntegrator, WindSettings,
     XpbdSettings,
 };
-pub use solver::{Solver, StepReport};
+pub use solver::{Solver, SolverError, StepReport};

@@ -17,11 +17,11 @@
 //! No step allocates: every buffer is sized in [`Solver::new`].
 
 use crate::capsule::Capsule;
-use crate::cloth::{Cloth, PointState};
+use crate::cloth::{Cloth, ClothError, PointState};
 use crate::contact::add_contact_forces;
 use crate::diagnostics;
 use crate::forces::{SpringSet, add_spring_forces, set_external_forces};
-use crate::settings::{Integrator, SimSettings};
+use crate::settings::{Integrator, InvalidSettings, SimSettings};
 use glam::DVec3;
 
 /// What an [`Solver::advance`] did.
@@ -69,8 +69,45 @@ pub struct Solver {
     pub(crate) xpbd: crate::xpbd::XpbdState,
 }
 
+/// Why [`Solver::try_new`] refused a cloth or settings.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolverError {
+    /// The cloth is inconsistent.
+    Cloth(ClothError),
+    /// A setting is out of range.
+    Settings(InvalidSettings),
+}
+
+impl std::fmt::Display for SolverError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Cloth(e) => write!(f, "invalid cloth: {e}"),
+            Self::Settings(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for SolverError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Cloth(e) => Some(e),
+            Self::Settings(e) => Some(e),
+        }
+    }
+}
+
 impl Solver {
-    /// A solver for `cloth` with `settings`, at time 0, all scratch allocated.
+    /// Like [`Solver::new`], after checking the cloth ([`Cloth::validate`]) and the settings
+    /// ([`SimSettings::validate`]): for cloths and settings from outside (files, user input).
+    pub fn try_new(settings: SimSettings, cloth: &Cloth) -> Result<Solver, SolverError> {
+        cloth.validate().map_err(SolverError::Cloth)?;
+        settings.validate().map_err(SolverError::Settings)?;
+        Ok(Solver::new(settings, cloth))
+    }
+
+    /// A solver for `cloth` with `settings`, at time 0, all scratch allocated. The cloth is
+    /// trusted: a spring index out of range panics in the first step ([`Solver::try_new`]
+    /// checks first).
     pub fn new(settings: SimSettings, cloth: &Cloth) -> Solver {
         let n = cloth.len();
         let springs = SpringSet::new(cloth);

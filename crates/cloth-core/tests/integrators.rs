@@ -342,3 +342,18 @@ fn sheet_wind_rk4_converged_at_1e_4() {
     println!("sheet-wind rk4 1e-4 vs 5e-5: RMS {rms:.3e} m");
     assert!(rms < 1e-8, "RMS {rms} m");
 }
+
+#[test]
+fn try_new_rejects_bad_cloths_and_settings() {
+    let (mut cloth, settings) = scenes::sheet_swing();
+    assert!(Solver::try_new(settings, &cloth).is_ok());
+    let e = Solver::try_new(SimSettings { dt: -1.0, ..settings }, &cloth).unwrap_err();
+    assert!(e.to_string().contains("dt"), "{e}");
+    cloth.springs[3].a = 10_000;
+    let e = Solver::try_new(settings, &cloth).unwrap_err();
+    assert!(e.to_string().contains("spring 3"), "{e}");
+    // an invalid step size takes no step instead of looping
+    let (mut cloth, settings) = scenes::sheet_swing();
+    let mut s = Solver::new(SimSettings { dt: 0.0, ..settings }, &cloth);
+    assert_eq!(s.advance(&mut cloth, &[], 1.0).substeps, 0);
+}
