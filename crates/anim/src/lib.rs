@@ -11,8 +11,10 @@ pub mod clip;
 pub mod error;
 pub mod gltf_io;
 pub mod pose;
+pub mod procedural;
 pub mod roles;
 pub mod skeleton;
+pub mod steps;
 pub mod transform;
 
 pub use clip::{Channel, ChannelValues, Clip, Interpolation};

@@ -1,0 +1,473 @@
+//! Procedural hula steps on any humanoid skeleton: a [`HulaRig`] retargets a step's body-frame
+//! pattern ([`crate::steps`]) through the role map, then bakes it into a looping CUBICSPLINE
+//! [`Clip`] whose tangents are the pattern's time derivatives.
+//!
+//! Rotations are applied about WORLD axes converted into each joint's parent frame, so the
+//! result does not depend on the joints' rest orientations or on scale in the hierarchy:
+//! - the pelvis driver (the hips joint, or the lowest joint above both thighs and the hips when
+//!   the legs do not hang from the hips) is translated by the step's offset plus the stance sink
+//!   and rolled / pitched / yawed about the body axes;
+//! - the spine takes back ¾ of the pelvis rotation and the head the rest (a quiet upper body);
+//! - each leg is a two-bone IK chain: the thigh is aimed so the knee lies in the plane of hip,
+//!   ankle and the forward direction (knees forward), then the shin at the ankle target; the
+//!   feet keep their rest world orientation, pitched for heel lifts; toes stay flat;
+//! - the arms are held in a soft ready position (upper arms down and out, forearms forward).
+//!
+//! The body frame comes from the rest pose: up is +Y, forward is the direction the toes point
+//! (or +Z), left = up x forward.
+
+use glam::{Mat4, Quat, Vec3};
+
+use crate::clip::{Channel, ChannelValues, Clip, Interpolation};
+use crate::error::AnimError;
+use crate::pose::Pose;
+use crate::roles::{HumanoidRole as H, RoleMap, map_roles};
+use crate::skeleton::Skeleton;
+use crate::steps::{BASE_KNEE_FLEXION_DEG, MIN_KNEE_FLEXION_DEG, StepSpec};
+
+/// Keys per count in baked step clips.
+pub const KEYS_PER_COUNT: u32 = 12;
+
+#[derive(Clone, Debug)]
+struct LegRig {
+    upper: usize,
+    lower: usize,
+    foot: usize,
+    toes: Option<usize>,
+    /// Knee (lower-leg joint origin) in the upper leg's local space at rest.
+    knee_in_upper: Vec3,
+    /// Ankle (foot joint origin) in the lower leg's local space at rest.
+    ankle_in_lower: Vec3,
+    /// Thigh and shin lengths (m).
+    l1: f32,
+    l2: f32,
+    /// Stance ankle position (m, scene space) = rest position.
+    stance_ankle: Vec3,
+    /// Ankle to ball of the foot, horizontal (m).
+    foot_len: f32,
+    /// The foot hangs from the lower leg (else it is an IK-style separate joint).
+    foot_is_child: bool,
+}
+
+#[derive(Clone, Debug)]
+struct ArmRig {
+    upper: usize,
+    lower: usize,
+    elbow_in_upper: Vec3,
+    wrist_in_lower: Option<Vec3>,
+}
+
+/// A skeleton prepared for procedural hula steps.
+#[derive(Clone, Debug)]
+pub struct HulaRig {
+    roles: RoleMap,
+    pelvis: usize,
+    spine: Option<usize>,
+    head: Option<usize>,
+    legs: [LegRig; 2],
+    arms: [Option<ArmRig>; 2],
+    up: Vec3,
+    forward: Vec3,
+    left: Vec3,
+    /// Pelvis sink that bends the knees to the base flexion (m, positive = down).
+    stance_drop: f32,
+    rest_rot: Vec<Quat>,
+    /// Joints that get rotation channels, and those that also get translation channels.
+    rotated: Vec<usize>,
+    translated: Vec<usize>,
+}
+
+fn pos(m: &Mat4) -> Vec3 {
+    m.w_axis.truncate()
+}
+
+fn world_rot(m: &Mat4) -> Quat {
+    let (_, r, _) = m.to_scale_rotation_translation();
+    r.normalize()
+}
+
+/// Rotates joint `j` by `delta` about world axes through its own origin.
+fn rotate_world(pose: &mut Pose, s: &Skeleton, j: usize, delta: Quat) {
+    let f = s.parent_frame(&pose.world, j);
+    let rf = world_rot(&f);
+    let l = &mut pose.local[j];
+    l.rotation = (rf.inverse() * delta * rf * l.rotation).normalize();
+}
+
+/// Moves joint `j` by `d` (m, scene space).
+fn translate_world(pose: &mut Pose, s: &Skeleton, j: usize, d: Vec3) {
+    let f = s.parent_frame(&pose.world, j);
+    pose.local[j].translation += f.inverse().transform_vector3(d);
+}
+
+/// Places joint `j`'s origin at `p` (m, scene space).
+fn place_world(pose: &mut Pose, s: &Skeleton, j: usize, p: Vec3) {
+    let f = s.parent_frame(&pose.world, j);
+    pose.local[j].translation = f.inverse().transform_point3(p);
+}
+
+fn arc(from: Vec3, to: Vec3) -> Quat {
+    let (a, b) = (from.normalize_or_zero(), to.normalize_or_zero());
+    if a == Vec3::ZERO || b == Vec3::ZERO {
+        Quat::IDENTITY
+    } else {
+        Quat::from_rotation_arc(a, b)
+    }
+}
+
+impl HulaRig {
+    /// Prepares `skeleton` using roles found by [`map_roles`].
+    pub fn from_skeleton(skeleton: &Skeleton) -> Result<HulaRig, AnimError> {
+        let roles = map_roles(skeleton)?;
+        HulaRig::new(skeleton, &roles)
+    }
+
+    /// Prepares `skeleton` with a given role map (hips and both legs down to the feet needed).
+    pub fn new(skeleton: &Skeleton, roles: &RoleMap) -> Result<HulaRig, AnimError> {
+        roles.check_humanoid(skeleton)?;
+        let need = |r: H| {
+            roles.get(r).ok_or_else(|| AnimError::NotHumanoid { missing: r.as_str().into(), detail: String::new() })
+        };
+        let hips = need(H::Hips)?;
+        let rest = skeleton.rest_world();
+        let p = |j: usize| pos(&rest[j]);
+        let up = Vec3::Y;
+        // Facing from the feet: toes forward of the ankles, else +Z.
+        let mut fwd = Vec3::ZERO;
+        for (f, t) in [(H::LeftFoot, H::LeftToes), (H::RightFoot, H::RightToes)] {
+            if let (Some(f), Some(t)) = (roles.get(f), roles.get(t)) {
+                let d = p(t) - p(f);
+                fwd += Vec3::new(d.x, 0.0, d.z);
+            }
+        }
+        let forward = if fwd.length() > 1e-4 { fwd.normalize() } else { Vec3::Z };
+        let left = up.cross(forward).normalize();
+
+        let mut legs = Vec::new();
+        for (u, l, f, t) in [
+            (H::LeftUpperLeg, H::LeftLowerLeg, H::LeftFoot, H::LeftToes),
+            (H::RightUpperLeg, H::RightLowerLeg, H::RightFoot, H::RightToes),
+        ] {
+            let (upper, lower, foot) = (need(u)?, need(l)?, need(f)?);
+            let toes = roles.get(t);
+            let l1 = (p(lower) - p(upper)).length();
+            let l2 = (p(foot) - p(lower)).length();
+            if l1 < 1e-5 || l2 < 1e-5 {
+                return Err(AnimError::NotHumanoid {
+                    missing: "none".into(),
+                    detail: format!("; the {} has a zero-length bone", u.as_str()),
+                });
+            }
+            let foot_len = toes
+                .map(|t| {
+                    let d = p(t) - p(foot);
+                    Vec3::new(d.x, 0.0, d.z).length()
+                })
+                .filter(|&x| x > 1e-4)
+                .unwrap_or(0.4 * l2);
+            legs.push(LegRig {
+                upper,
+                lower,
+                foot,
+                toes,
+                knee_in_upper: rest[upper].inverse().transform_point3(p(lower)),
+                ankle_in_lower: rest[lower].inverse().transform_point3(p(foot)),
+                l1,
+                l2,
+                stance_ankle: p(foot),
+                foot_len,
+                foot_is_child: skeleton.is_ancestor(lower, foot),
+            });
+        }
+        let legs: [LegRig; 2] = [legs[0].clone(), legs[1].clone()];
+
+        // Pelvis driver: the hips, or the lowest common ancestor of the hips and both thighs.
+        let mut pelvis = hips;
+        while !(skeleton.is_ancestor(pelvis, legs[0].upper) && skeleton.is_ancestor(pelvis, legs[1].upper)) {
+            match skeleton.joints[pelvis].parent {
+                Some(pp) => pelvis = pp,
+                None => {
+                    return Err(AnimError::NotHumanoid {
+                        missing: "none".into(),
+                        detail: "; the legs do not share an ancestor with the hips".into(),
+                    });
+                }
+            }
+        }
+
+        // Sink so the knees flex to the base angle: hip height over the ankle shrinks from the
+        // rest value to the one of a bent leg.
+        let phi = BASE_KNEE_FLEXION_DEG.to_radians();
+        let mut drop = 0.0;
+        for leg in &legs {
+            let hd = p(leg.upper) - leg.stance_ankle;
+            let horiz = Vec3::new(hd.x, 0.0, hd.z).length();
+            let d_bent = (leg.l1 * leg.l1 + leg.l2 * leg.l2 + 2.0 * leg.l1 * leg.l2 * phi.cos()).sqrt();
+            let v_rest = hd.y;
+            let v_bent = (d_bent * d_bent - horiz * horiz).max(0.0).sqrt();
+            drop += (v_rest - v_bent).max(0.0) * 0.5;
+        }
+
+        let spine = roles.get(H::Spine).or(roles.get(H::Chest)).filter(|&j| skeleton.is_ancestor(pelvis, j));
+        let head = roles.get(H::Head).or(roles.get(H::Neck)).filter(|&j| Some(j) != spine);
+
+        let mut arms = [None, None];
+        for (k, (u, l, h)) in [
+            (H::LeftUpperArm, H::LeftLowerArm, H::LeftHand),
+            (H::RightUpperArm, H::RightLowerArm, H::RightHand),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if let (Some(upper), Some(lower)) = (roles.get(u), roles.get(l)) {
+                if skeleton.is_ancestor(upper, lower) && (p(lower) - p(upper)).length() > 1e-5 {
+                    let wrist_in_lower = roles
+                        .get(h)
+                        .filter(|&hj| (p(hj) - p(lower)).length() > 1e-5)
+                        .map(|hj| rest[lower].inverse().transform_point3(p(hj)));
+                    arms[k] = Some(ArmRig {
+                        upper,
+                        lower,
+                        elbow_in_upper: rest[upper].inverse().transform_point3(p(lower)),
+                        wrist_in_lower,
+                    });
+                }
+            }
+        }
+
+        let mut rotated = vec![pelvis];
+        rotated.extend(spine);
+        rotated.extend(head);
+        let mut translated = vec![pelvis];
+        for leg in &legs {
+            rotated.extend([leg.upper, leg.lower, leg.foot]);
+            rotated.extend(leg.toes);
+            if !leg.foot_is_child {
+                translated.push(leg.foot);
+            }
+        }
+        for a in arms.iter().flatten() {
+            rotated.extend([a.upper, a.lower]);
+        }
+        rotated.sort_unstable();
+        rotated.dedup();
+        translated.sort_unstable();
+        translated.dedup();
+
+        Ok(HulaRig {
+            roles: roles.clone(),
+            pelvis,
+            spine,
+            head,
+            legs,
+            arms,
+            up,
+            forward,
+            left,
+            stance_drop: drop,
+            rest_rot: rest.iter().map(world_rot).collect(),
+            rotated,
+            translated,
+        })
+    }
+
+    /// The role map used.
+    pub fn roles(&self) -> &RoleMap {
+        &self.roles
+    }
+
+    /// The joint that carries the pelvis motion (usually the hips).
+    pub fn pelvis_joint(&self) -> usize {
+        self.pelvis
+    }
+
+    /// Pelvis sink of the stance (m).
+    pub fn stance_drop_m(&self) -> f32 {
+        self.stance_drop
+    }
+
+    /// Body axes in scene space: (left, up, forward).
+    pub fn body_axes(&self) -> (Vec3, Vec3, Vec3) {
+        (self.left, self.up, self.forward)
+    }
+
+    /// A body-frame vector (x left, y up, z forward) in scene space.
+    pub fn body_to_world(&self, v: Vec3) -> Vec3 {
+        self.left * v.x + self.up * v.y + self.forward * v.z
+    }
+
+    /// Knee flexion of the left and right legs in `world` (deg): 0 = straight.
+    pub fn knee_flexion_deg(&self, world: &[Mat4]) -> [f32; 2] {
+        let f = |leg: &LegRig| {
+            let h = pos(&world[leg.upper]);
+            let k = world[leg.upper].transform_point3(leg.knee_in_upper);
+            let a = world[leg.lower].transform_point3(leg.ankle_in_lower);
+            (k - h).angle_between(a - k).to_degrees()
+        };
+        [f(&self.legs[0]), f(&self.legs[1])]
+    }
+
+    /// Sets `pose` (local and world) to the step `spec` at time `t` (s).
+    pub fn pose_at(&self, s: &Skeleton, spec: &StepSpec, t: f32, pose: &mut Pose) {
+        pose.reset_to_rest(s);
+        pose.update_world(s);
+        let ps = spec.sample(t);
+
+        // Pelvis.
+        let dp = Quat::from_axis_angle(self.up, ps.yaw)
+            * Quat::from_axis_angle(self.left, ps.pitch)
+            * Quat::from_axis_angle(self.forward, ps.roll);
+        rotate_world(pose, s, self.pelvis, dp);
+        translate_world(pose, s, self.pelvis, self.body_to_world(ps.pelvis_offset) - self.up * self.stance_drop);
+        pose.update_world(s);
+        // Quiet upper body: the spine takes back 3/4 of the pelvis rotation, the head the rest.
+        if let Some(sp) = self.spine {
+            rotate_world(pose, s, sp, Quat::IDENTITY.slerp(dp.inverse(), 0.75));
+            pose.update_world(s);
+        }
+        if let Some(hd) = self.head {
+            let cur = world_rot(&pose.world[hd]);
+            rotate_world(pose, s, hd, self.rest_rot[hd] * cur.inverse());
+            pose.update_world(s);
+        }
+
+        // Legs.
+        let phi_min = MIN_KNEE_FLEXION_DEG.to_radians();
+        for (k, leg) in self.legs.iter().enumerate() {
+            let ft = ps.feet[k];
+            let theta = (ft.heel_lift / leg.foot_len).clamp(-0.9, 0.9).asin();
+            let heel = self.up * ft.heel_lift + self.forward * (leg.foot_len * (1.0 - theta.cos()));
+            let target = leg.stance_ankle + self.body_to_world(ft.offset) + heel;
+            let hip = pos(&pose.world[leg.upper]);
+            let to = target - hip;
+            let d_max = (leg.l1 * leg.l1 + leg.l2 * leg.l2 + 2.0 * leg.l1 * leg.l2 * phi_min.cos()).sqrt();
+            let d_min = (leg.l1 - leg.l2).abs() + 1e-3 * (leg.l1 + leg.l2);
+            // Soft limit (C¹, so the baked motion stays smooth): straight reach is approached
+            // exponentially within `soft` of the 10° limit and never passed.
+            let soft = 0.02 * (leg.l1 + leg.l2);
+            let raw = to.length();
+            let d = if raw > d_max - soft { d_max - soft * (-(raw - (d_max - soft)) / soft).exp() } else { raw };
+            let d = d.max(d_min);
+            let u = to.normalize_or(-self.up);
+            let ankle = hip + u * d;
+            let a = (leg.l1 * leg.l1 - leg.l2 * leg.l2 + d * d) / (2.0 * d);
+            let r = (leg.l1 * leg.l1 - a * a).max(0.0).sqrt();
+            let perp = (self.forward - u * u.dot(self.forward)).normalize_or(self.forward);
+            let knee = hip + u * a + perp * r;
+            // Thigh.
+            let cur_knee = pose.world[leg.upper].transform_point3(leg.knee_in_upper);
+            rotate_world(pose, s, leg.upper, arc(cur_knee - hip, knee - hip));
+            pose.update_world(s);
+            // Shin.
+            let knee_now = pos(&pose.world[leg.lower]);
+            let cur_ankle = pose.world[leg.lower].transform_point3(leg.ankle_in_lower);
+            rotate_world(pose, s, leg.lower, arc(cur_ankle - knee_now, ankle - knee_now));
+            pose.update_world(s);
+            // Foot: rest world orientation pitched by the heel lift; placed when not a child.
+            if !leg.foot_is_child {
+                place_world(pose, s, leg.foot, ankle);
+                pose.update_world(s);
+            }
+            let want = Quat::from_axis_angle(self.left, theta) * self.rest_rot[leg.foot];
+            let cur = world_rot(&pose.world[leg.foot]);
+            rotate_world(pose, s, leg.foot, want * cur.inverse());
+            pose.update_world(s);
+            if let Some(toe) = leg.toes {
+                let cur = world_rot(&pose.world[toe]);
+                rotate_world(pose, s, toe, self.rest_rot[toe] * cur.inverse());
+                pose.update_world(s);
+            }
+        }
+
+        // Arms: soft ready position.
+        for (k, arm) in self.arms.iter().enumerate() {
+            let Some(arm) = arm else { continue };
+            let side = if k == 0 { 1.0 } else { -1.0 };
+            let up_dir = self.body_to_world(Vec3::new(0.45 * side, -0.85, 0.25));
+            let fore_dir = self.body_to_world(Vec3::new(0.1 * side, -0.3, 1.0));
+            let sh = pos(&pose.world[arm.upper]);
+            let el = pose.world[arm.upper].transform_point3(arm.elbow_in_upper);
+            rotate_world(pose, s, arm.upper, arc(el - sh, up_dir));
+            pose.update_world(s);
+            if let Some(w) = arm.wrist_in_lower {
+                let el = pos(&pose.world[arm.lower]);
+                let wr = pose.world[arm.lower].transform_point3(w);
+                rotate_world(pose, s, arm.lower, arc(wr - el, fore_dir));
+                pose.update_world(s);
+            }
+        }
+    }
+
+    /// Bakes one cycle of `spec` into a CUBICSPLINE clip from 0 to [`StepSpec::period_s`], with
+    /// [`KEYS_PER_COUNT`] keys per count. Tangents are central differences of the pattern over
+    /// ±1/1000 count, so the clip's velocities are the motion's own; the pattern is periodic, so
+    /// pose and velocity at 0 and at the period agree.
+    pub fn bake(&self, s: &Skeleton, spec: &StepSpec) -> Result<Clip, AnimError> {
+        spec.validate()?;
+        let period = spec.period_s();
+        let n = spec.kind.cycle_counts() * KEYS_PER_COUNT;
+        let h = spec.beat_s() * 1e-3;
+        let times: Vec<f32> = (0..=n).map(|k| period * k as f32 / n as f32).collect();
+        let mut pose = Pose::rest(s);
+        let mut plus = Pose::rest(s);
+        let mut minus = Pose::rest(s);
+        let nr = self.rotated.len();
+        let nt = self.translated.len();
+        let mut rot: Vec<Vec<Quat>> = vec![Vec::with_capacity(3 * times.len()); nr];
+        let mut tra: Vec<Vec<Vec3>> = vec![Vec::with_capacity(3 * times.len()); nt];
+        for (k, &t) in times.iter().enumerate() {
+            // The last key is the first one again (exact loop).
+            let tt = if k == times.len() - 1 { 0.0 } else { t };
+            self.pose_at(s, spec, tt, &mut pose);
+            self.pose_at(s, spec, tt + h, &mut plus);
+            self.pose_at(s, spec, tt - h, &mut minus);
+            for (ci, &j) in self.rotated.iter().enumerate() {
+                let mut q = pose.local[j].rotation;
+                if let Some(prev) = rot[ci].get(rot[ci].len().wrapping_sub(2)) {
+                    if prev.dot(q) < 0.0 {
+                        q = -q;
+                    }
+                }
+                let align = |x: Quat| if x.dot(q) < 0.0 { -x } else { x };
+                let qd = (align(plus.local[j].rotation) - align(minus.local[j].rotation)) * (0.5 / h);
+                rot[ci].extend([qd, q, qd]);
+            }
+            for (ci, &j) in self.translated.iter().enumerate() {
+                let v = pose.local[j].translation;
+                let vd = (plus.local[j].translation - minus.local[j].translation) * (0.5 / h);
+                tra[ci].extend([vd, v, vd]);
+            }
+        }
+        let mut channels = Vec::with_capacity(nr + nt);
+        for (ci, &j) in self.translated.iter().enumerate() {
+            channels.push(Channel {
+                target: j,
+                interpolation: Interpolation::CubicSpline,
+                times: times.clone(),
+                values: ChannelValues::Translation(std::mem::take(&mut tra[ci])),
+            });
+        }
+        for (ci, &j) in self.rotated.iter().enumerate() {
+            channels.push(Channel {
+                target: j,
+                interpolation: Interpolation::CubicSpline,
+                times: times.clone(),
+                values: ChannelValues::Rotation(std::mem::take(&mut rot[ci])),
+            });
+        }
+        for c in &channels {
+            c.validate().map_err(AnimError::Invalid)?;
+        }
+        Ok(Clip {
+            name: Some(spec.kind.display_name().to_string()),
+            channels,
+            start_s: 0.0,
+            end_s: period,
+        })
+    }
+}
+
+/// Convenience: the clip of `spec` on `skeleton` (roles found automatically).
+pub fn step_clip(skeleton: &Skeleton, spec: &StepSpec) -> Result<Clip, AnimError> {
+    HulaRig::from_skeleton(skeleton)?.bake(skeleton, spec)
+}
