@@ -2,7 +2,7 @@
 //! substeps with the integrator chosen in its [`SimSettings`].
 //!
 //! Explicit Euler (eq. 8), forward-backward Euler (eq. 9) and classical RK4 (eq. 10) are here;
-//! backward Euler and XPBD live in [`crate::implicit`] and [`crate::xpbd`] and use the same
+//! backward Euler and XPBD live in the crate's `implicit` and `xpbd` modules and use the same
 //! scratch and force helpers.
 //!
 //! ## Time, capsules and attached points within a frame
@@ -38,7 +38,8 @@ pub struct StepReport {
 
 /// The time stepper of one cloth: settings, simulated time and all scratch buffers.
 ///
-/// The solver snapshots the cloth's active springs ([`SpringSet`]) when built: after changing
+/// The solver snapshots the cloth's active springs (those with a stiffness or a dashpot, laid
+/// out for the force loop) when built: after changing
 /// the cloth's size, springs or spring constants, build a new one with [`Solver::new`] (or call
 /// [`Solver::refresh`]). Settings may change freely between steps.
 #[derive(Clone, Debug)]
