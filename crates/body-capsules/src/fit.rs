@@ -1,0 +1,509 @@
+//! The 13 lower-body capsules: layout, fitting to an avatar's skin, posing with velocities.
+//!
+//! Layout (waist to ankles, see docs/capsules.md):
+//! `waist` (across the body), `left/right_buttock` (upright, one per side of the pelvis), and per
+//! leg `upper_thigh`, `lower_thigh`, `knee`, `calf`, `shin`. Each capsule is fitted in the rest
+//! pose to the skin vertices of its region (chosen by the joint that dominates each vertex and
+//! by the vertex's place along the bone), bound to the joint carrying most of their weight, and
+//! stored in that joint's space so that it follows any pose.
+
+use anim::{HumanoidRole as R, PoseMotion, Skeleton};
+use cloth_core::Capsule;
+use glam::{DVec3, Mat4, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::avatar::Avatar;
+use crate::error::AvatarError;
+use crate::optimize::nelder_mead;
+
+/// Names of the 13 capsules, in order.
+pub const CAPSULE_NAMES: [&str; 13] = [
+    "waist",
+    "left_buttock",
+    "right_buttock",
+    "left_upper_thigh",
+    "left_lower_thigh",
+    "left_knee",
+    "left_calf",
+    "left_shin",
+    "right_upper_thigh",
+    "right_lower_thigh",
+    "right_knee",
+    "right_calf",
+    "right_shin",
+];
+
+/// Fitting parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitParams {
+    /// Inflation added to every fitted radius (m): the cloth thickness / skin offset.
+    pub margin: f64,
+    /// Skin vertices may sit this deep inside a capsule before the fit is penalised (m).
+    pub tolerance: f64,
+    /// Nelder–Mead iterations per capsule.
+    pub iterations: usize,
+}
+
+impl Default for FitParams {
+    /// 3 mm margin (a common garment-CAD skin offset), 5 mm tolerance, 400 iterations.
+    fn default() -> Self {
+        Self { margin: 0.003, tolerance: 0.005, iterations: 400 }
+    }
+}
+
+/// One fitted capsule, bound to a joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FittedCapsule {
+    /// Layout name (see [`CAPSULE_NAMES`]).
+    pub name: String,
+    /// Index of the joint it is bound to.
+    pub joint: usize,
+    /// That joint's name (or "#index").
+    pub joint_name: String,
+    /// First end point in the joint's space (m).
+    pub a_bind: Vec3,
+    /// Second end point in the joint's space (m).
+    pub b_bind: Vec3,
+    /// Radius including the margin (m).
+    pub radius: f64,
+    /// First end point in the rest pose, scene space (m).
+    pub a_rest: DVec3,
+    /// Second end point in the rest pose, scene space (m).
+    pub b_rest: DVec3,
+    /// Number of skin vertices it was fitted to.
+    pub vertices: usize,
+}
+
+/// The 13 fitted capsules of an avatar.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CapsuleSet {
+    /// The capsules, in [`CAPSULE_NAMES`] order.
+    pub capsules: Vec<FittedCapsule>,
+    /// Parameters used.
+    pub params: FitParams,
+}
+
+/// Which lower-body group a joint belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Group {
+    Trunk,
+    Thigh(usize),
+    Shin(usize),
+    Other,
+}
+
+/// The lower body of an avatar in its rest pose: frame, landmarks and vertex groups.
+#[derive(Clone, Debug)]
+pub struct LowerBody {
+    /// Unit up direction (mid-ankles to hips).
+    pub up: DVec3,
+    /// Unit lateral direction (towards the avatar's left).
+    pub lateral: DVec3,
+    /// Unit forward direction.
+    pub front: DVec3,
+    /// Hips joint position (m).
+    pub hips: DVec3,
+    /// Height of the waist above the mid-ankle point along `up` (m).
+    pub waist_h: f64,
+    /// Upper-leg, knee and ankle joint positions of the [left, right] legs (m).
+    pub legs: [[DVec3; 3]; 2],
+    origin: DVec3,
+    hips_h: f64,
+    positions: Vec<DVec3>,
+    groups: Vec<Group>,
+    /// Indices of the lower-body skin vertices (waist to ankles, trunk and legs).
+    pub vertices: Vec<usize>,
+}
+
+impl LowerBody {
+    /// Finds the lower body of a humanoid avatar, or says what is missing.
+    pub fn new(avatar: &Avatar) -> Result<LowerBody, AvatarError> {
+        let roles = avatar.humanoid_roles()?;
+        let sk = &avatar.skeleton;
+        let world = sk.rest_world();
+        let pos = |j: usize| world[j].w_axis.truncate().as_dvec3();
+        let role = |r: R| roles.get(r).ok_or_else(|| AvatarError::NotHumanoid(format!("missing role {}", r.as_str())));
+        let hips_j = role(R::Hips)?;
+        let leg_roles = [[R::LeftUpperLeg, R::LeftLowerLeg, R::LeftFoot], [R::RightUpperLeg, R::RightLowerLeg, R::RightFoot]];
+        let mut leg_j = [[0usize; 3]; 2];
+        for s in 0..2 {
+            for k in 0..3 {
+                leg_j[s][k] = role(leg_roles[s][k])?;
+            }
+        }
+        let legs = leg_j.map(|l| l.map(pos));
+        let hips = pos(hips_j);
+        let origin = 0.5 * (legs[0][2] + legs[1][2]);
+        let up = (hips - origin).normalize_or_zero();
+        let lat0 = legs[0][0] - legs[1][0];
+        let lateral = (lat0 - up * lat0.dot(up)).normalize_or_zero();
+        if up == DVec3::ZERO || lateral == DVec3::ZERO {
+            return Err(AvatarError::NotHumanoid(
+                "the legs are degenerate: hips on the ankles, or both upper legs at one point".into(),
+            ));
+        }
+        let front = lateral.cross(up);
+        let h = |p: DVec3| (p - origin).dot(up);
+        let hips_h = h(hips);
+        let leg_len = 0.5 * (h(legs[0][0]) + h(legs[1][0]));
+        let mut waist_h = roles.get(R::Spine).map(|j| h(pos(j))).unwrap_or(hips_h);
+        waist_h = waist_h.max(hips_h + 0.12 * leg_len);
+        let in_sub = |root: usize, j: usize| sk.is_ancestor(root, j);
+        let arm_roots: Vec<usize> = [R::LeftUpperArm, R::RightUpperArm].iter().filter_map(|&r| roles.get(r)).collect();
+        let groups_j: Vec<Group> = (0..sk.len())
+            .map(|j| {
+                for s in 0..2 {
+                    if in_sub(leg_j[s][2], j) {
+                        return Group::Other;
+                    }
+                    if in_sub(leg_j[s][1], j) {
+                        return Group::Shin(s);
+                    }
+                    if in_sub(leg_j[s][0], j) {
+                        return Group::Thigh(s);
+                    }
+                }
+                if arm_roots.iter().any(|&a| in_sub(a, j)) {
+                    return Group::Other;
+                }
+                if let Some(n) = roles.get(R::Neck) {
+                    if in_sub(n, j) {
+                        return Group::Other;
+                    }
+                }
+                Group::Trunk
+            })
+            .collect();
+        let positions: Vec<DVec3> = avatar.rest_positions.iter().map(|p| p.as_dvec3()).collect();
+        let groups: Vec<Group> = (0..positions.len()).map(|v| groups_j[avatar.mesh.dominant_joint(v)]).collect();
+        let vertices = (0..positions.len())
+            .filter(|&v| {
+                let hv = h(positions[v]);
+                match groups[v] {
+                    Group::Trunk => hv <= waist_h && hv >= 0.0,
+                    Group::Thigh(_) => hv <= waist_h,
+                    Group::Shin(s) => hv >= h(legs[s][2]),
+                    Group::Other => false,
+                }
+            })
+            .collect();
+        Ok(LowerBody { up, lateral, front, hips, waist_h, legs, origin, hips_h, positions, groups, vertices })
+    }
+
+    fn height(&self, p: DVec3) -> f64 {
+        (p - self.origin).dot(self.up)
+    }
+
+    /// Bone parameter of `p` along leg `s`'s thigh (0 at the hip joint, 1 at the knee) or shin.
+    fn bone_u(&self, p: DVec3, s: usize, shin: bool) -> f64 {
+        let (a, b) = if shin { (self.legs[s][1], self.legs[s][2]) } else { (self.legs[s][0], self.legs[s][1]) };
+        let d = b - a;
+        (p - a).dot(d) / d.length_squared()
+    }
+
+    /// The vertices capsule `k` is fitted to, and its initial axis direction.
+    fn selection(&self, k: usize) -> (Vec<usize>, DVec3) {
+        let lb = &self.vertices;
+        let side_of = |k: usize| if k < 8 { 0 } else { 1 };
+        match k {
+            0 => {
+                let sel = lb
+                    .iter()
+                    .copied()
+                    .filter(|&v| self.groups[v] == Group::Trunk && self.height(self.positions[v]) >= self.hips_h)
+                    .collect();
+                (sel, self.lateral)
+            }
+            1 | 2 => {
+                let sign = if k == 1 { 1.0 } else { -1.0 };
+                let top = self.hips_h + 0.3 * (self.waist_h - self.hips_h);
+                let sel = lb
+                    .iter()
+                    .copied()
+                    .filter(|&v| {
+                        let p = self.positions[v];
+                        let lat = (p - self.hips).dot(self.lateral) * sign;
+                        let s = if k == 1 { 0 } else { 1 };
+                        let g = self.groups[v];
+                        let ok = (g == Group::Trunk && self.height(p) <= top)
+                            || (g == Group::Thigh(s) && self.bone_u(p, s, false) < 0.12);
+                        ok && lat > 0.0
+                    })
+                    .collect();
+                (sel, self.up)
+            }
+            _ => {
+                let s = side_of(k);
+                let local = if s == 0 { k - 3 } else { k - 8 };
+                let [hip, knee, ankle] = self.legs[s];
+                let sel: Vec<usize> = lb
+                    .iter()
+                    .copied()
+                    .filter(|&v| {
+                        let p = self.positions[v];
+                        match (local, self.groups[v]) {
+                            (0, Group::Thigh(t)) if t == s => {
+                                let u = self.bone_u(p, s, false);
+                                (0.0..0.5).contains(&u)
+                            }
+                            (1, Group::Thigh(t)) if t == s => (0.45..0.88).contains(&self.bone_u(p, s, false)),
+                            (2, Group::Thigh(t)) if t == s => self.bone_u(p, s, false) >= 0.82,
+                            (2, Group::Shin(t)) if t == s => self.bone_u(p, s, true) <= 0.15,
+                            (3, Group::Shin(t)) if t == s => (0.1..0.55).contains(&self.bone_u(p, s, true)),
+                            (4, Group::Shin(t)) if t == s => self.bone_u(p, s, true) >= 0.5,
+                            _ => false,
+                        }
+                    })
+                    .collect();
+                let dir = match local {
+                    0 | 1 => knee - hip,
+                    2 => ankle - hip,
+                    _ => ankle - knee,
+                };
+                (sel, dir.normalize())
+            }
+        }
+    }
+}
+
+/// Weight of the squared depth beyond the tolerance of skin vertices inside a capsule.
+const PENALTY: f64 = 30.0;
+
+/// Signed distance (m) from `p` to the capsule a–b of radius r (negative inside).
+fn capsule_sd(p: DVec3, a: DVec3, b: DVec3, r: f64) -> f64 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).length() - r
+}
+
+/// Fits one capsule to `sel` (indices into `pos`), penalising any vertex of `near` that is
+/// deeper than `tol` inside. Returns (a, b, r) without margin.
+fn fit_one(pos: &[DVec3], sel: &[usize], near: &[usize], d0: DVec3, tol: f64, iters: usize) -> (DVec3, DVec3, f64) {
+    let pts: Vec<DVec3> = sel.iter().map(|&v| pos[v]).collect();
+    let centroid = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
+    let (e1, e2) = d0.any_orthonormal_pair();
+    let perp = |p: DVec3| {
+        let q = p - centroid;
+        q - d0 * q.dot(d0)
+    };
+    let mut dists: Vec<f64> = pts.iter().map(|p| perp(*p).length()).collect();
+    dists.sort_by(|a, b| a.total_cmp(b));
+    let r0 = dists[dists.len() / 2].max(1e-3);
+    let s_vals: Vec<f64> = pts.iter().map(|p| (*p - centroid).dot(d0)).collect();
+    let s_min = s_vals.iter().cloned().fold(f64::INFINITY, f64::min);
+    let s_max = s_vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let half = 0.5 * (s_max - s_min);
+    let near_pts: Vec<DVec3> = near.iter().map(|&v| pos[v]).collect();
+    let build = |x: &[f64]| {
+        let d = (d0 + e1 * x[2] + e2 * x[3]).normalize();
+        let c = centroid + e1 * x[0] + e2 * x[1];
+        let r = x[4].abs().max(1e-4);
+        let ea = x[5].clamp(0.0, half);
+        let eb = x[6].clamp(0.0, half);
+        (c + d * (s_min + ea), c + d * (s_max - eb), r)
+    };
+    let mut cost = |x: &[f64]| {
+        let (a, b, r) = build(x);
+        let mut sq = 0.0;
+        let mut pen = 0.0;
+        for p in &pts {
+            let sd = capsule_sd(*p, a, b, r);
+            sq += sd * sd;
+            if sd < -tol {
+                pen += (sd + tol) * (sd + tol);
+            }
+        }
+        for p in &near_pts {
+            let sd = capsule_sd(*p, a, b, r);
+            if sd < -tol {
+                pen += (sd + tol) * (sd + tol);
+            }
+        }
+        (sq + PENALTY * pen) / (pts.len() + near_pts.len()) as f64
+    };
+    let x0 = [0.0, 0.0, 0.0, 0.0, r0, 0.3 * r0.min(half), 0.3 * r0.min(half)];
+    let steps = [0.3 * r0, 0.3 * r0, 0.15, 0.15, 0.2 * r0, 0.5 * r0, 0.5 * r0];
+    let (mut x, mut v) = nelder_mead(&mut cost, &x0, &steps, iters);
+    // One restart from the best point escapes an early collapse of the simplex.
+    let steps2: Vec<f64> = steps.iter().map(|s| s * 0.3).collect();
+    let (x2, v2) = nelder_mead(&mut cost, &x, &steps2, iters / 2);
+    if v2 < v {
+        x = x2;
+        v = v2;
+    }
+    let _ = v;
+    build(&x)
+}
+
+impl CapsuleSet {
+    /// Fits the 13 capsules to a humanoid avatar (error naming what is missing otherwise).
+    pub fn fit(avatar: &Avatar, params: &FitParams) -> Result<CapsuleSet, AvatarError> {
+        if !(params.margin >= 0.0 && params.margin < 0.1 && params.tolerance >= 0.0 && params.iterations > 0) {
+            return Err(AvatarError::Parameter(format!(
+                "margin must be in 0..0.1 m, tolerance >= 0, iterations > 0 (got {params:?})"
+            )));
+        }
+        let lb = LowerBody::new(avatar)?;
+        let sk = &avatar.skeleton;
+        let world = sk.rest_world();
+        let mut capsules = Vec::with_capacity(13);
+        for (k, name) in CAPSULE_NAMES.iter().enumerate() {
+            let (mut sel, d0) = lb.selection(k);
+            if sel.len() < 8 {
+                // Too few vertices of this region (a sparse or oddly weighted mesh): fall back to
+                // the lower-body vertices closest to the region's bone segment.
+                sel = fallback_selection(&lb, k);
+            }
+            if sel.len() < 4 {
+                return Err(AvatarError::NoMesh(format!(
+                    "too few skin vertices near the {name} region to fit a capsule ({} found)",
+                    sel.len()
+                )));
+            }
+            // Nearby vertices of the whole skin, for the "no poking out" penalty.
+            let (lo, hi) = bbox(&lb.positions, &sel);
+            let pad = DVec3::splat(0.5 * (hi - lo).max_element() + 0.02);
+            let mut in_sel = vec![false; lb.positions.len()];
+            for &v in &sel {
+                in_sel[v] = true;
+            }
+            let near: Vec<usize> = (0..lb.positions.len())
+                .filter(|&v| !in_sel[v])
+                .filter(|&v| {
+                    let p = lb.positions[v];
+                    p.cmpge(lo - pad).all() && p.cmple(hi + pad).all()
+                })
+                .collect();
+            let sel_fit = subsample(&sel, 1500);
+            let near_fit = subsample(&near, 3000);
+            let (a, b, r) = fit_one(&lb.positions, &sel_fit, &near_fit, d0, params.tolerance, params.iterations);
+            // Bind to the joint carrying the most weight over the selection.
+            let mut acc = vec![0f64; sk.len()];
+            for &v in &sel {
+                for i in 0..4 {
+                    acc[avatar.mesh.joints[v][i] as usize] += avatar.mesh.weights[v][i] as f64;
+                }
+            }
+            let joint = (0..sk.len()).max_by(|&x, &y| acc[x].total_cmp(&acc[y])).unwrap_or(0);
+            let inv = world[joint].inverse();
+            capsules.push(FittedCapsule {
+                name: name.to_string(),
+                joint,
+                joint_name: sk.label(joint),
+                a_bind: inv.transform_point3(a.as_vec3()),
+                b_bind: inv.transform_point3(b.as_vec3()),
+                radius: r + params.margin,
+                a_rest: a,
+                b_rest: b,
+                vertices: sel.len(),
+            });
+        }
+        Ok(CapsuleSet { capsules, params: *params })
+    }
+
+    /// The capsules in the rest pose, not moving.
+    pub fn rest(&self) -> Vec<Capsule> {
+        self.capsules.iter().map(|c| Capsule::new(c.a_rest, c.b_rest, c.radius)).collect()
+    }
+
+    /// Writes the posed capsules (end points and their velocities, f64) for `motion` into `out`
+    /// (cleared first; no allocation once `out` has room for 13).
+    pub fn posed_into(&self, motion: &PoseMotion, out: &mut Vec<Capsule>) {
+        self.posed_world_into(&motion.world, &motion.world_dot, out);
+    }
+
+    /// [`CapsuleSet::posed_into`] from raw world matrices and their time derivatives.
+    pub fn posed_world_into(&self, world: &[Mat4], world_dot: &[Mat4], out: &mut Vec<Capsule>) {
+        out.clear();
+        for c in &self.capsules {
+            let w = world[c.joint];
+            let wd = world_dot[c.joint];
+            out.push(Capsule {
+                a: w.transform_point3(c.a_bind).as_dvec3(),
+                b: w.transform_point3(c.b_bind).as_dvec3(),
+                radius: c.radius,
+                vel_a: (wd * c.a_bind.extend(1.0)).truncate().as_dvec3(),
+                vel_b: (wd * c.b_bind.extend(1.0)).truncate().as_dvec3(),
+            });
+        }
+    }
+
+    /// The posed capsules for `motion` (allocating; see [`CapsuleSet::posed_into`]).
+    pub fn posed(&self, motion: &PoseMotion) -> Vec<Capsule> {
+        let mut out = Vec::with_capacity(self.capsules.len());
+        self.posed_into(motion, &mut out);
+        out
+    }
+
+    /// The capsule with this layout name.
+    pub fn get(&self, name: &str) -> Option<&FittedCapsule> {
+        self.capsules.iter().find(|c| c.name == name)
+    }
+
+    /// Checks that every capsule is bound to a joint of `skeleton`.
+    pub fn matches(&self, skeleton: &Skeleton) -> bool {
+        self.capsules.iter().all(|c| c.joint < skeleton.len())
+    }
+}
+
+fn bbox(pos: &[DVec3], sel: &[usize]) -> (DVec3, DVec3) {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for &v in sel {
+        lo = lo.min(pos[v]);
+        hi = hi.max(pos[v]);
+    }
+    (lo, hi)
+}
+
+fn subsample(v: &[usize], max: usize) -> Vec<usize> {
+    if v.len() <= max {
+        return v.to_vec();
+    }
+    let step = v.len() as f64 / max as f64;
+    (0..max).map(|i| v[(i as f64 * step) as usize]).collect()
+}
+
+/// The lower-body vertices nearest to capsule `k`'s bone segment (for sparse meshes).
+fn fallback_selection(lb: &LowerBody, k: usize) -> Vec<usize> {
+    let (a, b) = match k {
+        0 => (lb.hips - lb.lateral * 0.1, lb.hips + lb.lateral * 0.1),
+        1 | 2 => {
+            let s = k - 1;
+            (lb.legs[s][0], lb.hips + (lb.legs[s][0] - lb.hips) * 0.5)
+        }
+        _ => {
+            let s = if k < 8 { 0 } else { 1 };
+            let local = if s == 0 { k - 3 } else { k - 8 };
+            let [hip, knee, ankle] = lb.legs[s];
+            match local {
+                0 => (hip, hip.lerp(knee, 0.5)),
+                1 => (hip.lerp(knee, 0.5), knee),
+                2 => (hip.lerp(knee, 0.85), knee.lerp(ankle, 0.15)),
+                3 => (knee, knee.lerp(ankle, 0.55)),
+                _ => (knee.lerp(ankle, 0.5), ankle),
+            }
+        }
+    };
+    let len = (b - a).length().max(0.02);
+    let mut cands: Vec<(usize, f64)> =
+        lb.vertices.iter().map(|&v| (v, capsule_sd(lb.positions[v], a, b, 0.0))).filter(|(_, d)| *d < len).collect();
+    cands.sort_by(|x, y| x.1.total_cmp(&y.1));
+    cands.truncate(64.max(cands.len() / 4));
+    cands.into_iter().map(|(v, _)| v).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn capsule_distance() {
+        let a = DVec3::ZERO;
+        let b = DVec3::Y;
+        assert!((capsule_sd(DVec3::new(0.3, 0.5, 0.0), a, b, 0.1) - 0.2).abs() < 1e-12);
+        assert!((capsule_sd(DVec3::new(0.0, 1.5, 0.0), a, b, 0.1) - 0.4).abs() < 1e-12);
+        assert!(capsule_sd(DVec3::new(0.0, 0.5, 0.0), a, b, 0.1) < 0.0);
+    }
+}

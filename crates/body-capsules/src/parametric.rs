@@ -1,0 +1,600 @@
+//! The parametric dancer: a skeleton with Mixamo joint names and a smooth skinned mesh built
+//! from [`Measurements`].
+//!
+//! Y up, facing +Z, metres, feet on y = 0, the character's left on +X, arms in an A pose
+//! (45° below horizontal). Every joint's rest rotation is the identity, so joint axes are the
+//! world axes at rest. The body is an implicit surface (see [`crate::shape`]): lofted torso,
+//! legs, feet, neck, head, arms and hands whose cross-sections have the girths of the
+//! measurements, blended by a smooth minimum at the hips, crotch, shoulders and neck, meshed by
+//! surface nets and skinned with weights that blend smoothly across every joint.
+
+use glam::{DVec3, Vec3};
+
+use crate::measurements::Measurements;
+use crate::mesher::{TriMesh, project_to_surface, surface_nets};
+use crate::shape::{BodyShape, Loft, Station, girth_station};
+
+/// The joints of the generated skeleton, in skin order (index = position in this list).
+pub const JOINT_NAMES: [&str; 22] = [
+    "mixamorig:Hips",
+    "mixamorig:Spine",
+    "mixamorig:Spine1",
+    "mixamorig:Spine2",
+    "mixamorig:Neck",
+    "mixamorig:Head",
+    "mixamorig:LeftShoulder",
+    "mixamorig:LeftArm",
+    "mixamorig:LeftForeArm",
+    "mixamorig:LeftHand",
+    "mixamorig:RightShoulder",
+    "mixamorig:RightArm",
+    "mixamorig:RightForeArm",
+    "mixamorig:RightHand",
+    "mixamorig:LeftUpLeg",
+    "mixamorig:LeftLeg",
+    "mixamorig:LeftFoot",
+    "mixamorig:LeftToeBase",
+    "mixamorig:RightUpLeg",
+    "mixamorig:RightLeg",
+    "mixamorig:RightFoot",
+    "mixamorig:RightToeBase",
+];
+
+const HIPS: usize = 0;
+const SPINE: usize = 1;
+const SPINE1: usize = 2;
+const SPINE2: usize = 3;
+const NECK: usize = 4;
+const HEAD: usize = 5;
+const L_SHOULDER: usize = 6;
+const L_ARM: usize = 7;
+const L_FOREARM: usize = 8;
+const L_HAND: usize = 9;
+const R_SHOULDER: usize = 10;
+const L_UPLEG: usize = 14;
+const L_FOOT: usize = 16;
+
+/// Parent of each joint of [`JOINT_NAMES`].
+pub const JOINT_PARENTS: [Option<usize>; 22] = [
+    None,
+    Some(HIPS),
+    Some(SPINE),
+    Some(SPINE1),
+    Some(SPINE2),
+    Some(NECK),
+    Some(SPINE2),
+    Some(6),
+    Some(7),
+    Some(8),
+    Some(SPINE2),
+    Some(10),
+    Some(11),
+    Some(12),
+    Some(HIPS),
+    Some(14),
+    Some(15),
+    Some(16),
+    Some(HIPS),
+    Some(18),
+    Some(19),
+    Some(20),
+];
+
+/// Offset from a left-side joint index to its right-side twin.
+fn mirror_joint(j: usize) -> usize {
+    match j {
+        6..=9 => j + 4,
+        14..=17 => j + 4,
+        _ => j,
+    }
+}
+
+/// Base colour of the default avatar's skin (linear RGBA, a medium warm tan).
+pub const SKIN_COLOUR: [f32; 4] = [0.55, 0.30, 0.18, 1.0];
+
+/// How a body part's vertices are shared among joints along the part's axis: joint `joints[k]`
+/// from boundary `bounds[k-1]` to `bounds[k]` (axis parameters), blended over `blend[k]` on
+/// either side of each boundary (axis parameter units).
+#[derive(Clone, Debug)]
+struct Chain {
+    joints: Vec<usize>,
+    bounds: Vec<f64>,
+    blend: Vec<f64>,
+}
+
+impl Chain {
+    fn single(j: usize) -> Self {
+        Self { joints: vec![j], bounds: vec![], blend: vec![] }
+    }
+    fn weights(&self, t: f64, out: &mut Vec<(usize, f64)>) {
+        let n = self.joints.len();
+        let s = |k: usize| -> f64 {
+            // Share already past boundary k-1 (k >= 1).
+            let d = self.blend[k - 1].max(1e-9);
+            smoothstep(-d, d, t - self.bounds[k - 1])
+        };
+        let mut total = 0.0;
+        let start = out.len();
+        for k in 0..n {
+            let on = if k == 0 { 1.0 } else { s(k) };
+            let off = if k + 1 < n { 1.0 - s(k + 1) } else { 1.0 };
+            let w = on * off;
+            if w > 1e-6 {
+                out.push((self.joints[k], w));
+                total += w;
+            }
+        }
+        for o in &mut out[start..] {
+            o.1 /= total;
+        }
+    }
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    a + (b - a) * t
+}
+
+/// The body plan: joint positions, the implicit shape and how each part is skinned.
+#[derive(Clone, Debug)]
+pub struct BodyPlan {
+    /// Rest (= bind) position of every joint of [`JOINT_NAMES`] (m).
+    pub joints: Vec<DVec3>,
+    /// The implicit body.
+    pub shape: BodyShape,
+    chains: Vec<Chain>,
+    /// Side of each part: +1 left, -1 right, 0 centre.
+    sides: Vec<f64>,
+    /// Which part index is the torso (for the shoulder weights).
+    shoulder: ShoulderRule,
+    /// Length scale (height / 1.63 m).
+    scale: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct ShoulderRule {
+    torso: usize,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl BodyPlan {
+    /// Lays out the skeleton and the shape for `m` (assumed validated).
+    pub fn new(m: &Measurements) -> Self {
+        let h = m.height;
+        let s = h / 1.63;
+        let inseam = m.inseam;
+        let upper = h - inseam;
+        let tau = std::f64::consts::TAU;
+        // Heights (m).
+        let ankle_y = 0.042 * h;
+        let knee_y = ankle_y + (inseam - ankle_y) * 0.56;
+        let hip_joint_y = inseam + 0.055 * h;
+        let hip_level = inseam + 0.05 * h;
+        let hips_y = inseam + 0.075 * h;
+        let waist_y = inseam + 0.295 * upper;
+        let bust_y = inseam + 0.48 * upper;
+        let spine_y = waist_y - 0.02 * upper;
+        let spine1_y = lerp(waist_y, bust_y, 0.5);
+        let shoulder_y = inseam + 0.665 * upper;
+        let neck_y = inseam + 0.705 * upper;
+        let chin_y = inseam + 0.755 * upper;
+        let head_y = chin_y + 0.01 * h;
+        // Leg line through the crotch-level thigh centre and the ankle.
+        let r_thigh = m.thigh / tau;
+        let r_ankle = m.ankle / tau;
+        let x_c = 0.9 * r_thigh;
+        let x_a = 1.45 * r_ankle;
+        let leg_x = |y: f64| x_a + (x_c - x_a) * (y - ankle_y) / (inseam - ankle_y);
+        // Foot.
+        let foot_len = 0.148 * h;
+        let foot_w = 0.056 * h;
+        let heel_z = -0.040 * h;
+        let toe_z = heel_z + foot_len;
+        let toe_joint_z = heel_z + 0.72 * foot_len;
+        // Arms: A pose, 45° below horizontal.
+        let th = 45f64.to_radians();
+        let r_upper = m.upper_arm / tau;
+        let shoulder_joint = DVec3::new(0.5 * m.shoulder_width - 0.017 * h, shoulder_y - 0.022 * h, -0.004 * h);
+        let dir_l = DVec3::new(th.cos(), -th.sin(), 0.0);
+        let upper_len = 0.54 * m.arm_length;
+        let fore_len = 0.44 * m.arm_length;
+        let elbow = shoulder_joint + dir_l * upper_len;
+        let wrist = elbow + dir_l * fore_len;
+        let hand_len = 0.105 * h;
+
+        let mut joints = vec![DVec3::ZERO; JOINT_NAMES.len()];
+        joints[HIPS] = DVec3::new(0.0, hips_y, 0.0);
+        joints[SPINE] = DVec3::new(0.0, spine_y, 0.0);
+        joints[SPINE1] = DVec3::new(0.0, spine1_y, 0.0);
+        joints[SPINE2] = DVec3::new(0.0, bust_y, 0.0);
+        joints[NECK] = DVec3::new(0.0, neck_y, -0.008 * h);
+        joints[HEAD] = DVec3::new(0.0, head_y, -0.002 * h);
+        joints[L_SHOULDER] = DVec3::new(0.025 * h, shoulder_y - 0.025 * h, -0.004 * h);
+        joints[L_ARM] = shoulder_joint;
+        joints[L_FOREARM] = elbow;
+        joints[L_HAND] = wrist;
+        joints[L_UPLEG] = DVec3::new(leg_x(hip_joint_y), hip_joint_y, 0.0);
+        joints[L_UPLEG + 1] = DVec3::new(leg_x(knee_y), knee_y, 0.0);
+        joints[L_FOOT] = DVec3::new(x_a, ankle_y, 0.0);
+        joints[L_FOOT + 1] = DVec3::new(x_a + 0.006 * h, 0.018 * h, toe_joint_z);
+        for j in [L_SHOULDER, L_ARM, L_FOREARM, L_HAND, L_UPLEG, L_UPLEG + 1, L_FOOT, L_FOOT + 1] {
+            let p = joints[j];
+            joints[mirror_joint(j)] = DVec3::new(-p.x, p.y, p.z);
+        }
+
+        let mut parts: Vec<Loft> = Vec::new();
+        let mut blend = Vec::new();
+        let mut chains = Vec::new();
+        let mut sides = Vec::new();
+
+        // --- Torso: vertical, crotch to neck base.
+        let hip_st = girth_station(0.0, 0.97 * m.hip, 0.62, 0.68, 2.2);
+        let a_hip = hip_st.a;
+        let y0 = inseam - 0.012 * h;
+        let y1 = neck_y + 0.015 * upper;
+        let ty = |y: f64| (y - y0) / (y1 - y0);
+        let high_hip_y = lerp(hip_level, waist_y, 0.45);
+        let underbust_y = lerp(waist_y, bust_y, 0.6);
+        let armpit_y = shoulder_y - 0.075 * upper;
+        let r_neck = m.neck / tau;
+        let a_sh = 0.42 * m.shoulder_width;
+        let torso_st = vec![
+            Station::ellipse(0.0, 0.30 * a_hip, 0.22 * a_hip, 0.30 * a_hip).offset(0.0, -0.05 * a_hip),
+            Station { t: ty(inseam + 0.012 * h), ..girth_station(0.0, 0.86 * m.hip, 0.58, 0.80, 2.1) }
+                .offset(0.0, -0.02 * a_hip),
+            Station { t: ty(hip_level), ..hip_st }.offset(0.0, -0.02 * a_hip),
+            Station { t: ty(high_hip_y), ..girth_station(0.0, lerp(m.hip, m.waist, 0.45), 0.64, 0.70, 2.2) },
+            Station { t: ty(waist_y), ..girth_station(0.0, m.waist, 0.68, 0.60, 2.2) },
+            Station {
+                t: ty(underbust_y),
+                ..girth_station(0.0, m.waist + 0.55 * (m.bust - m.waist), 0.68, 0.60, 2.3)
+            },
+            Station { t: ty(bust_y), ..girth_station(0.0, m.bust, 0.80, 0.58, 2.3) },
+            Station { t: ty(armpit_y), ..girth_station(0.0, 0.95 * m.bust, 0.68, 0.60, 2.3) },
+            Station::ellipse(ty(shoulder_y - 0.015 * upper), a_sh, 0.5 * a_sh, 0.55 * a_sh).with_n(2.3),
+            Station::ellipse(ty(neck_y - 0.01 * upper), 1.6 * r_neck, 1.1 * r_neck, 1.2 * r_neck)
+                .offset(0.0, -0.15 * r_neck),
+            Station::ellipse(1.0, 1.05 * r_neck, 1.0 * r_neck, 1.0 * r_neck).offset(0.0, -0.2 * r_neck),
+        ];
+        let torso = Loft::new("torso", DVec3::new(0.0, y0, 0.0), DVec3::new(0.0, y1, 0.0), DVec3::X, &torso_st);
+        let torso_idx = parts.len();
+        let tb = |d: f64| d / (y1 - y0);
+        chains.push(Chain {
+            joints: vec![HIPS, SPINE, SPINE1, SPINE2, NECK],
+            bounds: vec![ty(spine_y), ty(spine1_y), ty(bust_y), ty(neck_y)],
+            blend: vec![tb(0.05 * s), tb(0.05 * s), tb(0.05 * s), tb(0.02 * s)],
+        });
+        parts.push(torso);
+        blend.push(0.0);
+        sides.push(0.0);
+
+        // --- Buttocks: two rounded bulges on the back of the pelvis (with the cleft between).
+        for side in [1.0, -1.0] {
+            let gy0 = inseam - 0.01 * h;
+            let gy1 = hip_level + 0.07 * h;
+            let tg = |y: f64| (y - gy0) / (gy1 - gy0);
+            let (ga, gb) = (0.40 * a_hip, 0.34 * a_hip);
+            let gz = -(0.80 * a_hip - gb);
+            let gx = side * 0.42 * a_hip;
+            let st = vec![
+                Station::ellipse(0.0, 0.35 * ga, 0.35 * gb, 0.35 * gb),
+                Station::ellipse(tg(inseam + 0.012 * h), 0.85 * ga, 0.85 * gb, 0.85 * gb),
+                Station::ellipse(tg(hip_level - 0.005 * h), ga, gb, gb),
+                Station::ellipse(tg(hip_level + 0.035 * h), 0.8 * ga, 0.7 * gb, 0.7 * gb),
+                Station::ellipse(1.0, 0.3 * ga, 0.25 * gb, 0.25 * gb),
+            ];
+            let glute = Loft::new(
+                if side > 0.0 { "left buttock" } else { "right buttock" },
+                DVec3::new(gx, gy0, gz),
+                DVec3::new(gx, gy1, gz),
+                DVec3::X,
+                &st,
+            );
+            chains.push(Chain::single(HIPS));
+            parts.push(glute);
+            blend.push(0.03 * s);
+            sides.push(0.0);
+        }
+
+        // --- Legs: one loft each along the hip-ankle line.
+        for side in [1.0, -1.0] {
+            let ys = hip_joint_y + 0.02 * h;
+            let ye = ankle_y - 0.02 * h;
+            let start = DVec3::new(side * leg_x(ys), ys, 0.0);
+            let end = DVec3::new(side * leg_x(ye), ye, 0.0);
+            let tl = |y: f64| (ys - y) / (ys - ye);
+            let calf_y = knee_y - 0.08 * h;
+            let g = |y: f64, girth: f64, rf: f64, rb: f64| Station { t: tl(y), ..girth_station(0.0, girth, rf, rb, 2.0) };
+            let calf = g(calf_y, m.calf, 0.85, 1.2);
+            let st = vec![
+                g(ys, 0.80 * m.thigh, 1.0, 1.0),
+                g(inseam + 0.03 * h, 0.95 * m.thigh, 1.0, 1.05),
+                g(inseam - 0.01 * h, m.thigh, 1.0, 1.05),
+                g(0.5 * (inseam + knee_y), lerp(m.thigh, m.knee, 0.42), 1.0, 1.0),
+                g(knee_y + 0.05 * h, 1.03 * m.knee, 0.95, 0.95),
+                g(knee_y, m.knee, 0.93, 0.90),
+                g(knee_y - 0.035 * h, 0.93 * m.calf, 0.9, 1.05),
+                calf.offset(0.0, -0.08 * calf.a),
+                g(ankle_y + 0.45 * (calf_y - ankle_y), lerp(m.ankle, m.calf, 0.55), 0.9, 1.1),
+                g(ankle_y + 0.045 * h, m.ankle, 0.95, 1.0),
+                g(ankle_y + 0.01 * h, 1.1 * m.ankle, 1.0, 1.0),
+                g(ye, 1.0 * m.ankle, 1.0, 1.0),
+            ];
+            let leg = Loft::new(if side > 0.0 { "left leg" } else { "right leg" }, start, end, DVec3::X, &st);
+            let len = leg.length();
+            let j0 = if side > 0.0 { L_UPLEG } else { mirror_joint(L_UPLEG) };
+            chains.push(Chain {
+                joints: vec![j0, j0 + 1, j0 + 2],
+                bounds: vec![tl(knee_y), tl(ankle_y)],
+                blend: vec![0.045 * s / len, 0.015 * s / len],
+            });
+            parts.push(leg);
+            blend.push(0.035 * s);
+            sides.push(side);
+        }
+
+        // --- Feet: heel to toe along +z, flat sole at y = 0.
+        for side in [1.0, -1.0] {
+            let xa = side * x_a;
+            let start = DVec3::new(xa, 0.0, heel_z);
+            let end = DVec3::new(xa + side * 0.008 * h, 0.0, toe_z);
+            let bottom = -0.006 * h;
+            let st_at = |t: f64, half_w: f64, top: f64| {
+                let c = 0.5 * (top + bottom);
+                let b = 0.5 * (top - bottom);
+                Station::ellipse(t, half_w, b, b).with_n(2.4).offset(0.0, c)
+            };
+            let st = vec![
+                st_at(0.0, 0.20 * foot_w, 0.030 * h),
+                st_at(0.06, 0.34 * foot_w, 0.045 * h),
+                st_at(0.20, 0.38 * foot_w, 0.056 * h),
+                st_at(0.42, 0.42 * foot_w, 0.046 * h),
+                st_at(0.70, 0.50 * foot_w, 0.030 * h),
+                st_at(0.86, 0.48 * foot_w, 0.022 * h),
+                st_at(1.0, 0.30 * foot_w, 0.013 * h),
+            ];
+            // u = -x makes v = u × w point up (+y).
+            let foot = Loft::new(if side > 0.0 { "left foot" } else { "right foot" }, start, end, -DVec3::X, &st)
+                .with_cut_y(0.0);
+            let j0 = if side > 0.0 { L_FOOT } else { mirror_joint(L_FOOT) };
+            let tj = (toe_joint_z - heel_z) / foot_len;
+            chains.push(Chain { joints: vec![j0, j0 + 1], bounds: vec![tj], blend: vec![0.02 * s / foot_len] });
+            parts.push(foot);
+            blend.push(0.02 * s);
+            sides.push(side);
+        }
+
+        // --- Neck and head.
+        let neck_start = DVec3::new(0.0, shoulder_y - 0.03 * upper, -0.1 * r_neck);
+        let neck_end = DVec3::new(0.0, chin_y + 0.035 * h, -0.25 * r_neck);
+        let neck = Loft::new(
+            "neck",
+            neck_start,
+            neck_end,
+            DVec3::X,
+            &[
+                Station { t: 0.0, ..girth_station(0.0, 1.1 * m.neck, 1.0, 1.0, 2.0) },
+                Station { t: 0.5, ..girth_station(0.0, m.neck, 1.0, 1.0, 2.0) },
+                Station { t: 1.0, ..girth_station(0.0, 0.97 * m.neck, 1.0, 1.0, 2.0) },
+            ],
+        );
+        let nl = neck.length();
+        chains.push(Chain {
+            joints: vec![NECK, HEAD],
+            bounds: vec![(head_y - neck_start.y) / (neck_end.y - neck_start.y)],
+            blend: vec![0.02 * s / nl],
+        });
+        parts.push(neck);
+        blend.push(0.02 * s);
+        sides.push(0.0);
+
+        let head_st = girth_station(0.0, m.head, 1.22, 1.22, 2.0);
+        let (ha, hb) = (head_st.a, head_st.bf);
+        let head_z = 0.2 * hb;
+        let hy0 = chin_y - 0.012 * h;
+        let head_stations: Vec<Station> = [
+            (0.0, 0.30, 0.40, 0.15, 0.50),
+            (0.10, 0.60, 0.78, 0.50, 0.22),
+            (0.30, 0.86, 0.95, 0.85, 0.06),
+            (0.55, 1.0, 1.0, 1.0, 0.0),
+            (0.68, 1.0, 1.0, 1.0, 0.0),
+            (0.85, 0.86, 0.86, 0.90, -0.04),
+            (0.95, 0.56, 0.55, 0.60, -0.04),
+            (1.0, 0.18, 0.18, 0.22, -0.04),
+        ]
+        .iter()
+        .map(|&(t, fa, ff, fb, fc)| Station::ellipse(t, fa * ha, ff * hb, fb * hb).offset(0.0, fc * hb))
+        .collect();
+        let head = Loft::new("head", DVec3::new(0.0, hy0, head_z), DVec3::new(0.0, h, head_z), DVec3::X, &head_stations);
+        chains.push(Chain::single(HEAD));
+        parts.push(head);
+        blend.push(0.02 * s);
+        sides.push(0.0);
+
+        // --- Arms and hands.
+        for side in [1.0, -1.0] {
+            let dir = DVec3::new(side * th.cos(), -th.sin(), 0.0);
+            let up_out = DVec3::new(side * th.sin(), th.cos(), 0.0);
+            let sj = DVec3::new(side * shoulder_joint.x, shoulder_joint.y, shoulder_joint.z);
+            let back = 0.9 * r_upper;
+            let start = sj - dir * back;
+            let total = back + upper_len + fore_len;
+            let end = sj + dir * (upper_len + fore_len);
+            let td = |d: f64| d / total;
+            let g = |d: f64, girth: f64, r: f64| Station { t: td(d), ..girth_station(0.0, girth, r, r, 2.0) };
+            let st = vec![
+                Station::ellipse(0.0, 0.7 * r_upper, 0.7 * r_upper, 0.7 * r_upper),
+                g(back, 1.12 * m.upper_arm, 1.0),
+                g(back + 0.25 * upper_len, 1.08 * m.upper_arm, 1.0),
+                g(back + 0.55 * upper_len, m.upper_arm, 1.0),
+                g(back + upper_len, 0.82 * m.upper_arm, 1.0),
+                g(back + upper_len + 0.25 * fore_len, 0.86 * m.upper_arm, 1.1),
+                g(total - 0.02 * s, 1.05 * m.wrist, 1.35),
+                g(total, m.wrist, 1.35),
+            ];
+            let arm = Loft::new(if side > 0.0 { "left arm" } else { "right arm" }, start, end, up_out, &st);
+            let j0 = if side > 0.0 { L_ARM } else { mirror_joint(L_ARM) };
+            chains.push(Chain {
+                joints: vec![j0, j0 + 1, j0 + 2],
+                bounds: vec![td(back + upper_len), td(total)],
+                blend: vec![0.04 * s / total, 0.015 * s / total],
+            });
+            parts.push(arm);
+            blend.push(0.025 * s);
+            sides.push(side);
+
+            let wr = sj + dir * (upper_len + fore_len);
+            let hstart = wr - dir * 0.01 * h;
+            let hend = wr + dir * hand_len;
+            let hs: Vec<Station> = [
+                (0.0, 0.011, 0.017),
+                (0.30, 0.0135, 0.029),
+                (0.60, 0.011, 0.027),
+                (0.85, 0.008, 0.023),
+                (1.0, 0.004, 0.012),
+            ]
+            .iter()
+            .map(|&(t, a, b)| Station::ellipse(t, a * h, b * h, b * h).with_n(2.5))
+            .collect();
+            let hand = Loft::new(if side > 0.0 { "left hand" } else { "right hand" }, hstart, hend, up_out, &hs);
+            chains.push(Chain::single(j0 + 2));
+            parts.push(hand);
+            blend.push(0.012 * s);
+            sides.push(side);
+        }
+
+        // --- Nose (so the face reads as a face).
+        let nose_y = 0.928 * h;
+        let face_z = head_z + hb * 0.93;
+        let nose = Loft::new(
+            "nose",
+            DVec3::new(0.0, nose_y + 0.012 * s, face_z - 0.01 * s),
+            DVec3::new(0.0, nose_y - 0.004 * s, face_z + 0.018 * s),
+            DVec3::X,
+            &[
+                Station::ellipse(0.0, 0.006 * s, 0.006 * s, 0.006 * s),
+                Station::ellipse(0.7, 0.009 * s, 0.008 * s, 0.008 * s),
+                Station::ellipse(1.0, 0.004 * s, 0.004 * s, 0.004 * s),
+            ],
+        );
+        chains.push(Chain::single(HEAD));
+        parts.push(nose);
+        blend.push(0.006 * s);
+        sides.push(0.0);
+
+        let shoulder = ShoulderRule {
+            torso: torso_idx,
+            x0: 0.18 * m.shoulder_width,
+            x1: 0.42 * m.shoulder_width,
+            y0: bust_y,
+            y1: shoulder_y - 0.01 * h,
+        };
+        BodyPlan { joints, shape: BodyShape { parts, blend }, chains, sides, shoulder, scale: s }
+    }
+
+    /// Skin weights of the surface point `p`: up to four (joint, weight) pairs summing to 1.
+    fn skin_weights(&self, p: DVec3, fields: &mut [f64], scratch: &mut Vec<(usize, f64)>) -> [(usize, f64); 4] {
+        let s = self.scale;
+        self.shape.part_fields(p, 0.1 * s, fields);
+        let fmin = fields.iter().cloned().fold(f64::INFINITY, f64::min);
+        let sigma = 0.012 * s;
+        let mut acc = [0f64; JOINT_NAMES.len()];
+        for (i, &f) in fields.iter().enumerate() {
+            let d = f - fmin;
+            if d > 5.0 * sigma {
+                continue;
+            }
+            let side = self.sides[i];
+            let mask = if side == 0.0 { 1.0 } else { smoothstep(-0.015 * s, 0.015 * s, side * p.x) };
+            let m = (-d / sigma).exp() * mask;
+            if m < 1e-4 {
+                continue;
+            }
+            scratch.clear();
+            let t = self.shape.parts[i].param(p);
+            self.chains[i].weights(t, scratch);
+            for &(j, w) in scratch.iter() {
+                let mut w = w * m;
+                if i == self.shoulder.torso && (j == SPINE2 || j == SPINE1) {
+                    let r = &self.shoulder;
+                    let f = smoothstep(r.x0, r.x1, p.x.abs()) * smoothstep(r.y0, r.y1, p.y);
+                    let sh = if p.x >= 0.0 { L_SHOULDER } else { R_SHOULDER };
+                    acc[sh] += w * f;
+                    w *= 1.0 - f;
+                }
+                acc[j] += w;
+            }
+        }
+        // Keep the four largest and normalise.
+        let mut best = [(0usize, 0f64); 4];
+        for (j, &w) in acc.iter().enumerate() {
+            if w > best[3].1 {
+                best[3] = (j, w);
+                best.sort_by(|a, b| b.1.total_cmp(&a.1));
+            }
+        }
+        let total: f64 = best.iter().map(|b| b.1).sum();
+        if total <= 0.0 {
+            return [(HIPS, 1.0), (0, 0.0), (0, 0.0), (0, 0.0)];
+        }
+        best.map(|(j, w)| (j, w / total))
+    }
+}
+
+/// A generated avatar before it is written to glTF: joints, mesh and skin weights.
+#[derive(Clone, Debug)]
+pub struct GeneratedAvatar {
+    /// The measurements it was built from.
+    pub measurements: Measurements,
+    /// Rest position of each joint of [`JOINT_NAMES`] (m).
+    pub joint_positions: Vec<Vec3>,
+    /// Vertex positions (m).
+    pub positions: Vec<Vec3>,
+    /// Unit vertex normals.
+    pub normals: Vec<Vec3>,
+    /// Up to four joint indices per vertex.
+    pub joints: Vec<[u16; 4]>,
+    /// Their weights (sum 1).
+    pub weights: Vec<[f32; 4]>,
+    /// Triangle list (counter-clockwise from outside).
+    pub indices: Vec<u32>,
+}
+
+/// Grid cell of the mesher as a fraction of the height (about 1 cm for an adult).
+pub const CELL_PER_HEIGHT: f64 = 1.0 / 170.0;
+
+/// Builds the avatar for `m`: lays out the plan, meshes the shape and computes skin weights.
+pub fn generate(m: &Measurements) -> GeneratedAvatar {
+    let plan = BodyPlan::new(m);
+    let cell = CELL_PER_HEIGHT * m.height;
+    let (lo, hi) = plan.shape.bbox();
+    let pad = DVec3::splat(2.0 * cell);
+    let field = |p: DVec3| plan.shape.field(p);
+    let mut mesh: TriMesh = surface_nets(&field, lo - pad, hi + pad, cell);
+    project_to_surface(&mut mesh, &field, cell);
+    let mut fields = vec![0.0; plan.shape.parts.len()];
+    let mut scratch = Vec::new();
+    let mut joints = Vec::with_capacity(mesh.positions.len());
+    let mut weights = Vec::with_capacity(mesh.positions.len());
+    for p in &mesh.positions {
+        let w = plan.skin_weights(*p, &mut fields, &mut scratch);
+        joints.push(w.map(|(j, _)| j as u16));
+        weights.push(w.map(|(_, w)| w as f32));
+    }
+    GeneratedAvatar {
+        measurements: *m,
+        joint_positions: plan.joints.iter().map(|p| p.as_vec3()).collect(),
+        positions: mesh.positions.iter().map(|p| p.as_vec3()).collect(),
+        normals: mesh.normals.iter().map(|n| n.as_vec3()).collect(),
+        joints,
+        weights,
+        indices: mesh.triangles.iter().flatten().copied().collect(),
+    }
+}

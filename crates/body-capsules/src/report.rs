@@ -1,0 +1,103 @@
+//! The serialisable fit report printed by `hula-cad fit --json`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::avatar::Avatar;
+use crate::error::AvatarError;
+use crate::fit::{CapsuleSet, FitParams};
+use crate::quality::{CapsuleQuality, fit_quality};
+
+/// One capsule in the report: rest-pose end points, scene space, metres, Y up.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReportCapsule {
+    /// Layout name.
+    pub name: String,
+    /// Name of the joint it follows.
+    pub joint: String,
+    /// First end point (m).
+    pub a: [f64; 3],
+    /// Second end point (m).
+    pub b: [f64; 3],
+    /// Radius including the margin (m).
+    pub radius_m: f64,
+}
+
+/// Overall fit quality in the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReportFit {
+    /// Mean |distance| from the lower-body skin to the capsules' union surface (m).
+    pub mean_m: f64,
+    /// Largest such distance (m).
+    pub max_m: f64,
+    /// Largest protrusion of a capsule out of the skin (m).
+    pub max_protrusion_m: f64,
+    /// Per-capsule figures.
+    pub per_capsule: Vec<CapsuleQuality>,
+}
+
+/// The whole report: `{"capsules": [...], "fit": {"mean_m", "max_m", ...}, ...}`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    /// Where the avatar came from.
+    pub source: String,
+    /// Inflation margin used (m).
+    pub margin_m: f64,
+    /// The 13 capsules.
+    pub capsules: Vec<ReportCapsule>,
+    /// Fit quality.
+    pub fit: ReportFit,
+}
+
+impl FitReport {
+    /// Fits the capsules to `avatar` and measures them.
+    pub fn new(avatar: &Avatar, params: &FitParams) -> Result<(FitReport, CapsuleSet), AvatarError> {
+        let set = CapsuleSet::fit(avatar, params)?;
+        let q = fit_quality(avatar, &set)?;
+        let capsules = set
+            .capsules
+            .iter()
+            .map(|c| ReportCapsule {
+                name: c.name.clone(),
+                joint: c.joint_name.clone(),
+                a: c.a_rest.to_array(),
+                b: c.b_rest.to_array(),
+                radius_m: c.radius,
+            })
+            .collect();
+        let report = FitReport {
+            source: avatar.source.clone(),
+            margin_m: params.margin,
+            capsules,
+            fit: ReportFit { mean_m: q.mean_m, max_m: q.max_m, max_protrusion_m: q.max_protrusion_m, per_capsule: q.per_capsule },
+        };
+        Ok((report, set))
+    }
+
+    /// A human-readable table of the report.
+    pub fn to_text(&self) -> String {
+        let mut s = format!("avatar: {}\nmargin: {:.1} mm\n", self.source, self.margin_m * 1000.0);
+        s += &format!(
+            "{:<18} {:<28} {:>9} {:>9} {:>9} {:>10} {:>6}\n",
+            "capsule", "joint", "radius mm", "mean mm", "max mm", "poke mm", "verts"
+        );
+        for (c, q) in self.capsules.iter().zip(&self.fit.per_capsule) {
+            s += &format!(
+                "{:<18} {:<28} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>6}\n",
+                c.name,
+                c.joint,
+                c.radius_m * 1000.0,
+                q.mean_m * 1000.0,
+                q.max_m * 1000.0,
+                q.protrusion_m * 1000.0,
+                q.vertices
+            );
+        }
+        s += &format!(
+            "lower body: mean {:.1} mm, max {:.1} mm, largest protrusion {:.1} mm\n",
+            self.fit.mean_m * 1000.0,
+            self.fit.max_m * 1000.0,
+            self.fit.max_protrusion_m * 1000.0
+        );
+        s
+    }
+}
