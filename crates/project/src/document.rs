@@ -6,7 +6,6 @@
 //! the few settings that belong to the pipeline itself (frame rate, mesh resolution).
 
 use crate::file::FORMAT_VERSION;
-use crate::interim;
 use cloth_core::SimSettings;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -48,10 +47,10 @@ impl Default for Project {
 pub enum AvatarChoice {
     /// The built-in parametric avatar from measurements (a preset, possibly edited).
     Parametric {
-        /// Name of the preset the measurements started from (for the UI).
-        preset: String,
+        /// The preset the measurements started from (for the UI).
+        preset: body_capsules::Preset,
         /// The body measurements, m.
-        measurements: interim::Measurements,
+        measurements: body_capsules::Measurements,
     },
     /// A skinned glTF/GLB avatar; `path` is relative to the project file's folder.
     Gltf {
@@ -62,8 +61,8 @@ pub enum AvatarChoice {
 
 impl Default for AvatarChoice {
     fn default() -> Self {
-        let preset = interim::MeasurementPreset::default();
-        AvatarChoice::Parametric { preset: preset.name().to_string(), measurements: preset.measurements() }
+        let preset = body_capsules::Preset::Average;
+        AvatarChoice::Parametric { preset, measurements: preset.measurements() }
     }
 }
 
@@ -78,8 +77,8 @@ pub struct Costume {
 /// The dance and its playback.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Motion {
-    /// Which steps, at what tempo and amplitude.
-    pub dance: interim::DanceSpec,
+    /// Which steps, at what tempo and amplitude, and the cross-fades between them.
+    pub dance: anim::steps::DanceSpec,
     /// Playback speed factor (1 = as danced).
     pub speed: f64,
     /// Start over at the end of the dance.
@@ -88,7 +87,7 @@ pub struct Motion {
 
 impl Default for Motion {
     fn default() -> Self {
-        Self { dance: interim::DanceSpec::default(), speed: 1.0, looping: true }
+        Self { dance: anim::steps::DanceSpec::default_dance(), speed: 1.0, looping: true }
     }
 }
 
@@ -103,15 +102,71 @@ pub struct Simulation {
     /// Skirt mesh resolution: point spacing on the flat fabric (m; smaller is finer and
     /// slower) and render subdivisions.
     pub mesh: pattern::MeshResolution,
+    /// Upper bound on the fabric's stretch and shear stiffness in the simulation, N/m (`None`:
+    /// the fabric's own values). Woven fabric is nearly inextensible (10⁴ N/m), which an
+    /// explicit integrator pays for with substeps of ~10 µs; capping at a few tens of N/m lets
+    /// FB Euler run at 32 substeps per 60 Hz frame with a few per cent of stretch. The design's
+    /// fabric is unchanged (cut plan and yardage use it).
+    pub stiffness_cap_n_per_m: Option<f64>,
 }
+
+/// Default contact of the project: soft enough for explicit substeps of 1/1920 s on points of
+/// ~0.07 g (a penalty spring of 1e4 N/m would need ~0.1 ms steps), damped, with cotton-on-skin
+/// friction and a 5 mm cloth-thickness margin (cloth-core's `pau_tube` scene uses the same).
+pub const DEFAULT_CONTACT: cloth_core::ContactSettings =
+    cloth_core::ContactSettings { stiffness: 200.0, damping: 0.05, friction: 0.3, margin: 0.005 };
+
+/// Default stiffness cap, N/m (see [`Simulation::stiffness_cap_n_per_m`]).
+pub const DEFAULT_STIFFNESS_CAP_N_PER_M: f64 = 30.0;
 
 impl Default for Simulation {
     fn default() -> Self {
-        Self { solver: SimSettings::default(), frame_rate_hz: 60.0, mesh: pattern::MeshResolution::default() }
+        Self {
+            solver: SimSettings {
+                contact: DEFAULT_CONTACT,
+                air_damping: 1e-5,
+                ..SimSettings::default()
+            },
+            frame_rate_hz: 60.0,
+            mesh: pattern::MeshResolution::default(),
+            stiffness_cap_n_per_m: Some(DEFAULT_STIFFNESS_CAP_N_PER_M),
+        }
     }
 }
 
 impl Simulation {
+    /// The substep this project uses for `integrator` at 60 Hz: 1/1920 s (32 per frame) for
+    /// Euler, FB Euler and RK4; 1/240 s (4 per frame) for backward Euler, whose stability does
+    /// not depend on the step; 1/60 s for XPBD, which splits each step into its own
+    /// `max_substep` (1/600 s: 10 per frame).
+    pub fn recommended_dt(integrator: cloth_core::Integrator) -> f64 {
+        use cloth_core::Integrator::*;
+        match integrator {
+            Euler | FbEuler | Rk4 => 1.0 / 1920.0,
+            ImplicitEuler => 1.0 / 240.0,
+            Xpbd => 1.0 / 60.0,
+        }
+    }
+
+    /// Switches to `integrator` with its [`Simulation::recommended_dt`].
+    pub fn use_integrator(&mut self, integrator: cloth_core::Integrator) {
+        self.solver.integrator = integrator;
+        self.solver.dt = Self::recommended_dt(integrator);
+    }
+
+    /// The fabric as simulated: `fabric` with stretch and shear capped at
+    /// [`Simulation::stiffness_cap_n_per_m`].
+    pub fn simulated_fabric(&self, fabric: &pattern::Fabric) -> pattern::Fabric {
+        match self.stiffness_cap_n_per_m {
+            Some(cap) => {
+                let mut f = fabric.softened(cap);
+                f.shear_n_per_m = f.shear_n_per_m.min(cap);
+                f
+            }
+            None => fabric.clone(),
+        }
+    }
+
     /// Substeps per frame implied by the frame rate and the substep (at least 1).
     pub fn substeps_per_frame(&self) -> u32 {
         ((1.0 / self.frame_rate_hz) / self.solver.dt).round().max(1.0) as u32
@@ -141,6 +196,11 @@ impl Project {
             "simulation.mesh.spacing_m must be 0.002 to 0.2 m",
             &mut bad,
         );
+        check(
+            s.stiffness_cap_n_per_m.is_none_or(|c| c.is_finite() && c > 0.0),
+            "simulation.stiffness_cap_n_per_m must be > 0 N/m",
+            &mut bad,
+        );
         let c = &s.solver.contact;
         check(
             c.stiffness >= 0.0 && c.damping >= 0.0 && c.friction >= 0.0 && c.margin >= 0.0,
@@ -152,6 +212,14 @@ impl Project {
             "motion.speed must be >= 0",
             &mut bad,
         );
+        if let AvatarChoice::Parametric { measurements, .. } = &self.avatar
+            && let Err(e) = measurements.validate()
+        {
+            bad.push(format!("avatar.measurements: {e}"));
+        }
+        if let Err(e) = self.motion.dance.validate() {
+            bad.push(format!("motion.dance: {e}"));
+        }
         if let Err(e) = self.costume.pau.fabric.validate() {
             bad.push(format!("costume.pau.{e}"));
         }

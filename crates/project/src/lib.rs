@@ -15,9 +15,11 @@
 pub mod document;
 pub mod export;
 pub mod file;
-pub mod interim;
 pub mod migrate;
 pub mod paths;
+pub mod report;
+pub mod scene;
 
 pub use document::{AvatarChoice, Costume, Motion, Project, Simulation};
 pub use file::{FORMAT_VERSION, ProjectError};
+pub use scene::{Applied, FrameMetrics, Scene, SceneBuilder, SceneError};

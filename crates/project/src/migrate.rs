@@ -7,6 +7,8 @@
 
 use crate::document::{AvatarChoice, Project};
 use cloth_core::Integrator;
+use anim::steps::{DanceSpec, StepKind, StepSpec};
+use body_capsules::Preset;
 use pattern::{Fabric, FabricPreset, FinishedLength, PrintSpec};
 use serde::Deserialize;
 
@@ -18,7 +20,8 @@ pub struct ProjectV1 {
     pub format_version: u32,
     /// Name for people.
     pub name: String,
-    /// Name of the avatar preset the measurements started from.
+    /// Name of the avatar preset the measurements started from (`child`, `slim`, `average`,
+    /// `full-figured`).
     pub avatar_preset: String,
     /// Standing height, cm.
     pub height_cm: f64,
@@ -32,7 +35,7 @@ pub struct ProjectV1 {
     pub fullness: f64,
     /// Fabric preset name.
     pub fabric: String,
-    /// Hula step name (`kaholo`, `kao`, `hela`, `uwehe`, `ami`).
+    /// Hula step name (`kaholo`, `kao`, `hela`, `uwehe`, `ami`), danced in a loop.
     pub step: String,
     /// Tempo, beats per minute.
     pub tempo_bpm: f64,
@@ -74,11 +77,14 @@ pub fn v1_to_v2(old: ProjectV1) -> Result<Project, String> {
 }
 
 fn set_avatar(avatar: &mut AvatarChoice, old: &ProjectV1) -> Result<(), String> {
-    let mut m = crate::interim::MeasurementPreset::default().measurements();
-    m.height_m = cm(old.height_cm);
-    m.waist_m = cm(old.waist_cm);
-    m.hip_m = cm(old.hip_cm);
-    *avatar = AvatarChoice::Parametric { preset: old.avatar_preset.clone(), measurements: m };
+    let preset = Preset::from_name(&old.avatar_preset)
+        .ok_or_else(|| format!("unknown avatar preset '{}'", old.avatar_preset))?;
+    // v1 stored three measurements; the others come from the preset.
+    let mut m = preset.measurements();
+    m.height = cm(old.height_cm);
+    m.waist = cm(old.waist_cm);
+    m.hip = cm(old.hip_cm);
+    *avatar = AvatarChoice::Parametric { preset, measurements: m };
     Ok(())
 }
 
@@ -113,8 +119,12 @@ fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
     Ok(())
 }
 
+/// v1 stored one step danced in a loop, named like anim's `StepKind` in snake case.
 fn set_motion(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
-    p.motion.dance.step = old.step.clone();
-    p.motion.dance.tempo_bpm = old.tempo_bpm;
+    let kind: StepKind =
+        ron::from_str(&old.step).map_err(|_| format!("unknown step '{}' in a version-1 file", old.step))?;
+    let step = StepSpec { tempo_bpm: old.tempo_bpm as f32, ..StepSpec::new(kind) };
+    p.motion.dance = DanceSpec { steps: vec![step], crossfade_s: 0.3 };
+    p.motion.looping = true;
     Ok(())
 }

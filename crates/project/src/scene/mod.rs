@@ -1,0 +1,607 @@
+//! The frame pipeline: a [`Project`] brought to life.
+//!
+//! [`Scene::build`] makes the avatar (parametric or glTF), fits its 13 capsules, builds the
+//! skirt cloth around the avatar's own waist and hips, bakes the dance, drapes the skirt, and
+//! holds the solver. Each [`Scene::advance`] of `frame_dt` seconds then runs one frame:
+//!
+//! 1. dance clock: time `t → t + frame_dt`;
+//! 2. pose (anim): the dance sampled at `t + frame_dt` (joint world matrices);
+//! 3. capsules (body-capsules): posed at `t + frame_dt`; the capsules handed to the solver are
+//!    those at `t` with end-point velocities `(end(t + dt) − end(t)) / dt`, so that moving
+//!    linearly through the frame they arrive exactly where the next pose has them;
+//! 4. waist rings (pattern): the attached rows' targets from the hips transform at `t` and at
+//!    `t + dt` (target velocity = their difference / dt);
+//! 5. cloth (cloth-core): `Solver::advance` in fixed substeps, contact at every substep;
+//! 6. figures: deepest penetration into the capsules at `t + dt` (the bare capsules, without
+//!    the contact margin), points inside, energy, finiteness, wall time.
+//!
+//! Draping: the cloth is built on the avatar's rest pose, but the dance starts in a bent-knee
+//! stance. Before time 0 the scene simulates `drape` seconds in which the pose blends from rest
+//! to the dance's first pose (smootherstep over the first 60 %, then held), so the skirt starts
+//! settled. [`Scene::reset_drape`] returns to that state; [`Scene::seek`] re-simulates from it.
+//!
+//! Nothing allocates per frame except the first use of a buffer.
+
+mod body;
+mod builder;
+
+pub use body::{Dancer, WaistFit, hull_girth};
+pub use builder::{BuildProgress, BuildStage, SceneBuilder};
+
+use crate::document::{AvatarChoice, Project};
+use crate::paths;
+use body_capsules::{Avatar, AvatarError, SkinnedPose};
+use cloth_core::{Capsule, Cloth, PointState, Solver, diagnostics};
+use glam::{DMat4, DVec3};
+use pattern::{PrintTexture, SkirtMesh};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Seconds of draping before time 0.
+pub const DRAPE_S: f64 = 1.0;
+
+/// Texture resolution of the print, pixels per cm of fabric.
+pub const PRINT_PX_PER_CM: f64 = 6.0;
+
+/// Why a scene could not be built or changed.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The avatar could not be made, loaded or fitted.
+    #[error("avatar: {0}")]
+    Avatar(#[from] AvatarError),
+    /// The dance could not be baked on this avatar.
+    #[error("dance: {0}")]
+    Dance(#[from] anim::AnimError),
+    /// The pa'u design cannot be built.
+    #[error("costume: {0}")]
+    Design(#[from] pattern::DesignError),
+    /// The print could not be rendered (e.g. a missing image).
+    #[error("print: {0}")]
+    Print(#[from] pattern::PrintError),
+    /// A simulation setting is out of range.
+    #[error("simulation: {0}")]
+    Settings(String),
+    /// The build was cancelled.
+    #[error("the build was cancelled")]
+    Cancelled,
+}
+
+/// Figures of the last frame, for the panels, the plot and the reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct FrameMetrics {
+    /// Wall time of the cloth substeps of the frame, ms.
+    pub sim_ms: f64,
+    /// Wall time of the whole frame (pose, capsules, targets, cloth, figures), ms.
+    pub frame_ms: f64,
+    /// Substeps taken.
+    pub substeps: usize,
+    /// Cloth points.
+    pub particles: usize,
+    /// Deepest penetration of any free cloth point into any capsule (without the contact
+    /// margin) at the end of the frame, m. The stitched rows, held on the waistband, are not
+    /// counted.
+    pub max_penetration_m: f64,
+    /// Free cloth points inside a capsule at the end of the frame.
+    pub points_inside: usize,
+    /// Total mechanical energy (kinetic + gravitational + elastic), J.
+    pub energy_j: f64,
+    /// Kinetic energy, J.
+    pub kinetic_j: f64,
+    /// False when a position or velocity became NaN or infinite.
+    pub finite: bool,
+}
+
+/// What [`Scene::apply_settings`] did.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Applied {
+    /// Applied in place; the flags say what was refreshed.
+    Live {
+        /// Solver settings (integrator, Δt, wind, contact...) changed.
+        solver: bool,
+        /// Fabric constants or other same-topology design edits were copied into the cloth.
+        cloth: bool,
+        /// The print texture was re-rendered.
+        print: bool,
+        /// The dance was re-baked.
+        motion: bool,
+    },
+    /// The edit needs a new scene (build it with [`SceneBuilder::spawn`]); nothing was changed.
+    NeedsRebuild(String),
+}
+
+/// The running scene: dancer, skirt, solver, time, draw buffers and figures.
+pub struct Scene {
+    project: Project,
+    base_dir: PathBuf,
+    dancer: Dancer,
+    fit: WaistFit,
+    skirt: SkirtMesh,
+    cloth: Cloth,
+    draped: Cloth,
+    solver: Solver,
+    time: f64,
+    caps_now: Vec<Capsule>,
+    caps_next: Vec<Capsule>,
+    hips_now: DMat4,
+    print: PrintTexture,
+    metrics: FrameMetrics,
+    draw: DrawBuffers,
+}
+
+/// Buffers for drawing, refreshed by [`Scene::prepare_draw`].
+#[derive(Clone, Debug, Default)]
+struct DrawBuffers {
+    skirt_positions: Vec<[f32; 3]>,
+    skirt_normals: Vec<[f32; 3]>,
+    skirt_uvs: Vec<[f32; 2]>,
+    skirt_indices: Vec<u32>,
+    skinned: SkinnedPose,
+    avatar_positions: Vec<[f32; 3]>,
+    avatar_normals: Vec<[f32; 3]>,
+    avatar_indices: Vec<u32>,
+    skirt_fresh: bool,
+    avatar_fresh: bool,
+}
+
+/// Checks the solver settings and the frame rate of a project.
+fn check_settings(p: &Project) -> Result<(), SceneError> {
+    p.simulation.solver.validate().map_err(|e| SceneError::Settings(e.to_string()))?;
+    p.validate().map_err(SceneError::Settings)
+}
+
+/// The avatar a project asks for.
+pub fn make_avatar(p: &Project, base_dir: &Path) -> Result<Avatar, SceneError> {
+    Ok(match &p.avatar {
+        AvatarChoice::Parametric { measurements, .. } => Avatar::from_measurements(measurements)?,
+        AvatarChoice::Gltf { path } => Avatar::load(paths::resolve(base_dir, path))?,
+    })
+}
+
+impl Scene {
+    /// Builds the scene of `project`; relative paths in it resolve against `base_dir` (the
+    /// project file's folder).
+    pub fn build(project: &Project, base_dir: &Path) -> Result<Scene, SceneError> {
+        Self::build_with(project, base_dir, &|_, _| {}, &AtomicBool::new(false))
+    }
+
+    /// [`Scene::build`] reporting each stage with its completed fraction (0..1) to `progress`,
+    /// stopping with [`SceneError::Cancelled`] when `cancel` is set.
+    pub fn build_with(
+        project: &Project,
+        base_dir: &Path,
+        progress: &dyn Fn(BuildStage, f32),
+        cancel: &AtomicBool,
+    ) -> Result<Scene, SceneError> {
+        let check_cancel = || if cancel.load(Ordering::Relaxed) { Err(SceneError::Cancelled) } else { Ok(()) };
+        check_settings(project)?;
+        progress(BuildStage::Avatar, 0.0);
+        let avatar = make_avatar(project, base_dir)?;
+        check_cancel()?;
+        progress(BuildStage::Capsules, 0.15);
+        let player = make_player(project, &avatar)?;
+        let mut dancer = Dancer::new(avatar, player)?;
+        check_cancel()?;
+        progress(BuildStage::Skirt, 0.35);
+        let girths = match &project.avatar {
+            AvatarChoice::Parametric { measurements, .. } => Some((measurements.waist, measurements.hip)),
+            AvatarChoice::Gltf { .. } => None,
+        };
+        let fit = dancer.waist_fit(girths)?;
+        let mut skirt = build_skirt(project, &fit)?;
+        let print = pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
+        check_cancel()?;
+        let cloth = std::mem::take(&mut skirt.cloth);
+        let solver = Solver::new(project.simulation.solver, &cloth);
+        dancer.pose_at(0.0, 0.0);
+        let hips_now = dancer.hips_matrix();
+        let mut scene = Scene {
+            project: project.clone(),
+            base_dir: base_dir.to_path_buf(),
+            dancer,
+            fit,
+            skirt,
+            draped: cloth.clone(),
+            cloth,
+            solver,
+            time: 0.0,
+            caps_now: Vec::with_capacity(13),
+            caps_next: Vec::with_capacity(13),
+            hips_now,
+            print,
+            metrics: FrameMetrics::default(),
+            draw: DrawBuffers::default(),
+        };
+        scene.dancer.capsules_into(&mut scene.caps_now);
+        scene.init_draw_static();
+        progress(BuildStage::Drape, 0.5);
+        scene.drape(&|f| progress(BuildStage::Drape, 0.5 + 0.5 * f), cancel)?;
+        progress(BuildStage::Done, 1.0);
+        Ok(scene)
+    }
+
+    /// Simulates the drape (rest pose → first dance pose) and makes it the time-0 state.
+    fn drape(&mut self, progress: &dyn Fn(f32), cancel: &AtomicBool) -> Result<(), SceneError> {
+        let dt = self.frame_dt();
+        let frames = (DRAPE_S / dt).round().max(1.0) as usize;
+        self.solver.set_time(-(frames as f64) * dt);
+        self.dancer.pose_at(0.0, 0.0);
+        self.hips_now = self.dancer.hips_matrix();
+        self.dancer.capsules_into(&mut self.caps_now);
+        for k in 1..=frames {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(SceneError::Cancelled);
+            }
+            let x = (k as f64 / (0.6 * frames as f64)).min(1.0) as f32;
+            let w = anim::steps::smootherstep(x);
+            self.dancer.pose_at(0.0, w);
+            self.frame(dt);
+            if k % 8 == 0 {
+                progress(k as f32 / frames as f32);
+            }
+        }
+        self.time = 0.0;
+        self.solver.set_time(0.0);
+        self.draped = self.cloth.clone();
+        Ok(())
+    }
+
+    /// Frame period of the pipeline, s (1 / `simulation.frame_rate_hz`).
+    pub fn frame_dt(&self) -> f64 {
+        1.0 / self.project.simulation.frame_rate_hz
+    }
+
+    /// Runs one pipeline frame of `frame_dt` seconds (see the module doc). The dance runs at
+    /// the project's speed factor only through the caller: pass `wall_dt × motion.speed` for
+    /// slow motion, or call [`Scene::step_frame`] at the frame rate.
+    pub fn advance(&mut self, frame_dt: f64) -> FrameMetrics {
+        if !(frame_dt.is_finite() && frame_dt > 0.0) {
+            return self.metrics;
+        }
+        let t_next = self.time + frame_dt;
+        self.dancer.pose_at(t_next, 1.0);
+        self.frame(frame_dt);
+        self.time = t_next;
+        self.metrics
+    }
+
+    /// One frame of the project's frame period.
+    pub fn step_frame(&mut self) -> FrameMetrics {
+        self.advance(self.frame_dt())
+    }
+
+    /// The body of a frame: the dancer is already posed at the frame's end.
+    fn frame(&mut self, dt: f64) {
+        let start = Instant::now();
+        self.dancer.capsules_into(&mut self.caps_next);
+        for (now, next) in self.caps_now.iter_mut().zip(&self.caps_next) {
+            now.vel_a = (next.a - now.a) / dt;
+            now.vel_b = (next.b - now.b) / dt;
+        }
+        let hips_next = self.dancer.hips_matrix();
+        self.skirt.set_targets(&mut self.cloth, self.hips_now, hips_next, dt);
+        let t_sim = Instant::now();
+        let report = self.solver.advance(&mut self.cloth, &self.caps_now, dt);
+        let sim_ms = t_sim.elapsed().as_secs_f64() * 1e3;
+        std::mem::swap(&mut self.caps_now, &mut self.caps_next);
+        self.hips_now = hips_next;
+        let (deepest, inside) = penetration(&self.cloth, &self.caps_now);
+        let e = diagnostics::energy(&self.cloth, &self.solver.settings);
+        self.metrics = FrameMetrics {
+            sim_ms,
+            frame_ms: start.elapsed().as_secs_f64() * 1e3,
+            substeps: report.substeps,
+            particles: self.cloth.len(),
+            max_penetration_m: deepest,
+            points_inside: inside,
+            energy_j: e.total_j,
+            kinetic_j: e.kinetic_j,
+            finite: report.finite,
+        };
+        self.draw.skirt_fresh = false;
+        self.draw.avatar_fresh = false;
+    }
+
+    /// Back to the draped state at time 0.
+    pub fn reset_drape(&mut self) {
+        self.cloth.clone_from(&self.draped);
+        self.time = 0.0;
+        self.solver.set_time(0.0);
+        self.dancer.pose_at(0.0, 1.0);
+        self.hips_now = self.dancer.hips_matrix();
+        self.dancer.capsules_into(&mut self.caps_now);
+        self.metrics = FrameMetrics { particles: self.cloth.len(), finite: true, ..FrameMetrics::default() };
+        self.draw.skirt_fresh = false;
+        self.draw.avatar_fresh = false;
+    }
+
+    /// Goes to time `t` (s): cloth motion depends on its history, so this resets the drape and
+    /// simulates frame by frame up to `t` (about `t × wall_s_per_sim_s` of work; the GUI seeks
+    /// on release of the timeline, or builds on a thread for long jumps). `t` ≤ 0 is the drape.
+    pub fn seek(&mut self, t: f64) {
+        self.reset_drape();
+        let dt = self.frame_dt();
+        while self.time + 0.5 * dt < t {
+            self.advance(dt);
+        }
+    }
+
+    /// Scene time, s (0 = end of the drape, the start of the dance).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The project this scene was built from (with live edits applied).
+    pub fn project(&self) -> &Project {
+        &self.project
+    }
+
+    /// Folder that relative paths resolve against.
+    pub fn base_dir(&self) -> &Path {
+        &self.base_dir
+    }
+
+    /// Figures of the last frame.
+    pub fn metrics(&self) -> FrameMetrics {
+        self.metrics
+    }
+
+    /// The simulated cloth.
+    pub fn cloth(&self) -> &Cloth {
+        &self.cloth
+    }
+
+    /// The skirt's mesh description (rows, rings, render mesh).
+    pub fn skirt(&self) -> &SkirtMesh {
+        &self.skirt
+    }
+
+    /// The dancer (avatar, capsules, player, current pose).
+    pub fn dancer(&self) -> &Dancer {
+        &self.dancer
+    }
+
+    /// The avatar's body measured for the skirt, and its body → world offset.
+    pub fn waist_fit(&self) -> &WaistFit {
+        &self.fit
+    }
+
+    /// The 13 capsules at the current time, m.
+    pub fn capsules(&self) -> &[Capsule] {
+        &self.caps_now
+    }
+
+    /// The solver (settings, simulated time).
+    pub fn solver(&self) -> &Solver {
+        &self.solver
+    }
+
+    /// The print tile (RGBA) and the fabric it covers (`repeat_cm`).
+    pub fn print_texture(&self) -> &PrintTexture {
+        &self.print
+    }
+
+    /// Refreshes the draw buffers (skirt render positions and normals, skinned avatar) for the
+    /// current state; cheap when nothing moved since the last call.
+    pub fn prepare_draw(&mut self) {
+        self.prepare_skirt();
+        if !self.draw.avatar_fresh {
+            self.dancer.skin_into(&mut self.draw.skinned);
+            let d = &mut self.draw;
+            d.avatar_positions.clear();
+            d.avatar_positions.extend(d.skinned.positions.iter().map(|p| p.to_array()));
+            d.avatar_normals.clear();
+            d.avatar_normals.extend(d.skinned.normals.iter().map(|p| p.to_array()));
+            d.avatar_fresh = true;
+        }
+    }
+
+    /// Refreshes only the skirt's draw buffers (what the .glb export needs).
+    pub fn prepare_skirt(&mut self) {
+        if self.draw.skirt_fresh {
+            return;
+        }
+        let d = &mut self.draw;
+        let r = &self.skirt.render;
+        d.skirt_positions.clear();
+        d.skirt_positions.extend(r.sources.iter().map(|s| {
+            let mut p = DVec3::ZERO;
+            for &(i, w) in s {
+                p += self.cloth.pos[i as usize] * w as f64;
+            }
+            p.as_vec3().to_array()
+        }));
+        vertex_normals(&d.skirt_positions, &d.skirt_indices, &mut d.skirt_normals);
+        d.skirt_fresh = true;
+    }
+
+    /// Skirt render vertex positions (m, f32), as of the last [`Scene::prepare_draw`].
+    pub fn skirt_positions(&self) -> &[[f32; 3]] {
+        &self.draw.skirt_positions
+    }
+
+    /// Skirt render vertex unit normals (outward), as of the last [`Scene::prepare_draw`].
+    pub fn skirt_normals(&self) -> &[[f32; 3]] {
+        &self.draw.skirt_normals
+    }
+
+    /// Skirt texture coordinates into [`Scene::print_texture`] (1 = one tile; repeat in s).
+    pub fn skirt_uvs(&self) -> &[[f32; 2]] {
+        &self.draw.skirt_uvs
+    }
+
+    /// Skirt triangles (counter-clockwise seen from outside), indices into the render vertices.
+    pub fn skirt_indices(&self) -> &[u32] {
+        &self.draw.skirt_indices
+    }
+
+    /// Skinned avatar positions (m, f32), as of the last [`Scene::prepare_draw`].
+    pub fn avatar_positions(&self) -> &[[f32; 3]] {
+        &self.draw.avatar_positions
+    }
+
+    /// Skinned avatar unit normals, as of the last [`Scene::prepare_draw`].
+    pub fn avatar_normals(&self) -> &[[f32; 3]] {
+        &self.draw.avatar_normals
+    }
+
+    /// Avatar triangles.
+    pub fn avatar_indices(&self) -> &[u32] {
+        &self.draw.avatar_indices
+    }
+
+    /// Base colour of the avatar's skin (linear RGBA, from its first material).
+    pub fn avatar_colour(&self) -> [f32; 4] {
+        self.dancer.avatar.mesh.parts.first().map(|p| p.material.base_colour).unwrap_or([0.6, 0.45, 0.35, 1.0])
+    }
+
+    fn init_draw_static(&mut self) {
+        let d = &mut self.draw;
+        d.skirt_indices = self.skirt.render.triangles.iter().flatten().copied().collect();
+        d.skirt_uvs = self.skirt.render.uvs_cm.iter().map(|uv| self.print.tex_coord(*uv)).collect();
+        d.avatar_indices = self.dancer.avatar.mesh.indices.clone();
+        d.skirt_fresh = false;
+        d.avatar_fresh = false;
+    }
+
+    /// Applies the edits in `project` that do not need a new scene: solver settings
+    /// (integrator, Δt, wind, contact, gravity), frame rate, fabric constants and other
+    /// same-shape design edits (copied into the cloth, motion kept), print, and the dance (tempo,
+    /// amplitude, steps). Avatar changes and edits that change the mesh's shape (resolution,
+    /// panel size, rows) return [`Applied::NeedsRebuild`] and change nothing.
+    pub fn apply_settings(&mut self, project: &Project) -> Result<Applied, SceneError> {
+        check_settings(project)?;
+        let old = &self.project;
+        if project.avatar != old.avatar {
+            return Ok(Applied::NeedsRebuild("the avatar changed".into()));
+        }
+        if project.simulation.mesh != old.simulation.mesh {
+            return Ok(Applied::NeedsRebuild("the mesh resolution changed".into()));
+        }
+        let mut new_skirt = None;
+        let sim_only_fabric = {
+            let mut a = project.costume.pau.clone();
+            a.print = old.costume.pau.print.clone();
+            a != old.costume.pau
+                || project.simulation.stiffness_cap_n_per_m != old.simulation.stiffness_cap_n_per_m
+        };
+        if sim_only_fabric {
+            let s = build_skirt(project, &self.fit)?;
+            if !same_topology(&s.cloth, &self.cloth) {
+                return Ok(Applied::NeedsRebuild("the skirt's mesh changes shape".into()));
+            }
+            new_skirt = Some(s);
+        }
+        let print_changed = project.costume.pau.print != old.costume.pau.print;
+        let new_print = if print_changed {
+            Some(pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, &self.base_dir)?)
+        } else {
+            None
+        };
+        let motion_changed = project.motion.dance != old.motion.dance;
+        let new_player = if motion_changed { Some(make_player(project, &self.dancer.avatar)?) } else { None };
+        // Everything that can fail has been done: apply.
+        let solver_changed = project.simulation.solver != old.simulation.solver;
+        if let Some(s) = new_skirt {
+            adopt_parameters(&mut self.cloth, &s.cloth);
+            adopt_parameters(&mut self.draped, &s.cloth);
+            self.skirt = SkirtMesh { cloth: Cloth::new(), ..s };
+            let t = self.solver.time();
+            self.solver = Solver::new(project.simulation.solver, &self.cloth);
+            self.solver.set_time(t);
+        } else if solver_changed {
+            self.solver.settings = project.simulation.solver;
+        }
+        if let Some(p) = new_print {
+            self.print = p;
+            self.draw.skirt_uvs = self.skirt.render.uvs_cm.iter().map(|uv| self.print.tex_coord(*uv)).collect();
+        }
+        if let Some(p) = new_player {
+            self.dancer.player = p;
+        }
+        self.project = project.clone();
+        Ok(Applied::Live { solver: solver_changed, cloth: sim_only_fabric, print: print_changed, motion: motion_changed })
+    }
+}
+
+/// The dance player for a project on an avatar.
+fn make_player(p: &Project, avatar: &Avatar) -> Result<anim::player::Player, SceneError> {
+    let mut player = anim::player::Player::from_dance(&avatar.skeleton, &p.motion.dance)?;
+    player.set_looping(p.motion.looping);
+    Ok(player)
+}
+
+/// The skirt cloth of a project around a measured waist, moved into the avatar's world.
+fn build_skirt(p: &Project, fit: &WaistFit) -> Result<SkirtMesh, SceneError> {
+    let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
+    let mut skirt = pattern::build_cloth(&p.costume.pau, &fabric, &fit.body, p.simulation.mesh)?;
+    for x in skirt.cloth.pos.iter_mut().chain(skirt.cloth.target_pos.iter_mut()) {
+        *x += fit.offset;
+    }
+    Ok(skirt)
+}
+
+/// Same points and the same springs between the same points.
+fn same_topology(a: &Cloth, b: &Cloth) -> bool {
+    a.len() == b.len()
+        && a.springs.len() == b.springs.len()
+        && a.springs.iter().zip(&b.springs).all(|(x, y)| x.a == y.a && x.b == y.b)
+        && a.state == b.state
+}
+
+/// Copies masses and spring constants of `from` into `to` (same topology), keeping its motion.
+fn adopt_parameters(to: &mut Cloth, from: &Cloth) {
+    to.mass.clone_from(&from.mass);
+    to.springs.clone_from(&from.springs);
+    to.spring_kinds.clone_from(&from.spring_kinds);
+}
+
+/// Deepest penetration (m) into the bare capsules and the number of points inside any, over the
+/// free points (the stitched rows are held on the waistband, not simulated).
+fn penetration(cloth: &Cloth, capsules: &[Capsule]) -> (f64, usize) {
+    let mut boxes = [(DVec3::ZERO, DVec3::ZERO); 16];
+    for (b, c) in boxes.iter_mut().zip(capsules) {
+        *b = c.aabb(0.0);
+    }
+    let mut deepest = 0.0f64;
+    let mut inside = 0usize;
+    for (&x, _) in cloth.pos.iter().zip(&cloth.state).filter(|(_, s)| **s == PointState::Free) {
+        let mut d_point = 0.0f64;
+        let mut hit = false;
+        for (k, c) in capsules.iter().enumerate() {
+            let (lo, hi) = if k < boxes.len() { boxes[k] } else { c.aabb(0.0) };
+            if x.cmplt(lo).any() || x.cmpgt(hi).any() {
+                continue;
+            }
+            if let Some(h) = c.contact(x) {
+                hit = true;
+                d_point = d_point.max(h.depth);
+            }
+        }
+        if hit {
+            inside += 1;
+            deepest = deepest.max(d_point);
+        }
+    }
+    (deepest, inside)
+}
+
+/// Area-weighted vertex normals of a triangle list into `out`.
+fn vertex_normals(pos: &[[f32; 3]], idx: &[u32], out: &mut Vec<[f32; 3]>) {
+    out.clear();
+    out.resize(pos.len(), [0.0; 3]);
+    for t in idx.chunks_exact(3) {
+        let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
+        let pa = glam::Vec3::from(pos[a]);
+        let n = (glam::Vec3::from(pos[b]) - pa).cross(glam::Vec3::from(pos[c]) - pa);
+        for &v in &[a, b, c] {
+            let o = &mut out[v];
+            o[0] += n.x;
+            o[1] += n.y;
+            o[2] += n.z;
+        }
+    }
+    for o in out.iter_mut() {
+        *o = glam::Vec3::from(*o).normalize_or(glam::Vec3::Y).to_array();
+    }
+}
