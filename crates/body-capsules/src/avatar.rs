@@ -135,6 +135,16 @@ pub struct Avatar {
     pub skipped_primitives: usize,
 }
 
+/// The GLB bytes of a preset's committed avatar file.
+pub fn preset_glb(p: Preset) -> &'static [u8] {
+    match p {
+        Preset::Child => include_bytes!("../../../assets/avatars/child.glb"),
+        Preset::Slim => include_bytes!("../../../assets/avatars/slim.glb"),
+        Preset::Average => include_bytes!("../../../assets/avatars/average.glb"),
+        Preset::FullFigured => include_bytes!("../../../assets/avatars/full_figured.glb"),
+    }
+}
+
 fn load_err(path: &str, reason: impl std::fmt::Display) -> AvatarError {
     AvatarError::Load { path: path.to_string(), reason: reason.to_string() }
 }
@@ -162,6 +172,20 @@ impl Avatar {
         let mut a = Self::from_measurements(&p.measurements())?;
         a.source = format!("preset:{}", p.name());
         Ok(a)
+    }
+
+    /// The committed default avatar of a preset (`assets/avatars/<preset>.glb`, built into the
+    /// binary), loaded through the glTF path. Regenerate the files with
+    /// `cargo run -p body-capsules --example generate_avatars`.
+    pub fn from_preset_asset(p: Preset) -> Result<Avatar, AvatarError> {
+        let mut a = Self::from_slice(preset_glb(p), None, &format!("assets/avatars/{}.glb", p.name()))?;
+        a.source = format!("assets/avatars/{}.glb", p.name());
+        Ok(a)
+    }
+
+    /// The default avatar: the committed average preset.
+    pub fn default_avatar() -> Result<Avatar, AvatarError> {
+        Self::from_preset_asset(Preset::Average)
     }
 
     /// Loads glTF JSON or GLB bytes; `base` resolves external URIs; `label` names it in errors.

@@ -295,10 +295,13 @@ fn fit_one(pos: &[DVec3], sel: &[usize], near: &[usize], d0: DVec3, tol: f64, it
     let s_max = s_vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let half = 0.5 * (s_max - s_min);
     let near_pts: Vec<DVec3> = near.iter().map(|&v| pos[v]).collect();
+    // Bounds keep sparse selections (a few vertices) from running away.
+    let r_cap = 1.2 * dists.last().copied().unwrap_or(r0) + 0.01;
     let build = |x: &[f64]| {
-        let d = (d0 + e1 * x[2] + e2 * x[3]).normalize();
-        let c = centroid + e1 * x[0] + e2 * x[1];
-        let r = x[4].abs().max(1e-4);
+        let d = (d0 + e1 * x[2].clamp(-0.5, 0.5) + e2 * x[3].clamp(-0.5, 0.5)).normalize();
+        let off = DVec3::new(x[0], x[1], 0.0).clamp_length_max(r_cap);
+        let c = centroid + e1 * off.x + e2 * off.y;
+        let r = x[4].abs().clamp(1e-4, r_cap);
         let ea = x[5].clamp(0.0, half);
         let eb = x[6].clamp(0.0, half);
         (c + d * (s_min + ea), c + d * (s_max - eb), r)

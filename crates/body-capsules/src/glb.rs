@@ -101,13 +101,14 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
         }
     }
     let nrm_acc = add(&mut root, &nrm, n, T::Vec3, C::F32, Some(Target::ArrayBuffer), None);
-    let mut jts = Vec::with_capacity(n * 8);
+    // Joint indices fit in a byte (22 joints).
+    let mut jts = Vec::with_capacity(n * 4);
     for j in &avatar.joints {
         for c in j {
-            jts.extend_from_slice(&c.to_le_bytes());
+            jts.push(u8::try_from(*c).map_err(|_| AvatarError::Write(format!("joint index {c} > 255")))?);
         }
     }
-    let jts_acc = add(&mut root, &jts, n, T::Vec4, C::U16, Some(Target::ArrayBuffer), None);
+    let jts_acc = add(&mut root, &jts, n, T::Vec4, C::U8, Some(Target::ArrayBuffer), None);
     let mut wts = Vec::with_capacity(n * 16);
     for w in &avatar.weights {
         for c in w {
@@ -115,11 +116,18 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
         }
     }
     let wts_acc = add(&mut root, &wts, n, T::Vec4, C::F32, Some(Target::ArrayBuffer), None);
-    let mut idx = Vec::with_capacity(avatar.indices.len() * 4);
+    // 16-bit indices when the vertex count allows (smaller files).
+    let small = n <= u16::MAX as usize;
+    let mut idx = Vec::with_capacity(avatar.indices.len() * if small { 2 } else { 4 });
     for i in &avatar.indices {
-        idx.extend_from_slice(&i.to_le_bytes());
+        if small {
+            idx.extend_from_slice(&(*i as u16).to_le_bytes());
+        } else {
+            idx.extend_from_slice(&i.to_le_bytes());
+        }
     }
-    let idx_acc = add(&mut root, &idx, avatar.indices.len(), T::Scalar, C::U32, Some(Target::ElementArrayBuffer), None);
+    let ct = if small { C::U16 } else { C::U32 };
+    let idx_acc = add(&mut root, &idx, avatar.indices.len(), T::Scalar, ct, Some(Target::ElementArrayBuffer), None);
     // Inverse bind matrices: joints are translations only at bind, so IBM = translate(-p).
     let mut ibm = Vec::with_capacity(JOINT_NAMES.len() * 64);
     for p in &avatar.joint_positions {
@@ -216,5 +224,19 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
     out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
     out.extend_from_slice(&bin);
+    Ok(out)
+}
+
+/// Generates the avatar of every preset and writes `<dir>/<preset>.glb`; returns the paths.
+pub fn write_preset_avatars(dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, AvatarError> {
+    std::fs::create_dir_all(dir).map_err(|e| AvatarError::Write(format!("{}: {e}", dir.display())))?;
+    let mut out = Vec::new();
+    for p in crate::measurements::Preset::ALL {
+        let generated = crate::parametric::generate(&p.measurements());
+        let bytes = to_glb(&generated, p.name())?;
+        let path = dir.join(format!("{}.glb", p.name()));
+        std::fs::write(&path, bytes).map_err(|e| AvatarError::Write(format!("{}: {e}", path.display())))?;
+        out.push(path);
+    }
     Ok(out)
 }

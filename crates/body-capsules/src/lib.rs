@@ -8,6 +8,7 @@
 
 pub mod avatar;
 pub mod error;
+pub mod figure;
 pub mod fit;
 pub mod glb;
 pub mod measurements;

@@ -318,7 +318,7 @@ mod tests {
 
     #[test]
     fn ellipse_perimeter_matches_ramanujan() {
-        let (a, b) = (0.18, 0.13);
+        let (a, b) = (0.18f64, 0.13f64);
         let h = ((a - b) / (a + b)).powi(2);
         let ram = std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
         assert!((section_perimeter(a, b, b, 2.0) - ram).abs() < 1e-5);

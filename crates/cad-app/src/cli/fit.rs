@@ -1,12 +1,49 @@
-//! `hula-cad fit` (owned by its issue; being written).
+//! `hula-cad fit [FILE.glb] [--json]`: fits the 13 lower-body capsules to an avatar (the default
+//! avatar when no file is given) and reports them with the fit quality. The work is done by
+//! `body_capsules::FitReport`; this module only parses arguments and prints.
+
+use std::path::PathBuf;
+
+use body_capsules::{Avatar, FitParams, FitReport, Preset};
 
 use super::{CliError, CliResult};
 
 /// Arguments of `hula-cad fit`.
 #[derive(clap::Args, Debug)]
-pub struct FitArgs {}
+pub struct FitArgs {
+    /// The avatar (.glb or .gltf); without it the default avatar (average preset) is used.
+    pub file: Option<PathBuf>,
+    /// Print the report as JSON (capsules in the bind pose, metres, Y up).
+    #[arg(long)]
+    pub json: bool,
+    /// Use the default avatar of this preset instead of a file (child, slim, average, full_figured).
+    #[arg(long, conflicts_with = "file")]
+    pub preset: Option<String>,
+    /// Inflation margin added to every radius, metres (cloth thickness).
+    #[arg(long, default_value_t = FitParams::default().margin)]
+    pub margin: f64,
+}
 
 /// Runs `hula-cad fit`.
-pub fn run(_args: FitArgs) -> CliResult {
-    Err(CliError::failure("'fit' is not built yet"))
+pub fn run(args: FitArgs) -> CliResult {
+    let avatar = match (&args.file, &args.preset) {
+        (Some(path), _) => Avatar::load(path),
+        (None, Some(name)) => {
+            let p = Preset::from_name(name).ok_or_else(|| {
+                CliError::usage(format!("unknown preset '{name}' (child, slim, average, full_figured)"))
+            })?;
+            Avatar::from_preset_asset(p)
+        }
+        (None, None) => Avatar::default_avatar(),
+    }
+    .map_err(|e| CliError::usage(e.to_string()))?;
+    let params = FitParams { margin: args.margin, ..FitParams::default() };
+    let (report, _) = FitReport::new(&avatar, &params).map_err(|e| CliError::usage(e.to_string()))?;
+    if args.json {
+        let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::failure(e.to_string()))?;
+        println!("{text}");
+    } else {
+        print!("{}", report.to_text());
+    }
+    Ok(())
 }
