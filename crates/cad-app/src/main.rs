@@ -3,7 +3,13 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+#[cfg(feature = "gui")]
+mod app;
 mod cli;
+#[cfg(feature = "gui")]
+mod render;
+#[cfg(feature = "gui")]
+mod viewport;
 
 /// hula-cad: design a pa'u skirt and watch it move on a dancing avatar.
 #[derive(Parser, Debug)]

@@ -1,12 +1,82 @@
-//! `hula-cad render` (owned by its issue; being written).
+//! `hula-cad render`: draws the viewport at a chosen dance time to a PNG, offscreen (a surfaceless
+//! EGL context; no window is shown).
 
 use super::{CliError, CliResult};
+use std::path::PathBuf;
 
 /// Arguments of `hula-cad render`.
 #[derive(clap::Args, Debug)]
-pub struct RenderArgs {}
+pub struct RenderArgs {
+    /// Project file (.ron); the built-in default project when omitted.
+    pub project: Option<PathBuf>,
+    /// Dance time to draw, s (the simulation runs from 0 up to it).
+    #[arg(long, default_value_t = 2.0, value_parser = parse_time)]
+    pub time: f64,
+    /// Output PNG file.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "960x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// View direction: front, side, back, or three-quarter (the window's start view).
+    #[arg(long, default_value = "three-quarter", value_parser = ["front", "side", "back", "three-quarter"])]
+    pub view: String,
+    /// Also draw the collision capsules.
+    #[arg(long)]
+    pub capsules: bool,
+}
+
+/// Parses `WIDTHxHEIGHT` (each 16..=8192).
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size '{s}' is not WIDTHxHEIGHT, e.g. 960x720"))?;
+    let parse = |v: &str| -> Result<u32, String> {
+        let n: u32 = v.trim().parse().map_err(|_| format!("'{v}' in size '{s}' is not a whole number"))?;
+        if (16..=8192).contains(&n) { Ok(n) } else { Err(format!("size {n} in '{s}' is outside 16..=8192 pixels")) }
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+/// Parses a non-negative, finite time in seconds (at most an hour).
+pub fn parse_time(s: &str) -> Result<f64, String> {
+    let t: f64 = s.parse().map_err(|_| format!("time '{s}' is not a number of seconds"))?;
+    if t.is_finite() && (0.0..=3600.0).contains(&t) {
+        Ok(t)
+    } else {
+        Err(format!("time {s} s is outside 0..=3600 s"))
+    }
+}
 
 /// Runs `hula-cad render`.
-pub fn run(_args: RenderArgs) -> CliResult {
-    Err(CliError::failure("'render' is not built yet"))
+#[cfg(feature = "gui")]
+pub fn run(args: RenderArgs) -> CliResult {
+    crate::render::render_to_png(&args).map_err(|e| match e {
+        crate::render::RenderError::Input(m) => CliError::usage(m),
+        other => CliError::failure(other.to_string()),
+    })
+}
+
+/// Runs `hula-cad render` (this build has no GUI: explain).
+#[cfg(not(feature = "gui"))]
+pub fn run(args: RenderArgs) -> CliResult {
+    let _ = args;
+    Err(CliError::failure(
+        "'render' needs the 3D viewport, which this build leaves out: rebuild with the default `gui` feature",
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_and_times_parse_or_explain() {
+        assert_eq!(parse_size("640x480"), Ok((640, 480)));
+        assert!(parse_size("640").unwrap_err().contains("WIDTHxHEIGHT"));
+        assert!(parse_size("0x480").unwrap_err().contains("outside"));
+        assert!(parse_size("ax480").is_err());
+        assert_eq!(parse_time("1.5"), Ok(1.5));
+        assert!(parse_time("-1").is_err() && parse_time("nan").is_err() && parse_time("x").is_err());
+    }
 }

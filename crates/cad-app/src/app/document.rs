@@ -1,0 +1,187 @@
+//! The open document: the project, where it lives, whether it has unsaved changes, and its
+//! edit history. No UI and no dialogs here, so every button's code path is testable.
+
+use super::history::History;
+use project::{Project, ProjectError};
+use std::path::{Path, PathBuf};
+
+/// Undo steps kept.
+const UNDO_LIMIT: usize = 200;
+
+/// The project being edited.
+#[derive(Clone, Debug)]
+pub struct Document {
+    /// The design as it is now.
+    pub project: Project,
+    /// The file it was loaded from or last saved to (`None`: never saved).
+    pub path: Option<PathBuf>,
+    /// The design as last saved or loaded, for the unsaved-changes mark.
+    saved: Project,
+    history: History<Project>,
+}
+
+impl Default for Document {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Document {
+    /// A new, unsaved document on the built-in default project.
+    pub fn new() -> Self {
+        let project = Project::default();
+        Self { saved: project.clone(), project, path: None, history: History::new(UNDO_LIMIT) }
+    }
+
+    /// Opens a project file. On error nothing is returned and the caller keeps its document.
+    pub fn open(path: &Path) -> Result<Self, ProjectError> {
+        let project = Project::load(path)?;
+        Ok(Self {
+            saved: project.clone(),
+            project,
+            path: Some(path.to_path_buf()),
+            history: History::new(UNDO_LIMIT),
+        })
+    }
+
+    /// Saves to the current path; `Ok(false)` when there is none yet (ask for one: save as).
+    pub fn save(&mut self) -> Result<bool, ProjectError> {
+        let Some(path) = self.path.clone() else { return Ok(false) };
+        self.project.save(&path)?;
+        self.saved = self.project.clone();
+        Ok(true)
+    }
+
+    /// Saves to `path` and makes it the document's file.
+    pub fn save_as(&mut self, path: &Path) -> Result<(), ProjectError> {
+        self.project.save(path)?;
+        self.path = Some(path.to_path_buf());
+        self.saved = self.project.clone();
+        Ok(())
+    }
+
+    /// True when the design differs from the file (or was never saved and was edited).
+    pub fn is_dirty(&self) -> bool {
+        self.project != self.saved
+    }
+
+    /// File name shown in the title ("untitled" before the first save).
+    pub fn file_name(&self) -> String {
+        self.path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "untitled".to_string())
+    }
+
+    /// Window title: file name, an asterisk for unsaved changes, the program name.
+    pub fn title(&self) -> String {
+        format!("{}{} — hula-cad", self.file_name(), if self.is_dirty() { " *" } else { "" })
+    }
+
+    /// Replaces the design with an edited one, recording the old state for undo.
+    /// `merge` folds the change into the previous undo step (a slider still being dragged).
+    pub fn apply_edit(&mut self, edited: Project, merge: bool) -> bool {
+        if edited == self.project {
+            return false;
+        }
+        let before = std::mem::replace(&mut self.project, edited);
+        if !merge || !self.history.can_undo() {
+            self.history.record(before);
+        }
+        true
+    }
+
+    /// Undoes the last edit; false when there is none.
+    pub fn undo(&mut self) -> bool {
+        match self.history.undo(self.project.clone()) {
+            Some(p) => {
+                self.project = p;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Redoes an undone edit; false when there is none.
+    pub fn redo(&mut self) -> bool {
+        match self.history.redo(self.project.clone()) {
+            Some(p) => {
+                self.project = p;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// True when there is an edit to undo.
+    pub fn can_undo(&self) -> bool {
+        self.history.can_undo()
+    }
+
+    /// True when there is an undone edit to redo.
+    pub fn can_redo(&self) -> bool {
+        self.history.can_redo()
+    }
+
+    /// Folder against which relative paths in the project resolve.
+    pub fn base_dir(&self) -> PathBuf {
+        match &self.path {
+            Some(p) => project::paths::base_dir_of(p),
+            None => std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmp(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("hula-cad-doc-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join("p.ron")
+    }
+
+    #[test]
+    fn edit_marks_dirty_and_save_clears_it() {
+        let mut d = Document::new();
+        assert!(!d.is_dirty());
+        assert_eq!(d.title(), "untitled — hula-cad");
+        let mut p = d.project.clone();
+        p.name = "Kahiko".into();
+        assert!(d.apply_edit(p, false));
+        assert!(d.is_dirty() && d.title().contains('*'));
+        assert_eq!(d.save().unwrap(), false, "no path yet");
+        let path = tmp("save");
+        d.save_as(&path).unwrap();
+        assert!(!d.is_dirty());
+        assert_eq!(d.title(), "p.ron — hula-cad");
+        let back = Document::open(&path).unwrap();
+        assert_eq!(back.project, d.project);
+    }
+
+    #[test]
+    fn undo_returns_to_clean_and_merge_folds_steps() {
+        let mut d = Document::new();
+        let orig = d.project.clone();
+        for (i, merge) in [(1, false), (2, true), (3, true)] {
+            let mut p = d.project.clone();
+            p.name = format!("edit {i}");
+            d.apply_edit(p, merge);
+        }
+        assert!(d.undo());
+        assert_eq!(d.project, orig);
+        assert!(!d.is_dirty());
+        assert!(!d.undo());
+        assert!(d.redo());
+        assert_eq!(d.project.name, "edit 3");
+    }
+
+    #[test]
+    fn a_broken_file_is_refused() {
+        let path = tmp("broken");
+        std::fs::write(&path, "this is not ron (").unwrap();
+        assert!(Document::open(&path).is_err());
+    }
+}

@@ -1,0 +1,423 @@
+//! The CAD window: an eframe app with the design panels around the three-d viewport.
+//!
+//! Immediate mode throughout: every frame the panels read the document and edit a draft of it;
+//! a changed draft becomes an undoable edit and is handed to the runtime (cheap live settings or
+//! a background rebuild). File and export commands are [`Action`]s so the same code runs for a
+//! button, a shortcut and a test.
+
+pub mod actions;
+pub mod dialogs;
+pub mod document;
+pub mod help;
+pub mod history;
+pub mod panels;
+pub mod runtime;
+pub mod stats;
+#[cfg(test)]
+mod ui_tests;
+
+use crate::viewport::{OrbitCamera, Overlays, ViewPreset, widget};
+pub use actions::Action;
+use dialogs::{Dialogs, RfdDialogs};
+use document::Document;
+use runtime::Runtime;
+use stats::Stats;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// Most recent files kept.
+const RECENT_LIMIT: usize = 8;
+
+/// A question waiting for the user before an action that would lose unsaved changes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pending {
+    /// The action to run once the user has chosen.
+    pub action: Action,
+}
+
+/// The running application.
+pub struct HulaApp {
+    /// The design being edited.
+    pub doc: Document,
+    /// File dialogs (rfd in the window, scripted in tests).
+    pub dialogs: Box<dyn Dialogs>,
+    /// Recently opened or saved projects, newest first.
+    pub recent: Vec<PathBuf>,
+    /// The simulation and dance clock.
+    pub runtime: Runtime,
+    /// The view.
+    pub camera: OrbitCamera,
+    /// Optional layers of the view.
+    pub overlays: Overlays,
+    /// Live figures.
+    pub stats: Stats,
+    /// Help window shown.
+    pub help_open: bool,
+    /// An action waiting on the unsaved-changes question.
+    pub pending: Option<Pending>,
+    /// Last error for the error dialog (e.g. a project that failed to load).
+    pub error: Option<String>,
+    /// Status line (last thing done).
+    pub status: String,
+    /// Path typed in the Project panel (opening and saving without a dialog).
+    pub path_field: String,
+    /// The window may close (set once unsaved changes were dealt with).
+    allow_close: bool,
+    /// A continuous edit (slider drag) is in progress: fold it into one undo step.
+    edit_in_progress: bool,
+    last_frame: Option<Instant>,
+    last_title: String,
+    viewport_rect: egui::Rect,
+    screenshot_result: Arc<Mutex<Option<String>>>,
+}
+
+impl HulaApp {
+    /// The app on the built-in default project with the given dialogs.
+    pub fn new(dialogs: Box<dyn Dialogs>) -> Self {
+        let doc = Document::new();
+        let runtime = Runtime::new(&doc.project, doc.base_dir());
+        Self {
+            doc,
+            dialogs,
+            recent: Vec::new(),
+            runtime,
+            camera: OrbitCamera::default(),
+            overlays: Overlays::default(),
+            stats: Stats::default(),
+            help_open: false,
+            pending: None,
+            error: None,
+            status: String::new(),
+            path_field: String::new(),
+            allow_close: false,
+            edit_in_progress: false,
+            last_frame: None,
+            last_title: String::new(),
+            viewport_rect: egui::Rect::NOTHING,
+            screenshot_result: Arc::new(Mutex::new(None)),
+        }
+    }
+
+    /// Window title: file name and unsaved mark.
+    pub fn title(&self) -> String {
+        self.doc.title()
+    }
+
+    fn remember(&mut self, path: &std::path::Path) {
+        self.recent.retain(|p| p != path);
+        self.recent.insert(0, path.to_path_buf());
+        self.recent.truncate(RECENT_LIMIT);
+    }
+
+    /// Replaces the document (after new/open) and restarts the pipeline on it.
+    fn replace_document(&mut self, doc: Document) {
+        self.doc = doc;
+        self.runtime = Runtime::new(&self.doc.project, self.doc.base_dir());
+        self.stats.clear();
+        self.edit_in_progress = false;
+    }
+
+    /// Hands an edited draft to the document (undoable) and the runtime.
+    pub fn commit_draft(&mut self, draft: project::Project, continuous: bool) {
+        let merge = continuous && self.edit_in_progress;
+        let before = self.doc.project.clone();
+        if self.doc.apply_edit(draft, merge) {
+            self.runtime.project_changed(&before, &self.doc.project, self.doc.base_dir());
+            self.edit_in_progress = continuous;
+        } else if !continuous {
+            self.edit_in_progress = false;
+        }
+    }
+
+    /// Runs an action (from a button, a shortcut or a test). Actions that would drop unsaved
+    /// changes ask first.
+    pub fn run_action(&mut self, action: Action) {
+        if action.discards_document() && self.doc.is_dirty() && self.pending.is_none() {
+            self.pending = Some(Pending { action });
+            return;
+        }
+        self.perform(action);
+    }
+
+    /// The user answered the unsaved-changes question.
+    pub fn resolve_pending(&mut self, choice: actions::UnsavedChoice) {
+        let Some(p) = self.pending.take() else { return };
+        match choice {
+            actions::UnsavedChoice::Cancel => {}
+            actions::UnsavedChoice::Discard => self.perform(p.action),
+            actions::UnsavedChoice::Save => {
+                self.perform(Action::Save);
+                if !self.doc.is_dirty() {
+                    self.perform(p.action);
+                }
+            }
+        }
+    }
+
+    fn perform(&mut self, action: Action) {
+        actions::perform(self, action);
+    }
+
+    /// Per-frame work shared by the window and tests: advance the runtime, read its figures.
+    pub fn tick(&mut self, wall_dt: f64) {
+        if let Some(sample) = self.runtime.tick(wall_dt) {
+            self.stats.push(sample);
+        }
+        match self.runtime.poll_export() {
+            Some(Ok(msg)) => self.status = msg,
+            Some(Err(e)) => self.error = Some(format!("Could not export the skirt: {e}")),
+            None => {}
+        }
+        if let Some(p) = self.runtime.problem.take() {
+            self.status = p;
+        }
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let redo_a = KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+        let redo_b = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
+        let undo = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
+        let save = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
+        let open = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
+        let new = KeyboardShortcut::new(Modifiers::COMMAND, Key::N);
+        // Longest modifier set first, so Ctrl+Shift+Z is not taken for Ctrl+Z.
+        let (r1, r2, u, s, o, n) = ctx.input_mut(|i| {
+            (
+                i.consume_shortcut(&redo_a),
+                i.consume_shortcut(&redo_b),
+                i.consume_shortcut(&undo),
+                i.consume_shortcut(&save),
+                i.consume_shortcut(&open),
+                i.consume_shortcut(&new),
+            )
+        });
+        if r1 || r2 {
+            self.run_action(Action::Redo);
+        }
+        if u {
+            self.run_action(Action::Undo);
+        }
+        if s {
+            self.run_action(Action::Save);
+        }
+        if o {
+            self.run_action(Action::Open);
+        }
+        if n {
+            self.run_action(Action::New);
+        }
+        // Plain keys only when no text field has the keyboard.
+        if !ctx.egui_wants_keyboard_input() {
+            let (home, r, space, f1) = ctx.input(|i| {
+                (
+                    i.key_pressed(Key::Home),
+                    i.key_pressed(Key::R) && i.modifiers.is_none(),
+                    i.key_pressed(Key::Space),
+                    i.key_pressed(Key::F1),
+                )
+            });
+            if home || r {
+                self.camera = OrbitCamera::default();
+            }
+            if space {
+                self.runtime.toggle_play();
+            }
+            if f1 {
+                self.help_open = !self.help_open;
+            }
+        }
+    }
+
+    fn unsaved_modal(&mut self, ctx: &egui::Context) {
+        if self.pending.is_none() {
+            return;
+        }
+        let name = self.doc.file_name();
+        let mut choice = None;
+        egui::Modal::new(egui::Id::unique("unsaved-changes")).show(ctx, |ui| {
+            ui.heading("Unsaved changes");
+            ui.label(format!("Save the changes to {name} first?"));
+            ui.horizontal(|ui| {
+                if ui.button("Save").clicked() {
+                    choice = Some(actions::UnsavedChoice::Save);
+                }
+                if ui.button("Don't save").clicked() {
+                    choice = Some(actions::UnsavedChoice::Discard);
+                }
+                if ui.button("Cancel").clicked() {
+                    choice = Some(actions::UnsavedChoice::Cancel);
+                }
+            });
+        });
+        if let Some(c) = choice {
+            self.resolve_pending(c);
+        }
+    }
+
+    fn error_modal(&mut self, ctx: &egui::Context) {
+        let Some(msg) = self.error.clone() else { return };
+        let mut close = false;
+        egui::Modal::new(egui::Id::unique("error-dialog")).show(ctx, |ui| {
+            ui.heading("Problem");
+            ui.label(msg);
+            if ui.button("OK").clicked() {
+                close = true;
+            }
+        });
+        if close {
+            self.error = None;
+        }
+    }
+
+    fn viewport_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            if ui.button("⟲ Reset view").on_hover_text("Home or R").clicked() {
+                self.camera = OrbitCamera::default();
+            }
+            for (label, p) in [("Front", ViewPreset::Front), ("Side", ViewPreset::Side), ("Back", ViewPreset::Back)] {
+                if ui.button(label).clicked() {
+                    self.camera.set_preset(p);
+                }
+            }
+            ui.separator();
+            ui.checkbox(&mut self.overlays.avatar, "Avatar");
+            ui.checkbox(&mut self.overlays.capsules, "Capsules");
+            ui.checkbox(&mut self.overlays.normals, "Normals");
+            ui.checkbox(&mut self.overlays.grid, "Floor");
+            ui.separator();
+            if ui.button("❓ Help").clicked() {
+                self.help_open = !self.help_open;
+            }
+        });
+        let size = ui.available_size();
+        let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+        self.viewport_rect = rect;
+        widget::handle_input(ui, &response, &mut self.camera);
+        let frame = self.runtime.frame_view(self.overlays);
+        widget::paint(ui, rect, frame, self.camera);
+        // Overlay text: clock and build progress.
+        let painter = ui.painter_at(rect);
+        let mut lines = vec![format!("t = {:.2} s", self.runtime.dance_time())];
+        if self.runtime.is_slowed() {
+            lines.push(format!(
+                "simulation slower than real time: dance clock at {:.0} %",
+                self.stats.real_time_factor().min(1.0) * 100.0
+            ));
+        }
+        painter.text(
+            rect.left_top() + egui::vec2(8.0, 6.0),
+            egui::Align2::LEFT_TOP,
+            lines.join("\n"),
+            egui::FontId::monospace(13.0),
+            egui::Color32::from_gray(220),
+        );
+        if let Some(p) = self.runtime.build_progress() {
+            let w = 260.0;
+            let r = egui::Rect::from_min_size(rect.center_bottom() + egui::vec2(-w / 2.0, -40.0), egui::vec2(w, 20.0));
+            ui.put(r, egui::ProgressBar::new(p.fraction).text(p.stage.clone()).animate(true));
+        }
+    }
+
+    /// Requests a PNG of the viewport, written to `path` when the pixels arrive.
+    pub fn request_viewport_png(&mut self, ctx: &egui::Context, path: PathBuf) {
+        let rect = self.viewport_rect;
+        let ppp = ctx.pixels_per_point();
+        let result = self.screenshot_result.clone();
+        ctx.request_screenshot(move |image| {
+            let region = image.region(&rect, Some(ppp));
+            let msg = match crate::render::write_png(
+                &path,
+                region.size[0] as u32,
+                region.size[1] as u32,
+                region.as_raw().to_vec(),
+            ) {
+                Ok(()) => format!("viewport saved to {}", path.display()),
+                Err(e) => e.to_string(),
+            };
+            if let Ok(mut r) = result.lock() {
+                *r = Some(msg);
+            }
+        });
+    }
+
+    /// The whole UI for one frame.
+    pub fn frame_ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        let now = Instant::now();
+        let wall_dt = self.last_frame.map(|t| (now - t).as_secs_f64()).unwrap_or(1.0 / 60.0);
+        self.last_frame = Some(now);
+        self.tick(wall_dt);
+
+        self.shortcuts(&ctx);
+        if ctx.input(|i| i.viewport().close_requested()) && !self.allow_close {
+            if self.doc.is_dirty() {
+                ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+                self.run_action(Action::Quit);
+            }
+        }
+        if let Some(msg) = self.screenshot_result.lock().ok().and_then(|mut r| r.take()) {
+            self.status = msg;
+        }
+
+        egui::Panel::left("design").resizable(true).default_size(330.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                panels::design_panels(self, ui);
+            });
+        });
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(&self.status);
+            });
+        });
+        egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+        help::window(&ctx, &mut self.help_open);
+        self.unsaved_modal(&ctx);
+        self.error_modal(&ctx);
+
+        if let Some(path) = actions::take_png_request(self) {
+            self.request_viewport_png(&ctx, path);
+        }
+        if self.allow_close {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        // Only on change: a viewport command also requests a repaint.
+        let title = self.title();
+        if title != self.last_title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.last_title = title;
+        }
+        // Work only while something moves: playing, building, or a pending screenshot.
+        if self.runtime.wants_repaint() {
+            ctx.request_repaint();
+        }
+    }
+
+    /// Lets the window close on the next frame (after the unsaved-changes question).
+    pub(crate) fn close_now(&mut self) {
+        self.allow_close = true;
+    }
+}
+
+impl eframe::App for HulaApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.frame_ui(ui);
+    }
+}
+
+/// Opens the window and runs until it is closed.
+pub fn run() -> Result<(), eframe::Error> {
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Glow,
+        depth_buffer: 24,
+        multisampling: 4,
+        viewport: egui::ViewportBuilder::default().with_inner_size([1360.0, 860.0]).with_title("hula-cad"),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "hula-cad",
+        options,
+        Box::new(|_cc| Ok(Box::new(HulaApp::new(Box::new(RfdDialogs))))),
+    )
+}

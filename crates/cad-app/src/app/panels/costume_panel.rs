@@ -1,0 +1,265 @@
+//! Costume panel: the pa'u cut (pattern crate), its fabric (preset or custom values) and print.
+
+use pattern::{Fabric, FabricPreset, FinishedLength, HemTier, PauDesign, PrintPattern, PrintSpec};
+
+/// What the panel asked for besides edits of the design.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CostumeRequests {
+    /// Ask for an image file to print.
+    pub import_image: bool,
+}
+
+/// Label of a fabric preset.
+pub fn preset_label(p: FabricPreset) -> &'static str {
+    match p {
+        FabricPreset::PolyCottonBroadcloth => "Poly-cotton broadcloth",
+        FabricPreset::QuiltingCotton => "Quilting cotton",
+        FabricPreset::Satin => "Satin",
+        FabricPreset::Chiffon => "Chiffon",
+        FabricPreset::Custom => "Custom",
+    }
+}
+
+/// Switches the design's fabric to a preset's physical values (keeps custom values when the
+/// preset is `Custom`).
+pub fn set_fabric_preset(design: &mut PauDesign, preset: FabricPreset) {
+    if preset == FabricPreset::Custom {
+        design.fabric.preset = FabricPreset::Custom;
+        design.fabric.name = "Custom".into();
+    } else {
+        design.fabric = Fabric::preset(preset);
+    }
+}
+
+fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength) {
+    let names = ["Below knee", "Mid-calf", "Ankle", "Off floor", "Custom"];
+    let idx = match length {
+        FinishedLength::BelowKnee => 0,
+        FinishedLength::MidCalf => 1,
+        FinishedLength::Ankle => 2,
+        FinishedLength::OffFloor(_) => 3,
+        FinishedLength::Custom(_) => 4,
+    };
+    let mut sel = idx;
+    egui::ComboBox::from_id_salt("length").selected_text(names[idx]).show_ui(ui, |ui| {
+        for (i, n) in names.iter().enumerate() {
+            ui.selectable_value(&mut sel, i, *n);
+        }
+    });
+    if sel != idx {
+        *length = match sel {
+            0 => FinishedLength::BelowKnee,
+            1 => FinishedLength::MidCalf,
+            2 => FinishedLength::Ankle,
+            3 => FinishedLength::OffFloor(0.15),
+            _ => FinishedLength::Custom(0.75),
+        };
+    }
+    match length {
+        FinishedLength::OffFloor(h) => {
+            ui.add(egui::DragValue::new(h).range(0.0..=1.0).speed(0.005).suffix(" m off floor"));
+        }
+        FinishedLength::Custom(l) => {
+            ui.add(egui::DragValue::new(l).range(0.2..=1.3).speed(0.005).suffix(" m"));
+        }
+        _ => {}
+    }
+}
+
+fn fabric_ui(ui: &mut egui::Ui, design: &mut PauDesign) {
+    let current = design.fabric.preset;
+    let mut chosen = current;
+    ui.horizontal(|ui| {
+        ui.label("Fabric");
+        egui::ComboBox::from_id_salt("fabric-preset").selected_text(preset_label(current)).show_ui(ui, |ui| {
+            for p in FabricPreset::ALL.into_iter().chain([FabricPreset::Custom]) {
+                ui.selectable_value(&mut chosen, p, preset_label(p));
+            }
+        });
+    });
+    if chosen != current {
+        set_fabric_preset(design, chosen);
+    }
+    let before = design.fabric.clone();
+    let f = &mut design.fabric;
+    egui::CollapsingHeader::new("Fabric values").id_salt("fabric-values").show(ui, |ui| {
+        egui::Grid::new("fabric-grid").num_columns(2).show(ui, |ui| {
+            let mut gsm = f.areal_density_kg_m2 * 1000.0;
+            ui.label("Weight");
+            if ui.add(egui::DragValue::new(&mut gsm).range(10.0..=600.0).suffix(" g/m²")).changed() {
+                f.areal_density_kg_m2 = gsm / 1000.0;
+            }
+            ui.end_row();
+            ui.label("Stretch E");
+            ui.add(egui::DragValue::new(&mut f.stretch_n_per_m).range(10.0..=1.0e6).speed(10.0).suffix(" N/m"));
+            ui.end_row();
+            ui.label("Shear G");
+            ui.add(egui::DragValue::new(&mut f.shear_n_per_m).range(0.1..=1.0e5).speed(1.0).suffix(" N/m"));
+            ui.end_row();
+            ui.label("Bending B");
+            ui.add(
+                egui::DragValue::new(&mut f.bending_n_m).range(1e-8..=1e-2).speed(1e-6).max_decimals(8).suffix(" N·m"),
+            );
+            ui.end_row();
+            ui.label("Damping τ");
+            ui.add(egui::DragValue::new(&mut f.damping_s).range(0.0..=0.1).speed(1e-4).max_decimals(5).suffix(" s"));
+            ui.end_row();
+            ui.label("Friction μ");
+            ui.add(egui::DragValue::new(&mut f.friction).range(0.0..=2.0).speed(0.01));
+            ui.end_row();
+            ui.label("Thickness");
+            ui.add(egui::DragValue::new(&mut f.thickness_m).range(0.0..=0.01).speed(1e-5).max_decimals(5).suffix(" m"));
+            ui.end_row();
+        });
+    });
+    if design.fabric != before && design.fabric.preset != FabricPreset::Custom {
+        // Any hand-edited value makes it the maker's own fabric.
+        design.fabric.preset = FabricPreset::Custom;
+        design.fabric.name = "Custom".into();
+    }
+}
+
+fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests) {
+    let names = ["Solid", "Hibiscus", "Palaka", "Tapa", "Stripes", "Hem border", "Image"];
+    let idx = match print.pattern {
+        PrintPattern::Solid => 0,
+        PrintPattern::Hibiscus => 1,
+        PrintPattern::Palaka => 2,
+        PrintPattern::Tapa => 3,
+        PrintPattern::Stripes { .. } => 4,
+        PrintPattern::HemBorder => 5,
+        PrintPattern::Image { .. } => 6,
+    };
+    let mut sel = idx;
+    ui.horizontal(|ui| {
+        ui.label("Print");
+        egui::ComboBox::from_id_salt("print").selected_text(names[idx]).show_ui(ui, |ui| {
+            for (i, n) in names.iter().enumerate().take(6) {
+                ui.selectable_value(&mut sel, i, *n);
+            }
+        });
+        if ui.button("Import image…").clicked() {
+            req.import_image = true;
+        }
+    });
+    if sel != idx {
+        let repeat = print.repeat_cm[0];
+        *print = match sel {
+            0 => PrintSpec::solid(print.ground),
+            1 => PrintSpec::hibiscus(print.ground, print.primary, print.secondary, repeat),
+            2 => PrintSpec::palaka(repeat.min(10.0)),
+            3 => PrintSpec::tapa(repeat),
+            4 => PrintSpec { pattern: PrintPattern::Stripes { horizontal: true, count: 3 }, ..print.clone() },
+            _ => PrintSpec { pattern: PrintPattern::HemBorder, ..print.clone() },
+        };
+    }
+    match &mut print.pattern {
+        PrintPattern::Stripes { horizontal, count } => {
+            ui.horizontal(|ui| {
+                ui.checkbox(horizontal, "Around the skirt");
+                ui.add(egui::DragValue::new(count).range(1..=20).suffix(" stripes"));
+            });
+        }
+        PrintPattern::Image { path } => {
+            ui.label(format!("Image: {}", path.display()));
+        }
+        _ => {}
+    }
+    ui.horizontal(|ui| {
+        ui.label("Colours");
+        ui.color_edit_button_srgb(&mut print.ground).on_hover_text("Ground");
+        ui.color_edit_button_srgb(&mut print.primary).on_hover_text("Main motif");
+        ui.color_edit_button_srgb(&mut print.secondary).on_hover_text("Accent");
+    });
+    ui.horizontal(|ui| {
+        ui.label("Repeat");
+        ui.add(egui::DragValue::new(&mut print.repeat_cm[0]).range(1.0..=200.0).suffix(" cm around"));
+        ui.add(egui::DragValue::new(&mut print.repeat_cm[1]).range(1.0..=200.0).suffix(" cm up"));
+    });
+}
+
+/// Edits the pa'u design (cut, fabric, print) in place.
+pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
+    let mut req = CostumeRequests::default();
+    egui::Grid::new("pau-grid").num_columns(2).show(ui, |ui| {
+        ui.label("Length");
+        ui.horizontal(|ui| length_ui(ui, &mut design.length));
+        ui.end_row();
+        ui.label("Fabric length");
+        ui.add(egui::DragValue::new(&mut design.fabric_length_m).range(1.0..=12.0).speed(0.01).suffix(" m"))
+            .on_hover_text("Circumference before gathering (4 yd = 3.66 m is common): the fullness");
+        ui.end_row();
+        ui.label("Bolt width");
+        ui.add(egui::DragValue::new(&mut design.fabric_width_m).range(0.5..=1.8).speed(0.005).suffix(" m"));
+        ui.end_row();
+        ui.label("Layers");
+        ui.add(egui::DragValue::new(&mut design.layers).range(1..=5));
+        ui.end_row();
+        ui.label("Waistband fold");
+        ui.add(egui::DragValue::new(&mut design.waistband.fold_depth_m).range(0.02..=0.3).speed(0.002).suffix(" m"));
+        ui.end_row();
+        ui.label("Stitched rows");
+        let mut rows = design.waistband.row_count;
+        if ui.add(egui::DragValue::new(&mut rows).range(1..=12)).changed() {
+            design.waistband.row_count = rows;
+            design.waistband.elastic_rows.retain(|r| *r < rows);
+        }
+        ui.end_row();
+        ui.label("Row spacing");
+        if let Some(s) = design.waistband.row_spacing_m.first_mut() {
+            ui.add(egui::DragValue::new(s).range(0.005..=0.08).speed(0.001).suffix(" m"));
+        } else {
+            ui.label("—");
+        }
+        ui.end_row();
+        ui.label("Elastic ease");
+        ui.add(egui::DragValue::new(&mut design.waistband.elastic_ease_m).range(0.0..=0.2).speed(0.002).suffix(" m"));
+        ui.end_row();
+        ui.label("Top ruffle");
+        ui.horizontal(|ui| {
+            let mut on = design.top_ruffle_m.is_some();
+            if ui.checkbox(&mut on, "").changed() {
+                design.top_ruffle_m = on.then_some(0.03);
+            }
+            if let Some(r) = &mut design.top_ruffle_m {
+                ui.add(egui::DragValue::new(r).range(0.005..=0.1).speed(0.001).suffix(" m"));
+            }
+        });
+        ui.end_row();
+    });
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Elastic in rows:");
+        for r in 0..design.waistband.row_count {
+            let mut on = design.waistband.elastic_rows.contains(&r);
+            if ui.checkbox(&mut on, format!("{}", r + 1)).changed() {
+                if on {
+                    design.waistband.elastic_rows.push(r);
+                    design.waistband.elastic_rows.sort_unstable();
+                } else {
+                    design.waistband.elastic_rows.retain(|x| *x != r);
+                }
+            }
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label(format!("Hem tiers: {}", design.hem_tiers.len()));
+        if ui.button("+").clicked() {
+            design.hem_tiers.push(HemTier { depth_m: 0.12, fullness: 1.5 });
+        }
+        if ui.add_enabled(!design.hem_tiers.is_empty(), egui::Button::new("−")).clicked() {
+            design.hem_tiers.pop();
+        }
+    });
+    for (i, t) in design.hem_tiers.iter_mut().enumerate() {
+        ui.horizontal(|ui| {
+            ui.label(format!("Tier {}", i + 1));
+            ui.add(egui::DragValue::new(&mut t.depth_m).range(0.02..=0.5).speed(0.002).suffix(" m"));
+            ui.add(egui::DragValue::new(&mut t.fullness).range(1.0..=3.0).speed(0.01).suffix("× fullness"));
+        });
+    }
+    ui.separator();
+    fabric_ui(ui, design);
+    ui.separator();
+    print_ui(ui, &mut design.print, &mut req);
+    req
+}

@@ -1,0 +1,101 @@
+//! Motion panel: the step sequence (anim), tempo and amplitude, playback and the timeline.
+
+use anim::steps::{DanceSpec, StepKind, StepSpec};
+use project::Motion;
+
+/// Playback commands from the panel (not design edits: not undone, not saved).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MotionRequests {
+    /// Toggle play/pause.
+    pub toggle_play: bool,
+    /// Jump to this dance time, s.
+    pub seek_s: Option<f64>,
+}
+
+/// Playback state shown by the panel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Playback {
+    /// Playing.
+    pub playing: bool,
+    /// Dance time, s.
+    pub time_s: f64,
+}
+
+/// Edits the dance in place; returns playback requests.
+pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionRequests {
+    let mut req = MotionRequests::default();
+    ui.horizontal(|ui| {
+        let label = if playback.playing { "⏸ Pause" } else { "▶ Play" };
+        if ui.button(label).on_hover_text("Space").clicked() {
+            req.toggle_play = true;
+        }
+        if ui.button("⏮").on_hover_text("Back to the start").clicked() {
+            req.seek_s = Some(0.0);
+        }
+        ui.checkbox(&mut motion.looping, "Loop");
+    });
+    let duration = motion.dance.duration_s().max(0.01) as f64;
+    let mut t = if motion.looping { playback.time_s % duration } else { playback.time_s.min(duration) };
+    let resp = ui.add(egui::Slider::new(&mut t, 0.0..=duration).suffix(" s").text("time"));
+    if resp.changed() {
+        req.seek_s = Some(t);
+    }
+    ui.add(egui::Slider::new(&mut motion.speed, 0.1..=2.0).suffix("×").text("speed"));
+    ui.separator();
+    steps_ui(ui, &mut motion.dance);
+    req
+}
+
+fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec) {
+    let mut remove = None;
+    let mut swap = None;
+    let n = dance.steps.len();
+    for (i, s) in dance.steps.iter_mut().enumerate() {
+        ui.push_id(i, |ui| step_ui(ui, i, n, s, &mut remove, &mut swap));
+    }
+    if let Some(i) = remove {
+        dance.steps.remove(i);
+    }
+    if let Some(i) = swap {
+        dance.steps.swap(i, i + 1);
+    }
+    ui.horizontal(|ui| {
+        if ui.button("+ Step").clicked() {
+            let kind = dance.steps.last().map(|s| s.kind).unwrap_or(StepKind::Kaholo);
+            let tempo = dance.steps.last().map(|s| s.tempo_bpm).unwrap_or(90.0);
+            dance.steps.push(StepSpec { tempo_bpm: tempo, ..StepSpec::new(kind) });
+        }
+        ui.label("Cross-fade");
+        ui.add(egui::DragValue::new(&mut dance.crossfade_s).range(0.0..=1.0).speed(0.01).suffix(" s"));
+    });
+    ui.label(format!("One pass: {:.1} s", dance.duration_s()));
+}
+
+fn step_ui(ui: &mut egui::Ui, i: usize, n: usize, s: &mut StepSpec, remove: &mut Option<usize>, swap: &mut Option<usize>) {
+    ui.horizontal(|ui| {
+        ui.label(format!("{}.", i + 1));
+        let before = s.kind;
+        egui::ComboBox::from_id_salt("kind").selected_text(s.kind.display_name()).width(110.0).show_ui(ui, |ui| {
+            for k in StepKind::ALL {
+                ui.selectable_value(&mut s.kind, k, k.display_name());
+            }
+        });
+        if s.kind != before {
+            s.counts = s.kind.cycle_counts();
+        }
+        if ui.add_enabled(i + 1 < n, egui::Button::new("↓")).on_hover_text("Move down").clicked() {
+            *swap = Some(i);
+        }
+        if ui.add_enabled(n > 1, egui::Button::new("✕")).on_hover_text("Remove").clicked() {
+            *remove = Some(i);
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.add(egui::DragValue::new(&mut s.tempo_bpm).range(20.0..=300.0).suffix(" BPM"));
+        let mut cm = s.amplitude * 100.0;
+        if ui.add(egui::DragValue::new(&mut cm).range(0.0..=20.0).speed(0.1).suffix(" cm")).changed() {
+            s.amplitude = cm / 100.0;
+        }
+        ui.add(egui::DragValue::new(&mut s.counts).range(1..=64).suffix(" counts"));
+    });
+}

@@ -1,0 +1,145 @@
+//! Headless tests of the window's logic: the real panels and actions driven through egui_kittest
+//! (accessibility tree and simulated input, no GPU), with scripted file dialogs.
+
+use super::HulaApp;
+use super::dialogs::{Dialogs, FileKind};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+/// Dialog answers given in order; records what was asked.
+#[derive(Clone, Default)]
+struct Scripted {
+    answers: Arc<Mutex<VecDeque<PathBuf>>>,
+    asked: Arc<Mutex<Vec<FileKind>>>,
+}
+
+impl Dialogs for Scripted {
+    fn pick_open(&mut self, kind: FileKind) -> Option<PathBuf> {
+        self.asked.lock().unwrap().push(kind);
+        self.answers.lock().unwrap().pop_front()
+    }
+    fn pick_save(&mut self, kind: FileKind, _suggested: &str) -> Option<PathBuf> {
+        self.asked.lock().unwrap().push(kind);
+        self.answers.lock().unwrap().pop_front()
+    }
+}
+
+fn harness(dialogs: Scripted) -> Harness<'static, HulaApp> {
+    let mut app = HulaApp::new(Box::new(dialogs));
+    app.runtime.set_playing(false);
+    app.runtime.wait_for_build();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 2400.0))
+        .build_ui_state(|ui, app: &mut HulaApp| app.frame_ui(ui), app);
+    h.run_steps(3);
+    h
+}
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hula-cad-ui-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn fabric_choice_in_the_costume_panel_reaches_the_simulation_and_undo_restores_it() {
+    let mut h = harness(Scripted::default());
+    let before = h.state().runtime.fabric_in_use().expect("a scene");
+    let mass_before = h.state().runtime.scene().unwrap().cloth().total_mass();
+    assert_eq!(before.preset, pattern::FabricPreset::PolyCottonBroadcloth);
+
+    h.get_by_label("Poly-cotton broadcloth").click();
+    h.run_steps(2);
+    h.get_by_label("Chiffon").click();
+    h.run_steps(3);
+
+    let app = h.state();
+    assert_eq!(app.doc.project.costume.pau.fabric.preset, pattern::FabricPreset::Chiffon);
+    let now = app.runtime.fabric_in_use().unwrap();
+    assert_eq!(now.preset, pattern::FabricPreset::Chiffon, "the simulation runs the new fabric");
+    assert!(now.areal_density_kg_m2 < before.areal_density_kg_m2, "chiffon is lighter");
+    let mass_now = app.runtime.scene().unwrap().cloth().total_mass();
+    assert!(mass_now < 0.9 * mass_before, "the cloth's masses follow: {mass_now} vs {mass_before} kg");
+    assert!(app.doc.is_dirty() && app.title().contains('*'));
+
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    let app = h.state();
+    assert_eq!(app.doc.project.costume.pau.fabric.preset, pattern::FabricPreset::PolyCottonBroadcloth);
+    assert_eq!(app.runtime.fabric_in_use(), Some(before), "undo restores the simulation's fabric");
+    let mass_undone = app.runtime.scene().unwrap().cloth().total_mass();
+    assert!((mass_undone - mass_before).abs() < 1e-12 * mass_before.max(1.0));
+    assert!(!app.doc.is_dirty());
+
+    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.run_steps(2);
+    assert_eq!(h.state().runtime.fabric_in_use().unwrap().preset, pattern::FabricPreset::Chiffon);
+}
+
+#[test]
+fn save_as_and_open_go_through_the_buttons_and_ask_before_dropping_changes() {
+    let dir = tmp_dir("save-open");
+    let file = dir.join("my pau.ron");
+    let dialogs = Scripted::default();
+    let mut h = harness(dialogs.clone());
+
+    // Edit, then Save as… (the dialog answers `file`).
+    h.get_by_label("Poly-cotton broadcloth").click();
+    h.run_steps(2);
+    h.get_by_label("Satin").click();
+    h.run_steps(2);
+    dialogs.answers.lock().unwrap().push_back(file.clone());
+    h.get_by_label("Save as…").click();
+    h.run_steps(2);
+    assert!(file.exists(), "saved through the button");
+    assert_eq!(h.state().title(), "my pau.ron — hula-cad");
+    let saved = project::Project::load(&file).unwrap();
+    assert_eq!(saved, h.state().doc.project);
+
+    // Another edit, then Open…: the unsaved-changes question comes first.
+    h.get_by_label("Satin").click();
+    h.run_steps(2);
+    h.get_by_label("Chiffon").click();
+    h.run_steps(2);
+    assert!(h.state().doc.is_dirty());
+    dialogs.answers.lock().unwrap().push_back(file.clone());
+    h.get_by_label("Open…").click();
+    h.run_steps(2);
+    assert!(h.state().pending.is_some(), "asks before dropping the edit");
+    h.get_by_label("Don't save").click();
+    h.run_steps(3);
+    let app = h.state();
+    assert!(app.pending.is_none());
+    assert_eq!(app.doc.project, saved, "the file's design is open again");
+    assert!(!app.doc.is_dirty());
+    assert_eq!(app.recent.first(), Some(&file));
+    assert_eq!(
+        *dialogs.asked.lock().unwrap(),
+        vec![FileKind::Project, FileKind::Project],
+        "one dialog for save as, one for open"
+    );
+}
+
+#[test]
+fn a_broken_file_leaves_the_open_project_untouched() {
+    let dir = tmp_dir("broken");
+    let bad = dir.join("bad.ron");
+    std::fs::write(&bad, "(format_version: 999, name: \"x\")").unwrap();
+    let dialogs = Scripted::default();
+    let mut h = harness(dialogs.clone());
+    let before = h.state().doc.project.clone();
+    dialogs.answers.lock().unwrap().push_back(bad);
+    h.get_by_label("Open…").click();
+    h.run_steps(3);
+    let app = h.state();
+    assert_eq!(app.doc.project, before);
+    let err = app.error.clone().expect("an error dialog");
+    assert!(err.contains("bad.ron"), "{err}");
+    // The error modal is shown and closes with OK.
+    h.get_by_label("OK").click();
+    h.run_steps(2);
+    assert!(h.state().error.is_none());
+}

@@ -1,0 +1,161 @@
+//! Offscreen drawing without a window: a surfaceless EGL context on an EGL device (Mesa's
+//! llvmpipe works with no display at all) and a three-d render into a texture that is read back.
+
+use super::camera::OrbitCamera;
+use super::frame::FrameView;
+use super::renderer::Renderer;
+use glutin::api::egl::{device::Device, display::Display};
+use glutin::config::{Api, ConfigSurfaceTypes, ConfigTemplateBuilder};
+use glutin::api::egl::context::PossiblyCurrentContext;
+use glutin::context::{ContextApi, ContextAttributesBuilder, GlProfile, Version};
+use glutin::display::GlDisplay;
+use std::ffi::CStr;
+use std::sync::Arc;
+use three_d::{DepthTexture2D, Interpolation, RenderTarget, Texture2D, Viewport, Wrapping};
+
+/// Why an offscreen context could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum HeadlessError {
+    /// No EGL, no EGL device, or no usable config / context.
+    #[error("no offscreen OpenGL context: {0}")]
+    Context(String),
+    /// three-d refused the context.
+    #[error("three-d could not use the OpenGL context: {0}")]
+    ThreeD(String),
+}
+
+/// A current, surfaceless OpenGL context with the viewport's renderer on it.
+pub struct Offscreen {
+    renderer: Renderer,
+    // Kept alive (and current) as long as the renderer uses it; dropped after it.
+    _context: PossiblyCurrentContext,
+    _display: Display,
+}
+
+fn make_context() -> Result<(Display, PossiblyCurrentContext), HeadlessError> {
+    let err = |e: &dyn std::fmt::Display| HeadlessError::Context(e.to_string());
+    let devices: Vec<Device> = Device::query_devices().map_err(|e| err(&e))?.collect();
+    // Prefer a device that needs no DRM node (Mesa's software device) so it works anywhere.
+    let mut ordered: Vec<&Device> = devices.iter().filter(|d| d.drm_device_node_path().is_none()).collect();
+    ordered.extend(devices.iter().filter(|d| d.drm_device_node_path().is_some()));
+    let mut last = String::from("no EGL device found");
+    for device in ordered {
+        // SAFETY: no raw display handle is passed, which `with_device` allows.
+        let display = match unsafe { Display::with_device(device, None) } {
+            Ok(d) => d,
+            Err(e) => {
+                last = e.to_string();
+                continue;
+            }
+        };
+        let template = ConfigTemplateBuilder::new()
+            .with_api(Api::OPENGL)
+            .with_surface_type(ConfigSurfaceTypes::empty())
+            .build();
+        // SAFETY: the display is valid for the duration of the call.
+        let config = match unsafe { display.find_configs(template) } {
+            Ok(mut it) => it.next(),
+            Err(e) => {
+                last = e.to_string();
+                None
+            }
+        };
+        let Some(config) = config else { continue };
+        let attrs = ContextAttributesBuilder::new()
+            .with_profile(GlProfile::Core)
+            .with_context_api(ContextApi::OpenGl(Some(Version::new(3, 3))))
+            .build(None);
+        // SAFETY: config comes from this display.
+        let not_current = match unsafe { display.create_context(&config, &attrs) } {
+            Ok(c) => c,
+            Err(e) => {
+                last = e.to_string();
+                continue;
+            }
+        };
+        match not_current.make_current_surfaceless() {
+            Ok(ctx) => return Ok((display, ctx)),
+            Err(e) => last = e.to_string(),
+        }
+    }
+    Err(HeadlessError::Context(last))
+}
+
+impl Offscreen {
+    /// Makes the context current on this thread and sets up the renderer.
+    pub fn new() -> Result<Self, HeadlessError> {
+        let (display, context) = make_context()?;
+        // SAFETY: the context is current on this thread; proc addresses come from its display.
+        let gl = unsafe {
+            three_d::context::Context::from_loader_function_cstr(|s: &CStr| display.get_proc_address(s))
+        };
+        let ctx = three_d::Context::from_gl_context(Arc::new(gl)).map_err(|e| HeadlessError::ThreeD(e.to_string()))?;
+        Ok(Self { renderer: Renderer::new(ctx), _context: context, _display: display })
+    }
+
+    /// Draws `frame` seen by `camera` into a `width` x `height` RGBA8 image (top row first),
+    /// rendered at twice the size and averaged down for smooth edges.
+    pub fn render(&mut self, frame: &FrameView, camera: &OrbitCamera, width: u32, height: u32) -> Vec<u8> {
+        const SS: u32 = 2;
+        let (w, h) = (width * SS, height * SS);
+        self.renderer.sync(frame);
+        let ctx = self.renderer.context().clone();
+        let viewport = Viewport::new_at_origo(w, h);
+        let cam = Renderer::camera(camera, viewport);
+        let color = Texture2D::new_empty::<[u8; 4]>(
+            &ctx,
+            w,
+            h,
+            Interpolation::Nearest,
+            Interpolation::Nearest,
+            None,
+            Wrapping::ClampToEdge,
+            Wrapping::ClampToEdge,
+        );
+        let depth = DepthTexture2D::new::<f32>(&ctx, w, h, Wrapping::ClampToEdge, Wrapping::ClampToEdge);
+        let target = RenderTarget::new(color.as_color_target(None), depth.as_depth_target());
+        self.renderer.draw(&target, viewport.into(), &cam, frame);
+        let pixels: Vec<[u8; 4]> = target.read_color();
+        downsample(&pixels, w as usize, h as usize, SS as usize)
+    }
+}
+
+/// Averages `ss` x `ss` blocks of an RGBA image (three-d's `read_color` gives rows top first)
+/// into an opaque one.
+fn downsample(pixels: &[[u8; 4]], w: usize, h: usize, ss: usize) -> Vec<u8> {
+    let (ow, oh) = (w / ss, h / ss);
+    let mut out = Vec::with_capacity(ow * oh * 4);
+    for oy in 0..oh {
+        let gy0 = oy * ss;
+        for ox in 0..ow {
+            let mut acc = [0u32; 3];
+            for dy in 0..ss {
+                for dx in 0..ss {
+                    let p = pixels[(gy0 + dy) * w + ox * ss + dx];
+                    for c in 0..3 {
+                        acc[c] += p[c] as u32;
+                    }
+                }
+            }
+            let n = (ss * ss) as u32;
+            out.extend_from_slice(&[(acc[0] / n) as u8, (acc[1] / n) as u8, (acc[2] / n) as u8, 255]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn downsample_averages_blocks() {
+        // 2x2 image, top row red, bottom row blue.
+        let px = [[255, 0, 0, 255], [255, 0, 0, 255], [0, 0, 255, 255], [0, 0, 255, 255]];
+        let out = downsample(&px, 2, 2, 1);
+        assert_eq!(&out[0..4], &[255, 0, 0, 255]);
+        assert_eq!(&out[8..12], &[0, 0, 255, 255]);
+        let avg = downsample(&px, 2, 2, 2);
+        assert_eq!(avg, vec![127, 0, 127, 255]);
+    }
+}

@@ -1,0 +1,88 @@
+//! `hula-cad render` writes a PNG in which the skirt and the avatar are visible.
+//!
+//! Needs an OpenGL driver (Mesa is enough): runs when a display is configured (CI runs under
+//! xvfb-run), otherwise it skips with a reason.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_hula-cad")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hula-cad-render-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn have_display() -> bool {
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        eprintln!("skipping: no DISPLAY (run under xvfb-run to check the renderer)");
+        return false;
+    }
+    true
+}
+
+/// Skirt: the default print is white hibiscus on green, so skirt pixels are green-dominant.
+fn is_skirt(p: [u8; 3]) -> bool {
+    let [r, g, b] = p.map(i32::from);
+    (g > r + 25 && g > b + 10) || (r > 200 && g > 200 && b > 190)
+}
+
+/// Skin: warm, red over green over blue.
+fn is_skin(p: [u8; 3]) -> bool {
+    let [r, g, b] = p.map(i32::from);
+    r > 110 && r > g + 15 && g > b + 5
+}
+
+#[test]
+fn render_shows_skirt_and_avatar() {
+    if !have_display() {
+        return;
+    }
+    let out = out_dir("ok").join("view.png");
+    let o = Command::new(exe())
+        .args(["render", "--time", "1.0", "--view", "front", "--size", "320x400", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "render failed: {}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (320, 400));
+    let (w, h) = img.dimensions();
+    // Regions of the front view: the skirt hangs around the middle third of the height, the
+    // torso and arms above it.
+    let count = |x0: f32, x1: f32, y0: f32, y1: f32, f: fn([u8; 3]) -> bool| {
+        let mut n = 0;
+        for y in (y0 * h as f32) as u32..(y1 * h as f32) as u32 {
+            for x in (x0 * w as f32) as u32..(x1 * w as f32) as u32 {
+                if f(img.get_pixel(x, y).0) {
+                    n += 1;
+                }
+            }
+        }
+        n
+    };
+    let skirt = count(0.25, 0.75, 0.35, 0.8, is_skirt);
+    let skin = count(0.3, 0.7, 0.05, 0.45, is_skin);
+    let area = (w * h) as f32;
+    assert!(skirt as f32 > 0.04 * area, "too few skirt pixels: {skirt}");
+    assert!(skin as f32 > 0.01 * area, "too few avatar pixels: {skin}");
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    for args in [
+        vec!["render", "--out", "x.png", "--size", "12"],
+        vec!["render", "--out", "x.png", "--time", "-3"],
+        vec!["render", "--time", "1"],
+    ] {
+        let o = Command::new(exe()).args(&args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(!o.stderr.is_empty());
+    }
+    let missing = out_dir("missing").join("none.ron");
+    let o = Command::new(exe()).arg("render").arg(&missing).args(["--out", "x.png"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+}
