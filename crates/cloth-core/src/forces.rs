@@ -116,6 +116,33 @@ pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], o
     }
 }
 
+/// The spring force pass on its own, for benchmarks: the active springs of a cloth laid out as
+/// the solver lays them out ([`SpringSet`]), and the same loop the integrators run.
+#[derive(Clone, Debug)]
+pub struct SpringPass(SpringSet);
+
+impl SpringPass {
+    /// The active springs of `cloth`.
+    pub fn new(cloth: &Cloth) -> Self {
+        Self(SpringSet::new(cloth))
+    }
+
+    /// Number of active springs.
+    pub fn len(&self) -> usize {
+        self.0.springs.len()
+    }
+
+    /// True when no spring is active.
+    pub fn is_empty(&self) -> bool {
+        self.0.springs.is_empty()
+    }
+
+    /// Adds the spring forces (N) at positions `pos` (m) and velocities `vel` (m/s) into `out`.
+    pub fn add_forces(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+        add_spring_forces(&self.0, pos, vel, out);
+    }
+}
+
 /// The paper's wind scalar `w(t) = α (cos β + sin β) sin γ`, N, with `β = 10 t`, `γ = 100 t / 15`.
 pub fn wind_scalar(amplitude: f64, t: f64) -> f64 {
     let beta = 100.0 * t / 10.0;

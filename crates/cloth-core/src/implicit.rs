@@ -37,7 +37,8 @@
 //!
 //! ## Solver
 //! CG with a block-Jacobi preconditioner (the inverse 3x3 diagonal block of each free point,
-//! springs and contact included), started from `Δv = 0`, stopped when
+//! springs and contact included), warm-started from the previous substep's `Δv` (kept only when
+//! its residual beats the cold start `Δv = 0`), stopped when
 //! `rᵀ P⁻¹ r ≤ tol² · bᵀ P⁻¹ b` ([`crate::ImplicitSettings::cg_tolerance`]) or after
 //! [`crate::ImplicitSettings::cg_max_iterations`].
 //!
@@ -293,19 +294,38 @@ fn solve(st: &mut ImplicitState, settings: &SimSettings, springs: &SpringSet, st
     let n = st.rhs.len();
     let tol = settings.implicit.cg_tolerance;
     let max_it = settings.implicit.cg_max_iterations;
-    // Δv = 0, r = b, z = P⁻¹ r, d = z.
-    let mut delta = 0.0;
+    // Warm start from the last step's Δv (the accelerations change little from one substep
+    // to the next): r = b − A Δv_prev, kept only when it beats the cold start r = b.
+    let mut delta0 = 0.0;
     for i in 0..n {
-        st.dv[i] = DVec3::ZERO;
-        st.r[i] = st.rhs[i];
-        st.z[i] = st.precond[i] * st.r[i];
-        st.d[i] = st.z[i];
-        delta += st.r[i].dot(st.z[i]);
+        delta0 += st.rhs[i].dot(st.precond[i] * st.rhs[i]);
+        if state[i] != PointState::Free {
+            st.dv[i] = DVec3::ZERO;
+        }
     }
-    let delta0 = delta;
     if delta0 == 0.0 || !delta0.is_finite() {
+        st.dv.fill(DVec3::ZERO);
         return 0;
     }
+    let mut q = std::mem::take(&mut st.q);
+    apply(st, springs, state, &st.dv, &mut q);
+    st.q = q;
+    let mut delta = 0.0;
+    for i in 0..n {
+        st.r[i] = st.rhs[i] - st.q[i];
+        st.z[i] = st.precond[i] * st.r[i];
+        delta += st.r[i].dot(st.z[i]);
+    }
+    if !(delta < delta0) {
+        delta = 0.0;
+        for i in 0..n {
+            st.dv[i] = DVec3::ZERO;
+            st.r[i] = st.rhs[i];
+            st.z[i] = st.precond[i] * st.r[i];
+            delta += st.r[i].dot(st.z[i]);
+        }
+    }
+    st.d.copy_from_slice(&st.z);
     let stop = tol * tol * delta0;
     let mut it = 0;
     while it < max_it && delta > stop {

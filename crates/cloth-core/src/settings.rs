@@ -237,6 +237,9 @@ impl SimSettings {
         if !(self.implicit.cg_tolerance.is_finite() && self.implicit.cg_tolerance > 0.0) {
             return bad("implicit.cg_tolerance", self.implicit.cg_tolerance, "finite and > 0");
         }
+        if !(self.xpbd.max_substep.is_finite() && self.xpbd.max_substep > 0.0) {
+            return bad("xpbd.max_substep", self.xpbd.max_substep, "finite and > 0");
+        }
         Ok(())
     }
 }

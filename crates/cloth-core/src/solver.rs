@@ -113,7 +113,7 @@ impl Solver {
         let n = cloth.len();
         let springs = SpringSet::new(cloth);
         let implicit = crate::implicit::ImplicitState::new(n, springs.springs.len());
-        let xpbd = crate::xpbd::XpbdState::new(n, springs.springs.len());
+        let xpbd = crate::xpbd::XpbdState::new(n, &springs);
         Solver {
             settings,
             time: 0.0,

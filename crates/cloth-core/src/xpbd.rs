@@ -13,7 +13,8 @@
 //!    `v *= exp(−h ρ / m)` (stable for any ρ and h), then gets `v += h (g + f_wind / m)` (wind at
 //!    the substep start; in this order a point at rest feels the full gravity, so static
 //!    equilibria are exact), and `x* = x + h v`; the start position is kept as `x_prev`.
-//! 2. **Springs** (Gauss-Seidel in the solver's spring order). Each spring is the distance
+//! 2. **Springs** (Gauss-Seidel, springs ordered by colour so that consecutive ones share no
+//!    point; see [`colour_order`]). Each spring is the distance
 //!    constraint `C = |x_a − x_b| − L` with compliance `α = 1/k` (m/N), so that the same fabric
 //!    constants mean the same stiffness as for the force-based integrators, at any Δt or
 //!    iteration count; `α̃ = α / h²`. The XPBD update with damping (Macklin 2016, eq. 26) is
@@ -55,7 +56,7 @@
 //! No allocation in a step: the buffers are in [`XpbdState`].
 
 use crate::capsule::Capsule;
-use crate::cloth::{Cloth, PointState};
+use crate::cloth::{Cloth, PointState, Spring};
 use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
 use crate::settings::SimSettings;
@@ -80,24 +81,55 @@ pub(crate) struct XpbdState {
     lambda: Vec<f64>,
     /// Points corrected by the first contact pass (re-tested by the later passes).
     touched: Vec<u32>,
+    /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep.
+    springs: Vec<Spring>,
+    /// Per-point air-damping factors `exp(−h ρ / m)` for the (h, ρ) in `damp_key`.
+    damp: Vec<f64>,
+    /// The substep (s) and ρ (N s/m) `damp` was computed for.
+    damp_key: (f64, f64),
 }
 
 impl XpbdState {
-    /// Scratch for a cloth of `points` points and `springs` active springs.
-    pub(crate) fn new(points: usize, springs: usize) -> Self {
+    /// Scratch for a cloth of `points` points and the solver's active `springs`.
+    pub(crate) fn new(points: usize, springs: &SpringSet) -> Self {
         Self {
             prev: vec![DVec3::ZERO; points],
             inv_mass: vec![0.0; points],
-            lambda: vec![0.0; springs],
+            lambda: vec![0.0; springs.springs.len()],
             touched: Vec::with_capacity(points),
+            springs: colour_order(springs, points),
+            damp: vec![1.0; points],
+            damp_key: (f64::NAN, f64::NAN),
         }
     }
 
-    fn fit(&mut self, points: usize, springs: usize) {
-        if self.prev.len() != points || self.lambda.len() != springs {
+    fn fit(&mut self, points: usize, springs: &SpringSet) {
+        if self.prev.len() != points || self.springs.len() != springs.springs.len() {
             *self = Self::new(points, springs);
         }
     }
+}
+
+/// The springs of `set` ordered by colour: a greedy edge colouring gives every spring the
+/// lowest colour not yet used at either end, and the springs are then sorted (stably) by
+/// colour. Within a colour no two springs share a point, so the Gauss-Seidel sweep has no
+/// dependency from one spring to the next and the processor overlaps their square roots and
+/// divisions (in grid order each spring waits for the previous one's write to a shared point).
+/// The sweep is still Gauss-Seidel, in another order.
+fn colour_order(set: &SpringSet, points: usize) -> Vec<Spring> {
+    let mut used = vec![0u64; points];
+    let mut keyed: Vec<(u32, Spring)> = Vec::with_capacity(set.springs.len());
+    for s in &set.springs {
+        let (a, b) = (s.a as usize, s.b as usize);
+        let free = !(used[a] | used[b]);
+        // beyond 63 colours (a point with more than 63 springs) the rest share the last one
+        let c = free.trailing_zeros().min(63);
+        used[a] |= 1 << c;
+        used[b] |= 1 << c;
+        keyed.push((c, *s));
+    }
+    keyed.sort_by_key(|(c, _)| *c);
+    keyed.into_iter().map(|(_, s)| s).collect()
 }
 
 /// One solver step of `solver.settings.dt` (dispatched from [`Solver::step`]): `n` XPBD
@@ -106,12 +138,12 @@ pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule])
     let tau0 = solver.tau();
     let t0 = solver.time;
     let Solver { settings, springs, xpbd, last_penetration, .. } = solver;
-    xpbd.fit(cloth.len(), springs.springs.len());
+    xpbd.fit(cloth.len(), springs);
     let n = settings.xpbd.substeps(settings.dt);
     let h = settings.dt / n as f64;
     for k in 0..n {
         let off = k as f64 * h;
-        *last_penetration = substep(xpbd, settings, springs, cloth, capsules, h, t0 + off, tau0 + off);
+        *last_penetration = substep(xpbd, settings, cloth, capsules, h, t0 + off, tau0 + off);
     }
 }
 
@@ -121,7 +153,6 @@ pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule])
 fn substep(
     xpbd: &mut XpbdState,
     settings: &SimSettings,
-    springs: &SpringSet,
     cloth: &mut Cloth,
     capsules: &[Capsule],
     h: f64,
@@ -139,9 +170,9 @@ fn substep(
     let mut residual = 0.0;
     for _ in 0..iterations {
         if iterations == 1 {
-            project_springs_once(springs, &xpbd.inv_mass, &xpbd.prev, &mut cloth.pos, h);
+            project_springs_once(&xpbd.springs, &xpbd.inv_mass, &xpbd.prev, &mut cloth.pos, h);
         } else {
-            project_springs(springs, &xpbd.inv_mass, &xpbd.prev, &mut xpbd.lambda, &mut cloth.pos, h);
+            project_springs(&xpbd.springs, &xpbd.inv_mass, &xpbd.prev, &mut xpbd.lambda, &mut cloth.pos, h);
         }
         residual = project_contacts(xpbd, settings, capsules, tau + h, h, cloth);
     }
@@ -159,13 +190,21 @@ fn substep(
 /// Step 1: explicit external velocity update, exact air damping, predicted positions.
 fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64, h: f64) {
     let g = settings.gravity;
-    let wind = if settings.wind.amplitude != 0.0 {
+    let has_wind = settings.wind.amplitude != 0.0;
+    let wind = if has_wind {
         wind_force(settings.wind.amplitude, t)
     } else {
         DVec3::ZERO
     };
     let rho = settings.air_damping;
     let Cloth { pos, vel, mass, state, .. } = cloth;
+    if rho != 0.0 && st.damp_key != (h, rho) {
+        // the exponential is costly: computed once per (h, ρ), not per substep
+        for (d, &m) in st.damp.iter_mut().zip(mass.iter()) {
+            *d = (-h * rho / m).exp();
+        }
+        st.damp_key = (h, rho);
+    }
     for i in 0..pos.len() {
         st.prev[i] = pos[i];
         if state[i] != PointState::Free {
@@ -176,18 +215,21 @@ fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64
         st.inv_mass[i] = w;
         let mut v = vel[i];
         if rho != 0.0 {
-            v *= (-h * rho * w).exp();
+            v *= st.damp[i];
         }
-        v += (g + wind * w) * h;
+        v += g * h;
+        if has_wind {
+            v += wind * (w * h);
+        }
         vel[i] = v;
         pos[i] += v * h;
     }
 }
 
-/// Step 2 with one iteration (`λ = 0`): the undamped springs first, then the damped ones.
-fn project_springs_once(set: &SpringSet, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
+/// Step 2 with one iteration (`λ = 0`, nothing stored per spring).
+fn project_springs_once(springs: &[Spring], w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
     let h2 = h * h;
-    for s in set.undamped() {
+    for s in springs {
         let (a, b) = (s.a as usize, s.b as usize);
         let wsum = w[a] + w[b];
         let d = pos[a] - pos[b];
@@ -198,23 +240,13 @@ fn project_springs_once(set: &SpringSet, w: &[f64], prev: &[DVec3], pos: &mut [D
         let len = len2.sqrt();
         let kh2 = s.stiffness * h2;
         // Δλ / len, so that Δx_a = w_a d (Δλ / len)
-        let scale = -kh2 * (len - s.rest_length) / ((kh2 * wsum + 1.0) * len);
-        pos[a] += d * (w[a] * scale);
-        pos[b] -= d * (w[b] * scale);
-    }
-    for s in set.damped() {
-        let (a, b) = (s.a as usize, s.b as usize);
-        let wsum = w[a] + w[b];
-        let d = pos[a] - pos[b];
-        let len2 = d.length_squared();
-        if wsum == 0.0 || len2 == 0.0 {
-            continue;
-        }
-        let len = len2.sqrt();
-        let kh2 = s.stiffness * h2;
-        let ch = s.damping * h;
-        let grad_dx = d.dot((pos[a] - prev[a]) - (pos[b] - prev[b])) / len;
-        let scale = (-kh2 * (len - s.rest_length) - ch * grad_dx) / (((kh2 + ch) * wsum + 1.0) * len);
+        let scale = if s.damping == 0.0 {
+            -kh2 * (len - s.rest_length) / ((kh2 * wsum + 1.0) * len)
+        } else {
+            let ch = s.damping * h;
+            let grad_dx = d.dot((pos[a] - prev[a]) - (pos[b] - prev[b])) / len;
+            (-kh2 * (len - s.rest_length) - ch * grad_dx) / (((kh2 + ch) * wsum + 1.0) * len)
+        };
         pos[a] += d * (w[a] * scale);
         pos[b] -= d * (w[b] * scale);
     }
@@ -222,7 +254,7 @@ fn project_springs_once(set: &SpringSet, w: &[f64], prev: &[DVec3], pos: &mut [D
 
 /// Step 2 with accumulated multipliers (more than one iteration per substep).
 fn project_springs(
-    set: &SpringSet,
+    springs: &[Spring],
     w: &[f64],
     prev: &[DVec3],
     lambda: &mut [f64],
@@ -230,7 +262,7 @@ fn project_springs(
     h: f64,
 ) {
     let h2 = h * h;
-    for (k, s) in set.springs.iter().enumerate() {
+    for (k, s) in springs.iter().enumerate() {
         let (a, b) = (s.a as usize, s.b as usize);
         let wsum = w[a] + w[b];
         let d = pos[a] - pos[b];
@@ -371,6 +403,34 @@ mod tests {
         let gap = c.pos[1].x - c.pos[0].x;
         assert!((gap - (1.5 - 2.0 / 6.0)).abs() < 1e-12, "gap {gap}");
         assert!((c.vel[0].x - (1.0 / 6.0) / 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn colour_order_keeps_every_spring_and_colours_share_no_point() {
+        let (cloth, _) = crate::scenes::sheet_swing();
+        let set = SpringSet::new(&cloth);
+        let order = colour_order(&set, cloth.len());
+        assert_eq!(order.len(), set.springs.len());
+        let key = |s: &Spring| (s.a, s.b, s.rest_length.to_bits());
+        let mut a: Vec<_> = set.springs.iter().map(key).collect();
+        let mut b: Vec<_> = order.iter().map(key).collect();
+        a.sort();
+        b.sort();
+        assert_eq!(a, b);
+        // replay the colouring: runs of springs with pairwise distinct points
+        let mut seen = vec![usize::MAX; cloth.len()];
+        let mut colour = 0usize;
+        let mut runs = 1;
+        for s in &order {
+            let (p, q) = (s.a as usize, s.b as usize);
+            if seen[p] == colour || seen[q] == colour {
+                colour += 1;
+                runs += 1;
+            }
+            seen[p] = colour;
+            seen[q] = colour;
+        }
+        assert!(runs <= 24, "{runs} colours for a grid whose points have at most 12 springs");
     }
 
     #[test]
