@@ -1,0 +1,99 @@
+//! `hula-cad pattern`: cut list as text and JSON (field names are a contract), the SVG cut plan
+//! in mm, project files, and clear errors for bad designs.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn hula() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hula-cad"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hula-pattern-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = hula().arg("pattern").args(args).arg("--json").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
+#[test]
+fn default_pau_json_has_exactly_the_contract_fields() {
+    let v = json_of(&[]);
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    keys.sort();
+    assert_eq!(keys, ["fabric_length_m", "fabric_width_m", "gather_ratio", "rows", "waist_m", "yardage_m", "yardage_yd"]);
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert!((f("fabric_length_m") - 3.6576).abs() < 1e-9, "4 yd");
+    assert!((f("fabric_width_m") - 1.143).abs() < 1e-9, "45 in");
+    assert!((f("waist_m") - 0.76).abs() < 1e-9);
+    assert!((f("gather_ratio") - 3.6576 / 0.76).abs() < 1e-9);
+    assert!((f("yardage_m") - (3.6576 + 2.0 * 0.015875)).abs() < 1e-9, "allowances included");
+    assert!((f("yardage_yd") - f("yardage_m") / 0.9144).abs() < 1e-9);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    for (i, r) in rows.iter().enumerate() {
+        let mut k: Vec<&str> = r.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        k.sort();
+        assert_eq!(k, ["elastic", "elastic_length_m", "height_m"]);
+        let elastic = r["elastic"].as_bool().unwrap();
+        assert_eq!(elastic, i % 2 == 1, "every other row from the second");
+        if elastic {
+            assert!((r["elastic_length_m"].as_f64().unwrap() - (0.76 + 0.0508)).abs() < 1e-9);
+        } else {
+            assert!(r["elastic_length_m"].is_null());
+        }
+        assert!(r["height_m"].as_f64().unwrap() > 0.9);
+    }
+    // rows go down the body
+    assert!(rows[0]["height_m"].as_f64().unwrap() > rows[5]["height_m"].as_f64().unwrap());
+}
+
+#[test]
+fn text_cut_list_and_svg_in_mm() {
+    let svg = tmp("default.svg");
+    let out = hula().args(["pattern", "--svg"]).arg(&svg).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("Main panel") && text.contains("elastic") && text.contains("yd"), "{text}");
+    let s = std::fs::read_to_string(&svg).unwrap();
+    let root = &s[s.find("<svg").unwrap()..];
+    let root = &root[..root.find('>').unwrap()];
+    // 4 yd + two 5/8" seam allowances = 3689.35 mm of panel, plus margins
+    let w: f64 = root.split("width=\"").nth(1).unwrap().split("mm\"").next().unwrap().parse().unwrap();
+    assert!((3689.0..4000.0).contains(&w), "{root}");
+    assert!(root.contains("height=\"") && root.contains("mm\" viewBox"));
+    assert!(s.contains(r#"id="panel""#) && s.contains("width=\"3689.3\"") || s.contains("width=\"3689.4\""));
+}
+
+#[test]
+fn project_file_costume_is_used() {
+    let mut p = project::Project::default();
+    p.costume.pau.fabric_length_m = 5.0 * 0.9144;
+    let path = tmp("five-yards.ron");
+    p.save(&path).unwrap();
+    let v = json_of(&[path.to_str().unwrap()]);
+    assert!((v["fabric_length_m"].as_f64().unwrap() - 4.572).abs() < 1e-9);
+    let waist = v["waist_m"].as_f64().unwrap();
+    assert!((v["gather_ratio"].as_f64().unwrap() - 4.572 / waist).abs() < 1e-9);
+}
+
+#[test]
+fn bad_designs_and_files_fail_clearly() {
+    let mut p = project::Project::default();
+    p.costume.pau.waistband.row_count = 0;
+    p.costume.pau.waistband.elastic_rows.clear();
+    let path = tmp("no-rows.ron");
+    p.save(&path).unwrap();
+    let out = hula().arg("pattern").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("waistband.row_count"), "{err}");
+
+    let out = hula().args(["pattern", "/nonexistent/dir/x.ron"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("x.ron"));
+}
