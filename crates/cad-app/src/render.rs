@@ -32,15 +32,17 @@ pub enum RenderError {
 /// Runs the project to `args.time` and writes the viewport image to `args.out`.
 pub fn render_to_png(args: &RenderArgs) -> Result<(), RenderError> {
     let frame = frame_at(args.project.as_deref(), args.time, args.capsules)?;
-    let mut camera = OrbitCamera::default();
+    let (w, h) = args.size;
+    let mut camera = match frame.bounds() {
+        Some((lo, hi)) => OrbitCamera::framing(lo, hi, w as f32 / h as f32),
+        None => OrbitCamera::default(),
+    };
     match args.view.as_str() {
         "front" => camera.set_preset(ViewPreset::Front),
         "side" => camera.set_preset(ViewPreset::Side),
         "back" => camera.set_preset(ViewPreset::Back),
         _ => {}
     }
-    let (w, h) = args.size;
-    camera.distance *= (w as f32 / h as f32).recip().max(0.75) / 0.75;
     let mut offscreen = Offscreen::new()?;
     let rgba = offscreen.render(&frame, &camera, w, h);
     write_png(&args.out, w, h, rgba)

@@ -52,12 +52,6 @@ impl<T: Clone + PartialEq> History<T> {
     pub fn can_redo(&self) -> bool {
         !self.redo.is_empty()
     }
-
-    /// Forgets everything (a new or freshly opened document).
-    pub fn clear(&mut self) {
-        self.undo.clear();
-        self.redo.clear();
-    }
 }
 
 #[cfg(test)]

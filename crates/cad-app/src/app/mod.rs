@@ -48,6 +48,8 @@ pub struct HulaApp {
     pub runtime: Runtime,
     /// The view.
     pub camera: OrbitCamera,
+    /// The view that Reset returns to: framing the dancer once the first scene is there.
+    pub home_camera: Option<OrbitCamera>,
     /// Optional layers of the view.
     pub overlays: Overlays,
     /// Live figures.
@@ -83,6 +85,7 @@ impl HulaApp {
             recent: Vec::new(),
             runtime,
             camera: OrbitCamera::default(),
+            home_camera: None,
             overlays: Overlays::default(),
             stats: Stats::default(),
             help_open: false,
@@ -219,7 +222,7 @@ impl HulaApp {
                 )
             });
             if home || r {
-                self.camera = OrbitCamera::default();
+                self.reset_view();
             }
             if space {
                 self.runtime.toggle_play();
@@ -273,8 +276,8 @@ impl HulaApp {
 
     fn viewport_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if ui.button("⟲ Reset view").on_hover_text("Home or R").clicked() {
-                self.camera = OrbitCamera::default();
+            if ui.button("Reset view").on_hover_text("Home or R").clicked() {
+                self.reset_view();
             }
             for (label, p) in [("Front", ViewPreset::Front), ("Side", ViewPreset::Side), ("Back", ViewPreset::Back)] {
                 if ui.button(label).clicked() {
@@ -287,7 +290,7 @@ impl HulaApp {
             ui.checkbox(&mut self.overlays.normals, "Normals");
             ui.checkbox(&mut self.overlays.grid, "Floor");
             ui.separator();
-            if ui.button("❓ Help").clicked() {
+            if ui.button("Help").clicked() {
                 self.help_open = !self.help_open;
             }
         });
@@ -296,6 +299,13 @@ impl HulaApp {
         self.viewport_rect = rect;
         widget::handle_input(ui, &response, &mut self.camera);
         let frame = self.runtime.frame_view(self.overlays);
+        if self.home_camera.is_none() {
+            if let Some((lo, hi)) = frame.bounds() {
+                let home = OrbitCamera::framing(lo, hi, rect.width() / rect.height().max(1.0));
+                self.home_camera = Some(home);
+                self.camera = home;
+            }
+        }
         widget::paint(ui, rect, frame, self.camera);
         // Overlay text: clock and build progress.
         let painter = ui.painter_at(rect);
@@ -318,6 +328,11 @@ impl HulaApp {
             let r = egui::Rect::from_min_size(rect.center_bottom() + egui::vec2(-w / 2.0, -40.0), egui::vec2(w, 20.0));
             ui.put(r, egui::ProgressBar::new(p.fraction).text(p.stage.clone()).animate(true));
         }
+    }
+
+    /// Back to the view framing the dancer.
+    pub fn reset_view(&mut self) {
+        self.camera = self.home_camera.unwrap_or_default();
     }
 
     /// Requests a PNG of the viewport, written to `path` when the pixels arrive.

@@ -261,11 +261,6 @@ impl Runtime {
         self.scene.as_ref().map(|s| s.time()).unwrap_or(0.0)
     }
 
-    /// Length of one pass of the dance, s.
-    pub fn dance_duration(&self) -> f64 {
-        self.wanted.motion.dance.duration_s() as f64
-    }
-
     /// True while the simulation cannot keep up and the dance clock runs slow.
     pub fn is_slowed(&self) -> bool {
         self.slowed && self.playing
@@ -285,11 +280,13 @@ impl Runtime {
     }
 
     /// The running scene.
+    #[cfg(test)]
     pub fn scene(&self) -> Option<&Scene> {
         self.scene.as_ref()
     }
 
     /// The fabric the running simulation uses (the scene's own copy of the design).
+    #[cfg(test)]
     pub fn fabric_in_use(&self) -> Option<pattern::Fabric> {
         self.scene.as_ref().map(|s| s.project().costume.pau.fabric.clone())
     }

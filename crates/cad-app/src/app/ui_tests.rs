@@ -38,6 +38,11 @@ fn harness(dialogs: Scripted) -> Harness<'static, HulaApp> {
     h
 }
 
+/// Clicks the Costume panel's fabric chooser open.
+fn open_fabric_menu(h: &mut Harness<'static, HulaApp>) {
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Fabric").click();
+}
+
 fn tmp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hula-cad-ui-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -51,7 +56,7 @@ fn fabric_choice_in_the_costume_panel_reaches_the_simulation_and_undo_restores_i
     let mass_before = h.state().runtime.scene().unwrap().cloth().total_mass();
     assert_eq!(before.preset, pattern::FabricPreset::PolyCottonBroadcloth);
 
-    h.get_by_label("Poly-cotton broadcloth").click();
+    open_fabric_menu(&mut h);
     h.run_steps(2);
     h.get_by_label("Chiffon").click();
     h.run_steps(3);
@@ -87,7 +92,7 @@ fn save_as_and_open_go_through_the_buttons_and_ask_before_dropping_changes() {
     let mut h = harness(dialogs.clone());
 
     // Edit, then Save as… (the dialog answers `file`).
-    h.get_by_label("Poly-cotton broadcloth").click();
+    open_fabric_menu(&mut h);
     h.run_steps(2);
     h.get_by_label("Satin").click();
     h.run_steps(2);
@@ -100,7 +105,7 @@ fn save_as_and_open_go_through_the_buttons_and_ask_before_dropping_changes() {
     assert_eq!(saved, h.state().doc.project);
 
     // Another edit, then Open…: the unsaved-changes question comes first.
-    h.get_by_label("Satin").click();
+    open_fabric_menu(&mut h);
     h.run_steps(2);
     h.get_by_label("Chiffon").click();
     h.run_steps(2);

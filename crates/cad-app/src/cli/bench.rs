@@ -1,12 +1,155 @@
-//! `hula-cad bench` (owned by its issue; being written).
+//! `hula-cad bench`: the integrators measured side by side.
+//!
+//! - `bench precision`: work-precision (RMS error at t = 1 s against a cached RK4 f64 reference,
+//!   against wall time per simulated second), JSON + log-log SVG + a table.
+//! - `bench stability`: the largest stable Δt per integrator and fabric stiffness scale (bisection),
+//!   JSON + SVG + a table.
+//! - `bench run`: one timed configuration, final positions as CSV, optionally one JSON object.
+//!
+//! The scenes are cloth-core's, exactly as ../shared/docs/benchmark-scenes.md specifies them.
+
+mod plot;
+mod precision;
+mod run;
+mod scenes;
+mod stability;
 
 use super::{CliError, CliResult};
+use clap::Subcommand;
+use cloth_core::Integrator;
+use std::path::PathBuf;
 
 /// Arguments of `hula-cad bench`.
 #[derive(clap::Args, Debug)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    #[command(subcommand)]
+    command: BenchCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchCommand {
+    /// Work-precision: RMS error at t = 1 s against wall time, for each integrator and a range of Δt.
+    Precision {
+        /// Scene: sheet-swing or sheet-wind.
+        #[arg(long, default_value = "sheet-swing")]
+        scene: String,
+        /// Output directory for precision.json, precision.svg and the cached reference.
+        #[arg(long, default_value = "bench-out")]
+        out: PathBuf,
+    },
+    /// Stability: the largest Δt stable over 10 s, per integrator and stiffness x1, x10, x100.
+    Stability {
+        /// Output directory for stability.json and stability.svg.
+        #[arg(long, default_value = "bench-out")]
+        out: PathBuf,
+    },
+    /// One timed run of one configuration.
+    Run {
+        /// Scene: sheet-swing, sheet-wind, drape-capsules or pau-tube.
+        #[arg(long)]
+        scene: String,
+        /// Integrator: euler, fb-euler, rk4, implicit-euler or xpbd.
+        #[arg(long)]
+        integrator: String,
+        /// Substep Δt, s (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        dt: f64,
+        /// Simulated time, s (> 0).
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        seconds: f64,
+        /// Grid size NXxNY of drape-capsules (default 64x24).
+        #[arg(long)]
+        grid: Option<String>,
+        /// Write the final positions as CSV `index,x,y,z` to this file.
+        #[arg(long)]
+        positions_csv: Option<PathBuf>,
+        /// Print one JSON object with the measurements instead of a text summary.
+        #[arg(long)]
+        json: bool,
+    },
+}
 
 /// Runs `hula-cad bench`.
-pub fn run(_args: BenchArgs) -> CliResult {
-    Err(CliError::failure("'bench' is not built yet"))
+pub fn run(args: BenchArgs) -> CliResult {
+    match args.command {
+        BenchCommand::Precision { scene, out } => {
+            let scene = scenes::SceneName::parse(&scene)?;
+            if !matches!(scene, scenes::SceneName::SheetSwing | scenes::SceneName::SheetWind) {
+                return Err(CliError::usage(format!(
+                    "bench precision takes --scene sheet-swing or sheet-wind, not '{}'",
+                    scene.name()
+                )));
+            }
+            precision::run(scene, &out)
+        }
+        BenchCommand::Stability { out } => stability::run(&out),
+        BenchCommand::Run { scene, integrator, dt, seconds, grid, positions_csv, json } => {
+            let scene = scenes::SceneName::parse(&scene)?;
+            let integrator = parse_integrator(&integrator)?;
+            let dt = positive("--dt", dt)?;
+            let seconds = positive("--seconds", seconds)?;
+            let grid = match grid {
+                Some(g) => Some(parse_grid(&g)?),
+                None => None,
+            };
+            if grid.is_some() && scene != scenes::SceneName::DrapeCapsules {
+                return Err(CliError::usage("--grid applies to the drape-capsules scene only"));
+            }
+            run::run(run::RunConfig {
+                scene,
+                integrator,
+                dt,
+                seconds,
+                grid,
+                positions_csv,
+                json,
+            })
+        }
+    }
+}
+
+/// An integrator by its command-line name; an unknown one is a usage error (exit 2).
+fn parse_integrator(name: &str) -> Result<Integrator, CliError> {
+    name.parse::<Integrator>().map_err(|e| CliError::usage(e.to_string()))
+}
+
+/// A finite value > 0, or a usage error naming the flag.
+fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::usage(format!("{flag} must be a finite number > 0, got {v}")))
+    }
+}
+
+/// `NXxNY`, both at least 2.
+fn parse_grid(s: &str) -> Result<(usize, usize), CliError> {
+    let bad = || CliError::usage(format!("--grid takes NXxNY with NX, NY >= 2 (e.g. 64x24), got '{s}'"));
+    let (a, b) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let nx: usize = a.trim().parse().map_err(|_| bad())?;
+    let ny: usize = b.trim().parse().map_err(|_| bad())?;
+    if nx < 2 || ny < 2 {
+        return Err(bad());
+    }
+    Ok((nx, ny))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_and_numbers_are_checked() {
+        assert_eq!(parse_grid("64x24").unwrap(), (64, 24));
+        assert_eq!(parse_grid("128X48").unwrap(), (128, 48));
+        for bad in ["64", "1x5", "ax3", "64x"] {
+            assert_eq!(parse_grid(bad).unwrap_err().code, 2, "{bad}");
+        }
+        assert_eq!(positive("--dt", 0.0).unwrap_err().code, 2);
+        assert_eq!(positive("--dt", -1e-3).unwrap_err().code, 2);
+        assert_eq!(positive("--dt", f64::NAN).unwrap_err().code, 2);
+        assert_eq!(positive("--dt", 1e-3).unwrap(), 1e-3);
+        assert_eq!(parse_integrator("verlet").unwrap_err().code, 2);
+        assert_eq!(parse_integrator("xpbd").unwrap(), Integrator::Xpbd);
+    }
 }

@@ -1,12 +1,103 @@
-//! `hula-cad simulate` (owned by its issue; being written).
+//! `hula-cad simulate`: the `skirt-dance` scene without a window. Loading, the scene, the run
+//! and the report all live in the `project` crate; this only reads arguments and writes files.
 
 use super::{CliError, CliResult};
+use cloth_core::Integrator;
+use project::report::{self, RunReport};
+use project::{Project, Scene, paths};
+use std::path::PathBuf;
+use std::time::Instant;
 
 /// Arguments of `hula-cad simulate`.
 #[derive(clap::Args, Debug)]
-pub struct SimulateArgs {}
+#[command(after_help = "Exit codes: 0 ok; 1 the run became NaN/infinite (report still written) or a \
+file could not be written; 2 bad arguments or an unusable project.")]
+pub struct SimulateArgs {
+    /// Project file (.ron); the built-in default project when omitted.
+    pub project: Option<PathBuf>,
+    /// Seconds of dance to simulate (after the drape).
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Integrator: euler, fb-euler, rk4, implicit-euler or xpbd (with its recommended substep
+    /// unless --substep is given).
+    #[arg(long)]
+    pub integrator: Option<Integrator>,
+    /// Solver substep, s (overrides the project's / the integrator's).
+    #[arg(long)]
+    pub substep: Option<f64>,
+    /// Write the report as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+    /// Write the simulated skirt as an animated glTF binary to this file.
+    #[arg(long, value_name = "FILE.glb")]
+    pub glb: Option<PathBuf>,
+    /// Frames per second sampled into the .glb.
+    #[arg(long, default_value_t = 30.0)]
+    pub glb_fps: f64,
+}
 
 /// Runs `hula-cad simulate`.
-pub fn run(_args: SimulateArgs) -> CliResult {
-    Err(CliError::failure("'simulate' is not built yet"))
+pub fn run(args: SimulateArgs) -> CliResult {
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 3600.0) {
+        return Err(CliError::usage(format!("--seconds must be in (0, 3600], got {}", args.seconds)));
+    }
+    if !(args.glb_fps.is_finite() && args.glb_fps > 0.0 && args.glb_fps <= 240.0) {
+        return Err(CliError::usage(format!("--glb-fps must be in (0, 240], got {}", args.glb_fps)));
+    }
+    let (mut project, base, label) = match &args.project {
+        Some(path) => {
+            let p = Project::load(path).map_err(|e| CliError::usage(e.to_string()))?;
+            (p, paths::base_dir_of(path), path.display().to_string())
+        }
+        None => (Project::default(), PathBuf::from("."), "built-in default".to_string()),
+    };
+    if let Some(i) = args.integrator {
+        project.simulation.use_integrator(i);
+    }
+    if let Some(dt) = args.substep {
+        project.simulation.solver.dt = dt;
+    }
+    project.validate().map_err(|e| CliError::usage(format!("{label}: {e}")))?;
+
+    let t0 = Instant::now();
+    let mut scene = Scene::build(&project, &base).map_err(|e| CliError::usage(format!("{label}: {e}")))?;
+    let build_s = t0.elapsed().as_secs_f64();
+    let mut clip = args.glb.as_ref().map(|_| report::skirt_clip(&scene, args.glb_fps));
+    let stats = report::run(&mut scene, args.seconds, clip.as_mut());
+    let rep = stats.finish(&scene, &label, build_s);
+    print_summary(&rep);
+
+    if let Some(path) = &args.report {
+        let json = serde_json::to_string_pretty(&rep).map_err(|e| CliError::failure(e.to_string()))?;
+        project::file::write_atomic(path, json.as_bytes())
+            .map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
+    }
+    if let (Some(path), Some(clip)) = (&args.glb, &clip) {
+        clip.write_glb(path).map_err(|e| CliError::failure(e.to_string()))?;
+        println!("skirt animation: {} ({} frames, {:.2} s)", path.display(), clip.frame_count(), clip.duration_s());
+    }
+    if rep.non_finite {
+        return Err(CliError::failure(format!(
+            "the simulation became NaN or infinite at t = {:.3} s",
+            rep.first_non_finite_s.unwrap_or(0.0)
+        )));
+    }
+    Ok(())
+}
+
+fn print_summary(r: &RunReport) {
+    println!("scene {} ({}), integrator {}, substep {:.3e} s", r.scene, r.project, r.integrator, r.substep_s);
+    println!("particles {}, springs {}, frames {} ({:.2} s simulated)", r.particles, r.springs, r.frames, r.simulated_s);
+    println!(
+        "wall {:.2} s: {:.3} wall s per simulated s, real-time factor {:.3} (build + drape {:.2} s)",
+        r.wall_s, r.wall_s_per_sim_s, r.real_time_factor, r.build_s
+    );
+    println!(
+        "deepest penetration {:.2} mm at t = {:.2} s; point-frames inside a capsule {:.4} %",
+        r.max_penetration_mm,
+        r.max_penetration_time_s,
+        100.0 * r.inside_share
+    );
+    let (e0, e1) = (r.energy.total_j.first().copied().unwrap_or(0.0), r.energy.total_j.last().copied().unwrap_or(0.0));
+    println!("energy {e0:.4} J -> {e1:.4} J; non-finite: {}", if r.non_finite { "YES" } else { "no" });
 }

@@ -81,6 +81,18 @@ impl OrbitCamera {
         self.target += (-dx * self.right() + dy * up) * metres_per_px;
     }
 
+    /// The default view direction, aimed at the middle of the box `min`–`max` (m) from far
+    /// enough that the whole box fits a viewport of `aspect` = width / height, with a margin.
+    pub fn framing(min: Vec3, max: Vec3, aspect: f32) -> Self {
+        let mut c = Self::default();
+        c.target = (min + max) * 0.5;
+        let half = (max - min) * 0.5;
+        let half_h = half.y.max(half.x.max(half.z) / aspect.max(0.1));
+        let d = half_h / (c.fov_y * 0.5).tan() * 1.12 + half.x.max(half.z);
+        c.distance = d.clamp(DISTANCE_RANGE.0, DISTANCE_RANGE.1);
+        c
+    }
+
     /// Looks from one of the named directions, keeping target and distance.
     pub fn set_preset(&mut self, preset: ViewPreset) {
         self.yaw = match preset {
@@ -120,6 +132,15 @@ mod tests {
         assert_eq!(c.distance, DISTANCE_RANGE.0);
         c.zoom(-1.0e6);
         assert_eq!(c.distance, DISTANCE_RANGE.1);
+    }
+
+    #[test]
+    fn framing_centres_the_box_and_fits_it() {
+        let c = OrbitCamera::framing(Vec3::new(-0.3, 0.0, -0.2), Vec3::new(0.3, 1.7, 0.2), 1.0);
+        assert!((c.target - Vec3::new(0.0, 0.85, 0.0)).length() < 1e-6);
+        // the box's half height is seen within the half field of view
+        let half_angle = (0.85f32 / (c.distance - 0.3)).atan();
+        assert!(half_angle < c.fov_y * 0.5, "{half_angle} vs {}", c.fov_y * 0.5);
     }
 
     #[test]

@@ -83,19 +83,14 @@ pub struct FrameView {
     pub overlays: Overlays,
 }
 
-/// Vertex normals of a triangle mesh: area-weighted face normals, normalised (zero-area
-/// neighbourhoods get +Y).
-pub fn vertex_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]> {
-    let mut acc = vec![glam::Vec3::ZERO; positions.len()];
-    for t in indices.chunks_exact(3) {
-        let [a, b, c] = [t[0] as usize, t[1] as usize, t[2] as usize];
-        let pa = glam::Vec3::from(positions[a]);
-        let n = (glam::Vec3::from(positions[b]) - pa).cross(glam::Vec3::from(positions[c]) - pa);
-        acc[a] += n;
-        acc[b] += n;
-        acc[c] += n;
+impl FrameView {
+    /// Bounding box of the avatar and the skirt, m: (min, max); `None` when nothing is drawn.
+    pub fn bounds(&self) -> Option<(glam::Vec3, glam::Vec3)> {
+        let pts = self.avatar.iter().chain(self.skirt.iter()).flat_map(|m| m.positions.iter());
+        let mut it = pts.map(|p| glam::Vec3::from(*p)).peekable();
+        it.peek()?;
+        Some(it.fold((glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(p), hi.max(p))))
     }
-    acc.into_iter().map(|n| n.try_normalize().unwrap_or(glam::Vec3::Y).to_array()).collect()
 }
 
 #[cfg(test)]
@@ -103,11 +98,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn normals_of_a_flat_square_point_up() {
-        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, -1.0], [0.0, 0.0, -1.0]];
-        let n = vertex_normals(&p, &[0, 1, 2, 0, 2, 3]);
-        for v in n {
-            assert!((v[1] - 1.0).abs() < 1e-6, "{v:?}");
-        }
+    fn bounds_cover_avatar_and_skirt() {
+        let m = |p: [f32; 3]| MeshView { positions: vec![p], ..Default::default() };
+        let f = FrameView { avatar: Some(m([0.0, 1.7, 0.0])), skirt: Some(m([0.4, 0.2, -0.3])), ..Default::default() };
+        let (lo, hi) = f.bounds().unwrap();
+        assert_eq!(lo, glam::Vec3::new(0.0, 0.2, -0.3));
+        assert_eq!(hi, glam::Vec3::new(0.4, 1.7, 0.0));
+        assert!(FrameView::default().bounds().is_none());
     }
 }

@@ -31,7 +31,7 @@ pub fn set_fabric_preset(design: &mut PauDesign, preset: FabricPreset) {
     }
 }
 
-fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength) {
+fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength, label: egui::Id) {
     let names = ["Below knee", "Mid-calf", "Ankle", "Off floor", "Custom"];
     let idx = match length {
         FinishedLength::BelowKnee => 0,
@@ -41,11 +41,15 @@ fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength) {
         FinishedLength::Custom(_) => 4,
     };
     let mut sel = idx;
-    egui::ComboBox::from_id_salt("length").selected_text(names[idx]).show_ui(ui, |ui| {
-        for (i, n) in names.iter().enumerate() {
-            ui.selectable_value(&mut sel, i, *n);
-        }
-    });
+    egui::ComboBox::from_id_salt("length")
+        .selected_text(names[idx])
+        .show_ui(ui, |ui| {
+            for (i, n) in names.iter().enumerate() {
+                ui.selectable_value(&mut sel, i, *n);
+            }
+        })
+        .response
+        .labelled_by(label);
     if sel != idx {
         *length = match sel {
             0 => FinishedLength::BelowKnee,
@@ -70,12 +74,16 @@ fn fabric_ui(ui: &mut egui::Ui, design: &mut PauDesign) {
     let current = design.fabric.preset;
     let mut chosen = current;
     ui.horizontal(|ui| {
-        ui.label("Fabric");
-        egui::ComboBox::from_id_salt("fabric-preset").selected_text(preset_label(current)).show_ui(ui, |ui| {
-            for p in FabricPreset::ALL.into_iter().chain([FabricPreset::Custom]) {
-                ui.selectable_value(&mut chosen, p, preset_label(p));
-            }
-        });
+        let l = ui.label("Fabric");
+        egui::ComboBox::from_id_salt("fabric-preset")
+            .selected_text(preset_label(current))
+            .show_ui(ui, |ui| {
+                for p in FabricPreset::ALL.into_iter().chain([FabricPreset::Custom]) {
+                    ui.selectable_value(&mut chosen, p, preset_label(p));
+                }
+            })
+            .response
+            .labelled_by(l.id);
     });
     if chosen != current {
         set_fabric_preset(design, chosen);
@@ -132,12 +140,16 @@ fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests)
     };
     let mut sel = idx;
     ui.horizontal(|ui| {
-        ui.label("Print");
-        egui::ComboBox::from_id_salt("print").selected_text(names[idx]).show_ui(ui, |ui| {
-            for (i, n) in names.iter().enumerate().take(6) {
-                ui.selectable_value(&mut sel, i, *n);
-            }
-        });
+        let l = ui.label("Print");
+        egui::ComboBox::from_id_salt("print")
+            .selected_text(names[idx])
+            .show_ui(ui, |ui| {
+                for (i, n) in names.iter().enumerate().take(6) {
+                    ui.selectable_value(&mut sel, i, *n);
+                }
+            })
+            .response
+            .labelled_by(l.id);
         if ui.button("Import image…").clicked() {
             req.import_image = true;
         }
@@ -182,47 +194,47 @@ fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests)
 pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
     let mut req = CostumeRequests::default();
     egui::Grid::new("pau-grid").num_columns(2).show(ui, |ui| {
-        ui.label("Length");
-        ui.horizontal(|ui| length_ui(ui, &mut design.length));
+        let l = ui.label("Length");
+        ui.horizontal(|ui| length_ui(ui, &mut design.length, l.id));
         ui.end_row();
         ui.label("Fabric length");
-        ui.add(egui::DragValue::new(&mut design.fabric_length_m).range(1.0..=12.0).speed(0.01).suffix(" m"))
+        ui.add(egui::DragValue::new(&mut design.fabric_length_m).range(1.0..=12.0).speed(0.01).fixed_decimals(2).suffix(" m"))
             .on_hover_text("Circumference before gathering (4 yd = 3.66 m is common): the fullness");
         ui.end_row();
         ui.label("Bolt width");
-        ui.add(egui::DragValue::new(&mut design.fabric_width_m).range(0.5..=1.8).speed(0.005).suffix(" m"));
+        ui.add(egui::DragValue::new(&mut design.fabric_width_m).range(0.5..=1.8).speed(0.005).fixed_decimals(3).suffix(" m"));
         ui.end_row();
-        ui.label("Layers");
-        ui.add(egui::DragValue::new(&mut design.layers).range(1..=5));
+        let l = ui.label("Layers");
+        ui.add(egui::DragValue::new(&mut design.layers).range(1..=5)).labelled_by(l.id);
         ui.end_row();
         ui.label("Waistband fold");
-        ui.add(egui::DragValue::new(&mut design.waistband.fold_depth_m).range(0.02..=0.3).speed(0.002).suffix(" m"));
+        ui.add(egui::DragValue::new(&mut design.waistband.fold_depth_m).range(0.02..=0.3).speed(0.002).fixed_decimals(3).suffix(" m"));
         ui.end_row();
-        ui.label("Stitched rows");
+        let l = ui.label("Stitched rows");
         let mut rows = design.waistband.row_count;
-        if ui.add(egui::DragValue::new(&mut rows).range(1..=12)).changed() {
+        if ui.add(egui::DragValue::new(&mut rows).range(1..=12)).labelled_by(l.id).changed() {
             design.waistband.row_count = rows;
             design.waistband.elastic_rows.retain(|r| *r < rows);
         }
         ui.end_row();
         ui.label("Row spacing");
         if let Some(s) = design.waistband.row_spacing_m.first_mut() {
-            ui.add(egui::DragValue::new(s).range(0.005..=0.08).speed(0.001).suffix(" m"));
+            ui.add(egui::DragValue::new(s).range(0.005..=0.08).speed(0.001).fixed_decimals(4).suffix(" m"));
         } else {
             ui.label("—");
         }
         ui.end_row();
         ui.label("Elastic ease");
-        ui.add(egui::DragValue::new(&mut design.waistband.elastic_ease_m).range(0.0..=0.2).speed(0.002).suffix(" m"));
+        ui.add(egui::DragValue::new(&mut design.waistband.elastic_ease_m).range(0.0..=0.2).speed(0.002).fixed_decimals(3).suffix(" m"));
         ui.end_row();
-        ui.label("Top ruffle");
+        let l = ui.label("Top ruffle");
         ui.horizontal(|ui| {
             let mut on = design.top_ruffle_m.is_some();
-            if ui.checkbox(&mut on, "").changed() {
+            if ui.checkbox(&mut on, "").labelled_by(l.id).changed() {
                 design.top_ruffle_m = on.then_some(0.03);
             }
             if let Some(r) = &mut design.top_ruffle_m {
-                ui.add(egui::DragValue::new(r).range(0.005..=0.1).speed(0.001).suffix(" m"));
+                ui.add(egui::DragValue::new(r).range(0.005..=0.1).speed(0.001).fixed_decimals(4).suffix(" m"));
             }
         });
         ui.end_row();

@@ -25,11 +25,11 @@ pub struct Playback {
 pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionRequests {
     let mut req = MotionRequests::default();
     ui.horizontal(|ui| {
-        let label = if playback.playing { "⏸ Pause" } else { "▶ Play" };
+        let label = if playback.playing { "Pause" } else { "Play" };
         if ui.button(label).on_hover_text("Space").clicked() {
             req.toggle_play = true;
         }
-        if ui.button("⏮").on_hover_text("Back to the start").clicked() {
+        if ui.button("Restart").on_hover_text("Back to the start of the dance").clicked() {
             req.seek_s = Some(0.0);
         }
         ui.checkbox(&mut motion.looping, "Loop");
@@ -73,20 +73,25 @@ fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec) {
 
 fn step_ui(ui: &mut egui::Ui, i: usize, n: usize, s: &mut StepSpec, remove: &mut Option<usize>, swap: &mut Option<usize>) {
     ui.horizontal(|ui| {
-        ui.label(format!("{}.", i + 1));
+        let l = ui.label(format!("Step {}", i + 1));
         let before = s.kind;
-        egui::ComboBox::from_id_salt("kind").selected_text(s.kind.display_name()).width(110.0).show_ui(ui, |ui| {
-            for k in StepKind::ALL {
-                ui.selectable_value(&mut s.kind, k, k.display_name());
-            }
-        });
+        egui::ComboBox::from_id_salt("kind")
+            .selected_text(s.kind.display_name())
+            .width(110.0)
+            .show_ui(ui, |ui| {
+                for k in StepKind::ALL {
+                    ui.selectable_value(&mut s.kind, k, k.display_name());
+                }
+            })
+            .response
+            .labelled_by(l.id);
         if s.kind != before {
             s.counts = s.kind.cycle_counts();
         }
-        if ui.add_enabled(i + 1 < n, egui::Button::new("↓")).on_hover_text("Move down").clicked() {
+        if ui.add_enabled(i + 1 < n, egui::Button::new("Down")).on_hover_text("Move this step one place later").clicked() {
             *swap = Some(i);
         }
-        if ui.add_enabled(n > 1, egui::Button::new("✕")).on_hover_text("Remove").clicked() {
+        if ui.add_enabled(n > 1, egui::Button::new("Remove")).clicked() {
             *remove = Some(i);
         }
     });

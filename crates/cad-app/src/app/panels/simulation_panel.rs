@@ -15,14 +15,16 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
     let mut req = SimulationRequests::default();
     let sim = &mut draft.simulation;
     egui::Grid::new("sim-grid").num_columns(2).show(ui, |ui| {
-        ui.label("Integrator");
+        let l = ui.label("Integrator");
         egui::ComboBox::from_id_salt("integrator")
             .selected_text(sim.solver.integrator.name())
             .show_ui(ui, |ui| {
                 for i in Integrator::ALL {
                     ui.selectable_value(&mut sim.solver.integrator, i, i.name());
                 }
-            });
+            })
+            .response
+            .labelled_by(l.id);
         ui.end_row();
 
         ui.label("Substep Δt");
@@ -35,8 +37,8 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         }
         ui.end_row();
 
-        ui.label("Frame rate");
-        ui.add(egui::DragValue::new(&mut sim.frame_rate_hz).range(15.0..=240.0).suffix(" Hz"));
+        let l = ui.label("Frame rate");
+        ui.add(egui::DragValue::new(&mut sim.frame_rate_hz).range(15.0..=240.0).suffix(" Hz")).labelled_by(l.id);
         ui.end_row();
 
         ui.label("Substeps / frame");
@@ -54,30 +56,30 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         .on_hover_text("Distance between cloth points: smaller is finer and slower (rebuilds the mesh)");
         ui.end_row();
 
-        ui.label("Air damping");
-        ui.add(egui::DragValue::new(&mut sim.solver.air_damping).range(0.0..=1.0).speed(0.001).suffix(" N·s/m"));
+        let l = ui.label("Air damping");
+        ui.add(egui::DragValue::new(&mut sim.solver.air_damping).range(0.0..=1.0).speed(0.001).suffix(" N·s/m")).labelled_by(l.id);
         ui.end_row();
 
-        ui.label("Wind");
-        ui.add(egui::Slider::new(&mut sim.solver.wind.amplitude, 0.0..=0.05).suffix(" N/point"));
+        let l = ui.label("Wind");
+        ui.add(egui::Slider::new(&mut sim.solver.wind.amplitude, 0.0..=0.05).suffix(" N/point")).labelled_by(l.id);
         ui.end_row();
 
-        ui.label("Contact stiffness");
+        let l = ui.label("Contact stiffness");
         ui.add(
             egui::Slider::new(&mut sim.solver.contact.stiffness, 100.0..=1.0e5).logarithmic(true).suffix(" N/m"),
-        );
+        ).labelled_by(l.id);
         ui.end_row();
 
-        ui.label("Contact damping");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.damping, 0.0..=100.0).suffix(" N·s/m"));
+        let l = ui.label("Contact damping");
+        ui.add(egui::Slider::new(&mut sim.solver.contact.damping, 0.0..=100.0).suffix(" N·s/m")).labelled_by(l.id);
         ui.end_row();
 
-        ui.label("Friction μ");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.friction, 0.0..=1.5));
+        let l = ui.label("Friction μ");
+        ui.add(egui::Slider::new(&mut sim.solver.contact.friction, 0.0..=1.5)).labelled_by(l.id);
         ui.end_row();
 
-        ui.label("Cloth margin");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.margin, 0.0..=0.02).suffix(" m"));
+        let l = ui.label("Cloth margin");
+        ui.add(egui::Slider::new(&mut sim.solver.contact.margin, 0.0..=0.02).suffix(" m")).labelled_by(l.id);
         ui.end_row();
     });
     if ui.button("Reset drape").on_hover_text("Start the cloth again from rest on the body").clicked() {

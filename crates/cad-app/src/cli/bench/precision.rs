@@ -1,0 +1,274 @@
+//! `hula-cad bench precision`: work-precision of every integrator on `sheet-swing` or
+//! `sheet-wind`.
+//!
+//! For each integrator and each Δt = 1/N s, N in {60, 120, ..., 61440} and 1e-5 s, the scene is
+//! run to t = 1 s; the error is the RMS over all points of the distance to a reference run
+//! (classical RK4 in f64 at Δt = 1e-5 s, computed once and cached as
+//! `DIR/reference-<scene>.json`); the cost is the median wall time per simulated second of
+//! several runs.
+
+use super::plot::{self, Axes, Line};
+use super::scenes::{self, SceneName};
+use super::{CliError, CliResult};
+use cloth_core::{Integrator, Solver, all_finite, max_stretch_ratio};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::time::Instant;
+
+/// Reference step, s.
+pub const REFERENCE_DT: f64 = 1e-5;
+/// Horizon, s.
+pub const HORIZON_S: f64 = 1.0;
+
+/// One row of `precision.json` (field names are the command's contract).
+#[derive(Serialize, Deserialize, Debug, Clone)]
+pub struct PrecisionRow {
+    pub integrator: String,
+    /// Δt, s.
+    pub dt: f64,
+    /// RMS position error at t = 1 s, m (null when the run was not finite).
+    pub error_m: Option<f64>,
+    /// Median wall seconds per simulated second.
+    pub wall_s_per_sim_s: f64,
+    /// Finite and no spring past 3x its rest length at t = 1 s.
+    pub stable: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Reference {
+    scene: String,
+    integrator: String,
+    dt: f64,
+    seconds: f64,
+    positions: Vec<[f64; 3]>,
+}
+
+/// The Δt values measured, s (each divides 1 s exactly).
+pub fn dts() -> Vec<f64> {
+    let mut v: Vec<f64> = (0..11).map(|k| 1.0 / (60.0 * f64::from(1u32 << k))).collect();
+    v.push(REFERENCE_DT);
+    v
+}
+
+/// Runs `scene` with `integrator` at `dt` to t = 1 s; returns (positions, wall s, stable).
+/// Stops early once the state is not finite.
+fn run_once(scene: SceneName, integrator: Integrator, dt: f64) -> (Vec<DVec3>, f64, bool) {
+    let s = scenes::build(scene, None);
+    let mut cloth = s.cloth;
+    let mut settings = s.settings;
+    settings.integrator = integrator;
+    settings.dt = dt;
+    let mut solver = Solver::new(settings, &cloth);
+    let n = (HORIZON_S / dt).round() as usize;
+    let check = ((0.05 / dt) as usize).max(1);
+    let start = Instant::now();
+    let mut finite = true;
+    for k in 0..n {
+        solver.step(&mut cloth, &[]);
+        if (k + 1) % check == 0 && !all_finite(&cloth) {
+            finite = false;
+            break;
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let finite = finite && all_finite(&cloth);
+    let stable = finite && max_stretch_ratio(&cloth) <= 3.0;
+    (cloth.pos, wall, stable)
+}
+
+/// Loads the cached reference of `scene` from `dir`, or computes and caches it.
+fn reference(scene: SceneName, dir: &Path) -> Result<Vec<DVec3>, CliError> {
+    let path = dir.join(format!("reference-{}.json", scene.name()));
+    if let Ok(text) = std::fs::read_to_string(&path) {
+        if let Ok(r) = serde_json::from_str::<Reference>(&text) {
+            if r.scene == scene.name() && r.integrator == "rk4" && r.dt == REFERENCE_DT && r.seconds == HORIZON_S {
+                eprintln!("reference: cached {}", path.display());
+                return Ok(r.positions.iter().map(|p| DVec3::from_array(*p)).collect());
+            }
+        }
+    }
+    eprintln!("reference: classical RK4 at dt = {REFERENCE_DT:e} s to t = {HORIZON_S} s ...");
+    let (pos, wall, stable) = run_once(scene, Integrator::Rk4, REFERENCE_DT);
+    if !stable {
+        return Err(CliError::failure("the RK4 reference run is not stable"));
+    }
+    eprintln!("reference: done in {wall:.1} s, cached in {}", path.display());
+    let r = Reference {
+        scene: scene.name().to_string(),
+        integrator: "rk4".to_string(),
+        dt: REFERENCE_DT,
+        seconds: HORIZON_S,
+        positions: pos.iter().map(|p| p.to_array()).collect(),
+    };
+    let text = serde_json::to_string(&r).map_err(|e| CliError::failure(e.to_string()))?;
+    std::fs::write(&path, text).map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
+    Ok(pos)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+/// Measures one (integrator, Δt): median wall time of 3 runs (a single run when it takes more
+/// than 2 s, fewer once 6 s were spent).
+fn measure(scene: SceneName, integrator: Integrator, dt: f64, reference: &[DVec3]) -> PrecisionRow {
+    let (pos, wall0, stable) = run_once(scene, integrator, dt);
+    let mut walls = vec![wall0];
+    let mut spent = wall0;
+    while walls.len() < 3 && wall0 <= 2.0 && spent < 6.0 {
+        let (_, w, _) = run_once(scene, integrator, dt);
+        walls.push(w);
+        spent += w;
+    }
+    let finite = pos.iter().all(|p| p.is_finite());
+    let error = if finite {
+        let sum: f64 = pos.iter().zip(reference).map(|(a, b)| a.distance_squared(*b)).sum();
+        Some((sum / pos.len() as f64).sqrt())
+    } else {
+        None
+    };
+    PrecisionRow {
+        integrator: integrator.name().to_string(),
+        dt,
+        error_m: error,
+        wall_s_per_sim_s: median(walls) / HORIZON_S,
+        stable,
+    }
+}
+
+/// Least wall time per simulated second at which `rows` (one integrator, stable runs) reach an
+/// error of at most `target` (m): log-log interpolation between neighbouring runs ordered by
+/// cost, or the cheapest run already below it. None when no run reaches it.
+pub fn wall_at_error(rows: &[&PrecisionRow], target: f64) -> Option<f64> {
+    let mut pts: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.stable)
+        .filter_map(|r| r.error_m.filter(|e| *e > 0.0).map(|e| (r.wall_s_per_sim_s, e)))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best: Option<f64> = None;
+    let mut keep = |w: f64| best = Some(best.map_or(w, |b: f64| b.min(w)));
+    for (k, &(w, e)) in pts.iter().enumerate() {
+        if e <= target {
+            keep(w);
+        }
+        if k > 0 {
+            let (w0, e0) = pts[k - 1];
+            if e0 > target && e <= target {
+                let f = (target.ln() - e0.ln()) / (e.ln() - e0.ln());
+                keep((w0.ln() + f * (w.ln() - w0.ln())).exp());
+            }
+        }
+    }
+    best
+}
+
+/// The error levels the summary compares integrators at, m.
+pub const SUMMARY_ERRORS: [f64; 4] = [1e-2, 1e-3, 1e-4, 1e-5];
+
+/// Runs `hula-cad bench precision`.
+pub fn run(scene: SceneName, out: &Path) -> CliResult {
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::failure(format!("cannot create {}: {e}", out.display())))?;
+    let reference = reference(scene, out)?;
+    let mut rows = Vec::new();
+    println!("{:<15} {:>12} {:>12} {:>16} {:>7}", "integrator", "dt (s)", "error (m)", "wall s / sim s", "stable");
+    for integrator in Integrator::ALL {
+        for dt in dts() {
+            let row = measure(scene, integrator, dt, &reference);
+            println!(
+                "{:<15} {:>12.4e} {:>12} {:>16.4e} {:>7}",
+                row.integrator,
+                row.dt,
+                row.error_m.map_or("nan".to_string(), |e| format!("{e:.4e}")),
+                row.wall_s_per_sim_s,
+                row.stable
+            );
+            rows.push(row);
+        }
+    }
+    let json = serde_json::to_string_pretty(&rows).map_err(|e| CliError::failure(e.to_string()))?;
+    let json_path = out.join("precision.json");
+    std::fs::write(&json_path, json)
+        .map_err(|e| CliError::failure(format!("cannot write {}: {e}", json_path.display())))?;
+
+    let lines: Vec<Line> = Integrator::ALL
+        .iter()
+        .map(|i| Line {
+            label: i.name().to_string(),
+            points: rows
+                .iter()
+                .filter(|r| r.integrator == i.name() && r.stable)
+                .filter_map(|r| r.error_m.map(|e| (r.wall_s_per_sim_s, e)))
+                .collect(),
+        })
+        .collect();
+    let title = format!("Work-precision on {} (RMS error at t = 1 s vs RK4 at 1e-5 s)", scene.name());
+    let svg_path = out.join("precision.svg");
+    plot::log_log(
+        &svg_path,
+        &Axes { title: &title, x_desc: "wall time per simulated second (s)", y_desc: "RMS position error (m)" },
+        &lines,
+    )?;
+
+    println!();
+    println!("At equal error: wall s per simulated s, and FB Euler's cost over the fastest integrator's");
+    for target in SUMMARY_ERRORS {
+        let per: Vec<(Integrator, Option<f64>)> = Integrator::ALL
+            .iter()
+            .map(|i| {
+                let r: Vec<&PrecisionRow> = rows.iter().filter(|r| r.integrator == i.name()).collect();
+                (*i, wall_at_error(&r, target))
+            })
+            .collect();
+        let fb = per.iter().find(|(i, _)| *i == Integrator::FbEuler).and_then(|p| p.1);
+        let fastest = per
+            .iter()
+            .filter_map(|(i, w)| w.map(|w| (*i, w)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let cells: Vec<String> = per
+            .iter()
+            .map(|(i, w)| format!("{}={}", i.name(), w.map_or("-".to_string(), |w| format!("{w:.3e}"))))
+            .collect();
+        let ratio = match (fb, fastest) {
+            (Some(fb), Some((i, w))) => format!("fastest {} is {:.1}x faster than fb-euler", i.name(), fb / w),
+            _ => "not reached by fb-euler or no integrator".to_string(),
+        };
+        println!("  error {target:.0e} m: {}; {ratio}", cells.join(" "));
+    }
+    println!("wrote {} and {}", json_path.display(), svg_path.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(w: f64, e: f64) -> PrecisionRow {
+        PrecisionRow { integrator: "x".into(), dt: 0.0, error_m: Some(e), wall_s_per_sim_s: w, stable: true }
+    }
+
+    #[test]
+    fn wall_at_error_interpolates_in_log_log() {
+        let rows = [row(1.0, 1e-2), row(10.0, 1e-4), row(100.0, 1e-6)];
+        let r: Vec<&PrecisionRow> = rows.iter().collect();
+        let w = wall_at_error(&r, 1e-3).unwrap();
+        assert!((w - 10f64.sqrt()).abs() < 1e-9, "{w}");
+        assert_eq!(wall_at_error(&r, 1e-2).unwrap(), 1.0);
+        assert!(wall_at_error(&r, 1e-7).is_none());
+    }
+
+    #[test]
+    fn the_dt_range_spans_1e5_to_a_frame() {
+        let d = dts();
+        assert_eq!(d[0], 1.0 / 60.0);
+        assert_eq!(*d.last().unwrap(), 1e-5);
+        for dt in d {
+            let n = 1.0 / dt;
+            assert!((n - n.round()).abs() < 1e-6);
+        }
+    }
+}

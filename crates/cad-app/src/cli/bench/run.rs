@@ -1,0 +1,128 @@
+//! `hula-cad bench run`: one timed configuration.
+
+use super::scenes::{self, Scene, SceneName};
+use super::{CliError, CliResult};
+use cloth_core::{Cloth, Integrator, Solver};
+use serde::Serialize;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// One `bench run` configuration (already validated).
+pub struct RunConfig {
+    pub scene: SceneName,
+    pub integrator: Integrator,
+    /// Substep Δt, s.
+    pub dt: f64,
+    /// Simulated time, s.
+    pub seconds: f64,
+    pub grid: Option<(usize, usize)>,
+    pub positions_csv: Option<PathBuf>,
+    pub json: bool,
+}
+
+/// What `bench run --json` prints (field names are the command's contract).
+#[derive(Serialize, Debug, Clone)]
+pub struct RunReport {
+    pub scene: String,
+    pub integrator: String,
+    /// Substep Δt, s.
+    pub dt: f64,
+    /// Mass points.
+    pub points: usize,
+    /// Wall seconds per simulated second.
+    pub wall_s_per_sim_s: f64,
+    /// Points times integrator substeps per wall second (XPBD counts its inner substeps).
+    pub point_substeps_per_s: f64,
+    /// Deepest penetration of any point into any capsule at the end of any frame, m.
+    pub max_penetration_m: f64,
+    /// False when a position or velocity became NaN or infinite.
+    pub finite: bool,
+}
+
+/// Frames of 1/60 s (or one substep when Δt is longer): the capsules and waist targets are
+/// updated once per frame, as the app does.
+pub const FRAME_S: f64 = 1.0 / 60.0;
+
+/// Runs `scene` with `integrator` at `dt` for `seconds`, in frames; returns the report and the
+/// final cloth. Non-finite states stop the run early (reported `finite: false`).
+pub fn simulate(mut scene: Scene, integrator: Integrator, dt: f64, seconds: f64, name: &str) -> (RunReport, Cloth) {
+    let mut settings = scene.settings;
+    settings.integrator = integrator;
+    settings.dt = dt;
+    let mut solver = Solver::new(settings, &scene.cloth);
+    let total_steps = ((seconds / dt).round() as usize).max(1);
+    let steps_per_frame = ((FRAME_S / dt).round() as usize).max(1);
+    let inner = if integrator == Integrator::Xpbd { settings.xpbd.substeps(dt) as usize } else { 1 };
+    let mut done = 0usize;
+    let mut deepest = 0.0f64;
+    let mut finite = true;
+    let start = Instant::now();
+    while done < total_steps {
+        let n = steps_per_frame.min(total_steps - done);
+        if let Some(m) = &scene.motion {
+            m.pose(done as f64 * dt, &mut scene.cloth, &mut scene.capsules);
+        }
+        let r = solver.advance(&mut scene.cloth, &scene.capsules, n as f64 * dt);
+        done += r.substeps;
+        deepest = deepest.max(r.max_penetration_m);
+        if !r.finite {
+            finite = false;
+            break;
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let simulated = done as f64 * dt;
+    let points = scene.cloth.len();
+    let report = RunReport {
+        scene: name.to_string(),
+        integrator: integrator.name().to_string(),
+        dt,
+        points,
+        wall_s_per_sim_s: wall / simulated,
+        point_substeps_per_s: (points * done * inner) as f64 / wall,
+        max_penetration_m: deepest,
+        finite,
+    };
+    (report, scene.cloth)
+}
+
+/// Writes `index,x,y,z` rows with full f64 precision (shortest round-trip form).
+pub fn write_positions(path: &PathBuf, cloth: &Cloth) -> Result<(), CliError> {
+    let fail = |e: std::io::Error| CliError::failure(format!("cannot write {}: {e}", path.display()));
+    let file = std::fs::File::create(path).map_err(fail)?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(w, "index,x,y,z").map_err(fail)?;
+    for (i, p) in cloth.pos.iter().enumerate() {
+        writeln!(w, "{i},{:?},{:?},{:?}", p.x, p.y, p.z).map_err(fail)?;
+    }
+    w.flush().map_err(fail)
+}
+
+/// Runs `hula-cad bench run`.
+pub fn run(cfg: RunConfig) -> CliResult {
+    let scene = scenes::build(cfg.scene, cfg.grid);
+    let (report, cloth) = simulate(scene, cfg.integrator, cfg.dt, cfg.seconds, cfg.scene.name());
+    if let Some(path) = &cfg.positions_csv {
+        write_positions(path, &cloth)?;
+    }
+    if cfg.json {
+        let s = serde_json::to_string(&report).map_err(|e| CliError::failure(e.to_string()))?;
+        println!("{s}");
+    } else {
+        println!(
+            "{} with {} at dt = {:e} s: {} points, {:.4} wall s per simulated s ({:.3}x real time), \
+             {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}",
+            report.scene,
+            report.integrator,
+            report.dt,
+            report.points,
+            report.wall_s_per_sim_s,
+            1.0 / report.wall_s_per_sim_s,
+            report.point_substeps_per_s,
+            report.max_penetration_m * 1e3,
+            report.finite
+        );
+    }
+    Ok(())
+}
