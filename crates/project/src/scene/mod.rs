@@ -110,7 +110,9 @@ pub enum Applied {
     NeedsRebuild(String),
 }
 
-/// The running scene: dancer, skirt, solver, time, draw buffers and figures.
+/// The running scene: dancer, skirt, solver, time, draw buffers and figures. Cloning gives an
+/// independent copy (e.g. to try an edit on the side).
+#[derive(Clone)]
 pub struct Scene {
     project: Project,
     base_dir: PathBuf,

@@ -1,0 +1,178 @@
+//! The frame pipeline on the real crates: the default project stays finite and on the body,
+//! live edits, rebuild detection, reset/seek determinism, draw buffers, the background builder.
+
+use project::scene::{BuildStage, SceneBuilder};
+use project::{Applied, AvatarChoice, Project, Scene, SceneError};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Deepest penetration allowed for the default project (free points, bare capsules), m: the
+/// contact margin is 5 mm and the soft penalty lets points sink a few mm more at the waist
+/// where the stitched rows hold the cloth against the body.
+const MAX_PENETRATION_M: f64 = 0.02;
+
+/// The default project on a coarser mesh, so that the tests stay quick.
+fn coarse() -> Project {
+    let mut p = Project::default();
+    p.simulation.mesh.spacing_m = 0.05;
+    p.simulation.mesh.render_subdivisions = 1;
+    p
+}
+
+fn coarse_scene() -> Scene {
+    static SCENE: OnceLock<Scene> = OnceLock::new();
+    SCENE.get_or_init(|| Scene::build(&coarse(), Path::new(".")).expect("coarse default builds")).clone()
+}
+
+#[test]
+fn the_default_project_dances_one_second_finite_and_on_the_body() {
+    let mut s = Scene::build(&Project::default(), Path::new(".")).unwrap();
+    assert!(s.cloth().len() > 2000, "default mesh has {} points", s.cloth().len());
+    let hips = s.waist_fit().body.hips_origin + s.waist_fit().offset;
+    let mut deepest = 0.0f64;
+    for _ in 0..60 {
+        let m = s.step_frame();
+        assert!(m.finite);
+        assert_eq!(m.substeps, 32);
+        deepest = deepest.max(m.max_penetration_m);
+    }
+    assert!((s.time() - 1.0).abs() < 1e-9);
+    assert!(deepest < MAX_PENETRATION_M, "deepest penetration {deepest} m");
+    // on the body: every point within 0.8 m of the hips axis, below the waist + 0.2 m, above
+    // the floor
+    for p in &s.cloth().pos {
+        let r = ((p.x - hips.x).powi(2) + (p.z - hips.z).powi(2)).sqrt();
+        assert!(r < 0.8 && p.y > 0.0 && p.y < hips.y + 0.4, "point {p} strayed");
+    }
+}
+
+#[test]
+fn reset_and_seek_replay_the_same_motion() {
+    let mut s = coarse_scene();
+    for _ in 0..12 {
+        s.step_frame();
+    }
+    let after12 = s.cloth().pos.clone();
+    let t12 = s.time();
+    s.reset_drape();
+    assert_eq!(s.time(), 0.0);
+    s.seek(t12);
+    assert!((s.time() - t12).abs() < 1e-9);
+    assert_eq!(s.cloth().pos, after12, "seek re-simulates deterministically");
+}
+
+#[test]
+fn draw_buffers_match_the_meshes() {
+    let mut s = coarse_scene();
+    s.step_frame();
+    s.prepare_draw();
+    let n = s.skirt_positions().len();
+    assert!(n > 0);
+    assert_eq!(s.skirt_normals().len(), n);
+    assert_eq!(s.skirt_uvs().len(), n);
+    assert_eq!(s.skirt_indices().len() % 3, 0);
+    assert!(s.skirt_indices().iter().all(|&i| (i as usize) < n));
+    for nrm in s.skirt_normals() {
+        let l = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
+        assert!((l - 1.0).abs() < 1e-4);
+    }
+    let a = s.avatar_positions().len();
+    assert!(a > 100);
+    assert_eq!(s.avatar_normals().len(), a);
+    assert!(s.avatar_indices().iter().all(|&i| (i as usize) < a));
+    assert_eq!(s.capsules().len(), 13);
+    let tex = s.print_texture();
+    assert!(tex.image.width() > 0 && tex.repeat_cm[0] > 0.0);
+}
+
+#[test]
+fn cheap_edits_apply_live_and_heavy_ones_ask_for_a_rebuild() {
+    let mut s = coarse_scene();
+    s.step_frame();
+    let mut p = s.project().clone();
+
+    p.simulation.solver.wind.amplitude = 1e-4;
+    p.simulation.solver.contact.friction = 0.1;
+    let r = s.apply_settings(&p).unwrap();
+    assert!(matches!(r, Applied::Live { solver: true, cloth: false, .. }), "{r:?}");
+    assert_eq!(s.solver().settings.wind.amplitude, 1e-4);
+
+    let k_before: f64 = s.cloth().springs.iter().map(|x| x.stiffness).sum();
+    let pos_before = s.cloth().pos.clone();
+    p.costume.pau.fabric = pattern::Fabric::preset(pattern::FabricPreset::Chiffon);
+    p.simulation.stiffness_cap_n_per_m = Some(10.0);
+    let r = s.apply_settings(&p).unwrap();
+    assert!(matches!(r, Applied::Live { cloth: true, .. }), "{r:?}");
+    let k_after: f64 = s.cloth().springs.iter().map(|x| x.stiffness).sum();
+    assert!(k_after < k_before, "softer fabric: {k_after} < {k_before}");
+    assert_eq!(s.cloth().pos, pos_before, "the drape is kept");
+
+    p.motion.dance.steps[0].tempo_bpm = 120.0;
+    assert!(matches!(s.apply_settings(&p).unwrap(), Applied::Live { motion: true, .. }));
+    assert_eq!(s.project(), &p);
+    assert!(s.step_frame().finite);
+
+    let mut heavy = p.clone();
+    heavy.simulation.mesh.spacing_m = 0.04;
+    let before = s.project().clone();
+    assert!(matches!(s.apply_settings(&heavy).unwrap(), Applied::NeedsRebuild(_)));
+    assert_eq!(s.project(), &before, "nothing changed");
+    let mut other_avatar = p.clone();
+    other_avatar.avatar = AvatarChoice::Parametric {
+        preset: body_capsules::Preset::Slim,
+        measurements: body_capsules::Preset::Slim.measurements(),
+    };
+    assert!(matches!(s.apply_settings(&other_avatar).unwrap(), Applied::NeedsRebuild(_)));
+
+    let mut bad = p.clone();
+    bad.simulation.solver.dt = -1.0;
+    assert!(s.apply_settings(&bad).is_err());
+    assert_eq!(s.project(), &p);
+}
+
+#[test]
+fn a_scene_builds_on_a_thread_with_progress() {
+    let mut b = SceneBuilder::spawn(coarse(), PathBuf::from("."));
+    let scene = loop {
+        if let Some(r) = b.try_take() {
+            break r.unwrap();
+        }
+        let pr = b.progress();
+        assert!((0.0..=1.0).contains(&pr.fraction));
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(b.progress().stage, BuildStage::Done);
+    assert!(scene.cloth().len() > 100);
+    assert!(b.try_take().is_none());
+}
+
+#[test]
+fn a_missing_avatar_file_is_an_error_naming_it() {
+    let mut p = coarse();
+    p.avatar = AvatarChoice::Gltf { path: "avatars/nobody.glb".into() };
+    let dir = Path::new("/nonexistent-hula");
+    match Scene::build(&p, dir) {
+        Err(e @ SceneError::Avatar(_)) => assert!(e.to_string().contains("nobody.glb"), "{e}"),
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(_) => panic!("built without an avatar"),
+    }
+}
+
+#[test]
+fn a_glb_of_a_short_run_plays_for_its_duration() {
+    let mut s = coarse_scene();
+    let mut clip = project::report::skirt_clip(&s, 30.0);
+    let stats = project::report::run(&mut s, 0.5, Some(&mut clip));
+    let rep = stats.finish(&s, "test", 0.0);
+    assert_eq!(rep.frames, 30);
+    assert!(!rep.non_finite);
+    assert_eq!(rep.energy.total_j.len(), 30);
+    assert!(rep.point_frames > 0 && rep.inside_share <= 1.0);
+    let bytes = clip.to_glb().unwrap();
+    let (doc, buffers, _) = gltf::import_slice(&bytes).unwrap();
+    let anim = doc.animations().next().unwrap();
+    let ch = anim.channels().next().unwrap();
+    let times: Vec<f32> = ch.reader(|b| Some(&buffers[b.index()])).read_inputs().unwrap().collect();
+    assert!((times.last().unwrap() - 0.5).abs() < 0.02, "{:?}", times.last());
+    assert_eq!(times.len(), 16);
+}
