@@ -117,7 +117,8 @@ pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], o
 }
 
 /// The spring force pass on its own, for benchmarks: the active springs of a cloth laid out as
-/// the solver lays them out ([`SpringSet`]), and the same loop the integrators run.
+/// the solver lays them out (active springs only, undamped first), and the same loop the
+/// integrators run.
 #[derive(Clone, Debug)]
 pub struct SpringPass(SpringSet);
 
