@@ -32,6 +32,9 @@ pub enum AnimError {
         /// Extra explanation (may be empty), starting with "; " when present.
         detail: String,
     },
+    /// The roles were found but the skeleton is not an upright biped (a quadruped, or lying down).
+    #[error("no usable humanoid skeleton: {0}")]
+    NotBiped(String),
     /// A parameter is out of its valid range.
     #[error("invalid parameter: {0}")]
     Parameter(String),

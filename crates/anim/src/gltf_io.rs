@@ -130,11 +130,45 @@ pub fn load(path: impl AsRef<Path>) -> Result<GltfAnimAsset, AnimError> {
 /// Loads glTF JSON or GLB bytes; `base` is the directory for external buffer URIs (None: only
 /// `data:` URIs and the GLB binary chunk can be used).
 pub fn load_slice(bytes: &[u8], base: Option<&Path>) -> Result<GltfAnimAsset, AnimError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| AnimError::Gltf(e.to_string()))?;
-    let gltf::Gltf { document, blob } = gltf;
+    let (document, buffers) = parse_document(bytes, base)?;
+    from_document(&document, &buffers)
+}
+
+/// Parses and validates glTF JSON or GLB bytes and loads their buffers, without panicking on
+/// malformed input (the `gltf` crate's own validation indexes a mesh's POSITION accessor before
+/// range-checking it; that index is checked here first). Images are not decoded. Useful to any
+/// caller that reads meshes from untrusted files.
+pub fn parse_document(
+    bytes: &[u8],
+    base: Option<&Path>,
+) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), AnimError> {
+    let parsed = std::panic::catch_unwind(|| {
+        let gltf::Gltf { document, blob } =
+            gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| AnimError::Gltf(e.to_string()))?;
+        let root = document.into_json();
+        let n_acc = root.accessors.len();
+        for (mi, m) in root.meshes.iter().enumerate() {
+            for (pi, p) in m.primitives.iter().enumerate() {
+                for (_, a) in p.attributes.iter() {
+                    if a.value() >= n_acc {
+                        return Err(AnimError::Gltf(format!(
+                            "meshes[{mi}].primitives[{pi}]: attribute accessor {} out of range",
+                            a.value()
+                        )));
+                    }
+                }
+            }
+        }
+        let document = gltf::Document::from_json(root).map_err(|e| AnimError::Gltf(e.to_string()))?;
+        Ok((document, blob))
+    });
+    let (document, blob) = match parsed {
+        Ok(r) => r?,
+        Err(_) => return Err(AnimError::Gltf("the glTF JSON could not be decoded".into())),
+    };
     let buffers =
         gltf::import_buffers(&document, base, blob).map_err(|e| AnimError::Gltf(e.to_string()))?;
-    from_document(&document, &buffers)
+    Ok((document, buffers))
 }
 
 /// Builds the asset from an already-parsed document and its buffers (for callers that also read
@@ -238,6 +272,26 @@ fn check_accessor(acc: &gltf::Accessor, buffers: &[gltf::buffer::Data]) -> Resul
     }
 }
 
+/// Checks an accessor's element type before the gltf reader (which asserts on it) sees it.
+fn check_kind(
+    acc: &gltf::Accessor,
+    dims: gltf::accessor::Dimensions,
+    types: &[gltf::accessor::DataType],
+    what: &str,
+) -> Result<(), AnimError> {
+    if acc.dimensions() != dims || !types.contains(&acc.data_type()) {
+        return Err(AnimError::Invalid(format!(
+            "accessor {} ({what}) is {:?} of {:?}, expected {:?} of {:?}",
+            acc.index(),
+            acc.dimensions(),
+            acc.data_type(),
+            dims,
+            types
+        )));
+    }
+    Ok(())
+}
+
 fn buffer_getter<'s>(
     buffers: &'s [gltf::buffer::Data],
 ) -> impl Clone + for<'a> Fn(gltf::Buffer<'a>) -> Option<&'s [u8]> {
@@ -260,6 +314,7 @@ fn read_skin(skin: &gltf::Skin, nodes: &[GltfNode], buffers: &[gltf::buffer::Dat
     let ibm: Vec<Mat4> = match skin.inverse_bind_matrices() {
         Some(acc) => {
             check_accessor(&acc, buffers)?;
+            check_kind(&acc, gltf::accessor::Dimensions::Mat4, &[gltf::accessor::DataType::F32], "inverse bind matrices")?;
             let reader = skin.reader(buffer_getter(buffers));
             let v: Vec<Mat4> = reader
                 .read_inverse_bind_matrices()
@@ -317,6 +372,16 @@ fn read_animation(anim: &gltf::Animation, buffers: &[gltf::buffer::Data], node_c
         let output = sampler.output();
         check_accessor(&input, buffers)?;
         check_accessor(&output, buffers)?;
+        {
+            use gltf::accessor::{DataType as T, Dimensions as D};
+            use gltf::animation::Property as P;
+            check_kind(&input, D::Scalar, &[T::F32], "key times")?;
+            match ch.target().property() {
+                P::Translation | P::Scale => check_kind(&output, D::Vec3, &[T::F32], "key values")?,
+                P::Rotation => check_kind(&output, D::Vec4, &[T::F32, T::I8, T::U8, T::I16, T::U16], "key values")?,
+                P::MorphTargetWeights => check_kind(&output, D::Scalar, &[T::F32, T::I8, T::U8, T::I16, T::U16], "key values")?,
+            }
+        }
         let node = ch.target().node().index();
         if node >= node_count {
             return Err(AnimError::Invalid(format!("{}: channel targets a missing node", aname())));

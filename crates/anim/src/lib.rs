@@ -10,6 +10,7 @@
 pub mod clip;
 pub mod error;
 pub mod gltf_io;
+pub mod inspect;
 pub mod player;
 pub mod pose;
 pub mod procedural;

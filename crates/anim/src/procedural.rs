@@ -153,10 +153,7 @@ impl HulaRig {
             let l1 = (p(lower) - p(upper)).length();
             let l2 = (p(foot) - p(lower)).length();
             if l1 < 1e-5 || l2 < 1e-5 {
-                return Err(AnimError::NotHumanoid {
-                    missing: "none".into(),
-                    detail: format!("; the {} has a zero-length bone", u.as_str()),
-                });
+                return Err(AnimError::NotBiped(format!("the {} has a zero-length bone", u.as_str())));
             }
             let foot_len = toes
                 .map(|t| {
@@ -187,10 +184,7 @@ impl HulaRig {
             match skeleton.joints[pelvis].parent {
                 Some(pp) => pelvis = pp,
                 None => {
-                    return Err(AnimError::NotHumanoid {
-                        missing: "none".into(),
-                        detail: "; the legs do not share an ancestor with the hips".into(),
-                    });
+                    return Err(AnimError::NotBiped("the legs do not share an ancestor with the hips".into()));
                 }
             }
         }

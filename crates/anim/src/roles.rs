@@ -208,12 +208,11 @@ impl RoleMap {
             })
         };
         if !upright || !legs_down {
-            return Err(AnimError::NotHumanoid {
-                missing: "none by name".into(),
-                detail: "; the skeleton is not an upright biped in its rest pose (spine must rise \
-                         and both legs must hang down from the hips, Y up; a quadruped?)"
+            return Err(AnimError::NotBiped(
+                "the skeleton is not an upright biped in its rest pose (the spine must rise and \
+                 both legs hang down from the hips, Y up): a quadruped?"
                     .into(),
-            });
+            ));
         }
         Ok(())
     }
