@@ -33,11 +33,12 @@ pub fn cut_plan_svg(design: &PauDesign, layout: &PauLayout, units: UnitSystem) -
     let x0 = MARGIN;
     let _ = writeln!(
         body,
-        r#"<text x="{x0}" y="{:.1}" class="title">{} — cut plan (1:1, mm). Fabric {} × {} ({}), {} layer(s)</text>"#,
+        r#"<text x="{x0}" y="{:.1}" class="title">{} — cut plan (1:1, mm). Fabric {} wide × {:.2} m = {:.2} yd ({}), {} layer(s)</text>"#,
         MARGIN + TEXT,
         esc(&design.name),
         s(design.fabric_width_m),
-        s(layout.yardage_m),
+        layout.yardage_m,
+        layout.yardage_yd(),
         esc(&design.fabric.name),
         layout.layers
     );

@@ -81,7 +81,11 @@ impl fmt::Display for Shown {
                     6 => " 3/4".into(),
                     n => format!(" {n}/8"),
                 };
-                write!(f, "{whole}{frac_s}\"")
+                if whole == 0 && frac != 0 {
+                    write!(f, "{}\"", frac_s.trim_start())
+                } else {
+                    write!(f, "{whole}{frac_s}\"")
+                }
             }
         }
     }
@@ -101,6 +105,7 @@ mod tests {
         assert!((yards(4.0) - 3.6576).abs() < 1e-12);
         assert!((to_inches(inches(45.0)) - 45.0).abs() < 1e-12);
         assert_eq!(show(inches(29.875), UnitSystem::Imperial).to_string(), "29 7/8\"");
+        assert_eq!(show(inches(0.625), UnitSystem::Imperial).to_string(), "5/8\"");
         assert_eq!(show(0.76, UnitSystem::Metric).to_string(), "76.0 cm");
         assert_eq!(show(3.6576, UnitSystem::Metric).to_string(), "3.66 m");
     }
