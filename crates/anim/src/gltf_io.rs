@@ -261,7 +261,7 @@ fn check_accessor(acc: &gltf::Accessor, buffers: &[gltf::buffer::Data]) -> Resul
     let view_end = view.offset().checked_add(view.length());
     let need = acc
         .offset()
-        .checked_add(stride.checked_mul(acc.count() - 1).unwrap_or(usize::MAX))
+        .checked_add(stride.saturating_mul(acc.count() - 1))
         .and_then(|x| x.checked_add(elem));
     match (view_end, need) {
         (Some(ve), Some(nd)) if ve <= buf.len() && nd <= view.length() => Ok(()),

@@ -1,11 +1,44 @@
 //! anim: skeletons, poses, glTF animation import, humanoid role mapping, procedural hula steps
 //! and their playback, for hula-cad's dancing avatar.
 //!
-//! - [`Transform`], [`Skeleton`], [`Pose`], [`PoseMotion`]: joints and their world transforms
-//!   (and world velocities, for the capsule contact in body-capsules).
-//! - [`clip`]: keyframed clips with LINEAR / STEP / CUBICSPLINE interpolation.
-//! - [`gltf_io`]: every skin and animation of a .gltf / .glb file.
-//! - [`roles`]: humanoid roles (hips, legs, arms...) found by joint names, then by shape.
+//! - [`Transform`], [`Skeleton`], [`Pose`]: joints (indices = the glTF skin's `joints` order) and
+//!   their scene-space world transforms, computed parents-first in one pass without allocating;
+//!   transforms of non-joint ancestor nodes (a Z-up → Y-up root...) are folded in.
+//! - [`PoseMotion`]: world matrices AND their time derivatives (analytic), so the velocity of any
+//!   point carried by a joint is known (the capsule contact in body-capsules needs it).
+//! - [`clip`]: keyframed clips, LINEAR / STEP / CUBICSPLINE as in glTF 2.0 (quaternions
+//!   normalised, shortest path; the spec's Hermite formula), with analytic rates.
+//! - [`gltf_io`]: every skin and animation of a .gltf / .glb (never panics on a broken file).
+//! - [`roles`]: humanoid roles (hips, spine, chest, neck, head, legs, feet, toes, arms) found by
+//!   joint names (Mixamo, VRM, Rigify, plain, RobotExpressive, VRoid), then by shape.
+//! - [`steps`]: the hula steps as serde specs ([`steps::StepSpec`], [`steps::DanceSpec`]: what the
+//!   project file stores) and their body-frame patterns; [`procedural`] retargets them onto any
+//!   humanoid skeleton with leg IK and bakes looping CUBICSPLINE clips.
+//! - [`player`]: play, pause, seek, speed, loop, cross-fades, step sequences.
+//! - [`inspect`]: the report of `hula-cad inspect`.
+//!
+//! # The hula steps
+//!
+//! Parameters of every step: `tempo_bpm` (one count = one beat = 60 / tempo s; valid 20–300,
+//! default 90), `amplitude` (m, valid 0–0.2, default 0.05: the peak lateral hip sway, or the
+//! 'ami circle radius; every other magnitude scales with amplitude / 0.05 m) and `counts` (how
+//! long the step is danced in a sequence). Knees: the stance sinks the pelvis so the knees flex
+//! 25°, and the leg IK never straightens them past 10° (measured 10–57° over all steps on the
+//! test rigs). The lewa hip roll is 7° per 5 cm of sway (the hip away from the weight lifts).
+//!
+//! | step ([`steps::StepKind`]) | cycle | motion |
+//! |---|---|---|
+//! | kāholo (`kaholo`) | 8 counts | R steps 20 cm right, L closes, R steps, L closes with a tap (4 counts), then the same to the left; hips lead the travel by ¼ count and sway `amplitude` toward the stepping side on each count |
+//! | ka'o (`kao`) | 2 counts | feet fixed; hips sway ±`amplitude` side to side (sinusoid) |
+//! | hela (`hela`) | 4 counts | R foot slides 25 cm out at 45° front-right on its ball, held, returned (2 counts), then L; hips shift `amplitude` over the supporting foot and sink 2 cm |
+//! | 'uwehe (`uwehe`) | 8 counts | R foot lifts 5 cm and steps in place while the hips go `amplitude` left, both heels pop 4 cm (knees forward) and drop (4 counts); then mirrored |
+//! | 'ami (`ami`) | 2 counts | feet fixed; pelvis circles front → left → back → right, radius `amplitude`, with tilt |
+//! | 'ami kūkū (`ami_kuku`) | 8 counts | 2 large slow circles (radius `amplitude`, 2 counts each), then 3 small fast ones (radius `amplitude`/2, 4/3 count each) |
+//! | lele 'uwehe (`lele`) | 8 counts | rise, R steps right (1), L points front (2), L closes while bending (3), heels lift and drop (4); then mirrored to the left |
+//! | kāwelu (`kawelu`) | 8 counts | R heel taps each count (toes fixed) while L steps 15 cm forward and back twice (4 counts); then the feet swap |
+//!
+//! Every step's pattern is periodic and C¹, so pose and velocity at t = 0 and t = period agree
+//! (tested on every step and several skeletons).
 
 pub mod clip;
 pub mod error;
@@ -20,6 +53,9 @@ pub mod steps;
 pub mod transform;
 
 pub use clip::{Channel, ChannelValues, Clip, Interpolation};
+pub use player::Player;
+pub use procedural::HulaRig;
+pub use steps::{DanceSpec, StepKind, StepSpec};
 pub use error::AnimError;
 pub use gltf_io::{GltfAnimAsset, GltfAnimation, GltfNode, GltfSkin};
 pub use pose::{Pose, PoseMotion};

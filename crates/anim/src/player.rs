@@ -110,7 +110,7 @@ impl Player {
     /// The previous clip keeps running during the fade. Leaves a sequence for free play.
     pub fn cross_fade_to(&mut self, clip: usize, fade_s: f32) -> Result<(), AnimError> {
         self.check(clip)?;
-        if !(fade_s >= 0.0) {
+        if fade_s.is_nan() || fade_s < 0.0 {
             return Err(AnimError::Parameter("fade time must be ≥ 0".into()));
         }
         if self.segments.is_empty() {
@@ -137,7 +137,7 @@ impl Player {
         let mut segs = Vec::new();
         for &(clip, d) in items {
             self.check(clip)?;
-            if !(d > 0.0) || !(crossfade_s >= 0.0 && crossfade_s < d) {
+            if !d.is_finite() || d <= 0.0 || crossfade_s.is_nan() || crossfade_s < 0.0 || crossfade_s >= d {
                 return Err(AnimError::Parameter(format!(
                     "segment duration {d} s must be > 0 and longer than the cross-fade {crossfade_s} s"
                 )));

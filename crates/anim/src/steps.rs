@@ -202,7 +202,7 @@ impl DanceSpec {
                 )));
             }
         }
-        if !(self.crossfade_s >= 0.0) {
+        if self.crossfade_s.is_nan() || self.crossfade_s < 0.0 {
             return Err(AnimError::Parameter("cross-fade must be ≥ 0".into()));
         }
         Ok(())

@@ -62,14 +62,13 @@ fn every_step_loops_without_a_jump() {
                     b.world_dot[j]
                 );
             }
-            // And nothing jumps inside the cycle: joint positions move less than 2 cm per 1/100 cycle.
+            // And nothing jumps inside the cycle: no joint moves 5 % of the body height in 1/100 cycle.
             let mut prev = a.world.clone();
             for i in 1..=100 {
                 a.sample_clip(&s, &clip, spec.period_s() * i as f32 / 100.0);
-                for j in 0..s.len() {
-                    let d = (a.world[j].w_axis - prev[j].w_axis).truncate().length();
-                    let scale = 1.0; // all these rigs are about human size in metres... except the robot
-                    assert!(d < 0.05 * scale * height(&s), "{name} {kind:?} joint {j} jumps {d} at {i}");
+                for (j, (now, before)) in a.world.iter().zip(&prev).enumerate() {
+                    let d = (now.w_axis - before.w_axis).truncate().length();
+                    assert!(d < 0.05 * height(&s), "{name} {kind:?} joint {j} jumps {d} at {i}");
                 }
                 prev.clone_from(&a.world);
             }
