@@ -147,7 +147,7 @@ pub fn build_cloth(
     let layout = design.layout(&body.measurements)?;
     fabric.validate()?;
     let h = resolution.spacing_m;
-    if !h.is_finite() || h < 0.002 || h > 0.2 {
+    if !(0.002..=0.2).contains(&h) {
         return Err(DesignError::new("resolution.spacing_m", format!("must be 2 mm to 20 cm, got {h} m")));
     }
     if resolution.render_subdivisions == 0 || resolution.render_subdivisions > 8 {
@@ -274,9 +274,7 @@ pub fn build_cloth(
     let cell = |j: usize| {
         let dv = rings[j + 1] - rings[j];
         let du = interval_circ[j] / n as f64;
-        let mid = 0.5 * (rings[j] + rings[j + 1]);
         let layers = layer_integral(rings[j], rings[j + 1]) / (rings[j + 1] - rings[j]);
-        let _ = mid;
         (du, dv, fabric.cell_springs(du, dv, layers))
     };
     let half = |a: SpringParams, b: Option<SpringParams>| match b {
@@ -306,8 +304,7 @@ pub fn build_cloth(
             }
         }
     }
-    for j in 0..nr - 1 {
-        let (du, dv, c) = cells[j];
+    for (j, &(du, dv, c)) in cells.iter().enumerate() {
         let d = (du * du + dv * dv).sqrt();
         for i in 0..n {
             cloth.add_spring_with_rest(id(i, j), id(i + 1, j + 1), SpringKind::Shear, c.shear, d);

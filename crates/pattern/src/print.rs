@@ -319,7 +319,7 @@ fn hibiscus_flower(dx: f64, dy: f64, r: f64, rot: f64, petal: [f64; 3], accent: 
         return Some(mix(petal, [120.0, 0.0, 30.0], 0.7));
     }
     // petals darken towards the throat, with faint veins
-    let vein = ((th * 5.0 / 2.0 * 2.0 + d / r * 0.0).sin() * 0.5 + 0.5) * 0.08;
+    let vein = ((th * 5.0).sin() * 0.5 + 0.5) * 0.08;
     let throat = (1.0 - (d / edge)).powi(2) * 0.45;
     Some(mix(petal, [140.0, 10.0, 40.0], throat + vein))
 }
@@ -365,9 +365,7 @@ fn palaka(spec: &PrintSpec, x: f64, y: f64) -> [f64; 3] {
     let [rw, rh] = spec.repeat_cm;
     let band = |t: f64| -> f64 {
         // a wide white band, a thin one, and a mid-tone line between
-        if t < 0.10 {
-            1.0
-        } else if (0.50..0.53).contains(&t) {
+        if t < 0.10 || (0.50..0.53).contains(&t) {
             1.0
         } else if (0.30..0.32).contains(&t) || (0.72..0.74).contains(&t) {
             0.5

@@ -47,3 +47,38 @@ fn hammock_sag_agrees_at_two_resolutions() {
         assert!((fine / theory - 1.0).abs() < 0.15, "{fine} vs membrane theory {theory}");
     }
 }
+
+/// Tip droop (m) of a strip clamped along its first 5 mm and overhanging `overhang` m
+/// horizontally, at point spacing `h`: bending-dominated (the overhang is about 2.4 bending
+/// lengths). Measured: 36.8 mm at 5 mm spacing, 38.4 mm at 2.5 mm (4.2 %); a shorter, stiffer
+/// 3 cm overhang differs by 12 % (19.1 vs 21.7 mm), see docs/pattern.md.
+fn cantilever_droop(fabric: &Fabric, overhang: f64, h: f64) -> f64 {
+    let clamp = 0.005;
+    let (mut cloth, nu, nv) = fabric_sheet(fabric, DVec3::ZERO, DVec3::X, DVec3::Z, clamp + overhang, 0.02, h);
+    for j in 0..nv {
+        for i in 0..nu {
+            if cloth.pos[j * nu + i].x <= clamp + 1e-9 {
+                cloth.pin((j * nu + i) as u32);
+            }
+        }
+    }
+    let du = (clamp + overhang) / (nu - 1) as f64;
+    let point_mass = fabric.areal_density_kg_m2 * du * du;
+    let dt = 0.4 * du * (fabric.areal_density_kg_m2 / (2.0 * fabric.stretch_n_per_m)).sqrt();
+    let settings = SimSettings { integrator: Integrator::FbEuler, dt, air_damping: 30.0 * point_mass, ..SimSettings::default() };
+    let mut solver = Solver::new(settings, &cloth);
+    assert!(solver.advance(&mut cloth, &[], 0.5).finite);
+    let tips: Vec<f64> = (0..nv).map(|j| -cloth.pos[j * nu + nu - 1].y).collect();
+    tips.iter().sum::<f64>() / nv as f64
+}
+
+#[test]
+fn cantilever_droop_agrees_at_two_resolutions() {
+    let fabric = Fabric::poly_cotton_broadcloth().softened(3000.0);
+    let c = fabric.bending_length_m();
+    let coarse = cantilever_droop(&fabric, 0.045, 0.005);
+    let fine = cantilever_droop(&fabric, 0.045, 0.0025);
+    eprintln!("bending length {c:.4} m; droop {coarse:.5} m at 5 mm, {fine:.5} m at 2.5 mm");
+    assert!(coarse > 0.2 * 0.045 && coarse < 0.95 * 0.045, "droops but does not hang straight down: {coarse}");
+    assert!((coarse / fine - 1.0).abs() < 0.05, "{coarse} vs {fine}");
+}
