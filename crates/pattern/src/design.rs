@@ -333,6 +333,17 @@ impl PauDesign {
         self.waistband.fold_depth_m + heading + (self.length.resolve(body) - tiers) + bottom
     }
 
+    /// Fullness: fabric length ÷ waist.
+    pub fn gather_ratio(&self, body: &BodyMeasurements) -> f64 {
+        self.fabric_length_m / body.waist_circumference_m
+    }
+
+    /// Sets the fabric length from a fullness `ratio` (fabric length ÷ waist; 3–6, about 5 for a
+    /// pa'u) on `body`, for makers who think in fullness rather than yardage.
+    pub fn set_gather_ratio(&mut self, ratio: f64, body: &BodyMeasurements) {
+        self.fabric_length_m = ratio * body.waist_circumference_m;
+    }
+
     /// Sets the fold-down so that the panel uses the full bolt width (noodlecraft: "use the full
     /// 45" width, just fold over the excess to make the casing").
     pub fn fold_to_use_full_width(&mut self, body: &BodyMeasurements) {
@@ -375,6 +386,15 @@ mod tests {
         for (a, b) in o.iter().zip(want) {
             assert!((a - b).abs() < 1e-9, "{o:?}");
         }
+    }
+
+    #[test]
+    fn fullness_sets_the_fabric_length() {
+        let body = BodyMeasurements::default();
+        let mut d = PauDesign::default();
+        d.set_gather_ratio(5.0, &body);
+        assert!((d.fabric_length_m - 3.8).abs() < 1e-12);
+        assert!((d.gather_ratio(&body) - 5.0).abs() < 1e-12);
     }
 
     #[test]

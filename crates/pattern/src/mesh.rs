@@ -7,6 +7,9 @@
 //! from the (gathered) start positions; spring constants and masses come from the fabric via
 //! [`Fabric::cell_springs`](crate::Fabric::cell_springs), so they follow the actual cell sizes.
 //!
+//! Several layers are simulated as one tube of their combined mass and stiffness (they are
+//! sewn together at the waistband; no self-collision between them).
+//!
 //! At rest the stitched rows sit exactly on their rings (ellipses of the worn circumference at
 //! the row's height, body frame) and the free rings start pleated in a zigzag whose segments
 //! have the fabric's rest length, so the first frame already shows the gathers.
@@ -114,7 +117,10 @@ impl SkirtMesh {
 
     /// Sets the targets of the attached points for a frame that starts with the hips at
     /// `hips_now` and ends at `hips_next`, `frame_dt` seconds later (target velocity is the
-    /// finite difference).
+    /// finite difference). The hips matrices map hips-local points (body axes, origin at
+    /// `hips_origin`) to the world: at rest `DMat4::from_translation(hips_origin)`. For an
+    /// avatar whose hips bone has a rest rotation, pass
+    /// `hips_world * hips_rest_world.inverse() * DMat4::from_translation(hips_origin)`.
     pub fn set_targets(&self, cloth: &mut Cloth, hips_now: DMat4, hips_next: DMat4, frame_dt: f64) {
         for r in &self.rows {
             for (&i, &l) in r.points.iter().zip(&r.local_targets) {
