@@ -57,7 +57,10 @@ fn wider_hips_grow_the_hip_capsules() {
         let c = s.get("left_buttock").unwrap();
         c.a_rest.x.max(c.b_rest.x) + c.radius
     };
-    assert!(extent(&b) > extent(&a) + 0.005);
+    // Half the hip width grows by about 10 cm / (perimeter of the unit hip section) = 1.9 cm.
+    let side_growth = extent(&b) - extent(&a);
+    println!("lateral reach of the hip capsules: +{:.1} mm", side_growth * 1e3);
+    assert!(side_growth > 0.008 && side_growth < 0.04, "lateral reach grew {side_growth}");
     // The calves did not change much (only the hip was changed).
     let (ca, cb) = (a.get("left_calf").unwrap().radius, b.get("left_calf").unwrap().radius);
     assert!((ca - cb).abs() < 0.004, "calf {ca} vs {cb}");
