@@ -66,7 +66,9 @@ fn text_cut_list_and_svg_in_mm() {
     let w: f64 = root.split("width=\"").nth(1).unwrap().split("mm\"").next().unwrap().parse().unwrap();
     assert!((3689.0..4000.0).contains(&w), "{root}");
     assert!(root.contains("height=\"") && root.contains("mm\" viewBox"));
-    assert!(s.contains(r#"id="panel""#) && s.contains("width=\"3689.3\"") || s.contains("width=\"3689.4\""));
+    let panel = &s[s.find(r#"id="panel""#).expect("panel outline")..];
+    let panel = &panel[..panel.find('>').unwrap()];
+    assert!(panel.contains("width=\"3689.3\"") || panel.contains("width=\"3689.4\""), "4 yd + 2 × 5/8\" in mm");
 }
 
 #[test]
