@@ -82,7 +82,7 @@ pub fn capsules_svg(avatar: &Avatar, set: &CapsuleSet, px: usize) -> String {
             while x < w {
                 let q = |x: usize| {
                     let i = (y * w + x) * 3;
-                    [r.rgb[i] / 16 * 16, r.rgb[i + 1] / 16 * 16, r.rgb[i + 2] / 16 * 16]
+                    [r.rgb[i] / 40 * 40, r.rgb[i + 1] / 40 * 40, r.rgb[i + 2] / 40 * 40]
                 };
                 let c = q(x);
                 let mut e = x + 1;
