@@ -67,6 +67,8 @@ fn render_shows_skirt_and_avatar() {
     let skirt = count(0.25, 0.75, 0.35, 0.8, is_skirt);
     let skin = count(0.3, 0.7, 0.05, 0.45, is_skin);
     let area = (w * h) as f32;
+    // The classifiers do not fire on the empty background (top corners).
+    assert_eq!(count(0.0, 0.12, 0.0, 0.1, is_skirt) + count(0.88, 1.0, 0.0, 0.1, is_skin), 0);
     assert!(skirt as f32 > 0.04 * area, "too few skirt pixels: {skirt}");
     assert!(skin as f32 > 0.01 * area, "too few avatar pixels: {skin}");
 }

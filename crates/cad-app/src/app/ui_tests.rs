@@ -148,3 +148,23 @@ fn a_broken_file_leaves_the_open_project_untouched() {
     h.run_steps(2);
     assert!(h.state().error.is_none());
 }
+
+#[test]
+fn cut_plan_and_cut_list_export_through_the_buttons() {
+    let dir = tmp_dir("exports");
+    let svg = dir.join("plan.svg");
+    let txt = dir.join("cut list.txt");
+    let dialogs = Scripted::default();
+    let mut h = harness(dialogs.clone());
+    dialogs.answers.lock().unwrap().extend([svg.clone(), txt.clone()]);
+    h.get_by_label("Cut plan SVG").click();
+    h.run_steps(2);
+    h.get_by_label("Cut list").click();
+    h.run_steps(2);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    let plan = std::fs::read_to_string(&svg).unwrap();
+    assert!(plan.contains("<svg"), "an SVG drawing");
+    let list = std::fs::read_to_string(&txt).unwrap();
+    assert!(!list.trim().is_empty());
+    assert_eq!(*dialogs.asked.lock().unwrap(), vec![FileKind::Svg, FileKind::CutList]);
+}
