@@ -9,6 +9,7 @@
 //!   spring constants;
 //! - [`print`]: procedural and imported prints with a physical repeat size;
 //! - [`mesh`]: the cloth-core tube built from a design ([`build_cloth`]);
+//! - [`tiered`]: a second design, the gathered tiered skirt, expressed through the pa'u's parts;
 //! - [`sheet`]: a flat sheet of a fabric (drape tests, swatches);
 //! - [`cutplan`]: the 1:1 SVG cut plan;
 //! - [`units`]: cm / inch / yard for people (everything inside is metres).
@@ -21,6 +22,7 @@ pub mod fabric;
 pub mod mesh;
 pub mod print;
 pub mod sheet;
+pub mod tiered;
 pub mod units;
 
 pub use body::{BodyMeasurements, Ellipse, WaistBody};
@@ -32,3 +34,4 @@ pub use mesh::{build_cloth, MeshResolution, RenderMesh, RowRing, SkirtMesh};
 pub use print::{render_print, render_print_in, PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb, VerticalRepeat};
 pub use units::UnitSystem;
 pub use sheet::fabric_sheet;
+pub use tiered::TieredSkirt;
