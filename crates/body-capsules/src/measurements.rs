@@ -233,14 +233,11 @@ mod tests {
 
     #[test]
     fn bad_measurements_are_errors() {
-        let mut m = Measurements::default();
-        m.hip = -1.0;
+        let m = Measurements { hip: -1.0, ..Measurements::default() };
         assert!(m.validate().unwrap_err().to_string().contains("hip"));
-        let mut m = Measurements::default();
-        m.inseam = 1.2;
+        let m = Measurements { inseam: 1.2, ..Measurements::default() };
         assert!(m.validate().is_err());
-        let mut m = Measurements::default();
-        m.knee = 0.9;
+        let m = Measurements { knee: 0.9, ..Measurements::default() };
         assert!(m.validate().is_err());
     }
 }
