@@ -1,6 +1,9 @@
 //! Prints a glTF file's skeletons (rest world positions) and detected humanoid roles.
 fn main() {
-    let path = std::env::args().nth(1).expect("usage: dump_skeleton FILE");
+    let Some(path) = std::env::args().nth(1) else {
+        eprintln!("usage: dump_skeleton FILE.gltf|FILE.glb");
+        std::process::exit(2);
+    };
     let a = match anim::gltf_io::load(&path) {
         Ok(a) => a,
         Err(e) => {
