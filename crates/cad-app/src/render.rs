@@ -74,6 +74,6 @@ pub fn frame_at(path: Option<&Path>, time: f64, capsules: bool) -> Result<Arc<Fr
         let why = runtime.problem.take().unwrap_or_else(|| "no scene".into());
         return Err(RenderError::Scene(why));
     }
-    runtime.seek(time);
+    runtime.seek_now(time);
     Ok(runtime.frame_view(Overlays { capsules, ..Overlays::default() }))
 }

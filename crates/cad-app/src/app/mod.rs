@@ -310,6 +310,12 @@ impl HulaApp {
         // Overlay text: clock and build progress.
         let painter = ui.painter_at(rect);
         let mut lines = vec![format!("t = {:.2} s", self.runtime.dance_time())];
+        if let Some((now, target)) = self.runtime.seeking() {
+            lines.push(format!("seeking: simulating up to {target:.2} s ({now:.2} s done)"));
+        }
+        if !self.runtime.has_scene() {
+            lines.push("building the scene…".into());
+        }
         if self.runtime.is_slowed() {
             lines.push(format!(
                 "simulation slower than real time: dance clock at {:.0} %",

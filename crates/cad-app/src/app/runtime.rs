@@ -47,6 +47,8 @@ pub struct Runtime {
     /// A viewport PNG asked for by the Project panel, taken by the window.
     pub png_request: Option<PathBuf>,
     export: Option<std::sync::mpsc::Receiver<Result<String, String>>>,
+    /// Dance time a seek is working towards, s.
+    seek_target: Option<f64>,
 }
 
 fn linear_to_srgb_u8(c: f32) -> u8 {
@@ -76,6 +78,7 @@ impl Runtime {
             problem: None,
             png_request: None,
             export: None,
+            seek_target: None,
         }
     }
 
@@ -156,6 +159,9 @@ impl Runtime {
     /// the frame budget; returns this frame's figures when the simulation ran.
     pub fn tick(&mut self, wall_dt: f64) -> Option<Sample> {
         self.poll_builder();
+        if self.continue_seek() {
+            return None;
+        }
         let scene = self.scene.as_mut()?;
         if !self.playing {
             return None;
@@ -295,18 +301,57 @@ impl Runtime {
     pub fn reset_drape(&mut self) {
         if let Some(s) = &mut self.scene {
             s.reset_drape();
+            self.seek_target = None;
             self.frame_stale = true;
             self.debt_s = 0.0;
         }
     }
 
-    /// Jumps to dance time `t` (s): re-simulates from the drape (a short stall for long jumps).
+    /// Jumps to dance time `t` (s). Cloth motion depends on its history, so the scene is
+    /// re-simulated up to `t` (from the drape when going back), a budget's worth per UI frame,
+    /// so a long jump never freezes the window ([`Runtime::seeking`] tells how far).
     pub fn seek(&mut self, t: f64) {
+        let t = t.max(0.0);
         if let Some(s) = &mut self.scene {
-            s.seek(t.max(0.0));
+            if t < s.time() {
+                s.reset_drape();
+            }
+            self.seek_target = Some(t);
             self.frame_stale = true;
             self.debt_s = 0.0;
         }
+    }
+
+    /// Jumps to dance time `t` (s) at once, however long it takes (batch rendering).
+    pub fn seek_now(&mut self, t: f64) {
+        if let Some(s) = &mut self.scene {
+            s.seek(t.max(0.0));
+            self.seek_target = None;
+            self.frame_stale = true;
+            self.debt_s = 0.0;
+        }
+    }
+
+    /// While a seek runs: (time reached, target time), s.
+    pub fn seeking(&self) -> Option<(f64, f64)> {
+        Some((self.dance_time(), self.seek_target?))
+    }
+
+    /// Works towards a pending seek within the frame budget; true while one is pending.
+    fn continue_seek(&mut self) -> bool {
+        let (Some(target), Some(scene)) = (self.seek_target, self.scene.as_mut()) else { return false };
+        let dt = scene.frame_dt();
+        let start = Instant::now();
+        while scene.time() + 0.5 * dt < target {
+            if start.elapsed().as_secs_f64() > FRAME_BUDGET_S {
+                self.frame_stale = true;
+                return true;
+            }
+            scene.advance(dt);
+        }
+        self.seek_target = None;
+        self.frame_stale = true;
+        false
     }
 
     /// True while the dance plays.
@@ -331,6 +376,7 @@ impl Runtime {
             || self.builder.is_some()
             || self.png_request.is_some()
             || self.export.is_some()
+            || self.seek_target.is_some()
     }
 
     /// Starts exporting the animated skirt on a background thread: one pass of the dance

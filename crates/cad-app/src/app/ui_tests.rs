@@ -168,3 +168,28 @@ fn cut_plan_and_cut_list_export_through_the_buttons() {
     assert!(!list.trim().is_empty());
     assert_eq!(*dialogs.asked.lock().unwrap(), vec![FileKind::Svg, FileKind::CutList]);
 }
+
+#[test]
+fn a_seek_runs_across_frames_and_pausing_stops_the_repaint_loop() {
+    let mut app = HulaApp::new(Box::new(Scripted::default()));
+    app.runtime.wait_for_build();
+    app.runtime.set_playing(false);
+    assert!(!app.runtime.wants_repaint(), "paused and idle: no repaint loop");
+    app.runtime.seek(0.5);
+    assert!(app.runtime.wants_repaint());
+    let mut frames = 0;
+    while app.runtime.seeking().is_some() {
+        app.tick(1.0 / 60.0);
+        frames += 1;
+        assert!(frames < 10_000);
+    }
+    assert!((app.runtime.dance_time() - 0.5).abs() < 1.0 / 60.0);
+    assert!(!app.runtime.wants_repaint());
+    // Playing advances the clock and keeps frames coming.
+    app.runtime.set_playing(true);
+    assert!(app.runtime.wants_repaint());
+    let t0 = app.runtime.dance_time();
+    app.tick(1.0 / 30.0);
+    assert!(app.runtime.dance_time() > t0);
+    assert!(app.stats.last().is_some_and(|s| s.particles > 0 && s.finite));
+}

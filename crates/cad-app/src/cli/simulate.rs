@@ -3,7 +3,7 @@
 
 use super::{CliError, CliResult};
 use cloth_core::Integrator;
-use project::report::{self, RunReport};
+use project::report::{self, RunReport, SkirtRecording};
 use project::{Project, Scene, paths};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -62,8 +62,8 @@ pub fn run(args: SimulateArgs) -> CliResult {
     let t0 = Instant::now();
     let mut scene = Scene::build(&project, &base).map_err(|e| CliError::usage(format!("{label}: {e}")))?;
     let build_s = t0.elapsed().as_secs_f64();
-    let mut clip = args.glb.as_ref().map(|_| report::skirt_clip(&scene, args.glb_fps));
-    let stats = report::run(&mut scene, args.seconds, clip.as_mut());
+    let mut rec = args.glb.as_ref().map(|_| report::SkirtRecording::new(&scene, args.glb_fps));
+    let stats = report::run(&mut scene, args.seconds, rec.as_mut());
     let rep = stats.finish(&scene, &label, build_s);
     print_summary(&rep);
 
@@ -72,7 +72,7 @@ pub fn run(args: SimulateArgs) -> CliResult {
         project::file::write_atomic(path, json.as_bytes())
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
     }
-    if let (Some(path), Some(clip)) = (&args.glb, &clip) {
+    if let (Some(path), Some(SkirtRecording { clip, .. })) = (&args.glb, &rec) {
         clip.write_glb(path).map_err(|e| CliError::failure(e.to_string()))?;
         println!("skirt animation: {} ({} frames, {:.2} s)", path.display(), clip.frame_count(), clip.duration_s());
     }

@@ -28,7 +28,9 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
         costume_req = costume_panel::ui(ui, &mut draft.costume.pau);
     });
     egui::CollapsingHeader::new("Motion").default_open(true).show(ui, |ui| {
-        let playback = motion_panel::Playback { playing: app.runtime.is_playing(), time_s: app.runtime.dance_time() };
+        // While a seek runs, the timeline shows where it is going.
+        let time_s = app.runtime.seeking().map(|(_, target)| target).unwrap_or_else(|| app.runtime.dance_time());
+        let playback = motion_panel::Playback { playing: app.runtime.is_playing(), time_s };
         motion_req = motion_panel::ui(ui, &mut draft.motion, playback);
     });
     egui::CollapsingHeader::new("Simulation").default_open(false).show(ui, |ui| {
