@@ -90,5 +90,7 @@ pub fn paint(ui: &egui::Ui, rect: egui::Rect, frame: Arc<FrameView>, camera: Orb
             let _ = target.into_framebuffer();
         });
     });
-    ui.painter().add(egui::PaintCallback { rect, callback: Arc::new(callback) });
+    // Clipped to `rect`: the callback clears its clip rectangle, which must not cover the
+    // toolbar above the view.
+    ui.painter_at(rect).add(egui::PaintCallback { rect, callback: Arc::new(callback) });
 }
