@@ -421,9 +421,17 @@ impl HulaApp {
     }
 }
 
+/// Storage key of the recent-files list.
+const RECENT_KEY: &str = "hula-cad.recent-files";
+
 impl eframe::App for HulaApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
+    }
+
+    /// Keeps the recent files between sessions (eframe's app storage).
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, RECENT_KEY, &self.recent);
     }
 }
 
@@ -439,6 +447,13 @@ pub fn run() -> Result<(), eframe::Error> {
     eframe::run_native(
         "hula-cad",
         options,
-        Box::new(|_cc| Ok(Box::new(HulaApp::new(Box::new(RfdDialogs))))),
+        Box::new(|cc| {
+            let mut app = HulaApp::new(Box::new(RfdDialogs));
+            if let Some(storage) = cc.storage {
+                let recent: Vec<PathBuf> = eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
+                app.recent = recent.into_iter().filter(|p| p.exists()).take(RECENT_LIMIT).collect();
+            }
+            Ok(Box::new(app))
+        }),
     )
 }

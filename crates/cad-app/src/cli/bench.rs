@@ -42,6 +42,9 @@ enum BenchCommand {
         /// Output directory for stability.json and stability.svg.
         #[arg(long, default_value = "bench-out")]
         out: PathBuf,
+        /// Only these integrators (repeatable; default: all five).
+        #[arg(long)]
+        integrator: Vec<String>,
     },
     /// One timed run of one configuration.
     Run {
@@ -82,7 +85,14 @@ pub fn run(args: BenchArgs) -> CliResult {
             }
             precision::run(scene, &out)
         }
-        BenchCommand::Stability { out } => stability::run(&out),
+        BenchCommand::Stability { out, integrator } => {
+            let chosen = if integrator.is_empty() {
+                Integrator::ALL.to_vec()
+            } else {
+                integrator.iter().map(|n| parse_integrator(n)).collect::<Result<Vec<_>, _>>()?
+            };
+            stability::run(&out, &chosen)
+        }
         BenchCommand::Run { scene, integrator, dt, seconds, grid, positions_csv, json } => {
             let scene = scenes::SceneName::parse(&scene)?;
             let integrator = parse_integrator(&integrator)?;

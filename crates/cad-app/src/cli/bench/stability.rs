@@ -100,12 +100,12 @@ pub fn max_stable_dt(integrator: Integrator, scale: f64) -> Option<f64> {
 }
 
 /// Runs `hula-cad bench stability`.
-pub fn run(out: &Path) -> CliResult {
+pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
     std::fs::create_dir_all(out)
         .map_err(|e| CliError::failure(format!("cannot create {}: {e}", out.display())))?;
     let mut rows = Vec::new();
     println!("{:<15} {:>10} {:>18}", "integrator", "stiffness", "max stable dt (s)");
-    for integrator in Integrator::ALL {
+    for &integrator in integrators {
         for scale in SCALES {
             let dt = max_stable_dt(integrator, scale);
             let shown = match dt {
@@ -121,7 +121,7 @@ pub fn run(out: &Path) -> CliResult {
     let json_path = out.join("stability.json");
     std::fs::write(&json_path, json)
         .map_err(|e| CliError::failure(format!("cannot write {}: {e}", json_path.display())))?;
-    let lines: Vec<Line> = Integrator::ALL
+    let lines: Vec<Line> = integrators
         .iter()
         .map(|i| Line {
             label: i.name().to_string(),
