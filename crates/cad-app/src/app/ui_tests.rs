@@ -193,3 +193,36 @@ fn a_seek_runs_across_frames_and_pausing_stops_the_repaint_loop() {
     assert!(app.runtime.dance_time() > t0);
     assert!(app.stats.last().is_some_and(|s| s.particles > 0 && s.finite));
 }
+
+#[test]
+fn help_opens_from_the_toolbar() {
+    let mut h = harness(Scripted::default());
+    assert!(!h.state().help_open);
+    h.get_by_label("Help").click();
+    h.run_steps(2);
+    assert!(h.state().help_open);
+    h.get_by_label("The 3D view");
+}
+
+#[test]
+fn a_new_body_rebuilds_in_the_background_while_the_old_scene_stays() {
+    let mut app = HulaApp::new(Box::new(Scripted::default()));
+    app.runtime.wait_for_build();
+    app.runtime.set_playing(false);
+    let mut draft = app.doc.project.clone();
+    let slim = body_capsules::Preset::Slim;
+    draft.avatar = project::AvatarChoice::Parametric { preset: slim, measurements: slim.measurements() };
+    app.commit_draft(draft.clone(), false);
+    // The edit is in the document at once; the scene is rebuilt on a thread, with progress.
+    assert_eq!(app.doc.project.avatar, draft.avatar);
+    assert!(app.runtime.build_progress().is_some());
+    assert!(app.runtime.has_scene(), "the old scene keeps drawing meanwhile");
+    app.runtime.wait_for_build();
+    assert!(app.runtime.build_progress().is_none());
+    assert_eq!(app.runtime.scene().unwrap().project().avatar, draft.avatar);
+    // Undo goes back to the first body (another rebuild).
+    assert!(app.doc.can_undo());
+    app.run_action(super::Action::Undo);
+    app.runtime.wait_for_build();
+    assert_eq!(app.runtime.scene().unwrap().project().avatar, project::Project::default().avatar);
+}
