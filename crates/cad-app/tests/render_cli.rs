@@ -1,7 +1,9 @@
 //! `hula-cad render` writes a PNG in which the skirt and the avatar are visible.
 //!
 //! Needs an OpenGL driver (Mesa is enough): runs when a display is configured (CI runs under
-//! xvfb-run), otherwise it skips with a reason.
+//! xvfb-run), otherwise it skips with a reason. Built only with the `gui` feature (without it
+//! `render` reports that the viewport is left out).
+#![cfg(feature = "gui")]
 
 use std::path::PathBuf;
 use std::process::Command;
