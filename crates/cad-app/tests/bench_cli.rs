@@ -1,0 +1,87 @@
+//! `hula-cad bench run`: the JSON fields, the positions CSV, and exit code 2 for bad input.
+
+use std::process::Command;
+
+fn hula_cad() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hula-cad"))
+}
+
+#[test]
+fn bench_run_prints_the_json_fields_and_writes_positions() {
+    let dir = std::env::temp_dir().join(format!("hula-cad-bench-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("pos.csv");
+    let out = hula_cad()
+        .args(["bench", "run", "--scene", "sheet-swing", "--integrator", "xpbd", "--dt", "0.005"])
+        .args(["--seconds", "0.1", "--json", "--positions-csv"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object on stdout");
+    let obj = v.as_object().unwrap();
+    let mut keys: Vec<&str> = obj.keys().map(|k| k.as_str()).collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "dt",
+            "finite",
+            "integrator",
+            "max_penetration_m",
+            "point_substeps_per_s",
+            "points",
+            "scene",
+            "wall_s_per_sim_s"
+        ]
+    );
+    assert_eq!(v["scene"], "sheet-swing");
+    assert_eq!(v["integrator"], "xpbd");
+    assert_eq!(v["dt"], 0.005);
+    assert_eq!(v["points"], 289);
+    assert_eq!(v["finite"], true);
+    assert!(v["wall_s_per_sim_s"].as_f64().unwrap() > 0.0);
+    assert!(v["point_substeps_per_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["max_penetration_m"], 0.0);
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("index,x,y,z"));
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 289);
+    let last: Vec<f64> = rows[288].split(',').map(|f| f.parse().unwrap()).collect();
+    assert_eq!(last[0], 288.0);
+    assert!(last[2] < 0.0, "the sheet fell: y = {}", last[2]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn drape_capsules_takes_a_grid() {
+    let out = hula_cad()
+        .args(["bench", "run", "--scene", "drape-capsules", "--grid", "8x5", "--integrator", "fb-euler"])
+        .args(["--dt", "0.001", "--seconds", "0.05", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"], 40);
+}
+
+fn assert_usage_error(args: &[&str], needle: &str) {
+    let out = hula_cad().args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr {}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(needle), "{args:?}: stderr {err:?} lacks {needle:?}");
+}
+
+#[test]
+fn bad_scene_integrator_or_dt_exit_with_code_2() {
+    let base = ["bench", "run", "--seconds", "0.01"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> { base.iter().chain(extra).copied().collect() };
+    assert_usage_error(&with(&["--scene", "skirt", "--integrator", "rk4", "--dt", "0.001"]), "unknown scene 'skirt'");
+    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "verlet", "--dt", "0.001"]), "verlet");
+    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "0"]), "--dt");
+    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "-0.01"]), "--dt");
+    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "abc"]), "abc");
+    assert_usage_error(&["bench", "precision", "--scene", "drape-capsules"], "sheet-swing");
+}
