@@ -161,8 +161,10 @@ fn a_missing_avatar_file_is_an_error_naming_it() {
 #[test]
 fn a_glb_of_a_short_run_plays_for_its_duration() {
     let mut s = coarse_scene();
-    let mut clip = project::report::skirt_clip(&s, 30.0);
-    let stats = project::report::run(&mut s, 0.5, Some(&mut clip));
+    let mut rec = project::report::SkirtRecording::new(&s, 30.0);
+    assert_eq!(rec.mesh.source.len(), s.cloth().len() + s.skirt().ring_count(), "one seam copy per ring");
+    let stats = project::report::run(&mut s, 0.5, Some(&mut rec));
+    let clip = rec.clip;
     let rep = stats.finish(&s, "test", 0.0);
     assert_eq!(rep.frames, 30);
     assert!(!rep.non_finite);

@@ -589,7 +589,7 @@ fn penetration(cloth: &Cloth, capsules: &[Capsule]) -> (f64, usize) {
 }
 
 /// Area-weighted vertex normals of a triangle list into `out`.
-fn vertex_normals(pos: &[[f32; 3]], idx: &[u32], out: &mut Vec<[f32; 3]>) {
+pub(crate) fn vertex_normals(pos: &[[f32; 3]], idx: &[u32], out: &mut Vec<[f32; 3]>) {
     out.clear();
     out.resize(pos.len(), [0.0; 3]);
     for t in idx.chunks_exact(3) {
