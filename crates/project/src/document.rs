@@ -102,29 +102,46 @@ pub struct Simulation {
     /// Skirt mesh resolution: point spacing on the flat fabric (m; smaller is finer and
     /// slower) and render subdivisions.
     pub mesh: pattern::MeshResolution,
-    /// Upper bound on the fabric's stretch and shear stiffness in the simulation, N/m (`None`:
-    /// the fabric's own values). Woven fabric is nearly inextensible (10⁴ N/m), which an
-    /// explicit integrator pays for with substeps of ~10 µs; capping at a few tens of N/m lets
-    /// FB Euler run at 32 substeps per 60 Hz frame with a few per cent of stretch. The design's
-    /// fabric is unchanged (cut plan and yardage use it).
+    /// Upper bound on the fabric's stretch and shear stiffness when an EXPLICIT integrator
+    /// (Euler, FB Euler, RK4) runs, N/m (`None`: the fabric's own values). Woven fabric is
+    /// nearly inextensible (10⁴ N/m), which an explicit integrator pays for with substeps of
+    /// ~10 µs; capping at a few tens of N/m lets FB Euler run at 32 substeps per 60 Hz frame
+    /// with a few per cent of stretch. XPBD (compliance 1/k) and backward Euler are stable at any
+    /// stiffness, so they always get the real fabric and the cap is ignored for them. The
+    /// design's fabric is unchanged (cut plan and yardage use it).
     pub stiffness_cap_n_per_m: Option<f64>,
 }
 
 /// Default contact of the project: soft enough for explicit substeps of 1/1920 s on points of
 /// ~0.07 g (a penalty spring of 1e4 N/m would need ~0.1 ms steps), damped, with cotton-on-skin
 /// friction and a 5 mm cloth-thickness margin (cloth-core's `pau_tube` scene uses the same).
+/// The default integrator, XPBD, treats contact as a hard constraint and uses only the margin
+/// and friction; the penalty constants matter when the project is switched to a force-based
+/// integrator.
 pub const DEFAULT_CONTACT: cloth_core::ContactSettings =
     cloth_core::ContactSettings { stiffness: 200.0, damping: 0.05, friction: 0.3, margin: 0.005 };
 
 /// Default stiffness cap, N/m (see [`Simulation::stiffness_cap_n_per_m`]).
 pub const DEFAULT_STIFFNESS_CAP_N_PER_M: f64 = 30.0;
 
+/// Default integrator of the project: XPBD, one solver step per 60 Hz frame split into
+/// [`DEFAULT_XPBD_SUBSTEP_S`] substeps with one iteration each. It is stable at any stiffness
+/// (so the real fabric is simulated), contact is a hard constraint (no point ends a substep
+/// inside a capsule), and it was the fastest of the five on the default skirt.
+pub const DEFAULT_INTEGRATOR: cloth_core::Integrator = cloth_core::Integrator::Xpbd;
+
+/// Longest XPBD substep of the default project, s.
+pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 600.0;
+
 impl Default for Simulation {
     fn default() -> Self {
         Self {
             solver: SimSettings {
+                integrator: DEFAULT_INTEGRATOR,
+                dt: Self::recommended_dt(DEFAULT_INTEGRATOR),
                 contact: DEFAULT_CONTACT,
                 air_damping: 1e-5,
+                xpbd: cloth_core::XpbdSettings { iterations: 1, max_substep: DEFAULT_XPBD_SUBSTEP_S },
                 ..SimSettings::default()
             },
             frame_rate_hz: 60.0,
@@ -154,10 +171,18 @@ impl Simulation {
         self.solver.dt = Self::recommended_dt(integrator);
     }
 
-    /// The fabric as simulated: `fabric` with stretch and shear capped at
-    /// [`Simulation::stiffness_cap_n_per_m`].
+    /// Whether the project's integrator needs [`Simulation::stiffness_cap_n_per_m`]: only the
+    /// explicit ones (Euler, FB Euler, RK4), whose stable step shrinks with the stiffness.
+    pub fn caps_stiffness(&self) -> bool {
+        use cloth_core::Integrator::*;
+        matches!(self.solver.integrator, Euler | FbEuler | Rk4)
+    }
+
+    /// The fabric as simulated: for an explicit integrator `fabric` with stretch and shear
+    /// capped at [`Simulation::stiffness_cap_n_per_m`]; for XPBD and backward Euler the fabric
+    /// itself (see [`Simulation::caps_stiffness`]).
     pub fn simulated_fabric(&self, fabric: &pattern::Fabric) -> pattern::Fabric {
-        match self.stiffness_cap_n_per_m {
+        match self.stiffness_cap_n_per_m.filter(|_| self.caps_stiffness()) {
             Some(cap) => {
                 let mut f = fabric.softened(cap);
                 f.shear_n_per_m = f.shear_n_per_m.min(cap);

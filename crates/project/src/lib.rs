@@ -22,4 +22,4 @@ pub mod scene;
 
 pub use document::{AvatarChoice, Costume, Motion, Project, Simulation};
 pub use file::{FORMAT_VERSION, ProjectError};
-pub use scene::{Applied, FrameMetrics, Scene, SceneBuilder, SceneError};
+pub use scene::{Applied, FrameMetrics, Scene, SceneBuilder, SceneError, body_measurements, waist_fit};

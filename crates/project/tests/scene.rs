@@ -6,10 +6,30 @@ use project::{Applied, AvatarChoice, Project, Scene, SceneError};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// Deepest penetration allowed for the default project (free points, bare capsules), m: the
+/// Deepest penetration allowed for FB Euler on the old default settings (free points, bare capsules), m: the
 /// contact margin is 5 mm and the soft penalty lets points sink a few mm more at the waist
 /// where the stitched rows hold the cloth against the body.
 const MAX_PENETRATION_M: f64 = 0.02;
+
+/// Largest median spring length ÷ rest length (springs between free points) allowed in the
+/// default project: the real fabric (~10⁴ N/m) under XPBD hangs nearly inextensible. (Springs
+/// next to the gathered waist are stretched more: the waist row is gathered by the elastic
+/// while the row below keeps the fabric's width.)
+const MAX_MEDIAN_STRETCH: f64 = 1.02;
+
+/// Median length ÷ rest length of the springs between two free points.
+fn median_free_stretch(c: &cloth_core::Cloth) -> f64 {
+    use cloth_core::PointState::Free;
+    let mut r: Vec<f64> = c
+        .springs
+        .iter()
+        .filter(|x| x.rest_length > 0.0 && c.state[x.a as usize] == Free && c.state[x.b as usize] == Free)
+        .map(|x| c.pos[x.a as usize].distance(c.pos[x.b as usize]) / x.rest_length)
+        .collect();
+    assert!(!r.is_empty() && r.iter().all(|v| v.is_finite()));
+    r.sort_by(f64::total_cmp);
+    r[r.len() / 2]
+}
 
 /// The default project on a coarser mesh, so that the tests stay quick.
 fn coarse() -> Project {
@@ -29,15 +49,22 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
     let mut s = Scene::build(&Project::default(), Path::new(".")).unwrap();
     assert!(s.cloth().len() > 2000, "default mesh has {} points", s.cloth().len());
     let hips = s.waist_fit().body.hips_origin + s.waist_fit().offset;
+    assert_eq!(s.project().simulation.solver.integrator, cloth_core::Integrator::Xpbd);
+    // the real fabric, not the explicit integrators' cap
+    let fabric_k = s.project().costume.pau.fabric.clone();
+    assert_eq!(s.project().simulation.simulated_fabric(&fabric_k), fabric_k);
     let mut deepest = 0.0f64;
     for _ in 0..60 {
         let m = s.step_frame();
         assert!(m.finite);
-        assert_eq!(m.substeps, 32);
+        assert_eq!(m.substeps, 1, "one XPBD step per 60 Hz frame (split into 10 substeps inside)");
         deepest = deepest.max(m.max_penetration_m);
     }
     assert!((s.time() - 1.0).abs() < 1e-9);
-    assert!(deepest < MAX_PENETRATION_M, "deepest penetration {deepest} m");
+    // XPBD's contact is a hard constraint: no free point ends a frame inside a capsule
+    assert!(deepest < 1e-6, "deepest penetration {deepest} m");
+    let stretch = median_free_stretch(s.cloth());
+    assert!(stretch < MAX_MEDIAN_STRETCH, "median spring stretch ratio {stretch}");
     // on the body: every point within 0.8 m of the hips axis, below the waist + 0.2 m, above
     // the floor
     for p in &s.cloth().pos {
@@ -177,4 +204,46 @@ fn a_glb_of_a_short_run_plays_for_its_duration() {
     let times: Vec<f32> = ch.reader(|b| Some(&buffers[b.index()])).read_inputs().unwrap().collect();
     assert!((times.last().unwrap() - 0.5).abs() < 0.02, "{:?}", times.last());
     assert_eq!(times.len(), 16);
+}
+
+
+#[test]
+fn a_version_2_fb_euler_file_keeps_its_integrator_and_the_stiffness_cap() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/v2-fb-euler.ron");
+    let mut p = Project::load(&path).unwrap();
+    assert_eq!(p.simulation.solver.integrator, cloth_core::Integrator::FbEuler);
+    assert_eq!(p.simulation.substeps_per_frame(), 32);
+    let cap = p.simulation.stiffness_cap_n_per_m.expect("the file has a cap");
+    let simulated = p.simulation.simulated_fabric(&p.costume.pau.fabric);
+    assert!(simulated.stretch_n_per_m <= cap && simulated.shear_n_per_m <= cap);
+    assert!(p.costume.pau.fabric.stretch_n_per_m > cap, "the design keeps the real fabric");
+    p.simulation.mesh.spacing_m = 0.05;
+    p.simulation.mesh.render_subdivisions = 1;
+    let mut s = Scene::build(&p, Path::new(".")).unwrap();
+    let k_sum = |s: &Scene| s.cloth().springs.iter().map(|x| x.stiffness).sum::<f64>();
+    let mut real = p.clone();
+    real.simulation.use_integrator(cloth_core::Integrator::Xpbd);
+    let uncapped = Scene::build(&real, Path::new(".")).unwrap();
+    assert!(k_sum(&s) * 10.0 < k_sum(&uncapped), "FB Euler simulates the capped fabric, XPBD the real one");
+    let mut deepest = 0.0f64;
+    for _ in 0..30 {
+        let m = s.step_frame();
+        assert!(m.finite);
+        assert_eq!(m.substeps, 32);
+        deepest = deepest.max(m.max_penetration_m);
+    }
+    assert!(deepest < MAX_PENETRATION_M, "deepest penetration {deepest} m");
+}
+
+#[test]
+fn body_measurements_match_the_scene_without_building_it() {
+    let s = coarse_scene();
+    let m = project::body_measurements(&coarse(), Path::new(".")).unwrap();
+    assert_eq!(m, s.waist_fit().body.measurements);
+    let AvatarChoice::Parametric { measurements, .. } = &coarse().avatar else { unreachable!() };
+    assert_eq!(m.waist_circumference_m, measurements.waist);
+    assert!(m.waist_height_m > m.hip_height_m && m.hip_height_m > m.knee_height_m);
+    assert!(m.knee_height_m > m.ankle_height_m && m.ankle_height_m > 0.0);
+    let missing = Project { avatar: AvatarChoice::Gltf { path: "no-such-avatar.glb".into() }, ..coarse() };
+    assert!(project::body_measurements(&missing, Path::new(".")).is_err());
 }

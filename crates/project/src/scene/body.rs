@@ -100,7 +100,15 @@ impl Dancer {
     /// (convex hull of a thin slice: what a tape measure follows). `girths` (waist, hip; m)
     /// replace the measured girths when the avatar was built from measurements.
     pub fn waist_fit(&self, girths: Option<(f64, f64)>) -> Result<WaistFit, SceneError> {
-        let a = &self.avatar;
+        fit_waist(&self.avatar, girths)
+    }
+}
+
+/// [`Dancer::waist_fit`] on a bare avatar (no capsules, no dance): the waist and hip girths and
+/// heights measured on the avatar's rest mesh; `girths` (waist, hip circumference, m), when
+/// given, replace the measured girths (a parametric avatar's own measurements).
+pub fn fit_waist(a: &Avatar, girths: Option<(f64, f64)>) -> Result<WaistFit, SceneError> {
+    {
         let sk = &a.skeleton;
         let roles = &a.roles;
         let rest = PoseMotion::rest(sk);

@@ -25,7 +25,7 @@
 mod body;
 mod builder;
 
-pub use body::{Dancer, WaistFit, hull_girth};
+pub use body::{Dancer, WaistFit, fit_waist, hull_girth};
 pub use builder::{BuildProgress, BuildStage, SceneBuilder};
 
 use crate::document::{AvatarChoice, Project};
@@ -33,7 +33,7 @@ use crate::paths;
 use body_capsules::{Avatar, AvatarError, SkinnedPose};
 use cloth_core::{Capsule, Cloth, PointState, Solver, diagnostics};
 use glam::{DMat4, DVec3};
-use pattern::{PrintTexture, SkirtMesh};
+use pattern::{BodyMeasurements, PrintTexture, SkirtMesh};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -160,6 +160,29 @@ pub fn make_avatar(p: &Project, base_dir: &Path) -> Result<Avatar, SceneError> {
     })
 }
 
+/// The girths a project states for its avatar (waist, hip circumference, m): a parametric
+/// avatar's measurements; `None` for a glTF avatar, whose girths are measured on its mesh.
+fn avatar_girths(p: &Project) -> Option<(f64, f64)> {
+    match &p.avatar {
+        AvatarChoice::Parametric { measurements, .. } => Some((measurements.waist, measurements.hip)),
+        AvatarChoice::Gltf { .. } => None,
+    }
+}
+
+/// Where a project's skirt sits on its avatar ([`Dancer::waist_fit`]) without building the scene:
+/// the avatar is made (a glTF one loaded from `base_dir`) and measured, but no capsules are
+/// fitted, no cloth is built and nothing is simulated.
+pub fn waist_fit(p: &Project, base_dir: &Path) -> Result<WaistFit, SceneError> {
+    let avatar = make_avatar(p, base_dir)?;
+    body::fit_waist(&avatar, avatar_girths(p))
+}
+
+/// The body measurements the pattern crate needs for a project's avatar (girths and heights
+/// measured on the avatar exactly as the scene does; see [`waist_fit`]).
+pub fn body_measurements(p: &Project, base_dir: &Path) -> Result<BodyMeasurements, SceneError> {
+    Ok(waist_fit(p, base_dir)?.body.measurements)
+}
+
 impl Scene {
     /// Builds the scene of `project`; relative paths in it resolve against `base_dir` (the
     /// project file's folder).
@@ -185,11 +208,7 @@ impl Scene {
         let mut dancer = Dancer::new(avatar, player)?;
         check_cancel()?;
         progress(BuildStage::Skirt, 0.35);
-        let girths = match &project.avatar {
-            AvatarChoice::Parametric { measurements, .. } => Some((measurements.waist, measurements.hip)),
-            AvatarChoice::Gltf { .. } => None,
-        };
-        let fit = dancer.waist_fit(girths)?;
+        let fit = dancer.waist_fit(avatar_girths(project))?;
         let mut skirt = build_skirt(project, &fit)?;
         let print = pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
         check_cancel()?;
@@ -485,7 +504,8 @@ impl Scene {
             let mut a = project.costume.pau.clone();
             a.print = old.costume.pau.print.clone();
             a != old.costume.pau
-                || project.simulation.stiffness_cap_n_per_m != old.simulation.stiffness_cap_n_per_m
+                || project.simulation.simulated_fabric(&project.costume.pau.fabric)
+                    != old.simulation.simulated_fabric(&old.costume.pau.fabric)
         };
         if sim_only_fabric {
             let s = build_skirt(project, &self.fit)?;
