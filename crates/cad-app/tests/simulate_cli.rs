@@ -43,7 +43,7 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
 
     let r: serde_json::Value = serde_json::from_str(&fs::read_to_string(dir.join("r.json")).unwrap()).unwrap();
     assert_eq!(r["scene"], "skirt-dance");
-    assert_eq!(r["integrator"], "fb-euler");
+    assert_eq!(r["integrator"], "xpbd", "the default integrator");
     assert_eq!(r["frames"], 30);
     for f in [
         "real_time_factor",

@@ -15,7 +15,9 @@ file could not be written; 2 bad arguments or an unusable project.")]
 pub struct SimulateArgs {
     /// Project file (.ron); the built-in default project when omitted.
     pub project: Option<PathBuf>,
-    /// Seconds of dance to simulate (after the drape).
+    /// Seconds of dance to simulate (after the drape). The project's `motion.speed` is the
+    /// window's playback rate (wall clock → dance clock, the cloth slowed with the dance) and
+    /// so does not change what is simulated here.
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
     /// Integrator: euler, fb-euler, rk4, implicit-euler or xpbd (with its recommended substep
