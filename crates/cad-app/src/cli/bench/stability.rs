@@ -6,12 +6,14 @@
 //! than 10 % of the sheet's energy scale `m g L` above its start, and over the last second not
 //! above its value at 5 s by more than 1 % of that scale (the criterion of the cloth-core test
 //! `stable_integrators`). The search is a bisection in log Δt on [1e-5 s, 0.1 s]: 0.1 s when
-//! stable there (reported as the cap), `null` when unstable even at 1e-5 s.
+//! stable there (reported as the cap), `null` when unstable even at 1e-5 s (tried only when
+//! every bisection trial failed). A run filtered by `--integrator` keeps the other
+//! integrators' rows of an existing `stability.json` and plots them all.
 
 use super::plot::{self, Axes, Line};
 use super::{CliError, CliResult};
 use cloth_core::{Cloth, Integrator, SimSettings, Solver, all_finite, energy, max_stretch_ratio, scenes};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Stiffness multipliers of the fabric.
@@ -25,7 +27,7 @@ pub const DT_MAX: f64 = 0.1;
 pub const BISECTIONS: usize = 8;
 
 /// One row of `stability.json` (field names are the command's contract).
-#[derive(Serialize, Debug, Clone)]
+#[derive(Serialize, Deserialize, Debug, Clone)]
 pub struct StabilityRow {
     pub integrator: String,
     pub stiffness_scale: f64,
@@ -84,26 +86,40 @@ pub fn max_stable_dt(integrator: Integrator, scale: f64) -> Option<f64> {
     if is_stable(integrator, scale, DT_MAX) {
         return Some(DT_MAX);
     }
-    if !is_stable(integrator, scale, DT_MIN) {
-        return None;
-    }
+    // The 10 s trial at DT_MIN is by far the costliest (1e6 steps), so it is run only when
+    // every bisection trial failed: when one above DT_MIN is stable, DT_MIN is assumed stable
+    // too (the bisection assumes stability monotone in Δt anyway).
     let (mut lo, mut hi) = (DT_MIN.ln(), DT_MAX.ln());
+    let mut found = false;
     for _ in 0..BISECTIONS {
         let mid = 0.5 * (lo + hi);
         if is_stable(integrator, scale, mid.exp()) {
             lo = mid;
+            found = true;
         } else {
             hi = mid;
         }
     }
+    if !found && !is_stable(integrator, scale, DT_MIN) {
+        return None;
+    }
     Some(lo.exp())
+}
+
+/// Rows of an earlier `stability.json` in `path` for integrators not in `integrators`, so
+/// that runs filtered by `--integrator` add up to one file and one plot (none when the file
+/// is absent or unreadable).
+fn earlier_rows(path: &Path, integrators: &[Integrator]) -> Vec<StabilityRow> {
+    let Ok(text) = std::fs::read_to_string(path) else { return Vec::new() };
+    let Ok(rows) = serde_json::from_str::<Vec<StabilityRow>>(&text) else { return Vec::new() };
+    rows.into_iter().filter(|r| integrators.iter().all(|i| i.name() != r.integrator)).collect()
 }
 
 /// Runs `hula-cad bench stability`.
 pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
     std::fs::create_dir_all(out)
         .map_err(|e| CliError::failure(format!("cannot create {}: {e}", out.display())))?;
-    let mut rows = Vec::new();
+    let mut fresh = Vec::new();
     println!("{:<15} {:>10} {:>18}", "integrator", "stiffness", "max stable dt (s)");
     for &integrator in integrators {
         for scale in SCALES {
@@ -114,20 +130,34 @@ pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
                 None => format!("< {DT_MIN:e}"),
             };
             println!("{:<15} {:>9}x {:>18}", integrator.name(), scale, shown);
-            rows.push(StabilityRow { integrator: integrator.name().to_string(), stiffness_scale: scale, max_stable_dt: dt });
+            fresh.push(StabilityRow { integrator: integrator.name().to_string(), stiffness_scale: scale, max_stable_dt: dt });
         }
     }
-    let json = serde_json::to_string_pretty(&rows).map_err(|e| CliError::failure(e.to_string()))?;
+    // Read at write time, so that filtered runs in parallel each keep the rows the others wrote.
     let json_path = out.join("stability.json");
+    let mut rows = earlier_rows(&json_path, integrators);
+    rows.extend(fresh);
+    // Table order: integrators as in `Integrator::ALL`, then stiffness.
+    let rank = |name: &str| Integrator::ALL.iter().position(|i| i.name() == name).unwrap_or(usize::MAX);
+    rows.sort_by(|a, b| {
+        rank(&a.integrator).cmp(&rank(&b.integrator)).then(a.stiffness_scale.total_cmp(&b.stiffness_scale))
+    });
+    let json = serde_json::to_string_pretty(&rows).map_err(|e| CliError::failure(e.to_string()))?;
     std::fs::write(&json_path, json)
         .map_err(|e| CliError::failure(format!("cannot write {}: {e}", json_path.display())))?;
-    let lines: Vec<Line> = integrators
+    let mut shown: Vec<&str> = Vec::new();
+    for r in &rows {
+        if !shown.contains(&r.integrator.as_str()) {
+            shown.push(&r.integrator);
+        }
+    }
+    let lines: Vec<Line> = shown
         .iter()
-        .map(|i| Line {
-            label: i.name().to_string(),
+        .map(|&i| Line {
+            label: i.to_string(),
             points: rows
                 .iter()
-                .filter(|r| r.integrator == i.name())
+                .filter(|r| r.integrator == i)
                 .filter_map(|r| r.max_stable_dt.map(|d| (r.stiffness_scale, d)))
                 .collect(),
         })
@@ -144,4 +174,26 @@ pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
     )?;
     println!("wrote {} and {}", json_path.display(), svg_path.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_filtered_run_keeps_the_other_integrators_rows() {
+        let dir = std::env::temp_dir().join(format!("hula-stability-merge-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("stability.json");
+        let old = [("rk4", Some(4e-3)), ("xpbd", Some(0.1)), ("euler", None)]
+            .map(|(i, d)| StabilityRow { integrator: i.to_string(), stiffness_scale: 1.0, max_stable_dt: d });
+        std::fs::write(&path, serde_json::to_string(&old).unwrap()).unwrap();
+        let kept = earlier_rows(&path, &[Integrator::Xpbd]);
+        let names: Vec<&str> = kept.iter().map(|r| r.integrator.as_str()).collect();
+        assert_eq!(names, ["rk4", "euler"]);
+        assert_eq!(kept[0].max_stable_dt, Some(4e-3));
+        assert_eq!(kept[1].max_stable_dt, None);
+        assert!(earlier_rows(&dir.join("absent.json"), &[Integrator::Xpbd]).is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
