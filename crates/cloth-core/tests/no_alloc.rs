@@ -1,6 +1,7 @@
 //! No heap allocation inside a step: a counting global allocator watches `Solver::step` and
 //! `Solver::advance` with every force term on (capsules, moving capsules, wind, air damping,
-//! spring dashpots, friction, an attached point).
+//! spring dashpots, friction, an attached point), for the explicit integrators and for the
+//! stable ones (backward Euler, XPBD with one and with several iterations).
 
 use cloth_core::{Integrator, SimSettings, Solver, scenes};
 use glam::DVec3;
@@ -92,5 +93,50 @@ fn stepping_does_not_allocate() {
         assert_eq!(n, 0, "{integrator}: {n} allocations while stepping");
         assert!(touched > 0.0, "{integrator}: the cloth never touched a capsule");
         assert!(cloth_core::all_finite(&c));
+    }
+}
+
+#[test]
+fn stable_integrators_do_not_allocate_in_a_step() {
+    let (mut cloth, mut settings, mut capsules) = scenes::drape_capsules(24, 10);
+    settings.wind.amplitude = 0.3;
+    settings.air_damping = 0.02;
+    settings.contact.friction = 0.5;
+    settings.contact.margin = 0.005;
+    for c in &mut capsules {
+        c.vel_a = DVec3::new(0.1, 0.05, 0.0);
+        c.vel_b = DVec3::new(0.1, -0.05, 0.0);
+    }
+    cloth.attach(3);
+    cloth.set_target(3, cloth.pos[3], DVec3::new(0.0, 0.2, 0.0));
+    for (integrator, iterations) in
+        [(Integrator::ImplicitEuler, 1), (Integrator::Xpbd, 1), (Integrator::Xpbd, 3)]
+    {
+        let mut s = settings;
+        s.integrator = integrator;
+        s.dt = 1.0 / 240.0;
+        s.xpbd.iterations = iterations;
+        let mut c = cloth.clone();
+        let mut solver = Solver::new(s, &c);
+        // warm up until the cloth lies on the capsules (contacts present)
+        for _ in 0..240 {
+            solver.step(&mut c, &capsules);
+        }
+        let touching = c.pos.iter().any(|x| {
+            capsules.iter().any(|cap| {
+                let mut m = cap.advanced(solver.time());
+                m.radius += s.contact.margin + 1e-3;
+                m.contact(*x).is_some()
+            })
+        });
+        assert!(touching, "{integrator}: no point in contact after the warm-up");
+        let n = count(|| {
+            for _ in 0..20 {
+                solver.step(&mut c, &capsules);
+            }
+            let r = solver.advance(&mut c, &capsules, 1.0 / 60.0);
+            std::hint::black_box(r);
+        });
+        assert_eq!(n, 0, "{integrator} ({iterations} iterations) allocated {n} times");
     }
 }
