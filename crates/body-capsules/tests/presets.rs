@@ -1,6 +1,7 @@
 //! The default avatar at every preset: looks up to the measurements, the committed files match
 //! the generator, and the 13 capsules fit the lower body within the bounds.
 
+use body_capsules::measurements::hull_perimeter;
 use body_capsules::parametric::generate;
 use body_capsules::{Avatar, CapsuleSet, FitParams, Measurements, Preset, fit_quality};
 use glam::Vec3;
@@ -64,31 +65,6 @@ fn wider_hips_grow_the_hip_capsules() {
     // The calves did not change much (only the hip was changed).
     let (ca, cb) = (a.get("left_calf").unwrap().radius, b.get("left_calf").unwrap().radius);
     assert!((ca - cb).abs() < 0.004, "calf {ca} vs {cb}");
-}
-
-/// Perimeter (m) of the convex hull of 2D points.
-fn hull_perimeter(mut pts: Vec<(f64, f64)>) -> f64 {
-    pts.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
-    let mut hull: Vec<(f64, f64)> = Vec::new();
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &(f64, f64)>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    (0..hull.len())
-        .map(|i| {
-            let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
-            ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt()
-        })
-        .sum()
 }
 
 /// Girth (m) of the mesh at height y: hull perimeter of the slice, torso only (|x| < x_max).

@@ -191,37 +191,9 @@ fn scan(lo: f64, hi: f64, n: usize, f: &dyn Fn(f64) -> f64, better: impl Fn(f64,
 /// Perimeter of the convex hull (in x-z) of the points within `half` of height `y`, m; 0 when
 /// fewer than three points.
 pub fn hull_girth(points: &[[f64; 3]], y: f64, half: f64) -> f64 {
-    let mut pts: Vec<(f64, f64)> =
+    let pts: Vec<(f64, f64)> =
         points.iter().filter(|p| (p[1] - y).abs() <= half).map(|p| (p[0], p[2])).collect();
-    if pts.len() < 3 {
-        return 0.0;
-    }
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    pts.dedup();
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
-    // Andrew's monotone chain.
-    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &(f64, f64)>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    if hull.len() < 3 {
-        return 0.0;
-    }
-    let mut per = 0.0;
-    for i in 0..hull.len() {
-        let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
-        per += ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
-    }
-    per
+    body_capsules::measurements::hull_perimeter(pts)
 }
 
 #[cfg(test)]
