@@ -27,7 +27,12 @@ fn saved_default_project_dances_a_second_with_the_skirt_on_the_hips() {
     let mut scene = Scene::build(&p, &project::paths::base_dir_of(&path)).unwrap();
 
     let top_row = scene.skirt().rows[0].clone();
-    let hips_joint = scene.dancer().avatar.roles.get(anim::HumanoidRole::Hips).unwrap();
+    let hips_joint = scene
+        .dancer()
+        .avatar
+        .roles
+        .get(anim::HumanoidRole::Hips)
+        .unwrap();
     let mut deepest = 0.0f64;
     let mut inside = 0usize;
     for frame in 0..60 {
@@ -37,19 +42,37 @@ fn saved_default_project_dances_a_second_with_the_skirt_on_the_hips() {
         inside += m.points_inside;
         // the waistband follows the dancing hips: the top row's centre stays within 5 cm
         // (horizontally) of the hips joint
-        let hips = scene.dancer().motion.world[hips_joint].w_axis.truncate().as_dvec3();
-        let c = top_row.points.iter().map(|&i| scene.cloth().pos[i as usize]).sum::<glam::DVec3>()
+        let hips = scene.dancer().motion.world[hips_joint]
+            .w_axis
+            .truncate()
+            .as_dvec3();
+        let c = top_row
+            .points
+            .iter()
+            .map(|&i| scene.cloth().pos[i as usize])
+            .sum::<glam::DVec3>()
             / top_row.points.len() as f64;
         let dx = ((c.x - hips.x).powi(2) + (c.z - hips.z).powi(2)).sqrt();
         assert!(dx < 0.05, "frame {frame}: waistband {dx} m off the hips");
     }
     assert!(deepest < 0.02, "deepest penetration {deepest} m");
     let share = inside as f64 / (60.0 * scene.cloth().len() as f64);
-    assert!(share < 0.01, "share of point-frames inside a capsule {share}");
+    assert!(
+        share < 0.01,
+        "share of point-frames inside a capsule {share}"
+    );
     // the skirt hangs: the hem is below the knees, nothing below the floor
     let knee = scene.waist_fit().body.measurements.knee_height_m + scene.waist_fit().offset.y;
-    let lowest = scene.cloth().pos.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
-    assert!(lowest < knee && lowest > 0.0, "lowest point {lowest} m, knee {knee} m");
+    let lowest = scene
+        .cloth()
+        .pos
+        .iter()
+        .map(|p| p.y)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        lowest < knee && lowest > 0.0,
+        "lowest point {lowest} m, knee {knee} m"
+    );
     // energy stays bounded (no blow-up): kinetic energy of a 0.4 kg skirt below 5 J
     assert!(scene.metrics().kinetic_j < 5.0, "{:?}", scene.metrics());
 }
@@ -64,7 +87,9 @@ fn a_version_1_file_drives_the_whole_pipeline() {
         assert!(s.step_frame().finite);
     }
     // the migrated 165/74/98 cm body is what the skirt was built around
-    let AvatarChoice::Parametric { measurements, .. } = &p.avatar else { panic!("parametric") };
+    let AvatarChoice::Parametric { measurements, .. } = &p.avatar else {
+        panic!("parametric")
+    };
     assert!((measurements.waist - 0.74).abs() < 1e-12);
     assert!((s.waist_fit().body.measurements.waist_circumference_m - 0.74).abs() < 1e-12);
 }
@@ -82,7 +107,9 @@ fn a_missing_imported_print_is_named() {
 
 #[test]
 fn a_gltf_avatar_from_the_samples_wears_the_skirt() {
-    let Some(shared) = hula_cad_e2e::shared_dir() else { return };
+    let Some(shared) = hula_cad_e2e::shared_dir() else {
+        return;
+    };
     let glb = shared.join("gltf-samples/CesiumMan/CesiumMan.glb");
     if !glb.is_file() {
         eprintln!("skipping: {} is absent", glb.display());
@@ -100,5 +127,8 @@ fn a_gltf_avatar_from_the_samples_wears_the_skirt() {
         assert!(s.step_frame().finite);
     }
     let b = s.waist_fit().body.measurements;
-    assert!(b.waist_height_m > b.hip_height_m && b.hip_height_m > b.knee_height_m, "{b:?}");
+    assert!(
+        b.waist_height_m > b.hip_height_m && b.hip_height_m > b.knee_height_m,
+        "{b:?}"
+    );
 }

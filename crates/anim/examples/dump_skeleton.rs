@@ -16,12 +16,22 @@ fn main() {
         let w = s.skeleton.rest_world();
         for (j, joint) in s.skeleton.joints.iter().enumerate() {
             let p = w[j].w_axis.truncate();
-            println!("  {j:3} {:24} parent {:?} pos ({:.3}, {:.3}, {:.3})", s.skeleton.label(j), joint.parent, p.x, p.y, p.z);
+            println!(
+                "  {j:3} {:24} parent {:?} pos ({:.3}, {:.3}, {:.3})",
+                s.skeleton.label(j),
+                joint.parent,
+                p.x,
+                p.y,
+                p.z
+            );
         }
         let m = anim::RoleMap::detect(&s.skeleton);
         for (r, j) in m.found() {
             println!("  {} = {}", r.as_str(), s.skeleton.label(j));
         }
-        println!("  check: {:?}", m.check_humanoid(&s.skeleton).err().map(|e| e.to_string()));
+        println!(
+            "  check: {:?}",
+            m.check_humanoid(&s.skeleton).err().map(|e| e.to_string())
+        );
     }
 }

@@ -70,7 +70,11 @@ fn locate(times: &[f32], t: f32) -> (usize, f32, f32) {
     if t == times[n - 1] {
         // Exactly on the last key: end of the last interval, so rates are its left limit.
         let dt = times[n - 1] - times[n - 2];
-        return if dt > 0.0 { (n - 2, 1.0, dt) } else { (n - 1, 0.0, 0.0) };
+        return if dt > 0.0 {
+            (n - 2, 1.0, dt)
+        } else {
+            (n - 1, 0.0, 0.0)
+        };
     }
     // partition_point: first index with times[i] > t.
     let k = times.partition_point(|&x| x <= t);
@@ -85,8 +89,18 @@ fn hermite(u: f32) -> ([f32; 4], [f32; 4]) {
     let u2 = u * u;
     let u3 = u2 * u;
     (
-        [2.0 * u3 - 3.0 * u2 + 1.0, u3 - 2.0 * u2 + u, -2.0 * u3 + 3.0 * u2, u3 - u2],
-        [6.0 * u2 - 6.0 * u, 3.0 * u2 - 4.0 * u + 1.0, -6.0 * u2 + 6.0 * u, 3.0 * u2 - 2.0 * u],
+        [
+            2.0 * u3 - 3.0 * u2 + 1.0,
+            u3 - 2.0 * u2 + u,
+            -2.0 * u3 + 3.0 * u2,
+            u3 - u2,
+        ],
+        [
+            6.0 * u2 - 6.0 * u,
+            3.0 * u2 - 4.0 * u + 1.0,
+            -6.0 * u2 + 6.0 * u,
+            3.0 * u2 - 2.0 * u,
+        ],
     )
 }
 
@@ -124,7 +138,10 @@ fn sample_quat(interp: Interpolation, times: &[f32], v: &[Quat], t: f32) -> (Qua
     let n = times.len();
     let (i, u, dt) = locate(times, t);
     match interp {
-        Interpolation::Step => ((if u >= 1.0 { v[i + 1] } else { v[i] }).normalize(), Vec3::ZERO),
+        Interpolation::Step => (
+            (if u >= 1.0 { v[i + 1] } else { v[i] }).normalize(),
+            Vec3::ZERO,
+        ),
         Interpolation::Linear => {
             let a = v[i].normalize();
             if dt == 0.0 {
@@ -138,7 +155,11 @@ fn sample_quat(interp: Interpolation, times: &[f32], v: &[Quat], t: f32) -> (Qua
             // slerp has constant angular velocity: the relative rotation's axis * angle / dt.
             let rel = (b * a.conjugate()).normalize();
             let (axis, angle) = rel.to_axis_angle();
-            let w = if angle.is_finite() && angle.abs() > 1e-9 { axis * (angle / dt) } else { Vec3::ZERO };
+            let w = if angle.is_finite() && angle.abs() > 1e-9 {
+                axis * (angle / dt)
+            } else {
+                Vec3::ZERO
+            };
             (q, w)
         }
         Interpolation::CubicSpline => {
@@ -173,7 +194,11 @@ impl Channel {
     /// The keyed value of key `k` (the middle value for CUBICSPLINE), as a partial transform
     /// written into `t`.
     pub fn key_value_into(&self, k: usize, t: &mut Transform) {
-        let idx = if self.interpolation == Interpolation::CubicSpline { 3 * k + 1 } else { k };
+        let idx = if self.interpolation == Interpolation::CubicSpline {
+            3 * k + 1
+        } else {
+            k
+        };
         match &self.values {
             ChannelValues::Translation(v) => t.translation = v[idx],
             ChannelValues::Rotation(v) => t.rotation = v[idx].normalize(),
@@ -220,7 +245,11 @@ impl Channel {
         if self.times.iter().any(|t| !t.is_finite()) || self.times.windows(2).any(|w| w[1] < w[0]) {
             return Err("key times are not finite and non-decreasing".into());
         }
-        let per = if self.interpolation == Interpolation::CubicSpline { 3 } else { 1 };
+        let per = if self.interpolation == Interpolation::CubicSpline {
+            3
+        } else {
+            1
+        };
         let m = match &self.values {
             ChannelValues::Translation(v) | ChannelValues::Scale(v) => {
                 if v.iter().any(|x| !x.is_finite()) {
@@ -257,7 +286,12 @@ impl Clip {
             start = 0.0;
             end = 0.0;
         }
-        Clip { name, channels, start_s: start, end_s: end }
+        Clip {
+            name,
+            channels,
+            start_s: start,
+            end_s: end,
+        }
     }
 
     /// `end_s - start_s` (s).
@@ -299,7 +333,12 @@ mod tests {
     use super::*;
 
     fn chan(interp: Interpolation, times: Vec<f32>, values: ChannelValues) -> Channel {
-        let c = Channel { target: 0, interpolation: interp, times, values };
+        let c = Channel {
+            target: 0,
+            interpolation: interp,
+            times,
+            values,
+        };
         c.validate().unwrap();
         c
     }
@@ -317,7 +356,10 @@ mod tests {
             let mut l = Transform::IDENTITY;
             c.sample_into(t, &mut l, Some(&mut r));
             let u = (t - 1.0) / 2.0;
-            assert!(l.translation.abs_diff_eq(Vec3::new(2.0, -4.0, 1.0) * u, 1e-6));
+            assert!(
+                l.translation
+                    .abs_diff_eq(Vec3::new(2.0, -4.0, 1.0) * u, 1e-6)
+            );
             if k < 10 {
                 assert!(r.translation.abs_diff_eq(Vec3::new(1.0, -2.0, 0.5), 1e-6));
             }
@@ -334,14 +376,22 @@ mod tests {
     fn linear_rotation_is_shortest_path_slerp() {
         let a = Quat::from_rotation_z(0.2);
         let b = -Quat::from_rotation_z(1.0); // same rotation, opposite hemisphere
-        let c = chan(Interpolation::Linear, vec![0.0, 2.0], ChannelValues::Rotation(vec![a, b]));
+        let c = chan(
+            Interpolation::Linear,
+            vec![0.0, 2.0],
+            ChannelValues::Rotation(vec![a, b]),
+        );
         let mut l = Transform::IDENTITY;
         let mut r = TransformRate::ZERO;
         c.sample_into(1.0, &mut l, Some(&mut r));
         let want = Quat::from_rotation_z(0.6);
         assert!(l.rotation.dot(want).abs() > 1.0 - 1e-6, "{:?}", l.rotation);
         assert!((l.rotation.length() - 1.0).abs() < 1e-6);
-        assert!(r.angular.abs_diff_eq(Vec3::new(0.0, 0.0, 0.4), 1e-5), "{:?}", r.angular);
+        assert!(
+            r.angular.abs_diff_eq(Vec3::new(0.0, 0.0, 0.4), 1e-5),
+            "{:?}",
+            r.angular
+        );
     }
 
     #[test]
@@ -352,7 +402,15 @@ mod tests {
             ChannelValues::Scale(vec![Vec3::splat(1.0), Vec3::splat(2.0), Vec3::splat(3.0)]),
         );
         let mut l = Transform::IDENTITY;
-        for (t, want) in [(0.0, 1.0), (0.5, 1.0), (0.999, 1.0), (1.0, 2.0), (1.7, 2.0), (2.0, 3.0), (5.0, 3.0)] {
+        for (t, want) in [
+            (0.0, 1.0),
+            (0.5, 1.0),
+            (0.999, 1.0),
+            (1.0, 2.0),
+            (1.7, 2.0),
+            (2.0, 3.0),
+            (5.0, 3.0),
+        ] {
             c.sample_into(t, &mut l, None);
             assert_eq!(l.scale, Vec3::splat(want), "t = {t}");
         }
@@ -362,14 +420,30 @@ mod tests {
     fn cubic_spline_matches_gltf_hermite_at_midpoints() {
         // glTF spec: p(t) = (2t³-3t²+1) v_k + td (t³-2t²+t) b_k + (-2t³+3t²) v_k+1 + td (t³-t²) a_k+1
         let times = vec![0.0, 0.5, 2.0];
-        let v = [Vec3::new(0.0, 1.0, 2.0), Vec3::new(1.0, -1.0, 0.5), Vec3::new(3.0, 0.0, -1.0)];
-        let a = [Vec3::new(0.3, 0.0, 1.0), Vec3::new(-2.0, 1.0, 0.0), Vec3::new(1.0, 1.0, 1.0)];
-        let b = [Vec3::new(1.0, 2.0, -1.0), Vec3::new(0.5, -0.5, 4.0), Vec3::new(0.0, 0.0, 0.0)];
+        let v = [
+            Vec3::new(0.0, 1.0, 2.0),
+            Vec3::new(1.0, -1.0, 0.5),
+            Vec3::new(3.0, 0.0, -1.0),
+        ];
+        let a = [
+            Vec3::new(0.3, 0.0, 1.0),
+            Vec3::new(-2.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 1.0),
+        ];
+        let b = [
+            Vec3::new(1.0, 2.0, -1.0),
+            Vec3::new(0.5, -0.5, 4.0),
+            Vec3::new(0.0, 0.0, 0.0),
+        ];
         let mut vals = Vec::new();
         for k in 0..3 {
             vals.extend([a[k], v[k], b[k]]);
         }
-        let c = chan(Interpolation::CubicSpline, times.clone(), ChannelValues::Translation(vals));
+        let c = chan(
+            Interpolation::CubicSpline,
+            times.clone(),
+            ChannelValues::Translation(vals),
+        );
         for k in 0..2 {
             let td = times[k + 1] - times[k];
             let s = 0.5f32;
@@ -379,7 +453,11 @@ mod tests {
                 + a[k + 1] * td * (s.powi(3) - s * s);
             let mut l = Transform::IDENTITY;
             c.sample_into(times[k] + 0.5 * td, &mut l, None);
-            assert!(l.translation.abs_diff_eq(want, 1e-5), "{:?} vs {want:?}", l.translation);
+            assert!(
+                l.translation.abs_diff_eq(want, 1e-5),
+                "{:?} vs {want:?}",
+                l.translation
+            );
             // Keys are hit exactly.
             c.sample_into(times[k], &mut l, None);
             assert!(l.translation.abs_diff_eq(v[k], 1e-6));
@@ -392,7 +470,11 @@ mod tests {
         c.sample_into(1.1 + 1e-3, &mut lp, None);
         c.sample_into(1.1 - 1e-3, &mut lm, None);
         let fd = (lp.translation - lm.translation) / 2e-3;
-        assert!(fd.abs_diff_eq(r.translation, 2e-3), "{fd:?} vs {:?}", r.translation);
+        assert!(
+            fd.abs_diff_eq(r.translation, 2e-3),
+            "{fd:?} vs {:?}",
+            r.translation
+        );
     }
 
     #[test]
@@ -401,8 +483,19 @@ mod tests {
         let q1 = Quat::from_rotation_x(0.9);
         let tan0 = Quat::from_xyzw(0.2, 0.0, 0.0, -0.01);
         let tan1 = Quat::from_xyzw(0.1, 0.05, 0.0, 0.0);
-        let vals = vec![Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), q0, tan0, tan1, q1, Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)];
-        let c = chan(Interpolation::CubicSpline, vec![0.0, 1.5], ChannelValues::Rotation(vals));
+        let vals = vec![
+            Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
+            q0,
+            tan0,
+            tan1,
+            q1,
+            Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
+        ];
+        let c = chan(
+            Interpolation::CubicSpline,
+            vec![0.0, 1.5],
+            ChannelValues::Rotation(vals),
+        );
         let td = 1.5f32;
         let s = 0.5f32;
         let raw = q0 * (2.0 * s.powi(3) - 3.0 * s * s + 1.0)

@@ -80,15 +80,28 @@ impl GltfAnimAsset {
             .channels
             .iter()
             .filter_map(|c| {
-                s.joint_nodes.iter().position(|&n| n == c.target).map(|j| Channel { target: j, ..c.clone() })
+                s.joint_nodes
+                    .iter()
+                    .position(|&n| n == c.target)
+                    .map(|j| Channel {
+                        target: j,
+                        ..c.clone()
+                    })
             })
             .collect();
-        Some(Clip { name: a.name.clone(), channels, start_s: a.start_s, end_s: a.end_s })
+        Some(Clip {
+            name: a.name.clone(),
+            channels,
+            start_s: a.start_s,
+            end_s: a.end_s,
+        })
     }
 
     /// Index of the first animation with this name.
     pub fn animation_index(&self, name: &str) -> Option<usize> {
-        self.animations.iter().position(|a| a.name.as_deref() == Some(name))
+        self.animations
+            .iter()
+            .position(|a| a.name.as_deref() == Some(name))
     }
 
     /// Index of the skin with the most joints (the usual "main" skin; first on ties).
@@ -122,8 +135,10 @@ impl GltfAnimAsset {
 /// Loads a .gltf or .glb file (external buffers resolved next to it).
 pub fn load(path: impl AsRef<Path>) -> Result<GltfAnimAsset, AnimError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path)
-        .map_err(|e| AnimError::Io { path: path.display().to_string(), source: e })?;
+    let bytes = std::fs::read(path).map_err(|e| AnimError::Io {
+        path: path.display().to_string(),
+        source: e,
+    })?;
     load_slice(&bytes, path.parent())
 }
 
@@ -143,8 +158,8 @@ pub fn parse_document(
     base: Option<&Path>,
 ) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), AnimError> {
     let parsed = std::panic::catch_unwind(|| {
-        let gltf::Gltf { document, blob } =
-            gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| AnimError::Gltf(e.to_string()))?;
+        let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes)
+            .map_err(|e| AnimError::Gltf(e.to_string()))?;
         let root = document.into_json();
         let n_acc = root.accessors.len();
         for (mi, m) in root.meshes.iter().enumerate() {
@@ -159,7 +174,8 @@ pub fn parse_document(
                 }
             }
         }
-        let document = gltf::Document::from_json(root).map_err(|e| AnimError::Gltf(e.to_string()))?;
+        let document =
+            gltf::Document::from_json(root).map_err(|e| AnimError::Gltf(e.to_string()))?;
         Ok((document, blob))
     });
     let (document, blob) = match parsed {
@@ -181,11 +197,16 @@ pub fn from_document(
     // malformed file must never bring the program down.
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_document(doc, buffers))) {
         Ok(r) => r,
-        Err(_) => Err(AnimError::Invalid("the glTF data could not be decoded".into())),
+        Err(_) => Err(AnimError::Invalid(
+            "the glTF data could not be decoded".into(),
+        )),
     }
 }
 
-fn read_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<GltfAnimAsset, AnimError> {
+fn read_document(
+    doc: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+) -> Result<GltfAnimAsset, AnimError> {
     let nodes = read_nodes(doc)?;
     let mut skins = Vec::new();
     for skin in doc.skins() {
@@ -195,7 +216,11 @@ fn read_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result
     for anim in doc.animations() {
         animations.push(read_animation(&anim, buffers, nodes.len())?);
     }
-    Ok(GltfAnimAsset { nodes, skins, animations })
+    Ok(GltfAnimAsset {
+        nodes,
+        skins,
+        animations,
+    })
 }
 
 fn read_nodes(doc: &gltf::Document) -> Result<Vec<GltfNode>, AnimError> {
@@ -211,10 +236,15 @@ fn read_nodes(doc: &gltf::Document) -> Result<Vec<GltfNode>, AnimError> {
         for c in n.children() {
             let ci = c.index();
             if ci >= nodes.len() {
-                return Err(AnimError::Invalid(format!("node {} has child {ci} out of range", n.index())));
+                return Err(AnimError::Invalid(format!(
+                    "node {} has child {ci} out of range",
+                    n.index()
+                )));
             }
             if nodes[ci].parent.is_some() || ci == n.index() {
-                return Err(AnimError::Invalid(format!("node {ci} has more than one parent")));
+                return Err(AnimError::Invalid(format!(
+                    "node {ci} has more than one parent"
+                )));
             }
             nodes[ci].parent = Some(n.index());
         }
@@ -226,14 +256,18 @@ fn read_nodes(doc: &gltf::Document) -> Result<Vec<GltfNode>, AnimError> {
         while let Some(p) = k {
             steps += 1;
             if steps > nodes.len() {
-                return Err(AnimError::Invalid(format!("node hierarchy has a cycle through node {i}")));
+                return Err(AnimError::Invalid(format!(
+                    "node hierarchy has a cycle through node {i}"
+                )));
             }
             k = nodes[p].parent;
         }
     }
     for (i, n) in nodes.iter().enumerate() {
         if !n.local.is_finite() {
-            return Err(AnimError::Invalid(format!("node {i} has a non-finite transform")));
+            return Err(AnimError::Invalid(format!(
+                "node {i} has a non-finite transform"
+            )));
         }
     }
     Ok(nodes)
@@ -298,23 +332,41 @@ fn buffer_getter<'s>(
     move |b: gltf::Buffer<'_>| buffers.get(b.index()).map(|d| &d.0[..])
 }
 
-fn read_skin(skin: &gltf::Skin, nodes: &[GltfNode], buffers: &[gltf::buffer::Data]) -> Result<GltfSkin, AnimError> {
+fn read_skin(
+    skin: &gltf::Skin,
+    nodes: &[GltfNode],
+    buffers: &[gltf::buffer::Data],
+) -> Result<GltfSkin, AnimError> {
     let joint_nodes: Vec<usize> = skin.joints().map(|n| n.index()).collect();
     if joint_nodes.is_empty() {
-        return Err(AnimError::Invalid(format!("skin {} has no joints", skin.index())));
+        return Err(AnimError::Invalid(format!(
+            "skin {} has no joints",
+            skin.index()
+        )));
     }
     for (k, &n) in joint_nodes.iter().enumerate() {
         if n >= nodes.len() {
-            return Err(AnimError::Invalid(format!("skin {} joint {k} is not a node", skin.index())));
+            return Err(AnimError::Invalid(format!(
+                "skin {} joint {k} is not a node",
+                skin.index()
+            )));
         }
         if joint_nodes[..k].contains(&n) {
-            return Err(AnimError::Invalid(format!("skin {} lists node {n} twice", skin.index())));
+            return Err(AnimError::Invalid(format!(
+                "skin {} lists node {n} twice",
+                skin.index()
+            )));
         }
     }
     let ibm: Vec<Mat4> = match skin.inverse_bind_matrices() {
         Some(acc) => {
             check_accessor(&acc, buffers)?;
-            check_kind(&acc, gltf::accessor::Dimensions::Mat4, &[gltf::accessor::DataType::F32], "inverse bind matrices")?;
+            check_kind(
+                &acc,
+                gltf::accessor::Dimensions::Mat4,
+                &[gltf::accessor::DataType::F32],
+                "inverse bind matrices",
+            )?;
             let reader = skin.reader(buffer_getter(buffers));
             let v: Vec<Mat4> = reader
                 .read_inverse_bind_matrices()
@@ -357,11 +409,25 @@ fn read_skin(skin: &gltf::Skin, nodes: &[GltfNode], buffers: &[gltf::buffer::Dat
         pre.push(p);
     }
     let skeleton = Skeleton::with_pre_transforms(joints, pre)?;
-    Ok(GltfSkin { name: skin.name().map(str::to_owned), skeleton, joint_nodes })
+    Ok(GltfSkin {
+        name: skin.name().map(str::to_owned),
+        skeleton,
+        joint_nodes,
+    })
 }
 
-fn read_animation(anim: &gltf::Animation, buffers: &[gltf::buffer::Data], node_count: usize) -> Result<GltfAnimation, AnimError> {
-    let aname = || format!("animation {} ({})", anim.index(), anim.name().unwrap_or("unnamed"));
+fn read_animation(
+    anim: &gltf::Animation,
+    buffers: &[gltf::buffer::Data],
+    node_count: usize,
+) -> Result<GltfAnimation, AnimError> {
+    let aname = || {
+        format!(
+            "animation {} ({})",
+            anim.index(),
+            anim.name().unwrap_or("unnamed")
+        )
+    };
     let mut channels = Vec::new();
     let mut weight_channels = 0;
     let mut start = f32::INFINITY;
@@ -378,13 +444,26 @@ fn read_animation(anim: &gltf::Animation, buffers: &[gltf::buffer::Data], node_c
             check_kind(&input, D::Scalar, &[T::F32], "key times")?;
             match ch.target().property() {
                 P::Translation | P::Scale => check_kind(&output, D::Vec3, &[T::F32], "key values")?,
-                P::Rotation => check_kind(&output, D::Vec4, &[T::F32, T::I8, T::U8, T::I16, T::U16], "key values")?,
-                P::MorphTargetWeights => check_kind(&output, D::Scalar, &[T::F32, T::I8, T::U8, T::I16, T::U16], "key values")?,
+                P::Rotation => check_kind(
+                    &output,
+                    D::Vec4,
+                    &[T::F32, T::I8, T::U8, T::I16, T::U16],
+                    "key values",
+                )?,
+                P::MorphTargetWeights => check_kind(
+                    &output,
+                    D::Scalar,
+                    &[T::F32, T::I8, T::U8, T::I16, T::U16],
+                    "key values",
+                )?,
             }
         }
         let node = ch.target().node().index();
         if node >= node_count {
-            return Err(AnimError::Invalid(format!("{}: channel targets a missing node", aname())));
+            return Err(AnimError::Invalid(format!(
+                "{}: channel targets a missing node",
+                aname()
+            )));
         }
         let reader = ch.reader(buffer_getter(buffers));
         let times: Vec<f32> = reader
@@ -392,7 +471,10 @@ fn read_animation(anim: &gltf::Animation, buffers: &[gltf::buffer::Data], node_c
             .ok_or_else(|| AnimError::Invalid(format!("{}: key times unreadable", aname())))?
             .collect();
         if times.len() != input.count() {
-            return Err(AnimError::Invalid(format!("{}: key times truncated", aname())));
+            return Err(AnimError::Invalid(format!(
+                "{}: key times truncated",
+                aname()
+            )));
         }
         if let (Some(a), Some(b)) = (times.first(), times.last()) {
             start = start.min(*a);
@@ -407,7 +489,9 @@ fn read_animation(anim: &gltf::Animation, buffers: &[gltf::buffer::Data], node_c
             .read_outputs()
             .ok_or_else(|| AnimError::Invalid(format!("{}: key values unreadable", aname())))?;
         let values = match outputs {
-            ReadOutputs::Translations(it) => ChannelValues::Translation(it.map(Vec3::from).collect()),
+            ReadOutputs::Translations(it) => {
+                ChannelValues::Translation(it.map(Vec3::from).collect())
+            }
             ReadOutputs::Scales(it) => ChannelValues::Scale(it.map(Vec3::from).collect()),
             ReadOutputs::Rotations(r) => {
                 ChannelValues::Rotation(r.into_f32().map(Quat::from_array).collect())
@@ -417,8 +501,14 @@ fn read_animation(anim: &gltf::Animation, buffers: &[gltf::buffer::Data], node_c
                 continue;
             }
         };
-        let c = Channel { target: node, interpolation, times, values };
-        c.validate().map_err(|e| AnimError::Invalid(format!("{}: {e}", aname())))?;
+        let c = Channel {
+            target: node,
+            interpolation,
+            times,
+            values,
+        };
+        c.validate()
+            .map_err(|e| AnimError::Invalid(format!("{}: {e}", aname())))?;
         channels.push(c);
     }
     if !start.is_finite() {

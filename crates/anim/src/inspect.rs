@@ -74,21 +74,36 @@ impl InspectReport {
         let skins = asset
             .skins
             .iter()
-            .map(|s| SkinReport { name: s.name.clone(), joints: s.skeleton.len() })
+            .map(|s| SkinReport {
+                name: s.name.clone(),
+                joints: s.skeleton.len(),
+            })
             .collect();
         let clips = asset
             .animations
             .iter()
-            .map(|a| ClipReport { name: a.name.clone(), start_s: a.start_s, end_s: a.end_s })
+            .map(|a| ClipReport {
+                name: a.name.clone(),
+                start_s: a.start_s,
+                end_s: a.end_s,
+            })
             .collect();
         let main_skin = asset.main_skin();
         let (roles, missing_roles, humanoid_problem) = match main_skin {
             Some(i) => {
                 let sk = &asset.skins[i].skeleton;
                 let m = RoleMap::detect(sk);
-                let found = m.found().into_iter().map(|(r, j)| (r, sk.label(j))).collect();
+                let found = m
+                    .found()
+                    .into_iter()
+                    .map(|(r, j)| (r, sk.label(j)))
+                    .collect();
                 let missing = m.missing().into_iter().map(HumanoidRole::as_str).collect();
-                (RoleEntries(found), missing, m.check_humanoid(sk).err().map(|e| e.to_string()))
+                (
+                    RoleEntries(found),
+                    missing,
+                    m.check_humanoid(sk).err().map(|e| e.to_string()),
+                )
             }
             None => (
                 RoleEntries::default(),
@@ -96,7 +111,14 @@ impl InspectReport {
                 Some("the file has no skin".to_string()),
             ),
         };
-        InspectReport { skins, roles, missing_roles, clips, main_skin, humanoid_problem }
+        InspectReport {
+            skins,
+            roles,
+            missing_roles,
+            clips,
+            main_skin,
+            humanoid_problem,
+        }
     }
 
     /// Loads `path` (.gltf or .glb) and reports on it.
@@ -107,14 +129,32 @@ impl InspectReport {
     /// The human-readable form.
     pub fn to_text(&self, file: &str) -> String {
         let mut o = String::new();
-        let _ = writeln!(o, "{file}: {} skin(s), {} animation clip(s)", self.skins.len(), self.clips.len());
+        let _ = writeln!(
+            o,
+            "{file}: {} skin(s), {} animation clip(s)",
+            self.skins.len(),
+            self.clips.len()
+        );
         for (i, s) in self.skins.iter().enumerate() {
-            let name = s.name.as_deref().map(|n| format!("\"{n}\"")).unwrap_or_else(|| "(unnamed)".into());
-            let main = if Some(i) == self.main_skin { "  <- roles below" } else { "" };
+            let name = s
+                .name
+                .as_deref()
+                .map(|n| format!("\"{n}\""))
+                .unwrap_or_else(|| "(unnamed)".into());
+            let main = if Some(i) == self.main_skin {
+                "  <- roles below"
+            } else {
+                ""
+            };
             let _ = writeln!(o, "  skin {i} {name}: {} joints{main}", s.joints);
         }
         if self.main_skin.is_some() {
-            let _ = writeln!(o, "humanoid roles found ({} of {}):", self.roles.0.len(), HumanoidRole::ALL.len());
+            let _ = writeln!(
+                o,
+                "humanoid roles found ({} of {}):",
+                self.roles.0.len(),
+                HumanoidRole::ALL.len()
+            );
             for (r, n) in &self.roles.0 {
                 let _ = writeln!(o, "  {:<16} {n}", r.as_str());
             }
@@ -137,7 +177,11 @@ impl InspectReport {
         } else {
             let _ = writeln!(o, "clips:");
             for c in &self.clips {
-                let name = c.name.as_deref().map(|n| format!("\"{n}\"")).unwrap_or_else(|| "(unnamed)".into());
+                let name = c
+                    .name
+                    .as_deref()
+                    .map(|n| format!("\"{n}\""))
+                    .unwrap_or_else(|| "(unnamed)".into());
                 let _ = writeln!(
                     o,
                     "  {name}: {:.4} s to {:.4} s ({:.4} s)",

@@ -53,12 +53,12 @@ pub mod steps;
 pub mod transform;
 
 pub use clip::{Channel, ChannelValues, Clip, Interpolation};
-pub use player::Player;
-pub use procedural::HulaRig;
-pub use steps::{DanceSpec, StepKind, StepSpec};
 pub use error::AnimError;
 pub use gltf_io::{GltfAnimAsset, GltfAnimation, GltfNode, GltfSkin};
+pub use player::Player;
 pub use pose::{Pose, PoseMotion};
+pub use procedural::HulaRig;
 pub use roles::{HumanoidRole, RoleMap, map_roles};
 pub use skeleton::{Joint, Skeleton};
+pub use steps::{DanceSpec, StepKind, StepSpec};
 pub use transform::{Transform, TransformRate};

@@ -92,14 +92,21 @@ impl Player {
         if clip < self.clips.len() {
             Ok(())
         } else {
-            Err(AnimError::Parameter(format!("no clip {clip} (the player has {})", self.clips.len())))
+            Err(AnimError::Parameter(format!(
+                "no clip {clip} (the player has {})",
+                self.clips.len()
+            )))
         }
     }
 
     /// Plays `clip` from its start, now, without a fade (free play).
     pub fn play(&mut self, clip: usize) -> Result<(), AnimError> {
         self.check(clip)?;
-        self.segments = vec![Segment { clip, start_s: 0.0, fade_in_s: 0.0 }];
+        self.segments = vec![Segment {
+            clip,
+            start_s: 0.0,
+            fade_in_s: 0.0,
+        }];
         self.end_s = None;
         self.time_s = 0.0;
         self.playing = true;
@@ -121,7 +128,17 @@ impl Player {
         let i = self.segment_index(self.time_s);
         let cur = self.segments[i].clone();
         self.end_s = None;
-        self.segments = vec![Segment { fade_in_s: 0.0, ..cur }, Segment { clip, start_s: self.time_s, fade_in_s: fade_s }];
+        self.segments = vec![
+            Segment {
+                fade_in_s: 0.0,
+                ..cur
+            },
+            Segment {
+                clip,
+                start_s: self.time_s,
+                fade_in_s: fade_s,
+            },
+        ];
         self.playing = true;
         Ok(())
     }
@@ -129,7 +146,11 @@ impl Player {
     /// Plays a sequence of (clip, duration in s), each clip looping for its duration, with a
     /// cross-fade of `crossfade_s` into each segment (also from the last back to the first when
     /// looping).
-    pub fn play_sequence(&mut self, items: &[(usize, f32)], crossfade_s: f32) -> Result<(), AnimError> {
+    pub fn play_sequence(
+        &mut self,
+        items: &[(usize, f32)],
+        crossfade_s: f32,
+    ) -> Result<(), AnimError> {
         if items.is_empty() {
             return Err(AnimError::Parameter("an empty sequence".into()));
         }
@@ -137,12 +158,21 @@ impl Player {
         let mut segs = Vec::new();
         for &(clip, d) in items {
             self.check(clip)?;
-            if !d.is_finite() || d <= 0.0 || crossfade_s.is_nan() || crossfade_s < 0.0 || crossfade_s >= d {
+            if !d.is_finite()
+                || d <= 0.0
+                || crossfade_s.is_nan()
+                || crossfade_s < 0.0
+                || crossfade_s >= d
+            {
                 return Err(AnimError::Parameter(format!(
                     "segment duration {d} s must be > 0 and longer than the cross-fade {crossfade_s} s"
                 )));
             }
-            segs.push(Segment { clip, start_s: t, fade_in_s: crossfade_s });
+            segs.push(Segment {
+                clip,
+                start_s: t,
+                fade_in_s: crossfade_s,
+            });
             t += d;
         }
         self.segments = segs;
@@ -223,7 +253,10 @@ impl Player {
     }
 
     fn segment_index(&self, t: f32) -> usize {
-        self.segments.iter().rposition(|s| s.start_s <= t).unwrap_or(0)
+        self.segments
+            .iter()
+            .rposition(|s| s.start_s <= t)
+            .unwrap_or(0)
     }
 
     /// Clip time (s) of segment `i` after `e` seconds in it.
@@ -232,7 +265,11 @@ impl Player {
         let c = &self.clips[seg.clip];
         let d = c.duration();
         let in_sequence = self.end_s.is_some();
-        let local = if in_sequence || self.looping { wrap(e, d) } else { e.clamp(0.0, d) };
+        let local = if in_sequence || self.looping {
+            wrap(e, d)
+        } else {
+            e.clamp(0.0, d)
+        };
         c.start_s + local
     }
 
@@ -269,12 +306,17 @@ impl Player {
         if let Some((pi, pe)) = prev {
             let n = skeleton.len();
             self.scratch_local.clear();
-            self.scratch_local.extend(skeleton.joints.iter().map(|j| j.rest));
+            self.scratch_local
+                .extend(skeleton.joints.iter().map(|j| j.rest));
             self.scratch_rate.clear();
             self.scratch_rate.resize(n, TransformRate::ZERO);
             let pct = self.clip_time(pi, pe);
             let pclip = self.segments[pi].clip;
-            self.clips[pclip].sample_with_rates(pct, &mut self.scratch_local, &mut self.scratch_rate);
+            self.clips[pclip].sample_with_rates(
+                pct,
+                &mut self.scratch_local,
+                &mut self.scratch_rate,
+            );
             let x = e / seg.fade_in_s;
             let w = smootherstep(x);
             // d/dT of smootherstep(e / fade) = 30 x²(1-x)² / fade
@@ -283,12 +325,17 @@ impl Player {
                 let (a, ra) = (self.scratch_local[j], self.scratch_rate[j]);
                 let (b, rb) = (motion.local[j], motion.local_rate[j]);
                 let rel = {
-                    let bq = if a.rotation.dot(b.rotation) < 0.0 { -b.rotation } else { b.rotation };
+                    let bq = if a.rotation.dot(b.rotation) < 0.0 {
+                        -b.rotation
+                    } else {
+                        b.rotation
+                    };
                     (bq * a.rotation.inverse()).to_scaled_axis()
                 };
                 motion.local[j] = a.blend(&b, w);
                 motion.local_rate[j] = TransformRate {
-                    translation: ra.translation.lerp(rb.translation, w) + (b.translation - a.translation) * wd,
+                    translation: ra.translation.lerp(rb.translation, w)
+                        + (b.translation - a.translation) * wd,
                     angular: ra.angular.lerp(rb.angular, w) + rel * wd,
                     scale: ra.scale.lerp(rb.scale, w) + (b.scale - a.scale) * wd,
                 };
@@ -332,5 +379,7 @@ impl Player {
 
 /// Convenience: the velocity (m/s) of every joint origin in `motion`.
 pub fn joint_velocities(motion: &PoseMotion) -> Vec<Vec3> {
-    (0..motion.world.len()).map(|j| motion.joint_velocity(j)).collect()
+    (0..motion.world.len())
+        .map(|j| motion.joint_velocity(j))
+        .collect()
 }

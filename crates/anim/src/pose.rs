@@ -18,7 +18,10 @@ pub struct Pose {
 impl Pose {
     /// The rest pose, world matrices already computed.
     pub fn rest(skeleton: &Skeleton) -> Pose {
-        let mut p = Pose { local: skeleton.rest_locals(), world: vec![Mat4::IDENTITY; skeleton.len()] };
+        let mut p = Pose {
+            local: skeleton.rest_locals(),
+            world: vec![Mat4::IDENTITY; skeleton.len()],
+        };
         p.update_world(skeleton);
         p
     }
@@ -164,14 +167,25 @@ mod tests {
     /// Two-joint arm under a Z-up → Y-up pre-transform; velocity vs finite difference.
     #[test]
     fn world_velocity_matches_finite_difference() {
-        let j0 = Joint { name: "a".into(), parent: None, rest: Transform::IDENTITY, inverse_bind: Mat4::IDENTITY };
+        let j0 = Joint {
+            name: "a".into(),
+            parent: None,
+            rest: Transform::IDENTITY,
+            inverse_bind: Mat4::IDENTITY,
+        };
         let j1 = Joint {
             name: "b".into(),
             parent: Some(0),
-            rest: Transform { translation: Vec3::new(0.0, 0.0, 1.0), ..Transform::IDENTITY },
+            rest: Transform {
+                translation: Vec3::new(0.0, 0.0, 1.0),
+                ..Transform::IDENTITY
+            },
             inverse_bind: Mat4::IDENTITY,
         };
-        let pre = vec![Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2), Mat4::IDENTITY];
+        let pre = vec![
+            Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2),
+            Mat4::IDENTITY,
+        ];
         let s = Skeleton::with_pre_transforms(vec![j0, j1], pre).unwrap();
         let clip = Clip::new(
             None,
@@ -180,13 +194,19 @@ mod tests {
                     target: 0,
                     interpolation: Interpolation::Linear,
                     times: vec![0.0, 1.0],
-                    values: ChannelValues::Rotation(vec![Quat::IDENTITY, Quat::from_rotation_y(1.0)]),
+                    values: ChannelValues::Rotation(vec![
+                        Quat::IDENTITY,
+                        Quat::from_rotation_y(1.0),
+                    ]),
                 },
                 Channel {
                     target: 1,
                     interpolation: Interpolation::Linear,
                     times: vec![0.0, 1.0],
-                    values: ChannelValues::Translation(vec![Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.5, 0.0, 1.0)]),
+                    values: ChannelValues::Translation(vec![
+                        Vec3::new(0.0, 0.0, 1.0),
+                        Vec3::new(0.5, 0.0, 1.0),
+                    ]),
                 },
             ],
         );
@@ -199,7 +219,11 @@ mod tests {
         b.sample_clip(&s, &clip, t - h);
         let p = Vec3::new(0.1, 0.2, 0.3);
         let fd = (a.point_position(1, p) - b.point_position(1, p)) / (2.0 * h);
-        assert!(fd.abs_diff_eq(m.point_velocity(1, p), 1e-3), "{fd:?} vs {:?}", m.point_velocity(1, p));
+        assert!(
+            fd.abs_diff_eq(m.point_velocity(1, p), 1e-3),
+            "{fd:?} vs {:?}",
+            m.point_velocity(1, p)
+        );
         // Pose and PoseMotion agree.
         let mut pose = Pose::rest(&s);
         clip.sample(t, &mut pose.local);

@@ -126,7 +126,10 @@ impl HulaRig {
     pub fn new(skeleton: &Skeleton, roles: &RoleMap) -> Result<HulaRig, AnimError> {
         roles.check_humanoid(skeleton)?;
         let need = |r: H| {
-            roles.get(r).ok_or_else(|| AnimError::NotHumanoid { missing: r.as_str().into(), detail: String::new() })
+            roles.get(r).ok_or_else(|| AnimError::NotHumanoid {
+                missing: r.as_str().into(),
+                detail: String::new(),
+            })
         };
         let hips = need(H::Hips)?;
         let rest = skeleton.rest_world();
@@ -140,20 +143,32 @@ impl HulaRig {
                 fwd += Vec3::new(d.x, 0.0, d.z);
             }
         }
-        let forward = if fwd.length() > 1e-4 { fwd.normalize() } else { Vec3::Z };
+        let forward = if fwd.length() > 1e-4 {
+            fwd.normalize()
+        } else {
+            Vec3::Z
+        };
         let left = up.cross(forward).normalize();
 
         let mut legs = Vec::new();
         for (u, l, f, t) in [
             (H::LeftUpperLeg, H::LeftLowerLeg, H::LeftFoot, H::LeftToes),
-            (H::RightUpperLeg, H::RightLowerLeg, H::RightFoot, H::RightToes),
+            (
+                H::RightUpperLeg,
+                H::RightLowerLeg,
+                H::RightFoot,
+                H::RightToes,
+            ),
         ] {
             let (upper, lower, foot) = (need(u)?, need(l)?, need(f)?);
             let toes = roles.get(t);
             let l1 = (p(lower) - p(upper)).length();
             let l2 = (p(foot) - p(lower)).length();
             if l1 < 1e-5 || l2 < 1e-5 {
-                return Err(AnimError::NotBiped(format!("the {} has a zero-length bone", u.as_str())));
+                return Err(AnimError::NotBiped(format!(
+                    "the {} has a zero-length bone",
+                    u.as_str()
+                )));
             }
             let foot_len = toes
                 .map(|t| {
@@ -180,11 +195,15 @@ impl HulaRig {
 
         // Pelvis driver: the hips, or the lowest common ancestor of the hips and both thighs.
         let mut pelvis = hips;
-        while !(skeleton.is_ancestor(pelvis, legs[0].upper) && skeleton.is_ancestor(pelvis, legs[1].upper)) {
+        while !(skeleton.is_ancestor(pelvis, legs[0].upper)
+            && skeleton.is_ancestor(pelvis, legs[1].upper))
+        {
             match skeleton.joints[pelvis].parent {
                 Some(pp) => pelvis = pp,
                 None => {
-                    return Err(AnimError::NotBiped("the legs do not share an ancestor with the hips".into()));
+                    return Err(AnimError::NotBiped(
+                        "the legs do not share an ancestor with the hips".into(),
+                    ));
                 }
             }
         }
@@ -196,14 +215,21 @@ impl HulaRig {
         for leg in &legs {
             let hd = p(leg.upper) - leg.stance_ankle;
             let horiz = Vec3::new(hd.x, 0.0, hd.z).length();
-            let d_bent = (leg.l1 * leg.l1 + leg.l2 * leg.l2 + 2.0 * leg.l1 * leg.l2 * phi.cos()).sqrt();
+            let d_bent =
+                (leg.l1 * leg.l1 + leg.l2 * leg.l2 + 2.0 * leg.l1 * leg.l2 * phi.cos()).sqrt();
             let v_rest = hd.y;
             let v_bent = (d_bent * d_bent - horiz * horiz).max(0.0).sqrt();
             drop += (v_rest - v_bent).max(0.0) * 0.5;
         }
 
-        let spine = roles.get(H::Spine).or(roles.get(H::Chest)).filter(|&j| skeleton.is_ancestor(pelvis, j));
-        let head = roles.get(H::Head).or(roles.get(H::Neck)).filter(|&j| Some(j) != spine);
+        let spine = roles
+            .get(H::Spine)
+            .or(roles.get(H::Chest))
+            .filter(|&j| skeleton.is_ancestor(pelvis, j));
+        let head = roles
+            .get(H::Head)
+            .or(roles.get(H::Neck))
+            .filter(|&j| Some(j) != spine);
 
         let mut arms = [None, None];
         for (k, (u, l, h)) in [
@@ -312,7 +338,12 @@ impl HulaRig {
             * Quat::from_axis_angle(self.left, ps.pitch)
             * Quat::from_axis_angle(self.forward, ps.roll);
         rotate_world(pose, s, self.pelvis, dp);
-        translate_world(pose, s, self.pelvis, self.body_to_world(ps.pelvis_offset) - self.up * self.stance_drop);
+        translate_world(
+            pose,
+            s,
+            self.pelvis,
+            self.body_to_world(ps.pelvis_offset) - self.up * self.stance_drop,
+        );
         pose.update_world(s);
         // Quiet upper body: the spine takes back 3/4 of the pelvis rotation, the head the rest.
         if let Some(sp) = self.spine {
@@ -334,13 +365,18 @@ impl HulaRig {
             let target = leg.stance_ankle + self.body_to_world(ft.offset) + heel;
             let hip = pos(&pose.world[leg.upper]);
             let to = target - hip;
-            let d_max = (leg.l1 * leg.l1 + leg.l2 * leg.l2 + 2.0 * leg.l1 * leg.l2 * phi_min.cos()).sqrt();
+            let d_max =
+                (leg.l1 * leg.l1 + leg.l2 * leg.l2 + 2.0 * leg.l1 * leg.l2 * phi_min.cos()).sqrt();
             let d_min = (leg.l1 - leg.l2).abs() + 1e-3 * (leg.l1 + leg.l2);
             // Soft limit (C¹, so the baked motion stays smooth): straight reach is approached
             // exponentially within `soft` of the 10° limit and never passed.
             let soft = 0.02 * (leg.l1 + leg.l2);
             let raw = to.length();
-            let d = if raw > d_max - soft { d_max - soft * (-(raw - (d_max - soft)) / soft).exp() } else { raw };
+            let d = if raw > d_max - soft {
+                d_max - soft * (-(raw - (d_max - soft)) / soft).exp()
+            } else {
+                raw
+            };
             let d = d.max(d_min);
             let u = to.normalize_or(-self.up);
             let ankle = hip + u * d;
@@ -355,7 +391,12 @@ impl HulaRig {
             // Shin.
             let knee_now = pos(&pose.world[leg.lower]);
             let cur_ankle = pose.world[leg.lower].transform_point3(leg.ankle_in_lower);
-            rotate_world(pose, s, leg.lower, arc(cur_ankle - knee_now, ankle - knee_now));
+            rotate_world(
+                pose,
+                s,
+                leg.lower,
+                arc(cur_ankle - knee_now, ankle - knee_now),
+            );
             pose.update_world(s);
             // Foot: rest world orientation pitched by the heel lift; placed when not a child.
             if !leg.foot_is_child {
@@ -423,7 +464,8 @@ impl HulaRig {
                     }
                 }
                 let align = |x: Quat| if x.dot(q) < 0.0 { -x } else { x };
-                let qd = (align(plus.local[j].rotation) - align(minus.local[j].rotation)) * (0.5 / h);
+                let qd =
+                    (align(plus.local[j].rotation) - align(minus.local[j].rotation)) * (0.5 / h);
                 rot[ci].extend([qd, q, qd]);
             }
             for (ci, &j) in self.translated.iter().enumerate() {

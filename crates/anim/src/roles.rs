@@ -154,12 +154,19 @@ impl RoleMap {
 
     /// Roles with no joint, in [`HumanoidRole::ALL`] order.
     pub fn missing(&self) -> Vec<HumanoidRole> {
-        HumanoidRole::ALL.iter().copied().filter(|&r| self.get(r).is_none()).collect()
+        HumanoidRole::ALL
+            .iter()
+            .copied()
+            .filter(|&r| self.get(r).is_none())
+            .collect()
     }
 
     /// (role, joint) pairs found, in [`HumanoidRole::ALL`] order.
     pub fn found(&self) -> Vec<(HumanoidRole, usize)> {
-        HumanoidRole::ALL.iter().filter_map(|&r| self.get(r).map(|j| (r, j))).collect()
+        HumanoidRole::ALL
+            .iter()
+            .filter_map(|&r| self.get(r).map(|j| (r, j)))
+            .collect()
     }
 
     /// Finds roles by names, then by shape; never fails (see [`map_roles`] for the checked form).
@@ -188,7 +195,11 @@ impl RoleMap {
         let pos = |r: HumanoidRole| self.get(r).map(|j| w[j].w_axis.truncate());
         let hips = pos(HumanoidRole::Hips).unwrap_or(Vec3::ZERO);
         let feet = [pos(HumanoidRole::LeftFoot), pos(HumanoidRole::RightFoot)];
-        let leg_len = feet.iter().flatten().map(|f| hips.y - f.y).fold(f32::INFINITY, f32::min);
+        let leg_len = feet
+            .iter()
+            .flatten()
+            .map(|f| hips.y - f.y)
+            .fold(f32::INFINITY, f32::min);
         let top = pos(HumanoidRole::Head)
             .or(pos(HumanoidRole::Neck))
             .or(pos(HumanoidRole::Chest))
@@ -338,13 +349,55 @@ fn sided(core: CoreRole, side: Side) -> Option<HumanoidRole> {
         (CoreRole::Neck, Side::Centre) => H::Neck,
         (CoreRole::Head, Side::Centre) => H::Head,
         (_, Side::Centre) => return None,
-        (CoreRole::UpperLeg, _) => if left { H::LeftUpperLeg } else { H::RightUpperLeg },
-        (CoreRole::LowerLeg, _) => if left { H::LeftLowerLeg } else { H::RightLowerLeg },
-        (CoreRole::Foot, _) => if left { H::LeftFoot } else { H::RightFoot },
-        (CoreRole::Toes, _) => if left { H::LeftToes } else { H::RightToes },
-        (CoreRole::UpperArm, _) => if left { H::LeftUpperArm } else { H::RightUpperArm },
-        (CoreRole::LowerArm, _) => if left { H::LeftLowerArm } else { H::RightLowerArm },
-        (CoreRole::Hand, _) => if left { H::LeftHand } else { H::RightHand },
+        (CoreRole::UpperLeg, _) => {
+            if left {
+                H::LeftUpperLeg
+            } else {
+                H::RightUpperLeg
+            }
+        }
+        (CoreRole::LowerLeg, _) => {
+            if left {
+                H::LeftLowerLeg
+            } else {
+                H::RightLowerLeg
+            }
+        }
+        (CoreRole::Foot, _) => {
+            if left {
+                H::LeftFoot
+            } else {
+                H::RightFoot
+            }
+        }
+        (CoreRole::Toes, _) => {
+            if left {
+                H::LeftToes
+            } else {
+                H::RightToes
+            }
+        }
+        (CoreRole::UpperArm, _) => {
+            if left {
+                H::LeftUpperArm
+            } else {
+                H::RightUpperArm
+            }
+        }
+        (CoreRole::LowerArm, _) => {
+            if left {
+                H::LeftLowerArm
+            } else {
+                H::RightLowerArm
+            }
+        }
+        (CoreRole::Hand, _) => {
+            if left {
+                H::LeftHand
+            } else {
+                H::RightHand
+            }
+        }
         _ => return None,
     })
 }
@@ -407,7 +460,9 @@ fn path_down(s: &Skeleton, from: usize, to: usize) -> Vec<usize> {
 }
 
 fn leaves_under(s: &Skeleton, j: usize) -> Vec<usize> {
-    (0..s.len()).filter(|&l| s.children(l).is_empty() && s.is_ancestor(j, l) && l != j).collect()
+    (0..s.len())
+        .filter(|&l| s.children(l).is_empty() && s.is_ancestor(j, l) && l != j)
+        .collect()
 }
 
 fn lca(s: &Skeleton, a: usize, b: usize) -> Option<usize> {
@@ -423,18 +478,18 @@ fn lca(s: &Skeleton, a: usize, b: usize) -> Option<usize> {
 
 /// Assigns up to `roles.len()` roles along a limb path (top first): the chain starts at the
 /// first joint whose bone is long (≥ 20 % of the path length), skipping clavicle / pelvis stubs.
-fn assign_limb(
-    m: &mut RoleMap,
-    pos: &[Vec3],
-    start: Vec3,
-    path: &[usize],
-    roles: &[HumanoidRole],
-) {
+fn assign_limb(m: &mut RoleMap, pos: &[Vec3], start: Vec3, path: &[usize], roles: &[HumanoidRole]) {
     if path.is_empty() {
         return;
     }
     let pts: Vec<Vec3> = path.iter().map(|&j| pos[j]).collect();
-    let seg = |i: usize| if i + 1 < pts.len() { (pts[i + 1] - pts[i]).length() } else { 0.0 };
+    let seg = |i: usize| {
+        if i + 1 < pts.len() {
+            (pts[i + 1] - pts[i]).length()
+        } else {
+            0.0
+        }
+    };
     let total: f32 = (0..pts.len()).map(seg).sum::<f32>() + (pts[0] - start).length();
     let first = (0..pts.len()).find(|&i| seg(i) >= 0.2 * total).unwrap_or(0);
     for (k, &role) in roles.iter().enumerate() {
@@ -462,7 +517,11 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
     let pos: Vec<Vec3> = world.iter().map(|w| w.w_axis.truncate()).collect();
     let leaves: Vec<usize> = (0..s.len()).filter(|&j| s.children(j).is_empty()).collect();
     let height = {
-        let (lo, hi) = pos.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| (l.min(p.y), h.max(p.y)));
+        let (lo, hi) = pos
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.y), h.max(p.y))
+            });
         (hi - lo).max(1e-6)
     };
 
@@ -480,7 +539,11 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
                 continue;
             }
             if let Some(c) = lca(s, a, b) {
-                if c != a && c != b && path_down(s, c, a).len() >= 2 && path_down(s, c, b).len() >= 2 {
+                if c != a
+                    && c != b
+                    && path_down(s, c, a).len() >= 2
+                    && path_down(s, c, b).len() >= 2
+                {
                     pair = Some((a, b, c));
                     break 'outer;
                 }
@@ -506,22 +569,43 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
             }
         }
     }
-    let forward = if forward.length() > 0.01 * height { forward.normalize() } else { Vec3::Z };
+    let forward = if forward.length() > 0.01 * height {
+        forward.normalize()
+    } else {
+        Vec3::Z
+    };
     let left_axis = Vec3::Y.cross(forward).normalize();
     let is_left = |p: Vec3| (p - hp).dot(left_axis) > 0.0;
 
     // Leg chains, preferring a chain through named joints.
     for (left, roles) in [
-        (true, [H::LeftUpperLeg, H::LeftLowerLeg, H::LeftFoot, H::LeftToes]),
-        (false, [H::RightUpperLeg, H::RightLowerLeg, H::RightFoot, H::RightToes]),
+        (
+            true,
+            [H::LeftUpperLeg, H::LeftLowerLeg, H::LeftFoot, H::LeftToes],
+        ),
+        (
+            false,
+            [
+                H::RightUpperLeg,
+                H::RightLowerLeg,
+                H::RightFoot,
+                H::RightToes,
+            ],
+        ),
     ] {
         let named = roles.iter().rev().find_map(|&r| m.get(r));
         let leaf = match named {
             Some(j) => {
                 let l = leaves_under(s, j);
-                if l.is_empty() { Some(j) } else { l.into_iter().min_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y)) }
+                if l.is_empty() {
+                    Some(j)
+                } else {
+                    l.into_iter().min_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y))
+                }
             }
-            None => pair.and_then(|(a, b, _)| [a, b].into_iter().find(|&l| is_left(pos[l]) == left)),
+            None => {
+                pair.and_then(|(a, b, _)| [a, b].into_iter().find(|&l| is_left(pos[l]) == left))
+            }
         };
         if let Some(leaf) = leaf {
             if s.is_ancestor(hips, leaf) {
@@ -532,17 +616,26 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
     }
 
     // Spine: the highest leaf above the hips not under a leg, roughly above the hips.
-    let leg_tops: Vec<usize> =
-        [H::LeftUpperLeg, H::RightUpperLeg].iter().filter_map(|&r| m.get(r)).collect();
+    let leg_tops: Vec<usize> = [H::LeftUpperLeg, H::RightUpperLeg]
+        .iter()
+        .filter_map(|&r| m.get(r))
+        .collect();
     let not_leg = |l: usize| !leg_tops.iter().any(|&t| s.is_ancestor(t, l));
     let top_leaf = leaves
         .iter()
         .copied()
-        .filter(|&l| not_leg(l) && pos[l].y > hp.y && horizontal(pos[l] - hp).length() < 0.5 * (pos[l].y - hp.y))
+        .filter(|&l| {
+            not_leg(l)
+                && pos[l].y > hp.y
+                && horizontal(pos[l] - hp).length() < 0.5 * (pos[l].y - hp.y)
+        })
         .max_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y));
     let Some(top_leaf) = top_leaf else { return };
-    let spine_path: Vec<usize> =
-        if s.is_ancestor(hips, top_leaf) { path_down(s, hips, top_leaf) } else { Vec::new() };
+    let spine_path: Vec<usize> = if s.is_ancestor(hips, top_leaf) {
+        path_down(s, hips, top_leaf)
+    } else {
+        Vec::new()
+    };
     // Arms: the leaves farthest to each side above the hips.
     let mut branch_idx = None;
     for (left, roles) in [
@@ -622,7 +715,10 @@ mod tests {
             let (s, c, _) = classify(n);
             assert_eq!((s, c.as_str()), (side, core), "{n}");
         }
-        assert_eq!(HumanoidRole::parse("left_toes"), Some(HumanoidRole::LeftToes));
+        assert_eq!(
+            HumanoidRole::parse("left_toes"),
+            Some(HumanoidRole::LeftToes)
+        );
         assert_eq!(HumanoidRole::ALL.len(), 19);
     }
 }

@@ -64,7 +64,9 @@ impl Skeleton {
                 }
             }
             if !j.inverse_bind.is_finite() || !j.rest.to_mat4().is_finite() {
-                return Err(AnimError::Skeleton(format!("joint {i} has a non-finite matrix")));
+                return Err(AnimError::Skeleton(format!(
+                    "joint {i} has a non-finite matrix"
+                )));
             }
         }
         // Parents-first order by depth (stable), detecting cycles.
@@ -77,7 +79,9 @@ impl Skeleton {
                     break;
                 }
                 if chain.len() > n {
-                    return Err(AnimError::Skeleton(format!("cycle in parents at joint {i}")));
+                    return Err(AnimError::Skeleton(format!(
+                        "cycle in parents at joint {i}"
+                    )));
                 }
                 chain.push(k);
                 match joints[k].parent {
@@ -91,7 +95,9 @@ impl Skeleton {
                     None => 0,
                     Some(p) => {
                         if depth[p] == usize::MAX {
-                            return Err(AnimError::Skeleton(format!("cycle in parents at joint {c}")));
+                            return Err(AnimError::Skeleton(format!(
+                                "cycle in parents at joint {c}"
+                            )));
                         }
                         depth[p] + 1
                     }
@@ -143,13 +149,19 @@ impl Skeleton {
 
     /// Root joints (no parent), in index order.
     pub fn roots(&self) -> Vec<usize> {
-        (0..self.len()).filter(|&i| self.joints[i].parent.is_none()).collect()
+        (0..self.len())
+            .filter(|&i| self.joints[i].parent.is_none())
+            .collect()
     }
 
     /// Printable label: the name, or `#index` when unnamed.
     pub fn label(&self, j: usize) -> String {
         let n = &self.joints[j].name;
-        if n.is_empty() { format!("#{j}") } else { n.clone() }
+        if n.is_empty() {
+            format!("#{j}")
+        } else {
+            n.clone()
+        }
     }
 
     /// Number of parent links from joint `j` up to its root.
@@ -208,15 +220,22 @@ mod tests {
         Joint {
             name: name.into(),
             parent,
-            rest: Transform { translation: Vec3::new(0.0, y, 0.0), ..Transform::IDENTITY },
+            rest: Transform {
+                translation: Vec3::new(0.0, y, 0.0),
+                ..Transform::IDENTITY
+            },
             inverse_bind: Mat4::IDENTITY,
         }
     }
 
     #[test]
     fn order_is_parents_first_even_when_listed_backwards() {
-        let s = Skeleton::new(vec![joint("c", Some(1), 1.0), joint("b", Some(2), 1.0), joint("a", None, 1.0)])
-            .unwrap();
+        let s = Skeleton::new(vec![
+            joint("c", Some(1), 1.0),
+            joint("b", Some(2), 1.0),
+            joint("a", None, 1.0),
+        ])
+        .unwrap();
         assert_eq!(s.order(), &[2, 1, 0]);
         let w = s.rest_world();
         assert!((w[0].w_axis.y - 3.0).abs() < 1e-6);

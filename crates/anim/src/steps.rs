@@ -119,19 +119,32 @@ pub struct StepSpec {
 impl StepSpec {
     /// A step at the default tempo (90 BPM) and amplitude (5 cm) for one cycle.
     pub fn new(kind: StepKind) -> StepSpec {
-        StepSpec { kind, tempo_bpm: 90.0, amplitude: NOMINAL_AMPLITUDE_M, counts: kind.cycle_counts() }
+        StepSpec {
+            kind,
+            tempo_bpm: 90.0,
+            amplitude: NOMINAL_AMPLITUDE_M,
+            counts: kind.cycle_counts(),
+        }
     }
 
     /// Checks the parameters (tempo 20–300 BPM, amplitude 0–0.2 m, counts ≥ 1).
     pub fn validate(&self) -> Result<(), AnimError> {
         if !(20.0..=300.0).contains(&self.tempo_bpm) {
-            return Err(AnimError::Parameter(format!("tempo {} BPM is outside 20–300", self.tempo_bpm)));
+            return Err(AnimError::Parameter(format!(
+                "tempo {} BPM is outside 20–300",
+                self.tempo_bpm
+            )));
         }
         if !(0.0..=0.2).contains(&self.amplitude) {
-            return Err(AnimError::Parameter(format!("amplitude {} m is outside 0–0.2", self.amplitude)));
+            return Err(AnimError::Parameter(format!(
+                "amplitude {} m is outside 0–0.2",
+                self.amplitude
+            )));
         }
         if self.counts == 0 {
-            return Err(AnimError::Parameter("a step needs at least one count".into()));
+            return Err(AnimError::Parameter(
+                "a step needs at least one count".into(),
+            ));
         }
         Ok(())
     }
@@ -179,8 +192,14 @@ impl DanceSpec {
     pub fn default_dance() -> DanceSpec {
         DanceSpec {
             steps: vec![
-                StepSpec { counts: 8, ..StepSpec::new(StepKind::Kaholo) },
-                StepSpec { counts: 8, ..StepSpec::new(StepKind::Uwehe) },
+                StepSpec {
+                    counts: 8,
+                    ..StepSpec::new(StepKind::Kaholo)
+                },
+                StepSpec {
+                    counts: 8,
+                    ..StepSpec::new(StepKind::Uwehe)
+                },
             ],
             crossfade_s: 0.3,
         }
@@ -189,7 +208,9 @@ impl DanceSpec {
     /// Checks every step and the cross-fade (≥ 0 and shorter than every step).
     pub fn validate(&self) -> Result<(), AnimError> {
         if self.steps.is_empty() {
-            return Err(AnimError::Parameter("a dance needs at least one step".into()));
+            return Err(AnimError::Parameter(
+                "a dance needs at least one step".into(),
+            ));
         }
         for s in &self.steps {
             s.validate()?;
@@ -288,8 +309,10 @@ fn pattern(kind: StepKind, c: f32, amp: f32) -> PatternSample {
                 (xl, xr)
             };
             let (xl, xr) = foot_x(c);
-            let yr = lift * (bump(c, 0.0, 1.0) + bump(c, 2.0, 3.0) + bump(c, 5.0, 6.0) + bump(c, 7.0, 8.0));
-            let yl = lift * (bump(c, 1.0, 2.0) + bump(c, 3.0, 4.0) + bump(c, 4.0, 5.0) + bump(c, 6.0, 7.0));
+            let yr = lift
+                * (bump(c, 0.0, 1.0) + bump(c, 2.0, 3.0) + bump(c, 5.0, 6.0) + bump(c, 7.0, 8.0));
+            let yl = lift
+                * (bump(c, 1.0, 2.0) + bump(c, 3.0, 4.0) + bump(c, 4.0, 5.0) + bump(c, 6.0, 7.0));
             p.feet[0].offset = Vec3::new(xl * w, yl, 0.0);
             p.feet[1].offset = Vec3::new(xr * w, yr, 0.0);
             // The tap on counts 3-4 (left) and 7-8 (right): heel stays up, ball taps.
@@ -394,7 +417,11 @@ fn pattern(kind: StepKind, c: f32, amp: f32) -> PatternSample {
             let (tap, step) = if half == 0 { (1, 0) } else { (0, 1) };
             let fwd = 0.15 * k;
             let z = fwd * (bump(cc, 0.0, 2.0) + bump(cc, 2.0, 4.0));
-            p.feet[step].offset = Vec3::new(0.0, 0.025 * k * (bump(cc, 0.0, 1.0) + bump(cc, 2.0, 3.0)), z);
+            p.feet[step].offset = Vec3::new(
+                0.0,
+                0.025 * k * (bump(cc, 0.0, 1.0) + bump(cc, 2.0, 3.0)),
+                z,
+            );
             p.feet[tap].heel_lift = 0.03 * k * (2.0 * PI * cc).sin().powi(2);
             let side = if step == 0 { 1.0 } else { -1.0 };
             let sway = side * amp * 0.6 * bump(cc, 0.0, 4.0);
@@ -423,7 +450,8 @@ fn ami_kuku_phase(c: f32) -> (f32, f32) {
     let int_up = win * smootherstep_integral((c - (4.0 - h)) / win);
     let int_down = win * smootherstep_integral((c - (8.0 - h)) / win);
     // ∫0^c (1 - S((x + h)/win)) dx = c - win*(I((c+h)/win) - I(h/win))
-    let int_wrap = c - win * (smootherstep_integral((c + h) / win) - smootherstep_integral(h / win));
+    let int_wrap =
+        c - win * (smootherstep_integral((c + h) / win) - smootherstep_integral(h / win));
     let int_s = int_up - int_down + int_wrap;
     let theta = w1 * c + (w2 - w1) * int_s;
     let radius = 1.0 - 0.5 * s;
@@ -442,7 +470,10 @@ mod tests {
             let h = 1e-3;
             let a = spec.sample(0.0);
             let b = spec.sample(per);
-            assert!(a.pelvis_offset.abs_diff_eq(b.pelvis_offset, 1e-5), "{kind:?}");
+            assert!(
+                a.pelvis_offset.abs_diff_eq(b.pelvis_offset, 1e-5),
+                "{kind:?}"
+            );
             // Derivative just after 0 and just before the period agree.
             let v0 = (spec.sample(h).pelvis_offset - spec.sample(0.0).pelvis_offset) / h;
             let v1 = (spec.sample(per).pelvis_offset - spec.sample(per - h).pelvis_offset) / h;
@@ -455,7 +486,8 @@ mod tests {
                 let d = (spec.sample(t1).pelvis_offset - spec.sample(t0).pelvis_offset).length();
                 assert!(d < 0.01, "{kind:?} jumps at {t0}: {d}");
                 for f in 0..2 {
-                    let d = (spec.sample(t1).feet[f].offset - spec.sample(t0).feet[f].offset).length();
+                    let d =
+                        (spec.sample(t1).feet[f].offset - spec.sample(t0).feet[f].offset).length();
                     assert!(d < 0.01, "{kind:?} foot {f} jumps at {t0}");
                 }
             }
@@ -476,8 +508,17 @@ mod tests {
 
     #[test]
     fn kao_sway_is_the_amplitude() {
-        let spec = StepSpec { amplitude: 0.04, ..StepSpec::new(StepKind::Kao) };
-        let xs: Vec<f32> = (0..=400).map(|i| spec.sample(spec.period_s() * i as f32 / 400.0).pelvis_offset.x).collect();
+        let spec = StepSpec {
+            amplitude: 0.04,
+            ..StepSpec::new(StepKind::Kao)
+        };
+        let xs: Vec<f32> = (0..=400)
+            .map(|i| {
+                spec.sample(spec.period_s() * i as f32 / 400.0)
+                    .pelvis_offset
+                    .x
+            })
+            .collect();
         let max = xs.iter().cloned().fold(f32::MIN, f32::max);
         let min = xs.iter().cloned().fold(f32::MAX, f32::min);
         assert!((max - 0.04).abs() < 1e-4 && (min + 0.04).abs() < 1e-4);
@@ -488,11 +529,24 @@ mod tests {
         let d = DanceSpec::default_dance();
         d.validate().unwrap();
         let json = serde_json::to_string(&d).unwrap();
-        assert!(json.contains("\"kaholo\"") && json.contains("\"uwehe\""), "{json}");
+        assert!(
+            json.contains("\"kaholo\"") && json.contains("\"uwehe\""),
+            "{json}"
+        );
         let back: DanceSpec = serde_json::from_str(&json).unwrap();
         assert_eq!(back, d);
-        let bad = StepSpec { tempo_bpm: 0.0, ..StepSpec::new(StepKind::Ami) };
+        let bad = StepSpec {
+            tempo_bpm: 0.0,
+            ..StepSpec::new(StepKind::Ami)
+        };
         assert!(bad.validate().is_err());
-        assert!(DanceSpec { steps: vec![], crossfade_s: 0.1 }.validate().is_err());
+        assert!(
+            DanceSpec {
+                steps: vec![],
+                crossfade_s: 0.1
+            }
+            .validate()
+            .is_err()
+        );
     }
 }

@@ -23,12 +23,19 @@ impl Default for Transform {
 
 impl Transform {
     /// The identity transform.
-    pub const IDENTITY: Transform =
-        Transform { translation: Vec3::ZERO, rotation: Quat::IDENTITY, scale: Vec3::ONE };
+    pub const IDENTITY: Transform = Transform {
+        translation: Vec3::ZERO,
+        rotation: Quat::IDENTITY,
+        scale: Vec3::ONE,
+    };
 
     /// A transform from its parts.
     pub fn new(translation: Vec3, rotation: Quat, scale: Vec3) -> Self {
-        Self { translation, rotation, scale }
+        Self {
+            translation,
+            rotation,
+            scale,
+        }
     }
 
     /// The 4x4 matrix `T * R * S`.
@@ -39,7 +46,11 @@ impl Transform {
     /// Decomposes an affine matrix without shear into translation, rotation and scale.
     pub fn from_mat4(m: Mat4) -> Self {
         let (scale, rotation, translation) = m.to_scale_rotation_translation();
-        Self { translation, rotation: rotation.normalize(), scale }
+        Self {
+            translation,
+            rotation: rotation.normalize(),
+            scale,
+        }
     }
 
     /// Blend towards `other` by weight `w` in \[0, 1\]: translation and scale linearly, rotation by
@@ -72,8 +83,11 @@ pub struct TransformRate {
 
 impl TransformRate {
     /// No motion.
-    pub const ZERO: TransformRate =
-        TransformRate { translation: Vec3::ZERO, angular: Vec3::ZERO, scale: Vec3::ZERO };
+    pub const ZERO: TransformRate = TransformRate {
+        translation: Vec3::ZERO,
+        angular: Vec3::ZERO,
+        scale: Vec3::ZERO,
+    };
 
     /// The time derivative of `t.to_mat4()` when `t` changes at this rate:
     /// linear part `[ω]x R S + R diag(dS/dt)`, translation column dT/dt, bottom row zero.
@@ -101,7 +115,11 @@ impl TransformRate {
 
 /// The cross-product matrix `[v]x` (so `[v]x * p = v x p`).
 pub fn skew(v: Vec3) -> Mat3 {
-    Mat3::from_cols(Vec3::new(0.0, v.z, -v.y), Vec3::new(-v.z, 0.0, v.x), Vec3::new(v.y, -v.x, 0.0))
+    Mat3::from_cols(
+        Vec3::new(0.0, v.z, -v.y),
+        Vec3::new(-v.z, 0.0, v.x),
+        Vec3::new(v.y, -v.x, 0.0),
+    )
 }
 
 /// Angular velocity (rad/s, same frame as `q`) of a unit-quaternion path with value `q` and

@@ -12,7 +12,9 @@ fn b64(data: &[u8]) -> String {
     const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::new();
     for c in data.chunks(3) {
-        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
         for i in 0..4 {
             if i <= c.len() {
                 s.push(T[(n >> (18 - 6 * i) & 63) as usize] as char);
@@ -36,7 +38,11 @@ struct Builder {
 
 impl Builder {
     fn new() -> Self {
-        Builder { bin: Vec::new(), views: Vec::new(), accessors: Vec::new() }
+        Builder {
+            bin: Vec::new(),
+            views: Vec::new(),
+            accessors: Vec::new(),
+        }
     }
     /// Adds float data as an accessor; returns its index.
     fn add(&mut self, data: &[f32], ty: &str, with_min_max: bool) -> usize {
@@ -52,7 +58,8 @@ impl Builder {
         };
         let off = self.bin.len();
         self.bin.extend(f32s(data));
-        self.views.push(json!({"buffer": 0, "byteOffset": off, "byteLength": data.len() * 4}));
+        self.views
+            .push(json!({"buffer": 0, "byteOffset": off, "byteLength": data.len() * 4}));
         let mut a = json!({"bufferView": self.views.len() - 1, "componentType": 5126, "count": data.len() / comps, "type": ty});
         if with_min_max {
             let lo = data.iter().cloned().fold(f32::MAX, f32::min);
@@ -70,17 +77,24 @@ impl Builder {
 /// and a CUBICSPLINE rotation on c.
 fn chain_gltf() -> (serde_json::Value, Vec<u8>) {
     let mut b = Builder::new();
-    let ibm: Vec<f32> = (0..3).flat_map(|_| Mat4::IDENTITY.to_cols_array()).collect();
+    let ibm: Vec<f32> = (0..3)
+        .flat_map(|_| Mat4::IDENTITY.to_cols_array())
+        .collect();
     let ibm_acc = b.add(&ibm, "MAT4", false);
     let t_lin = b.add(&[0.0, 1.0, 2.0], "SCALAR", true);
-    let v_lin = b.add(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 2.0, 0.0], "VEC3", false);
+    let v_lin = b.add(
+        &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 2.0, 0.0],
+        "VEC3",
+        false,
+    );
     let t_step = b.add(&[0.5, 1.5], "SCALAR", true);
     let v_step = b.add(&[1.0, 1.0, 1.0, 2.0, 2.0, 2.0], "VEC3", false);
     let t_cub = b.add(&[0.0, 2.0], "SCALAR", true);
     let q1 = Quat::from_rotation_z(1.2);
     let v_cub = b.add(
         &[
-            0.0, 0.0, 0.0, 0.0, /* in */ 0.0, 0.0, 0.0, 1.0, /* value */ 0.0, 0.0, 0.3, 0.0, /* out */
+            0.0, 0.0, 0.0, 0.0, /* in */ 0.0, 0.0, 0.0, 1.0, /* value */ 0.0, 0.0, 0.3,
+            0.0, /* out */
             0.0, 0.0, 0.1, 0.0, /* in */ q1.x, q1.y, q1.z, q1.w, 0.0, 0.0, 0.0, 0.0,
         ],
         "VEC4",
@@ -137,11 +151,20 @@ fn imported_channels_interpolate_as_specified() {
     let clip = a.clip(0, 0).unwrap();
     let mut pose = Pose::rest(s);
     // The Z-up root is folded in: joint c at rest is at z=2 in the file's frame → y = 2 (Y up).
-    assert!(pose.world[0].w_axis.truncate().abs_diff_eq(Vec3::new(0.0, 2.0, 0.0), 1e-6));
+    assert!(
+        pose.world[0]
+            .w_axis
+            .truncate()
+            .abs_diff_eq(Vec3::new(0.0, 2.0, 0.0), 1e-6)
+    );
     // LINEAR translation on a at t = 0.5: (0.5, 0, 0) in the Z-up frame → x stays x.
     clip.sample(0.5, &mut pose.local);
     pose.update_world(s);
-    assert!(pose.local[2].translation.abs_diff_eq(Vec3::new(0.5, 0.0, 0.0), 1e-6));
+    assert!(
+        pose.local[2]
+            .translation
+            .abs_diff_eq(Vec3::new(0.5, 0.0, 0.0), 1e-6)
+    );
     // STEP scale on b: 1 before t = 1.5 (and before the first key), 2 from 1.5.
     for (t, want) in [(0.0, 1.0), (1.49, 1.0), (1.5, 2.0), (2.0, 2.0)] {
         pose.reset_to_rest(s);
@@ -165,7 +188,12 @@ fn imported_channels_interpolate_as_specified() {
     // file's frame, which the Z-up → Y-up root leaves along x.
     let mut m = PoseMotion::rest(s);
     m.sample_clip(s, &clip, 0.5);
-    assert!(m.joint_velocity(0).abs_diff_eq(Vec3::new(1.0, 0.0, 0.0), 1e-5), "{:?}", m.joint_velocity(0));
+    assert!(
+        m.joint_velocity(0)
+            .abs_diff_eq(Vec3::new(1.0, 0.0, 0.0), 1e-5),
+        "{:?}",
+        m.joint_velocity(0)
+    );
 }
 
 fn expect_err(what: &str, r: Result<anim::GltfAnimAsset, AnimError>) {
@@ -178,16 +206,31 @@ fn expect_err(what: &str, r: Result<anim::GltfAnimAsset, AnimError>) {
 #[test]
 fn broken_inputs_are_errors_not_panics() {
     expect_err("empty", gltf_io::load_slice(b"", None));
-    expect_err("garbage", gltf_io::load_slice(&[0x13u8, 0x37, 0xff, 0x00, 0x42].repeat(50), None));
-    expect_err("json, not glTF", gltf_io::load_slice(br#"{"hello": "world"}"#, None));
-    expect_err("truncated json", gltf_io::load_slice(br#"{"asset": {"version": "2.0"}, "nodes": [{"#, None));
-    expect_err("glb magic only", gltf_io::load_slice(b"glTF\x02\x00\x00\x00", None));
+    expect_err(
+        "garbage",
+        gltf_io::load_slice(&[0x13u8, 0x37, 0xff, 0x00, 0x42].repeat(50), None),
+    );
+    expect_err(
+        "json, not glTF",
+        gltf_io::load_slice(br#"{"hello": "world"}"#, None),
+    );
+    expect_err(
+        "truncated json",
+        gltf_io::load_slice(br#"{"asset": {"version": "2.0"}, "nodes": [{"#, None),
+    );
+    expect_err(
+        "glb magic only",
+        gltf_io::load_slice(b"glTF\x02\x00\x00\x00", None),
+    );
     expect_err("missing file", gltf_io::load("/nonexistent/avatar.glb"));
 
     let (doc, bin) = chain_gltf();
     // Buffer shorter than declared.
     let mut d = doc.clone();
-    d["buffers"][0]["uri"] = json!(format!("data:application/octet-stream;base64,{}", b64(&bin[..bin.len() / 2])));
+    d["buffers"][0]["uri"] = json!(format!(
+        "data:application/octet-stream;base64,{}",
+        b64(&bin[..bin.len() / 2])
+    ));
     expect_err("short buffer", load_json(&d));
     // Accessor running past its view.
     let mut d = doc.clone();
@@ -228,11 +271,21 @@ fn broken_inputs_are_errors_not_panics() {
     // External buffer that does not exist.
     let mut d = doc;
     d["buffers"][0]["uri"] = json!("missing.bin");
-    expect_err("missing external buffer", gltf_io::load_slice(&serde_json::to_vec(&d).unwrap(), Some(std::path::Path::new("/nonexistent"))));
+    expect_err(
+        "missing external buffer",
+        gltf_io::load_slice(
+            &serde_json::to_vec(&d).unwrap(),
+            Some(std::path::Path::new("/nonexistent")),
+        ),
+    );
 
     // Every truncation of real GLB files.
     if let Some(dir) = common::shared_samples() {
-        for f in ["RiggedSimple/RiggedSimple.glb", "Fox/Fox.glb", "SimpleSkin/SimpleSkin.gltf"] {
+        for f in [
+            "RiggedSimple/RiggedSimple.glb",
+            "Fox/Fox.glb",
+            "SimpleSkin/SimpleSkin.gltf",
+        ] {
             let bytes = std::fs::read(dir.join(f)).unwrap();
             let n = bytes.len();
             let mut cuts: Vec<usize> = (0..40).map(|k| k * n / 40).collect();

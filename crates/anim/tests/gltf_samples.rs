@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use anim::{ChannelValues, GltfAnimAsset, HumanoidRole, Pose, RoleMap, Transform, gltf_io, map_roles};
+use anim::{
+    ChannelValues, GltfAnimAsset, HumanoidRole, Pose, RoleMap, Transform, gltf_io, map_roles,
+};
 use glam::Mat4;
 
 fn samples_dir() -> Option<PathBuf> {
@@ -55,10 +57,17 @@ fn skins_and_animations_match_the_files() {
         let skins = j["skins"].as_array().unwrap();
         assert_eq!(a.skins.len(), skins.len(), "{f}");
         for (s, js) in a.skins.iter().zip(skins) {
-            assert_eq!(s.skeleton.len(), js["joints"].as_array().unwrap().len(), "{f}");
+            assert_eq!(
+                s.skeleton.len(),
+                js["joints"].as_array().unwrap().len(),
+                "{f}"
+            );
             assert_eq!(s.name.as_deref(), js["name"].as_str(), "{f}");
         }
-        let anims = j["animations"].as_array().map(|v| v.as_slice()).unwrap_or(&[]);
+        let anims = j["animations"]
+            .as_array()
+            .map(|v| v.as_slice())
+            .unwrap_or(&[]);
         assert_eq!(a.animations.len(), anims.len(), "{f}");
         for (an, ja) in a.animations.iter().zip(anims) {
             assert_eq!(an.name.as_deref(), ja["name"].as_str(), "{f}");
@@ -69,8 +78,16 @@ fn skins_and_animations_match_the_files() {
                 lo = lo.min(acc["min"][0].as_f64().unwrap());
                 hi = hi.max(acc["max"][0].as_f64().unwrap());
             }
-            assert!((an.start_s as f64 - lo).abs() < 1e-6, "{f}: start {} vs {lo}", an.start_s);
-            assert!((an.end_s as f64 - hi).abs() < 1e-6, "{f}: end {} vs {hi}", an.end_s);
+            assert!(
+                (an.start_s as f64 - lo).abs() < 1e-6,
+                "{f}: start {} vs {lo}",
+                an.start_s
+            );
+            assert!(
+                (an.end_s as f64 - hi).abs() < 1e-6,
+                "{f}: end {} vs {hi}",
+                an.end_s
+            );
         }
     }
     // Facts stated in the samples' READMEs.
@@ -78,7 +95,11 @@ fn skins_and_animations_match_the_files() {
     assert_eq!(by("RiggedFigure").skins[0].skeleton.len(), 19);
     assert_eq!(by("CesiumMan").skins[0].skeleton.len(), 19);
     assert_eq!(by("Fox").skins[0].skeleton.len(), 24);
-    let fox: Vec<_> = by("Fox").animations.iter().map(|a| a.name.clone().unwrap()).collect();
+    let fox: Vec<_> = by("Fox")
+        .animations
+        .iter()
+        .map(|a| a.name.clone().unwrap())
+        .collect();
     assert_eq!(fox, ["Survey", "Walk", "Run"]);
     let robot = by("RobotExpressive");
     assert_eq!(robot.skins.len(), 4);
@@ -92,7 +113,11 @@ fn skins_and_animations_match_the_files() {
 /// Node local matrix at key index `k` of every channel on it (None when some channel on the node
 /// has no key at exactly time `t`).
 fn keyed_local(a: &GltfAnimAsset, anim: usize, node: usize, t: f32) -> Option<Mat4> {
-    let chans: Vec<_> = a.animations[anim].channels.iter().filter(|c| c.target == node).collect();
+    let chans: Vec<_> = a.animations[anim]
+        .channels
+        .iter()
+        .filter(|c| c.target == node)
+        .collect();
     if chans.is_empty() {
         return Some(a.nodes[node].local);
     }
@@ -137,9 +162,14 @@ fn sampled_world_transforms_equal_keyed_values() {
                     clip.sample(t, &mut pose.local);
                     pose.update_world(&skin.skeleton);
                     for (j, &node) in skin.joint_nodes.iter().enumerate() {
-                        let Some(want) = keyed_world(a, ai, node, t) else { continue };
+                        let Some(want) = keyed_world(a, ai, node, t) else {
+                            continue;
+                        };
                         let got = pose.world[j];
-                        let scale = want.to_cols_array().iter().fold(1.0f32, |m, x| m.max(x.abs()));
+                        let scale = want
+                            .to_cols_array()
+                            .iter()
+                            .fold(1.0f32, |m, x| m.max(x.abs()));
                         assert!(
                             got.abs_diff_eq(want, 1e-5 * scale),
                             "{f} anim {ai} skin {si} joint {j} t {t}: {got:?} vs {want:?}"
@@ -154,7 +184,9 @@ fn sampled_world_transforms_equal_keyed_values() {
 }
 
 fn role_name(a: &GltfAnimAsset, m: &RoleMap, r: HumanoidRole) -> String {
-    m.get(r).map(|j| a.skins[0].skeleton.label(j)).unwrap_or_else(|| "-".into())
+    m.get(r)
+        .map(|j| a.skins[0].skeleton.label(j))
+        .unwrap_or_else(|| "-".into())
 }
 
 #[test]
@@ -163,12 +195,17 @@ fn humanoid_roles_on_the_samples() {
     for (f, a, _) in &all {
         let s = &a.skins[0].skeleton;
         let m = RoleMap::detect(s);
-        let desc: Vec<String> =
-            HumanoidRole::ALL.iter().map(|&r| format!("{}={}", r.as_str(), role_name(a, &m, r))).collect();
+        let desc: Vec<String> = HumanoidRole::ALL
+            .iter()
+            .map(|&r| format!("{}={}", r.as_str(), role_name(a, &m, r)))
+            .collect();
         println!("{f}: {}", desc.join(" "));
         let ok = map_roles(s);
         match f.as_str() {
-            f if f.contains("RiggedFigure") || f.contains("CesiumMan") || f.contains("RobotExpressive") => {
+            f if f.contains("RiggedFigure")
+                || f.contains("CesiumMan")
+                || f.contains("RobotExpressive") =>
+            {
                 let m = ok.unwrap_or_else(|e| panic!("{f}: {e}"));
                 let w = s.rest_world();
                 let p = |r| w[m.get(r).unwrap()].w_axis.truncate();
@@ -180,8 +217,14 @@ fn humanoid_roles_on_the_samples() {
                 } else {
                     assert!(p(LeftFoot).x > p(RightFoot).x, "{f}");
                 }
-                assert!((p(LeftUpperArm) - p(RightUpperArm)).dot(p(LeftFoot) - p(RightFoot)) > 0.0, "{f}");
-                for (u, l, ft) in [(LeftUpperLeg, LeftLowerLeg, LeftFoot), (RightUpperLeg, RightLowerLeg, RightFoot)] {
+                assert!(
+                    (p(LeftUpperArm) - p(RightUpperArm)).dot(p(LeftFoot) - p(RightFoot)) > 0.0,
+                    "{f}"
+                );
+                for (u, l, ft) in [
+                    (LeftUpperLeg, LeftLowerLeg, LeftFoot),
+                    (RightUpperLeg, RightLowerLeg, RightFoot),
+                ] {
                     assert!(p(u).y > p(l).y && p(l).y > p(ft).y, "{f}");
                 }
                 if m.get(Head).is_some() {

@@ -9,7 +9,10 @@ use anim::{Channel, ChannelValues, Clip, Interpolation, PoseMotion, Skeleton};
 use glam::Vec3;
 
 fn close_all(a: &PoseMotion, b: &PoseMotion, tol: f32) -> bool {
-    a.world.iter().zip(&b.world).all(|(x, y)| x.abs_diff_eq(*y, tol))
+    a.world
+        .iter()
+        .zip(&b.world)
+        .all(|(x, y)| x.abs_diff_eq(*y, tol))
 }
 
 fn at(s: &Skeleton, clip: &Clip, t: f32) -> PoseMotion {
@@ -25,7 +28,10 @@ fn slide(x0: f32, x1: f32, d: f32) -> Clip {
             target: 0,
             interpolation: Interpolation::Linear,
             times: vec![0.0, d],
-            values: ChannelValues::Translation(vec![Vec3::new(x0, 0.95, 0.0), Vec3::new(x1, 0.95, 0.0)]),
+            values: ChannelValues::Translation(vec![
+                Vec3::new(x0, 0.95, 0.0),
+                Vec3::new(x1, 0.95, 0.0),
+            ]),
         }],
     )
 }
@@ -45,13 +51,19 @@ fn play_pause_seek_speed_loop() {
     p.pause();
     p.advance(1.0);
     p.sample(&s, &mut m);
-    assert!((p.time_s() - 0.5).abs() < 1e-6 && m.joint_velocity(0).length() < 1e-9, "paused: no time, no velocity");
+    assert!(
+        (p.time_s() - 0.5).abs() < 1e-6 && m.joint_velocity(0).length() < 1e-9,
+        "paused: no time, no velocity"
+    );
     p.resume();
     p.set_speed(2.0);
     p.advance(0.25);
     p.sample(&s, &mut m);
     assert!((p.time_s() - 1.0).abs() < 1e-6);
-    assert!((m.joint_velocity(0).x - 1.0).abs() < 1e-5, "velocity scales with speed");
+    assert!(
+        (m.joint_velocity(0).x - 1.0).abs() < 1e-5,
+        "velocity scales with speed"
+    );
     p.seek(1.5);
     p.sample(&s, &mut m);
     assert!(close_all(&m, &at(&s, &p.clips()[c], 1.5), 1e-6));
@@ -84,13 +96,25 @@ fn cross_fade_blends_over_the_set_time_with_consistent_velocity() {
     }
     // Starts on clip a, ends on clip b (at its own time), monotone in between.
     assert!(xs[0].1.abs() < 1e-6);
-    let (t_end, x_end, _) = xs.iter().copied().find(|&(t, _, _)| t >= 0.7 + 1e-4).unwrap();
-    assert!((x_end - (1.0 + (t_end - 0.3))).abs() < 1e-4, "{x_end} at {t_end}");
+    let (t_end, x_end, _) = xs
+        .iter()
+        .copied()
+        .find(|&(t, _, _)| t >= 0.7 + 1e-4)
+        .unwrap();
+    assert!(
+        (x_end - (1.0 + (t_end - 0.3))).abs() < 1e-4,
+        "{x_end} at {t_end}"
+    );
     assert!(xs.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-6));
     // Velocity agrees with the position's finite difference during the fade.
     for w in xs.windows(3).filter(|w| w[1].0 > 0.32 && w[1].0 < 0.68) {
         let fd = (w[2].1 - w[0].1) / (w[2].0 - w[0].0);
-        assert!((fd - w[1].2).abs() < 0.05 * (1.0 + fd.abs()), "t {}: fd {fd} vs {}", w[1].0, w[1].2);
+        assert!(
+            (fd - w[1].2).abs() < 0.05 * (1.0 + fd.abs()),
+            "t {}: fd {fd} vs {}",
+            w[1].0,
+            w[1].2
+        );
     }
 }
 

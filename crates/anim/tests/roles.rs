@@ -8,11 +8,28 @@ use anim::{HumanoidRole, RoleMap, Skeleton, map_roles};
 const EXPECTED: [Option<HumanoidRole>; 22] = {
     use HumanoidRole::*;
     [
-        Some(Hips), Some(Spine), None, Some(Chest), Some(Neck), Some(Head),
-        None, Some(LeftUpperArm), Some(LeftLowerArm), Some(LeftHand),
-        None, Some(RightUpperArm), Some(RightLowerArm), Some(RightHand),
-        Some(LeftUpperLeg), Some(LeftLowerLeg), Some(LeftFoot), Some(LeftToes),
-        Some(RightUpperLeg), Some(RightLowerLeg), Some(RightFoot), Some(RightToes),
+        Some(Hips),
+        Some(Spine),
+        None,
+        Some(Chest),
+        Some(Neck),
+        Some(Head),
+        None,
+        Some(LeftUpperArm),
+        Some(LeftLowerArm),
+        Some(LeftHand),
+        None,
+        Some(RightUpperArm),
+        Some(RightLowerArm),
+        Some(RightHand),
+        Some(LeftUpperLeg),
+        Some(LeftLowerLeg),
+        Some(LeftFoot),
+        Some(LeftToes),
+        Some(RightUpperLeg),
+        Some(RightLowerLeg),
+        Some(RightFoot),
+        Some(RightToes),
     ]
 };
 
@@ -30,7 +47,13 @@ fn check(label: &str, s: &Skeleton, m: &RoleMap, strict_spine: bool) {
             if !strict_spine && matches!(r, HumanoidRole::Spine | HumanoidRole::Chest) {
                 continue;
             }
-            assert_eq!(m.get(*r), Some(j), "{label}: {} should be {}", r.as_str(), s.label(j));
+            assert_eq!(
+                m.get(*r),
+                Some(j),
+                "{label}: {} should be {}",
+                r.as_str(),
+                s.label(j)
+            );
         }
     }
     assert!(m.missing().is_empty(), "{label}: missing {:?}", m.missing());
@@ -42,29 +65,103 @@ fn naming_schemes() {
     let mixamo = common::mixamo(true);
     check("mixamo", &mixamo, &RoleMap::detect(&mixamo), true);
     let vrm = renamed([
-        "hips", "spine", "spine_mid", "chest", "neck", "head", "leftShoulder", "leftUpperArm",
-        "leftLowerArm", "leftHand", "rightShoulder", "rightUpperArm", "rightLowerArm", "rightHand",
-        "leftUpperLeg", "leftLowerLeg", "leftFoot", "leftToes", "rightUpperLeg", "rightLowerLeg",
-        "rightFoot", "rightToes",
+        "hips",
+        "spine",
+        "spine_mid",
+        "chest",
+        "neck",
+        "head",
+        "leftShoulder",
+        "leftUpperArm",
+        "leftLowerArm",
+        "leftHand",
+        "rightShoulder",
+        "rightUpperArm",
+        "rightLowerArm",
+        "rightHand",
+        "leftUpperLeg",
+        "leftLowerLeg",
+        "leftFoot",
+        "leftToes",
+        "rightUpperLeg",
+        "rightLowerLeg",
+        "rightFoot",
+        "rightToes",
     ]);
     check("vrm", &vrm, &RoleMap::detect(&vrm), true);
     let rigify = renamed([
-        "pelvis", "spine", "spine.001", "chest", "neck", "head", "shoulder.L", "upper_arm.L",
-        "forearm.L", "hand.L", "shoulder.R", "upper_arm.R", "forearm.R", "hand.R", "thigh.L",
-        "shin.L", "foot.L", "toe.L", "thigh.R", "shin.R", "foot.R", "toe.R",
+        "pelvis",
+        "spine",
+        "spine.001",
+        "chest",
+        "neck",
+        "head",
+        "shoulder.L",
+        "upper_arm.L",
+        "forearm.L",
+        "hand.L",
+        "shoulder.R",
+        "upper_arm.R",
+        "forearm.R",
+        "hand.R",
+        "thigh.L",
+        "shin.L",
+        "foot.L",
+        "toe.L",
+        "thigh.R",
+        "shin.R",
+        "foot.R",
+        "toe.R",
     ]);
     check("rigify", &rigify, &RoleMap::detect(&rigify), true);
     let plain = renamed([
-        "Pelvis", "Spine", "Spine1", "Chest", "Neck", "Head", "LeftClavicle", "LeftUpperArm",
-        "LeftForearm", "LeftHand", "RightClavicle", "RightUpperArm", "RightForearm", "RightHand",
-        "LeftThigh", "LeftCalf", "LeftFoot", "LeftToe", "RightThigh", "RightCalf", "RightFoot",
+        "Pelvis",
+        "Spine",
+        "Spine1",
+        "Chest",
+        "Neck",
+        "Head",
+        "LeftClavicle",
+        "LeftUpperArm",
+        "LeftForearm",
+        "LeftHand",
+        "RightClavicle",
+        "RightUpperArm",
+        "RightForearm",
+        "RightHand",
+        "LeftThigh",
+        "LeftCalf",
+        "LeftFoot",
+        "LeftToe",
+        "RightThigh",
+        "RightCalf",
+        "RightFoot",
         "RightToe",
     ]);
     check("plain", &plain, &RoleMap::detect(&plain), true);
     let suffixed = renamed([
-        "Hips", "Spine", "Spine_1", "Chest", "Neck", "Head", "Shoulder_L", "UpperArm_L",
-        "LowerArm_L", "Hand_L", "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R", "UpperLeg_L",
-        "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R",
+        "Hips",
+        "Spine",
+        "Spine_1",
+        "Chest",
+        "Neck",
+        "Head",
+        "Shoulder_L",
+        "UpperArm_L",
+        "LowerArm_L",
+        "Hand_L",
+        "Shoulder_R",
+        "UpperArm_R",
+        "LowerArm_R",
+        "Hand_R",
+        "UpperLeg_L",
+        "LowerLeg_L",
+        "Foot_L",
+        "Toes_L",
+        "UpperLeg_R",
+        "LowerLeg_R",
+        "Foot_R",
+        "Toes_R",
     ]);
     check("suffixed", &suffixed, &RoleMap::detect(&suffixed), true);
 }
@@ -86,5 +183,8 @@ fn a_legless_skeleton_names_the_missing_roles() {
     s.joints.truncate(14); // no legs
     let s = Skeleton::new(s.joints).unwrap();
     let e = map_roles(&s).unwrap_err().to_string();
-    assert!(e.contains("left_upper_leg") && e.contains("right_foot"), "{e}");
+    assert!(
+        e.contains("left_upper_leg") && e.contains("right_foot"),
+        "{e}"
+    );
 }

@@ -12,10 +12,17 @@ use glam::{Mat4, Vec3};
 const KNEE_RANGE_DEG: (f32, f32) = (MIN_KNEE_FLEXION_DEG - 0.5, 70.0);
 
 fn skeletons() -> Vec<(String, Skeleton)> {
-    let mut v = vec![("mixamo".to_string(), common::mixamo(false)), ("mixamo-twisted".to_string(), common::mixamo(true))];
+    let mut v = vec![
+        ("mixamo".to_string(), common::mixamo(false)),
+        ("mixamo-twisted".to_string(), common::mixamo(true)),
+    ];
     match common::shared_samples() {
         Some(d) => {
-            for f in ["RiggedFigure/RiggedFigure.glb", "CesiumMan/CesiumMan.glb", "RobotExpressive/RobotExpressive.glb"] {
+            for f in [
+                "RiggedFigure/RiggedFigure.glb",
+                "CesiumMan/CesiumMan.glb",
+                "RobotExpressive/RobotExpressive.glb",
+            ] {
                 let a = gltf_io::load(d.join(f)).unwrap();
                 v.push((f.to_string(), a.skins[0].skeleton.clone()));
             }
@@ -51,10 +58,17 @@ fn every_step_loops_without_a_jump() {
             let mut b = PoseMotion::rest(&s);
             a.sample_clip(&s, &clip, 0.0);
             b.sample_clip(&s, &clip, spec.period_s());
-            let vmax = a.world_dot.iter().map(|m| m.w_axis.truncate().length()).fold(0.0f32, f32::max);
+            let vmax = a
+                .world_dot
+                .iter()
+                .map(|m| m.w_axis.truncate().length())
+                .fold(0.0f32, f32::max);
             assert!(vmax.is_finite());
             for j in 0..s.len() {
-                assert!(close(&a.world[j], &b.world[j], 1e-4), "{name} {kind:?} joint {j} pose");
+                assert!(
+                    close(&a.world[j], &b.world[j], 1e-4),
+                    "{name} {kind:?} joint {j} pose"
+                );
                 assert!(
                     a.world_dot[j].abs_diff_eq(b.world_dot[j], 1e-3 * (1.0 + vmax)),
                     "{name} {kind:?} joint {j} velocity {:?} vs {:?}",
@@ -68,7 +82,10 @@ fn every_step_loops_without_a_jump() {
                 a.sample_clip(&s, &clip, spec.period_s() * i as f32 / 100.0);
                 for (j, (now, before)) in a.world.iter().zip(&prev).enumerate() {
                     let d = (now.w_axis - before.w_axis).truncate().length();
-                    assert!(d < 0.05 * height(&s), "{name} {kind:?} joint {j} jumps {d} at {i}");
+                    assert!(
+                        d < 0.05 * height(&s),
+                        "{name} {kind:?} joint {j} jumps {d} at {i}"
+                    );
                 }
                 prev.clone_from(&a.world);
             }
@@ -78,7 +95,9 @@ fn every_step_loops_without_a_jump() {
 
 fn height(s: &Skeleton) -> f32 {
     let w = s.rest_world();
-    let (lo, hi) = w.iter().fold((f32::MAX, f32::MIN), |(l, h), m| (l.min(m.w_axis.y), h.max(m.w_axis.y)));
+    let (lo, hi) = w.iter().fold((f32::MAX, f32::MIN), |(l, h), m| {
+        (l.min(m.w_axis.y), h.max(m.w_axis.y))
+    });
     hi - lo
 }
 
@@ -89,7 +108,11 @@ fn step_velocities_match_finite_differences() {
     let rig = HulaRig::from_skeleton(&s).unwrap();
     let spec = StepSpec::new(StepKind::Kaholo);
     let clip = rig.bake(&s, &spec).unwrap();
-    let (mut m, mut p, mut q) = (PoseMotion::rest(&s), PoseMotion::rest(&s), PoseMotion::rest(&s));
+    let (mut m, mut p, mut q) = (
+        PoseMotion::rest(&s),
+        PoseMotion::rest(&s),
+        PoseMotion::rest(&s),
+    );
     let h = 1e-3;
     for t in [0.1f32, 0.77, 2.3, 4.1] {
         m.sample_clip(&s, &clip, t);
@@ -99,7 +122,10 @@ fn step_velocities_match_finite_differences() {
             let x = Vec3::new(5.0, -3.0, 2.0); // a point in the joint's (cm-scaled) space
             let fd = (p.point_position(j, x) - q.point_position(j, x)) / (2.0 * h);
             let v = m.point_velocity(j, x);
-            assert!(fd.abs_diff_eq(v, 0.01 + 0.01 * fd.length()), "t {t} joint {j}: {fd:?} vs {v:?}");
+            assert!(
+                fd.abs_diff_eq(v, 0.01 + 0.01 * fd.length()),
+                "t {t} joint {j}: {fd:?} vs {v:?}"
+            );
         }
     }
 }
@@ -113,8 +139,15 @@ fn hips_sway_by_the_stated_amplitude() {
         let hips = rig.pelvis_joint();
         let rest = s.rest_world()[hips].w_axis.truncate();
         let (left, _, _) = rig.body_axes();
-        for (kind, amp) in [(StepKind::Kao, 0.04), (StepKind::Kaholo, 0.05), (StepKind::Kao, 0.06)] {
-            let spec = StepSpec { amplitude: amp, ..StepSpec::new(kind) };
+        for (kind, amp) in [
+            (StepKind::Kao, 0.04),
+            (StepKind::Kaholo, 0.05),
+            (StepKind::Kao, 0.06),
+        ] {
+            let spec = StepSpec {
+                amplitude: amp,
+                ..StepSpec::new(kind)
+            };
             let clip = rig.bake(&s, &spec).unwrap();
             let mut pose = Pose::rest(&s);
             let (mut lo, mut hi) = (f32::MAX, f32::MIN);
@@ -128,7 +161,10 @@ fn hips_sway_by_the_stated_amplitude() {
                 let pat = spec.sample(t);
                 // The joint follows the pattern (travel + sway, stance sink) in scene space.
                 let want = rig.body_to_world(pat.pelvis_offset) - Vec3::Y * rig.stance_drop_m();
-                assert!(hp.abs_diff_eq(want, 2e-3), "{name} {kind:?} t {t}: {hp:?} vs {want:?}");
+                assert!(
+                    hp.abs_diff_eq(want, 2e-3),
+                    "{name} {kind:?} t {t}: {hp:?} vs {want:?}"
+                );
                 // Lateral sway about the travel centre.
                 let travel = pat.pelvis_offset.x - pat.sway;
                 let sway = hp.dot(left) - travel;
@@ -137,11 +173,17 @@ fn hips_sway_by_the_stated_amplitude() {
             }
             match kind {
                 StepKind::Kao => {
-                    assert!((hi - amp).abs() < 0.03 * amp && (lo + amp).abs() < 0.03 * amp, "{name} ka'o {lo} {hi}");
+                    assert!(
+                        (hi - amp).abs() < 0.03 * amp && (lo + amp).abs() < 0.03 * amp,
+                        "{name} ka'o {lo} {hi}"
+                    );
                 }
                 _ => {
                     // Toward the stepping side on each count, both directions in a cycle.
-                    assert!((hi - amp).abs() < 0.03 * amp && (lo + amp).abs() < 0.03 * amp, "{name} kāholo {lo} {hi}");
+                    assert!(
+                        (hi - amp).abs() < 0.03 * amp && (lo + amp).abs() < 0.03 * amp,
+                        "{name} kāholo {lo} {hi}"
+                    );
                 }
             }
         }
@@ -181,18 +223,32 @@ fn knees_stay_bent_and_hips_carry_the_motion() {
                 let rot_angle = |j: usize| {
                     let (_, a, _) = pose.world[j].to_scale_rotation_translation();
                     let (_, b, _) = rest[j].to_scale_rotation_translation();
-                    (a * b.inverse()).to_axis_angle().1.min(std::f32::consts::TAU - (a * b.inverse()).to_axis_angle().1)
+                    (a * b.inverse())
+                        .to_axis_angle()
+                        .1
+                        .min(std::f32::consts::TAU - (a * b.inverse()).to_axis_angle().1)
                 };
                 pelvis_rot = pelvis_rot.max(rot_angle(rig.pelvis_joint()));
                 if let Some(h) = head {
                     head_rot = head_rot.max(rot_angle(h));
                 }
             }
-            println!("{name} {kind:?}: knee flexion {kmin:.1}..{kmax:.1} deg, hips path {hips_path:.3} m");
-            assert!(kmin >= KNEE_RANGE_DEG.0 && kmax <= KNEE_RANGE_DEG.1, "{name} {kind:?}: knees {kmin}..{kmax}");
-            assert!(hips_path > 0.05 * height(&s) / 1.7, "{name} {kind:?}: hips barely move");
+            println!(
+                "{name} {kind:?}: knee flexion {kmin:.1}..{kmax:.1} deg, hips path {hips_path:.3} m"
+            );
+            assert!(
+                kmin >= KNEE_RANGE_DEG.0 && kmax <= KNEE_RANGE_DEG.1,
+                "{name} {kind:?}: knees {kmin}..{kmax}"
+            );
+            assert!(
+                hips_path > 0.05 * height(&s) / 1.7,
+                "{name} {kind:?}: hips barely move"
+            );
             if head.is_some() {
-                assert!(head_rot <= pelvis_rot + 1e-3, "{name} {kind:?}: the head turns more than the pelvis");
+                assert!(
+                    head_rot <= pelvis_rot + 1e-3,
+                    "{name} {kind:?}: the head turns more than the pelvis"
+                );
             }
         }
     }
@@ -204,7 +260,11 @@ fn the_fox_and_two_bone_models_cannot_dance() {
         println!("skipping: ../shared is absent");
         return;
     };
-    for f in ["Fox/Fox.glb", "SimpleSkin/SimpleSkin.gltf", "RiggedSimple/RiggedSimple.glb"] {
+    for f in [
+        "Fox/Fox.glb",
+        "SimpleSkin/SimpleSkin.gltf",
+        "RiggedSimple/RiggedSimple.glb",
+    ] {
         let a = gltf_io::load(d.join(f)).unwrap();
         let e = HulaRig::from_skeleton(&a.skins[0].skeleton).unwrap_err();
         println!("{f}: {e}");

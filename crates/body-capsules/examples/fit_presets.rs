@@ -6,7 +6,10 @@ use body_capsules::{Avatar, FitParams, FitReport, Preset};
 fn main() {
     let files: Vec<String> = std::env::args().skip(1).collect();
     let avatars: Vec<Result<Avatar, body_capsules::AvatarError>> = if files.is_empty() {
-        Preset::ALL.iter().map(|p| Avatar::from_preset(*p)).collect()
+        Preset::ALL
+            .iter()
+            .map(|p| Avatar::from_preset(*p))
+            .collect()
     } else {
         files.iter().map(Avatar::load).collect()
     };

@@ -5,7 +5,9 @@ fn main() {
     let dir = std::env::args()
         .nth(1)
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/avatars"));
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/avatars")
+        });
     match body_capsules::glb::write_preset_avatars(&dir) {
         Ok(paths) => {
             for p in paths {

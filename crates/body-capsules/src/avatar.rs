@@ -43,7 +43,11 @@ pub struct MaterialInfo {
 
 impl Default for MaterialInfo {
     fn default() -> Self {
-        Self { name: None, base_colour: [0.8, 0.8, 0.8, 1.0], texture: None }
+        Self {
+            name: None,
+            base_colour: [0.8, 0.8, 0.8, 1.0],
+            texture: None,
+        }
     }
 }
 
@@ -101,7 +105,10 @@ impl SkinnedMesh {
     }
     /// The weight of joint `joint` on vertex `v`.
     pub fn weight_of(&self, v: usize, joint: usize) -> f32 {
-        (0..4).filter(|&k| self.joints[v][k] as usize == joint).map(|k| self.weights[v][k]).sum()
+        (0..4)
+            .filter(|&k| self.joints[v][k] as usize == joint)
+            .map(|k| self.weights[v][k])
+            .sum()
     }
 }
 
@@ -146,7 +153,10 @@ pub fn preset_glb(p: Preset) -> &'static [u8] {
 }
 
 fn load_err(path: &str, reason: impl std::fmt::Display) -> AvatarError {
-    AvatarError::Load { path: path.to_string(), reason: reason.to_string() }
+    AvatarError::Load {
+        path: path.to_string(),
+        reason: reason.to_string(),
+    }
 }
 
 impl Avatar {
@@ -178,7 +188,11 @@ impl Avatar {
     /// binary), loaded through the glTF path. Regenerate the files with
     /// `cargo run -p body-capsules --example generate_avatars`.
     pub fn from_preset_asset(p: Preset) -> Result<Avatar, AvatarError> {
-        let mut a = Self::from_slice(preset_glb(p), None, &format!("assets/avatars/{}.glb", p.name()))?;
+        let mut a = Self::from_slice(
+            preset_glb(p),
+            None,
+            &format!("assets/avatars/{}.glb", p.name()),
+        )?;
         a.source = format!("assets/avatars/{}.glb", p.name());
         Ok(a)
     }
@@ -189,17 +203,32 @@ impl Avatar {
     }
 
     /// Loads glTF JSON or GLB bytes; `base` resolves external URIs; `label` names it in errors.
-    pub fn from_slice(bytes: &[u8], base: Option<&Path>, label: &str) -> Result<Avatar, AvatarError> {
+    pub fn from_slice(
+        bytes: &[u8],
+        base: Option<&Path>,
+        label: &str,
+    ) -> Result<Avatar, AvatarError> {
         let asset = anim::gltf_io::load_slice(bytes, base).map_err(|e| load_err(label, e))?;
         let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| load_err(label, e))?;
         let gltf::Gltf { document, blob } = gltf;
-        let buffers = gltf::import_buffers(&document, base, blob).map_err(|e| load_err(label, e))?;
-        let main = asset.main_skin().ok_or_else(|| AvatarError::NoMesh(format!("{label} has no skin (no skeleton)")))?;
+        let buffers =
+            gltf::import_buffers(&document, base, blob).map_err(|e| load_err(label, e))?;
+        let main = asset
+            .main_skin()
+            .ok_or_else(|| AvatarError::NoMesh(format!("{label} has no skin (no skeleton)")))?;
         let skin_main = &asset.skins[main];
         let skeleton = skin_main.skeleton.clone();
-        let node_to_joint: HashMap<usize, usize> =
-            skin_main.joint_nodes.iter().enumerate().map(|(j, &n)| (n, j)).collect();
-        let bind_inv: Vec<Mat4> = skeleton.joints.iter().map(|j| j.inverse_bind.inverse()).collect();
+        let node_to_joint: HashMap<usize, usize> = skin_main
+            .joint_nodes
+            .iter()
+            .enumerate()
+            .map(|(j, &n)| (n, j))
+            .collect();
+        let bind_inv: Vec<Mat4> = skeleton
+            .joints
+            .iter()
+            .map(|j| j.inverse_bind.inverse())
+            .collect();
 
         let mut mesh = SkinnedMesh::default();
         let mut skipped = 0;
@@ -208,12 +237,22 @@ impl Avatar {
             let Some(gmesh) = node.mesh() else { continue };
             // How vertices of this node reach the main skin's bind space.
             enum Binding {
-                Skinned { map: Vec<Option<usize>>, ibm: Vec<Mat4> },
-                Rigid { joint: usize, to_bind: Mat4 },
+                Skinned {
+                    map: Vec<Option<usize>>,
+                    ibm: Vec<Mat4>,
+                },
+                Rigid {
+                    joint: usize,
+                    to_bind: Mat4,
+                },
             }
             let binding = if let Some(s) = node.skin() {
                 let gs = &asset.skins[s.index()];
-                let map = gs.joint_nodes.iter().map(|n| node_to_joint.get(n).copied()).collect();
+                let map = gs
+                    .joint_nodes
+                    .iter()
+                    .map(|n| node_to_joint.get(n).copied())
+                    .collect();
                 let ibm = gs.skeleton.joints.iter().map(|j| j.inverse_bind).collect();
                 Binding::Skinned { map, ibm }
             } else {
@@ -234,8 +273,12 @@ impl Avatar {
                 }
                 match found {
                     Some((pnode, j)) => {
-                        let rel = asset.node_world(pnode).inverse() * asset.node_world(node.index());
-                        Binding::Rigid { joint: j, to_bind: bind_inv[j] * rel }
+                        let rel =
+                            asset.node_world(pnode).inverse() * asset.node_world(node.index());
+                        Binding::Rigid {
+                            joint: j,
+                            to_bind: bind_inv[j] * rel,
+                        }
                     }
                     None => {
                         skipped += gmesh.primitives().len();
@@ -255,7 +298,8 @@ impl Avatar {
                 };
                 let pos: Vec<Vec3> = pos.map(Vec3::from).collect();
                 let n = pos.len();
-                let nrm: Option<Vec<Vec3>> = reader.read_normals().map(|it| it.map(Vec3::from).collect());
+                let nrm: Option<Vec<Vec3>> =
+                    reader.read_normals().map(|it| it.map(Vec3::from).collect());
                 let uv: Vec<Vec2> = reader
                     .read_tex_coords(0)
                     .map(|t| t.into_f32().map(Vec2::from).collect())
@@ -265,8 +309,14 @@ impl Avatar {
                     Some(i) => i.into_u32().collect(),
                     None => (0..n as u32).collect(),
                 };
-                if idx.iter().any(|&i| i as usize >= n) || nrm.as_ref().is_some_and(|v| v.len() != n) || uv.len() != n {
-                    return Err(load_err(label, "a mesh primitive has out-of-range indices or short attributes"));
+                if idx.iter().any(|&i| i as usize >= n)
+                    || nrm.as_ref().is_some_and(|v| v.len() != n)
+                    || uv.len() != n
+                {
+                    return Err(load_err(
+                        label,
+                        "a mesh primitive has out-of-range indices or short attributes",
+                    ));
                 }
                 had_normals &= nrm.is_some();
                 match &binding {
@@ -280,7 +330,10 @@ impl Avatar {
                             .map(|w| w.into_f32().collect())
                             .unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 0.0]; n]);
                         if jr.len() != n || wr.len() != n {
-                            return Err(load_err(label, "JOINTS_0 / WEIGHTS_0 shorter than POSITION"));
+                            return Err(load_err(
+                                label,
+                                "JOINTS_0 / WEIGHTS_0 shorter than POSITION",
+                            ));
                         }
                         for v in 0..n {
                             let mut js = [0u16; 4];
@@ -299,7 +352,10 @@ impl Avatar {
                             }
                             let sum: f32 = ws.iter().sum();
                             if sum <= 0.0 {
-                                return Err(load_err(label, "a vertex has no weight on any joint of the main skin"));
+                                return Err(load_err(
+                                    label,
+                                    "a vertex has no weight on any joint of the main skin",
+                                ));
                             }
                             for w in &mut ws {
                                 *w /= sum;
@@ -310,7 +366,10 @@ impl Avatar {
                             let corr = bind_inv[j] * ibm[local];
                             mesh.positions.push(corr.transform_point3(pos[v]));
                             let nm = Mat3::from_mat4(corr).inverse().transpose();
-                            mesh.normals.push(nrm.as_ref().map_or(Vec3::Y, |nr| (nm * nr[v]).normalize_or_zero()));
+                            mesh.normals.push(
+                                nrm.as_ref()
+                                    .map_or(Vec3::Y, |nr| (nm * nr[v]).normalize_or_zero()),
+                            );
                             mesh.joints.push(js);
                             mesh.weights.push(ws);
                         }
@@ -319,7 +378,10 @@ impl Avatar {
                         let nm = Mat3::from_mat4(*to_bind).inverse().transpose();
                         for v in 0..n {
                             mesh.positions.push(to_bind.transform_point3(pos[v]));
-                            mesh.normals.push(nrm.as_ref().map_or(Vec3::Y, |nr| (nm * nr[v]).normalize_or_zero()));
+                            mesh.normals.push(
+                                nrm.as_ref()
+                                    .map_or(Vec3::Y, |nr| (nm * nr[v]).normalize_or_zero()),
+                            );
                             mesh.joints.push([*joint as u16, 0, 0, 0]);
                             mesh.weights.push([1.0, 0.0, 0.0, 0.0]);
                         }
@@ -336,9 +398,16 @@ impl Avatar {
                         gltf::image::Source::Uri { uri, mime_type } => {
                             (Some(uri.to_string()), mime_type.map(|m| m.to_string()))
                         }
-                        gltf::image::Source::View { mime_type, .. } => (None, Some(mime_type.to_string())),
+                        gltf::image::Source::View { mime_type, .. } => {
+                            (None, Some(mime_type.to_string()))
+                        }
                     };
-                    TextureRef { image: img.index(), uri, mime_type: mime, tex_coord: info.tex_coord() }
+                    TextureRef {
+                        image: img.index(),
+                        uri,
+                        mime_type: mime,
+                        tex_coord: info.tex_coord(),
+                    }
                 });
                 mesh.parts.push(MeshPart {
                     name: gmesh.name().map(str::to_string),
@@ -353,13 +422,22 @@ impl Avatar {
             }
         }
         if mesh.is_empty() {
-            return Err(AvatarError::NoMesh(format!("{label} has no mesh skinned or attached to its skeleton")));
+            return Err(AvatarError::NoMesh(format!(
+                "{label} has no mesh skinned or attached to its skeleton"
+            )));
         }
         if !had_normals {
             // Recompute every normal from the triangles (cheap, and consistent across parts).
             let p64: Vec<glam::DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
-            let tris: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-            mesh.normals = vertex_normals(&p64, &tris).iter().map(|n| n.as_vec3()).collect();
+            let tris: Vec<[u32; 3]> = mesh
+                .indices
+                .chunks_exact(3)
+                .map(|t| [t[0], t[1], t[2]])
+                .collect();
+            mesh.normals = vertex_normals(&p64, &tris)
+                .iter()
+                .map(|n| n.as_vec3())
+                .collect();
         }
         let roles = RoleMap::detect(&skeleton);
         let mut avatar = Avatar {
@@ -380,7 +458,9 @@ impl Avatar {
 
     /// The humanoid roles, or an error naming the missing ones (e.g. for a quadruped).
     pub fn humanoid_roles(&self) -> Result<&RoleMap, AvatarError> {
-        self.roles.check_humanoid(&self.skeleton).map_err(|e| AvatarError::NotHumanoid(e.to_string()))?;
+        self.roles
+            .check_humanoid(&self.skeleton)
+            .map_err(|e| AvatarError::NotHumanoid(e.to_string()))?;
         Ok(&self.roles)
     }
 

@@ -48,18 +48,39 @@ fn stadium_path(a: DVec2, b: DVec2, r: f64) -> String {
 /// An SVG with the front view (left) and the side view (right) of the avatar in its rest pose
 /// with the capsules outlined, `px` pixels wide per view.
 pub fn capsules_svg(avatar: &Avatar, set: &CapsuleSet, px: usize) -> String {
-    let (lo, hi) = avatar
-        .rest_positions
-        .iter()
-        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(l, h), p| (l.min(*p), h.max(*p)));
+    let (lo, hi) = avatar.rest_positions.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(l, h), p| (l.min(*p), h.max(*p)),
+    );
     let height = hi.y - lo.y;
     let half = 0.5 * (hi.x - lo.x).max(hi.z - lo.z).max(0.55 * height) * 1.05;
-    let views = [(View::FRONT, 0.5 * (lo.x + hi.x), "front"), (View::SIDE, 0.5 * (lo.z + hi.z), "side")];
+    let views = [
+        (View::FRONT, 0.5 * (lo.x + hi.x), "front"),
+        (View::SIDE, 0.5 * (lo.z + hi.z), "side"),
+    ];
     let mut rasters = Vec::new();
     for (view, cx, _) in &views {
-        let mut r = Raster::new(px, cx - half, cx + half, lo.y - 0.02 * height, hi.y + 0.02 * height, [255, 255, 255]);
-        let colour = avatar.mesh.parts.first().map(|p| p.material.base_colour).unwrap_or([0.7, 0.7, 0.7, 1.0]);
-        r.draw_mesh(view, &avatar.rest_positions, &avatar.rest_normals, &avatar.mesh.indices, [colour[0], colour[1], colour[2]]);
+        let mut r = Raster::new(
+            px,
+            cx - half,
+            cx + half,
+            lo.y - 0.02 * height,
+            hi.y + 0.02 * height,
+            [255, 255, 255],
+        );
+        let colour = avatar
+            .mesh
+            .parts
+            .first()
+            .map(|p| p.material.base_colour)
+            .unwrap_or([0.7, 0.7, 0.7, 1.0]);
+        r.draw_mesh(
+            view,
+            &avatar.rest_positions,
+            &avatar.rest_normals,
+            &avatar.mesh.indices,
+            [colour[0], colour[1], colour[2]],
+        );
         rasters.push(r);
     }
     let (w, h) = (rasters[0].width, rasters[0].height);
@@ -82,7 +103,11 @@ pub fn capsules_svg(avatar: &Avatar, set: &CapsuleSet, px: usize) -> String {
             while x < w {
                 let q = |x: usize| {
                     let i = (y * w + x) * 3;
-                    [r.rgb[i] / 40 * 40, r.rgb[i + 1] / 40 * 40, r.rgb[i + 2] / 40 * 40]
+                    [
+                        r.rgb[i] / 40 * 40,
+                        r.rgb[i + 1] / 40 * 40,
+                        r.rgb[i + 2] / 40 * 40,
+                    ]
                 };
                 let c = q(x);
                 let mut e = x + 1;

@@ -47,7 +47,11 @@ pub struct FitParams {
 impl Default for FitParams {
     /// 3 mm margin (a common garment-CAD skin offset), 5 mm tolerance, 400 iterations.
     fn default() -> Self {
-        Self { margin: 0.003, tolerance: 0.005, iterations: 400 }
+        Self {
+            margin: 0.003,
+            tolerance: 0.005,
+            iterations: 400,
+        }
     }
 }
 
@@ -122,9 +126,16 @@ impl LowerBody {
         let sk = &avatar.skeleton;
         let world = sk.rest_world();
         let pos = |j: usize| world[j].w_axis.truncate().as_dvec3();
-        let role = |r: R| roles.get(r).ok_or_else(|| AvatarError::NotHumanoid(format!("missing role {}", r.as_str())));
+        let role = |r: R| {
+            roles
+                .get(r)
+                .ok_or_else(|| AvatarError::NotHumanoid(format!("missing role {}", r.as_str())))
+        };
         let hips_j = role(R::Hips)?;
-        let leg_roles = [[R::LeftUpperLeg, R::LeftLowerLeg, R::LeftFoot], [R::RightUpperLeg, R::RightLowerLeg, R::RightFoot]];
+        let leg_roles = [
+            [R::LeftUpperLeg, R::LeftLowerLeg, R::LeftFoot],
+            [R::RightUpperLeg, R::RightLowerLeg, R::RightFoot],
+        ];
         let mut leg_j = [[0usize; 3]; 2];
         for s in 0..2 {
             for k in 0..3 {
@@ -139,7 +150,8 @@ impl LowerBody {
         let lateral = (lat0 - up * lat0.dot(up)).normalize_or_zero();
         if up == DVec3::ZERO || lateral == DVec3::ZERO {
             return Err(AvatarError::NotHumanoid(
-                "the legs are degenerate: hips on the ankles, or both upper legs at one point".into(),
+                "the legs are degenerate: hips on the ankles, or both upper legs at one point"
+                    .into(),
             ));
         }
         let front = lateral.cross(up);
@@ -149,7 +161,10 @@ impl LowerBody {
         let mut waist_h = roles.get(R::Spine).map(|j| h(pos(j))).unwrap_or(hips_h);
         waist_h = waist_h.max(hips_h + 0.12 * leg_len);
         let in_sub = |root: usize, j: usize| sk.is_ancestor(root, j);
-        let arm_roots: Vec<usize> = [R::LeftUpperArm, R::RightUpperArm].iter().filter_map(|&r| roles.get(r)).collect();
+        let arm_roots: Vec<usize> = [R::LeftUpperArm, R::RightUpperArm]
+            .iter()
+            .filter_map(|&r| roles.get(r))
+            .collect();
         let groups_j: Vec<Group> = (0..sk.len())
             .map(|j| {
                 for s in 0..2 {
@@ -175,7 +190,9 @@ impl LowerBody {
             })
             .collect();
         let positions: Vec<DVec3> = avatar.rest_positions.iter().map(|p| p.as_dvec3()).collect();
-        let groups: Vec<Group> = (0..positions.len()).map(|v| groups_j[avatar.mesh.dominant_joint(v)]).collect();
+        let groups: Vec<Group> = (0..positions.len())
+            .map(|v| groups_j[avatar.mesh.dominant_joint(v)])
+            .collect();
         let vertices = (0..positions.len())
             .filter(|&v| {
                 let hv = h(positions[v]);
@@ -187,7 +204,19 @@ impl LowerBody {
                 }
             })
             .collect();
-        Ok(LowerBody { up, lateral, front, hips, waist_h, legs, origin, hips_h, positions, groups, vertices })
+        Ok(LowerBody {
+            up,
+            lateral,
+            front,
+            hips,
+            waist_h,
+            legs,
+            origin,
+            hips_h,
+            positions,
+            groups,
+            vertices,
+        })
     }
 
     fn height(&self, p: DVec3) -> f64 {
@@ -196,7 +225,11 @@ impl LowerBody {
 
     /// Bone parameter of `p` along leg `s`'s thigh (0 at the hip joint, 1 at the knee) or shin.
     fn bone_u(&self, p: DVec3, s: usize, shin: bool) -> f64 {
-        let (a, b) = if shin { (self.legs[s][1], self.legs[s][2]) } else { (self.legs[s][0], self.legs[s][1]) };
+        let (a, b) = if shin {
+            (self.legs[s][1], self.legs[s][2])
+        } else {
+            (self.legs[s][0], self.legs[s][1])
+        };
         let d = b - a;
         (p - a).dot(d) / d.length_squared()
     }
@@ -210,7 +243,10 @@ impl LowerBody {
                 let sel = lb
                     .iter()
                     .copied()
-                    .filter(|&v| self.groups[v] == Group::Trunk && self.height(self.positions[v]) >= self.hips_h)
+                    .filter(|&v| {
+                        self.groups[v] == Group::Trunk
+                            && self.height(self.positions[v]) >= self.hips_h
+                    })
                     .collect();
                 (sel, self.lateral)
             }
@@ -246,10 +282,14 @@ impl LowerBody {
                                 let u = self.bone_u(p, s, false);
                                 (0.0..0.5).contains(&u)
                             }
-                            (1, Group::Thigh(t)) if t == s => (0.45..0.88).contains(&self.bone_u(p, s, false)),
+                            (1, Group::Thigh(t)) if t == s => {
+                                (0.45..0.88).contains(&self.bone_u(p, s, false))
+                            }
                             (2, Group::Thigh(t)) if t == s => self.bone_u(p, s, false) >= 0.82,
                             (2, Group::Shin(t)) if t == s => self.bone_u(p, s, true) <= 0.15,
-                            (3, Group::Shin(t)) if t == s => (0.1..0.55).contains(&self.bone_u(p, s, true)),
+                            (3, Group::Shin(t)) if t == s => {
+                                (0.1..0.55).contains(&self.bone_u(p, s, true))
+                            }
                             (4, Group::Shin(t)) if t == s => self.bone_u(p, s, true) >= 0.5,
                             _ => false,
                         }
@@ -273,13 +313,24 @@ const PENALTY: f64 = 30.0;
 fn capsule_sd(p: DVec3, a: DVec3, b: DVec3, r: f64) -> f64 {
     let ab = b - a;
     let l2 = ab.length_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if l2 > 0.0 {
+        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (p - (a + ab * t)).length() - r
 }
 
 /// Fits one capsule to `sel` (indices into `pos`), penalising any vertex of `near` that is
 /// deeper than `tol` inside. Returns (a, b, r) without margin.
-fn fit_one(pos: &[DVec3], sel: &[usize], near: &[usize], d0: DVec3, tol: f64, iters: usize) -> (DVec3, DVec3, f64) {
+fn fit_one(
+    pos: &[DVec3],
+    sel: &[usize],
+    near: &[usize],
+    d0: DVec3,
+    tol: f64,
+    iters: usize,
+) -> (DVec3, DVec3, f64) {
     let pts: Vec<DVec3> = sel.iter().map(|&v| pos[v]).collect();
     let centroid = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
     let (e1, e2) = d0.any_orthonormal_pair();
@@ -325,7 +376,15 @@ fn fit_one(pos: &[DVec3], sel: &[usize], near: &[usize], d0: DVec3, tol: f64, it
         }
         (sq + PENALTY * pen) / (pts.len() + near_pts.len()) as f64
     };
-    let x0 = [0.0, 0.0, 0.0, 0.0, r0, 0.3 * r0.min(half), 0.3 * r0.min(half)];
+    let x0 = [
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        r0,
+        0.3 * r0.min(half),
+        0.3 * r0.min(half),
+    ];
     let steps = [0.3 * r0, 0.3 * r0, 0.15, 0.15, 0.2 * r0, 0.5 * r0, 0.5 * r0];
     let (mut x, mut v) = nelder_mead(&mut cost, &x0, &steps, iters);
     // One restart from the best point escapes an early collapse of the simplex.
@@ -342,7 +401,11 @@ fn fit_one(pos: &[DVec3], sel: &[usize], near: &[usize], d0: DVec3, tol: f64, it
 impl CapsuleSet {
     /// Fits the 13 capsules to a humanoid avatar (error naming what is missing otherwise).
     pub fn fit(avatar: &Avatar, params: &FitParams) -> Result<CapsuleSet, AvatarError> {
-        if !(params.margin >= 0.0 && params.margin < 0.1 && params.tolerance >= 0.0 && params.iterations > 0) {
+        if !(params.margin >= 0.0
+            && params.margin < 0.1
+            && params.tolerance >= 0.0
+            && params.iterations > 0)
+        {
             return Err(AvatarError::Parameter(format!(
                 "margin must be in 0..0.1 m, tolerance >= 0, iterations > 0 (got {params:?})"
             )));
@@ -380,7 +443,14 @@ impl CapsuleSet {
                 .collect();
             let sel_fit = subsample(&sel, 1500);
             let near_fit = subsample(&near, 3000);
-            let (a, b, r) = fit_one(&lb.positions, &sel_fit, &near_fit, d0, params.tolerance, params.iterations);
+            let (a, b, r) = fit_one(
+                &lb.positions,
+                &sel_fit,
+                &near_fit,
+                d0,
+                params.tolerance,
+                params.iterations,
+            );
             // Bind to the joint carrying the most weight over the selection.
             let mut acc = vec![0f64; sk.len()];
             for &v in &sel {
@@ -388,7 +458,9 @@ impl CapsuleSet {
                     acc[avatar.mesh.joints[v][i] as usize] += avatar.mesh.weights[v][i] as f64;
                 }
             }
-            let joint = (0..sk.len()).max_by(|&x, &y| acc[x].total_cmp(&acc[y])).unwrap_or(0);
+            let joint = (0..sk.len())
+                .max_by(|&x, &y| acc[x].total_cmp(&acc[y]))
+                .unwrap_or(0);
             let inv = world[joint].inverse();
             capsules.push(FittedCapsule {
                 name: name.to_string(),
@@ -402,12 +474,18 @@ impl CapsuleSet {
                 vertices: sel.len(),
             });
         }
-        Ok(CapsuleSet { capsules, params: *params })
+        Ok(CapsuleSet {
+            capsules,
+            params: *params,
+        })
     }
 
     /// The capsules in the rest pose, not moving.
     pub fn rest(&self) -> Vec<Capsule> {
-        self.capsules.iter().map(|c| Capsule::new(c.a_rest, c.b_rest, c.radius)).collect()
+        self.capsules
+            .iter()
+            .map(|c| Capsule::new(c.a_rest, c.b_rest, c.radius))
+            .collect()
     }
 
     /// Writes the posed capsules (end points and their velocities, f64) for `motion` into `out`
@@ -490,8 +568,12 @@ fn fallback_selection(lb: &LowerBody, k: usize) -> Vec<usize> {
         }
     };
     let len = (b - a).length().max(0.02);
-    let mut cands: Vec<(usize, f64)> =
-        lb.vertices.iter().map(|&v| (v, capsule_sd(lb.positions[v], a, b, 0.0))).filter(|(_, d)| *d < len).collect();
+    let mut cands: Vec<(usize, f64)> = lb
+        .vertices
+        .iter()
+        .map(|&v| (v, capsule_sd(lb.positions[v], a, b, 0.0)))
+        .filter(|(_, d)| *d < len)
+        .collect();
     cands.sort_by(|x, y| x.1.total_cmp(&y.1));
     cands.truncate(64.max(cands.len() / 4));
     cands.into_iter().map(|(v, _)| v).collect()

@@ -100,22 +100,49 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
             f32s(&mut nrm, c);
         }
     }
-    let nrm_acc = add(&mut root, &nrm, n, T::Vec3, C::F32, Some(Target::ArrayBuffer), None);
+    let nrm_acc = add(
+        &mut root,
+        &nrm,
+        n,
+        T::Vec3,
+        C::F32,
+        Some(Target::ArrayBuffer),
+        None,
+    );
     // Joint indices fit in a byte (22 joints).
     let mut jts = Vec::with_capacity(n * 4);
     for j in &avatar.joints {
         for c in j {
-            jts.push(u8::try_from(*c).map_err(|_| AvatarError::Write(format!("joint index {c} > 255")))?);
+            jts.push(
+                u8::try_from(*c)
+                    .map_err(|_| AvatarError::Write(format!("joint index {c} > 255")))?,
+            );
         }
     }
-    let jts_acc = add(&mut root, &jts, n, T::Vec4, C::U8, Some(Target::ArrayBuffer), None);
+    let jts_acc = add(
+        &mut root,
+        &jts,
+        n,
+        T::Vec4,
+        C::U8,
+        Some(Target::ArrayBuffer),
+        None,
+    );
     let mut wts = Vec::with_capacity(n * 16);
     for w in &avatar.weights {
         for c in w {
             f32s(&mut wts, *c);
         }
     }
-    let wts_acc = add(&mut root, &wts, n, T::Vec4, C::F32, Some(Target::ArrayBuffer), None);
+    let wts_acc = add(
+        &mut root,
+        &wts,
+        n,
+        T::Vec4,
+        C::F32,
+        Some(Target::ArrayBuffer),
+        None,
+    );
     // 16-bit indices when the vertex count allows (smaller files).
     let small = n <= u16::MAX as usize;
     let mut idx = Vec::with_capacity(avatar.indices.len() * if small { 2 } else { 4 });
@@ -127,7 +154,15 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
         }
     }
     let ct = if small { C::U16 } else { C::U32 };
-    let idx_acc = add(&mut root, &idx, avatar.indices.len(), T::Scalar, ct, Some(Target::ElementArrayBuffer), None);
+    let idx_acc = add(
+        &mut root,
+        &idx,
+        avatar.indices.len(),
+        T::Scalar,
+        ct,
+        Some(Target::ElementArrayBuffer),
+        None,
+    );
     // Inverse bind matrices: joints are translations only at bind, so IBM = translate(-p).
     let mut ibm = Vec::with_capacity(JOINT_NAMES.len() * 64);
     for p in &avatar.joint_positions {
@@ -136,7 +171,15 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
             f32s(&mut ibm, c);
         }
     }
-    let ibm_acc = add(&mut root, &ibm, JOINT_NAMES.len(), T::Mat4, C::F32, None, None);
+    let ibm_acc = add(
+        &mut root,
+        &ibm,
+        JOINT_NAMES.len(),
+        T::Mat4,
+        C::F32,
+        None,
+        None,
+    );
 
     let material = root.push(json::Material {
         name: Some("skin".into()),
@@ -182,7 +225,10 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
         }));
     }
     for (j, node) in nodes.iter().enumerate() {
-        let children: Vec<_> = (0..JOINT_NAMES.len()).filter(|&c| JOINT_PARENTS[c] == Some(j)).map(|c| nodes[c]).collect();
+        let children: Vec<_> = (0..JOINT_NAMES.len())
+            .filter(|&c| JOINT_PARENTS[c] == Some(j))
+            .map(|c| nodes[c])
+            .collect();
         if !children.is_empty() {
             root.nodes[node.value()].children = Some(children);
         }
@@ -211,7 +257,9 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
     pad4(&mut bin, 0);
     root.buffers[0].byte_length = USize64(bin.len() as u64);
 
-    let mut js = root.to_vec().map_err(|e| AvatarError::Write(e.to_string()))?;
+    let mut js = root
+        .to_vec()
+        .map_err(|e| AvatarError::Write(e.to_string()))?;
     pad4(&mut js, b' ');
     let total = 12 + 8 + js.len() + 8 + bin.len();
     let mut out = Vec::with_capacity(total);
@@ -229,13 +277,15 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
 
 /// Generates the avatar of every preset and writes `<dir>/<preset>.glb`; returns the paths.
 pub fn write_preset_avatars(dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, AvatarError> {
-    std::fs::create_dir_all(dir).map_err(|e| AvatarError::Write(format!("{}: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| AvatarError::Write(format!("{}: {e}", dir.display())))?;
     let mut out = Vec::new();
     for p in crate::measurements::Preset::ALL {
         let generated = crate::parametric::generate(&p.measurements());
         let bytes = to_glb(&generated, p.name())?;
         let path = dir.join(format!("{}.glb", p.name()));
-        std::fs::write(&path, bytes).map_err(|e| AvatarError::Write(format!("{}: {e}", path.display())))?;
+        std::fs::write(&path, bytes)
+            .map_err(|e| AvatarError::Write(format!("{}: {e}", path.display())))?;
         out.push(path);
     }
     Ok(out)

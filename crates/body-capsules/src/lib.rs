@@ -21,9 +21,9 @@ pub mod report;
 pub mod shape;
 pub mod spatial;
 
-pub use error::AvatarError;
-pub use measurements::{Measurements, Preset};
 pub use avatar::{Avatar, MaterialInfo, MeshPart, SkinnedMesh, SkinnedPose, TextureRef};
+pub use error::AvatarError;
 pub use fit::{CAPSULE_NAMES, CapsuleSet, FitParams, FittedCapsule, LowerBody};
+pub use measurements::{Measurements, Preset};
 pub use quality::{CapsuleQuality, FitQuality, fit_quality};
 pub use report::{FitReport, ReportCapsule, ReportFit};

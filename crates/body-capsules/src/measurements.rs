@@ -59,7 +59,12 @@ pub enum Preset {
 
 impl Preset {
     /// Every preset, in size order.
-    pub const ALL: [Preset; 4] = [Preset::Child, Preset::Slim, Preset::Average, Preset::FullFigured];
+    pub const ALL: [Preset; 4] = [
+        Preset::Child,
+        Preset::Slim,
+        Preset::Average,
+        Preset::FullFigured,
+    ];
 
     /// The file stem used for `assets/avatars/<name>.glb`.
     pub fn name(self) -> &'static str {
@@ -185,12 +190,16 @@ impl Measurements {
         ];
         for (name, v) in fields {
             if !v.is_finite() || v <= 0.0 {
-                return Err(AvatarError::Measurements(format!("{name} must be a positive length in metres, got {v}")));
+                return Err(AvatarError::Measurements(format!(
+                    "{name} must be a positive length in metres, got {v}"
+                )));
             }
         }
         let h = self.height;
         if !(0.5..=2.5).contains(&h) {
-            return Err(AvatarError::Measurements(format!("height {h} m is outside 0.5..2.5 m")));
+            return Err(AvatarError::Measurements(format!(
+                "height {h} m is outside 0.5..2.5 m"
+            )));
         }
         if self.inseam < 0.35 * h || self.inseam > 0.6 * h {
             return Err(AvatarError::Measurements(format!(
@@ -199,20 +208,51 @@ impl Measurements {
             )));
         }
         let check = |cond: bool, what: &str| {
-            if cond { Ok(()) } else { Err(AvatarError::Measurements(what.to_string())) }
+            if cond {
+                Ok(())
+            } else {
+                Err(AvatarError::Measurements(what.to_string()))
+            }
         };
-        check(self.thigh > self.knee, "thigh girth must be larger than knee girth")?;
-        check(self.calf > self.ankle, "calf girth must be larger than ankle girth")?;
-        check(self.hip > self.thigh, "hip girth must be larger than thigh girth")?;
-        check(self.upper_arm > self.wrist, "upper-arm girth must be larger than wrist girth")?;
-        check(self.waist < self.hip + self.bust, "waist girth is implausibly large")?;
-        for (name, g) in [("bust", self.bust), ("waist", self.waist), ("hip", self.hip)] {
+        check(
+            self.thigh > self.knee,
+            "thigh girth must be larger than knee girth",
+        )?;
+        check(
+            self.calf > self.ankle,
+            "calf girth must be larger than ankle girth",
+        )?;
+        check(
+            self.hip > self.thigh,
+            "hip girth must be larger than thigh girth",
+        )?;
+        check(
+            self.upper_arm > self.wrist,
+            "upper-arm girth must be larger than wrist girth",
+        )?;
+        check(
+            self.waist < self.hip + self.bust,
+            "waist girth is implausibly large",
+        )?;
+        for (name, g) in [
+            ("bust", self.bust),
+            ("waist", self.waist),
+            ("hip", self.hip),
+        ] {
             if g > 1.6 * h || g < 0.3 * h {
-                return Err(AvatarError::Measurements(format!("{name} girth {g} m is implausible for height {h} m")));
+                return Err(AvatarError::Measurements(format!(
+                    "{name} girth {g} m is implausible for height {h} m"
+                )));
             }
         }
-        check(self.shoulder_width < 0.4 * h && self.shoulder_width > 0.12 * h, "shoulder width implausible for the height")?;
-        check(self.arm_length < 0.5 * h && self.arm_length > 0.25 * h, "arm length implausible for the height")?;
+        check(
+            self.shoulder_width < 0.4 * h && self.shoulder_width > 0.12 * h,
+            "shoulder width implausible for the height",
+        )?;
+        check(
+            self.arm_length < 0.5 * h && self.arm_length > 0.25 * h,
+            "arm length implausible for the height",
+        )?;
         Ok(())
     }
 }
@@ -233,11 +273,20 @@ mod tests {
 
     #[test]
     fn bad_measurements_are_errors() {
-        let m = Measurements { hip: -1.0, ..Measurements::default() };
+        let m = Measurements {
+            hip: -1.0,
+            ..Measurements::default()
+        };
         assert!(m.validate().unwrap_err().to_string().contains("hip"));
-        let m = Measurements { inseam: 1.2, ..Measurements::default() };
+        let m = Measurements {
+            inseam: 1.2,
+            ..Measurements::default()
+        };
         assert!(m.validate().is_err());
-        let m = Measurements { knee: 0.9, ..Measurements::default() };
+        let m = Measurements {
+            knee: 0.9,
+            ..Measurements::default()
+        };
         assert!(m.validate().is_err());
     }
 }
@@ -250,15 +299,22 @@ pub fn hull_perimeter(mut pts: Vec<(f64, f64)>) -> f64 {
     if pts.len() < 3 {
         return 0.0;
     }
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
     // Andrew's monotone chain.
     let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * pts.len());
     for pass in 0..2 {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &(f64, f64)>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
         for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
                 hull.pop();
             }
             hull.push(p);

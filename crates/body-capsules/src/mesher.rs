@@ -20,9 +20,18 @@ pub struct TriMesh {
 
 /// Meshes the zero set of `field` (negative inside) inside the box `lo..hi` with cells of
 /// `cell` metres. `field` must be positive on the box boundary.
-pub fn surface_nets(field: &(dyn Fn(DVec3) -> f64 + Sync), lo: DVec3, hi: DVec3, cell: f64) -> TriMesh {
+pub fn surface_nets(
+    field: &(dyn Fn(DVec3) -> f64 + Sync),
+    lo: DVec3,
+    hi: DVec3,
+    cell: f64,
+) -> TriMesh {
     let dims = ((hi - lo) / cell).ceil();
-    let (nx, ny, nz) = (dims.x as usize + 1, dims.y as usize + 1, dims.z as usize + 1);
+    let (nx, ny, nz) = (
+        dims.x as usize + 1,
+        dims.y as usize + 1,
+        dims.z as usize + 1,
+    );
     let idx = |i: usize, j: usize, k: usize| (k * ny + j) * nx + i;
     let at = |i: usize, j: usize, k: usize| lo + DVec3::new(i as f64, j as f64, k as f64) * cell;
     // Sample the field on every grid point (split over two threads by z slabs).
@@ -43,11 +52,29 @@ pub fn surface_nets(field: &(dyn Fn(DVec3) -> f64 + Sync), lo: DVec3, hi: DVec3,
             });
         }
     });
-    let corner = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 1, 0), (0, 0, 1), (1, 0, 1), (0, 1, 1), (1, 1, 1)];
+    let corner = [
+        (0, 0, 0),
+        (1, 0, 0),
+        (0, 1, 0),
+        (1, 1, 0),
+        (0, 0, 1),
+        (1, 0, 1),
+        (0, 1, 1),
+        (1, 1, 1),
+    ];
     let edges = [
-        (0, 1), (2, 3), (4, 5), (6, 7), // along x
-        (0, 2), (1, 3), (4, 6), (5, 7), // along y
-        (0, 4), (1, 5), (2, 6), (3, 7), // along z
+        (0, 1),
+        (2, 3),
+        (4, 5),
+        (6, 7), // along x
+        (0, 2),
+        (1, 3),
+        (4, 6),
+        (5, 7), // along y
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7), // along z
     ];
     let mut cell_vertex = vec![u32::MAX; (nx - 1) * (ny - 1) * (nz - 1)];
     let cidx = |i: usize, j: usize, k: usize| (k * (ny - 1) + j) * (nx - 1) + i;
@@ -126,7 +153,11 @@ pub fn surface_nets(field: &(dyn Fn(DVec3) -> f64 + Sync), lo: DVec3, hi: DVec3,
         }
     }
     let n = positions.len();
-    TriMesh { positions, normals: vec![DVec3::Y; n], triangles }
+    TriMesh {
+        positions,
+        normals: vec![DVec3::Y; n],
+        triangles,
+    }
 }
 
 /// Moves every vertex onto the zero set of `field` (two Newton steps along the gradient, each
@@ -137,8 +168,11 @@ pub fn project_to_surface(mesh: &mut TriMesh, field: &(dyn Fn(DVec3) -> f64 + Sy
         let dx = DVec3::new(h, 0.0, 0.0);
         let dy = DVec3::new(0.0, h, 0.0);
         let dz = DVec3::new(0.0, 0.0, h);
-        DVec3::new(field(p + dx) - field(p - dx), field(p + dy) - field(p - dy), field(p + dz) - field(p - dz))
-            / (2.0 * h)
+        DVec3::new(
+            field(p + dx) - field(p - dx),
+            field(p + dy) - field(p - dy),
+            field(p + dz) - field(p - dz),
+        ) / (2.0 * h)
     };
     for (p, nrm) in mesh.positions.iter_mut().zip(mesh.normals.iter_mut()) {
         for _ in 0..2 {
@@ -153,7 +187,11 @@ pub fn project_to_surface(mesh: &mut TriMesh, field: &(dyn Fn(DVec3) -> f64 + Sy
             *p -= if len > max { step * (max / len) } else { step };
         }
         let g = grad(*p);
-        *nrm = if g.length_squared() > 1e-12 { g.normalize() } else { DVec3::Y };
+        *nrm = if g.length_squared() > 1e-12 {
+            g.normalize()
+        } else {
+            DVec3::Y
+        };
     }
 }
 
@@ -167,7 +205,15 @@ pub fn vertex_normals(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DVec3>
             n[i as usize] += f;
         }
     }
-    n.into_iter().map(|v| if v.length_squared() > 0.0 { v.normalize() } else { DVec3::Y }).collect()
+    n.into_iter()
+        .map(|v| {
+            if v.length_squared() > 0.0 {
+                v.normalize()
+            } else {
+                DVec3::Y
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -196,6 +242,9 @@ mod tests {
         }
         assert!(edges.values().all(|&c| c == 2));
         let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.001;
-        assert!((vol - exact).abs() / exact < 0.03, "volume {vol} vs {exact}");
+        assert!(
+            (vol - exact).abs() / exact < 0.03,
+            "volume {vol} vs {exact}"
+        );
     }
 }

@@ -2,7 +2,12 @@
 
 /// Minimises `f` from `x0` with initial simplex steps `steps`, for at most `iters` iterations.
 /// Returns the best point and its value.
-pub fn nelder_mead(f: &mut dyn FnMut(&[f64]) -> f64, x0: &[f64], steps: &[f64], iters: usize) -> (Vec<f64>, f64) {
+pub fn nelder_mead(
+    f: &mut dyn FnMut(&[f64]) -> f64,
+    x0: &[f64],
+    steps: &[f64],
+    iters: usize,
+) -> (Vec<f64>, f64) {
     let n = x0.len();
     let mut simplex: Vec<Vec<f64>> = vec![x0.to_vec()];
     for i in 0..n {
@@ -19,8 +24,14 @@ pub fn nelder_mead(f: &mut dyn FnMut(&[f64]) -> f64, x0: &[f64], steps: &[f64], 
         if (vals[n] - vals[0]).abs() <= 1e-12 * (1.0 + vals[0].abs()) {
             break;
         }
-        let centroid: Vec<f64> = (0..n).map(|k| simplex[..n].iter().map(|x| x[k]).sum::<f64>() / n as f64).collect();
-        let along = |t: f64| -> Vec<f64> { (0..n).map(|k| centroid[k] + t * (simplex[n][k] - centroid[k])).collect() };
+        let centroid: Vec<f64> = (0..n)
+            .map(|k| simplex[..n].iter().map(|x| x[k]).sum::<f64>() / n as f64)
+            .collect();
+        let along = |t: f64| -> Vec<f64> {
+            (0..n)
+                .map(|k| centroid[k] + t * (simplex[n][k] - centroid[k]))
+                .collect()
+        };
         let xr = along(-1.0);
         let fr = f(&xr);
         if fr < vals[0] {
@@ -37,7 +48,11 @@ pub fn nelder_mead(f: &mut dyn FnMut(&[f64]) -> f64, x0: &[f64], steps: &[f64], 
             simplex[n] = xr;
             vals[n] = fr;
         } else {
-            let xc = if fr < vals[n] { along(-0.5) } else { along(0.5) };
+            let xc = if fr < vals[n] {
+                along(-0.5)
+            } else {
+                along(0.5)
+            };
             let fc = f(&xc);
             if fc < vals[n].min(fr) {
                 simplex[n] = xc;
@@ -53,7 +68,9 @@ pub fn nelder_mead(f: &mut dyn FnMut(&[f64]) -> f64, x0: &[f64], steps: &[f64], 
             }
         }
     }
-    let best = (0..=n).min_by(|&a, &b| vals[a].total_cmp(&vals[b])).unwrap_or(0);
+    let best = (0..=n)
+        .min_by(|&a, &b| vals[a].total_cmp(&vals[b]))
+        .unwrap_or(0);
     (simplex[best].clone(), vals[best])
 }
 

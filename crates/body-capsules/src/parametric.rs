@@ -104,7 +104,11 @@ struct Chain {
 
 impl Chain {
     fn single(j: usize) -> Self {
-        Self { joints: vec![j], bounds: vec![], blend: vec![] }
+        Self {
+            joints: vec![j],
+            bounds: vec![],
+            blend: vec![],
+        }
     }
     fn weights(&self, t: f64, out: &mut Vec<(usize, f64)>) {
         let n = self.joints.len();
@@ -201,7 +205,11 @@ impl BodyPlan {
         // Arms: A pose, 45° below horizontal.
         let th = 45f64.to_radians();
         let r_upper = m.upper_arm / tau;
-        let shoulder_joint = DVec3::new(0.5 * m.shoulder_width - 0.017 * h, shoulder_y - 0.022 * h, -0.004 * h);
+        let shoulder_joint = DVec3::new(
+            0.5 * m.shoulder_width - 0.017 * h,
+            shoulder_y - 0.022 * h,
+            -0.004 * h,
+        );
         let dir_l = DVec3::new(th.cos(), -th.sin(), 0.0);
         let upper_len = 0.54 * m.arm_length;
         let fore_len = 0.44 * m.arm_length;
@@ -224,7 +232,16 @@ impl BodyPlan {
         joints[L_UPLEG + 1] = DVec3::new(leg_x(knee_y), knee_y, 0.0);
         joints[L_FOOT] = DVec3::new(x_a, ankle_y, 0.0);
         joints[L_FOOT + 1] = DVec3::new(x_a + 0.006 * h, 0.018 * h, toe_joint_z);
-        for j in [L_SHOULDER, L_ARM, L_FOREARM, L_HAND, L_UPLEG, L_UPLEG + 1, L_FOOT, L_FOOT + 1] {
+        for j in [
+            L_SHOULDER,
+            L_ARM,
+            L_FOREARM,
+            L_HAND,
+            L_UPLEG,
+            L_UPLEG + 1,
+            L_FOOT,
+            L_FOOT + 1,
+        ] {
             let p = joints[j];
             joints[mirror_joint(j)] = DVec3::new(-p.x, p.y, p.z);
         }
@@ -246,24 +263,62 @@ impl BodyPlan {
         let r_neck = m.neck / tau;
         let a_sh = 0.42 * m.shoulder_width;
         let torso_st = vec![
-            Station::ellipse(0.0, 0.30 * a_hip, 0.22 * a_hip, 0.30 * a_hip).offset(0.0, -0.05 * a_hip),
-            Station { t: ty(inseam + 0.012 * h), ..girth_station(0.0, 0.86 * m.hip, 0.58, 0.80, 2.1) }
-                .offset(0.0, -0.02 * a_hip),
-            Station { t: ty(hip_level), ..hip_st }.offset(0.0, -0.02 * a_hip),
-            Station { t: ty(high_hip_y), ..girth_station(0.0, lerp(m.hip, m.waist, 0.45), 0.64, 0.70, 2.2) },
-            Station { t: ty(waist_y), ..girth_station(0.0, m.waist, 0.68, 0.60, 2.2) },
+            Station::ellipse(0.0, 0.30 * a_hip, 0.22 * a_hip, 0.30 * a_hip)
+                .offset(0.0, -0.05 * a_hip),
+            Station {
+                t: ty(inseam + 0.012 * h),
+                ..girth_station(0.0, 0.86 * m.hip, 0.58, 0.80, 2.1)
+            }
+            .offset(0.0, -0.02 * a_hip),
+            Station {
+                t: ty(hip_level),
+                ..hip_st
+            }
+            .offset(0.0, -0.02 * a_hip),
+            Station {
+                t: ty(high_hip_y),
+                ..girth_station(0.0, lerp(m.hip, m.waist, 0.45), 0.64, 0.70, 2.2)
+            },
+            Station {
+                t: ty(waist_y),
+                ..girth_station(0.0, m.waist, 0.68, 0.60, 2.2)
+            },
             Station {
                 t: ty(underbust_y),
                 ..girth_station(0.0, m.waist + 0.55 * (m.bust - m.waist), 0.68, 0.60, 2.3)
             },
-            Station { t: ty(bust_y), ..girth_station(0.0, m.bust, 0.80, 0.58, 2.3) },
-            Station { t: ty(armpit_y), ..girth_station(0.0, 0.95 * m.bust, 0.68, 0.60, 2.3) },
-            Station::ellipse(ty(shoulder_y - 0.015 * upper), a_sh, 0.5 * a_sh, 0.55 * a_sh).with_n(2.3),
-            Station::ellipse(ty(neck_y - 0.01 * upper), 1.6 * r_neck, 1.1 * r_neck, 1.2 * r_neck)
-                .offset(0.0, -0.15 * r_neck),
-            Station::ellipse(1.0, 1.05 * r_neck, 1.0 * r_neck, 1.0 * r_neck).offset(0.0, -0.2 * r_neck),
+            Station {
+                t: ty(bust_y),
+                ..girth_station(0.0, m.bust, 0.80, 0.58, 2.3)
+            },
+            Station {
+                t: ty(armpit_y),
+                ..girth_station(0.0, 0.95 * m.bust, 0.68, 0.60, 2.3)
+            },
+            Station::ellipse(
+                ty(shoulder_y - 0.015 * upper),
+                a_sh,
+                0.5 * a_sh,
+                0.55 * a_sh,
+            )
+            .with_n(2.3),
+            Station::ellipse(
+                ty(neck_y - 0.01 * upper),
+                1.6 * r_neck,
+                1.1 * r_neck,
+                1.2 * r_neck,
+            )
+            .offset(0.0, -0.15 * r_neck),
+            Station::ellipse(1.0, 1.05 * r_neck, 1.0 * r_neck, 1.0 * r_neck)
+                .offset(0.0, -0.2 * r_neck),
         ];
-        let torso = Loft::new("torso", DVec3::new(0.0, y0, 0.0), DVec3::new(0.0, y1, 0.0), DVec3::X, &torso_st);
+        let torso = Loft::new(
+            "torso",
+            DVec3::new(0.0, y0, 0.0),
+            DVec3::new(0.0, y1, 0.0),
+            DVec3::X,
+            &torso_st,
+        );
         let torso_idx = parts.len();
         let tb = |d: f64| d / (y1 - y0);
         chains.push(Chain {
@@ -291,7 +346,11 @@ impl BodyPlan {
                 Station::ellipse(1.0, 0.3 * ga, 0.25 * gb, 0.25 * gb),
             ];
             let glute = Loft::new(
-                if side > 0.0 { "left buttock" } else { "right buttock" },
+                if side > 0.0 {
+                    "left buttock"
+                } else {
+                    "right buttock"
+                },
                 DVec3::new(gx, gy0, gz),
                 DVec3::new(gx, gy1, gz),
                 DVec3::X,
@@ -311,25 +370,48 @@ impl BodyPlan {
             let end = DVec3::new(side * leg_x(ye), ye, 0.0);
             let tl = |y: f64| (ys - y) / (ys - ye);
             let calf_y = knee_y - 0.08 * h;
-            let g = |y: f64, girth: f64, rf: f64, rb: f64| Station { t: tl(y), ..girth_station(0.0, girth, rf, rb, 2.0) };
+            let g = |y: f64, girth: f64, rf: f64, rb: f64| Station {
+                t: tl(y),
+                ..girth_station(0.0, girth, rf, rb, 2.0)
+            };
             let calf = g(calf_y, m.calf, 0.85, 1.2);
             let st = vec![
                 g(ys, 0.80 * m.thigh, 1.0, 1.0),
                 g(inseam + 0.03 * h, 0.95 * m.thigh, 1.0, 1.05),
                 g(inseam - 0.01 * h, m.thigh, 1.0, 1.05),
-                g(0.5 * (inseam + knee_y), lerp(m.thigh, m.knee, 0.42), 1.0, 1.0),
+                g(
+                    0.5 * (inseam + knee_y),
+                    lerp(m.thigh, m.knee, 0.42),
+                    1.0,
+                    1.0,
+                ),
                 g(knee_y + 0.05 * h, 1.03 * m.knee, 0.95, 0.95),
                 g(knee_y, m.knee, 0.93, 0.90),
                 g(knee_y - 0.035 * h, 0.93 * m.calf, 0.9, 1.05),
                 calf.offset(0.0, -0.08 * calf.a),
-                g(ankle_y + 0.45 * (calf_y - ankle_y), lerp(m.ankle, m.calf, 0.55), 0.9, 1.1),
+                g(
+                    ankle_y + 0.45 * (calf_y - ankle_y),
+                    lerp(m.ankle, m.calf, 0.55),
+                    0.9,
+                    1.1,
+                ),
                 g(ankle_y + 0.045 * h, m.ankle, 0.95, 1.0),
                 g(ankle_y + 0.01 * h, 1.1 * m.ankle, 1.0, 1.0),
                 g(ye, 1.0 * m.ankle, 1.0, 1.0),
             ];
-            let leg = Loft::new(if side > 0.0 { "left leg" } else { "right leg" }, start, end, DVec3::X, &st);
+            let leg = Loft::new(
+                if side > 0.0 { "left leg" } else { "right leg" },
+                start,
+                end,
+                DVec3::X,
+                &st,
+            );
             let len = leg.length();
-            let j0 = if side > 0.0 { L_UPLEG } else { mirror_joint(L_UPLEG) };
+            let j0 = if side > 0.0 {
+                L_UPLEG
+            } else {
+                mirror_joint(L_UPLEG)
+            };
             chains.push(Chain {
                 joints: vec![j0, j0 + 1, j0 + 2],
                 bounds: vec![tl(knee_y), tl(ankle_y)],
@@ -361,11 +443,29 @@ impl BodyPlan {
                 st_at(1.0, 0.30 * foot_w, 0.013 * h),
             ];
             // u = -x makes v = u × w point up (+y).
-            let foot = Loft::new(if side > 0.0 { "left foot" } else { "right foot" }, start, end, -DVec3::X, &st)
-                .with_cut_y(0.0);
-            let j0 = if side > 0.0 { L_FOOT } else { mirror_joint(L_FOOT) };
+            let foot = Loft::new(
+                if side > 0.0 {
+                    "left foot"
+                } else {
+                    "right foot"
+                },
+                start,
+                end,
+                -DVec3::X,
+                &st,
+            )
+            .with_cut_y(0.0);
+            let j0 = if side > 0.0 {
+                L_FOOT
+            } else {
+                mirror_joint(L_FOOT)
+            };
             let tj = (toe_joint_z - heel_z) / foot_len;
-            chains.push(Chain { joints: vec![j0, j0 + 1], bounds: vec![tj], blend: vec![0.02 * s / foot_len] });
+            chains.push(Chain {
+                joints: vec![j0, j0 + 1],
+                bounds: vec![tj],
+                blend: vec![0.02 * s / foot_len],
+            });
             parts.push(foot);
             blend.push(0.02 * s);
             sides.push(side);
@@ -380,9 +480,18 @@ impl BodyPlan {
             neck_end,
             DVec3::X,
             &[
-                Station { t: 0.0, ..girth_station(0.0, 1.1 * m.neck, 1.0, 1.0, 2.0) },
-                Station { t: 0.5, ..girth_station(0.0, m.neck, 1.0, 1.0, 2.0) },
-                Station { t: 1.0, ..girth_station(0.0, 0.97 * m.neck, 1.0, 1.0, 2.0) },
+                Station {
+                    t: 0.0,
+                    ..girth_station(0.0, 1.1 * m.neck, 1.0, 1.0, 2.0)
+                },
+                Station {
+                    t: 0.5,
+                    ..girth_station(0.0, m.neck, 1.0, 1.0, 2.0)
+                },
+                Station {
+                    t: 1.0,
+                    ..girth_station(0.0, 0.97 * m.neck, 1.0, 1.0, 2.0)
+                },
             ],
         );
         let nl = neck.length();
@@ -410,9 +519,17 @@ impl BodyPlan {
             (1.0, 0.18, 0.18, 0.22, -0.04),
         ]
         .iter()
-        .map(|&(t, fa, ff, fb, fc)| Station::ellipse(t, fa * ha, ff * hb, fb * hb).offset(0.0, fc * hb))
+        .map(|&(t, fa, ff, fb, fc)| {
+            Station::ellipse(t, fa * ha, ff * hb, fb * hb).offset(0.0, fc * hb)
+        })
         .collect();
-        let head = Loft::new("head", DVec3::new(0.0, hy0, head_z), DVec3::new(0.0, h, head_z), DVec3::X, &head_stations);
+        let head = Loft::new(
+            "head",
+            DVec3::new(0.0, hy0, head_z),
+            DVec3::new(0.0, h, head_z),
+            DVec3::X,
+            &head_stations,
+        );
         chains.push(Chain::single(HEAD));
         parts.push(head);
         blend.push(0.02 * s);
@@ -428,7 +545,10 @@ impl BodyPlan {
             let total = back + upper_len + fore_len;
             let end = sj + dir * (upper_len + fore_len);
             let td = |d: f64| d / total;
-            let g = |d: f64, girth: f64, r: f64| Station { t: td(d), ..girth_station(0.0, girth, r, r, 2.0) };
+            let g = |d: f64, girth: f64, r: f64| Station {
+                t: td(d),
+                ..girth_station(0.0, girth, r, r, 2.0)
+            };
             let st = vec![
                 Station::ellipse(0.0, 0.7 * r_upper, 0.7 * r_upper, 0.7 * r_upper),
                 g(back, 1.12 * m.upper_arm, 1.0),
@@ -439,8 +559,18 @@ impl BodyPlan {
                 g(total - 0.02 * s, 1.05 * m.wrist, 1.35),
                 g(total, m.wrist, 1.35),
             ];
-            let arm = Loft::new(if side > 0.0 { "left arm" } else { "right arm" }, start, end, up_out, &st);
-            let j0 = if side > 0.0 { L_ARM } else { mirror_joint(L_ARM) };
+            let arm = Loft::new(
+                if side > 0.0 { "left arm" } else { "right arm" },
+                start,
+                end,
+                up_out,
+                &st,
+            );
+            let j0 = if side > 0.0 {
+                L_ARM
+            } else {
+                mirror_joint(L_ARM)
+            };
             chains.push(Chain {
                 joints: vec![j0, j0 + 1, j0 + 2],
                 bounds: vec![td(back + upper_len), td(total)],
@@ -463,7 +593,17 @@ impl BodyPlan {
             .iter()
             .map(|&(t, a, b)| Station::ellipse(t, a * h, b * h, b * h).with_n(2.5))
             .collect();
-            let hand = Loft::new(if side > 0.0 { "left hand" } else { "right hand" }, hstart, hend, up_out, &hs);
+            let hand = Loft::new(
+                if side > 0.0 {
+                    "left hand"
+                } else {
+                    "right hand"
+                },
+                hstart,
+                hend,
+                up_out,
+                &hs,
+            );
             chains.push(Chain::single(j0 + 2));
             parts.push(hand);
             blend.push(0.012 * s);
@@ -496,11 +636,23 @@ impl BodyPlan {
             y0: bust_y,
             y1: shoulder_y - 0.01 * h,
         };
-        BodyPlan { joints, shape: BodyShape { parts, blend }, chains, sides, shoulder, scale: s }
+        BodyPlan {
+            joints,
+            shape: BodyShape { parts, blend },
+            chains,
+            sides,
+            shoulder,
+            scale: s,
+        }
     }
 
     /// Skin weights of the surface point `p`: up to four (joint, weight) pairs summing to 1.
-    fn skin_weights(&self, p: DVec3, fields: &mut [f64], scratch: &mut Vec<(usize, f64)>) -> [(usize, f64); 4] {
+    fn skin_weights(
+        &self,
+        p: DVec3,
+        fields: &mut [f64],
+        scratch: &mut Vec<(usize, f64)>,
+    ) -> [(usize, f64); 4] {
         let s = self.scale;
         self.shape.part_fields(p, 0.1 * s, fields);
         let fmin = fields.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -512,7 +664,11 @@ impl BodyPlan {
                 continue;
             }
             let side = self.sides[i];
-            let mask = if side == 0.0 { 1.0 } else { smoothstep(-0.015 * s, 0.015 * s, side * p.x) };
+            let mask = if side == 0.0 {
+                1.0
+            } else {
+                smoothstep(-0.015 * s, 0.015 * s, side * p.x)
+            };
             let m = (-d / sigma).exp() * mask;
             if m < 1e-4 {
                 continue;

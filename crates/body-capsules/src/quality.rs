@@ -87,7 +87,11 @@ pub fn fit_quality(avatar: &Avatar, set: &CapsuleSet) -> Result<FitQuality, Avat
         max_prot = max_prot.max(prot);
         per.push(CapsuleQuality {
             name: set.capsules[i].name.clone(),
-            mean_m: if cnt[i] > 0 { sum[i] / cnt[i] as f64 } else { 0.0 },
+            mean_m: if cnt[i] > 0 {
+                sum[i] / cnt[i] as f64
+            } else {
+                0.0
+            },
             max_m: max[i],
             protrusion_m: prot,
             vertices: cnt[i],

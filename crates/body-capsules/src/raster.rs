@@ -14,16 +14,26 @@ pub struct View {
 
 impl View {
     /// Looking at the front of a +Z-facing avatar (its left on the screen's right).
-    pub const FRONT: View = View { right: Vec3::X, up: Vec3::Y };
+    pub const FRONT: View = View {
+        right: Vec3::X,
+        up: Vec3::Y,
+    };
     /// Looking at the avatar's left side (its front on the screen's right).
-    pub const SIDE: View = View { right: Vec3::Z, up: Vec3::Y };
+    pub const SIDE: View = View {
+        right: Vec3::Z,
+        up: Vec3::Y,
+    };
     /// Unit direction towards the viewer.
     pub fn toward_viewer(&self) -> Vec3 {
         self.right.cross(self.up)
     }
     /// Screen coordinates (m) and depth towards the viewer.
     pub fn project(&self, p: Vec3) -> (f32, f32, f32) {
-        (p.dot(self.right), p.dot(self.up), p.dot(self.toward_viewer()))
+        (
+            p.dot(self.right),
+            p.dot(self.up),
+            p.dot(self.toward_viewer()),
+        )
     }
 }
 
@@ -51,7 +61,12 @@ impl Raster {
         Self {
             width,
             height,
-            rgb: background.iter().copied().cycle().take(width * height * 3).collect(),
+            rgb: background
+                .iter()
+                .copied()
+                .cycle()
+                .take(width * height * 3)
+                .collect(),
             depth: vec![f32::NEG_INFINITY; width * height],
             origin: (x0, y0),
             scale,
@@ -60,12 +75,22 @@ impl Raster {
 
     /// Pixel coordinates (x right, y down) of a screen point.
     pub fn to_pixel(&self, sx: f32, sy: f32) -> (f32, f32) {
-        ((sx - self.origin.0) / self.scale, self.height as f32 - (sy - self.origin.1) / self.scale)
+        (
+            (sx - self.origin.0) / self.scale,
+            self.height as f32 - (sy - self.origin.1) / self.scale,
+        )
     }
 
     /// Draws a triangle mesh seen through `view`, coloured `colour` (linear 0..1) and shaded by
     /// a light from the viewer's upper left.
-    pub fn draw_mesh(&mut self, view: &View, positions: &[Vec3], normals: &[Vec3], indices: &[u32], colour: [f32; 3]) {
+    pub fn draw_mesh(
+        &mut self,
+        view: &View,
+        positions: &[Vec3],
+        normals: &[Vec3],
+        indices: &[u32],
+        colour: [f32; 3],
+    ) {
         let light = (view.toward_viewer() * 0.8 + view.up * 0.45 - view.right * 0.35).normalize();
         let proj: Vec<(f32, f32, f32)> = positions
             .iter()
@@ -85,7 +110,8 @@ impl Raster {
             let minx = pa.0.min(pb.0).min(pc.0).floor().max(0.0) as usize;
             let maxx = (pa.0.max(pb.0).max(pc.0).ceil() as usize).min(self.width.saturating_sub(1));
             let miny = pa.1.min(pb.1).min(pc.1).floor().max(0.0) as usize;
-            let maxy = (pa.1.max(pb.1).max(pc.1).ceil() as usize).min(self.height.saturating_sub(1));
+            let maxy =
+                (pa.1.max(pb.1).max(pc.1).ceil() as usize).min(self.height.saturating_sub(1));
             for y in miny..=maxy {
                 for x in minx..=maxx {
                     let (fx, fy) = (x as f32 + 0.5, y as f32 + 0.5);
@@ -101,7 +127,8 @@ impl Raster {
                         continue;
                     }
                     self.depth[k] = z;
-                    let n = (normals[a] * w0 + normals[b] * w1 + normals[c] * w2).normalize_or_zero();
+                    let n =
+                        (normals[a] * w0 + normals[b] * w1 + normals[c] * w2).normalize_or_zero();
                     let lambert = n.dot(light).max(0.0);
                     let shade = 0.25 + 0.75 * lambert;
                     for ch in 0..3 {

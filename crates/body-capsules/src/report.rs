@@ -50,7 +50,10 @@ pub struct FitReport {
 
 impl FitReport {
     /// Fits the capsules to `avatar` and measures them.
-    pub fn new(avatar: &Avatar, params: &FitParams) -> Result<(FitReport, CapsuleSet), AvatarError> {
+    pub fn new(
+        avatar: &Avatar,
+        params: &FitParams,
+    ) -> Result<(FitReport, CapsuleSet), AvatarError> {
         let set = CapsuleSet::fit(avatar, params)?;
         let q = fit_quality(avatar, &set)?;
         let capsules = set
@@ -68,14 +71,23 @@ impl FitReport {
             source: avatar.source.clone(),
             margin_m: params.margin,
             capsules,
-            fit: ReportFit { mean_m: q.mean_m, max_m: q.max_m, max_protrusion_m: q.max_protrusion_m, per_capsule: q.per_capsule },
+            fit: ReportFit {
+                mean_m: q.mean_m,
+                max_m: q.max_m,
+                max_protrusion_m: q.max_protrusion_m,
+                per_capsule: q.per_capsule,
+            },
         };
         Ok((report, set))
     }
 
     /// A human-readable table of the report.
     pub fn to_text(&self) -> String {
-        let mut s = format!("avatar: {}\nmargin: {:.1} mm\n", self.source, self.margin_m * 1000.0);
+        let mut s = format!(
+            "avatar: {}\nmargin: {:.1} mm\n",
+            self.source,
+            self.margin_m * 1000.0
+        );
         s += &format!(
             "{:<18} {:<28} {:>9} {:>9} {:>9} {:>10} {:>6}\n",
             "capsule", "joint", "radius mm", "mean mm", "max mm", "poke mm", "verts"

@@ -30,7 +30,15 @@ pub struct Station {
 impl Station {
     /// An elliptical station centred on the axis.
     pub fn ellipse(t: f64, a: f64, bf: f64, bb: f64) -> Self {
-        Self { t, a, bf, bb, n: 2.0, cu: 0.0, cv: 0.0 }
+        Self {
+            t,
+            a,
+            bf,
+            bb,
+            n: 2.0,
+            cu: 0.0,
+            cv: 0.0,
+        }
     }
     /// The same station with superellipse exponent `n`.
     pub fn with_n(mut self, n: f64) -> Self {
@@ -65,7 +73,15 @@ pub fn section_perimeter(a: f64, bf: f64, bb: f64, n: f64) -> f64 {
 pub fn girth_station(t: f64, girth: f64, ratio_front: f64, ratio_back: f64, n: f64) -> Station {
     let unit = section_perimeter(1.0, ratio_front, ratio_back, n);
     let a = girth / unit;
-    Station { t, a, bf: a * ratio_front, bb: a * ratio_back, n, cu: 0.0, cv: 0.0 }
+    Station {
+        t,
+        a,
+        bf: a * ratio_front,
+        bb: a * ratio_back,
+        n,
+        cu: 0.0,
+        cv: 0.0,
+    }
 }
 
 /// Monotone piecewise-cubic (Fritsch–Carlson) interpolation of `ys` at `ts` (strictly
@@ -97,7 +113,9 @@ fn pchip_slopes(ts: &[f64], ys: &[f64]) -> Vec<f64> {
     if n < 2 {
         return vec![0.0; n];
     }
-    let d: Vec<f64> = (0..n - 1).map(|i| (ys[i + 1] - ys[i]) / (ts[i + 1] - ts[i])).collect();
+    let d: Vec<f64> = (0..n - 1)
+        .map(|i| (ys[i + 1] - ys[i]) / (ts[i + 1] - ts[i]))
+        .collect();
     let mut m = vec![0.0; n];
     m[0] = d[0];
     m[n - 1] = d[n - 2];
@@ -149,7 +167,13 @@ impl Loft {
     /// A loft from `start` to `end`; `u_hint` gives the width direction (made perpendicular to the
     /// axis), `v` completes the frame as `u × w` so that for a vertical axis (+y) and `u = +x`,
     /// `v = +z` (the front).
-    pub fn new(name: &'static str, start: DVec3, end: DVec3, u_hint: DVec3, stations: &[Station]) -> Self {
+    pub fn new(
+        name: &'static str,
+        start: DVec3,
+        end: DVec3,
+        u_hint: DVec3,
+        stations: &[Station],
+    ) -> Self {
         let axis = end - start;
         let len = axis.length();
         let w = axis / len;
@@ -157,7 +181,14 @@ impl Loft {
         let v = u.cross(w);
         let ts: Vec<f64> = stations.iter().map(|s| s.t).collect();
         let get = |f: fn(&Station) -> f64| stations.iter().map(f).collect::<Vec<f64>>();
-        let vals = [get(|s| s.a), get(|s| s.bf), get(|s| s.bb), get(|s| s.n), get(|s| s.cu), get(|s| s.cv)];
+        let vals = [
+            get(|s| s.a),
+            get(|s| s.bf),
+            get(|s| s.bb),
+            get(|s| s.n),
+            get(|s| s.cu),
+            get(|s| s.cv),
+        ];
         let slopes = [
             pchip_slopes(&ts, &vals[0]),
             pchip_slopes(&ts, &vals[1]),
@@ -172,7 +203,20 @@ impl Loft {
             .fold(0.0, f64::max);
         let lo = start.min(end) - DVec3::splat(rmax);
         let hi = start.max(end) + DVec3::splat(rmax);
-        Self { name, start, end, w, u, v, len, ts, vals, slopes, bbox: (lo, hi), cut_y: None }
+        Self {
+            name,
+            start,
+            end,
+            w,
+            u,
+            v,
+            len,
+            ts,
+            vals,
+            slopes,
+            bbox: (lo, hi),
+            cut_y: None,
+        }
     }
 
     /// Keeps only the part above the plane y = `y` (m).
@@ -228,11 +272,19 @@ impl Loft {
         };
         // Flat end caps: intersection of the side surface with the slab 0 <= s <= len.
         let e = (-s).max(s - self.len);
-        let f = if side > 0.0 && e > 0.0 { (side * side + e * e).sqrt() } else { side.max(e) };
+        let f = if side > 0.0 && e > 0.0 {
+            (side * side + e * e).sqrt()
+        } else {
+            side.max(e)
+        };
         match self.cut_y {
             Some(cy) => {
                 let c = cy - p.y;
-                if f > 0.0 && c > 0.0 { (f * f + c * c).sqrt() } else { f.max(c) }
+                if f > 0.0 && c > 0.0 {
+                    (f * f + c * c).sqrt()
+                } else {
+                    f.max(c)
+                }
             }
             None => f,
         }
@@ -283,7 +335,11 @@ impl BodyShape {
         for (i, part) in self.parts.iter().enumerate() {
             let bd = part.bbox_distance(p);
             let fi = if bd > far { bd } else { part.field(p) };
-            f = if i == 0 { fi } else { smin(f, fi, self.blend[i]) };
+            f = if i == 0 {
+                fi
+            } else {
+                smin(f, fi, self.blend[i])
+            };
         }
         f
     }
@@ -320,7 +376,8 @@ mod tests {
     fn ellipse_perimeter_matches_ramanujan() {
         let (a, b) = (0.18f64, 0.13f64);
         let h = ((a - b) / (a + b)).powi(2);
-        let ram = std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
+        let ram =
+            std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
         assert!((section_perimeter(a, b, b, 2.0) - ram).abs() < 1e-5);
         let s = girth_station(0.5, 1.0, 0.7, 0.8, 2.3);
         assert!((section_perimeter(s.a, s.bf, s.bb, s.n) - 1.0).abs() < 1e-9);
@@ -328,7 +385,10 @@ mod tests {
 
     #[test]
     fn cylinder_field_is_a_distance() {
-        let st = [Station::ellipse(0.0, 0.1, 0.1, 0.1), Station::ellipse(1.0, 0.1, 0.1, 0.1)];
+        let st = [
+            Station::ellipse(0.0, 0.1, 0.1, 0.1),
+            Station::ellipse(1.0, 0.1, 0.1, 0.1),
+        ];
         let l = Loft::new("c", DVec3::ZERO, DVec3::Y, DVec3::X, &st);
         assert!((l.field(DVec3::new(0.3, 0.5, 0.0)) - 0.2).abs() < 1e-12);
         assert!((l.field(DVec3::new(0.0, 0.5, -0.05)) + 0.05).abs() < 1e-12);

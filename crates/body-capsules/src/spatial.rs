@@ -19,7 +19,11 @@ impl PointGrid {
         for (i, p) in points.iter().enumerate() {
             cells.entry(Self::key(*p, cell)).or_default().push(i as u32);
         }
-        Self { cell, cells, points }
+        Self {
+            cell,
+            cells,
+            points,
+        }
     }
 
     fn key(p: DVec3, cell: f64) -> (i32, i32, i32) {
@@ -76,7 +80,12 @@ mod tests {
         let g = PointGrid::new(pts.clone(), 0.1);
         for k in 0..50 {
             let q = DVec3::new((k as f64 * 0.9).cos() * 0.8, (k as f64 * 0.3).sin(), 0.1);
-            let brute = pts.iter().enumerate().map(|(i, p)| (i, (*p - q).length())).min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+            let brute = pts
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i, (*p - q).length()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
             let (i, d) = g.nearest(q, 30).unwrap();
             assert!((d - brute.1).abs() < 1e-12, "{i} vs {}", brute.0);
         }

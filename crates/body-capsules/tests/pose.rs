@@ -24,15 +24,22 @@ fn capsules_follow_a_hula_step_with_consistent_velocities() {
         let rest = set.rest();
         let mut moved = 0.0f64;
         for (c, fc) in caps.iter().zip(&set.capsules) {
-            let a = motion.world[fc.joint].transform_point3(fc.a_bind).as_dvec3();
-            let b = motion.world[fc.joint].transform_point3(fc.b_bind).as_dvec3();
+            let a = motion.world[fc.joint]
+                .transform_point3(fc.a_bind)
+                .as_dvec3();
+            let b = motion.world[fc.joint]
+                .transform_point3(fc.b_bind)
+                .as_dvec3();
             assert!((c.a - a).length() < 1e-9 && (c.b - b).length() < 1e-9);
             assert_eq!(c.radius, fc.radius);
         }
         for (c, r) in caps.iter().zip(&rest) {
             moved = moved.max((c.a - r.a).length()).max((c.b - r.b).length());
         }
-        assert!(moved > 0.005, "{kind:?}: the capsules moved at most {moved} m");
+        assert!(
+            moved > 0.005,
+            "{kind:?}: the capsules moved at most {moved} m"
+        );
         // Velocities against central differences of the posed end points.
         let h = 1e-3f32;
         let mut m0 = PoseMotion::rest(sk);
@@ -46,10 +53,17 @@ fn capsules_follow_a_hula_step_with_consistent_velocities() {
             let fd_b = (c1[i].b - c0[i].b) / (2.0 * h as f64);
             for (v, fd) in [(caps[i].vel_a, fd_a), (caps[i].vel_b, fd_b)] {
                 fastest = fastest.max(v.length());
-                assert!((v - fd).length() < 5e-3 + 0.02 * fd.length(), "{kind:?} {}: {v} vs {fd}", set.capsules[i].name);
+                assert!(
+                    (v - fd).length() < 5e-3 + 0.02 * fd.length(),
+                    "{kind:?} {}: {v} vs {fd}",
+                    set.capsules[i].name
+                );
             }
         }
-        assert!(fastest > 0.01, "{kind:?}: the step moves the lower body ({fastest} m/s)");
+        assert!(
+            fastest > 0.01,
+            "{kind:?}: the step moves the lower body ({fastest} m/s)"
+        );
         // The posed capsules still hug the posed skin.
         let mut skinned = SkinnedPose::default();
         avatar.skin_world(&motion.world, &mut skinned);
@@ -59,7 +73,10 @@ fn capsules_follow_a_hula_step_with_consistent_velocities() {
             .iter()
             .map(|&v| {
                 let p = skinned.positions[v].as_dvec3();
-                caps.iter().map(|c| c.signed_distance(p).0).fold(f64::INFINITY, f64::min).abs()
+                caps.iter()
+                    .map(|c| c.signed_distance(p).0)
+                    .fold(f64::INFINITY, f64::min)
+                    .abs()
             })
             .sum::<f64>()
             / lb.vertices.len() as f64;

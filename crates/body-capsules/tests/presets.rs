@@ -41,7 +41,10 @@ fn every_preset_fits_within_one_cm_mean_three_cm_max_and_does_not_poke_out() {
 #[test]
 fn wider_hips_grow_the_hip_capsules() {
     let base = Preset::Average.measurements();
-    let wide = Measurements { hip: base.hip + 0.10, ..base };
+    let wide = Measurements {
+        hip: base.hip + 0.10,
+        ..base
+    };
     let params = FitParams::default();
     let a = CapsuleSet::fit(&Avatar::from_measurements(&base).unwrap(), &params).unwrap();
     let b = CapsuleSet::fit(&Avatar::from_measurements(&wide).unwrap(), &params).unwrap();
@@ -50,8 +53,17 @@ fn wider_hips_grow_the_hip_capsules() {
     for name in ["left_buttock", "right_buttock"] {
         let (ra, rb) = (a.get(name).unwrap().radius, b.get(name).unwrap().radius);
         let grow = rb - ra;
-        println!("{name}: {:.1} -> {:.1} mm (+{:.1}, girth/2pi = {:.1})", ra * 1e3, rb * 1e3, grow * 1e3, expected * 1e3);
-        assert!(grow > 0.4 * expected && grow < 2.0 * expected, "{name} grew {grow}");
+        println!(
+            "{name}: {:.1} -> {:.1} mm (+{:.1}, girth/2pi = {:.1})",
+            ra * 1e3,
+            rb * 1e3,
+            grow * 1e3,
+            expected * 1e3
+        );
+        assert!(
+            grow > 0.4 * expected && grow < 2.0 * expected,
+            "{name} grew {grow}"
+        );
     }
     // The hip capsules' union also reaches further out sideways.
     let extent = |s: &CapsuleSet| {
@@ -60,10 +72,19 @@ fn wider_hips_grow_the_hip_capsules() {
     };
     // Half the hip width grows by about 10 cm / (perimeter of the unit hip section) = 1.9 cm.
     let side_growth = extent(&b) - extent(&a);
-    println!("lateral reach of the hip capsules: +{:.1} mm", side_growth * 1e3);
-    assert!(side_growth > 0.008 && side_growth < 0.04, "lateral reach grew {side_growth}");
+    println!(
+        "lateral reach of the hip capsules: +{:.1} mm",
+        side_growth * 1e3
+    );
+    assert!(
+        side_growth > 0.008 && side_growth < 0.04,
+        "lateral reach grew {side_growth}"
+    );
     // The calves did not change much (only the hip was changed).
-    let (ca, cb) = (a.get("left_calf").unwrap().radius, b.get("left_calf").unwrap().radius);
+    let (ca, cb) = (
+        a.get("left_calf").unwrap().radius,
+        b.get("left_calf").unwrap().radius,
+    );
     assert!((ca - cb).abs() < 0.004, "calf {ca} vs {cb}");
 }
 
@@ -98,14 +119,43 @@ fn girths_of_the_mesh_match_the_measurements() {
         let waist_y = (m.inseam + 0.295 * (m.height - m.inseam)) as f32;
         let hip = girth_at(&g.positions, &g.indices, hip_y, 0.35, None);
         let waist = girth_at(&g.positions, &g.indices, waist_y, 0.3, None);
-        let knee = girth_at(&g.positions, &g.indices, (0.042 * m.height + (m.inseam - 0.042 * m.height) * 0.56) as f32, 0.3, Some(1.0));
-        println!("{}: hip {:.3}/{:.3} waist {:.3}/{:.3} knee {:.3}/{:.3}", p.name(), hip, m.hip, waist, m.waist, knee, m.knee);
+        let knee = girth_at(
+            &g.positions,
+            &g.indices,
+            (0.042 * m.height + (m.inseam - 0.042 * m.height) * 0.56) as f32,
+            0.3,
+            Some(1.0),
+        );
+        println!(
+            "{}: hip {:.3}/{:.3} waist {:.3}/{:.3} knee {:.3}/{:.3}",
+            p.name(),
+            hip,
+            m.hip,
+            waist,
+            m.waist,
+            knee,
+            m.knee
+        );
         assert!((hip / m.hip - 1.0).abs() < 0.05, "hip {hip} vs {}", m.hip);
-        assert!((waist / m.waist - 1.0).abs() < 0.05, "waist {waist} vs {}", m.waist);
-        assert!((knee / m.knee - 1.0).abs() < 0.06, "knee {knee} vs {}", m.knee);
+        assert!(
+            (waist / m.waist - 1.0).abs() < 0.05,
+            "waist {waist} vs {}",
+            m.waist
+        );
+        assert!(
+            (knee / m.knee - 1.0).abs() < 0.06,
+            "knee {knee} vs {}",
+            m.knee
+        );
         // Feet on the floor, height as measured.
-        let (lo, hi) = g.positions.iter().fold((f32::MAX, f32::MIN), |(l, h), p| (l.min(p.y), h.max(p.y)));
-        assert!(lo.abs() < 0.004 && (hi as f64 - m.height).abs() < 0.01, "y range {lo}..{hi}");
+        let (lo, hi) = g
+            .positions
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(l, h), p| (l.min(p.y), h.max(p.y)));
+        assert!(
+            lo.abs() < 0.004 && (hi as f64 - m.height).abs() < 0.01,
+            "y range {lo}..{hi}"
+        );
     }
 }
 
@@ -114,13 +164,22 @@ fn committed_assets_match_the_generator_and_skin_weights_are_sound() {
     let p = Preset::Average;
     let committed = Avatar::from_preset_asset(p).unwrap();
     let fresh = Avatar::from_measurements(&p.measurements()).unwrap();
-    assert_eq!(committed.mesh.len(), fresh.mesh.len(), "regenerate with `cargo run -p body-capsules --example generate_avatars`");
+    assert_eq!(
+        committed.mesh.len(),
+        fresh.mesh.len(),
+        "regenerate with `cargo run -p body-capsules --example generate_avatars`"
+    );
     for (a, b) in committed.mesh.positions.iter().zip(&fresh.mesh.positions) {
         assert!((*a - *b).length() < 1e-5);
     }
     assert_eq!(committed.skeleton.len(), 22);
     assert!(committed.humanoid_roles().is_ok());
-    for name in ["mixamorig:Hips", "mixamorig:LeftUpLeg", "mixamorig:RightToeBase", "mixamorig:LeftHand"] {
+    for name in [
+        "mixamorig:Hips",
+        "mixamorig:LeftUpLeg",
+        "mixamorig:RightToeBase",
+        "mixamorig:LeftHand",
+    ] {
         assert!(committed.skeleton.find(name).is_some(), "{name}");
     }
     let m = &committed.mesh;
@@ -132,7 +191,12 @@ fn committed_assets_match_the_generator_and_skin_weights_are_sound() {
     // Smooth across the knee: some vertices share UpLeg and Leg about equally.
     let up = committed.skeleton.find("mixamorig:LeftUpLeg").unwrap();
     let leg = committed.skeleton.find("mixamorig:LeftLeg").unwrap();
-    let shared = (0..m.len()).filter(|&v| m.weight_of(v, up) > 0.3 && m.weight_of(v, leg) > 0.3).count();
+    let shared = (0..m.len())
+        .filter(|&v| m.weight_of(v, up) > 0.3 && m.weight_of(v, leg) > 0.3)
+        .count();
     assert!(shared > 20, "{shared} vertices blend thigh and shin");
-    assert_eq!(committed.mesh.parts[0].material.base_colour, body_capsules::parametric::SKIN_COLOUR);
+    assert_eq!(
+        committed.mesh.parts[0].material.base_colour,
+        body_capsules::parametric::SKIN_COLOUR
+    );
 }

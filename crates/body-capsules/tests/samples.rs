@@ -18,24 +18,44 @@ fn shared() -> Option<PathBuf> {
 #[test]
 fn every_humanoid_sample_gets_13_capsules() {
     let Some(dir) = shared() else { return };
-    for file in ["RiggedFigure/RiggedFigure.glb", "CesiumMan/CesiumMan.glb", "RobotExpressive/RobotExpressive.glb"] {
+    for file in [
+        "RiggedFigure/RiggedFigure.glb",
+        "CesiumMan/CesiumMan.glb",
+        "RobotExpressive/RobotExpressive.glb",
+    ] {
         let avatar = Avatar::load(dir.join(file)).unwrap();
         let set = CapsuleSet::fit(&avatar, &FitParams::default()).unwrap();
         assert_eq!(set.capsules.len(), 13, "{file}");
         let lb = body_capsules::LowerBody::new(&avatar).unwrap();
         for c in &set.capsules {
             assert!(c.radius.is_finite() && c.radius > 0.0, "{file}: {c:?}");
-            assert!(c.a_rest.is_finite() && c.b_rest.is_finite(), "{file}: {c:?}");
+            assert!(
+                c.a_rest.is_finite() && c.b_rest.is_finite(),
+                "{file}: {c:?}"
+            );
             // Capsules sit between the ankles and a little above the waist, and the radius is
             // smaller than the leg length.
             let leg = (lb.hips - lb.legs[0][2]).length();
-            assert!(c.radius < 0.6 * leg, "{file}: {} radius {} vs leg {leg}", c.name, c.radius);
+            assert!(
+                c.radius < 0.6 * leg,
+                "{file}: {} radius {} vs leg {leg}",
+                c.name,
+                c.radius
+            );
             for p in [c.a_rest, c.b_rest] {
                 let h = (p - lb.legs[0][2]).dot(lb.up);
-                assert!(h > -0.1 * leg && h < 1.5 * leg, "{file}: {} end at height {h}", c.name);
+                assert!(
+                    h > -0.1 * leg && h < 1.5 * leg,
+                    "{file}: {} end at height {h}",
+                    c.name
+                );
             }
         }
-        println!("{file}: {} vertices, {} skipped primitives", avatar.mesh.len(), avatar.skipped_primitives);
+        println!(
+            "{file}: {} vertices, {} skipped primitives",
+            avatar.mesh.len(),
+            avatar.skipped_primitives
+        );
     }
 }
 
@@ -46,14 +66,20 @@ fn robot_rigid_parts_are_attached_to_their_joints() {
     // Far more vertices than the 1,108 skinned ones: the rigid legs, torso and feet came along.
     assert!(avatar.mesh.len() > 5000, "{}", avatar.mesh.len());
     let leg = avatar.skeleton.find("UpperLegL").unwrap();
-    let rigid = (0..avatar.mesh.len()).filter(|&v| avatar.mesh.weights[v][0] == 1.0 && avatar.mesh.joints[v][0] as usize == leg).count();
+    let rigid = (0..avatar.mesh.len())
+        .filter(|&v| avatar.mesh.weights[v][0] == 1.0 && avatar.mesh.joints[v][0] as usize == leg)
+        .count();
     assert!(rigid > 50, "{rigid} vertices rigidly on UpperLegL");
 }
 
 #[test]
 fn weights_are_normalised_and_rest_skinning_is_stable() {
     let Some(dir) = shared() else { return };
-    for file in ["CesiumMan/CesiumMan.glb", "SimpleSkin/SimpleSkin.gltf", "RiggedFigure/RiggedFigure.glb"] {
+    for file in [
+        "CesiumMan/CesiumMan.glb",
+        "SimpleSkin/SimpleSkin.gltf",
+        "RiggedFigure/RiggedFigure.glb",
+    ] {
         let a = Avatar::load(dir.join(file)).unwrap();
         for w in &a.mesh.weights {
             assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-4, "{file}");
@@ -69,7 +95,10 @@ fn weights_are_normalised_and_rest_skinning_is_stable() {
     let cm = Avatar::load(dir.join("CesiumMan/CesiumMan.glb")).unwrap();
     assert!(cm.mesh.parts.iter().any(|p| p.material.texture.is_some()));
     // After the Z-up root matrix CesiumMan stands along +Y.
-    let (lo, hi) = cm.rest_positions.iter().fold((f32::MAX, f32::MIN), |(l, h), p| (l.min(p.y), h.max(p.y)));
+    let (lo, hi) = cm
+        .rest_positions
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(l, h), p| (l.min(p.y), h.max(p.y)));
     assert!(hi - lo > 1.0, "height along y {}", hi - lo);
 }
 
@@ -80,10 +109,18 @@ fn non_humanoids_are_rejected_with_what_is_missing() {
     let err = CapsuleSet::fit(&fox, &FitParams::default()).unwrap_err();
     assert!(matches!(err, AvatarError::NotHumanoid(_)));
     assert!(err.to_string().contains("quadruped"), "{err}");
-    for file in ["RiggedSimple/RiggedSimple.glb", "SimpleSkin/SimpleSkin.gltf"] {
+    for file in [
+        "RiggedSimple/RiggedSimple.glb",
+        "SimpleSkin/SimpleSkin.gltf",
+    ] {
         let a = Avatar::load(dir.join(file)).unwrap();
-        let err = CapsuleSet::fit(&a, &FitParams::default()).unwrap_err().to_string();
-        assert!(err.contains("hips") && err.contains("left_upper_leg"), "{file}: {err}");
+        let err = CapsuleSet::fit(&a, &FitParams::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("hips") && err.contains("left_upper_leg"),
+            "{file}: {err}"
+        );
     }
 }
 
@@ -92,7 +129,9 @@ fn base64(bytes: &[u8]) -> String {
     const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::new();
     for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
         for k in 0..4 {
             if k <= c.len() {
                 s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);

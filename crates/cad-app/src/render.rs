@@ -55,18 +55,28 @@ pub fn write_png(path: &Path, w: u32, h: u32, rgba: Vec<u8>) -> Result<(), Rende
         message: "pixel buffer has the wrong size".into(),
     })?;
     img.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| RenderError::Write { path: path.display().to_string(), message: e.to_string() })
+        .map_err(|e| RenderError::Write {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
 }
 
 /// The viewport's draw data for the project at `path` (the default project when `None`) at
 /// dance time `time` (s): the same pipeline the window runs, simulated from the drape.
-pub fn frame_at(path: Option<&Path>, time: f64, capsules: bool) -> Result<Arc<FrameView>, RenderError> {
+pub fn frame_at(
+    path: Option<&Path>,
+    time: f64,
+    capsules: bool,
+) -> Result<Arc<FrameView>, RenderError> {
     let (project, base) = match path {
         Some(p) => (
             project::Project::load(p).map_err(|e| RenderError::Input(e.to_string()))?,
             project::paths::base_dir_of(p),
         ),
-        None => (project::Project::default(), std::env::current_dir().unwrap_or_else(|_| ".".into())),
+        None => (
+            project::Project::default(),
+            std::env::current_dir().unwrap_or_else(|_| ".".into()),
+        ),
     };
     let mut runtime = Runtime::new(&project, base);
     runtime.wait_for_build();
@@ -75,5 +85,8 @@ pub fn frame_at(path: Option<&Path>, time: f64, capsules: bool) -> Result<Arc<Fr
         return Err(RenderError::Scene(why));
     }
     runtime.seek_now(time);
-    Ok(runtime.frame_view(Overlays { capsules, ..Overlays::default() }))
+    Ok(runtime.frame_view(Overlays {
+        capsules,
+        ..Overlays::default()
+    }))
 }

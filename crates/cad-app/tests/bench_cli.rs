@@ -12,13 +12,27 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("pos.csv");
     let out = hula_cad()
-        .args(["bench", "run", "--scene", "sheet-swing", "--integrator", "xpbd", "--dt", "0.005"])
+        .args([
+            "bench",
+            "run",
+            "--scene",
+            "sheet-swing",
+            "--integrator",
+            "xpbd",
+            "--dt",
+            "0.005",
+        ])
         .args(["--seconds", "0.1", "--json", "--positions-csv"])
         .arg(&csv)
         .output()
         .unwrap();
-    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object on stdout");
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("one JSON object on stdout");
     let obj = v.as_object().unwrap();
     let mut keys: Vec<&str> = obj.keys().map(|k| k.as_str()).collect();
     keys.sort();
@@ -58,30 +72,92 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
 #[test]
 fn drape_capsules_takes_a_grid() {
     let out = hula_cad()
-        .args(["bench", "run", "--scene", "drape-capsules", "--grid", "8x5", "--integrator", "fb-euler"])
+        .args([
+            "bench",
+            "run",
+            "--scene",
+            "drape-capsules",
+            "--grid",
+            "8x5",
+            "--integrator",
+            "fb-euler",
+        ])
         .args(["--dt", "0.001", "--seconds", "0.05", "--json"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["points"], 40);
 }
 
 fn assert_usage_error(args: &[&str], needle: &str) {
     let out = hula_cad().args(args).output().unwrap();
-    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr {}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?}: stderr {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains(needle), "{args:?}: stderr {err:?} lacks {needle:?}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr {err:?} lacks {needle:?}"
+    );
 }
 
 #[test]
 fn bad_scene_integrator_or_dt_exit_with_code_2() {
     let base = ["bench", "run", "--seconds", "0.01"];
-    let with = |extra: &[&'static str]| -> Vec<&'static str> { base.iter().chain(extra).copied().collect() };
-    assert_usage_error(&with(&["--scene", "skirt", "--integrator", "rk4", "--dt", "0.001"]), "unknown scene 'skirt'");
-    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "verlet", "--dt", "0.001"]), "verlet");
-    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "0"]), "--dt");
-    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "-0.01"]), "--dt");
-    assert_usage_error(&with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "abc"]), "abc");
-    assert_usage_error(&["bench", "precision", "--scene", "drape-capsules"], "sheet-swing");
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        base.iter().chain(extra).copied().collect()
+    };
+    assert_usage_error(
+        &with(&["--scene", "skirt", "--integrator", "rk4", "--dt", "0.001"]),
+        "unknown scene 'skirt'",
+    );
+    assert_usage_error(
+        &with(&[
+            "--scene",
+            "sheet-swing",
+            "--integrator",
+            "verlet",
+            "--dt",
+            "0.001",
+        ]),
+        "verlet",
+    );
+    assert_usage_error(
+        &with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "0"]),
+        "--dt",
+    );
+    assert_usage_error(
+        &with(&[
+            "--scene",
+            "sheet-swing",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "-0.01",
+        ]),
+        "--dt",
+    );
+    assert_usage_error(
+        &with(&[
+            "--scene",
+            "sheet-swing",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "abc",
+        ]),
+        "abc",
+    );
+    assert_usage_error(
+        &["bench", "precision", "--scene", "drape-capsules"],
+        "sheet-swing",
+    );
 }

@@ -20,24 +20,44 @@ fn shared() -> Option<PathBuf> {
 #[test]
 fn default_avatar_json_has_13_capsules_and_fit_numbers() {
     let out = hula().args(["fit", "--json"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let caps = v["capsules"].as_array().unwrap();
     assert_eq!(caps.len(), 13);
     for c in caps {
         assert!(c["name"].is_string() && c["joint"].is_string());
-        let a: Vec<f64> = c["a"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-        let b: Vec<f64> = c["b"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        let a: Vec<f64> = c["a"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let b: Vec<f64> = c["b"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
         assert_eq!((a.len(), b.len()), (3, 3));
         // Y up, metres: the lower body is between the ankles and the waist of a 1.63 m dancer.
-        assert!(a[1] > 0.03 && a[1] < 1.1 && b[1] > 0.03 && b[1] < 1.1, "{c}");
+        assert!(
+            a[1] > 0.03 && a[1] < 1.1 && b[1] > 0.03 && b[1] < 1.1,
+            "{c}"
+        );
         let r = c["radius_m"].as_f64().unwrap();
         assert!(r > 0.02 && r < 0.2, "{c}");
     }
     assert!(caps.iter().any(|c| c["name"] == "waist"));
     let mean = v["fit"]["mean_m"].as_f64().unwrap();
     let max = v["fit"]["max_m"].as_f64().unwrap();
-    assert!(mean > 0.0 && mean <= 0.01 && max >= mean && max <= 0.03, "mean {mean} max {max}");
+    assert!(
+        mean > 0.0 && mean <= 0.01 && max >= mean && max <= 0.03,
+        "mean {mean} max {max}"
+    );
 }
 
 #[test]
@@ -53,28 +73,53 @@ fn text_report_names_every_capsule() {
 #[test]
 fn quadruped_and_two_bone_files_fail_with_a_reason() {
     let Some(s) = shared() else { return };
-    let out = hula().args(["fit", "--json"]).arg(s.join("Fox/Fox.glb")).output().unwrap();
+    let out = hula()
+        .args(["fit", "--json"])
+        .arg(s.join("Fox/Fox.glb"))
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("not a humanoid") && err.contains("quadruped"), "{err}");
-    let out = hula().arg("fit").arg(s.join("RiggedSimple/RiggedSimple.glb")).output().unwrap();
+    assert!(
+        err.contains("not a humanoid") && err.contains("quadruped"),
+        "{err}"
+    );
+    let out = hula()
+        .arg("fit")
+        .arg(s.join("RiggedSimple/RiggedSimple.glb"))
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("missing roles") && err.contains("left_upper_leg"), "{err}");
+    assert!(
+        err.contains("missing roles") && err.contains("left_upper_leg"),
+        "{err}"
+    );
 }
 
 #[test]
 fn humanoid_sample_fits() {
     let Some(s) = shared() else { return };
-    let out = hula().args(["fit", "--json"]).arg(s.join("CesiumMan/CesiumMan.glb")).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hula()
+        .args(["fit", "--json"])
+        .arg(s.join("CesiumMan/CesiumMan.glb"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["capsules"].as_array().unwrap().len(), 13);
 }
 
 #[test]
 fn missing_file_is_an_error() {
-    let out = hula().args(["fit", "/nonexistent/avatar.glb"]).output().unwrap();
+    let out = hula()
+        .args(["fit", "/nonexistent/avatar.glb"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot load avatar"));
 }

@@ -5,9 +5,24 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const ROLES: [&str; 19] = [
-    "hips", "spine", "chest", "neck", "head", "left_upper_leg", "left_lower_leg", "left_foot",
-    "left_toes", "left_upper_arm", "left_lower_arm", "left_hand", "right_upper_leg",
-    "right_lower_leg", "right_foot", "right_toes", "right_upper_arm", "right_lower_arm",
+    "hips",
+    "spine",
+    "chest",
+    "neck",
+    "head",
+    "left_upper_leg",
+    "left_lower_leg",
+    "left_foot",
+    "left_toes",
+    "left_upper_arm",
+    "left_lower_arm",
+    "left_hand",
+    "right_upper_leg",
+    "right_lower_leg",
+    "right_foot",
+    "right_toes",
+    "right_upper_arm",
+    "right_lower_arm",
     "right_hand",
 ];
 
@@ -17,7 +32,10 @@ fn samples() -> Option<PathBuf> {
 }
 
 fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hula-cad")).args(args).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_hula-cad"))
+        .args(args)
+        .output()
+        .unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -42,7 +60,8 @@ fn json_report_follows_the_contract() {
         let path = dir.join(file);
         let (code, out, err) = run(&["inspect", path.to_str().unwrap(), "--json"]);
         assert_eq!(code, 0, "{file}: {err}");
-        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("{file}: {e}: {out}"));
+        let v: serde_json::Value =
+            serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("{file}: {e}: {out}"));
         let obj = v.as_object().unwrap();
         let mut keys: Vec<&str> = obj.keys().map(String::as_str).collect();
         keys.sort();
@@ -59,9 +78,17 @@ fn json_report_follows_the_contract() {
         }
         // Roles found + missing = every role, each once.
         let roles = v["roles"].as_object().unwrap();
-        let missing: Vec<&str> = v["missing_roles"].as_array().unwrap().iter().map(|x| x.as_str().unwrap()).collect();
+        let missing: Vec<&str> = v["missing_roles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_str().unwrap())
+            .collect();
         for r in ROLES {
-            assert!(roles.contains_key(r) != missing.contains(&r), "{file}: role {r}");
+            assert!(
+                roles.contains_key(r) != missing.contains(&r),
+                "{file}: role {r}"
+            );
         }
         assert_eq!(roles.len() + missing.len(), ROLES.len(), "{file}");
         for (_, name) in roles {
@@ -91,9 +118,18 @@ fn text_report_by_default() {
     };
     let (code, out, _) = run(&["inspect", dir.join("Fox/Fox.glb").to_str().unwrap()]);
     assert_eq!(code, 0);
-    assert!(out.contains("24 joints") && out.contains("\"Survey\"") && out.contains("cannot be danced"), "{out}");
-    let (_, out, _) = run(&["inspect", dir.join("CesiumMan/CesiumMan.glb").to_str().unwrap()]);
-    assert!(out.contains("missing roles: none") && out.contains("can be danced"), "{out}");
+    assert!(
+        out.contains("24 joints") && out.contains("\"Survey\"") && out.contains("cannot be danced"),
+        "{out}"
+    );
+    let (_, out, _) = run(&[
+        "inspect",
+        dir.join("CesiumMan/CesiumMan.glb").to_str().unwrap(),
+    ]);
+    assert!(
+        out.contains("missing roles: none") && out.contains("can be danced"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -111,10 +147,16 @@ fn bad_files_fail_cleanly() {
     put("other.gltf", br#"{"type": "FeatureCollection"}"#);
     put("header.glb", b"glTF\x02\x00\x00\x00\xff\xff\x00\x00JSON");
     if let Some(dir) = samples() {
-        for f in ["CesiumMan/CesiumMan.glb", "RobotExpressive/RobotExpressive.glb"] {
+        for f in [
+            "CesiumMan/CesiumMan.glb",
+            "RobotExpressive/RobotExpressive.glb",
+        ] {
             let b = std::fs::read(dir.join(f)).unwrap();
             for frac in [0.01, 0.3, 0.9] {
-                put(&format!("cut-{frac}-{}", f.replace('/', "_")), &b[..(b.len() as f64 * frac) as usize]);
+                put(
+                    &format!("cut-{frac}-{}", f.replace('/', "_")),
+                    &b[..(b.len() as f64 * frac) as usize],
+                );
             }
         }
     }

@@ -15,8 +15,17 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn json_of(args: &[&str]) -> serde_json::Value {
-    let out = hula().arg("pattern").args(args).arg("--json").output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hula()
+        .arg("pattern")
+        .args(args)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("stdout is JSON")
 }
 
@@ -25,13 +34,27 @@ fn default_pau_json_has_exactly_the_contract_fields() {
     let v = json_of(&[]);
     let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
     keys.sort();
-    assert_eq!(keys, ["fabric_length_m", "fabric_width_m", "gather_ratio", "rows", "waist_m", "yardage_m", "yardage_yd"]);
+    assert_eq!(
+        keys,
+        [
+            "fabric_length_m",
+            "fabric_width_m",
+            "gather_ratio",
+            "rows",
+            "waist_m",
+            "yardage_m",
+            "yardage_yd"
+        ]
+    );
     let f = |k: &str| v[k].as_f64().unwrap();
     assert!((f("fabric_length_m") - 3.6576).abs() < 1e-9, "4 yd");
     assert!((f("fabric_width_m") - 1.143).abs() < 1e-9, "45 in");
     assert!((f("waist_m") - 0.76).abs() < 1e-9);
     assert!((f("gather_ratio") - 3.6576 / 0.76).abs() < 1e-9);
-    assert!((f("yardage_m") - (3.6576 + 2.0 * 0.015875)).abs() < 1e-9, "allowances included");
+    assert!(
+        (f("yardage_m") - (3.6576 + 2.0 * 0.015875)).abs() < 1e-9,
+        "allowances included"
+    );
     assert!((f("yardage_yd") - f("yardage_m") / 0.9144).abs() < 1e-9);
     let rows = v["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 6);
@@ -55,20 +78,42 @@ fn default_pau_json_has_exactly_the_contract_fields() {
 #[test]
 fn text_cut_list_and_svg_in_mm() {
     let svg = tmp("default.svg");
-    let out = hula().args(["pattern", "--svg"]).arg(&svg).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hula()
+        .args(["pattern", "--svg"])
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("Main panel") && text.contains("elastic") && text.contains("yd"), "{text}");
+    assert!(
+        text.contains("Main panel") && text.contains("elastic") && text.contains("yd"),
+        "{text}"
+    );
     let s = std::fs::read_to_string(&svg).unwrap();
     let root = &s[s.find("<svg").unwrap()..];
     let root = &root[..root.find('>').unwrap()];
     // 4 yd + two 5/8" seam allowances = 3689.35 mm of panel, plus margins
-    let w: f64 = root.split("width=\"").nth(1).unwrap().split("mm\"").next().unwrap().parse().unwrap();
+    let w: f64 = root
+        .split("width=\"")
+        .nth(1)
+        .unwrap()
+        .split("mm\"")
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!((3689.0..4000.0).contains(&w), "{root}");
     assert!(root.contains("height=\"") && root.contains("mm\" viewBox"));
     let panel = &s[s.find(r#"id="panel""#).expect("panel outline")..];
     let panel = &panel[..panel.find('>').unwrap()];
-    assert!(panel.contains("width=\"3689.3\"") || panel.contains("width=\"3689.4\""), "4 yd + 2 × 5/8\" in mm");
+    assert!(
+        panel.contains("width=\"3689.3\"") || panel.contains("width=\"3689.4\""),
+        "4 yd + 2 × 5/8\" in mm"
+    );
 }
 
 #[test]
@@ -95,7 +140,10 @@ fn bad_designs_and_files_fail_clearly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("waistband.row_count"), "{err}");
 
-    let out = hula().args(["pattern", "/nonexistent/dir/x.ron"]).output().unwrap();
+    let out = hula()
+        .args(["pattern", "/nonexistent/dir/x.ron"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("x.ron"));
 }

@@ -45,11 +45,17 @@ fn render_shows_skirt_and_avatar() {
     }
     let out = out_dir("ok").join("view.png");
     let o = Command::new(exe())
-        .args(["render", "--time", "1.0", "--view", "front", "--size", "320x400", "--out"])
+        .args([
+            "render", "--time", "1.0", "--view", "front", "--size", "320x400", "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
-    assert!(o.status.success(), "render failed: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "render failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let img = image::open(&out).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (320, 400));
     let (w, h) = img.dimensions();
@@ -70,7 +76,10 @@ fn render_shows_skirt_and_avatar() {
     let skin = count(0.3, 0.7, 0.05, 0.45, is_skin);
     let area = (w * h) as f32;
     // The classifiers do not fire on the empty background (top corners).
-    assert_eq!(count(0.0, 0.12, 0.0, 0.1, is_skirt) + count(0.88, 1.0, 0.0, 0.1, is_skin), 0);
+    assert_eq!(
+        count(0.0, 0.12, 0.0, 0.1, is_skirt) + count(0.88, 1.0, 0.0, 0.1, is_skin),
+        0
+    );
     assert!(skirt as f32 > 0.04 * area, "too few skirt pixels: {skirt}");
     assert!(skin as f32 > 0.01 * area, "too few avatar pixels: {skin}");
 }
@@ -83,10 +92,25 @@ fn bad_arguments_exit_2() {
         vec!["render", "--time", "1"],
     ] {
         let o = Command::new(exe()).args(&args).output().unwrap();
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(!o.stderr.is_empty());
     }
     let missing = out_dir("missing").join("none.ron");
-    let o = Command::new(exe()).arg("render").arg(&missing).args(["--out", "x.png"]).output().unwrap();
-    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(exe())
+        .arg("render")
+        .arg(&missing)
+        .args(["--out", "x.png"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }

@@ -34,14 +34,28 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
     let dir = scratch("run");
     let proj = small_project(&dir);
     let out = hula_cad(
-        &["simulate", proj.to_str().unwrap(), "--seconds", "0.5", "--report", "r.json", "--glb", "s.glb"],
+        &[
+            "simulate",
+            proj.to_str().unwrap(),
+            "--seconds",
+            "0.5",
+            "--report",
+            "r.json",
+            "--glb",
+            "s.glb",
+        ],
         &dir,
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "stdout {stdout}\nstderr {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "stdout {stdout}\nstderr {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(stdout.contains("real-time factor"), "{stdout}");
 
-    let r: serde_json::Value = serde_json::from_str(&fs::read_to_string(dir.join("r.json")).unwrap()).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("r.json")).unwrap()).unwrap();
     assert_eq!(r["scene"], "skirt-dance");
     assert_eq!(r["integrator"], "xpbd", "the default integrator");
     assert_eq!(r["frames"], 30);
@@ -55,14 +69,22 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
         "inside_share",
         "substep_s",
     ] {
-        assert!(r[f].as_f64().is_some_and(|v| v.is_finite() && v >= 0.0), "{f}: {}", r[f]);
+        assert!(
+            r[f].as_f64().is_some_and(|v| v.is_finite() && v >= 0.0),
+            "{f}: {}",
+            r[f]
+        );
     }
     assert!(r["particles"].as_u64().unwrap() > 100);
     assert_eq!(r["non_finite"], false);
     let mm = r["max_penetration_mm"].as_f64().unwrap();
     let m = r["max_penetration_m"].as_f64().unwrap();
     assert!((mm - 1e3 * m).abs() < 1e-9);
-    assert!((r["real_time_factor"].as_f64().unwrap() * r["wall_s_per_sim_s"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    assert!(
+        (r["real_time_factor"].as_f64().unwrap() * r["wall_s_per_sim_s"].as_f64().unwrap() - 1.0)
+            .abs()
+            < 1e-6
+    );
     let e = r["energy"]["total_j"].as_array().unwrap();
     assert_eq!(e.len(), 30);
     assert_eq!(r["energy"]["time_s"].as_array().unwrap().len(), 30);
@@ -72,8 +94,17 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
     assert_eq!(&glb[0..4], b"glTF");
     let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
     let doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
-    assert_eq!(doc["animations"][0]["channels"][0]["target"]["path"], "weights");
-    assert!(doc["meshes"][0]["primitives"][0]["targets"].as_array().unwrap().len() >= 14);
+    assert_eq!(
+        doc["animations"][0]["channels"][0]["target"]["path"],
+        "weights"
+    );
+    assert!(
+        doc["meshes"][0]["primitives"][0]["targets"]
+            .as_array()
+            .unwrap()
+            .len()
+            >= 14
+    );
 }
 
 #[test]
@@ -81,14 +112,31 @@ fn the_integrator_option_is_used_and_checked() {
     let dir = scratch("integrator");
     let proj = small_project(&dir);
     let out = hula_cad(
-        &["simulate", proj.to_str().unwrap(), "--seconds", "0.1", "--integrator", "xpbd", "--report", "x.json"],
+        &[
+            "simulate",
+            proj.to_str().unwrap(),
+            "--seconds",
+            "0.1",
+            "--integrator",
+            "xpbd",
+            "--report",
+            "x.json",
+        ],
         &dir,
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let r: serde_json::Value = serde_json::from_str(&fs::read_to_string(dir.join("x.json")).unwrap()).unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("x.json")).unwrap()).unwrap();
     assert_eq!(r["integrator"], "xpbd");
 
-    let out = hula_cad(&["simulate", "--seconds", "1", "--integrator", "verlet"], &dir);
+    let out = hula_cad(
+        &["simulate", "--seconds", "1", "--integrator", "verlet"],
+        &dir,
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("verlet"));
 }
@@ -103,7 +151,12 @@ fn bad_arguments_and_unusable_projects_exit_with_code_2() {
         vec!["simulate", "missing.ron", "--seconds", "1"],
     ] {
         let out = hula_cad(&args, &dir);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         assert!(!out.stderr.is_empty(), "{args:?} explains itself");
     }
     // a broken file names line and column
@@ -113,7 +166,10 @@ fn bad_arguments_and_unusable_projects_exit_with_code_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("broken.ron:"), "{err}");
     // a newer file is refused
-    let text = project::Project::default().to_ron_string().unwrap().replace("format_version: 2", "format_version: 7");
+    let text = project::Project::default()
+        .to_ron_string()
+        .unwrap()
+        .replace("format_version: 2", "format_version: 7");
     fs::write(dir.join("newer.ron"), text).unwrap();
     let out = hula_cad(&["simulate", "newer.ron", "--seconds", "1"], &dir);
     assert_eq!(out.status.code(), Some(2));

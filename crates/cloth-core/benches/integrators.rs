@@ -31,7 +31,11 @@ struct Case {
 
 /// Drapes `cloth` for 1 s with XPBD at 1/60 s so that the benchmarked state is a hanging one.
 fn draped(mut cloth: Cloth, settings: SimSettings, capsules: &[Capsule]) -> Cloth {
-    let s = SimSettings { integrator: Integrator::Xpbd, dt: 1.0 / 60.0, ..settings };
+    let s = SimSettings {
+        integrator: Integrator::Xpbd,
+        dt: 1.0 / 60.0,
+        ..settings
+    };
     let mut solver = Solver::new(s, &cloth);
     for _ in 0..60 {
         solver.advance(&mut cloth, capsules, 1.0 / 60.0);
@@ -43,13 +47,23 @@ fn draped(mut cloth: Cloth, settings: SimSettings, capsules: &[Capsule]) -> Clot
 fn tube(name: &'static str, columns: usize, rows: usize) -> Case {
     let (cloth, settings, capsules) = scenes::pau_tube(columns, rows, 0.02);
     let cloth = draped(cloth, settings, &capsules);
-    Case { name, cloth, settings, capsules }
+    Case {
+        name,
+        cloth,
+        settings,
+        capsules,
+    }
 }
 
 fn sheet() -> Case {
     let (cloth, settings) = scenes::sheet_swing();
     let cloth = draped(cloth, settings, &[]);
-    Case { name: "sheet_289", cloth, settings, capsules: Vec::new() }
+    Case {
+        name: "sheet_289",
+        cloth,
+        settings,
+        capsules: Vec::new(),
+    }
 }
 
 /// Times `steps` solver steps of `dt` with `integrator` from `case`'s state (fresh solver and
@@ -84,23 +98,53 @@ fn config() -> Criterion {
 }
 
 fn frames(c: &mut Criterion) {
-    let cases = [sheet(), tube("tube_2048", 64, 32), tube("tube_16384", 256, 64)];
+    let cases = [
+        sheet(),
+        tube("tube_2048", 64, 32),
+        tube("tube_16384", 256, 64),
+    ];
     let mut g = c.benchmark_group("frame_1920");
     for case in &cases {
         g.throughput(Throughput::Elements((case.cloth.len() * 32) as u64));
         for integrator in Integrator::ALL {
-            let s = SimSettings { integrator, dt: 1.0 / 1920.0, ..case.settings };
-            bench_steps(&mut g, format!("{}/{}", case.name, integrator), case, &case.capsules, s, 32);
+            let s = SimSettings {
+                integrator,
+                dt: 1.0 / 1920.0,
+                ..case.settings
+            };
+            bench_steps(
+                &mut g,
+                format!("{}/{}", case.name, integrator),
+                case,
+                &case.capsules,
+                s,
+                32,
+            );
         }
     }
     g.finish();
     let mut g = c.benchmark_group("frame_60");
     for case in &cases {
         for integrator in [Integrator::ImplicitEuler, Integrator::Xpbd] {
-            let s = SimSettings { integrator, dt: 1.0 / 60.0, ..case.settings };
-            let substeps = if integrator == Integrator::Xpbd { s.xpbd.substeps(s.dt) as usize } else { 1 };
+            let s = SimSettings {
+                integrator,
+                dt: 1.0 / 60.0,
+                ..case.settings
+            };
+            let substeps = if integrator == Integrator::Xpbd {
+                s.xpbd.substeps(s.dt) as usize
+            } else {
+                1
+            };
             g.throughput(Throughput::Elements((case.cloth.len() * substeps) as u64));
-            bench_steps(&mut g, format!("{}/{}", case.name, integrator), case, &case.capsules, s, 1);
+            bench_steps(
+                &mut g,
+                format!("{}/{}", case.name, integrator),
+                case,
+                &case.capsules,
+                s,
+                1,
+            );
         }
     }
     g.finish();
@@ -115,17 +159,37 @@ fn pau(c: &mut Criterion) {
             Integrator::Xpbd => (1.0 / 60.0, 1),
             _ => (1.0 / 1920.0, 32),
         };
-        let s = SimSettings { integrator, dt, ..case.settings };
-        let substeps = steps * if integrator == Integrator::Xpbd { s.xpbd.substeps(dt) as usize } else { 1 };
+        let s = SimSettings {
+            integrator,
+            dt,
+            ..case.settings
+        };
+        let substeps = steps
+            * if integrator == Integrator::Xpbd {
+                s.xpbd.substeps(dt) as usize
+            } else {
+                1
+            };
         g.throughput(Throughput::Elements((case.cloth.len() * substeps) as u64));
-        bench_steps(&mut g, integrator.to_string(), &case, &case.capsules, s, steps);
+        bench_steps(
+            &mut g,
+            integrator.to_string(),
+            &case,
+            &case.capsules,
+            s,
+            steps,
+        );
     }
     g.finish();
 }
 
 fn spring_pass(c: &mut Criterion) {
     let mut g = c.benchmark_group("spring_pass");
-    for case in [tube("tube_2048", 64, 32), tube("tube_16384", 256, 64), tube("pau_183x48", 183, 48)] {
+    for case in [
+        tube("tube_2048", 64, 32),
+        tube("tube_16384", 256, 64),
+        tube("pau_183x48", 183, 48),
+    ] {
         let pass = SpringPass::new(&case.cloth);
         let mut out = vec![DVec3::ZERO; case.cloth.len()];
         g.throughput(Throughput::Elements(pass.len() as u64));
@@ -144,18 +208,36 @@ fn skipping(c: &mut Criterion) {
     let far: Vec<Capsule> = case
         .capsules
         .iter()
-        .map(|k| Capsule { a: k.a + DVec3::new(100.0, 0.0, 0.0), b: k.b + DVec3::new(100.0, 0.0, 0.0), ..*k })
+        .map(|k| Capsule {
+            a: k.a + DVec3::new(100.0, 0.0, 0.0),
+            b: k.b + DVec3::new(100.0, 0.0, 0.0),
+            ..*k
+        })
         .collect();
     let mut g = c.benchmark_group("capsules");
-    for (integrator, dt, steps) in [(Integrator::FbEuler, 1.0 / 1920.0, 32), (Integrator::Xpbd, 1.0 / 60.0, 1)] {
-        let s = SimSettings { integrator, dt, ..case.settings };
+    for (integrator, dt, steps) in [
+        (Integrator::FbEuler, 1.0 / 1920.0, 32),
+        (Integrator::Xpbd, 1.0 / 60.0, 1),
+    ] {
+        let s = SimSettings {
+            integrator,
+            dt,
+            ..case.settings
+        };
         bench_steps(&mut g, format!("{integrator}/none"), &case, &[], s, steps);
         bench_steps(&mut g, format!("{integrator}/far"), &case, &far, s, steps);
     }
     g.finish();
     let mut g = c.benchmark_group("wind");
-    for (integrator, dt, steps) in [(Integrator::FbEuler, 1.0 / 1920.0, 32), (Integrator::Xpbd, 1.0 / 60.0, 1)] {
-        let mut s = SimSettings { integrator, dt, ..case.settings };
+    for (integrator, dt, steps) in [
+        (Integrator::FbEuler, 1.0 / 1920.0, 32),
+        (Integrator::Xpbd, 1.0 / 60.0, 1),
+    ] {
+        let mut s = SimSettings {
+            integrator,
+            dt,
+            ..case.settings
+        };
         bench_steps(&mut g, format!("{integrator}/off"), &case, &[], s, steps);
         s.wind.amplitude = 0.002;
         bench_steps(&mut g, format!("{integrator}/on"), &case, &[], s, steps);

@@ -24,9 +24,15 @@ const USAGE: &str = "usage: sheet_swing [--integrator euler|fb-euler|rk4|implici
 
 fn parse_positive(flag: &str, value: Option<String>, allow_zero: bool) -> Result<f64, String> {
     let value = value.ok_or_else(|| format!("{flag} needs a value"))?;
-    let x: f64 = value.parse().map_err(|_| format!("{flag}: '{value}' is not a number"))?;
+    let x: f64 = value
+        .parse()
+        .map_err(|_| format!("{flag}: '{value}' is not a number"))?;
     if !x.is_finite() || x < 0.0 || (!allow_zero && x == 0.0) {
-        let what = if allow_zero { "a finite number >= 0" } else { "a finite number > 0" };
+        let what = if allow_zero {
+            "a finite number >= 0"
+        } else {
+            "a finite number > 0"
+        };
         return Err(format!("{flag}: '{value}' must be {what}"));
     }
     Ok(x)
@@ -39,7 +45,12 @@ enum Command {
 }
 
 fn parse_args(cli: impl IntoIterator<Item = String>) -> Result<Command, String> {
-    let mut args = Args { integrator: Integrator::Rk4, dt: 1e-4, seconds: 1.0, wind: false };
+    let mut args = Args {
+        integrator: Integrator::Rk4,
+        dt: 1e-4,
+        seconds: 1.0,
+        wind: false,
+    };
     let mut it = cli.into_iter();
     while let Some(flag) = it.next() {
         match flag.as_str() {
@@ -79,8 +90,11 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let (mut cloth, mut settings) =
-        if args.wind { scenes::sheet_wind() } else { scenes::sheet_swing() };
+    let (mut cloth, mut settings) = if args.wind {
+        scenes::sheet_wind()
+    } else {
+        scenes::sheet_swing()
+    };
     settings.integrator = args.integrator;
     settings.dt = args.dt;
     let mut solver = Solver::new(settings, &cloth);
@@ -92,7 +106,9 @@ fn main() -> ExitCode {
     if !cloth_core::all_finite(&cloth) {
         eprintln!("warning: the simulation became unstable (non-finite positions)");
     } else if stretch > 10.0 {
-        eprintln!("warning: the simulation diverged (a spring is {stretch:e} times its rest length)");
+        eprintln!(
+            "warning: the simulation diverged (a spring is {stretch:e} times its rest length)"
+        );
     }
     match write_csv(&cloth.pos) {
         Ok(()) => ExitCode::SUCCESS,
@@ -113,17 +129,27 @@ mod tests {
 
     #[test]
     fn flags_are_parsed() {
-        let Ok(Command::Run(a)) =
-            parse(&["--integrator", "fb-euler", "--dt", "0.001", "--seconds", "2"])
-        else {
+        let Ok(Command::Run(a)) = parse(&[
+            "--integrator",
+            "fb-euler",
+            "--dt",
+            "0.001",
+            "--seconds",
+            "2",
+        ]) else {
             panic!("should parse");
         };
         assert_eq!(
             (a.integrator, a.dt, a.seconds, a.wind),
             (Integrator::FbEuler, 0.001, 2.0, false)
         );
-        let Ok(Command::Run(a)) = parse(&[]) else { panic!("defaults") };
-        assert_eq!((a.integrator, a.dt, a.seconds), (Integrator::Rk4, 1e-4, 1.0));
+        let Ok(Command::Run(a)) = parse(&[]) else {
+            panic!("defaults")
+        };
+        assert_eq!(
+            (a.integrator, a.dt, a.seconds),
+            (Integrator::Rk4, 1e-4, 1.0)
+        );
         assert!(matches!(parse(&["--help"]), Ok(Command::Help)));
     }
 
@@ -132,9 +158,19 @@ mod tests {
         let e = parse(&["--integrator", "verlet"]).err().unwrap();
         assert!(e.contains("verlet") && e.contains("rk4"), "{e}");
         assert!(parse(&["--dt", "0"]).err().unwrap().contains("> 0"));
-        assert!(parse(&["--dt", "abc"]).err().unwrap().contains("not a number"));
+        assert!(
+            parse(&["--dt", "abc"])
+                .err()
+                .unwrap()
+                .contains("not a number")
+        );
         assert!(parse(&["--seconds", "-1"]).is_err());
         assert!(parse(&["--dt"]).err().unwrap().contains("needs a value"));
-        assert!(parse(&["--frobnicate"]).err().unwrap().contains("unknown flag"));
+        assert!(
+            parse(&["--frobnicate"])
+                .err()
+                .unwrap()
+                .contains("unknown flag")
+        );
     }
 }

@@ -50,12 +50,22 @@ pub struct CapsuleContact {
 impl Capsule {
     /// A capsule at rest.
     pub fn new(a: DVec3, b: DVec3, radius: f64) -> Self {
-        Self { a, b, radius, vel_a: DVec3::ZERO, vel_b: DVec3::ZERO }
+        Self {
+            a,
+            b,
+            radius,
+            vel_a: DVec3::ZERO,
+            vel_b: DVec3::ZERO,
+        }
     }
 
     /// The same capsule moved along its end-point velocities by `dt` seconds.
     pub fn advanced(&self, dt: f64) -> Self {
-        Self { a: self.a + self.vel_a * dt, b: self.b + self.vel_b * dt, ..*self }
+        Self {
+            a: self.a + self.vel_a * dt,
+            b: self.b + self.vel_b * dt,
+            ..*self
+        }
     }
 
     /// Signed distance from `x` to the capsule surface, m (negative inside), with the outward
@@ -65,7 +75,11 @@ impl Capsule {
     pub fn signed_distance(&self, x: DVec3) -> (f64, DVec3, f64, CapsulePart) {
         let ab = self.b - self.a;
         let len2 = ab.length_squared();
-        let s = if len2 > 0.0 { (x - self.a).dot(ab) / len2 } else { 0.0 };
+        let s = if len2 > 0.0 {
+            (x - self.a).dot(ab) / len2
+        } else {
+            0.0
+        };
         let (axis_point, part) = if len2 > 0.0 && (0.0..=1.0).contains(&s) {
             (self.a + ab * s, CapsulePart::Cylinder)
         } else if s > 1.0 {

@@ -55,7 +55,10 @@ pub struct SpringParams {
 impl SpringParams {
     /// A spring of constant `stiffness` (N/m) without dashpot.
     pub const fn new(stiffness: f64) -> Self {
-        Self { stiffness, damping: 0.0 }
+        Self {
+            stiffness,
+            damping: 0.0,
+        }
     }
 }
 
@@ -105,7 +108,10 @@ impl std::fmt::Display for ClothError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::ArrayLength { array, len, points } => {
-                write!(f, "cloth array {array} has {len} entries, expected {points}")
+                write!(
+                    f,
+                    "cloth array {array} has {len} entries, expected {points}"
+                )
             }
             Self::BadMass { point, mass } => {
                 write!(f, "point {point} has mass {mass} kg (must be > 0)")
@@ -234,7 +240,11 @@ impl Cloth {
             ("target_vel", self.target_vel.len()),
         ] {
             if len != n {
-                return Err(ClothError::ArrayLength { array: name, len, points: n });
+                return Err(ClothError::ArrayLength {
+                    array: name,
+                    len,
+                    points: n,
+                });
             }
         }
         if self.spring_kinds.len() != self.springs.len() {
@@ -246,7 +256,10 @@ impl Cloth {
         }
         for i in 0..n {
             if !(self.mass[i].is_finite() && self.mass[i] > 0.0) {
-                return Err(ClothError::BadMass { point: i, mass: self.mass[i] });
+                return Err(ClothError::BadMass {
+                    point: i,
+                    mass: self.mass[i],
+                });
             }
             if !(self.pos[i].is_finite() && self.vel[i].is_finite()) {
                 return Err(ClothError::NotFinite { point: i });
@@ -254,8 +267,9 @@ impl Cloth {
         }
         for (k, s) in self.springs.iter().enumerate() {
             let ok_index = (s.a as usize) < n && (s.b as usize) < n && s.a != s.b;
-            let ok_values =
-                [s.rest_length, s.stiffness, s.damping].iter().all(|v| v.is_finite() && *v >= 0.0);
+            let ok_values = [s.rest_length, s.stiffness, s.damping]
+                .iter()
+                .all(|v| v.is_finite() && *v >= 0.0);
             if !(ok_index && ok_values) {
                 return Err(ClothError::BadSpring { spring: k });
             }
@@ -374,7 +388,15 @@ mod tests {
 
     #[test]
     fn grid_has_the_expected_springs() {
-        let c = Cloth::grid(17, 17, DVec3::ZERO, DVec3::X / 16.0, DVec3::Z / 16.0, 1.0, springs());
+        let c = Cloth::grid(
+            17,
+            17,
+            DVec3::ZERO,
+            DVec3::X / 16.0,
+            DVec3::Z / 16.0,
+            1.0,
+            springs(),
+        );
         assert_eq!(c.len(), 289);
         assert_eq!(c.spring_count(SpringKind::Structural), 2 * 16 * 17);
         assert_eq!(c.spring_count(SpringKind::Shear), 2 * 16 * 16);
@@ -387,7 +409,13 @@ mod tests {
         let mut c = Cloth::grid(3, 3, DVec3::ZERO, DVec3::X, DVec3::Z, 1.0, springs());
         assert_eq!(c.validate(), Ok(()));
         c.mass[4] = 0.0;
-        assert_eq!(c.validate(), Err(ClothError::BadMass { point: 4, mass: 0.0 }));
+        assert_eq!(
+            c.validate(),
+            Err(ClothError::BadMass {
+                point: 4,
+                mass: 0.0
+            })
+        );
         c.mass[4] = 1.0;
         c.springs[2].b = 99;
         assert_eq!(c.validate(), Err(ClothError::BadSpring { spring: 2 }));
@@ -411,10 +439,20 @@ mod tests {
             springs(),
         );
         assert_eq!(c.len(), cols * rows);
-        assert_eq!(c.spring_count(SpringKind::Structural), cols * rows + cols * (rows - 1));
+        assert_eq!(
+            c.spring_count(SpringKind::Structural),
+            cols * rows + cols * (rows - 1)
+        );
         assert_eq!(c.spring_count(SpringKind::Shear), 2 * cols * (rows - 1));
-        assert_eq!(c.spring_count(SpringKind::Bending), cols * rows + cols * (rows - 2));
+        assert_eq!(
+            c.spring_count(SpringKind::Bending),
+            cols * rows + cols * (rows - 2)
+        );
         // the seam spring joins the last column to the first
-        assert!(c.springs.iter().any(|s| s.a == (cols - 1) as u32 && s.b == 0));
+        assert!(
+            c.springs
+                .iter()
+                .any(|s| s.a == (cols - 1) as u32 && s.b == 0)
+        );
     }
 }

@@ -119,7 +119,12 @@ mod tests {
     #[test]
     fn penalty_pushes_out_and_damps_only_inward_motion() {
         let cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
-        let c = ContactSettings { stiffness: 100.0, damping: 2.0, friction: 0.0, margin: 0.0 };
+        let c = ContactSettings {
+            stiffness: 100.0,
+            damping: 2.0,
+            friction: 0.0,
+            margin: 0.0,
+        };
         let x = DVec3::new(0.4, 0.5, 0.0);
         let (f, d) = one(&c, cap, x, DVec3::ZERO, 1.0);
         assert!((d - 0.1).abs() < 1e-12);
@@ -138,7 +143,12 @@ mod tests {
     #[test]
     fn margin_grows_the_capsule_and_moving_capsule_is_moved() {
         let mut cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
-        let c = ContactSettings { stiffness: 100.0, damping: 0.0, friction: 0.0, margin: 0.2 };
+        let c = ContactSettings {
+            stiffness: 100.0,
+            damping: 0.0,
+            friction: 0.0,
+            margin: 0.2,
+        };
         let (f, d) = one(&c, cap, DVec3::new(0.6, 0.5, 0.0), DVec3::ZERO, 1.0);
         assert!((d - 0.1).abs() < 1e-12 && f.x > 0.0);
         // a capsule moving +x at 1 m/s reaches a point at x = 1.0 after 0.6 s (surface at 0.5 + 0.6)
@@ -178,7 +188,12 @@ mod tests {
     #[test]
     fn friction_opposes_sliding_and_is_capped() {
         let cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
-        let c = ContactSettings { stiffness: 100.0, damping: 0.0, friction: 0.5, margin: 0.0 };
+        let c = ContactSettings {
+            stiffness: 100.0,
+            damping: 0.0,
+            friction: 0.5,
+            margin: 0.0,
+        };
         let x = DVec3::new(0.4, 0.5, 0.0);
         // fast sliding along +y: Coulomb cap μ f_n = 0.5 * 10 = 5
         let (f, _) = one(&c, cap, x, DVec3::new(0.0, 100.0, 0.0), 1.0);

@@ -62,7 +62,10 @@ pub(crate) fn max_penetration_at(
     let mut deepest = 0.0f64;
     for cap in capsules {
         let moved = if tau != 0.0 { cap.advanced(tau) } else { *cap };
-        let c = Capsule { radius: cap.radius + margin, ..moved };
+        let c = Capsule {
+            radius: cap.radius + margin,
+            ..moved
+        };
         let (clo, chi) = c.aabb(0.0);
         if !(lo.cmple(chi).all() && clo.cmple(hi).all()) {
             continue;

@@ -32,7 +32,12 @@ impl SpringSet {
     /// deterministic).
     pub(crate) fn new(cloth: &Cloth) -> Self {
         let mut springs: Vec<Spring> = Vec::with_capacity(cloth.springs.len());
-        springs.extend(cloth.springs.iter().filter(|s| s.damping == 0.0 && s.stiffness != 0.0));
+        springs.extend(
+            cloth
+                .springs
+                .iter()
+                .filter(|s| s.damping == 0.0 && s.stiffness != 0.0),
+        );
         let undamped = springs.len();
         springs.extend(cloth.springs.iter().filter(|s| s.damping != 0.0));
         Self { springs, undamped }
@@ -67,8 +72,18 @@ pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], o
         let d1 = pos[s1.b as usize] - pos[s1.a as usize];
         let l2 = [d0.length_squared(), d1.length_squared()];
         let q = [s0.rest_length / l2[0].sqrt(), s1.rest_length / l2[1].sqrt()];
-        let f0 = d0 * if l2[0] > 0.0 { s0.stiffness * (1.0 - q[0]) } else { 0.0 };
-        let f1 = d1 * if l2[1] > 0.0 { s1.stiffness * (1.0 - q[1]) } else { 0.0 };
+        let f0 = d0
+            * if l2[0] > 0.0 {
+                s0.stiffness * (1.0 - q[0])
+            } else {
+                0.0
+            };
+        let f1 = d1
+            * if l2[1] > 0.0 {
+                s1.stiffness * (1.0 - q[1])
+            } else {
+                0.0
+            };
         out[s0.a as usize] += f0;
         out[s0.b as usize] -= f0;
         out[s1.a as usize] += f1;
@@ -79,7 +94,11 @@ pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], o
         let d = pos[b] - pos[a];
         let len2 = d.length_squared();
         // k (|d| - L) d/|d| = k (1 - L/|d|) d
-        let f = d * if len2 > 0.0 { s.stiffness * (1.0 - s.rest_length / len2.sqrt()) } else { 0.0 };
+        let f = d * if len2 > 0.0 {
+            s.stiffness * (1.0 - s.rest_length / len2.sqrt())
+        } else {
+            0.0
+        };
         out[a] += f;
         out[b] -= f;
     }
@@ -94,8 +113,10 @@ pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], o
         let r1 = (vel[s1.b as usize] - vel[s1.a as usize]).dot(d1);
         let l2 = [d0.length_squared(), d1.length_squared()];
         let inv = [1.0 / l2[0].sqrt(), 1.0 / l2[1].sqrt()];
-        let c0 = s0.stiffness * (1.0 - s0.rest_length * inv[0]) + s0.damping * (r0 * inv[0] * inv[0]);
-        let c1 = s1.stiffness * (1.0 - s1.rest_length * inv[1]) + s1.damping * (r1 * inv[1] * inv[1]);
+        let c0 =
+            s0.stiffness * (1.0 - s0.rest_length * inv[0]) + s0.damping * (r0 * inv[0] * inv[0]);
+        let c1 =
+            s1.stiffness * (1.0 - s1.rest_length * inv[1]) + s1.damping * (r1 * inv[1] * inv[1]);
         let f0 = d0 * if l2[0] > 0.0 { c0 } else { 0.0 };
         let f1 = d1 * if l2[1] > 0.0 { c1 } else { 0.0 };
         out[s0.a as usize] += f0;
@@ -249,7 +270,15 @@ mod tests {
         c.add_point(DVec3::X, 1.0);
         c.add_point(DVec3::Y, 1.0);
         c.add_spring(0, 1, SpringKind::Structural, SpringParams::new(0.0));
-        c.add_spring(1, 2, SpringKind::Shear, SpringParams { stiffness: 1.0, damping: 0.5 });
+        c.add_spring(
+            1,
+            2,
+            SpringKind::Shear,
+            SpringParams {
+                stiffness: 1.0,
+                damping: 0.5,
+            },
+        );
         c.add_spring(0, 2, SpringKind::Bending, SpringParams::new(3.0));
         let set = SpringSet::new(&c);
         assert_eq!(set.springs.len(), 2);
@@ -270,7 +299,10 @@ mod tests {
 
     #[test]
     fn external_forces_add_gravity_damping_and_wind() {
-        let mut s = SimSettings { air_damping: 0.5, ..SimSettings::default() };
+        let mut s = SimSettings {
+            air_damping: 0.5,
+            ..SimSettings::default()
+        };
         s.wind.amplitude = 1.0;
         let mass = [2.0];
         let vel = [DVec3::new(1.0, 0.0, 0.0)];

@@ -127,13 +127,22 @@ impl ImplicitState {
 pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule]) {
     let tau = solver.tau();
     let t = solver.time;
-    let Solver { settings, springs, force, implicit, last_penetration, .. } = solver;
+    let Solver {
+        settings,
+        springs,
+        force,
+        implicit,
+        last_penetration,
+        ..
+    } = solver;
     implicit.fit(cloth.len(), springs.springs.len());
     drive_kinematic(cloth, tau);
     *last_penetration = assemble(implicit, settings, springs, cloth, capsules, t, tau, force);
     implicit.last_iterations = solve(implicit, settings, springs, &cloth.state);
     let h = settings.dt;
-    let Cloth { pos, vel, state, .. } = cloth;
+    let Cloth {
+        pos, vel, state, ..
+    } = cloth;
     for i in 0..pos.len() {
         if state[i] == PointState::Free {
             vel[i] += implicit.dv[i];
@@ -266,7 +275,13 @@ fn outer(a: DVec3, b: DVec3) -> DMat3 {
 }
 
 /// `out = A y` (filtered: zero on constrained points).
-fn apply(st: &ImplicitState, springs: &SpringSet, state: &[PointState], y: &[DVec3], out: &mut [DVec3]) {
+fn apply(
+    st: &ImplicitState,
+    springs: &SpringSet,
+    state: &[PointState],
+    y: &[DVec3],
+    out: &mut [DVec3],
+) {
     for i in 0..y.len() {
         out[i] = y[i] * st.mdiag[i];
     }
@@ -290,7 +305,12 @@ fn apply(st: &ImplicitState, springs: &SpringSet, state: &[PointState], y: &[DVe
 }
 
 /// Preconditioned CG on the filtered system; returns the iterations taken.
-fn solve(st: &mut ImplicitState, settings: &SimSettings, springs: &SpringSet, state: &[PointState]) -> u32 {
+fn solve(
+    st: &mut ImplicitState,
+    settings: &SimSettings,
+    springs: &SpringSet,
+    state: &[PointState],
+) -> u32 {
     let n = st.rhs.len();
     let tol = settings.implicit.cg_tolerance;
     let max_it = settings.implicit.cg_max_iterations;
@@ -370,10 +390,24 @@ mod tests {
         c.add_point(DVec3::ZERO, 0.1);
         c.add_point(DVec3::new(0.12, 0.01, 0.0), 0.2);
         c.add_point(DVec3::new(0.0, 0.07, 0.03), 0.3);
-        c.add_spring_with_rest(0, 1, SpringKind::Structural, SpringParams { stiffness: 100.0, damping: 0.5 }, 0.1);
+        c.add_spring_with_rest(
+            0,
+            1,
+            SpringKind::Structural,
+            SpringParams {
+                stiffness: 100.0,
+                damping: 0.5,
+            },
+            0.1,
+        );
         c.add_spring_with_rest(1, 2, SpringKind::Shear, SpringParams::new(30.0), 0.2); // compressed
         c.add_spring_with_rest(0, 2, SpringKind::Bending, SpringParams::new(5.0), 0.05);
-        let settings = SimSettings { integrator: Integrator::ImplicitEuler, dt: 0.01, air_damping: 0.01, ..SimSettings::default() };
+        let settings = SimSettings {
+            integrator: Integrator::ImplicitEuler,
+            dt: 0.01,
+            air_damping: 0.01,
+            ..SimSettings::default()
+        };
         let set = SpringSet::new(&c);
         let mut st = ImplicitState::new(3, set.springs.len());
         let mut f = vec![DVec3::ZERO; 3];
@@ -393,7 +427,10 @@ mod tests {
         }
         for r in 0..9 {
             for col in 0..9 {
-                assert!((a[r][col] - a[col][r]).abs() < 1e-12, "not symmetric at {r},{col}");
+                assert!(
+                    (a[r][col] - a[col][r]).abs() < 1e-12,
+                    "not symmetric at {r},{col}"
+                );
             }
         }
         // positive definite: yᵀ A y > 0 for a few vectors

@@ -64,7 +64,7 @@ pub use capsule::{Capsule, CapsuleContact, CapsulePart};
 pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, SpringParams};
 pub use diagnostics::{Energy, all_finite, energy, max_penetration, max_stretch_ratio};
 pub use settings::{
-    ContactSettings, ImplicitSettings, Integrator, InvalidSettings, SimSettings, UnknownIntegrator, WindSettings,
-    XpbdSettings,
+    ContactSettings, ImplicitSettings, Integrator, InvalidSettings, SimSettings, UnknownIntegrator,
+    WindSettings, XpbdSettings,
 };
 pub use solver::{Solver, SolverError, StepReport};

@@ -60,7 +60,10 @@ pub fn sheet_wind() -> (Cloth, SimSettings) {
 /// 10 N s/m on the inward normal speed, no friction. FB Euler at Δt = 1/1920 s (32 substeps of a
 /// 60 Hz frame).
 pub fn drape_capsules(nx: usize, ny: usize) -> (Cloth, SimSettings, Vec<Capsule>) {
-    let sp = SpringParams { stiffness: 1000.0, damping: 1.0 };
+    let sp = SpringParams {
+        stiffness: 1000.0,
+        damping: 1.0,
+    };
     let mut cloth = Cloth::grid(
         nx,
         ny,
@@ -68,7 +71,11 @@ pub fn drape_capsules(nx: usize, ny: usize) -> (Cloth, SimSettings, Vec<Capsule>
         DVec3::new(0.1, 0.0, 0.0),
         DVec3::new(0.0, 0.0, 0.1),
         0.1,
-        GridSprings { structural: sp, shear: sp, bending: sp },
+        GridSprings {
+            structural: sp,
+            shear: sp,
+            bending: sp,
+        },
     );
     for i in 0..nx {
         cloth.pin(i as u32);
@@ -78,8 +85,16 @@ pub fn drape_capsules(nx: usize, ny: usize) -> (Cloth, SimSettings, Vec<Capsule>
     let radius = 0.15 * lx / 6.3;
     let capsules = (0..13)
         .map(|k| {
-            let c = DVec3::new((k as f64 + 0.5) / 13.0 * lx, 4.0 - 0.55 * ly, 0.35 * ly / 2.3);
-            Capsule::new(c - DVec3::new(0.0, 0.5, 0.0), c + DVec3::new(0.0, 0.5, 0.0), radius)
+            let c = DVec3::new(
+                (k as f64 + 0.5) / 13.0 * lx,
+                4.0 - 0.55 * ly,
+                0.35 * ly / 2.3,
+            );
+            Capsule::new(
+                c - DVec3::new(0.0, 0.5, 0.0),
+                c + DVec3::new(0.0, 0.5, 0.0),
+                radius,
+            )
         })
         .collect();
     let settings = SimSettings {
@@ -88,7 +103,12 @@ pub fn drape_capsules(nx: usize, ny: usize) -> (Cloth, SimSettings, Vec<Capsule>
         gravity: DVec3::new(0.0, -9.81, 0.0),
         air_damping: 0.0,
         wind: WindSettings { amplitude: 0.0 },
-        contact: ContactSettings { stiffness: 1.0e4, damping: 10.0, friction: 0.0, margin: 0.0 },
+        contact: ContactSettings {
+            stiffness: 1.0e4,
+            damping: 10.0,
+            friction: 0.0,
+            margin: 0.0,
+        },
         ..SimSettings::default()
     };
     (cloth, settings, capsules)
@@ -118,29 +138,51 @@ pub const PAU_WAIST_Y: f64 = 1.0;
 /// ≥ 1.3 m (e.g. 64 x 24 at 0.02 m) so the skirt starts outside the hips.
 pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSettings, Vec<Capsule>) {
     let radius = columns as f64 * spacing / std::f64::consts::TAU;
-    let sp = |k: f64| SpringParams { stiffness: k, damping: 0.002 };
+    let sp = |k: f64| SpringParams {
+        stiffness: k,
+        damping: 0.002,
+    };
     let point_mass = 0.15 * spacing * spacing;
     let mut cloth = Cloth::tube(
         columns,
         rows,
         |j, i| {
             let a = i as f64 / columns as f64 * std::f64::consts::TAU;
-            DVec3::new(radius * a.sin(), PAU_WAIST_Y - j as f64 * spacing, radius * a.cos())
+            DVec3::new(
+                radius * a.sin(),
+                PAU_WAIST_Y - j as f64 * spacing,
+                radius * a.cos(),
+            )
         },
         point_mass,
-        GridSprings { structural: sp(20.0), shear: sp(5.0), bending: sp(0.5) },
+        GridSprings {
+            structural: sp(20.0),
+            shear: sp(5.0),
+            bending: sp(0.5),
+        },
     );
     for i in 0..columns {
         cloth.attach(i as u32);
     }
-    let refine = if spacing < 0.02 { (0.02 / spacing).ceil() } else { 1.0 };
+    let refine = if spacing < 0.02 {
+        (0.02 / spacing).ceil()
+    } else {
+        1.0
+    };
     let settings = SimSettings {
         integrator: Integrator::FbEuler,
         dt: 1.0 / (1920.0 * refine),
         gravity: DVec3::new(0.0, -9.81, 0.0),
         air_damping: 1e-5,
-        wind: WindSettings { amplitude: PAU_WIND_WEIGHT_FRACTION * point_mass * 9.81 },
-        contact: ContactSettings { stiffness: 200.0, damping: 0.05, friction: 0.3, margin: 0.005 },
+        wind: WindSettings {
+            amplitude: PAU_WIND_WEIGHT_FRACTION * point_mass * 9.81,
+        },
+        contact: ContactSettings {
+            stiffness: 200.0,
+            damping: 0.05,
+            friction: 0.3,
+            margin: 0.005,
+        },
         ..SimSettings::default()
     };
     (cloth, settings, lower_body_capsules())
@@ -180,7 +222,10 @@ mod tests {
         assert_eq!(c.pos[5 * 17 + 3], DVec3::new(3.0 / 16.0, 0.0, 5.0 / 16.0));
         assert_eq!(c.state[0], PointState::Pinned);
         assert_eq!(c.state[16], PointState::Pinned);
-        assert_eq!(c.state.iter().filter(|s| **s == PointState::Pinned).count(), 2);
+        assert_eq!(
+            c.state.iter().filter(|s| **s == PointState::Pinned).count(),
+            2
+        );
         assert!((c.total_mass() - 0.2).abs() < 1e-14);
         assert_eq!(s.air_damping, 0.001);
         assert_eq!(s.wind.amplitude, 0.0);
@@ -193,14 +238,21 @@ mod tests {
         let (c, s, caps) = drape_capsules(64, 24);
         assert_eq!(c.len(), 64 * 24);
         assert_eq!(caps.len(), 13);
-        assert_eq!(c.state.iter().filter(|s| **s == PointState::Pinned).count(), 64);
+        assert_eq!(
+            c.state.iter().filter(|s| **s == PointState::Pinned).count(),
+            64
+        );
         let lx = 6.3;
         assert!((caps[0].radius - 0.15).abs() < 1e-12);
         let centre = (caps[12].a + caps[12].b) * 0.5;
         let ly = 2.3;
         assert!((centre - DVec3::new(12.5 / 13.0 * lx, 4.0 - 0.55 * ly, 0.35)).length() < 1e-12);
         assert!(((caps[3].b - caps[3].a).length() - 1.0).abs() < 1e-12);
-        assert!(c.springs.iter().all(|s| s.stiffness == 1000.0 && s.damping == 1.0));
+        assert!(
+            c.springs
+                .iter()
+                .all(|s| s.stiffness == 1000.0 && s.damping == 1.0)
+        );
         assert_eq!((s.contact.stiffness, s.contact.damping), (1.0e4, 10.0));
         assert_eq!(s.dt, 1.0 / 1920.0);
     }
@@ -210,8 +262,17 @@ mod tests {
         let (c, s, caps) = pau_tube(64, 24, 0.02);
         assert_eq!(caps.len(), 13);
         assert_eq!(c.len(), 64 * 24);
-        assert_eq!(crate::diagnostics::max_penetration(&c, &caps, s.contact.margin), 0.0);
-        assert_eq!(c.state.iter().filter(|s| **s == PointState::Attached).count(), 64);
+        assert_eq!(
+            crate::diagnostics::max_penetration(&c, &caps, s.contact.margin),
+            0.0
+        );
+        assert_eq!(
+            c.state
+                .iter()
+                .filter(|s| **s == PointState::Attached)
+                .count(),
+            64
+        );
     }
 }
 
@@ -243,12 +304,18 @@ mod pau_tests {
             deepest = deepest.max(r.max_penetration_m);
             let margin = settings.contact.margin + 0.002;
             touched = touched.max(
-                cloth.pos.iter().filter(|p| caps.iter().any(|c| c.signed_distance(**p).0 < margin)).count(),
+                cloth
+                    .pos
+                    .iter()
+                    .filter(|p| caps.iter().any(|c| c.signed_distance(**p).0 < margin))
+                    .count(),
             );
         }
         let stretch = diagnostics::max_stretch_ratio(&cloth);
         let hem_y = cloth.pos[23 * 64].y;
-        println!("pau: deepest {deepest:e} m, {touched} points touching, stretch {stretch}, hem at y = {hem_y}");
+        println!(
+            "pau: deepest {deepest:e} m, {touched} points touching, stretch {stretch}, hem at y = {hem_y}"
+        );
         assert!(touched > 20, "the wind should blow the skirt onto the legs");
         assert!(deepest < 0.005, "deepest {deepest} m");
         assert!(stretch < 1.3, "stretch {stretch}");

@@ -23,8 +23,13 @@ pub enum Integrator {
 
 impl Integrator {
     /// Every integrator, in the order the tools list them.
-    pub const ALL: [Integrator; 5] =
-        [Self::Euler, Self::FbEuler, Self::Rk4, Self::ImplicitEuler, Self::Xpbd];
+    pub const ALL: [Integrator; 5] = [
+        Self::Euler,
+        Self::FbEuler,
+        Self::Rk4,
+        Self::ImplicitEuler,
+        Self::Xpbd,
+    ];
 
     /// The command-line and file name: `euler`, `fb-euler`, `rk4`, `implicit-euler`, `xpbd`.
     pub fn name(self) -> &'static str {
@@ -51,7 +56,12 @@ pub struct UnknownIntegrator(pub String);
 impl fmt::Display for UnknownIntegrator {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let names: Vec<&str> = Integrator::ALL.iter().map(|i| i.name()).collect();
-        write!(f, "unknown integrator '{}' (expected one of: {})", self.0, names.join(", "))
+        write!(
+            f,
+            "unknown integrator '{}' (expected one of: {})",
+            self.0,
+            names.join(", ")
+        )
     }
 }
 
@@ -82,7 +92,12 @@ pub struct ContactSettings {
 
 impl Default for ContactSettings {
     fn default() -> Self {
-        Self { stiffness: 1.0e4, damping: 10.0, friction: 0.0, margin: 0.0 }
+        Self {
+            stiffness: 1.0e4,
+            damping: 10.0,
+            friction: 0.0,
+            margin: 0.0,
+        }
     }
 }
 
@@ -104,7 +119,10 @@ pub struct ImplicitSettings {
 
 impl Default for ImplicitSettings {
     fn default() -> Self {
-        Self { cg_max_iterations: 100, cg_tolerance: 1e-6 }
+        Self {
+            cg_max_iterations: 100,
+            cg_tolerance: 1e-6,
+        }
     }
 }
 
@@ -139,7 +157,10 @@ impl XpbdSettings {
 
 impl Default for XpbdSettings {
     fn default() -> Self {
-        Self { iterations: 1, max_substep: default_max_substep() }
+        Self {
+            iterations: 1,
+            max_substep: default_max_substep(),
+        }
     }
 }
 
@@ -207,7 +228,13 @@ impl SimSettings {
     /// amplitude, contact stiffness, damping, friction and margin finite and >= 0 (wind may be
     /// negative: it only flips the direction); CG tolerance finite and > 0.
     pub fn validate(&self) -> Result<(), InvalidSettings> {
-        let bad = |field, value, expected| Err(InvalidSettings { field, value, expected });
+        let bad = |field, value, expected| {
+            Err(InvalidSettings {
+                field,
+                value,
+                expected,
+            })
+        };
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return bad("dt", self.dt, "finite and > 0 s");
         }
@@ -235,7 +262,11 @@ impl SimSettings {
             }
         }
         if !(self.implicit.cg_tolerance.is_finite() && self.implicit.cg_tolerance > 0.0) {
-            return bad("implicit.cg_tolerance", self.implicit.cg_tolerance, "finite and > 0");
+            return bad(
+                "implicit.cg_tolerance",
+                self.implicit.cg_tolerance,
+                "finite and > 0",
+            );
         }
         if !(self.xpbd.max_substep.is_finite() && self.xpbd.max_substep > 0.0) {
             return bad("xpbd.max_substep", self.xpbd.max_substep, "finite and > 0");
@@ -260,13 +291,21 @@ mod tests {
     #[test]
     fn validate_rejects_out_of_range_numbers() {
         assert_eq!(SimSettings::default().validate(), Ok(()));
-        let e = SimSettings { dt: 0.0, ..SimSettings::default() }.validate().unwrap_err();
+        let e = SimSettings {
+            dt: 0.0,
+            ..SimSettings::default()
+        }
+        .validate()
+        .unwrap_err();
         assert_eq!(e.field, "dt");
         assert!(e.to_string().contains("dt = 0"));
         let mut s = SimSettings::default();
         s.contact.friction = -0.1;
         assert_eq!(s.validate().unwrap_err().field, "contact.friction");
-        let s = SimSettings { air_damping: f64::NAN, ..SimSettings::default() };
+        let s = SimSettings {
+            air_damping: f64::NAN,
+            ..SimSettings::default()
+        };
         assert_eq!(s.validate().unwrap_err().field, "air_damping");
     }
 }

@@ -158,7 +158,11 @@ impl Solver {
     /// One substep of `settings.dt` with the chosen integrator. `capsules` and the attached
     /// points' targets are those of the frame start (see the module doc).
     pub fn step(&mut self, cloth: &mut Cloth, capsules: &[Capsule]) {
-        debug_assert_eq!(self.force.len(), cloth.len(), "cloth changed size: build a new Solver");
+        debug_assert_eq!(
+            self.force.len(),
+            cloth.len(),
+            "cloth changed size: build a new Solver"
+        );
         match self.settings.integrator {
             Integrator::Euler => self.step_euler(cloth, capsules, false),
             Integrator::FbEuler => self.step_euler(cloth, capsules, true),
@@ -260,7 +264,13 @@ impl Solver {
             &cloth.vel,
             &mut self.force,
         );
-        let Cloth { pos, vel, mass, state, .. } = cloth;
+        let Cloth {
+            pos,
+            vel,
+            mass,
+            state,
+            ..
+        } = cloth;
         for i in 0..pos.len() {
             if state[i] != PointState::Free {
                 continue;
@@ -347,7 +357,13 @@ impl Solver {
         );
         self.last_penetration = deepest.max(p4);
         let w = dt / 6.0;
-        let Cloth { pos, vel, mass, state, .. } = cloth;
+        let Cloth {
+            pos,
+            vel,
+            mass,
+            state,
+            ..
+        } = cloth;
         for i in 0..n {
             if state[i] != PointState::Free {
                 continue;
@@ -395,7 +411,14 @@ pub(crate) fn eval_forces(
 /// Puts the cloth's pinned points at rest and its attached points on their targets at `tau`
 /// seconds after the frame start.
 pub(crate) fn drive_kinematic(cloth: &mut Cloth, tau: f64) {
-    let Cloth { pos, vel, state, target_pos, target_vel, .. } = cloth;
+    let Cloth {
+        pos,
+        vel,
+        state,
+        target_pos,
+        target_vel,
+        ..
+    } = cloth;
     for i in 0..pos.len() {
         match state[i] {
             PointState::Free => {}

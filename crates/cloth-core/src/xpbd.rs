@@ -137,7 +137,13 @@ fn colour_order(set: &SpringSet, points: usize) -> Vec<Spring> {
 pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule]) {
     let tau0 = solver.tau();
     let t0 = solver.time;
-    let Solver { settings, springs, xpbd, last_penetration, .. } = solver;
+    let Solver {
+        settings,
+        springs,
+        xpbd,
+        last_penetration,
+        ..
+    } = solver;
     xpbd.fit(cloth.len(), springs);
     let n = settings.xpbd.substeps(settings.dt);
     let h = settings.dt / n as f64;
@@ -172,13 +178,22 @@ fn substep(
         if iterations == 1 {
             project_springs_once(&xpbd.springs, &xpbd.inv_mass, &xpbd.prev, &mut cloth.pos, h);
         } else {
-            project_springs(&xpbd.springs, &xpbd.inv_mass, &xpbd.prev, &mut xpbd.lambda, &mut cloth.pos, h);
+            project_springs(
+                &xpbd.springs,
+                &xpbd.inv_mass,
+                &xpbd.prev,
+                &mut xpbd.lambda,
+                &mut cloth.pos,
+                h,
+            );
         }
         residual = project_contacts(xpbd, settings, capsules, tau + h, h, cloth);
     }
 
     let inv_h = 1.0 / h;
-    let Cloth { pos, vel, state, .. } = cloth;
+    let Cloth {
+        pos, vel, state, ..
+    } = cloth;
     for i in 0..pos.len() {
         if state[i] == PointState::Free {
             vel[i] = (pos[i] - xpbd.prev[i]) * inv_h;
@@ -197,7 +212,13 @@ fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64
         DVec3::ZERO
     };
     let rho = settings.air_damping;
-    let Cloth { pos, vel, mass, state, .. } = cloth;
+    let Cloth {
+        pos,
+        vel,
+        mass,
+        state,
+        ..
+    } = cloth;
     if rho != 0.0 && st.damp_key != (h, rho) {
         // the exponential is costly: computed once per (h, ρ), not per substep
         for (d, &m) in st.damp.iter_mut().zip(mass.iter()) {
@@ -278,7 +299,8 @@ fn project_springs(
         } else {
             0.0
         };
-        let dl = (-kh2 * (len - s.rest_length) - lambda[k] - ch * grad_dx) / ((kh2 + ch) * wsum + 1.0);
+        let dl =
+            (-kh2 * (len - s.rest_length) - lambda[k] - ch * grad_dx) / ((kh2 + ch) * wsum + 1.0);
         lambda[k] += dl;
         let scale = dl / len;
         pos[a] += d * (w[a] * scale);
@@ -326,7 +348,11 @@ fn project_contacts(
     let mu = settings.contact.friction;
     let margin = settings.contact.margin;
     let moved = |cap: &Capsule| {
-        let mut c = if tau_end != 0.0 { cap.advanced(tau_end) } else { *cap };
+        let mut c = if tau_end != 0.0 {
+            cap.advanced(tau_end)
+        } else {
+            *cap
+        };
         c.radius += margin;
         c
     };
@@ -394,7 +420,10 @@ mod tests {
             integrator: Integrator::Xpbd,
             dt: 0.1,
             gravity: DVec3::ZERO,
-            xpbd: crate::settings::XpbdSettings { iterations: 1, max_substep: 1.0 },
+            xpbd: crate::settings::XpbdSettings {
+                iterations: 1,
+                max_substep: 1.0,
+            },
             ..SimSettings::default()
         };
         let mut solver = Solver::new(settings, &c);
@@ -430,7 +459,10 @@ mod tests {
             seen[p] = colour;
             seen[q] = colour;
         }
-        assert!(runs <= 24, "{runs} colours for a grid whose points have at most 12 springs");
+        assert!(
+            runs <= 24,
+            "{runs} colours for a grid whose points have at most 12 springs"
+        );
     }
 
     #[test]
@@ -448,7 +480,11 @@ mod tests {
         let cap = Capsule::new(DVec3::new(0.0, 0.0, -1.0), DVec3::new(0.0, 0.0, 1.0), 0.5);
         let mut c = Cloth::new();
         c.add_point(DVec3::new(0.0, 0.45, 0.0), 0.01);
-        let settings = SimSettings { integrator: Integrator::Xpbd, dt: 1e-3, ..SimSettings::default() };
+        let settings = SimSettings {
+            integrator: Integrator::Xpbd,
+            dt: 1e-3,
+            ..SimSettings::default()
+        };
         let mut solver = Solver::new(settings, &c);
         solver.step(&mut c, &[cap]);
         let (sd, n, _, _) = cap.signed_distance(c.pos[0]);

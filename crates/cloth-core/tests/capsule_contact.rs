@@ -35,14 +35,18 @@ fn inside_the_cylinder_part() {
 
 #[test]
 fn inside_each_hemisphere() {
-    let a = cap().contact(DVec3::new(-0.3, 0.1, 0.0)).expect("inside hemisphere a");
+    let a = cap()
+        .contact(DVec3::new(-0.3, 0.1, 0.0))
+        .expect("inside hemisphere a");
     assert_eq!(a.part, CapsulePart::HemisphereA);
     let dist = (0.09f64 + 0.01).sqrt();
     assert!(close(a.depth, 0.5 - dist));
     assert!(vclose(a.normal, DVec3::new(-0.3, 0.1, 0.0) / dist));
     assert!(a.s < 0.0);
 
-    let b = cap().contact(DVec3::new(2.2, 0.0, -0.1)).expect("inside hemisphere b");
+    let b = cap()
+        .contact(DVec3::new(2.2, 0.0, -0.1))
+        .expect("inside hemisphere b");
     assert_eq!(b.part, CapsulePart::HemisphereB);
     let dist = (0.04f64 + 0.01).sqrt();
     assert!(close(b.depth, 0.5 - dist));
@@ -52,10 +56,17 @@ fn inside_each_hemisphere() {
 
 #[test]
 fn on_the_surface_and_outside() {
-    for x in [DVec3::new(1.0, 0.5, 0.0), DVec3::new(2.5, 0.0, 0.0), DVec3::new(-0.5, 0.0, 0.0)] {
+    for x in [
+        DVec3::new(1.0, 0.5, 0.0),
+        DVec3::new(2.5, 0.0, 0.0),
+        DVec3::new(-0.5, 0.0, 0.0),
+    ] {
         let (sd, _, _, _) = cap().signed_distance(x);
         assert!(sd.abs() < 1e-15, "{x}: {sd}");
-        assert!(cap().contact(x).is_none(), "a point exactly on the surface is not inside");
+        assert!(
+            cap().contact(x).is_none(),
+            "a point exactly on the surface is not inside"
+        );
     }
     for x in [
         DVec3::new(1.0, 0.6, 0.0),
@@ -82,9 +93,12 @@ fn on_the_axis_gets_a_unit_normal() {
 fn degenerate_capsule_is_a_sphere() {
     let centre = DVec3::new(1.0, 2.0, 3.0);
     let s = Capsule::new(centre, centre, 0.4);
-    for dir in
-        [DVec3::X, -DVec3::Y, DVec3::new(1.0, 1.0, 1.0).normalize(), DVec3::new(-0.6, 0.0, 0.8)]
-    {
+    for dir in [
+        DVec3::X,
+        -DVec3::Y,
+        DVec3::new(1.0, 1.0, 1.0).normalize(),
+        DVec3::new(-0.6, 0.0, 0.8),
+    ] {
         let c = s.contact(centre + dir * 0.1).expect("inside the sphere");
         assert!(close(c.depth, 0.3), "{dir}: {}", c.depth);
         assert!(vclose(c.normal, dir));
@@ -114,7 +128,12 @@ fn drop_on_capsule(integrator: Integrator, dt: f64) -> (f64, f64, f64) {
     let capsule = Capsule::new(DVec3::new(-0.5, 0.0, 0.0), DVec3::new(0.5, 0.0, 0.0), 0.2);
     let mut c = Cloth::new();
     c.add_point(DVec3::new(0.1, 0.25, 0.0), m);
-    let mut settings = SimSettings { integrator, dt, air_damping: 0.05, ..SimSettings::default() };
+    let mut settings = SimSettings {
+        integrator,
+        dt,
+        air_damping: 0.05,
+        ..SimSettings::default()
+    };
     settings.contact.stiffness = k;
     settings.contact.damping = 1.0;
     let mut s = Solver::new(settings, &c);
@@ -136,8 +155,14 @@ fn dropped_point_rests_on_the_capsule_with_every_integrator() {
             "{integrator}: final depth {depth:.4e} m, deepest {deepest:.4e} m, m g / k {mg_k:.4e} m"
         );
         // at rest the penalty carries the weight: depth = m g / k
-        assert!(depth <= mg_k * 1.01 + 1e-6, "{integrator}: rests {depth} m deep");
-        assert!(depth >= mg_k * 0.99, "{integrator}: not resting on the capsule ({depth} m)");
+        assert!(
+            depth <= mg_k * 1.01 + 1e-6,
+            "{integrator}: rests {depth} m deep"
+        );
+        assert!(
+            depth >= mg_k * 0.99,
+            "{integrator}: not resting on the capsule ({depth} m)"
+        );
         // and it never went through: the impact overshoot stays far below the radius
         assert!(deepest < 0.05, "{integrator}: went {deepest} m deep");
     }
@@ -176,7 +201,10 @@ fn rk4_cloth_does_not_pass_through_the_capsules() {
         "drape 32x12, radius {radius:.4} m: rk4 deepest {rk4_deepest:.4e} m ({rk4_touching} touching), \
          fb-euler deepest {fb_deepest:.4e} m ({fb_touching} touching)"
     );
-    assert!(rk4_touching > 0 && fb_touching > 0, "the cloth never reached the capsules");
+    assert!(
+        rk4_touching > 0 && fb_touching > 0,
+        "the cloth never reached the capsules"
+    );
     assert!(rk4_deepest < 0.35 * radius, "rk4 went {rk4_deepest} m deep");
     assert!(
         rk4_deepest < 1.5 * fb_deepest + 1e-3,
@@ -212,6 +240,12 @@ fn friction_holds_a_point_on_a_tilted_capsule() {
     let slid = run(0.0);
     let held = run(0.5);
     println!("start {start}, without friction {slid}, with {held}");
-    assert!((slid - start).length() > 0.05, "frictionless point did not slide");
-    assert!((held - start).length() < 0.005, "point with friction slid to {held}");
+    assert!(
+        (slid - start).length() > 0.05,
+        "frictionless point did not slide"
+    );
+    assert!(
+        (held - start).length() < 0.005,
+        "point with friction slid to {held}"
+    );
 }

@@ -46,8 +46,10 @@ fn oscillator_error(integrator: Integrator, dt: f64, t_end: f64) -> f64 {
 
 /// Least-squares slope of log(error) against log(dt).
 fn fitted_order(integrator: Integrator, dts: &[f64], t_end: f64) -> f64 {
-    let pts: Vec<(f64, f64)> =
-        dts.iter().map(|&dt| (dt.ln(), oscillator_error(integrator, dt, t_end).ln())).collect();
+    let pts: Vec<(f64, f64)> = dts
+        .iter()
+        .map(|&dt| (dt.ln(), oscillator_error(integrator, dt, t_end).ln()))
+        .collect();
     let n = pts.len() as f64;
     let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
     let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
@@ -96,7 +98,10 @@ fn undamped_oscillator_energy_behaviour() {
     let (rk4_worst, _) = energy_history(Integrator::Rk4, 100, 100);
     println!("euler E/E0 {euler_final:.3}, fb worst {fb_worst:.3e}, rk4 worst {rk4_worst:.3e}");
     // Explicit Euler multiplies the energy by 1 + (ωΔt)² every step: e^(1e4 · 0.0039) ≈ 5e16.
-    assert!(euler_final > 1e10, "explicit Euler should gain energy, E/E0 = {euler_final}");
+    assert!(
+        euler_final > 1e10,
+        "explicit Euler should gain energy, E/E0 = {euler_final}"
+    );
     // Symplectic Euler: bounded oscillation of relative size about ωΔt/2.
     assert!(fb_worst < 0.05, "fb-euler energy error {fb_worst}");
     assert!((fb_final - 1.0).abs() < 0.05);
@@ -139,7 +144,12 @@ fn run_sheet(integrator: Integrator, dt: f64, seconds: f64) -> Cloth {
 }
 
 fn rms_distance(a: &Cloth, b: &Cloth) -> f64 {
-    let sum: f64 = a.pos.iter().zip(&b.pos).map(|(p, q)| p.distance_squared(*q)).sum();
+    let sum: f64 = a
+        .pos
+        .iter()
+        .zip(&b.pos)
+        .map(|(p, q)| p.distance_squared(*q))
+        .sum();
     (sum / a.len() as f64).sqrt()
 }
 
@@ -158,7 +168,10 @@ fn sheet_swing_rk4_converged_at_1e_4() {
 fn sheet_swing_euler_diverges_fb_euler_bounded() {
     let euler = run_sheet(Integrator::Euler, 1.0 / 600.0, 1.0);
     let euler_stretch = max_stretch_ratio(&euler);
-    println!("euler 1/600: finite {}, max stretch {euler_stretch:e}", all_finite(&euler));
+    println!(
+        "euler 1/600: finite {}, max stretch {euler_stretch:e}",
+        all_finite(&euler)
+    );
     assert!(
         !all_finite(&euler) || euler_stretch.is_nan() || euler_stretch > 10.0,
         "explicit Euler at 1/600 s stayed bounded"
@@ -204,17 +217,29 @@ fn pinned_points_never_move_and_attached_points_follow_their_targets() {
         .collect();
     for integrator in [Integrator::Euler, Integrator::FbEuler, Integrator::Rk4] {
         let mut c = cloth.clone();
-        let mut s = Solver::new(SimSettings { integrator, ..settings }, &c);
+        let mut s = Solver::new(
+            SimSettings {
+                integrator,
+                ..settings
+            },
+            &c,
+        );
         let frame = 1.0 / 60.0;
         let r = s.advance(&mut c, &capsules, frame);
         assert_eq!(r.substeps, 32);
         let tau = r.substeps as f64 * settings.dt;
-        assert!((c.pos[5] - (target + tv * tau)).length() < 1e-12, "{integrator}");
+        assert!(
+            (c.pos[5] - (target + tv * tau)).length() < 1e-12,
+            "{integrator}"
+        );
         assert_eq!(c.vel[5], tv);
         // next frame: the caller sets the new target; the point follows from there
         c.set_target(5, target + tv * frame, tv);
         s.advance(&mut c, &capsules, frame);
-        assert!((c.pos[5] - (target + tv * 2.0 * frame)).length() < 1e-12, "{integrator}");
+        assert!(
+            (c.pos[5] - (target + tv * 2.0 * frame)).length() < 1e-12,
+            "{integrator}"
+        );
         for &(i, p) in &pinned {
             assert_eq!(c.pos[i], p);
             assert_eq!(c.vel[i], DVec3::ZERO);
@@ -237,7 +262,13 @@ fn same_inputs_give_bit_identical_outputs() {
     for integrator in [Integrator::Euler, Integrator::FbEuler, Integrator::Rk4] {
         let run = || {
             let mut c = cloth.clone();
-            let mut s = Solver::new(SimSettings { integrator, ..settings }, &c);
+            let mut s = Solver::new(
+                SimSettings {
+                    integrator,
+                    ..settings
+                },
+                &c,
+            );
             for _ in 0..20 {
                 s.advance(&mut c, &capsules, 1.0 / 60.0);
             }
@@ -245,7 +276,12 @@ fn same_inputs_give_bit_identical_outputs() {
         };
         let (a, b) = (run(), run());
         let bits = |c: &Cloth| -> Vec<u64> {
-            c.pos.iter().chain(&c.vel).flat_map(|v| v.to_array()).map(f64::to_bits).collect()
+            c.pos
+                .iter()
+                .chain(&c.vel)
+                .flat_map(|v| v.to_array())
+                .map(f64::to_bits)
+                .collect()
         };
         assert_eq!(bits(&a), bits(&b), "{integrator} is not deterministic");
         assert!(all_finite(&a));
@@ -261,7 +297,11 @@ fn advance_moves_the_capsules_within_the_frame() {
     let mut cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
     cap.vel_a = DVec3::X;
     cap.vel_b = DVec3::X;
-    let settings = SimSettings { gravity: DVec3::ZERO, dt: 1e-3, ..SimSettings::default() };
+    let settings = SimSettings {
+        gravity: DVec3::ZERO,
+        dt: 1e-3,
+        ..SimSettings::default()
+    };
     let mut s = Solver::new(settings, &c);
     let r = s.advance(&mut c, &[cap], 0.8);
     assert_eq!(r.substeps, 800);
@@ -316,7 +356,12 @@ fn rk4_stays_fourth_order_with_damping() {
     let dts = [0.04f64, 0.02, 0.01, 0.005];
     let pts: Vec<(f64, f64)> = dts
         .iter()
-        .map(|&dt| (dt.ln(), damped_oscillator_error(Integrator::Rk4, dt, 1.3).ln()))
+        .map(|&dt| {
+            (
+                dt.ln(),
+                damped_oscillator_error(Integrator::Rk4, dt, 1.3).ln(),
+            )
+        })
         .collect();
     let n = pts.len() as f64;
     let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
@@ -347,13 +392,26 @@ fn sheet_wind_rk4_converged_at_1e_4() {
 fn try_new_rejects_bad_cloths_and_settings() {
     let (mut cloth, settings) = scenes::sheet_swing();
     assert!(Solver::try_new(settings, &cloth).is_ok());
-    let e = Solver::try_new(SimSettings { dt: -1.0, ..settings }, &cloth).unwrap_err();
+    let e = Solver::try_new(
+        SimSettings {
+            dt: -1.0,
+            ..settings
+        },
+        &cloth,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("dt"), "{e}");
     cloth.springs[3].a = 10_000;
     let e = Solver::try_new(settings, &cloth).unwrap_err();
     assert!(e.to_string().contains("spring 3"), "{e}");
     // an invalid step size takes no step instead of looping
     let (mut cloth, settings) = scenes::sheet_swing();
-    let mut s = Solver::new(SimSettings { dt: 0.0, ..settings }, &cloth);
+    let mut s = Solver::new(
+        SimSettings {
+            dt: 0.0,
+            ..settings
+        },
+        &cloth,
+    );
     assert_eq!(s.advance(&mut cloth, &[], 1.0).substeps, 0);
 }

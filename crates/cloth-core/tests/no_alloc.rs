@@ -78,7 +78,13 @@ fn stepping_does_not_allocate() {
     cloth.set_target(3, cloth.pos[3], DVec3::new(0.0, 0.2, 0.0));
     for integrator in [Integrator::Euler, Integrator::FbEuler, Integrator::Rk4] {
         let mut c = cloth.clone();
-        let mut s = Solver::new(SimSettings { integrator, ..settings }, &c);
+        let mut s = Solver::new(
+            SimSettings {
+                integrator,
+                ..settings
+            },
+            &c,
+        );
         // a few frames first, so the cloth reaches the capsules
         let mut touched = 0.0f64;
         let n = count(|| {
@@ -91,7 +97,10 @@ fn stepping_does_not_allocate() {
             }
         });
         assert_eq!(n, 0, "{integrator}: {n} allocations while stepping");
-        assert!(touched > 0.0, "{integrator}: the cloth never touched a capsule");
+        assert!(
+            touched > 0.0,
+            "{integrator}: the cloth never touched a capsule"
+        );
         assert!(cloth_core::all_finite(&c));
     }
 }
@@ -109,9 +118,11 @@ fn stable_integrators_do_not_allocate_in_a_step() {
     }
     cloth.attach(3);
     cloth.set_target(3, cloth.pos[3], DVec3::new(0.0, 0.2, 0.0));
-    for (integrator, iterations) in
-        [(Integrator::ImplicitEuler, 1), (Integrator::Xpbd, 1), (Integrator::Xpbd, 3)]
-    {
+    for (integrator, iterations) in [
+        (Integrator::ImplicitEuler, 1),
+        (Integrator::Xpbd, 1),
+        (Integrator::Xpbd, 3),
+    ] {
         let mut s = settings;
         s.integrator = integrator;
         s.dt = 1.0 / 240.0;
@@ -129,7 +140,10 @@ fn stable_integrators_do_not_allocate_in_a_step() {
                 m.contact(*x).is_some()
             })
         });
-        assert!(touching, "{integrator}: no point in contact after the warm-up");
+        assert!(
+            touching,
+            "{integrator}: no point in contact after the warm-up"
+        );
         let n = count(|| {
             for _ in 0..20 {
                 solver.step(&mut c, &capsules);
@@ -137,6 +151,9 @@ fn stable_integrators_do_not_allocate_in_a_step() {
             let r = solver.advance(&mut c, &capsules, 1.0 / 60.0);
             std::hint::black_box(r);
         });
-        assert_eq!(n, 0, "{integrator} ({iterations} iterations) allocated {n} times");
+        assert_eq!(
+            n, 0,
+            "{integrator} ({iterations} iterations) allocated {n} times"
+        );
     }
 }

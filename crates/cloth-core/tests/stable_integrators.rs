@@ -37,22 +37,39 @@ fn assert_stable_at_frame_step(integrator: Integrator, scale: f64) {
     let steps = 600;
     for k in 1..=steps {
         solver.step(&mut cloth, &[]);
-        assert!(all_finite(&cloth), "{integrator} x{scale}: not finite at step {k}");
+        assert!(
+            all_finite(&cloth),
+            "{integrator} x{scale}: not finite at step {k}"
+        );
         worst_stretch = worst_stretch.max(max_stretch_ratio(&cloth));
         let e = energy(&cloth, &solver.settings).total_j;
-        assert!(e <= e0 + 10.0 * tol, "{integrator} x{scale}: energy {e} J above the start {e0} J at step {k}");
+        assert!(
+            e <= e0 + 10.0 * tol,
+            "{integrator} x{scale}: energy {e} J above the start {e0} J at step {k}"
+        );
         if k == steps / 2 {
             e_half = e;
         }
         if k > steps - 60 {
-            assert!(e <= e_half + tol, "{integrator} x{scale}: energy grew from {e_half} to {e} J");
+            assert!(
+                e <= e_half + tol,
+                "{integrator} x{scale}: energy grew from {e_half} to {e} J"
+            );
             e_max_late = e_max_late.max(e);
         }
     }
-    println!("{integrator} x{scale}: start {e0:.4} J, at 5 s {e_half:.4} J, max over the last second {e_max_late:.4} J, stretch {worst_stretch:.3}");
-    assert!(worst_stretch < 3.0, "{integrator} x{scale}: a spring reached {worst_stretch} x rest");
+    println!(
+        "{integrator} x{scale}: start {e0:.4} J, at 5 s {e_half:.4} J, max over the last second {e_max_late:.4} J, stretch {worst_stretch:.3}"
+    );
+    assert!(
+        worst_stretch < 3.0,
+        "{integrator} x{scale}: a spring reached {worst_stretch} x rest"
+    );
     // It really swung down: the sheet is not frozen at the start.
-    assert!(cloth.pos[17 * 16 + 8].y < -0.5, "{integrator} x{scale}: far edge did not fall");
+    assert!(
+        cloth.pos[17 * 16 + 8].y < -0.5,
+        "{integrator} x{scale}: far edge did not fall"
+    );
 }
 
 #[test]
@@ -71,10 +88,19 @@ fn xpbd_is_stable_on_sheet_swing_at_a_frame_step() {
 
 /// RMS distance between two point sets, m.
 fn rms(a: &[DVec3], b: &[DVec3]) -> f64 {
-    (a.iter().zip(b).map(|(p, q)| p.distance_squared(*q)).sum::<f64>() / a.len() as f64).sqrt()
+    (a.iter()
+        .zip(b)
+        .map(|(p, q)| p.distance_squared(*q))
+        .sum::<f64>()
+        / a.len() as f64)
+        .sqrt()
 }
 
-fn sheet_at_one_second(integrator: Integrator, dt: f64, tune: impl Fn(&mut SimSettings)) -> Vec<DVec3> {
+fn sheet_at_one_second(
+    integrator: Integrator,
+    dt: f64,
+    tune: impl Fn(&mut SimSettings),
+) -> Vec<DVec3> {
     let (mut cloth, mut settings) = scenes::sheet_swing();
     settings.integrator = integrator;
     settings.dt = dt;
@@ -113,24 +139,42 @@ fn implicit_euler_converges_to_the_reference_with_order_one() {
         assert!(w[1] < w[0], "error does not shrink with Δt: {errs:?}");
     }
     let order = slope(&dts, &errs);
-    assert!((order - 1.0).abs() < 0.3, "implicit Euler order {order}, errors {errs:?}");
+    assert!(
+        (order - 1.0).abs() < 0.3,
+        "implicit Euler order {order}, errors {errs:?}"
+    );
 }
 
 #[test]
 fn xpbd_converges_with_order_one_too() {
     let reference = sheet_at_one_second(Integrator::Rk4, 1e-4, |_| {});
     let dts = [1.0 / 1000.0, 1.0 / 2000.0, 1.0 / 4000.0, 1.0 / 8000.0];
-    let errs: Vec<f64> =
-        dts.iter().map(|&dt| rms(&sheet_at_one_second(Integrator::Xpbd, dt, |_| {}), &reference)).collect();
+    let errs: Vec<f64> = dts
+        .iter()
+        .map(|&dt| {
+            rms(
+                &sheet_at_one_second(Integrator::Xpbd, dt, |_| {}),
+                &reference,
+            )
+        })
+        .collect();
     let order = slope(&dts, &errs);
-    assert!((order - 1.0).abs() < 0.35, "xpbd order {order}, errors {errs:?}");
+    assert!(
+        (order - 1.0).abs() < 0.35,
+        "xpbd order {order}, errors {errs:?}"
+    );
 }
 
 /// A mass `m` hanging on one spring `k` from a pinned anchor settles at the static extension
 /// `m g / k` under XPBD, whatever Δt: compliance 1/k means the fabric's stiffness.
 #[test]
 fn xpbd_compliance_gives_the_static_extension_of_the_spring() {
-    for (k, dt) in [(50.0, 1e-3), (50.0, 1.0 / 60.0), (5000.0, 1.0 / 600.0), (5.0, 1.0 / 120.0)] {
+    for (k, dt) in [
+        (50.0, 1e-3),
+        (50.0, 1.0 / 60.0),
+        (5000.0, 1.0 / 600.0),
+        (5.0, 1.0 / 120.0),
+    ] {
         let m = 0.1;
         let mut c = Cloth::new();
         c.add_point(DVec3::ZERO, 1.0);
@@ -147,7 +191,10 @@ fn xpbd_compliance_gives_the_static_extension_of_the_spring() {
         solver.advance(&mut c, &[], 30.0);
         let ext = -c.pos[1].y - 0.5;
         let expect = m * 9.81 / k;
-        assert!(((ext - expect) / expect).abs() < 0.02, "k {k} dt {dt}: extension {ext} m, expected {expect} m");
+        assert!(
+            ((ext - expect) / expect).abs() < 0.02,
+            "k {k} dt {dt}: extension {ext} m, expected {expect} m"
+        );
     }
 }
 
@@ -161,9 +208,14 @@ fn xpbd_drop_on_capsules_leaves_no_point_inside_after_any_substep() {
     for k in 0..1200 {
         solver.step(&mut cloth, &capsules);
         let p = max_penetration(&cloth, &capsules, settings.contact.margin);
-        assert_eq!(p, 0.0, "a point is {p} m inside a capsule after substep {k}");
+        assert_eq!(
+            p, 0.0,
+            "a point is {p} m inside a capsule after substep {k}"
+        );
         if !touched {
-            touched = capsules.iter().any(|c| cloth.pos.iter().any(|x| c.signed_distance(*x).0 < 1e-6));
+            touched = capsules
+                .iter()
+                .any(|c| cloth.pos.iter().any(|x| c.signed_distance(*x).0 < 1e-6));
         }
     }
     assert!(touched, "the sheet never reached the capsules");
@@ -179,7 +231,11 @@ fn xpbd_keeps_points_out_of_a_moving_capsule_with_friction() {
     settings.contact.friction = 0.4;
     settings.contact.margin = 0.01;
     let v = DVec3::new(0.0, 0.8, 0.0);
-    let mut bar = Capsule::new(DVec3::new(-0.5, -1.2, 0.5), DVec3::new(1.5, -1.2, 0.5), 0.08);
+    let mut bar = Capsule::new(
+        DVec3::new(-0.5, -1.2, 0.5),
+        DVec3::new(1.5, -1.2, 0.5),
+        0.08,
+    );
     bar.vel_a = v;
     bar.vel_b = v;
     let mut solver = Solver::new(settings, &cloth);
@@ -210,9 +266,19 @@ fn implicit_euler_holds_attached_points_on_their_moving_targets() {
     }
     for i in 0..cols {
         let expect = fresh.pos[i] + vel * 0.5;
-        assert!(cloth.pos[i].distance(expect) < 1e-12, "waist point {i} off its target");
+        assert!(
+            cloth.pos[i].distance(expect) < 1e-12,
+            "waist point {i} off its target"
+        );
     }
     // the free rows were dragged along
-    let mean_x: f64 = cloth.pos[cols * 8..cols * 9].iter().map(|p| p.x).sum::<f64>() / cols as f64;
-    assert!(mean_x > 0.02, "mid rows did not follow the waist: mean x {mean_x}");
+    let mean_x: f64 = cloth.pos[cols * 8..cols * 9]
+        .iter()
+        .map(|p| p.x)
+        .sum::<f64>()
+        / cols as f64;
+    assert!(
+        mean_x > 0.02,
+        "mid rows did not follow the waist: mean x {mean_x}"
+    );
 }

@@ -78,7 +78,11 @@ impl Ellipse {
     pub fn with_circumference(centre: DVec3, c: f64, depth_ratio: f64) -> Self {
         let unit = ellipse_circumference(1.0, depth_ratio);
         let a = c / unit;
-        Self { centre, a, b: a * depth_ratio }
+        Self {
+            centre,
+            a,
+            b: a * depth_ratio,
+        }
     }
 
     /// Circumference, m.
@@ -122,7 +126,11 @@ impl Ellipse {
             while k + 1 < SAMPLES && cum[k + 1] < s {
                 k += 1;
             }
-            let f = if cum[k + 1] > cum[k] { (s - cum[k]) / (cum[k + 1] - cum[k]) } else { 0.0 };
+            let f = if cum[k + 1] > cum[k] {
+                (s - cum[k]) / (cum[k + 1] - cum[k])
+            } else {
+                0.0
+            };
             out.push((k as f64 + f) / SAMPLES as f64 * 2.0 * PI);
         }
         out
@@ -160,7 +168,11 @@ impl WaistBody {
         let m = &self.measurements;
         let c = m.circumference_at(height);
         let span = m.hip_circumference_m - m.waist_circumference_m;
-        let t = if span.abs() > 1e-12 { ((c - m.waist_circumference_m) / span).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if span.abs() > 1e-12 {
+            ((c - m.waist_circumference_m) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         self.waist_depth_ratio + t * (self.hip_depth_ratio - self.waist_depth_ratio)
     }
 
@@ -199,8 +211,12 @@ mod tests {
         assert!((ellipse_circumference(1.0, 1.0) - 2.0 * PI).abs() < 1e-12);
         let ts = e.equal_arc_parameters(100);
         let pts: Vec<DVec3> = ts.iter().map(|&t| e.point(t)).collect();
-        let d: Vec<f64> = (0..100).map(|i| pts[i].distance(pts[(i + 1) % 100])).collect();
-        let (lo, hi) = d.iter().fold((f64::MAX, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        let d: Vec<f64> = (0..100)
+            .map(|i| pts[i].distance(pts[(i + 1) % 100]))
+            .collect();
+        let (lo, hi) = d
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
         assert!((hi - lo) / hi < 0.01, "chords {lo}..{hi}");
         assert!(pts.iter().all(|p| e.implicit(*p).abs() < 1e-12));
     }

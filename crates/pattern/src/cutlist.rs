@@ -3,7 +3,7 @@
 
 use crate::body::BodyMeasurements;
 use crate::design::{DesignError, PauDesign};
-use crate::units::{show, to_yards, UnitSystem, YARD};
+use crate::units::{UnitSystem, YARD, show, to_yards};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -168,9 +168,19 @@ impl PauDesign {
             let circ = parent * t.fullness;
             let strips = (circ / usable - 1e-9).ceil().max(1.0) as u32;
             let last = i + 1 == self.hem_tiers.len();
-            let strip_h =
-                t.depth_m + self.seam_allowance_m + if last { self.hem_allowance_m } else { self.seam_allowance_m };
-            tiers.push(TierLayout { depth_m: t.depth_m, circumference_m: circ, strips, strip_height_m: strip_h });
+            let strip_h = t.depth_m
+                + self.seam_allowance_m
+                + if last {
+                    self.hem_allowance_m
+                } else {
+                    self.seam_allowance_m
+                };
+            tiers.push(TierLayout {
+                depth_m: t.depth_m,
+                circumference_m: circ,
+                strips,
+                strip_height_m: strip_h,
+            });
             pieces.push(CutPiece {
                 name: format!("Tier {} strip (cross-grain)", i + 1),
                 count: strips * layers,
@@ -226,7 +236,11 @@ impl PauLayout {
             rows: self
                 .rows
                 .iter()
-                .map(|r| RowSummary { height_m: r.height_m, elastic: r.elastic, elastic_length_m: r.elastic_length_m })
+                .map(|r| RowSummary {
+                    height_m: r.height_m,
+                    elastic: r.elastic,
+                    elastic_length_m: r.elastic_length_m,
+                })
                 .collect(),
             yardage_m: self.yardage_m,
             yardage_yd: self.yardage_yd(),
@@ -255,10 +269,21 @@ impl PauLayout {
         );
         let _ = writeln!(out, "Cut:");
         for p in &self.pieces {
-            let _ = writeln!(out, "  {} × {}: {} long × {} high", p.count, p.name, s(p.length_m), s(p.height_m));
+            let _ = writeln!(
+                out,
+                "  {} × {}: {} long × {} high",
+                p.count,
+                p.name,
+                s(p.length_m),
+                s(p.height_m)
+            );
         }
         if self.trim_m > 1e-4 {
-            let _ = writeln!(out, "  (trim {} off one selvage of each main panel)", s(self.trim_m));
+            let _ = writeln!(
+                out,
+                "  (trim {} off one selvage of each main panel)",
+                s(self.trim_m)
+            );
         }
         let _ = writeln!(out, "Rows (from the fold down):");
         for r in &self.rows {

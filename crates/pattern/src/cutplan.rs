@@ -7,7 +7,7 @@
 
 use crate::cutlist::PauLayout;
 use crate::design::PauDesign;
-use crate::units::{show, to_mm, UnitSystem};
+use crate::units::{UnitSystem, show, to_mm};
 use std::fmt::Write as _;
 
 const MARGIN: f64 = 60.0;
@@ -15,7 +15,10 @@ const GAP: f64 = 120.0;
 const TEXT: f64 = 28.0;
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// The SVG cut plan of `design` with its `layout`; lengths in labels use `units`.
@@ -82,7 +85,12 @@ pub fn cut_plan_svg(design: &PauDesign, layout: &PauLayout, units: UnitSystem) -
     for r in &layout.rows {
         let ys = yf + mm(r.below_fold_m);
         let what = match r.elastic_length_m {
-            Some(l) => format!("row {}: stitch; casing for {} elastic, loop {}", r.index + 1, s(design.waistband.elastic_width_m), s(l)),
+            Some(l) => format!(
+                "row {}: stitch; casing for {} elastic, loop {}",
+                r.index + 1,
+                s(design.waistband.elastic_width_m),
+                s(l)
+            ),
             None => format!("row {}: stitch", r.index + 1),
         };
         let _ = writeln!(
@@ -100,7 +108,11 @@ pub fn cut_plan_svg(design: &PauDesign, layout: &PauLayout, units: UnitSystem) -
             esc(&what)
         );
     }
-    let bottom_allow = if design.hem_tiers.is_empty() { design.hem_allowance_m } else { design.seam_allowance_m };
+    let bottom_allow = if design.hem_tiers.is_empty() {
+        design.hem_allowance_m
+    } else {
+        design.seam_allowance_m
+    };
     let yh = y + cut_h - mm(bottom_allow);
     let _ = writeln!(
         body,
@@ -110,9 +122,18 @@ pub fn cut_plan_svg(design: &PauDesign, layout: &PauLayout, units: UnitSystem) -
     let hem_label = if design.hem_tiers.is_empty() {
         format!("HEM: fold up {} (double fold)", s(design.hem_allowance_m))
     } else {
-        format!("seam line: sew tier 1 here ({} allowance)", s(design.seam_allowance_m))
+        format!(
+            "seam line: sew tier 1 here ({} allowance)",
+            s(design.seam_allowance_m)
+        )
     };
-    let _ = writeln!(body, r#"<text x="{:.1}" y="{:.1}" class="label">{}</text>"#, x0 + 2.0 * sa, yh - 8.0, esc(&hem_label));
+    let _ = writeln!(
+        body,
+        r#"<text x="{:.1}" y="{:.1}" class="label">{}</text>"#,
+        x0 + 2.0 * sa,
+        yh - 8.0,
+        esc(&hem_label)
+    );
     let _ = writeln!(
         body,
         r#"<text x="{:.1}" y="{:.1}" class="big">MAIN PANEL — cut {}: {} × {}; grain (selvage) runs along the length →</text>"#,
@@ -143,7 +164,11 @@ pub fn cut_plan_svg(design: &PauDesign, layout: &PauLayout, units: UnitSystem) -
             i + 1
         );
         let ys = y + mm(design.seam_allowance_m);
-        let _ = writeln!(body, r#"<line class="seam" x1="{x0:.1}" y1="{ys:.1}" x2="{:.1}" y2="{ys:.1}"/>"#, x0 + bolt_w);
+        let _ = writeln!(
+            body,
+            r#"<line class="seam" x1="{x0:.1}" y1="{ys:.1}" x2="{:.1}" y2="{ys:.1}"/>"#,
+            x0 + bolt_w
+        );
         let _ = writeln!(
             body,
             r#"<text x="{:.1}" y="{:.1}" class="label">TIER {} — cut {} strips selvage to selvage, {} high; join end to end to {} and gather onto the piece above</text>"#,

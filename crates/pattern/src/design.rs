@@ -112,7 +112,10 @@ pub struct DesignError {
 
 impl DesignError {
     pub(crate) fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { field: field.into(), message: message.into() }
+        Self {
+            field: field.into(),
+            message: message.into(),
+        }
     }
 }
 
@@ -155,20 +158,32 @@ impl Default for PauDesign {
 
 fn positive(field: &str, v: f64, max: f64) -> Result<(), DesignError> {
     if !v.is_finite() || v <= 0.0 {
-        return Err(DesignError::new(field, format!("must be a positive length, got {v} m")));
+        return Err(DesignError::new(
+            field,
+            format!("must be a positive length, got {v} m"),
+        ));
     }
     if v > max {
-        return Err(DesignError::new(field, format!("{v} m is more than the {max} m limit")));
+        return Err(DesignError::new(
+            field,
+            format!("{v} m is more than the {max} m limit"),
+        ));
     }
     Ok(())
 }
 
 fn non_negative(field: &str, v: f64, max: f64) -> Result<(), DesignError> {
     if !v.is_finite() || v < 0.0 {
-        return Err(DesignError::new(field, format!("must not be negative, got {v} m")));
+        return Err(DesignError::new(
+            field,
+            format!("must not be negative, got {v} m"),
+        ));
     }
     if v > max {
-        return Err(DesignError::new(field, format!("{v} m is more than the {max} m limit")));
+        return Err(DesignError::new(
+            field,
+            format!("{v} m is more than the {max} m limit"),
+        ));
     }
     Ok(())
 }
@@ -203,7 +218,10 @@ impl PauDesign {
         non_negative("seam_allowance_m", self.seam_allowance_m, 0.1)?;
         non_negative("hem_allowance_m", self.hem_allowance_m, 0.2)?;
         if self.layers == 0 || self.layers > 8 {
-            return Err(DesignError::new("layers", format!("must be 1 to 8, got {}", self.layers)));
+            return Err(DesignError::new(
+                "layers",
+                format!("must be 1 to 8, got {}", self.layers),
+            ));
         }
         let wb = &self.waistband;
         positive("waistband.fold_depth_m", wb.fold_depth_m, 0.6)?;
@@ -217,7 +235,10 @@ impl PauDesign {
             return Err(DesignError::new("waistband.row_count", "more than 20 rows"));
         }
         if wb.row_spacing_m.is_empty() {
-            return Err(DesignError::new("waistband.row_spacing_m", "give at least one spacing"));
+            return Err(DesignError::new(
+                "waistband.row_spacing_m",
+                "give at least one spacing",
+            ));
         }
         for (i, s) in wb.row_spacing_m.iter().enumerate() {
             positive(&format!("waistband.row_spacing_m[{i}]"), *s, 0.2)?;
@@ -230,18 +251,28 @@ impl PauDesign {
             if r >= wb.row_count {
                 return Err(DesignError::new(
                     "waistband.elastic_rows",
-                    format!("row {r} does not exist (rows are 0 to {})", wb.row_count - 1),
+                    format!(
+                        "row {r} does not exist (rows are 0 to {})",
+                        wb.row_count - 1
+                    ),
                 ));
             }
             if seen.contains(&r) {
-                return Err(DesignError::new("waistband.elastic_rows", format!("row {r} is listed twice")));
+                return Err(DesignError::new(
+                    "waistband.elastic_rows",
+                    format!("row {r} is listed twice"),
+                ));
             }
             seen.push(r);
         }
-        if !wb.elastic_ease_m.is_finite() || wb.elastic_ease_m < -0.25 * body.waist_circumference_m {
+        if !wb.elastic_ease_m.is_finite() || wb.elastic_ease_m < -0.25 * body.waist_circumference_m
+        {
             return Err(DesignError::new(
                 "waistband.elastic_ease_m",
-                format!("{} m would make the elastic far tighter than the waist", wb.elastic_ease_m),
+                format!(
+                    "{} m would make the elastic far tighter than the waist",
+                    wb.elastic_ease_m
+                ),
             ));
         }
         positive("waistband.elastic_width_m", wb.elastic_width_m, 0.05)?;
@@ -279,12 +310,18 @@ impl PauDesign {
         let finished = self.length.resolve(body);
         let field = "length";
         if !finished.is_finite() || finished <= 0.0 {
-            return Err(DesignError::new(field, format!("finished length {finished} m is not positive")));
+            return Err(DesignError::new(
+                field,
+                format!("finished length {finished} m is not positive"),
+            ));
         }
         if finished > body.waist_height_m {
             return Err(DesignError::new(
                 field,
-                format!("finished length {finished:.3} m is longer than the waist is high ({:.3} m)", body.waist_height_m),
+                format!(
+                    "finished length {finished:.3} m is longer than the waist is high ({:.3} m)",
+                    body.waist_height_m
+                ),
             ));
         }
         let mut tiers = 0.0;
@@ -315,8 +352,15 @@ impl PauDesign {
                 ),
             ));
         }
-        if self.hem_tiers.iter().any(|_| self.fabric_width_m <= 2.0 * self.seam_allowance_m) {
-            return Err(DesignError::new("seam_allowance_m", "tier strips would be all seam allowance"));
+        if self
+            .hem_tiers
+            .iter()
+            .any(|_| self.fabric_width_m <= 2.0 * self.seam_allowance_m)
+        {
+            return Err(DesignError::new(
+                "seam_allowance_m",
+                "tier strips would be all seam allowance",
+            ));
         }
         self.fabric.validate()?;
         self.print.validate()?;
@@ -329,7 +373,11 @@ impl PauDesign {
         let offsets = self.row_offsets();
         let heading = offsets.first().copied().unwrap_or(0.0);
         let tiers: f64 = self.hem_tiers.iter().map(|t| t.depth_m).sum();
-        let bottom = if self.hem_tiers.is_empty() { self.hem_allowance_m } else { self.seam_allowance_m };
+        let bottom = if self.hem_tiers.is_empty() {
+            self.hem_allowance_m
+        } else {
+            self.seam_allowance_m
+        };
         self.waistband.fold_depth_m + heading + (self.length.resolve(body) - tiers) + bottom
     }
 
@@ -359,8 +407,14 @@ fn validate_body(b: &BodyMeasurements) -> Result<(), DesignError> {
     positive("body.hip_height_m", b.hip_height_m, 2.0)?;
     positive("body.knee_height_m", b.knee_height_m, 1.5)?;
     positive("body.ankle_height_m", b.ankle_height_m, 0.5)?;
-    if !(b.ankle_height_m < b.knee_height_m && b.knee_height_m < b.hip_height_m && b.hip_height_m < b.waist_height_m) {
-        return Err(DesignError::new("body", "heights must rise ankle < knee < hip < waist"));
+    if !(b.ankle_height_m < b.knee_height_m
+        && b.knee_height_m < b.hip_height_m
+        && b.hip_height_m < b.waist_height_m)
+    {
+        return Err(DesignError::new(
+            "body",
+            "heights must rise ankle < knee < hip < waist",
+        ));
     }
     Ok(())
 }

@@ -54,8 +54,12 @@ pub enum FabricPreset {
 
 impl FabricPreset {
     /// Every preset except `Custom`, in the order a menu lists them.
-    pub const ALL: [FabricPreset; 4] =
-        [Self::PolyCottonBroadcloth, Self::QuiltingCotton, Self::Satin, Self::Chiffon];
+    pub const ALL: [FabricPreset; 4] = [
+        Self::PolyCottonBroadcloth,
+        Self::QuiltingCotton,
+        Self::Satin,
+        Self::Chiffon,
+    ];
 }
 
 /// Physical parameters of one layer of fabric.
@@ -99,7 +103,11 @@ pub struct CellSprings {
 impl CellSprings {
     /// The cloth-core grid spring set (square cells: u and v agree; the u values are used).
     pub fn grid(&self) -> GridSprings {
-        GridSprings { structural: self.structural_u, shear: self.shear, bending: self.bending_u }
+        GridSprings {
+            structural: self.structural_u,
+            shear: self.shear,
+            bending: self.bending_u,
+        }
     }
 }
 
@@ -221,12 +229,21 @@ impl Fabric {
         ];
         for (f, v, max) in pos {
             if !v.is_finite() || v <= 0.0 || v > max {
-                return Err(DesignError::new(f, format!("must be in (0, {max}], got {v}")));
+                return Err(DesignError::new(
+                    f,
+                    format!("must be in (0, {max}], got {v}"),
+                ));
             }
         }
-        for (f, v, max) in [("fabric.damping_s", self.damping_s, 1.0), ("fabric.friction", self.friction, 5.0)] {
+        for (f, v, max) in [
+            ("fabric.damping_s", self.damping_s, 1.0),
+            ("fabric.friction", self.friction, 5.0),
+        ] {
             if !v.is_finite() || v < 0.0 || v > max {
-                return Err(DesignError::new(f, format!("must be in [0, {max}], got {v}")));
+                return Err(DesignError::new(
+                    f,
+                    format!("must be in [0, {max}], got {v}"),
+                ));
             }
         }
         Ok(())
@@ -250,7 +267,10 @@ impl Fabric {
         let e_v = e - 2.0 * k_shear * dv.powi(3) / (d2 * du) - 4.0 * k_bv * dv / du;
         let k_su = e_u.max(0.1 * e) * dv / du;
         let k_sv = e_v.max(0.1 * e) * du / dv;
-        let p = |k: f64| SpringParams { stiffness: k, damping: k * self.damping_s };
+        let p = |k: f64| SpringParams {
+            stiffness: k,
+            damping: k * self.damping_s,
+        };
         CellSprings {
             structural_u: p(k_su),
             structural_v: p(k_sv),
@@ -309,6 +329,9 @@ mod tests {
         let delta = 2.0 * h - chord;
         let spring = 0.5 * s.bending_u.stiffness * delta * delta;
         let continuum = 0.5 * f.bending_n_m * kappa * kappa * h * h;
-        assert!((spring / continuum - 1.0).abs() < 0.01, "{spring} vs {continuum}");
+        assert!(
+            (spring / continuum - 1.0).abs() < 0.01,
+            "{spring} vs {continuum}"
+        );
     }
 }

@@ -30,8 +30,11 @@ pub use cutlist::{CutPiece, PatternSummary, PauLayout, RowLayout, RowSummary, Ti
 pub use cutplan::cut_plan_svg;
 pub use design::{DesignError, FinishedLength, HemTier, PauDesign, Waistband};
 pub use fabric::{CellSprings, Fabric, FabricPreset};
-pub use mesh::{build_cloth, MeshResolution, RenderMesh, RowRing, SkirtMesh};
-pub use print::{render_print, render_print_in, PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb, VerticalRepeat};
-pub use units::UnitSystem;
+pub use mesh::{MeshResolution, RenderMesh, RowRing, SkirtMesh, build_cloth};
+pub use print::{
+    PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb, VerticalRepeat, render_print,
+    render_print_in,
+};
 pub use sheet::fabric_sheet;
 pub use tiered::TieredSkirt;
+pub use units::UnitSystem;

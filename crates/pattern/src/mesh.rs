@@ -34,7 +34,10 @@ pub struct MeshResolution {
 
 impl Default for MeshResolution {
     fn default() -> Self {
-        Self { spacing_m: 0.025, render_subdivisions: 2 }
+        Self {
+            spacing_m: 0.025,
+            render_subdivisions: 2,
+        }
     }
 }
 
@@ -111,7 +114,10 @@ impl SkirtMesh {
     /// World targets of every attached point when the hips' world transform is `hips`.
     pub fn targets(&self, hips: DMat4) -> impl Iterator<Item = (u32, DVec3)> + '_ {
         self.rows.iter().flat_map(move |r| {
-            r.points.iter().zip(&r.local_targets).map(move |(&i, &l)| (i, hips.transform_point3(l)))
+            r.points
+                .iter()
+                .zip(&r.local_targets)
+                .map(move |(&i, &l)| (i, hips.transform_point3(l)))
         })
     }
 
@@ -126,7 +132,11 @@ impl SkirtMesh {
             for (&i, &l) in r.points.iter().zip(&r.local_targets) {
                 let a = hips_now.transform_point3(l);
                 let b = hips_next.transform_point3(l);
-                let v = if frame_dt > 0.0 { (b - a) / frame_dt } else { DVec3::ZERO };
+                let v = if frame_dt > 0.0 {
+                    (b - a) / frame_dt
+                } else {
+                    DVec3::ZERO
+                };
                 cloth.set_target(i, a, v);
             }
         }
@@ -154,17 +164,26 @@ pub fn build_cloth(
     fabric.validate()?;
     let h = resolution.spacing_m;
     if !(0.002..=0.2).contains(&h) {
-        return Err(DesignError::new("resolution.spacing_m", format!("must be 2 mm to 20 cm, got {h} m")));
+        return Err(DesignError::new(
+            "resolution.spacing_m",
+            format!("must be 2 mm to 20 cm, got {h} m"),
+        ));
     }
     if resolution.render_subdivisions == 0 || resolution.render_subdivisions > 8 {
-        return Err(DesignError::new("resolution.render_subdivisions", "must be 1 to 8"));
+        return Err(DesignError::new(
+            "resolution.render_subdivisions",
+            "must be 1 to 8",
+        ));
     }
     let circ0 = design.fabric_length_m;
     let mut n = (circ0 / h).round() as usize;
     n = n.max(16);
     n += n % 2;
     if n > 4000 {
-        return Err(DesignError::new("resolution.spacing_m", format!("{n} columns is too fine")));
+        return Err(DesignError::new(
+            "resolution.spacing_m",
+            format!("{n} columns is too fine"),
+        ));
     }
 
     // Pieces down the fabric: (v_top, v_bottom, circumference before gathering).
@@ -192,7 +211,10 @@ pub fn build_cloth(
     let nr = rings.len();
     let piece_of = |v: f64| -> usize {
         // the piece whose interval contains v (a boundary belongs to the piece above)
-        pieces.iter().position(|p| v <= p.1 + 1e-9).unwrap_or(pieces.len() - 1)
+        pieces
+            .iter()
+            .position(|p| v <= p.1 + 1e-9)
+            .unwrap_or(pieces.len() - 1)
     };
     let interval_piece = |j: usize| piece_of(0.5 * (rings[j] + rings[j + 1]));
     let ring_circ: Vec<f64> = rings.iter().map(|&v| pieces[piece_of(v)].2).collect();
@@ -205,7 +227,9 @@ pub fn build_cloth(
     let hem_a = design.hem_allowance_m;
     let overlap = |a: f64, b: f64, lo: f64, hi: f64| (b.min(hi) - a.max(lo)).max(0.0);
     let layer_integral = |a: f64, b: f64| {
-        base * ((b - a) + overlap(a, b, 0.0, fold) + 2.0 * overlap(a, b, hem_v - 0.5 * hem_a, hem_v))
+        base * ((b - a)
+            + overlap(a, b, 0.0, fold)
+            + 2.0 * overlap(a, b, hem_v - 0.5 * hem_a, hem_v))
     };
     let rho = fabric.areal_density_kg_m2;
 
@@ -213,7 +237,12 @@ pub fn build_cloth(
     let fold_height = layout.fold_height_m;
     let row_ring: Vec<Option<usize>> = rings
         .iter()
-        .map(|&v| layout.rows.iter().position(|r| (r.below_fold_m - v).abs() < 1e-9))
+        .map(|&v| {
+            layout
+                .rows
+                .iter()
+                .position(|r| (r.below_fold_m - v).abs() < 1e-9)
+        })
         .collect();
     let last_row_v = layout.rows.last().unwrap().below_fold_m;
     let clearance = 2.0 * std::f64::consts::PI * 0.015;
@@ -255,7 +284,10 @@ pub fn build_cloth(
             0.0
         } else {
             let full = 0.5 * (du * du - chord * chord).max(0.0).sqrt();
-            let dist = row_vs.iter().map(|r| (r - v).abs()).fold(f64::MAX, f64::min);
+            let dist = row_vs
+                .iter()
+                .map(|r| (r - v).abs())
+                .fold(f64::MAX, f64::min);
             full * (dist / (2.0 * h)).min(1.0)
         };
         // mass: half of each neighbouring interval, with that interval's fabric circumference
@@ -284,8 +316,14 @@ pub fn build_cloth(
         (du, dv, fabric.cell_springs(du, dv, layers))
     };
     let half = |a: SpringParams, b: Option<SpringParams>| match b {
-        Some(b) => SpringParams { stiffness: 0.5 * (a.stiffness + b.stiffness), damping: 0.5 * (a.damping + b.damping) },
-        None => SpringParams { stiffness: 0.5 * a.stiffness, damping: 0.5 * a.damping },
+        Some(b) => SpringParams {
+            stiffness: 0.5 * (a.stiffness + b.stiffness),
+            damping: 0.5 * (a.damping + b.damping),
+        },
+        None => SpringParams {
+            stiffness: 0.5 * a.stiffness,
+            damping: 0.5 * a.damping,
+        },
     };
     let cells: Vec<_> = (0..nr - 1).map(cell).collect();
     let around = |j: usize, pick: &dyn Fn(&crate::fabric::CellSprings) -> SpringParams| {
@@ -306,7 +344,13 @@ pub fn build_cloth(
         if j + 1 < nr {
             let (_, dv, c) = cells[j];
             for i in 0..n {
-                cloth.add_spring_with_rest(id(i, j), id(i, j + 1), SpringKind::Structural, c.structural_v, dv);
+                cloth.add_spring_with_rest(
+                    id(i, j),
+                    id(i, j + 1),
+                    SpringKind::Structural,
+                    c.structural_v,
+                    dv,
+                );
             }
         }
     }
@@ -329,7 +373,13 @@ pub fn build_cloth(
             let layers = layer_integral(rings[j], rings[j + 2]) / dv;
             let c = fabric.cell_springs(du_c, 0.5 * dv, layers);
             for i in 0..n {
-                cloth.add_spring_with_rest(id(i, j), id(i, j + 2), SpringKind::Bending, c.bending_v, dv);
+                cloth.add_spring_with_rest(
+                    id(i, j),
+                    id(i, j + 2),
+                    SpringKind::Bending,
+                    c.bending_v,
+                    dv,
+                );
             }
         }
     }
@@ -343,7 +393,10 @@ pub fn build_cloth(
             for &p in &points {
                 cloth.attach(p);
             }
-            let local_targets = points.iter().map(|&p| cloth.pos[p as usize] - body.hips_origin).collect();
+            let local_targets = points
+                .iter()
+                .map(|&p| cloth.pos[p as usize] - body.hips_origin)
+                .collect();
             rows.push(RowRing {
                 row: rl.index,
                 mesh_ring: j,
@@ -358,7 +411,11 @@ pub fn build_cloth(
     // Triangles, oriented outward.
     let mut triangles = Vec::with_capacity(2 * n * (nr - 1));
     let outward = {
-        let (a, b, c) = (cloth.pos[id(0, 0) as usize], cloth.pos[id(1, 0) as usize], cloth.pos[id(0, 1) as usize]);
+        let (a, b, c) = (
+            cloth.pos[id(0, 0) as usize],
+            cloth.pos[id(1, 0) as usize],
+            cloth.pos[id(0, 1) as usize],
+        );
         let nrm = (b - a).cross(c - a);
         let radial = DVec3::new(a.x, 0.0, a.z);
         nrm.dot(radial) > 0.0
@@ -376,7 +433,14 @@ pub fn build_cloth(
         }
     }
 
-    let render = render_mesh(n, &rings, &ring_circ, hem_v, resolution.render_subdivisions as usize, outward);
+    let render = render_mesh(
+        n,
+        &rings,
+        &ring_circ,
+        hem_v,
+        resolution.render_subdivisions as usize,
+        outward,
+    );
     Ok(SkirtMesh {
         cloth,
         columns: n,
@@ -389,7 +453,14 @@ pub fn build_cloth(
     })
 }
 
-fn render_mesh(n: usize, rings: &[f64], ring_circ: &[f64], hem_v: f64, s: usize, outward: bool) -> RenderMesh {
+fn render_mesh(
+    n: usize,
+    rings: &[f64],
+    ring_circ: &[f64],
+    hem_v: f64,
+    s: usize,
+    outward: bool,
+) -> RenderMesh {
     let nr = rings.len();
     let cols = n * s + 1;
     let rows = (nr - 1) * s + 1;
@@ -413,7 +484,10 @@ fn render_mesh(n: usize, rings: &[f64], ring_circ: &[f64], hem_v: f64, s: usize,
                 (p(i0, j1), (1.0 - fu32) * fv32),
                 (p(i1, j1), fu32 * fv32),
             ]);
-            uvs.push([ci as f64 / s as f64 * circ / n as f64 / CM, (hem_v - v) / CM]);
+            uvs.push([
+                ci as f64 / s as f64 * circ / n as f64 / CM,
+                (hem_v - v) / CM,
+            ]);
         }
     }
     let mut triangles = Vec::with_capacity(2 * (cols - 1) * (rows - 1));
@@ -430,5 +504,9 @@ fn render_mesh(n: usize, rings: &[f64], ring_circ: &[f64], hem_v: f64, s: usize,
             }
         }
     }
-    RenderMesh { uvs_cm: uvs, triangles, sources }
+    RenderMesh {
+        uvs_cm: uvs,
+        triangles,
+        sources,
+    }
 }

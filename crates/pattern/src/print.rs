@@ -102,7 +102,10 @@ impl PrintTexture {
 
     /// Pixels per cm of the tile, [u, v].
     pub fn px_per_cm(&self) -> [f64; 2] {
-        [self.image.width() as f64 / self.repeat_cm[0], self.image.height() as f64 / self.repeat_cm[1]]
+        [
+            self.image.width() as f64 / self.repeat_cm[0],
+            self.image.height() as f64 / self.repeat_cm[1],
+        ]
     }
 
     /// The colour at fabric point `uv_cm` (nearest pixel; for swatches and tests).
@@ -121,7 +124,10 @@ impl PrintTexture {
     /// resolution, as it would look cut from the skirt.
     pub fn swatch(&self, width_cm: f64, height_cm: f64) -> RgbaImage {
         let [px, py] = self.px_per_cm();
-        let (w, h) = ((width_cm * px).round().max(1.0) as u32, (height_cm * py).round().max(1.0) as u32);
+        let (w, h) = (
+            (width_cm * px).round().max(1.0) as u32,
+            (height_cm * py).round().max(1.0) as u32,
+        );
         RgbaImage::from_fn(w, h, |x, y| {
             let u = (x as f64 + 0.5) / px;
             let v = height_cm - (y as f64 + 0.5) / py;
@@ -157,7 +163,13 @@ pub const MAX_TILE_PX: u32 = 8192;
 impl PrintSpec {
     /// Hibiscus print with a `repeat_cm` square repeat (a flower is about 0.4 × repeat across).
     pub fn hibiscus(ground: Rgb, primary: Rgb, secondary: Rgb, repeat_cm: f64) -> Self {
-        Self { pattern: PrintPattern::Hibiscus, ground, primary, secondary, repeat_cm: [repeat_cm; 2] }
+        Self {
+            pattern: PrintPattern::Hibiscus,
+            ground,
+            primary,
+            secondary,
+            repeat_cm: [repeat_cm; 2],
+        }
     }
 
     /// Indigo-and-white palaka with a square `check_cm` repeat.
@@ -184,7 +196,13 @@ impl PrintSpec {
 
     /// One colour.
     pub fn solid(colour: Rgb) -> Self {
-        Self { pattern: PrintPattern::Solid, ground: colour, primary: colour, secondary: colour, repeat_cm: [10.0; 2] }
+        Self {
+            pattern: PrintPattern::Solid,
+            ground: colour,
+            primary: colour,
+            secondary: colour,
+            repeat_cm: [10.0; 2],
+        }
     }
 
     /// An imported image printed `size_cm` large.
@@ -211,11 +229,17 @@ impl PrintSpec {
         let err = |f: &str, m: String| crate::design::DesignError::new(format!("print.{f}"), m);
         for (i, r) in self.repeat_cm.iter().enumerate() {
             if !r.is_finite() || *r <= 0.0 || *r > 1000.0 {
-                return Err(err(&format!("repeat_cm[{i}]"), format!("must be in (0, 1000] cm, got {r}")));
+                return Err(err(
+                    &format!("repeat_cm[{i}]"),
+                    format!("must be in (0, 1000] cm, got {r}"),
+                ));
             }
         }
         if let PrintPattern::Stripes { count: 0, .. } = self.pattern {
-            return Err(err("pattern.count", "at least one stripe per repeat".into()));
+            return Err(err(
+                "pattern.count",
+                "at least one stripe per repeat".into(),
+            ));
         }
         Ok(())
     }
@@ -227,13 +251,26 @@ pub fn render_print(spec: &PrintSpec, px_per_cm: f64) -> Result<PrintTexture, Pr
 }
 
 /// Renders one tile of `spec` at `px_per_cm`, resolving a relative image path against `base`.
-pub fn render_print_in(spec: &PrintSpec, px_per_cm: f64, base: &Path) -> Result<PrintTexture, PrintError> {
-    spec.validate().map_err(|e| PrintError::Invalid { field: "spec", message: e.to_string() })?;
+pub fn render_print_in(
+    spec: &PrintSpec,
+    px_per_cm: f64,
+    base: &Path,
+) -> Result<PrintTexture, PrintError> {
+    spec.validate().map_err(|e| PrintError::Invalid {
+        field: "spec",
+        message: e.to_string(),
+    })?;
     if !px_per_cm.is_finite() || px_per_cm <= 0.0 {
-        return Err(PrintError::Invalid { field: "px_per_cm", message: format!("must be positive, got {px_per_cm}") });
+        return Err(PrintError::Invalid {
+            field: "px_per_cm",
+            message: format!("must be positive, got {px_per_cm}"),
+        });
     }
     let [rw, rh] = spec.repeat_cm;
-    let (w, h) = ((rw * px_per_cm).round().max(1.0), (rh * px_per_cm).round().max(1.0));
+    let (w, h) = (
+        (rw * px_per_cm).round().max(1.0),
+        (rh * px_per_cm).round().max(1.0),
+    );
     if w > MAX_TILE_PX as f64 || h > MAX_TILE_PX as f64 {
         return Err(PrintError::Invalid {
             field: "px_per_cm",
@@ -243,22 +280,43 @@ pub fn render_print_in(spec: &PrintSpec, px_per_cm: f64, base: &Path) -> Result<
     let (w, h) = (w as u32, h as u32);
     let image = match &spec.pattern {
         PrintPattern::Image { path } => {
-            let full = if path.is_absolute() { path.clone() } else { base.join(path) };
+            let full = if path.is_absolute() {
+                path.clone()
+            } else {
+                base.join(path)
+            };
             let img = image::ImageReader::open(&full)
-                .map_err(|e| PrintError::Image { path: full.clone(), message: e.to_string() })?
+                .map_err(|e| PrintError::Image {
+                    path: full.clone(),
+                    message: e.to_string(),
+                })?
                 .with_guessed_format()
-                .map_err(|e| PrintError::Image { path: full.clone(), message: e.to_string() })?
+                .map_err(|e| PrintError::Image {
+                    path: full.clone(),
+                    message: e.to_string(),
+                })?
                 .decode()
-                .map_err(|e| PrintError::Image { path: full.clone(), message: e.to_string() })?;
+                .map_err(|e| PrintError::Image {
+                    path: full.clone(),
+                    message: e.to_string(),
+                })?;
             image::imageops::resize(&img.to_rgba8(), w, h, image::imageops::FilterType::Triangle)
         }
         _ => procedural(spec, w, h),
     };
-    Ok(PrintTexture { image, repeat_cm: spec.repeat_cm, vertical: spec.vertical_repeat() })
+    Ok(PrintTexture {
+        image,
+        repeat_cm: spec.repeat_cm,
+        vertical: spec.vertical_repeat(),
+    })
 }
 
 fn mix(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
-    [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
+    [
+        a[0] + (b[0] - a[0]) * t,
+        a[1] + (b[1] - a[1]) * t,
+        a[2] + (b[2] - a[2]) * t,
+    ]
 }
 
 fn f(c: Rgb) -> [f64; 3] {
@@ -283,7 +341,12 @@ fn procedural(spec: &PrintSpec, w: u32, h: u32) -> RgbaImage {
             }
         }
         let n = (SS * SS) as f64;
-        Rgba([(acc[0] / n).round() as u8, (acc[1] / n).round() as u8, (acc[2] / n).round() as u8, 255])
+        Rgba([
+            (acc[0] / n).round() as u8,
+            (acc[1] / n).round() as u8,
+            (acc[2] / n).round() as u8,
+            255,
+        ])
     })
 }
 
@@ -296,7 +359,14 @@ fn wrapped(x: f64, y: f64, cx: f64, cy: f64, rw: f64, rh: f64) -> (f64, f64) {
 }
 
 /// A five-petal hibiscus of radius `r` cm at offset (dx, dy), rotated by `rot`: Some(colour).
-fn hibiscus_flower(dx: f64, dy: f64, r: f64, rot: f64, petal: [f64; 3], accent: [f64; 3]) -> Option<[f64; 3]> {
+fn hibiscus_flower(
+    dx: f64,
+    dy: f64,
+    r: f64,
+    rot: f64,
+    petal: [f64; 3],
+    accent: [f64; 3],
+) -> Option<[f64; 3]> {
     let d = (dx * dx + dy * dy).sqrt();
     if d > r {
         return None;
@@ -351,7 +421,12 @@ fn hibiscus(spec: &PrintSpec, x: f64, y: f64) -> [f64; 3] {
             return c;
         }
     }
-    let leaves = [(0.27, 0.30, 0.34, 2.6), (0.27, 0.30, 0.30, 4.4), (0.77, 0.78, 0.3, 5.3), (0.77, 0.78, 0.26, 0.6)];
+    let leaves = [
+        (0.27, 0.30, 0.34, 2.6),
+        (0.27, 0.30, 0.30, 4.4),
+        (0.77, 0.78, 0.3, 5.3),
+        (0.77, 0.78, 0.26, 0.6),
+    ];
     for &(cx, cy, l, rot) in &leaves {
         let (dx, dy) = wrapped(x, y, cx, cy, rw, rh);
         if let Some(v) = leaf(dx, dy, l * size, rot) {
@@ -399,7 +474,11 @@ fn tapa(spec: &PrintSpec, x: f64, y: f64) -> [f64; 3] {
             // row of triangles pointing up, 4 per repeat
             let tu = (u * 4.0).fract();
             let half = 0.5 * (1.0 - (bv - 0.1) / 0.8).clamp(0.0, 1.0);
-            if bv > 0.1 && bv < 0.9 && (tu - 0.5).abs() < half { p } else { g }
+            if bv > 0.1 && bv < 0.9 && (tu - 0.5).abs() < half {
+                p
+            } else {
+                g
+            }
         }
         1 => {
             // diamond lattice
@@ -427,7 +506,11 @@ fn stripes(spec: &PrintSpec, x: f64, y: f64, horizontal: bool, count: u32) -> [f
     let t = if horizontal { y / rh } else { x / rw } * count as f64;
     let ft = t.fract();
     if ft < 0.5 {
-        if (ft - 0.25).abs() < 0.03 { f(spec.secondary) } else { f(spec.primary) }
+        if (ft - 0.25).abs() < 0.03 {
+            f(spec.secondary)
+        } else {
+            f(spec.primary)
+        }
     } else {
         f(spec.ground)
     }
@@ -483,7 +566,13 @@ mod tests {
             PrintSpec::palaka(6.0),
             PrintSpec::tapa(16.0),
             PrintSpec::solid([200, 30, 40]),
-            PrintSpec { pattern: PrintPattern::Stripes { horizontal: true, count: 3 }, ..PrintSpec::palaka(9.0) },
+            PrintSpec {
+                pattern: PrintPattern::Stripes {
+                    horizontal: true,
+                    count: 3,
+                },
+                ..PrintSpec::palaka(9.0)
+            },
             border,
         ]
     }
@@ -509,13 +598,19 @@ mod tests {
                 (0..h)
                     .map(|y| {
                         let (p, q) = (t.image.get_pixel(a, y), t.image.get_pixel(b, y));
-                        (0..3).map(|k| (p[k] as i64 - q[k] as i64).unsigned_abs()).sum::<u64>()
+                        (0..3)
+                            .map(|k| (p[k] as i64 - q[k] as i64).unsigned_abs())
+                            .sum::<u64>()
                     })
                     .sum()
             };
             let seam = diff(w - 1, 0);
             let inner = (1..w).map(|x| diff(x - 1, x)).max().unwrap();
-            assert!(seam <= inner, "{:?}: seam {seam} > max inner {inner}", spec.pattern);
+            assert!(
+                seam <= inner,
+                "{:?}: seam {seam} > max inner {inner}",
+                spec.pattern
+            );
         }
     }
 
@@ -563,12 +658,21 @@ mod tests {
         std::fs::write(&bad, b"\x89PNG\r\n\x1a\nthis is not a png").unwrap();
         let e = render_print(&PrintSpec::image(&bad, [10.0, 10.0]), 4.0).unwrap_err();
         let msg = e.to_string();
-        assert!(matches!(e, PrintError::Image { .. }) && msg.contains("broken.png"), "{msg}");
-        let e = render_print(&PrintSpec::image(dir.join("missing.jpg"), [10.0, 10.0]), 4.0).unwrap_err();
+        assert!(
+            matches!(e, PrintError::Image { .. }) && msg.contains("broken.png"),
+            "{msg}"
+        );
+        let e = render_print(
+            &PrintSpec::image(dir.join("missing.jpg"), [10.0, 10.0]),
+            4.0,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("missing.jpg"));
         // a real PNG loads and is resized to its printed size
         let good = dir.join("tile.png");
-        RgbaImage::from_pixel(7, 5, Rgba([10, 200, 30, 255])).save(&good).unwrap();
+        RgbaImage::from_pixel(7, 5, Rgba([10, 200, 30, 255]))
+            .save(&good)
+            .unwrap();
         let t = render_print_in(&PrintSpec::image("tile.png", [10.0, 5.0]), 3.0, &dir).unwrap();
         assert_eq!((t.image.width(), t.image.height()), (30, 15));
         assert_eq!(t.image.get_pixel(12, 7).0, [10, 200, 30, 255]);

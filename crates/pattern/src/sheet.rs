@@ -7,7 +7,10 @@ use cloth_core::{Cloth, SpringKind, SpringParams};
 use glam::DVec3;
 
 fn halve(p: SpringParams) -> SpringParams {
-    SpringParams { stiffness: 0.5 * p.stiffness, damping: 0.5 * p.damping }
+    SpringParams {
+        stiffness: 0.5 * p.stiffness,
+        damping: 0.5 * p.damping,
+    }
 }
 
 /// A sheet of `size_u` × `size_v` m from `origin` along the unit directions `u_dir`, `v_dir`,
@@ -31,18 +34,34 @@ pub fn fabric_sheet(
     for j in 0..nv {
         for i in 0..nu {
             let m = fabric.areal_density_kg_m2 * du * dv * w(i, nu) * w(j, nv);
-            cloth.add_point(origin + u_dir * (i as f64 * du) + v_dir * (j as f64 * dv), m);
+            cloth.add_point(
+                origin + u_dir * (i as f64 * du) + v_dir * (j as f64 * dv),
+                m,
+            );
         }
     }
     let id = |i: usize, j: usize| (j * nu + i) as u32;
-    let edge = |j: usize, n: usize, p: SpringParams| if j == 0 || j + 1 == n { halve(p) } else { p };
+    let edge =
+        |j: usize, n: usize, p: SpringParams| if j == 0 || j + 1 == n { halve(p) } else { p };
     for j in 0..nv {
         for i in 0..nu {
             if i + 1 < nu {
-                cloth.add_spring_with_rest(id(i, j), id(i + 1, j), SpringKind::Structural, edge(j, nv, c.structural_u), du);
+                cloth.add_spring_with_rest(
+                    id(i, j),
+                    id(i + 1, j),
+                    SpringKind::Structural,
+                    edge(j, nv, c.structural_u),
+                    du,
+                );
             }
             if j + 1 < nv {
-                cloth.add_spring_with_rest(id(i, j), id(i, j + 1), SpringKind::Structural, edge(i, nu, c.structural_v), dv);
+                cloth.add_spring_with_rest(
+                    id(i, j),
+                    id(i, j + 1),
+                    SpringKind::Structural,
+                    edge(i, nu, c.structural_v),
+                    dv,
+                );
             }
         }
     }
@@ -56,10 +75,22 @@ pub fn fabric_sheet(
     for j in 0..nv {
         for i in 0..nu {
             if i + 2 < nu {
-                cloth.add_spring_with_rest(id(i, j), id(i + 2, j), SpringKind::Bending, edge(j, nv, c.bending_u), 2.0 * du);
+                cloth.add_spring_with_rest(
+                    id(i, j),
+                    id(i + 2, j),
+                    SpringKind::Bending,
+                    edge(j, nv, c.bending_u),
+                    2.0 * du,
+                );
             }
             if j + 2 < nv {
-                cloth.add_spring_with_rest(id(i, j), id(i, j + 2), SpringKind::Bending, edge(i, nu, c.bending_v), 2.0 * dv);
+                cloth.add_spring_with_rest(
+                    id(i, j),
+                    id(i, j + 2),
+                    SpringKind::Bending,
+                    edge(i, nu, c.bending_v),
+                    2.0 * dv,
+                );
             }
         }
     }

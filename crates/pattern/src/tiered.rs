@@ -50,7 +50,16 @@ impl Default for TieredSkirt {
             name: "Tiered skirt".into(),
             top_fullness: 1.6,
             top_depth_m: 0.22,
-            lower_tiers: vec![HemTier { depth_m: 0.24, fullness: 1.5 }, HemTier { depth_m: 0.26, fullness: 1.5 }],
+            lower_tiers: vec![
+                HemTier {
+                    depth_m: 0.24,
+                    fullness: 1.5,
+                },
+                HemTier {
+                    depth_m: 0.26,
+                    fullness: 1.5,
+                },
+            ],
             casing_m: inches(1.25),
             elastic_ease_m: 0.0,
             elastic_width_m: inches(1.0),
@@ -97,7 +106,10 @@ impl TieredSkirt {
     /// Validates and lays out the skirt on `body` (errors name the pa'u field it maps to).
     pub fn layout(&self, body: &BodyMeasurements) -> Result<PauLayout, DesignError> {
         if !self.top_fullness.is_finite() || self.top_fullness < 1.0 {
-            return Err(DesignError::new("top_fullness", format!("must be at least 1, got {}", self.top_fullness)));
+            return Err(DesignError::new(
+                "top_fullness",
+                format!("must be at least 1, got {}", self.top_fullness),
+            ));
         }
         self.to_pau(body).layout(body)
     }
@@ -118,19 +130,38 @@ mod tests {
         assert!((l.finished_length_m - 0.72).abs() < 1e-12);
         assert_eq!(l.rows.len(), 1);
         assert!(l.rows[0].elastic);
-        let strips: f64 = l.tiers.iter().map(|t| t.strips as f64 * t.strip_height_m).sum();
+        let strips: f64 = l
+            .tiers
+            .iter()
+            .map(|t| t.strips as f64 * t.strip_height_m)
+            .sum();
         assert!((l.yardage_m - (l.panel_cut_length_m + strips)).abs() < 1e-12);
         // it becomes cloth like a pa'u: one attached row, rings at each tier seam
         let pau = s.to_pau(&body);
-        let m = crate::build_cloth(&pau, &pau.fabric, &crate::WaistBody::from_measurements(body), Default::default())
-            .unwrap();
+        let m = crate::build_cloth(
+            &pau,
+            &pau.fabric,
+            &crate::WaistBody::from_measurements(body),
+            Default::default(),
+        )
+        .unwrap();
         assert_eq!(m.rows.len(), 1);
         let seam = l.main_visible_m;
         assert!(m.ring_below_fold_m.iter().any(|v| (v - seam).abs() < 1e-12));
-        let e = TieredSkirt { top_fullness: 0.5, ..TieredSkirt::default() }.layout(&body).unwrap_err();
+        let e = TieredSkirt {
+            top_fullness: 0.5,
+            ..TieredSkirt::default()
+        }
+        .layout(&body)
+        .unwrap_err();
         assert_eq!(e.field, "top_fullness");
         // too little fullness to pass over the hips is the pa'u's fabric_length_m check
-        let e = TieredSkirt { top_fullness: 1.1, ..TieredSkirt::default() }.layout(&body).unwrap_err();
+        let e = TieredSkirt {
+            top_fullness: 1.1,
+            ..TieredSkirt::default()
+        }
+        .layout(&body)
+        .unwrap_err();
         assert_eq!(e.field, "fabric_length_m");
     }
 }

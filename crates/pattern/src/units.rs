@@ -104,8 +104,14 @@ mod tests {
     fn conversions_are_exact() {
         assert!((yards(4.0) - 3.6576).abs() < 1e-12);
         assert!((to_inches(inches(45.0)) - 45.0).abs() < 1e-12);
-        assert_eq!(show(inches(29.875), UnitSystem::Imperial).to_string(), "29 7/8\"");
-        assert_eq!(show(inches(0.625), UnitSystem::Imperial).to_string(), "5/8\"");
+        assert_eq!(
+            show(inches(29.875), UnitSystem::Imperial).to_string(),
+            "29 7/8\""
+        );
+        assert_eq!(
+            show(inches(0.625), UnitSystem::Imperial).to_string(),
+            "5/8\""
+        );
         assert_eq!(show(0.76, UnitSystem::Metric).to_string(), "76.0 cm");
         assert_eq!(show(3.6576, UnitSystem::Metric).to_string(), "3.66 m");
     }

@@ -3,10 +3,15 @@
 use cloth_core::{Integrator, PointState, SimSettings, Solver, SpringKind};
 use glam::{DMat4, DVec3};
 use pattern::units::inches;
-use pattern::{build_cloth, render_print, Fabric, HemTier, MeshResolution, PauDesign, PrintSpec, WaistBody};
+use pattern::{
+    Fabric, HemTier, MeshResolution, PauDesign, PrintSpec, WaistBody, build_cloth, render_print,
+};
 
 fn res(h: f64, sub: u32) -> MeshResolution {
-    MeshResolution { spacing_m: h, render_subdivisions: sub }
+    MeshResolution {
+        spacing_m: h,
+        render_subdivisions: sub,
+    }
 }
 
 #[test]
@@ -24,21 +29,41 @@ fn counts_and_springs() {
     }
     let layout = d.layout(&body.measurements).unwrap();
     for r in &layout.rows {
-        assert!(m.ring_below_fold_m.iter().any(|v| (v - r.below_fold_m).abs() < 1e-12));
+        assert!(
+            m.ring_below_fold_m
+                .iter()
+                .any(|v| (v - r.below_fold_m).abs() < 1e-12)
+        );
     }
     assert!((m.ring_below_fold_m[nr - 1] - (layout.main_visible_m)).abs() < 1e-12);
-    assert_eq!(m.cloth.spring_count(SpringKind::Structural), n * nr + n * (nr - 1));
+    assert_eq!(
+        m.cloth.spring_count(SpringKind::Structural),
+        n * nr + n * (nr - 1)
+    );
     assert_eq!(m.cloth.spring_count(SpringKind::Shear), 2 * n * (nr - 1));
-    assert_eq!(m.cloth.spring_count(SpringKind::Bending), n * nr + n * (nr - 2));
+    assert_eq!(
+        m.cloth.spring_count(SpringKind::Bending),
+        n * nr + n * (nr - 2)
+    );
     assert_eq!(m.triangles.len(), 2 * n * (nr - 1));
     m.cloth.validate().unwrap();
     // the seam is closed: a structural spring joins the last column to the first
-    assert!(m.cloth.springs.iter().any(|s| s.a == (n - 1) as u32 && s.b == 0));
+    assert!(
+        m.cloth
+            .springs
+            .iter()
+            .any(|s| s.a == (n - 1) as u32 && s.b == 0)
+    );
     // rest lengths come from the flat fabric (circumference / columns), not the gathered ring
     let s0 = m.cloth.springs[0];
     assert!((s0.rest_length - d.fabric_length_m / n as f64).abs() < 1e-12);
     // six rows attached, everything else free
-    let attached = m.cloth.state.iter().filter(|s| **s == PointState::Attached).count();
+    let attached = m
+        .cloth
+        .state
+        .iter()
+        .filter(|s| **s == PointState::Attached)
+        .count();
     assert_eq!(attached, 6 * n);
     assert_eq!(m.rows.len(), 6);
     // render mesh: 2× finer, seam column duplicated
@@ -51,14 +76,31 @@ fn counts_and_springs() {
     }
     // at the sim points the render vertices coincide with them
     let pos = r2.render.positions(&r2.cloth);
-    assert!((pos[2 * (2 * n + 1) + 4].as_dvec3() - r2.cloth.pos[r2.index(2, 1) as usize]).length() < 1e-6);
+    assert!(
+        (pos[2 * (2 * n + 1) + 4].as_dvec3() - r2.cloth.pos[r2.index(2, 1) as usize]).length()
+            < 1e-6
+    );
 }
 
 #[test]
 fn total_mass_is_area_times_density() {
     let body = WaistBody::default();
-    for (layers, tiers) in [(1, vec![]), (2, vec![HemTier { depth_m: 0.15, fullness: 1.5 }])] {
-        let d = PauDesign { layers, hem_tiers: tiers, fabric: Fabric::quilting_cotton(), ..PauDesign::default() };
+    for (layers, tiers) in [
+        (1, vec![]),
+        (
+            2,
+            vec![HemTier {
+                depth_m: 0.15,
+                fullness: 1.5,
+            }],
+        ),
+    ] {
+        let d = PauDesign {
+            layers,
+            hem_tiers: tiers,
+            fabric: Fabric::quilting_cotton(),
+            ..PauDesign::default()
+        };
         let l = d.layout(&body.measurements).unwrap();
         let m = build_cloth(&d, &d.fabric, &body, res(0.03, 1)).unwrap();
         // single layer from fold to hem, plus the fold-down, plus the hem allowance folded up
@@ -72,7 +114,10 @@ fn total_mass_is_area_times_density() {
         let expect = area * layers as f64 * d.fabric.areal_density_kg_m2;
         let got = m.cloth.total_mass();
         assert!((got / expect - 1.0).abs() < 1e-9, "{got} vs {expect}");
-        assert!(got > 0.1 && got < 2.0, "a pa'u weighs a few hundred grams: {got} kg");
+        assert!(
+            got > 0.1 && got < 2.0,
+            "a pa'u weighs a few hundred grams: {got} kg"
+        );
     }
 }
 
@@ -83,7 +128,9 @@ fn uvs_are_fabric_centimetres() {
     let m = build_cloth(&d, &d.fabric, &body, res(0.02, 3)).unwrap();
     // every structural spring (except across the seam) spans its rest length in UV cm
     for (s, k) in m.cloth.springs.iter().zip(&m.cloth.spring_kinds) {
-        if *k != SpringKind::Structural || (s.b as usize % m.columns == 0 && s.a as usize % m.columns != 0) {
+        if *k != SpringKind::Structural
+            || (s.b as usize % m.columns == 0 && s.a as usize % m.columns != 0)
+        {
             continue;
         }
         let (a, b) = (m.uvs_cm[s.a as usize], m.uvs_cm[s.b as usize]);
@@ -116,16 +163,27 @@ fn row_points_sit_on_the_waist_ring_at_rest() {
     for (ring, row) in m.rows.iter().zip(&l.rows) {
         assert_eq!(ring.row, row.index);
         assert_eq!(ring.elastic, row.elastic);
-        let pts: Vec<DVec3> = ring.points.iter().map(|&i| m.cloth.pos[i as usize]).collect();
+        let pts: Vec<DVec3> = ring
+            .points
+            .iter()
+            .map(|&i| m.cloth.pos[i as usize])
+            .collect();
         for p in &pts {
             assert!(ring.ellipse.implicit(*p).abs() < 1e-9);
             assert!((p.y - row.height_m).abs() < 1e-12);
         }
-        let perimeter: f64 = (0..pts.len()).map(|i| pts[i].distance(pts[(i + 1) % pts.len()])).sum();
-        assert!((perimeter / row.worn_circumference_m - 1.0).abs() < 1e-3, "{perimeter}");
+        let perimeter: f64 = (0..pts.len())
+            .map(|i| pts[i].distance(pts[(i + 1) % pts.len()]))
+            .sum();
+        assert!(
+            (perimeter / row.worn_circumference_m - 1.0).abs() < 1e-3,
+            "{perimeter}"
+        );
         if let Some(e) = row.elastic_length_m {
             // rows at the waist are gathered to the elastic length
-            if row.height_m >= body.measurements.waist_height_m - 1e-9 || e >= body.measurements.circumference_at(row.height_m) {
+            if row.height_m >= body.measurements.waist_height_m - 1e-9
+                || e >= body.measurements.circumference_at(row.height_m)
+            {
                 assert!((row.worn_circumference_m - e).abs() < 1e-12);
             }
         }
@@ -138,22 +196,34 @@ fn row_points_sit_on_the_waist_ring_at_rest() {
     for (i, t) in m.targets(rest) {
         assert!((t - m.cloth.pos[i as usize]).length() < 1e-12);
     }
-    let moved = DMat4::from_translation(body.hips_origin + DVec3::new(0.05, 0.0, 0.0)) * DMat4::from_rotation_y(0.3);
+    let moved = DMat4::from_translation(body.hips_origin + DVec3::new(0.05, 0.0, 0.0))
+        * DMat4::from_rotation_y(0.3);
     let mut cloth = m.cloth.clone();
     m.set_targets(&mut cloth, rest, moved, 0.1);
     let (i, _) = m.targets(rest).next().unwrap();
     let expect = moved.transform_point3(m.rows[0].local_targets[0]);
-    assert!(((cloth.target_pos[i as usize] + cloth.target_vel[i as usize] * 0.1) - expect).length() < 1e-12);
+    assert!(
+        ((cloth.target_pos[i as usize] + cloth.target_vel[i as usize] * 0.1) - expect).length()
+            < 1e-12
+    );
 }
 
 #[test]
 fn the_skirt_hangs_from_its_rows() {
     // Softened broadcloth so that a plain explicit step runs quickly; 0.3 s of hanging.
-    let d = PauDesign { fabric: Fabric::poly_cotton_broadcloth().softened(1500.0), ..PauDesign::default() };
+    let d = PauDesign {
+        fabric: Fabric::poly_cotton_broadcloth().softened(1500.0),
+        ..PauDesign::default()
+    };
     let body = WaistBody::default();
     let l = d.layout(&body.measurements).unwrap();
     let mut m = build_cloth(&d, &d.fabric, &body, res(0.045, 1)).unwrap();
-    let settings = SimSettings { integrator: Integrator::FbEuler, dt: 2.0e-5, air_damping: 2.0e-3, ..SimSettings::default() };
+    let settings = SimSettings {
+        integrator: Integrator::FbEuler,
+        dt: 2.0e-5,
+        air_damping: 2.0e-3,
+        ..SimSettings::default()
+    };
     let mut solver = Solver::new(settings, &m.cloth);
     for _ in 0..18 {
         let r = solver.advance(&mut m.cloth, &[], 1.0 / 60.0);
@@ -161,8 +231,15 @@ fn the_skirt_hangs_from_its_rows() {
     }
     // the hem stays within a few cm of its finished height, and the rows where they were held
     let last = m.ring_count() - 1;
-    let hem_y: f64 = (0..m.columns).map(|i| m.cloth.pos[m.index(i, last) as usize].y).sum::<f64>() / m.columns as f64;
-    assert!((hem_y - l.hem_height_m).abs() < 0.05, "hem at {hem_y}, designed {}", l.hem_height_m);
+    let hem_y: f64 = (0..m.columns)
+        .map(|i| m.cloth.pos[m.index(i, last) as usize].y)
+        .sum::<f64>()
+        / m.columns as f64;
+    assert!(
+        (hem_y - l.hem_height_m).abs() < 0.05,
+        "hem at {hem_y}, designed {}",
+        l.hem_height_m
+    );
     for ring in &m.rows {
         for (&i, &t) in ring.points.iter().zip(&ring.local_targets) {
             assert!((m.cloth.pos[i as usize] - (t + body.hips_origin)).length() < 1e-9);
@@ -170,8 +247,17 @@ fn the_skirt_hangs_from_its_rows() {
     }
     // gathered: below the waistband the skirt is much narrower than the flat fabric
     let j = m.rows.last().unwrap().mesh_ring + 2;
-    let ring: Vec<DVec3> = (0..m.columns).map(|i| m.cloth.pos[m.index(i, j) as usize]).collect();
-    let radius = ring.iter().map(|p| (p.x * p.x + p.z * p.z).sqrt()).sum::<f64>() / ring.len() as f64;
-    assert!(2.0 * std::f64::consts::PI * radius < 0.6 * d.fabric_length_m, "radius {radius}");
+    let ring: Vec<DVec3> = (0..m.columns)
+        .map(|i| m.cloth.pos[m.index(i, j) as usize])
+        .collect();
+    let radius = ring
+        .iter()
+        .map(|p| (p.x * p.x + p.z * p.z).sqrt())
+        .sum::<f64>()
+        / ring.len() as f64;
+    assert!(
+        2.0 * std::f64::consts::PI * radius < 0.6 * d.fabric_length_m,
+        "radius {radius}"
+    );
     let _ = inches(1.0);
 }

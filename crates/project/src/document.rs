@@ -62,7 +62,10 @@ pub enum AvatarChoice {
 impl Default for AvatarChoice {
     fn default() -> Self {
         let preset = body_capsules::Preset::Average;
-        AvatarChoice::Parametric { preset, measurements: preset.measurements() }
+        AvatarChoice::Parametric {
+            preset,
+            measurements: preset.measurements(),
+        }
     }
 }
 
@@ -87,7 +90,11 @@ pub struct Motion {
 
 impl Default for Motion {
     fn default() -> Self {
-        Self { dance: anim::steps::DanceSpec::default_dance(), speed: 1.0, looping: true }
+        Self {
+            dance: anim::steps::DanceSpec::default_dance(),
+            speed: 1.0,
+            looping: true,
+        }
     }
 }
 
@@ -118,8 +125,12 @@ pub struct Simulation {
 /// The default integrator, XPBD, treats contact as a hard constraint and uses only the margin
 /// and friction; the penalty constants matter when the project is switched to a force-based
 /// integrator.
-pub const DEFAULT_CONTACT: cloth_core::ContactSettings =
-    cloth_core::ContactSettings { stiffness: 200.0, damping: 0.05, friction: 0.3, margin: 0.005 };
+pub const DEFAULT_CONTACT: cloth_core::ContactSettings = cloth_core::ContactSettings {
+    stiffness: 200.0,
+    damping: 0.05,
+    friction: 0.3,
+    margin: 0.005,
+};
 
 /// Default stiffness cap, N/m (see [`Simulation::stiffness_cap_n_per_m`]).
 pub const DEFAULT_STIFFNESS_CAP_N_PER_M: f64 = 30.0;
@@ -141,7 +152,10 @@ impl Default for Simulation {
                 dt: Self::recommended_dt(DEFAULT_INTEGRATOR),
                 contact: DEFAULT_CONTACT,
                 air_damping: 1e-5,
-                xpbd: cloth_core::XpbdSettings { iterations: 1, max_substep: DEFAULT_XPBD_SUBSTEP_S },
+                xpbd: cloth_core::XpbdSettings {
+                    iterations: 1,
+                    max_substep: DEFAULT_XPBD_SUBSTEP_S,
+                },
                 ..SimSettings::default()
             },
             frame_rate_hz: 60.0,
@@ -194,7 +208,9 @@ impl Simulation {
 
     /// Substeps per frame implied by the frame rate and the substep (at least 1).
     pub fn substeps_per_frame(&self) -> u32 {
-        ((1.0 / self.frame_rate_hz) / self.solver.dt).round().max(1.0) as u32
+        ((1.0 / self.frame_rate_hz) / self.solver.dt)
+            .round()
+            .max(1.0) as u32
     }
 }
 
@@ -210,7 +226,11 @@ impl Project {
     pub fn validate(&self) -> Result<(), String> {
         let mut bad = Vec::new();
         let s = &self.simulation;
-        check(s.solver.dt.is_finite() && s.solver.dt > 0.0, "simulation.solver.dt must be > 0 s", &mut bad);
+        check(
+            s.solver.dt.is_finite() && s.solver.dt > 0.0,
+            "simulation.solver.dt must be > 0 s",
+            &mut bad,
+        );
         check(
             s.frame_rate_hz.is_finite() && s.frame_rate_hz > 0.0,
             "simulation.frame_rate_hz must be > 0 Hz",
@@ -222,7 +242,8 @@ impl Project {
             &mut bad,
         );
         check(
-            s.stiffness_cap_n_per_m.is_none_or(|c| c.is_finite() && c > 0.0),
+            s.stiffness_cap_n_per_m
+                .is_none_or(|c| c.is_finite() && c > 0.0),
             "simulation.stiffness_cap_n_per_m must be > 0 N/m",
             &mut bad,
         );
@@ -251,6 +272,10 @@ impl Project {
         if let Err(e) = self.costume.pau.print.validate() {
             bad.push(format!("costume.pau.{e}"));
         }
-        if bad.is_empty() { Ok(()) } else { Err(bad.join("; ")) }
+        if bad.is_empty() {
+            Ok(())
+        } else {
+            Err(bad.join("; "))
+        }
     }
 }

@@ -106,7 +106,11 @@ impl SkirtClip {
         for (frame, (p, q)) in self.positions.iter().zip(&self.normals).enumerate() {
             let got = if p.len() != n { p.len() } else { q.len() };
             if got != n {
-                return Err(ExportError::PointCount { frame, got, expected: n });
+                return Err(ExportError::PointCount {
+                    frame,
+                    got,
+                    expected: n,
+                });
             }
         }
         let mut bin = BinBuilder::default();
@@ -121,7 +125,9 @@ impl SkirtClip {
         let nor_acc = push_vec3(&mut bin, &mut views, &mut accessors, &self.normals[0]);
         let uv_flat: Vec<f32> = self.uvs.iter().flat_map(|u| *u).collect();
         let uv_view = bin.push_f32(&uv_flat, &mut views, Some(34962));
-        accessors.push(json!({"bufferView": uv_view, "componentType": 5126, "count": n, "type": "VEC2"}));
+        accessors.push(
+            json!({"bufferView": uv_view, "componentType": 5126, "count": n, "type": "VEC2"}),
+        );
         let uv_acc = accessors.len() - 1;
 
         // One morph target per later frame: offsets from the base.
@@ -201,8 +207,10 @@ impl SkirtClip {
     /// Writes the clip to `path` (atomically: a temporary sibling, then a rename).
     pub fn write_glb(&self, path: &Path) -> Result<(), ExportError> {
         let bytes = self.to_glb()?;
-        crate::file::write_atomic(path, &bytes)
-            .map_err(|source| ExportError::Write { path: path.display().to_string(), source })
+        crate::file::write_atomic(path, &bytes).map_err(|source| ExportError::Write {
+            path: path.display().to_string(),
+            source,
+        })
     }
 }
 
@@ -292,11 +300,20 @@ mod tests {
     use super::*;
 
     fn square_clip(frames: usize, fps: f64) -> SkirtClip {
-        let mut c = SkirtClip::new(vec![0, 1, 2, 0, 2, 3], vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], fps);
+        let mut c = SkirtClip::new(
+            vec![0, 1, 2, 0, 2, 3],
+            vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+            fps,
+        );
         for k in 0..frames {
             let t = k as f64 / fps;
             let z = (t as f32).sin() * 0.1;
-            let p = [[0.0, 0.0, z], [1.0, 0.0, z], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+            let p = [
+                [0.0, 0.0, z],
+                [1.0, 0.0, z],
+                [1.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ];
             let nrm = [[0.0, 0.0, 1.0]; 4];
             assert!(c.wants(t, 1.0 / 60.0));
             c.push(t, &p, &nrm);
@@ -311,7 +328,10 @@ mod tests {
         let (doc, buffers, _) = gltf::import_slice(&bytes).expect("valid glb");
         let anim = doc.animations().next().expect("one animation");
         let ch = anim.channels().next().unwrap();
-        assert_eq!(ch.target().property(), gltf::animation::Property::MorphTargetWeights);
+        assert_eq!(
+            ch.target().property(),
+            gltf::animation::Property::MorphTargetWeights
+        );
         let reader = ch.reader(|b| Some(&buffers[b.index()]));
         let times: Vec<f32> = reader.read_inputs().unwrap().collect();
         assert_eq!(times.len(), 31);
@@ -347,6 +367,13 @@ mod tests {
         assert!(matches!(c.to_glb(), Err(ExportError::Empty)));
         let mut c = c;
         c.push(0.0, &[[0.0; 3]; 2], &[[0.0; 3]; 2]);
-        assert!(matches!(c.to_glb(), Err(ExportError::PointCount { got: 2, expected: 3, .. })));
+        assert!(matches!(
+            c.to_glb(),
+            Err(ExportError::PointCount {
+                got: 2,
+                expected: 3,
+                ..
+            })
+        ));
     }
 }

@@ -148,11 +148,19 @@ impl Project {
                     problem,
                 })?
             }
-            v => return Err(ProjectError::UnknownVersion { origin: origin.to_string(), found: v }),
+            v => {
+                return Err(ProjectError::UnknownVersion {
+                    origin: origin.to_string(),
+                    found: v,
+                });
+            }
         };
         project
             .validate()
-            .map_err(|problem| ProjectError::Invalid { origin: origin.to_string(), problem })?;
+            .map_err(|problem| ProjectError::Invalid {
+                origin: origin.to_string(),
+                problem,
+            })?;
         Ok(project)
     }
 
@@ -160,8 +168,10 @@ impl Project {
     /// caller keeps whatever project it had. Relative paths inside stay relative; resolve them
     /// against [`crate::paths::base_dir_of`]`(path)`.
     pub fn load(path: &Path) -> Result<Project, ProjectError> {
-        let text = fs::read_to_string(path)
-            .map_err(|source| ProjectError::Read { path: path.to_path_buf(), source })?;
+        let text = fs::read_to_string(path).map_err(|source| ProjectError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Project::from_ron_str(&text, &path.display().to_string())
     }
 
@@ -180,14 +190,19 @@ impl Project {
     /// then renamed over `path`. If anything fails, an existing file at `path` is untouched.
     pub fn save(&self, path: &Path) -> Result<(), ProjectError> {
         let text = self.to_ron_string()?;
-        write_atomic(path, text.as_bytes())
-            .map_err(|source| ProjectError::Write { path: path.to_path_buf(), source })
+        write_atomic(path, text.as_bytes()).map_err(|source| ProjectError::Write {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 }
 
 /// The temporary sibling that [`Project::save`] writes before renaming: `.<name>.tmp`.
 pub fn temp_path_for(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp"))
 }
 
@@ -195,7 +210,10 @@ pub fn temp_path_for(path: &Path) -> PathBuf {
 /// readers see either the old or the new content, never a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     if path.file_name().is_none() {
-        return Err(io::Error::new(io::ErrorKind::InvalidInput, "the path names no file"));
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "the path names no file",
+        ));
     }
     let tmp = temp_path_for(path);
     let result = (|| {

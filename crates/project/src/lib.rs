@@ -22,4 +22,6 @@ pub mod scene;
 
 pub use document::{AvatarChoice, Costume, Motion, Project, Simulation};
 pub use file::{FORMAT_VERSION, ProjectError};
-pub use scene::{Applied, FrameMetrics, Scene, SceneBuilder, SceneError, body_measurements, waist_fit};
+pub use scene::{
+    Applied, FrameMetrics, Scene, SceneBuilder, SceneError, body_measurements, waist_fit,
+};

@@ -6,9 +6,9 @@
 //! substep in seconds, and adds wind and contact.
 
 use crate::document::{AvatarChoice, Project};
-use cloth_core::Integrator;
 use anim::steps::{DanceSpec, StepKind, StepSpec};
 use body_capsules::Preset;
+use cloth_core::Integrator;
 use pattern::{Fabric, FabricPreset, FinishedLength, PrintSpec};
 use serde::Deserialize;
 
@@ -58,10 +58,15 @@ fn cm(v: f64) -> f64 {
 /// Migrates a version-1 project: lengths cm → m, the substep count of a 60 Hz frame → a substep
 /// in seconds, default wind and contact (v1 had none). Fails on names v1 never allowed.
 pub fn v1_to_v2(old: ProjectV1) -> Result<Project, String> {
-    let mut p = Project { name: old.name.clone(), ..Project::default() };
+    let mut p = Project {
+        name: old.name.clone(),
+        ..Project::default()
+    };
 
-    let integrator: Integrator =
-        old.integrator.parse().map_err(|e| format!("integrator: {e}"))?;
+    let integrator: Integrator = old
+        .integrator
+        .parse()
+        .map_err(|e| format!("integrator: {e}"))?;
     if old.substeps_per_frame == 0 {
         return Err("substeps_per_frame must be at least 1".into());
     }
@@ -84,7 +89,10 @@ fn set_avatar(avatar: &mut AvatarChoice, old: &ProjectV1) -> Result<(), String> 
     m.height = cm(old.height_cm);
     m.waist = cm(old.waist_cm);
     m.hip = cm(old.hip_cm);
-    *avatar = AvatarChoice::Parametric { preset, measurements: m };
+    *avatar = AvatarChoice::Parametric {
+        preset,
+        measurements: m,
+    };
     Ok(())
 }
 
@@ -121,10 +129,16 @@ fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
 
 /// v1 stored one step danced in a loop, named like anim's `StepKind` in snake case.
 fn set_motion(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
-    let kind: StepKind =
-        ron::from_str(&old.step).map_err(|_| format!("unknown step '{}' in a version-1 file", old.step))?;
-    let step = StepSpec { tempo_bpm: old.tempo_bpm as f32, ..StepSpec::new(kind) };
-    p.motion.dance = DanceSpec { steps: vec![step], crossfade_s: 0.3 };
+    let kind: StepKind = ron::from_str(&old.step)
+        .map_err(|_| format!("unknown step '{}' in a version-1 file", old.step))?;
+    let step = StepSpec {
+        tempo_bpm: old.tempo_bpm as f32,
+        ..StepSpec::new(kind)
+    };
+    p.motion.dance = DanceSpec {
+        steps: vec![step],
+        crossfade_s: 0.3,
+    };
     p.motion.looping = true;
     Ok(())
 }

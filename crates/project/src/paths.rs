@@ -6,7 +6,11 @@ use std::path::{Component, Path, PathBuf};
 /// Resolves a path stored in a project against the project's folder `base_dir`.
 /// Absolute paths are returned unchanged.
 pub fn resolve(base_dir: &Path, stored: &Path) -> PathBuf {
-    if stored.is_absolute() { stored.to_path_buf() } else { base_dir.join(stored) }
+    if stored.is_absolute() {
+        stored.to_path_buf()
+    } else {
+        base_dir.join(stored)
+    }
 }
 
 /// The folder a project file's relative paths are resolved against: the file's parent, or `.`
@@ -34,7 +38,10 @@ pub fn relative_to(target: &Path, base_dir: &Path) -> PathBuf {
         return target.to_path_buf();
     }
     let common = t.iter().zip(&b).take_while(|(x, y)| x == y).count();
-    if b[common..].iter().any(|c| matches!(c, Component::ParentDir)) {
+    if b[common..]
+        .iter()
+        .any(|c| matches!(c, Component::ParentDir))
+    {
         // The base climbs out of the common part; no relative path can be formed without
         // knowing the real folders.
         return target.to_path_buf();
@@ -77,19 +84,34 @@ mod tests {
     #[test]
     fn resolves_relative_and_keeps_absolute() {
         let base = Path::new("/home/u/skirts");
-        assert_eq!(resolve(base, Path::new("img/tapa.png")), Path::new("/home/u/skirts/img/tapa.png"));
-        assert_eq!(resolve(base, Path::new("/tmp/a.glb")), Path::new("/tmp/a.glb"));
+        assert_eq!(
+            resolve(base, Path::new("img/tapa.png")),
+            Path::new("/home/u/skirts/img/tapa.png")
+        );
+        assert_eq!(
+            resolve(base, Path::new("/tmp/a.glb")),
+            Path::new("/tmp/a.glb")
+        );
     }
 
     #[test]
     fn relative_paths_climb_with_dotdot() {
         let base = Path::new("/home/u/skirts/red");
-        assert_eq!(relative_to(Path::new("/home/u/skirts/red/p.png"), base), Path::new("p.png"));
-        assert_eq!(relative_to(Path::new("/home/u/avatars/a.glb"), base), Path::new("../../avatars/a.glb"));
+        assert_eq!(
+            relative_to(Path::new("/home/u/skirts/red/p.png"), base),
+            Path::new("p.png")
+        );
+        assert_eq!(
+            relative_to(Path::new("/home/u/avatars/a.glb"), base),
+            Path::new("../../avatars/a.glb")
+        );
         // and resolving gives back the same file
         let rel = relative_to(Path::new("/home/u/avatars/a.glb"), base);
         let back = resolve(base, &rel);
-        assert_eq!(normalise(&back), normalise(Path::new("/home/u/avatars/a.glb")));
+        assert_eq!(
+            normalise(&back),
+            normalise(Path::new("/home/u/avatars/a.glb"))
+        );
     }
 
     #[test]

@@ -96,7 +96,9 @@ impl RunStats {
         self.substeps += m.substeps;
         self.wall_s += wall_s;
         self.cloth_wall_s += m.sim_ms * 1e-3;
-        if m.max_penetration_m > self.max_pen || (m.max_penetration_m.is_nan() && !self.max_pen.is_nan()) {
+        if m.max_penetration_m > self.max_pen
+            || (m.max_penetration_m.is_nan() && !self.max_pen.is_nan())
+        {
             self.max_pen = m.max_penetration_m;
             self.max_pen_t = t;
         }
@@ -114,7 +116,11 @@ impl RunStats {
     pub fn finish(self, scene: &Scene, project: &str, build_s: f64) -> RunReport {
         let sim = &scene.project().simulation;
         let simulated = scene.time();
-        let rtf = if self.wall_s > 0.0 { simulated / self.wall_s } else { f64::INFINITY };
+        let rtf = if self.wall_s > 0.0 {
+            simulated / self.wall_s
+        } else {
+            f64::INFINITY
+        };
         RunReport {
             scene: "skirt-dance".into(),
             project: project.into(),
@@ -126,7 +132,11 @@ impl RunStats {
             substeps: self.substeps,
             wall_s: self.wall_s,
             cloth_wall_s: self.cloth_wall_s,
-            wall_s_per_sim_s: if simulated > 0.0 { self.wall_s / simulated } else { 0.0 },
+            wall_s_per_sim_s: if simulated > 0.0 {
+                self.wall_s / simulated
+            } else {
+                0.0
+            },
             real_time_factor: rtf,
             build_s,
             particles: scene.cloth().len(),
@@ -134,7 +144,11 @@ impl RunStats {
             max_penetration_m: self.max_pen,
             max_penetration_mm: self.max_pen * 1e3,
             max_penetration_time_s: self.max_pen_t,
-            inside_share: if self.point_frames > 0 { self.inside as f64 / self.point_frames as f64 } else { 0.0 },
+            inside_share: if self.point_frames > 0 {
+                self.inside as f64 / self.point_frames as f64
+            } else {
+                0.0
+            },
             inside_point_frames: self.inside,
             point_frames: self.point_frames,
             non_finite: self.first_non_finite.is_some(),
@@ -219,7 +233,13 @@ impl ExportMesh {
         }
         let tex = scene.print_texture();
         let uvs = uvs_cm.iter().map(|uv| tex.tex_coord(*uv)).collect();
-        let mut m = ExportMesh { source, indices, uvs, positions: Vec::new(), normals: Vec::new() };
+        let mut m = ExportMesh {
+            source,
+            indices,
+            uvs,
+            positions: Vec::new(),
+            normals: Vec::new(),
+        };
         m.update(scene);
         m
     }
@@ -228,7 +248,11 @@ impl ExportMesh {
     pub fn update(&mut self, scene: &Scene) {
         let pos = &scene.cloth().pos;
         self.positions.clear();
-        self.positions.extend(self.source.iter().map(|&i| pos[i as usize].as_vec3().to_array()));
+        self.positions.extend(
+            self.source
+                .iter()
+                .map(|&i| pos[i as usize].as_vec3().to_array()),
+        );
         crate::scene::vertex_normals(&self.positions, &self.indices, &mut self.normals);
     }
 
@@ -246,8 +270,12 @@ impl ExportMesh {
     pub fn clip(&self, scene: &Scene, fps: f64) -> SkirtClip {
         let g = scene.project().costume.pau.print.ground;
         let lin = |c: u8| ((c as f32 / 255.0).powf(2.2)).clamp(0.0, 1.0);
-        SkirtClip::new(self.indices.clone(), self.uvs.clone(), fps)
-            .with_base_color([lin(g[0]), lin(g[1]), lin(g[2]), 1.0])
+        SkirtClip::new(self.indices.clone(), self.uvs.clone(), fps).with_base_color([
+            lin(g[0]),
+            lin(g[1]),
+            lin(g[2]),
+            1.0,
+        ])
     }
 }
 
@@ -270,6 +298,7 @@ impl SkirtRecording {
 
     fn sample(&mut self, scene: &Scene) {
         self.mesh.update(scene);
-        self.clip.push(scene.time(), self.mesh.positions(), self.mesh.normals());
+        self.clip
+            .push(scene.time(), self.mesh.positions(), self.mesh.normals());
     }
 }

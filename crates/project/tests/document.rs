@@ -43,17 +43,34 @@ fn default_round_trips_through_a_file() {
         let text1 = fs::read_to_string(&path).unwrap();
         back.save(&path).unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), text1);
-        assert!(!temp_path_for(&path).exists(), "the temporary file is gone after saving");
+        assert!(
+            !temp_path_for(&path).exists(),
+            "the temporary file is gone after saving"
+        );
     }
 }
 
 #[test]
 fn saved_text_is_human_readable_one_field_per_line() {
     let text = Project::default().to_ron_string().unwrap();
-    assert!(text.contains(&format!("format_version: {FORMAT_VERSION},")), "{text}");
-    assert!(text.lines().count() > 20, "pretty printed over many lines:\n{text}");
-    assert!(text.lines().any(|l| l.trim_start().starts_with("integrator: ")), "{text}");
-    assert!(text.lines().any(|l| l.trim_start().starts_with("spacing_m: ")), "{text}");
+    assert!(
+        text.contains(&format!("format_version: {FORMAT_VERSION},")),
+        "{text}"
+    );
+    assert!(
+        text.lines().count() > 20,
+        "pretty printed over many lines:\n{text}"
+    );
+    assert!(
+        text.lines()
+            .any(|l| l.trim_start().starts_with("integrator: ")),
+        "{text}"
+    );
+    assert!(
+        text.lines()
+            .any(|l| l.trim_start().starts_with("spacing_m: ")),
+        "{text}"
+    );
 }
 
 #[test]
@@ -81,13 +98,24 @@ fn v1_lengths_are_converted_from_centimetres() {
     assert!((p.simulation.mesh.spacing_m - 0.03).abs() < 1e-12);
     assert!((p.costume.pau.fabric_length_m - 5.0 * 0.80).abs() < 1e-12);
     assert_eq!(p.costume.pau.length, pattern::FinishedLength::Custom(0.825));
-    assert_eq!(p.costume.pau.fabric.preset, pattern::FabricPreset::QuiltingCotton);
-    assert_eq!(p.costume.pau.print.pattern, pattern::PrintPattern::Image { path: "prints/tapa.png".into() });
+    assert_eq!(
+        p.costume.pau.fabric.preset,
+        pattern::FabricPreset::QuiltingCotton
+    );
+    assert_eq!(
+        p.costume.pau.print.pattern,
+        pattern::PrintPattern::Image {
+            path: "prints/tapa.png".into()
+        }
+    );
     assert_eq!(p.simulation.solver.integrator, cloth_core::Integrator::Rk4);
     assert!((p.simulation.solver.dt - 1.0 / 1200.0).abs() < 1e-15);
     assert_eq!(p.simulation.substeps_per_frame(), 20);
     let v1 = Project::load(&fixtures_dir().join("v1-default.ron")).unwrap();
-    assert_eq!(v1.simulation.solver.wind, Project::default().simulation.solver.wind);
+    assert_eq!(
+        v1.simulation.solver.wind,
+        Project::default().simulation.solver.wind
+    );
 }
 
 #[test]
@@ -108,9 +136,14 @@ fn broken_files_name_line_and_column() {
     let line_of = bad.lines().position(|l| l.contains("\"sixty\"")).unwrap() + 1;
     match Project::from_ron_str(&bad, "typo.ron") {
         Err(e @ ProjectError::Parse { .. }) => {
-            let ProjectError::Parse { line, .. } = e else { unreachable!() };
+            let ProjectError::Parse { line, .. } = e else {
+                unreachable!()
+            };
             assert_eq!(line, line_of, "{e}");
-            assert!(e.to_string().starts_with(&format!("typo.ron:{line_of}:")), "{e}");
+            assert!(
+                e.to_string().starts_with(&format!("typo.ron:{line_of}:")),
+                "{e}"
+            );
         }
         other => panic!("expected a parse error, got {other:?}"),
     }
@@ -122,17 +155,27 @@ fn broken_files_name_line_and_column() {
     // an out-of-range value
     let neg = good.replace("frame_rate_hz: 60.0", "frame_rate_hz: -1.0");
     let e = Project::from_ron_str(&neg, "neg.ron").unwrap_err();
-    assert!(matches!(e, ProjectError::Invalid { .. }) && e.to_string().contains("frame_rate_hz"), "{e}");
+    assert!(
+        matches!(e, ProjectError::Invalid { .. }) && e.to_string().contains("frame_rate_hz"),
+        "{e}"
+    );
 }
 
 #[test]
 fn newer_versions_are_refused() {
-    let text = Project::default()
-        .to_ron_string()
-        .unwrap()
-        .replace(&format!("format_version: {FORMAT_VERSION}"), "format_version: 99");
+    let text = Project::default().to_ron_string().unwrap().replace(
+        &format!("format_version: {FORMAT_VERSION}"),
+        "format_version: 99",
+    );
     let e = Project::from_ron_str(&text, "future.ron").unwrap_err();
-    assert!(matches!(e, ProjectError::NewerVersion { found: 99, supported: FORMAT_VERSION, .. }));
+    assert!(matches!(
+        e,
+        ProjectError::NewerVersion {
+            found: 99,
+            supported: FORMAT_VERSION,
+            ..
+        }
+    ));
     assert!(e.to_string().contains("newer"), "{e}");
 }
 
@@ -149,8 +192,14 @@ fn a_failed_load_leaves_the_open_project_and_the_file_untouched() {
         Err(e) => assert!(matches!(e, ProjectError::Parse { .. })),
     }
     assert_eq!(current, before);
-    assert_eq!(fs::read_to_string(&path).unwrap(), "(format_version: 2, name: ");
-    assert!(matches!(Project::load(&dir.join("missing.ron")), Err(ProjectError::Read { .. })));
+    assert_eq!(
+        fs::read_to_string(&path).unwrap(),
+        "(format_version: 2, name: "
+    );
+    assert!(matches!(
+        Project::load(&dir.join("missing.ron")),
+        Err(ProjectError::Read { .. })
+    ));
 }
 
 #[test]
@@ -171,5 +220,8 @@ fn a_failed_save_leaves_the_old_file() {
 fn struct_names_in_a_hand_written_file_are_accepted() {
     let text = Project::default().to_ron_string().unwrap();
     let named = format!("Project{}", text.trim_start());
-    assert_eq!(Project::from_ron_str(&named, "named.ron").unwrap(), Project::default());
+    assert_eq!(
+        Project::from_ron_str(&named, "named.ron").unwrap(),
+        Project::default()
+    );
 }

@@ -23,7 +23,9 @@ fn median_free_stretch(c: &cloth_core::Cloth) -> f64 {
     let mut r: Vec<f64> = c
         .springs
         .iter()
-        .filter(|x| x.rest_length > 0.0 && c.state[x.a as usize] == Free && c.state[x.b as usize] == Free)
+        .filter(|x| {
+            x.rest_length > 0.0 && c.state[x.a as usize] == Free && c.state[x.b as usize] == Free
+        })
         .map(|x| c.pos[x.a as usize].distance(c.pos[x.b as usize]) / x.rest_length)
         .collect();
     assert!(!r.is_empty() && r.iter().all(|v| v.is_finite()));
@@ -41,15 +43,24 @@ fn coarse() -> Project {
 
 fn coarse_scene() -> Scene {
     static SCENE: OnceLock<Scene> = OnceLock::new();
-    SCENE.get_or_init(|| Scene::build(&coarse(), Path::new(".")).expect("coarse default builds")).clone()
+    SCENE
+        .get_or_init(|| Scene::build(&coarse(), Path::new(".")).expect("coarse default builds"))
+        .clone()
 }
 
 #[test]
 fn the_default_project_dances_one_second_finite_and_on_the_body() {
     let mut s = Scene::build(&Project::default(), Path::new(".")).unwrap();
-    assert!(s.cloth().len() > 2000, "default mesh has {} points", s.cloth().len());
+    assert!(
+        s.cloth().len() > 2000,
+        "default mesh has {} points",
+        s.cloth().len()
+    );
     let hips = s.waist_fit().body.hips_origin + s.waist_fit().offset;
-    assert_eq!(s.project().simulation.solver.integrator, cloth_core::Integrator::Xpbd);
+    assert_eq!(
+        s.project().simulation.solver.integrator,
+        cloth_core::Integrator::Xpbd
+    );
     // the real fabric, not the explicit integrators' cap
     let fabric_k = s.project().costume.pau.fabric.clone();
     assert_eq!(s.project().simulation.simulated_fabric(&fabric_k), fabric_k);
@@ -57,19 +68,28 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
     for _ in 0..60 {
         let m = s.step_frame();
         assert!(m.finite);
-        assert_eq!(m.substeps, 1, "one XPBD step per 60 Hz frame (split into 10 substeps inside)");
+        assert_eq!(
+            m.substeps, 1,
+            "one XPBD step per 60 Hz frame (split into 10 substeps inside)"
+        );
         deepest = deepest.max(m.max_penetration_m);
     }
     assert!((s.time() - 1.0).abs() < 1e-9);
     // XPBD's contact is a hard constraint: no free point ends a frame inside a capsule
     assert!(deepest < 1e-6, "deepest penetration {deepest} m");
     let stretch = median_free_stretch(s.cloth());
-    assert!(stretch < MAX_MEDIAN_STRETCH, "median spring stretch ratio {stretch}");
+    assert!(
+        stretch < MAX_MEDIAN_STRETCH,
+        "median spring stretch ratio {stretch}"
+    );
     // on the body: every point within 0.8 m of the hips axis, below the waist + 0.2 m, above
     // the floor
     for p in &s.cloth().pos {
         let r = ((p.x - hips.x).powi(2) + (p.z - hips.z).powi(2)).sqrt();
-        assert!(r < 0.8 && p.y > 0.0 && p.y < hips.y + 0.4, "point {p} strayed");
+        assert!(
+            r < 0.8 && p.y > 0.0 && p.y < hips.y + 0.4,
+            "point {p} strayed"
+        );
     }
 }
 
@@ -85,7 +105,11 @@ fn reset_and_seek_replay_the_same_motion() {
     assert_eq!(s.time(), 0.0);
     s.seek(t12);
     assert!((s.time() - t12).abs() < 1e-9);
-    assert_eq!(s.cloth().pos, after12, "seek re-simulates deterministically");
+    assert_eq!(
+        s.cloth().pos,
+        after12,
+        "seek re-simulates deterministically"
+    );
 }
 
 #[test]
@@ -121,7 +145,17 @@ fn cheap_edits_apply_live_and_heavy_ones_ask_for_a_rebuild() {
     p.simulation.solver.wind.amplitude = 1e-4;
     p.simulation.solver.contact.friction = 0.1;
     let r = s.apply_settings(&p).unwrap();
-    assert!(matches!(r, Applied::Live { solver: true, cloth: false, .. }), "{r:?}");
+    assert!(
+        matches!(
+            r,
+            Applied::Live {
+                solver: true,
+                cloth: false,
+                ..
+            }
+        ),
+        "{r:?}"
+    );
     assert_eq!(s.solver().settings.wind.amplitude, 1e-4);
 
     let k_before: f64 = s.cloth().springs.iter().map(|x| x.stiffness).sum();
@@ -135,21 +169,30 @@ fn cheap_edits_apply_live_and_heavy_ones_ask_for_a_rebuild() {
     assert_eq!(s.cloth().pos, pos_before, "the drape is kept");
 
     p.motion.dance.steps[0].tempo_bpm = 120.0;
-    assert!(matches!(s.apply_settings(&p).unwrap(), Applied::Live { motion: true, .. }));
+    assert!(matches!(
+        s.apply_settings(&p).unwrap(),
+        Applied::Live { motion: true, .. }
+    ));
     assert_eq!(s.project(), &p);
     assert!(s.step_frame().finite);
 
     let mut heavy = p.clone();
     heavy.simulation.mesh.spacing_m = 0.04;
     let before = s.project().clone();
-    assert!(matches!(s.apply_settings(&heavy).unwrap(), Applied::NeedsRebuild(_)));
+    assert!(matches!(
+        s.apply_settings(&heavy).unwrap(),
+        Applied::NeedsRebuild(_)
+    ));
     assert_eq!(s.project(), &before, "nothing changed");
     let mut other_avatar = p.clone();
     other_avatar.avatar = AvatarChoice::Parametric {
         preset: body_capsules::Preset::Slim,
         measurements: body_capsules::Preset::Slim.measurements(),
     };
-    assert!(matches!(s.apply_settings(&other_avatar).unwrap(), Applied::NeedsRebuild(_)));
+    assert!(matches!(
+        s.apply_settings(&other_avatar).unwrap(),
+        Applied::NeedsRebuild(_)
+    ));
 
     let mut bad = p.clone();
     bad.simulation.solver.dt = -1.0;
@@ -176,7 +219,9 @@ fn a_scene_builds_on_a_thread_with_progress() {
 #[test]
 fn a_missing_avatar_file_is_an_error_naming_it() {
     let mut p = coarse();
-    p.avatar = AvatarChoice::Gltf { path: "avatars/nobody.glb".into() };
+    p.avatar = AvatarChoice::Gltf {
+        path: "avatars/nobody.glb".into(),
+    };
     let dir = Path::new("/nonexistent-hula");
     match Scene::build(&p, dir) {
         Err(e @ SceneError::Avatar(_)) => assert!(e.to_string().contains("nobody.glb"), "{e}"),
@@ -189,7 +234,11 @@ fn a_missing_avatar_file_is_an_error_naming_it() {
 fn a_glb_of_a_short_run_plays_for_its_duration() {
     let mut s = coarse_scene();
     let mut rec = project::report::SkirtRecording::new(&s, 30.0);
-    assert_eq!(rec.mesh.source.len(), s.cloth().len() + s.skirt().ring_count(), "one seam copy per ring");
+    assert_eq!(
+        rec.mesh.source.len(),
+        s.cloth().len() + s.skirt().ring_count(),
+        "one seam copy per ring"
+    );
     let stats = project::report::run(&mut s, 0.5, Some(&mut rec));
     let clip = rec.clip;
     let rep = stats.finish(&s, "test", 0.0);
@@ -201,22 +250,38 @@ fn a_glb_of_a_short_run_plays_for_its_duration() {
     let (doc, buffers, _) = gltf::import_slice(&bytes).unwrap();
     let anim = doc.animations().next().unwrap();
     let ch = anim.channels().next().unwrap();
-    let times: Vec<f32> = ch.reader(|b| Some(&buffers[b.index()])).read_inputs().unwrap().collect();
-    assert!((times.last().unwrap() - 0.5).abs() < 0.02, "{:?}", times.last());
+    let times: Vec<f32> = ch
+        .reader(|b| Some(&buffers[b.index()]))
+        .read_inputs()
+        .unwrap()
+        .collect();
+    assert!(
+        (times.last().unwrap() - 0.5).abs() < 0.02,
+        "{:?}",
+        times.last()
+    );
     assert_eq!(times.len(), 16);
 }
-
 
 #[test]
 fn a_version_2_fb_euler_file_keeps_its_integrator_and_the_stiffness_cap() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/v2-fb-euler.ron");
     let mut p = Project::load(&path).unwrap();
-    assert_eq!(p.simulation.solver.integrator, cloth_core::Integrator::FbEuler);
+    assert_eq!(
+        p.simulation.solver.integrator,
+        cloth_core::Integrator::FbEuler
+    );
     assert_eq!(p.simulation.substeps_per_frame(), 32);
-    let cap = p.simulation.stiffness_cap_n_per_m.expect("the file has a cap");
+    let cap = p
+        .simulation
+        .stiffness_cap_n_per_m
+        .expect("the file has a cap");
     let simulated = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     assert!(simulated.stretch_n_per_m <= cap && simulated.shear_n_per_m <= cap);
-    assert!(p.costume.pau.fabric.stretch_n_per_m > cap, "the design keeps the real fabric");
+    assert!(
+        p.costume.pau.fabric.stretch_n_per_m > cap,
+        "the design keeps the real fabric"
+    );
     p.simulation.mesh.spacing_m = 0.05;
     p.simulation.mesh.render_subdivisions = 1;
     let mut s = Scene::build(&p, Path::new(".")).unwrap();
@@ -224,7 +289,10 @@ fn a_version_2_fb_euler_file_keeps_its_integrator_and_the_stiffness_cap() {
     let mut real = p.clone();
     real.simulation.use_integrator(cloth_core::Integrator::Xpbd);
     let uncapped = Scene::build(&real, Path::new(".")).unwrap();
-    assert!(k_sum(&s) * 10.0 < k_sum(&uncapped), "FB Euler simulates the capped fabric, XPBD the real one");
+    assert!(
+        k_sum(&s) * 10.0 < k_sum(&uncapped),
+        "FB Euler simulates the capped fabric, XPBD the real one"
+    );
     let mut deepest = 0.0f64;
     for _ in 0..30 {
         let m = s.step_frame();
@@ -232,7 +300,10 @@ fn a_version_2_fb_euler_file_keeps_its_integrator_and_the_stiffness_cap() {
         assert_eq!(m.substeps, 32);
         deepest = deepest.max(m.max_penetration_m);
     }
-    assert!(deepest < MAX_PENETRATION_M, "deepest penetration {deepest} m");
+    assert!(
+        deepest < MAX_PENETRATION_M,
+        "deepest penetration {deepest} m"
+    );
 }
 
 #[test]
@@ -240,10 +311,17 @@ fn body_measurements_match_the_scene_without_building_it() {
     let s = coarse_scene();
     let m = project::body_measurements(&coarse(), Path::new(".")).unwrap();
     assert_eq!(m, s.waist_fit().body.measurements);
-    let AvatarChoice::Parametric { measurements, .. } = &coarse().avatar else { unreachable!() };
+    let AvatarChoice::Parametric { measurements, .. } = &coarse().avatar else {
+        unreachable!()
+    };
     assert_eq!(m.waist_circumference_m, measurements.waist);
     assert!(m.waist_height_m > m.hip_height_m && m.hip_height_m > m.knee_height_m);
     assert!(m.knee_height_m > m.ankle_height_m && m.ankle_height_m > 0.0);
-    let missing = Project { avatar: AvatarChoice::Gltf { path: "no-such-avatar.glb".into() }, ..coarse() };
+    let missing = Project {
+        avatar: AvatarChoice::Gltf {
+            path: "no-such-avatar.glb".into(),
+        },
+        ..coarse()
+    };
     assert!(project::body_measurements(&missing, Path::new(".")).is_err());
 }

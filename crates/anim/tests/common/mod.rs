@@ -43,7 +43,12 @@ pub fn mixamo(twisted: bool) -> Skeleton {
     let rot = |i: usize| {
         if twisted {
             let a = i as f32;
-            Quat::from_euler(EulerRot::YXZ, 0.7 * a.sin() + 0.3, 1.1 * (0.5 * a).cos(), 0.4 * a - 1.0)
+            Quat::from_euler(
+                EulerRot::YXZ,
+                0.7 * a.sin() + 0.3,
+                1.1 * (0.5 * a).cos(),
+                0.4 * a - 1.0,
+            )
         } else {
             Quat::IDENTITY
         }
@@ -60,9 +65,21 @@ pub fn mixamo(twisted: bool) -> Skeleton {
         // into translation for children; the root keeps scale 100 to undo the 0.01).
         let local = parent_frame.inverse() * w;
         let t = Transform::from_mat4(local);
-        let scale_fixed = if parent.is_none() { t } else { Transform { scale: Vec3::ONE, ..t } };
+        let scale_fixed = if parent.is_none() {
+            t
+        } else {
+            Transform {
+                scale: Vec3::ONE,
+                ..t
+            }
+        };
         world.push(w);
-        joints.push(Joint { name: name.into(), parent, rest: scale_fixed, inverse_bind: w.inverse() });
+        joints.push(Joint {
+            name: name.into(),
+            parent,
+            rest: scale_fixed,
+            inverse_bind: w.inverse(),
+        });
     }
     let mut pre = vec![Mat4::IDENTITY; joints.len()];
     pre[0] = pre_root;

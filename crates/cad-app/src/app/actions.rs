@@ -50,7 +50,10 @@ pub enum UnsavedChoice {
 impl Action {
     /// True for actions that replace or close the document (they ask about unsaved changes).
     pub fn discards_document(&self) -> bool {
-        matches!(self, Action::New | Action::Open | Action::OpenPath(_) | Action::Quit)
+        matches!(
+            self,
+            Action::New | Action::Open | Action::OpenPath(_) | Action::Quit
+        )
     }
 }
 
@@ -116,14 +119,16 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
         Action::Undo => {
             let before = app.doc.project.clone();
             if app.doc.undo() {
-                app.runtime.project_changed(&before, &app.doc.project, app.doc.base_dir());
+                app.runtime
+                    .project_changed(&before, &app.doc.project, app.doc.base_dir());
                 app.status = "undo".into();
             }
         }
         Action::Redo => {
             let before = app.doc.project.clone();
             if app.doc.redo() {
-                app.runtime.project_changed(&before, &app.doc.project, app.doc.base_dir());
+                app.runtime
+                    .project_changed(&before, &app.doc.project, app.doc.base_dir());
                 app.status = "redo".into();
             }
         }
@@ -137,7 +142,10 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
         Action::ExportGlb => {
             let name = suggested(app, "glb");
             if let Some(p) = app.dialogs.pick_save(FileKind::Glb, &name) {
-                app.status = match app.runtime.export_glb(&app.doc.project, &app.doc.base_dir(), &p) {
+                app.status = match app
+                    .runtime
+                    .export_glb(&app.doc.project, &app.doc.base_dir(), &p)
+                {
                     Ok(msg) => msg,
                     Err(e) => {
                         app.error = Some(format!("Could not export {}: {e}", p.display()));
@@ -148,11 +156,16 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
         }
         Action::ExportSvg | Action::ExportCutList => {
             let svg = action == Action::ExportSvg;
-            let (kind, ext) = if svg { (FileKind::Svg, "svg") } else { (FileKind::CutList, "txt") };
+            let (kind, ext) = if svg {
+                (FileKind::Svg, "svg")
+            } else {
+                (FileKind::CutList, "txt")
+            };
             let name = suggested(app, ext);
             if let Some(p) = app.dialogs.pick_save(kind, &name) {
                 let Some(body) = app.runtime.body() else {
-                    app.error = Some("The avatar is still being built: try again in a moment.".into());
+                    app.error =
+                        Some("The avatar is still being built: try again in a moment.".into());
                     return;
                 };
                 match super::runtime::write_cut_plan(&app.doc.project, &body, &p, svg) {

@@ -54,16 +54,23 @@ impl Dialogs for RfdDialogs {
         let (name, ext) = kind.filter();
         let r = rfd::FileDialog::new().add_filter(name, ext).pick_file();
         if r.is_none() {
-            eprintln!("hula-cad: no file chosen (cancelled, or no desktop file-dialog portal is running)");
+            eprintln!(
+                "hula-cad: no file chosen (cancelled, or no desktop file-dialog portal is running)"
+            );
         }
         r
     }
 
     fn pick_save(&mut self, kind: FileKind, suggested_name: &str) -> Option<PathBuf> {
         let (name, ext) = kind.filter();
-        let r = rfd::FileDialog::new().add_filter(name, ext).set_file_name(suggested_name).save_file();
+        let r = rfd::FileDialog::new()
+            .add_filter(name, ext)
+            .set_file_name(suggested_name)
+            .save_file();
         if r.is_none() {
-            eprintln!("hula-cad: no file chosen (cancelled, or no desktop file-dialog portal is running)");
+            eprintln!(
+                "hula-cad: no file chosen (cancelled, or no desktop file-dialog portal is running)"
+            );
         }
         r
     }

@@ -30,7 +30,12 @@ impl Document {
     /// A new, unsaved document on the built-in default project.
     pub fn new() -> Self {
         let project = Project::default();
-        Self { saved: project.clone(), project, path: None, history: History::new(UNDO_LIMIT) }
+        Self {
+            saved: project.clone(),
+            project,
+            path: None,
+            history: History::new(UNDO_LIMIT),
+        }
     }
 
     /// Opens a project file. On error nothing is returned and the caller keeps its document.
@@ -46,7 +51,9 @@ impl Document {
 
     /// Saves to the current path; `Ok(false)` when there is none yet (ask for one: save as).
     pub fn save(&mut self) -> Result<bool, ProjectError> {
-        let Some(path) = self.path.clone() else { return Ok(false) };
+        let Some(path) = self.path.clone() else {
+            return Ok(false);
+        };
         self.project.save(&path)?;
         self.saved = self.project.clone();
         Ok(true)
@@ -76,7 +83,11 @@ impl Document {
 
     /// Window title: file name, an asterisk for unsaved changes, the program name.
     pub fn title(&self) -> String {
-        format!("{}{} — hula-cad", self.file_name(), if self.is_dirty() { " *" } else { "" })
+        format!(
+            "{}{} — hula-cad",
+            self.file_name(),
+            if self.is_dirty() { " *" } else { "" }
+        )
     }
 
     /// Replaces the design with an edited one, recording the old state for undo.

@@ -14,7 +14,11 @@ pub struct History<T> {
 impl<T: Clone + PartialEq> History<T> {
     /// An empty history keeping at most `limit` undo steps.
     pub fn new(limit: usize) -> Self {
-        Self { undo: Vec::new(), redo: Vec::new(), limit: limit.max(1) }
+        Self {
+            undo: Vec::new(),
+            redo: Vec::new(),
+            limit: limit.max(1),
+        }
     }
 
     /// Records that the document is about to change from `before`; clears the redo stack.

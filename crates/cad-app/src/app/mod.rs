@@ -126,7 +126,8 @@ impl HulaApp {
         let merge = continuous && self.edit_in_progress;
         let before = self.doc.project.clone();
         if self.doc.apply_edit(draft, merge) {
-            self.runtime.project_changed(&before, &self.doc.project, self.doc.base_dir());
+            self.runtime
+                .project_changed(&before, &self.doc.project, self.doc.base_dir());
             self.edit_in_progress = continuous;
         } else if !continuous {
             self.edit_in_progress = false;
@@ -260,7 +261,9 @@ impl HulaApp {
     }
 
     fn error_modal(&mut self, ctx: &egui::Context) {
-        let Some(msg) = self.error.clone() else { return };
+        let Some(msg) = self.error.clone() else {
+            return;
+        };
         let mut close = false;
         egui::Modal::new(egui::Id::unique("error-dialog")).show(ctx, |ui| {
             ui.heading("Problem");
@@ -279,7 +282,11 @@ impl HulaApp {
             if ui.button("Reset view").on_hover_text("Home or R").clicked() {
                 self.reset_view();
             }
-            for (label, p) in [("Front", ViewPreset::Front), ("Side", ViewPreset::Side), ("Back", ViewPreset::Back)] {
+            for (label, p) in [
+                ("Front", ViewPreset::Front),
+                ("Side", ViewPreset::Side),
+                ("Back", ViewPreset::Back),
+            ] {
                 if ui.button(label).clicked() {
                     self.camera.set_preset(p);
                 }
@@ -311,7 +318,9 @@ impl HulaApp {
         let painter = ui.painter_at(rect);
         let mut lines = vec![format!("t = {:.2} s", self.runtime.dance_time())];
         if let Some((now, target)) = self.runtime.seeking() {
-            lines.push(format!("seeking: simulating up to {target:.2} s ({now:.2} s done)"));
+            lines.push(format!(
+                "seeking: simulating up to {target:.2} s ({now:.2} s done)"
+            ));
         }
         if !self.runtime.has_scene() {
             lines.push("building the scene…".into());
@@ -331,8 +340,16 @@ impl HulaApp {
         );
         if let Some(p) = self.runtime.build_progress() {
             let w = 260.0;
-            let r = egui::Rect::from_min_size(rect.center_bottom() + egui::vec2(-w / 2.0, -40.0), egui::vec2(w, 20.0));
-            ui.put(r, egui::ProgressBar::new(p.fraction).text(p.stage.clone()).animate(true));
+            let r = egui::Rect::from_min_size(
+                rect.center_bottom() + egui::vec2(-w / 2.0, -40.0),
+                egui::vec2(w, 20.0),
+            );
+            ui.put(
+                r,
+                egui::ProgressBar::new(p.fraction)
+                    .text(p.stage.clone())
+                    .animate(true),
+            );
         }
     }
 
@@ -367,7 +384,10 @@ impl HulaApp {
     pub fn frame_ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let now = Instant::now();
-        let wall_dt = self.last_frame.map(|t| (now - t).as_secs_f64()).unwrap_or(1.0 / 60.0);
+        let wall_dt = self
+            .last_frame
+            .map(|t| (now - t).as_secs_f64())
+            .unwrap_or(1.0 / 60.0);
         self.last_frame = Some(now);
         self.tick(wall_dt);
 
@@ -378,15 +398,23 @@ impl HulaApp {
                 self.run_action(Action::Quit);
             }
         }
-        if let Some(msg) = self.screenshot_result.lock().ok().and_then(|mut r| r.take()) {
+        if let Some(msg) = self
+            .screenshot_result
+            .lock()
+            .ok()
+            .and_then(|mut r| r.take())
+        {
             self.status = msg;
         }
 
-        egui::Panel::left("design").resizable(true).default_size(330.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                panels::design_panels(self, ui);
+        egui::Panel::left("design")
+            .resizable(true)
+            .default_size(330.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    panels::design_panels(self, ui);
+                });
             });
-        });
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| {
                 ui.label(&self.status);
@@ -441,7 +469,9 @@ pub fn run() -> Result<(), eframe::Error> {
         renderer: eframe::Renderer::Glow,
         depth_buffer: 24,
         multisampling: 4,
-        viewport: egui::ViewportBuilder::default().with_inner_size([1360.0, 860.0]).with_title("hula-cad"),
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1360.0, 860.0])
+            .with_title("hula-cad"),
         ..Default::default()
     };
     eframe::run_native(
@@ -450,8 +480,13 @@ pub fn run() -> Result<(), eframe::Error> {
         Box::new(|cc| {
             let mut app = HulaApp::new(Box::new(RfdDialogs));
             if let Some(storage) = cc.storage {
-                let recent: Vec<PathBuf> = eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
-                app.recent = recent.into_iter().filter(|p| p.exists()).take(RECENT_LIMIT).collect();
+                let recent: Vec<PathBuf> =
+                    eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
+                app.recent = recent
+                    .into_iter()
+                    .filter(|p| p.exists())
+                    .take(RECENT_LIMIT)
+                    .collect();
             }
             Ok(Box::new(app))
         }),

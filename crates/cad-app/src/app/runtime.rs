@@ -53,7 +53,11 @@ pub struct Runtime {
 
 fn linear_to_srgb_u8(c: f32) -> u8 {
     let c = c.clamp(0.0, 1.0);
-    let s = if c <= 0.0031308 { 12.92 * c } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
+    let s = if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
     (s * 255.0).round() as u8
 }
 
@@ -114,7 +118,10 @@ impl Runtime {
 
     fn rebuild(&mut self) {
         // Dropping a running builder cancels it.
-        self.builder = Some(SceneBuilder::spawn(self.wanted.clone(), self.base_dir.clone()));
+        self.builder = Some(SceneBuilder::spawn(
+            self.wanted.clone(),
+            self.base_dir.clone(),
+        ));
     }
 
     fn poll_builder(&mut self) {
@@ -234,7 +241,11 @@ impl Runtime {
                         indices: scene.avatar_indices().to_vec(),
                         topology: self.topology,
                     }),
-                    avatar_color: [linear_to_srgb_u8(c[0]), linear_to_srgb_u8(c[1]), linear_to_srgb_u8(c[2])],
+                    avatar_color: [
+                        linear_to_srgb_u8(c[0]),
+                        linear_to_srgb_u8(c[1]),
+                        linear_to_srgb_u8(c[2]),
+                    ],
                     skirt: Some(MeshView {
                         positions: scene.skirt_positions().to_vec(),
                         normals: scene.skirt_normals().to_vec(),
@@ -247,7 +258,11 @@ impl Runtime {
                     capsules: scene
                         .capsules()
                         .iter()
-                        .map(|c| CapsuleView { a: c.a.as_vec3().to_array(), b: c.b.as_vec3().to_array(), radius: c.radius as f32 })
+                        .map(|c| CapsuleView {
+                            a: c.a.as_vec3().to_array(),
+                            b: c.b.as_vec3().to_array(),
+                            radius: c.radius as f32,
+                        })
                         .collect(),
                     overlays,
                 });
@@ -276,8 +291,15 @@ impl Runtime {
     pub fn build_progress(&self) -> Option<BuildProgress> {
         let b = self.builder.as_ref()?;
         let p = b.progress();
-        let stage = if p.stage == BuildStage::Done { "finishing" } else { p.stage.label() };
-        Some(BuildProgress { fraction: p.fraction, stage: stage.to_string() })
+        let stage = if p.stage == BuildStage::Done {
+            "finishing"
+        } else {
+            p.stage.label()
+        };
+        Some(BuildProgress {
+            fraction: p.fraction,
+            stage: stage.to_string(),
+        })
     }
 
     /// True once a scene exists.
@@ -294,7 +316,9 @@ impl Runtime {
     /// The fabric the running simulation uses (the scene's own copy of the design).
     #[cfg(test)]
     pub fn fabric_in_use(&self) -> Option<pattern::Fabric> {
-        self.scene.as_ref().map(|s| s.project().costume.pau.fabric.clone())
+        self.scene
+            .as_ref()
+            .map(|s| s.project().costume.pau.fabric.clone())
     }
 
     /// Starts the cloth again from rest.
@@ -339,7 +363,9 @@ impl Runtime {
 
     /// Works towards a pending seek within the frame budget; true while one is pending.
     fn continue_seek(&mut self) -> bool {
-        let (Some(target), Some(scene)) = (self.seek_target, self.scene.as_mut()) else { return false };
+        let (Some(target), Some(scene)) = (self.seek_target, self.scene.as_mut()) else {
+            return false;
+        };
         let dt = scene.frame_dt();
         let start = Instant::now();
         while scene.time() + 0.5 * dt < target {
@@ -382,7 +408,12 @@ impl Runtime {
     /// Starts exporting the animated skirt on a background thread: one pass of the dance
     /// simulated from the drape on a copy of the design, sampled at 30 frames per second,
     /// written as .glb. [`Runtime::poll_export`] gives the outcome.
-    pub fn export_glb(&mut self, project: &Project, base_dir: &Path, out: &Path) -> Result<String, String> {
+    pub fn export_glb(
+        &mut self,
+        project: &Project,
+        base_dir: &Path,
+        out: &Path,
+    ) -> Result<String, String> {
         if self.export.is_some() {
             return Err("an export is already running".into());
         }
@@ -416,7 +447,9 @@ impl Runtime {
 
     /// The body the skirt is cut for (the running scene's avatar, measured at waist and hips).
     pub fn body(&self) -> Option<pattern::BodyMeasurements> {
-        self.scene.as_ref().map(|s| s.waist_fit().body.measurements.clone())
+        self.scene
+            .as_ref()
+            .map(|s| s.waist_fit().body.measurements.clone())
     }
 }
 
@@ -427,7 +460,10 @@ pub fn export_glb_now(project: &Project, base_dir: &Path, out: &Path) -> Result<
     let clip = record_clip(&mut scene, seconds);
     let frames = clip.frame_count();
     clip.write_glb(out).map_err(|e| e.to_string())?;
-    Ok(format!("wrote {} ({frames} frames, {seconds:.1} s)", out.display()))
+    Ok(format!(
+        "wrote {} ({frames} frames, {seconds:.1} s)",
+        out.display()
+    ))
 }
 
 /// Simulates `seconds` of `scene` and records the skirt at 30 frames per second.
@@ -435,8 +471,12 @@ pub fn record_clip(scene: &mut Scene, seconds: f64) -> project::export::SkirtCli
     scene.prepare_draw();
     let g = scene.project().costume.pau.print.ground;
     let srgb = |v: u8| ((v as f32 / 255.0).powf(2.2)).clamp(0.0, 1.0);
-    let mut clip = project::export::SkirtClip::new(scene.skirt_indices().to_vec(), scene.skirt_uvs().to_vec(), 30.0)
-        .with_base_color([srgb(g[0]), srgb(g[1]), srgb(g[2]), 1.0]);
+    let mut clip = project::export::SkirtClip::new(
+        scene.skirt_indices().to_vec(),
+        scene.skirt_uvs().to_vec(),
+        30.0,
+    )
+    .with_base_color([srgb(g[0]), srgb(g[1]), srgb(g[2]), 1.0]);
     let dt = scene.frame_dt();
     let t0 = scene.time();
     loop {
@@ -454,7 +494,12 @@ pub fn record_clip(scene: &mut Scene, seconds: f64) -> project::export::SkirtCli
 }
 
 /// Writes the cut plan (SVG) or the cut list (text) of the project's pa'u cut for `body`.
-pub fn write_cut_plan(project: &Project, body: &pattern::BodyMeasurements, out: &Path, svg: bool) -> Result<(), String> {
+pub fn write_cut_plan(
+    project: &Project,
+    body: &pattern::BodyMeasurements,
+    out: &Path,
+    svg: bool,
+) -> Result<(), String> {
     let design = &project.costume.pau;
     let layout = design.layout(body).map_err(|e| e.to_string())?;
     let units = pattern::UnitSystem::Imperial;

@@ -57,19 +57,25 @@ impl Stats {
 
     /// UI frames per second over the last second or so.
     pub fn fps(&self) -> f64 {
-        let (n, t) = self.recent(60).fold((0usize, 0.0), |(n, t), s| (n + 1, t + s.wall_dt_s));
+        let (n, t) = self
+            .recent(60)
+            .fold((0usize, 0.0), |(n, t), s| (n + 1, t + s.wall_dt_s));
         if t > 0.0 { n as f64 / t } else { 0.0 }
     }
 
     /// Simulated seconds per wall second spent, over the recent frames (1 = real time).
     pub fn real_time_factor(&self) -> f64 {
-        let (sim, wall) = self.recent(60).fold((0.0, 0.0), |(a, w), s| (a + s.sim_advanced_s, w + s.sim_ms * 1e-3));
+        let (sim, wall) = self.recent(60).fold((0.0, 0.0), |(a, w), s| {
+            (a + s.sim_advanced_s, w + s.sim_ms * 1e-3)
+        });
         if wall > 0.0 { sim / wall } else { 0.0 }
     }
 
     /// Mean simulation wall time per UI frame, ms, over the recent frames.
     pub fn sim_ms(&self) -> f64 {
-        let (n, ms) = self.recent(60).fold((0usize, 0.0), |(n, m), s| (n + 1, m + s.sim_ms));
+        let (n, ms) = self
+            .recent(60)
+            .fold((0usize, 0.0), |(n, m), s| (n + 1, m + s.sim_ms));
         if n > 0 { ms / n as f64 } else { 0.0 }
     }
 
@@ -99,12 +105,18 @@ impl Stats {
             if last.finite {
                 ui.monospace("finite");
             } else {
-                ui.colored_label(egui::Color32::LIGHT_RED, "NaN/inf: reset the drape or lower the step");
+                ui.colored_label(
+                    egui::Color32::LIGHT_RED,
+                    "NaN/inf: reset the drape or lower the step",
+                );
             }
             ui.end_row();
         });
         let pts = |f: fn(&Sample) -> f64| -> Vec<[f64; 2]> {
-            self.samples.iter().map(|s| [s.dance_time_s, f(s)]).collect()
+            self.samples
+                .iter()
+                .map(|s| [s.dance_time_s, f(s)])
+                .collect()
         };
         egui_plot::Plot::new("stats-plot")
             .height(110.0)
@@ -114,7 +126,10 @@ impl Stats {
             .legend(egui_plot::Legend::default())
             .show(ui, |p| {
                 p.line(egui_plot::Line::new("sim ms", pts(|s| s.sim_ms)));
-                p.line(egui_plot::Line::new("penetration mm", pts(|s| s.max_penetration_m * 1e3)));
+                p.line(egui_plot::Line::new(
+                    "penetration mm",
+                    pts(|s| s.max_penetration_m * 1e3),
+                ));
                 p.line(egui_plot::Line::new("energy J", pts(|s| s.energy_j)));
             });
     }
@@ -128,7 +143,13 @@ mod tests {
     fn rates_come_from_the_recent_samples() {
         let mut s = Stats::default();
         for i in 0..100 {
-            s.push(Sample { dance_time_s: i as f64 / 60.0, sim_ms: 8.0, sim_advanced_s: 1.0 / 60.0, wall_dt_s: 1.0 / 30.0, ..Default::default() });
+            s.push(Sample {
+                dance_time_s: i as f64 / 60.0,
+                sim_ms: 8.0,
+                sim_advanced_s: 1.0 / 60.0,
+                wall_dt_s: 1.0 / 30.0,
+                ..Default::default()
+            });
         }
         assert!((s.fps() - 30.0).abs() < 1e-9);
         assert!((s.sim_ms() - 8.0).abs() < 1e-12);

@@ -40,7 +40,8 @@ fn harness(dialogs: Scripted) -> Harness<'static, HulaApp> {
 
 /// Clicks the Costume panel's fabric chooser open.
 fn open_fabric_menu(h: &mut Harness<'static, HulaApp>) {
-    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Fabric").click();
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Fabric")
+        .click();
 }
 
 fn tmp_dir(name: &str) -> PathBuf {
@@ -62,26 +63,52 @@ fn fabric_choice_in_the_costume_panel_reaches_the_simulation_and_undo_restores_i
     h.run_steps(3);
 
     let app = h.state();
-    assert_eq!(app.doc.project.costume.pau.fabric.preset, pattern::FabricPreset::Chiffon);
+    assert_eq!(
+        app.doc.project.costume.pau.fabric.preset,
+        pattern::FabricPreset::Chiffon
+    );
     let now = app.runtime.fabric_in_use().unwrap();
-    assert_eq!(now.preset, pattern::FabricPreset::Chiffon, "the simulation runs the new fabric");
-    assert!(now.areal_density_kg_m2 < before.areal_density_kg_m2, "chiffon is lighter");
+    assert_eq!(
+        now.preset,
+        pattern::FabricPreset::Chiffon,
+        "the simulation runs the new fabric"
+    );
+    assert!(
+        now.areal_density_kg_m2 < before.areal_density_kg_m2,
+        "chiffon is lighter"
+    );
     let mass_now = app.runtime.scene().unwrap().cloth().total_mass();
-    assert!(mass_now < 0.9 * mass_before, "the cloth's masses follow: {mass_now} vs {mass_before} kg");
+    assert!(
+        mass_now < 0.9 * mass_before,
+        "the cloth's masses follow: {mass_now} vs {mass_before} kg"
+    );
     assert!(app.doc.is_dirty() && app.title().contains('*'));
 
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run_steps(2);
     let app = h.state();
-    assert_eq!(app.doc.project.costume.pau.fabric.preset, pattern::FabricPreset::PolyCottonBroadcloth);
-    assert_eq!(app.runtime.fabric_in_use(), Some(before), "undo restores the simulation's fabric");
+    assert_eq!(
+        app.doc.project.costume.pau.fabric.preset,
+        pattern::FabricPreset::PolyCottonBroadcloth
+    );
+    assert_eq!(
+        app.runtime.fabric_in_use(),
+        Some(before),
+        "undo restores the simulation's fabric"
+    );
     let mass_undone = app.runtime.scene().unwrap().cloth().total_mass();
     assert!((mass_undone - mass_before).abs() < 1e-12 * mass_before.max(1.0));
     assert!(!app.doc.is_dirty());
 
-    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
     h.run_steps(2);
-    assert_eq!(h.state().runtime.fabric_in_use().unwrap().preset, pattern::FabricPreset::Chiffon);
+    assert_eq!(
+        h.state().runtime.fabric_in_use().unwrap().preset,
+        pattern::FabricPreset::Chiffon
+    );
 }
 
 #[test]
@@ -156,7 +183,11 @@ fn cut_plan_and_cut_list_export_through_the_buttons() {
     let txt = dir.join("cut list.txt");
     let dialogs = Scripted::default();
     let mut h = harness(dialogs.clone());
-    dialogs.answers.lock().unwrap().extend([svg.clone(), txt.clone()]);
+    dialogs
+        .answers
+        .lock()
+        .unwrap()
+        .extend([svg.clone(), txt.clone()]);
     h.get_by_label("Cut plan SVG").click();
     h.run_steps(2);
     h.get_by_label("Cut list").click();
@@ -166,7 +197,10 @@ fn cut_plan_and_cut_list_export_through_the_buttons() {
     assert!(plan.contains("<svg"), "an SVG drawing");
     let list = std::fs::read_to_string(&txt).unwrap();
     assert!(!list.trim().is_empty());
-    assert_eq!(*dialogs.asked.lock().unwrap(), vec![FileKind::Svg, FileKind::CutList]);
+    assert_eq!(
+        *dialogs.asked.lock().unwrap(),
+        vec![FileKind::Svg, FileKind::CutList]
+    );
 }
 
 #[test]
@@ -174,7 +208,10 @@ fn a_seek_runs_across_frames_and_pausing_stops_the_repaint_loop() {
     let mut app = HulaApp::new(Box::new(Scripted::default()));
     app.runtime.wait_for_build();
     app.runtime.set_playing(false);
-    assert!(!app.runtime.wants_repaint(), "paused and idle: no repaint loop");
+    assert!(
+        !app.runtime.wants_repaint(),
+        "paused and idle: no repaint loop"
+    );
     app.runtime.seek(0.5);
     assert!(app.runtime.wants_repaint());
     let mut frames = 0;
@@ -191,7 +228,11 @@ fn a_seek_runs_across_frames_and_pausing_stops_the_repaint_loop() {
     let t0 = app.runtime.dance_time();
     app.tick(1.0 / 30.0);
     assert!(app.runtime.dance_time() > t0);
-    assert!(app.stats.last().is_some_and(|s| s.particles > 0 && s.finite));
+    assert!(
+        app.stats
+            .last()
+            .is_some_and(|s| s.particles > 0 && s.finite)
+    );
 }
 
 #[test]
@@ -211,12 +252,18 @@ fn a_new_body_rebuilds_in_the_background_while_the_old_scene_stays() {
     app.runtime.set_playing(false);
     let mut draft = app.doc.project.clone();
     let slim = body_capsules::Preset::Slim;
-    draft.avatar = project::AvatarChoice::Parametric { preset: slim, measurements: slim.measurements() };
+    draft.avatar = project::AvatarChoice::Parametric {
+        preset: slim,
+        measurements: slim.measurements(),
+    };
     app.commit_draft(draft.clone(), false);
     // The edit is in the document at once; the scene is rebuilt on a thread, with progress.
     assert_eq!(app.doc.project.avatar, draft.avatar);
     assert!(app.runtime.build_progress().is_some());
-    assert!(app.runtime.has_scene(), "the old scene keeps drawing meanwhile");
+    assert!(
+        app.runtime.has_scene(),
+        "the old scene keeps drawing meanwhile"
+    );
     app.runtime.wait_for_build();
     assert!(app.runtime.build_progress().is_none());
     assert_eq!(app.runtime.scene().unwrap().project().avatar, draft.avatar);
@@ -224,5 +271,8 @@ fn a_new_body_rebuilds_in_the_background_while_the_old_scene_stays() {
     assert!(app.doc.can_undo());
     app.run_action(super::Action::Undo);
     app.runtime.wait_for_build();
-    assert_eq!(app.runtime.scene().unwrap().project().avatar, project::Project::default().avatar);
+    assert_eq!(
+        app.runtime.scene().unwrap().project().avatar,
+        project::Project::default().avatar
+    );
 }

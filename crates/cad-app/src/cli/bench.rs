@@ -77,7 +77,10 @@ pub fn run(args: BenchArgs) -> CliResult {
     match args.command {
         BenchCommand::Precision { scene, out } => {
             let scene = scenes::SceneName::parse(&scene)?;
-            if !matches!(scene, scenes::SceneName::SheetSwing | scenes::SceneName::SheetWind) {
+            if !matches!(
+                scene,
+                scenes::SceneName::SheetSwing | scenes::SceneName::SheetWind
+            ) {
                 return Err(CliError::usage(format!(
                     "bench precision takes --scene sheet-swing or sheet-wind, not '{}'",
                     scene.name()
@@ -89,11 +92,22 @@ pub fn run(args: BenchArgs) -> CliResult {
             let chosen = if integrator.is_empty() {
                 Integrator::ALL.to_vec()
             } else {
-                integrator.iter().map(|n| parse_integrator(n)).collect::<Result<Vec<_>, _>>()?
+                integrator
+                    .iter()
+                    .map(|n| parse_integrator(n))
+                    .collect::<Result<Vec<_>, _>>()?
             };
             stability::run(&out, &chosen)
         }
-        BenchCommand::Run { scene, integrator, dt, seconds, grid, positions_csv, json } => {
+        BenchCommand::Run {
+            scene,
+            integrator,
+            dt,
+            seconds,
+            grid,
+            positions_csv,
+            json,
+        } => {
             let scene = scenes::SceneName::parse(&scene)?;
             let integrator = parse_integrator(&integrator)?;
             let dt = positive("--dt", dt)?;
@@ -103,7 +117,9 @@ pub fn run(args: BenchArgs) -> CliResult {
                 None => None,
             };
             if grid.is_some() && scene != scenes::SceneName::DrapeCapsules {
-                return Err(CliError::usage("--grid applies to the drape-capsules scene only"));
+                return Err(CliError::usage(
+                    "--grid applies to the drape-capsules scene only",
+                ));
             }
             run::run(run::RunConfig {
                 scene,
@@ -120,7 +136,8 @@ pub fn run(args: BenchArgs) -> CliResult {
 
 /// An integrator by its command-line name; an unknown one is a usage error (exit 2).
 fn parse_integrator(name: &str) -> Result<Integrator, CliError> {
-    name.parse::<Integrator>().map_err(|e| CliError::usage(e.to_string()))
+    name.parse::<Integrator>()
+        .map_err(|e| CliError::usage(e.to_string()))
 }
 
 /// A finite value > 0, or a usage error naming the flag.
@@ -128,13 +145,19 @@ fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(CliError::usage(format!("{flag} must be a finite number > 0, got {v}")))
+        Err(CliError::usage(format!(
+            "{flag} must be a finite number > 0, got {v}"
+        )))
     }
 }
 
 /// `NXxNY`, both at least 2.
 fn parse_grid(s: &str) -> Result<(usize, usize), CliError> {
-    let bad = || CliError::usage(format!("--grid takes NXxNY with NX, NY >= 2 (e.g. 64x24), got '{s}'"));
+    let bad = || {
+        CliError::usage(format!(
+            "--grid takes NXxNY with NX, NY >= 2 (e.g. 64x24), got '{s}'"
+        ))
+    };
     let (a, b) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let nx: usize = a.trim().parse().map_err(|_| bad())?;
     let ny: usize = b.trim().parse().map_err(|_| bad())?;

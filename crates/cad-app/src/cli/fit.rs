@@ -30,17 +30,24 @@ pub fn run(args: FitArgs) -> CliResult {
         (Some(path), _) => Avatar::load(path),
         (None, Some(name)) => {
             let p = Preset::from_name(name).ok_or_else(|| {
-                CliError::usage(format!("unknown preset '{name}' (child, slim, average, full_figured)"))
+                CliError::usage(format!(
+                    "unknown preset '{name}' (child, slim, average, full_figured)"
+                ))
             })?;
             Avatar::from_preset_asset(p)
         }
         (None, None) => Avatar::default_avatar(),
     }
     .map_err(|e| CliError::usage(e.to_string()))?;
-    let params = FitParams { margin: args.margin, ..FitParams::default() };
-    let (report, _) = FitReport::new(&avatar, &params).map_err(|e| CliError::usage(e.to_string()))?;
+    let params = FitParams {
+        margin: args.margin,
+        ..FitParams::default()
+    };
+    let (report, _) =
+        FitReport::new(&avatar, &params).map_err(|e| CliError::usage(e.to_string()))?;
     if args.json {
-        let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::failure(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&report).map_err(|e| CliError::failure(e.to_string()))?;
         println!("{text}");
     } else {
         print!("{}", report.to_text());

@@ -21,11 +21,17 @@ pub struct CliError {
 impl CliError {
     /// Bad arguments or unusable input: exit code 2.
     pub fn usage(message: impl Into<String>) -> Self {
-        Self { message: message.into(), code: 2 }
+        Self {
+            message: message.into(),
+            code: 2,
+        }
     }
     /// Any other failure: exit code 1.
     pub fn failure(message: impl Into<String>) -> Self {
-        Self { message: message.into(), code: 1 }
+        Self {
+            message: message.into(),
+            code: 1,
+        }
     }
 }
 

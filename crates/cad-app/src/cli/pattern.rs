@@ -29,7 +29,10 @@ pub fn run(args: PatternArgs) -> CliResult {
     // avatars too)
     let (design, body) = match &args.project {
         // pattern's default body (the cut list's documented default)
-        None => (pattern::PauDesign::default(), pattern::BodyMeasurements::default()),
+        None => (
+            pattern::PauDesign::default(),
+            pattern::BodyMeasurements::default(),
+        ),
         Some(path) => {
             let p = project::Project::load(path).map_err(|e| CliError::usage(e.to_string()))?;
             let body = project::body_measurements(&p, &project::paths::base_dir_of(path))
@@ -37,8 +40,14 @@ pub fn run(args: PatternArgs) -> CliResult {
             (p.costume.pau, body)
         }
     };
-    let layout = design.layout(&body).map_err(|e| CliError::usage(format!("invalid design: {e}")))?;
-    let units = if args.imperial { UnitSystem::Imperial } else { UnitSystem::Metric };
+    let layout = design
+        .layout(&body)
+        .map_err(|e| CliError::usage(format!("invalid design: {e}")))?;
+    let units = if args.imperial {
+        UnitSystem::Imperial
+    } else {
+        UnitSystem::Metric
+    };
     if let Some(svg_path) = &args.svg {
         let svg = pattern::cut_plan_svg(&design, &layout, units);
         std::fs::write(svg_path, svg)
@@ -49,7 +58,10 @@ pub fn run(args: PatternArgs) -> CliResult {
             .map_err(|e| CliError::failure(format!("cannot encode JSON: {e}")))?;
         println!("{s}");
     } else {
-        print!("{}", layout.cut_list_text(&design.name, &design.fabric.name, units));
+        print!(
+            "{}",
+            layout.cut_list_text(&design.name, &design.fabric.name, units)
+        );
         if let Some(svg_path) = &args.svg {
             println!("Cut plan written to {}", svg_path.display());
         }

@@ -32,15 +32,24 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("size '{s}' is not WIDTHxHEIGHT, e.g. 960x720"))?;
     let parse = |v: &str| -> Result<u32, String> {
-        let n: u32 = v.trim().parse().map_err(|_| format!("'{v}' in size '{s}' is not a whole number"))?;
-        if (16..=8192).contains(&n) { Ok(n) } else { Err(format!("size {n} in '{s}' is outside 16..=8192 pixels")) }
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{v}' in size '{s}' is not a whole number"))?;
+        if (16..=8192).contains(&n) {
+            Ok(n)
+        } else {
+            Err(format!("size {n} in '{s}' is outside 16..=8192 pixels"))
+        }
     };
     Ok((parse(w)?, parse(h)?))
 }
 
 /// Parses a non-negative, finite time in seconds (at most an hour).
 pub fn parse_time(s: &str) -> Result<f64, String> {
-    let t: f64 = s.parse().map_err(|_| format!("time '{s}' is not a number of seconds"))?;
+    let t: f64 = s
+        .parse()
+        .map_err(|_| format!("time '{s}' is not a number of seconds"))?;
     if t.is_finite() && (0.0..=3600.0).contains(&t) {
         Ok(t)
     } else {
@@ -77,6 +86,8 @@ mod tests {
         assert!(parse_size("0x480").unwrap_err().contains("outside"));
         assert!(parse_size("ax480").is_err());
         assert_eq!(parse_time("1.5"), Ok(1.5));
-        assert!(parse_time("-1").is_err() && parse_time("nan").is_err() && parse_time("x").is_err());
+        assert!(
+            parse_time("-1").is_err() && parse_time("nan").is_err() && parse_time("x").is_err()
+        );
     }
 }

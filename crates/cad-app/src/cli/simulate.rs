@@ -10,8 +10,10 @@ use std::time::Instant;
 
 /// Arguments of `hula-cad simulate`.
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Exit codes: 0 ok; 1 the run became NaN/infinite (report still written) or a \
-file could not be written; 2 bad arguments or an unusable project.")]
+#[command(
+    after_help = "Exit codes: 0 ok; 1 the run became NaN/infinite (report still written) or a \
+file could not be written; 2 bad arguments or an unusable project."
+)]
 pub struct SimulateArgs {
     /// Project file (.ron); the built-in default project when omitted.
     pub project: Option<PathBuf>,
@@ -41,17 +43,27 @@ pub struct SimulateArgs {
 /// Runs `hula-cad simulate`.
 pub fn run(args: SimulateArgs) -> CliResult {
     if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 3600.0) {
-        return Err(CliError::usage(format!("--seconds must be in (0, 3600], got {}", args.seconds)));
+        return Err(CliError::usage(format!(
+            "--seconds must be in (0, 3600], got {}",
+            args.seconds
+        )));
     }
     if !(args.glb_fps.is_finite() && args.glb_fps > 0.0 && args.glb_fps <= 240.0) {
-        return Err(CliError::usage(format!("--glb-fps must be in (0, 240], got {}", args.glb_fps)));
+        return Err(CliError::usage(format!(
+            "--glb-fps must be in (0, 240], got {}",
+            args.glb_fps
+        )));
     }
     let (mut project, base, label) = match &args.project {
         Some(path) => {
             let p = Project::load(path).map_err(|e| CliError::usage(e.to_string()))?;
             (p, paths::base_dir_of(path), path.display().to_string())
         }
-        None => (Project::default(), PathBuf::from("."), "built-in default".to_string()),
+        None => (
+            Project::default(),
+            PathBuf::from("."),
+            "built-in default".to_string(),
+        ),
     };
     if let Some(i) = args.integrator {
         project.simulation.use_integrator(i);
@@ -59,24 +71,37 @@ pub fn run(args: SimulateArgs) -> CliResult {
     if let Some(dt) = args.substep {
         project.simulation.solver.dt = dt;
     }
-    project.validate().map_err(|e| CliError::usage(format!("{label}: {e}")))?;
+    project
+        .validate()
+        .map_err(|e| CliError::usage(format!("{label}: {e}")))?;
 
     let t0 = Instant::now();
-    let mut scene = Scene::build(&project, &base).map_err(|e| CliError::usage(format!("{label}: {e}")))?;
+    let mut scene =
+        Scene::build(&project, &base).map_err(|e| CliError::usage(format!("{label}: {e}")))?;
     let build_s = t0.elapsed().as_secs_f64();
-    let mut rec = args.glb.as_ref().map(|_| report::SkirtRecording::new(&scene, args.glb_fps));
+    let mut rec = args
+        .glb
+        .as_ref()
+        .map(|_| report::SkirtRecording::new(&scene, args.glb_fps));
     let stats = report::run(&mut scene, args.seconds, rec.as_mut());
     let rep = stats.finish(&scene, &label, build_s);
     print_summary(&rep);
 
     if let Some(path) = &args.report {
-        let json = serde_json::to_string_pretty(&rep).map_err(|e| CliError::failure(e.to_string()))?;
+        let json =
+            serde_json::to_string_pretty(&rep).map_err(|e| CliError::failure(e.to_string()))?;
         project::file::write_atomic(path, json.as_bytes())
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
     }
     if let (Some(path), Some(SkirtRecording { clip, .. })) = (&args.glb, &rec) {
-        clip.write_glb(path).map_err(|e| CliError::failure(e.to_string()))?;
-        println!("skirt animation: {} ({} frames, {:.2} s)", path.display(), clip.frame_count(), clip.duration_s());
+        clip.write_glb(path)
+            .map_err(|e| CliError::failure(e.to_string()))?;
+        println!(
+            "skirt animation: {} ({} frames, {:.2} s)",
+            path.display(),
+            clip.frame_count(),
+            clip.duration_s()
+        );
     }
     if rep.non_finite {
         return Err(CliError::failure(format!(
@@ -88,8 +113,14 @@ pub fn run(args: SimulateArgs) -> CliResult {
 }
 
 fn print_summary(r: &RunReport) {
-    println!("scene {} ({}), integrator {}, substep {:.3e} s", r.scene, r.project, r.integrator, r.substep_s);
-    println!("particles {}, springs {}, frames {} ({:.2} s simulated)", r.particles, r.springs, r.frames, r.simulated_s);
+    println!(
+        "scene {} ({}), integrator {}, substep {:.3e} s",
+        r.scene, r.project, r.integrator, r.substep_s
+    );
+    println!(
+        "particles {}, springs {}, frames {} ({:.2} s simulated)",
+        r.particles, r.springs, r.frames, r.simulated_s
+    );
     println!(
         "wall {:.2} s: {:.3} wall s per simulated s, real-time factor {:.3} (build + drape {:.2} s)",
         r.wall_s, r.wall_s_per_sim_s, r.real_time_factor, r.build_s
@@ -100,6 +131,12 @@ fn print_summary(r: &RunReport) {
         r.max_penetration_time_s,
         100.0 * r.inside_share
     );
-    let (e0, e1) = (r.energy.total_j.first().copied().unwrap_or(0.0), r.energy.total_j.last().copied().unwrap_or(0.0));
-    println!("energy {e0:.4} J -> {e1:.4} J; non-finite: {}", if r.non_finite { "YES" } else { "no" });
+    let (e0, e1) = (
+        r.energy.total_j.first().copied().unwrap_or(0.0),
+        r.energy.total_j.last().copied().unwrap_or(0.0),
+    );
+    println!(
+        "energy {e0:.4} J -> {e1:.4} J; non-finite: {}",
+        if r.non_finite { "YES" } else { "no" }
+    );
 }

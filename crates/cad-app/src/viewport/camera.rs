@@ -39,7 +39,13 @@ const PITCH_LIMIT: f32 = 1.5;
 impl Default for OrbitCamera {
     /// Framing a standing dancer of about 1.7 m from the front, slightly from above.
     fn default() -> Self {
-        Self { target: Vec3::new(0.0, 0.85, 0.0), yaw: 0.35, pitch: 0.12, distance: 3.3, fov_y: 0.7 }
+        Self {
+            target: Vec3::new(0.0, 0.85, 0.0),
+            yaw: 0.35,
+            pitch: 0.12,
+            distance: 3.3,
+            fov_y: 0.7,
+        }
     }
 }
 
@@ -140,7 +146,11 @@ mod tests {
         assert!((c.target - Vec3::new(0.0, 0.85, 0.0)).length() < 1e-6);
         // the box's half height is seen within the half field of view
         let half_angle = (0.85f32 / (c.distance - 0.3)).atan();
-        assert!(half_angle < c.fov_y * 0.5, "{half_angle} vs {}", c.fov_y * 0.5);
+        assert!(
+            half_angle < c.fov_y * 0.5,
+            "{half_angle} vs {}",
+            c.fov_y * 0.5
+        );
     }
 
     #[test]

@@ -60,7 +60,12 @@ pub struct Overlays {
 
 impl Default for Overlays {
     fn default() -> Self {
-        Self { grid: true, capsules: false, normals: false, avatar: true }
+        Self {
+            grid: true,
+            capsules: false,
+            normals: false,
+            avatar: true,
+        }
     }
 }
 
@@ -86,10 +91,17 @@ pub struct FrameView {
 impl FrameView {
     /// Bounding box of the avatar and the skirt, m: (min, max); `None` when nothing is drawn.
     pub fn bounds(&self) -> Option<(glam::Vec3, glam::Vec3)> {
-        let pts = self.avatar.iter().chain(self.skirt.iter()).flat_map(|m| m.positions.iter());
+        let pts = self
+            .avatar
+            .iter()
+            .chain(self.skirt.iter())
+            .flat_map(|m| m.positions.iter());
         let mut it = pts.map(|p| glam::Vec3::from(*p)).peekable();
         it.peek()?;
-        Some(it.fold((glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(p), hi.max(p))))
+        Some(it.fold(
+            (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(p), hi.max(p)),
+        ))
     }
 }
 
@@ -99,8 +111,15 @@ mod tests {
 
     #[test]
     fn bounds_cover_avatar_and_skirt() {
-        let m = |p: [f32; 3]| MeshView { positions: vec![p], ..Default::default() };
-        let f = FrameView { avatar: Some(m([0.0, 1.7, 0.0])), skirt: Some(m([0.4, 0.2, -0.3])), ..Default::default() };
+        let m = |p: [f32; 3]| MeshView {
+            positions: vec![p],
+            ..Default::default()
+        };
+        let f = FrameView {
+            avatar: Some(m([0.0, 1.7, 0.0])),
+            skirt: Some(m([0.4, 0.2, -0.3])),
+            ..Default::default()
+        };
         let (lo, hi) = f.bounds().unwrap();
         assert_eq!(lo, glam::Vec3::new(0.0, 0.2, -0.3));
         assert_eq!(hi, glam::Vec3::new(0.4, 1.7, 0.0));

@@ -4,9 +4,9 @@
 use super::camera::OrbitCamera;
 use super::frame::FrameView;
 use super::renderer::Renderer;
+use glutin::api::egl::context::PossiblyCurrentContext;
 use glutin::api::egl::{device::Device, display::Display};
 use glutin::config::{Api, ConfigSurfaceTypes, ConfigTemplateBuilder};
-use glutin::api::egl::context::PossiblyCurrentContext;
 use glutin::context::{ContextApi, ContextAttributesBuilder, GlProfile, Version};
 use glutin::display::GlDisplay;
 use std::ffi::CStr;
@@ -36,8 +36,15 @@ fn make_context() -> Result<(Display, PossiblyCurrentContext), HeadlessError> {
     let err = |e: &dyn std::fmt::Display| HeadlessError::Context(e.to_string());
     let devices: Vec<Device> = Device::query_devices().map_err(|e| err(&e))?.collect();
     // Prefer a device that needs no DRM node (Mesa's software device) so it works anywhere.
-    let mut ordered: Vec<&Device> = devices.iter().filter(|d| d.drm_device_node_path().is_none()).collect();
-    ordered.extend(devices.iter().filter(|d| d.drm_device_node_path().is_some()));
+    let mut ordered: Vec<&Device> = devices
+        .iter()
+        .filter(|d| d.drm_device_node_path().is_none())
+        .collect();
+    ordered.extend(
+        devices
+            .iter()
+            .filter(|d| d.drm_device_node_path().is_some()),
+    );
     let mut last = String::from("no EGL device found");
     for device in ordered {
         // SAFETY: no raw display handle is passed, which `with_device` allows.
@@ -87,15 +94,28 @@ impl Offscreen {
         let (display, context) = make_context()?;
         // SAFETY: the context is current on this thread; proc addresses come from its display.
         let gl = unsafe {
-            three_d::context::Context::from_loader_function_cstr(|s: &CStr| display.get_proc_address(s))
+            three_d::context::Context::from_loader_function_cstr(|s: &CStr| {
+                display.get_proc_address(s)
+            })
         };
-        let ctx = three_d::Context::from_gl_context(Arc::new(gl)).map_err(|e| HeadlessError::ThreeD(e.to_string()))?;
-        Ok(Self { renderer: Renderer::new(ctx), _context: context, _display: display })
+        let ctx = three_d::Context::from_gl_context(Arc::new(gl))
+            .map_err(|e| HeadlessError::ThreeD(e.to_string()))?;
+        Ok(Self {
+            renderer: Renderer::new(ctx),
+            _context: context,
+            _display: display,
+        })
     }
 
     /// Draws `frame` seen by `camera` into a `width` x `height` RGBA8 image (top row first),
     /// rendered at twice the size and averaged down for smooth edges.
-    pub fn render(&mut self, frame: &FrameView, camera: &OrbitCamera, width: u32, height: u32) -> Vec<u8> {
+    pub fn render(
+        &mut self,
+        frame: &FrameView,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+    ) -> Vec<u8> {
         const SS: u32 = 2;
         let (w, h) = (width * SS, height * SS);
         self.renderer.sync(frame);
@@ -112,7 +132,8 @@ impl Offscreen {
             Wrapping::ClampToEdge,
             Wrapping::ClampToEdge,
         );
-        let depth = DepthTexture2D::new::<f32>(&ctx, w, h, Wrapping::ClampToEdge, Wrapping::ClampToEdge);
+        let depth =
+            DepthTexture2D::new::<f32>(&ctx, w, h, Wrapping::ClampToEdge, Wrapping::ClampToEdge);
         let target = RenderTarget::new(color.as_color_target(None), depth.as_depth_target());
         self.renderer.draw(&target, viewport.into(), &cam, frame);
         let pixels: Vec<[u8; 4]> = target.read_color();
@@ -138,7 +159,12 @@ fn downsample(pixels: &[[u8; 4]], w: usize, h: usize, ss: usize) -> Vec<u8> {
                 }
             }
             let n = (ss * ss) as u32;
-            out.extend_from_slice(&[(acc[0] / n) as u8, (acc[1] / n) as u8, (acc[2] / n) as u8, 255]);
+            out.extend_from_slice(&[
+                (acc[0] / n) as u8,
+                (acc[1] / n) as u8,
+                (acc[2] / n) as u8,
+                255,
+            ]);
         }
     }
     out
@@ -151,7 +177,12 @@ mod tests {
     #[test]
     fn downsample_averages_blocks() {
         // 2x2 image, top row red, bottom row blue.
-        let px = [[255, 0, 0, 255], [255, 0, 0, 255], [0, 0, 255, 255], [0, 0, 255, 255]];
+        let px = [
+            [255, 0, 0, 255],
+            [255, 0, 0, 255],
+            [0, 0, 255, 255],
+            [0, 0, 255, 255],
+        ];
         let out = downsample(&px, 2, 2, 1);
         assert_eq!(&out[0..4], &[255, 0, 0, 255]);
         assert_eq!(&out[8..12], &[0, 0, 255, 255]);

@@ -53,14 +53,23 @@ fn cpu_mesh(m: &MeshView) -> CpuMesh {
 fn cpu_texture(t: &TextureView) -> CpuTexture {
     CpuTexture {
         name: "print".into(),
-        data: TextureData::RgbaU8(t.rgba.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect()),
+        data: TextureData::RgbaU8(
+            t.rgba
+                .chunks_exact(4)
+                .map(|c| [c[0], c[1], c[2], c[3]])
+                .collect(),
+        ),
         width: t.width,
         height: t.height,
         min_filter: Interpolation::Linear,
         mag_filter: Interpolation::Linear,
         mipmap: Some(Default::default()),
         wrap_s: Wrapping::Repeat,
-        wrap_t: if t.repeat_v { Wrapping::Repeat } else { Wrapping::ClampToEdge },
+        wrap_t: if t.repeat_v {
+            Wrapping::Repeat
+        } else {
+            Wrapping::ClampToEdge
+        },
     }
 }
 
@@ -94,12 +103,18 @@ fn sync_mesh(
         Some(u) if u.topology == view.topology && u.vertices == view.positions.len() => {
             // Same vertices as uploaded: cheap buffer updates. (three-d 0.19's `set_positions`
             // compares against the index count of an indexed mesh; the partial setters do not.)
-            let _ = u.gm.geometry.set_positions_partially(0, &v3(&view.positions));
+            let _ =
+                u.gm.geometry
+                    .set_positions_partially(0, &v3(&view.positions));
             let _ = u.gm.geometry.set_normals_partially(0, &v3(&view.normals));
         }
         _ => {
             let gm = Gm::new(Mesh::new(ctx, &cpu_mesh(view)), make_material());
-            *slot = Some(Uploaded { topology: view.topology, vertices: view.positions.len(), gm });
+            *slot = Some(Uploaded {
+                topology: view.topology,
+                vertices: view.positions.len(),
+                gm,
+            });
         }
     }
 }
@@ -118,10 +133,24 @@ fn grid_mesh(half: f32, step: f32, width: f32) -> CpuMesh {
     for i in -n..=n {
         let s = i as f32 * step;
         let w = if i == 0 { width * 2.0 } else { width } * 0.5;
-        quad(vec3(s - w, y, -half), vec3(s + w, y, -half), vec3(s + w, y, half), vec3(s - w, y, half));
-        quad(vec3(-half, y, s - w), vec3(-half, y, s + w), vec3(half, y, s + w), vec3(half, y, s - w));
+        quad(
+            vec3(s - w, y, -half),
+            vec3(s + w, y, -half),
+            vec3(s + w, y, half),
+            vec3(s - w, y, half),
+        );
+        quad(
+            vec3(-half, y, s - w),
+            vec3(-half, y, s + w),
+            vec3(half, y, s + w),
+            vec3(half, y, s - w),
+        );
     }
-    CpuMesh { positions: Positions::F32(pos), indices: Indices::U32(idx), ..Default::default() }
+    CpuMesh {
+        positions: Positions::F32(pos),
+        indices: Indices::U32(idx),
+        ..Default::default()
+    }
 }
 
 /// A disc on y = 0 of `radius` m, facing up.
@@ -191,7 +220,12 @@ pub fn capsule_mesh(capsules: &[CapsuleView]) -> MeshView {
 /// Short crossed quads along the skirt's vertex normals (every `stride`-th vertex), `len` m.
 pub fn normal_spikes(mesh: &MeshView, stride: usize, len: f32) -> MeshView {
     let mut m = MeshView::default();
-    for (p, n) in mesh.positions.iter().zip(&mesh.normals).step_by(stride.max(1)) {
+    for (p, n) in mesh
+        .positions
+        .iter()
+        .zip(&mesh.normals)
+        .step_by(stride.max(1))
+    {
         let p = glam::Vec3::from(*p);
         let n = glam::Vec3::from(*n);
         let u = n.any_orthonormal_vector() * 0.0015;
@@ -202,7 +236,8 @@ pub fn normal_spikes(mesh: &MeshView, stride: usize, len: f32) -> MeshView {
                 m.positions.push(q.to_array());
                 m.normals.push(n.to_array());
             }
-            m.indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            m.indices
+                .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
         }
     }
     m
@@ -213,14 +248,41 @@ impl Renderer {
     pub fn new(ctx: Context) -> Self {
         let grid = Gm::new(
             Mesh::new(&ctx, &grid_mesh(3.0, 0.25, 0.006)),
-            ColorMaterial { color: Srgba::new(120, 126, 140, 255), ..Default::default() },
+            ColorMaterial {
+                color: Srgba::new(120, 126, 140, 255),
+                ..Default::default()
+            },
         );
-        let floor = Gm::new(Mesh::new(&ctx, &floor_mesh(3.0)), cloth_material(&ctx, [58, 61, 70], 0.95));
-        let key = DirectionalLight::new(&ctx, 2.2, Srgba::new(255, 246, 232, 255), vec3(-0.45, -0.8, -0.55));
-        let fill = DirectionalLight::new(&ctx, 0.7, Srgba::new(210, 225, 255, 255), vec3(0.7, -0.3, -0.4));
+        let floor = Gm::new(
+            Mesh::new(&ctx, &floor_mesh(3.0)),
+            cloth_material(&ctx, [58, 61, 70], 0.95),
+        );
+        let key = DirectionalLight::new(
+            &ctx,
+            2.2,
+            Srgba::new(255, 246, 232, 255),
+            vec3(-0.45, -0.8, -0.55),
+        );
+        let fill = DirectionalLight::new(
+            &ctx,
+            0.7,
+            Srgba::new(210, 225, 255, 255),
+            vec3(0.7, -0.3, -0.4),
+        );
         let rim = DirectionalLight::new(&ctx, 0.8, Srgba::WHITE, vec3(0.2, -0.4, 0.9));
         let ambient = AmbientLight::new(&ctx, 0.35, Srgba::WHITE);
-        Self { ctx, avatar: None, skirt: None, skirt_texture_revision: None, grid, floor, key, fill, rim, ambient }
+        Self {
+            ctx,
+            avatar: None,
+            skirt: None,
+            skirt_texture_revision: None,
+            grid,
+            floor,
+            key,
+            fill,
+            rim,
+            ambient,
+        }
     }
 
     /// The three-d context.
@@ -247,16 +309,22 @@ impl Renderer {
     pub fn sync(&mut self, frame: &FrameView) {
         let ctx = self.ctx.clone();
         let skin = frame.avatar_color;
-        sync_mesh(&ctx, &mut self.avatar, frame.avatar.as_ref(), || cloth_material(&ctx, skin, 0.6));
+        sync_mesh(&ctx, &mut self.avatar, frame.avatar.as_ref(), || {
+            cloth_material(&ctx, skin, 0.6)
+        });
         let tint = frame.skirt_tint;
         let rebuilt_skirt_before = self.skirt.as_ref().map(|u| u.topology);
-        sync_mesh(&ctx, &mut self.skirt, frame.skirt.as_ref(), || cloth_material(&ctx, tint, 0.85));
+        sync_mesh(&ctx, &mut self.skirt, frame.skirt.as_ref(), || {
+            cloth_material(&ctx, tint, 0.85)
+        });
         let skirt_rebuilt = self.skirt.as_ref().map(|u| u.topology) != rebuilt_skirt_before;
         if let Some(u) = &mut self.skirt {
             let rev = frame.skirt_texture.as_ref().map(|t| t.revision);
             if skirt_rebuilt || rev != self.skirt_texture_revision {
-                u.gm.material.albedo_texture =
-                    frame.skirt_texture.as_ref().map(|t| Texture2DRef::from_cpu_texture(&ctx, &cpu_texture(t)));
+                u.gm.material.albedo_texture = frame
+                    .skirt_texture
+                    .as_ref()
+                    .map(|t| Texture2DRef::from_cpu_texture(&ctx, &cpu_texture(t)));
                 self.skirt_texture_revision = rev;
             }
             u.gm.material.albedo = Srgba::new(tint[0], tint[1], tint[2], 255);
@@ -267,7 +335,13 @@ impl Renderer {
     }
 
     /// Clears `scissor` of `target` and draws `frame` (after [`Renderer::sync`]) with `camera`.
-    pub fn draw(&self, target: &RenderTarget, scissor: ScissorBox, camera: &Camera, frame: &FrameView) {
+    pub fn draw(
+        &self,
+        target: &RenderTarget,
+        scissor: ScissorBox,
+        camera: &Camera,
+        frame: &FrameView,
+    ) {
         let [r, g, b] = BACKGROUND;
         target.clear_partially(scissor, ClearState::color_and_depth(r, g, b, 1.0, 1.0));
         let lights: [&dyn Light; 4] = [&self.key, &self.fill, &self.rim, &self.ambient];
@@ -291,17 +365,28 @@ impl Renderer {
             let m = capsule_mesh(&frame.capsules);
             let mut mat = PhysicalMaterial::new_transparent(
                 &self.ctx,
-                &CpuMaterial { albedo: Srgba::new(90, 200, 255, 110), roughness: 0.5, ..Default::default() },
+                &CpuMaterial {
+                    albedo: Srgba::new(90, 200, 255, 110),
+                    roughness: 0.5,
+                    ..Default::default()
+                },
             );
             mat.render_states.cull = Cull::Back;
             Gm::new(Mesh::new(&self.ctx, &cpu_mesh(&m)), mat)
         });
-        let normals = frame.skirt.as_ref().filter(|_| frame.overlays.normals).map(|s| {
-            let m = normal_spikes(s, 3, 0.03);
-            let mut mat = ColorMaterial { color: Srgba::new(255, 230, 60, 255), ..Default::default() };
-            mat.render_states.cull = Cull::None;
-            Gm::new(Mesh::new(&self.ctx, &cpu_mesh(&m)), mat)
-        });
+        let normals = frame
+            .skirt
+            .as_ref()
+            .filter(|_| frame.overlays.normals)
+            .map(|s| {
+                let m = normal_spikes(s, 3, 0.03);
+                let mut mat = ColorMaterial {
+                    color: Srgba::new(255, 230, 60, 255),
+                    ..Default::default()
+                };
+                mat.render_states.cull = Cull::None;
+                Gm::new(Mesh::new(&self.ctx, &cpu_mesh(&m)), mat)
+            });
         let mut extra: Vec<&dyn Object> = Vec::new();
         if let Some(n) = &normals {
             extra.push(n);
@@ -321,9 +406,15 @@ mod tests {
 
     #[test]
     fn capsule_mesh_surface_is_at_the_radius() {
-        let c = CapsuleView { a: [0.0, 0.0, 0.0], b: [0.0, 1.0, 0.0], radius: 0.1 };
+        let c = CapsuleView {
+            a: [0.0, 0.0, 0.0],
+            b: [0.0, 1.0, 0.0],
+            radius: 0.1,
+        };
         let m = capsule_mesh(&[c]);
-        assert!(!m.indices.is_empty() && m.indices.iter().all(|&i| (i as usize) < m.positions.len()));
+        assert!(
+            !m.indices.is_empty() && m.indices.iter().all(|&i| (i as usize) < m.positions.len())
+        );
         for p in &m.positions {
             let p = glam::Vec3::from(*p);
             let y = p.y.clamp(0.0, 1.0);

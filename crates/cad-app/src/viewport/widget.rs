@@ -24,13 +24,19 @@ pub struct ViewportInput {
 }
 
 /// Applies drag (orbit), right/middle drag (pan) and scroll or pinch (zoom) over `response`.
-pub fn handle_input(ui: &egui::Ui, response: &egui::Response, camera: &mut OrbitCamera) -> ViewportInput {
+pub fn handle_input(
+    ui: &egui::Ui,
+    response: &egui::Response,
+    camera: &mut OrbitCamera,
+) -> ViewportInput {
     let before = *camera;
     if response.dragged_by(egui::PointerButton::Primary) {
         let d = response.drag_delta();
         camera.orbit(d.x, d.y);
     }
-    if response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle) {
+    if response.dragged_by(egui::PointerButton::Secondary)
+        || response.dragged_by(egui::PointerButton::Middle)
+    {
         let d = response.drag_delta();
         camera.pan(d.x, d.y, response.rect.height());
     }
@@ -43,7 +49,9 @@ pub fn handle_input(ui: &egui::Ui, response: &egui::Response, camera: &mut Orbit
             camera.distance = (camera.distance / zoom).clamp(0.3, 20.0);
         }
     }
-    ViewportInput { camera_changed: *camera != before }
+    ViewportInput {
+        camera_changed: *camera != before,
+    }
 }
 
 /// Queues the three-d drawing of `frame` into `rect`.
@@ -60,7 +68,9 @@ pub fn paint(ui: &egui::Ui, rect: egui::Rect, frame: Arc<FrameView>, camera: Orb
                     }
                 }
             }
-            let Some(renderer) = slot.as_mut() else { return };
+            let Some(renderer) = slot.as_mut() else {
+                return;
+            };
             // SAFETY: plain GL state change on eframe's current context; egui sets what it needs.
             unsafe { painter.gl().disable(glow::FRAMEBUFFER_SRGB) };
             renderer.sync(&frame);
@@ -92,5 +102,8 @@ pub fn paint(ui: &egui::Ui, rect: egui::Rect, frame: Arc<FrameView>, camera: Orb
     });
     // Clipped to `rect`: the callback clears its clip rectangle, which must not cover the
     // toolbar above the view.
-    ui.painter_at(rect).add(egui::PaintCallback { rect, callback: Arc::new(callback) });
+    ui.painter_at(rect).add(egui::PaintCallback {
+        rect,
+        callback: Arc::new(callback),
+    });
 }

@@ -45,9 +45,12 @@ impl Dancer {
     pub fn new(avatar: Avatar, player: Player) -> Result<Dancer, SceneError> {
         let roles = avatar.humanoid_roles().map_err(SceneError::Avatar)?;
         let hips_joint = roles.get(HumanoidRole::Hips).ok_or_else(|| {
-            SceneError::Avatar(body_capsules::AvatarError::NotHumanoid("no hips joint".into()))
+            SceneError::Avatar(body_capsules::AvatarError::NotHumanoid(
+                "no hips joint".into(),
+            ))
         })?;
-        let capsules = CapsuleSet::fit(&avatar, &FitParams::default()).map_err(SceneError::Avatar)?;
+        let capsules =
+            CapsuleSet::fit(&avatar, &FitParams::default()).map_err(SceneError::Avatar)?;
         let motion = PoseMotion::rest(&avatar.skeleton);
         let hips_rest = motion.world[hips_joint].as_dmat4();
         let rest_local = avatar.skeleton.rest_locals();
@@ -114,16 +117,25 @@ pub fn fit_waist(a: &Avatar, girths: Option<(f64, f64)>) -> Result<WaistFit, Sce
         let rest = PoseMotion::rest(sk);
         let joint_pos = |r: HumanoidRole| -> Result<DVec3, SceneError> {
             let j = roles.get(r).ok_or_else(|| {
-                SceneError::Avatar(body_capsules::AvatarError::NotHumanoid(format!("no {} joint", r.as_str())))
+                SceneError::Avatar(body_capsules::AvatarError::NotHumanoid(format!(
+                    "no {} joint",
+                    r.as_str()
+                )))
             })?;
             Ok(rest.world[j].w_axis.truncate().as_dvec3())
         };
         let hips = joint_pos(HumanoidRole::Hips)?;
-        let knee = 0.5 * (joint_pos(HumanoidRole::LeftLowerLeg)? + joint_pos(HumanoidRole::RightLowerLeg)?);
-        let ankle = 0.5 * (joint_pos(HumanoidRole::LeftFoot)? + joint_pos(HumanoidRole::RightFoot)?);
-        let upper_leg =
-            0.5 * (joint_pos(HumanoidRole::LeftUpperLeg)? + joint_pos(HumanoidRole::RightUpperLeg)?);
-        let floor = a.rest_positions.iter().map(|p| p.y as f64).fold(f64::INFINITY, f64::min);
+        let knee = 0.5
+            * (joint_pos(HumanoidRole::LeftLowerLeg)? + joint_pos(HumanoidRole::RightLowerLeg)?);
+        let ankle =
+            0.5 * (joint_pos(HumanoidRole::LeftFoot)? + joint_pos(HumanoidRole::RightFoot)?);
+        let upper_leg = 0.5
+            * (joint_pos(HumanoidRole::LeftUpperLeg)? + joint_pos(HumanoidRole::RightUpperLeg)?);
+        let floor = a
+            .rest_positions
+            .iter()
+            .map(|p| p.y as f64)
+            .fold(f64::INFINITY, f64::min);
         if !floor.is_finite() || hips.y <= knee.y || knee.y <= ankle.y {
             return Err(SceneError::Avatar(body_capsules::AvatarError::NotHumanoid(
                 "the avatar is not standing upright (Y up, hips above knees above ankles)".into(),
@@ -156,9 +168,11 @@ pub fn fit_waist(a: &Avatar, girths: Option<(f64, f64)>) -> Result<WaistFit, Sce
         let (waist_y, waist_c) = scan(hips.y + 0.02, waist_hi, 24, &girth, |a, b| a < b && a > 0.0);
         let (waist_c, hip_c) = girths.unwrap_or((waist_c, hip_c));
         if !(waist_c > 0.1 && hip_c > 0.1 && waist_y > hip_y) {
-            return Err(SceneError::Avatar(body_capsules::AvatarError::NoMesh(format!(
-                "could not measure waist and hips on the avatar (waist {waist_c:.3} m at {waist_y:.3} m, hip {hip_c:.3} m at {hip_y:.3} m)"
-            ))));
+            return Err(SceneError::Avatar(body_capsules::AvatarError::NoMesh(
+                format!(
+                    "could not measure waist and hips on the avatar (waist {waist_c:.3} m at {waist_y:.3} m, hip {hip_c:.3} m at {hip_y:.3} m)"
+                ),
+            )));
         }
         let m = BodyMeasurements {
             waist_circumference_m: waist_c,
@@ -170,13 +184,22 @@ pub fn fit_waist(a: &Avatar, girths: Option<(f64, f64)>) -> Result<WaistFit, Sce
         };
         let mut body = WaistBody::from_measurements(m);
         body.hips_origin = DVec3::new(0.0, hips.y - floor, 0.0);
-        Ok(WaistFit { body, offset: DVec3::new(hips.x, floor, hips.z) })
+        Ok(WaistFit {
+            body,
+            offset: DVec3::new(hips.x, floor, hips.z),
+        })
     }
 }
 
 /// The extreme of `f` over `n + 1` samples of [lo, hi]: (where, value); `better(a, b)` says
 /// whether a beats b.
-fn scan(lo: f64, hi: f64, n: usize, f: &dyn Fn(f64) -> f64, better: impl Fn(f64, f64) -> bool) -> (f64, f64) {
+fn scan(
+    lo: f64,
+    hi: f64,
+    n: usize,
+    f: &dyn Fn(f64) -> f64,
+    better: impl Fn(f64, f64) -> bool,
+) -> (f64, f64) {
     let mut best = (lo, f(lo));
     for k in 1..=n {
         let y = lo + (hi - lo) * k as f64 / n as f64;
@@ -191,8 +214,11 @@ fn scan(lo: f64, hi: f64, n: usize, f: &dyn Fn(f64) -> f64, better: impl Fn(f64,
 /// Perimeter of the convex hull (in x-z) of the points within `half` of height `y`, m; 0 when
 /// fewer than three points.
 pub fn hull_girth(points: &[[f64; 3]], y: f64, half: f64) -> f64 {
-    let pts: Vec<(f64, f64)> =
-        points.iter().filter(|p| (p[1] - y).abs() <= half).map(|p| (p[0], p[2])).collect();
+    let pts: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| (p[1] - y).abs() <= half)
+        .map(|p| (p[0], p[2]))
+        .collect();
     body_capsules::measurements::hull_perimeter(pts)
 }
 

@@ -79,20 +79,33 @@ impl SceneBuilder {
                     if let Ok(mut s) = sh.stage.lock() {
                         *s = stage;
                     }
-                    sh.fraction_bits.store(f.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
+                    sh.fraction_bits
+                        .store(f.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
                 };
                 let result = Scene::build_with(&project, &base_dir, &report, &sh.cancel);
                 report(BuildStage::Done, 1.0);
                 let _ = tx.send(result);
             })
             .expect("the OS can start a thread");
-        SceneBuilder { shared, rx, thread: Some(thread) }
+        SceneBuilder {
+            shared,
+            rx,
+            thread: Some(thread),
+        }
     }
 
     /// Stage and fraction done.
     pub fn progress(&self) -> BuildProgress {
-        let stage = self.shared.stage.lock().map(|s| *s).unwrap_or(BuildStage::Done);
-        BuildProgress { stage, fraction: f32::from_bits(self.shared.fraction_bits.load(Ordering::Relaxed)) }
+        let stage = self
+            .shared
+            .stage
+            .lock()
+            .map(|s| *s)
+            .unwrap_or(BuildStage::Done);
+        BuildProgress {
+            stage,
+            fraction: f32::from_bits(self.shared.fraction_bits.load(Ordering::Relaxed)),
+        }
     }
 
     /// The finished scene (or its error) once ready; `None` while building. After it returned

@@ -148,7 +148,10 @@ struct DrawBuffers {
 
 /// Checks the solver settings and the frame rate of a project.
 fn check_settings(p: &Project) -> Result<(), SceneError> {
-    p.simulation.solver.validate().map_err(|e| SceneError::Settings(e.to_string()))?;
+    p.simulation
+        .solver
+        .validate()
+        .map_err(|e| SceneError::Settings(e.to_string()))?;
     p.validate().map_err(SceneError::Settings)
 }
 
@@ -164,7 +167,9 @@ pub fn make_avatar(p: &Project, base_dir: &Path) -> Result<Avatar, SceneError> {
 /// avatar's measurements; `None` for a glTF avatar, whose girths are measured on its mesh.
 fn avatar_girths(p: &Project) -> Option<(f64, f64)> {
     match &p.avatar {
-        AvatarChoice::Parametric { measurements, .. } => Some((measurements.waist, measurements.hip)),
+        AvatarChoice::Parametric { measurements, .. } => {
+            Some((measurements.waist, measurements.hip))
+        }
         AvatarChoice::Gltf { .. } => None,
     }
 }
@@ -198,7 +203,13 @@ impl Scene {
         progress: &dyn Fn(BuildStage, f32),
         cancel: &AtomicBool,
     ) -> Result<Scene, SceneError> {
-        let check_cancel = || if cancel.load(Ordering::Relaxed) { Err(SceneError::Cancelled) } else { Ok(()) };
+        let check_cancel = || {
+            if cancel.load(Ordering::Relaxed) {
+                Err(SceneError::Cancelled)
+            } else {
+                Ok(())
+            }
+        };
         check_settings(project)?;
         progress(BuildStage::Avatar, 0.0);
         let avatar = make_avatar(project, base_dir)?;
@@ -210,7 +221,8 @@ impl Scene {
         progress(BuildStage::Skirt, 0.35);
         let fit = dancer.waist_fit(avatar_girths(project))?;
         let mut skirt = build_skirt(project, &fit)?;
-        let print = pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
+        let print =
+            pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
         check_cancel()?;
         let cloth = std::mem::take(&mut skirt.cloth);
         let solver = Solver::new(project.simulation.solver, &cloth);
@@ -300,7 +312,8 @@ impl Scene {
             now.vel_b = (next.b - now.b) / dt;
         }
         let hips_next = self.dancer.hips_matrix();
-        self.skirt.set_targets(&mut self.cloth, self.hips_now, hips_next, dt);
+        self.skirt
+            .set_targets(&mut self.cloth, self.hips_now, hips_next, dt);
         let t_sim = Instant::now();
         let report = self.solver.advance(&mut self.cloth, &self.caps_now, dt);
         let sim_ms = t_sim.elapsed().as_secs_f64() * 1e3;
@@ -331,7 +344,11 @@ impl Scene {
         self.dancer.pose_at(0.0, 1.0);
         self.hips_now = self.dancer.hips_matrix();
         self.dancer.capsules_into(&mut self.caps_now);
-        self.metrics = FrameMetrics { particles: self.cloth.len(), finite: true, ..FrameMetrics::default() };
+        self.metrics = FrameMetrics {
+            particles: self.cloth.len(),
+            finite: true,
+            ..FrameMetrics::default()
+        };
         self.draw.skirt_fresh = false;
         self.draw.avatar_fresh = false;
     }
@@ -410,9 +427,11 @@ impl Scene {
             self.dancer.skin_into(&mut self.draw.skinned);
             let d = &mut self.draw;
             d.avatar_positions.clear();
-            d.avatar_positions.extend(d.skinned.positions.iter().map(|p| p.to_array()));
+            d.avatar_positions
+                .extend(d.skinned.positions.iter().map(|p| p.to_array()));
             d.avatar_normals.clear();
-            d.avatar_normals.extend(d.skinned.normals.iter().map(|p| p.to_array()));
+            d.avatar_normals
+                .extend(d.skinned.normals.iter().map(|p| p.to_array()));
             d.avatar_fresh = true;
         }
     }
@@ -473,13 +492,32 @@ impl Scene {
 
     /// Base colour of the avatar's skin (linear RGBA, from its first material).
     pub fn avatar_colour(&self) -> [f32; 4] {
-        self.dancer.avatar.mesh.parts.first().map(|p| p.material.base_colour).unwrap_or([0.6, 0.45, 0.35, 1.0])
+        self.dancer
+            .avatar
+            .mesh
+            .parts
+            .first()
+            .map(|p| p.material.base_colour)
+            .unwrap_or([0.6, 0.45, 0.35, 1.0])
     }
 
     fn init_draw_static(&mut self) {
         let d = &mut self.draw;
-        d.skirt_indices = self.skirt.render.triangles.iter().flatten().copied().collect();
-        d.skirt_uvs = self.skirt.render.uvs_cm.iter().map(|uv| self.print.tex_coord(*uv)).collect();
+        d.skirt_indices = self
+            .skirt
+            .render
+            .triangles
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        d.skirt_uvs = self
+            .skirt
+            .render
+            .uvs_cm
+            .iter()
+            .map(|uv| self.print.tex_coord(*uv))
+            .collect();
         d.avatar_indices = self.dancer.avatar.mesh.indices.clone();
         d.skirt_fresh = false;
         d.avatar_fresh = false;
@@ -504,30 +542,45 @@ impl Scene {
             let mut a = project.costume.pau.clone();
             a.print = old.costume.pau.print.clone();
             a != old.costume.pau
-                || project.simulation.simulated_fabric(&project.costume.pau.fabric)
+                || project
+                    .simulation
+                    .simulated_fabric(&project.costume.pau.fabric)
                     != old.simulation.simulated_fabric(&old.costume.pau.fabric)
         };
         if sim_only_fabric {
             let s = build_skirt(project, &self.fit)?;
             if !same_topology(&s.cloth, &self.cloth) {
-                return Ok(Applied::NeedsRebuild("the skirt's mesh changes shape".into()));
+                return Ok(Applied::NeedsRebuild(
+                    "the skirt's mesh changes shape".into(),
+                ));
             }
             new_skirt = Some(s);
         }
         let print_changed = project.costume.pau.print != old.costume.pau.print;
         let new_print = if print_changed {
-            Some(pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, &self.base_dir)?)
+            Some(pattern::render_print_in(
+                &project.costume.pau.print,
+                PRINT_PX_PER_CM,
+                &self.base_dir,
+            )?)
         } else {
             None
         };
         let motion_changed = project.motion.dance != old.motion.dance;
-        let new_player = if motion_changed { Some(make_player(project, &self.dancer.avatar)?) } else { None };
+        let new_player = if motion_changed {
+            Some(make_player(project, &self.dancer.avatar)?)
+        } else {
+            None
+        };
         // Everything that can fail has been done: apply.
         let solver_changed = project.simulation.solver != old.simulation.solver;
         if let Some(s) = new_skirt {
             adopt_parameters(&mut self.cloth, &s.cloth);
             adopt_parameters(&mut self.draped, &s.cloth);
-            self.skirt = SkirtMesh { cloth: Cloth::new(), ..s };
+            self.skirt = SkirtMesh {
+                cloth: Cloth::new(),
+                ..s
+            };
             let t = self.solver.time();
             self.solver = Solver::new(project.simulation.solver, &self.cloth);
             self.solver.set_time(t);
@@ -536,13 +589,24 @@ impl Scene {
         }
         if let Some(p) = new_print {
             self.print = p;
-            self.draw.skirt_uvs = self.skirt.render.uvs_cm.iter().map(|uv| self.print.tex_coord(*uv)).collect();
+            self.draw.skirt_uvs = self
+                .skirt
+                .render
+                .uvs_cm
+                .iter()
+                .map(|uv| self.print.tex_coord(*uv))
+                .collect();
         }
         if let Some(p) = new_player {
             self.dancer.player = p;
         }
         self.project = project.clone();
-        Ok(Applied::Live { solver: solver_changed, cloth: sim_only_fabric, print: print_changed, motion: motion_changed })
+        Ok(Applied::Live {
+            solver: solver_changed,
+            cloth: sim_only_fabric,
+            print: print_changed,
+            motion: motion_changed,
+        })
     }
 }
 
@@ -557,7 +621,12 @@ fn make_player(p: &Project, avatar: &Avatar) -> Result<anim::player::Player, Sce
 fn build_skirt(p: &Project, fit: &WaistFit) -> Result<SkirtMesh, SceneError> {
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     let mut skirt = pattern::build_cloth(&p.costume.pau, &fabric, &fit.body, p.simulation.mesh)?;
-    for x in skirt.cloth.pos.iter_mut().chain(skirt.cloth.target_pos.iter_mut()) {
+    for x in skirt
+        .cloth
+        .pos
+        .iter_mut()
+        .chain(skirt.cloth.target_pos.iter_mut())
+    {
         *x += fit.offset;
     }
     Ok(skirt)
@@ -567,7 +636,10 @@ fn build_skirt(p: &Project, fit: &WaistFit) -> Result<SkirtMesh, SceneError> {
 fn same_topology(a: &Cloth, b: &Cloth) -> bool {
     a.len() == b.len()
         && a.springs.len() == b.springs.len()
-        && a.springs.iter().zip(&b.springs).all(|(x, y)| x.a == y.a && x.b == y.b)
+        && a.springs
+            .iter()
+            .zip(&b.springs)
+            .all(|(x, y)| x.a == y.a && x.b == y.b)
         && a.state == b.state
 }
 
@@ -587,11 +659,20 @@ fn penetration(cloth: &Cloth, capsules: &[Capsule]) -> (f64, usize) {
     }
     let mut deepest = 0.0f64;
     let mut inside = 0usize;
-    for (&x, _) in cloth.pos.iter().zip(&cloth.state).filter(|(_, s)| **s == PointState::Free) {
+    for (&x, _) in cloth
+        .pos
+        .iter()
+        .zip(&cloth.state)
+        .filter(|(_, s)| **s == PointState::Free)
+    {
         let mut d_point = 0.0f64;
         let mut hit = false;
         for (k, c) in capsules.iter().enumerate() {
-            let (lo, hi) = if k < boxes.len() { boxes[k] } else { c.aabb(0.0) };
+            let (lo, hi) = if k < boxes.len() {
+                boxes[k]
+            } else {
+                c.aabb(0.0)
+            };
             if x.cmplt(lo).any() || x.cmpgt(hi).any() {
                 continue;
             }

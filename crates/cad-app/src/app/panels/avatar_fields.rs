@@ -27,20 +27,28 @@ pub fn preset_ui(ui: &mut egui::Ui, current: Option<Preset>) -> Option<Preset> {
 
 /// Edits the measurements in place.
 pub fn measurements_ui(ui: &mut egui::Ui, m: &mut Measurements) {
-    egui::Grid::new("measure-grid").num_columns(2).show(ui, |ui| {
-        let row = |ui: &mut egui::Ui, label: &str, v: &mut f64, lo: f64, hi: f64| {
-            ui.label(label);
-            ui.add(egui::DragValue::new(v).range(lo..=hi).speed(0.002).fixed_decimals(3).suffix(" m"));
-            ui.end_row();
-        };
-        row(ui, "Height", &mut m.height, 0.9, 2.2);
-        row(ui, "Waist", &mut m.waist, 0.4, 1.6);
-        row(ui, "Hip", &mut m.hip, 0.5, 1.8);
-        row(ui, "Bust", &mut m.bust, 0.5, 1.8);
-        row(ui, "Thigh", &mut m.thigh, 0.3, 1.0);
-        row(ui, "Knee", &mut m.knee, 0.2, 0.7);
-        row(ui, "Calf", &mut m.calf, 0.2, 0.7);
-        row(ui, "Ankle", &mut m.ankle, 0.12, 0.4);
-        row(ui, "Inseam", &mut m.inseam, 0.4, 1.1);
-    });
+    egui::Grid::new("measure-grid")
+        .num_columns(2)
+        .show(ui, |ui| {
+            let row = |ui: &mut egui::Ui, label: &str, v: &mut f64, lo: f64, hi: f64| {
+                ui.label(label);
+                ui.add(
+                    egui::DragValue::new(v)
+                        .range(lo..=hi)
+                        .speed(0.002)
+                        .fixed_decimals(3)
+                        .suffix(" m"),
+                );
+                ui.end_row();
+            };
+            row(ui, "Height", &mut m.height, 0.9, 2.2);
+            row(ui, "Waist", &mut m.waist, 0.4, 1.6);
+            row(ui, "Hip", &mut m.hip, 0.5, 1.8);
+            row(ui, "Bust", &mut m.bust, 0.5, 1.8);
+            row(ui, "Thigh", &mut m.thigh, 0.3, 1.0);
+            row(ui, "Knee", &mut m.knee, 0.2, 0.7);
+            row(ui, "Calf", &mut m.calf, 0.2, 0.7);
+            row(ui, "Ankle", &mut m.ankle, 0.12, 0.4);
+            row(ui, "Inseam", &mut m.inseam, 0.4, 1.1);
+        });
 }

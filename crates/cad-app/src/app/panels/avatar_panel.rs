@@ -15,7 +15,10 @@ pub struct AvatarRequests {
 pub fn ui(ui: &mut egui::Ui, avatar: &mut AvatarChoice, overlays: &mut Overlays) -> AvatarRequests {
     let mut req = AvatarRequests::default();
     match avatar {
-        AvatarChoice::Parametric { preset, measurements } => {
+        AvatarChoice::Parametric {
+            preset,
+            measurements,
+        } => {
             ui.horizontal(|ui| {
                 ui.label("Body");
                 if let Some(p) = preset_ui(ui, Some(*preset)) {
@@ -23,9 +26,11 @@ pub fn ui(ui: &mut egui::Ui, avatar: &mut AvatarChoice, overlays: &mut Overlays)
                     *measurements = p.measurements();
                 }
             });
-            egui::CollapsingHeader::new("Measurements").id_salt("measurements").show(ui, |ui| {
-                measurements_ui(ui, measurements);
-            });
+            egui::CollapsingHeader::new("Measurements")
+                .id_salt("measurements")
+                .show(ui, |ui| {
+                    measurements_ui(ui, measurements);
+                });
         }
         AvatarChoice::Gltf { path } => {
             ui.label(format!("glTF avatar: {}", path.display()));

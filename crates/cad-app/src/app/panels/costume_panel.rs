@@ -61,10 +61,20 @@ fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength, label: egui::Id) {
     }
     match length {
         FinishedLength::OffFloor(h) => {
-            ui.add(egui::DragValue::new(h).range(0.0..=1.0).speed(0.005).suffix(" m off floor"));
+            ui.add(
+                egui::DragValue::new(h)
+                    .range(0.0..=1.0)
+                    .speed(0.005)
+                    .suffix(" m off floor"),
+            );
         }
         FinishedLength::Custom(l) => {
-            ui.add(egui::DragValue::new(l).range(0.2..=1.3).speed(0.005).suffix(" m"));
+            ui.add(
+                egui::DragValue::new(l)
+                    .range(0.2..=1.3)
+                    .speed(0.005)
+                    .suffix(" m"),
+            );
         }
         _ => {}
     }
@@ -90,36 +100,77 @@ fn fabric_ui(ui: &mut egui::Ui, design: &mut PauDesign) {
     }
     let before = design.fabric.clone();
     let f = &mut design.fabric;
-    egui::CollapsingHeader::new("Fabric values").id_salt("fabric-values").show(ui, |ui| {
-        egui::Grid::new("fabric-grid").num_columns(2).show(ui, |ui| {
-            let mut gsm = f.areal_density_kg_m2 * 1000.0;
-            ui.label("Weight");
-            if ui.add(egui::DragValue::new(&mut gsm).range(10.0..=600.0).suffix(" g/m²")).changed() {
-                f.areal_density_kg_m2 = gsm / 1000.0;
-            }
-            ui.end_row();
-            ui.label("Stretch E");
-            ui.add(egui::DragValue::new(&mut f.stretch_n_per_m).range(10.0..=1.0e6).speed(10.0).suffix(" N/m"));
-            ui.end_row();
-            ui.label("Shear G");
-            ui.add(egui::DragValue::new(&mut f.shear_n_per_m).range(0.1..=1.0e5).speed(1.0).suffix(" N/m"));
-            ui.end_row();
-            ui.label("Bending B");
-            ui.add(
-                egui::DragValue::new(&mut f.bending_n_m).range(1e-8..=1e-2).speed(1e-6).max_decimals(8).suffix(" N·m"),
-            );
-            ui.end_row();
-            ui.label("Damping τ");
-            ui.add(egui::DragValue::new(&mut f.damping_s).range(0.0..=0.1).speed(1e-4).max_decimals(5).suffix(" s"));
-            ui.end_row();
-            ui.label("Friction μ");
-            ui.add(egui::DragValue::new(&mut f.friction).range(0.0..=2.0).speed(0.01));
-            ui.end_row();
-            ui.label("Thickness");
-            ui.add(egui::DragValue::new(&mut f.thickness_m).range(0.0..=0.01).speed(1e-5).max_decimals(5).suffix(" m"));
-            ui.end_row();
+    egui::CollapsingHeader::new("Fabric values")
+        .id_salt("fabric-values")
+        .show(ui, |ui| {
+            egui::Grid::new("fabric-grid")
+                .num_columns(2)
+                .show(ui, |ui| {
+                    let mut gsm = f.areal_density_kg_m2 * 1000.0;
+                    ui.label("Weight");
+                    if ui
+                        .add(
+                            egui::DragValue::new(&mut gsm)
+                                .range(10.0..=600.0)
+                                .suffix(" g/m²"),
+                        )
+                        .changed()
+                    {
+                        f.areal_density_kg_m2 = gsm / 1000.0;
+                    }
+                    ui.end_row();
+                    ui.label("Stretch E");
+                    ui.add(
+                        egui::DragValue::new(&mut f.stretch_n_per_m)
+                            .range(10.0..=1.0e6)
+                            .speed(10.0)
+                            .suffix(" N/m"),
+                    );
+                    ui.end_row();
+                    ui.label("Shear G");
+                    ui.add(
+                        egui::DragValue::new(&mut f.shear_n_per_m)
+                            .range(0.1..=1.0e5)
+                            .speed(1.0)
+                            .suffix(" N/m"),
+                    );
+                    ui.end_row();
+                    ui.label("Bending B");
+                    ui.add(
+                        egui::DragValue::new(&mut f.bending_n_m)
+                            .range(1e-8..=1e-2)
+                            .speed(1e-6)
+                            .max_decimals(8)
+                            .suffix(" N·m"),
+                    );
+                    ui.end_row();
+                    ui.label("Damping τ");
+                    ui.add(
+                        egui::DragValue::new(&mut f.damping_s)
+                            .range(0.0..=0.1)
+                            .speed(1e-4)
+                            .max_decimals(5)
+                            .suffix(" s"),
+                    );
+                    ui.end_row();
+                    ui.label("Friction μ");
+                    ui.add(
+                        egui::DragValue::new(&mut f.friction)
+                            .range(0.0..=2.0)
+                            .speed(0.01),
+                    );
+                    ui.end_row();
+                    ui.label("Thickness");
+                    ui.add(
+                        egui::DragValue::new(&mut f.thickness_m)
+                            .range(0.0..=0.01)
+                            .speed(1e-5)
+                            .max_decimals(5)
+                            .suffix(" m"),
+                    );
+                    ui.end_row();
+                });
         });
-    });
     if design.fabric != before && design.fabric.preset != FabricPreset::Custom {
         // Any hand-edited value makes it the maker's own fabric.
         design.fabric.preset = FabricPreset::Custom;
@@ -128,7 +179,15 @@ fn fabric_ui(ui: &mut egui::Ui, design: &mut PauDesign) {
 }
 
 fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests) {
-    let names = ["Solid", "Hibiscus", "Palaka", "Tapa", "Stripes", "Hem border", "Image"];
+    let names = [
+        "Solid",
+        "Hibiscus",
+        "Palaka",
+        "Tapa",
+        "Stripes",
+        "Hem border",
+        "Image",
+    ];
     let idx = match print.pattern {
         PrintPattern::Solid => 0,
         PrintPattern::Hibiscus => 1,
@@ -161,8 +220,17 @@ fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests)
             1 => PrintSpec::hibiscus(print.ground, print.primary, print.secondary, repeat),
             2 => PrintSpec::palaka(repeat.min(10.0)),
             3 => PrintSpec::tapa(repeat),
-            4 => PrintSpec { pattern: PrintPattern::Stripes { horizontal: true, count: 3 }, ..print.clone() },
-            _ => PrintSpec { pattern: PrintPattern::HemBorder, ..print.clone() },
+            4 => PrintSpec {
+                pattern: PrintPattern::Stripes {
+                    horizontal: true,
+                    count: 3,
+                },
+                ..print.clone()
+            },
+            _ => PrintSpec {
+                pattern: PrintPattern::HemBorder,
+                ..print.clone()
+            },
         };
     }
     match &mut print.pattern {
@@ -179,14 +247,25 @@ fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests)
     }
     ui.horizontal(|ui| {
         ui.label("Colours");
-        ui.color_edit_button_srgb(&mut print.ground).on_hover_text("Ground");
-        ui.color_edit_button_srgb(&mut print.primary).on_hover_text("Main motif");
-        ui.color_edit_button_srgb(&mut print.secondary).on_hover_text("Accent");
+        ui.color_edit_button_srgb(&mut print.ground)
+            .on_hover_text("Ground");
+        ui.color_edit_button_srgb(&mut print.primary)
+            .on_hover_text("Main motif");
+        ui.color_edit_button_srgb(&mut print.secondary)
+            .on_hover_text("Accent");
     });
     ui.horizontal(|ui| {
         ui.label("Repeat");
-        ui.add(egui::DragValue::new(&mut print.repeat_cm[0]).range(1.0..=200.0).suffix(" cm around"));
-        ui.add(egui::DragValue::new(&mut print.repeat_cm[1]).range(1.0..=200.0).suffix(" cm up"));
+        ui.add(
+            egui::DragValue::new(&mut print.repeat_cm[0])
+                .range(1.0..=200.0)
+                .suffix(" cm around"),
+        );
+        ui.add(
+            egui::DragValue::new(&mut print.repeat_cm[1])
+                .range(1.0..=200.0)
+                .suffix(" cm up"),
+        );
     });
 }
 
@@ -198,34 +277,69 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
         ui.horizontal(|ui| length_ui(ui, &mut design.length, l.id));
         ui.end_row();
         ui.label("Fabric length");
-        ui.add(egui::DragValue::new(&mut design.fabric_length_m).range(1.0..=12.0).speed(0.01).fixed_decimals(2).suffix(" m"))
-            .on_hover_text("Circumference before gathering (4 yd = 3.66 m is common): the fullness");
+        ui.add(
+            egui::DragValue::new(&mut design.fabric_length_m)
+                .range(1.0..=12.0)
+                .speed(0.01)
+                .fixed_decimals(2)
+                .suffix(" m"),
+        )
+        .on_hover_text("Circumference before gathering (4 yd = 3.66 m is common): the fullness");
         ui.end_row();
         ui.label("Bolt width");
-        ui.add(egui::DragValue::new(&mut design.fabric_width_m).range(0.5..=1.8).speed(0.005).fixed_decimals(3).suffix(" m"));
+        ui.add(
+            egui::DragValue::new(&mut design.fabric_width_m)
+                .range(0.5..=1.8)
+                .speed(0.005)
+                .fixed_decimals(3)
+                .suffix(" m"),
+        );
         ui.end_row();
         let l = ui.label("Layers");
-        ui.add(egui::DragValue::new(&mut design.layers).range(1..=5)).labelled_by(l.id);
+        ui.add(egui::DragValue::new(&mut design.layers).range(1..=5))
+            .labelled_by(l.id);
         ui.end_row();
         ui.label("Waistband fold");
-        ui.add(egui::DragValue::new(&mut design.waistband.fold_depth_m).range(0.02..=0.3).speed(0.002).fixed_decimals(3).suffix(" m"));
+        ui.add(
+            egui::DragValue::new(&mut design.waistband.fold_depth_m)
+                .range(0.02..=0.3)
+                .speed(0.002)
+                .fixed_decimals(3)
+                .suffix(" m"),
+        );
         ui.end_row();
         let l = ui.label("Stitched rows");
         let mut rows = design.waistband.row_count;
-        if ui.add(egui::DragValue::new(&mut rows).range(1..=12)).labelled_by(l.id).changed() {
+        if ui
+            .add(egui::DragValue::new(&mut rows).range(1..=12))
+            .labelled_by(l.id)
+            .changed()
+        {
             design.waistband.row_count = rows;
             design.waistband.elastic_rows.retain(|r| *r < rows);
         }
         ui.end_row();
         ui.label("Row spacing");
         if let Some(s) = design.waistband.row_spacing_m.first_mut() {
-            ui.add(egui::DragValue::new(s).range(0.005..=0.08).speed(0.001).fixed_decimals(4).suffix(" m"));
+            ui.add(
+                egui::DragValue::new(s)
+                    .range(0.005..=0.08)
+                    .speed(0.001)
+                    .fixed_decimals(4)
+                    .suffix(" m"),
+            );
         } else {
             ui.label("—");
         }
         ui.end_row();
         ui.label("Elastic ease");
-        ui.add(egui::DragValue::new(&mut design.waistband.elastic_ease_m).range(0.0..=0.2).speed(0.002).fixed_decimals(3).suffix(" m"));
+        ui.add(
+            egui::DragValue::new(&mut design.waistband.elastic_ease_m)
+                .range(0.0..=0.2)
+                .speed(0.002)
+                .fixed_decimals(3)
+                .suffix(" m"),
+        );
         ui.end_row();
         let l = ui.label("Top ruffle");
         ui.horizontal(|ui| {
@@ -234,7 +348,13 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
                 design.top_ruffle_m = on.then_some(0.03);
             }
             if let Some(r) = &mut design.top_ruffle_m {
-                ui.add(egui::DragValue::new(r).range(0.005..=0.1).speed(0.001).fixed_decimals(4).suffix(" m"));
+                ui.add(
+                    egui::DragValue::new(r)
+                        .range(0.005..=0.1)
+                        .speed(0.001)
+                        .fixed_decimals(4)
+                        .suffix(" m"),
+                );
             }
         });
         ui.end_row();
@@ -256,17 +376,33 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
     ui.horizontal(|ui| {
         ui.label(format!("Hem tiers: {}", design.hem_tiers.len()));
         if ui.button("+").clicked() {
-            design.hem_tiers.push(HemTier { depth_m: 0.12, fullness: 1.5 });
+            design.hem_tiers.push(HemTier {
+                depth_m: 0.12,
+                fullness: 1.5,
+            });
         }
-        if ui.add_enabled(!design.hem_tiers.is_empty(), egui::Button::new("−")).clicked() {
+        if ui
+            .add_enabled(!design.hem_tiers.is_empty(), egui::Button::new("−"))
+            .clicked()
+        {
             design.hem_tiers.pop();
         }
     });
     for (i, t) in design.hem_tiers.iter_mut().enumerate() {
         ui.horizontal(|ui| {
             ui.label(format!("Tier {}", i + 1));
-            ui.add(egui::DragValue::new(&mut t.depth_m).range(0.02..=0.5).speed(0.002).suffix(" m"));
-            ui.add(egui::DragValue::new(&mut t.fullness).range(1.0..=3.0).speed(0.01).suffix("× fullness"));
+            ui.add(
+                egui::DragValue::new(&mut t.depth_m)
+                    .range(0.02..=0.5)
+                    .speed(0.002)
+                    .suffix(" m"),
+            );
+            ui.add(
+                egui::DragValue::new(&mut t.fullness)
+                    .range(1.0..=3.0)
+                    .speed(0.01)
+                    .suffix("× fullness"),
+            );
         });
     }
     ui.separator();

@@ -15,38 +15,58 @@ use super::dialogs::FileKind;
 
 /// Shows every panel and commits the edits made in them.
 pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
-    egui::CollapsingHeader::new("Project").default_open(true).show(ui, |ui| project_panel::ui(app, ui));
+    egui::CollapsingHeader::new("Project")
+        .default_open(true)
+        .show(ui, |ui| project_panel::ui(app, ui));
     let mut draft = app.doc.project.clone();
     let mut avatar_req = avatar_panel::AvatarRequests::default();
     let mut costume_req = costume_panel::CostumeRequests::default();
     let mut motion_req = motion_panel::MotionRequests::default();
     let mut sim_req = simulation_panel::SimulationRequests::default();
-    egui::CollapsingHeader::new("Avatar").default_open(false).show(ui, |ui| {
-        avatar_req = avatar_panel::ui(ui, &mut draft.avatar, &mut app.overlays);
-    });
-    egui::CollapsingHeader::new("Costume").default_open(true).show(ui, |ui| {
-        costume_req = costume_panel::ui(ui, &mut draft.costume.pau);
-    });
-    egui::CollapsingHeader::new("Motion").default_open(true).show(ui, |ui| {
-        // While a seek runs, the timeline shows where it is going.
-        let time_s = app.runtime.seeking().map(|(_, target)| target).unwrap_or_else(|| app.runtime.dance_time());
-        let playback = motion_panel::Playback { playing: app.runtime.is_playing(), time_s };
-        motion_req = motion_panel::ui(ui, &mut draft.motion, playback);
-    });
-    egui::CollapsingHeader::new("Simulation").default_open(false).show(ui, |ui| {
-        sim_req = simulation_panel::ui(ui, &mut draft);
-    });
+    egui::CollapsingHeader::new("Avatar")
+        .default_open(false)
+        .show(ui, |ui| {
+            avatar_req = avatar_panel::ui(ui, &mut draft.avatar, &mut app.overlays);
+        });
+    egui::CollapsingHeader::new("Costume")
+        .default_open(true)
+        .show(ui, |ui| {
+            costume_req = costume_panel::ui(ui, &mut draft.costume.pau);
+        });
+    egui::CollapsingHeader::new("Motion")
+        .default_open(true)
+        .show(ui, |ui| {
+            // While a seek runs, the timeline shows where it is going.
+            let time_s = app
+                .runtime
+                .seeking()
+                .map(|(_, target)| target)
+                .unwrap_or_else(|| app.runtime.dance_time());
+            let playback = motion_panel::Playback {
+                playing: app.runtime.is_playing(),
+                time_s,
+            };
+            motion_req = motion_panel::ui(ui, &mut draft.motion, playback);
+        });
+    egui::CollapsingHeader::new("Simulation")
+        .default_open(false)
+        .show(ui, |ui| {
+            sim_req = simulation_panel::ui(ui, &mut draft);
+        });
     // Files asked for by the panels: stored relative to the project's folder.
     let base = app.doc.base_dir();
     if avatar_req.load_gltf {
         if let Some(p) = app.dialogs.pick_open(FileKind::Avatar) {
-            draft.avatar = project::AvatarChoice::Gltf { path: project::paths::relative_to(&p, &base) };
+            draft.avatar = project::AvatarChoice::Gltf {
+                path: project::paths::relative_to(&p, &base),
+            };
         }
     }
     if costume_req.import_image {
         if let Some(p) = app.dialogs.pick_open(FileKind::Image) {
             let size = draft.costume.pau.print.repeat_cm;
-            draft.costume.pau.print = pattern::PrintSpec::image(project::paths::relative_to(&p, &base), size);
+            draft.costume.pau.print =
+                pattern::PrintSpec::image(project::paths::relative_to(&p, &base), size);
         }
     }
     // A drag in progress folds into the previous undo step.
@@ -61,5 +81,7 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
     if let Some(t) = motion_req.seek_s {
         app.runtime.seek(t);
     }
-    egui::CollapsingHeader::new("Figures").default_open(true).show(ui, |ui| app.stats.ui(ui));
+    egui::CollapsingHeader::new("Figures")
+        .default_open(true)
+        .show(ui, |ui| app.stats.ui(ui));
 }

@@ -29,19 +29,35 @@ pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionR
         if ui.button(label).on_hover_text("Space").clicked() {
             req.toggle_play = true;
         }
-        if ui.button("Restart").on_hover_text("Back to the start of the dance").clicked() {
+        if ui
+            .button("Restart")
+            .on_hover_text("Back to the start of the dance")
+            .clicked()
+        {
             req.seek_s = Some(0.0);
         }
         ui.checkbox(&mut motion.looping, "Loop");
     });
     let duration = motion.dance.duration_s().max(0.01) as f64;
-    let mut t = if motion.looping { playback.time_s % duration } else { playback.time_s.min(duration) };
-    let resp = ui.add(egui::Slider::new(&mut t, 0.0..=duration).suffix(" s").text("time"));
+    let mut t = if motion.looping {
+        playback.time_s % duration
+    } else {
+        playback.time_s.min(duration)
+    };
+    let resp = ui.add(
+        egui::Slider::new(&mut t, 0.0..=duration)
+            .suffix(" s")
+            .text("time"),
+    );
     // Seeks run in the background of the frame loop, so following the drag is cheap.
     if resp.changed() {
         req.seek_s = Some(t);
     }
-    ui.add(egui::Slider::new(&mut motion.speed, 0.1..=2.0).suffix("×").text("speed"));
+    ui.add(
+        egui::Slider::new(&mut motion.speed, 0.1..=2.0)
+            .suffix("×")
+            .text("speed"),
+    );
     ui.separator();
     steps_ui(ui, &mut motion.dance);
     req
@@ -62,17 +78,36 @@ fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec) {
     }
     ui.horizontal(|ui| {
         if ui.button("+ Step").clicked() {
-            let kind = dance.steps.last().map(|s| s.kind).unwrap_or(StepKind::Kaholo);
+            let kind = dance
+                .steps
+                .last()
+                .map(|s| s.kind)
+                .unwrap_or(StepKind::Kaholo);
             let tempo = dance.steps.last().map(|s| s.tempo_bpm).unwrap_or(90.0);
-            dance.steps.push(StepSpec { tempo_bpm: tempo, ..StepSpec::new(kind) });
+            dance.steps.push(StepSpec {
+                tempo_bpm: tempo,
+                ..StepSpec::new(kind)
+            });
         }
         ui.label("Cross-fade");
-        ui.add(egui::DragValue::new(&mut dance.crossfade_s).range(0.0..=1.0).speed(0.01).suffix(" s"));
+        ui.add(
+            egui::DragValue::new(&mut dance.crossfade_s)
+                .range(0.0..=1.0)
+                .speed(0.01)
+                .suffix(" s"),
+        );
     });
     ui.label(format!("One pass: {:.1} s", dance.duration_s()));
 }
 
-fn step_ui(ui: &mut egui::Ui, i: usize, n: usize, s: &mut StepSpec, remove: &mut Option<usize>, swap: &mut Option<usize>) {
+fn step_ui(
+    ui: &mut egui::Ui,
+    i: usize,
+    n: usize,
+    s: &mut StepSpec,
+    remove: &mut Option<usize>,
+    swap: &mut Option<usize>,
+) {
     ui.horizontal(|ui| {
         let l = ui.label(format!("Step {}", i + 1));
         let before = s.kind;
@@ -89,7 +124,11 @@ fn step_ui(ui: &mut egui::Ui, i: usize, n: usize, s: &mut StepSpec, remove: &mut
         if s.kind != before {
             s.counts = s.kind.cycle_counts();
         }
-        if ui.add_enabled(i + 1 < n, egui::Button::new("Down")).on_hover_text("Move this step one place later").clicked() {
+        if ui
+            .add_enabled(i + 1 < n, egui::Button::new("Down"))
+            .on_hover_text("Move this step one place later")
+            .clicked()
+        {
             *swap = Some(i);
         }
         if ui.add_enabled(n > 1, egui::Button::new("Remove")).clicked() {
@@ -97,11 +136,27 @@ fn step_ui(ui: &mut egui::Ui, i: usize, n: usize, s: &mut StepSpec, remove: &mut
         }
     });
     ui.horizontal(|ui| {
-        ui.add(egui::DragValue::new(&mut s.tempo_bpm).range(20.0..=300.0).suffix(" BPM"));
+        ui.add(
+            egui::DragValue::new(&mut s.tempo_bpm)
+                .range(20.0..=300.0)
+                .suffix(" BPM"),
+        );
         let mut cm = s.amplitude * 100.0;
-        if ui.add(egui::DragValue::new(&mut cm).range(0.0..=20.0).speed(0.1).suffix(" cm")).changed() {
+        if ui
+            .add(
+                egui::DragValue::new(&mut cm)
+                    .range(0.0..=20.0)
+                    .speed(0.1)
+                    .suffix(" cm"),
+            )
+            .changed()
+        {
             s.amplitude = cm / 100.0;
         }
-        ui.add(egui::DragValue::new(&mut s.counts).range(1..=64).suffix(" counts"));
+        ui.add(
+            egui::DragValue::new(&mut s.counts)
+                .range(1..=64)
+                .suffix(" counts"),
+        );
     });
 }

@@ -32,7 +32,11 @@ pub fn ui(app: &mut HulaApp, ui: &mut egui::Ui) {
     });
     ui.horizontal(|ui| {
         ui.label("Path");
-        ui.add(egui::TextEdit::singleline(&mut app.path_field).hint_text("project.ron").desired_width(150.0));
+        ui.add(
+            egui::TextEdit::singleline(&mut app.path_field)
+                .hint_text("project.ron")
+                .desired_width(150.0),
+        );
         let path = PathBuf::from(app.path_field.trim());
         let has = !app.path_field.trim().is_empty();
         if ui.add_enabled(has, egui::Button::new("Open")).clicked() {
@@ -54,10 +58,18 @@ pub fn ui(app: &mut HulaApp, ui: &mut egui::Ui) {
     }
     ui.horizontal_wrapped(|ui| {
         ui.label("Export:");
-        if ui.button("PNG").on_hover_text("The viewport as an image").clicked() {
+        if ui
+            .button("PNG")
+            .on_hover_text("The viewport as an image")
+            .clicked()
+        {
             action = Some(Action::ExportPng);
         }
-        if ui.button("Skirt .glb").on_hover_text("The simulated skirt, animated").clicked() {
+        if ui
+            .button("Skirt .glb")
+            .on_hover_text("The simulated skirt, animated")
+            .clicked()
+        {
             action = Some(Action::ExportGlb);
         }
         if ui.button("Cut plan SVG").clicked() {

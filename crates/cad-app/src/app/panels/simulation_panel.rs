@@ -30,7 +30,13 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         ui.label("Substep Δt");
         let mut inv = (1.0 / sim.solver.dt).round();
         if ui
-            .add(egui::DragValue::new(&mut inv).range(60.0..=20000.0).speed(10.0).prefix("1/").suffix(" s"))
+            .add(
+                egui::DragValue::new(&mut inv)
+                    .range(60.0..=20000.0)
+                    .speed(10.0)
+                    .prefix("1/")
+                    .suffix(" s"),
+            )
             .changed()
         {
             sim.solver.dt = 1.0 / inv.max(1.0);
@@ -38,7 +44,12 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         ui.end_row();
 
         let l = ui.label("Frame rate");
-        ui.add(egui::DragValue::new(&mut sim.frame_rate_hz).range(15.0..=240.0).suffix(" Hz")).labelled_by(l.id);
+        ui.add(
+            egui::DragValue::new(&mut sim.frame_rate_hz)
+                .range(15.0..=240.0)
+                .suffix(" Hz"),
+        )
+        .labelled_by(l.id);
         ui.end_row();
 
         ui.label("Substeps / frame");
@@ -53,36 +64,58 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
                 .fixed_decimals(3)
                 .suffix(" m"),
         )
-        .on_hover_text("Distance between cloth points: smaller is finer and slower (rebuilds the mesh)");
+        .on_hover_text(
+            "Distance between cloth points: smaller is finer and slower (rebuilds the mesh)",
+        );
         ui.end_row();
 
         let l = ui.label("Air damping");
-        ui.add(egui::DragValue::new(&mut sim.solver.air_damping).range(0.0..=1.0).speed(0.001).suffix(" N·s/m")).labelled_by(l.id);
+        ui.add(
+            egui::DragValue::new(&mut sim.solver.air_damping)
+                .range(0.0..=1.0)
+                .speed(0.001)
+                .suffix(" N·s/m"),
+        )
+        .labelled_by(l.id);
         ui.end_row();
 
         let l = ui.label("Wind");
-        ui.add(egui::Slider::new(&mut sim.solver.wind.amplitude, 0.0..=0.05).suffix(" N/point")).labelled_by(l.id);
+        ui.add(egui::Slider::new(&mut sim.solver.wind.amplitude, 0.0..=0.05).suffix(" N/point"))
+            .labelled_by(l.id);
         ui.end_row();
 
         let l = ui.label("Contact stiffness");
         ui.add(
-            egui::Slider::new(&mut sim.solver.contact.stiffness, 100.0..=1.0e5).logarithmic(true).suffix(" N/m"),
-        ).labelled_by(l.id);
+            egui::Slider::new(&mut sim.solver.contact.stiffness, 100.0..=1.0e5)
+                .logarithmic(true)
+                .suffix(" N/m"),
+        )
+        .labelled_by(l.id);
         ui.end_row();
 
         let l = ui.label("Contact damping");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.damping, 0.0..=100.0).suffix(" N·s/m")).labelled_by(l.id);
+        ui.add(egui::Slider::new(&mut sim.solver.contact.damping, 0.0..=100.0).suffix(" N·s/m"))
+            .labelled_by(l.id);
         ui.end_row();
 
         let l = ui.label("Friction μ");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.friction, 0.0..=1.5)).labelled_by(l.id);
+        ui.add(egui::Slider::new(
+            &mut sim.solver.contact.friction,
+            0.0..=1.5,
+        ))
+        .labelled_by(l.id);
         ui.end_row();
 
         let l = ui.label("Cloth margin");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.margin, 0.0..=0.02).suffix(" m")).labelled_by(l.id);
+        ui.add(egui::Slider::new(&mut sim.solver.contact.margin, 0.0..=0.02).suffix(" m"))
+            .labelled_by(l.id);
         ui.end_row();
     });
-    if ui.button("Reset drape").on_hover_text("Start the cloth again from rest on the body").clicked() {
+    if ui
+        .button("Reset drape")
+        .on_hover_text("Start the cloth again from rest on the body")
+        .clicked()
+    {
         req.reset_drape = true;
     }
     req

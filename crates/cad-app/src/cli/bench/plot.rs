@@ -55,8 +55,16 @@ pub fn log_log(path: &Path, axes: &Axes, lines: &[Line]) -> Result<(), CliError>
         CliError::failure(format!("cannot draw {}: {e}", path.display()))
     };
     let keep = |p: &&(f64, f64)| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite();
-    let (x0, x1) = log_range(lines.iter().flat_map(|l| l.points.iter().filter(keep).map(|p| p.0)));
-    let (y0, y1) = log_range(lines.iter().flat_map(|l| l.points.iter().filter(keep).map(|p| p.1)));
+    let (x0, x1) = log_range(
+        lines
+            .iter()
+            .flat_map(|l| l.points.iter().filter(keep).map(|p| p.0)),
+    );
+    let (y0, y1) = log_range(
+        lines
+            .iter()
+            .flat_map(|l| l.points.iter().filter(keep).map(|p| p.1)),
+    );
 
     let root = SVGBackend::new(path, (960, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
@@ -87,7 +95,9 @@ pub fn log_log(path: &Path, axes: &Axes, lines: &[Line]) -> Result<(), CliError>
             .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
             .map_err(|e| fail(&e))?
             .label(line.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
         chart
             .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
             .map_err(|e| fail(&e))?;

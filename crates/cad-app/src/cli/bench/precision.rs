@@ -46,7 +46,9 @@ struct Reference {
 
 /// The Δt values measured, s (each divides 1 s exactly).
 pub fn dts() -> Vec<f64> {
-    let mut v: Vec<f64> = (0..11).map(|k| 1.0 / (60.0 * f64::from(1u32 << k))).collect();
+    let mut v: Vec<f64> = (0..11)
+        .map(|k| 1.0 / (60.0 * f64::from(1u32 << k)))
+        .collect();
     v.push(REFERENCE_DT);
     v
 }
@@ -82,7 +84,11 @@ fn reference(scene: SceneName, dir: &Path) -> Result<Vec<DVec3>, CliError> {
     let path = dir.join(format!("reference-{}.json", scene.name()));
     if let Ok(text) = std::fs::read_to_string(&path) {
         if let Ok(r) = serde_json::from_str::<Reference>(&text) {
-            if r.scene == scene.name() && r.integrator == "rk4" && r.dt == REFERENCE_DT && r.seconds == HORIZON_S {
+            if r.scene == scene.name()
+                && r.integrator == "rk4"
+                && r.dt == REFERENCE_DT
+                && r.seconds == HORIZON_S
+            {
                 eprintln!("reference: cached {}", path.display());
                 return Ok(r.positions.iter().map(|p| DVec3::from_array(*p)).collect());
             }
@@ -93,7 +99,10 @@ fn reference(scene: SceneName, dir: &Path) -> Result<Vec<DVec3>, CliError> {
     if !stable {
         return Err(CliError::failure("the RK4 reference run is not stable"));
     }
-    eprintln!("reference: done in {wall:.1} s, cached in {}", path.display());
+    eprintln!(
+        "reference: done in {wall:.1} s, cached in {}",
+        path.display()
+    );
     let r = Reference {
         scene: scene.name().to_string(),
         integrator: "rk4".to_string(),
@@ -102,14 +111,19 @@ fn reference(scene: SceneName, dir: &Path) -> Result<Vec<DVec3>, CliError> {
         positions: pos.iter().map(|p| p.to_array()).collect(),
     };
     let text = serde_json::to_string(&r).map_err(|e| CliError::failure(e.to_string()))?;
-    std::fs::write(&path, text).map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
+    std::fs::write(&path, text)
+        .map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
     Ok(pos)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 /// Measures one (integrator, Δt): median wall time of 3 runs (a single run when it takes more
@@ -125,7 +139,11 @@ fn measure(scene: SceneName, integrator: Integrator, dt: f64, reference: &[DVec3
     }
     let finite = pos.iter().all(|p| p.is_finite());
     let error = if finite {
-        let sum: f64 = pos.iter().zip(reference).map(|(a, b)| a.distance_squared(*b)).sum();
+        let sum: f64 = pos
+            .iter()
+            .zip(reference)
+            .map(|(a, b)| a.distance_squared(*b))
+            .sum();
         Some((sum / pos.len() as f64).sqrt())
     } else {
         None
@@ -146,7 +164,11 @@ pub fn wall_at_error(rows: &[&PrecisionRow], target: f64) -> Option<f64> {
     let mut pts: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| r.stable)
-        .filter_map(|r| r.error_m.filter(|e| *e > 0.0).map(|e| (r.wall_s_per_sim_s, e)))
+        .filter_map(|r| {
+            r.error_m
+                .filter(|e| *e > 0.0)
+                .map(|e| (r.wall_s_per_sim_s, e))
+        })
         .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best: Option<f64> = None;
@@ -175,7 +197,10 @@ pub fn run(scene: SceneName, out: &Path) -> CliResult {
         .map_err(|e| CliError::failure(format!("cannot create {}: {e}", out.display())))?;
     let reference = reference(scene, out)?;
     let mut rows = Vec::new();
-    println!("{:<15} {:>12} {:>12} {:>16} {:>7}", "integrator", "dt (s)", "error (m)", "wall s / sim s", "stable");
+    println!(
+        "{:<15} {:>12} {:>12} {:>16} {:>7}",
+        "integrator", "dt (s)", "error (m)", "wall s / sim s", "stable"
+    );
     for integrator in Integrator::ALL {
         for dt in dts() {
             let row = measure(scene, integrator, dt, &reference);
@@ -183,7 +208,8 @@ pub fn run(scene: SceneName, out: &Path) -> CliResult {
                 "{:<15} {:>12.4e} {:>12} {:>16.4e} {:>7}",
                 row.integrator,
                 row.dt,
-                row.error_m.map_or("nan".to_string(), |e| format!("{e:.4e}")),
+                row.error_m
+                    .map_or("nan".to_string(), |e| format!("{e:.4e}")),
                 row.wall_s_per_sim_s,
                 row.stable
             );
@@ -206,35 +232,58 @@ pub fn run(scene: SceneName, out: &Path) -> CliResult {
                 .collect(),
         })
         .collect();
-    let title = format!("Work-precision on {} (RMS error at t = 1 s vs RK4 at 1e-5 s)", scene.name());
+    let title = format!(
+        "Work-precision on {} (RMS error at t = 1 s vs RK4 at 1e-5 s)",
+        scene.name()
+    );
     let svg_path = out.join("precision.svg");
     plot::log_log(
         &svg_path,
-        &Axes { title: &title, x_desc: "wall time per simulated second (s)", y_desc: "RMS position error (m)" },
+        &Axes {
+            title: &title,
+            x_desc: "wall time per simulated second (s)",
+            y_desc: "RMS position error (m)",
+        },
         &lines,
     )?;
 
     println!();
-    println!("At equal error: wall s per simulated s, and FB Euler's cost over the fastest integrator's");
+    println!(
+        "At equal error: wall s per simulated s, and FB Euler's cost over the fastest integrator's"
+    );
     for target in SUMMARY_ERRORS {
         let per: Vec<(Integrator, Option<f64>)> = Integrator::ALL
             .iter()
             .map(|i| {
-                let r: Vec<&PrecisionRow> = rows.iter().filter(|r| r.integrator == i.name()).collect();
+                let r: Vec<&PrecisionRow> =
+                    rows.iter().filter(|r| r.integrator == i.name()).collect();
                 (*i, wall_at_error(&r, target))
             })
             .collect();
-        let fb = per.iter().find(|(i, _)| *i == Integrator::FbEuler).and_then(|p| p.1);
+        let fb = per
+            .iter()
+            .find(|(i, _)| *i == Integrator::FbEuler)
+            .and_then(|p| p.1);
         let fastest = per
             .iter()
             .filter_map(|(i, w)| w.map(|w| (*i, w)))
             .min_by(|a, b| a.1.total_cmp(&b.1));
         let cells: Vec<String> = per
             .iter()
-            .map(|(i, w)| format!("{}={}", i.name(), w.map_or("-".to_string(), |w| format!("{w:.3e}"))))
+            .map(|(i, w)| {
+                format!(
+                    "{}={}",
+                    i.name(),
+                    w.map_or("-".to_string(), |w| format!("{w:.3e}"))
+                )
+            })
             .collect();
         let ratio = match (fb, fastest) {
-            (Some(fb), Some((i, w))) => format!("fastest {} is {:.1}x faster than fb-euler", i.name(), fb / w),
+            (Some(fb), Some((i, w))) => format!(
+                "fastest {} is {:.1}x faster than fb-euler",
+                i.name(),
+                fb / w
+            ),
             _ => "not reached by fb-euler or no integrator".to_string(),
         };
         println!("  error {target:.0e} m: {}; {ratio}", cells.join(" "));
@@ -248,7 +297,13 @@ mod tests {
     use super::*;
 
     fn row(w: f64, e: f64) -> PrecisionRow {
-        PrecisionRow { integrator: "x".into(), dt: 0.0, error_m: Some(e), wall_s_per_sim_s: w, stable: true }
+        PrecisionRow {
+            integrator: "x".into(),
+            dt: 0.0,
+            error_m: Some(e),
+            wall_s_per_sim_s: w,
+            stable: true,
+        }
     }
 
     #[test]

@@ -46,14 +46,24 @@ pub const FRAME_S: f64 = 1.0 / 60.0;
 
 /// Runs `scene` with `integrator` at `dt` for `seconds`, in frames; returns the report and the
 /// final cloth. Non-finite states stop the run early (reported `finite: false`).
-pub fn simulate(mut scene: Scene, integrator: Integrator, dt: f64, seconds: f64, name: &str) -> (RunReport, Cloth) {
+pub fn simulate(
+    mut scene: Scene,
+    integrator: Integrator,
+    dt: f64,
+    seconds: f64,
+    name: &str,
+) -> (RunReport, Cloth) {
     let mut settings = scene.settings;
     settings.integrator = integrator;
     settings.dt = dt;
     let mut solver = Solver::new(settings, &scene.cloth);
     let total_steps = ((seconds / dt).round() as usize).max(1);
     let steps_per_frame = ((FRAME_S / dt).round() as usize).max(1);
-    let inner = if integrator == Integrator::Xpbd { settings.xpbd.substeps(dt) as usize } else { 1 };
+    let inner = if integrator == Integrator::Xpbd {
+        settings.xpbd.substeps(dt) as usize
+    } else {
+        1
+    };
     let mut done = 0usize;
     let mut deepest = 0.0f64;
     let mut finite = true;
@@ -89,7 +99,8 @@ pub fn simulate(mut scene: Scene, integrator: Integrator, dt: f64, seconds: f64,
 
 /// Writes `index,x,y,z` rows with full f64 precision (shortest round-trip form).
 pub fn write_positions(path: &PathBuf, cloth: &Cloth) -> Result<(), CliError> {
-    let fail = |e: std::io::Error| CliError::failure(format!("cannot write {}: {e}", path.display()));
+    let fail =
+        |e: std::io::Error| CliError::failure(format!("cannot write {}: {e}", path.display()));
     let file = std::fs::File::create(path).map_err(fail)?;
     let mut w = std::io::BufWriter::new(file);
     writeln!(w, "index,x,y,z").map_err(fail)?;

@@ -22,7 +22,12 @@ pub enum SceneName {
 
 impl SceneName {
     /// Every scene `bench run` takes.
-    pub const ALL: [SceneName; 4] = [Self::SheetSwing, Self::SheetWind, Self::DrapeCapsules, Self::PauTube];
+    pub const ALL: [SceneName; 4] = [
+        Self::SheetSwing,
+        Self::SheetWind,
+        Self::DrapeCapsules,
+        Self::PauTube,
+    ];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -36,10 +41,16 @@ impl SceneName {
 
     /// The scene called `s`, or a usage error (exit 2) listing the names.
     pub fn parse(s: &str) -> Result<Self, CliError> {
-        Self::ALL.into_iter().find(|n| n.name() == s).ok_or_else(|| {
-            let names: Vec<&str> = Self::ALL.iter().map(|n| n.name()).collect();
-            CliError::usage(format!("unknown scene '{s}' (expected one of: {})", names.join(", ")))
-        })
+        Self::ALL
+            .into_iter()
+            .find(|n| n.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|n| n.name()).collect();
+                CliError::usage(format!(
+                    "unknown scene '{s}' (expected one of: {})",
+                    names.join(", ")
+                ))
+            })
     }
 }
 
@@ -103,17 +114,32 @@ impl BodyMotion {
         let (s, c) = ang.sin_cos();
         let rot = DVec3::new(0.0, c * r.y - s * r.z, s * r.y + c * r.z);
         let rot_v = DVec3::new(0.0, -s * r.y - c * r.z, c * r.y - s * r.z) * ang_v;
-        (DVec3::new(p.x, self.hip_y, 0.0) + rot + sway, rot_v + sway_v)
+        (
+            DVec3::new(p.x, self.hip_y, 0.0) + rot + sway,
+            rot_v + sway_v,
+        )
     }
 
     /// Sets `capsules` and the waist targets of `cloth` to the pose at time `t` (s).
     pub fn pose(&self, t: f64, cloth: &mut Cloth, capsules: &mut [Capsule]) {
         for (k, (cap, rest)) in capsules.iter_mut().zip(&self.rest_capsules).enumerate() {
             // cloth-core's lower body: 0..3 torso, then 5 per leg (left x < 0 first)
-            let leg = if k < 3 { 0.0 } else if k < 8 { -1.0 } else { 1.0 };
+            let leg = if k < 3 {
+                0.0
+            } else if k < 8 {
+                -1.0
+            } else {
+                1.0
+            };
             let (a, va) = self.move_point(rest.a, leg, t);
             let (b, vb) = self.move_point(rest.b, leg, t);
-            *cap = Capsule { a, b, radius: rest.radius, vel_a: va, vel_b: vb };
+            *cap = Capsule {
+                a,
+                b,
+                radius: rest.radius,
+                vel_a: va,
+                vel_b: vb,
+            };
         }
         // gather: the waist ring's radius goes from its rest value to the waistband's
         let u = (t / GATHER_TIME).clamp(0.0, 1.0);
@@ -138,16 +164,31 @@ pub fn build(name: SceneName, grid: Option<(usize, usize)>) -> Scene {
     match name {
         SceneName::SheetSwing => {
             let (cloth, settings) = scenes::sheet_swing();
-            Scene { cloth, settings, capsules: Vec::new(), motion: None }
+            Scene {
+                cloth,
+                settings,
+                capsules: Vec::new(),
+                motion: None,
+            }
         }
         SceneName::SheetWind => {
             let (cloth, settings) = scenes::sheet_wind();
-            Scene { cloth, settings, capsules: Vec::new(), motion: None }
+            Scene {
+                cloth,
+                settings,
+                capsules: Vec::new(),
+                motion: None,
+            }
         }
         SceneName::DrapeCapsules => {
             let (nx, ny) = grid.unwrap_or((64, 24));
             let (cloth, settings, capsules) = scenes::drape_capsules(nx, ny);
-            Scene { cloth, settings, capsules, motion: None }
+            Scene {
+                cloth,
+                settings,
+                capsules,
+                motion: None,
+            }
         }
         SceneName::PauTube => pau_tube(),
     }
@@ -160,10 +201,19 @@ pub fn pau_tube() -> Scene {
         .filter(|&i| cloth.state[i] == cloth_core::PointState::Attached)
         .map(|i| (i as u32, cloth.pos[i]))
         .collect();
-    let motion = BodyMotion { rest_capsules: capsules.clone(), waist, hip_y: 0.88 };
+    let motion = BodyMotion {
+        rest_capsules: capsules.clone(),
+        waist,
+        hip_y: 0.88,
+    };
     let mut capsules = capsules;
     motion.pose(0.0, &mut cloth, &mut capsules);
-    Scene { cloth, settings, capsules, motion: Some(motion) }
+    Scene {
+        cloth,
+        settings,
+        capsules,
+        motion: Some(motion),
+    }
 }
 
 #[cfg(test)]
@@ -200,7 +250,11 @@ mod tests {
         m.pose(0.2, &mut s.cloth, &mut c0);
         m.pose(0.2 + h, &mut c2, &mut c1);
         let fd = (c2.target_pos[5] - s.cloth.target_pos[5]) / h;
-        assert!((fd - s.cloth.target_vel[5]).length() < 1e-4, "{fd} vs {}", s.cloth.target_vel[5]);
+        assert!(
+            (fd - s.cloth.target_vel[5]).length() < 1e-4,
+            "{fd} vs {}",
+            s.cloth.target_vel[5]
+        );
         m.pose(2.0, &mut s.cloth, &mut c0);
         let p = s.cloth.target_pos[7];
         let sway = SWAY_AMPLITUDE * (TAU * SWAY_HZ * 2.0).sin();

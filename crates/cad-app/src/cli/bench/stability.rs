@@ -12,7 +12,9 @@
 
 use super::plot::{self, Axes, Line};
 use super::{CliError, CliResult};
-use cloth_core::{Cloth, Integrator, SimSettings, Solver, all_finite, energy, max_stretch_ratio, scenes};
+use cloth_core::{
+    Cloth, Integrator, SimSettings, Solver, all_finite, energy, max_stretch_ratio, scenes,
+};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -110,9 +112,15 @@ pub fn max_stable_dt(integrator: Integrator, scale: f64) -> Option<f64> {
 /// that runs filtered by `--integrator` add up to one file and one plot (none when the file
 /// is absent or unreadable).
 fn earlier_rows(path: &Path, integrators: &[Integrator]) -> Vec<StabilityRow> {
-    let Ok(text) = std::fs::read_to_string(path) else { return Vec::new() };
-    let Ok(rows) = serde_json::from_str::<Vec<StabilityRow>>(&text) else { return Vec::new() };
-    rows.into_iter().filter(|r| integrators.iter().all(|i| i.name() != r.integrator)).collect()
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    let Ok(rows) = serde_json::from_str::<Vec<StabilityRow>>(&text) else {
+        return Vec::new();
+    };
+    rows.into_iter()
+        .filter(|r| integrators.iter().all(|i| i.name() != r.integrator))
+        .collect()
 }
 
 /// Runs `hula-cad bench stability`.
@@ -120,7 +128,10 @@ pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
     std::fs::create_dir_all(out)
         .map_err(|e| CliError::failure(format!("cannot create {}: {e}", out.display())))?;
     let mut fresh = Vec::new();
-    println!("{:<15} {:>10} {:>18}", "integrator", "stiffness", "max stable dt (s)");
+    println!(
+        "{:<15} {:>10} {:>18}",
+        "integrator", "stiffness", "max stable dt (s)"
+    );
     for &integrator in integrators {
         for scale in SCALES {
             let dt = max_stable_dt(integrator, scale);
@@ -130,7 +141,11 @@ pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
                 None => format!("< {DT_MIN:e}"),
             };
             println!("{:<15} {:>9}x {:>18}", integrator.name(), scale, shown);
-            fresh.push(StabilityRow { integrator: integrator.name().to_string(), stiffness_scale: scale, max_stable_dt: dt });
+            fresh.push(StabilityRow {
+                integrator: integrator.name().to_string(),
+                stiffness_scale: scale,
+                max_stable_dt: dt,
+            });
         }
     }
     // Read at write time, so that filtered runs in parallel each keep the rows the others wrote.
@@ -138,9 +153,16 @@ pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
     let mut rows = earlier_rows(&json_path, integrators);
     rows.extend(fresh);
     // Table order: integrators as in `Integrator::ALL`, then stiffness.
-    let rank = |name: &str| Integrator::ALL.iter().position(|i| i.name() == name).unwrap_or(usize::MAX);
+    let rank = |name: &str| {
+        Integrator::ALL
+            .iter()
+            .position(|i| i.name() == name)
+            .unwrap_or(usize::MAX)
+    };
     rows.sort_by(|a, b| {
-        rank(&a.integrator).cmp(&rank(&b.integrator)).then(a.stiffness_scale.total_cmp(&b.stiffness_scale))
+        rank(&a.integrator)
+            .cmp(&rank(&b.integrator))
+            .then(a.stiffness_scale.total_cmp(&b.stiffness_scale))
     });
     let json = serde_json::to_string_pretty(&rows).map_err(|e| CliError::failure(e.to_string()))?;
     std::fs::write(&json_path, json)
@@ -185,8 +207,13 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("hula-stability-merge-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("stability.json");
-        let old = [("rk4", Some(4e-3)), ("xpbd", Some(0.1)), ("euler", None)]
-            .map(|(i, d)| StabilityRow { integrator: i.to_string(), stiffness_scale: 1.0, max_stable_dt: d });
+        let old = [("rk4", Some(4e-3)), ("xpbd", Some(0.1)), ("euler", None)].map(|(i, d)| {
+            StabilityRow {
+                integrator: i.to_string(),
+                stiffness_scale: 1.0,
+                max_stable_dt: d,
+            }
+        });
         std::fs::write(&path, serde_json::to_string(&old).unwrap()).unwrap();
         let kept = earlier_rows(&path, &[Integrator::Xpbd]);
         let names: Vec<&str> = kept.iter().map(|r| r.integrator.as_str()).collect();
