@@ -15,7 +15,6 @@
 //!
 //! Every cloth is first draped for 1 s (XPBD at 1/60 s) so the timed state has contacts.
 
-use cloth_core::forces::SpringPass;
 use cloth_core::{Capsule, Cloth, Integrator, SimSettings, Solver, scenes};
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
@@ -190,12 +189,12 @@ fn spring_pass(c: &mut Criterion) {
         tube("tube_16384", 256, 64),
         tube("pau_183x48", 183, 48),
     ] {
-        let pass = SpringPass::new(&case.cloth);
+        let solver = Solver::new(case.settings, &case.cloth);
         let mut out = vec![DVec3::ZERO; case.cloth.len()];
-        g.throughput(Throughput::Elements(pass.len() as u64));
+        g.throughput(Throughput::Elements(solver.active_springs() as u64));
         g.bench_function(case.name, |b| {
             b.iter(|| {
-                pass.add_forces(black_box(&case.cloth.pos), &case.cloth.vel, &mut out);
+                solver.add_spring_forces(black_box(&case.cloth.pos), &case.cloth.vel, &mut out);
                 black_box(&out[0]);
             })
         });
@@ -238,6 +237,8 @@ fn skipping(c: &mut Criterion) {
             dt,
             ..case.settings
         };
+        // The pa'u tube scene blows its own wind: switch it off for the first case.
+        s.wind.amplitude = 0.0;
         bench_steps(&mut g, format!("{integrator}/off"), &case, &[], s, steps);
         s.wind.amplitude = 0.002;
         bench_steps(&mut g, format!("{integrator}/on"), &case, &[], s, steps);

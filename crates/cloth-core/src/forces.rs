@@ -14,43 +14,63 @@
 
 use crate::cloth::{Cloth, Spring};
 use crate::settings::SimSettings;
+use crate::spring_runs::{self, SpringRuns};
 use glam::DVec3;
 
 /// The active springs of a cloth, laid out for the force loop: springs with neither stiffness
-/// nor dashpot are dropped, and the undamped ones come first (`springs[..undamped]`), so that
-/// the hot loop over them reads no velocities.
+/// nor dashpot are dropped, and the undamped ones come first, so that the loop over them reads
+/// no velocities. Each class is sorted by `(b - a, a)` (ends swapped
+/// so that `a < b`) and gathered into runs of consecutive index pairs ([`crate::spring_runs`]).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SpringSet {
-    /// Active springs: `[..undamped]` have `damping == 0`, the rest have a dashpot.
+    /// Active springs: first those with `damping == 0`, then those with a dashpot.
     pub(crate) springs: Vec<Spring>,
-    /// Number of undamped springs at the front of `springs`.
-    pub(crate) undamped: usize,
+    /// The undamped springs laid out for the force loop.
+    pub(crate) undamped_runs: SpringRuns,
+    /// The springs with a dashpot laid out for the force loop.
+    pub(crate) damped_runs: SpringRuns,
 }
 
 impl SpringSet {
-    /// Snapshot of the active springs of `cloth` (order otherwise preserved, so results are
-    /// deterministic).
+    /// The active springs of `cloth`, sorted for the force loop (the order depends only on the
+    /// cloth, so results are deterministic).
     pub(crate) fn new(cloth: &Cloth) -> Self {
-        let mut springs: Vec<Spring> = Vec::with_capacity(cloth.springs.len());
-        springs.extend(
+        let mut springs = spring_runs::sorted(
             cloth
                 .springs
                 .iter()
+                .copied()
                 .filter(|s| s.damping == 0.0 && s.stiffness != 0.0),
         );
         let undamped = springs.len();
-        springs.extend(cloth.springs.iter().filter(|s| s.damping != 0.0));
-        Self { springs, undamped }
+        springs.extend(spring_runs::sorted(
+            cloth.springs.iter().copied().filter(|s| s.damping != 0.0),
+        ));
+        let undamped_runs = SpringRuns::new(&springs[..undamped], false);
+        let damped_runs = SpringRuns::new(&springs[undamped..], true);
+        Self {
+            springs,
+            undamped_runs,
+            damped_runs,
+        }
+    }
+
+    /// Number of undamped springs (at the front of `springs`).
+    #[cfg(test)]
+    pub(crate) fn undamped_len(&self) -> usize {
+        self.undamped_runs.in_runs() + self.undamped_runs.loose()
     }
 
     /// Undamped springs (no velocity needed).
+    #[cfg(test)]
     pub(crate) fn undamped(&self) -> &[Spring] {
-        &self.springs[..self.undamped]
+        &self.springs[..self.undamped_len()]
     }
 
     /// Springs with a dashpot.
+    #[cfg(test)]
     pub(crate) fn damped(&self) -> &[Spring] {
-        &self.springs[self.undamped..]
+        &self.springs[self.undamped_len()..]
     }
 }
 
@@ -60,109 +80,11 @@ impl SpringSet {
 /// `k (|P| - L) u + c ((v_b - v_a)·u) u`, and its opposite acts on `b`. A spring of zero length
 /// has no direction and exerts no force.
 ///
-/// Springs go two at a time: the two square roots and divisions are independent, which the
-/// compiler pairs into vector instructions (about 17 % faster than one at a time). The
-/// arithmetic and the order of the additions into `out` are those of the one-at-a-time loop,
-/// so the results are the same bit for bit.
+/// The springs go through the run layout of [`crate::spring_runs`]: four at a time with
+/// contiguous loads and stores where the mesh is regular, one at a time elsewhere.
 pub(crate) fn add_spring_forces(set: &SpringSet, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
-    let mut pairs = set.undamped().chunks_exact(2);
-    for pair in &mut pairs {
-        let (s0, s1) = (&pair[0], &pair[1]);
-        let d0 = pos[s0.b as usize] - pos[s0.a as usize];
-        let d1 = pos[s1.b as usize] - pos[s1.a as usize];
-        let l2 = [d0.length_squared(), d1.length_squared()];
-        let q = [s0.rest_length / l2[0].sqrt(), s1.rest_length / l2[1].sqrt()];
-        let f0 = d0
-            * if l2[0] > 0.0 {
-                s0.stiffness * (1.0 - q[0])
-            } else {
-                0.0
-            };
-        let f1 = d1
-            * if l2[1] > 0.0 {
-                s1.stiffness * (1.0 - q[1])
-            } else {
-                0.0
-            };
-        out[s0.a as usize] += f0;
-        out[s0.b as usize] -= f0;
-        out[s1.a as usize] += f1;
-        out[s1.b as usize] -= f1;
-    }
-    for s in pairs.remainder() {
-        let (a, b) = (s.a as usize, s.b as usize);
-        let d = pos[b] - pos[a];
-        let len2 = d.length_squared();
-        // k (|d| - L) d/|d| = k (1 - L/|d|) d
-        let f = d * if len2 > 0.0 {
-            s.stiffness * (1.0 - s.rest_length / len2.sqrt())
-        } else {
-            0.0
-        };
-        out[a] += f;
-        out[b] -= f;
-    }
-
-    // u = d / |d|; force = u (k (|d| - L) + c (Δv·u)) = d (k (1 - L/|d|) + c (Δv·d)/|d|²)
-    let mut pairs = set.damped().chunks_exact(2);
-    for pair in &mut pairs {
-        let (s0, s1) = (&pair[0], &pair[1]);
-        let d0 = pos[s0.b as usize] - pos[s0.a as usize];
-        let d1 = pos[s1.b as usize] - pos[s1.a as usize];
-        let r0 = (vel[s0.b as usize] - vel[s0.a as usize]).dot(d0);
-        let r1 = (vel[s1.b as usize] - vel[s1.a as usize]).dot(d1);
-        let l2 = [d0.length_squared(), d1.length_squared()];
-        let inv = [1.0 / l2[0].sqrt(), 1.0 / l2[1].sqrt()];
-        let c0 =
-            s0.stiffness * (1.0 - s0.rest_length * inv[0]) + s0.damping * (r0 * inv[0] * inv[0]);
-        let c1 =
-            s1.stiffness * (1.0 - s1.rest_length * inv[1]) + s1.damping * (r1 * inv[1] * inv[1]);
-        let f0 = d0 * if l2[0] > 0.0 { c0 } else { 0.0 };
-        let f1 = d1 * if l2[1] > 0.0 { c1 } else { 0.0 };
-        out[s0.a as usize] += f0;
-        out[s0.b as usize] -= f0;
-        out[s1.a as usize] += f1;
-        out[s1.b as usize] -= f1;
-    }
-    for s in pairs.remainder() {
-        let (a, b) = (s.a as usize, s.b as usize);
-        let d = pos[b] - pos[a];
-        let len2 = d.length_squared();
-        let inv = 1.0 / len2.sqrt();
-        let rel = (vel[b] - vel[a]).dot(d) * inv * inv;
-        let c = s.stiffness * (1.0 - s.rest_length * inv) + s.damping * rel;
-        let f = d * if len2 > 0.0 { c } else { 0.0 };
-        out[a] += f;
-        out[b] -= f;
-    }
-}
-
-/// The spring force pass on its own, for benchmarks: the active springs of a cloth laid out as
-/// the solver lays them out (active springs only, undamped first), and the same loop the
-/// integrators run.
-#[derive(Clone, Debug)]
-pub struct SpringPass(SpringSet);
-
-impl SpringPass {
-    /// The active springs of `cloth`.
-    pub fn new(cloth: &Cloth) -> Self {
-        Self(SpringSet::new(cloth))
-    }
-
-    /// Number of active springs.
-    pub fn len(&self) -> usize {
-        self.0.springs.len()
-    }
-
-    /// True when no spring is active.
-    pub fn is_empty(&self) -> bool {
-        self.0.springs.is_empty()
-    }
-
-    /// Adds the spring forces (N) at positions `pos` (m) and velocities `vel` (m/s) into `out`.
-    pub fn add_forces(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
-        add_spring_forces(&self.0, pos, vel, out);
-    }
+    set.undamped_runs.add_undamped(pos, out);
+    set.damped_runs.add_damped(pos, vel, out);
 }
 
 /// The paper's wind scalar `w(t) = α (cos β + sin β) sin γ`, N, with `β = 10 t`, `γ = 100 t / 15`.
@@ -256,7 +178,7 @@ mod tests {
         c.springs[0].damping = 2.0;
         c.vel[1] = DVec3::new(3.0, 7.0, 0.0); // only the along-spring part (3) counts
         let set = SpringSet::new(&c);
-        assert_eq!(set.undamped, 0);
+        assert_eq!(set.undamped_len(), 0);
         let mut out = vec![DVec3::ZERO; 2];
         add_spring_forces(&set, &c.pos, &c.vel, &mut out);
         assert_eq!(out[0], DVec3::new(6.0, 0.0, 0.0));
@@ -282,7 +204,7 @@ mod tests {
         c.add_spring(0, 2, SpringKind::Bending, SpringParams::new(3.0));
         let set = SpringSet::new(&c);
         assert_eq!(set.springs.len(), 2);
-        assert_eq!(set.undamped, 1);
+        assert_eq!(set.undamped_len(), 1);
         assert_eq!(set.undamped()[0].stiffness, 3.0);
         assert_eq!(set.damped()[0].damping, 0.5);
     }

@@ -58,6 +58,7 @@ mod implicit;
 pub mod scenes;
 pub mod settings;
 pub mod solver;
+mod spring_runs;
 mod xpbd;
 
 pub use capsule::{Capsule, CapsuleContact, CapsulePart};

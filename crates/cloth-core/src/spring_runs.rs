@@ -1,0 +1,492 @@
+//! The spring force loop's data layout: springs gathered into *runs* of consecutive index pairs.
+//!
+//! A grid or tube cloth numbers its points row by row, so its springs come in long families that
+//! differ only by a shift: structural springs along a row join `(i, i + 1)`, down a column
+//! `(i, i + columns)`, shear and bending ones `(i, i + columns ± 1)`, `(i, i + 2)`, ... A *run* is
+//! such a family: springs `a = first + j`, `b = first + offset + j` for `j` in `0..len`. In a run
+//! the positions, velocities and force accumulators of both ends are contiguous in memory, so the
+//! force loop reads and writes them a block of [`BLOCK`] springs at a time with vector loads and
+//! stores instead of scattered ones, and the square roots and divisions of a block go through the
+//! vector unit together. Per-spring constants are stored as separate arrays (structure of arrays)
+//! in run order.
+//!
+//! Springs that are in no run of at least [`BLOCK`] springs (seams, hand-added springs, irregular
+//! meshes) are kept as plain [`Spring`]s and take the scalar loop.
+//!
+//! The force on each spring is the same expression as in [`crate::forces`], evaluated in the same
+//! floating-point operations; only the order in which the forces are summed into each point
+//! changes with the layout (it is fixed by the cloth, so results stay deterministic).
+
+use crate::cloth::Spring;
+use glam::DVec3;
+
+/// Springs per vector block: eight measured fastest on the benchmark machine (4: 138, 8: 155, 16:
+/// 125 M springs/s; AVX2 code was slower than SSE2 on its Zen 1 core).
+pub(crate) const BLOCK: usize = 8;
+
+/// Springs `a = first + j`, `b = first + offset + j`, `j` in `0..len`, whose constants are at
+/// `start..start + len` of the run arrays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Run {
+    first: u32,
+    offset: u32,
+    start: u32,
+    len: u32,
+}
+
+/// One class of springs (all undamped, or all with a dashpot) laid out in runs.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SpringRuns {
+    runs: Vec<Run>,
+    /// Rest length per run spring, m.
+    rest: Vec<f64>,
+    /// Stiffness per run spring, N/m.
+    stiffness: Vec<f64>,
+    /// Dashpot per run spring, N s/m (empty for an undamped class).
+    damping: Vec<f64>,
+    /// Springs in no run of at least [`BLOCK`] springs.
+    loose: Vec<Spring>,
+}
+
+impl SpringRuns {
+    /// Lays out `springs` (each with `a < b`, sorted by `(b - a, a)`, as [`sorted`] gives) in
+    /// runs; `damped` keeps the dashpots.
+    pub(crate) fn new(springs: &[Spring], damped: bool) -> Self {
+        let mut out = SpringRuns::default();
+        let mut i = 0;
+        while i < springs.len() {
+            let s = springs[i];
+            let offset = s.b - s.a;
+            let mut len = 1;
+            while i + len < springs.len() {
+                let t = springs[i + len];
+                if t.a == s.a + len as u32 && t.b - t.a == offset {
+                    len += 1;
+                } else {
+                    break;
+                }
+            }
+            let group = &springs[i..i + len];
+            if len >= BLOCK {
+                out.runs.push(Run {
+                    first: s.a,
+                    offset,
+                    start: out.rest.len() as u32,
+                    len: len as u32,
+                });
+                out.rest.extend(group.iter().map(|s| s.rest_length));
+                out.stiffness.extend(group.iter().map(|s| s.stiffness));
+                if damped {
+                    out.damping.extend(group.iter().map(|s| s.damping));
+                }
+            } else {
+                out.loose.extend_from_slice(group);
+            }
+            i += len;
+        }
+        out
+    }
+
+    /// Springs in runs.
+    #[cfg(test)]
+    pub(crate) fn in_runs(&self) -> usize {
+        self.rest.len()
+    }
+
+    /// Springs outside runs.
+    #[cfg(test)]
+    pub(crate) fn loose(&self) -> usize {
+        self.loose.len()
+    }
+
+    /// Adds the forces of undamped springs into `out`: `k (1 - L/|d|) d` on `a`, its opposite on
+    /// `b`, with `d = x_b - x_a` (a spring of zero length exerts none).
+    pub(crate) fn add_undamped(&self, pos: &[DVec3], out: &mut [DVec3]) {
+        for run in &self.runs {
+            let (first, offset, start, len) = (
+                run.first as usize,
+                run.offset as usize,
+                run.start as usize,
+                run.len as usize,
+            );
+            let full = len / BLOCK * BLOCK;
+            for j in (0..full).step_by(BLOCK) {
+                let a = first + j;
+                let c = start + j;
+                undamped_block(
+                    pos,
+                    out,
+                    a,
+                    a + offset,
+                    block(&self.rest, c),
+                    block(&self.stiffness, c),
+                );
+            }
+            for j in full..len {
+                let (a, c) = (first + j, start + j);
+                let spring = Spring {
+                    a: a as u32,
+                    b: (a + offset) as u32,
+                    rest_length: self.rest[c],
+                    stiffness: self.stiffness[c],
+                    damping: 0.0,
+                };
+                undamped_one(&spring, pos, out);
+            }
+        }
+        for s in &self.loose {
+            undamped_one(s, pos, out);
+        }
+    }
+
+    /// Adds the forces of springs with a dashpot into `out`:
+    /// `(k (1 - L/|d|) + c (Δv·d)/|d|²) d` on `a`, its opposite on `b`.
+    pub(crate) fn add_damped(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+        for run in &self.runs {
+            let (first, offset, start, len) = (
+                run.first as usize,
+                run.offset as usize,
+                run.start as usize,
+                run.len as usize,
+            );
+            let full = len / BLOCK * BLOCK;
+            for j in (0..full).step_by(BLOCK) {
+                let a = first + j;
+                let c = start + j;
+                damped_block(
+                    pos,
+                    vel,
+                    out,
+                    a,
+                    a + offset,
+                    [
+                        block(&self.rest, c),
+                        block(&self.stiffness, c),
+                        block(&self.damping, c),
+                    ],
+                );
+            }
+            for j in full..len {
+                let (a, c) = (first + j, start + j);
+                let spring = Spring {
+                    a: a as u32,
+                    b: (a + offset) as u32,
+                    rest_length: self.rest[c],
+                    stiffness: self.stiffness[c],
+                    damping: self.damping[c],
+                };
+                damped_one(&spring, pos, vel, out);
+            }
+        }
+        for s in &self.loose {
+            damped_one(s, pos, vel, out);
+        }
+    }
+}
+
+/// `springs` with `a < b` (a spring's force is symmetric in its ends), sorted by `(b - a, a)` so
+/// that the springs of one family become runs. The sort is stable: equal pairs keep their order.
+pub(crate) fn sorted(springs: impl Iterator<Item = Spring>) -> Vec<Spring> {
+    let mut v: Vec<Spring> = springs
+        .map(|s| {
+            if s.a < s.b {
+                s
+            } else {
+                Spring {
+                    a: s.b,
+                    b: s.a,
+                    ..s
+                }
+            }
+        })
+        .collect();
+    v.sort_by_key(|s| (s.b - s.a, s.a));
+    v
+}
+
+/// `BLOCK` constants from `v[c..]`.
+#[inline(always)]
+fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
+    v[c..c + BLOCK].try_into().expect("a block of constants")
+}
+
+/// One undamped spring (the scalar path).
+#[inline(always)]
+fn undamped_one(s: &Spring, pos: &[DVec3], out: &mut [DVec3]) {
+    let (a, b) = (s.a as usize, s.b as usize);
+    let d = pos[b] - pos[a];
+    let len2 = d.length_squared();
+    // k (|d| - L) d/|d| = k (1 - L/|d|) d
+    let f = d * if len2 > 0.0 {
+        s.stiffness * (1.0 - s.rest_length / len2.sqrt())
+    } else {
+        0.0
+    };
+    out[a] += f;
+    out[b] -= f;
+}
+
+/// One spring with a dashpot (the scalar path):
+/// `u (k (|d| - L) + c (Δv·u)) = d (k (1 - L/|d|) + c (Δv·d)/|d|²)`.
+#[inline(always)]
+fn damped_one(s: &Spring, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+    let (a, b) = (s.a as usize, s.b as usize);
+    let d = pos[b] - pos[a];
+    let len2 = d.length_squared();
+    let inv = 1.0 / len2.sqrt();
+    let rel = (vel[b] - vel[a]).dot(d) * inv * inv;
+    let c = s.stiffness * (1.0 - s.rest_length * inv) + s.damping * rel;
+    let f = d * if len2 > 0.0 { c } else { 0.0 };
+    out[a] += f;
+    out[b] -= f;
+}
+
+/// `BLOCK` undamped springs `(a + j, b + j)`.
+#[inline(always)]
+fn undamped_block(
+    pos: &[DVec3],
+    out: &mut [DVec3],
+    a: usize,
+    b: usize,
+    rest: &[f64; BLOCK],
+    k: &[f64; BLOCK],
+) {
+    let pa: &[DVec3; BLOCK] = pos[a..a + BLOCK].try_into().expect("block");
+    let pb: &[DVec3; BLOCK] = pos[b..b + BLOCK].try_into().expect("block");
+    let mut d = [DVec3::ZERO; BLOCK];
+    let mut l2 = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        d[j] = pb[j] - pa[j];
+        l2[j] = d[j].length_squared();
+    }
+    let mut coef = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        let c = k[j] * (1.0 - rest[j] / l2[j].sqrt());
+        coef[j] = if l2[j] > 0.0 { c } else { 0.0 };
+    }
+    let mut f = [DVec3::ZERO; BLOCK];
+    for j in 0..BLOCK {
+        f[j] = d[j] * coef[j];
+    }
+    let oa: &mut [DVec3; BLOCK] = (&mut out[a..a + BLOCK]).try_into().expect("block");
+    for j in 0..BLOCK {
+        oa[j] += f[j];
+    }
+    let ob: &mut [DVec3; BLOCK] = (&mut out[b..b + BLOCK]).try_into().expect("block");
+    for j in 0..BLOCK {
+        ob[j] -= f[j];
+    }
+}
+
+/// `BLOCK` springs with dashpots `(a + j, b + j)`; `consts` = rest lengths, stiffnesses,
+/// dashpots.
+#[inline(always)]
+fn damped_block(
+    pos: &[DVec3],
+    vel: &[DVec3],
+    out: &mut [DVec3],
+    a: usize,
+    b: usize,
+    consts: [&[f64; BLOCK]; 3],
+) {
+    let [rest, k, damping] = consts;
+    let pa: &[DVec3; BLOCK] = pos[a..a + BLOCK].try_into().expect("block");
+    let pb: &[DVec3; BLOCK] = pos[b..b + BLOCK].try_into().expect("block");
+    let va: &[DVec3; BLOCK] = vel[a..a + BLOCK].try_into().expect("block");
+    let vb: &[DVec3; BLOCK] = vel[b..b + BLOCK].try_into().expect("block");
+    let mut d = [DVec3::ZERO; BLOCK];
+    let mut l2 = [0.0; BLOCK];
+    let mut r = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        d[j] = pb[j] - pa[j];
+        l2[j] = d[j].length_squared();
+        r[j] = (vb[j] - va[j]).dot(d[j]);
+    }
+    let mut coef = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        let inv = 1.0 / l2[j].sqrt();
+        let c = k[j] * (1.0 - rest[j] * inv) + damping[j] * (r[j] * inv * inv);
+        coef[j] = if l2[j] > 0.0 { c } else { 0.0 };
+    }
+    let mut f = [DVec3::ZERO; BLOCK];
+    for j in 0..BLOCK {
+        f[j] = d[j] * coef[j];
+    }
+    let oa: &mut [DVec3; BLOCK] = (&mut out[a..a + BLOCK]).try_into().expect("block");
+    for j in 0..BLOCK {
+        oa[j] += f[j];
+    }
+    let ob: &mut [DVec3; BLOCK] = (&mut out[b..b + BLOCK]).try_into().expect("block");
+    for j in 0..BLOCK {
+        ob[j] -= f[j];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cloth::{Cloth, GridSprings, SpringKind, SpringParams};
+    use crate::forces::{SpringSet, add_spring_forces};
+
+    /// A small deterministic pseudo-random sequence in [-1, 1).
+    fn noise(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// A 23 x 9 tube with jittered positions and velocities, bending springs without a dashpot,
+    /// and three hand-added springs (two with the ends the "wrong" way round).
+    fn jittered_tube() -> Cloth {
+        let (columns, rows, spacing) = (23, 9, 0.02);
+        let r = columns as f64 * spacing / std::f64::consts::TAU;
+        let p = SpringParams {
+            stiffness: 20.0,
+            damping: 0.002,
+        };
+        let mut c = Cloth::tube(
+            columns,
+            rows,
+            |j, i| {
+                let a = i as f64 / columns as f64 * std::f64::consts::TAU;
+                DVec3::new(r * a.sin(), -(j as f64) * spacing, r * a.cos())
+            },
+            0.001,
+            GridSprings {
+                structural: p,
+                shear: p,
+                bending: p,
+            },
+        );
+        c.add_spring(40, 3, SpringKind::Structural, SpringParams::new(7.0));
+        c.add_spring(100, 7, SpringKind::Structural, p);
+        c.add_spring(11, 150, SpringKind::Bending, p);
+        for (s, kind) in c.springs.iter_mut().zip(&c.spring_kinds) {
+            if *kind == SpringKind::Bending {
+                s.damping = 0.0;
+            }
+        }
+        let mut seed = 7;
+        for i in 0..c.len() {
+            let dp = DVec3::new(noise(&mut seed), noise(&mut seed), noise(&mut seed));
+            let dv = DVec3::new(noise(&mut seed), noise(&mut seed), noise(&mut seed));
+            c.pos[i] += dp * 0.004;
+            c.vel[i] = dv * 0.3;
+        }
+        c
+    }
+
+    /// The spring forces one spring at a time in the cloth's own order, from the textbook form
+    /// `k (|P| - L) u + c (Δv·u) u`.
+    fn reference_forces(c: &Cloth) -> Vec<DVec3> {
+        let mut out = vec![DVec3::ZERO; c.len()];
+        for s in &c.springs {
+            let (a, b) = (s.a as usize, s.b as usize);
+            let p = c.pos[b] - c.pos[a];
+            let u = p / p.length();
+            let f = u
+                * (s.stiffness * (p.length() - s.rest_length)
+                    + s.damping * (c.vel[b] - c.vel[a]).dot(u));
+            out[a] += f;
+            out[b] -= f;
+        }
+        out
+    }
+
+    #[test]
+    fn run_layout_gives_the_textbook_spring_forces() {
+        let c = jittered_tube();
+        let set = SpringSet::new(&c);
+        let mut out = vec![DVec3::ZERO; c.len()];
+        add_spring_forces(&set, &c.pos, &c.vel, &mut out);
+        let reference = reference_forces(&c);
+        let scale = reference.iter().map(|f| f.length()).fold(0.0, f64::max);
+        assert!(scale > 1e-3, "the jitter stretches the springs");
+        for (i, (f, r)) in out.iter().zip(&reference).enumerate() {
+            assert!(
+                (*f - *r).length() <= 1e-12 * scale,
+                "point {i}: {f} against {r}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_regular_tube_is_almost_all_runs_and_hand_added_springs_are_loose() {
+        let c = jittered_tube();
+        let set = SpringSet::new(&c);
+        let runs = [&set.undamped_runs, &set.damped_runs];
+        let in_runs: usize = runs.iter().map(|r| r.in_runs()).sum();
+        let loose: usize = runs.iter().map(|r| r.loose()).sum();
+        assert_eq!(in_runs + loose, c.springs.len());
+        // Both classes have runs; the seam springs and the three hand-added ones (offsets no
+        // other spring has) are loose.
+        assert!(set.undamped_runs.in_runs() > 0 && set.damped_runs.in_runs() > 0);
+        assert!(loose >= 3, "{loose}");
+        assert!(
+            in_runs * 10 >= c.springs.len() * 8,
+            "{in_runs} of {}",
+            c.springs.len()
+        );
+
+        let (pau, _, _) = crate::scenes::pau_tube(183, 48, 0.02);
+        let set = SpringSet::new(&pau);
+        let in_runs = set.undamped_runs.in_runs() + set.damped_runs.in_runs();
+        assert!(
+            in_runs * 100 >= pau.springs.len() * 99,
+            "{in_runs} of {} springs of the pa'u tube in runs",
+            pau.springs.len()
+        );
+    }
+
+    #[test]
+    fn a_spring_of_zero_length_in_a_block_exerts_no_force() {
+        let mut c = Cloth::grid(
+            12,
+            1,
+            DVec3::ZERO,
+            DVec3::X * 0.1,
+            DVec3::Y,
+            0.01,
+            GridSprings {
+                structural: SpringParams {
+                    stiffness: 5.0,
+                    damping: 0.1,
+                },
+                shear: SpringParams::new(0.0),
+                bending: SpringParams::new(0.0),
+            },
+        );
+        c.pos[4] = c.pos[3];
+        c.vel[4] = DVec3::Y;
+        let set = SpringSet::new(&c);
+        assert!(set.damped_runs.in_runs() >= BLOCK);
+        let mut out = vec![DVec3::ZERO; c.len()];
+        add_spring_forces(&set, &c.pos, &c.vel, &mut out);
+        assert!(out.iter().all(|f| f.is_finite()));
+        // Point 3's remaining spring (to 2) is at rest length: no force; point 4's spring to 5
+        // is stretched to 0.2 m and pulls it towards 5.
+        assert_eq!(out[3], DVec3::ZERO);
+        assert!(out[4].x > 0.0);
+    }
+
+    #[test]
+    fn sorting_puts_the_lower_index_first_and_groups_families() {
+        let s = |a, b| Spring {
+            a,
+            b,
+            rest_length: 1.0,
+            stiffness: 1.0,
+            damping: 0.0,
+        };
+        let v = sorted([s(5, 4), s(0, 2), s(1, 2), s(2, 3), s(1, 3)].into_iter());
+        let pairs: Vec<(u32, u32)> = v.iter().map(|s| (s.a, s.b)).collect();
+        assert_eq!(pairs, [(1, 2), (2, 3), (4, 5), (0, 2), (1, 3)]);
+        let runs = SpringRuns::new(&v, false);
+        assert_eq!(
+            (runs.in_runs(), runs.loose()),
+            (0, 5),
+            "no family reaches a block"
+        );
+    }
+}
