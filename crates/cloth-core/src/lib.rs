@@ -8,7 +8,9 @@
 //!   builders;
 //! - capsule geometry ([`capsule`]): the paper's point test (eq. 11-13);
 //! - the forces ([`forces`]): springs (eq. 1) with dashpots along each spring, gravity (eq. 2),
-//!   air damping `-ρ v` (eq. 3) and the paper's wind (eq. 4-5, read as in [`forces`]);
+//!   air damping `-ρ v` (eq. 3) and the paper's wind (eq. 4-5, read as in [`forces`]); the spring
+//!   loop runs over a layout of its own (private module `spring_runs`: springs sorted into runs of
+//!   consecutive index pairs, eight a block);
 //! - penalty contact with friction ([`contact`], eq. 14);
 //! - the time stepping ([`solver`]): explicit Euler (eq. 8), forward-backward Euler (eq. 9),
 //!   classical RK4 (eq. 10), backward Euler and XPBD, in fixed substeps without heap
