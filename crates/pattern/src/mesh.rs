@@ -10,9 +10,13 @@
 //! Several layers are simulated as one tube of their combined mass and stiffness (they are
 //! sewn together at the waistband; no self-collision between them).
 //!
-//! At rest the stitched rows sit exactly on their rings (ellipses of the worn circumference at
-//! the row's height, body frame) and the free rings start pleated in a zigzag whose segments
-//! have the fabric's rest length, so the first frame already shows the gathers.
+//! At rest every ring is pleated: a zigzag whose odd columns sit on the ring (an ellipse of the
+//! worn circumference at a stitched row's height, of the body's girth plus clearance lower down)
+//! and whose even columns stand out along its normal, so deep that each segment has the flat
+//! fabric's length. The stitched rows are pleated like the rings between them, as gathered
+//! fabric is on its elastic, so the structural and shear springs start at rest length (only the
+//! bending springs across a pleat are compressed, resisting the fold) and the first frame
+//! already shows the gathers.
 
 use crate::body::{Ellipse, WaistBody};
 use crate::design::{DesignError, PauDesign};
@@ -269,7 +273,6 @@ pub fn build_cloth(
             c.min(ring_circ[j])
         })
         .collect();
-    let row_vs: Vec<f64> = layout.rows.iter().map(|r| r.below_fold_m).collect();
 
     let mut cloth = Cloth::new();
     let mut uvs = Vec::with_capacity(n * nr);
@@ -280,16 +283,11 @@ pub fn build_cloth(
         let ts = ellipse.equal_arc_parameters(n);
         let du = ring_circ[j] / n as f64;
         let chord = mean_circ[j] / n as f64;
-        let amp = if row_ring[j].is_some() {
-            0.0
-        } else {
-            let full = 0.5 * (du * du - chord * chord).max(0.0).sqrt();
-            let dist = row_vs
-                .iter()
-                .map(|r| (r - v).abs())
-                .fold(f64::MAX, f64::min);
-            full * (dist / (2.0 * h)).min(1.0)
-        };
+        // Pleat depth: a zigzag whose inner points lie on the ring and whose outer points stand
+        // `2 amp` out along its normal has segments of the flat fabric's length `du` when
+        // `(2 amp)² = du² − chord²`. Stitched rows are pleated too (the fabric is gathered onto the
+        // elastic, not shrunk), so rows and the rings between them start at rest length.
+        let amp = 0.5 * (du * du - chord * chord).max(0.0).sqrt();
         // mass: half of each neighbouring interval, with that interval's fabric circumference
         let mut lin = 0.0;
         if j > 0 {
@@ -300,8 +298,8 @@ pub fn build_cloth(
         }
         let m = rho * lin / n as f64;
         for (i, &t) in ts.iter().enumerate() {
-            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
-            let p = ellipse.point(t) + ellipse.normal(t) * (sign * amp);
+            let out = if i % 2 == 0 { 2.0 * amp } else { 0.0 };
+            let p = ellipse.point(t) + ellipse.normal(t) * out;
             cloth.add_point(p, m);
             uvs.push([i as f64 * du / CM, (hem_v - v) / CM]);
         }

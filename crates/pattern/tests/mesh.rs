@@ -155,7 +155,7 @@ fn uvs_are_fabric_centimetres() {
 }
 
 #[test]
-fn row_points_sit_on_the_waist_ring_at_rest() {
+fn row_points_sit_on_the_waist_ring_at_rest_pleated_to_the_flat_length() {
     let d = PauDesign::default();
     let body = WaistBody::default();
     let l = d.layout(&body.measurements).unwrap();
@@ -168,16 +168,37 @@ fn row_points_sit_on_the_waist_ring_at_rest() {
             .iter()
             .map(|&i| m.cloth.pos[i as usize])
             .collect();
-        for p in &pts {
-            assert!(ring.ellipse.implicit(*p).abs() < 1e-9);
+        let ts = ring.ellipse.equal_arc_parameters(pts.len());
+        let (du, chord) = (
+            d.fabric_length_m / pts.len() as f64,
+            row.worn_circumference_m / pts.len() as f64,
+        );
+        let depth = (du * du - chord * chord).sqrt();
+        for (i, p) in pts.iter().enumerate() {
             assert!((p.y - row.height_m).abs() < 1e-12);
+            // odd columns on the worn ring, even ones a pleat's depth out along its normal
+            let base = ring.ellipse.point(ts[i]);
+            let out = if i % 2 == 0 { depth } else { 0.0 };
+            let expect = base + ring.ellipse.normal(ts[i]) * out;
+            assert!((*p - expect).length() < 1e-9, "column {i}");
         }
+        // the pleats hold the flat fabric's length (to half a percent: on the curved ring a
+        // normal is not quite square to the chord); their inner points the worn circumference
         let perimeter: f64 = (0..pts.len())
             .map(|i| pts[i].distance(pts[(i + 1) % pts.len()]))
             .sum();
         assert!(
-            (perimeter / row.worn_circumference_m - 1.0).abs() < 1e-3,
-            "{perimeter}"
+            (perimeter / d.fabric_length_m - 1.0).abs() < 5e-3,
+            "{perimeter} against {}",
+            d.fabric_length_m
+        );
+        let inner: f64 = (0..pts.len())
+            .step_by(2)
+            .map(|i| pts[i + 1].distance(pts[(i + 3) % pts.len()]))
+            .sum();
+        assert!(
+            (inner / row.worn_circumference_m - 1.0).abs() < 1e-3,
+            "{inner}"
         );
         if let Some(e) = row.elastic_length_m {
             // rows at the waist are gathered to the elastic length
@@ -260,4 +281,47 @@ fn the_skirt_hangs_from_its_rows() {
         "radius {radius}"
     );
     let _ = inches(1.0);
+}
+
+#[test]
+fn the_gathered_waistband_starts_unstrained() {
+    // Rows and the rings between them are pleated alike, so the waistband's structural springs
+    // start within 5 % of their rest length and its shear springs within 20 % (15 % measured; rows of
+    // different worn girths have pleats of different depths, which tilts the cells a little).
+    // The old flat rows held their own springs at a fifth of their rest length, and once the
+    // dance began the springs to the next ring stretched 2.5x. Bending springs across a pleat
+    // are compressed: that is the fold's resistance.
+    let d = PauDesign::default();
+    let body = WaistBody::default();
+    let m = build_cloth(&d, &d.fabric, &body, res(0.02, 1)).unwrap();
+    let last_row = m.rows.last().unwrap().mesh_ring;
+    let ring_of = |p: u32| p as usize / m.columns;
+    let (mut structural, mut shear) = (0usize, 0usize);
+    for (s, kind) in m.cloth.springs.iter().zip(&m.cloth.spring_kinds) {
+        if ring_of(s.a).max(ring_of(s.b)) > last_row {
+            continue;
+        }
+        let strain =
+            m.cloth.pos[s.a as usize].distance(m.cloth.pos[s.b as usize]) / s.rest_length - 1.0;
+        let limit = match kind {
+            SpringKind::Structural => {
+                structural += 1;
+                0.05
+            }
+            SpringKind::Shear => {
+                shear += 1;
+                0.20
+            }
+            SpringKind::Bending => continue,
+        };
+        assert!(
+            strain.abs() < limit,
+            "{kind:?} spring {}-{} (rings {}-{}) strained {strain:.3}",
+            s.a,
+            s.b,
+            ring_of(s.a),
+            ring_of(s.b),
+        );
+    }
+    assert!(structural > 10 * m.columns && shear > 10 * m.columns);
 }

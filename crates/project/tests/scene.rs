@@ -65,9 +65,20 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
     let fabric_k = s.project().costume.pau.fabric.clone();
     assert_eq!(s.project().simulation.simulated_fabric(&fabric_k), fabric_k);
     let mut deepest = 0.0f64;
+    let margin = s.project().simulation.solver.contact.margin;
     for _ in 0..60 {
         let m = s.step_frame();
         assert!(m.finite);
+        // the stitched rows ride on the body: seated outside the capsules grown by the contact
+        // margin, never inside them, however the thighs swing under the hips
+        for (i, p) in s.cloth().pos.iter().enumerate() {
+            if s.cloth().state[i] == cloth_core::PointState::Attached {
+                for c in s.capsules() {
+                    let (d, ..) = c.signed_distance(*p);
+                    assert!(d > margin - 1e-9, "row point {i} at {d} m from a capsule");
+                }
+            }
+        }
         assert_eq!(
             m.substeps, 1,
             "one XPBD step per 60 Hz frame (split into 10 substeps inside)"

@@ -10,7 +10,8 @@
 //!    those at `t` with end-point velocities `(end(t + dt) − end(t)) / dt`, so that moving
 //!    linearly through the frame they arrive exactly where the next pose has them;
 //! 4. waist rings (pattern): the attached rows' targets from the hips transform at `t` and at
-//!    `t + dt` (target velocity = their difference / dt);
+//!    `t + dt`, each seated just outside the capsules at that time (contact margin + 1 mm, so
+//!    a row goes round a thigh swinging out under it); target velocity = their difference / dt;
 //! 5. cloth (cloth-core): `Solver::advance` in fixed substeps, contact at every substep;
 //! 6. figures: deepest penetration into the capsules at `t + dt` (the bare capsules, without
 //!    the contact margin), points inside, energy, finiteness, wall time.
@@ -126,6 +127,8 @@ pub struct Scene {
     caps_now: Vec<Capsule>,
     caps_next: Vec<Capsule>,
     hips_now: DMat4,
+    /// The capsules and hips transform of the avatar's rest pose, on which the skirt is built.
+    rest: RestBody,
     print: PrintTexture,
     metrics: FrameMetrics,
     draw: DrawBuffers,
@@ -220,7 +223,9 @@ impl Scene {
         check_cancel()?;
         progress(BuildStage::Skirt, 0.35);
         let fit = dancer.waist_fit(avatar_girths(project))?;
-        let mut skirt = build_skirt(project, &fit)?;
+        dancer.pose_at(0.0, 0.0);
+        let rest = RestBody::of(&dancer);
+        let mut skirt = build_skirt(project, &fit, &rest)?;
         let print =
             pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
         check_cancel()?;
@@ -241,6 +246,7 @@ impl Scene {
             caps_now: Vec::with_capacity(13),
             caps_next: Vec::with_capacity(13),
             hips_now,
+            rest,
             print,
             metrics: FrameMetrics::default(),
             draw: DrawBuffers::default(),
@@ -312,8 +318,16 @@ impl Scene {
             now.vel_b = (next.b - now.b) / dt;
         }
         let hips_next = self.dancer.hips_matrix();
-        self.skirt
-            .set_targets(&mut self.cloth, self.hips_now, hips_next, dt);
+        set_row_targets(
+            &self.skirt,
+            &mut self.cloth,
+            [
+                (self.hips_now, &self.caps_now),
+                (hips_next, &self.caps_next),
+            ],
+            self.solver.settings.contact.margin + ROW_SEAT_GAP_M,
+            dt,
+        );
         let t_sim = Instant::now();
         let report = self.solver.advance(&mut self.cloth, &self.caps_now, dt);
         let sim_ms = t_sim.elapsed().as_secs_f64() * 1e3;
@@ -548,7 +562,7 @@ impl Scene {
                     != old.simulation.simulated_fabric(&old.costume.pau.fabric)
         };
         if sim_only_fabric {
-            let s = build_skirt(project, &self.fit)?;
+            let s = build_skirt(project, &self.fit, &self.rest)?;
             if !same_topology(&s.cloth, &self.cloth) {
                 return Ok(Applied::NeedsRebuild(
                     "the skirt's mesh changes shape".into(),
@@ -617,8 +631,9 @@ fn make_player(p: &Project, avatar: &Avatar) -> Result<anim::player::Player, Sce
     Ok(player)
 }
 
-/// The skirt cloth of a project around a measured waist, moved into the avatar's world.
-fn build_skirt(p: &Project, fit: &WaistFit) -> Result<SkirtMesh, SceneError> {
+/// The skirt cloth of a project around a measured waist, moved into the avatar's world, its
+/// stitched rows seated on the rest pose's capsules ([`seat_rows_on_capsules`]).
+fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh, SceneError> {
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     let mut skirt = pattern::build_cloth(&p.costume.pau, &fabric, &fit.body, p.simulation.mesh)?;
     for x in skirt
@@ -629,7 +644,117 @@ fn build_skirt(p: &Project, fit: &WaistFit) -> Result<SkirtMesh, SceneError> {
     {
         *x += fit.offset;
     }
+    seat_rows_on_capsules(
+        &mut skirt,
+        &rest.capsules,
+        rest.hips,
+        p.simulation.solver.contact.margin + ROW_SEAT_GAP_M,
+    );
     Ok(skirt)
+}
+
+/// How far outside the contact surface (capsule radius + contact margin) a stitched row is
+/// seated, m: a millimetre, so the free ring next to it is not pressed against the surface.
+pub const ROW_SEAT_GAP_M: f64 = 0.001;
+
+/// The avatar's rest pose as the skirt is built on it: its 13 capsules and the hips transform
+/// that maps the rows' hips-local targets to the world.
+#[derive(Clone, Debug)]
+struct RestBody {
+    capsules: Vec<Capsule>,
+    hips: DMat4,
+}
+
+impl RestBody {
+    /// The rest body of a dancer posed at rest (`pose_at(0.0, 0.0)`).
+    fn of(dancer: &Dancer) -> RestBody {
+        let mut capsules = Vec::with_capacity(13);
+        dancer.capsules_into(&mut capsules);
+        RestBody {
+            capsules,
+            hips: dancer.hips_matrix(),
+        }
+    }
+}
+
+/// `w` moved out along the normals of the capsules it is closer than `clearance` (m) to (or
+/// inside), to `clearance` from their surfaces; repeated (up to four passes) for overlapping
+/// capsules.
+fn seated(mut w: DVec3, capsules: &[Capsule], clearance: f64) -> DVec3 {
+    for _ in 0..4 {
+        let mut pushed = false;
+        for c in capsules {
+            let (d, normal, ..) = c.signed_distance(w);
+            if d < clearance {
+                w += normal * (clearance - d);
+                pushed = true;
+            }
+        }
+        if !pushed {
+            break;
+        }
+    }
+    w
+}
+
+/// Seats the stitched rows on the rest pose's capsules: every row point closer than
+/// `clearance` (m) to a capsule, or inside it, moves out to `clearance` from its surface ([`seated`]),
+/// in the cloth (position and target) and in the row's hips-local target. Returns how many
+/// points moved.
+///
+/// The rows' rings come from the avatar's measured girths, the capsules from its bones and mesh;
+/// where a capsule bulges past a ring (on the default avatar by up to 2 cm at the hips), a row
+/// held inside it left the free ring between it and the next row pressed out onto the capsule,
+/// and the short springs between them stretched 2-2.5x.
+fn seat_rows_on_capsules(
+    skirt: &mut SkirtMesh,
+    capsules: &[Capsule],
+    hips: DMat4,
+    clearance: f64,
+) -> usize {
+    let to_local = hips.inverse();
+    let mut moved = 0;
+    for row in &mut skirt.rows {
+        for (&i, local) in row.points.iter().zip(row.local_targets.iter_mut()) {
+            let w = hips.transform_point3(*local);
+            let s = seated(w, capsules, clearance);
+            if s != w {
+                *local = to_local.transform_point3(s);
+                skirt.cloth.pos[i as usize] = s;
+                skirt.cloth.target_pos[i as usize] = s;
+                moved += 1;
+            }
+        }
+    }
+    moved
+}
+
+/// Sets the stitched rows' targets for one frame: each row point follows the hips
+/// (`hips.transform_point3(local target)`) and is seated ([`seated`]) outside the capsules at
+/// the frame's start and at its end (`[(hips, capsules) at start, at end]`); its target velocity
+/// is the difference over `frame_dt` (s). The rows are elastic bands on the body: when a thigh
+/// swings out under a row held by the hips, the row goes round it instead of through it, as
+/// the free fabric next to it does.
+fn set_row_targets(
+    skirt: &SkirtMesh,
+    cloth: &mut Cloth,
+    ends: [(DMat4, &[Capsule]); 2],
+    clearance: f64,
+    frame_dt: f64,
+) {
+    let [(hips_a, caps_a), (hips_b, caps_b)] = ends;
+    for row in &skirt.rows {
+        for (&i, &l) in row.points.iter().zip(&row.local_targets) {
+            let a = seated(hips_a.transform_point3(l), caps_a, clearance);
+            let b = seated(hips_b.transform_point3(l), caps_b, clearance);
+            let v = if frame_dt > 0.0 {
+                (b - a) / frame_dt
+            } else {
+                DVec3::ZERO
+            };
+            cloth.set_target(i, a, v);
+        }
+    }
 }
 
 /// Same points and the same springs between the same points.
