@@ -100,48 +100,22 @@ impl SpringRuns {
     }
 
     /// Adds the forces of undamped springs into `out`: `k (1 - L/|d|) d` on `a`, its opposite on
-    /// `b`, with `d = x_b - x_a` (a spring of zero length exerts none).
+    /// `b`, with `d = x_b - x_a` (a spring of zero length exerts none). `vel` is not read.
     pub(crate) fn add_undamped(&self, pos: &[DVec3], out: &mut [DVec3]) {
-        for run in &self.runs {
-            let (first, offset, start, len) = (
-                run.first as usize,
-                run.offset as usize,
-                run.start as usize,
-                run.len as usize,
-            );
-            let full = len / BLOCK * BLOCK;
-            for j in (0..full).step_by(BLOCK) {
-                let a = first + j;
-                let c = start + j;
-                undamped_block(
-                    pos,
-                    out,
-                    a,
-                    a + offset,
-                    block(&self.rest, c),
-                    block(&self.stiffness, c),
-                );
-            }
-            for j in full..len {
-                let (a, c) = (first + j, start + j);
-                let spring = Spring {
-                    a: a as u32,
-                    b: (a + offset) as u32,
-                    rest_length: self.rest[c],
-                    stiffness: self.stiffness[c],
-                    damping: 0.0,
-                };
-                undamped_one(&spring, pos, out);
-            }
-        }
-        for s in &self.loose {
-            undamped_one(s, pos, out);
-        }
+        self.add::<false>(pos, &[], out);
     }
 
     /// Adds the forces of springs with a dashpot into `out`:
     /// `(k (1 - L/|d|) + c (Δv·d)/|d|²) d` on `a`, its opposite on `b`.
     pub(crate) fn add_damped(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+        self.add::<true>(pos, vel, out);
+    }
+
+    /// The force loop: blocks of [`BLOCK`] springs along each run, the run's tail and the loose
+    /// springs one at a time. `DAMPED` picks the formula at compile time (the undamped loop
+    /// reads no velocities and no dashpots).
+    #[inline(always)]
+    fn add<const DAMPED: bool>(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
         for run in &self.runs {
             let (first, offset, start, len) = (
                 run.first as usize,
@@ -151,19 +125,19 @@ impl SpringRuns {
             );
             let full = len / BLOCK * BLOCK;
             for j in (0..full).step_by(BLOCK) {
-                let a = first + j;
-                let c = start + j;
-                damped_block(
+                let (a, c) = (first + j, start + j);
+                let damping = if DAMPED {
+                    block(&self.damping, c)
+                } else {
+                    &[0.0; BLOCK]
+                };
+                spring_block::<DAMPED>(
                     pos,
                     vel,
                     out,
                     a,
                     a + offset,
-                    [
-                        block(&self.rest, c),
-                        block(&self.stiffness, c),
-                        block(&self.damping, c),
-                    ],
+                    [block(&self.rest, c), block(&self.stiffness, c), damping],
                 );
             }
             for j in full..len {
@@ -173,13 +147,13 @@ impl SpringRuns {
                     b: (a + offset) as u32,
                     rest_length: self.rest[c],
                     stiffness: self.stiffness[c],
-                    damping: self.damping[c],
+                    damping: if DAMPED { self.damping[c] } else { 0.0 },
                 };
-                damped_one(&spring, pos, vel, out);
+                spring_one::<DAMPED>(&spring, pos, vel, out);
             }
         }
         for s in &self.loose {
-            damped_one(s, pos, vel, out);
+            spring_one::<DAMPED>(s, pos, vel, out);
         }
     }
 }
@@ -210,78 +184,39 @@ fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
     v[c..c + BLOCK].try_into().expect("a block of constants")
 }
 
-/// One undamped spring (the scalar path).
+/// The force coefficient `c` of a spring with `f_a = c d`, `f_b = -c d`, from `l2 = |d|²`,
+/// `r = Δv·d` and its constants: `k (1 - L/|d|)` undamped, `k (1 - L/|d|) + c_d r/|d|²` with a
+/// dashpot; 0 for a spring of zero length.
 #[inline(always)]
-fn undamped_one(s: &Spring, pos: &[DVec3], out: &mut [DVec3]) {
+fn coefficient<const DAMPED: bool>(l2: f64, r: f64, rest: f64, k: f64, damping: f64) -> f64 {
+    let c = if DAMPED {
+        let inv = 1.0 / l2.sqrt();
+        k * (1.0 - rest * inv) + damping * (r * inv * inv)
+    } else {
+        k * (1.0 - rest / l2.sqrt())
+    };
+    if l2 > 0.0 { c } else { 0.0 }
+}
+
+/// One spring (the scalar path).
+#[inline(always)]
+fn spring_one<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
     let (a, b) = (s.a as usize, s.b as usize);
     let d = pos[b] - pos[a];
-    let len2 = d.length_squared();
-    // k (|d| - L) d/|d| = k (1 - L/|d|) d
-    let f = d * if len2 > 0.0 {
-        s.stiffness * (1.0 - s.rest_length / len2.sqrt())
+    let r = if DAMPED {
+        (vel[b] - vel[a]).dot(d)
     } else {
         0.0
     };
+    let f = d * coefficient::<DAMPED>(d.length_squared(), r, s.rest_length, s.stiffness, s.damping);
     out[a] += f;
     out[b] -= f;
 }
 
-/// One spring with a dashpot (the scalar path):
-/// `u (k (|d| - L) + c (Δv·u)) = d (k (1 - L/|d|) + c (Δv·d)/|d|²)`.
+/// `BLOCK` springs `(a + j, b + j)`; `consts` = rest lengths, stiffnesses, dashpots (the
+/// dashpots and `vel` are read only when `DAMPED`).
 #[inline(always)]
-fn damped_one(s: &Spring, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
-    let (a, b) = (s.a as usize, s.b as usize);
-    let d = pos[b] - pos[a];
-    let len2 = d.length_squared();
-    let inv = 1.0 / len2.sqrt();
-    let rel = (vel[b] - vel[a]).dot(d) * inv * inv;
-    let c = s.stiffness * (1.0 - s.rest_length * inv) + s.damping * rel;
-    let f = d * if len2 > 0.0 { c } else { 0.0 };
-    out[a] += f;
-    out[b] -= f;
-}
-
-/// `BLOCK` undamped springs `(a + j, b + j)`.
-#[inline(always)]
-fn undamped_block(
-    pos: &[DVec3],
-    out: &mut [DVec3],
-    a: usize,
-    b: usize,
-    rest: &[f64; BLOCK],
-    k: &[f64; BLOCK],
-) {
-    let pa: &[DVec3; BLOCK] = pos[a..a + BLOCK].try_into().expect("block");
-    let pb: &[DVec3; BLOCK] = pos[b..b + BLOCK].try_into().expect("block");
-    let mut d = [DVec3::ZERO; BLOCK];
-    let mut l2 = [0.0; BLOCK];
-    for j in 0..BLOCK {
-        d[j] = pb[j] - pa[j];
-        l2[j] = d[j].length_squared();
-    }
-    let mut coef = [0.0; BLOCK];
-    for j in 0..BLOCK {
-        let c = k[j] * (1.0 - rest[j] / l2[j].sqrt());
-        coef[j] = if l2[j] > 0.0 { c } else { 0.0 };
-    }
-    let mut f = [DVec3::ZERO; BLOCK];
-    for j in 0..BLOCK {
-        f[j] = d[j] * coef[j];
-    }
-    let oa: &mut [DVec3; BLOCK] = (&mut out[a..a + BLOCK]).try_into().expect("block");
-    for j in 0..BLOCK {
-        oa[j] += f[j];
-    }
-    let ob: &mut [DVec3; BLOCK] = (&mut out[b..b + BLOCK]).try_into().expect("block");
-    for j in 0..BLOCK {
-        ob[j] -= f[j];
-    }
-}
-
-/// `BLOCK` springs with dashpots `(a + j, b + j)`; `consts` = rest lengths, stiffnesses,
-/// dashpots.
-#[inline(always)]
-fn damped_block(
+fn spring_block<const DAMPED: bool>(
     pos: &[DVec3],
     vel: &[DVec3],
     out: &mut [DVec3],
@@ -292,21 +227,27 @@ fn damped_block(
     let [rest, k, damping] = consts;
     let pa: &[DVec3; BLOCK] = pos[a..a + BLOCK].try_into().expect("block");
     let pb: &[DVec3; BLOCK] = pos[b..b + BLOCK].try_into().expect("block");
-    let va: &[DVec3; BLOCK] = vel[a..a + BLOCK].try_into().expect("block");
-    let vb: &[DVec3; BLOCK] = vel[b..b + BLOCK].try_into().expect("block");
     let mut d = [DVec3::ZERO; BLOCK];
     let mut l2 = [0.0; BLOCK];
     let mut r = [0.0; BLOCK];
-    for j in 0..BLOCK {
-        d[j] = pb[j] - pa[j];
-        l2[j] = d[j].length_squared();
-        r[j] = (vb[j] - va[j]).dot(d[j]);
+    if DAMPED {
+        let va: &[DVec3; BLOCK] = vel[a..a + BLOCK].try_into().expect("block");
+        let vb: &[DVec3; BLOCK] = vel[b..b + BLOCK].try_into().expect("block");
+        for j in 0..BLOCK {
+            d[j] = pb[j] - pa[j];
+            l2[j] = d[j].length_squared();
+            r[j] = (vb[j] - va[j]).dot(d[j]);
+        }
+    } else {
+        for j in 0..BLOCK {
+            d[j] = pb[j] - pa[j];
+            l2[j] = d[j].length_squared();
+        }
     }
+    // the square roots and divisions of the block side by side, then the forces
     let mut coef = [0.0; BLOCK];
     for j in 0..BLOCK {
-        let inv = 1.0 / l2[j].sqrt();
-        let c = k[j] * (1.0 - rest[j] * inv) + damping[j] * (r[j] * inv * inv);
-        coef[j] = if l2[j] > 0.0 { c } else { 0.0 };
+        coef[j] = coefficient::<DAMPED>(l2[j], r[j], rest[j], k[j], damping[j]);
     }
     let mut f = [DVec3::ZERO; BLOCK];
     for j in 0..BLOCK {
