@@ -53,24 +53,12 @@ impl SpringRuns {
     /// runs; `damped` keeps the dashpots.
     pub(crate) fn new(springs: &[Spring], damped: bool) -> Self {
         let mut out = SpringRuns::default();
-        let mut i = 0;
-        while i < springs.len() {
-            let s = springs[i];
-            let offset = s.b - s.a;
-            let mut len = 1;
-            while i + len < springs.len() {
-                let t = springs[i + len];
-                if t.a == s.a + len as u32 && t.b - t.a == offset {
-                    len += 1;
-                } else {
-                    break;
-                }
-            }
+        for (i, len) in maximal_runs(springs) {
             let group = &springs[i..i + len];
             if len >= BLOCK {
                 out.runs.push(Run {
-                    first: s.a,
-                    offset,
+                    first: group[0].a,
+                    offset: group[0].b - group[0].a,
                     start: out.rest.len() as u32,
                     len: len as u32,
                 });
@@ -82,7 +70,6 @@ impl SpringRuns {
             } else {
                 out.loose.extend_from_slice(group);
             }
-            i += len;
         }
         out
     }
@@ -156,6 +143,28 @@ impl SpringRuns {
             spring_one::<DAMPED>(s, pos, vel, out);
         }
     }
+}
+
+/// The maximal runs of `springs` (each with `a < b`, in [`sorted`] order) as `(index of the
+/// first, length)`: consecutive springs `(a + j, a + offset + j)` of one offset. Every spring is
+/// in exactly one run (a lone spring is a run of length 1).
+pub(crate) fn maximal_runs(springs: &[Spring]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut i = 0;
+    std::iter::from_fn(move || {
+        let s = *springs.get(i)?;
+        let offset = s.b - s.a;
+        let mut len = 1;
+        while let Some(t) = springs.get(i + len) {
+            if t.a == s.a + len as u32 && t.b - t.a == offset {
+                len += 1;
+            } else {
+                break;
+            }
+        }
+        let run = (i, len);
+        i += len;
+        Some(run)
+    })
 }
 
 /// `springs` with `a < b` (a spring's force is symmetric in its ends), sorted by `(b - a, a)` so

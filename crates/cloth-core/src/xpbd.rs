@@ -13,8 +13,10 @@
 //!    `v *= exp(−h ρ / m)` (stable for any ρ and h), then gets `v += h (g + f_wind / m)` (wind at
 //!    the substep start; in this order a point at rest feels the full gravity, so static
 //!    equilibria are exact), and `x* = x + h v`; the start position is kept as `x_prev`.
-//! 2. **Springs** (Gauss-Seidel, springs ordered by colour so that consecutive ones share no
-//!    point; see [`colour_order`]). Each spring is the distance
+//! 2. **Springs** (Gauss-Seidel: with one iteration the column, shear and column-bending runs
+//!    first, eight independent springs side by side ([`BlockSweep`]), then the others ordered by
+//!    colour so that consecutive ones share no point, see [`colour_order`]; with more
+//!    iterations all in colour order). Each spring is the distance
 //!    constraint `C = |x_a − x_b| − L` with compliance `α = 1/k` (m/N), so that the same fabric
 //!    constants mean the same stiffness as for the force-based integrators, at any Δt or
 //!    iteration count; `α̃ = α / h²`. The XPBD update with damping (Macklin 2016, eq. 26) is
@@ -61,6 +63,7 @@ use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
 use crate::settings::SimSettings;
 use crate::solver::{Solver, drive_kinematic};
+use crate::spring_runs::{BLOCK, maximal_runs};
 use glam::DVec3;
 
 /// Most contact projection passes per substep (for points pushed from one capsule into an
@@ -81,8 +84,11 @@ pub(crate) struct XpbdState {
     lambda: Vec<f64>,
     /// Points corrected by the first contact pass (re-tested by the later passes).
     touched: Vec<u32>,
-    /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep.
+    /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
+    /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
+    /// The same springs laid out for the one-iteration sweep ([`BlockSweep`]).
+    sweep: BlockSweep,
     /// Per-point air-damping factors `exp(−h ρ / m)` for the (h, ρ) in `damp_key`.
     damp: Vec<f64>,
     /// The substep (s) and ρ (N s/m) `damp` was computed for.
@@ -97,7 +103,8 @@ impl XpbdState {
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
             touched: Vec::with_capacity(points),
-            springs: colour_order(springs, points),
+            springs: colour_order(&springs.springs, points),
+            sweep: BlockSweep::new(springs, points),
             damp: vec![1.0; points],
             damp_key: (f64::NAN, f64::NAN),
         }
@@ -116,10 +123,10 @@ impl XpbdState {
 /// dependency from one spring to the next and the processor overlaps their square roots and
 /// divisions (in grid order each spring waits for the previous one's write to a shared point).
 /// The sweep is still Gauss-Seidel, in another order.
-fn colour_order(set: &SpringSet, points: usize) -> Vec<Spring> {
+fn colour_order(springs: &[Spring], points: usize) -> Vec<Spring> {
     let mut used = vec![0u64; points];
-    let mut keyed: Vec<(u32, Spring)> = Vec::with_capacity(set.springs.len());
-    for s in &set.springs {
+    let mut keyed: Vec<(u32, Spring)> = Vec::with_capacity(springs.len());
+    for s in springs {
         let (a, b) = (s.a as usize, s.b as usize);
         let free = !(used[a] | used[b]);
         // beyond 63 colours (a point with more than 63 springs) the rest share the last one
@@ -130,6 +137,162 @@ fn colour_order(set: &SpringSet, points: usize) -> Vec<Spring> {
     }
     keyed.sort_by_key(|(c, _)| *c);
     keyed.into_iter().map(|(_, s)| s).collect()
+}
+
+/// The springs laid out for the one-iteration Gauss-Seidel sweep: runs of consecutive index
+/// pairs `(first + j, first + offset + j)` ([`crate::spring_runs`]) whose offset is at least
+/// [`BLOCK`] are swept [`BLOCK`] springs at a time — such a block has no point twice, so
+/// projecting its springs side by side (vector loads, square roots and divisions) is exactly
+/// the sequential Gauss-Seidel sweep in run order — and the other springs (along a row, seams,
+/// hand-added ones) follow one at a time in colour order ([`colour_order`]). On a grid or tube
+/// the column, shear and column-bending families are runs: two thirds of the springs.
+#[derive(Clone, Debug, Default)]
+struct BlockSweep {
+    /// `(first, offset, start, len)` of each run; its constants at `start..start + len`.
+    runs: Vec<[u32; 4]>,
+    /// Rest length per run spring, m.
+    rest: Vec<f64>,
+    /// Stiffness per run spring, N/m.
+    stiffness: Vec<f64>,
+    /// Dashpot per run spring, N s/m.
+    damping: Vec<f64>,
+    /// The springs in no run, in colour order.
+    single: Vec<Spring>,
+}
+
+impl BlockSweep {
+    fn new(set: &SpringSet, points: usize) -> Self {
+        let mut out = BlockSweep::default();
+        let mut single = Vec::new();
+        // each class of the set (undamped, then damped) is sorted for runs
+        let split = set
+            .springs
+            .iter()
+            .position(|s| s.damping != 0.0)
+            .unwrap_or(set.springs.len());
+        for class in [&set.springs[..split], &set.springs[split..]] {
+            for (i, len) in maximal_runs(class) {
+                let group = &class[i..i + len];
+                let offset = group[0].b - group[0].a;
+                if len >= BLOCK && offset as usize >= BLOCK {
+                    out.runs
+                        .push([group[0].a, offset, out.rest.len() as u32, len as u32]);
+                    out.rest.extend(group.iter().map(|s| s.rest_length));
+                    out.stiffness.extend(group.iter().map(|s| s.stiffness));
+                    out.damping.extend(group.iter().map(|s| s.damping));
+                } else {
+                    single.extend_from_slice(group);
+                }
+            }
+        }
+        out.single = colour_order(&single, points);
+        out
+    }
+
+    /// Springs swept in blocks.
+    #[cfg(test)]
+    fn in_blocks(&self) -> usize {
+        self.rest.len()
+    }
+
+    /// Step 2 with one iteration (`λ = 0`, nothing stored per spring): the runs block by block,
+    /// then the single springs.
+    fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
+        for &[first, offset, start, len] in &self.runs {
+            let (first, offset, start, len) = (
+                first as usize,
+                offset as usize,
+                start as usize,
+                len as usize,
+            );
+            let full = len / BLOCK * BLOCK;
+            for j in (0..full).step_by(BLOCK) {
+                let c = start + j;
+                project_block(
+                    pos,
+                    prev,
+                    w,
+                    first + j,
+                    first + j + offset,
+                    [
+                        block(&self.rest, c),
+                        block(&self.stiffness, c),
+                        block(&self.damping, c),
+                    ],
+                    h,
+                );
+            }
+            for j in full..len {
+                let c = start + j;
+                let s = Spring {
+                    a: (first + j) as u32,
+                    b: (first + j + offset) as u32,
+                    rest_length: self.rest[c],
+                    stiffness: self.stiffness[c],
+                    damping: self.damping[c],
+                };
+                project_springs_once(std::slice::from_ref(&s), w, prev, pos, h);
+            }
+        }
+        project_springs_once(&self.single, w, prev, pos, h);
+    }
+}
+
+/// `BLOCK` constants from `v[c..]`.
+#[inline(always)]
+fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
+    v[c..c + BLOCK].try_into().expect("a block of constants")
+}
+
+/// Projects the `BLOCK` springs `(a + j, b + j)` (`b ≥ a + BLOCK`, so no point is in the block
+/// twice) with the one-iteration update of [`project_springs_once`], side by side; `consts` =
+/// rest lengths, stiffnesses, dashpots.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn project_block(
+    pos: &mut [DVec3],
+    prev: &[DVec3],
+    w: &[f64],
+    a: usize,
+    b: usize,
+    consts: [&[f64; BLOCK]; 3],
+    h: f64,
+) {
+    let [rest, k, damping] = consts;
+    let h2 = h * h;
+    let (lo, hi) = pos.split_at_mut(b);
+    let pa: &mut [DVec3; BLOCK] = (&mut lo[a..a + BLOCK]).try_into().expect("block");
+    let pb: &mut [DVec3; BLOCK] = (&mut hi[..BLOCK]).try_into().expect("block");
+    let qa: &[DVec3; BLOCK] = prev[a..a + BLOCK].try_into().expect("block");
+    let qb: &[DVec3; BLOCK] = prev[b..b + BLOCK].try_into().expect("block");
+    let wa: &[f64; BLOCK] = w[a..a + BLOCK].try_into().expect("block");
+    let wb: &[f64; BLOCK] = w[b..b + BLOCK].try_into().expect("block");
+    let mut d = [DVec3::ZERO; BLOCK];
+    let mut len2 = [0.0; BLOCK];
+    let mut rel = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        d[j] = pa[j] - pb[j];
+        len2[j] = d[j].length_squared();
+        rel[j] = d[j].dot((pa[j] - qa[j]) - (pb[j] - qb[j]));
+    }
+    let mut scale = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        let wsum = wa[j] + wb[j];
+        let len = len2[j].sqrt();
+        let kh2 = k[j] * h2;
+        let ch = damping[j] * h;
+        let grad_dx = rel[j] / len;
+        let sc = (-kh2 * (len - rest[j]) - ch * grad_dx) / (((kh2 + ch) * wsum + 1.0) * len);
+        scale[j] = if wsum == 0.0 || len2[j] == 0.0 {
+            0.0
+        } else {
+            sc
+        };
+    }
+    for j in 0..BLOCK {
+        pa[j] += d[j] * (wa[j] * scale[j]);
+        pb[j] -= d[j] * (wb[j] * scale[j]);
+    }
 }
 
 /// One solver step of `solver.settings.dt` (dispatched from [`Solver::step`]): `n` XPBD
@@ -176,7 +339,8 @@ fn substep(
     let mut residual = 0.0;
     for _ in 0..iterations {
         if iterations == 1 {
-            project_springs_once(&xpbd.springs, &xpbd.inv_mass, &xpbd.prev, &mut cloth.pos, h);
+            xpbd.sweep
+                .project_once(&xpbd.inv_mass, &xpbd.prev, &mut cloth.pos, h);
         } else {
             project_springs(
                 &xpbd.springs,
@@ -438,7 +602,7 @@ mod tests {
     fn colour_order_keeps_every_spring_and_colours_share_no_point() {
         let (cloth, _) = crate::scenes::sheet_swing();
         let set = SpringSet::new(&cloth);
-        let order = colour_order(&set, cloth.len());
+        let order = colour_order(&set.springs, cloth.len());
         assert_eq!(order.len(), set.springs.len());
         let key = |s: &Spring| (s.a, s.b, s.rest_length.to_bits());
         let mut a: Vec<_> = set.springs.iter().map(key).collect();
@@ -463,6 +627,70 @@ mod tests {
             runs <= 24,
             "{runs} colours for a grid whose points have at most 12 springs"
         );
+    }
+
+    #[test]
+    fn the_block_sweep_is_the_sequential_sweep_in_run_order() {
+        let (mut cloth, _, _) = crate::scenes::pau_tube(40, 12, 0.02);
+        // jitter, a hand-added spring and a pinned point, so that every path is taken
+        cloth.add_spring(
+            3,
+            300,
+            crate::SpringKind::Structural,
+            crate::SpringParams::new(9.0),
+        );
+        cloth.pin(77);
+        let mut seed = 11u64;
+        let mut noise = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let prev: Vec<DVec3> = cloth.pos.clone();
+        for p in cloth.pos.iter_mut() {
+            *p += DVec3::new(noise(), noise(), noise()) * 0.003;
+        }
+        let w: Vec<f64> = (0..cloth.len())
+            .map(|i| {
+                if cloth.state[i] == PointState::Free {
+                    1.0 / cloth.mass[i]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let set = SpringSet::new(&cloth);
+        let sweep = BlockSweep::new(&set, cloth.len());
+        assert!(
+            sweep.in_blocks() * 10 >= set.springs.len() * 6,
+            "{} of {} springs in blocks",
+            sweep.in_blocks(),
+            set.springs.len()
+        );
+        // the same springs one at a time, runs first, in the sweep's order
+        let mut sequence = Vec::new();
+        for &[first, offset, start, len] in &sweep.runs {
+            for j in 0..len {
+                let c = (start + j) as usize;
+                sequence.push(Spring {
+                    a: first + j,
+                    b: first + j + offset,
+                    rest_length: sweep.rest[c],
+                    stiffness: sweep.stiffness[c],
+                    damping: sweep.damping[c],
+                });
+            }
+        }
+        sequence.extend_from_slice(&sweep.single);
+        assert_eq!(sequence.len(), set.springs.len());
+        let h = 1.0 / 600.0;
+        let mut blocked = cloth.pos.clone();
+        sweep.project_once(&w, &prev, &mut blocked, h);
+        let mut one_by_one = cloth.pos.clone();
+        project_springs_once(&sequence, &w, &prev, &mut one_by_one, h);
+        assert_eq!(blocked, one_by_one, "bit for bit");
+        assert_ne!(blocked, cloth.pos, "the sweep moved the points");
     }
 
     #[test]
