@@ -73,6 +73,15 @@ impl Capsule {
     /// `y = a + s (b - a)`; for `0 <= s <= 1` the cylinder part, otherwise the hemisphere at the
     /// nearer end. A degenerate capsule (`a == b`) is a sphere about `a`.
     pub fn signed_distance(&self, x: DVec3) -> (f64, DVec3, f64, CapsulePart) {
+        let (axis_point, s, part) = self.foot(x);
+        let (dist, normal) = self.outward(x - axis_point);
+        (dist - self.radius, normal, s, part)
+    }
+
+    /// The foot of the perpendicular from `x` (eq. 11-13): the nearest axis point, its axis
+    /// parameter `s` (unclamped) and the part of the surface it belongs to.
+    #[inline(always)]
+    fn foot(&self, x: DVec3) -> (DVec3, f64, CapsulePart) {
         let ab = self.b - self.a;
         let len2 = ab.length_squared();
         let s = if len2 > 0.0 {
@@ -80,29 +89,41 @@ impl Capsule {
         } else {
             0.0
         };
-        let (axis_point, part) = if len2 > 0.0 && (0.0..=1.0).contains(&s) {
-            (self.a + ab * s, CapsulePart::Cylinder)
+        if len2 > 0.0 && (0.0..=1.0).contains(&s) {
+            (self.a + ab * s, s, CapsulePart::Cylinder)
         } else if s > 1.0 {
-            (self.b, CapsulePart::HemisphereB)
+            (self.b, s, CapsulePart::HemisphereB)
         } else {
-            (self.a, CapsulePart::HemisphereA)
-        };
-        let d = x - axis_point;
+            (self.a, s, CapsulePart::HemisphereA)
+        }
+    }
+
+    /// Length of `d` (from the axis point to the point) and the outward unit normal along it.
+    #[inline(always)]
+    fn outward(&self, d: DVec3) -> (f64, DVec3) {
         let dist = d.length();
         let normal = if dist > 1e-300 {
             d / dist
-        } else if len2 > 0.0 {
+        } else if self.a != self.b {
             // On the axis itself: any direction perpendicular to it is outward.
-            ab.any_orthonormal_vector()
+            (self.b - self.a).any_orthonormal_vector()
         } else {
             DVec3::Y
         };
-        (dist - self.radius, normal, s, part)
+        (dist, normal)
     }
 
-    /// The contact of point `x` with this capsule, if it is strictly inside.
+    /// The contact of point `x` with this capsule, if it is strictly inside. A point outside
+    /// costs no square root: the squared distance to the axis is compared with `r²` first.
+    #[inline]
     pub fn contact(&self, x: DVec3) -> Option<CapsuleContact> {
-        let (sd, normal, s, part) = self.signed_distance(x);
+        let (axis_point, s, part) = self.foot(x);
+        let d = x - axis_point;
+        if d.length_squared() >= self.radius * self.radius {
+            return None;
+        }
+        let (dist, normal) = self.outward(d);
+        let sd = dist - self.radius;
         if sd < 0.0 {
             let t = s.clamp(0.0, 1.0);
             Some(CapsuleContact {

@@ -111,6 +111,31 @@ fn degenerate_capsule_is_a_sphere() {
 }
 
 #[test]
+fn contact_agrees_with_the_signed_distance_everywhere() {
+    // contact() skips the square root for points outside; it must still say exactly what the
+    // signed distance says, on a lattice through both hemispheres, the cylinder and outside
+    let c = cap();
+    let mut inside = 0;
+    for i in -12..=42 {
+        for j in -12..=12 {
+            for k in -12..=12 {
+                let x = DVec3::new(i as f64, j as f64, k as f64) * 0.07 + DVec3::splat(0.013);
+                let (sd, n, s, part) = c.signed_distance(x);
+                match c.contact(x) {
+                    Some(hit) => {
+                        inside += 1;
+                        assert!(sd < 0.0, "{x}");
+                        assert_eq!((hit.depth, hit.normal, hit.s, hit.part), (-sd, n, s, part));
+                    }
+                    None => assert!(sd >= 0.0, "{x} at {sd}"),
+                }
+            }
+        }
+    }
+    assert!(inside > 100, "{inside} lattice points inside");
+}
+
+#[test]
 fn surface_velocity_interpolates_the_end_velocities() {
     let mut c = cap();
     c.vel_a = DVec3::new(0.0, 1.0, 0.0);
