@@ -146,6 +146,12 @@ fn colour_order(springs: &[Spring], points: usize) -> Vec<Spring> {
 /// the sequential Gauss-Seidel sweep in run order — and the other springs (along a row, seams,
 /// hand-added ones) follow one at a time in colour order ([`colour_order`]). On a grid or tube
 /// the column, shear and column-bending families are runs: two thirds of the springs.
+///
+/// Runs with a short offset `o` of 1, 2 or 4 (along a row, row bending) share points from one
+/// spring to the next, but their springs fall into *chunks* of `o` consecutive springs, and the
+/// even chunks share no point with each other, nor the odd ones: a run is swept as its even
+/// chunks, then its odd chunks, [`BLOCK`] springs at a time from `2 BLOCK` consecutive points
+/// ([`project_short_block`]). That too is exactly a sequential Gauss-Seidel sweep, in that order.
 #[derive(Clone, Debug, Default)]
 struct BlockSweep {
     /// `(first, offset, start, len)` of each run; its constants at `start..start + len`.
@@ -156,8 +162,24 @@ struct BlockSweep {
     stiffness: Vec<f64>,
     /// Dashpot per run spring, N s/m.
     damping: Vec<f64>,
+    /// `(first point, offset, start of constants)` of each block of a short-offset run; the
+    /// block's springs, in [`short_pairs`] order, have their constants at `start..start + BLOCK`.
+    short_blocks: Vec<[u32; 3]>,
     /// The springs in no run, in colour order.
     single: Vec<Spring>,
+}
+
+/// The springs of a short-offset block as `(a, b)` offsets from its first point: `BLOCK`
+/// springs from the even chunks of `O` springs each, within `2 BLOCK` points.
+const fn short_pairs<const O: usize>() -> [(usize, usize); BLOCK] {
+    let mut out = [(0, 0); BLOCK];
+    let mut e = 0;
+    while e < BLOCK {
+        let a = 2 * O * (e / O) + e % O;
+        out[e] = (a, a + O);
+        e += 1;
+    }
+    out
 }
 
 impl BlockSweep {
@@ -180,6 +202,8 @@ impl BlockSweep {
                     out.rest.extend(group.iter().map(|s| s.rest_length));
                     out.stiffness.extend(group.iter().map(|s| s.stiffness));
                     out.damping.extend(group.iter().map(|s| s.damping));
+                } else if len >= 2 * BLOCK && matches!(offset, 1 | 2 | 4) {
+                    out.add_short_run(group, &mut single);
                 } else {
                     single.extend_from_slice(group);
                 }
@@ -187,6 +211,38 @@ impl BlockSweep {
         }
         out.single = colour_order(&single, points);
         out
+    }
+
+    /// Lays out a run of a short offset (1, 2 or 4) as blocks of its even chunks, then of its
+    /// odd chunks; the springs that fill no block go to `single`.
+    fn add_short_run(&mut self, run: &[Spring], single: &mut Vec<Spring>) {
+        let o = (run[0].b - run[0].a) as usize;
+        let pairs = match o {
+            1 => short_pairs::<1>(),
+            2 => short_pairs::<2>(),
+            _ => short_pairs::<4>(),
+        };
+        for parity in [0, o] {
+            // blocks start at spring `parity + 2 BLOCK t` of the run
+            let mut t0 = parity;
+            while t0 + 2 * BLOCK <= run.len() {
+                let cstart = self.rest.len() as u32;
+                for &(pa, _) in &pairs {
+                    let s = &run[t0 + pa];
+                    self.rest.push(s.rest_length);
+                    self.stiffness.push(s.stiffness);
+                    self.damping.push(s.damping);
+                }
+                self.short_blocks.push([run[t0].a, o as u32, cstart]);
+                t0 += 2 * BLOCK;
+            }
+            // the rest of this parity's chunks, one at a time
+            for (j, s) in run.iter().enumerate().skip(t0) {
+                if (j / o) % 2 == parity / o {
+                    single.push(*s);
+                }
+            }
+        }
     }
 
     /// Springs swept in blocks.
@@ -234,7 +290,50 @@ impl BlockSweep {
                 project_springs_once(std::slice::from_ref(&s), w, prev, pos, h);
             }
         }
+        for &[first, offset, start] in &self.short_blocks {
+            let (p0, c) = (first as usize, start as usize);
+            let consts = [
+                block(&self.rest, c),
+                block(&self.stiffness, c),
+                block(&self.damping, c),
+            ];
+            match offset {
+                1 => project_short_block::<1>(pos, prev, w, p0, consts, h),
+                2 => project_short_block::<2>(pos, prev, w, p0, consts, h),
+                _ => project_short_block::<4>(pos, prev, w, p0, consts, h),
+            }
+        }
         project_springs_once(&self.single, w, prev, pos, h);
+    }
+}
+
+/// Projects the `BLOCK` springs of a short-offset block starting at point `p0` (pairs from
+/// [`short_pairs`], no point twice) side by side, with the update of [`project_springs_once`].
+#[inline(always)]
+fn project_short_block<const O: usize>(
+    pos: &mut [DVec3],
+    prev: &[DVec3],
+    w: &[f64],
+    p0: usize,
+    consts: [&[f64; BLOCK]; 3],
+    h: f64,
+) {
+    let pairs = const { short_pairs::<O>() };
+    let x: &mut [DVec3; 2 * BLOCK] = (&mut pos[p0..p0 + 2 * BLOCK]).try_into().expect("block");
+    let q: &[DVec3; 2 * BLOCK] = prev[p0..p0 + 2 * BLOCK].try_into().expect("block");
+    let wr: &[f64; 2 * BLOCK] = w[p0..p0 + 2 * BLOCK].try_into().expect("block");
+    let mut pa = [DVec3::ZERO; BLOCK];
+    let mut pb = [DVec3::ZERO; BLOCK];
+    let (mut qa, mut qb) = ([DVec3::ZERO; BLOCK], [DVec3::ZERO; BLOCK]);
+    let (mut wa, mut wb) = ([0.0; BLOCK], [0.0; BLOCK]);
+    for (e, &(a, b)) in pairs.iter().enumerate() {
+        (pa[e], pb[e], qa[e], qb[e], wa[e], wb[e]) = (x[a], x[b], q[a], q[b], wr[a], wr[b]);
+    }
+    let scale = block_scales(&pa, &pb, &qa, &qb, &wa, &wb, consts, h);
+    for (e, &(a, b)) in pairs.iter().enumerate() {
+        let d = pa[e] - pb[e];
+        x[a] += d * (wa[e] * scale[e]);
+        x[b] -= d * (wb[e] * scale[e]);
     }
 }
 
@@ -258,8 +357,6 @@ fn project_block(
     consts: [&[f64; BLOCK]; 3],
     h: f64,
 ) {
-    let [rest, k, damping] = consts;
-    let h2 = h * h;
     let (lo, hi) = pos.split_at_mut(b);
     let pa: &mut [DVec3; BLOCK] = (&mut lo[a..a + BLOCK]).try_into().expect("block");
     let pb: &mut [DVec3; BLOCK] = (&mut hi[..BLOCK]).try_into().expect("block");
@@ -267,13 +364,38 @@ fn project_block(
     let qb: &[DVec3; BLOCK] = prev[b..b + BLOCK].try_into().expect("block");
     let wa: &[f64; BLOCK] = w[a..a + BLOCK].try_into().expect("block");
     let wb: &[f64; BLOCK] = w[b..b + BLOCK].try_into().expect("block");
-    let mut d = [DVec3::ZERO; BLOCK];
+    let scale = block_scales(pa, pb, qa, qb, wa, wb, consts, h);
+    for j in 0..BLOCK {
+        let d = pa[j] - pb[j];
+        pa[j] += d * (wa[j] * scale[j]);
+        pb[j] -= d * (wb[j] * scale[j]);
+    }
+}
+
+/// The one-iteration XPBD update of `BLOCK` independent springs, side by side: for each, with
+/// `d = x_a − x_b`, the factor `s` such that `Δx_a = w_a s d`, `Δx_b = −w_b s d` (0 when both
+/// ends are fixed or the spring has no length); the same floating-point operations as
+/// [`project_springs_once`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn block_scales(
+    pa: &[DVec3; BLOCK],
+    pb: &[DVec3; BLOCK],
+    qa: &[DVec3; BLOCK],
+    qb: &[DVec3; BLOCK],
+    wa: &[f64; BLOCK],
+    wb: &[f64; BLOCK],
+    consts: [&[f64; BLOCK]; 3],
+    h: f64,
+) -> [f64; BLOCK] {
+    let [rest, k, damping] = consts;
+    let h2 = h * h;
     let mut len2 = [0.0; BLOCK];
     let mut rel = [0.0; BLOCK];
     for j in 0..BLOCK {
-        d[j] = pa[j] - pb[j];
-        len2[j] = d[j].length_squared();
-        rel[j] = d[j].dot((pa[j] - qa[j]) - (pb[j] - qb[j]));
+        let d = pa[j] - pb[j];
+        len2[j] = d.length_squared();
+        rel[j] = d.dot((pa[j] - qa[j]) - (pb[j] - qb[j]));
     }
     let mut scale = [0.0; BLOCK];
     for j in 0..BLOCK {
@@ -289,10 +411,7 @@ fn project_block(
             sc
         };
     }
-    for j in 0..BLOCK {
-        pa[j] += d[j] * (wa[j] * scale[j]);
-        pb[j] -= d[j] * (wb[j] * scale[j]);
-    }
+    scale
 }
 
 /// One solver step of `solver.settings.dt` (dispatched from [`Solver::step`]): `n` XPBD
@@ -663,7 +782,7 @@ mod tests {
         let set = SpringSet::new(&cloth);
         let sweep = BlockSweep::new(&set, cloth.len());
         assert!(
-            sweep.in_blocks() * 10 >= set.springs.len() * 6,
+            sweep.in_blocks() * 10 >= set.springs.len() * 9,
             "{} of {} springs in blocks",
             sweep.in_blocks(),
             set.springs.len()
@@ -682,8 +801,36 @@ mod tests {
                 });
             }
         }
+        for &[first, offset, start] in &sweep.short_blocks {
+            let pairs = match offset {
+                1 => short_pairs::<1>(),
+                2 => short_pairs::<2>(),
+                _ => short_pairs::<4>(),
+            };
+            for (e, (a, b)) in pairs.into_iter().enumerate() {
+                let c = start as usize + e;
+                sequence.push(Spring {
+                    a: first + a as u32,
+                    b: first + b as u32,
+                    rest_length: sweep.rest[c],
+                    stiffness: sweep.stiffness[c],
+                    damping: sweep.damping[c],
+                });
+            }
+        }
+        assert!(
+            !sweep.short_blocks.is_empty(),
+            "the rows are swept in blocks too"
+        );
         sequence.extend_from_slice(&sweep.single);
         assert_eq!(sequence.len(), set.springs.len());
+        // every spring once
+        let key = |s: &Spring| (s.a, s.b, s.rest_length.to_bits(), s.stiffness.to_bits());
+        let mut x: Vec<_> = sequence.iter().map(key).collect();
+        let mut y: Vec<_> = set.springs.iter().map(key).collect();
+        x.sort();
+        y.sort();
+        assert_eq!(x, y);
         let h = 1.0 / 600.0;
         let mut blocked = cloth.pos.clone();
         sweep.project_once(&w, &prev, &mut blocked, h);
