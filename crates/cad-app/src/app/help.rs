@@ -24,7 +24,7 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                 ("Costume", "The pa'u: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
                 ("Motion", "The hula step or sequence, tempo (beats per minute), amplitude, play/pause, the timeline to scrub, loop and playback speed."),
                 ("Simulation", "Integrator, substep size, wind, capsule contact stiffness, damping and friction, and reset drape (start the cloth again from rest)."),
-                ("Figures", "Frames per second, simulation time per frame, real-time factor, particle count, deepest penetration into the body, and cloth energy, with a plot. When the simulation is slower than real time the dance clock slows down so the skirt stays right, and the factor shows it."),
+                ("Figures", "Frames per second, simulation time per frame, real-time factor, particle count, deepest penetration into the body, and cloth energy, with a plot. When a frame's simulation would overrun its budget (30 ms) the dance clock slows down so the skirt stays right; the viewport then says how fast the clock runs against the chosen speed."),
             ] {
                 ui.label(egui::RichText::new(name).strong());
                 ui.label(text);

@@ -326,9 +326,11 @@ impl HulaApp {
             lines.push("building the scene…".into());
         }
         if self.runtime.is_slowed() {
+            // the dance clock against the speed the user chose (1 = as chosen)
+            let speed = self.doc.project.motion.speed.max(1e-6);
             lines.push(format!(
-                "simulation slower than real time: dance clock at {:.0} %",
-                self.stats.real_time_factor().min(1.0) * 100.0
+                "frame budget exceeded: dance clock at {:.0} % of the chosen speed",
+                (self.stats.dance_clock_rate() / speed).min(1.0) * 100.0
             ));
         }
         painter.text(

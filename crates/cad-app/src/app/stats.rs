@@ -71,6 +71,15 @@ impl Stats {
         if wall > 0.0 { sim / wall } else { 0.0 }
     }
 
+    /// Dance seconds advanced per wall second, over the recent frames: the chosen speed factor
+    /// when the simulation keeps up, less when the frame budget cut the dance clock short.
+    pub fn dance_clock_rate(&self) -> f64 {
+        let (sim, wall) = self.recent(60).fold((0.0, 0.0), |(a, w), s| {
+            (a + s.sim_advanced_s, w + s.wall_dt_s)
+        });
+        if wall > 0.0 { sim / wall } else { 0.0 }
+    }
+
     /// Mean simulation wall time per UI frame, ms, over the recent frames.
     pub fn sim_ms(&self) -> f64 {
         let (n, ms) = self
@@ -155,6 +164,8 @@ mod tests {
         assert!((s.sim_ms() - 8.0).abs() < 1e-12);
         // 1/60 s simulated in 8 ms: about 2.08x real time
         assert!((s.real_time_factor() - (1.0 / 60.0) / 0.008).abs() < 1e-9);
+        // 1/60 s of dance per 1/30 s of wall time: the clock runs at half speed
+        assert!((s.dance_clock_rate() - 0.5).abs() < 1e-9);
         for _ in 0..KEEP {
             s.push(Sample::default());
         }
