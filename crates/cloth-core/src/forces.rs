@@ -56,21 +56,15 @@ impl SpringSet {
     }
 
     /// Number of undamped springs (at the front of `springs`).
-    #[cfg(test)]
     pub(crate) fn undamped_len(&self) -> usize {
         self.undamped_runs.in_runs() + self.undamped_runs.loose()
     }
 
-    /// Undamped springs (no velocity needed).
-    #[cfg(test)]
-    pub(crate) fn undamped(&self) -> &[Spring] {
-        &self.springs[..self.undamped_len()]
-    }
-
-    /// Springs with a dashpot.
-    #[cfg(test)]
-    pub(crate) fn damped(&self) -> &[Spring] {
-        &self.springs[self.undamped_len()..]
+    /// The two classes of `springs`, each sorted for runs: the undamped ones (no velocity
+    /// needed), then those with a dashpot.
+    pub(crate) fn classes(&self) -> [&[Spring]; 2] {
+        let (undamped, damped) = self.springs.split_at(self.undamped_len());
+        [undamped, damped]
     }
 }
 
@@ -205,8 +199,8 @@ mod tests {
         let set = SpringSet::new(&c);
         assert_eq!(set.springs.len(), 2);
         assert_eq!(set.undamped_len(), 1);
-        assert_eq!(set.undamped()[0].stiffness, 3.0);
-        assert_eq!(set.damped()[0].damping, 0.5);
+        assert_eq!(set.classes()[0][0].stiffness, 3.0);
+        assert_eq!(set.classes()[1][0].damping, 0.5);
     }
 
     #[test]

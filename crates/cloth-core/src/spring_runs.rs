@@ -27,11 +27,11 @@ pub(crate) const BLOCK: usize = 8;
 /// Springs `a = first + j`, `b = first + offset + j`, `j` in `0..len`, whose constants are at
 /// `start..start + len` of the run arrays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Run {
-    first: u32,
-    offset: u32,
-    start: u32,
-    len: u32,
+pub(crate) struct Run {
+    pub(crate) first: u32,
+    pub(crate) offset: u32,
+    pub(crate) start: u32,
+    pub(crate) len: u32,
 }
 
 /// One class of springs (all undamped, or all with a dashpot) laid out in runs.
@@ -75,13 +75,11 @@ impl SpringRuns {
     }
 
     /// Springs in runs.
-    #[cfg(test)]
     pub(crate) fn in_runs(&self) -> usize {
         self.rest.len()
     }
 
     /// Springs outside runs.
-    #[cfg(test)]
     pub(crate) fn loose(&self) -> usize {
         self.loose.len()
     }
@@ -189,7 +187,7 @@ pub(crate) fn sorted(springs: impl Iterator<Item = Spring>) -> Vec<Spring> {
 
 /// `BLOCK` constants from `v[c..]`.
 #[inline(always)]
-fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
+pub(crate) fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
     v[c..c + BLOCK].try_into().expect("a block of constants")
 }
 
@@ -272,19 +270,20 @@ fn spring_block<const DAMPED: bool>(
     }
 }
 
+/// A small deterministic pseudo-random sequence in [-1, 1), for jittering test cloths.
+#[cfg(test)]
+pub(crate) fn test_noise(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::cloth::{Cloth, GridSprings, SpringKind, SpringParams};
     use crate::forces::{SpringSet, add_spring_forces};
-
-    /// A small deterministic pseudo-random sequence in [-1, 1).
-    fn noise(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
 
     /// A 23 x 9 tube with jittered positions and velocities, bending springs without a dashpot,
     /// and three hand-added springs (two with the ends the "wrong" way round).
@@ -319,8 +318,16 @@ mod tests {
         }
         let mut seed = 7;
         for i in 0..c.len() {
-            let dp = DVec3::new(noise(&mut seed), noise(&mut seed), noise(&mut seed));
-            let dv = DVec3::new(noise(&mut seed), noise(&mut seed), noise(&mut seed));
+            let dp = DVec3::new(
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+            );
+            let dv = DVec3::new(
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+            );
             c.pos[i] += dp * 0.004;
             c.vel[i] = dv * 0.3;
         }

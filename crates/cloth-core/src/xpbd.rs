@@ -63,7 +63,7 @@ use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
 use crate::settings::SimSettings;
 use crate::solver::{Solver, drive_kinematic};
-use crate::spring_runs::{BLOCK, maximal_runs};
+use crate::spring_runs::{BLOCK, Run, block, maximal_runs};
 use glam::DVec3;
 
 /// Most contact projection passes per substep (for points pushed from one capsule into an
@@ -154,8 +154,8 @@ fn colour_order(springs: &[Spring], points: usize) -> Vec<Spring> {
 /// ([`project_short_block`]). That too is exactly a sequential Gauss-Seidel sweep, in that order.
 #[derive(Clone, Debug, Default)]
 struct BlockSweep {
-    /// `(first, offset, start, len)` of each run; its constants at `start..start + len`.
-    runs: Vec<[u32; 4]>,
+    /// The runs swept in blocks; a run's constants are at `start..start + len`.
+    runs: Vec<Run>,
     /// Rest length per run spring, m.
     rest: Vec<f64>,
     /// Stiffness per run spring, N/m.
@@ -186,19 +186,17 @@ impl BlockSweep {
     fn new(set: &SpringSet, points: usize) -> Self {
         let mut out = BlockSweep::default();
         let mut single = Vec::new();
-        // each class of the set (undamped, then damped) is sorted for runs
-        let split = set
-            .springs
-            .iter()
-            .position(|s| s.damping != 0.0)
-            .unwrap_or(set.springs.len());
-        for class in [&set.springs[..split], &set.springs[split..]] {
+        for class in set.classes() {
             for (i, len) in maximal_runs(class) {
                 let group = &class[i..i + len];
                 let offset = group[0].b - group[0].a;
                 if len >= BLOCK && offset as usize >= BLOCK {
-                    out.runs
-                        .push([group[0].a, offset, out.rest.len() as u32, len as u32]);
+                    out.runs.push(Run {
+                        first: group[0].a,
+                        offset,
+                        start: out.rest.len() as u32,
+                        len: len as u32,
+                    });
                     out.rest.extend(group.iter().map(|s| s.rest_length));
                     out.stiffness.extend(group.iter().map(|s| s.stiffness));
                     out.damping.extend(group.iter().map(|s| s.damping));
@@ -254,12 +252,12 @@ impl BlockSweep {
     /// Step 2 with one iteration (`λ = 0`, nothing stored per spring): the runs block by block,
     /// then the single springs.
     fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
-        for &[first, offset, start, len] in &self.runs {
+        for run in &self.runs {
             let (first, offset, start, len) = (
-                first as usize,
-                offset as usize,
-                start as usize,
-                len as usize,
+                run.first as usize,
+                run.offset as usize,
+                run.start as usize,
+                run.len as usize,
             );
             let full = len / BLOCK * BLOCK;
             for j in (0..full).step_by(BLOCK) {
@@ -335,12 +333,6 @@ fn project_short_block<const O: usize>(
         x[a] += d * (wa[e] * scale[e]);
         x[b] -= d * (wb[e] * scale[e]);
     }
-}
-
-/// `BLOCK` constants from `v[c..]`.
-#[inline(always)]
-fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
-    v[c..c + BLOCK].try_into().expect("a block of constants")
 }
 
 /// Projects the `BLOCK` springs `(a + j, b + j)` (`b ≥ a + BLOCK`, so no point is in the block
@@ -760,12 +752,7 @@ mod tests {
         );
         cloth.pin(77);
         let mut seed = 11u64;
-        let mut noise = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        };
+        let mut noise = || crate::spring_runs::test_noise(&mut seed);
         let prev: Vec<DVec3> = cloth.pos.clone();
         for p in cloth.pos.iter_mut() {
             *p += DVec3::new(noise(), noise(), noise()) * 0.003;
@@ -789,12 +776,12 @@ mod tests {
         );
         // the same springs one at a time, runs first, in the sweep's order
         let mut sequence = Vec::new();
-        for &[first, offset, start, len] in &sweep.runs {
-            for j in 0..len {
-                let c = (start + j) as usize;
+        for run in &sweep.runs {
+            for j in 0..run.len {
+                let c = (run.start + j) as usize;
                 sequence.push(Spring {
-                    a: first + j,
-                    b: first + j + offset,
+                    a: run.first + j,
+                    b: run.first + j + run.offset,
                     rest_length: sweep.rest[c],
                     stiffness: sweep.stiffness[c],
                     damping: sweep.damping[c],
