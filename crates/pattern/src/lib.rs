@@ -30,7 +30,7 @@ pub use cutlist::{CutPiece, PatternSummary, PauLayout, RowLayout, RowSummary, Ti
 pub use cutplan::cut_plan_svg;
 pub use design::{DesignError, FinishedLength, HemTier, PauDesign, Waistband};
 pub use fabric::{CellSprings, Fabric, FabricPreset};
-pub use mesh::{MeshResolution, RenderMesh, RowRing, SkirtMesh, build_cloth};
+pub use mesh::{MeshResolution, RenderMesh, RowRing, RowScratch, SkirtMesh, build_cloth};
 pub use print::{
     PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb, VerticalRepeat, render_print,
     render_print_in,

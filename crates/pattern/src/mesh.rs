@@ -22,7 +22,7 @@ use crate::body::{Ellipse, WaistBody};
 use crate::design::{DesignError, PauDesign};
 use crate::fabric::Fabric;
 use crate::units::CM;
-use cloth_core::{Cloth, SpringKind, SpringParams};
+use cloth_core::{Capsule, Cloth, SpringKind, SpringParams};
 use glam::{DMat4, DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -125,23 +125,75 @@ impl SkirtMesh {
         })
     }
 
-    /// Sets the targets of the attached points for a frame that starts with the hips at
-    /// `hips_now` and ends at `hips_next`, `frame_dt` seconds later (target velocity is the
-    /// finite difference). The hips matrices map hips-local points (body axes, origin at
-    /// `hips_origin`) to the world: at rest `DMat4::from_translation(hips_origin)`. For an
-    /// avatar whose hips bone has a rest rotation, pass
-    /// `hips_world * hips_rest_world.inverse() * DMat4::from_translation(hips_origin)`.
-    pub fn set_targets(&self, cloth: &mut Cloth, hips_now: DMat4, hips_next: DMat4, frame_dt: f64) {
-        for r in &self.rows {
-            for (&i, &l) in r.points.iter().zip(&r.local_targets) {
-                let a = hips_now.transform_point3(l);
-                let b = hips_next.transform_point3(l);
+    /// Sets the targets of the attached points for one frame: each row follows the hips and is
+    /// seated ([`seat_ring`]) outside the capsules, at the frame's start and at its end
+    /// (`ends = [(hips, capsules) at the start, at the end]`, `frame_dt` seconds apart); a
+    /// target's velocity is the finite difference. With no capsules the targets simply follow
+    /// the hips. The rows are elastic bands on the body: when a thigh swings out under a row
+    /// held by the hips, the row goes round it instead of through it, as the free fabric next
+    /// to it does. `clearance` (m) is the distance kept from a capsule's surface (the contact
+    /// margin and a little more).
+    ///
+    /// The hips matrices map hips-local points (body axes, origin at `hips_origin`) to the
+    /// world: at rest `DMat4::from_translation(hips_origin)`. For an avatar whose hips bone has
+    /// a rest rotation, pass `hips_world * hips_rest_world.inverse() *
+    /// DMat4::from_translation(hips_origin)`.
+    pub fn set_targets(
+        &self,
+        cloth: &mut Cloth,
+        ends: [(DMat4, &[Capsule]); 2],
+        clearance: f64,
+        frame_dt: f64,
+        scratch: &mut RowScratch,
+    ) {
+        let [(hips_a, caps_a), (hips_b, caps_b)] = ends;
+        for row in &self.rows {
+            let n = row.points.len();
+            let RowScratch { start, end, push } = scratch;
+            for (buf, hips, caps) in [(&mut *start, hips_a, caps_a), (&mut *end, hips_b, caps_b)] {
+                buf.clear();
+                buf.extend(row.local_targets.iter().map(|l| hips.transform_point3(*l)));
+                push.resize(n, DVec3::ZERO);
+                seat_ring(buf, push, caps, clearance);
+            }
+            for ((&i, a), b) in row.points.iter().zip(start.iter()).zip(end.iter()) {
                 let v = if frame_dt > 0.0 {
-                    (b - a) / frame_dt
+                    (*b - *a) / frame_dt
                 } else {
                     DVec3::ZERO
                 };
-                cloth.set_target(i, a, v);
+                cloth.set_target(i, *a, v);
+            }
+        }
+    }
+
+    /// Seats the stitched rows on the capsules of the pose the skirt is built on (`hips`, as in
+    /// [`SkirtMesh::set_targets`]): [`seat_ring`] in the cloth (position and target) and in the
+    /// rows' hips-local targets.
+    ///
+    /// The rows' rings come from measured girths, an avatar's capsules from its bones and mesh;
+    /// where a capsule bulges past a ring (on the default avatar by up to 2 cm at the hips), a
+    /// row held inside it left the free ring next to it pressed out onto the capsule, pulling
+    /// the short springs between them.
+    pub fn seat_rows(&mut self, capsules: &[Capsule], hips: DMat4, clearance: f64) {
+        let to_local = hips.inverse();
+        for row in &mut self.rows {
+            let mut ring: Vec<DVec3> = row
+                .local_targets
+                .iter()
+                .map(|l| hips.transform_point3(*l))
+                .collect();
+            let mut push = vec![DVec3::ZERO; ring.len()];
+            seat_ring(&mut ring, &mut push, capsules, clearance);
+            for ((&i, local), w) in row
+                .points
+                .iter()
+                .zip(row.local_targets.iter_mut())
+                .zip(&ring)
+            {
+                *local = to_local.transform_point3(*w);
+                self.cloth.pos[i as usize] = *w;
+                self.cloth.target_pos[i as usize] = *w;
             }
         }
     }
@@ -154,6 +206,58 @@ impl SkirtMesh {
     /// Index of the point at `column`, `ring`.
     pub fn index(&self, column: usize, ring: usize) -> u32 {
         (ring * self.columns + column % self.columns) as u32
+    }
+}
+
+/// Scratch of [`SkirtMesh::set_targets`]: one row's positions at the frame's start and end,
+/// and the pushes of [`seat_ring`].
+#[derive(Clone, Debug, Default)]
+pub struct RowScratch {
+    start: Vec<DVec3>,
+    end: Vec<DVec3>,
+    push: Vec<DVec3>,
+}
+
+/// `w` moved out along the normals of the capsules it is closer than `clearance` (m) to (or
+/// inside), to `clearance` from their surfaces; repeated (up to four passes) for overlapping
+/// capsules.
+fn seated(mut w: DVec3, capsules: &[Capsule], clearance: f64) -> DVec3 {
+    for _ in 0..4 {
+        let mut pushed = false;
+        for c in capsules {
+            let (d, normal, ..) = c.signed_distance(w);
+            if d < clearance {
+                w += normal * (clearance - d);
+                pushed = true;
+            }
+        }
+        if !pushed {
+            break;
+        }
+    }
+    w
+}
+
+/// Seats one stitched row's points (`ring`, world positions in column order, m) outside the
+/// capsules, keeping its pleats: each inner point (odd column, on the ring) moves out by its
+/// own push ([`seated`]), each outer point (even column, a pleat's depth out) by the larger of
+/// its own push and the mean of its two inner neighbours' pushes, so a pleat is carried out
+/// whole instead of being flattened against the capsule (a flattened pleat is shorter than the
+/// fabric, and the free ring next to it, pleated to the fabric's length, would fight it).
+/// `push` is scratch of the ring's length.
+fn seat_ring(ring: &mut [DVec3], push: &mut [DVec3], capsules: &[Capsule], clearance: f64) {
+    let n = ring.len();
+    for (d, p) in push.iter_mut().zip(ring.iter()) {
+        *d = seated(*p, capsules, clearance) - *p;
+    }
+    for i in (0..n).step_by(2) {
+        let carried = (push[(i + n - 1) % n] + push[(i + 1) % n]) * 0.5;
+        if carried.length_squared() > push[i].length_squared() {
+            push[i] = carried;
+        }
+    }
+    for (p, d) in ring.iter_mut().zip(push.iter()) {
+        *p = seated(*p + *d, capsules, clearance);
     }
 }
 
@@ -506,5 +610,78 @@ fn render_mesh(
         uvs_cm: uvs,
         triangles,
         sources,
+    }
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pleated ring of `n` points about the y axis: odd columns at radius `r`, even ones
+    /// `depth` further out.
+    fn pleated_ring(n: usize, r: f64, depth: f64) -> Vec<DVec3> {
+        (0..n)
+            .map(|i| {
+                let a = i as f64 / n as f64 * std::f64::consts::TAU;
+                let rr = if i % 2 == 0 { r + depth } else { r };
+                DVec3::new(rr * a.sin(), 1.0, rr * a.cos())
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_row_inside_a_capsule_is_carried_out_with_its_pleats() {
+        let (n, r, depth, clearance) = (24, 0.10, 0.02, 0.006);
+        // an upright capsule fatter than the whole pleated ring
+        let body = [Capsule::new(
+            DVec3::new(0.0, 0.5, 0.0),
+            DVec3::new(0.0, 1.5, 0.0),
+            0.13,
+        )];
+        let mut ring = pleated_ring(n, r, depth);
+        let mut push = vec![DVec3::ZERO; n];
+        seat_ring(&mut ring, &mut push, &body, clearance);
+        let surface = 0.13 + clearance;
+        for (i, p) in ring.iter().enumerate() {
+            let radius = (p.x * p.x + p.z * p.z).sqrt();
+            if i % 2 == 1 {
+                assert!(
+                    (radius - surface).abs() < 1e-12,
+                    "inner column {i} at {radius} m"
+                );
+            } else {
+                // carried out by its neighbours' mean push, whose directions differ by
+                // 2 x 15 degrees on this coarse ring: the pleat keeps cos 15° of its depth
+                let kept = (radius - surface) / depth;
+                assert!((0.9..=1.0).contains(&kept), "outer column {i} keeps {kept}");
+            }
+            assert_eq!(p.y, 1.0, "seating moves along the capsule's normal");
+        }
+    }
+
+    #[test]
+    fn a_row_clear_of_the_capsules_stays_where_it_is() {
+        let body = [Capsule::new(
+            DVec3::new(0.0, 0.5, 0.0),
+            DVec3::new(0.0, 1.5, 0.0),
+            0.05,
+        )];
+        let before = pleated_ring(16, 0.10, 0.02);
+        let mut ring = before.clone();
+        let mut push = vec![DVec3::ZERO; ring.len()];
+        seat_ring(&mut ring, &mut push, &body, 0.006);
+        assert_eq!(ring, before);
+    }
+
+    #[test]
+    fn seated_points_leave_overlapping_capsules() {
+        // two overlapping spheres: a point pushed out of one lands in the other at first
+        let caps = [
+            Capsule::new(DVec3::ZERO, DVec3::ZERO, 0.1),
+            Capsule::new(DVec3::new(0.12, 0.0, 0.0), DVec3::new(0.12, 0.0, 0.0), 0.1),
+        ];
+        let p = seated(DVec3::new(0.06, 0.01, 0.0), &caps, 0.005);
+        for c in &caps {
+            assert!(c.signed_distance(p).0 > 0.005 - 1e-9, "{p}");
+        }
     }
 }

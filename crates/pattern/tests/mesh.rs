@@ -4,7 +4,8 @@ use cloth_core::{Integrator, PointState, SimSettings, Solver, SpringKind};
 use glam::{DMat4, DVec3};
 use pattern::units::inches;
 use pattern::{
-    Fabric, HemTier, MeshResolution, PauDesign, PrintSpec, WaistBody, build_cloth, render_print,
+    Fabric, HemTier, MeshResolution, PauDesign, PrintSpec, RowScratch, WaistBody, build_cloth,
+    render_print,
 };
 
 fn res(h: f64, sub: u32) -> MeshResolution {
@@ -220,7 +221,14 @@ fn row_points_sit_on_the_waist_ring_at_rest_pleated_to_the_flat_length() {
     let moved = DMat4::from_translation(body.hips_origin + DVec3::new(0.05, 0.0, 0.0))
         * DMat4::from_rotation_y(0.3);
     let mut cloth = m.cloth.clone();
-    m.set_targets(&mut cloth, rest, moved, 0.1);
+    // no capsules: the targets just follow the hips
+    m.set_targets(
+        &mut cloth,
+        [(rest, &[]), (moved, &[])],
+        0.0,
+        0.1,
+        &mut RowScratch::default(),
+    );
     let (i, _) = m.targets(rest).next().unwrap();
     let expect = moved.transform_point3(m.rows[0].local_targets[0]);
     assert!(
