@@ -147,23 +147,50 @@ impl SkirtMesh {
         scratch: &mut RowScratch,
     ) {
         let [(hips_a, caps_a), (hips_b, caps_b)] = ends;
+        // A frame starts where the last one ended: reuse its seated positions when they were
+        // seated for exactly this hips transform, these capsules, this clearance and these rows.
+        let reuse = scratch
+            .seated_for
+            .matches(hips_a, caps_a, clearance, &self.rows);
+        let RowScratch {
+            start,
+            end,
+            push,
+            seated_for,
+        } = scratch;
+        if !reuse {
+            self.seated_rows(hips_a, caps_a, clearance, end, push);
+        }
+        std::mem::swap(start, end);
+        self.seated_rows(hips_b, caps_b, clearance, end, push);
+        seated_for.set(hips_b, caps_b, clearance, &self.rows);
+        let points = self.rows.iter().flat_map(|r| &r.points);
+        for ((&i, a), b) in points.zip(start.iter()).zip(end.iter()) {
+            let v = if frame_dt > 0.0 {
+                (*b - *a) / frame_dt
+            } else {
+                DVec3::ZERO
+            };
+            cloth.set_target(i, *a, v);
+        }
+    }
+
+    /// Every row's points, row after row, following `hips` and seated ([`seat_ring`]) on
+    /// `capsules`, into `out`; `push` is scratch.
+    fn seated_rows(
+        &self,
+        hips: DMat4,
+        capsules: &[Capsule],
+        clearance: f64,
+        out: &mut Vec<DVec3>,
+        push: &mut Vec<DVec3>,
+    ) {
+        out.clear();
         for row in &self.rows {
-            let n = row.points.len();
-            let RowScratch { start, end, push } = scratch;
-            for (buf, hips, caps) in [(&mut *start, hips_a, caps_a), (&mut *end, hips_b, caps_b)] {
-                buf.clear();
-                buf.extend(row.local_targets.iter().map(|l| hips.transform_point3(*l)));
-                push.resize(n, DVec3::ZERO);
-                seat_ring(buf, push, caps, clearance);
-            }
-            for ((&i, a), b) in row.points.iter().zip(start.iter()).zip(end.iter()) {
-                let v = if frame_dt > 0.0 {
-                    (*b - *a) / frame_dt
-                } else {
-                    DVec3::ZERO
-                };
-                cloth.set_target(i, *a, v);
-            }
+            let from = out.len();
+            out.extend(row.local_targets.iter().map(|l| hips.transform_point3(*l)));
+            push.resize(row.points.len(), DVec3::ZERO);
+            seat_ring(&mut out[from..], push, capsules, clearance);
         }
     }
 
@@ -209,13 +236,54 @@ impl SkirtMesh {
     }
 }
 
-/// Scratch of [`SkirtMesh::set_targets`]: one row's positions at the frame's start and end,
-/// and the pushes of [`seat_ring`].
+/// Scratch of [`SkirtMesh::set_targets`]: the rows' seated positions at the frame's start and
+/// end (every row's points, row after row), the pushes of [`seat_ring`], and what the end
+/// positions were seated for, so that the next frame can start from them.
 #[derive(Clone, Debug, Default)]
 pub struct RowScratch {
     start: Vec<DVec3>,
     end: Vec<DVec3>,
     push: Vec<DVec3>,
+    seated_for: SeatedFor,
+}
+
+/// The inputs the last seated positions came from: hips transform, capsule geometry (end
+/// points and radius, m), clearance (m) and the rows' hips-local targets. `None` until set.
+#[derive(Clone, Debug, Default)]
+struct SeatedFor {
+    hips: Option<DMat4>,
+    capsules: Vec<(DVec3, DVec3, f64)>,
+    clearance: f64,
+    local_targets: Vec<DVec3>,
+}
+
+impl SeatedFor {
+    fn matches(&self, hips: DMat4, capsules: &[Capsule], clearance: f64, rows: &[RowRing]) -> bool {
+        self.hips == Some(hips)
+            && self.clearance == clearance
+            && self.capsules.len() == capsules.len()
+            && self
+                .capsules
+                .iter()
+                .zip(capsules)
+                .all(|(k, c)| *k == (c.a, c.b, c.radius))
+            && self
+                .local_targets
+                .iter()
+                .copied()
+                .eq(rows.iter().flat_map(|r| r.local_targets.iter().copied()))
+    }
+
+    fn set(&mut self, hips: DMat4, capsules: &[Capsule], clearance: f64, rows: &[RowRing]) {
+        self.hips = Some(hips);
+        self.clearance = clearance;
+        self.capsules.clear();
+        self.capsules
+            .extend(capsules.iter().map(|c| (c.a, c.b, c.radius)));
+        self.local_targets.clear();
+        self.local_targets
+            .extend(rows.iter().flat_map(|r| r.local_targets.iter().copied()));
+    }
 }
 
 /// `w` moved out along the normals of the capsules it is closer than `clearance` (m) to (or
@@ -670,6 +738,78 @@ mod tests {
         let mut push = vec![DVec3::ZERO; ring.len()];
         seat_ring(&mut ring, &mut push, &body, 0.006);
         assert_eq!(ring, before);
+    }
+
+    #[test]
+    fn a_frame_that_starts_where_the_last_ended_reuses_its_seating_bit_for_bit() {
+        let d = PauDesign::default();
+        let body = WaistBody::default();
+        let m = build_cloth(&d, &d.fabric, &body, MeshResolution::default()).unwrap();
+        let hips = |x: f64| DMat4::from_translation(body.hips_origin + DVec3::new(x, 0.0, 0.0));
+        // a pelvis-like capsule fat enough to push the rows out, moving with the hips
+        let body_at = |x: f64| {
+            let c = body.hips_origin + DVec3::new(x, 0.0, 0.0);
+            [Capsule::new(c - DVec3::X * 0.08, c + DVec3::X * 0.08, 0.15)]
+        };
+        let (c0, c1, c2) = (body_at(0.0), body_at(0.01), body_at(0.02));
+        let ends = |a: f64, ca, b: f64, cb| [(hips(a), ca), (hips(b), cb)];
+        let (clearance, dt) = (0.006, 1.0 / 60.0);
+        // two frames in a row with one scratch: the second starts from the first's end
+        let mut chained = m.cloth.clone();
+        let mut scratch = RowScratch::default();
+        m.set_targets(
+            &mut chained,
+            ends(0.0, &c0[..], 0.01, &c1[..]),
+            clearance,
+            dt,
+            &mut scratch,
+        );
+        m.set_targets(
+            &mut chained,
+            ends(0.01, &c1[..], 0.02, &c2[..]),
+            clearance,
+            dt,
+            &mut scratch,
+        );
+        // the second frame alone, seated from scratch
+        let mut fresh = m.cloth.clone();
+        let mut new_scratch = RowScratch::default();
+        m.set_targets(
+            &mut fresh,
+            ends(0.01, &c1[..], 0.02, &c2[..]),
+            clearance,
+            dt,
+            &mut new_scratch,
+        );
+        assert_eq!(chained.target_pos, fresh.target_pos);
+        assert_eq!(chained.target_vel, fresh.target_vel);
+        assert_ne!(fresh.target_vel, m.cloth.target_vel, "the rows moved");
+        let pushed = m
+            .targets(hips(0.01))
+            .filter(|&(i, t)| (fresh.target_pos[i as usize] - t).length() > 1e-3)
+            .count();
+        assert!(
+            pushed > 100,
+            "the capsule seats the rows ({pushed} points moved)"
+        );
+        // a frame that does not start where the last ended is seated again
+        m.set_targets(
+            &mut chained,
+            ends(0.0, &c0[..], 0.01, &c1[..]),
+            clearance,
+            dt,
+            &mut scratch,
+        );
+        let mut again = m.cloth.clone();
+        m.set_targets(
+            &mut again,
+            ends(0.0, &c0[..], 0.01, &c1[..]),
+            clearance,
+            dt,
+            &mut RowScratch::default(),
+        );
+        assert_eq!(chained.target_pos, again.target_pos);
+        assert_eq!(chained.target_vel, again.target_vel);
     }
 
     #[test]
