@@ -528,13 +528,7 @@ impl Scene {
             .flatten()
             .copied()
             .collect();
-        d.skirt_uvs = self
-            .skirt
-            .render
-            .uvs_cm
-            .iter()
-            .map(|uv| self.print.tex_coord(*uv))
-            .collect();
+        d.skirt_uvs = skirt_tex_coords(&self.skirt, &self.print);
         d.avatar_indices = self.dancer.avatar.mesh.indices.clone();
         d.skirt_fresh = false;
         d.avatar_fresh = false;
@@ -606,13 +600,7 @@ impl Scene {
         }
         if let Some(p) = new_print {
             self.print = p;
-            self.draw.skirt_uvs = self
-                .skirt
-                .render
-                .uvs_cm
-                .iter()
-                .map(|uv| self.print.tex_coord(*uv))
-                .collect();
+            self.draw.skirt_uvs = skirt_tex_coords(&self.skirt, &self.print);
         }
         if let Some(p) = new_player {
             self.dancer.player = p;
@@ -677,6 +665,16 @@ impl RestBody {
             hips: dancer.hips_matrix(),
         }
     }
+}
+
+/// Texture coordinates of the skirt's render vertices in `print` (from their fabric cm).
+fn skirt_tex_coords(skirt: &SkirtMesh, print: &PrintTexture) -> Vec<[f32; 2]> {
+    skirt
+        .render
+        .uvs_cm
+        .iter()
+        .map(|uv| print.tex_coord(*uv))
+        .collect()
 }
 
 /// Same points and the same springs between the same points.
