@@ -102,6 +102,8 @@ pub enum ClothError {
         /// Spring index.
         spring: usize,
     },
+    /// Constants offered by a cloth with other points, point states or springs.
+    TopologyMismatch,
 }
 
 impl std::fmt::Display for ClothError {
@@ -122,6 +124,10 @@ impl std::fmt::Display for ClothError {
             Self::BadSpring { spring } => write!(
                 f,
                 "spring {spring} joins missing or equal points, or has a negative or non-finite constant"
+            ),
+            Self::TopologyMismatch => write!(
+                f,
+                "the new constants belong to a cloth with other points or springs"
             ),
         }
     }
@@ -274,6 +280,105 @@ impl Cloth {
                 return Err(ClothError::BadSpring { spring: k });
             }
         }
+        Ok(())
+    }
+
+    /// Positions, m.
+    pub fn positions(&self) -> &[DVec3] {
+        &self.pos
+    }
+
+    /// Positions to move by hand (m); the point count cannot change.
+    pub fn positions_mut(&mut self) -> &mut [DVec3] {
+        &mut self.pos
+    }
+
+    /// Velocities, m/s.
+    pub fn velocities(&self) -> &[DVec3] {
+        &self.vel
+    }
+
+    /// Velocities to set by hand (m/s); the point count cannot change.
+    pub fn velocities_mut(&mut self) -> &mut [DVec3] {
+        &mut self.vel
+    }
+
+    /// Masses, kg.
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// How each point is driven.
+    pub fn states(&self) -> &[PointState] {
+        &self.state
+    }
+
+    /// Target positions of attached points at the frame start, m (ignored for other points).
+    pub fn target_positions(&self) -> &[DVec3] {
+        &self.target_pos
+    }
+
+    /// Target velocities of attached points, m/s (ignored for other points).
+    pub fn target_velocities(&self) -> &[DVec3] {
+        &self.target_vel
+    }
+
+    /// Springs, each an index pair with its rest length and constants.
+    pub fn springs(&self) -> &[Spring] {
+        &self.springs
+    }
+
+    /// Family of each spring (parallel to [`Cloth::springs`]).
+    pub fn spring_kinds(&self) -> &[SpringKind] {
+        &self.spring_kinds
+    }
+
+    /// Moves every point and every target by `offset` (m): the cloth placed elsewhere.
+    pub fn translate(&mut self, offset: DVec3) {
+        for x in self.pos.iter_mut().chain(self.target_pos.iter_mut()) {
+            *x += offset;
+        }
+    }
+
+    /// Puts point `i` at `pos` (m) and, for an attached point, its target there too (the
+    /// target velocity is kept).
+    pub fn place(&mut self, i: u32, pos: DVec3) {
+        let i = i as usize;
+        self.pos[i] = pos;
+        self.target_pos[i] = pos;
+    }
+
+    /// Multiplies every spring constant (not the dashpots) by `factor`: a stiffer or softer
+    /// fabric on the same mesh.
+    pub fn scale_stiffness(&mut self, factor: f64) {
+        for s in &mut self.springs {
+            s.stiffness *= factor;
+        }
+    }
+
+    /// Same points, same point states and the same springs between the same points (rest
+    /// lengths and constants may differ).
+    pub fn same_topology(&self, other: &Cloth) -> bool {
+        self.len() == other.len()
+            && self.springs.len() == other.springs.len()
+            && self
+                .springs
+                .iter()
+                .zip(&other.springs)
+                .all(|(x, y)| x.a == y.a && x.b == y.b)
+            && self.state == other.state
+    }
+
+    /// Takes the masses, spring rest lengths, constants and families of `from`, a cloth of the
+    /// same topology ([`Cloth::same_topology`]), keeping this cloth's positions, velocities and
+    /// targets: a fabric edit changes constants, not geometry or motion.
+    pub fn adopt_constants(&mut self, from: &Cloth) -> Result<(), ClothError> {
+        if !self.same_topology(from) {
+            return Err(ClothError::TopologyMismatch);
+        }
+        self.mass.copy_from_slice(&from.mass);
+        self.springs.copy_from_slice(&from.springs);
+        self.spring_kinds.copy_from_slice(&from.spring_kinds);
         Ok(())
     }
 

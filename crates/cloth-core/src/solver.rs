@@ -138,6 +138,16 @@ impl Solver {
         self.frame_start = frame_start;
     }
 
+    /// Gives `cloth` the masses and spring constants of `from` (same topology, see
+    /// [`Cloth::adopt_constants`]) and updates the solver's spring snapshot, keeping positions,
+    /// velocities, time and settings: the live edit of a fabric. A cloth of another topology is
+    /// refused and nothing changes.
+    pub fn adopt_constants(&mut self, cloth: &mut Cloth, from: &Cloth) -> Result<(), ClothError> {
+        cloth.adopt_constants(from)?;
+        self.refresh(cloth);
+        Ok(())
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.time
