@@ -4,7 +4,7 @@
 //! `cargo run -p pattern --example pattern_figures -- docs/figures`
 
 use image::{Rgba, RgbaImage};
-use pattern::units::UnitSystem;
+use pattern::UnitSystem;
 use pattern::{BodyMeasurements, PauDesign, PrintPattern, PrintSpec, cut_plan_svg, render_print};
 use std::path::PathBuf;
 

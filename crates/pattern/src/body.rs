@@ -57,7 +57,7 @@ impl BodyMeasurements {
 
 /// Circumference of an ellipse of semi-axes `a`, `b` (Ramanujan's second approximation,
 /// relative error below 1e-9 for the aspect ratios of a body).
-pub fn ellipse_circumference(a: f64, b: f64) -> f64 {
+fn ellipse_circumference(a: f64, b: f64) -> f64 {
     let h = ((a - b) / (a + b)).powi(2);
     PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()))
 }

@@ -2,7 +2,8 @@
 //! to cut and the fabric and elastic to buy (the shopping list).
 
 use crate::body::BodyMeasurements;
-use crate::design::{DesignError, PauDesign};
+use crate::design::PauDesign;
+use crate::error::DesignError;
 use crate::units::{UnitSystem, YARD, show, to_yards};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;

@@ -6,6 +6,7 @@
 //! heights, circumferences and cut sizes from a valid design.
 
 use crate::body::BodyMeasurements;
+use crate::error::DesignError;
 use crate::fabric::Fabric;
 use crate::print::PrintSpec;
 use crate::units::{inches, yards};
@@ -98,25 +99,6 @@ pub struct PauDesign {
     pub fabric: Fabric,
     /// The print on it.
     pub print: PrintSpec,
-}
-
-/// A design that cannot be sewn: which field, and why.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{field}: {message}")]
-pub struct DesignError {
-    /// The offending field, as named in the design (e.g. `waistband.row_count`).
-    pub field: String,
-    /// What is wrong with it, for a person.
-    pub message: String,
-}
-
-impl DesignError {
-    pub(crate) fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            field: field.into(),
-            message: message.into(),
-        }
-    }
 }
 
 impl Default for Waistband {

@@ -23,12 +23,12 @@
 //!   damping time τ, which is again spacing-independent in the continuum;
 //! - mass: each point carries `ρ × its cell area × layers`.
 
-use crate::design::DesignError;
+use crate::error::DesignError;
 use cloth_core::{GridSprings, SpringParams};
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity used for the bending length, m/s².
-pub const G0: f64 = 9.81;
+pub(crate) const G0: f64 = 9.81;
 /// 1 gf·cm²/cm (KES-F bending rigidity unit) in N·m.
 pub const GF_CM2_PER_CM: f64 = 9.80665e-5;
 /// 1 gf/(cm·degree) (KES-F shear rigidity unit) in N/m per radian.
@@ -278,6 +278,23 @@ impl Fabric {
             bending_u: p(k_bu),
             bending_v: p(k_bv),
         }
+    }
+}
+
+/// Half of a spring's constants: the share of a cell edge on the mesh's boundary, or of one of
+/// the two cells a ring's springs border.
+pub(crate) fn half_params(p: SpringParams) -> SpringParams {
+    SpringParams {
+        stiffness: 0.5 * p.stiffness,
+        damping: 0.5 * p.damping,
+    }
+}
+
+/// The mean of two springs' constants: a ring's springs between two cells.
+pub(crate) fn mean_params(a: SpringParams, b: SpringParams) -> SpringParams {
+    SpringParams {
+        stiffness: 0.5 * (a.stiffness + b.stiffness),
+        damping: 0.5 * (a.damping + b.damping),
     }
 }
 

@@ -1,40 +1,55 @@
 //! # pattern
 //!
-//! The pa'u as the costume maker designs it, and everything made from the design:
-//! - [`design`]: [`PauDesign`] (panel, waistband rows, elastic, layers, ruffle, tiers) and its
-//!   validation, which names the offending field;
-//! - [`body`]: the body measurements a design needs and the waist/hip ellipses;
-//! - [`cutlist`]: derived row heights, elastic lengths, gather ratio, pieces and yardage;
-//! - [`fabric`]: fabric presets with physical parameters and their spacing-aware mapping to
-//!   spring constants;
-//! - [`print`]: procedural and imported prints with a physical repeat size;
-//! - [`mesh`]: the cloth-core tube built from a design ([`build_cloth`]);
-//! - [`tiered`]: a second design, the gathered tiered skirt, expressed through the pa'u's parts;
-//! - [`sheet`]: a flat sheet of a fabric (drape tests, swatches);
-//! - [`cutplan`]: the 1:1 SVG cut plan;
-//! - [`units`]: cm / inch / yard for people (everything inside is metres).
+//! The pa'u as the costume maker designs it, and everything made from the design. Every item is
+//! at the crate root; the modules behind them are private:
+//! - the design: [`PauDesign`] (panel, [`Waistband`] rows, elastic, layers, [`HemTier`]s) and its
+//!   validation, which names the offending field ([`DesignError`]);
+//! - the body: [`BodyMeasurements`] a design needs and the waist/hip [`Ellipse`]s of a
+//!   [`WaistBody`];
+//! - the cut list: [`PauLayout`] (derived row heights, elastic lengths, gather ratio, pieces and
+//!   yardage) and its [`PatternSummary`];
+//! - fabrics: [`Fabric`] presets with physical parameters and their spacing-aware mapping to
+//!   spring constants ([`CellSprings`]);
+//! - prints: [`PrintSpec`], procedural and imported, with a physical repeat size, rendered to a
+//!   [`PrintTexture`];
+//! - the mesh: the cloth-core tube built from a design ([`build_cloth`] → [`SkirtMesh`]), whose
+//!   masses and springs follow a new fabric without a rebuild ([`SkirtMesh::respring`]), and
+//!   whose stitched rows ride on the body ([`SkirtMesh::set_targets`]);
+//! - [`TieredSkirt`]: a second design, the gathered tiered skirt, expressed through the pa'u's
+//!   parts;
+//! - [`fabric_sheet`]: a flat sheet of a fabric (drape tests, swatches);
+//! - [`cut_plan_svg`]: the 1:1 SVG cut plan;
+//! - units: cm / inch / yard for people ([`UnitSystem`], [`show`]; everything inside is metres).
 
-pub mod body;
-pub mod cutlist;
-pub mod cutplan;
-pub mod design;
-pub mod fabric;
-pub mod mesh;
-pub mod print;
-pub mod sheet;
-pub mod tiered;
-pub mod units;
+mod body;
+mod cutlist;
+mod cutplan;
+mod design;
+mod error;
+mod fabric;
+mod mesh;
+mod print;
+mod sheet;
+mod tiered;
+mod units;
 
 pub use body::{BodyMeasurements, Ellipse, WaistBody};
 pub use cutlist::{CutPiece, PatternSummary, PauLayout, RowLayout, RowSummary, TierLayout};
 pub use cutplan::cut_plan_svg;
-pub use design::{DesignError, FinishedLength, HemTier, PauDesign, Waistband};
-pub use fabric::{CellSprings, Fabric, FabricPreset};
-pub use mesh::{MeshResolution, RenderMesh, RowRing, RowScratch, SkirtMesh, build_cloth};
+pub use design::{FinishedLength, HemTier, PauDesign, Waistband};
+pub use error::DesignError;
+pub use fabric::{CellSprings, Fabric, FabricPreset, GF_CM2_PER_CM, GF_PER_CM_DEG, OZ_PER_YD2};
+pub use mesh::{
+    MeshResolution, RenderMesh, RespringError, RingLayout, RowRing, RowScratch, SkirtMesh,
+    build_cloth,
+};
 pub use print::{
-    PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb, VerticalRepeat, render_print,
-    render_print_in,
+    MAX_TILE_PX, PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb, VerticalRepeat,
+    render_print, render_print_in,
 };
 pub use sheet::fabric_sheet;
 pub use tiered::TieredSkirt;
-pub use units::UnitSystem;
+pub use units::{
+    CM, INCH, MM, Shown, UnitSystem, YARD, cm, inches, show, to_cm, to_inches, to_mm, to_yards,
+    yards,
+};

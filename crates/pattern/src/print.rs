@@ -6,6 +6,7 @@
 //! circumference from the seam, v up from the finished hem), so [`PrintTexture::tex_coord`] maps a
 //! UV to texture coordinates and a 10 cm flower is 10 cm on the skirt whatever the mesh.
 
+use crate::error::DesignError;
 use image::{Rgba, RgbaImage};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -225,8 +226,8 @@ impl PrintSpec {
     }
 
     /// Checks sizes and counts.
-    pub fn validate(&self) -> Result<(), crate::design::DesignError> {
-        let err = |f: &str, m: String| crate::design::DesignError::new(format!("print.{f}"), m);
+    pub fn validate(&self) -> Result<(), DesignError> {
+        let err = |f: &str, m: String| DesignError::new(format!("print.{f}"), m);
         for (i, r) in self.repeat_cm.iter().enumerate() {
             if !r.is_finite() || *r <= 0.0 || *r > 1000.0 {
                 return Err(err(

@@ -2,16 +2,9 @@
 //! springs from [`Fabric::cell_springs`] with the boundary rows carrying half a cell): for drape
 //! tests and fabric swatches in the GUI.
 
-use crate::fabric::Fabric;
+use crate::fabric::{Fabric, half_params};
 use cloth_core::{Cloth, SpringKind, SpringParams};
 use glam::DVec3;
-
-fn halve(p: SpringParams) -> SpringParams {
-    SpringParams {
-        stiffness: 0.5 * p.stiffness,
-        damping: 0.5 * p.damping,
-    }
-}
 
 /// A sheet of `size_u` × `size_v` m from `origin` along the unit directions `u_dir`, `v_dir`,
 /// with points at most `spacing` m apart. Point (i, j) has index `j * nu + i`. Returns the cloth
@@ -42,7 +35,7 @@ pub fn fabric_sheet(
     }
     let id = |i: usize, j: usize| (j * nu + i) as u32;
     let edge =
-        |j: usize, n: usize, p: SpringParams| if j == 0 || j + 1 == n { halve(p) } else { p };
+        |j: usize, n: usize, p: SpringParams| if j == 0 || j + 1 == n { half_params(p) } else { p };
     for j in 0..nv {
         for i in 0..nu {
             if i + 1 < nu {

@@ -6,7 +6,8 @@
 
 use crate::body::BodyMeasurements;
 use crate::cutlist::PauLayout;
-use crate::design::{DesignError, FinishedLength, HemTier, PauDesign, Waistband};
+use crate::design::{FinishedLength, HemTier, PauDesign, Waistband};
+use crate::error::DesignError;
 use crate::fabric::Fabric;
 use crate::print::PrintSpec;
 use crate::units::inches;

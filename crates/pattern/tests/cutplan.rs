@@ -1,6 +1,6 @@
 //! The SVG cut plan parses as XML, is drawn 1:1 in mm, and its panel matches the design.
 
-use pattern::units::UnitSystem;
+use pattern::UnitSystem;
 use pattern::{BodyMeasurements, HemTier, PauDesign, cut_plan_svg};
 
 fn mm_attr(n: roxmltree::Node, name: &str) -> f64 {

@@ -1,6 +1,6 @@
 //! Worked examples from the domain notes (section 1.2) and rejection of absurd designs.
 
-use pattern::units::{YARD, inches, yards};
+use pattern::{YARD, inches, yards};
 use pattern::{BodyMeasurements, FinishedLength, HemTier, PauDesign, Waistband};
 
 fn body_76() -> BodyMeasurements {

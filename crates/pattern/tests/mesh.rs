@@ -2,7 +2,7 @@
 
 use cloth_core::{Integrator, PointState, SimSettings, Solver, SpringKind};
 use glam::{DMat4, DVec3};
-use pattern::units::inches;
+use pattern::inches;
 use pattern::{
     Fabric, HemTier, MeshResolution, PauDesign, PrintSpec, RowScratch, WaistBody, build_cloth,
     render_print,
@@ -51,17 +51,17 @@ fn counts_and_springs() {
     // the seam is closed: a structural spring joins the last column to the first
     assert!(
         m.cloth
-            .springs
+            .springs()
             .iter()
             .any(|s| s.a == (n - 1) as u32 && s.b == 0)
     );
     // rest lengths come from the flat fabric (circumference / columns), not the gathered ring
-    let s0 = m.cloth.springs[0];
+    let s0 = m.cloth.springs()[0];
     assert!((s0.rest_length - d.fabric_length_m / n as f64).abs() < 1e-12);
     // six rows attached, everything else free
     let attached = m
         .cloth
-        .state
+        .states()
         .iter()
         .filter(|s| **s == PointState::Attached)
         .count();
@@ -78,7 +78,7 @@ fn counts_and_springs() {
     // at the sim points the render vertices coincide with them
     let pos = r2.render.positions(&r2.cloth);
     assert!(
-        (pos[2 * (2 * n + 1) + 4].as_dvec3() - r2.cloth.pos[r2.index(2, 1) as usize]).length()
+        (pos[2 * (2 * n + 1) + 4].as_dvec3() - r2.cloth.positions()[r2.index(2, 1) as usize]).length()
             < 1e-6
     );
 }
@@ -128,7 +128,7 @@ fn uvs_are_fabric_centimetres() {
     let body = WaistBody::default();
     let m = build_cloth(&d, &d.fabric, &body, res(0.02, 3)).unwrap();
     // every structural spring (except across the seam) spans its rest length in UV cm
-    for (s, k) in m.cloth.springs.iter().zip(&m.cloth.spring_kinds) {
+    for (s, k) in m.cloth.springs().iter().zip(m.cloth.spring_kinds()) {
         if *k != SpringKind::Structural
             || (s.b as usize % m.columns == 0 && s.a as usize % m.columns != 0)
         {
@@ -167,7 +167,7 @@ fn row_points_sit_on_the_waist_ring_at_rest_pleated_to_the_flat_length() {
         let pts: Vec<DVec3> = ring
             .points
             .iter()
-            .map(|&i| m.cloth.pos[i as usize])
+            .map(|&i| m.cloth.positions()[i as usize])
             .collect();
         let ts = ring.ellipse.equal_arc_parameters(pts.len());
         let (du, chord) = (
@@ -210,13 +210,13 @@ fn row_points_sit_on_the_waist_ring_at_rest_pleated_to_the_flat_length() {
             }
         }
         for &i in &ring.points {
-            assert_eq!(m.cloth.state[i as usize], PointState::Attached);
+            assert_eq!(m.cloth.states()[i as usize], PointState::Attached);
         }
     }
     // targets: at rest they are the points; moved with the hips they move rigidly
     let rest = body.rest_hips();
     for (i, t) in m.targets(rest) {
-        assert!((t - m.cloth.pos[i as usize]).length() < 1e-12);
+        assert!((t - m.cloth.positions()[i as usize]).length() < 1e-12);
     }
     let moved = DMat4::from_translation(body.hips_origin + DVec3::new(0.05, 0.0, 0.0))
         * DMat4::from_rotation_y(0.3);
@@ -232,7 +232,7 @@ fn row_points_sit_on_the_waist_ring_at_rest_pleated_to_the_flat_length() {
     let (i, _) = m.targets(rest).next().unwrap();
     let expect = moved.transform_point3(m.rows[0].local_targets[0]);
     assert!(
-        ((cloth.target_pos[i as usize] + cloth.target_vel[i as usize] * 0.1) - expect).length()
+        ((cloth.target_positions()[i as usize] + cloth.target_velocities()[i as usize] * 0.1) - expect).length()
             < 1e-12
     );
 }
@@ -261,7 +261,7 @@ fn the_skirt_hangs_from_its_rows() {
     // the hem stays within a few cm of its finished height, and the rows where they were held
     let last = m.ring_count() - 1;
     let hem_y: f64 = (0..m.columns)
-        .map(|i| m.cloth.pos[m.index(i, last) as usize].y)
+        .map(|i| m.cloth.positions()[m.index(i, last) as usize].y)
         .sum::<f64>()
         / m.columns as f64;
     assert!(
@@ -271,13 +271,13 @@ fn the_skirt_hangs_from_its_rows() {
     );
     for ring in &m.rows {
         for (&i, &t) in ring.points.iter().zip(&ring.local_targets) {
-            assert!((m.cloth.pos[i as usize] - (t + body.hips_origin)).length() < 1e-9);
+            assert!((m.cloth.positions()[i as usize] - (t + body.hips_origin)).length() < 1e-9);
         }
     }
     // gathered: below the waistband the skirt is much narrower than the flat fabric
     let j = m.rows.last().unwrap().mesh_ring + 2;
     let ring: Vec<DVec3> = (0..m.columns)
-        .map(|i| m.cloth.pos[m.index(i, j) as usize])
+        .map(|i| m.cloth.positions()[m.index(i, j) as usize])
         .collect();
     let radius = ring
         .iter()
@@ -305,12 +305,12 @@ fn the_gathered_waistband_starts_unstrained() {
     let last_row = m.rows.last().unwrap().mesh_ring;
     let ring_of = |p: u32| p as usize / m.columns;
     let (mut structural, mut shear) = (0usize, 0usize);
-    for (s, kind) in m.cloth.springs.iter().zip(&m.cloth.spring_kinds) {
+    for (s, kind) in m.cloth.springs().iter().zip(m.cloth.spring_kinds()) {
         if ring_of(s.a).max(ring_of(s.b)) > last_row {
             continue;
         }
         let strain =
-            m.cloth.pos[s.a as usize].distance(m.cloth.pos[s.b as usize]) / s.rest_length - 1.0;
+            m.cloth.positions()[s.a as usize].distance(m.cloth.positions()[s.b as usize]) / s.rest_length - 1.0;
         let limit = match kind {
             SpringKind::Structural => {
                 structural += 1;

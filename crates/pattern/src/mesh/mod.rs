@@ -1,0 +1,435 @@
+//! Cloth from a design: the pa'u as a cloth-core mass-spring tube whose stitched rows are
+//! attached to rings around the body, so that the gathers form from the physics.
+//!
+//! Mesh coordinates: columns go around the skirt (they wrap across the seam), rings go down from
+//! the fold. Every stitched row, ruffle edge, tier seam and the hem is a ring of the mesh; rings
+//! in between are spaced at most `spacing_m` apart. Rest lengths come from the flat fabric, not
+//! from the (gathered) start positions; spring constants and masses come from the fabric via
+//! [`Fabric::cell_springs`](crate::Fabric::cell_springs), so they follow the actual cell sizes.
+//!
+//! Several layers are simulated as one tube of their combined mass and stiffness (they are
+//! sewn together at the waistband; no self-collision between them).
+//!
+//! At rest every ring is pleated: a zigzag whose odd columns sit on the ring (an ellipse of the
+//! worn circumference at a stitched row's height, of the body's girth plus clearance lower down)
+//! and whose even columns stand out along its normal, so deep that each segment has the flat
+//! fabric's length. The stitched rows are pleated like the rings between them, as gathered
+//! fabric is on its elastic, so the structural and shear springs start at rest length (only the
+//! bending springs across a pleat are compressed, resisting the fold) and the first frame
+//! already shows the gathers.
+
+mod constants;
+mod layout;
+mod render;
+mod seat;
+
+pub use layout::RingLayout;
+pub use seat::RowScratch;
+
+use crate::body::{Ellipse, WaistBody};
+use crate::cutlist::PauLayout;
+use crate::design::PauDesign;
+use crate::error::DesignError;
+use crate::fabric::Fabric;
+use crate::units::CM;
+use cloth_core::{Cloth, PointState};
+use glam::{DVec3, Vec3};
+use layout::grid_index;
+use render::{push_quad, render_mesh};
+use serde::{Deserialize, Serialize};
+
+/// Mesh resolution.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeshResolution {
+    /// Largest distance between simulation points on the flat fabric, m (Marvelous Designer's
+    /// "particle distance": 0.02 for drafting, 0.01 for fine work).
+    pub spacing_m: f64,
+    /// Render vertices per simulation cell edge (1 = render the simulation mesh).
+    pub render_subdivisions: u32,
+}
+
+impl Default for MeshResolution {
+    fn default() -> Self {
+        Self {
+            spacing_m: 0.025,
+            render_subdivisions: 2,
+        }
+    }
+}
+
+/// A stitched row of the mesh and the ring it is held on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RowRing {
+    /// Which stitched row (0 = top).
+    pub row: u32,
+    /// Which ring of the mesh it is.
+    pub mesh_ring: usize,
+    /// Carries elastic.
+    pub elastic: bool,
+    /// The ring at rest, body frame (circumference = the row's worn circumference).
+    pub ellipse: Ellipse,
+    /// The cloth points of the row, one per column.
+    pub points: Vec<u32>,
+    /// Their targets in hips-local coordinates (relative to `WaistBody::hips_origin`, body
+    /// axes): transform by the hips' world matrix to get world targets.
+    pub local_targets: Vec<DVec3>,
+}
+
+/// A render mesh finer than (or equal to) the simulation mesh; each vertex is a weighted sum of
+/// simulation points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RenderMesh {
+    /// Fabric coordinates, cm: [along the circumference from the seam, up from the hem].
+    pub uvs_cm: Vec<[f64; 2]>,
+    /// Triangles (counter-clockwise seen from outside the skirt).
+    pub triangles: Vec<[u32; 3]>,
+    /// Each vertex's simulation points and weights (bilinear, weights sum to 1).
+    pub sources: Vec<[(u32, f32); 4]>,
+}
+
+impl RenderMesh {
+    /// Vertex positions from the current cloth, m.
+    pub fn positions(&self, cloth: &Cloth) -> Vec<Vec3> {
+        self.sources
+            .iter()
+            .map(|s| {
+                let mut p = DVec3::ZERO;
+                for &(i, w) in s {
+                    p += cloth.positions()[i as usize] * w as f64;
+                }
+                p.as_vec3()
+            })
+            .collect()
+    }
+}
+
+/// The pa'u as cloth.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SkirtMesh {
+    /// The simulation cloth (stitched-row points attached).
+    pub cloth: Cloth,
+    /// Points per ring (around the skirt).
+    pub columns: usize,
+    /// Distance of each ring below the fold, measured on the flat fabric, m.
+    pub ring_below_fold_m: Vec<f64>,
+    /// Fabric coordinates of each simulation point, cm: [along the circumference from the seam,
+    /// up from the hem].
+    pub uvs_cm: Vec<[f64; 2]>,
+    /// Triangles over the simulation points (the seam shares points; use `render` for
+    /// textures, which duplicates the seam column).
+    pub triangles: Vec<[u32; 3]>,
+    /// The render mesh.
+    pub render: RenderMesh,
+    /// The stitched rows and their rings.
+    pub rows: Vec<RowRing>,
+    /// Hips joint at rest, body frame, m.
+    pub hips_origin: DVec3,
+    /// The rings on the flat fabric, from which a fabric gives the masses and spring constants
+    /// ([`SkirtMesh::respring`]).
+    pub rings: RingLayout,
+}
+
+/// Why [`SkirtMesh::respring`] left the cloth as it was. Nothing of the mesh's geometry depends
+/// on the fabric, so neither reason is a fabric that needs new geometry: an invalid fabric is
+/// refused as [`build_cloth`] refuses it, and a cloth that is not the one built for the mesh's
+/// rings has no springs to give new constants to.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RespringError {
+    /// A fabric parameter is out of range (the field is named).
+    #[error(transparent)]
+    Fabric(#[from] DesignError),
+    /// The mesh's cloth has another number of points than its rings (it was taken out of the
+    /// mesh or replaced).
+    #[error(
+        "the skirt's cloth has {points} points where its rings have {expected}: it is not the \
+         cloth this mesh was built with"
+    )]
+    PointCount {
+        /// Points of the mesh's cloth.
+        points: usize,
+        /// Points of the mesh's rings (columns × rings).
+        expected: usize,
+    },
+    /// The mesh's cloth has other springs (or point states) than the mesh's rings give.
+    #[error(
+        "the skirt's cloth has other springs than its rings give: it is not the cloth this mesh \
+         was built with"
+    )]
+    Springs,
+}
+
+impl SkirtMesh {
+    /// Number of rings.
+    pub fn ring_count(&self) -> usize {
+        self.ring_below_fold_m.len()
+    }
+
+    /// Index of the point at `column`, `ring`.
+    pub fn index(&self, column: usize, ring: usize) -> u32 {
+        grid_index(self.columns, column, ring)
+    }
+
+    /// Gives the cloth the masses and spring constants (stiffness and dashpot) of `fabric`,
+    /// bit for bit those [`build_cloth`] gives the same design in that fabric, keeping its
+    /// positions, velocities, targets, point states, springs' end points and rest lengths, and
+    /// the rest of the mesh: a fabric edit changes constants, not geometry. (Pass the result to
+    /// a live cloth with `Solver::adopt_constants`.)
+    ///
+    /// No part of the geometry depends on the fabric: the ring layout, the pleat depths and the
+    /// rest lengths come from the design, the body and the resolution; of the fabric the mesh
+    /// uses only the areal density (masses) and the stretch, shear and bending stiffness and
+    /// damping time (spring constants). Its thickness and friction are contact parameters of
+    /// the solver, not of the mesh. So the only refusals are an invalid fabric and a cloth that
+    /// is not this mesh's ([`RespringError`]); the cloth is then left as it was.
+    pub fn respring(&mut self, fabric: &Fabric) -> Result<(), RespringError> {
+        fabric.validate()?;
+        let expected = self.rings.point_count();
+        if self.cloth.len() != expected {
+            return Err(RespringError::PointCount {
+                points: self.cloth.len(),
+                expected,
+            });
+        }
+        let masses = self.rings.point_masses(fabric);
+        let columns = self.rings.columns;
+        let mut constants = Cloth::new();
+        for (i, &p) in self.cloth.positions().iter().enumerate() {
+            constants.add_point(p, masses[i / columns]);
+        }
+        for (i, state) in self.cloth.states().iter().enumerate() {
+            match state {
+                PointState::Free => {}
+                PointState::Pinned => constants.pin(i as u32),
+                PointState::Attached => constants.attach(i as u32),
+            }
+        }
+        self.rings.springs(fabric, |a, b, kind, p, rest| {
+            constants.add_spring_with_rest(a, b, kind, p, rest)
+        });
+        self.cloth
+            .adopt_constants(&constants)
+            .map_err(|_| RespringError::Springs)
+    }
+}
+
+/// Builds the cloth of `design` in `fabric` on `body` at `resolution`.
+pub fn build_cloth(
+    design: &PauDesign,
+    fabric: &Fabric,
+    body: &WaistBody,
+    resolution: MeshResolution,
+) -> Result<SkirtMesh, DesignError> {
+    let layout = design.layout(&body.measurements)?;
+    fabric.validate()?;
+    let n = column_count(design, resolution)?;
+    let rings = RingLayout::new(design, &layout, resolution.spacing_m, n);
+    let row_ring = row_of_each_ring(&layout, &rings);
+    let worn = worn_circumferences(&layout, body, &rings, &row_ring);
+    let mut cloth = Cloth::new();
+    let uvs = place_points(
+        &mut cloth,
+        &rings,
+        &rings.point_masses(fabric),
+        &worn,
+        body,
+        layout.fold_height_m,
+    );
+    rings.springs(fabric, |a, b, kind, p, rest| {
+        cloth.add_spring_with_rest(a, b, kind, p, rest)
+    });
+    let rows = attach_rows(&mut cloth, &rings, &row_ring, &layout, body);
+    let (triangles, outward) = outward_triangles(&cloth, &rings);
+    let render = render_mesh(
+        &rings,
+        resolution.render_subdivisions as usize,
+        outward,
+    );
+    Ok(SkirtMesh {
+        cloth,
+        columns: n,
+        ring_below_fold_m: rings.below_fold_m.clone(),
+        uvs_cm: uvs,
+        triangles,
+        render,
+        rows,
+        hips_origin: body.hips_origin,
+        rings,
+    })
+}
+
+/// Points per ring for `design` at `resolution`: the panel's length over the spacing, at least
+/// 16 and even (the pleats alternate), checking the resolution's fields.
+fn column_count(design: &PauDesign, resolution: MeshResolution) -> Result<usize, DesignError> {
+    let h = resolution.spacing_m;
+    if !(0.002..=0.2).contains(&h) {
+        return Err(DesignError::new(
+            "resolution.spacing_m",
+            format!("must be 2 mm to 20 cm, got {h} m"),
+        ));
+    }
+    if resolution.render_subdivisions == 0 || resolution.render_subdivisions > 8 {
+        return Err(DesignError::new(
+            "resolution.render_subdivisions",
+            "must be 1 to 8",
+        ));
+    }
+    let mut n = (design.fabric_length_m / h).round() as usize;
+    n = n.max(16);
+    n += n % 2;
+    if n > 4000 {
+        return Err(DesignError::new(
+            "resolution.spacing_m",
+            format!("{n} columns is too fine"),
+        ));
+    }
+    Ok(n)
+}
+
+/// For each ring, the stitched row (index into `layout.rows`) that lies on it, if any.
+fn row_of_each_ring(layout: &PauLayout, rings: &RingLayout) -> Vec<Option<usize>> {
+    rings
+        .below_fold_m
+        .iter()
+        .map(|&v| {
+            layout
+                .rows
+                .iter()
+                .position(|r| (r.below_fold_m - v).abs() < 1e-9)
+        })
+        .collect()
+}
+
+/// Rest geometry of each ring on the body: the circumference it is worn at, m. A stitched row's
+/// own; above the first row the first row's; between two rows interpolated; below the last the
+/// larger of the last row's and the body's girth plus clearance; never more than the fabric's.
+fn worn_circumferences(
+    layout: &PauLayout,
+    body: &WaistBody,
+    rings: &RingLayout,
+    row_ring: &[Option<usize>],
+) -> Vec<f64> {
+    let fold_height = layout.fold_height_m;
+    let last_row_v = layout.rows.last().unwrap().below_fold_m;
+    let clearance = 2.0 * std::f64::consts::PI * 0.015;
+    rings
+        .below_fold_m
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| {
+            if let Some(r) = row_ring[j] {
+                return layout.rows[r].worn_circumference_m;
+            }
+            let y = fold_height - v;
+            let c = if v < layout.rows[0].below_fold_m {
+                layout.rows[0].worn_circumference_m
+            } else if v < last_row_v {
+                // between two rows: interpolate their worn circumferences
+                let k = layout.rows.iter().position(|r| r.below_fold_m > v).unwrap();
+                let (a, b) = (&layout.rows[k - 1], &layout.rows[k]);
+                let t = (v - a.below_fold_m) / (b.below_fold_m - a.below_fold_m);
+                a.worn_circumference_m + t * (b.worn_circumference_m - a.worn_circumference_m)
+            } else {
+                let last = layout.rows.last().unwrap().worn_circumference_m;
+                last.max(body.measurements.circumference_at(y) + clearance)
+            };
+            c.min(rings.ring_circumference_m[j])
+        })
+        .collect()
+}
+
+/// Adds every ring's points to `cloth`, pleated on its ellipse of the `worn` circumference, each
+/// of its ring's mass (`masses`, kg); returns their fabric coordinates (cm).
+fn place_points(
+    cloth: &mut Cloth,
+    rings: &RingLayout,
+    masses: &[f64],
+    worn: &[f64],
+    body: &WaistBody,
+    fold_height: f64,
+) -> Vec<[f64; 2]> {
+    let n = rings.columns;
+    let hem_v = rings.hem_m();
+    let mut uvs = Vec::with_capacity(rings.point_count());
+    for (j, &v) in rings.below_fold_m.iter().enumerate() {
+        let y = fold_height - v;
+        let ellipse = body.ring(y, worn[j]);
+        let ts = ellipse.equal_arc_parameters(n);
+        let du = rings.ring_circumference_m[j] / n as f64;
+        let chord = worn[j] / n as f64;
+        // Pleat depth: a zigzag whose inner points lie on the ring and whose outer points stand
+        // `2 amp` out along its normal has segments of the flat fabric's length `du` when
+        // `(2 amp)² = du² − chord²`. Stitched rows are pleated too (the fabric is gathered onto the
+        // elastic, not shrunk), so rows and the rings between them start at rest length.
+        let amp = 0.5 * (du * du - chord * chord).max(0.0).sqrt();
+        for (i, &t) in ts.iter().enumerate() {
+            let out = if i % 2 == 0 { 2.0 * amp } else { 0.0 };
+            let p = ellipse.point(t) + ellipse.normal(t) * out;
+            cloth.add_point(p, masses[j]);
+            uvs.push([i as f64 * du / CM, (hem_v - v) / CM]);
+        }
+    }
+    uvs
+}
+
+/// Attaches the stitched rows' points in `cloth` and returns the rows, their targets where the
+/// points are (hips-local).
+fn attach_rows(
+    cloth: &mut Cloth,
+    rings: &RingLayout,
+    row_ring: &[Option<usize>],
+    layout: &PauLayout,
+    body: &WaistBody,
+) -> Vec<RowRing> {
+    let mut rows = Vec::new();
+    for (j, r) in row_ring.iter().enumerate() {
+        if let Some(r) = *r {
+            let rl = &layout.rows[r];
+            let points: Vec<u32> = (0..rings.columns).map(|i| rings.index(i, j)).collect();
+            for &p in &points {
+                cloth.attach(p);
+            }
+            let local_targets = points
+                .iter()
+                .map(|&p| cloth.positions()[p as usize] - body.hips_origin)
+                .collect();
+            rows.push(RowRing {
+                row: rl.index,
+                mesh_ring: j,
+                elastic: rl.elastic,
+                ellipse: body.ring(
+                    layout.fold_height_m - rings.below_fold_m[j],
+                    rl.worn_circumference_m,
+                ),
+                points,
+                local_targets,
+            });
+        }
+    }
+    rows
+}
+
+/// The triangles over the simulation points, two a cell, counter-clockwise seen from outside
+/// the skirt; and whether the cells' natural order (column, then ring) already faces outward.
+fn outward_triangles(cloth: &Cloth, rings: &RingLayout) -> (Vec<[u32; 3]>, bool) {
+    let (n, nr) = (rings.columns, rings.ring_count());
+    let id = |i: usize, j: usize| rings.index(i, j);
+    let pos = cloth.positions();
+    let outward = {
+        let (a, b, c) = (
+            pos[id(0, 0) as usize],
+            pos[id(1, 0) as usize],
+            pos[id(0, 1) as usize],
+        );
+        let nrm = (b - a).cross(c - a);
+        let radial = DVec3::new(a.x, 0.0, a.z);
+        nrm.dot(radial) > 0.0
+    };
+    let mut triangles = Vec::with_capacity(2 * n * (nr - 1));
+    for j in 0..nr - 1 {
+        for i in 0..n {
+            let quad = [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)];
+            push_quad(&mut triangles, quad, outward);
+        }
+    }
+    (triangles, outward)
+}

@@ -1,0 +1,357 @@
+//! The stitched rows on the body: each frame their targets follow the hips and are seated
+//! outside the capsules, keeping their pleats.
+
+use super::{RowRing, SkirtMesh};
+use cloth_core::{Capsule, Cloth};
+use glam::{DMat4, DVec3};
+
+impl SkirtMesh {
+    /// World targets of every attached point when the hips' world transform is `hips`.
+    pub fn targets(&self, hips: DMat4) -> impl Iterator<Item = (u32, DVec3)> + '_ {
+        self.rows.iter().flat_map(move |r| {
+            r.points
+                .iter()
+                .zip(&r.local_targets)
+                .map(move |(&i, &l)| (i, hips.transform_point3(l)))
+        })
+    }
+
+    /// Sets the targets of the attached points for one frame: each row follows the hips and is
+    /// seated ([`seat_ring`]) outside the capsules, at the frame's start and at its end
+    /// (`ends = [(hips, capsules) at the start, at the end]`, `frame_dt` seconds apart); a
+    /// target's velocity is the finite difference. With no capsules the targets simply follow
+    /// the hips. The rows are elastic bands on the body: when a thigh swings out under a row
+    /// held by the hips, the row goes round it instead of through it, as the free fabric next
+    /// to it does. `clearance` (m) is the distance kept from a capsule's surface (the contact
+    /// margin and a little more).
+    ///
+    /// The hips matrices map hips-local points (body axes, origin at `hips_origin`) to the
+    /// world: at rest `DMat4::from_translation(hips_origin)`. For an avatar whose hips bone has
+    /// a rest rotation, pass `hips_world * hips_rest_world.inverse() *
+    /// DMat4::from_translation(hips_origin)`.
+    pub fn set_targets(
+        &self,
+        cloth: &mut Cloth,
+        ends: [(DMat4, &[Capsule]); 2],
+        clearance: f64,
+        frame_dt: f64,
+        scratch: &mut RowScratch,
+    ) {
+        let [(hips_a, caps_a), (hips_b, caps_b)] = ends;
+        // A frame starts where the last one ended: reuse its seated positions when they were
+        // seated for exactly this hips transform, these capsules, this clearance and these rows.
+        let reuse = scratch
+            .seated_for
+            .matches(hips_a, caps_a, clearance, &self.rows);
+        let RowScratch {
+            start,
+            end,
+            push,
+            seated_for,
+        } = scratch;
+        if !reuse {
+            self.seated_rows(hips_a, caps_a, clearance, end, push);
+        }
+        std::mem::swap(start, end);
+        self.seated_rows(hips_b, caps_b, clearance, end, push);
+        seated_for.set(hips_b, caps_b, clearance, &self.rows);
+        let points = self.rows.iter().flat_map(|r| &r.points);
+        for ((&i, a), b) in points.zip(start.iter()).zip(end.iter()) {
+            let v = if frame_dt > 0.0 {
+                (*b - *a) / frame_dt
+            } else {
+                DVec3::ZERO
+            };
+            cloth.set_target(i, *a, v);
+        }
+    }
+
+    /// Every row's points, row after row, following `hips` and seated ([`seat_ring`]) on
+    /// `capsules`, into `out`; `push` is scratch.
+    fn seated_rows(
+        &self,
+        hips: DMat4,
+        capsules: &[Capsule],
+        clearance: f64,
+        out: &mut Vec<DVec3>,
+        push: &mut Vec<DVec3>,
+    ) {
+        out.clear();
+        for row in &self.rows {
+            let from = out.len();
+            out.extend(row.local_targets.iter().map(|l| hips.transform_point3(*l)));
+            push.resize(row.points.len(), DVec3::ZERO);
+            seat_ring(&mut out[from..], push, capsules, clearance);
+        }
+    }
+
+    /// Seats the stitched rows on the capsules of the pose the skirt is built on (`hips`, as in
+    /// [`SkirtMesh::set_targets`]): [`seat_ring`] in the cloth (position and target) and in the
+    /// rows' hips-local targets.
+    ///
+    /// The rows' rings come from measured girths, an avatar's capsules from its bones and mesh;
+    /// where a capsule bulges past a ring (on the default avatar by up to 2 cm at the hips), a
+    /// row held inside it left the free ring next to it pressed out onto the capsule, pulling
+    /// the short springs between them.
+    pub fn seat_rows(&mut self, capsules: &[Capsule], hips: DMat4, clearance: f64) {
+        let to_local = hips.inverse();
+        for row in &mut self.rows {
+            let mut ring: Vec<DVec3> = row
+                .local_targets
+                .iter()
+                .map(|l| hips.transform_point3(*l))
+                .collect();
+            let mut push = vec![DVec3::ZERO; ring.len()];
+            seat_ring(&mut ring, &mut push, capsules, clearance);
+            for ((&i, local), w) in row
+                .points
+                .iter()
+                .zip(row.local_targets.iter_mut())
+                .zip(&ring)
+            {
+                *local = to_local.transform_point3(*w);
+                self.cloth.place(i, *w);
+            }
+        }
+    }
+
+}
+
+/// Scratch of [`SkirtMesh::set_targets`]: the rows' seated positions at the frame's start and
+/// end (every row's points, row after row), the pushes of [`seat_ring`], and what the end
+/// positions were seated for, so that the next frame can start from them.
+#[derive(Clone, Debug, Default)]
+pub struct RowScratch {
+    start: Vec<DVec3>,
+    end: Vec<DVec3>,
+    push: Vec<DVec3>,
+    seated_for: SeatedFor,
+}
+
+/// The inputs the last seated positions came from: hips transform, capsule geometry (end
+/// points and radius, m), clearance (m) and the rows' hips-local targets. `None` until set.
+#[derive(Clone, Debug, Default)]
+struct SeatedFor {
+    hips: Option<DMat4>,
+    capsules: Vec<(DVec3, DVec3, f64)>,
+    clearance: f64,
+    local_targets: Vec<DVec3>,
+}
+
+impl SeatedFor {
+    fn matches(&self, hips: DMat4, capsules: &[Capsule], clearance: f64, rows: &[RowRing]) -> bool {
+        self.hips == Some(hips)
+            && self.clearance == clearance
+            && self.capsules.len() == capsules.len()
+            && self
+                .capsules
+                .iter()
+                .zip(capsules)
+                .all(|(k, c)| *k == (c.a, c.b, c.radius))
+            && self
+                .local_targets
+                .iter()
+                .copied()
+                .eq(rows.iter().flat_map(|r| r.local_targets.iter().copied()))
+    }
+
+    fn set(&mut self, hips: DMat4, capsules: &[Capsule], clearance: f64, rows: &[RowRing]) {
+        self.hips = Some(hips);
+        self.clearance = clearance;
+        self.capsules.clear();
+        self.capsules
+            .extend(capsules.iter().map(|c| (c.a, c.b, c.radius)));
+        self.local_targets.clear();
+        self.local_targets
+            .extend(rows.iter().flat_map(|r| r.local_targets.iter().copied()));
+    }
+}
+
+/// `w` moved out along the normals of the capsules it is closer than `clearance` (m) to (or
+/// inside), to `clearance` from their surfaces; repeated (up to four passes) for overlapping
+/// capsules.
+fn seated(mut w: DVec3, capsules: &[Capsule], clearance: f64) -> DVec3 {
+    for _ in 0..4 {
+        let mut pushed = false;
+        for c in capsules {
+            let (d, normal, ..) = c.signed_distance(w);
+            if d < clearance {
+                w += normal * (clearance - d);
+                pushed = true;
+            }
+        }
+        if !pushed {
+            break;
+        }
+    }
+    w
+}
+
+/// Seats one stitched row's points (`ring`, world positions in column order, m) outside the
+/// capsules, keeping its pleats: each inner point (odd column, on the ring) moves out by its
+/// own push ([`seated`]), each outer point (even column, a pleat's depth out) by the larger of
+/// its own push and the mean of its two inner neighbours' pushes, so a pleat is carried out
+/// whole instead of being flattened against the capsule (a flattened pleat is shorter than the
+/// fabric, and the free ring next to it, pleated to the fabric's length, would fight it).
+/// `push` is scratch of the ring's length.
+fn seat_ring(ring: &mut [DVec3], push: &mut [DVec3], capsules: &[Capsule], clearance: f64) {
+    let n = ring.len();
+    for (d, p) in push.iter_mut().zip(ring.iter()) {
+        *d = seated(*p, capsules, clearance) - *p;
+    }
+    for i in (0..n).step_by(2) {
+        let carried = (push[(i + n - 1) % n] + push[(i + 1) % n]) * 0.5;
+        if carried.length_squared() > push[i].length_squared() {
+            push[i] = carried;
+        }
+    }
+    for (p, d) in ring.iter_mut().zip(push.iter()) {
+        *p = seated(*p + *d, capsules, clearance);
+    }
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{MeshResolution, PauDesign, WaistBody, build_cloth};
+
+    /// A pleated ring of `n` points about the y axis: odd columns at radius `r`, even ones
+    /// `depth` further out.
+    fn pleated_ring(n: usize, r: f64, depth: f64) -> Vec<DVec3> {
+        (0..n)
+            .map(|i| {
+                let a = i as f64 / n as f64 * std::f64::consts::TAU;
+                let rr = if i % 2 == 0 { r + depth } else { r };
+                DVec3::new(rr * a.sin(), 1.0, rr * a.cos())
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_row_inside_a_capsule_is_carried_out_with_its_pleats() {
+        let (n, r, depth, clearance) = (24, 0.10, 0.02, 0.006);
+        // an upright capsule fatter than the whole pleated ring
+        let body = [Capsule::new(
+            DVec3::new(0.0, 0.5, 0.0),
+            DVec3::new(0.0, 1.5, 0.0),
+            0.13,
+        )];
+        let mut ring = pleated_ring(n, r, depth);
+        let mut push = vec![DVec3::ZERO; n];
+        seat_ring(&mut ring, &mut push, &body, clearance);
+        let surface = 0.13 + clearance;
+        for (i, p) in ring.iter().enumerate() {
+            let radius = (p.x * p.x + p.z * p.z).sqrt();
+            if i % 2 == 1 {
+                assert!(
+                    (radius - surface).abs() < 1e-12,
+                    "inner column {i} at {radius} m"
+                );
+            } else {
+                // carried out by its neighbours' mean push, whose directions differ by
+                // 2 x 15 degrees on this coarse ring: the pleat keeps cos 15° of its depth
+                let kept = (radius - surface) / depth;
+                assert!((0.9..=1.0).contains(&kept), "outer column {i} keeps {kept}");
+            }
+            assert_eq!(p.y, 1.0, "seating moves along the capsule's normal");
+        }
+    }
+
+    #[test]
+    fn a_row_clear_of_the_capsules_stays_where_it_is() {
+        let body = [Capsule::new(
+            DVec3::new(0.0, 0.5, 0.0),
+            DVec3::new(0.0, 1.5, 0.0),
+            0.05,
+        )];
+        let before = pleated_ring(16, 0.10, 0.02);
+        let mut ring = before.clone();
+        let mut push = vec![DVec3::ZERO; ring.len()];
+        seat_ring(&mut ring, &mut push, &body, 0.006);
+        assert_eq!(ring, before);
+    }
+
+    #[test]
+    fn a_frame_that_starts_where_the_last_ended_reuses_its_seating_bit_for_bit() {
+        let d = PauDesign::default();
+        let body = WaistBody::default();
+        let m = build_cloth(&d, &d.fabric, &body, MeshResolution::default()).unwrap();
+        let hips = |x: f64| DMat4::from_translation(body.hips_origin + DVec3::new(x, 0.0, 0.0));
+        // a pelvis-like capsule fat enough to push the rows out, moving with the hips
+        let body_at = |x: f64| {
+            let c = body.hips_origin + DVec3::new(x, 0.0, 0.0);
+            [Capsule::new(c - DVec3::X * 0.08, c + DVec3::X * 0.08, 0.15)]
+        };
+        let (c0, c1, c2) = (body_at(0.0), body_at(0.01), body_at(0.02));
+        let ends = |a: f64, ca, b: f64, cb| [(hips(a), ca), (hips(b), cb)];
+        let (clearance, dt) = (0.006, 1.0 / 60.0);
+        // two frames in a row with one scratch: the second starts from the first's end
+        let mut chained = m.cloth.clone();
+        let mut scratch = RowScratch::default();
+        m.set_targets(
+            &mut chained,
+            ends(0.0, &c0[..], 0.01, &c1[..]),
+            clearance,
+            dt,
+            &mut scratch,
+        );
+        m.set_targets(
+            &mut chained,
+            ends(0.01, &c1[..], 0.02, &c2[..]),
+            clearance,
+            dt,
+            &mut scratch,
+        );
+        // the second frame alone, seated from scratch
+        let mut fresh = m.cloth.clone();
+        let mut new_scratch = RowScratch::default();
+        m.set_targets(
+            &mut fresh,
+            ends(0.01, &c1[..], 0.02, &c2[..]),
+            clearance,
+            dt,
+            &mut new_scratch,
+        );
+        assert_eq!(chained.target_positions(), fresh.target_positions());
+        assert_eq!(chained.target_velocities(), fresh.target_velocities());
+        assert_ne!(fresh.target_velocities(), m.cloth.target_velocities(), "the rows moved");
+        let pushed = m
+            .targets(hips(0.01))
+            .filter(|&(i, t)| (fresh.target_positions()[i as usize] - t).length() > 1e-3)
+            .count();
+        assert!(
+            pushed > 100,
+            "the capsule seats the rows ({pushed} points moved)"
+        );
+        // a frame that does not start where the last ended is seated again
+        m.set_targets(
+            &mut chained,
+            ends(0.0, &c0[..], 0.01, &c1[..]),
+            clearance,
+            dt,
+            &mut scratch,
+        );
+        let mut again = m.cloth.clone();
+        m.set_targets(
+            &mut again,
+            ends(0.0, &c0[..], 0.01, &c1[..]),
+            clearance,
+            dt,
+            &mut RowScratch::default(),
+        );
+        assert_eq!(chained.target_positions(), again.target_positions());
+        assert_eq!(chained.target_velocities(), again.target_velocities());
+    }
+
+    #[test]
+    fn seated_points_leave_overlapping_capsules() {
+        // two overlapping spheres: a point pushed out of one lands in the other at first
+        let caps = [
+            Capsule::new(DVec3::ZERO, DVec3::ZERO, 0.1),
+            Capsule::new(DVec3::new(0.12, 0.0, 0.0), DVec3::new(0.12, 0.0, 0.0), 0.1),
+        ];
+        let p = seated(DVec3::new(0.06, 0.01, 0.0), &caps, 0.005);
+        for c in &caps {
+            assert!(c.signed_distance(p).0 > 0.005 - 1e-9, "{p}");
+        }
+    }
+}
