@@ -4,7 +4,7 @@
 use crate::body::BodyMeasurements;
 use crate::design::PauDesign;
 use crate::error::DesignError;
-use crate::units::{UnitSystem, YARD, show, to_yards};
+use crate::units::{UnitSystem, YARD, eighths, show, to_yards};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -320,14 +320,6 @@ impl PauLayout {
 }
 
 fn fmt_eighths(yd: f64) -> String {
-    let e = (yd * 8.0).round() as i64;
-    let (w, r) = (e / 8, e % 8);
-    let frac = match r {
-        0 => String::new(),
-        2 => " 1/4".into(),
-        4 => " 1/2".into(),
-        6 => " 3/4".into(),
-        n => format!(" {n}/8"),
-    };
-    format!("{w}{frac}")
+    let (whole, frac) = eighths(yd);
+    format!("{whole}{frac}")
 }

@@ -34,30 +34,47 @@ pub fn fabric_sheet(
         }
     }
     let id = |i: usize, j: usize| (j * nu + i) as u32;
-    let edge =
-        |j: usize, n: usize, p: SpringParams| if j == 0 || j + 1 == n { half_params(p) } else { p };
-    for j in 0..nv {
-        for i in 0..nu {
-            if i + 1 < nu {
-                cloth.add_spring_with_rest(
-                    id(i, j),
-                    id(i + 1, j),
-                    SpringKind::Structural,
-                    edge(j, nv, c.structural_u),
-                    du,
-                );
+    // Springs `step` points along u and along v from each point (structural 1, bending 2); a
+    // spring along the boundary carries half a cell.
+    let along = |cloth: &mut Cloth, step: usize, kind: SpringKind, cu, cv| {
+        let edge = |j: usize, n: usize, p: SpringParams| {
+            if j == 0 || j + 1 == n {
+                half_params(p)
+            } else {
+                p
             }
-            if j + 1 < nv {
-                cloth.add_spring_with_rest(
-                    id(i, j),
-                    id(i, j + 1),
-                    SpringKind::Structural,
-                    edge(i, nu, c.structural_v),
-                    dv,
-                );
+        };
+        let (ru, rv) = (step as f64 * du, step as f64 * dv);
+        for j in 0..nv {
+            for i in 0..nu {
+                if i + step < nu {
+                    cloth.add_spring_with_rest(
+                        id(i, j),
+                        id(i + step, j),
+                        kind,
+                        edge(j, nv, cu),
+                        ru,
+                    );
+                }
+                if j + step < nv {
+                    cloth.add_spring_with_rest(
+                        id(i, j),
+                        id(i, j + step),
+                        kind,
+                        edge(i, nu, cv),
+                        rv,
+                    );
+                }
             }
         }
-    }
+    };
+    along(
+        &mut cloth,
+        1,
+        SpringKind::Structural,
+        c.structural_u,
+        c.structural_v,
+    );
     let d = (du * du + dv * dv).sqrt();
     for j in 0..nv - 1 {
         for i in 0..nu - 1 {
@@ -65,27 +82,6 @@ pub fn fabric_sheet(
             cloth.add_spring_with_rest(id(i + 1, j), id(i, j + 1), SpringKind::Shear, c.shear, d);
         }
     }
-    for j in 0..nv {
-        for i in 0..nu {
-            if i + 2 < nu {
-                cloth.add_spring_with_rest(
-                    id(i, j),
-                    id(i + 2, j),
-                    SpringKind::Bending,
-                    edge(j, nv, c.bending_u),
-                    2.0 * du,
-                );
-            }
-            if j + 2 < nv {
-                cloth.add_spring_with_rest(
-                    id(i, j),
-                    id(i, j + 2),
-                    SpringKind::Bending,
-                    edge(i, nu, c.bending_v),
-                    2.0 * dv,
-                );
-            }
-        }
-    }
+    along(&mut cloth, 2, SpringKind::Bending, c.bending_u, c.bending_v);
     (cloth, nu, nv)
 }

@@ -72,23 +72,30 @@ impl fmt::Display for Shown {
                 }
             }
             UnitSystem::Imperial => {
-                let eighths = (to_inches(self.metres) * 8.0).round() as i64;
-                let (whole, frac) = (eighths.div_euclid(8), eighths.rem_euclid(8));
-                let frac_s = match frac {
-                    0 => String::new(),
-                    2 => " 1/4".into(),
-                    4 => " 1/2".into(),
-                    6 => " 3/4".into(),
-                    n => format!(" {n}/8"),
-                };
-                if whole == 0 && frac != 0 {
-                    write!(f, "{}\"", frac_s.trim_start())
+                let (whole, frac) = eighths(to_inches(self.metres));
+                if whole == 0 && !frac.is_empty() {
+                    write!(f, "{}\"", frac.trim_start())
                 } else {
-                    write!(f, "{whole}{frac_s}\"")
+                    write!(f, "{whole}{frac}\"")
                 }
             }
         }
     }
+}
+
+/// `x` rounded to the nearest eighth: the whole part and the fraction as it is written after it
+/// (`""`, `" 1/4"`, `" 3/8"`, …), as fabric and elastic are measured.
+pub(crate) fn eighths(x: f64) -> (i64, String) {
+    let e = (x * 8.0).round() as i64;
+    let (whole, frac) = (e.div_euclid(8), e.rem_euclid(8));
+    let frac = match frac {
+        0 => String::new(),
+        2 => " 1/4".into(),
+        4 => " 1/2".into(),
+        6 => " 3/4".into(),
+        n => format!(" {n}/8"),
+    };
+    (whole, frac)
 }
 
 /// Shows `metres` in `units`.

@@ -1,7 +1,7 @@
 //! Worked examples from the domain notes (section 1.2) and rejection of absurd designs.
 
-use pattern::{YARD, inches, yards};
 use pattern::{BodyMeasurements, FinishedLength, HemTier, PauDesign, Waistband};
+use pattern::{YARD, inches, yards};
 
 fn body_76() -> BodyMeasurements {
     BodyMeasurements {

@@ -32,7 +32,11 @@ fn hammock_sag(fabric: &Fabric, span: f64, width: f64, h: f64) -> f64 {
         (cloth.positions()[mid].x - span / 2.0).abs() < 1e-9,
         "odd point counts put a point mid-span"
     );
-    let v = cloth.velocities().iter().map(|v| v.length()).fold(0.0, f64::max);
+    let v = cloth
+        .velocities()
+        .iter()
+        .map(|v| v.length())
+        .fold(0.0, f64::max);
     assert!(v < 2e-3, "not settled: {v} m/s");
     -cloth.positions()[mid].y
 }
@@ -90,7 +94,9 @@ fn cantilever_droop(fabric: &Fabric, overhang: f64, h: f64) -> f64 {
     };
     let mut solver = Solver::new(settings, &cloth);
     assert!(solver.advance(&mut cloth, &[], 0.5).finite);
-    let tips: Vec<f64> = (0..nv).map(|j| -cloth.positions()[j * nu + nu - 1].y).collect();
+    let tips: Vec<f64> = (0..nv)
+        .map(|j| -cloth.positions()[j * nu + nu - 1].y)
+        .collect();
     tips.iter().sum::<f64>() / nv as f64
 }
 

@@ -78,7 +78,8 @@ fn counts_and_springs() {
     // at the sim points the render vertices coincide with them
     let pos = r2.render.positions(&r2.cloth);
     assert!(
-        (pos[2 * (2 * n + 1) + 4].as_dvec3() - r2.cloth.positions()[r2.index(2, 1) as usize]).length()
+        (pos[2 * (2 * n + 1) + 4].as_dvec3() - r2.cloth.positions()[r2.index(2, 1) as usize])
+            .length()
             < 1e-6
     );
 }
@@ -232,7 +233,9 @@ fn row_points_sit_on_the_waist_ring_at_rest_pleated_to_the_flat_length() {
     let (i, _) = m.targets(rest).next().unwrap();
     let expect = moved.transform_point3(m.rows[0].local_targets[0]);
     assert!(
-        ((cloth.target_positions()[i as usize] + cloth.target_velocities()[i as usize] * 0.1) - expect).length()
+        ((cloth.target_positions()[i as usize] + cloth.target_velocities()[i as usize] * 0.1)
+            - expect)
+            .length()
             < 1e-12
     );
 }
@@ -309,8 +312,9 @@ fn the_gathered_waistband_starts_unstrained() {
         if ring_of(s.a).max(ring_of(s.b)) > last_row {
             continue;
         }
-        let strain =
-            m.cloth.positions()[s.a as usize].distance(m.cloth.positions()[s.b as usize]) / s.rest_length - 1.0;
+        let strain = m.cloth.positions()[s.a as usize].distance(m.cloth.positions()[s.b as usize])
+            / s.rest_length
+            - 1.0;
         let limit = match kind {
             SpringKind::Structural => {
                 structural += 1;

@@ -45,7 +45,8 @@ impl RingLayout {
         let nr = rings.len();
         let n = self.columns;
         let id = |i: usize, j: usize| self.index(i, j);
-        let cells: Vec<(f64, f64, CellSprings)> = (0..nr - 1).map(|j| self.cell(j, fabric)).collect();
+        let cells: Vec<(f64, f64, CellSprings)> =
+            (0..nr - 1).map(|j| self.cell(j, fabric)).collect();
         // A ring's springs around it carry half of each neighbouring cell.
         let around = |j: usize, pick: fn(&CellSprings) -> SpringParams| {
             let above = (j > 0).then(|| pick(&cells[j - 1].2));
@@ -56,16 +57,21 @@ impl RingLayout {
                 (None, None) => unreachable!("a mesh has at least two rings"),
             }
         };
-        for j in 0..nr {
-            let du = self.ring_circumference_m[j] / n as f64;
+        for (j, &circ) in self.ring_circumference_m.iter().enumerate() {
+            let du = circ / n as f64;
             let p = around(j, |c| c.structural_u);
             for i in 0..n {
                 add(id(i, j), id(i + 1, j), SpringKind::Structural, p, du);
             }
-            if j + 1 < nr {
-                let (_, dv, c) = cells[j];
+            if let Some(&(_, dv, c)) = cells.get(j) {
                 for i in 0..n {
-                    add(id(i, j), id(i, j + 1), SpringKind::Structural, c.structural_v, dv);
+                    add(
+                        id(i, j),
+                        id(i, j + 1),
+                        SpringKind::Structural,
+                        c.structural_v,
+                        dv,
+                    );
                 }
             }
         }
@@ -76,8 +82,8 @@ impl RingLayout {
                 add(id(i + 1, j), id(i, j + 1), SpringKind::Shear, c.shear, d);
             }
         }
-        for j in 0..nr {
-            let du = self.ring_circumference_m[j] / n as f64;
+        for (j, &circ) in self.ring_circumference_m.iter().enumerate() {
+            let du = circ / n as f64;
             let p = around(j, |c| c.bending_u);
             for i in 0..n {
                 add(id(i, j), id(i + 2, j), SpringKind::Bending, p, 2.0 * du);

@@ -239,11 +239,7 @@ pub fn build_cloth(
     });
     let rows = attach_rows(&mut cloth, &rings, &row_ring, &layout, body);
     let (triangles, outward) = outward_triangles(&cloth, &rings);
-    let render = render_mesh(
-        &rings,
-        resolution.render_subdivisions as usize,
-        outward,
-    );
+    let render = render_mesh(&rings, resolution.render_subdivisions as usize, outward);
     Ok(SkirtMesh {
         cloth,
         columns: n,
@@ -432,4 +428,175 @@ fn outward_triangles(cloth: &Cloth, rings: &RingLayout) -> (Vec<[u32; 3]>, bool)
         }
     }
     (triangles, outward)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{FabricPreset, HemTier};
+    use cloth_core::Spring;
+    use glam::DMat4;
+
+    /// The default pa'u, and a three-layer one with a top ruffle and a hem tier (rings whose
+    /// fabric circumference and layers vary down the skirt).
+    fn designs() -> Vec<PauDesign> {
+        let tiered = PauDesign {
+            layers: 3,
+            top_ruffle_m: Some(0.05),
+            hem_tiers: vec![HemTier {
+                depth_m: 0.12,
+                fullness: 1.5,
+            }],
+            ..PauDesign::default()
+        };
+        vec![PauDesign::default(), tiered]
+    }
+
+    /// Every preset and a maker's own fabric unlike any of them.
+    fn fabrics() -> Vec<Fabric> {
+        let mut fabrics: Vec<Fabric> = FabricPreset::ALL.into_iter().map(Fabric::preset).collect();
+        fabrics.push(Fabric {
+            name: "heavy felt".into(),
+            preset: FabricPreset::Custom,
+            areal_density_kg_m2: 0.42,
+            stretch_n_per_m: 3_300.0,
+            shear_n_per_m: 95.0,
+            bending_n_m: 4.0e-5,
+            damping_s: 7.0e-5,
+            friction: 0.9,
+            thickness_m: 1.5e-3,
+        });
+        fabrics
+    }
+
+    fn bits(xs: &[f64]) -> Vec<u64> {
+        xs.iter().map(|x| x.to_bits()).collect()
+    }
+
+    fn spring_bits(s: &[Spring]) -> Vec<(u32, u32, u64, u64, u64)> {
+        s.iter()
+            .map(|s| {
+                let (r, k, c) = (s.rest_length, s.stiffness, s.damping);
+                (s.a, s.b, r.to_bits(), k.to_bits(), c.to_bits())
+            })
+            .collect()
+    }
+
+    /// The mesh but its cloth: rings, rows, UVs, triangles and render mesh.
+    fn without_cloth(m: &SkirtMesh) -> SkirtMesh {
+        SkirtMesh {
+            cloth: Cloth::new(),
+            ..m.clone()
+        }
+    }
+
+    fn build(d: &PauDesign, f: &Fabric) -> SkirtMesh {
+        let res = MeshResolution {
+            spacing_m: 0.04,
+            render_subdivisions: 1,
+        };
+        build_cloth(d, f, &WaistBody::default(), res).unwrap()
+    }
+
+    #[test]
+    fn respring_gives_the_constants_build_cloth_gives_and_keeps_the_motion() {
+        for d in designs() {
+            let mut m = build(&d, &Fabric::poly_cotton_broadcloth());
+            // the skirt has moved since it was built
+            for (k, p) in m.cloth.positions_mut().iter_mut().enumerate() {
+                *p += DVec3::new(0.001 * k as f64, -0.02, 0.003);
+            }
+            for (k, v) in m.cloth.velocities_mut().iter_mut().enumerate() {
+                *v = DVec3::new(0.1, -0.5 * k as f64, 0.2);
+            }
+            let hips = DMat4::from_translation(DVec3::new(0.0, 0.05, 0.01));
+            let targets: Vec<_> = m.targets(hips).collect();
+            for (i, t) in targets {
+                m.cloth.set_target(i, t, DVec3::Y);
+            }
+            for f in fabrics() {
+                let before = m.clone();
+                m.respring(&f).unwrap();
+                let built = build(&d, &f);
+                assert_eq!(
+                    bits(m.cloth.masses()),
+                    bits(built.cloth.masses()),
+                    "{}",
+                    f.name
+                );
+                assert_eq!(
+                    spring_bits(m.cloth.springs()),
+                    spring_bits(built.cloth.springs()),
+                    "{}",
+                    f.name
+                );
+                assert_eq!(m.cloth.spring_kinds(), built.cloth.spring_kinds());
+                // motion and topology kept
+                let c = &before.cloth;
+                assert_eq!(m.cloth.positions(), c.positions());
+                assert_eq!(m.cloth.velocities(), c.velocities());
+                assert_eq!(m.cloth.target_positions(), c.target_positions());
+                assert_eq!(m.cloth.target_velocities(), c.target_velocities());
+                assert_eq!(m.cloth.states(), c.states());
+                assert!(m.cloth.same_topology(c));
+                // the rest of the mesh untouched
+                assert_eq!(without_cloth(&m), without_cloth(&before));
+            }
+        }
+    }
+
+    #[test]
+    fn the_mesh_geometry_does_not_depend_on_the_fabric() {
+        // what makes a respring enough: two fabrics unlike in every parameter (thickness and
+        // friction too) give the same points, rest lengths, rows and render mesh
+        let [a, b] = [Fabric::chiffon(), fabrics().pop().unwrap()];
+        for d in designs() {
+            let (ma, mb) = (build(&d, &a), build(&d, &b));
+            assert_eq!(ma.cloth.positions(), mb.cloth.positions());
+            assert!(ma.cloth.same_topology(&mb.cloth));
+            let rest = |m: &SkirtMesh| -> Vec<u64> {
+                m.cloth
+                    .springs()
+                    .iter()
+                    .map(|s| s.rest_length.to_bits())
+                    .collect()
+            };
+            assert_eq!(rest(&ma), rest(&mb));
+            assert_ne!(ma.cloth.masses(), mb.cloth.masses());
+            assert_eq!(without_cloth(&ma), without_cloth(&mb));
+        }
+    }
+
+    #[test]
+    fn respring_refuses_an_invalid_fabric_and_a_cloth_not_built_for_the_mesh() {
+        let d = PauDesign::default();
+        let mut m = build(&d, &d.fabric);
+        let before = m.clone();
+        let weightless = Fabric {
+            areal_density_kg_m2: 0.0,
+            ..Fabric::satin()
+        };
+        match m.respring(&weightless) {
+            Err(RespringError::Fabric(e)) => assert_eq!(e.field, "fabric.areal_density_kg_m2"),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(m, before, "a refused respring leaves the mesh as it was");
+        // the cloth taken out of the mesh
+        let taken = std::mem::take(&mut m.cloth);
+        assert_eq!(
+            m.respring(&Fabric::satin()),
+            Err(RespringError::PointCount {
+                points: 0,
+                expected: before.cloth.len()
+            })
+        );
+        // a cloth with the mesh's points but one more spring
+        m.cloth = taken;
+        let params = cloth_core::SpringParams::new(1.0);
+        m.cloth
+            .add_spring(0, 2, cloth_core::SpringKind::Bending, params);
+        let grown = m.cloth.clone();
+        assert_eq!(m.respring(&Fabric::satin()), Err(RespringError::Springs));
+        assert_eq!(m.cloth, grown);
+    }
 }

@@ -114,7 +114,6 @@ impl SkirtMesh {
             }
         }
     }
-
 }
 
 /// Scratch of [`SkirtMesh::set_targets`]: the rows' seated positions at the frame's start and
@@ -313,7 +312,11 @@ mod tests {
         );
         assert_eq!(chained.target_positions(), fresh.target_positions());
         assert_eq!(chained.target_velocities(), fresh.target_velocities());
-        assert_ne!(fresh.target_velocities(), m.cloth.target_velocities(), "the rows moved");
+        assert_ne!(
+            fresh.target_velocities(),
+            m.cloth.target_velocities(),
+            "the rows moved"
+        );
         let pushed = m
             .targets(hips(0.01))
             .filter(|&(i, t)| (fresh.target_positions()[i as usize] - t).length() > 1e-3)
