@@ -113,7 +113,7 @@ impl CellSprings {
 
 impl Fabric {
     /// Quilting cotton. Density 130 g/m²: cotton sheeting is 120–135 g/m² (orimonoimports),
-    /// quilting cotton 4–6 oz/yd² (5mv). Stiffnesses **[estimate]** within KES-F ranges for
+    /// quilting cotton 4–6 oz/yd² (5mv). Stiffnesses **\[estimate\]** within KES-F ranges for
     /// plain-woven cotton: E from about 3 % strain at 500 gf/cm, G ≈ 0.8 gf/cm·deg,
     /// B ≈ 0.09 gf·cm²/cm.
     pub fn quilting_cotton() -> Self {
@@ -132,7 +132,7 @@ impl Fabric {
 
     /// 65/35 poly-cotton broadcloth, 44/45": about 4 oz per linear yard, i.e. ~110 g/m²
     /// (domain notes 1.4). Polyester/cotton has high shear stiffness (Matsudaira et al., J. Text.
-    /// Inst. 84(2), 1993). Stiffnesses **[estimate]**: E at ~4 % strain at 500 gf/cm,
+    /// Inst. 84(2), 1993). Stiffnesses **\[estimate\]**: E at ~4 % strain at 500 gf/cm,
     /// G ≈ 1.2 gf/cm·deg, B ≈ 0.07 gf·cm²/cm.
     pub fn poly_cotton_broadcloth() -> Self {
         Self {
@@ -148,8 +148,8 @@ impl Fabric {
         }
     }
 
-    /// Polyester satin (charmeuse). Density **[estimate]** 80–120 g/m² (domain notes 1.4): 100.
-    /// Slippery (friction 0.25), soft in shear and bending **[estimate]**.
+    /// Polyester satin (charmeuse). Density **\[estimate\]** 80–120 g/m² (domain notes 1.4): 100.
+    /// Slippery (friction 0.25), soft in shear and bending **\[estimate\]**.
     pub fn satin() -> Self {
         Self {
             name: "Satin".into(),
@@ -164,8 +164,8 @@ impl Fabric {
         }
     }
 
-    /// Polyester chiffon. Density **[estimate]** 40–60 g/m² (domain notes 1.4): 50. Very low
-    /// bending rigidity, the light swing silk and chiffon are valued for **[estimate]**.
+    /// Polyester chiffon. Density **\[estimate\]** 40–60 g/m² (domain notes 1.4): 50. Very low
+    /// bending rigidity, the light swing silk and chiffon are valued for **\[estimate\]**.
     pub fn chiffon() -> Self {
         Self {
             name: "Chiffon".into(),

@@ -17,6 +17,12 @@
 //! fabric is on its elastic, so the structural and shear springs start at rest length (only the
 //! bending springs across a pleat are compressed, resisting the fold) and the first frame
 //! already shows the gathers.
+//!
+//! The parts: `layout` (where the rings lie on the flat fabric, [`RingLayout`]), `constants`
+//! (masses and spring constants from a fabric, shared by [`build_cloth`] and
+//! [`SkirtMesh::respring`]), `seat` (the rows' targets on the body each frame), `render` (the
+//! finer render mesh); this file holds the types and the build: rest geometry on the body, rows
+//! and triangles.
 
 mod constants;
 mod layout;

@@ -17,13 +17,13 @@ impl SkirtMesh {
     }
 
     /// Sets the targets of the attached points for one frame: each row follows the hips and is
-    /// seated ([`seat_ring`]) outside the capsules, at the frame's start and at its end
-    /// (`ends = [(hips, capsules) at the start, at the end]`, `frame_dt` seconds apart); a
-    /// target's velocity is the finite difference. With no capsules the targets simply follow
-    /// the hips. The rows are elastic bands on the body: when a thigh swings out under a row
-    /// held by the hips, the row goes round it instead of through it, as the free fabric next
-    /// to it does. `clearance` (m) is the distance kept from a capsule's surface (the contact
-    /// margin and a little more).
+    /// seated outside the capsules with its pleats carried out whole, at the frame's start and
+    /// at its end (`ends = [(hips, capsules) at the start, at the end]`, `frame_dt` seconds
+    /// apart); a target's velocity is the finite difference. With no capsules the targets
+    /// simply follow the hips. The rows are elastic bands on the body: when a thigh swings out
+    /// under a row held by the hips, the row goes round it instead of through it, as the free
+    /// fabric next to it does. `clearance` (m) is the distance kept from a capsule's surface
+    /// (the contact margin and a little more).
     ///
     /// The hips matrices map hips-local points (body axes, origin at `hips_origin`) to the
     /// world: at rest `DMat4::from_translation(hips_origin)`. For an avatar whose hips bone has
@@ -86,8 +86,8 @@ impl SkirtMesh {
     }
 
     /// Seats the stitched rows on the capsules of the pose the skirt is built on (`hips`, as in
-    /// [`SkirtMesh::set_targets`]): [`seat_ring`] in the cloth (position and target) and in the
-    /// rows' hips-local targets.
+    /// [`SkirtMesh::set_targets`]), as `set_targets` seats them, in the cloth (position and
+    /// target) and in the rows' hips-local targets.
     ///
     /// The rows' rings come from measured girths, an avatar's capsules from its bones and mesh;
     /// where a capsule bulges past a ring (on the default avatar by up to 2 cm at the hips), a
@@ -117,7 +117,7 @@ impl SkirtMesh {
 }
 
 /// Scratch of [`SkirtMesh::set_targets`]: the rows' seated positions at the frame's start and
-/// end (every row's points, row after row), the pushes of [`seat_ring`], and what the end
+/// end (every row's points, row after row), the pushes that seat them, and what the end
 /// positions were seated for, so that the next frame can start from them.
 #[derive(Clone, Debug, Default)]
 pub struct RowScratch {
