@@ -23,12 +23,12 @@
 //!   damping time τ, which is again spacing-independent in the continuum;
 //! - mass: each point carries `ρ × its cell area × layers`.
 
-use crate::design::DesignError;
+use crate::error::DesignError;
 use cloth_core::{GridSprings, SpringParams};
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity used for the bending length, m/s².
-pub const G0: f64 = 9.81;
+pub(crate) const G0: f64 = 9.81;
 /// 1 gf·cm²/cm (KES-F bending rigidity unit) in N·m.
 pub const GF_CM2_PER_CM: f64 = 9.80665e-5;
 /// 1 gf/(cm·degree) (KES-F shear rigidity unit) in N/m per radian.
@@ -113,7 +113,7 @@ impl CellSprings {
 
 impl Fabric {
     /// Quilting cotton. Density 130 g/m²: cotton sheeting is 120–135 g/m² (orimonoimports),
-    /// quilting cotton 4–6 oz/yd² (5mv). Stiffnesses **[estimate]** within KES-F ranges for
+    /// quilting cotton 4–6 oz/yd² (5mv). Stiffnesses **\[estimate\]** within KES-F ranges for
     /// plain-woven cotton: E from about 3 % strain at 500 gf/cm, G ≈ 0.8 gf/cm·deg,
     /// B ≈ 0.09 gf·cm²/cm.
     pub fn quilting_cotton() -> Self {
@@ -132,7 +132,7 @@ impl Fabric {
 
     /// 65/35 poly-cotton broadcloth, 44/45": about 4 oz per linear yard, i.e. ~110 g/m²
     /// (domain notes 1.4). Polyester/cotton has high shear stiffness (Matsudaira et al., J. Text.
-    /// Inst. 84(2), 1993). Stiffnesses **[estimate]**: E at ~4 % strain at 500 gf/cm,
+    /// Inst. 84(2), 1993). Stiffnesses **\[estimate\]**: E at ~4 % strain at 500 gf/cm,
     /// G ≈ 1.2 gf/cm·deg, B ≈ 0.07 gf·cm²/cm.
     pub fn poly_cotton_broadcloth() -> Self {
         Self {
@@ -148,8 +148,8 @@ impl Fabric {
         }
     }
 
-    /// Polyester satin (charmeuse). Density **[estimate]** 80–120 g/m² (domain notes 1.4): 100.
-    /// Slippery (friction 0.25), soft in shear and bending **[estimate]**.
+    /// Polyester satin (charmeuse). Density **\[estimate\]** 80–120 g/m² (domain notes 1.4): 100.
+    /// Slippery (friction 0.25), soft in shear and bending **\[estimate\]**.
     pub fn satin() -> Self {
         Self {
             name: "Satin".into(),
@@ -164,8 +164,8 @@ impl Fabric {
         }
     }
 
-    /// Polyester chiffon. Density **[estimate]** 40–60 g/m² (domain notes 1.4): 50. Very low
-    /// bending rigidity, the light swing silk and chiffon are valued for **[estimate]**.
+    /// Polyester chiffon. Density **\[estimate\]** 40–60 g/m² (domain notes 1.4): 50. Very low
+    /// bending rigidity, the light swing silk and chiffon are valued for **\[estimate\]**.
     pub fn chiffon() -> Self {
         Self {
             name: "Chiffon".into(),
@@ -278,6 +278,23 @@ impl Fabric {
             bending_u: p(k_bu),
             bending_v: p(k_bv),
         }
+    }
+}
+
+/// Half of a spring's constants: the share of a cell edge on the mesh's boundary, or of one of
+/// the two cells a ring's springs border.
+pub(crate) fn half_params(p: SpringParams) -> SpringParams {
+    SpringParams {
+        stiffness: 0.5 * p.stiffness,
+        damping: 0.5 * p.damping,
+    }
+}
+
+/// The mean of two springs' constants: a ring's springs between two cells.
+pub(crate) fn mean_params(a: SpringParams, b: SpringParams) -> SpringParams {
+    SpringParams {
+        stiffness: 0.5 * (a.stiffness + b.stiffness),
+        damping: 0.5 * (a.damping + b.damping),
     }
 }
 
