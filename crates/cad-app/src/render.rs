@@ -1,64 +1,76 @@
-//! Offscreen rendering of a project at a dance time: what `hula-cad render` does.
+//! The offscreen render of a project at a dance time: what `hula-cad render` draws, and what a
+//! test can call for the pixels. It runs the window's own pipeline ([`Runtime`]) with no window
+//! and draws its frame with the viewport's renderer on a surfaceless context.
 
 use crate::app::runtime::Runtime;
-use crate::cli::render::RenderArgs;
-use crate::viewport::headless::{HeadlessError, Offscreen};
-use crate::viewport::{FrameView, OrbitCamera, Overlays, ViewPreset};
-use std::path::Path;
+use crate::viewport::{
+    FrameView, HeadlessError, Offscreen, OrbitCamera, Overlays, PngError, ViewPreset, write_png,
+};
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// What to draw: a project at a dance time, from a named direction, at a size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderRequest {
+    /// Project file (.ron); the built-in default project when `None`.
+    pub project: Option<PathBuf>,
+    /// Dance time to draw, s (the simulation runs from the drape up to it).
+    pub time_s: f64,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Direction the dancer is seen from, the whole body framed.
+    pub view: ViewPreset,
+    /// Also draw the collision capsules.
+    pub capsules: bool,
+}
 
 /// Why rendering failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    /// The project file or arguments cannot be used (exit code 2).
-    #[error("{0}")]
-    Input(String),
+    /// The project file cannot be read or understood.
+    #[error(transparent)]
+    Project(#[from] project::ProjectError),
     /// No offscreen OpenGL.
     #[error(transparent)]
     Gpu(#[from] HeadlessError),
-    /// The simulation could not be built or run.
-    #[error("simulation: {0}")]
-    Scene(String),
-    /// The PNG could not be written.
-    #[error("cannot write {path}: {message}")]
-    Write {
-        /// Output path.
-        path: String,
-        /// What went wrong.
-        message: String,
+    /// The scene could not be built; the pipeline's reason.
+    #[error("simulation: {reason}")]
+    Scene {
+        /// What the pipeline reported.
+        reason: String,
     },
+    /// The PNG could not be written.
+    #[error(transparent)]
+    Png(#[from] PngError),
 }
 
-/// Runs the project to `args.time` and writes the viewport image to `args.out`.
-pub fn render_to_png(args: &RenderArgs) -> Result<(), RenderError> {
-    let frame = frame_at(args.project.as_deref(), args.time, args.capsules)?;
-    let (w, h) = args.size;
+impl RenderError {
+    /// True when the request's input (the project file) is at fault, not the machine.
+    pub fn is_input(&self) -> bool {
+        matches!(self, Self::Project(_))
+    }
+}
+
+/// The image of `request`: RGBA8, `width` x `height`, top row first.
+pub fn render_image(request: &RenderRequest) -> Result<image::RgbaImage, RenderError> {
+    let frame = frame_at(request.project.as_deref(), request.time_s, request.capsules)?;
+    let (w, h) = (request.width, request.height);
     let mut camera = match frame.bounds() {
         Some((lo, hi)) => OrbitCamera::framing(lo, hi, w as f32 / h as f32),
         None => OrbitCamera::default(),
     };
-    match args.view.as_str() {
-        "front" => camera.set_preset(ViewPreset::Front),
-        "side" => camera.set_preset(ViewPreset::Side),
-        "back" => camera.set_preset(ViewPreset::Back),
-        _ => {}
-    }
+    camera.set_preset(request.view);
     let mut offscreen = Offscreen::new()?;
-    let rgba = offscreen.render(&frame, &camera, w, h);
-    write_png(&args.out, w, h, rgba)
+    Ok(offscreen.render(&frame, &camera, w, h))
 }
 
-/// Writes an RGBA8 image as PNG.
-pub fn write_png(path: &Path, w: u32, h: u32, rgba: Vec<u8>) -> Result<(), RenderError> {
-    let img = image::RgbaImage::from_raw(w, h, rgba).ok_or_else(|| RenderError::Write {
-        path: path.display().to_string(),
-        message: "pixel buffer has the wrong size".into(),
-    })?;
-    img.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| RenderError::Write {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+/// Draws `request` and writes it to `out` as PNG.
+pub fn render_to_png(request: &RenderRequest, out: &Path) -> Result<(), RenderError> {
+    let image = render_image(request)?;
+    let (w, h) = image.dimensions();
+    Ok(write_png(out, w, h, image.into_raw())?)
 }
 
 /// The viewport's draw data for the project at `path` (the default project when `None`) at
@@ -69,10 +81,7 @@ pub fn frame_at(
     capsules: bool,
 ) -> Result<Arc<FrameView>, RenderError> {
     let (project, base) = match path {
-        Some(p) => (
-            project::Project::load(p).map_err(|e| RenderError::Input(e.to_string()))?,
-            project::paths::base_dir_of(p),
-        ),
+        Some(p) => (project::Project::load(p)?, project::paths::base_dir_of(p)),
         None => (
             project::Project::default(),
             std::env::current_dir().unwrap_or_else(|_| ".".into()),
@@ -81,8 +90,8 @@ pub fn frame_at(
     let mut runtime = Runtime::new(&project, base);
     runtime.wait_for_build();
     if !runtime.has_scene() {
-        let why = runtime.problem.take().unwrap_or_else(|| "no scene".into());
-        return Err(RenderError::Scene(why));
+        let reason = runtime.problem.take().unwrap_or_else(|| "no scene".into());
+        return Err(RenderError::Scene { reason });
     }
     runtime.seek_now(time);
     Ok(runtime.frame_view(Overlays {

@@ -163,7 +163,7 @@ mod tests {
         p.name = "Kahiko".into();
         assert!(d.apply_edit(p, false));
         assert!(d.is_dirty() && d.title().contains('*'));
-        assert_eq!(d.save().unwrap(), false, "no path yet");
+        assert!(!d.save().unwrap(), "no path yet");
         let path = tmp("save");
         d.save_as(&path).unwrap();
         assert!(!d.is_dirty());

@@ -5,21 +5,21 @@
 //! a background rebuild). File and export commands are [`Action`]s so the same code runs for a
 //! button, a shortcut and a test.
 
-pub mod actions;
-pub mod dialogs;
-pub mod document;
-pub mod help;
-pub mod history;
-pub mod panels;
-pub mod runtime;
-pub mod stats;
+mod actions;
+mod dialogs;
+mod document;
+mod help;
+mod history;
+mod panels;
+pub(crate) mod runtime;
+mod stats;
 #[cfg(test)]
 mod ui_tests;
 
 use crate::viewport::{OrbitCamera, Overlays, ViewPreset, widget};
-pub use actions::Action;
-use dialogs::{Dialogs, RfdDialogs};
-use document::Document;
+pub use actions::{Action, UnsavedChoice};
+pub use dialogs::{Dialogs, FileKind, RfdDialogs};
+pub use document::Document;
 use runtime::Runtime;
 use stats::Stats;
 use std::path::PathBuf;
@@ -367,7 +367,7 @@ impl HulaApp {
         let result = self.screenshot_result.clone();
         ctx.request_screenshot(move |image| {
             let region = image.region(&rect, Some(ppp));
-            let msg = match crate::render::write_png(
+            let msg = match crate::viewport::write_png(
                 &path,
                 region.size[0] as u32,
                 region.size[1] as u32,
@@ -394,11 +394,12 @@ impl HulaApp {
         self.tick(wall_dt);
 
         self.shortcuts(&ctx);
-        if ctx.input(|i| i.viewport().close_requested()) && !self.allow_close {
-            if self.doc.is_dirty() {
-                ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
-                self.run_action(Action::Quit);
-            }
+        if ctx.input(|i| i.viewport().close_requested())
+            && !self.allow_close
+            && self.doc.is_dirty()
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.run_action(Action::Quit);
         }
         if let Some(msg) = self
             .screenshot_result

@@ -176,13 +176,13 @@ mod tests {
         assert_eq!(parse_grid("64x24").unwrap(), (64, 24));
         assert_eq!(parse_grid("128X48").unwrap(), (128, 48));
         for bad in ["64", "1x5", "ax3", "64x"] {
-            assert_eq!(parse_grid(bad).unwrap_err().code, 2, "{bad}");
+            assert_eq!(parse_grid(bad).unwrap_err().code(), 2, "{bad}");
         }
-        assert_eq!(positive("--dt", 0.0).unwrap_err().code, 2);
-        assert_eq!(positive("--dt", -1e-3).unwrap_err().code, 2);
-        assert_eq!(positive("--dt", f64::NAN).unwrap_err().code, 2);
+        assert_eq!(positive("--dt", 0.0).unwrap_err().code(), 2);
+        assert_eq!(positive("--dt", -1e-3).unwrap_err().code(), 2);
+        assert_eq!(positive("--dt", f64::NAN).unwrap_err().code(), 2);
         assert_eq!(positive("--dt", 1e-3).unwrap(), 1e-3);
-        assert_eq!(parse_integrator("verlet").unwrap_err().code, 2);
+        assert_eq!(parse_integrator("verlet").unwrap_err().code(), 2);
         assert_eq!(parse_integrator("xpbd").unwrap(), Integrator::Xpbd);
     }
 }

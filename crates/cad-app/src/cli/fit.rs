@@ -29,26 +29,18 @@ pub fn run(args: FitArgs) -> CliResult {
     let avatar = match (&args.file, &args.preset) {
         (Some(path), _) => Avatar::load(path),
         (None, Some(name)) => {
-            let p = Preset::from_name(name).ok_or_else(|| {
-                CliError::usage(format!(
-                    "unknown preset '{name}' (child, slim, average, full_figured)"
-                ))
-            })?;
+            let p = Preset::from_name(name).ok_or_else(|| CliError::UnknownPreset(name.clone()))?;
             Avatar::from_preset_asset(p)
         }
         (None, None) => Avatar::default_avatar(),
-    }
-    .map_err(|e| CliError::usage(e.to_string()))?;
+    }?;
     let params = FitParams {
         margin: args.margin,
         ..FitParams::default()
     };
-    let (report, _) =
-        FitReport::new(&avatar, &params).map_err(|e| CliError::usage(e.to_string()))?;
+    let (report, _) = FitReport::new(&avatar, &params)?;
     if args.json {
-        let text =
-            serde_json::to_string_pretty(&report).map_err(|e| CliError::failure(e.to_string()))?;
-        println!("{text}");
+        println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print!("{}", report.to_text());
     }

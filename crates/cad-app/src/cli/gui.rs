@@ -1,18 +1,15 @@
 //! Opens the CAD window (no subcommand).
 
-use super::{CliError, CliResult};
+use super::CliResult;
 
-/// Opens the GUI on the built-in default project.
+/// Opens the window on the built-in default project.
 #[cfg(feature = "gui")]
 pub fn run() -> CliResult {
-    crate::app::run().map_err(|e| CliError::failure(format!("the window could not open: {e}")))
+    Ok(crate::app::run()?)
 }
 
-/// Explains that this build has no GUI.
+/// Explains that this build has no window.
 #[cfg(not(feature = "gui"))]
 pub fn run() -> CliResult {
-    Err(CliError::failure(
-        "this hula-cad was built without the `gui` feature: rebuild with default features to open \
-         the window, or use a subcommand (see --help)",
-    ))
+    Err(super::CliError::NoWindow)
 }

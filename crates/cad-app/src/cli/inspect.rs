@@ -17,12 +17,14 @@ pub struct InspectArgs {
 
 /// Runs `hula-cad inspect`.
 pub fn run(args: InspectArgs) -> CliResult {
-    let report = anim::inspect::InspectReport::from_file(&args.file)
-        .map_err(|e| CliError::usage(format!("cannot inspect {}: {e}", args.file.display())))?;
+    let report = anim::inspect::InspectReport::from_file(&args.file).map_err(|source| {
+        CliError::Inspect {
+            path: args.file.clone(),
+            source,
+        }
+    })?;
     if args.json {
-        let s = serde_json::to_string(&report)
-            .map_err(|e| CliError::failure(format!("cannot write the report: {e}")))?;
-        println!("{s}");
+        println!("{}", serde_json::to_string(&report)?);
     } else {
         print!("{}", report.to_text(&args.file.display().to_string()));
     }

@@ -34,15 +34,16 @@ pub fn run(args: PatternArgs) -> CliResult {
             pattern::BodyMeasurements::default(),
         ),
         Some(path) => {
-            let p = project::Project::load(path).map_err(|e| CliError::usage(e.to_string()))?;
+            let p = project::Project::load(path)?;
             let body = project::body_measurements(&p, &project::paths::base_dir_of(path))
-                .map_err(|e| CliError::usage(format!("{}: {e}", path.display())))?;
+                .map_err(|source| CliError::Body {
+                    path: path.clone(),
+                    source,
+                })?;
             (p.costume.pau, body)
         }
     };
-    let layout = design
-        .layout(&body)
-        .map_err(|e| CliError::usage(format!("invalid design: {e}")))?;
+    let layout = design.layout(&body)?;
     let units = if args.imperial {
         UnitSystem::Imperial
     } else {
@@ -50,13 +51,13 @@ pub fn run(args: PatternArgs) -> CliResult {
     };
     if let Some(svg_path) = &args.svg {
         let svg = pattern::cut_plan_svg(&design, &layout, units);
-        std::fs::write(svg_path, svg)
-            .map_err(|e| CliError::failure(format!("cannot write {}: {e}", svg_path.display())))?;
+        std::fs::write(svg_path, svg).map_err(|source| CliError::Write {
+            path: svg_path.clone(),
+            source,
+        })?;
     }
     if args.json {
-        let s = serde_json::to_string_pretty(&layout.summary())
-            .map_err(|e| CliError::failure(format!("cannot encode JSON: {e}")))?;
-        println!("{s}");
+        println!("{}", serde_json::to_string_pretty(&layout.summary())?);
     } else {
         print!(
             "{}",

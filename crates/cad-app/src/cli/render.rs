@@ -1,7 +1,10 @@
 //! `hula-cad render`: draws the viewport at a chosen dance time to a PNG, offscreen (a surfaceless
-//! EGL context; no window is shown).
+//! EGL context; no window is shown). The drawing is [`crate::render`]'s; this reads the flags
+//! into its request.
 
-use super::{CliError, CliResult};
+use super::CliResult;
+use crate::viewport::ViewPreset;
+use clap::builder::PossibleValue;
 use std::path::PathBuf;
 
 /// Arguments of `hula-cad render`.
@@ -19,11 +22,22 @@ pub struct RenderArgs {
     #[arg(long, default_value = "960x720", value_parser = parse_size)]
     pub size: (u32, u32),
     /// View direction: front, side, back, or three-quarter (the window's start view).
-    #[arg(long, default_value = "three-quarter", value_parser = ["front", "side", "back", "three-quarter"])]
-    pub view: String,
+    #[arg(long, value_enum, default_value_t = ViewPreset::ThreeQuarter)]
+    pub view: ViewPreset,
     /// Also draw the collision capsules.
     #[arg(long)]
     pub capsules: bool,
+}
+
+/// `--view` takes a preset by its name; clap rejects any other (exit code 2).
+impl clap::ValueEnum for ViewPreset {
+    fn value_variants<'a>() -> &'a [Self] {
+        &ViewPreset::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.name()))
+    }
 }
 
 /// Parses `WIDTHxHEIGHT` (each 16..=8192).
@@ -60,24 +74,29 @@ pub fn parse_time(s: &str) -> Result<f64, String> {
 /// Runs `hula-cad render`.
 #[cfg(feature = "gui")]
 pub fn run(args: RenderArgs) -> CliResult {
-    crate::render::render_to_png(&args).map_err(|e| match e {
-        crate::render::RenderError::Input(m) => CliError::usage(m),
-        other => CliError::failure(other.to_string()),
-    })
+    let (width, height) = args.size;
+    let request = crate::render::RenderRequest {
+        project: args.project,
+        time_s: args.time,
+        width,
+        height,
+        view: args.view,
+        capsules: args.capsules,
+    };
+    Ok(crate::render::render_to_png(&request, &args.out)?)
 }
 
 /// Runs `hula-cad render` (this build has no GUI: explain).
 #[cfg(not(feature = "gui"))]
 pub fn run(args: RenderArgs) -> CliResult {
     let _ = args;
-    Err(CliError::failure(
-        "'render' needs the 3D viewport, which this build leaves out: rebuild with the default `gui` feature",
-    ))
+    Err(super::CliError::NoViewport)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser;
 
     #[test]
     fn sizes_and_times_parse_or_explain() {
@@ -89,5 +108,26 @@ mod tests {
         assert!(
             parse_time("-1").is_err() && parse_time("nan").is_err() && parse_time("x").is_err()
         );
+    }
+
+    #[test]
+    fn view_names_parse_to_presets_and_others_are_refused() {
+        #[derive(Parser)]
+        struct Probe {
+            #[command(flatten)]
+            render: RenderArgs,
+        }
+        let view = |v: &str| {
+            Probe::try_parse_from(["render", "--out", "x.png", "--view", v])
+                .map(|p| p.render.view)
+        };
+        for preset in ViewPreset::ALL {
+            assert_eq!(view(preset.name()).unwrap(), preset);
+        }
+        let e = view("nonsense").unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::InvalidValue);
+        assert_eq!(e.exit_code(), 2);
+        let default = Probe::try_parse_from(["render", "--out", "x.png"]).unwrap();
+        assert_eq!(default.render.view, ViewPreset::ThreeQuarter);
     }
 }

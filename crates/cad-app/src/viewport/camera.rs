@@ -14,6 +14,33 @@ pub enum ViewPreset {
     Side,
     /// Looking at the dancer's back (the camera on -Z).
     Back,
+    /// From the front, a little to the dancer's left and from above: the window's start view.
+    ThreeQuarter,
+}
+
+impl ViewPreset {
+    /// Every preset, in the order the command line lists them.
+    pub const ALL: [ViewPreset; 4] = [Self::Front, Self::Side, Self::Back, Self::ThreeQuarter];
+
+    /// The name on the command line (`hula-cad render --view`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Front => "front",
+            Self::Side => "side",
+            Self::Back => "back",
+            Self::ThreeQuarter => "three-quarter",
+        }
+    }
+
+    /// Yaw and pitch of the view, rad (see [`OrbitCamera`]).
+    fn direction(self) -> (f32, f32) {
+        match self {
+            Self::Front => (0.0, PRESET_PITCH),
+            Self::Side => (std::f32::consts::FRAC_PI_2, PRESET_PITCH),
+            Self::Back => (std::f32::consts::PI, PRESET_PITCH),
+            Self::ThreeQuarter => (START_YAW, START_PITCH),
+        }
+    }
 }
 
 /// An orbit camera around a target point. Y is up, the dancer faces +Z.
@@ -35,14 +62,19 @@ pub struct OrbitCamera {
 const DISTANCE_RANGE: (f32, f32) = (0.3, 20.0);
 /// Pitch limit, rad (just short of straight up or down, where the up vector degenerates).
 const PITCH_LIMIT: f32 = 1.5;
+/// Yaw and pitch of the start view, rad: a three-quarter view slightly from above.
+const START_YAW: f32 = 0.35;
+const START_PITCH: f32 = 0.12;
+/// Pitch of the front, side and back views, rad (nearly level).
+const PRESET_PITCH: f32 = 0.05;
 
 impl Default for OrbitCamera {
     /// Framing a standing dancer of about 1.7 m from the front, slightly from above.
     fn default() -> Self {
         Self {
             target: Vec3::new(0.0, 0.85, 0.0),
-            yaw: 0.35,
-            pitch: 0.12,
+            yaw: START_YAW,
+            pitch: START_PITCH,
             distance: 3.3,
             fov_y: 0.7,
         }
@@ -90,8 +122,10 @@ impl OrbitCamera {
     /// The default view direction, aimed at the middle of the box `min`–`max` (m) from far
     /// enough that the whole box fits a viewport of `aspect` = width / height, with a margin.
     pub fn framing(min: Vec3, max: Vec3, aspect: f32) -> Self {
-        let mut c = Self::default();
-        c.target = (min + max) * 0.5;
+        let mut c = Self {
+            target: (min + max) * 0.5,
+            ..Self::default()
+        };
         let half = (max - min) * 0.5;
         let half_h = half.y.max(half.x.max(half.z) / aspect.max(0.1));
         let d = half_h / (c.fov_y * 0.5).tan() * 1.12 + half.x.max(half.z);
@@ -101,12 +135,7 @@ impl OrbitCamera {
 
     /// Looks from one of the named directions, keeping target and distance.
     pub fn set_preset(&mut self, preset: ViewPreset) {
-        self.yaw = match preset {
-            ViewPreset::Front => 0.0,
-            ViewPreset::Side => std::f32::consts::FRAC_PI_2,
-            ViewPreset::Back => std::f32::consts::PI,
-        };
-        self.pitch = 0.05;
+        (self.yaw, self.pitch) = preset.direction();
     }
 }
 
@@ -124,6 +153,19 @@ mod tests {
         assert!(c.forward().x < -0.99);
         c.set_preset(ViewPreset::Back);
         assert!(c.forward().z > 0.99);
+    }
+
+    #[test]
+    fn three_quarter_is_the_start_view_and_names_are_distinct() {
+        let mut c = OrbitCamera::framing(Vec3::ZERO, Vec3::new(0.4, 1.7, 0.3), 1.3);
+        let start = c;
+        c.set_preset(ViewPreset::Back);
+        c.set_preset(ViewPreset::ThreeQuarter);
+        assert_eq!(c, start);
+        let mut names: Vec<_> = ViewPreset::ALL.iter().map(|p| p.name()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), ViewPreset::ALL.len());
     }
 
     #[test]

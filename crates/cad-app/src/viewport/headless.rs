@@ -16,12 +16,18 @@ use three_d::{DepthTexture2D, Interpolation, RenderTarget, Texture2D, Viewport, 
 /// Why an offscreen context could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum HeadlessError {
-    /// No EGL, no EGL device, or no usable config / context.
+    /// EGL lists no device to draw on.
+    #[error("no offscreen OpenGL context: no EGL device found")]
+    NoDevice,
+    /// EGL has devices, but none gave a surfaceless OpenGL 3.3 core context; the last refusal.
     #[error("no offscreen OpenGL context: {0}")]
-    Context(String),
+    Egl(#[source] glutin::error::Error),
+    /// EGL's devices offer no OpenGL config without a surface.
+    #[error("no offscreen OpenGL context: no surfaceless OpenGL config on any EGL device")]
+    NoConfig,
     /// three-d refused the context.
     #[error("three-d could not use the OpenGL context: {0}")]
-    ThreeD(String),
+    ThreeD(#[source] three_d::CoreError),
 }
 
 /// A current, surfaceless OpenGL context with the viewport's renderer on it.
@@ -33,8 +39,12 @@ pub struct Offscreen {
 }
 
 fn make_context() -> Result<(Display, PossiblyCurrentContext), HeadlessError> {
-    let err = |e: &dyn std::fmt::Display| HeadlessError::Context(e.to_string());
-    let devices: Vec<Device> = Device::query_devices().map_err(|e| err(&e))?.collect();
+    let devices: Vec<Device> = Device::query_devices()
+        .map_err(HeadlessError::Egl)?
+        .collect();
+    if devices.is_empty() {
+        return Err(HeadlessError::NoDevice);
+    }
     // Prefer a device that needs no DRM node (Mesa's software device) so it works anywhere.
     let mut ordered: Vec<&Device> = devices
         .iter()
@@ -45,47 +55,40 @@ fn make_context() -> Result<(Display, PossiblyCurrentContext), HeadlessError> {
             .iter()
             .filter(|d| d.drm_device_node_path().is_some()),
     );
-    let mut last = String::from("no EGL device found");
+    let mut last = HeadlessError::NoConfig;
     for device in ordered {
-        // SAFETY: no raw display handle is passed, which `with_device` allows.
-        let display = match unsafe { Display::with_device(device, None) } {
-            Ok(d) => d,
-            Err(e) => {
-                last = e.to_string();
-                continue;
-            }
-        };
-        let template = ConfigTemplateBuilder::new()
-            .with_api(Api::OPENGL)
-            .with_surface_type(ConfigSurfaceTypes::empty())
-            .build();
-        // SAFETY: the display is valid for the duration of the call.
-        let config = match unsafe { display.find_configs(template) } {
-            Ok(mut it) => it.next(),
-            Err(e) => {
-                last = e.to_string();
-                None
-            }
-        };
-        let Some(config) = config else { continue };
-        let attrs = ContextAttributesBuilder::new()
-            .with_profile(GlProfile::Core)
-            .with_context_api(ContextApi::OpenGl(Some(Version::new(3, 3))))
-            .build(None);
-        // SAFETY: config comes from this display.
-        let not_current = match unsafe { display.create_context(&config, &attrs) } {
-            Ok(c) => c,
-            Err(e) => {
-                last = e.to_string();
-                continue;
-            }
-        };
-        match not_current.make_current_surfaceless() {
-            Ok(ctx) => return Ok((display, ctx)),
-            Err(e) => last = e.to_string(),
+        match context_on(device) {
+            Ok(Some(found)) => return Ok(found),
+            Ok(None) => {}
+            Err(e) => last = HeadlessError::Egl(e),
         }
     }
-    Err(HeadlessError::Context(last))
+    Err(last)
+}
+
+/// A current surfaceless OpenGL 3.3 core context on `device`; `None` when it has no config for
+/// one.
+fn context_on(
+    device: &Device,
+) -> Result<Option<(Display, PossiblyCurrentContext)>, glutin::error::Error> {
+    // SAFETY: no raw display handle is passed, which `with_device` allows.
+    let display = unsafe { Display::with_device(device, None) }?;
+    let template = ConfigTemplateBuilder::new()
+        .with_api(Api::OPENGL)
+        .with_surface_type(ConfigSurfaceTypes::empty())
+        .build();
+    // SAFETY: the display is valid for the duration of the call.
+    let Some(config) = (unsafe { display.find_configs(template) }?).next() else {
+        return Ok(None);
+    };
+    let attrs = ContextAttributesBuilder::new()
+        .with_profile(GlProfile::Core)
+        .with_context_api(ContextApi::OpenGl(Some(Version::new(3, 3))))
+        .build(None);
+    // SAFETY: config comes from this display.
+    let not_current = unsafe { display.create_context(&config, &attrs) }?;
+    let context = not_current.make_current_surfaceless()?;
+    Ok(Some((display, context)))
 }
 
 impl Offscreen {
@@ -98,8 +101,7 @@ impl Offscreen {
                 display.get_proc_address(s)
             })
         };
-        let ctx = three_d::Context::from_gl_context(Arc::new(gl))
-            .map_err(|e| HeadlessError::ThreeD(e.to_string()))?;
+        let ctx = three_d::Context::from_gl_context(Arc::new(gl)).map_err(HeadlessError::ThreeD)?;
         Ok(Self {
             renderer: Renderer::new(ctx),
             _context: context,
@@ -107,15 +109,15 @@ impl Offscreen {
         })
     }
 
-    /// Draws `frame` seen by `camera` into a `width` x `height` RGBA8 image (top row first),
-    /// rendered at twice the size and averaged down for smooth edges.
+    /// Draws `frame` seen by `camera` into a `width` x `height` RGBA8 image, rendered at twice
+    /// the size and averaged down for smooth edges.
     pub fn render(
         &mut self,
         frame: &FrameView,
         camera: &OrbitCamera,
         width: u32,
         height: u32,
-    ) -> Vec<u8> {
+    ) -> image::RgbaImage {
         const SS: u32 = 2;
         let (w, h) = (width * SS, height * SS);
         self.renderer.sync(frame);
@@ -137,7 +139,9 @@ impl Offscreen {
         let target = RenderTarget::new(color.as_color_target(None), depth.as_depth_target());
         self.renderer.draw(&target, viewport.into(), &cam, frame);
         let pixels: Vec<[u8; 4]> = target.read_color();
-        downsample(&pixels, w as usize, h as usize, SS as usize)
+        let rgba = downsample(&pixels, w as usize, h as usize, SS as usize);
+        image::RgbaImage::from_raw(width, height, rgba)
+            .expect("downsample gives width x height RGBA8 pixels")
     }
 }
 

@@ -226,8 +226,8 @@ mod tests {
             assert_eq!(SceneName::parse(n.name()).unwrap(), n);
         }
         let e = SceneName::parse("skirt").unwrap_err();
-        assert_eq!(e.code, 2);
-        assert!(e.message.contains("drape-capsules"));
+        assert_eq!(e.code(), 2);
+        assert!(e.to_string().contains("drape-capsules"));
     }
 
     #[test]
