@@ -26,7 +26,9 @@ pub use cli::{
     BenchArgs, Cli, CliError, CliResult, Command, FitArgs, InspectArgs, PatternArgs, RenderArgs,
     SimulateArgs,
 };
-pub use viewport::{CapsuleView, FrameView, MeshView, OrbitCamera, Overlays, TextureView, ViewPreset};
+pub use viewport::{
+    CapsuleView, FrameView, MeshView, OrbitCamera, Overlays, TextureView, ViewPreset,
+};
 
 #[cfg(feature = "gui")]
 pub use app::{

@@ -105,18 +105,17 @@ impl Document {
 
     /// Undoes the last edit; false when there is none.
     pub fn undo(&mut self) -> bool {
-        match self.history.undo(self.project.clone()) {
-            Some(p) => {
-                self.project = p;
-                true
-            }
-            None => false,
-        }
+        self.step(History::undo)
     }
 
     /// Redoes an undone edit; false when there is none.
     pub fn redo(&mut self) -> bool {
-        match self.history.redo(self.project.clone()) {
+        self.step(History::redo)
+    }
+
+    /// Moves through the history by `step` (undo or redo); false when there is nowhere to go.
+    fn step(&mut self, step: fn(&mut History<Project>, Project) -> Option<Project>) -> bool {
+        match step(&mut self.history, self.project.clone()) {
             Some(p) => {
                 self.project = p;
                 true

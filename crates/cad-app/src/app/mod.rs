@@ -394,9 +394,7 @@ impl HulaApp {
         self.tick(wall_dt);
 
         self.shortcuts(&ctx);
-        if ctx.input(|i| i.viewport().close_requested())
-            && !self.allow_close
-            && self.doc.is_dirty()
+        if ctx.input(|i| i.viewport().close_requested()) && !self.allow_close && self.doc.is_dirty()
         {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.run_action(Action::Quit);

@@ -35,11 +35,12 @@ pub fn run(args: PatternArgs) -> CliResult {
         ),
         Some(path) => {
             let p = project::Project::load(path)?;
-            let body = project::body_measurements(&p, &project::paths::base_dir_of(path))
-                .map_err(|source| CliError::Body {
+            let body = project::body_measurements(&p, &project::paths::base_dir_of(path)).map_err(
+                |source| CliError::Body {
                     path: path.clone(),
                     source,
-                })?;
+                },
+            )?;
             (p.costume.pau, body)
         }
     };

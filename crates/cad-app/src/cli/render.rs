@@ -118,8 +118,7 @@ mod tests {
             render: RenderArgs,
         }
         let view = |v: &str| {
-            Probe::try_parse_from(["render", "--out", "x.png", "--view", v])
-                .map(|p| p.render.view)
+            Probe::try_parse_from(["render", "--out", "x.png", "--view", v]).map(|p| p.render.view)
         };
         for preset in ViewPreset::ALL {
             assert_eq!(view(preset.name()).unwrap(), preset);

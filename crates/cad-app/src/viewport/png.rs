@@ -30,12 +30,13 @@ pub enum PngError {
 /// Writes an RGBA8 image, `width` x `height` pixels, top row first, as a PNG file.
 pub fn write_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<(), PngError> {
     let bytes = rgba.len();
-    let img = image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| PngError::WrongSize {
-        path: path.to_path_buf(),
-        width,
-        height,
-        bytes,
-    })?;
+    let img =
+        image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| PngError::WrongSize {
+            path: path.to_path_buf(),
+            width,
+            height,
+            bytes,
+        })?;
     img.save_with_format(path, image::ImageFormat::Png)
         .map_err(|source| PngError::Write {
             path: path.to_path_buf(),

@@ -1,5 +1,6 @@
 //! Avatar measurements editor (body-capsules' `Measurements`, m).
 
+use super::{grid_row, quantity};
 use body_capsules::{Measurements, Preset};
 
 /// Label of a body preset.
@@ -31,15 +32,11 @@ pub fn measurements_ui(ui: &mut egui::Ui, m: &mut Measurements) {
         .num_columns(2)
         .show(ui, |ui| {
             let row = |ui: &mut egui::Ui, label: &str, v: &mut f64, lo: f64, hi: f64| {
-                ui.label(label);
-                ui.add(
-                    egui::DragValue::new(v)
-                        .range(lo..=hi)
-                        .speed(0.002)
-                        .fixed_decimals(3)
-                        .suffix(" m"),
+                grid_row(
+                    ui,
+                    label,
+                    quantity(v, lo..=hi, 0.002, " m").fixed_decimals(3),
                 );
-                ui.end_row();
             };
             row(ui, "Height", &mut m.height, 0.9, 2.2);
             row(ui, "Waist", &mut m.waist, 0.4, 1.6);

@@ -1,5 +1,6 @@
 //! Costume panel: the pa'u cut (pattern crate), its fabric (preset or custom values) and print.
 
+use super::{grid_row, quantity};
 use pattern::{Fabric, FabricPreset, FinishedLength, HemTier, PauDesign, PrintPattern, PrintSpec};
 
 /// What the panel asked for besides edits of the design.
@@ -61,20 +62,10 @@ fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength, label: egui::Id) {
     }
     match length {
         FinishedLength::OffFloor(h) => {
-            ui.add(
-                egui::DragValue::new(h)
-                    .range(0.0..=1.0)
-                    .speed(0.005)
-                    .suffix(" m off floor"),
-            );
+            ui.add(quantity(h, 0.0..=1.0, 0.005, " m off floor"));
         }
         FinishedLength::Custom(l) => {
-            ui.add(
-                egui::DragValue::new(l)
-                    .range(0.2..=1.3)
-                    .speed(0.005)
-                    .suffix(" m"),
-            );
+            ui.add(quantity(l, 0.2..=1.3, 0.005, " m"));
         }
         _ => {}
     }
@@ -107,68 +98,22 @@ fn fabric_ui(ui: &mut egui::Ui, design: &mut PauDesign) {
                 .num_columns(2)
                 .show(ui, |ui| {
                     let mut gsm = f.areal_density_kg_m2 * 1000.0;
-                    ui.label("Weight");
-                    if ui
-                        .add(
-                            egui::DragValue::new(&mut gsm)
-                                .range(10.0..=600.0)
-                                .suffix(" g/m²"),
-                        )
-                        .changed()
-                    {
+                    let weight = quantity(&mut gsm, 10.0..=600.0, 1.0, " g/m²");
+                    if grid_row(ui, "Weight", weight).changed() {
                         f.areal_density_kg_m2 = gsm / 1000.0;
                     }
-                    ui.end_row();
-                    ui.label("Stretch E");
-                    ui.add(
-                        egui::DragValue::new(&mut f.stretch_n_per_m)
-                            .range(10.0..=1.0e6)
-                            .speed(10.0)
-                            .suffix(" N/m"),
-                    );
-                    ui.end_row();
-                    ui.label("Shear G");
-                    ui.add(
-                        egui::DragValue::new(&mut f.shear_n_per_m)
-                            .range(0.1..=1.0e5)
-                            .speed(1.0)
-                            .suffix(" N/m"),
-                    );
-                    ui.end_row();
-                    ui.label("Bending B");
-                    ui.add(
-                        egui::DragValue::new(&mut f.bending_n_m)
-                            .range(1e-8..=1e-2)
-                            .speed(1e-6)
-                            .max_decimals(8)
-                            .suffix(" N·m"),
-                    );
-                    ui.end_row();
-                    ui.label("Damping τ");
-                    ui.add(
-                        egui::DragValue::new(&mut f.damping_s)
-                            .range(0.0..=0.1)
-                            .speed(1e-4)
-                            .max_decimals(5)
-                            .suffix(" s"),
-                    );
-                    ui.end_row();
-                    ui.label("Friction μ");
-                    ui.add(
-                        egui::DragValue::new(&mut f.friction)
-                            .range(0.0..=2.0)
-                            .speed(0.01),
-                    );
-                    ui.end_row();
-                    ui.label("Thickness");
-                    ui.add(
-                        egui::DragValue::new(&mut f.thickness_m)
-                            .range(0.0..=0.01)
-                            .speed(1e-5)
-                            .max_decimals(5)
-                            .suffix(" m"),
-                    );
-                    ui.end_row();
+                    let stretch = quantity(&mut f.stretch_n_per_m, 10.0..=1.0e6, 10.0, " N/m");
+                    grid_row(ui, "Stretch E", stretch);
+                    let shear = quantity(&mut f.shear_n_per_m, 0.1..=1.0e5, 1.0, " N/m");
+                    grid_row(ui, "Shear G", shear);
+                    let bending = quantity(&mut f.bending_n_m, 1e-8..=1e-2, 1e-6, " N·m");
+                    grid_row(ui, "Bending B", bending.max_decimals(8));
+                    let damping = quantity(&mut f.damping_s, 0.0..=0.1, 1e-4, " s");
+                    grid_row(ui, "Damping τ", damping.max_decimals(5));
+                    let friction = quantity(&mut f.friction, 0.0..=2.0, 0.01, "");
+                    grid_row(ui, "Friction μ", friction);
+                    let thickness = quantity(&mut f.thickness_m, 0.0..=0.01, 1e-5, " m");
+                    grid_row(ui, "Thickness", thickness.max_decimals(5));
                 });
         });
     if design.fabric != before && design.fabric.preset != FabricPreset::Custom {
@@ -256,16 +201,9 @@ fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests)
     });
     ui.horizontal(|ui| {
         ui.label("Repeat");
-        ui.add(
-            egui::DragValue::new(&mut print.repeat_cm[0])
-                .range(1.0..=200.0)
-                .suffix(" cm around"),
-        );
-        ui.add(
-            egui::DragValue::new(&mut print.repeat_cm[1])
-                .range(1.0..=200.0)
-                .suffix(" cm up"),
-        );
+        let [around, up] = &mut print.repeat_cm;
+        ui.add(quantity(around, 1.0..=200.0, 1.0, " cm around"));
+        ui.add(quantity(up, 1.0..=200.0, 1.0, " cm up"));
     });
 }
 
@@ -276,71 +214,41 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
         let l = ui.label("Length");
         ui.horizontal(|ui| length_ui(ui, &mut design.length, l.id));
         ui.end_row();
-        ui.label("Fabric length");
-        ui.add(
-            egui::DragValue::new(&mut design.fabric_length_m)
-                .range(1.0..=12.0)
-                .speed(0.01)
-                .fixed_decimals(2)
-                .suffix(" m"),
+        let fabric_length = quantity(&mut design.fabric_length_m, 1.0..=12.0, 0.01, " m");
+        grid_row(ui, "Fabric length", fabric_length.fixed_decimals(2)).on_hover_text(
+            "Circumference before gathering (4 yd = 3.66 m is common): the fullness",
+        );
+        let bolt = quantity(&mut design.fabric_width_m, 0.5..=1.8, 0.005, " m");
+        grid_row(ui, "Bolt width", bolt.fixed_decimals(3));
+        grid_row(
+            ui,
+            "Layers",
+            egui::DragValue::new(&mut design.layers).range(1..=5),
+        );
+        let band = &mut design.waistband;
+        let fold = quantity(&mut band.fold_depth_m, 0.02..=0.3, 0.002, " m");
+        grid_row(ui, "Waistband fold", fold.fixed_decimals(3));
+        let mut rows = band.row_count;
+        if grid_row(
+            ui,
+            "Stitched rows",
+            egui::DragValue::new(&mut rows).range(1..=12),
         )
-        .on_hover_text("Circumference before gathering (4 yd = 3.66 m is common): the fullness");
-        ui.end_row();
-        ui.label("Bolt width");
-        ui.add(
-            egui::DragValue::new(&mut design.fabric_width_m)
-                .range(0.5..=1.8)
-                .speed(0.005)
-                .fixed_decimals(3)
-                .suffix(" m"),
-        );
-        ui.end_row();
-        let l = ui.label("Layers");
-        ui.add(egui::DragValue::new(&mut design.layers).range(1..=5))
-            .labelled_by(l.id);
-        ui.end_row();
-        ui.label("Waistband fold");
-        ui.add(
-            egui::DragValue::new(&mut design.waistband.fold_depth_m)
-                .range(0.02..=0.3)
-                .speed(0.002)
-                .fixed_decimals(3)
-                .suffix(" m"),
-        );
-        ui.end_row();
-        let l = ui.label("Stitched rows");
-        let mut rows = design.waistband.row_count;
-        if ui
-            .add(egui::DragValue::new(&mut rows).range(1..=12))
-            .labelled_by(l.id)
-            .changed()
+        .changed()
         {
-            design.waistband.row_count = rows;
-            design.waistband.elastic_rows.retain(|r| *r < rows);
+            band.row_count = rows;
+            band.elastic_rows.retain(|r| *r < rows);
         }
-        ui.end_row();
-        ui.label("Row spacing");
-        if let Some(s) = design.waistband.row_spacing_m.first_mut() {
-            ui.add(
-                egui::DragValue::new(s)
-                    .range(0.005..=0.08)
-                    .speed(0.001)
-                    .fixed_decimals(4)
-                    .suffix(" m"),
-            );
+        if let Some(s) = band.row_spacing_m.first_mut() {
+            let spacing = quantity(s, 0.005..=0.08, 0.001, " m");
+            grid_row(ui, "Row spacing", spacing.fixed_decimals(4));
         } else {
+            ui.label("Row spacing");
             ui.label("—");
+            ui.end_row();
         }
-        ui.end_row();
-        ui.label("Elastic ease");
-        ui.add(
-            egui::DragValue::new(&mut design.waistband.elastic_ease_m)
-                .range(0.0..=0.2)
-                .speed(0.002)
-                .fixed_decimals(3)
-                .suffix(" m"),
-        );
-        ui.end_row();
+        let ease = quantity(&mut band.elastic_ease_m, 0.0..=0.2, 0.002, " m");
+        grid_row(ui, "Elastic ease", ease.fixed_decimals(3));
         let l = ui.label("Top ruffle");
         ui.horizontal(|ui| {
             let mut on = design.top_ruffle_m.is_some();
@@ -348,13 +256,7 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
                 design.top_ruffle_m = on.then_some(0.03);
             }
             if let Some(r) = &mut design.top_ruffle_m {
-                ui.add(
-                    egui::DragValue::new(r)
-                        .range(0.005..=0.1)
-                        .speed(0.001)
-                        .fixed_decimals(4)
-                        .suffix(" m"),
-                );
+                ui.add(quantity(r, 0.005..=0.1, 0.001, " m").fixed_decimals(4));
             }
         });
         ui.end_row();
@@ -391,18 +293,8 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
     for (i, t) in design.hem_tiers.iter_mut().enumerate() {
         ui.horizontal(|ui| {
             ui.label(format!("Tier {}", i + 1));
-            ui.add(
-                egui::DragValue::new(&mut t.depth_m)
-                    .range(0.02..=0.5)
-                    .speed(0.002)
-                    .suffix(" m"),
-            );
-            ui.add(
-                egui::DragValue::new(&mut t.fullness)
-                    .range(1.0..=3.0)
-                    .speed(0.01)
-                    .suffix("× fullness"),
-            );
+            ui.add(quantity(&mut t.depth_m, 0.02..=0.5, 0.002, " m"));
+            ui.add(quantity(&mut t.fullness, 1.0..=3.0, 0.01, "× fullness"));
         });
     }
     ui.separator();

@@ -3,15 +3,39 @@
 //! Each panel edits a draft copy of the project; after all panels ran, a changed draft becomes
 //! one undoable edit (slider drags fold into a single step).
 
-pub mod avatar_fields;
-pub mod avatar_panel;
-pub mod costume_panel;
-pub mod motion_panel;
-pub mod project_panel;
-pub mod simulation_panel;
+mod avatar_fields;
+mod avatar_panel;
+mod costume_panel;
+mod motion_panel;
+mod project_panel;
+mod simulation_panel;
 
 use super::HulaApp;
 use super::dialogs::FileKind;
+use std::ops::RangeInclusive;
+
+/// A number with its unit: a drag value kept in `range`, changing by `speed` a pixel dragged,
+/// with `suffix` after it (e.g. `" m"`).
+fn quantity<'a, N: egui::emath::Numeric>(
+    value: &'a mut N,
+    range: RangeInclusive<N>,
+    speed: f64,
+    suffix: &str,
+) -> egui::DragValue<'a> {
+    egui::DragValue::new(value)
+        .range(range)
+        .speed(speed)
+        .suffix(suffix)
+}
+
+/// One row of a two-column grid: `label` and the widget it names (for screen readers and the
+/// UI tests).
+fn grid_row(ui: &mut egui::Ui, label: &str, widget: impl egui::Widget) -> egui::Response {
+    let l = ui.label(label);
+    let response = ui.add(widget).labelled_by(l.id);
+    ui.end_row();
+    response
+}
 
 /// Shows every panel and commits the edits made in them.
 pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {

@@ -1,5 +1,6 @@
 //! Motion panel: the step sequence (anim), tempo and amplitude, playback and the timeline.
 
+use super::quantity;
 use anim::steps::{DanceSpec, StepKind, StepSpec};
 use project::Motion;
 
@@ -90,12 +91,7 @@ fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec) {
             });
         }
         ui.label("Cross-fade");
-        ui.add(
-            egui::DragValue::new(&mut dance.crossfade_s)
-                .range(0.0..=1.0)
-                .speed(0.01)
-                .suffix(" s"),
-        );
+        ui.add(quantity(&mut dance.crossfade_s, 0.0..=1.0, 0.01, " s"));
     });
     ui.label(format!("One pass: {:.1} s", dance.duration_s()));
 }
@@ -136,27 +132,11 @@ fn step_ui(
         }
     });
     ui.horizontal(|ui| {
-        ui.add(
-            egui::DragValue::new(&mut s.tempo_bpm)
-                .range(20.0..=300.0)
-                .suffix(" BPM"),
-        );
+        ui.add(quantity(&mut s.tempo_bpm, 20.0..=300.0, 1.0, " BPM"));
         let mut cm = s.amplitude * 100.0;
-        if ui
-            .add(
-                egui::DragValue::new(&mut cm)
-                    .range(0.0..=20.0)
-                    .speed(0.1)
-                    .suffix(" cm"),
-            )
-            .changed()
-        {
+        if ui.add(quantity(&mut cm, 0.0..=20.0, 0.1, " cm")).changed() {
             s.amplitude = cm / 100.0;
         }
-        ui.add(
-            egui::DragValue::new(&mut s.counts)
-                .range(1..=64)
-                .suffix(" counts"),
-        );
+        ui.add(quantity(&mut s.counts, 1..=64, 1.0, " counts"));
     });
 }

@@ -1,5 +1,6 @@
 //! Simulation panel: integrator, step size and substeps, air and wind, capsule contact, reset.
 
+use super::{grid_row, quantity};
 use cloth_core::Integrator;
 use project::Project;
 
@@ -27,89 +28,44 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
             .labelled_by(l.id);
         ui.end_row();
 
-        ui.label("Substep Δt");
         let mut inv = (1.0 / sim.solver.dt).round();
-        if ui
-            .add(
-                egui::DragValue::new(&mut inv)
-                    .range(60.0..=20000.0)
-                    .speed(10.0)
-                    .prefix("1/")
-                    .suffix(" s"),
-            )
-            .changed()
-        {
+        let substep = quantity(&mut inv, 60.0..=20000.0, 10.0, " s").prefix("1/");
+        if grid_row(ui, "Substep Δt", substep).changed() {
             sim.solver.dt = 1.0 / inv.max(1.0);
         }
-        ui.end_row();
-
-        let l = ui.label("Frame rate");
-        ui.add(
-            egui::DragValue::new(&mut sim.frame_rate_hz)
-                .range(15.0..=240.0)
-                .suffix(" Hz"),
-        )
-        .labelled_by(l.id);
-        ui.end_row();
+        grid_row(
+            ui,
+            "Frame rate",
+            quantity(&mut sim.frame_rate_hz, 15.0..=240.0, 1.0, " Hz"),
+        );
 
         ui.label("Substeps / frame");
         ui.monospace(format!("{}", sim.substeps_per_frame()));
         ui.end_row();
 
-        ui.label("Point spacing");
-        ui.add(
-            egui::DragValue::new(&mut sim.mesh.spacing_m)
-                .range(0.01..=0.12)
-                .speed(0.001)
-                .fixed_decimals(3)
-                .suffix(" m"),
-        )
-        .on_hover_text(
+        let spacing = quantity(&mut sim.mesh.spacing_m, 0.01..=0.12, 0.001, " m");
+        grid_row(ui, "Point spacing", spacing.fixed_decimals(3)).on_hover_text(
             "Distance between cloth points: smaller is finer and slower (rebuilds the mesh)",
         );
-        ui.end_row();
-
-        let l = ui.label("Air damping");
-        ui.add(
-            egui::DragValue::new(&mut sim.solver.air_damping)
-                .range(0.0..=1.0)
-                .speed(0.001)
-                .suffix(" N·s/m"),
-        )
-        .labelled_by(l.id);
-        ui.end_row();
-
-        let l = ui.label("Wind");
-        ui.add(egui::Slider::new(&mut sim.solver.wind.amplitude, 0.0..=0.05).suffix(" N/point"))
-            .labelled_by(l.id);
-        ui.end_row();
-
-        let l = ui.label("Contact stiffness");
-        ui.add(
-            egui::Slider::new(&mut sim.solver.contact.stiffness, 100.0..=1.0e5)
-                .logarithmic(true)
-                .suffix(" N/m"),
-        )
-        .labelled_by(l.id);
-        ui.end_row();
-
-        let l = ui.label("Contact damping");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.damping, 0.0..=100.0).suffix(" N·s/m"))
-            .labelled_by(l.id);
-        ui.end_row();
-
-        let l = ui.label("Friction μ");
-        ui.add(egui::Slider::new(
-            &mut sim.solver.contact.friction,
-            0.0..=1.5,
-        ))
-        .labelled_by(l.id);
-        ui.end_row();
-
-        let l = ui.label("Cloth margin");
-        ui.add(egui::Slider::new(&mut sim.solver.contact.margin, 0.0..=0.02).suffix(" m"))
-            .labelled_by(l.id);
-        ui.end_row();
+        let solver = &mut sim.solver;
+        let air = quantity(&mut solver.air_damping, 0.0..=1.0, 0.001, " N·s/m");
+        grid_row(ui, "Air damping", air);
+        let wind = egui::Slider::new(&mut solver.wind.amplitude, 0.0..=0.05).suffix(" N/point");
+        grid_row(ui, "Wind", wind);
+        let contact = &mut solver.contact;
+        let stiffness = egui::Slider::new(&mut contact.stiffness, 100.0..=1.0e5)
+            .logarithmic(true)
+            .suffix(" N/m");
+        grid_row(ui, "Contact stiffness", stiffness);
+        let damping = egui::Slider::new(&mut contact.damping, 0.0..=100.0).suffix(" N·s/m");
+        grid_row(ui, "Contact damping", damping);
+        grid_row(
+            ui,
+            "Friction μ",
+            egui::Slider::new(&mut contact.friction, 0.0..=1.5),
+        );
+        let margin = egui::Slider::new(&mut contact.margin, 0.0..=0.02).suffix(" m");
+        grid_row(ui, "Cloth margin", margin);
     });
     if ui
         .button("Reset drape")
