@@ -99,3 +99,26 @@ pub fn frame_at(
         ..Overlays::default()
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_project_is_the_input_s_fault() {
+        let e = frame_at(Some(Path::new("/nonexistent/pau.ron")), 1.0, false).unwrap_err();
+        assert!(e.is_input(), "{e}");
+        assert!(e.to_string().contains("pau.ron"), "{e}");
+        let gpu = RenderError::Gpu(HeadlessError::NoDevice);
+        assert!(!gpu.is_input());
+    }
+
+    #[test]
+    fn the_default_project_gives_a_standing_dancer_in_a_skirt() {
+        let frame = frame_at(None, 0.25, true).unwrap();
+        assert!(frame.avatar.is_some() && frame.skirt.is_some());
+        assert!(!frame.capsules.is_empty());
+        let (lo, hi) = frame.bounds().unwrap();
+        assert!(hi.y - lo.y > 1.0, "a standing dancer: {lo} .. {hi}");
+    }
+}
