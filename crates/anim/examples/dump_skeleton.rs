@@ -4,7 +4,7 @@ fn main() {
         eprintln!("usage: dump_skeleton FILE.gltf|FILE.glb");
         std::process::exit(2);
     };
-    let a = match anim::gltf_io::load(&path) {
+    let a = match anim::GltfAnimAsset::load(&path) {
         Ok(a) => a,
         Err(e) => {
             eprintln!("{e}");

@@ -132,28 +132,47 @@ impl GltfAnimAsset {
     }
 }
 
-/// Loads a .gltf or .glb file (external buffers resolved next to it).
-pub fn load(path: impl AsRef<Path>) -> Result<GltfAnimAsset, AnimError> {
-    let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| AnimError::Io {
-        path: path.display().to_string(),
-        source: e,
-    })?;
-    load_slice(&bytes, path.parent())
-}
+impl GltfAnimAsset {
+    /// Loads a .gltf or .glb file (external buffers resolved next to it).
+    pub fn load(path: impl AsRef<Path>) -> Result<GltfAnimAsset, AnimError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| AnimError::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        Self::from_slice(&bytes, path.parent())
+    }
 
-/// Loads glTF JSON or GLB bytes; `base` is the directory for external buffer URIs (None: only
-/// `data:` URIs and the GLB binary chunk can be used).
-pub fn load_slice(bytes: &[u8], base: Option<&Path>) -> Result<GltfAnimAsset, AnimError> {
-    let (document, buffers) = parse_document(bytes, base)?;
-    from_document(&document, &buffers)
+    /// Loads glTF JSON or GLB bytes; `base` is the directory for external buffer URIs (None:
+    /// only `data:` URIs and the GLB binary chunk can be used).
+    pub fn from_slice(bytes: &[u8], base: Option<&Path>) -> Result<GltfAnimAsset, AnimError> {
+        let (document, buffers) = parse_gltf(bytes, base)?;
+        Self::from_document(&document, &buffers)
+    }
+
+    /// Builds the asset from an already-parsed document and its buffers (for callers that also
+    /// read meshes with the `gltf` crate, after [`parse_gltf`]).
+    pub fn from_document(
+        doc: &gltf::Document,
+        buffers: &[gltf::buffer::Data],
+    ) -> Result<GltfAnimAsset, AnimError> {
+        // A last line of defence: the checks below are meant to catch every bad input, but a
+        // malformed file must never bring the program down.
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_document(doc, buffers)))
+        {
+            Ok(r) => r,
+            Err(_) => Err(AnimError::Invalid(
+                "the glTF data could not be decoded".into(),
+            )),
+        }
+    }
 }
 
 /// Parses and validates glTF JSON or GLB bytes and loads their buffers, without panicking on
 /// malformed input (the `gltf` crate's own validation indexes a mesh's POSITION accessor before
 /// range-checking it; that index is checked here first). Images are not decoded. Useful to any
 /// caller that reads meshes from untrusted files.
-pub fn parse_document(
+pub fn parse_gltf(
     bytes: &[u8],
     base: Option<&Path>,
 ) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), AnimError> {
@@ -185,22 +204,6 @@ pub fn parse_document(
     let buffers =
         gltf::import_buffers(&document, base, blob).map_err(|e| AnimError::Gltf(e.to_string()))?;
     Ok((document, buffers))
-}
-
-/// Builds the asset from an already-parsed document and its buffers (for callers that also read
-/// meshes with the `gltf` crate).
-pub fn from_document(
-    doc: &gltf::Document,
-    buffers: &[gltf::buffer::Data],
-) -> Result<GltfAnimAsset, AnimError> {
-    // A last line of defence: the checks below are meant to catch every bad input, but a
-    // malformed file must never bring the program down.
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_document(doc, buffers))) {
-        Ok(r) => r,
-        Err(_) => Err(AnimError::Invalid(
-            "the glTF data could not be decoded".into(),
-        )),
-    }
 }
 
 fn read_document(

@@ -12,7 +12,7 @@ use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
 
 use crate::error::AnimError;
-use crate::gltf_io::{self, GltfAnimAsset};
+use crate::gltf_io::GltfAnimAsset;
 use crate::roles::{HumanoidRole, RoleMap};
 
 /// One skin in the report.
@@ -123,7 +123,7 @@ impl InspectReport {
 
     /// Loads `path` (.gltf or .glb) and reports on it.
     pub fn from_file(path: impl AsRef<Path>) -> Result<InspectReport, AnimError> {
-        Ok(InspectReport::from_asset(&gltf_io::load(path)?))
+        Ok(InspectReport::from_asset(&GltfAnimAsset::load(path)?))
     }
 
     /// The human-readable form.

@@ -1,21 +1,27 @@
 //! anim: skeletons, poses, glTF animation import, humanoid role mapping, procedural hula steps
-//! and their playback, for hula-cad's dancing avatar.
+//! and their playback, for hula-cad's dancing avatar. It owns motion only: no mesh (the avatar's
+//! mesh and skinning are body-capsules'), no cloth.
+//!
+//! Every item is used from the crate root (`anim::Clip`, `anim::GltfAnimAsset::load`); the
+//! modules are private.
 //!
 //! - [`Transform`], [`Skeleton`], [`Pose`]: joints (indices = the glTF skin's `joints` order) and
 //!   their scene-space world transforms, computed parents-first in one pass without allocating;
 //!   transforms of non-joint ancestor nodes (a Z-up → Y-up root...) are folded in.
 //! - [`PoseMotion`]: world matrices AND their time derivatives (analytic), so the velocity of any
 //!   point carried by a joint is known (the capsule contact in body-capsules needs it).
-//! - [`clip`]: keyframed clips, LINEAR / STEP / CUBICSPLINE as in glTF 2.0 (quaternions
+//! - [`Clip`]: keyframed clips, LINEAR / STEP / CUBICSPLINE as in glTF 2.0 (quaternions
 //!   normalised, shortest path; the spec's Hermite formula), with analytic rates.
-//! - [`gltf_io`]: every skin and animation of a .gltf / .glb (never panics on a broken file).
-//! - [`roles`]: humanoid roles (hips, spine, chest, neck, head, legs, feet, toes, arms) found by
-//!   joint names (Mixamo, VRM, Rigify, plain, RobotExpressive, VRoid), then by shape.
-//! - [`steps`]: the hula steps as serde specs ([`steps::StepSpec`], [`steps::DanceSpec`]: what the
-//!   project file stores) and their body-frame patterns; [`procedural`] retargets them onto any
-//!   humanoid skeleton with leg IK and bakes looping CUBICSPLINE clips.
-//! - [`player`]: play, pause, seek, speed, loop, cross-fades, step sequences.
-//! - [`inspect`]: the report of `hula-cad inspect`.
+//! - [`GltfAnimAsset`]: every skin and animation of a .gltf / .glb (never panics on a broken
+//!   file); [`parse_gltf`] for callers that also read the meshes.
+//! - [`HumanoidRole`], [`RoleMap`]: humanoid roles (hips, spine, chest, neck, head, legs, feet,
+//!   toes, arms) found by joint names (Mixamo, VRM, Rigify, plain, RobotExpressive, VRoid), then
+//!   by shape.
+//! - [`StepSpec`], [`DanceSpec`]: the hula steps as serde specs (what the project file stores)
+//!   and their body-frame patterns ([`PatternSample`]); [`HulaRig`] retargets them onto any
+//!   humanoid skeleton with leg IK and bakes looping CUBICSPLINE clips ([`step_clip`]).
+//! - [`Player`]: play, pause, seek, speed, loop, cross-fades, step sequences.
+//! - [`InspectReport`]: the report of `hula-cad inspect`.
 //!
 //! # The hula steps
 //!
@@ -26,7 +32,7 @@
 //! 25°, and the leg IK never straightens them past 10° (measured 10–57° over all steps on the
 //! test rigs). The lewa hip roll is 7° per 5 cm of sway (the hip away from the weight lifts).
 //!
-//! | step ([`steps::StepKind`]) | cycle | motion |
+//! | step ([`StepKind`]) | cycle | motion |
 //! |---|---|---|
 //! | kāholo (`kaholo`) | 8 counts | R steps 20 cm right, L closes, R steps, L closes with a tap (4 counts), then the same to the left; hips lead the travel by ¼ count and sway `amplitude` toward the stepping side on each count |
 //! | ka'o (`kao`) | 2 counts | feet fixed; hips sway ±`amplitude` side to side (sinusoid) |
@@ -40,25 +46,29 @@
 //! Every step's pattern is periodic and C¹, so pose and velocity at t = 0 and t = period agree
 //! (tested on every step and several skeletons).
 
-pub mod clip;
-pub mod error;
-pub mod gltf_io;
-pub mod inspect;
-pub mod player;
-pub mod pose;
-pub mod procedural;
-pub mod roles;
-pub mod skeleton;
-pub mod steps;
-pub mod transform;
+mod clip;
+mod error;
+mod gltf_io;
+mod inspect;
+mod player;
+mod pose;
+mod procedural;
+mod roles;
+mod skeleton;
+mod steps;
+mod transform;
 
 pub use clip::{Channel, ChannelValues, Clip, Interpolation};
 pub use error::AnimError;
-pub use gltf_io::{GltfAnimAsset, GltfAnimation, GltfNode, GltfSkin};
-pub use player::Player;
+pub use gltf_io::{GltfAnimAsset, GltfAnimation, GltfNode, GltfSkin, parse_gltf};
+pub use inspect::{ClipReport, InspectReport, RoleEntries, SkinReport};
+pub use player::{Player, Segment};
 pub use pose::{Pose, PoseMotion};
-pub use procedural::HulaRig;
+pub use procedural::{HulaRig, KEYS_PER_COUNT, step_clip};
 pub use roles::{HumanoidRole, RoleMap, map_roles};
 pub use skeleton::{Joint, Skeleton};
-pub use steps::{DanceSpec, StepKind, StepSpec};
+pub use steps::{
+    BASE_KNEE_FLEXION_DEG, DanceSpec, FootTarget, MIN_KNEE_FLEXION_DEG, NOMINAL_AMPLITUDE_M,
+    PatternSample, StepKind, StepSpec, smootherstep,
+};
 pub use transform::{Transform, TransformRate};

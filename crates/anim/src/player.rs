@@ -2,8 +2,6 @@
 //! (a dance: 8 counts kāholo, then 8 counts 'uwehe...). The state at any time is a pure
 //! function of the playback time, so seeking is exact and cheap.
 
-use glam::Vec3;
-
 use crate::clip::Clip;
 use crate::error::AnimError;
 use crate::pose::PoseMotion;
@@ -375,11 +373,4 @@ impl Player {
         p.play_sequence(&items, dance.crossfade_s)?;
         Ok(p)
     }
-}
-
-/// Convenience: the velocity (m/s) of every joint origin in `motion`.
-pub fn joint_velocities(motion: &PoseMotion) -> Vec<Vec3> {
-    (0..motion.world.len())
-        .map(|j| motion.joint_velocity(j))
-        .collect()
 }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use anim::{AnimError, Pose, PoseMotion, gltf_io};
+use anim::{AnimError, GltfAnimAsset, Pose, PoseMotion};
 use glam::{Mat4, Quat, Vec3};
 use serde_json::json;
 
@@ -133,7 +133,7 @@ fn chain_gltf() -> (serde_json::Value, Vec<u8>) {
 }
 
 fn load_json(doc: &serde_json::Value) -> Result<anim::GltfAnimAsset, AnimError> {
-    gltf_io::load_slice(&serde_json::to_vec(doc).unwrap(), None)
+    GltfAnimAsset::from_slice(&serde_json::to_vec(doc).unwrap(), None)
 }
 
 #[test]
@@ -205,24 +205,27 @@ fn expect_err(what: &str, r: Result<anim::GltfAnimAsset, AnimError>) {
 
 #[test]
 fn broken_inputs_are_errors_not_panics() {
-    expect_err("empty", gltf_io::load_slice(b"", None));
+    expect_err("empty", GltfAnimAsset::from_slice(b"", None));
     expect_err(
         "garbage",
-        gltf_io::load_slice(&[0x13u8, 0x37, 0xff, 0x00, 0x42].repeat(50), None),
+        GltfAnimAsset::from_slice(&[0x13u8, 0x37, 0xff, 0x00, 0x42].repeat(50), None),
     );
     expect_err(
         "json, not glTF",
-        gltf_io::load_slice(br#"{"hello": "world"}"#, None),
+        GltfAnimAsset::from_slice(br#"{"hello": "world"}"#, None),
     );
     expect_err(
         "truncated json",
-        gltf_io::load_slice(br#"{"asset": {"version": "2.0"}, "nodes": [{"#, None),
+        GltfAnimAsset::from_slice(br#"{"asset": {"version": "2.0"}, "nodes": [{"#, None),
     );
     expect_err(
         "glb magic only",
-        gltf_io::load_slice(b"glTF\x02\x00\x00\x00", None),
+        GltfAnimAsset::from_slice(b"glTF\x02\x00\x00\x00", None),
     );
-    expect_err("missing file", gltf_io::load("/nonexistent/avatar.glb"));
+    expect_err(
+        "missing file",
+        GltfAnimAsset::load("/nonexistent/avatar.glb"),
+    );
 
     let (doc, bin) = chain_gltf();
     // Buffer shorter than declared.
@@ -273,7 +276,7 @@ fn broken_inputs_are_errors_not_panics() {
     d["buffers"][0]["uri"] = json!("missing.bin");
     expect_err(
         "missing external buffer",
-        gltf_io::load_slice(
+        GltfAnimAsset::from_slice(
             &serde_json::to_vec(&d).unwrap(),
             Some(std::path::Path::new("/nonexistent")),
         ),
@@ -291,7 +294,7 @@ fn broken_inputs_are_errors_not_panics() {
             let mut cuts: Vec<usize> = (0..40).map(|k| k * n / 40).collect();
             cuts.extend([1, 11, 12, 19, 20, 21, n - 1]);
             for cut in cuts {
-                if let Ok(a) = gltf_io::load_slice(&bytes[..cut], None) {
+                if let Ok(a) = GltfAnimAsset::from_slice(&bytes[..cut], None) {
                     panic!("{f} cut at {cut}/{n} loaded {} skins", a.skins.len());
                 }
             }
@@ -300,7 +303,7 @@ fn broken_inputs_are_errors_not_panics() {
                 let mut b = bytes.clone();
                 let i = (k * 7919) % n;
                 b[i] ^= 0x5a;
-                let _ = gltf_io::load_slice(&b, None);
+                let _ = GltfAnimAsset::from_slice(&b, None);
             }
         }
     } else {

@@ -2,9 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anim::{
-    ChannelValues, GltfAnimAsset, HumanoidRole, Pose, RoleMap, Transform, gltf_io, map_roles,
-};
+use anim::{ChannelValues, GltfAnimAsset, HumanoidRole, Pose, RoleMap, Transform, map_roles};
 use glam::Mat4;
 
 fn samples_dir() -> Option<PathBuf> {
@@ -43,7 +41,7 @@ fn load_all() -> Option<Vec<(String, GltfAnimAsset, serde_json::Value)>> {
             .iter()
             .map(|f| {
                 let p = dir.join(f);
-                let a = gltf_io::load(&p).unwrap_or_else(|e| panic!("{f}: {e}"));
+                let a = GltfAnimAsset::load(&p).unwrap_or_else(|e| panic!("{f}: {e}"));
                 (f.to_string(), a, raw_json(&p))
             })
             .collect(),

@@ -2,9 +2,9 @@
 
 mod common;
 
-use anim::player::Player;
-use anim::procedural::HulaRig;
-use anim::steps::DanceSpec;
+use anim::DanceSpec;
+use anim::HulaRig;
+use anim::Player;
 use anim::{Channel, ChannelValues, Clip, Interpolation, PoseMotion, Skeleton};
 use glam::Vec3;
 

@@ -3,9 +3,9 @@
 
 mod common;
 
-use anim::procedural::HulaRig;
-use anim::steps::{MIN_KNEE_FLEXION_DEG, StepKind, StepSpec};
-use anim::{HumanoidRole, Pose, PoseMotion, Skeleton, gltf_io, map_roles};
+use anim::HulaRig;
+use anim::{GltfAnimAsset, HumanoidRole, Pose, PoseMotion, Skeleton, map_roles};
+use anim::{MIN_KNEE_FLEXION_DEG, StepKind, StepSpec};
 use glam::{Mat4, Vec3};
 
 /// Stated knee flexion range over every step (deg).
@@ -23,7 +23,7 @@ fn skeletons() -> Vec<(String, Skeleton)> {
                 "CesiumMan/CesiumMan.glb",
                 "RobotExpressive/RobotExpressive.glb",
             ] {
-                let a = gltf_io::load(d.join(f)).unwrap();
+                let a = GltfAnimAsset::load(d.join(f)).unwrap();
                 v.push((f.to_string(), a.skins[0].skeleton.clone()));
             }
         }
@@ -265,7 +265,7 @@ fn the_fox_and_two_bone_models_cannot_dance() {
         "SimpleSkin/SimpleSkin.gltf",
         "RiggedSimple/RiggedSimple.glb",
     ] {
-        let a = gltf_io::load(d.join(f)).unwrap();
+        let a = GltfAnimAsset::load(d.join(f)).unwrap();
         let e = HulaRig::from_skeleton(&a.skins[0].skeleton).unwrap_err();
         println!("{f}: {e}");
         assert!(e.to_string().contains("humanoid"), "{f}: {e}");

@@ -25,7 +25,7 @@ fn main() {
     std::fs::write(&out, svg).expect("write svg");
     println!("wrote {}", out.display());
     // A PNG preview for checking the picture: front view with the capsule outlines.
-    use body_capsules::raster::{Raster, View};
+    use body_capsules::figure::{Raster, View};
     let h = avatar
         .rest_positions
         .iter()

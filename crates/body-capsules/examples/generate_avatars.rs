@@ -8,7 +8,7 @@ fn main() {
         .unwrap_or_else(|| {
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/avatars")
         });
-    match body_capsules::glb::write_preset_avatars(&dir) {
+    match body_capsules::write_preset_avatars(&dir) {
         Ok(paths) => {
             for p in paths {
                 println!("wrote {}", p.display());

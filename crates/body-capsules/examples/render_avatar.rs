@@ -1,9 +1,8 @@
 //! Renders a generated avatar (front and side) to a PNG for checking its looks:
 //! `cargo run -p body-capsules --example render_avatar -- [preset] [out.png]`.
 
-use body_capsules::Preset;
-use body_capsules::parametric::{SKIN_COLOUR, generate};
-use body_capsules::raster::{Raster, View};
+use body_capsules::figure::{Raster, View};
+use body_capsules::{Preset, SKIN_COLOUR, generate};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -10,7 +10,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use anim::{Pose, RoleMap, Skeleton};
+use anim::{GltfAnimAsset, Pose, RoleMap, Skeleton};
 use glam::{Mat3, Mat4, Vec2, Vec3};
 
 use crate::error::AvatarError;
@@ -208,216 +208,44 @@ impl Avatar {
         base: Option<&Path>,
         label: &str,
     ) -> Result<Avatar, AvatarError> {
-        let asset = anim::gltf_io::load_slice(bytes, base).map_err(|e| load_err(label, e))?;
-        let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| load_err(label, e))?;
-        let gltf::Gltf { document, blob } = gltf;
-        let buffers =
-            gltf::import_buffers(&document, base, blob).map_err(|e| load_err(label, e))?;
+        let (document, buffers) = anim::parse_gltf(bytes, base).map_err(|e| load_err(label, e))?;
+        let asset =
+            GltfAnimAsset::from_document(&document, &buffers).map_err(|e| load_err(label, e))?;
         let main = asset
             .main_skin()
             .ok_or_else(|| AvatarError::NoMesh(format!("{label} has no skin (no skeleton)")))?;
-        let skin_main = &asset.skins[main];
-        let skeleton = skin_main.skeleton.clone();
-        let node_to_joint: HashMap<usize, usize> = skin_main
-            .joint_nodes
-            .iter()
-            .enumerate()
-            .map(|(j, &n)| (n, j))
-            .collect();
-        let bind_inv: Vec<Mat4> = skeleton
-            .joints
-            .iter()
-            .map(|j| j.inverse_bind.inverse())
-            .collect();
-
+        let main_skin = MainSkin::new(&asset, main);
         let mut mesh = SkinnedMesh::default();
         let mut skipped = 0;
         let mut had_normals = true;
         for node in document.nodes() {
             let Some(gmesh) = node.mesh() else { continue };
-            // How vertices of this node reach the main skin's bind space.
-            enum Binding {
-                Skinned {
-                    map: Vec<Option<usize>>,
-                    ibm: Vec<Mat4>,
-                },
-                Rigid {
-                    joint: usize,
-                    to_bind: Mat4,
-                },
-            }
-            let binding = if let Some(s) = node.skin() {
-                let gs = &asset.skins[s.index()];
-                let map = gs
-                    .joint_nodes
-                    .iter()
-                    .map(|n| node_to_joint.get(n).copied())
-                    .collect();
-                let ibm = gs.skeleton.joints.iter().map(|j| j.inverse_bind).collect();
-                Binding::Skinned { map, ibm }
-            } else {
-                // Nearest ancestor that is a joint of the main skin.
-                let mut k = asset.nodes[node.index()].parent;
-                let mut found = None;
-                let mut guard = 0;
-                while let Some(p) = k {
-                    if let Some(&j) = node_to_joint.get(&p) {
-                        found = Some((p, j));
-                        break;
-                    }
-                    k = asset.nodes[p].parent;
-                    guard += 1;
-                    if guard > asset.nodes.len() {
-                        break;
-                    }
-                }
-                match found {
-                    Some((pnode, j)) => {
-                        let rel =
-                            asset.node_world(pnode).inverse() * asset.node_world(node.index());
-                        Binding::Rigid {
-                            joint: j,
-                            to_bind: bind_inv[j] * rel,
-                        }
-                    }
-                    None => {
-                        skipped += gmesh.primitives().len();
-                        continue;
-                    }
-                }
+            let Some(binding) = main_skin.binding(&node) else {
+                skipped += gmesh.primitives().len();
+                continue;
             };
             for prim in gmesh.primitives() {
-                if prim.mode() != gltf::mesh::Mode::Triangles {
-                    skipped += 1;
-                    continue;
-                }
-                let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-                let Some(pos) = reader.read_positions() else {
+                let skinned = matches!(binding, Binding::Skinned { .. });
+                let Some(data) = read_primitive(&prim, &buffers, skinned, label)? else {
                     skipped += 1;
                     continue;
                 };
-                let pos: Vec<Vec3> = pos.map(Vec3::from).collect();
-                let n = pos.len();
-                let nrm: Option<Vec<Vec3>> =
-                    reader.read_normals().map(|it| it.map(Vec3::from).collect());
-                let uv: Vec<Vec2> = reader
-                    .read_tex_coords(0)
-                    .map(|t| t.into_f32().map(Vec2::from).collect())
-                    .unwrap_or_else(|| vec![Vec2::ZERO; n]);
+                had_normals &= data.normals.is_some();
                 let first = mesh.positions.len() as u32;
-                let idx: Vec<u32> = match reader.read_indices() {
-                    Some(i) => i.into_u32().collect(),
-                    None => (0..n as u32).collect(),
-                };
-                if idx.iter().any(|&i| i as usize >= n)
-                    || nrm.as_ref().is_some_and(|v| v.len() != n)
-                    || uv.len() != n
-                {
-                    return Err(load_err(
-                        label,
-                        "a mesh primitive has out-of-range indices or short attributes",
-                    ));
-                }
-                had_normals &= nrm.is_some();
                 match &binding {
                     Binding::Skinned { map, ibm } => {
-                        let jr: Vec<[u16; 4]> = reader
-                            .read_joints(0)
-                            .map(|j| j.into_u16().collect())
-                            .unwrap_or_else(|| vec![[0; 4]; n]);
-                        let wr: Vec<[f32; 4]> = reader
-                            .read_weights(0)
-                            .map(|w| w.into_f32().collect())
-                            .unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 0.0]; n]);
-                        if jr.len() != n || wr.len() != n {
-                            return Err(load_err(
-                                label,
-                                "JOINTS_0 / WEIGHTS_0 shorter than POSITION",
-                            ));
-                        }
-                        for v in 0..n {
-                            let mut js = [0u16; 4];
-                            let mut ws = [0f32; 4];
-                            let mut best = (0usize, -1f32);
-                            for k in 0..4 {
-                                let local = jr[v][k] as usize;
-                                let w = wr[v][k].max(0.0);
-                                if let Some(Some(j)) = map.get(local) {
-                                    js[k] = *j as u16;
-                                    ws[k] = w;
-                                    if w > best.1 {
-                                        best = (k, w);
-                                    }
-                                }
-                            }
-                            let sum: f32 = ws.iter().sum();
-                            if sum <= 0.0 {
-                                return Err(load_err(
-                                    label,
-                                    "a vertex has no weight on any joint of the main skin",
-                                ));
-                            }
-                            for w in &mut ws {
-                                *w /= sum;
-                            }
-                            // Move into the main skin's bind space through the dominant joint.
-                            let local = jr[v][best.0] as usize;
-                            let j = js[best.0] as usize;
-                            let corr = bind_inv[j] * ibm[local];
-                            mesh.positions.push(corr.transform_point3(pos[v]));
-                            let nm = Mat3::from_mat4(corr).inverse().transpose();
-                            mesh.normals.push(
-                                nrm.as_ref()
-                                    .map_or(Vec3::Y, |nr| (nm * nr[v]).normalize_or_zero()),
-                            );
-                            mesh.joints.push(js);
-                            mesh.weights.push(ws);
-                        }
+                        mesh.push_skinned(&data, map, ibm, &main_skin.bind_inv, label)?
                     }
-                    Binding::Rigid { joint, to_bind } => {
-                        let nm = Mat3::from_mat4(*to_bind).inverse().transpose();
-                        for v in 0..n {
-                            mesh.positions.push(to_bind.transform_point3(pos[v]));
-                            mesh.normals.push(
-                                nrm.as_ref()
-                                    .map_or(Vec3::Y, |nr| (nm * nr[v]).normalize_or_zero()),
-                            );
-                            mesh.joints.push([*joint as u16, 0, 0, 0]);
-                            mesh.weights.push([1.0, 0.0, 0.0, 0.0]);
-                        }
-                    }
+                    Binding::Rigid { joint, to_bind } => mesh.push_rigid(&data, *joint, to_bind),
                 }
-                mesh.uvs.extend_from_slice(&uv);
+                mesh.uvs.extend_from_slice(&data.uvs);
                 let first_index = mesh.indices.len();
-                mesh.indices.extend(idx.iter().map(|i| i + first));
-                let mat = prim.material();
-                let pbr = mat.pbr_metallic_roughness();
-                let texture = pbr.base_color_texture().map(|info| {
-                    let img = info.texture().source();
-                    let (uri, mime) = match img.source() {
-                        gltf::image::Source::Uri { uri, mime_type } => {
-                            (Some(uri.to_string()), mime_type.map(|m| m.to_string()))
-                        }
-                        gltf::image::Source::View { mime_type, .. } => {
-                            (None, Some(mime_type.to_string()))
-                        }
-                    };
-                    TextureRef {
-                        image: img.index(),
-                        uri,
-                        mime_type: mime,
-                        tex_coord: info.tex_coord(),
-                    }
-                });
+                mesh.indices.extend(data.indices.iter().map(|i| i + first));
                 mesh.parts.push(MeshPart {
                     name: gmesh.name().map(str::to_string),
                     first_index,
-                    index_count: idx.len(),
-                    material: MaterialInfo {
-                        name: mat.name().map(str::to_string),
-                        base_colour: pbr.base_color_factor(),
-                        texture,
-                    },
+                    index_count: data.indices.len(),
+                    material: material_info(&prim.material()),
                 });
             }
         }
@@ -427,18 +255,9 @@ impl Avatar {
             )));
         }
         if !had_normals {
-            // Recompute every normal from the triangles (cheap, and consistent across parts).
-            let p64: Vec<glam::DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
-            let tris: Vec<[u32; 3]> = mesh
-                .indices
-                .chunks_exact(3)
-                .map(|t| [t[0], t[1], t[2]])
-                .collect();
-            mesh.normals = vertex_normals(&p64, &tris)
-                .iter()
-                .map(|n| n.as_vec3())
-                .collect();
+            mesh.recompute_normals();
         }
+        let skeleton = main_skin.skeleton.clone();
         let roles = RoleMap::detect(&skeleton);
         let mut avatar = Avatar {
             source: label.to_string(),
@@ -491,5 +310,285 @@ impl Avatar {
             out.positions[v] = blend.transform_point3(m.positions[v]);
             out.normals[v] = blend.transform_vector3(m.normals[v]).normalize_or_zero();
         }
+    }
+}
+
+/// The main skin of a glTF asset as the mesh reader needs it: its skeleton, which node is which
+/// of its joints, and each joint's bind matrix.
+struct MainSkin<'a> {
+    asset: &'a GltfAnimAsset,
+    skeleton: &'a Skeleton,
+    node_to_joint: HashMap<usize, usize>,
+    /// Bind (joint-to-model) matrix of each joint: the inverse of its inverse bind matrix.
+    bind_inv: Vec<Mat4>,
+}
+
+/// How the vertices of a mesh node reach the main skin's bind space.
+enum Binding {
+    /// Skinned by a skin: `map` takes its joints to the main skin's, `ibm` are its inverse bind
+    /// matrices.
+    Skinned {
+        map: Vec<Option<usize>>,
+        ibm: Vec<Mat4>,
+    },
+    /// A rigid mesh carried by `joint`; `to_bind` takes its vertices to bind space.
+    Rigid { joint: usize, to_bind: Mat4 },
+}
+
+impl<'a> MainSkin<'a> {
+    fn new(asset: &'a GltfAnimAsset, main: usize) -> Self {
+        let skin = &asset.skins[main];
+        let node_to_joint = skin
+            .joint_nodes
+            .iter()
+            .enumerate()
+            .map(|(j, &n)| (n, j))
+            .collect();
+        let bind_inv = skin
+            .skeleton
+            .joints
+            .iter()
+            .map(|j| j.inverse_bind.inverse())
+            .collect();
+        Self {
+            asset,
+            skeleton: &skin.skeleton,
+            node_to_joint,
+            bind_inv,
+        }
+    }
+
+    /// How `node`'s mesh is bound: through its own skin, or rigidly to its nearest ancestor that
+    /// is a joint of the main skin; None when it hangs from no such joint.
+    fn binding(&self, node: &gltf::Node) -> Option<Binding> {
+        let asset = self.asset;
+        if let Some(s) = node.skin() {
+            let gs = &asset.skins[s.index()];
+            let map = gs
+                .joint_nodes
+                .iter()
+                .map(|n| self.node_to_joint.get(n).copied())
+                .collect();
+            let ibm = gs.skeleton.joints.iter().map(|j| j.inverse_bind).collect();
+            return Some(Binding::Skinned { map, ibm });
+        }
+        let mut k = asset.nodes[node.index()].parent;
+        let mut guard = 0;
+        while let Some(p) = k {
+            if let Some(&j) = self.node_to_joint.get(&p) {
+                let rel = asset.node_world(p).inverse() * asset.node_world(node.index());
+                return Some(Binding::Rigid {
+                    joint: j,
+                    to_bind: self.bind_inv[j] * rel,
+                });
+            }
+            k = asset.nodes[p].parent;
+            guard += 1;
+            if guard > asset.nodes.len() {
+                break;
+            }
+        }
+        None
+    }
+}
+
+/// The vertex attributes of one triangle primitive, checked against each other.
+struct Primitive {
+    positions: Vec<Vec3>,
+    normals: Option<Vec<Vec3>>,
+    /// TEXCOORD_0, zero when absent.
+    uvs: Vec<Vec2>,
+    /// Triangle list into the primitive's vertices.
+    indices: Vec<u32>,
+    /// JOINTS_0 and WEIGHTS_0 (read for skinned primitives only; defaults when absent).
+    joints: Vec<[u16; 4]>,
+    weights: Vec<[f32; 4]>,
+}
+
+/// Reads a primitive's attributes; None when it is to be skipped (not triangles, or without
+/// positions); an error when its indices or attributes do not fit its positions.
+fn read_primitive(
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    skinned: bool,
+    label: &str,
+) -> Result<Option<Primitive>, AvatarError> {
+    if prim.mode() != gltf::mesh::Mode::Triangles {
+        return Ok(None);
+    }
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let Some(pos) = reader.read_positions() else {
+        return Ok(None);
+    };
+    let positions: Vec<Vec3> = pos.map(Vec3::from).collect();
+    let n = positions.len();
+    let normals: Option<Vec<Vec3>> = reader.read_normals().map(|it| it.map(Vec3::from).collect());
+    let uvs: Vec<Vec2> = reader
+        .read_tex_coords(0)
+        .map(|t| t.into_f32().map(Vec2::from).collect())
+        .unwrap_or_else(|| vec![Vec2::ZERO; n]);
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..n as u32).collect(),
+    };
+    if indices.iter().any(|&i| i as usize >= n)
+        || normals.as_ref().is_some_and(|v| v.len() != n)
+        || uvs.len() != n
+    {
+        return Err(load_err(
+            label,
+            "a mesh primitive has out-of-range indices or short attributes",
+        ));
+    }
+    let (joints, weights) = if skinned {
+        let jr: Vec<[u16; 4]> = reader
+            .read_joints(0)
+            .map(|j| j.into_u16().collect())
+            .unwrap_or_else(|| vec![[0; 4]; n]);
+        let wr: Vec<[f32; 4]> = reader
+            .read_weights(0)
+            .map(|w| w.into_f32().collect())
+            .unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 0.0]; n]);
+        if jr.len() != n || wr.len() != n {
+            return Err(load_err(
+                label,
+                "JOINTS_0 / WEIGHTS_0 shorter than POSITION",
+            ));
+        }
+        (jr, wr)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    Ok(Some(Primitive {
+        positions,
+        normals,
+        uvs,
+        indices,
+        joints,
+        weights,
+    }))
+}
+
+/// The material of a primitive: name, base colour and base-colour texture.
+fn material_info(mat: &gltf::Material) -> MaterialInfo {
+    let pbr = mat.pbr_metallic_roughness();
+    let texture = pbr.base_color_texture().map(|info| {
+        let img = info.texture().source();
+        let (uri, mime) = match img.source() {
+            gltf::image::Source::Uri { uri, mime_type } => {
+                (Some(uri.to_string()), mime_type.map(|m| m.to_string()))
+            }
+            gltf::image::Source::View { mime_type, .. } => (None, Some(mime_type.to_string())),
+        };
+        TextureRef {
+            image: img.index(),
+            uri,
+            mime_type: mime,
+            tex_coord: info.tex_coord(),
+        }
+    });
+    MaterialInfo {
+        name: mat.name().map(str::to_string),
+        base_colour: pbr.base_color_factor(),
+        texture,
+    }
+}
+
+impl SkinnedMesh {
+    /// Appends the vertices of a skinned primitive: its joints mapped to the main skin's
+    /// (`map`), weights normalised, and moved into the main skin's bind space through each
+    /// vertex's dominant joint (`bind_inv[j] · ibm[local]`).
+    fn push_skinned(
+        &mut self,
+        data: &Primitive,
+        map: &[Option<usize>],
+        ibm: &[Mat4],
+        bind_inv: &[Mat4],
+        label: &str,
+    ) -> Result<(), AvatarError> {
+        let (jr, wr) = (&data.joints, &data.weights);
+        for v in 0..data.positions.len() {
+            let mut js = [0u16; 4];
+            let mut ws = [0f32; 4];
+            let mut best = (0usize, -1f32);
+            for k in 0..4 {
+                let local = jr[v][k] as usize;
+                let w = wr[v][k].max(0.0);
+                if let Some(Some(j)) = map.get(local) {
+                    js[k] = *j as u16;
+                    ws[k] = w;
+                    if w > best.1 {
+                        best = (k, w);
+                    }
+                }
+            }
+            let sum: f32 = ws.iter().sum();
+            if sum <= 0.0 {
+                return Err(load_err(
+                    label,
+                    "a vertex has no weight on any joint of the main skin",
+                ));
+            }
+            for w in &mut ws {
+                *w /= sum;
+            }
+            let local = jr[v][best.0] as usize;
+            let j = js[best.0] as usize;
+            let corr = bind_inv[j] * ibm[local];
+            let nm = Mat3::from_mat4(corr).inverse().transpose();
+            self.push_vertex(data, v, corr, nm, js, ws);
+        }
+        Ok(())
+    }
+
+    /// Appends the vertices of a rigid primitive carried by `joint` with weight 1.
+    fn push_rigid(&mut self, data: &Primitive, joint: usize, to_bind: &Mat4) {
+        let nm = Mat3::from_mat4(*to_bind).inverse().transpose();
+        for v in 0..data.positions.len() {
+            self.push_vertex(
+                data,
+                v,
+                *to_bind,
+                nm,
+                [joint as u16, 0, 0, 0],
+                [1.0, 0.0, 0.0, 0.0],
+            );
+        }
+    }
+
+    /// Appends vertex `v` of `data` moved by `to_bind` (normal by `nm`), with its joints and
+    /// weights. A missing normal is +Y until [`SkinnedMesh::recompute_normals`].
+    fn push_vertex(
+        &mut self,
+        data: &Primitive,
+        v: usize,
+        to_bind: Mat4,
+        nm: Mat3,
+        joints: [u16; 4],
+        weights: [f32; 4],
+    ) {
+        self.positions
+            .push(to_bind.transform_point3(data.positions[v]));
+        self.normals.push(
+            data.normals
+                .as_ref()
+                .map_or(Vec3::Y, |nr| (nm * nr[v]).normalize_or_zero()),
+        );
+        self.joints.push(joints);
+        self.weights.push(weights);
+    }
+
+    /// Recomputes every normal from the triangles (cheap, and consistent across parts).
+    fn recompute_normals(&mut self) {
+        let p64: Vec<glam::DVec3> = self.positions.iter().map(|p| p.as_dvec3()).collect();
+        let tris: Vec<[u32; 3]> = self
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        self.normals = vertex_normals(&p64, &tris)
+            .iter()
+            .map(|n| n.as_vec3())
+            .collect();
     }
 }

@@ -1,6 +1,9 @@
-//! SVG pictures of the capsules over the avatar (front and side orthographic projections),
-//! for docs/capsules.md. The avatar is rasterised by [`crate::raster`] and written as runs of
-//! shaded rectangles; each capsule is drawn as its exact projected outline (a stadium).
+//! Pictures for checking and for the docs: SVG pictures of the capsules over the avatar (front
+//! and side orthographic projections, for docs/capsules.md) and the small software rasteriser
+//! they are drawn with ([`Raster`], [`View`]). A public module, not root items, because these
+//! are tools for looking at the body, not part of its model. The avatar is rasterised and
+//! written as runs of shaded rectangles; each capsule is drawn as its exact projected outline
+//! (a stadium).
 
 use std::fmt::Write;
 
@@ -8,7 +11,7 @@ use glam::{DVec2, DVec3, Vec3};
 
 use crate::avatar::Avatar;
 use crate::fit::CapsuleSet;
-use crate::raster::{Raster, View};
+pub use crate::raster::{Raster, View};
 
 /// Colour of a capsule outline by name: waist/buttocks, thighs, knees, lower legs.
 fn capsule_colour(name: &str) -> &'static str {

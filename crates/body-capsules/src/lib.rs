@@ -1,29 +1,36 @@
 //! # body-capsules
 //!
 //! The dancer's body for hula-cad: the parametric default avatar built from measurements
-//! ([`Measurements`], [`Preset`], [`parametric`]), written as glTF (`glb`), avatar loading from
-//! any glTF file with CPU skinning ([`Avatar`]), and the 13 lower-body collision capsules
-//! fitted to an avatar ([`CapsuleSet`]) that follow the dance and report their fit quality.
+//! ([`Measurements`], [`Preset`], [`generate`]) and written as glTF ([`to_glb`],
+//! [`write_preset_avatars`]), avatar loading from any glTF file with CPU skinning ([`Avatar`]),
+//! and the 13 lower-body collision capsules fitted to an avatar ([`CapsuleSet`]) that follow the
+//! dance and report their fit quality ([`fit_quality`], [`FitReport`]). Skeletons and motion
+//! are anim's; the capsules themselves are cloth-core's `Capsule`.
 //! Units: metres, seconds; Y up.
+//!
+//! Every item is used from the crate root, except the pictures in [`figure`]; the modules that
+//! build the body (shape, mesher, optimiser, spatial grid) are private tools.
 
-pub mod avatar;
-pub mod error;
+mod avatar;
+mod error;
 pub mod figure;
-pub mod fit;
-pub mod glb;
-pub mod measurements;
-pub mod mesher;
-pub mod optimize;
-pub mod parametric;
-pub mod quality;
-pub mod raster;
-pub mod report;
-pub mod shape;
-pub mod spatial;
+mod fit;
+mod glb;
+mod measurements;
+mod mesher;
+mod optimize;
+mod parametric;
+mod quality;
+mod raster;
+mod report;
+mod shape;
+mod spatial;
 
 pub use avatar::{Avatar, MaterialInfo, MeshPart, SkinnedMesh, SkinnedPose, TextureRef};
 pub use error::AvatarError;
 pub use fit::{CAPSULE_NAMES, CapsuleSet, FitParams, FittedCapsule, LowerBody};
-pub use measurements::{Measurements, Preset};
+pub use glb::{to_glb, write_preset_avatars};
+pub use measurements::{Measurements, Preset, hull_perimeter};
+pub use parametric::{GeneratedAvatar, JOINT_NAMES, JOINT_PARENTS, SKIN_COLOUR, generate};
 pub use quality::{CapsuleQuality, FitQuality, fit_quality};
 pub use report::{FitReport, ReportCapsule, ReportFit};

@@ -168,9 +168,51 @@ struct ShoulderRule {
     y1: f64,
 }
 
-impl BodyPlan {
-    /// Lays out the skeleton and the shape for `m` (assumed validated).
-    pub fn new(m: &Measurements) -> Self {
+/// Heights, lengths and radii of the body derived from the measurements (m, Y up, facing +Z):
+/// what the joints and every part of the plan are laid out from.
+struct Landmarks {
+    h: f64,
+    /// Length scale (height / 1.63 m).
+    s: f64,
+    inseam: f64,
+    /// Height above the crotch.
+    upper: f64,
+    ankle_y: f64,
+    knee_y: f64,
+    hip_joint_y: f64,
+    hip_level: f64,
+    hips_y: f64,
+    waist_y: f64,
+    bust_y: f64,
+    spine_y: f64,
+    spine1_y: f64,
+    shoulder_y: f64,
+    neck_y: f64,
+    chin_y: f64,
+    head_y: f64,
+    /// Leg line: half-distance between the legs at the crotch (`x_c`) and at the ankle (`x_a`).
+    x_c: f64,
+    x_a: f64,
+    foot_len: f64,
+    foot_w: f64,
+    heel_z: f64,
+    toe_z: f64,
+    toe_joint_z: f64,
+    /// Arm angle below horizontal (rad, the A pose).
+    arm_angle: f64,
+    r_upper: f64,
+    /// The left shoulder (arm) joint.
+    shoulder_joint: DVec3,
+    upper_len: f64,
+    fore_len: f64,
+    hand_len: f64,
+    r_neck: f64,
+    /// The cross-section at hip level (its `a` sizes the buttocks).
+    hip_st: Station,
+}
+
+impl Landmarks {
+    fn new(m: &Measurements) -> Self {
         let h = m.height;
         let s = h / 1.63;
         let inseam = m.inseam;
@@ -195,7 +237,6 @@ impl BodyPlan {
         let r_ankle = m.ankle / tau;
         let x_c = 0.9 * r_thigh;
         let x_a = 1.45 * r_ankle;
-        let leg_x = |y: f64| x_a + (x_c - x_a) * (y - ankle_y) / (inseam - ankle_y);
         // Foot.
         let foot_len = 0.148 * h;
         let foot_w = 0.056 * h;
@@ -203,441 +244,510 @@ impl BodyPlan {
         let toe_z = heel_z + foot_len;
         let toe_joint_z = heel_z + 0.72 * foot_len;
         // Arms: A pose, 45° below horizontal.
-        let th = 45f64.to_radians();
+        let arm_angle = 45f64.to_radians();
         let r_upper = m.upper_arm / tau;
         let shoulder_joint = DVec3::new(
             0.5 * m.shoulder_width - 0.017 * h,
             shoulder_y - 0.022 * h,
             -0.004 * h,
         );
-        let dir_l = DVec3::new(th.cos(), -th.sin(), 0.0);
         let upper_len = 0.54 * m.arm_length;
         let fore_len = 0.44 * m.arm_length;
-        let elbow = shoulder_joint + dir_l * upper_len;
-        let wrist = elbow + dir_l * fore_len;
         let hand_len = 0.105 * h;
-
-        let mut joints = vec![DVec3::ZERO; JOINT_NAMES.len()];
-        joints[HIPS] = DVec3::new(0.0, hips_y, 0.0);
-        joints[SPINE] = DVec3::new(0.0, spine_y, 0.0);
-        joints[SPINE1] = DVec3::new(0.0, spine1_y, 0.0);
-        joints[SPINE2] = DVec3::new(0.0, bust_y, 0.0);
-        joints[NECK] = DVec3::new(0.0, neck_y, -0.008 * h);
-        joints[HEAD] = DVec3::new(0.0, head_y, -0.002 * h);
-        joints[L_SHOULDER] = DVec3::new(0.025 * h, shoulder_y - 0.025 * h, -0.004 * h);
-        joints[L_ARM] = shoulder_joint;
-        joints[L_FOREARM] = elbow;
-        joints[L_HAND] = wrist;
-        joints[L_UPLEG] = DVec3::new(leg_x(hip_joint_y), hip_joint_y, 0.0);
-        joints[L_UPLEG + 1] = DVec3::new(leg_x(knee_y), knee_y, 0.0);
-        joints[L_FOOT] = DVec3::new(x_a, ankle_y, 0.0);
-        joints[L_FOOT + 1] = DVec3::new(x_a + 0.006 * h, 0.018 * h, toe_joint_z);
-        for j in [
-            L_SHOULDER,
-            L_ARM,
-            L_FOREARM,
-            L_HAND,
-            L_UPLEG,
-            L_UPLEG + 1,
-            L_FOOT,
-            L_FOOT + 1,
-        ] {
-            let p = joints[j];
-            joints[mirror_joint(j)] = DVec3::new(-p.x, p.y, p.z);
+        Landmarks {
+            h,
+            s,
+            inseam,
+            upper,
+            ankle_y,
+            knee_y,
+            hip_joint_y,
+            hip_level,
+            hips_y,
+            waist_y,
+            bust_y,
+            spine_y,
+            spine1_y,
+            shoulder_y,
+            neck_y,
+            chin_y,
+            head_y,
+            x_c,
+            x_a,
+            foot_len,
+            foot_w,
+            heel_z,
+            toe_z,
+            toe_joint_z,
+            arm_angle,
+            r_upper,
+            shoulder_joint,
+            upper_len,
+            fore_len,
+            hand_len,
+            r_neck: m.neck / tau,
+            hip_st: girth_station(0.0, 0.97 * m.hip, 0.62, 0.68, 2.2),
         }
+    }
 
-        let mut parts: Vec<Loft> = Vec::new();
-        let mut blend = Vec::new();
-        let mut chains = Vec::new();
-        let mut sides = Vec::new();
+    /// Distance of the left leg's axis from the centre at height `y` (m).
+    fn leg_x(&self, y: f64) -> f64 {
+        self.x_a + (self.x_c - self.x_a) * (y - self.ankle_y) / (self.inseam - self.ankle_y)
+    }
 
-        // --- Torso: vertical, crotch to neck base.
-        let hip_st = girth_station(0.0, 0.97 * m.hip, 0.62, 0.68, 2.2);
-        let a_hip = hip_st.a;
-        let y0 = inseam - 0.012 * h;
-        let y1 = neck_y + 0.015 * upper;
-        let ty = |y: f64| (y - y0) / (y1 - y0);
-        let high_hip_y = lerp(hip_level, waist_y, 0.45);
-        let underbust_y = lerp(waist_y, bust_y, 0.6);
-        let armpit_y = shoulder_y - 0.075 * upper;
-        let r_neck = m.neck / tau;
-        let a_sh = 0.42 * m.shoulder_width;
-        let torso_st = vec![
-            Station::ellipse(0.0, 0.30 * a_hip, 0.22 * a_hip, 0.30 * a_hip)
-                .offset(0.0, -0.05 * a_hip),
-            Station {
-                t: ty(inseam + 0.012 * h),
-                ..girth_station(0.0, 0.86 * m.hip, 0.58, 0.80, 2.1)
-            }
-            .offset(0.0, -0.02 * a_hip),
-            Station {
-                t: ty(hip_level),
-                ..hip_st
-            }
-            .offset(0.0, -0.02 * a_hip),
-            Station {
-                t: ty(high_hip_y),
-                ..girth_station(0.0, lerp(m.hip, m.waist, 0.45), 0.64, 0.70, 2.2)
-            },
-            Station {
-                t: ty(waist_y),
-                ..girth_station(0.0, m.waist, 0.68, 0.60, 2.2)
-            },
-            Station {
-                t: ty(underbust_y),
-                ..girth_station(0.0, m.waist + 0.55 * (m.bust - m.waist), 0.68, 0.60, 2.3)
-            },
-            Station {
-                t: ty(bust_y),
-                ..girth_station(0.0, m.bust, 0.80, 0.58, 2.3)
-            },
-            Station {
-                t: ty(armpit_y),
-                ..girth_station(0.0, 0.95 * m.bust, 0.68, 0.60, 2.3)
-            },
-            Station::ellipse(
-                ty(shoulder_y - 0.015 * upper),
-                a_sh,
-                0.5 * a_sh,
-                0.55 * a_sh,
-            )
-            .with_n(2.3),
-            Station::ellipse(
-                ty(neck_y - 0.01 * upper),
-                1.6 * r_neck,
-                1.1 * r_neck,
-                1.2 * r_neck,
-            )
-            .offset(0.0, -0.15 * r_neck),
-            Station::ellipse(1.0, 1.05 * r_neck, 1.0 * r_neck, 1.0 * r_neck)
-                .offset(0.0, -0.2 * r_neck),
-        ];
-        let torso = Loft::new(
-            "torso",
-            DVec3::new(0.0, y0, 0.0),
-            DVec3::new(0.0, y1, 0.0),
-            DVec3::X,
-            &torso_st,
-        );
-        let torso_idx = parts.len();
-        let tb = |d: f64| d / (y1 - y0);
-        chains.push(Chain {
-            joints: vec![HIPS, SPINE, SPINE1, SPINE2, NECK],
-            bounds: vec![ty(spine_y), ty(spine1_y), ty(bust_y), ty(neck_y)],
-            blend: vec![tb(0.05 * s), tb(0.05 * s), tb(0.05 * s), tb(0.02 * s)],
-        });
-        parts.push(torso);
-        blend.push(0.0);
-        sides.push(0.0);
+    /// Unit direction of the arm on `side` (+1 left, -1 right), shoulder to hand.
+    fn arm_dir(&self, side: f64) -> DVec3 {
+        let th = self.arm_angle;
+        DVec3::new(side * th.cos(), -th.sin(), 0.0)
+    }
 
-        // --- Buttocks: two rounded bulges on the back of the pelvis (with the cleft between).
+    /// Unit width direction of the arm on `side`: perpendicular to it, pointing up and out.
+    fn arm_up_out(&self, side: f64) -> DVec3 {
+        let th = self.arm_angle;
+        DVec3::new(side * th.sin(), th.cos(), 0.0)
+    }
+
+    /// The shoulder joint on `side`.
+    fn shoulder_on(&self, side: f64) -> DVec3 {
+        let sj = self.shoulder_joint;
+        DVec3::new(side * sj.x, sj.y, sj.z)
+    }
+}
+
+/// `left` on the left side (`side` > 0), `right` on the right.
+fn sided<T>(side: f64, left: T, right: T) -> T {
+    if side > 0.0 { left } else { right }
+}
+
+/// Rest positions of the joints of [`JOINT_NAMES`]: the centre line, then the left limbs and
+/// their mirror images.
+fn joint_positions(l: &Landmarks) -> Vec<DVec3> {
+    let h = l.h;
+    let dir_l = l.arm_dir(1.0);
+    let elbow = l.shoulder_joint + dir_l * l.upper_len;
+    let wrist = elbow + dir_l * l.fore_len;
+    let mut joints = vec![DVec3::ZERO; JOINT_NAMES.len()];
+    joints[HIPS] = DVec3::new(0.0, l.hips_y, 0.0);
+    joints[SPINE] = DVec3::new(0.0, l.spine_y, 0.0);
+    joints[SPINE1] = DVec3::new(0.0, l.spine1_y, 0.0);
+    joints[SPINE2] = DVec3::new(0.0, l.bust_y, 0.0);
+    joints[NECK] = DVec3::new(0.0, l.neck_y, -0.008 * h);
+    joints[HEAD] = DVec3::new(0.0, l.head_y, -0.002 * h);
+    joints[L_SHOULDER] = DVec3::new(0.025 * h, l.shoulder_y - 0.025 * h, -0.004 * h);
+    joints[L_ARM] = l.shoulder_joint;
+    joints[L_FOREARM] = elbow;
+    joints[L_HAND] = wrist;
+    joints[L_UPLEG] = DVec3::new(l.leg_x(l.hip_joint_y), l.hip_joint_y, 0.0);
+    joints[L_UPLEG + 1] = DVec3::new(l.leg_x(l.knee_y), l.knee_y, 0.0);
+    joints[L_FOOT] = DVec3::new(l.x_a, l.ankle_y, 0.0);
+    joints[L_FOOT + 1] = DVec3::new(l.x_a + 0.006 * h, 0.018 * h, l.toe_joint_z);
+    for j in [
+        L_SHOULDER,
+        L_ARM,
+        L_FOREARM,
+        L_HAND,
+        L_UPLEG,
+        L_UPLEG + 1,
+        L_FOOT,
+        L_FOOT + 1,
+    ] {
+        let p = joints[j];
+        joints[mirror_joint(j)] = DVec3::new(-p.x, p.y, p.z);
+    }
+    joints
+}
+
+/// The parts laid out so far, in blend order: each loft with how its vertices are skinned, its
+/// blend radius with the parts before it (m) and its side (+1 left, -1 right, 0 centre).
+#[derive(Default)]
+struct PartList {
+    parts: Vec<Loft>,
+    blend: Vec<f64>,
+    chains: Vec<Chain>,
+    sides: Vec<f64>,
+}
+
+impl PartList {
+    /// Adds a part; returns its index.
+    fn push(&mut self, loft: Loft, chain: Chain, blend: f64, side: f64) -> usize {
+        self.parts.push(loft);
+        self.chains.push(chain);
+        self.blend.push(blend);
+        self.sides.push(side);
+        self.parts.len() - 1
+    }
+}
+
+/// Torso: vertical, crotch to neck base; skinned along the spine.
+fn torso(l: &Landmarks, m: &Measurements) -> (Loft, Chain) {
+    let (h, s, inseam, upper) = (l.h, l.s, l.inseam, l.upper);
+    let hip_st = l.hip_st;
+    let a_hip = hip_st.a;
+    let y0 = inseam - 0.012 * h;
+    let y1 = l.neck_y + 0.015 * upper;
+    let ty = |y: f64| (y - y0) / (y1 - y0);
+    let high_hip_y = lerp(l.hip_level, l.waist_y, 0.45);
+    let underbust_y = lerp(l.waist_y, l.bust_y, 0.6);
+    let armpit_y = l.shoulder_y - 0.075 * upper;
+    let r_neck = l.r_neck;
+    let a_sh = 0.42 * m.shoulder_width;
+    let torso_st = vec![
+        Station::ellipse(0.0, 0.30 * a_hip, 0.22 * a_hip, 0.30 * a_hip).offset(0.0, -0.05 * a_hip),
+        Station {
+            t: ty(inseam + 0.012 * h),
+            ..girth_station(0.0, 0.86 * m.hip, 0.58, 0.80, 2.1)
+        }
+        .offset(0.0, -0.02 * a_hip),
+        Station {
+            t: ty(l.hip_level),
+            ..hip_st
+        }
+        .offset(0.0, -0.02 * a_hip),
+        Station {
+            t: ty(high_hip_y),
+            ..girth_station(0.0, lerp(m.hip, m.waist, 0.45), 0.64, 0.70, 2.2)
+        },
+        Station {
+            t: ty(l.waist_y),
+            ..girth_station(0.0, m.waist, 0.68, 0.60, 2.2)
+        },
+        Station {
+            t: ty(underbust_y),
+            ..girth_station(0.0, m.waist + 0.55 * (m.bust - m.waist), 0.68, 0.60, 2.3)
+        },
+        Station {
+            t: ty(l.bust_y),
+            ..girth_station(0.0, m.bust, 0.80, 0.58, 2.3)
+        },
+        Station {
+            t: ty(armpit_y),
+            ..girth_station(0.0, 0.95 * m.bust, 0.68, 0.60, 2.3)
+        },
+        Station::ellipse(
+            ty(l.shoulder_y - 0.015 * upper),
+            a_sh,
+            0.5 * a_sh,
+            0.55 * a_sh,
+        )
+        .with_n(2.3),
+        Station::ellipse(
+            ty(l.neck_y - 0.01 * upper),
+            1.6 * r_neck,
+            1.1 * r_neck,
+            1.2 * r_neck,
+        )
+        .offset(0.0, -0.15 * r_neck),
+        Station::ellipse(1.0, 1.05 * r_neck, 1.0 * r_neck, 1.0 * r_neck).offset(0.0, -0.2 * r_neck),
+    ];
+    let torso = Loft::new(
+        DVec3::new(0.0, y0, 0.0),
+        DVec3::new(0.0, y1, 0.0),
+        DVec3::X,
+        &torso_st,
+    );
+    let tb = |d: f64| d / (y1 - y0);
+    let chain = Chain {
+        joints: vec![HIPS, SPINE, SPINE1, SPINE2, NECK],
+        bounds: vec![ty(l.spine_y), ty(l.spine1_y), ty(l.bust_y), ty(l.neck_y)],
+        blend: vec![tb(0.05 * s), tb(0.05 * s), tb(0.05 * s), tb(0.02 * s)],
+    };
+    (torso, chain)
+}
+
+/// Buttock on `side`: a rounded bulge on the back of the pelvis (the two leave the cleft
+/// between them); carried by the hips.
+fn buttock(l: &Landmarks, side: f64) -> Loft {
+    let (h, inseam, hip_level) = (l.h, l.inseam, l.hip_level);
+    let a_hip = l.hip_st.a;
+    let gy0 = inseam - 0.01 * h;
+    let gy1 = hip_level + 0.07 * h;
+    let tg = |y: f64| (y - gy0) / (gy1 - gy0);
+    let (ga, gb) = (0.40 * a_hip, 0.34 * a_hip);
+    let gz = -(0.80 * a_hip - gb);
+    let gx = side * 0.42 * a_hip;
+    let st = vec![
+        Station::ellipse(0.0, 0.35 * ga, 0.35 * gb, 0.35 * gb),
+        Station::ellipse(tg(inseam + 0.012 * h), 0.85 * ga, 0.85 * gb, 0.85 * gb),
+        Station::ellipse(tg(hip_level - 0.005 * h), ga, gb, gb),
+        Station::ellipse(tg(hip_level + 0.035 * h), 0.8 * ga, 0.7 * gb, 0.7 * gb),
+        Station::ellipse(1.0, 0.3 * ga, 0.25 * gb, 0.25 * gb),
+    ];
+    Loft::new(
+        DVec3::new(gx, gy0, gz),
+        DVec3::new(gx, gy1, gz),
+        DVec3::X,
+        &st,
+    )
+}
+
+/// Leg on `side`: one loft along the hip-ankle line, skinned to thigh, shin and foot.
+fn leg(l: &Landmarks, m: &Measurements, side: f64) -> (Loft, Chain) {
+    let (h, s, inseam, knee_y, ankle_y) = (l.h, l.s, l.inseam, l.knee_y, l.ankle_y);
+    let ys = l.hip_joint_y + 0.02 * h;
+    let ye = ankle_y - 0.02 * h;
+    let start = DVec3::new(side * l.leg_x(ys), ys, 0.0);
+    let end = DVec3::new(side * l.leg_x(ye), ye, 0.0);
+    let tl = |y: f64| (ys - y) / (ys - ye);
+    let calf_y = knee_y - 0.08 * h;
+    let g = |y: f64, girth: f64, rf: f64, rb: f64| Station {
+        t: tl(y),
+        ..girth_station(0.0, girth, rf, rb, 2.0)
+    };
+    let calf = g(calf_y, m.calf, 0.85, 1.2);
+    let st = vec![
+        g(ys, 0.80 * m.thigh, 1.0, 1.0),
+        g(inseam + 0.03 * h, 0.95 * m.thigh, 1.0, 1.05),
+        g(inseam - 0.01 * h, m.thigh, 1.0, 1.05),
+        g(
+            0.5 * (inseam + knee_y),
+            lerp(m.thigh, m.knee, 0.42),
+            1.0,
+            1.0,
+        ),
+        g(knee_y + 0.05 * h, 1.03 * m.knee, 0.95, 0.95),
+        g(knee_y, m.knee, 0.93, 0.90),
+        g(knee_y - 0.035 * h, 0.93 * m.calf, 0.9, 1.05),
+        calf.offset(0.0, -0.08 * calf.a),
+        g(
+            ankle_y + 0.45 * (calf_y - ankle_y),
+            lerp(m.ankle, m.calf, 0.55),
+            0.9,
+            1.1,
+        ),
+        g(ankle_y + 0.045 * h, m.ankle, 0.95, 1.0),
+        g(ankle_y + 0.01 * h, 1.1 * m.ankle, 1.0, 1.0),
+        g(ye, 1.0 * m.ankle, 1.0, 1.0),
+    ];
+    let leg = Loft::new(start, end, DVec3::X, &st);
+    let len = leg.length();
+    let j0 = sided(side, L_UPLEG, mirror_joint(L_UPLEG));
+    let chain = Chain {
+        joints: vec![j0, j0 + 1, j0 + 2],
+        bounds: vec![tl(knee_y), tl(ankle_y)],
+        blend: vec![0.045 * s / len, 0.015 * s / len],
+    };
+    (leg, chain)
+}
+
+/// Foot on `side`: heel to toe along +z, flat sole at y = 0; skinned to foot and toes.
+fn foot(l: &Landmarks, side: f64) -> (Loft, Chain) {
+    let (h, s, foot_w) = (l.h, l.s, l.foot_w);
+    let xa = side * l.x_a;
+    let start = DVec3::new(xa, 0.0, l.heel_z);
+    let end = DVec3::new(xa + side * 0.008 * h, 0.0, l.toe_z);
+    let bottom = -0.006 * h;
+    let st_at = |t: f64, half_w: f64, top: f64| {
+        let c = 0.5 * (top + bottom);
+        let b = 0.5 * (top - bottom);
+        Station::ellipse(t, half_w, b, b).with_n(2.4).offset(0.0, c)
+    };
+    let st = vec![
+        st_at(0.0, 0.20 * foot_w, 0.030 * h),
+        st_at(0.06, 0.34 * foot_w, 0.045 * h),
+        st_at(0.20, 0.38 * foot_w, 0.056 * h),
+        st_at(0.42, 0.42 * foot_w, 0.046 * h),
+        st_at(0.70, 0.50 * foot_w, 0.030 * h),
+        st_at(0.86, 0.48 * foot_w, 0.022 * h),
+        st_at(1.0, 0.30 * foot_w, 0.013 * h),
+    ];
+    // u = -x makes v = u × w point up (+y).
+    let foot = Loft::new(start, end, -DVec3::X, &st).with_cut_y(0.0);
+    let j0 = sided(side, L_FOOT, mirror_joint(L_FOOT));
+    let tj = (l.toe_joint_z - l.heel_z) / l.foot_len;
+    let chain = Chain {
+        joints: vec![j0, j0 + 1],
+        bounds: vec![tj],
+        blend: vec![0.02 * s / l.foot_len],
+    };
+    (foot, chain)
+}
+
+/// Neck: shoulders to under the chin, skinned to neck and head.
+fn neck(l: &Landmarks, m: &Measurements) -> (Loft, Chain) {
+    let neck_start = DVec3::new(0.0, l.shoulder_y - 0.03 * l.upper, -0.1 * l.r_neck);
+    let neck_end = DVec3::new(0.0, l.chin_y + 0.035 * l.h, -0.25 * l.r_neck);
+    let neck = Loft::new(
+        neck_start,
+        neck_end,
+        DVec3::X,
+        &[
+            Station {
+                t: 0.0,
+                ..girth_station(0.0, 1.1 * m.neck, 1.0, 1.0, 2.0)
+            },
+            Station {
+                t: 0.5,
+                ..girth_station(0.0, m.neck, 1.0, 1.0, 2.0)
+            },
+            Station {
+                t: 1.0,
+                ..girth_station(0.0, 0.97 * m.neck, 1.0, 1.0, 2.0)
+            },
+        ],
+    );
+    let nl = neck.length();
+    let chain = Chain {
+        joints: vec![NECK, HEAD],
+        bounds: vec![(l.head_y - neck_start.y) / (neck_end.y - neck_start.y)],
+        blend: vec![0.02 * l.s / nl],
+    };
+    (neck, chain)
+}
+
+/// The head's largest cross-section: half width `a`, half depth `bf` (m).
+fn head_section(m: &Measurements) -> Station {
+    girth_station(0.0, m.head, 1.22, 1.22, 2.0)
+}
+
+/// Depth of the head's axis in front of the body's centre line (m).
+fn head_z(m: &Measurements) -> f64 {
+    0.2 * head_section(m).bf
+}
+
+/// Head: chin to crown.
+fn head(l: &Landmarks, m: &Measurements) -> Loft {
+    let head_st = head_section(m);
+    let (ha, hb) = (head_st.a, head_st.bf);
+    let head_z = head_z(m);
+    let hy0 = l.chin_y - 0.012 * l.h;
+    let head_stations: Vec<Station> = [
+        (0.0, 0.30, 0.40, 0.15, 0.50),
+        (0.10, 0.60, 0.78, 0.50, 0.22),
+        (0.30, 0.86, 0.95, 0.85, 0.06),
+        (0.55, 1.0, 1.0, 1.0, 0.0),
+        (0.68, 1.0, 1.0, 1.0, 0.0),
+        (0.85, 0.86, 0.86, 0.90, -0.04),
+        (0.95, 0.56, 0.55, 0.60, -0.04),
+        (1.0, 0.18, 0.18, 0.22, -0.04),
+    ]
+    .iter()
+    .map(|&(t, fa, ff, fb, fc)| Station::ellipse(t, fa * ha, ff * hb, fb * hb).offset(0.0, fc * hb))
+    .collect();
+    Loft::new(
+        DVec3::new(0.0, hy0, head_z),
+        DVec3::new(0.0, l.h, head_z),
+        DVec3::X,
+        &head_stations,
+    )
+}
+
+/// Arm on `side`: from behind the shoulder joint to the wrist, skinned to upper arm, forearm
+/// and hand.
+fn arm(l: &Landmarks, m: &Measurements, side: f64) -> (Loft, Chain) {
+    let (s, r_upper, upper_len, fore_len) = (l.s, l.r_upper, l.upper_len, l.fore_len);
+    let dir = l.arm_dir(side);
+    let sj = l.shoulder_on(side);
+    let back = 0.9 * r_upper;
+    let start = sj - dir * back;
+    let total = back + upper_len + fore_len;
+    let end = sj + dir * (upper_len + fore_len);
+    let td = |d: f64| d / total;
+    let g = |d: f64, girth: f64, r: f64| Station {
+        t: td(d),
+        ..girth_station(0.0, girth, r, r, 2.0)
+    };
+    let st = vec![
+        Station::ellipse(0.0, 0.7 * r_upper, 0.7 * r_upper, 0.7 * r_upper),
+        g(back, 1.12 * m.upper_arm, 1.0),
+        g(back + 0.25 * upper_len, 1.08 * m.upper_arm, 1.0),
+        g(back + 0.55 * upper_len, m.upper_arm, 1.0),
+        g(back + upper_len, 0.82 * m.upper_arm, 1.0),
+        g(back + upper_len + 0.25 * fore_len, 0.86 * m.upper_arm, 1.1),
+        g(total - 0.02 * s, 1.05 * m.wrist, 1.35),
+        g(total, m.wrist, 1.35),
+    ];
+    let arm = Loft::new(start, end, l.arm_up_out(side), &st);
+    let j0 = sided(side, L_ARM, mirror_joint(L_ARM));
+    let chain = Chain {
+        joints: vec![j0, j0 + 1, j0 + 2],
+        bounds: vec![td(back + upper_len), td(total)],
+        blend: vec![0.04 * s / total, 0.015 * s / total],
+    };
+    (arm, chain)
+}
+
+/// Hand on `side`: from just inside the wrist along the arm's line.
+fn hand(l: &Landmarks, side: f64) -> Loft {
+    let h = l.h;
+    let dir = l.arm_dir(side);
+    let wr = l.shoulder_on(side) + dir * (l.upper_len + l.fore_len);
+    let hstart = wr - dir * 0.01 * h;
+    let hend = wr + dir * l.hand_len;
+    let hs: Vec<Station> = [
+        (0.0, 0.011, 0.017),
+        (0.30, 0.0135, 0.029),
+        (0.60, 0.011, 0.027),
+        (0.85, 0.008, 0.023),
+        (1.0, 0.004, 0.012),
+    ]
+    .iter()
+    .map(|&(t, a, b)| Station::ellipse(t, a * h, b * h, b * h).with_n(2.5))
+    .collect();
+    Loft::new(hstart, hend, l.arm_up_out(side), &hs)
+}
+
+/// Nose (so the face reads as a face).
+fn nose(l: &Landmarks, m: &Measurements) -> Loft {
+    let (h, s) = (l.h, l.s);
+    let nose_y = 0.928 * h;
+    let face_z = head_z(m) + head_section(m).bf * 0.93;
+    Loft::new(
+        DVec3::new(0.0, nose_y + 0.012 * s, face_z - 0.01 * s),
+        DVec3::new(0.0, nose_y - 0.004 * s, face_z + 0.018 * s),
+        DVec3::X,
+        &[
+            Station::ellipse(0.0, 0.006 * s, 0.006 * s, 0.006 * s),
+            Station::ellipse(0.7, 0.009 * s, 0.008 * s, 0.008 * s),
+            Station::ellipse(1.0, 0.004 * s, 0.004 * s, 0.004 * s),
+        ],
+    )
+}
+
+impl BodyPlan {
+    /// Lays out the skeleton and the shape for `m` (assumed validated): the joints, then the
+    /// parts in blend order (torso, buttocks, legs, feet, neck, head, arms with hands, nose).
+    pub fn new(m: &Measurements) -> Self {
+        let l = Landmarks::new(m);
+        let s = l.s;
+        let mut parts = PartList::default();
+        let (loft, chain) = torso(&l, m);
+        let torso_idx = parts.push(loft, chain, 0.0, 0.0);
         for side in [1.0, -1.0] {
-            let gy0 = inseam - 0.01 * h;
-            let gy1 = hip_level + 0.07 * h;
-            let tg = |y: f64| (y - gy0) / (gy1 - gy0);
-            let (ga, gb) = (0.40 * a_hip, 0.34 * a_hip);
-            let gz = -(0.80 * a_hip - gb);
-            let gx = side * 0.42 * a_hip;
-            let st = vec![
-                Station::ellipse(0.0, 0.35 * ga, 0.35 * gb, 0.35 * gb),
-                Station::ellipse(tg(inseam + 0.012 * h), 0.85 * ga, 0.85 * gb, 0.85 * gb),
-                Station::ellipse(tg(hip_level - 0.005 * h), ga, gb, gb),
-                Station::ellipse(tg(hip_level + 0.035 * h), 0.8 * ga, 0.7 * gb, 0.7 * gb),
-                Station::ellipse(1.0, 0.3 * ga, 0.25 * gb, 0.25 * gb),
-            ];
-            let glute = Loft::new(
-                if side > 0.0 {
-                    "left buttock"
-                } else {
-                    "right buttock"
-                },
-                DVec3::new(gx, gy0, gz),
-                DVec3::new(gx, gy1, gz),
-                DVec3::X,
-                &st,
-            );
-            chains.push(Chain::single(HIPS));
-            parts.push(glute);
-            blend.push(0.03 * s);
-            sides.push(0.0);
+            parts.push(buttock(&l, side), Chain::single(HIPS), 0.03 * s, 0.0);
         }
-
-        // --- Legs: one loft each along the hip-ankle line.
         for side in [1.0, -1.0] {
-            let ys = hip_joint_y + 0.02 * h;
-            let ye = ankle_y - 0.02 * h;
-            let start = DVec3::new(side * leg_x(ys), ys, 0.0);
-            let end = DVec3::new(side * leg_x(ye), ye, 0.0);
-            let tl = |y: f64| (ys - y) / (ys - ye);
-            let calf_y = knee_y - 0.08 * h;
-            let g = |y: f64, girth: f64, rf: f64, rb: f64| Station {
-                t: tl(y),
-                ..girth_station(0.0, girth, rf, rb, 2.0)
-            };
-            let calf = g(calf_y, m.calf, 0.85, 1.2);
-            let st = vec![
-                g(ys, 0.80 * m.thigh, 1.0, 1.0),
-                g(inseam + 0.03 * h, 0.95 * m.thigh, 1.0, 1.05),
-                g(inseam - 0.01 * h, m.thigh, 1.0, 1.05),
-                g(
-                    0.5 * (inseam + knee_y),
-                    lerp(m.thigh, m.knee, 0.42),
-                    1.0,
-                    1.0,
-                ),
-                g(knee_y + 0.05 * h, 1.03 * m.knee, 0.95, 0.95),
-                g(knee_y, m.knee, 0.93, 0.90),
-                g(knee_y - 0.035 * h, 0.93 * m.calf, 0.9, 1.05),
-                calf.offset(0.0, -0.08 * calf.a),
-                g(
-                    ankle_y + 0.45 * (calf_y - ankle_y),
-                    lerp(m.ankle, m.calf, 0.55),
-                    0.9,
-                    1.1,
-                ),
-                g(ankle_y + 0.045 * h, m.ankle, 0.95, 1.0),
-                g(ankle_y + 0.01 * h, 1.1 * m.ankle, 1.0, 1.0),
-                g(ye, 1.0 * m.ankle, 1.0, 1.0),
-            ];
-            let leg = Loft::new(
-                if side > 0.0 { "left leg" } else { "right leg" },
-                start,
-                end,
-                DVec3::X,
-                &st,
-            );
-            let len = leg.length();
-            let j0 = if side > 0.0 {
-                L_UPLEG
-            } else {
-                mirror_joint(L_UPLEG)
-            };
-            chains.push(Chain {
-                joints: vec![j0, j0 + 1, j0 + 2],
-                bounds: vec![tl(knee_y), tl(ankle_y)],
-                blend: vec![0.045 * s / len, 0.015 * s / len],
-            });
-            parts.push(leg);
-            blend.push(0.035 * s);
-            sides.push(side);
+            let (loft, chain) = leg(&l, m, side);
+            parts.push(loft, chain, 0.035 * s, side);
         }
-
-        // --- Feet: heel to toe along +z, flat sole at y = 0.
         for side in [1.0, -1.0] {
-            let xa = side * x_a;
-            let start = DVec3::new(xa, 0.0, heel_z);
-            let end = DVec3::new(xa + side * 0.008 * h, 0.0, toe_z);
-            let bottom = -0.006 * h;
-            let st_at = |t: f64, half_w: f64, top: f64| {
-                let c = 0.5 * (top + bottom);
-                let b = 0.5 * (top - bottom);
-                Station::ellipse(t, half_w, b, b).with_n(2.4).offset(0.0, c)
-            };
-            let st = vec![
-                st_at(0.0, 0.20 * foot_w, 0.030 * h),
-                st_at(0.06, 0.34 * foot_w, 0.045 * h),
-                st_at(0.20, 0.38 * foot_w, 0.056 * h),
-                st_at(0.42, 0.42 * foot_w, 0.046 * h),
-                st_at(0.70, 0.50 * foot_w, 0.030 * h),
-                st_at(0.86, 0.48 * foot_w, 0.022 * h),
-                st_at(1.0, 0.30 * foot_w, 0.013 * h),
-            ];
-            // u = -x makes v = u × w point up (+y).
-            let foot = Loft::new(
-                if side > 0.0 {
-                    "left foot"
-                } else {
-                    "right foot"
-                },
-                start,
-                end,
-                -DVec3::X,
-                &st,
-            )
-            .with_cut_y(0.0);
-            let j0 = if side > 0.0 {
-                L_FOOT
-            } else {
-                mirror_joint(L_FOOT)
-            };
-            let tj = (toe_joint_z - heel_z) / foot_len;
-            chains.push(Chain {
-                joints: vec![j0, j0 + 1],
-                bounds: vec![tj],
-                blend: vec![0.02 * s / foot_len],
-            });
-            parts.push(foot);
-            blend.push(0.02 * s);
-            sides.push(side);
+            let (loft, chain) = foot(&l, side);
+            parts.push(loft, chain, 0.02 * s, side);
         }
-
-        // --- Neck and head.
-        let neck_start = DVec3::new(0.0, shoulder_y - 0.03 * upper, -0.1 * r_neck);
-        let neck_end = DVec3::new(0.0, chin_y + 0.035 * h, -0.25 * r_neck);
-        let neck = Loft::new(
-            "neck",
-            neck_start,
-            neck_end,
-            DVec3::X,
-            &[
-                Station {
-                    t: 0.0,
-                    ..girth_station(0.0, 1.1 * m.neck, 1.0, 1.0, 2.0)
-                },
-                Station {
-                    t: 0.5,
-                    ..girth_station(0.0, m.neck, 1.0, 1.0, 2.0)
-                },
-                Station {
-                    t: 1.0,
-                    ..girth_station(0.0, 0.97 * m.neck, 1.0, 1.0, 2.0)
-                },
-            ],
-        );
-        let nl = neck.length();
-        chains.push(Chain {
-            joints: vec![NECK, HEAD],
-            bounds: vec![(head_y - neck_start.y) / (neck_end.y - neck_start.y)],
-            blend: vec![0.02 * s / nl],
-        });
-        parts.push(neck);
-        blend.push(0.02 * s);
-        sides.push(0.0);
-
-        let head_st = girth_station(0.0, m.head, 1.22, 1.22, 2.0);
-        let (ha, hb) = (head_st.a, head_st.bf);
-        let head_z = 0.2 * hb;
-        let hy0 = chin_y - 0.012 * h;
-        let head_stations: Vec<Station> = [
-            (0.0, 0.30, 0.40, 0.15, 0.50),
-            (0.10, 0.60, 0.78, 0.50, 0.22),
-            (0.30, 0.86, 0.95, 0.85, 0.06),
-            (0.55, 1.0, 1.0, 1.0, 0.0),
-            (0.68, 1.0, 1.0, 1.0, 0.0),
-            (0.85, 0.86, 0.86, 0.90, -0.04),
-            (0.95, 0.56, 0.55, 0.60, -0.04),
-            (1.0, 0.18, 0.18, 0.22, -0.04),
-        ]
-        .iter()
-        .map(|&(t, fa, ff, fb, fc)| {
-            Station::ellipse(t, fa * ha, ff * hb, fb * hb).offset(0.0, fc * hb)
-        })
-        .collect();
-        let head = Loft::new(
-            "head",
-            DVec3::new(0.0, hy0, head_z),
-            DVec3::new(0.0, h, head_z),
-            DVec3::X,
-            &head_stations,
-        );
-        chains.push(Chain::single(HEAD));
-        parts.push(head);
-        blend.push(0.02 * s);
-        sides.push(0.0);
-
-        // --- Arms and hands.
+        let (loft, chain) = neck(&l, m);
+        parts.push(loft, chain, 0.02 * s, 0.0);
+        parts.push(head(&l, m), Chain::single(HEAD), 0.02 * s, 0.0);
         for side in [1.0, -1.0] {
-            let dir = DVec3::new(side * th.cos(), -th.sin(), 0.0);
-            let up_out = DVec3::new(side * th.sin(), th.cos(), 0.0);
-            let sj = DVec3::new(side * shoulder_joint.x, shoulder_joint.y, shoulder_joint.z);
-            let back = 0.9 * r_upper;
-            let start = sj - dir * back;
-            let total = back + upper_len + fore_len;
-            let end = sj + dir * (upper_len + fore_len);
-            let td = |d: f64| d / total;
-            let g = |d: f64, girth: f64, r: f64| Station {
-                t: td(d),
-                ..girth_station(0.0, girth, r, r, 2.0)
-            };
-            let st = vec![
-                Station::ellipse(0.0, 0.7 * r_upper, 0.7 * r_upper, 0.7 * r_upper),
-                g(back, 1.12 * m.upper_arm, 1.0),
-                g(back + 0.25 * upper_len, 1.08 * m.upper_arm, 1.0),
-                g(back + 0.55 * upper_len, m.upper_arm, 1.0),
-                g(back + upper_len, 0.82 * m.upper_arm, 1.0),
-                g(back + upper_len + 0.25 * fore_len, 0.86 * m.upper_arm, 1.1),
-                g(total - 0.02 * s, 1.05 * m.wrist, 1.35),
-                g(total, m.wrist, 1.35),
-            ];
-            let arm = Loft::new(
-                if side > 0.0 { "left arm" } else { "right arm" },
-                start,
-                end,
-                up_out,
-                &st,
-            );
-            let j0 = if side > 0.0 {
-                L_ARM
-            } else {
-                mirror_joint(L_ARM)
-            };
-            chains.push(Chain {
-                joints: vec![j0, j0 + 1, j0 + 2],
-                bounds: vec![td(back + upper_len), td(total)],
-                blend: vec![0.04 * s / total, 0.015 * s / total],
-            });
-            parts.push(arm);
-            blend.push(0.025 * s);
-            sides.push(side);
-
-            let wr = sj + dir * (upper_len + fore_len);
-            let hstart = wr - dir * 0.01 * h;
-            let hend = wr + dir * hand_len;
-            let hs: Vec<Station> = [
-                (0.0, 0.011, 0.017),
-                (0.30, 0.0135, 0.029),
-                (0.60, 0.011, 0.027),
-                (0.85, 0.008, 0.023),
-                (1.0, 0.004, 0.012),
-            ]
-            .iter()
-            .map(|&(t, a, b)| Station::ellipse(t, a * h, b * h, b * h).with_n(2.5))
-            .collect();
-            let hand = Loft::new(
-                if side > 0.0 {
-                    "left hand"
-                } else {
-                    "right hand"
-                },
-                hstart,
-                hend,
-                up_out,
-                &hs,
-            );
-            chains.push(Chain::single(j0 + 2));
-            parts.push(hand);
-            blend.push(0.012 * s);
-            sides.push(side);
+            let (loft, chain) = arm(&l, m, side);
+            let hand_joint = chain.joints[2];
+            parts.push(loft, chain, 0.025 * s, side);
+            parts.push(hand(&l, side), Chain::single(hand_joint), 0.012 * s, side);
         }
-
-        // --- Nose (so the face reads as a face).
-        let nose_y = 0.928 * h;
-        let face_z = head_z + hb * 0.93;
-        let nose = Loft::new(
-            "nose",
-            DVec3::new(0.0, nose_y + 0.012 * s, face_z - 0.01 * s),
-            DVec3::new(0.0, nose_y - 0.004 * s, face_z + 0.018 * s),
-            DVec3::X,
-            &[
-                Station::ellipse(0.0, 0.006 * s, 0.006 * s, 0.006 * s),
-                Station::ellipse(0.7, 0.009 * s, 0.008 * s, 0.008 * s),
-                Station::ellipse(1.0, 0.004 * s, 0.004 * s, 0.004 * s),
-            ],
-        );
-        chains.push(Chain::single(HEAD));
-        parts.push(nose);
-        blend.push(0.006 * s);
-        sides.push(0.0);
-
+        parts.push(nose(&l, m), Chain::single(HEAD), 0.006 * s, 0.0);
         let shoulder = ShoulderRule {
             torso: torso_idx,
             x0: 0.18 * m.shoulder_width,
             x1: 0.42 * m.shoulder_width,
-            y0: bust_y,
-            y1: shoulder_y - 0.01 * h,
+            y0: l.bust_y,
+            y1: l.shoulder_y - 0.01 * l.h,
         };
+        let PartList {
+            parts,
+            blend,
+            chains,
+            sides,
+        } = parts;
         BodyPlan {
-            joints,
+            joints: joint_positions(&l),
             shape: BodyShape { parts, blend },
             chains,
             sides,

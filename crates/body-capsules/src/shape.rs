@@ -140,12 +140,8 @@ fn pchip_slopes(ts: &[f64], ys: &[f64]) -> Vec<f64> {
 /// A lofted body part: the straight axis `start`→`end` and its cross-sections.
 #[derive(Clone, Debug)]
 pub struct Loft {
-    /// Name of the part, for debugging and weights.
-    pub name: &'static str,
     /// Start of the axis (t = 0), m.
     pub start: DVec3,
-    /// End of the axis (t = 1), m.
-    pub end: DVec3,
     /// Unit axis direction.
     w: DVec3,
     /// Unit width direction (perpendicular to `w`).
@@ -167,13 +163,7 @@ impl Loft {
     /// A loft from `start` to `end`; `u_hint` gives the width direction (made perpendicular to the
     /// axis), `v` completes the frame as `u × w` so that for a vertical axis (+y) and `u = +x`,
     /// `v = +z` (the front).
-    pub fn new(
-        name: &'static str,
-        start: DVec3,
-        end: DVec3,
-        u_hint: DVec3,
-        stations: &[Station],
-    ) -> Self {
+    pub fn new(start: DVec3, end: DVec3, u_hint: DVec3, stations: &[Station]) -> Self {
         let axis = end - start;
         let len = axis.length();
         let w = axis / len;
@@ -204,9 +194,7 @@ impl Loft {
         let lo = start.min(end) - DVec3::splat(rmax);
         let hi = start.max(end) + DVec3::splat(rmax);
         Self {
-            name,
             start,
-            end,
             w,
             u,
             v,
@@ -224,11 +212,6 @@ impl Loft {
         self.cut_y = Some(y);
         self.bbox.0.y = self.bbox.0.y.max(y);
         self
-    }
-
-    /// Axis direction (unit).
-    pub fn axis(&self) -> DVec3 {
-        self.w
     }
 
     /// Axis length (m).
@@ -344,18 +327,6 @@ impl BodyShape {
         f
     }
 
-    /// Central-difference gradient of the field at `p`, step `h` (m).
-    pub fn gradient(&self, p: DVec3, h: f64) -> DVec3 {
-        let dx = DVec3::new(h, 0.0, 0.0);
-        let dy = DVec3::new(0.0, h, 0.0);
-        let dz = DVec3::new(0.0, 0.0, h);
-        DVec3::new(
-            self.field(p + dx) - self.field(p - dx),
-            self.field(p + dy) - self.field(p - dy),
-            self.field(p + dz) - self.field(p - dz),
-        ) / (2.0 * h)
-    }
-
     /// Bounding box of all parts (m).
     pub fn bbox(&self) -> (DVec3, DVec3) {
         let mut lo = DVec3::splat(f64::INFINITY);
@@ -389,7 +360,7 @@ mod tests {
             Station::ellipse(0.0, 0.1, 0.1, 0.1),
             Station::ellipse(1.0, 0.1, 0.1, 0.1),
         ];
-        let l = Loft::new("c", DVec3::ZERO, DVec3::Y, DVec3::X, &st);
+        let l = Loft::new(DVec3::ZERO, DVec3::Y, DVec3::X, &st);
         assert!((l.field(DVec3::new(0.3, 0.5, 0.0)) - 0.2).abs() < 1e-12);
         assert!((l.field(DVec3::new(0.0, 0.5, -0.05)) + 0.05).abs() < 1e-12);
         assert!((l.field(DVec3::new(0.0, 1.5, 0.0)) - 0.5).abs() < 1e-12);

@@ -3,8 +3,8 @@
 //! velocities match finite differences of the positions.
 
 use anim::PoseMotion;
-use anim::procedural::step_clip;
-use anim::steps::{StepKind, StepSpec};
+use anim::step_clip;
+use anim::{StepKind, StepSpec};
 use body_capsules::{Avatar, CapsuleSet, FitParams, SkinnedPose};
 use cloth_core::Capsule;
 

@@ -1,9 +1,9 @@
 //! The default avatar at every preset: looks up to the measurements, the committed files match
 //! the generator, and the 13 capsules fit the lower body within the bounds.
 
-use body_capsules::measurements::hull_perimeter;
-use body_capsules::parametric::generate;
-use body_capsules::{Avatar, CapsuleSet, FitParams, Measurements, Preset, fit_quality};
+use body_capsules::{
+    Avatar, CapsuleSet, FitParams, Measurements, Preset, fit_quality, generate, hull_perimeter,
+};
 use glam::Vec3;
 
 #[test]
@@ -197,6 +197,6 @@ fn committed_assets_match_the_generator_and_skin_weights_are_sound() {
     assert!(shared > 20, "{shared} vertices blend thigh and shin");
     assert_eq!(
         committed.mesh.parts[0].material.base_colour,
-        body_capsules::parametric::SKIN_COLOUR
+        body_capsules::SKIN_COLOUR
     );
 }

@@ -81,7 +81,7 @@ pub struct Costume {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Motion {
     /// Which steps, at what tempo and amplitude, and the cross-fades between them.
-    pub dance: anim::steps::DanceSpec,
+    pub dance: anim::DanceSpec,
     /// Playback speed factor (1 = as danced).
     pub speed: f64,
     /// Start over at the end of the dance.
@@ -91,7 +91,7 @@ pub struct Motion {
 impl Default for Motion {
     fn default() -> Self {
         Self {
-            dance: anim::steps::DanceSpec::default_dance(),
+            dance: anim::DanceSpec::default_dance(),
             speed: 1.0,
             looping: true,
         }

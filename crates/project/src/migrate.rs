@@ -6,7 +6,7 @@
 //! substep in seconds, and adds wind and contact.
 
 use crate::document::{AvatarChoice, Project};
-use anim::steps::{DanceSpec, StepKind, StepSpec};
+use anim::{DanceSpec, StepKind, StepSpec};
 use body_capsules::Preset;
 use cloth_core::Integrator;
 use pattern::{Fabric, FabricPreset, FinishedLength, PrintSpec};

@@ -1,5 +1,5 @@
 //! `hula-cad inspect FILE.gltf|FILE.glb [--json]`: skins, humanoid roles found and missing,
-//! animation clips of an avatar file. The report itself is `anim::inspect::InspectReport`.
+//! animation clips of an avatar file. The report itself is `anim::InspectReport`.
 
 use std::path::PathBuf;
 
@@ -17,7 +17,7 @@ pub struct InspectArgs {
 
 /// Runs `hula-cad inspect`.
 pub fn run(args: InspectArgs) -> CliResult {
-    let report = anim::inspect::InspectReport::from_file(&args.file)
+    let report = anim::InspectReport::from_file(&args.file)
         .map_err(|e| CliError::usage(format!("cannot inspect {}: {e}", args.file.display())))?;
     if args.json {
         let s = serde_json::to_string(&report)

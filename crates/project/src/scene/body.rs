@@ -2,7 +2,7 @@
 //! waist sits on this body (the measurements pattern needs, taken from the avatar itself).
 
 use super::SceneError;
-use anim::player::Player;
+use anim::Player;
 use anim::{HumanoidRole, PoseMotion, Transform};
 use body_capsules::{Avatar, CapsuleSet, FitParams, SkinnedPose};
 use cloth_core::Capsule;
@@ -219,7 +219,7 @@ pub fn hull_girth(points: &[[f64; 3]], y: f64, half: f64) -> f64 {
         .filter(|p| (p[1] - y).abs() <= half)
         .map(|p| (p[0], p[2]))
         .collect();
-    body_capsules::measurements::hull_perimeter(pts)
+    body_capsules::hull_perimeter(pts)
 }
 
 #[cfg(test)]

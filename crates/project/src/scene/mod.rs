@@ -275,7 +275,7 @@ impl Scene {
                 return Err(SceneError::Cancelled);
             }
             let x = (k as f64 / (0.6 * frames as f64)).min(1.0) as f32;
-            let w = anim::steps::smootherstep(x);
+            let w = anim::smootherstep(x);
             self.dancer.pose_at(0.0, w);
             self.frame(dt);
             if k % 8 == 0 {
@@ -616,8 +616,8 @@ impl Scene {
 }
 
 /// The dance player for a project on an avatar.
-fn make_player(p: &Project, avatar: &Avatar) -> Result<anim::player::Player, SceneError> {
-    let mut player = anim::player::Player::from_dance(&avatar.skeleton, &p.motion.dance)?;
+fn make_player(p: &Project, avatar: &Avatar) -> Result<anim::Player, SceneError> {
+    let mut player = anim::Player::from_dance(&avatar.skeleton, &p.motion.dance)?;
     player.set_looping(p.motion.looping);
     Ok(player)
 }

@@ -1,6 +1,6 @@
 //! Motion panel: the step sequence (anim), tempo and amplitude, playback and the timeline.
 
-use anim::steps::{DanceSpec, StepKind, StepSpec};
+use anim::{DanceSpec, StepKind, StepSpec};
 use project::Motion;
 
 /// Playback commands from the panel (not design edits: not undone, not saved).
