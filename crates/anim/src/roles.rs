@@ -152,6 +152,16 @@ impl RoleMap {
         self.joints[role.index()] = joint;
     }
 
+    /// Gives `role` the joint `joint` unless the role has a joint already or the joint plays
+    /// another role (a shape guess must not reuse a named joint: the chains stay consistent).
+    fn set_if_free(&mut self, role: HumanoidRole, joint: Option<usize>) {
+        if let Some(j) = joint {
+            if self.get(role).is_none() && !self.joints.contains(&Some(j)) {
+                self.set(role, Some(j));
+            }
+        }
+    }
+
     /// Roles with no joint, in [`HumanoidRole::ALL`] order.
     pub fn missing(&self) -> Vec<HumanoidRole> {
         HumanoidRole::ALL
@@ -341,7 +351,9 @@ enum CoreRole {
 
 fn sided(core: CoreRole, side: Side) -> Option<HumanoidRole> {
     use HumanoidRole as H;
-    let left = side == Side::Left;
+    let pick = |left: HumanoidRole, right: HumanoidRole| {
+        if side == Side::Left { left } else { right }
+    };
     Some(match (core, side) {
         (CoreRole::Hips, Side::Centre) => H::Hips,
         (CoreRole::Spine, Side::Centre) => H::Spine,
@@ -349,55 +361,13 @@ fn sided(core: CoreRole, side: Side) -> Option<HumanoidRole> {
         (CoreRole::Neck, Side::Centre) => H::Neck,
         (CoreRole::Head, Side::Centre) => H::Head,
         (_, Side::Centre) => return None,
-        (CoreRole::UpperLeg, _) => {
-            if left {
-                H::LeftUpperLeg
-            } else {
-                H::RightUpperLeg
-            }
-        }
-        (CoreRole::LowerLeg, _) => {
-            if left {
-                H::LeftLowerLeg
-            } else {
-                H::RightLowerLeg
-            }
-        }
-        (CoreRole::Foot, _) => {
-            if left {
-                H::LeftFoot
-            } else {
-                H::RightFoot
-            }
-        }
-        (CoreRole::Toes, _) => {
-            if left {
-                H::LeftToes
-            } else {
-                H::RightToes
-            }
-        }
-        (CoreRole::UpperArm, _) => {
-            if left {
-                H::LeftUpperArm
-            } else {
-                H::RightUpperArm
-            }
-        }
-        (CoreRole::LowerArm, _) => {
-            if left {
-                H::LeftLowerArm
-            } else {
-                H::RightLowerArm
-            }
-        }
-        (CoreRole::Hand, _) => {
-            if left {
-                H::LeftHand
-            } else {
-                H::RightHand
-            }
-        }
+        (CoreRole::UpperLeg, _) => pick(H::LeftUpperLeg, H::RightUpperLeg),
+        (CoreRole::LowerLeg, _) => pick(H::LeftLowerLeg, H::RightLowerLeg),
+        (CoreRole::Foot, _) => pick(H::LeftFoot, H::RightFoot),
+        (CoreRole::Toes, _) => pick(H::LeftToes, H::RightToes),
+        (CoreRole::UpperArm, _) => pick(H::LeftUpperArm, H::RightUpperArm),
+        (CoreRole::LowerArm, _) => pick(H::LeftLowerArm, H::RightLowerArm),
+        (CoreRole::Hand, _) => pick(H::LeftHand, H::RightHand),
         _ => return None,
     })
 }
@@ -493,14 +463,7 @@ fn assign_limb(m: &mut RoleMap, pos: &[Vec3], start: Vec3, path: &[usize], roles
     let total: f32 = (0..pts.len()).map(seg).sum::<f32>() + (pts[0] - start).length();
     let first = (0..pts.len()).find(|&i| seg(i) >= 0.2 * total).unwrap_or(0);
     for (k, &role) in roles.iter().enumerate() {
-        if m.get(role).is_none() {
-            if let Some(&j) = path.get(first + k) {
-                // Keep the chain consistent: a shape guess must not reuse a named joint.
-                if !m.joints.contains(&Some(j)) {
-                    m.set(role, Some(j));
-                }
-            }
-        }
+        m.set_if_free(role, path.get(first + k).copied());
     }
 }
 
@@ -508,34 +471,67 @@ fn horizontal(v: Vec3) -> Vec3 {
     Vec3::new(v.x, 0.0, v.z)
 }
 
-fn by_shape(s: &Skeleton, m: &mut RoleMap) {
-    use HumanoidRole as H;
-    if s.is_empty() {
-        return;
-    }
-    let world = s.rest_world();
-    let pos: Vec<Vec3> = world.iter().map(|w| w.w_axis.truncate()).collect();
-    let leaves: Vec<usize> = (0..s.len()).filter(|&j| s.children(j).is_empty()).collect();
-    let height = {
-        let (lo, hi) = pos
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| {
-                (l.min(p.y), h.max(p.y))
-            });
-        (hi - lo).max(1e-6)
-    };
+/// The rest pose as the shape search reads it: joint positions, the leaf joints and the height
+/// of the skeleton (m, at least 1e-6).
+struct RestShape {
+    pos: Vec<Vec3>,
+    leaves: Vec<usize>,
+    height: f32,
+}
 
-    // Legs: the two lowest leaves that branch apart (at least two joints each below the branch),
-    // searched under the named hips when there is one.
-    let mut low: Vec<usize> = match m.get(H::Hips) {
+impl RestShape {
+    fn new(s: &Skeleton) -> Self {
+        let world = s.rest_world();
+        let pos: Vec<Vec3> = world.iter().map(|w| w.w_axis.truncate()).collect();
+        let leaves: Vec<usize> = (0..s.len()).filter(|&j| s.children(j).is_empty()).collect();
+        let height = {
+            let (lo, hi) = pos
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| {
+                    (l.min(p.y), h.max(p.y))
+                });
+            (hi - lo).max(1e-6)
+        };
+        Self {
+            pos,
+            leaves,
+            height,
+        }
+    }
+
+    /// The lowest of `joints` (by rest height).
+    fn lowest(&self, joints: impl IntoIterator<Item = usize>) -> Option<usize> {
+        joints
+            .into_iter()
+            .min_by(|&a, &b| self.pos[a].y.total_cmp(&self.pos[b].y))
+    }
+}
+
+/// The body's frame at the hips: where they are and which way is the body's left.
+struct HipFrame {
+    hips: usize,
+    hp: Vec3,
+    left_axis: Vec3,
+}
+
+impl HipFrame {
+    fn is_left(&self, p: Vec3) -> bool {
+        (p - self.hp).dot(self.left_axis) > 0.0
+    }
+}
+
+/// Legs: the two lowest leaves that branch apart (at least two joints each below the branch),
+/// searched under `hips` when they are named; (leaf, leaf, branch joint).
+fn leg_pair(s: &Skeleton, r: &RestShape, hips: Option<usize>) -> Option<(usize, usize, usize)> {
+    let pos = &r.pos;
+    let mut low: Vec<usize> = match hips {
         Some(h) => leaves_under(s, h),
-        None => leaves.clone(),
+        None => r.leaves.clone(),
     };
     low.sort_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y));
-    let mut pair = None;
-    'outer: for (i, &a) in low.iter().enumerate() {
+    for (i, &a) in low.iter().enumerate() {
         for &b in &low[i + 1..] {
-            if horizontal(pos[a] - pos[b]).length() < 0.02 * height {
+            if horizontal(pos[a] - pos[b]).length() < 0.02 * r.height {
                 continue;
             }
             if let Some(c) = lca(s, a, b) {
@@ -544,21 +540,17 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
                     && path_down(s, c, a).len() >= 2
                     && path_down(s, c, b).len() >= 2
                 {
-                    pair = Some((a, b, c));
-                    break 'outer;
+                    return Some((a, b, c));
                 }
             }
         }
     }
-    let hips = match (m.get(H::Hips), pair) {
-        (Some(h), _) => h,
-        (None, Some((_, _, c))) => c,
-        (None, None) => return,
-    };
-    m.set(H::Hips, Some(hips));
-    let hp = pos[hips];
+    None
+}
 
-    // Facing: toes point forward from the ankles (foot -> toe leaf, horizontal); else +z.
+/// Facing: toes point forward from the ankles (foot -> toe leaf, horizontal); else +z.
+fn facing(s: &Skeleton, r: &RestShape, hips: usize, pair: Option<(usize, usize, usize)>) -> Vec3 {
+    let pos = &r.pos;
     let mut forward = Vec3::ZERO;
     if let Some((a, b, _)) = pair {
         for leaf in [a, b] {
@@ -569,15 +561,22 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
             }
         }
     }
-    let forward = if forward.length() > 0.01 * height {
+    if forward.length() > 0.01 * r.height {
         forward.normalize()
     } else {
         Vec3::Z
-    };
-    let left_axis = Vec3::Y.cross(forward).normalize();
-    let is_left = |p: Vec3| (p - hp).dot(left_axis) > 0.0;
+    }
+}
 
-    // Leg chains, preferring a chain through named joints.
+/// Leg chains from the hips, preferring a chain through named joints.
+fn assign_legs(
+    s: &Skeleton,
+    m: &mut RoleMap,
+    r: &RestShape,
+    f: &HipFrame,
+    pair: Option<(usize, usize, usize)>,
+) {
+    use HumanoidRole as H;
     for (left, roles) in [
         (
             true,
@@ -593,61 +592,87 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
             ],
         ),
     ] {
-        let named = roles.iter().rev().find_map(|&r| m.get(r));
+        let named = roles.iter().rev().find_map(|&role| m.get(role));
         let leaf = match named {
             Some(j) => {
                 let l = leaves_under(s, j);
-                if l.is_empty() {
-                    Some(j)
-                } else {
-                    l.into_iter().min_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y))
-                }
+                if l.is_empty() { Some(j) } else { r.lowest(l) }
             }
             None => {
-                pair.and_then(|(a, b, _)| [a, b].into_iter().find(|&l| is_left(pos[l]) == left))
+                pair.and_then(|(a, b, _)| [a, b].into_iter().find(|&l| f.is_left(r.pos[l]) == left))
             }
         };
         if let Some(leaf) = leaf {
-            if s.is_ancestor(hips, leaf) {
-                let path = path_down(s, hips, leaf);
-                assign_limb(m, &pos, hp, &path, &roles);
+            if s.is_ancestor(f.hips, leaf) {
+                let path = path_down(s, f.hips, leaf);
+                assign_limb(m, &r.pos, f.hp, &path, &roles);
             }
         }
     }
+}
 
-    // Spine: the highest leaf above the hips not under a leg, roughly above the hips.
-    let leg_tops: Vec<usize> = [H::LeftUpperLeg, H::RightUpperLeg]
-        .iter()
-        .filter_map(|&r| m.get(r))
-        .collect();
-    let not_leg = |l: usize| !leg_tops.iter().any(|&t| s.is_ancestor(t, l));
-    let top_leaf = leaves
+/// Spine: the highest leaf above the hips not under a leg, roughly above the hips; with the
+/// joints from the hips (exclusive) down to it (empty when it does not hang from the hips).
+fn spine_leaf(
+    s: &Skeleton,
+    leg_tops: &[usize],
+    r: &RestShape,
+    f: &HipFrame,
+) -> Option<(usize, Vec<usize>)> {
+    let (pos, hp) = (&r.pos, f.hp);
+    let top_leaf = r
+        .leaves
         .iter()
         .copied()
         .filter(|&l| {
-            not_leg(l)
+            !under_any(s, leg_tops, l)
                 && pos[l].y > hp.y
                 && horizontal(pos[l] - hp).length() < 0.5 * (pos[l].y - hp.y)
         })
-        .max_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y));
-    let Some(top_leaf) = top_leaf else { return };
-    let spine_path: Vec<usize> = if s.is_ancestor(hips, top_leaf) {
-        path_down(s, hips, top_leaf)
+        .max_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y))?;
+    let spine_path = if s.is_ancestor(f.hips, top_leaf) {
+        path_down(s, f.hips, top_leaf)
     } else {
         Vec::new()
     };
-    // Arms: the leaves farthest to each side above the hips.
+    Some((top_leaf, spine_path))
+}
+
+/// True when joint `l` hangs from one of `tops`.
+fn under_any(s: &Skeleton, tops: &[usize], l: usize) -> bool {
+    tops.iter().any(|&t| s.is_ancestor(t, l))
+}
+
+/// Arms: the leaves farthest to each side above the hips (not the spine's `top_leaf`), each
+/// chain from where it branches off the spine. Returns the index in `spine_path` of the highest
+/// branch (the chest).
+fn assign_arms(
+    s: &Skeleton,
+    m: &mut RoleMap,
+    r: &RestShape,
+    f: &HipFrame,
+    leg_tops: &[usize],
+    (top_leaf, spine_path): (usize, &[usize]),
+) -> Option<usize> {
+    use HumanoidRole as H;
+    let (pos, hp) = (&r.pos, f.hp);
     let mut branch_idx = None;
     for (left, roles) in [
         (true, [H::LeftUpperArm, H::LeftLowerArm, H::LeftHand]),
         (false, [H::RightUpperArm, H::RightLowerArm, H::RightHand]),
     ] {
-        let named = roles.iter().find_map(|&r| m.get(r));
-        let side_dist = |l: usize| (pos[l] - hp).dot(left_axis).abs();
-        let leaf = leaves
+        let named = roles.iter().find_map(|&role| m.get(role));
+        let side_dist = |l: usize| (pos[l] - hp).dot(f.left_axis).abs();
+        let leaf = r
+            .leaves
             .iter()
             .copied()
-            .filter(|&l| not_leg(l) && l != top_leaf && pos[l].y > hp.y && is_left(pos[l]) == left)
+            .filter(|&l| {
+                !under_any(s, leg_tops, l)
+                    && l != top_leaf
+                    && pos[l].y > hp.y
+                    && f.is_left(pos[l]) == left
+            })
             .filter(|&l| named.is_none_or(|n| s.is_ancestor(n, l)))
             .max_by(|&a, &b| side_dist(a).total_cmp(&side_dist(b)));
         if let Some(leaf) = leaf {
@@ -656,40 +681,63 @@ fn by_shape(s: &Skeleton, m: &mut RoleMap) {
                     branch_idx = Some(branch_idx.map_or(i, |b: usize| b.max(i)));
                 }
                 let path = path_down(s, c, leaf);
-                assign_limb(m, &pos, pos[c], &path, &roles);
+                assign_limb(m, pos, pos[c], &path, &roles);
             }
         }
     }
+    branch_idx
+}
+
+/// The spine path read as [spine, ..., chest (arm branch at `branch_idx`), neck, head, (head
+/// end)]; without an arm branch the chest is three joints from the end.
+fn assign_spine(m: &mut RoleMap, spine_path: &[usize], branch_idx: Option<usize>) {
+    use HumanoidRole as H;
+    m.set_if_free(H::Spine, spine_path.first().copied());
+    let bi = branch_idx.unwrap_or(spine_path.len().saturating_sub(3));
+    if bi > 0 {
+        m.set_if_free(H::Chest, spine_path.get(bi).copied());
+    }
+    m.set_if_free(H::Neck, spine_path.get(bi + 1).copied());
+    m.set_if_free(
+        H::Head,
+        spine_path.get(bi + 2).or(spine_path.last()).copied(),
+    );
+}
+
+/// Finds the roles names did not: the hips where the legs branch, the legs, then the spine to
+/// the highest leaf, the arms where they branch off it, and chest, neck and head along it.
+fn by_shape(s: &Skeleton, m: &mut RoleMap) {
+    use HumanoidRole as H;
+    if s.is_empty() {
+        return;
+    }
+    let r = RestShape::new(s);
+    let pair = leg_pair(s, &r, m.get(H::Hips));
+    let hips = match (m.get(H::Hips), pair) {
+        (Some(h), _) => h,
+        (None, Some((_, _, c))) => c,
+        (None, None) => return,
+    };
+    m.set(H::Hips, Some(hips));
+    let forward = facing(s, &r, hips, pair);
+    let f = HipFrame {
+        hips,
+        hp: r.pos[hips],
+        left_axis: Vec3::Y.cross(forward).normalize(),
+    };
+    assign_legs(s, m, &r, &f, pair);
+    let leg_tops: Vec<usize> = [H::LeftUpperLeg, H::RightUpperLeg]
+        .iter()
+        .filter_map(|&role| m.get(role))
+        .collect();
+    let Some((top_leaf, spine_path)) = spine_leaf(s, &leg_tops, &r, &f) else {
+        return;
+    };
+    let branch_idx = assign_arms(s, m, &r, &f, &leg_tops, (top_leaf, &spine_path));
     if spine_path.is_empty() {
         return;
     }
-    // The spine path: [spine, ..., chest (arm branch), neck, head, (head end)].
-    let used = |m: &RoleMap, j: usize| m.joints.contains(&Some(j));
-    if m.get(H::Spine).is_none() && !used(m, spine_path[0]) {
-        m.set(H::Spine, Some(spine_path[0]));
-    }
-    let bi = branch_idx.unwrap_or(spine_path.len().saturating_sub(3));
-    if m.get(H::Chest).is_none() && bi > 0 {
-        if let Some(&j) = spine_path.get(bi) {
-            if !used(m, j) {
-                m.set(H::Chest, Some(j));
-            }
-        }
-    }
-    if m.get(H::Neck).is_none() {
-        if let Some(&j) = spine_path.get(bi + 1) {
-            if !used(m, j) {
-                m.set(H::Neck, Some(j));
-            }
-        }
-    }
-    if m.get(H::Head).is_none() {
-        if let Some(&j) = spine_path.get(bi + 2).or(spine_path.last()) {
-            if !used(m, j) {
-                m.set(H::Head, Some(j));
-            }
-        }
-    }
+    assign_spine(m, &spine_path, branch_idx);
 }
 
 #[cfg(test)]

@@ -167,14 +167,14 @@ impl LowerBody {
             .collect();
         let groups_j: Vec<Group> = (0..sk.len())
             .map(|j| {
-                for s in 0..2 {
-                    if in_sub(leg_j[s][2], j) {
+                for (s, leg) in leg_j.iter().enumerate() {
+                    if in_sub(leg[2], j) {
                         return Group::Other;
                     }
-                    if in_sub(leg_j[s][1], j) {
+                    if in_sub(leg[1], j) {
                         return Group::Shin(s);
                     }
-                    if in_sub(leg_j[s][0], j) {
+                    if in_sub(leg[0], j) {
                         return Group::Thigh(s);
                     }
                 }

@@ -257,40 +257,6 @@ impl Measurements {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn presets_are_valid_and_named() {
-        for p in Preset::ALL {
-            p.measurements().validate().unwrap();
-            assert_eq!(Preset::from_name(p.name()), Some(p));
-        }
-        assert_eq!(Preset::from_name("Full-Figured"), Some(Preset::FullFigured));
-        assert_eq!(Preset::from_name("giant"), None);
-    }
-
-    #[test]
-    fn bad_measurements_are_errors() {
-        let m = Measurements {
-            hip: -1.0,
-            ..Measurements::default()
-        };
-        assert!(m.validate().unwrap_err().to_string().contains("hip"));
-        let m = Measurements {
-            inseam: 1.2,
-            ..Measurements::default()
-        };
-        assert!(m.validate().is_err());
-        let m = Measurements {
-            knee: 0.9,
-            ..Measurements::default()
-        };
-        assert!(m.validate().is_err());
-    }
-}
-
 /// Perimeter (m) of the convex hull of points in a horizontal plane (x, z): the girth a tape
 /// measure follows around a slice of the body. 0 when fewer than three distinct points.
 pub fn hull_perimeter(mut pts: Vec<(f64, f64)>) -> f64 {
@@ -330,4 +296,38 @@ pub fn hull_perimeter(mut pts: Vec<(f64, f64)>) -> f64 {
             ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt()
         })
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid_and_named() {
+        for p in Preset::ALL {
+            p.measurements().validate().unwrap();
+            assert_eq!(Preset::from_name(p.name()), Some(p));
+        }
+        assert_eq!(Preset::from_name("Full-Figured"), Some(Preset::FullFigured));
+        assert_eq!(Preset::from_name("giant"), None);
+    }
+
+    #[test]
+    fn bad_measurements_are_errors() {
+        let m = Measurements {
+            hip: -1.0,
+            ..Measurements::default()
+        };
+        assert!(m.validate().unwrap_err().to_string().contains("hip"));
+        let m = Measurements {
+            inseam: 1.2,
+            ..Measurements::default()
+        };
+        assert!(m.validate().is_err());
+        let m = Measurements {
+            knee: 0.9,
+            ..Measurements::default()
+        };
+        assert!(m.validate().is_err());
+    }
 }

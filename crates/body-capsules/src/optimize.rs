@@ -59,11 +59,12 @@ pub fn nelder_mead(
                 vals[n] = fc;
             } else {
                 // Shrink towards the best point.
-                for i in 1..=n {
-                    for k in 0..n {
-                        simplex[i][k] = simplex[0][k] + 0.5 * (simplex[i][k] - simplex[0][k]);
+                let (best, rest) = simplex.split_at_mut(1);
+                for (x, v) in rest.iter_mut().zip(&mut vals[1..]) {
+                    for (xk, &bk) in x.iter_mut().zip(&best[0]) {
+                        *xk = bk + 0.5 * (*xk - bk);
                     }
-                    vals[i] = f(&simplex[i]);
+                    *v = f(x);
                 }
             }
         }

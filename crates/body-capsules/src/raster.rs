@@ -131,9 +131,9 @@ impl Raster {
                         (normals[a] * w0 + normals[b] * w1 + normals[c] * w2).normalize_or_zero();
                     let lambert = n.dot(light).max(0.0);
                     let shade = 0.25 + 0.75 * lambert;
-                    for ch in 0..3 {
-                        let lin = (colour[ch] * shade).clamp(0.0, 1.0);
-                        self.rgb[k * 3 + ch] = (lin.powf(1.0 / 2.2) * 255.0) as u8;
+                    for (dst, c) in self.rgb[k * 3..k * 3 + 3].iter_mut().zip(colour) {
+                        let lin = (c * shade).clamp(0.0, 1.0);
+                        *dst = (lin.powf(1.0 / 2.2) * 255.0) as u8;
                     }
                 }
             }
