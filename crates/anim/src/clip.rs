@@ -34,7 +34,7 @@ pub enum ChannelValues {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Channel {
     /// The animated joint (index into the skeleton the clip is bound to). In
-    /// [`crate::gltf_io::GltfAnimation`] this is a glTF NODE index instead.
+    /// [`crate::GltfAnimation`] this is a glTF NODE index instead.
     pub target: usize,
     /// Interpolation between keys.
     pub interpolation: Interpolation,

@@ -126,7 +126,7 @@ pub struct SkinnedPose {
 /// An avatar: skeleton, humanoid roles and skinned mesh.
 #[derive(Clone, Debug)]
 pub struct Avatar {
-    /// Where it came from (a path, or "preset:<name>").
+    /// Where it came from (a path, or `"preset:<name>"`).
     pub source: String,
     /// The skeleton (joint order = the main glTF skin's joint order).
     pub skeleton: Skeleton,

@@ -11,7 +11,7 @@ pub enum AvatarError {
     /// The file could not be read or is not valid glTF.
     #[error("cannot load avatar {path}: {reason}")]
     Load {
-        /// The file (or "<bytes>").
+        /// The file (or `"<bytes>"`).
         path: String,
         /// Why.
         reason: String,

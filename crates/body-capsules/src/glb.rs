@@ -14,6 +14,11 @@ fn pad4(buf: &mut Vec<u8>, byte: u8) {
     }
 }
 
+/// Little-endian bytes of `values` (glTF's byte order).
+fn f32_bytes(values: impl Iterator<Item = f32>) -> Vec<u8> {
+    values.flat_map(f32::to_le_bytes).collect()
+}
+
 /// Encodes `avatar` as GLB bytes.
 pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarError> {
     let mut root = json::Root {
@@ -73,14 +78,13 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
     };
     use json::accessor::{ComponentType as C, Type as T};
     use json::buffer::Target;
-    let f32s = |v: &mut Vec<u8>, x: f32| v.extend_from_slice(&x.to_le_bytes());
     let n = avatar.positions.len();
     let mut pos = Vec::with_capacity(n * 12);
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
     for p in &avatar.positions {
         for (k, c) in p.to_array().into_iter().enumerate() {
-            f32s(&mut pos, c);
+            pos.extend_from_slice(&c.to_le_bytes());
             lo[k] = lo[k].min(c);
             hi[k] = hi[k].max(c);
         }
@@ -94,12 +98,7 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
         Some(Target::ArrayBuffer),
         Some((serde_json::json!(lo), serde_json::json!(hi))),
     );
-    let mut nrm = Vec::with_capacity(n * 12);
-    for v in &avatar.normals {
-        for c in v.to_array() {
-            f32s(&mut nrm, c);
-        }
-    }
+    let nrm = f32_bytes(avatar.normals.iter().flat_map(|v| v.to_array()));
     let nrm_acc = add(
         &mut root,
         &nrm,
@@ -128,12 +127,7 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
         Some(Target::ArrayBuffer),
         None,
     );
-    let mut wts = Vec::with_capacity(n * 16);
-    for w in &avatar.weights {
-        for c in w {
-            f32s(&mut wts, *c);
-        }
-    }
+    let wts = f32_bytes(avatar.weights.iter().flatten().copied());
     let wts_acc = add(
         &mut root,
         &wts,
@@ -164,13 +158,12 @@ pub fn to_glb(avatar: &GeneratedAvatar, name: &str) -> Result<Vec<u8>, AvatarErr
         None,
     );
     // Inverse bind matrices: joints are translations only at bind, so IBM = translate(-p).
-    let mut ibm = Vec::with_capacity(JOINT_NAMES.len() * 64);
-    for p in &avatar.joint_positions {
-        let m = glam::Mat4::from_translation(-*p);
-        for c in m.to_cols_array() {
-            f32s(&mut ibm, c);
-        }
-    }
+    let ibm = f32_bytes(
+        avatar
+            .joint_positions
+            .iter()
+            .flat_map(|p| glam::Mat4::from_translation(-*p).to_cols_array()),
+    );
     let ibm_acc = add(
         &mut root,
         &ibm,
