@@ -171,6 +171,7 @@ struct ShoulderRule {
 /// Heights, lengths and radii of the body derived from the measurements (m, Y up, facing +Z):
 /// what the joints and every part of the plan are laid out from.
 struct Landmarks {
+    /// Height.
     h: f64,
     /// Length scale (height / 1.63 m).
     s: f64,
