@@ -1,7 +1,7 @@
 //! Motion panel: the step sequence (anim), tempo and amplitude, playback and the timeline.
 
 use super::quantity;
-use anim::steps::{DanceSpec, StepKind, StepSpec};
+use anim::{DanceSpec, StepKind, StepSpec};
 use project::Motion;
 
 /// Playback commands from the panel (not design edits: not undone, not saved).
