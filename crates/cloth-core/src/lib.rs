@@ -2,21 +2,24 @@
 //!
 //! The mass-spring cloth simulation every other hula-cad crate stands on, after Kamasaka et al.
 //! (IJRTE 2021). It owns:
-//! - the cloth data ([`cloth`]): mass points in structure-of-arrays form (position, velocity,
-//!   mass, state free / pinned / attached to a moving target) and springs (structural, shear,
-//!   bending, or added by hand) with their rest lengths, constants and dashpots; grid and tube
-//!   builders;
-//! - capsule geometry ([`capsule`]): the paper's point test (eq. 11-13);
-//! - the forces ([`forces`]): springs (eq. 1) with dashpots along each spring, gravity (eq. 2),
-//!   air damping `-ρ v` (eq. 3) and the paper's wind (eq. 4-5, read as in [`forces`]); the spring
-//!   loop runs over a layout of its own (private module `spring_runs`: springs sorted into runs of
-//!   consecutive index pairs, eight a block);
-//! - penalty contact with friction ([`contact`], eq. 14);
-//! - the time stepping ([`solver`]): explicit Euler (eq. 8), forward-backward Euler (eq. 9),
-//!   classical RK4 (eq. 10), backward Euler and XPBD, in fixed substeps without heap
-//!   allocation, bit-for-bit deterministic;
-//! - diagnostics ([`diagnostics`]: energy, penetration, finiteness, stretch) and the built-in
-//!   benchmark scenes ([`scenes`]).
+//! - the cloth data ([`Cloth`]): mass points in structure-of-arrays form (position, velocity,
+//!   mass, [`PointState`] free / pinned / attached to a moving target) and [`Spring`]s
+//!   (structural, shear, bending, or added by hand: [`SpringKind`]) with their rest lengths,
+//!   constants and dashpots ([`SpringParams`]); grid and tube builders ([`GridSprings`]);
+//! - capsule geometry ([`Capsule`]): the paper's point test (eq. 11-13, [`CapsuleContact`]);
+//! - the forces: springs (eq. 1) with dashpots along each spring, gravity (eq. 2), air damping
+//!   `-ρ v` (eq. 3) and the paper's wind (eq. 4-5, read as in [`wind_scalar`]); the spring loop
+//!   runs over a layout of its own (private module `spring_runs`: springs sorted into runs of
+//!   consecutive index pairs, eight a block); [`total_forces`] reports them;
+//! - penalty contact with friction (eq. 14, constants in [`ContactSettings`]);
+//! - the time stepping ([`Solver`], settings in [`SimSettings`], method in [`Integrator`]):
+//!   explicit Euler (eq. 8), forward-backward Euler (eq. 9), classical RK4 (eq. 10), backward
+//!   Euler ([`ImplicitSettings`]) and XPBD ([`XpbdSettings`]), one private module each under
+//!   `integrators`, sharing the force evaluation of the private module `step`; fixed substeps
+//!   without heap allocation, bit-for-bit deterministic ([`StepReport`]);
+//! - diagnostics ([`energy`], [`max_penetration`], [`all_finite`], [`max_stretch_ratio`]) and
+//!   the built-in benchmark scenes ([`scenes`], the one public module: a namespace of scene
+//!   builders, including the moving lower body of `hula-cad bench`).
 //!
 //! ## Units (SI, f64 everywhere)
 //! | quantity | unit |
@@ -51,21 +54,22 @@
 //! assert!(report.finite);
 //! ```
 
-pub mod capsule;
-pub mod cloth;
-pub mod contact;
-pub mod diagnostics;
-pub mod forces;
-mod implicit;
+mod capsule;
+mod cloth;
+mod contact;
+mod diagnostics;
+mod forces;
+mod integrators;
 pub mod scenes;
-pub mod settings;
-pub mod solver;
+mod settings;
+mod solver;
 mod spring_runs;
-mod xpbd;
+mod step;
 
 pub use capsule::{Capsule, CapsuleContact, CapsulePart};
 pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, SpringParams};
 pub use diagnostics::{Energy, all_finite, energy, max_penetration, max_stretch_ratio};
+pub use forces::{total_forces, wind_force, wind_scalar};
 pub use settings::{
     ContactSettings, ImplicitSettings, Integrator, InvalidSettings, SimSettings, UnknownIntegrator,
     WindSettings, XpbdSettings,

@@ -34,39 +34,168 @@ pub(crate) struct Run {
     pub(crate) len: u32,
 }
 
-/// One class of springs (all undamped, or all with a dashpot) laid out in runs.
+/// Runs of springs with their constants in structure-of-arrays form (run order), and the sweep
+/// over them that every spring pass shares: the force loop here, XPBD's one-iteration
+/// projection in `integrators::xpbd`. A pass says what it does to a block of [`BLOCK`] springs
+/// and to one spring ([`SpringPass`]); [`RunLayout::sweep`] walks the runs.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct SpringRuns {
+pub(crate) struct RunLayout {
     runs: Vec<Run>,
     /// Rest length per run spring, m.
     rest: Vec<f64>,
     /// Stiffness per run spring, N/m.
     stiffness: Vec<f64>,
-    /// Dashpot per run spring, N s/m (empty for an undamped class).
+    /// Dashpot per run spring, N s/m (empty for an undamped layout).
     damping: Vec<f64>,
+    /// Whether the dashpots are kept.
+    damped: bool,
+}
+
+/// What a spring pass does to the springs of a [`RunLayout`].
+pub(crate) trait SpringPass {
+    /// The [`BLOCK`] springs `(a + j, b + j)` with their constants (rest lengths, stiffnesses,
+    /// dashpots; zero dashpots in an undamped layout).
+    fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]);
+    /// One spring.
+    fn one(&mut self, spring: &Spring);
+}
+
+/// The dashpots of a block of an undamped layout.
+const NO_DAMPING: [f64; BLOCK] = [0.0; BLOCK];
+
+impl RunLayout {
+    /// An empty layout; `damped` keeps the dashpots.
+    pub(crate) fn new(damped: bool) -> Self {
+        Self {
+            damped,
+            ..Self::default()
+        }
+    }
+
+    /// Appends `group` (consecutive pairs of one offset, at least [`BLOCK`] springs) as a run.
+    pub(crate) fn push_run(&mut self, group: &[Spring]) {
+        self.runs.push(Run {
+            first: group[0].a,
+            offset: group[0].b - group[0].a,
+            start: self.rest.len() as u32,
+            len: group.len() as u32,
+        });
+        self.push_constants(group.iter());
+    }
+
+    /// Appends the constants of `springs` after the runs' (for blocks laid out by the caller);
+    /// returns where they start.
+    pub(crate) fn push_constants<'a>(&mut self, springs: impl Iterator<Item = &'a Spring>) -> u32 {
+        let start = self.rest.len() as u32;
+        for s in springs {
+            self.rest.push(s.rest_length);
+            self.stiffness.push(s.stiffness);
+            if self.damped {
+                self.damping.push(s.damping);
+            }
+        }
+        start
+    }
+
+    /// Springs whose constants are stored (in runs, or in the caller's blocks).
+    pub(crate) fn len(&self) -> usize {
+        self.rest.len()
+    }
+
+    /// The runs, in sweep order.
+    #[cfg(test)]
+    pub(crate) fn runs(&self) -> &[Run] {
+        &self.runs
+    }
+
+    /// The [`BLOCK`] constants from `c` on: rest lengths, stiffnesses, dashpots.
+    #[inline(always)]
+    pub(crate) fn consts(&self, c: usize) -> [&[f64; BLOCK]; 3] {
+        let damping = if self.damped {
+            block(&self.damping, c)
+        } else {
+            &NO_DAMPING
+        };
+        [block(&self.rest, c), block(&self.stiffness, c), damping]
+    }
+
+    /// The spring `(a, b)` whose constants are at `c`.
+    #[inline(always)]
+    pub(crate) fn spring(&self, a: usize, b: usize, c: usize) -> Spring {
+        Spring {
+            a: a as u32,
+            b: b as u32,
+            rest_length: self.rest[c],
+            stiffness: self.stiffness[c],
+            damping: if self.damped { self.damping[c] } else { 0.0 },
+        }
+    }
+
+    /// Every run in order: its full blocks of [`BLOCK`] springs through [`SpringPass::block`],
+    /// then its tail one spring at a time through [`SpringPass::one`].
+    #[inline(always)]
+    pub(crate) fn sweep(&self, pass: &mut impl SpringPass) {
+        for run in &self.runs {
+            let (first, offset, start, len) = (
+                run.first as usize,
+                run.offset as usize,
+                run.start as usize,
+                run.len as usize,
+            );
+            let full = len / BLOCK * BLOCK;
+            for j in (0..full).step_by(BLOCK) {
+                let a = first + j;
+                pass.block(a, a + offset, self.consts(start + j));
+            }
+            for j in full..len {
+                let a = first + j;
+                pass.one(&self.spring(a, a + offset, start + j));
+            }
+        }
+    }
+}
+
+/// One class of springs (all undamped, or all with a dashpot) laid out in runs.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SpringRuns {
+    /// The runs of at least [`BLOCK`] springs.
+    layout: RunLayout,
     /// Springs in no run of at least [`BLOCK`] springs.
     loose: Vec<Spring>,
+}
+
+/// The spring force pass over a layout: adds the forces at `pos` (and, `DAMPED`, the dashpots'
+/// at `vel`) into `out`.
+struct AddForces<'a, const DAMPED: bool> {
+    pos: &'a [DVec3],
+    vel: &'a [DVec3],
+    out: &'a mut [DVec3],
+}
+
+impl<const DAMPED: bool> SpringPass for AddForces<'_, DAMPED> {
+    #[inline(always)]
+    fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
+        spring_block::<DAMPED>(self.pos, self.vel, self.out, a, b, consts);
+    }
+
+    #[inline(always)]
+    fn one(&mut self, spring: &Spring) {
+        spring_one::<DAMPED>(spring, self.pos, self.vel, self.out);
+    }
 }
 
 impl SpringRuns {
     /// Lays out `springs` (each with `a < b`, sorted by `(b - a, a)`, as [`sorted`] gives) in
     /// runs; `damped` keeps the dashpots.
     pub(crate) fn new(springs: &[Spring], damped: bool) -> Self {
-        let mut out = SpringRuns::default();
+        let mut out = SpringRuns {
+            layout: RunLayout::new(damped),
+            loose: Vec::new(),
+        };
         for (i, len) in maximal_runs(springs) {
             let group = &springs[i..i + len];
             if len >= BLOCK {
-                out.runs.push(Run {
-                    first: group[0].a,
-                    offset: group[0].b - group[0].a,
-                    start: out.rest.len() as u32,
-                    len: len as u32,
-                });
-                out.rest.extend(group.iter().map(|s| s.rest_length));
-                out.stiffness.extend(group.iter().map(|s| s.stiffness));
-                if damped {
-                    out.damping.extend(group.iter().map(|s| s.damping));
-                }
+                out.layout.push_run(group);
             } else {
                 out.loose.extend_from_slice(group);
             }
@@ -76,7 +205,7 @@ impl SpringRuns {
 
     /// Springs in runs.
     pub(crate) fn in_runs(&self) -> usize {
-        self.rest.len()
+        self.layout.len()
     }
 
     /// Springs outside runs.
@@ -101,44 +230,10 @@ impl SpringRuns {
     /// reads no velocities and no dashpots).
     #[inline(always)]
     fn add<const DAMPED: bool>(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
-        for run in &self.runs {
-            let (first, offset, start, len) = (
-                run.first as usize,
-                run.offset as usize,
-                run.start as usize,
-                run.len as usize,
-            );
-            let full = len / BLOCK * BLOCK;
-            for j in (0..full).step_by(BLOCK) {
-                let (a, c) = (first + j, start + j);
-                let damping = if DAMPED {
-                    block(&self.damping, c)
-                } else {
-                    &[0.0; BLOCK]
-                };
-                spring_block::<DAMPED>(
-                    pos,
-                    vel,
-                    out,
-                    a,
-                    a + offset,
-                    [block(&self.rest, c), block(&self.stiffness, c), damping],
-                );
-            }
-            for j in full..len {
-                let (a, c) = (first + j, start + j);
-                let spring = Spring {
-                    a: a as u32,
-                    b: (a + offset) as u32,
-                    rest_length: self.rest[c],
-                    stiffness: self.stiffness[c],
-                    damping: if DAMPED { self.damping[c] } else { 0.0 },
-                };
-                spring_one::<DAMPED>(&spring, pos, vel, out);
-            }
-        }
+        let mut pass = AddForces::<DAMPED> { pos, vel, out };
+        self.layout.sweep(&mut pass);
         for s in &self.loose {
-            spring_one::<DAMPED>(s, pos, vel, out);
+            pass.one(s);
         }
     }
 }
@@ -187,7 +282,7 @@ pub(crate) fn sorted(springs: impl Iterator<Item = Spring>) -> Vec<Spring> {
 
 /// `BLOCK` constants from `v[c..]`.
 #[inline(always)]
-pub(crate) fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
+fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
     v[c..c + BLOCK].try_into().expect("a block of constants")
 }
 

@@ -3,7 +3,7 @@
 
 use cloth_core::{
     Capsule, Cloth, Integrator, PointState, SimSettings, Solver, SpringKind, SpringParams,
-    all_finite, energy, forces::total_forces, max_stretch_ratio, scenes,
+    all_finite, energy, max_stretch_ratio, scenes, total_forces,
 };
 use glam::DVec3;
 

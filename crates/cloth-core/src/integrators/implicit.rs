@@ -56,17 +56,18 @@
 //!
 //! No allocation in a step: every buffer is in [`ImplicitState`], sized when the solver is built.
 
-use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState};
 use crate::contact::{add_contact_forces, points_aabb};
 use crate::forces::{SpringSet, set_external_forces};
 use crate::settings::SimSettings;
-use crate::solver::{Solver, drive_kinematic};
+use crate::step::{StepContext, drive_kinematic};
 use glam::{DMat3, DVec3};
 
 /// Scratch of the backward-Euler solver, sized for one cloth.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ImplicitState {
+    /// `f0`, the force per point at the step start, N.
+    force: Vec<DVec3>,
     /// Right-hand side `h (f0 + h K v0)`, N s.
     rhs: Vec<DVec3>,
     /// Unknown velocity change, m/s.
@@ -91,14 +92,13 @@ pub(crate) struct ImplicitState {
     sp_q: Vec<f64>,
     /// Contact blocks: (point, normal, coefficient `h² k_c + h b_c`), kg.
     contacts: Vec<(u32, DVec3, f64)>,
-    /// CG iterations of the last substep.
-    pub(crate) last_iterations: u32,
 }
 
 impl ImplicitState {
     /// Scratch for a cloth of `points` points and `springs` active springs.
     pub(crate) fn new(points: usize, springs: usize) -> Self {
         Self {
+            force: vec![DVec3::ZERO; points],
             rhs: vec![DVec3::ZERO; points],
             dv: vec![DVec3::ZERO; points],
             r: vec![DVec3::ZERO; points],
@@ -111,60 +111,45 @@ impl ImplicitState {
             sp_p: vec![0.0; springs],
             sp_q: vec![0.0; springs],
             contacts: Vec::with_capacity(2 * points),
-            last_iterations: 0,
         }
     }
 
-    /// Resizes for another cloth (allocates only when the sizes change).
-    fn fit(&mut self, points: usize, springs: usize) {
-        if self.rhs.len() != points || self.sp_u.len() != springs {
-            *self = Self::new(points, springs);
+    /// New spring constants on the same points: the spring blocks are resized for `springs`
+    /// and the warm start is dropped (it solved the old system), as in a fresh state.
+    pub(crate) fn respring(&mut self, springs: &SpringSet) {
+        let m = springs.springs.len();
+        self.sp_u.resize(m, DVec3::ZERO);
+        self.sp_p.resize(m, 0.0);
+        self.sp_q.resize(m, 0.0);
+        self.dv.fill(DVec3::ZERO);
+    }
+
+    /// One backward-Euler step of `ctx.settings.dt`.
+    pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+        let tau = ctx.tau;
+        drive_kinematic(cloth, tau);
+        assemble(self, ctx, cloth);
+        solve(self, ctx.settings, ctx.springs, &cloth.state);
+        let h = ctx.settings.dt;
+        let Cloth {
+            pos, vel, state, ..
+        } = cloth;
+        for i in 0..pos.len() {
+            if state[i] == PointState::Free {
+                vel[i] += self.dv[i];
+                pos[i] += vel[i] * h;
+            }
         }
+        drive_kinematic(cloth, tau + h);
     }
 }
 
-/// One backward-Euler substep of `solver.settings.dt` (dispatched from [`Solver::step`]).
-pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule]) {
-    let tau = solver.tau();
-    let t = solver.time;
-    let Solver {
-        settings,
-        springs,
-        force,
-        implicit,
-        last_penetration,
-        ..
-    } = solver;
-    implicit.fit(cloth.len(), springs.springs.len());
-    drive_kinematic(cloth, tau);
-    *last_penetration = assemble(implicit, settings, springs, cloth, capsules, t, tau, force);
-    implicit.last_iterations = solve(implicit, settings, springs, &cloth.state);
-    let h = settings.dt;
-    let Cloth {
-        pos, vel, state, ..
-    } = cloth;
-    for i in 0..pos.len() {
-        if state[i] == PointState::Free {
-            vel[i] += implicit.dv[i];
-            pos[i] += vel[i] * h;
-        }
-    }
-    drive_kinematic(cloth, tau + h);
-}
-
-/// Evaluates `f0` into `force`, the right-hand side, the spring and contact blocks and the
-/// preconditioner. Returns the deepest penetration, m.
-#[allow(clippy::too_many_arguments)]
-fn assemble(
-    st: &mut ImplicitState,
-    settings: &SimSettings,
-    springs: &SpringSet,
-    cloth: &Cloth,
-    capsules: &[Capsule],
-    t: f64,
-    tau: f64,
-    force: &mut [DVec3],
-) -> f64 {
+/// Evaluates `f0` into `st.force`, the right-hand side, the spring and contact blocks and the
+/// preconditioner.
+fn assemble(st: &mut ImplicitState, ctx: &StepContext, cloth: &Cloth) {
+    let (settings, springs, capsules) = (ctx.settings, ctx.springs, ctx.capsules);
+    let (t, tau) = (ctx.time, ctx.tau);
+    let force = &mut st.force;
     let h = settings.dt;
     let h2 = h * h;
     let (pos, vel) = (&cloth.pos, &cloth.vel);
@@ -214,7 +199,7 @@ fn assemble(
     }
 
     // Contact: forces (the shared penalty model) and normal blocks for the points in contact.
-    let deepest = add_contact_forces(
+    add_contact_forces(
         &settings.contact,
         h,
         capsules,
@@ -265,7 +250,6 @@ fn assemble(
             st.precond[i] = DMat3::ZERO;
         }
     }
-    deepest
 }
 
 /// `a bᵀ`.
@@ -410,8 +394,14 @@ mod tests {
         };
         let set = SpringSet::new(&c);
         let mut st = ImplicitState::new(3, set.springs.len());
-        let mut f = vec![DVec3::ZERO; 3];
-        assemble(&mut st, &settings, &set, &c, &[], 0.0, 0.0, &mut f);
+        let ctx = StepContext {
+            settings: &settings,
+            springs: &set,
+            capsules: &[],
+            time: 0.0,
+            tau: 0.0,
+        };
+        assemble(&mut st, &ctx, &c);
         let basis = |k: usize| {
             let mut y = vec![DVec3::ZERO; 3];
             y[k / 3][k % 3] = 1.0;

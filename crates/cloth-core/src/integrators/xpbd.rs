@@ -62,13 +62,13 @@ use crate::cloth::{Cloth, PointState, Spring};
 use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
 use crate::settings::SimSettings;
-use crate::solver::{Solver, drive_kinematic};
-use crate::spring_runs::{BLOCK, Run, block, maximal_runs};
+use crate::spring_runs::{BLOCK, RunLayout, SpringPass, maximal_runs};
+use crate::step::{StepContext, drive_kinematic};
 use glam::DVec3;
 
 /// Most contact projection passes per substep (for points pushed from one capsule into an
 /// overlapping one).
-pub(crate) const CONTACT_PASSES: usize = 4;
+const CONTACT_PASSES: usize = 3;
 
 /// Distance outside the surface a projected point is put at, m (1 nm).
 const SKIN: f64 = 1e-9;
@@ -110,9 +110,65 @@ impl XpbdState {
         }
     }
 
-    fn fit(&mut self, points: usize, springs: &SpringSet) {
-        if self.prev.len() != points || self.springs.len() != springs.springs.len() {
-            *self = Self::new(points, springs);
+    /// New spring constants and masses on the same points: the spring orders and multipliers
+    /// are rebuilt for `springs`, and the air-damping factors (they depend on the masses) are
+    /// recomputed at the next substep. The point buffers are kept.
+    pub(crate) fn respring(&mut self, springs: &SpringSet) {
+        let points = self.prev.len();
+        self.lambda = vec![0.0; springs.springs.len()];
+        self.springs = colour_order(&springs.springs, points);
+        self.sweep = BlockSweep::new(springs, points);
+        self.damp_key = (f64::NAN, f64::NAN);
+    }
+
+    /// One solver step of `ctx.settings.dt`: `n` XPBD substeps of `dt / n`, `n` from
+    /// [`crate::XpbdSettings::substeps`].
+    pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+        let settings = ctx.settings;
+        let n = settings.xpbd.substeps(settings.dt);
+        let h = settings.dt / n as f64;
+        for k in 0..n {
+            let off = k as f64 * h;
+            self.substep(&ctx.later(off), cloth, h);
+        }
+    }
+
+    /// One XPBD substep of `h` seconds starting at `ctx.time`.
+    fn substep(&mut self, ctx: &StepContext, cloth: &mut Cloth, h: f64) {
+        let (settings, tau) = (ctx.settings, ctx.tau);
+        drive_kinematic(cloth, tau);
+        predict(self, settings, cloth, ctx.time, h);
+        drive_kinematic(cloth, tau + h);
+
+        let iterations = settings.xpbd.iterations.max(1);
+        if iterations > 1 {
+            self.lambda.fill(0.0);
+        }
+        for _ in 0..iterations {
+            if iterations == 1 {
+                self.sweep
+                    .project_once(&self.inv_mass, &self.prev, &mut cloth.pos, h);
+            } else {
+                project_springs(
+                    &self.springs,
+                    &self.inv_mass,
+                    &self.prev,
+                    &mut self.lambda,
+                    &mut cloth.pos,
+                    h,
+                );
+            }
+            project_contacts(self, settings, ctx.capsules, tau + h, h, cloth);
+        }
+
+        let inv_h = 1.0 / h;
+        let Cloth {
+            pos, vel, state, ..
+        } = cloth;
+        for i in 0..pos.len() {
+            if state[i] == PointState::Free {
+                vel[i] = (pos[i] - self.prev[i]) * inv_h;
+            }
         }
     }
 }
@@ -154,16 +210,11 @@ fn colour_order(springs: &[Spring], points: usize) -> Vec<Spring> {
 /// ([`project_short_block`]). That too is exactly a sequential Gauss-Seidel sweep, in that order.
 #[derive(Clone, Debug, Default)]
 struct BlockSweep {
-    /// The runs swept in blocks; a run's constants are at `start..start + len`.
-    runs: Vec<Run>,
-    /// Rest length per run spring, m.
-    rest: Vec<f64>,
-    /// Stiffness per run spring, N/m.
-    stiffness: Vec<f64>,
-    /// Dashpot per run spring, N s/m.
-    damping: Vec<f64>,
+    /// The runs swept in blocks, and the constants of the short-offset blocks after theirs.
+    layout: RunLayout,
     /// `(first point, offset, start of constants)` of each block of a short-offset run; the
-    /// block's springs, in [`short_pairs`] order, have their constants at `start..start + BLOCK`.
+    /// block's springs, in [`short_pairs`] order, have their constants at `start..start + BLOCK`
+    /// of `layout`.
     short_blocks: Vec<[u32; 3]>,
     /// The springs in no run, in colour order.
     single: Vec<Spring>,
@@ -184,22 +235,17 @@ const fn short_pairs<const O: usize>() -> [(usize, usize); BLOCK] {
 
 impl BlockSweep {
     fn new(set: &SpringSet, points: usize) -> Self {
-        let mut out = BlockSweep::default();
+        let mut out = BlockSweep {
+            layout: RunLayout::new(true),
+            ..BlockSweep::default()
+        };
         let mut single = Vec::new();
         for class in set.classes() {
             for (i, len) in maximal_runs(class) {
                 let group = &class[i..i + len];
                 let offset = group[0].b - group[0].a;
                 if len >= BLOCK && offset as usize >= BLOCK {
-                    out.runs.push(Run {
-                        first: group[0].a,
-                        offset,
-                        start: out.rest.len() as u32,
-                        len: len as u32,
-                    });
-                    out.rest.extend(group.iter().map(|s| s.rest_length));
-                    out.stiffness.extend(group.iter().map(|s| s.stiffness));
-                    out.damping.extend(group.iter().map(|s| s.damping));
+                    out.layout.push_run(group);
                 } else if len >= 2 * BLOCK && matches!(offset, 1 | 2 | 4) {
                     out.add_short_run(group, &mut single);
                 } else {
@@ -224,13 +270,9 @@ impl BlockSweep {
             // blocks start at spring `parity + 2 BLOCK t` of the run
             let mut t0 = parity;
             while t0 + 2 * BLOCK <= run.len() {
-                let cstart = self.rest.len() as u32;
-                for &(pa, _) in &pairs {
-                    let s = &run[t0 + pa];
-                    self.rest.push(s.rest_length);
-                    self.stiffness.push(s.stiffness);
-                    self.damping.push(s.damping);
-                }
+                let cstart = self
+                    .layout
+                    .push_constants(pairs.iter().map(|&(pa, _)| &run[t0 + pa]));
                 self.short_blocks.push([run[t0].a, o as u32, cstart]);
                 t0 += 2 * BLOCK;
             }
@@ -246,55 +288,16 @@ impl BlockSweep {
     /// Springs swept in blocks.
     #[cfg(test)]
     fn in_blocks(&self) -> usize {
-        self.rest.len()
+        self.layout.len()
     }
 
     /// Step 2 with one iteration (`λ = 0`, nothing stored per spring): the runs block by block,
     /// then the single springs.
     fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
-        for run in &self.runs {
-            let (first, offset, start, len) = (
-                run.first as usize,
-                run.offset as usize,
-                run.start as usize,
-                run.len as usize,
-            );
-            let full = len / BLOCK * BLOCK;
-            for j in (0..full).step_by(BLOCK) {
-                let c = start + j;
-                project_block(
-                    pos,
-                    prev,
-                    w,
-                    first + j,
-                    first + j + offset,
-                    [
-                        block(&self.rest, c),
-                        block(&self.stiffness, c),
-                        block(&self.damping, c),
-                    ],
-                    h,
-                );
-            }
-            for j in full..len {
-                let c = start + j;
-                let s = Spring {
-                    a: (first + j) as u32,
-                    b: (first + j + offset) as u32,
-                    rest_length: self.rest[c],
-                    stiffness: self.stiffness[c],
-                    damping: self.damping[c],
-                };
-                project_springs_once(std::slice::from_ref(&s), w, prev, pos, h);
-            }
-        }
+        self.layout.sweep(&mut ProjectOnce { w, prev, pos, h });
         for &[first, offset, start] in &self.short_blocks {
             let (p0, c) = (first as usize, start as usize);
-            let consts = [
-                block(&self.rest, c),
-                block(&self.stiffness, c),
-                block(&self.damping, c),
-            ];
+            let consts = self.layout.consts(c);
             match offset {
                 1 => project_short_block::<1>(pos, prev, w, p0, consts, h),
                 2 => project_short_block::<2>(pos, prev, w, p0, consts, h),
@@ -302,6 +305,27 @@ impl BlockSweep {
             }
         }
         project_springs_once(&self.single, w, prev, pos, h);
+    }
+}
+
+/// The one-iteration projection as a pass over a [`RunLayout`]: inverse masses `w`, substep
+/// start positions `prev`, the positions `pos` being projected, substep `h` (s).
+struct ProjectOnce<'a> {
+    w: &'a [f64],
+    prev: &'a [DVec3],
+    pos: &'a mut [DVec3],
+    h: f64,
+}
+
+impl SpringPass for ProjectOnce<'_> {
+    #[inline(always)]
+    fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
+        project_block(self.pos, self.prev, self.w, a, b, consts, self.h);
+    }
+
+    #[inline(always)]
+    fn one(&mut self, spring: &Spring) {
+        project_springs_once(std::slice::from_ref(spring), self.w, self.prev, self.pos, self.h);
     }
 }
 
@@ -404,77 +428,6 @@ fn block_scales(
         };
     }
     scale
-}
-
-/// One solver step of `solver.settings.dt` (dispatched from [`Solver::step`]): `n` XPBD
-/// substeps of `dt / n`, `n` from [`crate::XpbdSettings::substeps`].
-pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule]) {
-    let tau0 = solver.tau();
-    let t0 = solver.time;
-    let Solver {
-        settings,
-        springs,
-        xpbd,
-        last_penetration,
-        ..
-    } = solver;
-    xpbd.fit(cloth.len(), springs);
-    let n = settings.xpbd.substeps(settings.dt);
-    let h = settings.dt / n as f64;
-    for k in 0..n {
-        let off = k as f64 * h;
-        *last_penetration = substep(xpbd, settings, cloth, capsules, h, t0 + off, tau0 + off);
-    }
-}
-
-/// One XPBD substep of `h` seconds starting at time `t`, `tau` after the frame start; returns
-/// the deepest penetration left, m.
-#[allow(clippy::too_many_arguments)]
-fn substep(
-    xpbd: &mut XpbdState,
-    settings: &SimSettings,
-    cloth: &mut Cloth,
-    capsules: &[Capsule],
-    h: f64,
-    t: f64,
-    tau: f64,
-) -> f64 {
-    drive_kinematic(cloth, tau);
-    predict(xpbd, settings, cloth, t, h);
-    drive_kinematic(cloth, tau + h);
-
-    let iterations = settings.xpbd.iterations.max(1);
-    if iterations > 1 {
-        xpbd.lambda.fill(0.0);
-    }
-    let mut residual = 0.0;
-    for _ in 0..iterations {
-        if iterations == 1 {
-            xpbd.sweep
-                .project_once(&xpbd.inv_mass, &xpbd.prev, &mut cloth.pos, h);
-        } else {
-            project_springs(
-                &xpbd.springs,
-                &xpbd.inv_mass,
-                &xpbd.prev,
-                &mut xpbd.lambda,
-                &mut cloth.pos,
-                h,
-            );
-        }
-        residual = project_contacts(xpbd, settings, capsules, tau + h, h, cloth);
-    }
-
-    let inv_h = 1.0 / h;
-    let Cloth {
-        pos, vel, state, ..
-    } = cloth;
-    for i in 0..pos.len() {
-        if state[i] == PointState::Free {
-            vel[i] = (pos[i] - xpbd.prev[i]) * inv_h;
-        }
-    }
-    residual
 }
 
 /// Step 1: explicit external velocity update, exact air damping, predicted positions.
@@ -608,7 +561,7 @@ fn project_point(c: &Capsule, x: &mut DVec3, prev: DVec3, h: f64, mu: f64) -> f6
 }
 
 /// Steps 3-4: projects the free points out of the capsules moved to `tau_end` (s after the
-/// frame start). Returns the deepest penetration left after the last pass, m (0 normally).
+/// frame start), in up to [`CONTACT_PASSES`] passes.
 fn project_contacts(
     st: &mut XpbdState,
     settings: &SimSettings,
@@ -616,9 +569,9 @@ fn project_contacts(
     tau_end: f64,
     h: f64,
     cloth: &mut Cloth,
-) -> f64 {
+) {
     if capsules.is_empty() || cloth.is_empty() {
-        return 0.0;
+        return;
     }
     let mu = settings.contact.friction;
     let margin = settings.contact.margin;
@@ -652,30 +605,20 @@ fn project_contacts(
         }
     }
     // Later passes: only the points moved so far can have been pushed into another capsule.
-    let mut residual = 0.0f64;
-    for pass in 1..CONTACT_PASSES {
+    for _ in 1..CONTACT_PASSES {
         let mut any = false;
-        residual = 0.0;
         for &i in &st.touched {
             let i = i as usize;
             for cap in capsules {
-                let c = moved(cap);
-                let d = if pass + 1 < CONTACT_PASSES {
-                    project_point(&c, &mut pos[i], st.prev[i], h, mu)
-                } else {
-                    c.contact(pos[i]).map_or(0.0, |hit| hit.depth)
-                };
-                if d > 0.0 {
+                if project_point(&moved(cap), &mut pos[i], st.prev[i], h, mu) > 0.0 {
                     any = true;
-                    residual = residual.max(d);
                 }
             }
         }
         if !any {
-            return 0.0;
+            return;
         }
     }
-    residual
 }
 
 #[cfg(test)]
@@ -683,6 +626,20 @@ mod tests {
     use super::*;
     use crate::cloth::{SpringKind, SpringParams};
     use crate::settings::Integrator;
+
+    /// One solver step of `settings.dt` at time 0, as a fresh solver takes it.
+    fn step_fresh(settings: &SimSettings, cloth: &mut Cloth, capsules: &[Capsule]) {
+        let springs = SpringSet::new(cloth);
+        let mut state = XpbdState::new(cloth.len(), &springs);
+        let ctx = StepContext {
+            settings,
+            springs: &springs,
+            capsules,
+            time: 0.0,
+            tau: 0.0,
+        };
+        state.step(&ctx, cloth);
+    }
 
     #[test]
     fn a_single_projection_matches_the_compliant_formula() {
@@ -701,8 +658,7 @@ mod tests {
             },
             ..SimSettings::default()
         };
-        let mut solver = Solver::new(settings, &c);
-        solver.step(&mut c, &[]);
+        step_fresh(&settings, &mut c, &[]);
         // Δλ = -C / (w + α̃) with C = 0.5, w = 2, α̃ = 1 / (100 * 0.01) = 1: each end moves 1/6.
         let gap = c.pos[1].x - c.pos[0].x;
         assert!((gap - (1.5 - 2.0 / 6.0)).abs() < 1e-12, "gap {gap}");
@@ -776,16 +732,11 @@ mod tests {
         );
         // the same springs one at a time, runs first, in the sweep's order
         let mut sequence = Vec::new();
-        for run in &sweep.runs {
+        for run in sweep.layout.runs() {
             for j in 0..run.len {
                 let c = (run.start + j) as usize;
-                sequence.push(Spring {
-                    a: run.first + j,
-                    b: run.first + j + run.offset,
-                    rest_length: sweep.rest[c],
-                    stiffness: sweep.stiffness[c],
-                    damping: sweep.damping[c],
-                });
+                let a = (run.first + j) as usize;
+                sequence.push(sweep.layout.spring(a, a + run.offset as usize, c));
             }
         }
         for &[first, offset, start] in &sweep.short_blocks {
@@ -796,13 +747,8 @@ mod tests {
             };
             for (e, (a, b)) in pairs.into_iter().enumerate() {
                 let c = start as usize + e;
-                sequence.push(Spring {
-                    a: first + a as u32,
-                    b: first + b as u32,
-                    rest_length: sweep.rest[c],
-                    stiffness: sweep.stiffness[c],
-                    damping: sweep.damping[c],
-                });
+                let first = first as usize;
+                sequence.push(sweep.layout.spring(first + a, first + b, c));
             }
         }
         assert!(
@@ -847,8 +793,7 @@ mod tests {
             dt: 1e-3,
             ..SimSettings::default()
         };
-        let mut solver = Solver::new(settings, &c);
-        solver.step(&mut c, &[cap]);
+        step_fresh(&settings, &mut c, &[cap]);
         let (sd, n, _, _) = cap.signed_distance(c.pos[0]);
         assert!(sd >= 0.0 && sd < 1e-8, "sd {sd}");
         assert!((n - DVec3::Y).length() < 1e-9);
