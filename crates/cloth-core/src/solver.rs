@@ -252,3 +252,98 @@ impl Solver {
         self.time - self.frame_start
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenes;
+    use crate::settings::Integrator;
+
+    /// The tube of [`scenes::pau_tube`] with another fabric: heavier points, stiffer springs,
+    /// stronger dashpots, one spring without stiffness or dashpot (it leaves the force loop).
+    fn other_fabric() -> Cloth {
+        let (mut from, _, _) = scenes::pau_tube(48, 12, 0.03);
+        from.scale_stiffness(3.0);
+        for m in &mut from.mass {
+            *m *= 1.5;
+        }
+        for s in &mut from.springs {
+            s.damping *= 2.0;
+        }
+        from.springs[5].stiffness = 0.0;
+        from.springs[5].damping = 0.0;
+        from
+    }
+
+    #[test]
+    fn a_fabric_edit_changes_only_the_constants_and_steps_like_a_fresh_solver() {
+        for integrator in Integrator::ALL {
+            let (mut cloth, mut settings, capsules) = scenes::pau_tube(48, 12, 0.03);
+            settings.integrator = integrator;
+            if matches!(integrator, Integrator::ImplicitEuler | Integrator::Xpbd) {
+                settings.dt = 1.0 / 240.0;
+            }
+            let mut solver = Solver::new(settings, &cloth);
+            for _ in 0..6 {
+                assert!(solver.advance(&mut cloth, &capsules, 1.0 / 60.0).finite);
+            }
+            let before = cloth.clone();
+            let time = solver.time();
+            let from = other_fabric();
+            solver.adopt_constants(&mut cloth, &from).unwrap();
+
+            // motion, time and topology kept; masses and constants are the new fabric's
+            assert_eq!(cloth.positions(), before.positions(), "{integrator}");
+            assert_eq!(cloth.velocities(), before.velocities(), "{integrator}");
+            assert_eq!(cloth.states(), before.states());
+            assert_eq!(cloth.target_positions(), before.target_positions());
+            assert_eq!(cloth.target_velocities(), before.target_velocities());
+            assert!(cloth.same_topology(&before));
+            assert_eq!(solver.time(), time);
+            assert_eq!(cloth.masses(), from.masses());
+            assert_eq!(cloth.springs(), from.springs());
+            assert_ne!(cloth.masses(), before.masses());
+            assert_eq!(solver.active_springs(), cloth.springs().len() - 1);
+
+            // stepping on equals a fresh solver for the edited cloth, bit for bit
+            let mut fresh_cloth = cloth.clone();
+            let mut fresh = Solver::new(settings, &fresh_cloth);
+            fresh.set_time(time);
+            for _ in 0..6 {
+                solver.advance(&mut cloth, &capsules, 1.0 / 60.0);
+                fresh.advance(&mut fresh_cloth, &capsules, 1.0 / 60.0);
+            }
+            assert_eq!(cloth.positions(), fresh_cloth.positions(), "{integrator}");
+            assert_eq!(cloth.velocities(), fresh_cloth.velocities(), "{integrator}");
+            assert_eq!(solver.time(), fresh.time());
+            assert_ne!(cloth.positions(), before.positions(), "the cloth moved on");
+        }
+    }
+
+    #[test]
+    fn a_cloth_of_another_topology_is_refused_and_nothing_changes() {
+        let (mut cloth, settings, capsules) = scenes::pau_tube(48, 12, 0.03);
+        let mut solver = Solver::new(settings, &cloth);
+        solver.advance(&mut cloth, &capsules, 1.0 / 60.0);
+        let before = cloth.clone();
+        let (other, _, _) = scenes::pau_tube(48, 13, 0.03);
+        assert_eq!(
+            solver.adopt_constants(&mut cloth, &other),
+            Err(ClothError::TopologyMismatch)
+        );
+        assert_eq!(cloth.masses(), before.masses());
+        assert_eq!(cloth.springs(), before.springs());
+    }
+
+    #[test]
+    fn switching_the_integrator_between_steps_rebuilds_its_state() {
+        let (mut cloth, settings, capsules) = scenes::drape_capsules(12, 6);
+        let mut solver = Solver::new(settings, &cloth);
+        for integrator in Integrator::ALL {
+            solver.settings.integrator = integrator;
+            solver.advance(&mut cloth, &capsules, 1.0 / 60.0);
+            assert_eq!(solver.state.integrator(), integrator);
+        }
+        assert!(crate::diagnostics::all_finite(&cloth));
+    }
+}
