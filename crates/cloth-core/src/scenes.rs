@@ -1,11 +1,16 @@
 //! Built-in scenes: the fixed benchmark scenes of `docs/benchmark-scenes.md` (their numbers are
-//! part of the contract) and a simple pa'u-like tube over 13 capsules for benchmarks with a
-//! skirt topology.
+//! part of the contract), a simple pa'u-like tube over 13 capsules for benchmarks with a
+//! skirt topology, and the scenes of `hula-cad bench` by name ([`BenchScene`]), among them the
+//! pa'u-sized tube over a lower body that sways and swings its legs ([`BodyMotion`]).
 
 use crate::capsule::Capsule;
-use crate::cloth::{Cloth, GridSprings, SpringParams};
+use crate::cloth::{Cloth, GridSprings, PointState, SpringParams};
 use crate::settings::{ContactSettings, Integrator, SimSettings, WindSettings};
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+use std::fmt;
+use std::str::FromStr;
 
 /// Number of points along each side of `sheet-swing`.
 pub const SHEET_SWING_N: usize = 17;
@@ -210,6 +215,235 @@ pub fn lower_body_capsules() -> Vec<Capsule> {
     caps
 }
 
+/// A scene of `hula-cad bench` by its command-line name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BenchScene {
+    /// `sheet-swing` ([`sheet_swing`]).
+    SheetSwing,
+    /// `sheet-wind`: `sheet-swing` with the paper's wind ([`sheet_wind`]).
+    SheetWind,
+    /// `drape-capsules`: the sheet other simulators were timed on ([`drape_capsules`]).
+    DrapeCapsules,
+    /// `pau-tube`: the pa'u tube at [`PAU_COLUMNS`] x [`PAU_ROWS`] points, [`PAU_SPACING`]
+    /// apart, waist row attached and gathered onto a waistband, 13 capsules moving like hips
+    /// and legs ([`moving_pau_tube`]).
+    PauTube,
+}
+
+impl BenchScene {
+    /// Every scene `bench run` takes.
+    pub const ALL: [BenchScene; 4] = [
+        Self::SheetSwing,
+        Self::SheetWind,
+        Self::DrapeCapsules,
+        Self::PauTube,
+    ];
+
+    /// The command-line name: `sheet-swing`, `sheet-wind`, `drape-capsules`, `pau-tube`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::SheetSwing => "sheet-swing",
+            Self::SheetWind => "sheet-wind",
+            Self::DrapeCapsules => "drape-capsules",
+            Self::PauTube => "pau-tube",
+        }
+    }
+
+    /// Builds the scene; `grid` (points along x and along z) applies to `drape-capsules`
+    /// (default 64 x 24) and is ignored by the others.
+    pub fn build(self, grid: Option<(usize, usize)>) -> Scene {
+        let still = |(cloth, settings, capsules)| Scene {
+            cloth,
+            settings,
+            capsules,
+            motion: None,
+        };
+        match self {
+            Self::SheetSwing => {
+                let (cloth, settings) = sheet_swing();
+                still((cloth, settings, Vec::new()))
+            }
+            Self::SheetWind => {
+                let (cloth, settings) = sheet_wind();
+                still((cloth, settings, Vec::new()))
+            }
+            Self::DrapeCapsules => {
+                let (nx, ny) = grid.unwrap_or((64, 24));
+                still(drape_capsules(nx, ny))
+            }
+            Self::PauTube => moving_pau_tube(),
+        }
+    }
+}
+
+impl fmt::Display for BenchScene {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A scene name that is not one of [`BenchScene::ALL`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownScene(pub String);
+
+impl fmt::Display for UnknownScene {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let names: Vec<&str> = BenchScene::ALL.iter().map(|n| n.name()).collect();
+        write!(
+            f,
+            "unknown scene '{}' (expected one of: {})",
+            self.0,
+            names.join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownScene {}
+
+impl FromStr for BenchScene {
+    type Err = UnknownScene;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|n| n.name() == s)
+            .ok_or_else(|| UnknownScene(s.to_string()))
+    }
+}
+
+/// Columns around the pa'u-sized tube of [`moving_pau_tube`] (3.66 m of fabric at 2 cm).
+pub const PAU_COLUMNS: usize = 183;
+/// Rows down the pa'u-sized tube (0.96 m at 2 cm).
+pub const PAU_ROWS: usize = 48;
+/// Point spacing of the pa'u-sized tube, m.
+pub const PAU_SPACING: f64 = 0.02;
+
+/// Hip sway of the moving lower body: amplitude (m) along x and frequency (Hz), like a slow
+/// kāholo (sideways step, about one sway per second).
+const SWAY_AMPLITUDE: f64 = 0.05;
+const SWAY_HZ: f64 = 1.0;
+/// Leg swing about the hip joint, rad amplitude (legs in opposite phase).
+const LEG_SWING: f64 = 0.15;
+/// Radius of the waistband the waist row is gathered onto, m (the elastic casing of a pa'u;
+/// 3.66 m of fabric on a 1.26 m waist is a 2.9:1 gather).
+const WAISTBAND_RADIUS: f64 = 0.2;
+/// Time over which the waist row is drawn in from the flat tube onto the waistband, s.
+const GATHER_TIME: f64 = 0.5;
+/// Hip joint height of [`lower_body_capsules`], m.
+const HIP_Y: f64 = 0.88;
+
+/// A scene ready to run: cloth, settings, capsules at t = 0 and, for the moving body, the rest
+/// pose the motion is applied to.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The cloth at t = 0.
+    pub cloth: Cloth,
+    /// The scene's settings (a benchmark overrides integrator and Δt).
+    pub settings: SimSettings,
+    /// Capsules at t = 0.
+    pub capsules: Vec<Capsule>,
+    /// For `pau-tube`: rest capsules and attached points' rest positions, moved each frame.
+    pub motion: Option<BodyMotion>,
+}
+
+/// A lower body that sways its hips sideways and swings its legs, with the waist row of the
+/// skirt attached to the hips: drawn in (smoothstep over 0.5 s) from the tube's radius onto a
+/// waistband of radius 0.2 m centred on the hips.
+#[derive(Clone, Debug)]
+pub struct BodyMotion {
+    rest_capsules: Vec<Capsule>,
+    /// Attached point indices and their rest positions, m.
+    waist: Vec<(u32, DVec3)>,
+    /// Hip joint height, m.
+    hip_y: f64,
+}
+
+impl BodyMotion {
+    /// Point `p` of the body at time `t` (s) and its velocity: the whole body shifted by the hip
+    /// sway; leg points (`leg` = -1 left, +1 right, 0 torso) also rotated about the hip joint
+    /// in the y-z plane.
+    fn move_point(&self, p: DVec3, leg: f64, t: f64) -> (DVec3, DVec3) {
+        let w = TAU * SWAY_HZ;
+        let sway = DVec3::new(SWAY_AMPLITUDE * (w * t).sin(), 0.0, 0.0);
+        let sway_v = DVec3::new(SWAY_AMPLITUDE * w * (w * t).cos(), 0.0, 0.0);
+        if leg == 0.0 {
+            return (p + sway, sway_v);
+        }
+        let ang = leg * LEG_SWING * (w * t).sin();
+        let ang_v = leg * LEG_SWING * w * (w * t).cos();
+        let r = DVec3::new(0.0, p.y - self.hip_y, p.z);
+        let (s, c) = ang.sin_cos();
+        let rot = DVec3::new(0.0, c * r.y - s * r.z, s * r.y + c * r.z);
+        let rot_v = DVec3::new(0.0, -s * r.y - c * r.z, c * r.y - s * r.z) * ang_v;
+        (
+            DVec3::new(p.x, self.hip_y, 0.0) + rot + sway,
+            rot_v + sway_v,
+        )
+    }
+
+    /// Sets `capsules` and the waist targets of `cloth` to the pose at time `t` (s).
+    pub fn pose(&self, t: f64, cloth: &mut Cloth, capsules: &mut [Capsule]) {
+        for (k, (cap, rest)) in capsules.iter_mut().zip(&self.rest_capsules).enumerate() {
+            // the lower body of `lower_body_capsules`: 0..3 torso, then 5 per leg (left x < 0
+            // first)
+            let leg = if k < 3 {
+                0.0
+            } else if k < 8 {
+                -1.0
+            } else {
+                1.0
+            };
+            let (a, va) = self.move_point(rest.a, leg, t);
+            let (b, vb) = self.move_point(rest.b, leg, t);
+            *cap = Capsule {
+                a,
+                b,
+                radius: rest.radius,
+                vel_a: va,
+                vel_b: vb,
+            };
+        }
+        // gather: the waist ring's radius goes from its rest value to the waistband's
+        let u = (t / GATHER_TIME).clamp(0.0, 1.0);
+        let (g, g_dot) = if t < GATHER_TIME {
+            (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / GATHER_TIME)
+        } else {
+            (1.0, 0.0)
+        };
+        for &(i, p) in &self.waist {
+            let r0 = (p.x * p.x + p.z * p.z).sqrt();
+            let dir = DVec3::new(p.x / r0, 0.0, p.z / r0);
+            let r = r0 + (WAISTBAND_RADIUS - r0) * g;
+            let on_ring = DVec3::new(0.0, p.y, 0.0) + dir * r;
+            let (x, v) = self.move_point(on_ring, 0.0, t);
+            cloth.set_target(i, x, v + dir * ((WAISTBAND_RADIUS - r0) * g_dot));
+        }
+    }
+}
+
+/// The pa'u-sized tube ([`pau_tube`] at [`PAU_COLUMNS`] x [`PAU_ROWS`], [`PAU_SPACING`]) over
+/// the moving lower body ([`BodyMotion`]), posed at t = 0.
+pub fn moving_pau_tube() -> Scene {
+    let (mut cloth, settings, capsules) = pau_tube(PAU_COLUMNS, PAU_ROWS, PAU_SPACING);
+    let waist = (0..cloth.len())
+        .filter(|&i| cloth.states()[i] == PointState::Attached)
+        .map(|i| (i as u32, cloth.positions()[i]))
+        .collect();
+    let motion = BodyMotion {
+        rest_capsules: capsules.clone(),
+        waist,
+        hip_y: HIP_Y,
+    };
+    let mut capsules = capsules;
+    motion.pose(0.0, &mut cloth, &mut capsules);
+    Scene {
+        cloth,
+        settings,
+        capsules,
+        motion: Some(motion),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -319,5 +553,52 @@ mod pau_tests {
         assert!(touched > 20, "the wind should blow the skirt onto the legs");
         assert!(deepest < 0.005, "deepest {deepest} m");
         assert!(stretch < 1.3, "stretch {stretch}");
+    }
+}
+
+#[cfg(test)]
+mod bench_scene_tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_and_unknown_is_refused_with_the_names() {
+        for n in BenchScene::ALL {
+            assert_eq!(n.name().parse::<BenchScene>().unwrap(), n);
+        }
+        let e = "skirt".parse::<BenchScene>().unwrap_err();
+        assert_eq!(e, UnknownScene("skirt".to_string()));
+        assert!(e.to_string().contains("unknown scene 'skirt'"));
+        assert!(e.to_string().contains("drape-capsules"));
+    }
+
+    #[test]
+    fn body_motion_velocity_is_the_derivative_of_the_pose() {
+        let mut s = moving_pau_tube();
+        let m = s.motion.take().unwrap();
+        let mut c0 = s.capsules.clone();
+        let mut c1 = s.capsules.clone();
+        let h = 1e-6;
+        m.pose(0.3, &mut s.cloth, &mut c0);
+        m.pose(0.3 + h, &mut s.cloth, &mut c1);
+        for (a, b) in c0.iter().zip(&c1) {
+            let fd = (b.a - a.a) / h;
+            assert!((fd - a.vel_a).length() < 1e-4, "{fd} vs {}", a.vel_a);
+            assert!(((b.b - a.b) / h - a.vel_b).length() < 1e-4);
+        }
+        assert_eq!(s.cloth.len(), PAU_COLUMNS * PAU_ROWS);
+        // the waist target's velocity is the derivative of its position, during the gather too
+        let mut c2 = s.cloth.clone();
+        m.pose(0.2, &mut s.cloth, &mut c0);
+        m.pose(0.2 + h, &mut c2, &mut c1);
+        let fd = (c2.target_positions()[5] - s.cloth.target_positions()[5]) / h;
+        assert!(
+            (fd - s.cloth.target_velocities()[5]).length() < 1e-4,
+            "{fd} vs {}",
+            s.cloth.target_velocities()[5]
+        );
+        m.pose(2.0, &mut s.cloth, &mut c0);
+        let p = s.cloth.target_positions()[7];
+        let sway = SWAY_AMPLITUDE * (TAU * SWAY_HZ * 2.0).sin();
+        assert!((((p.x - sway).powi(2) + p.z * p.z).sqrt() - WAISTBAND_RADIUS).abs() < 1e-12);
     }
 }

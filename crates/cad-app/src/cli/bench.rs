@@ -6,17 +6,19 @@
 //!   JSON + SVG + a table.
 //! - `bench run`: one timed configuration, final positions as CSV, optionally one JSON object.
 //!
-//! The scenes are cloth-core's, exactly as ../shared/docs/benchmark-scenes.md specifies them.
+//! The scenes are cloth-core's ([`BenchScene`]), exactly as ../shared/docs/benchmark-scenes.md
+//! specifies them. Scene and integrator names are parsed by clap through their `FromStr`: an
+//! unknown one is a usage error (exit code 2) naming the accepted ones.
 
 mod plot;
 mod precision;
 mod run;
-mod scenes;
 mod stability;
 
 use super::{CliError, CliResult};
 use clap::Subcommand;
 use cloth_core::Integrator;
+use cloth_core::scenes::BenchScene;
 use std::path::PathBuf;
 
 /// Arguments of `hula-cad bench`.
@@ -32,7 +34,7 @@ enum BenchCommand {
     Precision {
         /// Scene: sheet-swing or sheet-wind.
         #[arg(long, default_value = "sheet-swing")]
-        scene: String,
+        scene: BenchScene,
         /// Output directory for precision.json, precision.svg and the cached reference.
         #[arg(long, default_value = "bench-out")]
         out: PathBuf,
@@ -44,16 +46,16 @@ enum BenchCommand {
         out: PathBuf,
         /// Only these integrators (repeatable; default: all five).
         #[arg(long)]
-        integrator: Vec<String>,
+        integrator: Vec<Integrator>,
     },
     /// One timed run of one configuration.
     Run {
         /// Scene: sheet-swing, sheet-wind, drape-capsules or pau-tube.
         #[arg(long)]
-        scene: String,
+        scene: BenchScene,
         /// Integrator: euler, fb-euler, rk4, implicit-euler or xpbd.
         #[arg(long)]
-        integrator: String,
+        integrator: Integrator,
         /// Substep Δt, s (> 0).
         #[arg(long, allow_negative_numbers = true)]
         dt: f64,
@@ -76,11 +78,7 @@ enum BenchCommand {
 pub fn run(args: BenchArgs) -> CliResult {
     match args.command {
         BenchCommand::Precision { scene, out } => {
-            let scene = scenes::SceneName::parse(&scene)?;
-            if !matches!(
-                scene,
-                scenes::SceneName::SheetSwing | scenes::SceneName::SheetWind
-            ) {
+            if !matches!(scene, BenchScene::SheetSwing | BenchScene::SheetWind) {
                 return Err(CliError::usage(format!(
                     "bench precision takes --scene sheet-swing or sheet-wind, not '{}'",
                     scene.name()
@@ -93,9 +91,6 @@ pub fn run(args: BenchArgs) -> CliResult {
                 Integrator::ALL.to_vec()
             } else {
                 integrator
-                    .iter()
-                    .map(|n| parse_integrator(n))
-                    .collect::<Result<Vec<_>, _>>()?
             };
             stability::run(&out, &chosen)
         }
@@ -108,15 +103,13 @@ pub fn run(args: BenchArgs) -> CliResult {
             positions_csv,
             json,
         } => {
-            let scene = scenes::SceneName::parse(&scene)?;
-            let integrator = parse_integrator(&integrator)?;
             let dt = positive("--dt", dt)?;
             let seconds = positive("--seconds", seconds)?;
             let grid = match grid {
                 Some(g) => Some(parse_grid(&g)?),
                 None => None,
             };
-            if grid.is_some() && scene != scenes::SceneName::DrapeCapsules {
+            if grid.is_some() && scene != BenchScene::DrapeCapsules {
                 return Err(CliError::usage(
                     "--grid applies to the drape-capsules scene only",
                 ));
@@ -132,12 +125,6 @@ pub fn run(args: BenchArgs) -> CliResult {
             })
         }
     }
-}
-
-/// An integrator by its command-line name; an unknown one is a usage error (exit 2).
-fn parse_integrator(name: &str) -> Result<Integrator, CliError> {
-    name.parse::<Integrator>()
-        .map_err(|e| CliError::usage(e.to_string()))
 }
 
 /// A finite value > 0, or a usage error naming the flag.
@@ -170,6 +157,53 @@ fn parse_grid(s: &str) -> Result<(usize, usize), CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser;
+
+    /// `hula-cad bench` alone, for parsing its arguments.
+    #[derive(Parser, Debug)]
+    struct Bench {
+        #[command(flatten)]
+        args: BenchArgs,
+    }
+
+    /// The exit code and message of parsing `bench run --scene <scene> --integrator
+    /// <integrator> --dt 0.001`.
+    fn parse_run(scene: &str, integrator: &str) -> Result<BenchCommand, (i32, String)> {
+        let argv = [
+            "bench",
+            "run",
+            "--scene",
+            scene,
+            "--integrator",
+            integrator,
+            "--dt",
+            "0.001",
+        ];
+        Bench::try_parse_from(argv)
+            .map(|b| b.args.command)
+            .map_err(|e| (e.exit_code(), e.to_string()))
+    }
+
+    /// The integrator `bench run --integrator <name>` takes, or the exit code of refusing it.
+    fn parse_integrator(name: &str) -> Result<Integrator, (i32, String)> {
+        match parse_run("sheet-swing", name)? {
+            BenchCommand::Run { integrator, .. } => Ok(integrator),
+            other => panic!("parsed as {other:?}"),
+        }
+    }
+
+    #[test]
+    fn scene_names_parse_and_an_unknown_one_is_a_usage_error() {
+        for n in BenchScene::ALL {
+            match parse_run(n.name(), "rk4").unwrap() {
+                BenchCommand::Run { scene, .. } => assert_eq!(scene, n),
+                other => panic!("parsed as {other:?}"),
+            }
+        }
+        let (code, message) = parse_run("skirt", "rk4").unwrap_err();
+        assert_eq!(code, 2);
+        assert!(message.contains("drape-capsules"));
+    }
 
     #[test]
     fn grid_and_numbers_are_checked() {
@@ -182,7 +216,7 @@ mod tests {
         assert_eq!(positive("--dt", -1e-3).unwrap_err().code, 2);
         assert_eq!(positive("--dt", f64::NAN).unwrap_err().code, 2);
         assert_eq!(positive("--dt", 1e-3).unwrap(), 1e-3);
-        assert_eq!(parse_integrator("verlet").unwrap_err().code, 2);
+        assert_eq!(parse_integrator("verlet").unwrap_err().0, 2);
         assert_eq!(parse_integrator("xpbd").unwrap(), Integrator::Xpbd);
     }
 }

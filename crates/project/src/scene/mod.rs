@@ -32,7 +32,7 @@ pub use builder::{BuildProgress, BuildStage, SceneBuilder};
 use crate::document::{AvatarChoice, Project};
 use crate::paths;
 use body_capsules::{Avatar, AvatarError, SkinnedPose};
-use cloth_core::{Capsule, Cloth, PointState, Solver, diagnostics};
+use cloth_core::{Capsule, Cloth, PointState, Solver, energy};
 use glam::{DMat4, DVec3};
 use pattern::{BodyMeasurements, PrintTexture, SkirtMesh};
 use std::path::{Path, PathBuf};
@@ -337,7 +337,7 @@ impl Scene {
         std::mem::swap(&mut self.caps_now, &mut self.caps_next);
         self.hips_now = hips_next;
         let (deepest, inside) = penetration(&self.cloth, &self.caps_now);
-        let e = diagnostics::energy(&self.cloth, &self.solver.settings);
+        let e = energy(&self.cloth, &self.solver.settings);
         self.metrics = FrameMetrics {
             sim_ms,
             frame_ms: start.elapsed().as_secs_f64() * 1e3,

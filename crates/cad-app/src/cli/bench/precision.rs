@@ -8,8 +8,8 @@
 //! several runs.
 
 use super::plot::{self, Axes, Line};
-use super::scenes::{self, SceneName};
 use super::{CliError, CliResult};
+use cloth_core::scenes::BenchScene;
 use cloth_core::{Integrator, Solver, all_finite, max_stretch_ratio};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -24,7 +24,8 @@ pub const HORIZON_S: f64 = 1.0;
 /// One row of `precision.json` (field names are the command's contract).
 #[derive(Serialize, Deserialize, Debug, Clone)]
 pub struct PrecisionRow {
-    pub integrator: String,
+    /// Serialised by its command-line name.
+    pub integrator: Integrator,
     /// Δt, s.
     pub dt: f64,
     /// RMS position error at t = 1 s, m (null when the run was not finite).
@@ -37,8 +38,8 @@ pub struct PrecisionRow {
 
 #[derive(Serialize, Deserialize)]
 struct Reference {
-    scene: String,
-    integrator: String,
+    scene: BenchScene,
+    integrator: Integrator,
     dt: f64,
     seconds: f64,
     positions: Vec<[f64; 3]>,
@@ -55,8 +56,8 @@ pub fn dts() -> Vec<f64> {
 
 /// Runs `scene` with `integrator` at `dt` to t = 1 s; returns (positions, wall s, stable).
 /// Stops early once the state is not finite.
-fn run_once(scene: SceneName, integrator: Integrator, dt: f64) -> (Vec<DVec3>, f64, bool) {
-    let s = scenes::build(scene, None);
+fn run_once(scene: BenchScene, integrator: Integrator, dt: f64) -> (Vec<DVec3>, f64, bool) {
+    let s = scene.build(None);
     let mut cloth = s.cloth;
     let mut settings = s.settings;
     settings.integrator = integrator;
@@ -76,16 +77,16 @@ fn run_once(scene: SceneName, integrator: Integrator, dt: f64) -> (Vec<DVec3>, f
     let wall = start.elapsed().as_secs_f64();
     let finite = finite && all_finite(&cloth);
     let stable = finite && max_stretch_ratio(&cloth) <= 3.0;
-    (cloth.pos, wall, stable)
+    (cloth.positions().to_vec(), wall, stable)
 }
 
 /// Loads the cached reference of `scene` from `dir`, or computes and caches it.
-fn reference(scene: SceneName, dir: &Path) -> Result<Vec<DVec3>, CliError> {
+fn reference(scene: BenchScene, dir: &Path) -> Result<Vec<DVec3>, CliError> {
     let path = dir.join(format!("reference-{}.json", scene.name()));
     if let Ok(text) = std::fs::read_to_string(&path) {
         if let Ok(r) = serde_json::from_str::<Reference>(&text) {
-            if r.scene == scene.name()
-                && r.integrator == "rk4"
+            if r.scene == scene
+                && r.integrator == Integrator::Rk4
                 && r.dt == REFERENCE_DT
                 && r.seconds == HORIZON_S
             {
@@ -104,8 +105,8 @@ fn reference(scene: SceneName, dir: &Path) -> Result<Vec<DVec3>, CliError> {
         path.display()
     );
     let r = Reference {
-        scene: scene.name().to_string(),
-        integrator: "rk4".to_string(),
+        scene,
+        integrator: Integrator::Rk4,
         dt: REFERENCE_DT,
         seconds: HORIZON_S,
         positions: pos.iter().map(|p| p.to_array()).collect(),
@@ -128,7 +129,12 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Measures one (integrator, Δt): median wall time of 3 runs (a single run when it takes more
 /// than 2 s, fewer once 6 s were spent).
-fn measure(scene: SceneName, integrator: Integrator, dt: f64, reference: &[DVec3]) -> PrecisionRow {
+fn measure(
+    scene: BenchScene,
+    integrator: Integrator,
+    dt: f64,
+    reference: &[DVec3],
+) -> PrecisionRow {
     let (pos, wall0, stable) = run_once(scene, integrator, dt);
     let mut walls = vec![wall0];
     let mut spent = wall0;
@@ -149,7 +155,7 @@ fn measure(scene: SceneName, integrator: Integrator, dt: f64, reference: &[DVec3
         None
     };
     PrecisionRow {
-        integrator: integrator.name().to_string(),
+        integrator,
         dt,
         error_m: error,
         wall_s_per_sim_s: median(walls) / HORIZON_S,
@@ -192,7 +198,7 @@ pub fn wall_at_error(rows: &[&PrecisionRow], target: f64) -> Option<f64> {
 pub const SUMMARY_ERRORS: [f64; 4] = [1e-2, 1e-3, 1e-4, 1e-5];
 
 /// Runs `hula-cad bench precision`.
-pub fn run(scene: SceneName, out: &Path) -> CliResult {
+pub fn run(scene: BenchScene, out: &Path) -> CliResult {
     std::fs::create_dir_all(out)
         .map_err(|e| CliError::failure(format!("cannot create {}: {e}", out.display())))?;
     let reference = reference(scene, out)?;
@@ -227,7 +233,7 @@ pub fn run(scene: SceneName, out: &Path) -> CliResult {
             label: i.name().to_string(),
             points: rows
                 .iter()
-                .filter(|r| r.integrator == i.name() && r.stable)
+                .filter(|r| r.integrator == *i && r.stable)
                 .filter_map(|r| r.error_m.map(|e| (r.wall_s_per_sim_s, e)))
                 .collect(),
         })
@@ -255,8 +261,7 @@ pub fn run(scene: SceneName, out: &Path) -> CliResult {
         let per: Vec<(Integrator, Option<f64>)> = Integrator::ALL
             .iter()
             .map(|i| {
-                let r: Vec<&PrecisionRow> =
-                    rows.iter().filter(|r| r.integrator == i.name()).collect();
+                let r: Vec<&PrecisionRow> = rows.iter().filter(|r| r.integrator == *i).collect();
                 (*i, wall_at_error(&r, target))
             })
             .collect();
@@ -298,7 +303,7 @@ mod tests {
 
     fn row(w: f64, e: f64) -> PrecisionRow {
         PrecisionRow {
-            integrator: "x".into(),
+            integrator: Integrator::Euler,
             dt: 0.0,
             error_m: Some(e),
             wall_s_per_sim_s: w,

@@ -1,7 +1,7 @@
 //! `hula-cad bench run`: one timed configuration.
 
-use super::scenes::{self, Scene, SceneName};
 use super::{CliError, CliResult};
+use cloth_core::scenes::{BenchScene, Scene};
 use cloth_core::{Cloth, Integrator, Solver};
 use serde::Serialize;
 use std::io::Write;
@@ -10,7 +10,7 @@ use std::time::Instant;
 
 /// One `bench run` configuration (already validated).
 pub struct RunConfig {
-    pub scene: SceneName,
+    pub scene: BenchScene,
     pub integrator: Integrator,
     /// Substep Δt, s.
     pub dt: f64,
@@ -24,8 +24,10 @@ pub struct RunConfig {
 /// What `bench run --json` prints (field names are the command's contract).
 #[derive(Serialize, Debug, Clone)]
 pub struct RunReport {
-    pub scene: String,
-    pub integrator: String,
+    /// Serialised by its command-line name.
+    pub scene: BenchScene,
+    /// Serialised by its command-line name.
+    pub integrator: Integrator,
     /// Substep Δt, s.
     pub dt: f64,
     /// Mass points.
@@ -44,14 +46,15 @@ pub struct RunReport {
 /// updated once per frame, as the app does.
 pub const FRAME_S: f64 = 1.0 / 60.0;
 
-/// Runs `scene` with `integrator` at `dt` for `seconds`, in frames; returns the report and the
-/// final cloth. Non-finite states stop the run early (reported `finite: false`).
+/// Runs `scene` (built from `name`) with `integrator` at `dt` for `seconds`, in frames; returns
+/// the report and the final cloth. Non-finite states stop the run early (reported
+/// `finite: false`).
 pub fn simulate(
     mut scene: Scene,
     integrator: Integrator,
     dt: f64,
     seconds: f64,
-    name: &str,
+    name: BenchScene,
 ) -> (RunReport, Cloth) {
     let mut settings = scene.settings;
     settings.integrator = integrator;
@@ -85,8 +88,8 @@ pub fn simulate(
     let simulated = done as f64 * dt;
     let points = scene.cloth.len();
     let report = RunReport {
-        scene: name.to_string(),
-        integrator: integrator.name().to_string(),
+        scene: name,
+        integrator,
         dt,
         points,
         wall_s_per_sim_s: wall / simulated,
@@ -104,7 +107,7 @@ pub fn write_positions(path: &PathBuf, cloth: &Cloth) -> Result<(), CliError> {
     let file = std::fs::File::create(path).map_err(fail)?;
     let mut w = std::io::BufWriter::new(file);
     writeln!(w, "index,x,y,z").map_err(fail)?;
-    for (i, p) in cloth.pos.iter().enumerate() {
+    for (i, p) in cloth.positions().iter().enumerate() {
         writeln!(w, "{i},{:?},{:?},{:?}", p.x, p.y, p.z).map_err(fail)?;
     }
     w.flush().map_err(fail)
@@ -112,8 +115,8 @@ pub fn write_positions(path: &PathBuf, cloth: &Cloth) -> Result<(), CliError> {
 
 /// Runs `hula-cad bench run`.
 pub fn run(cfg: RunConfig) -> CliResult {
-    let scene = scenes::build(cfg.scene, cfg.grid);
-    let (report, cloth) = simulate(scene, cfg.integrator, cfg.dt, cfg.seconds, cfg.scene.name());
+    let scene = cfg.scene.build(cfg.grid);
+    let (report, cloth) = simulate(scene, cfg.integrator, cfg.dt, cfg.seconds, cfg.scene);
     if let Some(path) = &cfg.positions_csv {
         write_positions(path, &cloth)?;
     }

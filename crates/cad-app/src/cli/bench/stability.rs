@@ -31,7 +31,8 @@ pub const BISECTIONS: usize = 8;
 /// One row of `stability.json` (field names are the command's contract).
 #[derive(Serialize, Deserialize, Debug, Clone)]
 pub struct StabilityRow {
-    pub integrator: String,
+    /// Serialised by its command-line name.
+    pub integrator: Integrator,
     pub stiffness_scale: f64,
     /// Largest stable Δt found, s (the upper bound 0.1 s when stable there; null when unstable
     /// at the lower bound 1e-5 s).
@@ -41,9 +42,7 @@ pub struct StabilityRow {
 /// `sheet-swing` with the springs `scale` times stiffer.
 fn scene(scale: f64, integrator: Integrator, dt: f64) -> (Cloth, SimSettings) {
     let (mut cloth, mut settings) = scenes::sheet_swing();
-    for s in &mut cloth.springs {
-        s.stiffness *= scale;
-    }
+    cloth.scale_stiffness(scale);
     settings.integrator = integrator;
     settings.dt = dt;
     (cloth, settings)
@@ -119,7 +118,7 @@ fn earlier_rows(path: &Path, integrators: &[Integrator]) -> Vec<StabilityRow> {
         return Vec::new();
     };
     rows.into_iter()
-        .filter(|r| integrators.iter().all(|i| i.name() != r.integrator))
+        .filter(|r| !integrators.contains(&r.integrator))
         .collect()
 }
 
@@ -142,7 +141,7 @@ pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
             };
             println!("{:<15} {:>9}x {:>18}", integrator.name(), scale, shown);
             fresh.push(StabilityRow {
-                integrator: integrator.name().to_string(),
+                integrator,
                 stiffness_scale: scale,
                 max_stable_dt: dt,
             });
@@ -153,30 +152,25 @@ pub fn run(out: &Path, integrators: &[Integrator]) -> CliResult {
     let mut rows = earlier_rows(&json_path, integrators);
     rows.extend(fresh);
     // Table order: integrators as in `Integrator::ALL`, then stiffness.
-    let rank = |name: &str| {
-        Integrator::ALL
-            .iter()
-            .position(|i| i.name() == name)
-            .unwrap_or(usize::MAX)
-    };
+    let rank = |i: Integrator| Integrator::ALL.iter().position(|j| *j == i);
     rows.sort_by(|a, b| {
-        rank(&a.integrator)
-            .cmp(&rank(&b.integrator))
+        rank(a.integrator)
+            .cmp(&rank(b.integrator))
             .then(a.stiffness_scale.total_cmp(&b.stiffness_scale))
     });
     let json = serde_json::to_string_pretty(&rows).map_err(|e| CliError::failure(e.to_string()))?;
     std::fs::write(&json_path, json)
         .map_err(|e| CliError::failure(format!("cannot write {}: {e}", json_path.display())))?;
-    let mut shown: Vec<&str> = Vec::new();
+    let mut shown: Vec<Integrator> = Vec::new();
     for r in &rows {
-        if !shown.contains(&r.integrator.as_str()) {
-            shown.push(&r.integrator);
+        if !shown.contains(&r.integrator) {
+            shown.push(r.integrator);
         }
     }
     let lines: Vec<Line> = shown
         .iter()
         .map(|&i| Line {
-            label: i.to_string(),
+            label: i.name().to_string(),
             points: rows
                 .iter()
                 .filter(|r| r.integrator == i)
@@ -209,14 +203,14 @@ mod tests {
         let path = dir.join("stability.json");
         let old = [("rk4", Some(4e-3)), ("xpbd", Some(0.1)), ("euler", None)].map(|(i, d)| {
             StabilityRow {
-                integrator: i.to_string(),
+                integrator: i.parse().unwrap(),
                 stiffness_scale: 1.0,
                 max_stable_dt: d,
             }
         });
         std::fs::write(&path, serde_json::to_string(&old).unwrap()).unwrap();
         let kept = earlier_rows(&path, &[Integrator::Xpbd]);
-        let names: Vec<&str> = kept.iter().map(|r| r.integrator.as_str()).collect();
+        let names: Vec<&str> = kept.iter().map(|r| r.integrator.name()).collect();
         assert_eq!(names, ["rk4", "euler"]);
         assert_eq!(kept[0].max_stable_dt, Some(4e-3));
         assert_eq!(kept[1].max_stable_dt, None);
