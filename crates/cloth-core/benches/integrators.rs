@@ -39,7 +39,10 @@ fn draped(mut cloth: Cloth, settings: SimSettings, capsules: &[Capsule]) -> Clot
     for _ in 0..60 {
         solver.advance(&mut cloth, capsules, 1.0 / 60.0);
     }
-    cloth.vel.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    cloth
+        .velocities_mut()
+        .iter_mut()
+        .for_each(|v| *v = DVec3::ZERO);
     cloth
 }
 
@@ -82,7 +85,7 @@ fn bench_steps(
                 for _ in 0..steps {
                     solver.step(cloth, capsules);
                 }
-                black_box(&cloth.pos[0]);
+                black_box(&cloth.positions()[0]);
             },
             BatchSize::LargeInput,
         )
@@ -194,7 +197,11 @@ fn spring_pass(c: &mut Criterion) {
         g.throughput(Throughput::Elements(solver.active_springs() as u64));
         g.bench_function(case.name, |b| {
             b.iter(|| {
-                solver.add_spring_forces(black_box(&case.cloth.pos), &case.cloth.vel, &mut out);
+                solver.add_spring_forces(
+                    black_box(case.cloth.positions()),
+                    case.cloth.velocities(),
+                    &mut out,
+                );
                 black_box(&out[0]);
             })
         });

@@ -110,7 +110,7 @@ fn main() -> ExitCode {
             "warning: the simulation diverged (a spring is {stretch:e} times its rest length)"
         );
     }
-    match write_csv(&cloth.pos) {
+    match write_csv(cloth.positions()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: writing the output: {e}");

@@ -328,6 +328,13 @@ impl Cloth {
         &self.springs
     }
 
+    /// Springs to edit by hand (constants, rest lengths or ends); the spring count cannot
+    /// change. A [`crate::Solver`] built before keeps its snapshot of the old springs until
+    /// [`crate::Solver::refresh`].
+    pub fn springs_mut(&mut self) -> &mut [Spring] {
+        &mut self.springs
+    }
+
     /// Family of each spring (parallel to [`Cloth::springs`]).
     pub fn spring_kinds(&self) -> &[SpringKind] {
         &self.spring_kinds

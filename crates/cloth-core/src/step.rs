@@ -43,7 +43,13 @@ impl StepContext<'_> {
     /// velocities `vel` (m/s) into `out` (N): external forces (gravity, `-ρ v`, wind), springs
     /// with their dashpots, and capsule contact with the capsules moved by `tau`. Forces on
     /// pinned and attached points are computed but meaningless (the integrators ignore them).
-    pub(crate) fn eval_forces(&self, cloth: &Cloth, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+    pub(crate) fn eval_forces(
+        &self,
+        cloth: &Cloth,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        out: &mut [DVec3],
+    ) {
         let settings = self.settings;
         set_external_forces(settings, &cloth.mass, vel, self.time, out);
         add_spring_forces(self.springs, pos, vel, out);

@@ -207,7 +207,7 @@ fn drape(integrator: Integrator, dt: f64) -> (f64, usize) {
         deepest = deepest.max(r.max_penetration_m);
     }
     let touching = cloth
-        .pos
+        .positions()
         .iter()
         .filter(|p| capsules.iter().any(|c| c.signed_distance(**p).0 < 0.01))
         .count();
@@ -260,7 +260,7 @@ fn friction_holds_a_point_on_a_tilted_capsule() {
         settings.contact.friction = mu;
         let mut s = Solver::new(settings, &c);
         s.advance(&mut c, &[capsule], 0.5);
-        c.pos[0]
+        c.positions()[0]
     };
     let slid = run(0.0);
     let held = run(0.5);

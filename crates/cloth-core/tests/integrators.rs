@@ -39,8 +39,8 @@ fn oscillator_error(integrator: Integrator, dt: f64, t_end: f64) -> f64 {
     let t = n as f64 * dt;
     let x = 1.0 + amp * (w * t).cos();
     let v = -amp * w * (w * t).sin();
-    let dx = c.pos[1] - DVec3::new(x, 0.0, 0.0);
-    let dv = c.vel[1] - DVec3::new(v, 0.0, 0.0);
+    let dx = c.positions()[1] - DVec3::new(x, 0.0, 0.0);
+    let dv = c.velocities()[1] - DVec3::new(v, 0.0, 0.0);
     (dx.length_squared() + (dv.length() / w).powi(2)).sqrt()
 }
 
@@ -113,7 +113,7 @@ fn undamped_oscillator_energy_behaviour() {
 #[test]
 fn damped_pinned_sheet_settles_to_zero_net_force() {
     let (mut cloth, mut settings) = scenes::sheet_swing();
-    for s in &mut cloth.springs {
+    for s in cloth.springs_mut() {
         s.damping = 0.02;
     }
     settings.integrator = Integrator::FbEuler;
@@ -122,16 +122,16 @@ fn damped_pinned_sheet_settles_to_zero_net_force() {
     let mut solver = Solver::new(settings, &cloth);
     solver.advance(&mut cloth, &[], 20.0);
     let forces = total_forces(&cloth, &settings, &[], solver.time());
-    let weight = cloth.mass[1] * 9.81;
+    let weight = cloth.masses()[1] * 9.81;
     let worst = forces
         .iter()
-        .zip(&cloth.state)
+        .zip(cloth.states())
         .filter(|(_, s)| **s == PointState::Free)
         .fold(0.0f64, |w, (f, _)| w.max(f.length()));
     println!("largest residual force {worst:.3e} N (point weight {weight:.3e} N)");
     assert!(worst < 1e-6 * weight, "residual force {worst} N");
     // it really hangs (the free corners dropped well below the pins)
-    assert!(cloth.pos[16 * 17].y < -0.5);
+    assert!(cloth.positions()[16 * 17].y < -0.5);
 }
 
 fn run_sheet(integrator: Integrator, dt: f64, seconds: f64) -> Cloth {
@@ -145,9 +145,9 @@ fn run_sheet(integrator: Integrator, dt: f64, seconds: f64) -> Cloth {
 
 fn rms_distance(a: &Cloth, b: &Cloth) -> f64 {
     let sum: f64 = a
-        .pos
+        .positions()
         .iter()
-        .zip(&b.pos)
+        .zip(b.positions())
         .map(|(p, q)| p.distance_squared(*q))
         .sum();
     (sum / a.len() as f64).sqrt()
@@ -161,7 +161,7 @@ fn sheet_swing_rk4_converged_at_1e_4() {
     println!("sheet-swing rk4 1e-4 vs 5e-5: RMS {rms:.3e} m");
     assert!(rms < 1e-8, "RMS {rms} m");
     // and the sheet actually moved a lot
-    assert!(a.pos[16 * 17 + 8].y < -0.3);
+    assert!(a.positions()[16 * 17 + 8].y < -0.3);
 }
 
 #[test]
@@ -199,7 +199,7 @@ fn sheet_wind_pushes_the_sheet_along_x_and_z() {
     let mut b = Solver::new(s1, &windy);
     a.advance(&mut calm, &[], 0.3);
     b.advance(&mut windy, &[], 0.3);
-    let d = windy.pos[16 * 17 + 8] - calm.pos[16 * 17 + 8];
+    let d = windy.positions()[16 * 17 + 8] - calm.positions()[16 * 17 + 8];
     // the wind's impulse ∫ w dt over 0.3 s is positive: pushes toward +x and +z equally at first
     assert!(d.x > 1e-4 && d.z > 1e-4, "wind displacement {d}");
 }
@@ -208,12 +208,12 @@ fn sheet_wind_pushes_the_sheet_along_x_and_z() {
 fn pinned_points_never_move_and_attached_points_follow_their_targets() {
     let (mut cloth, settings, capsules) = scenes::drape_capsules(12, 6);
     cloth.attach(5);
-    let target = cloth.pos[5];
+    let target = cloth.positions()[5];
     let tv = DVec3::new(0.3, 0.1, -0.2);
     cloth.set_target(5, target, tv);
     let pinned: Vec<(usize, DVec3)> = (0..cloth.len())
-        .filter(|&i| cloth.state[i] == PointState::Pinned)
-        .map(|i| (i, cloth.pos[i]))
+        .filter(|&i| cloth.states()[i] == PointState::Pinned)
+        .map(|i| (i, cloth.positions()[i]))
         .collect();
     for integrator in [Integrator::Euler, Integrator::FbEuler, Integrator::Rk4] {
         let mut c = cloth.clone();
@@ -229,22 +229,22 @@ fn pinned_points_never_move_and_attached_points_follow_their_targets() {
         assert_eq!(r.substeps, 32);
         let tau = r.substeps as f64 * settings.dt;
         assert!(
-            (c.pos[5] - (target + tv * tau)).length() < 1e-12,
+            (c.positions()[5] - (target + tv * tau)).length() < 1e-12,
             "{integrator}"
         );
-        assert_eq!(c.vel[5], tv);
+        assert_eq!(c.velocities()[5], tv);
         // next frame: the caller sets the new target; the point follows from there
         c.set_target(5, target + tv * frame, tv);
         s.advance(&mut c, &capsules, frame);
         assert!(
-            (c.pos[5] - (target + tv * 2.0 * frame)).length() < 1e-12,
+            (c.positions()[5] - (target + tv * 2.0 * frame)).length() < 1e-12,
             "{integrator}"
         );
         for &(i, p) in &pinned {
-            assert_eq!(c.pos[i], p);
-            assert_eq!(c.vel[i], DVec3::ZERO);
+            assert_eq!(c.positions()[i], p);
+            assert_eq!(c.velocities()[i], DVec3::ZERO);
         }
-        assert!(c.pos[12 * 5].y < 4.0, "free points fall");
+        assert!(c.positions()[12 * 5].y < 4.0, "free points fall");
     }
 }
 
@@ -276,9 +276,9 @@ fn same_inputs_give_bit_identical_outputs() {
         };
         let (a, b) = (run(), run());
         let bits = |c: &Cloth| -> Vec<u64> {
-            c.pos
+            c.positions()
                 .iter()
-                .chain(&c.vel)
+                .chain(c.velocities())
                 .flat_map(|v| v.to_array())
                 .map(f64::to_bits)
                 .collect()
@@ -305,7 +305,11 @@ fn advance_moves_the_capsules_within_the_frame() {
     let mut s = Solver::new(settings, &c);
     let r = s.advance(&mut c, &[cap], 0.8);
     assert_eq!(r.substeps, 800);
-    assert!(c.pos[0].x > 1.25, "point was not pushed: {}", c.pos[0]);
+    assert!(
+        c.positions()[0].x > 1.25,
+        "point was not pushed: {}",
+        c.positions()[0]
+    );
     assert!((s.time() - 0.8).abs() < 1e-12);
 }
 
@@ -316,15 +320,15 @@ fn solver_force_views_agree_with_total_forces() {
     let expect = total_forces(&cloth, &settings, &capsules, 0.0);
     let got = s.forces(&cloth, &capsules).to_vec();
     for i in 0..cloth.len() {
-        if cloth.state[i] == PointState::Free {
+        if cloth.states()[i] == PointState::Free {
             assert_eq!(got[i], expect[i]);
         }
     }
     // at rest in the initial state the springs are at their rest lengths: no spring force
     let mut out = vec![DVec3::ZERO; cloth.len()];
-    s.add_spring_forces(&cloth.pos, &cloth.vel, &mut out);
+    s.add_spring_forces(cloth.positions(), cloth.velocities(), &mut out);
     assert!(out.iter().all(|f| f.length() < 1e-9));
-    assert_eq!(s.active_springs(), cloth.springs.len());
+    assert_eq!(s.active_springs(), cloth.springs().len());
 }
 
 /// Error at `t_end` of a mass on a spring with air damping `-ρ v` against the analytic
@@ -344,8 +348,8 @@ fn damped_oscillator_error(integrator: Integrator, dt: f64, t_end: f64) -> f64 {
     let e = (-gamma * t).exp();
     let x = amp * e * ((wd * t).cos() + gamma / wd * (wd * t).sin());
     let v = -amp * e * (w0 * w0 / wd) * (wd * t).sin();
-    let dx = c.pos[1].x - 1.0 - x;
-    let dv = c.vel[1].x - v;
+    let dx = c.positions()[1].x - 1.0 - x;
+    let dv = c.velocities()[1].x - v;
     (dx * dx + (dv / w0).powi(2)).sqrt()
 }
 
@@ -401,7 +405,7 @@ fn try_new_rejects_bad_cloths_and_settings() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("dt"), "{e}");
-    cloth.springs[3].a = 10_000;
+    cloth.springs_mut()[3].a = 10_000;
     let e = Solver::try_new(settings, &cloth).unwrap_err();
     assert!(e.to_string().contains("spring 3"), "{e}");
     // an invalid step size takes no step instead of looping

@@ -75,7 +75,7 @@ fn stepping_does_not_allocate() {
         c.vel_b = DVec3::new(0.1, -0.05, 0.0);
     }
     cloth.attach(3);
-    cloth.set_target(3, cloth.pos[3], DVec3::new(0.0, 0.2, 0.0));
+    cloth.set_target(3, cloth.positions()[3], DVec3::new(0.0, 0.2, 0.0));
     for integrator in [Integrator::Euler, Integrator::FbEuler, Integrator::Rk4] {
         let mut c = cloth.clone();
         let mut s = Solver::new(
@@ -117,7 +117,7 @@ fn stable_integrators_do_not_allocate_in_a_step() {
         c.vel_b = DVec3::new(0.1, -0.05, 0.0);
     }
     cloth.attach(3);
-    cloth.set_target(3, cloth.pos[3], DVec3::new(0.0, 0.2, 0.0));
+    cloth.set_target(3, cloth.positions()[3], DVec3::new(0.0, 0.2, 0.0));
     for (integrator, iterations) in [
         (Integrator::ImplicitEuler, 1),
         (Integrator::Xpbd, 1),
@@ -133,7 +133,7 @@ fn stable_integrators_do_not_allocate_in_a_step() {
         for _ in 0..240 {
             solver.step(&mut c, &capsules);
         }
-        let touching = c.pos.iter().any(|x| {
+        let touching = c.positions().iter().any(|x| {
             capsules.iter().any(|cap| {
                 let mut m = cap.advanced(solver.time());
                 m.radius += s.contact.margin + 1e-3;

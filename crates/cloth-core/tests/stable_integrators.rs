@@ -10,9 +10,7 @@ use glam::DVec3;
 /// `sheet-swing` with every spring constant multiplied by `scale`.
 fn stiff_sheet(scale: f64, integrator: Integrator, dt: f64) -> (Cloth, Solver) {
     let (mut cloth, mut settings) = scenes::sheet_swing();
-    for s in &mut cloth.springs {
-        s.stiffness *= scale;
-    }
+    cloth.scale_stiffness(scale);
     settings.integrator = integrator;
     settings.dt = dt;
     let solver = Solver::new(settings, &cloth);
@@ -67,7 +65,7 @@ fn assert_stable_at_frame_step(integrator: Integrator, scale: f64) {
     );
     // It really swung down: the sheet is not frozen at the start.
     assert!(
-        cloth.pos[17 * 16 + 8].y < -0.5,
+        cloth.positions()[17 * 16 + 8].y < -0.5,
         "{integrator} x{scale}: far edge did not fall"
     );
 }
@@ -107,7 +105,7 @@ fn sheet_at_one_second(
     tune(&mut settings);
     let mut solver = Solver::new(settings, &cloth);
     solver.advance(&mut cloth, &[], 1.0);
-    cloth.pos
+    cloth.positions().to_vec()
 }
 
 /// Least-squares slope of log(err) against log(dt).
@@ -189,7 +187,7 @@ fn xpbd_compliance_gives_the_static_extension_of_the_spring() {
         };
         let mut solver = Solver::new(settings, &c);
         solver.advance(&mut c, &[], 30.0);
-        let ext = -c.pos[1].y - 0.5;
+        let ext = -c.positions()[1].y - 0.5;
         let expect = m * 9.81 / k;
         assert!(
             ((ext - expect) / expect).abs() < 0.02,
@@ -213,9 +211,12 @@ fn xpbd_drop_on_capsules_leaves_no_point_inside_after_any_substep() {
             "a point is {p} m inside a capsule after substep {k}"
         );
         if !touched {
-            touched = capsules
-                .iter()
-                .any(|c| cloth.pos.iter().any(|x| c.signed_distance(*x).0 < 1e-6));
+            touched = capsules.iter().any(|c| {
+                cloth
+                    .positions()
+                    .iter()
+                    .any(|x| c.signed_distance(*x).0 < 1e-6)
+            });
         }
     }
     assert!(touched, "the sheet never reached the capsules");
@@ -259,20 +260,20 @@ fn implicit_euler_holds_attached_points_on_their_moving_targets() {
     for frame in 0..30 {
         let t = frame as f64 / 60.0;
         for i in 0..cols {
-            cloth.set_target(i as u32, fresh.pos[i] + vel * t, vel);
+            cloth.set_target(i as u32, fresh.positions()[i] + vel * t, vel);
         }
         let r = solver.advance(&mut cloth, &capsules, 1.0 / 60.0);
         assert!(r.finite);
     }
     for i in 0..cols {
-        let expect = fresh.pos[i] + vel * 0.5;
+        let expect = fresh.positions()[i] + vel * 0.5;
         assert!(
-            cloth.pos[i].distance(expect) < 1e-12,
+            cloth.positions()[i].distance(expect) < 1e-12,
             "waist point {i} off its target"
         );
     }
     // the free rows were dragged along
-    let mean_x: f64 = cloth.pos[cols * 8..cols * 9]
+    let mean_x: f64 = cloth.positions()[cols * 8..cols * 9]
         .iter()
         .map(|p| p.x)
         .sum::<f64>()

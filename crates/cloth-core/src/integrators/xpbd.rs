@@ -325,7 +325,13 @@ impl SpringPass for ProjectOnce<'_> {
 
     #[inline(always)]
     fn one(&mut self, spring: &Spring) {
-        project_springs_once(std::slice::from_ref(spring), self.w, self.prev, self.pos, self.h);
+        project_springs_once(
+            std::slice::from_ref(spring),
+            self.w,
+            self.prev,
+            self.pos,
+            self.h,
+        );
     }
 }
 
