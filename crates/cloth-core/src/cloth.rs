@@ -335,6 +335,12 @@ impl Cloth {
         &mut self.springs
     }
 
+    /// The motion to update beside what an integrator reads with it, one borrow split four
+    /// ways: `(positions, velocities, masses, states)`.
+    pub(crate) fn motion_mut(&mut self) -> (&mut [DVec3], &mut [DVec3], &[f64], &[PointState]) {
+        (&mut self.pos, &mut self.vel, &self.mass, &self.state)
+    }
+
     /// Family of each spring (parallel to [`Cloth::springs`]).
     pub fn spring_kinds(&self) -> &[SpringKind] {
         &self.spring_kinds
@@ -456,16 +462,20 @@ fn add_grid_springs(
     // Along i, a neighbour at i+step exists if it is inside the grid, or always when wrapping
     // (provided the tube has more than 2*step columns, so that no pair is counted twice).
     let has_i = |i: usize, step: usize| if wrap { nx > 2 * step } else { i + step < nx };
-    for j in 0..ny {
-        for i in 0..nx {
-            if has_i(i, 1) {
-                cloth.add_spring(id(i, j), id(i + 1, j), SpringKind::Structural, p.structural);
-            }
-            if j + 1 < ny {
-                cloth.add_spring(id(i, j), id(i, j + 1), SpringKind::Structural, p.structural);
+    // the pairs `step` apart along i and along j, point by point
+    let add_axis_pairs = |cloth: &mut Cloth, step: usize, kind: SpringKind, params| {
+        for j in 0..ny {
+            for i in 0..nx {
+                if has_i(i, step) {
+                    cloth.add_spring(id(i, j), id(i + step, j), kind, params);
+                }
+                if j + step < ny {
+                    cloth.add_spring(id(i, j), id(i, j + step), kind, params);
+                }
             }
         }
-    }
+    };
+    add_axis_pairs(cloth, 1, SpringKind::Structural, p.structural);
     for j in 0..ny.saturating_sub(1) {
         for i in 0..nx {
             if has_i(i, 1) {
@@ -474,16 +484,7 @@ fn add_grid_springs(
             }
         }
     }
-    for j in 0..ny {
-        for i in 0..nx {
-            if has_i(i, 2) {
-                cloth.add_spring(id(i, j), id(i + 2, j), SpringKind::Bending, p.bending);
-            }
-            if j + 2 < ny {
-                cloth.add_spring(id(i, j), id(i, j + 2), SpringKind::Bending, p.bending);
-            }
-        }
-    }
+    add_axis_pairs(cloth, 2, SpringKind::Bending, p.bending);
 }
 
 #[cfg(test)]

@@ -169,14 +169,8 @@ impl Solver {
         if self.state.integrator() != self.settings.integrator {
             self.state = IntegratorState::new(self.settings.integrator, self.points, &self.springs);
         }
-        let ctx = StepContext {
-            settings: &self.settings,
-            springs: &self.springs,
-            capsules,
-            time: self.time,
-            tau: self.tau(),
-        };
-        self.state.step(&ctx, cloth);
+        let (ctx, state, _) = self.split(capsules);
+        state.step(&ctx, cloth);
         self.time += self.settings.dt;
     }
 
@@ -223,16 +217,10 @@ impl Solver {
     /// with `capsules` as given at the frame start: exactly what the integrators evaluate.
     /// Returns the solver's force buffer (allocated by the first call, reused after).
     pub fn forces(&mut self, cloth: &Cloth, capsules: &[Capsule]) -> &[DVec3] {
-        self.forces.resize(cloth.len(), DVec3::ZERO);
-        let ctx = StepContext {
-            settings: &self.settings,
-            springs: &self.springs,
-            capsules,
-            time: self.time,
-            tau: self.tau(),
-        };
-        ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, &mut self.forces);
-        &self.forces
+        let (ctx, _, out) = self.split(capsules);
+        out.resize(cloth.len(), DVec3::ZERO);
+        ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, out);
+        out
     }
 
     /// Adds the spring forces alone (N, eq. 1 and the dashpots) of the solver's active springs
@@ -247,9 +235,15 @@ impl Solver {
         self.springs.springs.len()
     }
 
-    /// Time since the frame start, s (the τ of the current substep's start).
-    fn tau(&self) -> f64 {
-        self.time - self.frame_start
+    /// The context of a substep from now with `capsules`, beside the integrator's state and the
+    /// force buffer of [`Solver::forces`] (one borrow of the solver, split).
+    fn split<'s: 'c, 'c>(
+        &'s mut self,
+        capsules: &'c [Capsule],
+    ) -> (StepContext<'c>, &'s mut IntegratorState, &'s mut Vec<DVec3>) {
+        let tau = self.time - self.frame_start;
+        let ctx = StepContext::new(&self.settings, &self.springs, capsules, self.time, tau);
+        (ctx, &mut self.state, &mut self.forces)
     }
 }
 

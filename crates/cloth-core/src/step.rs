@@ -28,7 +28,24 @@ pub(crate) struct StepContext<'a> {
     pub(crate) tau: f64,
 }
 
-impl StepContext<'_> {
+impl<'a> StepContext<'a> {
+    /// The context at `time` (s), `tau` (s) after the frame start.
+    pub(crate) fn new(
+        settings: &'a SimSettings,
+        springs: &'a SpringSet,
+        capsules: &'a [Capsule],
+        time: f64,
+        tau: f64,
+    ) -> Self {
+        Self {
+            settings,
+            springs,
+            capsules,
+            time,
+            tau,
+        }
+    }
+
     /// The same context `dt` seconds later (an integrator's stage or inner substep).
     #[inline]
     pub(crate) fn later(&self, dt: f64) -> Self {

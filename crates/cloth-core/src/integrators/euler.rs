@@ -42,13 +42,7 @@ pub(super) fn one_evaluation_step(
     let dt = ctx.settings.dt;
     drive_kinematic(cloth, ctx.tau);
     ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, force);
-    let Cloth {
-        pos,
-        vel,
-        mass,
-        state,
-        ..
-    } = cloth;
+    let (pos, vel, mass, state) = cloth.motion_mut();
     for i in 0..pos.len() {
         if state[i] != PointState::Free {
             continue;

@@ -149,13 +149,12 @@ impl ImplicitState {
 fn assemble(st: &mut ImplicitState, ctx: &StepContext, cloth: &Cloth) {
     let (settings, springs, capsules) = (ctx.settings, ctx.springs, ctx.capsules);
     let (t, tau) = (ctx.time, ctx.tau);
-    let force = &mut st.force;
     let h = settings.dt;
     let h2 = h * h;
     let (pos, vel) = (&cloth.pos, &cloth.vel);
     let n = pos.len();
 
-    set_external_forces(settings, &cloth.mass, vel, t, force);
+    set_external_forces(settings, &cloth.mass, vel, t, &mut st.force);
     for i in 0..n {
         st.mdiag[i] = cloth.mass[i] + h * settings.air_damping;
         st.precond[i] = DMat3::from_diagonal(DVec3::splat(st.mdiag[i]));
@@ -177,8 +176,8 @@ fn assemble(st: &mut ImplicitState, ctx: &StepContext, cloth: &Cloth) {
         let u = d / len;
         let dvel = vel[b] - vel[a];
         let fs = s.stiffness * (len - s.rest_length) + s.damping * dvel.dot(u);
-        force[a] += u * fs;
-        force[b] -= u * fs;
+        st.force[a] += u * fs;
+        st.force[b] -= u * fs;
         // K_s = k_perp I + (k - k_perp) u uᵀ with the compressed-spring clamp.
         let k_perp = s.stiffness * (1.0 - s.rest_length / len).max(0.0);
         let kp = h2 * k_perp;
@@ -208,7 +207,7 @@ fn assemble(st: &mut ImplicitState, ctx: &StepContext, cloth: &Cloth) {
         vel,
         &cloth.mass,
         &cloth.state,
-        force,
+        &mut st.force,
     );
     st.contacts.clear();
     if !capsules.is_empty() && n > 0 {
@@ -243,7 +242,7 @@ fn assemble(st: &mut ImplicitState, ctx: &StepContext, cloth: &Cloth) {
     // b = h f0 + h² K v0; constrained points are filtered out.
     for i in 0..n {
         if cloth.state[i] == PointState::Free {
-            st.rhs[i] += force[i] * h;
+            st.rhs[i] += st.force[i] * h;
             st.precond[i] = st.precond[i].inverse();
         } else {
             st.rhs[i] = DVec3::ZERO;
@@ -301,9 +300,9 @@ fn solve(
     // Warm start from the last step's Δv (the accelerations change little from one substep
     // to the next): r = b − A Δv_prev, kept only when it beats the cold start r = b.
     let mut delta0 = 0.0;
-    for i in 0..n {
+    for (i, point) in state.iter().enumerate() {
         delta0 += st.rhs[i].dot(st.precond[i] * st.rhs[i]);
-        if state[i] != PointState::Free {
+        if *point != PointState::Free {
             st.dv[i] = DVec3::ZERO;
         }
     }
@@ -320,7 +319,8 @@ fn solve(
         st.z[i] = st.precond[i] * st.r[i];
         delta += st.r[i].dot(st.z[i]);
     }
-    if !(delta < delta0) {
+    // (a NaN residual is no improvement either)
+    if delta.partial_cmp(&delta0) != Some(std::cmp::Ordering::Less) {
         delta = 0.0;
         for i in 0..n {
             st.dv[i] = DVec3::ZERO;
@@ -411,16 +411,13 @@ mod tests {
         let mut out = vec![DVec3::ZERO; 3];
         for col in 0..9 {
             apply(&st, &set, &c.state, &basis(col), &mut out);
-            for row in 0..9 {
-                a[row][col] = out[row / 3][row % 3];
+            for (row, a_row) in a.iter_mut().enumerate() {
+                a_row[col] = out[row / 3][row % 3];
             }
         }
-        for r in 0..9 {
-            for col in 0..9 {
-                assert!(
-                    (a[r][col] - a[col][r]).abs() < 1e-12,
-                    "not symmetric at {r},{col}"
-                );
+        for (r, a_row) in a.iter().enumerate() {
+            for (col, x) in a_row.iter().enumerate() {
+                assert!((x - a[col][r]).abs() < 1e-12, "not symmetric at {r},{col}");
             }
         }
         // positive definite: yᵀ A y > 0 for a few vectors

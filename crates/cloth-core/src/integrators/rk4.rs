@@ -71,13 +71,7 @@ impl Rk4 {
         ctx.later(dt)
             .eval_forces(cloth, &self.xs, &self.vs, &mut self.force);
         let w = dt / 6.0;
-        let Cloth {
-            pos,
-            vel,
-            mass,
-            state,
-            ..
-        } = cloth;
+        let (pos, vel, mass, state) = cloth.motion_mut();
         for i in 0..n {
             if state[i] != PointState::Free {
                 continue;

@@ -446,13 +446,7 @@ fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64
         DVec3::ZERO
     };
     let rho = settings.air_damping;
-    let Cloth {
-        pos,
-        vel,
-        mass,
-        state,
-        ..
-    } = cloth;
+    let (pos, vel, mass, state) = cloth.motion_mut();
     if rho != 0.0 && st.damp_key != (h, rho) {
         // the exponential is costly: computed once per (h, ρ), not per substep
         for (d, &m) in st.damp.iter_mut().zip(mass.iter()) {
@@ -801,7 +795,7 @@ mod tests {
         };
         step_fresh(&settings, &mut c, &[cap]);
         let (sd, n, _, _) = cap.signed_distance(c.pos[0]);
-        assert!(sd >= 0.0 && sd < 1e-8, "sd {sd}");
+        assert!((0.0..1e-8).contains(&sd), "sd {sd}");
         assert!((n - DVec3::Y).length() < 1e-9);
     }
 }
