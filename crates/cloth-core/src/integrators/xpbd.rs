@@ -357,11 +357,10 @@ fn project_short_block<const O: usize>(
     for (e, &(a, b)) in pairs.iter().enumerate() {
         (pa[e], pb[e], qa[e], qb[e], wa[e], wb[e]) = (x[a], x[b], q[a], q[b], wr[a], wr[b]);
     }
-    let scale = block_scales(&pa, &pb, &qa, &qb, &wa, &wb, consts, h);
+    let [da, db] = block_corrections(&pa, &pb, &qa, &qb, &wa, &wb, consts, h);
     for (e, &(a, b)) in pairs.iter().enumerate() {
-        let d = pa[e] - pb[e];
-        x[a] += d * (wa[e] * scale[e]);
-        x[b] -= d * (wb[e] * scale[e]);
+        x[a] += da[e];
+        x[b] -= db[e];
     }
 }
 
@@ -386,21 +385,20 @@ fn project_block(
     let qb: &[DVec3; BLOCK] = prev[b..b + BLOCK].try_into().expect("block");
     let wa: &[f64; BLOCK] = w[a..a + BLOCK].try_into().expect("block");
     let wb: &[f64; BLOCK] = w[b..b + BLOCK].try_into().expect("block");
-    let scale = block_scales(pa, pb, qa, qb, wa, wb, consts, h);
+    let [da, db] = block_corrections(pa, pb, qa, qb, wa, wb, consts, h);
     for j in 0..BLOCK {
-        let d = pa[j] - pb[j];
-        pa[j] += d * (wa[j] * scale[j]);
-        pb[j] -= d * (wb[j] * scale[j]);
+        pa[j] += da[j];
+        pb[j] -= db[j];
     }
 }
 
 /// The one-iteration XPBD update of `BLOCK` independent springs, side by side: for each, with
-/// `d = x_a − x_b`, the factor `s` such that `Δx_a = w_a s d`, `Δx_b = −w_b s d` (0 when both
-/// ends are fixed or the spring has no length); the same floating-point operations as
-/// [`project_springs_once`].
+/// `d = x_a − x_b` and the factor `s` (0 when both ends are fixed or the spring has no
+/// length), the corrections `[w_a s d, w_b s d]` to add to `x_a` and subtract from `x_b`; the
+/// same floating-point operations as [`project_springs_once`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn block_scales(
+fn block_corrections(
     pa: &[DVec3; BLOCK],
     pb: &[DVec3; BLOCK],
     qa: &[DVec3; BLOCK],
@@ -409,15 +407,16 @@ fn block_scales(
     wb: &[f64; BLOCK],
     consts: [&[f64; BLOCK]; 3],
     h: f64,
-) -> [f64; BLOCK] {
+) -> [[DVec3; BLOCK]; 2] {
     let [rest, k, damping] = consts;
     let h2 = h * h;
+    let mut d = [DVec3::ZERO; BLOCK];
     let mut len2 = [0.0; BLOCK];
     let mut rel = [0.0; BLOCK];
     for j in 0..BLOCK {
-        let d = pa[j] - pb[j];
-        len2[j] = d.length_squared();
-        rel[j] = d.dot((pa[j] - qa[j]) - (pb[j] - qb[j]));
+        d[j] = pa[j] - pb[j];
+        len2[j] = d[j].length_squared();
+        rel[j] = d[j].dot((pa[j] - qa[j]) - (pb[j] - qb[j]));
     }
     let mut scale = [0.0; BLOCK];
     for j in 0..BLOCK {
@@ -433,7 +432,13 @@ fn block_scales(
             sc
         };
     }
-    scale
+    let mut da = [DVec3::ZERO; BLOCK];
+    let mut db = [DVec3::ZERO; BLOCK];
+    for j in 0..BLOCK {
+        da[j] = d[j] * (wa[j] * scale[j]);
+        db[j] = d[j] * (wb[j] * scale[j]);
+    }
+    [da, db]
 }
 
 /// Step 1: explicit external velocity update, exact air damping, predicted positions.
@@ -475,18 +480,34 @@ fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64
     }
 }
 
+/// The ends `(a, b)` of spring `s`, their summed inverse mass, `d = x_a − x_b` and `|d|`; None
+/// when both ends are fixed or the spring has no length (a projection skips it).
+#[inline(always)]
+fn spring_span(s: &Spring, w: &[f64], pos: &[DVec3]) -> Option<(usize, usize, f64, DVec3, f64)> {
+    let (a, b) = (s.a as usize, s.b as usize);
+    let wsum = w[a] + w[b];
+    let d = pos[a] - pos[b];
+    let len2 = d.length_squared();
+    if wsum == 0.0 || len2 == 0.0 {
+        return None;
+    }
+    Some((a, b, wsum, d, len2.sqrt()))
+}
+
+/// Moves the ends of a projected spring: `Δx_a = w_a s d`, `Δx_b = −w_b s d` with `s = scale`.
+#[inline(always)]
+fn move_ends(pos: &mut [DVec3], w: &[f64], a: usize, b: usize, d: DVec3, scale: f64) {
+    pos[a] += d * (w[a] * scale);
+    pos[b] -= d * (w[b] * scale);
+}
+
 /// Step 2 with one iteration (`λ = 0`, nothing stored per spring).
 fn project_springs_once(springs: &[Spring], w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
     let h2 = h * h;
     for s in springs {
-        let (a, b) = (s.a as usize, s.b as usize);
-        let wsum = w[a] + w[b];
-        let d = pos[a] - pos[b];
-        let len2 = d.length_squared();
-        if wsum == 0.0 || len2 == 0.0 {
+        let Some((a, b, wsum, d, len)) = spring_span(s, w, pos) else {
             continue;
-        }
-        let len = len2.sqrt();
+        };
         let kh2 = s.stiffness * h2;
         // Δλ / len, so that Δx_a = w_a d (Δλ / len)
         let scale = if s.damping == 0.0 {
@@ -496,8 +517,7 @@ fn project_springs_once(springs: &[Spring], w: &[f64], prev: &[DVec3], pos: &mut
             let grad_dx = d.dot((pos[a] - prev[a]) - (pos[b] - prev[b])) / len;
             (-kh2 * (len - s.rest_length) - ch * grad_dx) / (((kh2 + ch) * wsum + 1.0) * len)
         };
-        pos[a] += d * (w[a] * scale);
-        pos[b] -= d * (w[b] * scale);
+        move_ends(pos, w, a, b, d, scale);
     }
 }
 
@@ -512,14 +532,9 @@ fn project_springs(
 ) {
     let h2 = h * h;
     for (k, s) in springs.iter().enumerate() {
-        let (a, b) = (s.a as usize, s.b as usize);
-        let wsum = w[a] + w[b];
-        let d = pos[a] - pos[b];
-        let len2 = d.length_squared();
-        if wsum == 0.0 || len2 == 0.0 {
+        let Some((a, b, wsum, d, len)) = spring_span(s, w, pos) else {
             continue;
-        }
-        let len = len2.sqrt();
+        };
         let kh2 = s.stiffness * h2;
         let ch = s.damping * h;
         let grad_dx = if ch != 0.0 {
@@ -531,8 +546,7 @@ fn project_springs(
             (-kh2 * (len - s.rest_length) - lambda[k] - ch * grad_dx) / ((kh2 + ch) * wsum + 1.0);
         lambda[k] += dl;
         let scale = dl / len;
-        pos[a] += d * (w[a] * scale);
-        pos[b] -= d * (w[b] * scale);
+        move_ends(pos, w, a, b, d, scale);
     }
 }
 
