@@ -56,17 +56,18 @@
 //!
 //! No allocation in a step: every buffer is in [`ImplicitState`], sized when the solver is built.
 
-use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState};
 use crate::contact::{add_contact_forces, points_aabb};
 use crate::forces::{SpringSet, set_external_forces};
 use crate::settings::SimSettings;
-use crate::solver::{Solver, drive_kinematic};
+use crate::step::{StepContext, drive_kinematic};
 use glam::{DMat3, DVec3};
 
 /// Scratch of the backward-Euler solver, sized for one cloth.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ImplicitState {
+    /// `f0`, the force per point at the step start, N.
+    force: Vec<DVec3>,
     /// Right-hand side `h (f0 + h K v0)`, N s.
     rhs: Vec<DVec3>,
     /// Unknown velocity change, m/s.
@@ -91,14 +92,13 @@ pub(crate) struct ImplicitState {
     sp_q: Vec<f64>,
     /// Contact blocks: (point, normal, coefficient `h² k_c + h b_c`), kg.
     contacts: Vec<(u32, DVec3, f64)>,
-    /// CG iterations of the last substep.
-    pub(crate) last_iterations: u32,
 }
 
 impl ImplicitState {
     /// Scratch for a cloth of `points` points and `springs` active springs.
     pub(crate) fn new(points: usize, springs: usize) -> Self {
         Self {
+            force: vec![DVec3::ZERO; points],
             rhs: vec![DVec3::ZERO; points],
             dv: vec![DVec3::ZERO; points],
             r: vec![DVec3::ZERO; points],
@@ -111,66 +111,50 @@ impl ImplicitState {
             sp_p: vec![0.0; springs],
             sp_q: vec![0.0; springs],
             contacts: Vec::with_capacity(2 * points),
-            last_iterations: 0,
         }
     }
 
-    /// Resizes for another cloth (allocates only when the sizes change).
-    fn fit(&mut self, points: usize, springs: usize) {
-        if self.rhs.len() != points || self.sp_u.len() != springs {
-            *self = Self::new(points, springs);
+    /// New spring constants on the same points: the spring blocks are resized for `springs`
+    /// and the warm start is dropped (it solved the old system), as in a fresh state.
+    pub(crate) fn respring(&mut self, springs: &SpringSet) {
+        let m = springs.springs.len();
+        self.sp_u.resize(m, DVec3::ZERO);
+        self.sp_p.resize(m, 0.0);
+        self.sp_q.resize(m, 0.0);
+        self.dv.fill(DVec3::ZERO);
+    }
+
+    /// One backward-Euler step of `ctx.settings.dt`.
+    pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+        let tau = ctx.tau;
+        drive_kinematic(cloth, tau);
+        assemble(self, ctx, cloth);
+        solve(self, ctx.settings, ctx.springs, &cloth.state);
+        let h = ctx.settings.dt;
+        let Cloth {
+            pos, vel, state, ..
+        } = cloth;
+        for i in 0..pos.len() {
+            if state[i] == PointState::Free {
+                vel[i] += self.dv[i];
+                pos[i] += vel[i] * h;
+            }
         }
+        drive_kinematic(cloth, tau + h);
     }
 }
 
-/// One backward-Euler substep of `solver.settings.dt` (dispatched from [`Solver::step`]).
-pub(crate) fn step(solver: &mut Solver, cloth: &mut Cloth, capsules: &[Capsule]) {
-    let tau = solver.tau();
-    let t = solver.time;
-    let Solver {
-        settings,
-        springs,
-        force,
-        implicit,
-        last_penetration,
-        ..
-    } = solver;
-    implicit.fit(cloth.len(), springs.springs.len());
-    drive_kinematic(cloth, tau);
-    *last_penetration = assemble(implicit, settings, springs, cloth, capsules, t, tau, force);
-    implicit.last_iterations = solve(implicit, settings, springs, &cloth.state);
-    let h = settings.dt;
-    let Cloth {
-        pos, vel, state, ..
-    } = cloth;
-    for i in 0..pos.len() {
-        if state[i] == PointState::Free {
-            vel[i] += implicit.dv[i];
-            pos[i] += vel[i] * h;
-        }
-    }
-    drive_kinematic(cloth, tau + h);
-}
-
-/// Evaluates `f0` into `force`, the right-hand side, the spring and contact blocks and the
-/// preconditioner. Returns the deepest penetration, m.
-#[allow(clippy::too_many_arguments)]
-fn assemble(
-    st: &mut ImplicitState,
-    settings: &SimSettings,
-    springs: &SpringSet,
-    cloth: &Cloth,
-    capsules: &[Capsule],
-    t: f64,
-    tau: f64,
-    force: &mut [DVec3],
-) -> f64 {
+/// Evaluates `f0` into `st.force`, the right-hand side, the spring and contact blocks and the
+/// preconditioner.
+fn assemble(st: &mut ImplicitState, ctx: &StepContext, cloth: &Cloth) {
+    let (settings, springs, capsules) = (ctx.settings, ctx.springs, ctx.capsules);
+    let (t, tau) = (ctx.time, ctx.tau);
     let h = settings.dt;
     let h2 = h * h;
     let (pos, vel) = (&cloth.pos, &cloth.vel);
     let n = pos.len();
 
-    set_external_forces(settings, &cloth.mass, vel, t, force);
+    set_external_forces(settings, &cloth.mass, vel, t, &mut st.force);
     for i in 0..n {
         st.mdiag[i] = cloth.mass[i] + h * settings.air_damping;
         st.precond[i] = DMat3::from_diagonal(DVec3::splat(st.mdiag[i]));
@@ -192,8 +176,8 @@ fn assemble(
         let u = d / len;
         let dvel = vel[b] - vel[a];
         let fs = s.stiffness * (len - s.rest_length) + s.damping * dvel.dot(u);
-        force[a] += u * fs;
-        force[b] -= u * fs;
+        st.force[a] += u * fs;
+        st.force[b] -= u * fs;
         // K_s = k_perp I + (k - k_perp) u uᵀ with the compressed-spring clamp.
         let k_perp = s.stiffness * (1.0 - s.rest_length / len).max(0.0);
         let kp = h2 * k_perp;
@@ -214,7 +198,7 @@ fn assemble(
     }
 
     // Contact: forces (the shared penalty model) and normal blocks for the points in contact.
-    let deepest = add_contact_forces(
+    add_contact_forces(
         &settings.contact,
         h,
         capsules,
@@ -223,7 +207,7 @@ fn assemble(
         vel,
         &cloth.mass,
         &cloth.state,
-        force,
+        &mut st.force,
     );
     st.contacts.clear();
     if !capsules.is_empty() && n > 0 {
@@ -258,14 +242,13 @@ fn assemble(
     // b = h f0 + h² K v0; constrained points are filtered out.
     for i in 0..n {
         if cloth.state[i] == PointState::Free {
-            st.rhs[i] += force[i] * h;
+            st.rhs[i] += st.force[i] * h;
             st.precond[i] = st.precond[i].inverse();
         } else {
             st.rhs[i] = DVec3::ZERO;
             st.precond[i] = DMat3::ZERO;
         }
     }
-    deepest
 }
 
 /// `a bᵀ`.
@@ -317,9 +300,9 @@ fn solve(
     // Warm start from the last step's Δv (the accelerations change little from one substep
     // to the next): r = b − A Δv_prev, kept only when it beats the cold start r = b.
     let mut delta0 = 0.0;
-    for i in 0..n {
+    for (i, point) in state.iter().enumerate() {
         delta0 += st.rhs[i].dot(st.precond[i] * st.rhs[i]);
-        if state[i] != PointState::Free {
+        if *point != PointState::Free {
             st.dv[i] = DVec3::ZERO;
         }
     }
@@ -336,7 +319,8 @@ fn solve(
         st.z[i] = st.precond[i] * st.r[i];
         delta += st.r[i].dot(st.z[i]);
     }
-    if !(delta < delta0) {
+    // (a NaN residual is no improvement either)
+    if delta.partial_cmp(&delta0) != Some(std::cmp::Ordering::Less) {
         delta = 0.0;
         for i in 0..n {
             st.dv[i] = DVec3::ZERO;
@@ -410,8 +394,14 @@ mod tests {
         };
         let set = SpringSet::new(&c);
         let mut st = ImplicitState::new(3, set.springs.len());
-        let mut f = vec![DVec3::ZERO; 3];
-        assemble(&mut st, &settings, &set, &c, &[], 0.0, 0.0, &mut f);
+        let ctx = StepContext {
+            settings: &settings,
+            springs: &set,
+            capsules: &[],
+            time: 0.0,
+            tau: 0.0,
+        };
+        assemble(&mut st, &ctx, &c);
         let basis = |k: usize| {
             let mut y = vec![DVec3::ZERO; 3];
             y[k / 3][k % 3] = 1.0;
@@ -421,16 +411,13 @@ mod tests {
         let mut out = vec![DVec3::ZERO; 3];
         for col in 0..9 {
             apply(&st, &set, &c.state, &basis(col), &mut out);
-            for row in 0..9 {
-                a[row][col] = out[row / 3][row % 3];
+            for (row, a_row) in a.iter_mut().enumerate() {
+                a_row[col] = out[row / 3][row % 3];
             }
         }
-        for r in 0..9 {
-            for col in 0..9 {
-                assert!(
-                    (a[r][col] - a[col][r]).abs() < 1e-12,
-                    "not symmetric at {r},{col}"
-                );
+        for (r, a_row) in a.iter().enumerate() {
+            for (col, x) in a_row.iter().enumerate() {
+                assert!((x - a[col][r]).abs() < 1e-12, "not symmetric at {r},{col}");
             }
         }
         // positive definite: yᵀ A y > 0 for a few vectors
