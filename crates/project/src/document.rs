@@ -5,10 +5,13 @@
 //! solver settings from `cloth-core`); this module only gathers them with a format version and
 //! the few settings that belong to the pipeline itself (frame rate, mesh resolution).
 
-use crate::file::FORMAT_VERSION;
 use cloth_core::SimSettings;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
+
+/// The format version this build writes. Older versions are migrated on load; newer ones are
+/// refused.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A hula-cad project: avatar, costume, motion and simulation settings.
 ///
@@ -214,68 +217,132 @@ impl Simulation {
     }
 }
 
-fn check(ok: bool, what: &str, problem: &mut Vec<String>) {
-    if !ok {
-        problem.push(what.to_string());
+/// One value of a project out of the range serde cannot check, named by its field path (the
+/// message is what a person reads; the variant is what a caller matches on).
+#[derive(Debug, thiserror::Error)]
+pub enum InvalidValue {
+    /// `simulation.solver.dt` is not a finite positive substep.
+    #[error("simulation.solver.dt must be > 0 s")]
+    SubstepDt,
+    /// `simulation.frame_rate_hz` is not a finite positive rate.
+    #[error("simulation.frame_rate_hz must be > 0 Hz")]
+    FrameRate,
+    /// `simulation.mesh.spacing_m` is outside 2 mm to 20 cm.
+    #[error("simulation.mesh.spacing_m must be 0.002 to 0.2 m")]
+    MeshSpacing,
+    /// `simulation.stiffness_cap_n_per_m` is given but not a finite positive stiffness.
+    #[error("simulation.stiffness_cap_n_per_m must be > 0 N/m")]
+    StiffnessCap,
+    /// A value of `simulation.solver.contact` is negative.
+    #[error("simulation.solver.contact values must be >= 0")]
+    Contact,
+    /// `motion.speed` is negative or not finite.
+    #[error("motion.speed must be >= 0")]
+    MotionSpeed,
+    /// The parametric avatar's measurements cannot make a body.
+    #[error("avatar.measurements: {0}")]
+    Measurements(body_capsules::AvatarError),
+    /// The dance cannot be baked.
+    #[error("motion.dance: {0}")]
+    Dance(anim::AnimError),
+    /// The fabric has a value out of range (the inner error names the fabric field).
+    #[error("costume.pau.{0}")]
+    Fabric(pattern::DesignError),
+    /// The print has a value out of range (the inner error names the print field).
+    #[error("costume.pau.{0}")]
+    Print(pattern::DesignError),
+}
+
+impl InvalidValue {
+    /// The project field (or group of fields) at fault, as a path in the document.
+    pub fn field(&self) -> &'static str {
+        match self {
+            InvalidValue::SubstepDt => "simulation.solver.dt",
+            InvalidValue::FrameRate => "simulation.frame_rate_hz",
+            InvalidValue::MeshSpacing => "simulation.mesh.spacing_m",
+            InvalidValue::StiffnessCap => "simulation.stiffness_cap_n_per_m",
+            InvalidValue::Contact => "simulation.solver.contact",
+            InvalidValue::MotionSpeed => "motion.speed",
+            InvalidValue::Measurements(_) => "avatar.measurements",
+            InvalidValue::Dance(_) => "motion.dance",
+            InvalidValue::Fabric(_) => "costume.pau.fabric",
+            InvalidValue::Print(_) => "costume.pau.print",
+        }
     }
 }
 
+/// Every out-of-range value of a project, found by [`Project::validate`] (never empty).
+#[derive(Debug, thiserror::Error)]
+#[error("{}", join(.values))]
+pub struct InvalidProject {
+    /// The bad values, in the order of the document.
+    pub values: Vec<InvalidValue>,
+}
+
+fn join(values: &[InvalidValue]) -> String {
+    values
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 impl Project {
-    /// Checks ranges that serde cannot: positive finite step sizes, spacing and speeds.
-    /// Returns a message naming every bad value.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks ranges that serde cannot: positive finite step sizes, spacing and speeds, and the
+    /// avatar, dance, fabric and print checks of their own crates. The error names every bad
+    /// value.
+    pub fn validate(&self) -> Result<(), InvalidProject> {
         let mut bad = Vec::new();
+        let mut check = |ok: bool, what: InvalidValue| {
+            if !ok {
+                bad.push(what);
+            }
+        };
         let s = &self.simulation;
         check(
             s.solver.dt.is_finite() && s.solver.dt > 0.0,
-            "simulation.solver.dt must be > 0 s",
-            &mut bad,
+            InvalidValue::SubstepDt,
         );
         check(
             s.frame_rate_hz.is_finite() && s.frame_rate_hz > 0.0,
-            "simulation.frame_rate_hz must be > 0 Hz",
-            &mut bad,
+            InvalidValue::FrameRate,
         );
         check(
             s.mesh.spacing_m.is_finite() && (0.002..=0.2).contains(&s.mesh.spacing_m),
-            "simulation.mesh.spacing_m must be 0.002 to 0.2 m",
-            &mut bad,
+            InvalidValue::MeshSpacing,
         );
         check(
             s.stiffness_cap_n_per_m
                 .is_none_or(|c| c.is_finite() && c > 0.0),
-            "simulation.stiffness_cap_n_per_m must be > 0 N/m",
-            &mut bad,
+            InvalidValue::StiffnessCap,
         );
         let c = &s.solver.contact;
         check(
             c.stiffness >= 0.0 && c.damping >= 0.0 && c.friction >= 0.0 && c.margin >= 0.0,
-            "simulation.solver.contact values must be >= 0",
-            &mut bad,
+            InvalidValue::Contact,
         );
         check(
             self.motion.speed.is_finite() && self.motion.speed >= 0.0,
-            "motion.speed must be >= 0",
-            &mut bad,
+            InvalidValue::MotionSpeed,
         );
         if let AvatarChoice::Parametric { measurements, .. } = &self.avatar
             && let Err(e) = measurements.validate()
         {
-            bad.push(format!("avatar.measurements: {e}"));
+            bad.push(InvalidValue::Measurements(e));
         }
         if let Err(e) = self.motion.dance.validate() {
-            bad.push(format!("motion.dance: {e}"));
+            bad.push(InvalidValue::Dance(e));
         }
         if let Err(e) = self.costume.pau.fabric.validate() {
-            bad.push(format!("costume.pau.{e}"));
+            bad.push(InvalidValue::Fabric(e));
         }
         if let Err(e) = self.costume.pau.print.validate() {
-            bad.push(format!("costume.pau.{e}"));
+            bad.push(InvalidValue::Print(e));
         }
         if bad.is_empty() {
             Ok(())
         } else {
-            Err(bad.join("; "))
+            Err(InvalidProject { values: bad })
         }
     }
 }

@@ -5,7 +5,11 @@
 //! the mesh weights so that exactly one target is fully on at its frame's time, with linear
 //! blending between neighbouring frames. This is the standard glTF way of playing back
 //! vertex-cached cloth. Sampling at about 30 frames per second keeps the file small.
+//!
+//! [`SkirtRecorder`] samples a running [`Scene`]'s skirt into a [`SkirtClip`] on the
+//! [`ExportMesh`] (simulation resolution, the seam column doubled for the print).
 
+use crate::scene::Scene;
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -293,6 +297,145 @@ fn assemble_glb(doc: &Value, bin: &[u8]) -> Vec<u8> {
     out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
     out.extend_from_slice(&bin_bytes);
     out
+}
+
+/// The skirt at simulation resolution for export: one vertex per cloth point plus a copy of
+/// the seam column (so the print's texture coordinates do not wrap backwards across the seam).
+/// Four times smaller than the render mesh at two subdivisions, which keeps a 10 s clip at 30 fps
+/// in tens of MB.
+#[derive(Clone, Debug)]
+pub struct ExportMesh {
+    /// Cloth point of each vertex.
+    pub source: Vec<u32>,
+    /// Triangles (counter-clockwise from outside).
+    pub indices: Vec<u32>,
+    /// Texture coordinates into the print tile.
+    pub uvs: Vec<[f32; 2]>,
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+}
+
+impl ExportMesh {
+    /// The export mesh of `scene`'s skirt.
+    pub fn new(scene: &Scene) -> ExportMesh {
+        let skirt = scene.skirt();
+        let cols = skirt.columns.max(1);
+        let n = skirt.uvs_cm.len();
+        let mut source: Vec<u32> = (0..n as u32).collect();
+        let mut uvs_cm: Vec<[f64; 2]> = skirt.uvs_cm.clone();
+        // duplicate of the column-0 point of each ring, placed one column past the last
+        let mut dup = vec![u32::MAX; n];
+        let mut indices = Vec::with_capacity(skirt.triangles.len() * 3);
+        for t in &skirt.triangles {
+            let has_last = t.iter().any(|&i| i as usize % cols == cols - 1);
+            let has_first = t.iter().any(|&i| i as usize % cols == 0);
+            for &i in t {
+                let iu = i as usize;
+                if cols > 2 && has_last && has_first && iu % cols == 0 {
+                    if dup[iu] == u32::MAX {
+                        let last = iu + cols - 1;
+                        let step = skirt.uvs_cm[last][0] - skirt.uvs_cm[last - 1][0];
+                        dup[iu] = source.len() as u32;
+                        source.push(i);
+                        uvs_cm.push([skirt.uvs_cm[last][0] + step, skirt.uvs_cm[iu][1]]);
+                    }
+                    indices.push(dup[iu]);
+                } else {
+                    indices.push(i);
+                }
+            }
+        }
+        let tex = scene.print_texture();
+        let uvs = uvs_cm.iter().map(|uv| tex.tex_coord(*uv)).collect();
+        let mut m = ExportMesh {
+            source,
+            indices,
+            uvs,
+            positions: Vec::new(),
+            normals: Vec::new(),
+        };
+        m.update(scene);
+        m
+    }
+
+    /// Positions and normals from the scene's current cloth.
+    pub fn update(&mut self, scene: &Scene) {
+        let pos = scene.cloth().positions();
+        self.positions.clear();
+        self.positions.extend(
+            self.source
+                .iter()
+                .map(|&i| pos[i as usize].as_vec3().to_array()),
+        );
+        crate::scene::vertex_normals(&self.positions, &self.indices, &mut self.normals);
+    }
+
+    /// Vertex positions, m.
+    pub fn positions(&self) -> &[[f32; 3]] {
+        &self.positions
+    }
+
+    /// Unit vertex normals.
+    pub fn normals(&self) -> &[[f32; 3]] {
+        &self.normals
+    }
+
+    /// An empty clip of this mesh at `fps`, coloured like the print's ground.
+    pub fn clip(&self, scene: &Scene, fps: f64) -> SkirtClip {
+        let g = scene.project().costume.pau.print.ground;
+        let lin = |c: u8| ((c as f32 / 255.0).powf(2.2)).clamp(0.0, 1.0);
+        SkirtClip::new(self.indices.clone(), self.uvs.clone(), fps).with_base_color([
+            lin(g[0]),
+            lin(g[1]),
+            lin(g[2]),
+            1.0,
+        ])
+    }
+}
+
+/// The one recorder of the skirt's motion: the export mesh sampled into a clip. The window's
+/// export and `hula-cad simulate` both record through it (driven by [`crate::simulate`]), so
+/// the same project and seconds give the same .glb from either.
+#[derive(Clone, Debug)]
+pub struct SkirtRecorder {
+    mesh: ExportMesh,
+    clip: SkirtClip,
+}
+
+impl SkirtRecorder {
+    /// An empty recording of `scene`'s skirt at `fps` frames per second.
+    pub fn new(scene: &Scene, fps: f64) -> SkirtRecorder {
+        let mesh = ExportMesh::new(scene);
+        let clip = mesh.clip(scene, fps);
+        SkirtRecorder { mesh, clip }
+    }
+
+    /// True when a frame at scene time `t` (s) is due ([`SkirtClip::wants`]).
+    pub fn wants(&self, t: f64, frame_dt: f64) -> bool {
+        self.clip.wants(t, frame_dt)
+    }
+
+    /// Records the skirt of `scene` as it is now, at its scene time.
+    pub fn sample(&mut self, scene: &Scene) {
+        self.mesh.update(scene);
+        self.clip
+            .push(scene.time(), self.mesh.positions(), self.mesh.normals());
+    }
+
+    /// The mesh sampled.
+    pub fn mesh(&self) -> &ExportMesh {
+        &self.mesh
+    }
+
+    /// The frames recorded so far.
+    pub fn clip(&self) -> &SkirtClip {
+        &self.clip
+    }
+
+    /// The recording as a clip.
+    pub fn into_clip(self) -> SkirtClip {
+        self.clip
+    }
 }
 
 #[cfg(test)]

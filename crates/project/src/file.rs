@@ -4,17 +4,13 @@
 //! Loading returns a *new* [`Project`]; on any error nothing is changed, so a caller that holds
 //! an open project simply keeps it (the GUI shows the error and goes on with the old one).
 
-use crate::document::Project;
-use crate::migrate;
+use crate::document::{FORMAT_VERSION, InvalidProject, Project};
+use crate::migrate::{self, MigrationError};
 use ron::extensions::Extensions;
 use serde::Deserialize;
 use std::fs;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-
-/// The format version this build writes. Older versions are migrated on load; newer ones are
-/// refused.
-pub const FORMAT_VERSION: u32 = 2;
 
 /// Oldest format version that can still be migrated.
 pub const OLDEST_FORMAT_VERSION: u32 = 1;
@@ -77,8 +73,18 @@ pub enum ProjectError {
     Invalid {
         /// File or `<text>`.
         origin: String,
-        /// Which value and why.
-        problem: String,
+        /// Which values and why.
+        problem: InvalidProject,
+    },
+    /// An older file holds a name or value its version never allowed, so it cannot be migrated.
+    #[error("{origin} (format version {version}): {problem}")]
+    Migration {
+        /// File or `<text>`.
+        origin: String,
+        /// Version in the file.
+        version: u32,
+        /// What could not be migrated.
+        problem: MigrationError,
     },
     /// Serialising to RON failed (should not happen for a valid project).
     #[error("cannot write the project as RON: {0}")]
@@ -143,8 +149,9 @@ impl Project {
             1 => {
                 let old: migrate::ProjectV1 =
                     opts.from_str(text).map_err(|e| parse_error(origin, e))?;
-                migrate::v1_to_v2(old).map_err(|problem| ProjectError::Invalid {
-                    origin: format!("{origin} (format version 1)"),
+                migrate::v1_to_v2(old).map_err(|problem| ProjectError::Migration {
+                    origin: origin.to_string(),
+                    version: 1,
                     problem,
                 })?
             }

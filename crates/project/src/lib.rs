@@ -1,27 +1,50 @@
 //! # project
 //!
-//! The hula-cad project document and the frame pipeline that brings it to life.
+//! The hula-cad project document, the frame pipeline that brings it to life, and what a run
+//! gives back. It owns:
 //!
-//! * [`Project`] is the whole design as one serde value, saved as human-readable, diff-friendly
-//!   RON with a format version; [`Project::load`] migrates older versions and refuses newer or
-//!   broken files with an error naming the problem, [`Project::save`] is atomic.
-//! * The scene (being wired to its neighbours) turns a project into avatar, capsules, skirt
-//!   cloth and dance and advances it frame by frame.
+//! * the document: [`Project`] is the whole design as one serde value (avatar, costume,
+//!   motion, simulation), saved as human-readable, diff-friendly RON with a
+//!   [`FORMAT_VERSION`]; [`Project::load`] migrates older versions and refuses newer or broken
+//!   files with a [`ProjectError`] naming the problem, [`Project::save`] is atomic, and
+//!   [`Project::validate`] names every out-of-range value ([`InvalidProject`]). Stored paths
+//!   are relative to the project file ([`paths`]);
+//! * the change between two versions: [`ProjectChange::between`] says, part by part, what an
+//!   edit changed;
+//! * the scene: [`Scene`] turns a project into avatar, capsules, skirt cloth and dance and
+//!   advances it frame by frame; [`Scene::apply_change`] applies an edit live (a fabric's new
+//!   constants, a print, a dance, solver settings) or says why it needs a rebuild
+//!   ([`RebuildReason`]); [`SceneBuilder`] builds one on a thread;
+//! * the export: [`SkirtRecorder`] samples the running skirt into a [`SkirtClip`], written as
+//!   an animated glTF binary;
+//! * the report: [`simulate`] runs a scene for some seconds, gathering the figures of a
+//!   [`RunReport`] and recording the skirt when asked.
 //!
 //! Why a crate apart from `cad-app`: the document and the pipeline are headless. Both the
-//! window and the `hula-cad simulate` command need them, and keeping them here lets them be
-//! built and tested without eframe and three-d.
+//! window and the `hula-cad simulate` command need them (and record the skirt through the same
+//! recorder), and keeping them here lets them be built and tested without eframe and three-d.
 
-pub mod document;
-pub mod export;
-pub mod file;
-pub mod migrate;
+mod change;
+mod document;
+mod export;
+mod file;
+mod migrate;
 pub mod paths;
-pub mod report;
-pub mod scene;
+mod report;
+mod scene;
 
-pub use document::{AvatarChoice, Costume, Motion, Project, Simulation};
-pub use file::{FORMAT_VERSION, ProjectError};
+pub use change::ProjectChange;
+pub use document::{
+    AvatarChoice, Costume, DEFAULT_CONTACT, DEFAULT_INTEGRATOR, DEFAULT_STIFFNESS_CAP_N_PER_M,
+    DEFAULT_XPBD_SUBSTEP_S, FORMAT_VERSION, InvalidProject, InvalidValue, Motion, Project,
+    Simulation,
+};
+pub use export::{ExportError, ExportMesh, SkirtClip, SkirtRecorder};
+pub use file::{OLDEST_FORMAT_VERSION, ProjectError, pretty_config, temp_path_for, write_atomic};
+pub use migrate::MigrationError;
+pub use report::{EnergySeries, RunReport, RunStats, simulate};
 pub use scene::{
-    Applied, FrameMetrics, Scene, SceneBuilder, SceneError, body_measurements, waist_fit,
+    Applied, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics, PRINT_PX_PER_CM,
+    ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneError, WaistFit, body_measurements,
+    fit_waist, hull_girth, make_avatar, waist_fit,
 };

@@ -12,10 +12,33 @@ use cloth_core::Integrator;
 use pattern::{Fabric, FabricPreset, FinishedLength, PrintSpec};
 use serde::Deserialize;
 
+/// Why a version-1 file cannot become a current project: a name or value v1 never allowed.
+#[derive(Debug, thiserror::Error)]
+pub enum MigrationError {
+    /// `integrator` is not an integrator's name.
+    #[error("integrator: {0}")]
+    Integrator(#[from] cloth_core::UnknownIntegrator),
+    /// `substeps_per_frame` is 0.
+    #[error("substeps_per_frame must be at least 1")]
+    NoSubsteps,
+    /// `avatar_preset` names no preset.
+    #[error("unknown avatar preset '{0}'")]
+    AvatarPreset(String),
+    /// `fullness` (panel length ÷ waist) is below 1 or not finite.
+    #[error("fullness must be at least 1, got {0}")]
+    Fullness(f64),
+    /// `fabric` names no v1 fabric.
+    #[error("unknown fabric '{0}' in a version-1 file")]
+    Fabric(String),
+    /// `step` names no hula step.
+    #[error("unknown step '{0}' in a version-1 file")]
+    Step(String),
+}
+
 /// A version-1 project file, exactly as it was written (frozen: never change this struct).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(rename = "Project")]
-pub struct ProjectV1 {
+pub(crate) struct ProjectV1 {
     /// Always 1.
     pub format_version: u32,
     /// Name for people.
@@ -57,18 +80,15 @@ fn cm(v: f64) -> f64 {
 
 /// Migrates a version-1 project: lengths cm → m, the substep count of a 60 Hz frame → a substep
 /// in seconds, default wind and contact (v1 had none). Fails on names v1 never allowed.
-pub fn v1_to_v2(old: ProjectV1) -> Result<Project, String> {
+pub(crate) fn v1_to_v2(old: ProjectV1) -> Result<Project, MigrationError> {
     let mut p = Project {
         name: old.name.clone(),
         ..Project::default()
     };
 
-    let integrator: Integrator = old
-        .integrator
-        .parse()
-        .map_err(|e| format!("integrator: {e}"))?;
+    let integrator: Integrator = old.integrator.parse()?;
     if old.substeps_per_frame == 0 {
-        return Err("substeps_per_frame must be at least 1".into());
+        return Err(MigrationError::NoSubsteps);
     }
     p.simulation.frame_rate_hz = 60.0;
     p.simulation.solver.integrator = integrator;
@@ -81,9 +101,9 @@ pub fn v1_to_v2(old: ProjectV1) -> Result<Project, String> {
     Ok(p)
 }
 
-fn set_avatar(avatar: &mut AvatarChoice, old: &ProjectV1) -> Result<(), String> {
+fn set_avatar(avatar: &mut AvatarChoice, old: &ProjectV1) -> Result<(), MigrationError> {
     let preset = Preset::from_name(&old.avatar_preset)
-        .ok_or_else(|| format!("unknown avatar preset '{}'", old.avatar_preset))?;
+        .ok_or_else(|| MigrationError::AvatarPreset(old.avatar_preset.clone()))?;
     // v1 stored three measurements; the others come from the preset.
     let mut m = preset.measurements();
     m.height = cm(old.height_cm);
@@ -110,16 +130,16 @@ fn fabric_preset(name: &str) -> Option<FabricPreset> {
 /// Size a v1 imported image was printed at (v1 had no size field: it always used 30 cm).
 const V1_IMAGE_SIZE_CM: [f64; 2] = [30.0, 30.0];
 
-fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
+fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), MigrationError> {
     let pau = &mut p.costume.pau;
     // v1 gave the fullness (panel length ÷ waist) rather than the panel length.
     if !(old.fullness.is_finite() && old.fullness >= 1.0) {
-        return Err(format!("fullness must be at least 1, got {}", old.fullness));
+        return Err(MigrationError::Fullness(old.fullness));
     }
     pau.fabric_length_m = old.fullness * cm(old.waist_cm);
     pau.length = FinishedLength::Custom(cm(old.skirt_length_cm));
     let preset = fabric_preset(&old.fabric)
-        .ok_or_else(|| format!("unknown fabric '{}' in a version-1 file", old.fabric))?;
+        .ok_or_else(|| MigrationError::Fabric(old.fabric.clone()))?;
     pau.fabric = Fabric::preset(preset);
     if let Some(img) = &old.print_image {
         pau.print = PrintSpec::image(img, V1_IMAGE_SIZE_CM);
@@ -128,9 +148,9 @@ fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
 }
 
 /// v1 stored one step danced in a loop, named like anim's `StepKind` in snake case.
-fn set_motion(p: &mut Project, old: &ProjectV1) -> Result<(), String> {
-    let kind: StepKind = ron::from_str(&old.step)
-        .map_err(|_| format!("unknown step '{}' in a version-1 file", old.step))?;
+fn set_motion(p: &mut Project, old: &ProjectV1) -> Result<(), MigrationError> {
+    let kind: StepKind =
+        ron::from_str(&old.step).map_err(|_| MigrationError::Step(old.step.clone()))?;
     let step = StepSpec {
         tempo_bpm: old.tempo_bpm as f32,
         ..StepSpec::new(kind)

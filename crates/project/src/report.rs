@@ -1,9 +1,9 @@
 //! The `skirt-dance` run: a scene advanced for a number of seconds without a window, with the
 //! figures of ../shared/docs/benchmark-scenes.md gathered into a [`RunReport`] (written as JSON
 //! by `hula-cad simulate`; fields documented in docs/project-format.md) and, optionally, the
-//! skirt recorded as an animated glTF clip.
+//! skirt recorded by a [`SkirtRecorder`] (the same recorder the window's export uses).
 
-use crate::export::SkirtClip;
+use crate::export::SkirtRecorder;
 use crate::scene::{FrameMetrics, Scene};
 use serde::Serialize;
 use std::time::Instant;
@@ -140,7 +140,7 @@ impl RunStats {
             real_time_factor: rtf,
             build_s,
             particles: scene.cloth().len(),
-            springs: scene.cloth().springs.len(),
+            springs: scene.cloth().springs().len(),
             max_penetration_m: self.max_pen,
             max_penetration_mm: self.max_pen * 1e3,
             max_penetration_time_s: self.max_pen_t,
@@ -159,9 +159,13 @@ impl RunStats {
 }
 
 /// Runs `scene` for `seconds` of dance at its frame rate, recording the skirt into `clip` when
-/// given (at the clip's own sampling rate). Stops early after the first non-finite frame (the
-/// rest would only be NaN).
-pub fn run(scene: &mut Scene, seconds: f64, mut clip: Option<&mut SkirtRecording>) -> RunStats {
+/// given (at the recorder's own sampling rate, starting with the scene as it is). Stops early
+/// after the first non-finite frame (the rest would only be NaN).
+pub fn simulate(
+    scene: &mut Scene,
+    seconds: f64,
+    mut clip: Option<&mut SkirtRecorder>,
+) -> RunStats {
     let dt = scene.frame_dt();
     let frames = (seconds / dt).round().max(0.0) as usize;
     let mut stats = RunStats::default();
@@ -174,7 +178,7 @@ pub fn run(scene: &mut Scene, seconds: f64, mut clip: Option<&mut SkirtRecording
         let wall = start.elapsed().as_secs_f64();
         stats.push(scene.time(), &m, wall);
         if let Some(c) = clip.as_deref_mut()
-            && c.clip.wants(scene.time(), dt)
+            && c.wants(scene.time(), dt)
         {
             c.sample(scene);
         }
@@ -185,120 +189,3 @@ pub fn run(scene: &mut Scene, seconds: f64, mut clip: Option<&mut SkirtRecording
     stats
 }
 
-/// The skirt at simulation resolution for export: one vertex per cloth point plus a copy of
-/// the seam column (so the print's texture coordinates do not wrap backwards across the seam).
-/// Four times smaller than the render mesh at two subdivisions, which keeps a 10 s clip at 30 fps
-/// in tens of MB.
-#[derive(Clone, Debug)]
-pub struct ExportMesh {
-    /// Cloth point of each vertex.
-    pub source: Vec<u32>,
-    /// Triangles (counter-clockwise from outside).
-    pub indices: Vec<u32>,
-    /// Texture coordinates into the print tile.
-    pub uvs: Vec<[f32; 2]>,
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-}
-
-impl ExportMesh {
-    /// The export mesh of `scene`'s skirt.
-    pub fn new(scene: &Scene) -> ExportMesh {
-        let skirt = scene.skirt();
-        let cols = skirt.columns.max(1);
-        let n = skirt.uvs_cm.len();
-        let mut source: Vec<u32> = (0..n as u32).collect();
-        let mut uvs_cm: Vec<[f64; 2]> = skirt.uvs_cm.clone();
-        // duplicate of the column-0 point of each ring, placed one column past the last
-        let mut dup = vec![u32::MAX; n];
-        let mut indices = Vec::with_capacity(skirt.triangles.len() * 3);
-        for t in &skirt.triangles {
-            let has_last = t.iter().any(|&i| i as usize % cols == cols - 1);
-            let has_first = t.iter().any(|&i| i as usize % cols == 0);
-            for &i in t {
-                let iu = i as usize;
-                if cols > 2 && has_last && has_first && iu % cols == 0 {
-                    if dup[iu] == u32::MAX {
-                        let last = iu + cols - 1;
-                        let step = skirt.uvs_cm[last][0] - skirt.uvs_cm[last - 1][0];
-                        dup[iu] = source.len() as u32;
-                        source.push(i);
-                        uvs_cm.push([skirt.uvs_cm[last][0] + step, skirt.uvs_cm[iu][1]]);
-                    }
-                    indices.push(dup[iu]);
-                } else {
-                    indices.push(i);
-                }
-            }
-        }
-        let tex = scene.print_texture();
-        let uvs = uvs_cm.iter().map(|uv| tex.tex_coord(*uv)).collect();
-        let mut m = ExportMesh {
-            source,
-            indices,
-            uvs,
-            positions: Vec::new(),
-            normals: Vec::new(),
-        };
-        m.update(scene);
-        m
-    }
-
-    /// Positions and normals from the scene's current cloth.
-    pub fn update(&mut self, scene: &Scene) {
-        let pos = &scene.cloth().pos;
-        self.positions.clear();
-        self.positions.extend(
-            self.source
-                .iter()
-                .map(|&i| pos[i as usize].as_vec3().to_array()),
-        );
-        crate::scene::vertex_normals(&self.positions, &self.indices, &mut self.normals);
-    }
-
-    /// Vertex positions, m.
-    pub fn positions(&self) -> &[[f32; 3]] {
-        &self.positions
-    }
-
-    /// Unit vertex normals.
-    pub fn normals(&self) -> &[[f32; 3]] {
-        &self.normals
-    }
-
-    /// An empty clip of this mesh at `fps`, coloured like the print's ground.
-    pub fn clip(&self, scene: &Scene, fps: f64) -> SkirtClip {
-        let g = scene.project().costume.pau.print.ground;
-        let lin = |c: u8| ((c as f32 / 255.0).powf(2.2)).clamp(0.0, 1.0);
-        SkirtClip::new(self.indices.clone(), self.uvs.clone(), fps).with_base_color([
-            lin(g[0]),
-            lin(g[1]),
-            lin(g[2]),
-            1.0,
-        ])
-    }
-}
-
-/// A recording of the skirt during [`run`]: the export mesh and its clip.
-#[derive(Clone, Debug)]
-pub struct SkirtRecording {
-    /// The mesh sampled.
-    pub mesh: ExportMesh,
-    /// The frames.
-    pub clip: SkirtClip,
-}
-
-impl SkirtRecording {
-    /// An empty recording of `scene`'s skirt at `fps` frames per second.
-    pub fn new(scene: &Scene, fps: f64) -> SkirtRecording {
-        let mesh = ExportMesh::new(scene);
-        let clip = mesh.clip(scene, fps);
-        SkirtRecording { mesh, clip }
-    }
-
-    fn sample(&mut self, scene: &Scene) {
-        self.mesh.update(scene);
-        self.clip
-            .push(scene.time(), self.mesh.positions(), self.mesh.normals());
-    }
-}

@@ -1,7 +1,7 @@
 //! The project file: round trip, migration of every fixture, refusal of broken and newer files,
 //! atomic saving.
 
-use project::{FORMAT_VERSION, Project, ProjectError, file::temp_path_for};
+use project::{FORMAT_VERSION, Project, ProjectError, temp_path_for};
 use std::fs;
 use std::path::{Path, PathBuf};
 

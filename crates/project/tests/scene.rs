@@ -1,8 +1,9 @@
 //! The frame pipeline on the real crates: the default project stays finite and on the body,
 //! live edits, rebuild detection, reset/seek determinism, draw buffers, the background builder.
 
-use project::scene::{BuildStage, SceneBuilder};
-use project::{Applied, AvatarChoice, Project, Scene, SceneError};
+use project::{
+    Applied, AvatarChoice, BuildStage, Project, Scene, SceneBuilder, SceneError, SkirtRecorder,
+};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -20,13 +21,14 @@ const MAX_MEDIAN_STRETCH: f64 = 1.02;
 /// Median length ÷ rest length of the springs between two free points.
 fn median_free_stretch(c: &cloth_core::Cloth) -> f64 {
     use cloth_core::PointState::Free;
+    let (pos, state) = (c.positions(), c.states());
     let mut r: Vec<f64> = c
-        .springs
+        .springs()
         .iter()
         .filter(|x| {
-            x.rest_length > 0.0 && c.state[x.a as usize] == Free && c.state[x.b as usize] == Free
+            x.rest_length > 0.0 && state[x.a as usize] == Free && state[x.b as usize] == Free
         })
-        .map(|x| c.pos[x.a as usize].distance(c.pos[x.b as usize]) / x.rest_length)
+        .map(|x| pos[x.a as usize].distance(pos[x.b as usize]) / x.rest_length)
         .collect();
     assert!(!r.is_empty() && r.iter().all(|v| v.is_finite()));
     r.sort_by(f64::total_cmp);
@@ -71,8 +73,8 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
         assert!(m.finite);
         // the stitched rows ride on the body: seated outside the capsules grown by the contact
         // margin, never inside them, however the thighs swing under the hips
-        for (i, p) in s.cloth().pos.iter().enumerate() {
-            if s.cloth().state[i] == cloth_core::PointState::Attached {
+        for (i, p) in s.cloth().positions().iter().enumerate() {
+            if s.cloth().states()[i] == cloth_core::PointState::Attached {
                 for c in s.capsules() {
                     let (d, ..) = c.signed_distance(*p);
                     assert!(d > margin - 1e-9, "row point {i} at {d} m from a capsule");
@@ -95,7 +97,7 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
     );
     // on the body: every point within 0.8 m of the hips axis, below the waist + 0.2 m, above
     // the floor
-    for p in &s.cloth().pos {
+    for p in s.cloth().positions() {
         let r = ((p.x - hips.x).powi(2) + (p.z - hips.z).powi(2)).sqrt();
         assert!(
             r < 0.8 && p.y > 0.0 && p.y < hips.y + 0.4,
@@ -110,14 +112,14 @@ fn reset_and_seek_replay_the_same_motion() {
     for _ in 0..12 {
         s.step_frame();
     }
-    let after12 = s.cloth().pos.clone();
+    let after12 = s.cloth().positions().to_vec();
     let t12 = s.time();
     s.reset_drape();
     assert_eq!(s.time(), 0.0);
     s.seek(t12);
     assert!((s.time() - t12).abs() < 1e-9);
     assert_eq!(
-        s.cloth().pos,
+        s.cloth().positions(),
         after12,
         "seek re-simulates deterministically"
     );
@@ -169,15 +171,15 @@ fn cheap_edits_apply_live_and_heavy_ones_ask_for_a_rebuild() {
     );
     assert_eq!(s.solver().settings.wind.amplitude, 1e-4);
 
-    let k_before: f64 = s.cloth().springs.iter().map(|x| x.stiffness).sum();
-    let pos_before = s.cloth().pos.clone();
+    let k_before: f64 = s.cloth().springs().iter().map(|x| x.stiffness).sum();
+    let pos_before = s.cloth().positions().to_vec();
     p.costume.pau.fabric = pattern::Fabric::preset(pattern::FabricPreset::Chiffon);
     p.simulation.stiffness_cap_n_per_m = Some(10.0);
     let r = s.apply_settings(&p).unwrap();
     assert!(matches!(r, Applied::Live { cloth: true, .. }), "{r:?}");
-    let k_after: f64 = s.cloth().springs.iter().map(|x| x.stiffness).sum();
+    let k_after: f64 = s.cloth().springs().iter().map(|x| x.stiffness).sum();
     assert!(k_after < k_before, "softer fabric: {k_after} < {k_before}");
-    assert_eq!(s.cloth().pos, pos_before, "the drape is kept");
+    assert_eq!(s.cloth().positions(), pos_before, "the drape is kept");
 
     p.motion.dance.steps[0].tempo_bpm = 120.0;
     assert!(matches!(
@@ -244,14 +246,14 @@ fn a_missing_avatar_file_is_an_error_naming_it() {
 #[test]
 fn a_glb_of_a_short_run_plays_for_its_duration() {
     let mut s = coarse_scene();
-    let mut rec = project::report::SkirtRecording::new(&s, 30.0);
+    let mut rec = SkirtRecorder::new(&s, 30.0);
     assert_eq!(
-        rec.mesh.source.len(),
+        rec.mesh().source.len(),
         s.cloth().len() + s.skirt().ring_count(),
         "one seam copy per ring"
     );
-    let stats = project::report::run(&mut s, 0.5, Some(&mut rec));
-    let clip = rec.clip;
+    let stats = project::simulate(&mut s, 0.5, Some(&mut rec));
+    let clip = rec.into_clip();
     let rep = stats.finish(&s, "test", 0.0);
     assert_eq!(rep.frames, 30);
     assert!(!rep.non_finite);
@@ -296,7 +298,7 @@ fn a_version_2_fb_euler_file_keeps_its_integrator_and_the_stiffness_cap() {
     p.simulation.mesh.spacing_m = 0.05;
     p.simulation.mesh.render_subdivisions = 1;
     let mut s = Scene::build(&p, Path::new(".")).unwrap();
-    let k_sum = |s: &Scene| s.cloth().springs.iter().map(|x| x.stiffness).sum::<f64>();
+    let k_sum = |s: &Scene| s.cloth().springs().iter().map(|x| x.stiffness).sum::<f64>();
     let mut real = p.clone();
     real.simulation.use_integrator(cloth_core::Integrator::Xpbd);
     let uncapped = Scene::build(&real, Path::new(".")).unwrap();
@@ -335,4 +337,95 @@ fn body_measurements_match_the_scene_without_building_it() {
         ..coarse()
     };
     assert!(project::body_measurements(&missing, Path::new(".")).is_err());
+}
+
+#[test]
+fn a_fabric_edit_keeps_positions_and_topology_and_changes_only_the_constants() {
+    let mut s = coarse_scene();
+    for _ in 0..3 {
+        s.step_frame();
+    }
+    let before = s.cloth().clone();
+    let t = s.solver().time();
+    let mut p = s.project().clone();
+    p.costume.pau.fabric = pattern::Fabric::preset(pattern::FabricPreset::Chiffon);
+    let change = project::ProjectChange::between(s.project(), &p);
+    assert!(
+        change.fabric && !change.skirt_shape && !change.mesh_resolution && !change.avatar,
+        "{change:?}"
+    );
+    let r = s.apply_change(&p, &change).unwrap();
+    assert_eq!(
+        r,
+        Applied::Live {
+            solver: false,
+            cloth: true,
+            print: false,
+            motion: false,
+        }
+    );
+    let after = s.cloth();
+    // geometry and motion kept
+    assert!(after.same_topology(&before));
+    assert_eq!(after.positions(), before.positions());
+    assert_eq!(after.velocities(), before.velocities());
+    assert_eq!(after.target_positions(), before.target_positions());
+    assert_eq!(after.target_velocities(), before.target_velocities());
+    assert_eq!(after.spring_kinds(), before.spring_kinds());
+    assert!(
+        after
+            .springs()
+            .iter()
+            .zip(before.springs())
+            .all(|(x, y)| x.rest_length == y.rest_length),
+        "rest lengths are the flat fabric's, not the fabric's"
+    );
+    assert_eq!(s.solver().time(), t, "the clock goes on");
+    // constants changed: chiffon is lighter and softer
+    assert!(
+        after
+            .masses()
+            .iter()
+            .zip(before.masses())
+            .all(|(a, b)| a < b),
+        "every point lighter"
+    );
+    let sum = |c: &cloth_core::Cloth, f: fn(&cloth_core::Spring) -> f64| {
+        c.springs().iter().map(f).sum::<f64>()
+    };
+    assert!(sum(after, |x| x.stiffness) < sum(&before, |x| x.stiffness));
+    assert_ne!(sum(after, |x| x.damping), sum(&before, |x| x.damping));
+    // and they are the constants a scene built in chiffon has
+    let fresh = Scene::build(&p, Path::new(".")).unwrap();
+    assert_eq!(fresh.cloth().masses(), after.masses());
+    assert!(
+        fresh
+            .cloth()
+            .springs()
+            .iter()
+            .zip(after.springs())
+            .all(|(x, y)| x.stiffness == y.stiffness && x.damping == y.damping)
+    );
+    assert!(s.step_frame().finite);
+}
+
+#[test]
+fn an_edit_that_needs_a_rebuild_names_why() {
+    let mut s = coarse_scene();
+    let mut p = s.project().clone();
+    p.simulation.mesh.spacing_m = 0.04;
+    assert_eq!(
+        s.apply_settings(&p).unwrap(),
+        Applied::NeedsRebuild(project::RebuildReason::MeshResolution)
+    );
+    let mut bad = s.project().clone();
+    bad.simulation.frame_rate_hz = -1.0;
+    bad.motion.speed = f64::NAN;
+    match s.apply_settings(&bad) {
+        Err(SceneError::Invalid(e)) => {
+            let fields: Vec<_> = e.values.iter().map(|v| v.field()).collect();
+            assert_eq!(fields, ["simulation.frame_rate_hz", "motion.speed"]);
+        }
+        other => panic!("expected the two bad values, got {other:?}"),
+    }
 }

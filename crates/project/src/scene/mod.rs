@@ -29,7 +29,8 @@ mod builder;
 pub use body::{Dancer, WaistFit, fit_waist, hull_girth};
 pub use builder::{BuildProgress, BuildStage, SceneBuilder};
 
-use crate::document::{AvatarChoice, Project};
+use crate::change::ProjectChange;
+use crate::document::{AvatarChoice, InvalidProject, Project};
 use crate::paths;
 use body_capsules::{Avatar, AvatarError, SkinnedPose};
 use cloth_core::{Capsule, Cloth, PointState, Solver, diagnostics};
@@ -60,9 +61,12 @@ pub enum SceneError {
     /// The print could not be rendered (e.g. a missing image).
     #[error("print: {0}")]
     Print(#[from] pattern::PrintError),
-    /// A simulation setting is out of range.
+    /// A solver setting is out of range (the solver's own check names it).
     #[error("simulation: {0}")]
-    Settings(String),
+    Solver(#[from] cloth_core::InvalidSettings),
+    /// A value of the project is out of range (each named by its field).
+    #[error("simulation: {0}")]
+    Invalid(#[from] InvalidProject),
     /// The build was cancelled.
     #[error("the build was cancelled")]
     Cancelled,
@@ -93,7 +97,32 @@ pub struct FrameMetrics {
     pub finite: bool,
 }
 
-/// What [`Scene::apply_settings`] did.
+/// Why an edit needs a new scene instead of a live change.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RebuildReason {
+    /// Another avatar: the capsules, the waist and the dance's skeleton all change.
+    Avatar,
+    /// Another mesh resolution: other points and springs.
+    MeshResolution,
+    /// The new cut gives the skirt's mesh other points or springs.
+    SkirtShape,
+    /// The new fabric gives the skirt's mesh other points or springs (e.g. another bolt width
+    /// changes the panels).
+    FabricChangesMesh,
+}
+
+impl std::fmt::Display for RebuildReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            RebuildReason::Avatar => "the avatar changed",
+            RebuildReason::MeshResolution => "the mesh resolution changed",
+            RebuildReason::SkirtShape => "the skirt's mesh changes shape",
+            RebuildReason::FabricChangesMesh => "the new fabric changes the skirt's mesh",
+        })
+    }
+}
+
+/// What [`Scene::apply_change`] did.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Applied {
     /// Applied in place; the flags say what was refreshed.
@@ -108,7 +137,7 @@ pub enum Applied {
         motion: bool,
     },
     /// The edit needs a new scene (build it with [`SceneBuilder::spawn`]); nothing was changed.
-    NeedsRebuild(String),
+    NeedsRebuild(RebuildReason),
 }
 
 /// The running scene: dancer, skirt, solver, time, draw buffers and figures. Cloning gives an
@@ -151,13 +180,10 @@ struct DrawBuffers {
     avatar_fresh: bool,
 }
 
-/// Checks the solver settings and the frame rate of a project.
+/// Checks the solver settings and every other range of a project.
 fn check_settings(p: &Project) -> Result<(), SceneError> {
-    p.simulation
-        .solver
-        .validate()
-        .map_err(|e| SceneError::Settings(e.to_string()))?;
-    p.validate().map_err(SceneError::Settings)
+    p.simulation.solver.validate()?;
+    Ok(p.validate()?)
 }
 
 /// The avatar a project asks for.
@@ -464,7 +490,7 @@ impl Scene {
         d.skirt_positions.extend(r.sources.iter().map(|s| {
             let mut p = DVec3::ZERO;
             for &(i, w) in s {
-                p += self.cloth.pos[i as usize] * w as f64;
+                p += self.cloth.positions()[i as usize] * w as f64;
             }
             p.as_vec3().to_array()
         }));
@@ -534,41 +560,53 @@ impl Scene {
         d.avatar_fresh = false;
     }
 
-    /// Applies the edits in `project` that do not need a new scene: solver settings
-    /// (integrator, Δt, wind, contact, gravity), frame rate, fabric constants and other
-    /// same-shape design edits (copied into the cloth, motion kept), print, and the dance (tempo,
-    /// amplitude, steps). Avatar changes and edits that change the mesh's shape (resolution,
-    /// panel size, rows) return [`Applied::NeedsRebuild`] and change nothing.
+    /// [`Scene::apply_change`] for a `project` compared with the scene's own
+    /// ([`ProjectChange::between`]), for a caller that does not know what changed.
     pub fn apply_settings(&mut self, project: &Project) -> Result<Applied, SceneError> {
+        let change = ProjectChange::between(&self.project, project);
+        self.apply_change(project, &change)
+    }
+
+    /// Applies the edit `change` that made `project` from the scene's project, where it needs
+    /// no new scene: solver settings (integrator, Δt, wind, contact, gravity), frame rate, a
+    /// fabric's constants (masses, stiffness, damping: positions, motion and topology kept),
+    /// same-topology cut edits, print, and the dance (tempo, amplitude, steps). Avatar and mesh
+    /// resolution changes, and cut or fabric edits that give the mesh other points or springs,
+    /// return [`Applied::NeedsRebuild`] with the reason and change nothing; so does an error.
+    pub fn apply_change(
+        &mut self,
+        project: &Project,
+        change: &ProjectChange,
+    ) -> Result<Applied, SceneError> {
         check_settings(project)?;
-        let old = &self.project;
-        if project.avatar != old.avatar {
-            return Ok(Applied::NeedsRebuild("the avatar changed".into()));
+        if change.avatar {
+            return Ok(Applied::NeedsRebuild(RebuildReason::Avatar));
         }
-        if project.simulation.mesh != old.simulation.mesh {
-            return Ok(Applied::NeedsRebuild("the mesh resolution changed".into()));
+        if change.mesh_resolution {
+            return Ok(Applied::NeedsRebuild(RebuildReason::MeshResolution));
         }
-        let mut new_skirt = None;
-        let sim_only_fabric = {
-            let mut a = project.costume.pau.clone();
-            a.print = old.costume.pau.print.clone();
-            a != old.costume.pau
-                || project
-                    .simulation
-                    .simulated_fabric(&project.costume.pau.fabric)
-                    != old.simulation.simulated_fabric(&old.costume.pau.fabric)
-        };
-        if sim_only_fabric {
+        // A new cut brings its own rows and render mesh (and constants); a new fabric alone
+        // only new constants for the same mesh.
+        let new_skirt = if change.skirt_shape {
             let s = build_skirt(project, &self.fit, &self.rest)?;
-            if !same_topology(&s.cloth, &self.cloth) {
-                return Ok(Applied::NeedsRebuild(
-                    "the skirt's mesh changes shape".into(),
-                ));
+            if !s.cloth.same_topology(&self.cloth) {
+                return Ok(Applied::NeedsRebuild(RebuildReason::SkirtShape));
             }
-            new_skirt = Some(s);
-        }
-        let print_changed = project.costume.pau.print != old.costume.pau.print;
-        let new_print = if print_changed {
+            Some(s)
+        } else {
+            None
+        };
+        let new_constants = match &new_skirt {
+            None if change.fabric => {
+                let c = self.fabric_constants(project)?;
+                if !c.same_topology(&self.cloth) {
+                    return Ok(Applied::NeedsRebuild(RebuildReason::FabricChangesMesh));
+                }
+                Some(c)
+            }
+            _ => None,
+        };
+        let new_print = if change.print {
             Some(pattern::render_print_in(
                 &project.costume.pau.print,
                 PRINT_PX_PER_CM,
@@ -577,26 +615,28 @@ impl Scene {
         } else {
             None
         };
-        let motion_changed = project.motion.dance != old.motion.dance;
-        let new_player = if motion_changed {
+        let new_player = if change.dance {
             Some(make_player(project, &self.dancer.avatar)?)
         } else {
             None
         };
         // Everything that can fail has been done: apply.
-        let solver_changed = project.simulation.solver != old.simulation.solver;
-        if let Some(s) = new_skirt {
-            adopt_parameters(&mut self.cloth, &s.cloth);
-            adopt_parameters(&mut self.draped, &s.cloth);
-            self.skirt = SkirtMesh {
-                cloth: Cloth::new(),
-                ..s
-            };
-            let t = self.solver.time();
-            self.solver = Solver::new(project.simulation.solver, &self.cloth);
-            self.solver.set_time(t);
-        } else if solver_changed {
+        if change.solver {
             self.solver.settings = project.simulation.solver;
+        }
+        let constants = new_skirt
+            .as_ref()
+            .map(|s| &s.cloth)
+            .or(new_constants.as_ref());
+        if let Some(from) = constants {
+            self.solver
+                .adopt_constants(&mut self.cloth, from)
+                .and_then(|()| self.draped.adopt_constants(from))
+                .expect("same topology, checked above");
+        }
+        if let Some(mut s) = new_skirt {
+            s.cloth = Cloth::new();
+            self.skirt = s;
         }
         if let Some(p) = new_print {
             self.print = p;
@@ -604,15 +644,29 @@ impl Scene {
         }
         if let Some(p) = new_player {
             self.dancer.player = p;
+        } else if change.looping {
+            self.dancer.player.set_looping(project.motion.looping);
         }
         self.project = project.clone();
         Ok(Applied::Live {
-            solver: solver_changed,
-            cloth: sim_only_fabric,
-            print: print_changed,
-            motion: motion_changed,
+            solver: change.solver,
+            cloth: constants_changed(change),
+            print: change.print,
+            motion: change.dance,
         })
     }
+
+    /// The cloth of `project`'s fabric on this scene's mesh: its masses and spring constants
+    /// are what a fabric edit gives the live cloth. The one place that derives them (today by
+    /// building the skirt again; a respring of the mesh can take its place).
+    fn fabric_constants(&self, project: &Project) -> Result<Cloth, SceneError> {
+        Ok(build_skirt(project, &self.fit, &self.rest)?.cloth)
+    }
+}
+
+/// Whether an applied change gave the cloth new constants.
+fn constants_changed(change: &ProjectChange) -> bool {
+    change.skirt_shape || change.fabric
 }
 
 /// The dance player for a project on an avatar.
@@ -627,14 +681,7 @@ fn make_player(p: &Project, avatar: &Avatar) -> Result<anim::player::Player, Sce
 fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh, SceneError> {
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     let mut skirt = pattern::build_cloth(&p.costume.pau, &fabric, &fit.body, p.simulation.mesh)?;
-    for x in skirt
-        .cloth
-        .pos
-        .iter_mut()
-        .chain(skirt.cloth.target_pos.iter_mut())
-    {
-        *x += fit.offset;
-    }
+    skirt.cloth.translate(fit.offset);
     skirt.seat_rows(
         &rest.capsules,
         rest.hips,
@@ -677,24 +724,6 @@ fn skirt_tex_coords(skirt: &SkirtMesh, print: &PrintTexture) -> Vec<[f32; 2]> {
         .collect()
 }
 
-/// Same points and the same springs between the same points.
-fn same_topology(a: &Cloth, b: &Cloth) -> bool {
-    a.len() == b.len()
-        && a.springs.len() == b.springs.len()
-        && a.springs
-            .iter()
-            .zip(&b.springs)
-            .all(|(x, y)| x.a == y.a && x.b == y.b)
-        && a.state == b.state
-}
-
-/// Copies masses and spring constants of `from` into `to` (same topology), keeping its motion.
-fn adopt_parameters(to: &mut Cloth, from: &Cloth) {
-    to.mass.clone_from(&from.mass);
-    to.springs.clone_from(&from.springs);
-    to.spring_kinds.clone_from(&from.spring_kinds);
-}
-
 /// Deepest penetration (m) into the bare capsules and the number of points inside any, over the
 /// free points (the stitched rows are held on the waistband, not simulated).
 fn penetration(cloth: &Cloth, capsules: &[Capsule]) -> (f64, usize) {
@@ -705,9 +734,9 @@ fn penetration(cloth: &Cloth, capsules: &[Capsule]) -> (f64, usize) {
     let mut deepest = 0.0f64;
     let mut inside = 0usize;
     for (&x, _) in cloth
-        .pos
+        .positions()
         .iter()
-        .zip(&cloth.state)
+        .zip(cloth.states())
         .filter(|(_, s)| **s == PointState::Free)
     {
         let mut d_point = 0.0f64;
