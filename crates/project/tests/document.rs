@@ -18,8 +18,10 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn edited_project() -> Project {
-    let mut p = Project::default();
-    p.name = "Edited \"quotes\" and ʻokina".to_string();
+    let mut p = Project {
+        name: "Edited \"quotes\" and ʻokina".to_string(),
+        ..Project::default()
+    };
     p.simulation.solver.dt = 1.0 / 3000.0;
     p.simulation.solver.wind.amplitude = 0.003;
     p.simulation.solver.contact.friction = 0.4;
