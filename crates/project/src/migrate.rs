@@ -138,8 +138,8 @@ fn set_costume(p: &mut Project, old: &ProjectV1) -> Result<(), MigrationError> {
     }
     pau.fabric_length_m = old.fullness * cm(old.waist_cm);
     pau.length = FinishedLength::Custom(cm(old.skirt_length_cm));
-    let preset = fabric_preset(&old.fabric)
-        .ok_or_else(|| MigrationError::Fabric(old.fabric.clone()))?;
+    let preset =
+        fabric_preset(&old.fabric).ok_or_else(|| MigrationError::Fabric(old.fabric.clone()))?;
     pau.fabric = Fabric::preset(preset);
     if let Some(img) = &old.print_image {
         pau.print = PrintSpec::image(img, V1_IMAGE_SIZE_CM);

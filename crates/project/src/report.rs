@@ -161,11 +161,7 @@ impl RunStats {
 /// Runs `scene` for `seconds` of dance at its frame rate, recording the skirt into `clip` when
 /// given (at the recorder's own sampling rate, starting with the scene as it is). Stops early
 /// after the first non-finite frame (the rest would only be NaN).
-pub fn simulate(
-    scene: &mut Scene,
-    seconds: f64,
-    mut clip: Option<&mut SkirtRecorder>,
-) -> RunStats {
+pub fn simulate(scene: &mut Scene, seconds: f64, mut clip: Option<&mut SkirtRecorder>) -> RunStats {
     let dt = scene.frame_dt();
     let frames = (seconds / dt).round().max(0.0) as usize;
     let mut stats = RunStats::default();
@@ -188,4 +184,3 @@ pub fn simulate(
     }
     stats
 }
-

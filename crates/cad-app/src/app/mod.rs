@@ -6,12 +6,16 @@
 //! button, a shortcut and a test.
 
 pub mod actions;
+mod clock;
 pub mod dialogs;
 pub mod document;
+mod draw_cache;
+pub mod exports;
 pub mod help;
 pub mod history;
 pub mod panels;
 pub mod runtime;
+mod scene_host;
 pub mod stats;
 #[cfg(test)]
 mod ui_tests;

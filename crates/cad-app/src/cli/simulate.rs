@@ -3,8 +3,7 @@
 
 use super::{CliError, CliResult};
 use cloth_core::Integrator;
-use project::report::{self, RunReport, SkirtRecording};
-use project::{Project, Scene, paths};
+use project::{Project, RunReport, Scene, SkirtRecorder, paths};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -82,18 +81,19 @@ pub fn run(args: SimulateArgs) -> CliResult {
     let mut rec = args
         .glb
         .as_ref()
-        .map(|_| report::SkirtRecording::new(&scene, args.glb_fps));
-    let stats = report::run(&mut scene, args.seconds, rec.as_mut());
+        .map(|_| SkirtRecorder::new(&scene, args.glb_fps));
+    let stats = project::simulate(&mut scene, args.seconds, rec.as_mut());
     let rep = stats.finish(&scene, &label, build_s);
     print_summary(&rep);
 
     if let Some(path) = &args.report {
         let json =
             serde_json::to_string_pretty(&rep).map_err(|e| CliError::failure(e.to_string()))?;
-        project::file::write_atomic(path, json.as_bytes())
+        project::write_atomic(path, json.as_bytes())
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
     }
-    if let (Some(path), Some(SkirtRecording { clip, .. })) = (&args.glb, &rec) {
+    if let (Some(path), Some(rec)) = (&args.glb, &rec) {
+        let clip = rec.clip();
         clip.write_glb(path)
             .map_err(|e| CliError::failure(e.to_string()))?;
         println!(

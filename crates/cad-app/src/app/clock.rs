@@ -1,0 +1,143 @@
+//! The dance clock of the window: wall time × the project's speed factor, advanced in whole
+//! pipeline frames within a per-frame work budget (beyond it the dance slows down rather than
+//! freezing the window), play and pause, and seeks spread over several UI frames.
+
+use super::stats::Sample;
+use project::Scene;
+use std::time::Instant;
+
+/// Most wall time spent simulating per UI frame, s: beyond it the dance clock slows down
+/// rather than freezing the window.
+pub const FRAME_BUDGET_S: f64 = 0.030;
+
+/// Longest UI frame gap the clock follows, s (after a stall the dance does not jump).
+const MAX_WALL_DT_S: f64 = 0.1;
+
+/// Play state, the time owed to the scene, and a pending seek.
+pub struct DanceClock {
+    playing: bool,
+    /// Simulated time owed to the clock, s (less than one frame).
+    debt_s: f64,
+    slowed: bool,
+    /// Dance time a seek is working towards, s.
+    seek_target: Option<f64>,
+}
+
+impl Default for DanceClock {
+    /// Playing, nothing owed, no seek.
+    fn default() -> Self {
+        Self {
+            playing: true,
+            debt_s: 0.0,
+            slowed: false,
+            seek_target: None,
+        }
+    }
+}
+
+impl DanceClock {
+    /// Advances `scene` by `wall_dt` s of wall time × the speed factor (when playing), within
+    /// the frame budget; returns this frame's figures when playing.
+    pub fn advance(&mut self, scene: &mut Scene, wall_dt: f64) -> Option<Sample> {
+        if !self.playing {
+            return None;
+        }
+        let speed = scene.project().motion.speed.max(0.0);
+        let frame_dt = scene.frame_dt();
+        let mut want = wall_dt.clamp(0.0, MAX_WALL_DT_S) * speed + self.debt_s;
+        let start = Instant::now();
+        let mut advanced = 0.0;
+        let mut metrics = scene.metrics();
+        let mut over_budget = false;
+        while want >= frame_dt {
+            if start.elapsed().as_secs_f64() > FRAME_BUDGET_S {
+                over_budget = true;
+                break;
+            }
+            metrics = scene.advance(frame_dt);
+            want -= frame_dt;
+            advanced += frame_dt;
+        }
+        // Over budget: drop the rest, so the dance clock runs slower than the wall clock.
+        self.debt_s = if over_budget { 0.0 } else { want };
+        self.slowed = over_budget;
+        let duration = scene.project().motion.dance.duration_s() as f64;
+        if !scene.project().motion.looping && scene.time() >= duration {
+            self.playing = false;
+        }
+        Some(Sample {
+            dance_time_s: scene.time(),
+            sim_ms: start.elapsed().as_secs_f64() * 1e3,
+            sim_advanced_s: advanced,
+            wall_dt_s: wall_dt,
+            particles: metrics.particles,
+            max_penetration_m: metrics.max_penetration_m,
+            energy_j: metrics.energy_j,
+            finite: metrics.finite,
+        })
+    }
+
+    /// Starts `scene` again from the drape.
+    pub fn reset_drape(&mut self, scene: &mut Scene) {
+        scene.reset_drape();
+        self.seek_target = None;
+        self.debt_s = 0.0;
+    }
+
+    /// Sets out for dance time `t` (s): cloth motion depends on its history, so the scene is
+    /// re-simulated up to `t` (from the drape when going back), a budget's worth per UI frame
+    /// ([`DanceClock::continue_seek`]).
+    pub fn seek(&mut self, scene: &mut Scene, t: f64) {
+        let t = t.max(0.0);
+        if t < scene.time() {
+            scene.reset_drape();
+        }
+        self.seek_target = Some(t);
+        self.debt_s = 0.0;
+    }
+
+    /// Goes to dance time `t` (s) at once, however long it takes (batch rendering).
+    pub fn seek_now(&mut self, scene: &mut Scene, t: f64) {
+        scene.seek(t.max(0.0));
+        self.seek_target = None;
+        self.debt_s = 0.0;
+    }
+
+    /// The dance time a pending seek works towards, s.
+    pub fn seek_target(&self) -> Option<f64> {
+        self.seek_target
+    }
+
+    /// Works towards a pending seek within the frame budget; true while one is still pending.
+    pub fn continue_seek(&mut self, scene: &mut Scene) -> bool {
+        let Some(target) = self.seek_target else {
+            return false;
+        };
+        let dt = scene.frame_dt();
+        let start = Instant::now();
+        while scene.time() + 0.5 * dt < target {
+            if start.elapsed().as_secs_f64() > FRAME_BUDGET_S {
+                return true;
+            }
+            scene.advance(dt);
+        }
+        self.seek_target = None;
+        false
+    }
+
+    /// True while the dance plays.
+    pub fn is_playing(&self) -> bool {
+        self.playing
+    }
+
+    /// Plays (true) or pauses.
+    pub fn set_playing(&mut self, on: bool) {
+        self.playing = on;
+        self.debt_s = 0.0;
+    }
+
+    /// True while the simulation cannot keep up and the dance clock runs slow.
+    pub fn is_slowed(&self) -> bool {
+        self.slowed && self.playing
+    }
+}
