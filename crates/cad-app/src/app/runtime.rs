@@ -242,8 +242,6 @@ impl Runtime {
 
     /// The body the skirt is cut for (the running scene's avatar, measured at waist and hips).
     pub fn body(&self) -> Option<pattern::BodyMeasurements> {
-        self.host
-            .scene()
-            .map(|s| s.waist_fit().body.measurements.clone())
+        self.host.scene().map(|s| s.waist_fit().body.measurements)
     }
 }
