@@ -6,12 +6,16 @@
 //! button, a shortcut and a test.
 
 mod actions;
+mod clock;
 mod dialogs;
 mod document;
+mod draw_cache;
+pub(crate) mod exports;
 mod help;
 mod history;
 mod panels;
 pub(crate) mod runtime;
+mod scene_host;
 mod stats;
 #[cfg(test)]
 mod ui_tests;

@@ -7,7 +7,7 @@ mod gui;
 mod inspect;
 mod pattern;
 mod render;
-mod simulate;
+pub(crate) mod simulate;
 
 pub use bench::BenchArgs;
 pub use fit::FitArgs;
