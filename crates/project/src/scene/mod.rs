@@ -597,13 +597,10 @@ impl Scene {
             None
         };
         let new_constants = match &new_skirt {
-            None if change.fabric => {
-                let c = self.fabric_constants(project)?;
-                if !c.same_topology(&self.cloth) {
-                    return Ok(Applied::NeedsRebuild(RebuildReason::FabricChangesMesh));
-                }
-                Some(c)
-            }
+            None if change.fabric => match self.fabric_constants(project)? {
+                Some(c) if c.same_topology(&self.cloth) => Some(c),
+                _ => return Ok(Applied::NeedsRebuild(RebuildReason::FabricChangesMesh)),
+            },
             _ => None,
         };
         let new_print = if change.print {
@@ -656,11 +653,25 @@ impl Scene {
         })
     }
 
-    /// The cloth of `project`'s fabric on this scene's mesh: its masses and spring constants
-    /// are what a fabric edit gives the live cloth. The one place that derives them (today by
-    /// building the skirt again; a respring of the mesh can take its place).
-    fn fabric_constants(&self, project: &Project) -> Result<Cloth, SceneError> {
-        Ok(build_skirt(project, &self.fit, &self.rest)?.cloth)
+    /// The cloth of `project`'s fabric on this scene's mesh: the draped cloth with the masses
+    /// and spring constants that [`pattern::SkirtMesh::respring`] gives the mesh for the fabric
+    /// as simulated, which a fabric edit hands to the live cloth. `None` when the mesh refuses
+    /// (its cloth is not the one it was built with): the caller rebuilds. The scene is left as
+    /// it was.
+    fn fabric_constants(&mut self, project: &Project) -> Result<Option<Cloth>, SceneError> {
+        let fabric = project
+            .simulation
+            .simulated_fabric(&project.costume.pau.fabric);
+        self.skirt.cloth = self.draped.clone();
+        let resprung = self.skirt.respring(&fabric);
+        let cloth = std::mem::take(&mut self.skirt.cloth);
+        match resprung {
+            Ok(()) => Ok(Some(cloth)),
+            Err(pattern::RespringError::Fabric(e)) => Err(e.into()),
+            Err(pattern::RespringError::PointCount { .. } | pattern::RespringError::Springs) => {
+                Ok(None)
+            }
+        }
     }
 }
 
