@@ -49,7 +49,7 @@ fn saved_default_project_dances_a_second_with_the_skirt_on_the_hips() {
         let c = top_row
             .points
             .iter()
-            .map(|&i| scene.cloth().pos[i as usize])
+            .map(|&i| scene.cloth().positions()[i as usize])
             .sum::<glam::DVec3>()
             / top_row.points.len() as f64;
         let dx = ((c.x - hips.x).powi(2) + (c.z - hips.z).powi(2)).sqrt();
@@ -65,7 +65,7 @@ fn saved_default_project_dances_a_second_with_the_skirt_on_the_hips() {
     let knee = scene.waist_fit().body.measurements.knee_height_m + scene.waist_fit().offset.y;
     let lowest = scene
         .cloth()
-        .pos
+        .positions()
         .iter()
         .map(|p| p.y)
         .fold(f64::INFINITY, f64::min);

@@ -141,21 +141,21 @@ impl std::error::Error for ClothError {}
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Cloth {
     /// Positions, m.
-    pub pos: Vec<DVec3>,
+    pub(crate) pos: Vec<DVec3>,
     /// Velocities, m/s.
-    pub vel: Vec<DVec3>,
+    pub(crate) vel: Vec<DVec3>,
     /// Masses, kg (> 0).
-    pub mass: Vec<f64>,
+    pub(crate) mass: Vec<f64>,
     /// How each point is driven.
-    pub state: Vec<PointState>,
+    pub(crate) state: Vec<PointState>,
     /// Target position of attached points at the start of the frame, m (ignored for others).
-    pub target_pos: Vec<DVec3>,
+    pub(crate) target_pos: Vec<DVec3>,
     /// Target velocity of attached points, m/s (ignored for others).
-    pub target_vel: Vec<DVec3>,
+    pub(crate) target_vel: Vec<DVec3>,
     /// Springs, each an index pair with its rest length and constants.
-    pub springs: Vec<Spring>,
+    pub(crate) springs: Vec<Spring>,
     /// Family of each spring (parallel to `springs`).
-    pub spring_kinds: Vec<SpringKind>,
+    pub(crate) spring_kinds: Vec<SpringKind>,
 }
 
 impl Cloth {
