@@ -115,8 +115,10 @@ fn a_gltf_avatar_from_the_samples_wears_the_skirt() {
         eprintln!("skipping: {} is absent", glb.display());
         return;
     }
-    let mut p = Project::default();
-    p.avatar = AvatarChoice::Gltf { path: glb };
+    let mut p = Project {
+        avatar: AvatarChoice::Gltf { path: glb },
+        ..Project::default()
+    };
     p.simulation.mesh.spacing_m = 0.05;
     p.simulation.mesh.render_subdivisions = 1;
     let mut s = match Scene::build(&p, Path::new(".")) {

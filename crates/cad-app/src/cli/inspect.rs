@@ -17,12 +17,11 @@ pub struct InspectArgs {
 
 /// Runs `hula-cad inspect`.
 pub fn run(args: InspectArgs) -> CliResult {
-    let report = anim::InspectReport::from_file(&args.file).map_err(|source| {
-        CliError::Inspect {
+    let report =
+        anim::InspectReport::from_file(&args.file).map_err(|source| CliError::Inspect {
             path: args.file.clone(),
             source,
-        }
-    })?;
+        })?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {
