@@ -209,11 +209,19 @@ impl Simulation {
         }
     }
 
-    /// Substeps per frame implied by the frame rate and the substep (at least 1).
+    /// Substeps the solver takes per frame (at least 1): frame time over the substep, and for
+    /// XPBD each of those steps split into its own `xpbd.max_substep` pieces (the default
+    /// project: 1 step × 10 = 10 per 60 Hz frame).
     pub fn substeps_per_frame(&self) -> u32 {
-        ((1.0 / self.frame_rate_hz) / self.solver.dt)
+        let steps = ((1.0 / self.frame_rate_hz) / self.solver.dt)
             .round()
-            .max(1.0) as u32
+            .max(1.0) as u32;
+        match self.solver.integrator {
+            cloth_core::Integrator::Xpbd => {
+                steps.saturating_mul(self.solver.xpbd.substeps(self.solver.dt))
+            }
+            _ => steps,
+        }
     }
 }
 

@@ -13,6 +13,21 @@ pub const FRAME_BUDGET_S: f64 = 0.030;
 /// Longest UI frame gap the clock follows, s (after a stall the dance does not jump).
 const MAX_WALL_DT_S: f64 = 0.1;
 
+/// Where the dance is at scene time `time_s` (s): the time into the current pass of the dance,
+/// s, and the pass (1 = the first). A looping dance starts a new pass every
+/// `motion.dance.duration_s()`; one that does not loop stays at its end. The timeline and the
+/// view's clock both show this, so they agree.
+pub fn dance_position(time_s: f64, motion: &project::Motion) -> (f64, u64) {
+    let duration = f64::from(motion.dance.duration_s()).max(0.01);
+    let time_s = time_s.max(0.0);
+    if motion.looping {
+        let pass = (time_s / duration).floor();
+        (time_s - pass * duration, pass as u64 + 1)
+    } else {
+        (time_s.min(duration), 1)
+    }
+}
+
 /// Play state, the time owed to the scene, and a pending seek.
 pub struct DanceClock {
     playing: bool,
@@ -21,6 +36,9 @@ pub struct DanceClock {
     slowed: bool,
     /// Dance time a seek is working towards, s.
     seek_target: Option<f64>,
+    /// Scene time at which the cloth became non-finite (NaN or ∞), s: the clock stopped there
+    /// and stays stopped until the drape is reset.
+    non_finite_at: Option<f64>,
 }
 
 impl Default for DanceClock {
@@ -31,6 +49,7 @@ impl Default for DanceClock {
             debt_s: 0.0,
             slowed: false,
             seek_target: None,
+            non_finite_at: None,
         }
     }
 }
@@ -38,8 +57,9 @@ impl Default for DanceClock {
 impl DanceClock {
     /// Advances `scene` by `wall_dt` s of wall time × the speed factor (when playing), within
     /// the frame budget; returns this frame's figures when playing.
+    /// A cloth that becomes non-finite stops the clock ([`DanceClock::non_finite_at`]).
     pub fn advance(&mut self, scene: &mut Scene, wall_dt: f64) -> Option<Sample> {
-        if !self.playing {
+        if !self.playing || self.non_finite_at.is_some() {
             return None;
         }
         let speed = scene.project().motion.speed.max(0.0);
@@ -57,6 +77,11 @@ impl DanceClock {
             metrics = scene.advance(frame_dt);
             want -= frame_dt;
             advanced += frame_dt;
+            if !metrics.finite {
+                self.stop_non_finite(scene.time());
+                want = 0.0;
+                break;
+            }
         }
         // Over budget: drop the rest, so the dance clock runs slower than the wall clock.
         self.debt_s = if over_budget { 0.0 } else { want };
@@ -82,6 +107,20 @@ impl DanceClock {
         scene.reset_drape();
         self.seek_target = None;
         self.debt_s = 0.0;
+        self.non_finite_at = None;
+    }
+
+    fn stop_non_finite(&mut self, time_s: f64) {
+        self.non_finite_at = Some(time_s);
+        self.playing = false;
+        self.seek_target = None;
+        self.debt_s = 0.0;
+    }
+
+    /// Scene time at which the cloth became NaN or ∞, s, once it has: the clock is stopped
+    /// until [`DanceClock::reset_drape`] (a seek from the drape also starts clean).
+    pub fn non_finite_at(&self) -> Option<f64> {
+        self.non_finite_at
     }
 
     /// Sets out for dance time `t` (s): cloth motion depends on its history, so the scene is
@@ -89,8 +128,9 @@ impl DanceClock {
     /// ([`DanceClock::continue_seek`]).
     pub fn seek(&mut self, scene: &mut Scene, t: f64) {
         let t = t.max(0.0);
-        if t < scene.time() {
+        if t < scene.time() || self.non_finite_at.is_some() {
             scene.reset_drape();
+            self.non_finite_at = None;
         }
         self.seek_target = Some(t);
         self.debt_s = 0.0;
@@ -101,6 +141,7 @@ impl DanceClock {
         scene.seek(t.max(0.0));
         self.seek_target = None;
         self.debt_s = 0.0;
+        self.non_finite_at = (!scene.metrics().finite).then(|| scene.time());
     }
 
     /// The dance time a pending seek works towards, s.
@@ -119,7 +160,10 @@ impl DanceClock {
             if start.elapsed().as_secs_f64() > FRAME_BUDGET_S {
                 return true;
             }
-            scene.advance(dt);
+            if !scene.advance(dt).finite {
+                self.stop_non_finite(scene.time());
+                return false;
+            }
         }
         self.seek_target = None;
         false
@@ -132,12 +176,29 @@ impl DanceClock {
 
     /// Plays (true) or pauses.
     pub fn set_playing(&mut self, on: bool) {
-        self.playing = on;
+        self.playing = on && self.non_finite_at.is_none();
         self.debt_s = 0.0;
     }
 
     /// True while the simulation cannot keep up and the dance clock runs slow.
     pub fn is_slowed(&self) -> bool {
         self.slowed && self.playing
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_dance_position_wraps_a_looping_dance_and_stops_one_that_does_not() {
+        let mut motion = project::Project::default().motion;
+        let d = f64::from(motion.dance.duration_s());
+        motion.looping = true;
+        let (t, pass) = dance_position(2.0 * d + 1.42, &motion);
+        assert!((t - 1.42).abs() < 1e-9 && pass == 3, "{t} {pass}");
+        assert_eq!(dance_position(0.5, &motion), (0.5, 1));
+        motion.looping = false;
+        assert_eq!(dance_position(2.0 * d + 1.42, &motion), (d, 1));
     }
 }

@@ -10,6 +10,7 @@ mod clock;
 mod dialogs;
 mod document;
 mod draw_cache;
+mod figure;
 pub(crate) mod exports;
 mod help;
 mod history;
@@ -32,6 +33,9 @@ use std::time::Instant;
 
 /// Most recent files kept.
 const RECENT_LIMIT: usize = 8;
+
+/// Least share of the window's width the 3D view keeps beside the design panel.
+pub const MIN_VIEWPORT_SHARE: f32 = 0.5;
 
 /// A question waiting for the user before an action that would lose unsaved changes.
 #[derive(Clone, Debug, PartialEq)]
@@ -320,10 +324,18 @@ impl HulaApp {
         widget::paint(ui, rect, frame, self.camera);
         // Overlay text: clock and build progress.
         let painter = ui.painter_at(rect);
-        let mut lines = vec![format!("t = {:.2} s", self.runtime.dance_time())];
+        // The clock shows what the timeline shows: the time into the pass of the dance.
+        let (t, pass) = clock::dance_position(self.runtime.dance_time(), &self.doc.project.motion);
+        let mut clock_line = format!("t = {}", figure::figure(t, 2, "s"));
+        if pass > 1 {
+            clock_line.push_str(&format!("  (pass {pass})"));
+        }
+        let mut lines = vec![clock_line];
         if let Some((now, target)) = self.runtime.seeking() {
             lines.push(format!(
-                "seeking: simulating up to {target:.2} s ({now:.2} s done)"
+                "seeking: simulating up to {} ({} done)",
+                figure::figure(target, 2, "s"),
+                figure::figure(now, 2, "s")
             ));
         }
         if !self.runtime.has_scene() {
@@ -333,8 +345,8 @@ impl HulaApp {
             // the dance clock against the speed the user chose (1 = as chosen)
             let speed = self.doc.project.motion.speed.max(1e-6);
             lines.push(format!(
-                "frame budget exceeded: dance clock at {:.0} % of the chosen speed",
-                (self.stats.dance_clock_rate() / speed).min(1.0) * 100.0
+                "frame budget exceeded: dance clock at {} of the chosen speed",
+                figure::figure((self.stats.dance_clock_rate() / speed).min(1.0) * 100.0, 0, "%")
             ));
         }
         painter.text(
@@ -344,6 +356,7 @@ impl HulaApp {
             egui::FontId::monospace(13.0),
             egui::Color32::from_gray(220),
         );
+        self.non_finite_banner(ui, rect);
         if let Some(p) = self.runtime.build_progress() {
             let w = 260.0;
             let r = egui::Rect::from_min_size(
@@ -356,6 +369,70 @@ impl HulaApp {
                     .text(p.stage.clone())
                     .animate(true),
             );
+        }
+    }
+
+    /// Gives the project's integrator its recommended stable substep
+    /// ([`project::Simulation::use_integrator`], an undoable edit), starts the cloth again from
+    /// the drape and plays: the way out of a cloth that became NaN or ∞.
+    pub fn reset_drape_with_stable_step(&mut self) {
+        let mut draft = self.doc.project.clone();
+        draft.simulation.use_integrator(draft.simulation.solver.integrator);
+        self.commit_draft(draft, false);
+        self.runtime.reset_drape();
+        self.stats.clear();
+        self.runtime.set_playing(true);
+    }
+
+    /// The banner over the view once the cloth became NaN or ∞: what happened, why, and the
+    /// one-click way out.
+    fn non_finite_banner(&mut self, ui: &mut egui::Ui, rect: egui::Rect) {
+        let Some(at) = self.runtime.non_finite_at() else {
+            return;
+        };
+        let sim = &self.doc.project.simulation;
+        let integrator = sim.solver.integrator;
+        let stable = project::Simulation::recommended_dt(integrator);
+        let cause = if sim.solver.dt > stable * (1.0 + 1e-9) {
+            format!(
+                "{} is unstable at a substep of 1/{:.0} s; its stable substep is 1/{:.0} s.",
+                integrator.name(),
+                1.0 / sim.solver.dt,
+                1.0 / stable
+            )
+        } else {
+            format!(
+                "{} already runs its stable substep (1/{:.0} s): lower the contact stiffness, \
+                 the wind or the time step further.",
+                integrator.name(),
+                1.0 / stable
+            )
+        };
+        let width = (rect.width() - 40.0).clamp(120.0, 520.0);
+        let area = egui::Rect::from_min_size(
+            rect.center_top() + egui::vec2(-width / 2.0, 40.0),
+            egui::vec2(width, 120.0),
+        );
+        let mut clicked = false;
+        ui.scope_builder(egui::UiBuilder::new().max_rect(area), |ui| {
+            egui::Frame::popup(ui.style())
+                .fill(egui::Color32::from_rgb(90, 20, 20))
+                .show(ui, |ui| {
+                    ui.set_max_width(width - 20.0);
+                    ui.colored_label(
+                        egui::Color32::WHITE,
+                        egui::RichText::new(format!(
+                            "The cloth became NaN/∞ at t = {}: the simulation is stopped.",
+                            figure::figure(at, 2, "s")
+                        ))
+                        .strong(),
+                    );
+                    ui.colored_label(egui::Color32::from_gray(230), cause);
+                    clicked = ui.button("Reset drape with a stable step").clicked();
+                });
+        });
+        if clicked {
+            self.reset_drape_with_stable_step();
         }
     }
 
@@ -412,9 +489,13 @@ impl HulaApp {
             self.status = msg;
         }
 
+        // The view keeps its share of the window, whatever the panel holds or the saved UI
+        // state (egui's persisted panel width) says: egui clamps a stored width to this range.
+        let panel_max = (ui.available_width() * (1.0 - MIN_VIEWPORT_SHARE)).max(160.0);
         egui::Panel::left("design")
             .resizable(true)
             .default_size(330.0)
+            .max_size(panel_max)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     panels::design_panels(self, ui);

@@ -130,6 +130,12 @@ impl Runtime {
         self.host.dance_time()
     }
 
+    /// Scene time at which the cloth became NaN or ∞, s: the simulation is stopped there until
+    /// the drape is reset.
+    pub fn non_finite_at(&self) -> Option<f64> {
+        self.clock.non_finite_at()
+    }
+
     /// True while the simulation cannot keep up and the dance clock runs slow.
     pub fn is_slowed(&self) -> bool {
         self.clock.is_slowed()

@@ -1,5 +1,6 @@
 //! Live figures of the running simulation and a small plot of them over time.
 
+use super::figure::figure;
 use std::collections::VecDeque;
 
 /// Samples kept for the plot (about ten seconds at 60 frames per second).
@@ -88,45 +89,68 @@ impl Stats {
         if n > 0 { ms / n as f64 } else { 0.0 }
     }
 
-    /// Shows the figures and the plot.
+    /// The plotted series of `value`: one run of (simulated time, value) points per stretch of
+    /// time that only went forward, so a restart, a seek back or a reset drape starts a new run
+    /// instead of a line drawn back across the plot; a non-finite value ends a run and is left
+    /// out.
+    pub fn runs(&self, value: fn(&Sample) -> f64) -> Vec<Vec<[f64; 2]>> {
+        let mut runs: Vec<Vec<[f64; 2]>> = Vec::new();
+        let mut current: Vec<[f64; 2]> = Vec::new();
+        let mut last_t = f64::NEG_INFINITY;
+        for s in &self.samples {
+            let (t, v) = (s.dance_time_s, value(s));
+            let fits = t.is_finite() && v.is_finite();
+            if !fits || t < last_t {
+                if !current.is_empty() {
+                    runs.push(std::mem::take(&mut current));
+                }
+            }
+            if fits {
+                current.push([t, v]);
+            }
+            last_t = t;
+        }
+        if !current.is_empty() {
+            runs.push(current);
+        }
+        runs
+    }
+
+    /// Shows the figures and the plot. Every figure goes through [`figure`], so none can widen
+    /// the panel.
     pub fn ui(&self, ui: &mut egui::Ui) {
         let last = self.last().copied().unwrap_or_default();
         egui::Grid::new("stats-grid").num_columns(2).show(ui, |ui| {
-            ui.label("Frames per second");
-            ui.monospace(format!("{:.0}", self.fps()));
-            ui.end_row();
-            ui.label("Simulation per frame");
-            ui.monospace(format!("{:.1} ms", self.sim_ms()));
-            ui.end_row();
-            ui.label("Real-time factor");
-            ui.monospace(format!("{:.2}×", self.real_time_factor()));
-            ui.end_row();
-            ui.label("Particles");
-            ui.monospace(format!("{}", last.particles));
-            ui.end_row();
-            ui.label("Deepest penetration");
-            ui.monospace(format!("{:.1} mm", last.max_penetration_m * 1e3));
-            ui.end_row();
-            ui.label("Energy");
-            ui.monospace(format!("{:.3} J", last.energy_j));
-            ui.end_row();
+            let row = |ui: &mut egui::Ui, name: &str, value: String| {
+                ui.label(name);
+                ui.monospace(value);
+                ui.end_row();
+            };
+            row(ui, "Frames per second", figure(self.fps(), 0, ""));
+            row(ui, "Simulation per frame", figure(self.sim_ms(), 1, "ms"));
+            row(ui, "Real-time factor", figure(self.real_time_factor(), 2, "×"));
+            row(ui, "Particles", format!("{}", last.particles));
+            let depth_mm = last.max_penetration_m * 1e3;
+            row(ui, "Deepest penetration", figure(depth_mm, 1, "mm"));
+            row(ui, "Energy", figure(last.energy_j, 3, "J"));
             ui.label("State");
             if last.finite {
                 ui.monospace("finite");
             } else {
                 ui.colored_label(
                     egui::Color32::LIGHT_RED,
-                    "NaN/inf: reset the drape or lower the step",
+                    "NaN/∞: stopped (see the view)",
                 );
             }
             ui.end_row();
         });
-        let pts = |f: fn(&Sample) -> f64| -> Vec<[f64; 2]> {
-            self.samples
-                .iter()
-                .map(|s| [s.dance_time_s, f(s)])
-                .collect()
-        };
+        let series: [(&str, egui::Color32, fn(&Sample) -> f64); 3] = [
+            ("sim ms", egui::Color32::from_rgb(120, 170, 255), |s| s.sim_ms),
+            ("penetration mm", egui::Color32::from_rgb(255, 170, 80), |s| {
+                s.max_penetration_m * 1e3
+            }),
+            ("energy J", egui::Color32::from_rgb(120, 220, 140), |s| s.energy_j),
+        ];
         egui_plot::Plot::new("stats-plot")
             .height(110.0)
             .allow_scroll(false)
@@ -134,12 +158,11 @@ impl Stats {
             .allow_zoom(false)
             .legend(egui_plot::Legend::default())
             .show(ui, |p| {
-                p.line(egui_plot::Line::new("sim ms", pts(|s| s.sim_ms)));
-                p.line(egui_plot::Line::new(
-                    "penetration mm",
-                    pts(|s| s.max_penetration_m * 1e3),
-                ));
-                p.line(egui_plot::Line::new("energy J", pts(|s| s.energy_j)));
+                for (name, color, value) in series {
+                    for (k, run) in self.runs(value).into_iter().enumerate() {
+                        p.line(egui_plot::Line::new(name, run).color(color).id((name, k)));
+                    }
+                }
             });
     }
 }
@@ -170,5 +193,31 @@ mod tests {
             s.push(Sample::default());
         }
         assert_eq!(s.samples.len(), KEEP);
+    }
+
+    #[test]
+    fn a_restart_or_a_non_finite_value_starts_a_new_run_of_the_plot() {
+        let mut s = Stats::default();
+        let energy = |s: &Sample| s.energy_j;
+        for (t, e) in [(0.0, 1.0), (0.5, 2.0), (1.0, 3.0), (0.0, 1.0), (0.5, f64::NAN), (1.0, 4.0)] {
+            s.push(Sample {
+                dance_time_s: t,
+                energy_j: e,
+                ..Default::default()
+            });
+        }
+        let runs = s.runs(energy);
+        assert_eq!(
+            runs,
+            vec![
+                vec![[0.0, 1.0], [0.5, 2.0], [1.0, 3.0]],
+                vec![[0.0, 1.0]],
+                vec![[1.0, 4.0]],
+            ],
+            "back in time at the restart, and around the NaN"
+        );
+        for run in &runs {
+            assert!(run.windows(2).all(|w| w[1][0] >= w[0][0]), "no run goes back");
+        }
     }
 }

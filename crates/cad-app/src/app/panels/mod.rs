@@ -14,8 +14,9 @@ use super::HulaApp;
 use super::dialogs::FileKind;
 use std::ops::RangeInclusive;
 
-/// A number with its unit: a drag value kept in `range`, changing by `speed` a pixel dragged,
-/// with `suffix` after it (e.g. `" m"`).
+/// A number with its unit: a drag value whose edits stay in `range`, changing by `speed` a
+/// pixel dragged, with `suffix` after it (e.g. `" m"`). A value outside the range (from a file)
+/// is shown as it is, not rewritten: only the user's edits change the document.
 fn quantity<'a, N: egui::emath::Numeric>(
     value: &'a mut N,
     range: RangeInclusive<N>,
@@ -24,8 +25,18 @@ fn quantity<'a, N: egui::emath::Numeric>(
 ) -> egui::DragValue<'a> {
     egui::DragValue::new(value)
         .range(range)
+        .clamp_existing_to_range(false)
         .speed(speed)
         .suffix(suffix)
+}
+
+/// A slider over `range` whose edits stay in it; like [`quantity`], a value outside the range
+/// (from a file) is kept as it is until the user moves the slider.
+fn slider<'a, N: egui::emath::Numeric>(
+    value: &'a mut N,
+    range: RangeInclusive<N>,
+) -> egui::Slider<'a> {
+    egui::Slider::new(value, range).clamping(egui::SliderClamping::Edits)
 }
 
 /// One row of a two-column grid: `label` and the widget it names (for screen readers and the

@@ -1,6 +1,7 @@
 //! Motion panel: the step sequence (anim), tempo and amplitude, playback and the timeline.
 
-use super::quantity;
+use super::{quantity, slider};
+use crate::app::clock::dance_position;
 use anim::{DanceSpec, StepKind, StepSpec};
 use project::Motion;
 
@@ -18,7 +19,7 @@ pub struct MotionRequests {
 pub struct Playback {
     /// Playing.
     pub playing: bool,
-    /// Dance time, s.
+    /// Scene time, s (the timeline shows its place in the pass, [`dance_position`]).
     pub time_s: f64,
 }
 
@@ -40,13 +41,9 @@ pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionR
         ui.checkbox(&mut motion.looping, "Loop");
     });
     let duration = motion.dance.duration_s().max(0.01) as f64;
-    let mut t = if motion.looping {
-        playback.time_s % duration
-    } else {
-        playback.time_s.min(duration)
-    };
+    let (mut t, _) = dance_position(playback.time_s, motion);
     let resp = ui.add(
-        egui::Slider::new(&mut t, 0.0..=duration)
+        slider(&mut t, 0.0..=duration)
             .suffix(" s")
             .text("time"),
     );
@@ -55,7 +52,7 @@ pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionR
         req.seek_s = Some(t);
     }
     ui.add(
-        egui::Slider::new(&mut motion.speed, 0.1..=2.0)
+        slider(&mut motion.speed, 0.1..=2.0)
             .suffix("×")
             .text("speed"),
     );
@@ -106,7 +103,6 @@ fn step_ui(
 ) {
     ui.horizontal(|ui| {
         let l = ui.label(format!("Step {}", i + 1));
-        let before = s.kind;
         egui::ComboBox::from_id_salt("kind")
             .selected_text(s.kind.display_name())
             .width(110.0)
@@ -117,9 +113,6 @@ fn step_ui(
             })
             .response
             .labelled_by(l.id);
-        if s.kind != before {
-            s.counts = s.kind.cycle_counts();
-        }
         if ui
             .add_enabled(i + 1 < n, egui::Button::new("Down"))
             .on_hover_text("Move this step one place later")
@@ -137,6 +130,15 @@ fn step_ui(
         if ui.add(quantity(&mut cm, 0.0..=20.0, 0.1, " cm")).changed() {
             s.amplitude = cm / 100.0;
         }
+        // Another kind keeps the counts the maker chose; a count that ends mid-cycle is said.
         ui.add(quantity(&mut s.counts, 1..=64, 1.0, " counts"));
     });
+    let cycle = s.kind.cycle_counts();
+    if s.counts % cycle != 0 {
+        ui.weak(format!(
+            "{} counts end mid-cycle: a cycle of {} is {cycle} counts",
+            s.counts,
+            s.kind.display_name()
+        ));
+    }
 }

@@ -1,6 +1,6 @@
 //! Simulation panel: integrator, step size and substeps, air and wind, capsule contact, reset.
 
-use super::{grid_row, quantity};
+use super::{grid_row, quantity, slider};
 use cloth_core::Integrator;
 use project::Project;
 
@@ -17,15 +17,21 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
     let sim = &mut draft.simulation;
     egui::Grid::new("sim-grid").num_columns(2).show(ui, |ui| {
         let l = ui.label("Integrator");
+        let mut chosen = sim.solver.integrator;
         egui::ComboBox::from_id_salt("integrator")
-            .selected_text(sim.solver.integrator.name())
+            .selected_text(chosen.name())
             .show_ui(ui, |ui| {
                 for i in Integrator::ALL {
-                    ui.selectable_value(&mut sim.solver.integrator, i, i.name());
+                    ui.selectable_value(&mut chosen, i, i.name());
                 }
             })
             .response
-            .labelled_by(l.id);
+            .labelled_by(l.id)
+            .on_hover_text("Switching also sets the method's stable substep");
+        if chosen != sim.solver.integrator {
+            // A method keeps to its own stable step: XPBD's 1/60 s blows up explicit Euler.
+            sim.use_integrator(chosen);
+        }
         ui.end_row();
 
         let mut inv = (1.0 / sim.solver.dt).round();
@@ -40,7 +46,8 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         );
 
         ui.label("Substeps / frame");
-        ui.monospace(format!("{}", sim.substeps_per_frame()));
+        ui.monospace(format!("{}", sim.substeps_per_frame()))
+            .on_hover_text("Solver substeps per frame (for XPBD: its own split of each step)");
         ui.end_row();
 
         let spacing = quantity(&mut sim.mesh.spacing_m, 0.01..=0.12, 0.001, " m");
@@ -50,21 +57,21 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         let solver = &mut sim.solver;
         let air = quantity(&mut solver.air_damping, 0.0..=1.0, 0.001, " N·s/m");
         grid_row(ui, "Air damping", air);
-        let wind = egui::Slider::new(&mut solver.wind.amplitude, 0.0..=0.05).suffix(" N/point");
+        let wind = slider(&mut solver.wind.amplitude, 0.0..=0.05).suffix(" N/point");
         grid_row(ui, "Wind", wind);
         let contact = &mut solver.contact;
-        let stiffness = egui::Slider::new(&mut contact.stiffness, 100.0..=1.0e5)
+        let stiffness = slider(&mut contact.stiffness, 100.0..=1.0e5)
             .logarithmic(true)
             .suffix(" N/m");
         grid_row(ui, "Contact stiffness", stiffness);
-        let damping = egui::Slider::new(&mut contact.damping, 0.0..=100.0).suffix(" N·s/m");
+        let damping = slider(&mut contact.damping, 0.0..=100.0).suffix(" N·s/m");
         grid_row(ui, "Contact damping", damping);
         grid_row(
             ui,
             "Friction μ",
-            egui::Slider::new(&mut contact.friction, 0.0..=1.5),
+            slider(&mut contact.friction, 0.0..=1.5),
         );
-        let margin = egui::Slider::new(&mut contact.margin, 0.0..=0.02).suffix(" m");
+        let margin = slider(&mut contact.margin, 0.0..=0.02).suffix(" m");
         grid_row(ui, "Cloth margin", margin);
     });
     if ui
