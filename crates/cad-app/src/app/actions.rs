@@ -119,16 +119,20 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
         Action::Undo => {
             let before = app.doc.project.clone();
             if app.doc.undo() {
-                app.runtime
-                    .project_changed(&before, &app.doc.project, app.doc.base_dir());
+                app.refused = app
+                    .runtime
+                    .project_changed(&before, &app.doc.project, app.doc.base_dir())
+                    .err();
                 app.status = "undo".into();
             }
         }
         Action::Redo => {
             let before = app.doc.project.clone();
             if app.doc.redo() {
-                app.runtime
-                    .project_changed(&before, &app.doc.project, app.doc.base_dir());
+                app.refused = app
+                    .runtime
+                    .project_changed(&before, &app.doc.project, app.doc.base_dir())
+                    .err();
                 app.status = "redo".into();
             }
         }

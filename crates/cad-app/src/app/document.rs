@@ -18,6 +18,8 @@ pub struct Document {
     /// The design as last saved or loaded, for the unsaved-changes mark.
     saved: Project,
     history: History<Project>,
+    /// The last edit recorded an undo step of its own (not folded into a drag's).
+    last_edit_recorded: bool,
 }
 
 impl Default for Document {
@@ -35,6 +37,7 @@ impl Document {
             project,
             path: None,
             history: History::new(UNDO_LIMIT),
+            last_edit_recorded: false,
         }
     }
 
@@ -46,6 +49,7 @@ impl Document {
             project,
             path: Some(path.to_path_buf()),
             history: History::new(UNDO_LIMIT),
+            last_edit_recorded: false,
         })
     }
 
@@ -97,10 +101,19 @@ impl Document {
             return false;
         }
         let before = std::mem::replace(&mut self.project, edited);
-        if !merge || !self.history.can_undo() {
-            self.history.record(before);
-        }
+        self.last_edit_recorded =
+            (!merge || !self.history.can_undo()) && self.history.record(before);
         true
+    }
+
+    /// Takes back the last edit, which was refused: the design is `accepted` again (the state
+    /// before it, or the last accepted value of a drag) and the edit leaves no undo step.
+    pub fn withdraw_edit(&mut self, accepted: Project) {
+        if self.last_edit_recorded {
+            self.history.forget_last();
+            self.last_edit_recorded = false;
+        }
+        self.project = accepted;
     }
 
     /// Undoes the last edit; false when there is none.
@@ -186,6 +199,23 @@ mod tests {
         assert!(!d.undo());
         assert!(d.redo());
         assert_eq!(d.project.name, "edit 3");
+    }
+
+    #[test]
+    fn a_withdrawn_edit_leaves_no_undo_step() {
+        let mut d = Document::new();
+        let orig = d.project.clone();
+        let mut p = d.project.clone();
+        p.name = "kept".into();
+        d.apply_edit(p.clone(), false);
+        let mut refused = p.clone();
+        refused.name = "refused".into();
+        d.apply_edit(refused, false);
+        d.withdraw_edit(p.clone());
+        assert_eq!(d.project, p);
+        assert!(d.undo());
+        assert_eq!(d.project, orig, "one undo step: the kept edit's");
+        assert!(!d.undo());
     }
 
     #[test]

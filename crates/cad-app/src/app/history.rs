@@ -22,15 +22,23 @@ impl<T: Clone + PartialEq> History<T> {
     }
 
     /// Records that the document is about to change from `before`; clears the redo stack.
-    pub fn record(&mut self, before: T) {
+    /// False when `before` was already the last undo step (nothing recorded).
+    pub fn record(&mut self, before: T) -> bool {
         if self.undo.last() == Some(&before) {
-            return;
+            return false;
         }
         self.undo.push(before);
         if self.undo.len() > self.limit {
             self.undo.remove(0);
         }
         self.redo.clear();
+        true
+    }
+
+    /// Forgets the last undo step (one that [`History::record`] recorded for an edit that was
+    /// then withdrawn).
+    pub fn forget_last(&mut self) {
+        self.undo.pop();
     }
 
     /// Steps back: returns the previous state and keeps `current` for redo.

@@ -10,8 +10,8 @@ mod clock;
 mod dialogs;
 mod document;
 mod draw_cache;
-mod figure;
 pub(crate) mod exports;
+mod figure;
 mod help;
 mod history;
 mod panels;
@@ -70,6 +70,8 @@ pub struct HulaApp {
     pub error: Option<String>,
     /// Status line (last thing done).
     pub status: String,
+    /// Why the last design edit was refused and taken back (shown until an edit goes through).
+    pub refused: Option<String>,
     /// Path typed in the Project panel (opening and saving without a dialog).
     pub path_field: String,
     /// The window may close (set once unsaved changes were dealt with).
@@ -100,6 +102,7 @@ impl HulaApp {
             pending: None,
             error: None,
             status: String::new(),
+            refused: None,
             path_field: String::new(),
             allow_close: false,
             edit_in_progress: false,
@@ -126,6 +129,7 @@ impl HulaApp {
         self.doc = doc;
         self.runtime = Runtime::new(&self.doc.project, self.doc.base_dir());
         self.stats.clear();
+        self.refused = None;
         self.edit_in_progress = false;
     }
 
@@ -134,8 +138,25 @@ impl HulaApp {
         let merge = continuous && self.edit_in_progress;
         let before = self.doc.project.clone();
         if self.doc.apply_edit(draft, merge) {
-            self.runtime
-                .project_changed(&before, &self.doc.project, self.doc.base_dir());
+            let base = self.doc.base_dir();
+            match self
+                .runtime
+                .project_changed(&before, &self.doc.project, base)
+            {
+                Ok(()) => self.refused = None,
+                Err(why) => {
+                    // The widgets show the accepted design again, the scene keeps it, and
+                    // the reason stays in the status line until an edit goes through.
+                    let refused = self.doc.project.clone();
+                    self.doc.withdraw_edit(before);
+                    let base = self.doc.base_dir();
+                    let resync = self
+                        .runtime
+                        .project_changed(&refused, &self.doc.project, base);
+                    debug_assert!(resync.is_ok(), "the accepted design applies again");
+                    self.refused = Some(why);
+                }
+            }
             self.edit_in_progress = continuous;
         } else if !continuous {
             self.edit_in_progress = false;
@@ -324,31 +345,7 @@ impl HulaApp {
         widget::paint(ui, rect, frame, self.camera);
         // Overlay text: clock and build progress.
         let painter = ui.painter_at(rect);
-        // The clock shows what the timeline shows: the time into the pass of the dance.
-        let (t, pass) = clock::dance_position(self.runtime.dance_time(), &self.doc.project.motion);
-        let mut clock_line = format!("t = {}", figure::figure(t, 2, "s"));
-        if pass > 1 {
-            clock_line.push_str(&format!("  (pass {pass})"));
-        }
-        let mut lines = vec![clock_line];
-        if let Some((now, target)) = self.runtime.seeking() {
-            lines.push(format!(
-                "seeking: simulating up to {} ({} done)",
-                figure::figure(target, 2, "s"),
-                figure::figure(now, 2, "s")
-            ));
-        }
-        if !self.runtime.has_scene() {
-            lines.push("building the scene…".into());
-        }
-        if self.runtime.is_slowed() {
-            // the dance clock against the speed the user chose (1 = as chosen)
-            let speed = self.doc.project.motion.speed.max(1e-6);
-            lines.push(format!(
-                "frame budget exceeded: dance clock at {} of the chosen speed",
-                figure::figure((self.stats.dance_clock_rate() / speed).min(1.0) * 100.0, 0, "%")
-            ));
-        }
+        let lines = self.overlay_lines();
         painter.text(
             rect.left_top() + egui::vec2(8.0, 6.0),
             egui::Align2::LEFT_TOP,
@@ -372,12 +369,49 @@ impl HulaApp {
         }
     }
 
+    /// The text over the view: the dance clock (as the timeline shows it), a running seek, the
+    /// first build, a slowed clock.
+    pub fn overlay_lines(&self) -> Vec<String> {
+        // The clock shows what the timeline shows: the time into the pass of the dance.
+        let (t, pass) = clock::dance_position(self.runtime.dance_time(), &self.doc.project.motion);
+        let mut clock_line = format!("t = {}", figure::figure(t, 2, "s"));
+        if pass > 1 {
+            clock_line.push_str(&format!("  (pass {pass})"));
+        }
+        let mut lines = vec![clock_line];
+        if let Some((now, target)) = self.runtime.seeking() {
+            lines.push(format!(
+                "seeking: simulating up to {} ({} done)",
+                figure::figure(target, 2, "s"),
+                figure::figure(now, 2, "s")
+            ));
+        }
+        if !self.runtime.has_scene() {
+            lines.push("building the scene…".into());
+        }
+        if self.runtime.is_slowed() {
+            // the dance clock against the speed the user chose (1 = as chosen)
+            let speed = self.doc.project.motion.speed.max(1e-6);
+            lines.push(format!(
+                "frame budget exceeded: dance clock at {} of the chosen speed",
+                figure::figure(
+                    (self.stats.dance_clock_rate() / speed).min(1.0) * 100.0,
+                    0,
+                    "%"
+                )
+            ));
+        }
+        lines
+    }
+
     /// Gives the project's integrator its recommended stable substep
     /// ([`project::Simulation::use_integrator`], an undoable edit), starts the cloth again from
     /// the drape and plays: the way out of a cloth that became NaN or ∞.
     pub fn reset_drape_with_stable_step(&mut self) {
         let mut draft = self.doc.project.clone();
-        draft.simulation.use_integrator(draft.simulation.solver.integrator);
+        draft
+            .simulation
+            .use_integrator(draft.simulation.solver.integrator);
         self.commit_draft(draft, false);
         self.runtime.reset_drape();
         self.stats.clear();
@@ -502,8 +536,13 @@ impl HulaApp {
                 });
             });
         egui::Panel::bottom("status").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.label(&self.status);
+            ui.horizontal(|ui| match &self.refused {
+                Some(why) => {
+                    ui.colored_label(egui::Color32::LIGHT_RED, why);
+                }
+                None => {
+                    ui.label(&self.status);
+                }
             });
         });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));

@@ -51,8 +51,14 @@ impl Runtime {
 
     /// The design changed from `before` to `after`: cheap settings go live at once, heavy
     /// changes (avatar, mesh shape) rebuild in the background while the old scene keeps playing;
-    /// a rebuild's reason and a refused edit reach the status line.
-    pub fn project_changed(&mut self, before: &Project, after: &Project, base_dir: PathBuf) {
+    /// a rebuild's reason reaches the status line. A refused edit is the error returned (the
+    /// scene keeps the design it had).
+    pub fn project_changed(
+        &mut self,
+        before: &Project,
+        after: &Project,
+        base_dir: PathBuf,
+    ) -> Result<(), String> {
         let had_scene = self.host.scene().is_some();
         match self.host.project_changed(before, after, base_dir) {
             Edited::Live { print, cloth } => {
@@ -68,8 +74,9 @@ impl Runtime {
                 self.problem = Some(format!("rebuilding the scene: {why}"));
             }
             Edited::Rebuilding(_) => {}
-            Edited::Refused(e) => self.problem = Some(format!("not applied: {e}")),
+            Edited::Refused(e) => return Err(format!("not applied: {e}")),
         }
+        Ok(())
     }
 
     fn poll_builder(&mut self) {

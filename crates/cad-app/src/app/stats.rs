@@ -128,7 +128,11 @@ impl Stats {
             };
             row(ui, "Frames per second", figure(self.fps(), 0, ""));
             row(ui, "Simulation per frame", figure(self.sim_ms(), 1, "ms"));
-            row(ui, "Real-time factor", figure(self.real_time_factor(), 2, "×"));
+            row(
+                ui,
+                "Real-time factor",
+                figure(self.real_time_factor(), 2, "×"),
+            );
             row(ui, "Particles", format!("{}", last.particles));
             let depth_mm = last.max_penetration_m * 1e3;
             row(ui, "Deepest penetration", figure(depth_mm, 1, "mm"));
@@ -137,19 +141,22 @@ impl Stats {
             if last.finite {
                 ui.monospace("finite");
             } else {
-                ui.colored_label(
-                    egui::Color32::LIGHT_RED,
-                    "NaN/∞: stopped (see the view)",
-                );
+                ui.colored_label(egui::Color32::LIGHT_RED, "NaN/∞: stopped (see the view)");
             }
             ui.end_row();
         });
         let series: [(&str, egui::Color32, fn(&Sample) -> f64); 3] = [
-            ("sim ms", egui::Color32::from_rgb(120, 170, 255), |s| s.sim_ms),
-            ("penetration mm", egui::Color32::from_rgb(255, 170, 80), |s| {
-                s.max_penetration_m * 1e3
+            ("sim ms", egui::Color32::from_rgb(120, 170, 255), |s| {
+                s.sim_ms
             }),
-            ("energy J", egui::Color32::from_rgb(120, 220, 140), |s| s.energy_j),
+            (
+                "penetration mm",
+                egui::Color32::from_rgb(255, 170, 80),
+                |s| s.max_penetration_m * 1e3,
+            ),
+            ("energy J", egui::Color32::from_rgb(120, 220, 140), |s| {
+                s.energy_j
+            }),
         ];
         egui_plot::Plot::new("stats-plot")
             .height(110.0)
@@ -199,7 +206,14 @@ mod tests {
     fn a_restart_or_a_non_finite_value_starts_a_new_run_of_the_plot() {
         let mut s = Stats::default();
         let energy = |s: &Sample| s.energy_j;
-        for (t, e) in [(0.0, 1.0), (0.5, 2.0), (1.0, 3.0), (0.0, 1.0), (0.5, f64::NAN), (1.0, 4.0)] {
+        for (t, e) in [
+            (0.0, 1.0),
+            (0.5, 2.0),
+            (1.0, 3.0),
+            (0.0, 1.0),
+            (0.5, f64::NAN),
+            (1.0, 4.0),
+        ] {
             s.push(Sample {
                 dance_time_s: t,
                 energy_j: e,
@@ -217,7 +231,10 @@ mod tests {
             "back in time at the restart, and around the NaN"
         );
         for run in &runs {
-            assert!(run.windows(2).all(|w| w[1][0] >= w[0][0]), "no run goes back");
+            assert!(
+                run.windows(2).all(|w| w[1][0] >= w[0][0]),
+                "no run goes back"
+            );
         }
     }
 }

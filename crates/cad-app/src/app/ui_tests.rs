@@ -4,7 +4,7 @@
 use super::HulaApp;
 use super::dialogs::{Dialogs, FileKind};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -275,4 +275,229 @@ fn a_new_body_rebuilds_in_the_background_while_the_old_scene_stays() {
         app.runtime.scene().unwrap().project().avatar,
         project::Project::default().avatar
     );
+}
+
+/// Opens a collapsed panel of the design column by its header.
+fn open_panel(h: &mut Harness<'static, HulaApp>, name: &str) {
+    h.get_by_label(name).click();
+    h.run_steps(2);
+}
+
+/// Width of the harness window, points.
+const WINDOW_W: f32 = 1400.0;
+
+fn view_keeps_its_share(app: &HulaApp) {
+    // less the central panel's margins
+    let w = app.viewport_rect.width();
+    assert!(
+        w >= super::MIN_VIEWPORT_SHARE * WINDOW_W - 30.0,
+        "the 3D view is {w} points of {WINDOW_W}"
+    );
+}
+
+#[test]
+fn switching_integrator_takes_its_stable_step_and_the_view_survives_with_a_finite_cloth() {
+    let mut h = harness(Scripted::default());
+    open_panel(&mut h, "Simulation");
+    assert!(
+        h.query_by_label("10").is_some(),
+        "Substeps / frame shows XPBD's 10 substeps"
+    );
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Integrator")
+        .click();
+    h.run_steps(2);
+    h.get_by_label(cloth_core::Integrator::Euler.name()).click();
+    h.run_steps(2);
+    let sim = &h.state().doc.project.simulation;
+    assert_eq!(sim.solver.integrator, cloth_core::Integrator::Euler);
+    assert_eq!(
+        sim.solver.dt,
+        project::Simulation::recommended_dt(cloth_core::Integrator::Euler),
+        "the panel switches through Simulation::use_integrator"
+    );
+    assert!(h.query_by_label("32").is_some(), "32 substeps a frame");
+    h.state_mut().runtime.set_playing(true);
+    for _ in 0..6 {
+        h.state_mut().tick(1.0 / 60.0);
+    }
+    h.run_steps(2);
+    let app = h.state();
+    let last = app.stats.last().expect("the cloth ran");
+    assert!(last.finite && last.energy_j.is_finite(), "{last:?}");
+    assert!(last.dance_time_s > 0.05, "{last:?}");
+    assert!(app.runtime.non_finite_at().is_none());
+    view_keeps_its_share(app);
+}
+
+#[test]
+fn a_300_digit_figure_cannot_widen_the_panel_nor_can_dragging_its_edge() {
+    let mut h = harness(Scripted::default());
+    let view_before = h.state().viewport_rect;
+    h.state_mut().stats.push(super::stats::Sample {
+        energy_j: 1e300,
+        max_penetration_m: f64::MAX,
+        dance_time_s: 0.1,
+        ..Default::default()
+    });
+    h.run_steps(3);
+    assert!(h.query_by_label("1.0e300 J").is_some(), "bounded figure");
+    let view = h.state().viewport_rect;
+    assert_eq!(
+        view, view_before,
+        "the figure changed nothing of the layout"
+    );
+    view_keeps_its_share(h.state());
+
+    // Dragging the panel's edge to the far right stops at the view's share.
+    let edge = egui::pos2(view.left() - 8.0, view.center().y);
+    h.hover_at(edge);
+    h.run_steps(2);
+    h.event(egui::Event::PointerButton {
+        pos: edge,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(1);
+    for x in [600.0, 900.0, 1200.0, 1390.0] {
+        h.hover_at(egui::pos2(x, edge.y));
+        h.run_steps(1);
+    }
+    h.event(egui::Event::PointerButton {
+        pos: egui::pos2(1390.0, edge.y),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(3);
+    let dragged = h.state().viewport_rect;
+    assert!(
+        dragged.left() > view.left() + 50.0,
+        "the drag widened the panel: {dragged:?}"
+    );
+    view_keeps_its_share(h.state());
+}
+
+#[test]
+fn a_non_finite_cloth_stops_with_a_banner_and_resets_with_a_stable_step() {
+    let mut h = harness(Scripted::default());
+    // What a project saved with an unstable step gives: explicit Euler at XPBD's 1/60 s.
+    let mut draft = h.state().doc.project.clone();
+    draft.simulation.solver.integrator = cloth_core::Integrator::Euler;
+    h.state_mut().commit_draft(draft, false);
+    h.state_mut().runtime.set_playing(true);
+    let mut frames = 0;
+    while h.state().runtime.non_finite_at().is_none() {
+        h.state_mut().tick(1.0 / 60.0);
+        frames += 1;
+        assert!(frames < 200, "euler at 1/60 s blows up");
+    }
+    let app = h.state();
+    assert!(!app.runtime.is_playing(), "stopped");
+    assert!(!app.stats.last().unwrap().finite);
+    let t = app.runtime.dance_time();
+    h.state_mut().tick(1.0 / 60.0);
+    assert_eq!(h.state().runtime.dance_time(), t, "the clock stays stopped");
+    h.run_steps(2);
+    view_keeps_its_share(h.state());
+    h.get_by_label("Reset drape with a stable step").click();
+    h.run_steps(2);
+    let app = h.state();
+    assert_eq!(
+        app.doc.project.simulation.solver.dt,
+        project::Simulation::recommended_dt(cloth_core::Integrator::Euler)
+    );
+    assert!(app.runtime.non_finite_at().is_none() && app.runtime.is_playing());
+    for _ in 0..3 {
+        h.state_mut().tick(1.0 / 60.0);
+    }
+    assert!(h.state().stats.last().unwrap().finite);
+    assert!(h.query_by_label("Reset drape with a stable step").is_none());
+}
+
+#[test]
+fn the_view_clock_and_the_timeline_show_the_same_time() {
+    let mut h = harness(Scripted::default());
+    let d = f64::from(h.state().doc.project.motion.dance.duration_s());
+    assert!(h.state().doc.project.motion.looping);
+    h.state_mut().runtime.seek_now(d + 0.5);
+    h.run_steps(2);
+    let app = h.state();
+    let (t, pass) = super::clock::dance_position(app.runtime.dance_time(), &app.doc.project.motion);
+    assert_eq!(pass, 2);
+    let clock = app.overlay_lines()[0].clone();
+    assert_eq!(clock, format!("t = {t:.2} s  (pass 2)"));
+    let timeline = h.get_by_role_and_label(egui::accesskit::Role::Slider, "time");
+    let shown = timeline.accesskit_node().numeric_value().expect("a value");
+    assert!(
+        (shown - t).abs() < 1e-9,
+        "timeline {shown} s, clock {clock}"
+    );
+}
+
+#[test]
+fn another_step_kind_keeps_the_counts() {
+    let mut h = harness(Scripted::default());
+    let before = h.state().doc.project.motion.dance.steps[0].clone();
+    assert_eq!(before.counts, 8);
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Step 1")
+        .click();
+    h.run_steps(2);
+    h.get_by_label(anim::StepKind::Ami.display_name()).click();
+    h.run_steps(2);
+    let step = &h.state().doc.project.motion.dance.steps[0];
+    assert_eq!(step.kind, anim::StepKind::Ami);
+    assert_eq!(step.counts, 8, "the maker's counts stay");
+}
+
+#[test]
+fn a_refused_edit_is_taken_back_and_its_message_goes_after_an_edit_that_works() {
+    let mut h = harness(Scripted::default());
+    let accepted = h.state().doc.project.clone();
+    let mut narrow = accepted.clone();
+    narrow.costume.pau.fabric_width_m = 0.6;
+    h.state_mut().commit_draft(narrow, false);
+    h.run_steps(2);
+    let app = h.state();
+    assert_eq!(
+        app.doc.project, accepted,
+        "the document keeps the accepted design"
+    );
+    assert!(!app.doc.can_undo() && !app.doc.is_dirty());
+    let why = app.refused.clone().expect("a refusal");
+    assert!(why.contains("panel needs"), "{why}");
+    assert!(h.query_by_label(&why).is_some(), "shown in the status line");
+    let bolt = h.get_by_label("Bolt width");
+    let shown = bolt.accesskit_node().numeric_value().unwrap();
+    assert!(
+        (shown - accepted.costume.pau.fabric_width_m).abs() < 1e-9,
+        "{shown}"
+    );
+
+    open_fabric_menu(&mut h);
+    h.run_steps(2);
+    h.get_by_label("Chiffon").click();
+    h.run_steps(2);
+    assert!(h.state().refused.is_none());
+    assert!(h.query_by_label(&why).is_none(), "the message is gone");
+}
+
+#[test]
+fn a_file_with_an_out_of_range_speed_opens_clean_and_keeps_it() {
+    let dir = tmp_dir("fast");
+    let file = dir.join("fast.ron");
+    let mut p = project::Project::default();
+    p.motion.speed = 5.0;
+    p.save(&file).unwrap();
+    let dialogs = Scripted::default();
+    let mut h = harness(dialogs.clone());
+    dialogs.answers.lock().unwrap().push_back(file);
+    h.get_by_label("Open…").click();
+    h.run_steps(4);
+    let app = h.state();
+    assert_eq!(
+        app.doc.project.motion.speed, 5.0,
+        "the file's value is kept"
+    );
+    assert!(!app.doc.is_dirty(), "opening marks nothing unsaved");
 }

@@ -42,11 +42,7 @@ pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionR
     });
     let duration = motion.dance.duration_s().max(0.01) as f64;
     let (mut t, _) = dance_position(playback.time_s, motion);
-    let resp = ui.add(
-        slider(&mut t, 0.0..=duration)
-            .suffix(" s")
-            .text("time"),
-    );
+    let resp = ui.add(slider(&mut t, 0.0..=duration).suffix(" s").text("time"));
     // Seeks run in the background of the frame loop, so following the drag is cheap.
     if resp.changed() {
         req.seek_s = Some(t);

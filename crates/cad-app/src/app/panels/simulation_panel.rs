@@ -66,11 +66,7 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         grid_row(ui, "Contact stiffness", stiffness);
         let damping = slider(&mut contact.damping, 0.0..=100.0).suffix(" N·s/m");
         grid_row(ui, "Contact damping", damping);
-        grid_row(
-            ui,
-            "Friction μ",
-            slider(&mut contact.friction, 0.0..=1.5),
-        );
+        grid_row(ui, "Friction μ", slider(&mut contact.friction, 0.0..=1.5));
         let margin = slider(&mut contact.margin, 0.0..=0.02).suffix(" m");
         grid_row(ui, "Cloth margin", margin);
     });
