@@ -27,6 +27,9 @@ pub struct Sample {
     pub finite: bool,
 }
 
+/// One figure read off a sample (a plotted series).
+type Figure = fn(&Sample) -> f64;
+
 /// The recent figures.
 #[derive(Clone, Debug, Default)]
 pub struct Stats {
@@ -93,17 +96,15 @@ impl Stats {
     /// time that only went forward, so a restart, a seek back or a reset drape starts a new run
     /// instead of a line drawn back across the plot; a non-finite value ends a run and is left
     /// out.
-    pub fn runs(&self, value: fn(&Sample) -> f64) -> Vec<Vec<[f64; 2]>> {
+    pub fn runs(&self, value: Figure) -> Vec<Vec<[f64; 2]>> {
         let mut runs: Vec<Vec<[f64; 2]>> = Vec::new();
         let mut current: Vec<[f64; 2]> = Vec::new();
         let mut last_t = f64::NEG_INFINITY;
         for s in &self.samples {
             let (t, v) = (s.dance_time_s, value(s));
             let fits = t.is_finite() && v.is_finite();
-            if !fits || t < last_t {
-                if !current.is_empty() {
-                    runs.push(std::mem::take(&mut current));
-                }
+            if (!fits || t < last_t) && !current.is_empty() {
+                runs.push(std::mem::take(&mut current));
             }
             if fits {
                 current.push([t, v]);
@@ -145,7 +146,7 @@ impl Stats {
             }
             ui.end_row();
         });
-        let series: [(&str, egui::Color32, fn(&Sample) -> f64); 3] = [
+        let series: [(&str, egui::Color32, Figure); 3] = [
             ("sim ms", egui::Color32::from_rgb(120, 170, 255), |s| {
                 s.sim_ms
             }),

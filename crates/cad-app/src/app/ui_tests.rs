@@ -438,7 +438,7 @@ fn the_view_clock_and_the_timeline_show_the_same_time() {
 #[test]
 fn another_step_kind_keeps_the_counts() {
     let mut h = harness(Scripted::default());
-    let before = h.state().doc.project.motion.dance.steps[0].clone();
+    let before = h.state().doc.project.motion.dance.steps[0];
     assert_eq!(before.counts, 8);
     h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Step 1")
         .click();
