@@ -15,16 +15,19 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                 "Every change shows at once. Changes that need a new cloth mesh (length, fullness, \
                  particle spacing, avatar) are rebuilt in the background with a progress bar while the \
                  old skirt keeps playing. Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, Ctrl+S saves. \
-                 The title shows the file name and * when there are unsaved changes.",
+                 The title shows the file name and * when there are unsaved changes. An edit the \
+                 simulation cannot take (a panel taller than the bolt is wide...) is taken back: the \
+                 field shows the accepted value and the status line says why until an edit goes \
+                 through. A value from a file outside a field's range is kept as it is.",
             );
             ui.heading("Panels");
             for (name, text) in [
                 ("Project", "New, open, save, save as, recent files; exports of the viewport (PNG), the animated skirt (.glb), the cut plan (SVG) and the cut list. A path field opens or saves without a dialog."),
                 ("Avatar", "Body preset and measurements (m), or a skinned glTF avatar; show the 13 collision capsules."),
                 ("Costume", "The pa'u: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
-                ("Motion", "The hula step or sequence, tempo (beats per minute), amplitude, play/pause, the timeline to scrub, loop and playback speed."),
-                ("Simulation", "Integrator, substep size, wind, capsule contact stiffness, damping and friction, and reset drape (start the cloth again from rest)."),
-                ("Figures", "Frames per second, simulation time per frame, real-time factor, particle count, deepest penetration into the body, and cloth energy, with a plot. When a frame's simulation would overrun its budget (30 ms) the dance clock slows down so the skirt stays right; the viewport then says how fast the clock runs against the chosen speed."),
+                ("Motion", "The hula step or sequence, tempo (beats per minute), amplitude, counts (kept when a step changes kind; a count that ends mid-cycle is noted), play/pause, the timeline to scrub, loop and playback speed."),
+                ("Simulation", "Integrator (choosing one also sets its stable substep), substep size, the substeps a frame really takes (for XPBD its own split of each step), wind, capsule contact stiffness, damping and friction, and reset drape (start the cloth again from rest). If the cloth becomes NaN or infinite the simulation stops and a banner over the view offers to reset the drape with a stable step."),
+                ("Figures", "Frames per second, simulation time per frame, real-time factor, particle count, deepest penetration into the body, and cloth energy, with a plot. When a frame's simulation would overrun its budget (30 ms) the dance clock slows down so the skirt stays right; the viewport then says how fast the clock runs against the chosen speed. The clock in the view shows the time into the current pass of the dance, as the timeline does, with the pass number after the first."),
             ] {
                 ui.label(egui::RichText::new(name).strong());
                 ui.label(text);
