@@ -1,27 +1,55 @@
-//! The simulated skirt as an animated glTF 2.0 binary (.glb) that any glTF viewer plays.
+//! The whole danced scene as one animated glTF 2.0 binary (.glb) that other tools open.
 //!
-//! The skirt is one mesh whose base shape is the first recorded frame; every later frame is a
-//! morph target (position and normal offsets from the base), and one animation channel drives
-//! the mesh weights so that exactly one target is fully on at its frame's time, with linear
-//! blending between neighbouring frames. This is the standard glTF way of playing back
-//! vertex-cached cloth. Sampling at about 30 frames per second keeps the file small.
+//! One file holds, on one timeline:
+//! * the avatar as a skinned mesh (bind-pose positions, normals, `JOINTS_0`/`WEIGHTS_0`) with
+//!   its skeleton as a node hierarchy and a skin (inverse bind matrices); the dance is sampled
+//!   into translation, rotation and scale channels of the joint nodes (linear interpolation);
+//! * every skirt layer as its own mesh, whose base shape is the first recorded frame and every
+//!   later frame a morph target (position and normal offsets from the base); one weights
+//!   channel per layer turns exactly one target fully on at its frame's time, with linear
+//!   blending between neighbours (the standard glTF way of playing back vertex-cached cloth);
+//! * the print as an embedded PNG texture on the skirt, its texture coordinates at the print's
+//!   real repeat (one tile = `repeat_cm` of fabric), in the two-sided material the window draws
+//!   the skirt with.
 //!
-//! [`SkirtRecorder`] samples a running [`Scene`]'s skirt into a [`SkirtClip`] on the
-//! [`ExportMesh`] (simulation resolution, the seam column doubled for the print).
+//! [`SkirtRecorder`] samples a running [`Scene`] into a [`SceneClip`]; both the window's export
+//! and `hula-cad simulate --glb` record through it, so the same project, seconds and
+//! [`GlbOptions`] give the same bytes. Sampling at about 30 frames per second keeps a 10 s clip
+//! in tens of MB.
 
 use crate::scene::Scene;
+use anim::Transform;
+use cloth_core::Cloth;
+use glam::{Mat4, Vec3};
+use pattern::{PrintTexture, SkirtMesh, VerticalRepeat};
 use serde_json::{Value, json};
 use std::path::Path;
+
+/// glTF buffer view target of vertex attributes.
+const ARRAY_BUFFER: u32 = 34962;
+/// glTF buffer view target of triangle indices.
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+/// glTF component types.
+const FLOAT: u32 = 5126;
+const UNSIGNED_SHORT: u32 = 5123;
+const UNSIGNED_INT: u32 = 5125;
+/// glTF sampler wrap modes and filters.
+const REPEAT: u32 = 10497;
+const CLAMP_TO_EDGE: u32 = 33071;
+const LINEAR: u32 = 9729;
+const LINEAR_MIPMAP_LINEAR: u32 = 9987;
 
 /// Why a clip could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
     /// Nothing was recorded.
-    #[error("the skirt clip has no frames")]
+    #[error("the clip has no frames")]
     Empty,
-    /// A frame had another number of points than the mesh.
-    #[error("frame {frame} has {got} points, the mesh has {expected}")]
+    /// A frame of a skirt layer had another number of points than the layer's mesh.
+    #[error("layer {layer}, frame {frame} has {got} points, the mesh has {expected}")]
     PointCount {
+        /// Index of the layer.
+        layer: usize,
         /// Index of the frame.
         frame: usize,
         /// Points in that frame.
@@ -29,6 +57,9 @@ pub enum ExportError {
         /// Points of the mesh.
         expected: usize,
     },
+    /// The print tile could not be encoded as PNG.
+    #[error("cannot encode the print as PNG: {0}")]
+    PrintImage(#[source] image::ImageError),
     /// The file could not be written.
     #[error("cannot write {path}: {source}")]
     Write {
@@ -39,35 +70,259 @@ pub enum ExportError {
     },
 }
 
-/// A recording of the skirt over time, to be written as .glb.
+/// What goes into the .glb.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GlbOptions {
+    /// Frames per second sampled (e.g. 30).
+    pub sample_fps: f64,
+    /// Include the avatar (skinned mesh, skeleton and its dance); false writes the skirt alone.
+    pub avatar: bool,
+}
+
+impl GlbOptions {
+    /// The whole scene (avatar and skirt) at `sample_fps` frames per second.
+    pub fn new(sample_fps: f64) -> GlbOptions {
+        GlbOptions {
+            sample_fps,
+            avatar: true,
+        }
+    }
+
+    /// The same options with the avatar left out (`false`) or in.
+    pub fn with_avatar(mut self, avatar: bool) -> GlbOptions {
+        self.avatar = avatar;
+        self
+    }
+}
+
+/// One skirt layer over time: its mesh and the positions and normals of every recorded frame.
 #[derive(Clone, Debug)]
-pub struct SkirtClip {
-    sample_fps: f64,
+pub struct LayerTrack {
+    name: String,
     indices: Vec<u32>,
     uvs: Vec<[f32; 2]>,
-    base_color: [f32; 4],
-    times: Vec<f32>,
     positions: Vec<Vec<[f32; 3]>>,
     normals: Vec<Vec<[f32; 3]>>,
 }
 
-impl SkirtClip {
-    /// An empty clip of a mesh with these triangle `indices` and texture coordinates `uvs` (one
-    /// per point), sampled at `sample_fps` frames per second (e.g. 30).
-    pub fn new(indices: Vec<u32>, uvs: Vec<[f32; 2]>, sample_fps: f64) -> Self {
-        Self {
-            sample_fps: sample_fps.max(1e-3),
+impl LayerTrack {
+    /// An empty track of a mesh named `name` with these triangle `indices` and texture
+    /// coordinates `uvs` (one per point).
+    pub fn new(name: impl Into<String>, indices: Vec<u32>, uvs: Vec<[f32; 2]>) -> LayerTrack {
+        LayerTrack {
+            name: name.into(),
             indices,
             uvs,
-            base_color: [0.8, 0.2, 0.2, 1.0],
-            times: Vec::new(),
             positions: Vec::new(),
             normals: Vec::new(),
         }
     }
 
-    /// Sets the material colour (linear RGBA) shown by viewers.
-    pub fn with_base_color(mut self, rgba: [f32; 4]) -> Self {
+    /// Records one frame: positions (m) and unit normals, one per point.
+    pub fn push(&mut self, positions: &[[f32; 3]], normals: &[[f32; 3]]) {
+        self.positions.push(positions.to_vec());
+        self.normals.push(normals.to_vec());
+    }
+
+    /// The mesh's name in the file.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Positions of frame `k`, m.
+    pub fn frame_positions(&self, k: usize) -> &[[f32; 3]] {
+        &self.positions[k]
+    }
+}
+
+/// One joint of the exported skeleton.
+#[derive(Clone, Debug)]
+struct ExportJoint {
+    name: String,
+    parent: Option<usize>,
+    inverse_bind: Mat4,
+    /// Fixed transform of non-joint nodes between the parent joint and this one, folded into
+    /// the node's local transform (identity for most avatars).
+    pre: Mat4,
+}
+
+/// The avatar over time: its bind-pose skinned mesh, skeleton and the joints' local transforms
+/// at every recorded frame.
+#[derive(Clone, Debug)]
+pub struct AvatarTrack {
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    joints_0: Vec<[u16; 4]>,
+    weights_0: Vec<[f32; 4]>,
+    indices: Vec<u32>,
+    colour: [f32; 4],
+    joints: Vec<ExportJoint>,
+    /// Node-local transforms of each joint, frame by frame.
+    frames: Vec<Vec<Transform>>,
+    /// Rest node-local transforms (the nodes' own TRS).
+    rest: Vec<Transform>,
+}
+
+impl AvatarTrack {
+    /// An empty track of `scene`'s avatar.
+    pub fn new(scene: &Scene) -> AvatarTrack {
+        let avatar = &scene.dancer().avatar;
+        let m = &avatar.mesh;
+        let sk = &avatar.skeleton;
+        let joints: Vec<ExportJoint> = sk
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(j, joint)| ExportJoint {
+                name: sk.label(j),
+                parent: joint.parent,
+                inverse_bind: joint.inverse_bind,
+                pre: sk.pre_transform(j),
+            })
+            .collect();
+        let mut track = AvatarTrack {
+            positions: m.positions.iter().map(|p| p.to_array()).collect(),
+            normals: m
+                .normals
+                .iter()
+                .map(|n| n.normalize_or(Vec3::Y).to_array())
+                .collect(),
+            // a slot without weight points at joint 0, as glTF asks
+            joints_0: m
+                .joints
+                .iter()
+                .zip(&m.weights)
+                .map(|(j, w)| std::array::from_fn(|k| if w[k] > 0.0 { j[k] } else { 0 }))
+                .collect(),
+            weights_0: m.weights.iter().map(|w| normalised_weights(*w)).collect(),
+            indices: m.indices.clone(),
+            colour: scene.avatar_colour(),
+            rest: Vec::new(),
+            joints,
+            frames: Vec::new(),
+        };
+        track.rest = track.node_locals(&sk.rest_locals());
+        track
+    }
+
+    /// Records the dancer's current pose.
+    pub fn sample(&mut self, scene: &Scene) {
+        let mut locals = self.node_locals(&scene.dancer().motion.local);
+        // keep each rotation on the side of the previous frame's, so that interpolation takes
+        // the short way round
+        if let Some(prev) = self.frames.last() {
+            for (l, p) in locals.iter_mut().zip(prev) {
+                if l.rotation.dot(p.rotation) < 0.0 {
+                    l.rotation = -l.rotation;
+                }
+            }
+        }
+        self.frames.push(locals);
+    }
+
+    /// The joints' skeleton-local transforms as node-local ones (the pre-transform folded in).
+    fn node_locals(&self, locals: &[Transform]) -> Vec<Transform> {
+        self.joints
+            .iter()
+            .zip(locals)
+            .map(|(j, l)| {
+                if j.pre == Mat4::IDENTITY {
+                    *l
+                } else {
+                    Transform::from_mat4(j.pre * l.to_mat4())
+                }
+            })
+            .map(|mut t| {
+                t.rotation = t.rotation.normalize();
+                t
+            })
+            .collect()
+    }
+}
+
+/// Joint weights that sum to one (glTF's rule), in f32.
+fn normalised_weights(w: [f32; 4]) -> [f32; 4] {
+    let w = w.map(|x| x.max(0.0));
+    let sum: f32 = w.iter().sum();
+    if sum > 0.0 {
+        w.map(|x| x / sum)
+    } else {
+        [1.0, 0.0, 0.0, 0.0]
+    }
+}
+
+/// The print as the file embeds it: the tile as PNG bytes and how it wraps up the skirt.
+#[derive(Clone, Debug)]
+struct PrintImage {
+    png: Vec<u8>,
+    wrap_t: u32,
+}
+
+impl PrintImage {
+    fn of(tex: &PrintTexture) -> Result<PrintImage, ExportError> {
+        use image::ImageEncoder;
+        let mut png = Vec::new();
+        image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(
+                tex.image.as_raw(),
+                tex.image.width(),
+                tex.image.height(),
+                image::ExtendedColorType::Rgba8,
+            )
+            .map_err(ExportError::PrintImage)?;
+        let wrap_t = match tex.vertical {
+            VerticalRepeat::Tile => REPEAT,
+            VerticalRepeat::ClampAboveHem => CLAMP_TO_EDGE,
+        };
+        Ok(PrintImage { png, wrap_t })
+    }
+}
+
+/// A recording of the scene over time (avatar, skirt layers, print), to be written as .glb.
+#[derive(Clone, Debug)]
+pub struct SceneClip {
+    sample_fps: f64,
+    times: Vec<f32>,
+    layers: Vec<LayerTrack>,
+    avatar: Option<AvatarTrack>,
+    print: Option<PrintImage>,
+    base_color: [f32; 4],
+}
+
+impl SceneClip {
+    /// An empty clip without layers, avatar or print, sampled at `sample_fps` frames per second.
+    pub fn new(sample_fps: f64) -> SceneClip {
+        SceneClip {
+            sample_fps: sample_fps.max(1e-3),
+            times: Vec::new(),
+            layers: Vec::new(),
+            avatar: None,
+            print: None,
+            base_color: [0.8, 0.2, 0.2, 1.0],
+        }
+    }
+
+    /// Adds a skirt layer (its frames are pushed with [`SceneClip::layer_mut`]).
+    pub fn with_layer(mut self, layer: LayerTrack) -> SceneClip {
+        self.layers.push(layer);
+        self
+    }
+
+    /// Adds the avatar.
+    pub fn with_avatar(mut self, avatar: AvatarTrack) -> SceneClip {
+        self.avatar = Some(avatar);
+        self
+    }
+
+    /// Puts the print tile on the skirt (the skirt's texture coordinates index it).
+    pub fn with_print(mut self, tex: &PrintTexture) -> Result<SceneClip, ExportError> {
+        self.print = Some(PrintImage::of(tex)?);
+        self.base_color = [1.0; 4];
+        Ok(self)
+    }
+
+    /// Sets the skirt's material colour (linear RGBA; multiplies the print when there is one).
+    pub fn with_base_color(mut self, rgba: [f32; 4]) -> SceneClip {
         self.base_color = rgba;
         self
     }
@@ -81,11 +336,24 @@ impl SkirtClip {
         }
     }
 
-    /// Records the skirt at time `t` (s): positions (m) and unit normals, one per point.
-    pub fn push(&mut self, t: f64, positions: &[[f32; 3]], normals: &[[f32; 3]]) {
+    /// Starts a frame at time `t` (s); push each layer's (and the avatar's) frame after it.
+    pub fn push_time(&mut self, t: f64) {
         self.times.push(t as f32);
-        self.positions.push(positions.to_vec());
-        self.normals.push(normals.to_vec());
+    }
+
+    /// Skirt layer `i`, to push its frame.
+    pub fn layer_mut(&mut self, i: usize) -> &mut LayerTrack {
+        &mut self.layers[i]
+    }
+
+    /// The skirt layers.
+    pub fn layers(&self) -> &[LayerTrack] {
+        &self.layers
+    }
+
+    /// True when the avatar is in the clip.
+    pub fn has_avatar(&self) -> bool {
+        self.avatar.is_some()
     }
 
     /// Number of recorded frames.
@@ -101,111 +369,91 @@ impl SkirtClip {
         }
     }
 
-    /// The clip as .glb bytes.
-    pub fn to_glb(&self) -> Result<Vec<u8>, ExportError> {
-        let n = self.uvs.len();
-        if self.positions.is_empty() {
+    fn check(&self) -> Result<(), ExportError> {
+        if self.times.is_empty() {
             return Err(ExportError::Empty);
         }
-        for (frame, (p, q)) in self.positions.iter().zip(&self.normals).enumerate() {
-            let got = if p.len() != n { p.len() } else { q.len() };
-            if got != n {
+        for (layer, l) in self.layers.iter().enumerate() {
+            let n = l.uvs.len();
+            if l.positions.len() != self.times.len() {
                 return Err(ExportError::PointCount {
-                    frame,
-                    got,
+                    layer,
+                    frame: l.positions.len().min(self.times.len()),
+                    got: 0,
                     expected: n,
                 });
             }
-        }
-        let mut bin = BinBuilder::default();
-        let mut accessors: Vec<Value> = Vec::new();
-        let mut views: Vec<Value> = Vec::new();
-
-        // Indices, base attributes.
-        let idx_view = bin.push_u32(&self.indices, &mut views, Some(34963));
-        accessors.push(json!({"bufferView": idx_view, "componentType": 5125, "count": self.indices.len(), "type": "SCALAR"}));
-        let base = &self.positions[0];
-        let pos_acc = push_vec3(&mut bin, &mut views, &mut accessors, base);
-        let nor_acc = push_vec3(&mut bin, &mut views, &mut accessors, &self.normals[0]);
-        let uv_flat: Vec<f32> = self.uvs.iter().flat_map(|u| *u).collect();
-        let uv_view = bin.push_f32(&uv_flat, &mut views, Some(34962));
-        accessors.push(
-            json!({"bufferView": uv_view, "componentType": 5126, "count": n, "type": "VEC2"}),
-        );
-        let uv_acc = accessors.len() - 1;
-
-        // One morph target per later frame: offsets from the base.
-        let mut targets = Vec::new();
-        for k in 1..self.positions.len() {
-            let dp: Vec<[f32; 3]> = self.positions[k]
-                .iter()
-                .zip(base)
-                .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
-                .collect();
-            let dn: Vec<[f32; 3]> = self.normals[k]
-                .iter()
-                .zip(&self.normals[0])
-                .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
-                .collect();
-            let p = push_vec3(&mut bin, &mut views, &mut accessors, &dp);
-            let q = push_vec3(&mut bin, &mut views, &mut accessors, &dn);
-            targets.push(json!({"POSITION": p, "NORMAL": q}));
-        }
-        let t_count = targets.len();
-
-        let mut primitive = json!({
-            "attributes": {"POSITION": pos_acc, "NORMAL": nor_acc, "TEXCOORD_0": uv_acc},
-            "indices": 0,
-            "material": 0,
-            "mode": 4,
-        });
-        let mut mesh = json!({"name": "skirt", "primitives": []});
-        let mut animations = Vec::new();
-        if t_count > 0 {
-            primitive["targets"] = Value::Array(targets);
-            mesh["weights"] = Value::Array(vec![json!(0.0); t_count]);
-            // Keyframe k has target k-1 fully on (frame 0 is the base: all off).
-            let t0 = self.times[0];
-            let times: Vec<f32> = self.times.iter().map(|t| t - t0).collect();
-            let mut weights = vec![0.0f32; times.len() * t_count];
-            for k in 1..times.len() {
-                weights[k * t_count + (k - 1)] = 1.0;
+            for (frame, (p, q)) in l.positions.iter().zip(&l.normals).enumerate() {
+                let got = if p.len() != n { p.len() } else { q.len() };
+                if got != n {
+                    return Err(ExportError::PointCount {
+                        layer,
+                        frame,
+                        got,
+                        expected: n,
+                    });
+                }
             }
-            let tv = bin.push_f32(&times, &mut views, None);
-            let t_min = times[0];
-            let t_max = *times.last().unwrap_or(&0.0);
-            accessors.push(json!({"bufferView": tv, "componentType": 5126, "count": times.len(), "type": "SCALAR", "min": [t_min], "max": [t_max]}));
-            let input = accessors.len() - 1;
-            let wv = bin.push_f32(&weights, &mut views, None);
-            accessors.push(json!({"bufferView": wv, "componentType": 5126, "count": weights.len(), "type": "SCALAR"}));
-            let output = accessors.len() - 1;
-            animations.push(json!({
-                "name": "dance",
-                "samplers": [{"input": input, "output": output, "interpolation": "LINEAR"}],
-                "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}],
-            }));
         }
-        mesh["primitives"] = Value::Array(vec![primitive]);
+        Ok(())
+    }
+
+    /// The clip as .glb bytes.
+    pub fn to_glb(&self) -> Result<Vec<u8>, ExportError> {
+        self.check()?;
+        let mut g = GltfBuilder::default();
+        let t0 = self.times[0];
+        let times: Vec<f32> = self.times.iter().map(|t| t - t0).collect();
+        let animated = times.len() > 1;
+        let time_acc = animated.then(|| g.scalar_times(&times));
+
+        // the skirt's material (with the print) is material 0
+        let mut fabric = json!({
+            "name": "fabric",
+            "doubleSided": true,
+            "pbrMetallicRoughness": {"baseColorFactor": self.base_color, "metallicFactor": 0.0, "roughnessFactor": 0.9},
+        });
+        if let Some(print) = &self.print {
+            let view = g.bin.push_bytes(&print.png, &mut g.views, None);
+            g.images.push(json!({"name": "print", "bufferView": view, "mimeType": "image/png"}));
+            g.samplers.push(json!({"magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": print.wrap_t}));
+            g.textures.push(json!({"sampler": 0, "source": 0}));
+            fabric["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+        }
+        g.materials.push(fabric);
+
+        let mut scene_nodes = Vec::new();
+        for layer in &self.layers {
+            let node = g.layer(layer, time_acc);
+            scene_nodes.push(node);
+        }
+        if let Some(avatar) = &self.avatar {
+            scene_nodes.extend(g.avatar(avatar, time_acc));
+        }
 
         let mut doc = json!({
             "asset": {"version": "2.0", "generator": "hula-cad"},
             "scene": 0,
-            "scenes": [{"nodes": [0]}],
-            "nodes": [{"name": "skirt", "mesh": 0}],
-            "meshes": [mesh],
-            "materials": [{
-                "name": "fabric",
-                "doubleSided": true,
-                "pbrMetallicRoughness": {"baseColorFactor": self.base_color, "metallicFactor": 0.0, "roughnessFactor": 0.9},
-            }],
-            "accessors": accessors,
-            "bufferViews": views,
-            "buffers": [{"byteLength": bin.data.len()}],
+            "scenes": [{"name": "dance", "nodes": scene_nodes}],
+            "nodes": g.nodes,
+            "meshes": g.meshes,
+            "materials": g.materials,
+            "accessors": g.accessors,
+            "bufferViews": g.views,
+            "buffers": [{"byteLength": g.bin.data.len()}],
         });
-        if !animations.is_empty() {
-            doc["animations"] = Value::Array(animations);
+        if !g.skins.is_empty() {
+            doc["skins"] = Value::Array(g.skins);
         }
-        Ok(assemble_glb(&doc, &bin.data))
+        if !g.images.is_empty() {
+            doc["images"] = Value::Array(g.images);
+            doc["samplers"] = Value::Array(g.samplers);
+            doc["textures"] = Value::Array(g.textures);
+        }
+        if !g.channels.is_empty() {
+            doc["animations"] = json!([{"name": "dance", "samplers": g.anim_samplers, "channels": g.channels}]);
+        }
+        Ok(assemble_glb(&doc, &g.bin.data))
     }
 
     /// Writes the clip to `path` (atomically: a temporary sibling, then a rename).
@@ -218,29 +466,218 @@ impl SkirtClip {
     }
 }
 
-/// Adds a VEC3 float accessor with its min/max (required for POSITION, harmless for others).
-fn push_vec3(
-    bin: &mut BinBuilder,
-    views: &mut Vec<Value>,
-    accessors: &mut Vec<Value>,
-    data: &[[f32; 3]],
-) -> usize {
-    let mut min = [f32::INFINITY; 3];
-    let mut max = [f32::NEG_INFINITY; 3];
-    for p in data {
-        for c in 0..3 {
-            min[c] = min[c].min(p[c]);
-            max[c] = max[c].max(p[c]);
+/// The glTF document being assembled: its arrays and the binary chunk.
+#[derive(Default)]
+struct GltfBuilder {
+    bin: BinBuilder,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    nodes: Vec<Value>,
+    meshes: Vec<Value>,
+    materials: Vec<Value>,
+    skins: Vec<Value>,
+    images: Vec<Value>,
+    samplers: Vec<Value>,
+    textures: Vec<Value>,
+    anim_samplers: Vec<Value>,
+    channels: Vec<Value>,
+}
+
+impl GltfBuilder {
+    fn accessor(&mut self, a: Value) -> usize {
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// The keyframe times (s from the first frame), with the min and max glTF requires.
+    fn scalar_times(&mut self, times: &[f32]) -> usize {
+        let view = self.bin.push_f32(times, &mut self.views, None);
+        let (lo, hi) = (times[0], times[times.len() - 1]);
+        self.accessor(json!({"bufferView": view, "componentType": FLOAT, "count": times.len(), "type": "SCALAR", "min": [lo], "max": [hi]}))
+    }
+
+    /// A float accessor of `kind` ("VEC2", "VEC4", "MAT4", "SCALAR") over `flat`.
+    fn floats(&mut self, flat: &[f32], kind: &str, width: usize, target: Option<u32>) -> usize {
+        let view = self.bin.push_f32(flat, &mut self.views, target);
+        self.accessor(json!({"bufferView": view, "componentType": FLOAT, "count": flat.len() / width, "type": kind}))
+    }
+
+    /// A VEC3 float accessor with its min/max (required for POSITION, harmless for others).
+    fn vec3(&mut self, data: &[[f32; 3]], target: Option<u32>) -> usize {
+        let mut min = [f32::INFINITY; 3];
+        let mut max = [f32::NEG_INFINITY; 3];
+        for p in data {
+            for c in 0..3 {
+                min[c] = min[c].min(p[c]);
+                max[c] = max[c].max(p[c]);
+            }
         }
+        if data.is_empty() {
+            min = [0.0; 3];
+            max = [0.0; 3];
+        }
+        let flat: Vec<f32> = data.iter().flat_map(|p| *p).collect();
+        let view = self.bin.push_f32(&flat, &mut self.views, target);
+        self.accessor(json!({"bufferView": view, "componentType": FLOAT, "count": data.len(), "type": "VEC3", "min": min, "max": max}))
     }
-    if data.is_empty() {
-        min = [0.0; 3];
-        max = [0.0; 3];
+
+    fn indices(&mut self, idx: &[u32]) -> usize {
+        let view = self
+            .bin
+            .push_u32(idx, &mut self.views, Some(ELEMENT_ARRAY_BUFFER));
+        self.accessor(json!({"bufferView": view, "componentType": UNSIGNED_INT, "count": idx.len(), "type": "SCALAR"}))
     }
-    let flat: Vec<f32> = data.iter().flat_map(|p| *p).collect();
-    let view = bin.push_f32(&flat, views, Some(34962));
-    accessors.push(json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC3", "min": min, "max": max}));
-    accessors.len() - 1
+
+    /// An animation channel on `node`'s `path` with keyframe `output` values.
+    fn channel(&mut self, node: usize, path: &str, input: usize, output: usize) {
+        self.anim_samplers
+            .push(json!({"input": input, "output": output, "interpolation": "LINEAR"}));
+        self.channels.push(json!({"sampler": self.anim_samplers.len() - 1, "target": {"node": node, "path": path}}));
+    }
+
+    /// A skirt layer's mesh, morph targets and weights channel; returns its node.
+    fn layer(&mut self, layer: &LayerTrack, time_acc: Option<usize>) -> usize {
+        let base = &layer.positions[0];
+        let base_n = &layer.normals[0];
+        let idx = self.indices(&layer.indices);
+        let pos = self.vec3(base, Some(ARRAY_BUFFER));
+        let nor = self.vec3(base_n, Some(ARRAY_BUFFER));
+        let uv_flat: Vec<f32> = layer.uvs.iter().flat_map(|u| *u).collect();
+        let uv = self.floats(&uv_flat, "VEC2", 2, Some(ARRAY_BUFFER));
+        // one morph target per later frame: offsets from the base
+        let mut targets = Vec::new();
+        for k in 1..layer.positions.len() {
+            let dp: Vec<[f32; 3]> = layer.positions[k]
+                .iter()
+                .zip(base)
+                .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+                .collect();
+            let dn: Vec<[f32; 3]> = layer.normals[k]
+                .iter()
+                .zip(base_n)
+                .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+                .collect();
+            let p = self.vec3(&dp, Some(ARRAY_BUFFER));
+            let q = self.vec3(&dn, Some(ARRAY_BUFFER));
+            targets.push(json!({"POSITION": p, "NORMAL": q}));
+        }
+        let t_count = targets.len();
+        let mut primitive = json!({
+            "attributes": {"POSITION": pos, "NORMAL": nor, "TEXCOORD_0": uv},
+            "indices": idx,
+            "material": 0,
+            "mode": 4,
+        });
+        let mut mesh = json!({"name": layer.name});
+        if t_count > 0 {
+            primitive["targets"] = Value::Array(targets);
+            mesh["weights"] = Value::Array(vec![json!(0.0); t_count]);
+        }
+        mesh["primitives"] = json!([primitive]);
+        self.meshes.push(mesh);
+        self.nodes
+            .push(json!({"name": layer.name, "mesh": self.meshes.len() - 1}));
+        let node = self.nodes.len() - 1;
+        if let (Some(input), true) = (time_acc, t_count > 0) {
+            // keyframe k has target k-1 fully on (frame 0 is the base: all off)
+            let frames = layer.positions.len();
+            let mut weights = vec![0.0f32; frames * t_count];
+            for k in 1..frames {
+                weights[k * t_count + (k - 1)] = 1.0;
+            }
+            let output = self.floats(&weights, "SCALAR", 1, None);
+            self.channel(node, "weights", input, output);
+        }
+        node
+    }
+
+    /// The avatar: its skinned mesh node and the joint hierarchy, the skin and the joints'
+    /// channels; returns the scene's root nodes (the mesh node, then the root joints).
+    fn avatar(&mut self, a: &AvatarTrack, time_acc: Option<usize>) -> Vec<usize> {
+        let idx = self.indices(&a.indices);
+        let pos = self.vec3(&a.positions, Some(ARRAY_BUFFER));
+        let nor = self.vec3(&a.normals, Some(ARRAY_BUFFER));
+        let jflat: Vec<u16> = a.joints_0.iter().flatten().copied().collect();
+        let jview = self
+            .bin
+            .push_u16(&jflat, &mut self.views, Some(ARRAY_BUFFER));
+        let joints_acc = self.accessor(json!({"bufferView": jview, "componentType": UNSIGNED_SHORT, "count": a.joints_0.len(), "type": "VEC4"}));
+        let wflat: Vec<f32> = a.weights_0.iter().flatten().copied().collect();
+        let weights_acc = self.floats(&wflat, "VEC4", 4, Some(ARRAY_BUFFER));
+        self.materials.push(json!({
+            "name": "skin",
+            "pbrMetallicRoughness": {"baseColorFactor": a.colour, "metallicFactor": 0.0, "roughnessFactor": 0.8},
+        }));
+        self.meshes.push(json!({"name": "avatar", "primitives": [{
+            "attributes": {"POSITION": pos, "NORMAL": nor, "JOINTS_0": joints_acc, "WEIGHTS_0": weights_acc},
+            "indices": idx,
+            "material": self.materials.len() - 1,
+            "mode": 4,
+        }]}));
+        let mesh = self.meshes.len() - 1;
+        // joint nodes, then the mesh node (a skinned mesh sits at the scene root)
+        let first = self.nodes.len();
+        for (j, joint) in a.joints.iter().enumerate() {
+            let r = &a.rest[j];
+            let mut node = json!({
+                "name": joint.name,
+                "translation": r.translation.to_array(),
+                "rotation": r.rotation.to_array(),
+                "scale": r.scale.to_array(),
+            });
+            let children: Vec<usize> = a
+                .joints
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.parent == Some(j))
+                .map(|(c, _)| first + c)
+                .collect();
+            if !children.is_empty() {
+                node["children"] = json!(children);
+            }
+            self.nodes.push(node);
+        }
+        let roots: Vec<usize> = a
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.parent.is_none())
+            .map(|(j, _)| first + j)
+            .collect();
+        let ibm: Vec<f32> = a
+            .joints
+            .iter()
+            .flat_map(|j| j.inverse_bind.to_cols_array())
+            .collect();
+        let ibm_acc = self.floats(&ibm, "MAT4", 16, None);
+        let mut skin = json!({
+            "name": "skeleton",
+            "inverseBindMatrices": ibm_acc,
+            "joints": (first..first + a.joints.len()).collect::<Vec<_>>(),
+        });
+        if let [root] = roots[..] {
+            skin["skeleton"] = json!(root);
+        }
+        self.skins.push(skin);
+        self.nodes.push(json!({"name": "avatar", "mesh": mesh, "skin": self.skins.len() - 1}));
+        let mesh_node = self.nodes.len() - 1;
+        if let Some(input) = time_acc {
+            for j in 0..a.joints.len() {
+                let t: Vec<f32> = a.frames.iter().flat_map(|f| f[j].translation.to_array()).collect();
+                let r: Vec<f32> = a.frames.iter().flat_map(|f| f[j].rotation.to_array()).collect();
+                let s: Vec<f32> = a.frames.iter().flat_map(|f| f[j].scale.to_array()).collect();
+                let to = self.floats(&t, "VEC3", 3, None);
+                let ro = self.floats(&r, "VEC4", 4, None);
+                let so = self.floats(&s, "VEC3", 3, None);
+                self.channel(first + j, "translation", input, to);
+                self.channel(first + j, "rotation", input, ro);
+                self.channel(first + j, "scale", input, so);
+            }
+        }
+        let mut out = vec![mesh_node];
+        out.extend(roots);
+        out
+    }
 }
 
 /// The binary chunk being assembled, with one buffer view per pushed array (4-byte aligned).
@@ -251,28 +688,31 @@ struct BinBuilder {
 
 impl BinBuilder {
     fn push_f32(&mut self, v: &[f32], views: &mut Vec<Value>, target: Option<u32>) -> usize {
-        let off = self.data.len();
-        for x in v {
-            self.data.extend_from_slice(&x.to_le_bytes());
-        }
-        push_view(views, off, v.len() * 4, target)
+        let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        self.push_bytes(&bytes, views, target)
     }
     fn push_u32(&mut self, v: &[u32], views: &mut Vec<Value>, target: Option<u32>) -> usize {
-        let off = self.data.len();
-        for x in v {
-            self.data.extend_from_slice(&x.to_le_bytes());
+        let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        self.push_bytes(&bytes, views, target)
+    }
+    fn push_u16(&mut self, v: &[u16], views: &mut Vec<Value>, target: Option<u32>) -> usize {
+        let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        self.push_bytes(&bytes, views, target)
+    }
+    /// Appends `bytes` as a view starting on a 4-byte boundary.
+    fn push_bytes(&mut self, bytes: &[u8], views: &mut Vec<Value>, target: Option<u32>) -> usize {
+        while self.data.len() % 4 != 0 {
+            self.data.push(0);
         }
-        push_view(views, off, v.len() * 4, target)
+        let off = self.data.len();
+        self.data.extend_from_slice(bytes);
+        let mut v = json!({"buffer": 0, "byteOffset": off, "byteLength": bytes.len()});
+        if let Some(t) = target {
+            v["target"] = json!(t);
+        }
+        views.push(v);
+        views.len() - 1
     }
-}
-
-fn push_view(views: &mut Vec<Value>, offset: usize, len: usize, target: Option<u32>) -> usize {
-    let mut v = json!({"buffer": 0, "byteOffset": offset, "byteLength": len});
-    if let Some(t) = target {
-        v["target"] = json!(t);
-    }
-    views.push(v);
-    views.len() - 1
 }
 
 /// Header, JSON chunk (space padded) and BIN chunk (zero padded), as the GLB container wants.
@@ -316,9 +756,9 @@ pub struct ExportMesh {
 }
 
 impl ExportMesh {
-    /// The export mesh of `scene`'s skirt.
-    pub fn new(scene: &Scene) -> ExportMesh {
-        let skirt = scene.skirt();
+    /// The export mesh of a skirt layer, its texture coordinates into the print `tex`.
+    pub fn new(layer: &SkirtLayer<'_>, tex: &PrintTexture) -> ExportMesh {
+        let skirt = layer.mesh;
         let cols = skirt.columns.max(1);
         let n = skirt.uvs_cm.len();
         let mut source: Vec<u32> = (0..n as u32).collect();
@@ -345,7 +785,6 @@ impl ExportMesh {
                 }
             }
         }
-        let tex = scene.print_texture();
         let uvs = uvs_cm.iter().map(|uv| tex.tex_coord(*uv)).collect();
         let mut m = ExportMesh {
             source,
@@ -354,13 +793,13 @@ impl ExportMesh {
             positions: Vec::new(),
             normals: Vec::new(),
         };
-        m.update(scene);
+        m.update(layer.cloth);
         m
     }
 
-    /// Positions and normals from the scene's current cloth.
-    pub fn update(&mut self, scene: &Scene) {
-        let pos = scene.cloth().positions();
+    /// Positions and normals from the layer's current cloth.
+    pub fn update(&mut self, cloth: &Cloth) {
+        let pos = cloth.positions();
         self.positions.clear();
         self.positions.extend(
             self.source
@@ -380,60 +819,96 @@ impl ExportMesh {
         &self.normals
     }
 
-    /// An empty clip of this mesh at `fps`, coloured like the print's ground.
-    pub fn clip(&self, scene: &Scene, fps: f64) -> SkirtClip {
-        let g = scene.project().costume.pau.print.ground;
-        let lin = |c: u8| ((c as f32 / 255.0).powf(2.2)).clamp(0.0, 1.0);
-        SkirtClip::new(self.indices.clone(), self.uvs.clone(), fps).with_base_color([
-            lin(g[0]),
-            lin(g[1]),
-            lin(g[2]),
-            1.0,
-        ])
+    /// An empty track of this mesh named `name`.
+    pub fn track(&self, name: &str) -> LayerTrack {
+        LayerTrack::new(name, self.indices.clone(), self.uvs.clone())
     }
 }
 
-/// The one recorder of the skirt's motion: the export mesh sampled into a clip. The window's
-/// export and `hula-cad simulate` both record through it (driven by [`crate::simulate`]), so
-/// the same project and seconds give the same .glb from either.
+/// One skirt layer of a scene: its name in the file, its mesh description and its cloth.
+#[derive(Clone, Copy)]
+pub struct SkirtLayer<'a> {
+    /// The mesh's name in the .glb (unique in the file).
+    pub name: &'a str,
+    /// Rows, rings and texture coordinates of the layer.
+    pub mesh: &'a SkirtMesh,
+    /// The layer's simulated cloth.
+    pub cloth: &'a Cloth,
+}
+
+/// The skirt layers of `scene`, innermost first: one mesh each in the .glb. A scene holds one
+/// layer today; when it holds several, this list is the one place that names them.
+pub fn skirt_layers(scene: &Scene) -> Vec<SkirtLayer<'_>> {
+    vec![SkirtLayer {
+        name: "skirt",
+        mesh: scene.skirt(),
+        cloth: scene.cloth(),
+    }]
+}
+
+/// The one recorder of the scene's motion: the avatar's pose and every skirt layer's export
+/// mesh, sampled into a [`SceneClip`]. The window's export and `hula-cad simulate` both record
+/// through it (driven by [`crate::simulate`]), so the same project, seconds and options give
+/// the same .glb from either.
 #[derive(Clone, Debug)]
 pub struct SkirtRecorder {
-    mesh: ExportMesh,
-    clip: SkirtClip,
+    meshes: Vec<ExportMesh>,
+    clip: SceneClip,
 }
 
 impl SkirtRecorder {
-    /// An empty recording of `scene`'s skirt at `fps` frames per second.
-    pub fn new(scene: &Scene, fps: f64) -> SkirtRecorder {
-        let mesh = ExportMesh::new(scene);
-        let clip = mesh.clip(scene, fps);
-        SkirtRecorder { mesh, clip }
+    /// An empty recording of `scene` (avatar and skirt) at `fps` frames per second.
+    pub fn new(scene: &Scene, fps: f64) -> Result<SkirtRecorder, ExportError> {
+        Self::with_options(scene, GlbOptions::new(fps))
     }
 
-    /// True when a frame at scene time `t` (s) is due ([`SkirtClip::wants`]).
+    /// An empty recording of `scene` with these options.
+    pub fn with_options(scene: &Scene, options: GlbOptions) -> Result<SkirtRecorder, ExportError> {
+        let tex = scene.print_texture();
+        let mut clip = SceneClip::new(options.sample_fps).with_print(tex)?;
+        let mut meshes = Vec::new();
+        for layer in skirt_layers(scene) {
+            let mesh = ExportMesh::new(&layer, tex);
+            clip = clip.with_layer(mesh.track(layer.name));
+            meshes.push(mesh);
+        }
+        if options.avatar {
+            clip = clip.with_avatar(AvatarTrack::new(scene));
+        }
+        Ok(SkirtRecorder { meshes, clip })
+    }
+
+    /// True when a frame at scene time `t` (s) is due ([`SceneClip::wants`]).
     pub fn wants(&self, t: f64, frame_dt: f64) -> bool {
         self.clip.wants(t, frame_dt)
     }
 
-    /// Records the skirt of `scene` as it is now, at its scene time.
+    /// Records `scene` as it is now, at its scene time.
     pub fn sample(&mut self, scene: &Scene) {
-        self.mesh.update(scene);
-        self.clip
-            .push(scene.time(), self.mesh.positions(), self.mesh.normals());
+        self.clip.push_time(scene.time());
+        for (i, (mesh, layer)) in self.meshes.iter_mut().zip(skirt_layers(scene)).enumerate() {
+            mesh.update(layer.cloth);
+            self.clip
+                .layer_mut(i)
+                .push(mesh.positions(), mesh.normals());
+        }
+        if let Some(a) = &mut self.clip.avatar {
+            a.sample(scene);
+        }
     }
 
-    /// The mesh sampled.
-    pub fn mesh(&self) -> &ExportMesh {
-        &self.mesh
+    /// The export mesh of each skirt layer.
+    pub fn meshes(&self) -> &[ExportMesh] {
+        &self.meshes
     }
 
     /// The frames recorded so far.
-    pub fn clip(&self) -> &SkirtClip {
+    pub fn clip(&self) -> &SceneClip {
         &self.clip
     }
 
     /// The recording as a clip.
-    pub fn into_clip(self) -> SkirtClip {
+    pub fn into_clip(self) -> SceneClip {
         self.clip
     }
 }
@@ -442,12 +917,13 @@ impl SkirtRecorder {
 mod tests {
     use super::*;
 
-    fn square_clip(frames: usize, fps: f64) -> SkirtClip {
-        let mut c = SkirtClip::new(
+    fn square_clip(frames: usize, fps: f64) -> SceneClip {
+        let layer = LayerTrack::new(
+            "square",
             vec![0, 1, 2, 0, 2, 3],
             vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
-            fps,
         );
+        let mut c = SceneClip::new(fps).with_layer(layer);
         for k in 0..frames {
             let t = k as f64 / fps;
             let z = (t as f32).sin() * 0.1;
@@ -459,7 +935,8 @@ mod tests {
             ];
             let nrm = [[0.0, 0.0, 1.0]; 4];
             assert!(c.wants(t, 1.0 / 60.0));
-            c.push(t, &p, &nrm);
+            c.push_time(t);
+            c.layer_mut(0).push(&p, &nrm);
         }
         c
     }
@@ -480,6 +957,7 @@ mod tests {
         assert_eq!(times.len(), 31);
         assert!((times.last().unwrap() - 1.0).abs() < 1e-5);
         let mesh = doc.meshes().next().unwrap();
+        assert_eq!(mesh.name(), Some("square"));
         let prim = mesh.primitives().next().unwrap();
         assert_eq!(prim.morph_targets().count(), 30);
         // the last target moves point 0 by sin(1) * 0.1 in z
@@ -490,13 +968,43 @@ mod tests {
     }
 
     #[test]
+    fn two_layers_are_two_meshes_driven_by_one_animation() {
+        let quad = |name: &str| {
+            LayerTrack::new(
+                name,
+                vec![0, 1, 2],
+                vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
+            )
+        };
+        let mut c = SceneClip::new(10.0)
+            .with_layer(quad("inner"))
+            .with_layer(quad("outer"));
+        for k in 0..4 {
+            c.push_time(k as f64 / 10.0);
+            for l in 0..2 {
+                let y = k as f32 * 0.01 + l as f32;
+                let p = [[0.0, y, 0.0], [1.0, y, 0.0], [1.0, y, 1.0]];
+                c.layer_mut(l).push(&p, &[[0.0, 1.0, 0.0]; 3]);
+            }
+        }
+        let bytes = c.to_glb().unwrap();
+        let (doc, _, _) = gltf::import_slice(&bytes).unwrap();
+        let names: Vec<_> = doc.meshes().map(|m| m.name().unwrap().to_string()).collect();
+        assert_eq!(names, ["inner", "outer"]);
+        assert_eq!(doc.animations().count(), 1);
+        let anim = doc.animations().next().unwrap();
+        let nodes: Vec<usize> = anim.channels().map(|c| c.target().node().index()).collect();
+        assert_eq!(nodes, [0, 1]);
+    }
+
+    #[test]
     fn sampling_skips_frames_between_samples() {
-        let mut c = SkirtClip::new(vec![], vec![], 30.0);
+        let mut c = SceneClip::new(30.0);
         let mut taken = 0;
         for k in 0..=60 {
             let t = k as f64 / 60.0;
             if c.wants(t, 1.0 / 60.0) {
-                c.push(t, &[], &[]);
+                c.push_time(t);
                 taken += 1;
             }
         }
@@ -506,13 +1014,19 @@ mod tests {
 
     #[test]
     fn empty_and_mismatched_clips_are_errors() {
-        let c = SkirtClip::new(vec![0, 1, 2], vec![[0.0; 2]; 3], 30.0);
+        let c = SceneClip::new(30.0).with_layer(LayerTrack::new(
+            "tri",
+            vec![0, 1, 2],
+            vec![[0.0; 2]; 3],
+        ));
         assert!(matches!(c.to_glb(), Err(ExportError::Empty)));
         let mut c = c;
-        c.push(0.0, &[[0.0; 3]; 2], &[[0.0; 3]; 2]);
+        c.push_time(0.0);
+        c.layer_mut(0).push(&[[0.0; 3]; 2], &[[0.0; 3]; 2]);
         assert!(matches!(
             c.to_glb(),
             Err(ExportError::PointCount {
+                layer: 0,
                 got: 2,
                 expected: 3,
                 ..

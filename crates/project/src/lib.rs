@@ -15,8 +15,9 @@
 //!   advances it frame by frame; [`Scene::apply_change`] applies an edit live (a fabric's new
 //!   constants, a print, a dance, solver settings) or says why it needs a rebuild
 //!   ([`RebuildReason`]); [`SceneBuilder`] builds one on a thread;
-//! * the export: [`SkirtRecorder`] samples the running skirt into a [`SkirtClip`], written as
-//!   an animated glTF binary;
+//! * the export: [`SkirtRecorder`] samples the running scene (the skinned avatar and its
+//!   dance, every skirt layer, the print) into a [`SceneClip`], written as one animated glTF
+//!   binary;
 //! * the report: [`simulate`] runs a scene for some seconds, gathering the figures of a
 //!   [`RunReport`] and recording the skirt when asked.
 //!
@@ -39,7 +40,10 @@ pub use document::{
     DEFAULT_XPBD_SUBSTEP_S, FORMAT_VERSION, InvalidProject, InvalidValue, Motion, Project,
     Simulation,
 };
-pub use export::{ExportError, ExportMesh, SkirtClip, SkirtRecorder};
+pub use export::{
+    AvatarTrack, ExportError, ExportMesh, GlbOptions, LayerTrack, SceneClip, SkirtLayer,
+    SkirtRecorder, skirt_layers,
+};
 pub use file::{OLDEST_FORMAT_VERSION, ProjectError, pretty_config, temp_path_for, write_atomic};
 pub use migrate::MigrationError;
 pub use report::{EnergySeries, RunReport, RunStats, simulate};

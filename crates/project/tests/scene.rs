@@ -246,9 +246,9 @@ fn a_missing_avatar_file_is_an_error_naming_it() {
 #[test]
 fn a_glb_of_a_short_run_plays_for_its_duration() {
     let mut s = coarse_scene();
-    let mut rec = SkirtRecorder::new(&s, 30.0);
+    let mut rec = SkirtRecorder::new(&s, 30.0).unwrap();
     assert_eq!(
-        rec.mesh().source.len(),
+        rec.meshes()[0].source.len(),
         s.cloth().len() + s.skirt().ring_count(),
         "one seam copy per ring"
     );

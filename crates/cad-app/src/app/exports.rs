@@ -1,5 +1,5 @@
-//! The window's file exports: the animated skirt (.glb), simulated on a background thread
-//! with the same recorder as `hula-cad simulate` ([`project::SkirtRecorder`]), so that the same
+//! The window's file exports: the danced scene (.glb: avatar, skirt layers, print), simulated
+//! on a background thread with the same recorder as `hula-cad simulate` ([`project::SkirtRecorder`]), so that the same
 //! project and seconds give the same file from either; and the cut plan or cut list.
 
 use project::{ExportError, Project, Scene, SceneError, SkirtRecorder};
@@ -9,7 +9,7 @@ use std::sync::mpsc::{self, Receiver, TryRecvError};
 /// Frames per second sampled into the window's .glb (`simulate --glb-fps` defaults to the same).
 pub const GLB_FPS: f64 = 30.0;
 
-/// Why the skirt animation could not be exported.
+/// Why the scene animation could not be exported.
 #[derive(Debug, thiserror::Error)]
 pub enum GlbExportError {
     /// Another export is still running.
@@ -45,8 +45,8 @@ pub fn clip_seconds(project: &Project) -> f64 {
     (project.motion.dance.duration_s() as f64).max(0.5)
 }
 
-/// Builds `project`, simulates `seconds` of its dance from the drape and writes the skirt as
-/// .glb at [`GLB_FPS`]; returns a line for the status bar.
+/// Builds `project`, simulates `seconds` of its dance from the drape and writes the scene
+/// (avatar and skirt) as .glb at [`GLB_FPS`]; returns a line for the status bar.
 pub fn export_glb_now(
     project: &Project,
     base_dir: &Path,
@@ -54,7 +54,7 @@ pub fn export_glb_now(
     seconds: f64,
 ) -> Result<String, GlbExportError> {
     let mut scene = Scene::build(project, base_dir)?;
-    let mut rec = SkirtRecorder::new(&scene, GLB_FPS);
+    let mut rec = SkirtRecorder::new(&scene, GLB_FPS)?;
     project::simulate(&mut scene, seconds, Some(&mut rec));
     let clip = rec.into_clip();
     clip.write_glb(out)?;
@@ -94,7 +94,7 @@ impl ExportJob {
             })
             .map_err(GlbExportError::Thread)?;
         self.running = Some(rx);
-        Ok("exporting the skirt animation…".into())
+        Ok("exporting the scene animation…".into())
     }
 
     /// The outcome of a finished export (once).
@@ -161,6 +161,7 @@ mod tests {
             report: None,
             glb: Some(cli.clone()),
             glb_fps: GLB_FPS,
+            glb_no_avatar: false,
         })
         .unwrap();
         let (a, b) = (

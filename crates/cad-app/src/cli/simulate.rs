@@ -3,7 +3,7 @@
 
 use super::{CliError, CliResult};
 use cloth_core::Integrator;
-use project::{Project, RunReport, Scene, SkirtRecorder, paths};
+use project::{GlbOptions, Project, RunReport, Scene, SkirtRecorder, paths};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -31,12 +31,17 @@ pub struct SimulateArgs {
     /// Write the report as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
-    /// Write the simulated skirt as an animated glTF binary to this file.
+    /// Write the danced scene as one animated glTF binary to this file: the skinned avatar
+    /// with its skeleton and dance, every skirt layer as a morph-target mesh, the print as a
+    /// texture.
     #[arg(long, value_name = "FILE.glb")]
     pub glb: Option<PathBuf>,
     /// Frames per second sampled into the .glb.
     #[arg(long, default_value_t = 30.0)]
     pub glb_fps: f64,
+    /// Leave the avatar out of the .glb (the skirt alone).
+    #[arg(long)]
+    pub glb_no_avatar: bool,
 }
 
 /// Runs `hula-cad simulate`.
@@ -78,10 +83,14 @@ pub fn run(args: SimulateArgs) -> CliResult {
     let mut scene =
         Scene::build(&project, &base).map_err(|e| CliError::usage(format!("{label}: {e}")))?;
     let build_s = t0.elapsed().as_secs_f64();
-    let mut rec = args
-        .glb
-        .as_ref()
-        .map(|_| SkirtRecorder::new(&scene, args.glb_fps));
+    let options = GlbOptions::new(args.glb_fps).with_avatar(!args.glb_no_avatar);
+    let mut rec = match &args.glb {
+        Some(_) => Some(
+            SkirtRecorder::with_options(&scene, options)
+                .map_err(|e| CliError::failure(e.to_string()))?,
+        ),
+        None => None,
+    };
     let stats = project::simulate(&mut scene, args.seconds, rec.as_mut());
     let rep = stats.finish(&scene, &label, build_s);
     print_summary(&rep);
@@ -97,10 +106,12 @@ pub fn run(args: SimulateArgs) -> CliResult {
         clip.write_glb(path)
             .map_err(|e| CliError::failure(e.to_string()))?;
         println!(
-            "skirt animation: {} ({} frames, {:.2} s)",
+            "scene animation: {} ({} frames, {:.2} s; {} skirt layer(s){})",
             path.display(),
             clip.frame_count(),
-            clip.duration_s()
+            clip.duration_s(),
+            clip.layers().len(),
+            if clip.has_avatar() { ", avatar" } else { "" }
         );
     }
     if rep.non_finite {
