@@ -94,7 +94,10 @@ fn the_export_holds_one_skinned_avatar_every_layer_one_animation_and_the_print()
             .pbr_metallic_roughness()
             .base_color_texture()
             .expect("the print is the skirt's texture");
-        assert_eq!(tex.texture().sampler().wrap_s(), gltf::texture::WrappingMode::Repeat);
+        assert_eq!(
+            tex.texture().sampler().wrap_s(),
+            gltf::texture::WrappingMode::Repeat
+        );
     }
     // one animation drives the joints (T, R, S) and each layer's weights
     let anim = doc.animations().next().unwrap();
@@ -142,7 +145,10 @@ fn the_skirts_texture_coordinates_are_at_the_prints_real_repeat() {
     // a ring goes once round the body: its s span is the circumference in tiles
     let cols = skirt.columns;
     let span = skirt.uvs_cm[cols - 1][0] - skirt.uvs_cm[0][0];
-    assert!(span / tex.repeat_cm[0] > 1.0, "several tiles round the skirt");
+    assert!(
+        span / tex.repeat_cm[0] > 1.0,
+        "several tiles round the skirt"
+    );
 }
 
 #[test]
@@ -157,7 +163,10 @@ fn our_loaders_read_back_the_avatar_and_the_skirt_we_recorded() {
     assert_eq!(avatar.skeleton.len(), original.skeleton.len());
     let asset = anim::GltfAnimAsset::from_slice(&r.bytes, None).unwrap();
     let clip = asset
-        .clip(asset.animation_index("dance").unwrap(), asset.main_skin().unwrap())
+        .clip(
+            asset.animation_index("dance").unwrap(),
+            asset.main_skin().unwrap(),
+        )
         .unwrap();
     let mut dancer = r.scene.dancer().clone();
     let (mut want, mut got) = (
@@ -204,7 +213,10 @@ fn our_loaders_read_back_the_avatar_and_the_skirt_we_recorded() {
                     back.distance(Vec3::from(*p))
                 })
                 .fold(0.0f32, f32::max);
-            assert!(worst < 1e-5, "layer {l}, frame {k}: skirt differs by {worst} m");
+            assert!(
+                worst < 1e-5,
+                "layer {l}, frame {k}: skirt differs by {worst} m"
+            );
         }
     }
 }
@@ -243,7 +255,10 @@ fn assert_validates(file: &Path) {
     let in_ci = std::env::var("CI").is_ok_and(|v| v == "true");
     let skip = |reason: String| {
         assert!(!in_ci, "CI must run the glTF-Validator: {reason}");
-        eprintln!("skipping the glTF-Validator check of {}: {reason}", file.display());
+        eprintln!(
+            "skipping the glTF-Validator check of {}: {reason}",
+            file.display()
+        );
     };
     let out = match Command::new("node").arg(&script).arg(file).output() {
         Ok(out) => out,

@@ -29,9 +29,17 @@ fn json_of(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("stdout is JSON")
 }
 
+/// The default project's avatar, measured as the scene measures it.
+fn default_body() -> pattern::BodyMeasurements {
+    project::body_measurements(&project::Project::default(), std::path::Path::new("."))
+        .expect("the default avatar measures")
+}
+
 #[test]
 fn default_pau_json_has_exactly_the_contract_fields() {
     let v = json_of(&[]);
+    let body = default_body();
+    let waist = body.waist_circumference_m;
     let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
     keys.sort();
     assert_eq!(
@@ -49,8 +57,10 @@ fn default_pau_json_has_exactly_the_contract_fields() {
     let f = |k: &str| v[k].as_f64().unwrap();
     assert!((f("fabric_length_m") - 3.6576).abs() < 1e-9, "4 yd");
     assert!((f("fabric_width_m") - 1.143).abs() < 1e-9, "45 in");
-    assert!((f("waist_m") - 0.76).abs() < 1e-9);
-    assert!((f("gather_ratio") - 3.6576 / 0.76).abs() < 1e-9);
+    // the default project's avatar (not pattern's own default body of 76 cm)
+    assert!((f("waist_m") - waist).abs() < 1e-9);
+    assert!((f("waist_m") - 0.80).abs() < 0.005, "{}", f("waist_m"));
+    assert!((f("gather_ratio") - 3.6576 / waist).abs() < 1e-9);
     assert!(
         (f("yardage_m") - (3.6576 + 2.0 * 0.015875)).abs() < 1e-9,
         "allowances included"
@@ -65,11 +75,16 @@ fn default_pau_json_has_exactly_the_contract_fields() {
         let elastic = r["elastic"].as_bool().unwrap();
         assert_eq!(elastic, i % 2 == 1, "every other row from the second");
         if elastic {
-            assert!((r["elastic_length_m"].as_f64().unwrap() - (0.76 + 0.0508)).abs() < 1e-9);
+            assert!((r["elastic_length_m"].as_f64().unwrap() - (waist + 0.0508)).abs() < 1e-9);
         } else {
             assert!(r["elastic_length_m"].is_null());
         }
-        assert!(r["height_m"].as_f64().unwrap() > 0.9);
+        // on the avatar's waistband: from its waist down, above its hips
+        let h = r["height_m"].as_f64().unwrap();
+        assert!(
+            h <= body.waist_height_m + 1e-9 && h > body.hip_height_m,
+            "{h}"
+        );
     }
     // rows go down the body
     assert!(rows[0]["height_m"].as_f64().unwrap() > rows[5]["height_m"].as_f64().unwrap());
@@ -146,4 +161,43 @@ fn bad_designs_and_files_fail_clearly() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("x.ron"));
+}
+
+/// One body everywhere: without a project, `pattern` cuts for the default project's avatar,
+/// so its cut list and `simulate`'s report give the same waist and finished length.
+#[test]
+fn pattern_and_simulate_agree_on_the_default_projects_finished_length() {
+    let out = hula().arg("pattern").output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.contains("finished length"))
+        .expect("the cut list names the finished length");
+    let cm: f64 = line
+        .split("finished length ")
+        .nth(1)
+        .and_then(|rest| rest.split(" cm").next())
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no length in cm in {line:?}"));
+    let waist = json_of(&[])["waist_m"].as_f64().unwrap();
+
+    let report = tmp("default-report.json");
+    let out = hula()
+        .args(["simulate", "--seconds", "0.05", "--report"])
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rep: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let sim_length = rep["finished_length_m"].as_f64().unwrap();
+    assert!(
+        (sim_length * 100.0 - cm).abs() < 0.051,
+        "pattern {cm} cm, simulate {sim_length} m"
+    );
+    assert!((rep["waist_m"].as_f64().unwrap() - waist).abs() < 1e-9);
 }

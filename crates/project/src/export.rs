@@ -415,7 +415,8 @@ impl SceneClip {
         });
         if let Some(print) = &self.print {
             let view = g.bin.push_bytes(&print.png, &mut g.views, None);
-            g.images.push(json!({"name": "print", "bufferView": view, "mimeType": "image/png"}));
+            g.images
+                .push(json!({"name": "print", "bufferView": view, "mimeType": "image/png"}));
             g.samplers.push(json!({"magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": print.wrap_t}));
             g.textures.push(json!({"sampler": 0, "source": 0}));
             fabric["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
@@ -451,7 +452,8 @@ impl SceneClip {
             doc["textures"] = Value::Array(g.textures);
         }
         if !g.channels.is_empty() {
-            doc["animations"] = json!([{"name": "dance", "samplers": g.anim_samplers, "channels": g.channels}]);
+            doc["animations"] =
+                json!([{"name": "dance", "samplers": g.anim_samplers, "channels": g.channels}]);
         }
         Ok(assemble_glb(&doc, &g.bin.data))
     }
@@ -659,13 +661,26 @@ impl GltfBuilder {
             skin["skeleton"] = json!(root);
         }
         self.skins.push(skin);
-        self.nodes.push(json!({"name": "avatar", "mesh": mesh, "skin": self.skins.len() - 1}));
+        self.nodes
+            .push(json!({"name": "avatar", "mesh": mesh, "skin": self.skins.len() - 1}));
         let mesh_node = self.nodes.len() - 1;
         if let Some(input) = time_acc {
             for j in 0..a.joints.len() {
-                let t: Vec<f32> = a.frames.iter().flat_map(|f| f[j].translation.to_array()).collect();
-                let r: Vec<f32> = a.frames.iter().flat_map(|f| f[j].rotation.to_array()).collect();
-                let s: Vec<f32> = a.frames.iter().flat_map(|f| f[j].scale.to_array()).collect();
+                let t: Vec<f32> = a
+                    .frames
+                    .iter()
+                    .flat_map(|f| f[j].translation.to_array())
+                    .collect();
+                let r: Vec<f32> = a
+                    .frames
+                    .iter()
+                    .flat_map(|f| f[j].rotation.to_array())
+                    .collect();
+                let s: Vec<f32> = a
+                    .frames
+                    .iter()
+                    .flat_map(|f| f[j].scale.to_array())
+                    .collect();
                 let to = self.floats(&t, "VEC3", 3, None);
                 let ro = self.floats(&r, "VEC4", 4, None);
                 let so = self.floats(&s, "VEC3", 3, None);
@@ -989,7 +1004,10 @@ mod tests {
         }
         let bytes = c.to_glb().unwrap();
         let (doc, _, _) = gltf::import_slice(&bytes).unwrap();
-        let names: Vec<_> = doc.meshes().map(|m| m.name().unwrap().to_string()).collect();
+        let names: Vec<_> = doc
+            .meshes()
+            .map(|m| m.name().unwrap().to_string())
+            .collect();
         assert_eq!(names, ["inner", "outer"]);
         assert_eq!(doc.animations().count(), 1);
         let anim = doc.animations().next().unwrap();

@@ -28,6 +28,11 @@ pub struct RunReport {
     pub project: String,
     /// Integrator name (`fb-euler`, ...).
     pub integrator: String,
+    /// Waist the skirt is cut for, m: the avatar's, measured as `hula-cad pattern` measures it.
+    pub waist_m: f64,
+    /// Finished length of the cut the scene sewed (waistline to hem), m; the same figure as
+    /// `hula-cad pattern`'s cut list for the project.
+    pub finished_length_m: f64,
     /// Solver substep Δt, s.
     pub substep_s: f64,
     /// Pipeline frames per second, Hz.
@@ -121,10 +126,19 @@ impl RunStats {
         } else {
             f64::INFINITY
         };
+        // the scene was built from this cut, so the layout exists; NaN only if an edit broke it
+        let cut = scene
+            .project()
+            .costume
+            .pau
+            .layout(&scene.waist_fit().body.measurements)
+            .ok();
         RunReport {
             scene: "skirt-dance".into(),
             project: project.into(),
             integrator: sim.solver.integrator.name().into(),
+            waist_m: cut.as_ref().map_or(f64::NAN, |c| c.waist_m),
+            finished_length_m: cut.as_ref().map_or(f64::NAN, |c| c.finished_length_m),
             substep_s: sim.solver.dt,
             frame_rate_hz: sim.frame_rate_hz,
             simulated_s: simulated,

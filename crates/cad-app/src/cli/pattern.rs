@@ -1,5 +1,5 @@
 //! `hula-cad pattern [PROJECT.ron] [--json] [--svg FILE.svg]`: the cut list of a pa'u design
-//! (the project's costume, or the built-in default pa'u), as text or JSON, and its SVG cut plan.
+//! (the project's costume on its avatar, or the default project's), as text or JSON, and its SVG cut plan.
 //! All logic lives in the `pattern` crate (layout) and the `project` crate (the avatar's body
 //! measurements, [`project::body_measurements`]); this module only reads arguments and files.
 
@@ -10,7 +10,7 @@ use std::path::PathBuf;
 /// Arguments of `hula-cad pattern`.
 #[derive(clap::Args, Debug)]
 pub struct PatternArgs {
-    /// Project file (.ron); without one, the built-in default pa'u on the default body.
+    /// Project file (.ron); without one, the default project's pa'u on its avatar.
     pub project: Option<PathBuf>,
     /// Print the cut list as JSON instead of text.
     #[arg(long)]
@@ -25,25 +25,26 @@ pub struct PatternArgs {
 
 /// Runs `hula-cad pattern`.
 pub fn run(args: PatternArgs) -> CliResult {
-    // a project's body is measured on its avatar exactly as the scene fits the skirt (glTF
-    // avatars too)
-    let (design, body) = match &args.project {
-        // pattern's default body (the cut list's documented default)
+    // the body is measured on the project's avatar exactly as the scene fits the skirt (glTF
+    // avatars too); without a project, on the default project's avatar, so that the cut list,
+    // the window and `simulate` agree
+    let (p, base, label) = match &args.project {
         None => (
-            pattern::PauDesign::default(),
-            pattern::BodyMeasurements::default(),
+            project::Project::default(),
+            PathBuf::from("."),
+            PathBuf::from("built-in default project"),
         ),
-        Some(path) => {
-            let p = project::Project::load(path)?;
-            let body = project::body_measurements(&p, &project::paths::base_dir_of(path)).map_err(
-                |source| CliError::Body {
-                    path: path.clone(),
-                    source,
-                },
-            )?;
-            (p.costume.pau, body)
-        }
+        Some(path) => (
+            project::Project::load(path)?,
+            project::paths::base_dir_of(path),
+            path.clone(),
+        ),
     };
+    let body = project::body_measurements(&p, &base).map_err(|source| CliError::Body {
+        path: label,
+        source,
+    })?;
+    let design = p.costume.pau;
     let layout = design.layout(&body)?;
     let units = if args.imperial {
         UnitSystem::Imperial
