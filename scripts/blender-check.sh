@@ -20,4 +20,4 @@ log="$(blender --background --factory-startup --python-exit-code 1 \
     echo "the Blender check failed (Blender's glTF importer needs numpy: python3-numpy)" >&2
     exit 1
 }
-echo "$log" | sed -n '/^BLENDER_CHECK /,$p' | sed '1s/^BLENDER_CHECK //'
+echo "$log" | sed -n '/^BLENDER_CHECK /,$p' | sed -e '1s/^BLENDER_CHECK //' -e '/^Blender quit/d'

@@ -19,7 +19,7 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
             );
             ui.heading("Panels");
             for (name, text) in [
-                ("Project", "New, open, save, save as, recent files; exports of the viewport (PNG), the animated skirt (.glb), the cut plan (SVG) and the cut list. A path field opens or saves without a dialog."),
+                ("Project", "New, open, save, save as, recent files; exports of the viewport (PNG), the whole dance as one animated .glb (avatar, skirt layers, print), the cut plan (SVG) and the cut list. A path field opens or saves without a dialog."),
                 ("Avatar", "Body preset and measurements (m), or a skinned glTF avatar; show the 13 collision capsules."),
                 ("Costume", "The pa'u: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
                 ("Motion", "The hula step or sequence, tempo (beats per minute), amplitude, play/pause, the timeline to scrub, loop and playback speed."),

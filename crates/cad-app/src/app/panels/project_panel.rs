@@ -66,8 +66,8 @@ pub fn ui(app: &mut HulaApp, ui: &mut egui::Ui) {
             action = Some(Action::ExportPng);
         }
         if ui
-            .button("Skirt .glb")
-            .on_hover_text("The simulated skirt, animated")
+            .button("Dance .glb")
+            .on_hover_text("The dancer and the skirt, animated, with the print (glTF)")
             .clicked()
         {
             action = Some(Action::ExportGlb);
