@@ -168,7 +168,7 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
                         Some("The avatar is still being built: try again in a moment.".into());
                     return;
                 };
-                match super::exports::write_cut_plan(&app.doc.project, &body, &p, svg) {
+                match super::exports::write_cut_plan(&app.doc.project, &body, &p, svg, app.units) {
                     Ok(()) => app.status = format!("wrote {}", p.display()),
                     Err(e) => app.error = Some(format!("Could not write {}: {e}", p.display())),
                 }

@@ -115,16 +115,17 @@ impl ExportJob {
     }
 }
 
-/// Writes the cut plan (SVG) or the cut list (text) of the project's pa'u cut for `body`.
+/// Writes the cut plan (SVG) or the cut list (text) of the project's paʻu cut for `body`, its
+/// lengths in `units`.
 pub fn write_cut_plan(
     project: &Project,
     body: &pattern::BodyMeasurements,
     out: &Path,
     svg: bool,
+    units: pattern::UnitSystem,
 ) -> Result<(), CutPlanError> {
     let design = &project.costume.pau;
     let layout = design.layout(body)?;
-    let units = pattern::UnitSystem::Imperial;
     let text = if svg {
         pattern::cut_plan_svg(design, &layout, units)
     } else {

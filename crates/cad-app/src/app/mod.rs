@@ -56,6 +56,9 @@ pub struct HulaApp {
     pub home_camera: Option<OrbitCamera>,
     /// Optional layers of the view.
     pub overlays: Overlays,
+    /// Units lengths are shown in (panels, cut plan, cut list); a setting of the app kept
+    /// between sessions, not part of the project, which stays in metres.
+    pub units: pattern::UnitSystem,
     /// Live figures.
     pub stats: Stats,
     /// Help window shown.
@@ -91,6 +94,7 @@ impl HulaApp {
             camera: OrbitCamera::default(),
             home_camera: None,
             overlays: Overlays::default(),
+            units: pattern::UnitSystem::default(),
             stats: Stats::default(),
             help_open: false,
             pending: None,
@@ -301,6 +305,7 @@ impl HulaApp {
             ui.checkbox(&mut self.overlays.normals, "Normals");
             ui.checkbox(&mut self.overlays.grid, "Floor");
             ui.separator();
+            units_ui(ui, &mut self.units);
             if ui.button("Help").clicked() {
                 self.help_open = !self.help_open;
             }
@@ -456,15 +461,38 @@ impl HulaApp {
 
 /// Storage key of the recent-files list.
 const RECENT_KEY: &str = "hula-cad.recent-files";
+/// Storage key of the units setting.
+const UNITS_KEY: &str = "hula-cad.units";
+
+/// The units chooser of the toolbar.
+fn units_ui(ui: &mut egui::Ui, units: &mut pattern::UnitSystem) {
+    let name = |u: pattern::UnitSystem| match u {
+        pattern::UnitSystem::Metric => "cm, m",
+        pattern::UnitSystem::Imperial => "in, yd",
+    };
+    let l = ui.label("Units");
+    egui::ComboBox::from_id_salt("units")
+        .selected_text(name(*units))
+        .width(60.0)
+        .show_ui(ui, |ui| {
+            for u in [pattern::UnitSystem::Metric, pattern::UnitSystem::Imperial] {
+                ui.selectable_value(units, u, name(u));
+            }
+        })
+        .response
+        .labelled_by(l.id)
+        .on_hover_text("Lengths in the panels, the cut plan and the cut list");
+}
 
 impl eframe::App for HulaApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
     }
 
-    /// Keeps the recent files between sessions (eframe's app storage).
+    /// Keeps the recent files and the units between sessions (eframe's app storage).
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, RECENT_KEY, &self.recent);
+        eframe::set_value(storage, UNITS_KEY, &self.units);
     }
 }
 
@@ -492,6 +520,7 @@ pub fn run() -> Result<(), eframe::Error> {
                     .filter(|p| p.exists())
                     .take(RECENT_LIMIT)
                     .collect();
+                app.units = eframe::get_value(storage, UNITS_KEY).unwrap_or_default();
             }
             Ok(Box::new(app))
         }),

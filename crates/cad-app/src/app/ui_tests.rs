@@ -4,7 +4,7 @@
 use super::HulaApp;
 use super::dialogs::{Dialogs, FileKind};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -275,4 +275,64 @@ fn a_new_body_rebuilds_in_the_background_while_the_old_scene_stays() {
         app.runtime.scene().unwrap().project().avatar,
         project::Project::default().avatar
     );
+}
+
+/// The value a drag value shows (its accessibility node's number).
+fn shown_number(h: &Harness<'static, HulaApp>, label: &str) -> f64 {
+    h.get_by_label(label)
+        .accesskit_node()
+        .numeric_value()
+        .unwrap_or_else(|| panic!("{label} shows a number"))
+}
+
+#[test]
+fn the_units_setting_shows_lengths_in_inches_and_yards_and_reaches_the_cut_list() {
+    let dir = tmp_dir("units");
+    let (metric_txt, imperial_txt) = (dir.join("metric.txt"), dir.join("imperial.txt"));
+    let dialogs = Scripted::default();
+    let mut h = harness(dialogs.clone());
+    let design = h.state().doc.project.costume.pau.clone();
+    assert_eq!(h.state().units, pattern::UnitSystem::Metric);
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-6 * b.abs().max(1.0);
+    let bolt_cm = shown_number(&h, "Bolt width");
+    assert!(close(bolt_cm, design.fabric_width_m * 100.0), "{bolt_cm} cm");
+    let fold_cm = shown_number(&h, "Waistband fold");
+    assert!(close(fold_cm, design.waistband.fold_depth_m * 100.0));
+    dialogs.answers.lock().unwrap().push_back(metric_txt.clone());
+    h.get_by_label("Cut list").click();
+    h.run_steps(2);
+
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Units")
+        .click();
+    h.run_steps(2);
+    h.get_by_label("in, yd").click();
+    h.run_steps(3);
+    assert_eq!(h.state().units, pattern::UnitSystem::Imperial);
+    let bolt_in = shown_number(&h, "Bolt width");
+    assert!(close(bolt_in, design.fabric_width_m / 0.0254), "{bolt_in} in");
+    let fabric_yd = shown_number(&h, "Fabric length");
+    assert!(close(fabric_yd, design.fabric_length_m / 0.9144), "{fabric_yd} yd");
+    // Showing other units is no edit: the design keeps its metres and nothing is unsaved.
+    assert_eq!(h.state().doc.project.costume.pau, design);
+    assert!(!h.state().doc.is_dirty());
+    // A width typed in inches is stored in metres: 60" = 1.524 m.
+    h.get_by_label("Bolt width").click();
+    h.run_steps(2);
+    h.get_by_label("Bolt width").type_text("60");
+    h.key_press(egui::Key::Enter);
+    h.run_steps(2);
+    let typed = h.state().doc.project.costume.pau.fabric_width_m;
+    assert!((typed - 1.524).abs() < 1e-9, "{typed} m");
+    h.state_mut().doc.project.costume.pau.fabric_width_m = design.fabric_width_m;
+    dialogs.answers.lock().unwrap().push_back(imperial_txt.clone());
+    h.get_by_label("Cut list").click();
+    h.run_steps(2);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+
+    let metric = std::fs::read_to_string(&metric_txt).unwrap();
+    let imperial = std::fs::read_to_string(&imperial_txt).unwrap();
+    assert!(metric.contains(" cm") && !metric.contains('"'), "{metric}");
+    assert!(imperial.contains('"') && !imperial.contains(" cm"), "{imperial}");
+    // Yardage reads the same in both.
+    assert!(imperial.contains(" yd") && metric.contains(" yd"));
 }

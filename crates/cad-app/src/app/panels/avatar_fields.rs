@@ -1,7 +1,8 @@
-//! Avatar measurements editor (body-capsules' `Measurements`, m).
+//! Avatar measurements editor (body-capsules' `Measurements`, kept in m, shown in the app's units).
 
-use super::{grid_row, quantity};
+use super::{Span, grid_row, length};
 use body_capsules::{Measurements, Preset};
+use pattern::UnitSystem;
 
 /// Label of a body preset.
 pub fn preset_label(p: Preset) -> &'static str {
@@ -26,17 +27,13 @@ pub fn preset_ui(ui: &mut egui::Ui, current: Option<Preset>) -> Option<Preset> {
     if chosen != current { chosen } else { None }
 }
 
-/// Edits the measurements in place.
-pub fn measurements_ui(ui: &mut egui::Ui, m: &mut Measurements) {
+/// Edits the measurements in place, shown in `units`.
+pub fn measurements_ui(ui: &mut egui::Ui, m: &mut Measurements, units: UnitSystem) {
     egui::Grid::new("measure-grid")
         .num_columns(2)
         .show(ui, |ui| {
             let row = |ui: &mut egui::Ui, label: &str, v: &mut f64, lo: f64, hi: f64| {
-                grid_row(
-                    ui,
-                    label,
-                    quantity(v, lo..=hi, 0.002, " m").fixed_decimals(3),
-                );
+                grid_row(ui, label, length(v, lo..=hi, units, Span::Short));
             };
             row(ui, "Height", &mut m.height, 0.9, 2.2);
             row(ui, "Waist", &mut m.waist, 0.4, 1.6);

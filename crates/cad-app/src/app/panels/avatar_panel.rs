@@ -2,6 +2,7 @@
 
 use super::avatar_fields::{measurements_ui, preset_ui};
 use crate::viewport::Overlays;
+use pattern::UnitSystem;
 use project::AvatarChoice;
 
 /// What the panel asked for besides edits.
@@ -11,8 +12,13 @@ pub struct AvatarRequests {
     pub load_gltf: bool,
 }
 
-/// Edits the avatar choice in place.
-pub fn ui(ui: &mut egui::Ui, avatar: &mut AvatarChoice, overlays: &mut Overlays) -> AvatarRequests {
+/// Edits the avatar choice in place, measurements shown in `units`.
+pub fn ui(
+    ui: &mut egui::Ui,
+    avatar: &mut AvatarChoice,
+    overlays: &mut Overlays,
+    units: UnitSystem,
+) -> AvatarRequests {
     let mut req = AvatarRequests::default();
     match avatar {
         AvatarChoice::Parametric {
@@ -29,7 +35,7 @@ pub fn ui(ui: &mut egui::Ui, avatar: &mut AvatarChoice, overlays: &mut Overlays)
             egui::CollapsingHeader::new("Measurements")
                 .id_salt("measurements")
                 .show(ui, |ui| {
-                    measurements_ui(ui, measurements);
+                    measurements_ui(ui, measurements, units);
                 });
         }
         AvatarChoice::Gltf { path } => {

@@ -1,7 +1,10 @@
-//! Costume panel: the pa'u cut (pattern crate), its fabric (preset or custom values) and print.
+//! Costume panel: the paʻu cut (pattern crate), its fabric (preset or custom values) and print.
+//! Lengths are shown in the app's units (cm and m, or inches and yards); the design keeps metres.
 
-use super::{grid_row, quantity};
-use pattern::{Fabric, FabricPreset, FinishedLength, HemTier, PauDesign, PrintPattern, PrintSpec};
+use super::{Span, grid_row, length, quantity};
+use pattern::{
+    Fabric, FabricPreset, FinishedLength, HemTier, PauDesign, PrintPattern, PrintSpec, UnitSystem,
+};
 
 /// What the panel asked for besides edits of the design.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -32,9 +35,14 @@ pub fn set_fabric_preset(design: &mut PauDesign, preset: FabricPreset) {
     }
 }
 
-fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength, label: egui::Id) {
+fn finished_length_ui(
+    ui: &mut egui::Ui,
+    finished: &mut FinishedLength,
+    label: egui::Id,
+    units: UnitSystem,
+) {
     let names = ["Below knee", "Mid-calf", "Ankle", "Off floor", "Custom"];
-    let idx = match length {
+    let idx = match finished {
         FinishedLength::BelowKnee => 0,
         FinishedLength::MidCalf => 1,
         FinishedLength::Ankle => 2,
@@ -52,7 +60,7 @@ fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength, label: egui::Id) {
         .response
         .labelled_by(label);
     if sel != idx {
-        *length = match sel {
+        *finished = match sel {
             0 => FinishedLength::BelowKnee,
             1 => FinishedLength::MidCalf,
             2 => FinishedLength::Ankle,
@@ -60,12 +68,13 @@ fn length_ui(ui: &mut egui::Ui, length: &mut FinishedLength, label: egui::Id) {
             _ => FinishedLength::Custom(0.75),
         };
     }
-    match length {
+    match finished {
         FinishedLength::OffFloor(h) => {
-            ui.add(quantity(h, 0.0..=1.0, 0.005, " m off floor"));
+            ui.add(length(h, 0.0..=1.0, units, Span::Short));
+            ui.label("off floor");
         }
         FinishedLength::Custom(l) => {
-            ui.add(quantity(l, 0.2..=1.3, 0.005, " m"));
+            ui.add(length(l, 0.2..=1.3, units, Span::Short));
         }
         _ => {}
     }
@@ -123,7 +132,12 @@ fn fabric_ui(ui: &mut egui::Ui, design: &mut PauDesign) {
     }
 }
 
-fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests) {
+fn print_ui(
+    ui: &mut egui::Ui,
+    print: &mut PrintSpec,
+    req: &mut CostumeRequests,
+    units: UnitSystem,
+) {
     let names = [
         "Solid",
         "Hibiscus",
@@ -201,33 +215,38 @@ fn print_ui(ui: &mut egui::Ui, print: &mut PrintSpec, req: &mut CostumeRequests)
     });
     ui.horizontal(|ui| {
         ui.label("Repeat");
-        let [around, up] = &mut print.repeat_cm;
-        ui.add(quantity(around, 1.0..=200.0, 1.0, " cm around"));
-        ui.add(quantity(up, 1.0..=200.0, 1.0, " cm up"));
+        // The print keeps its repeat in fabric centimetres.
+        for (k, way) in [(0, "around"), (1, "up")] {
+            let mut m = print.repeat_cm[k] * pattern::CM;
+            if ui.add(length(&mut m, 0.01..=2.0, units, Span::Short)).changed() {
+                print.repeat_cm[k] = pattern::to_cm(m);
+            }
+            ui.label(way);
+        }
     });
 }
 
-/// Edits the pa'u design (cut, fabric, print) in place.
-pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
+/// Edits the paʻu design (cut, fabric, print) in place, lengths shown in `units`.
+pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign, units: UnitSystem) -> CostumeRequests {
     let mut req = CostumeRequests::default();
     egui::Grid::new("pau-grid").num_columns(2).show(ui, |ui| {
         let l = ui.label("Length");
-        ui.horizontal(|ui| length_ui(ui, &mut design.length, l.id));
+        ui.horizontal(|ui| finished_length_ui(ui, &mut design.length, l.id, units));
         ui.end_row();
-        let fabric_length = quantity(&mut design.fabric_length_m, 1.0..=12.0, 0.01, " m");
-        grid_row(ui, "Fabric length", fabric_length.fixed_decimals(2)).on_hover_text(
+        let fabric_length = length(&mut design.fabric_length_m, 1.0..=12.0, units, Span::Bolt);
+        grid_row(ui, "Fabric length", fabric_length).on_hover_text(
             "Circumference before gathering (4 yd = 3.66 m is common): the fullness",
         );
-        let bolt = quantity(&mut design.fabric_width_m, 0.5..=1.8, 0.005, " m");
-        grid_row(ui, "Bolt width", bolt.fixed_decimals(3));
+        let bolt = length(&mut design.fabric_width_m, 0.5..=1.8, units, Span::Short);
+        grid_row(ui, "Bolt width", bolt);
         grid_row(
             ui,
             "Layers",
             egui::DragValue::new(&mut design.layers).range(1..=5),
         );
         let band = &mut design.waistband;
-        let fold = quantity(&mut band.fold_depth_m, 0.02..=0.3, 0.002, " m");
-        grid_row(ui, "Waistband fold", fold.fixed_decimals(3));
+        let fold = length(&mut band.fold_depth_m, 0.02..=0.3, units, Span::Short);
+        grid_row(ui, "Waistband fold", fold);
         let mut rows = band.row_count;
         if grid_row(
             ui,
@@ -240,15 +259,15 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
             band.elastic_rows.retain(|r| *r < rows);
         }
         if let Some(s) = band.row_spacing_m.first_mut() {
-            let spacing = quantity(s, 0.005..=0.08, 0.001, " m");
-            grid_row(ui, "Row spacing", spacing.fixed_decimals(4));
+            let spacing = length(s, 0.005..=0.08, units, Span::Short);
+            grid_row(ui, "Row spacing", spacing);
         } else {
             ui.label("Row spacing");
             ui.label("—");
             ui.end_row();
         }
-        let ease = quantity(&mut band.elastic_ease_m, 0.0..=0.2, 0.002, " m");
-        grid_row(ui, "Elastic ease", ease.fixed_decimals(3));
+        let ease = length(&mut band.elastic_ease_m, 0.0..=0.2, units, Span::Short);
+        grid_row(ui, "Elastic ease", ease);
         let l = ui.label("Top ruffle");
         ui.horizontal(|ui| {
             let mut on = design.top_ruffle_m.is_some();
@@ -256,7 +275,7 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
                 design.top_ruffle_m = on.then_some(0.03);
             }
             if let Some(r) = &mut design.top_ruffle_m {
-                ui.add(quantity(r, 0.005..=0.1, 0.001, " m").fixed_decimals(4));
+                ui.add(length(r, 0.005..=0.1, units, Span::Short));
             }
         });
         ui.end_row();
@@ -293,13 +312,13 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign) -> CostumeRequests {
     for (i, t) in design.hem_tiers.iter_mut().enumerate() {
         ui.horizontal(|ui| {
             ui.label(format!("Tier {}", i + 1));
-            ui.add(quantity(&mut t.depth_m, 0.02..=0.5, 0.002, " m"));
+            ui.add(length(&mut t.depth_m, 0.02..=0.5, units, Span::Short));
             ui.add(quantity(&mut t.fullness, 1.0..=3.0, 0.01, "× fullness"));
         });
     }
     ui.separator();
     fabric_ui(ui, design);
     ui.separator();
-    print_ui(ui, &mut design.print, &mut req);
+    print_ui(ui, &mut design.print, &mut req, units);
     req
 }

@@ -12,6 +12,7 @@ mod simulation_panel;
 
 use super::HulaApp;
 use super::dialogs::FileKind;
+use pattern::UnitSystem;
 use std::ops::RangeInclusive;
 
 /// A number with its unit: a drag value kept in `range`, changing by `speed` a pixel dragged,
@@ -26,6 +27,83 @@ fn quantity<'a, N: egui::emath::Numeric>(
         .range(range)
         .speed(speed)
         .suffix(suffix)
+}
+
+/// How long a length in a panel usually is, which picks the unit it is shown in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Span {
+    /// Body and cut measurements: centimetres or inches.
+    Short,
+    /// Fabric bought off the bolt: metres or yards.
+    Bolt,
+}
+
+/// The unit a length is shown and typed in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct DisplayUnit {
+    /// One display unit, m.
+    metres: f64,
+    /// Written after the number.
+    suffix: &'static str,
+    /// Change per pixel dragged, display units.
+    speed: f64,
+    /// Decimals shown at most.
+    decimals: usize,
+}
+
+impl DisplayUnit {
+    fn of(units: UnitSystem, span: Span) -> Self {
+        match (units, span) {
+            (UnitSystem::Metric, Span::Short) => Self {
+                metres: pattern::CM,
+                suffix: " cm",
+                speed: 0.1,
+                decimals: 1,
+            },
+            (UnitSystem::Metric, Span::Bolt) => Self {
+                metres: 1.0,
+                suffix: " m",
+                speed: 0.01,
+                decimals: 2,
+            },
+            // Eighths of an inch are exact in three decimals (29.875).
+            (UnitSystem::Imperial, Span::Short) => Self {
+                metres: pattern::INCH,
+                suffix: " in",
+                speed: 0.05,
+                decimals: 3,
+            },
+            (UnitSystem::Imperial, Span::Bolt) => Self {
+                metres: pattern::YARD,
+                suffix: " yd",
+                speed: 0.01,
+                decimals: 3,
+            },
+        }
+    }
+}
+
+/// A length kept in metres, shown and typed in `units` (cm or in; m or yd for a `Bolt` span),
+/// kept in `range_m` (m).
+fn length<'a>(
+    value_m: &'a mut f64,
+    range_m: RangeInclusive<f64>,
+    units: UnitSystem,
+    span: Span,
+) -> egui::DragValue<'a> {
+    let unit = DisplayUnit::of(units, span);
+    let per = unit.metres;
+    egui::DragValue::from_get_set(move |typed| {
+        if let Some(v) = typed {
+            *value_m = v * per;
+        }
+        *value_m / per
+    })
+    .range(*range_m.start() / per..=*range_m.end() / per)
+    .speed(unit.speed)
+    .suffix(unit.suffix)
+    .min_decimals(0)
+    .max_decimals(unit.decimals)
 }
 
 /// One row of a two-column grid: `label` and the widget it names (for screen readers and the
@@ -50,12 +128,12 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
     egui::CollapsingHeader::new("Avatar")
         .default_open(false)
         .show(ui, |ui| {
-            avatar_req = avatar_panel::ui(ui, &mut draft.avatar, &mut app.overlays);
+            avatar_req = avatar_panel::ui(ui, &mut draft.avatar, &mut app.overlays, app.units);
         });
     egui::CollapsingHeader::new("Costume")
         .default_open(true)
         .show(ui, |ui| {
-            costume_req = costume_panel::ui(ui, &mut draft.costume.pau);
+            costume_req = costume_panel::ui(ui, &mut draft.costume.pau, app.units);
         });
     egui::CollapsingHeader::new("Motion")
         .default_open(true)
@@ -70,7 +148,7 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
                 playing: app.runtime.is_playing(),
                 time_s,
             };
-            motion_req = motion_panel::ui(ui, &mut draft.motion, playback);
+            motion_req = motion_panel::ui(ui, &mut draft.motion, playback, app.units);
         });
     egui::CollapsingHeader::new("Simulation")
         .default_open(false)

@@ -1,7 +1,8 @@
 //! Motion panel: the step sequence (anim), tempo and amplitude, playback and the timeline.
 
-use super::quantity;
+use super::{Span, length, quantity};
 use anim::{DanceSpec, StepKind, StepSpec};
+use pattern::UnitSystem;
 use project::Motion;
 
 /// Playback commands from the panel (not design edits: not undone, not saved).
@@ -22,8 +23,13 @@ pub struct Playback {
     pub time_s: f64,
 }
 
-/// Edits the dance in place; returns playback requests.
-pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionRequests {
+/// Edits the dance in place (amplitudes shown in `units`); returns playback requests.
+pub fn ui(
+    ui: &mut egui::Ui,
+    motion: &mut Motion,
+    playback: Playback,
+    units: UnitSystem,
+) -> MotionRequests {
     let mut req = MotionRequests::default();
     ui.horizontal(|ui| {
         let label = if playback.playing { "Pause" } else { "Play" };
@@ -60,16 +66,16 @@ pub fn ui(ui: &mut egui::Ui, motion: &mut Motion, playback: Playback) -> MotionR
             .text("speed"),
     );
     ui.separator();
-    steps_ui(ui, &mut motion.dance);
+    steps_ui(ui, &mut motion.dance, units);
     req
 }
 
-fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec) {
+fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec, units: UnitSystem) {
     let mut remove = None;
     let mut swap = None;
     let n = dance.steps.len();
     for (i, s) in dance.steps.iter_mut().enumerate() {
-        ui.push_id(i, |ui| step_ui(ui, i, n, s, &mut remove, &mut swap));
+        ui.push_id(i, |ui| step_ui(ui, i, n, s, units, &mut remove, &mut swap));
     }
     if let Some(i) = remove {
         dance.steps.remove(i);
@@ -101,6 +107,7 @@ fn step_ui(
     i: usize,
     n: usize,
     s: &mut StepSpec,
+    units: UnitSystem,
     remove: &mut Option<usize>,
     swap: &mut Option<usize>,
 ) {
@@ -133,9 +140,14 @@ fn step_ui(
     });
     ui.horizontal(|ui| {
         ui.add(quantity(&mut s.tempo_bpm, 20.0..=300.0, 1.0, " BPM"));
-        let mut cm = s.amplitude * 100.0;
-        if ui.add(quantity(&mut cm, 0.0..=20.0, 0.1, " cm")).changed() {
-            s.amplitude = cm / 100.0;
+        let mut amplitude_m = f64::from(s.amplitude);
+        let amplitude = length(&mut amplitude_m, 0.0..=0.2, units, Span::Short);
+        if ui
+            .add(amplitude)
+            .on_hover_text("Hip sway (or ʻami circle radius)")
+            .changed()
+        {
+            s.amplitude = amplitude_m as f32;
         }
         ui.add(quantity(&mut s.counts, 1..=64, 1.0, " counts"));
     });
