@@ -92,12 +92,12 @@ impl StepKind {
     pub fn display_name(self) -> &'static str {
         match self {
             StepKind::Kaholo => "kāholo",
-            StepKind::Kao => "ka'o",
+            StepKind::Kao => "kaʻo",
             StepKind::Hela => "hela",
-            StepKind::Uwehe => "'uwehe",
-            StepKind::Ami => "'ami",
-            StepKind::AmiKuku => "'ami kūkū",
-            StepKind::Lele => "lele 'uwehe",
+            StepKind::Uwehe => "ʻuwehe",
+            StepKind::Ami => "ʻami",
+            StepKind::AmiKuku => "ʻami kūkū",
+            StepKind::Lele => "lele ʻuwehe",
             StepKind::Kawelu => "kāwelu",
         }
     }

@@ -12,7 +12,7 @@
 //!   project at a dance time ([`RenderRequest`], [`render_image`], [`render_to_png`]).
 //!
 //! The model lives in the other crates: the simulation in `cloth-core`, the dancer in `anim`, the
-//! collision body in `body-capsules`, the pa'u in `pattern`, the document and its frame pipeline
+//! collision body in `body-capsules`, the paʻu in `pattern`, the document and its frame pipeline
 //! in `project`. This crate shows, edits and drives them.
 
 #[cfg(feature = "gui")]

@@ -48,7 +48,7 @@ pub enum UnitSystem {
     /// Centimetres and metres.
     #[default]
     Metric,
-    /// Inches and yards, as fabric is sold in the US and Hawai'i.
+    /// Inches and yards, as fabric is sold in the US and Hawaiʻi.
     Imperial,
 }
 

@@ -17,12 +17,20 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                  old skirt keeps playing. Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, Ctrl+S saves. \
                  The title shows the file name and * when there are unsaved changes.",
             );
+            ui.heading("Units");
+            ui.label(
+                "The Units menu above the view shows every length of the Avatar, Costume and Motion \
+                 panels, the cut plan and the cut list in centimetres and metres or in inches and \
+                 yards (fabric length). It is a setting of the app, kept between sessions; the \
+                 project file always stores metres. The Simulation panel's solver values stay in SI \
+                 units.",
+            );
             ui.heading("Panels");
             for (name, text) in [
                 ("Project", "New, open, save, save as, recent files; exports of the viewport (PNG), the animated skirt (.glb), the cut plan (SVG) and the cut list. A path field opens or saves without a dialog."),
-                ("Avatar", "Body preset and measurements (m), or a skinned glTF avatar; show the 13 collision capsules."),
-                ("Costume", "The pa'u: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
-                ("Motion", "The hula step or sequence, tempo (beats per minute), amplitude, play/pause, the timeline to scrub, loop and playback speed."),
+                ("Avatar", "Body preset and measurements, or a skinned glTF avatar; show the 13 collision capsules."),
+                ("Costume", "The paʻu: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
+                ("Motion", "The hula steps (kāholo, kaʻo, hela, ʻuwehe, ʻami, ʻami kūkū, lele ʻuwehe, kāwelu) in sequence, tempo (beats per minute), amplitude (hip sway, or the ʻami circle radius), play/pause, the timeline to scrub, loop and playback speed."),
                 ("Simulation", "Integrator, substep size, wind, capsule contact stiffness, damping and friction, and reset drape (start the cloth again from rest)."),
                 ("Figures", "Frames per second, simulation time per frame, real-time factor, particle count, deepest penetration into the body, and cloth energy, with a plot. When a frame's simulation would overrun its budget (30 ms) the dance clock slows down so the skirt stays right; the viewport then says how fast the clock runs against the chosen speed."),
             ] {

@@ -19,7 +19,7 @@ pub use simulate::SimulateArgs;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
-/// hula-cad: design a pa'u skirt and watch it move on a dancing avatar.
+/// hula-cad: design a paʻu skirt and watch it move on a dancing avatar.
 #[derive(Parser, Debug)]
 #[command(name = "hula-cad", version, about, long_about = None)]
 pub struct Cli {
@@ -41,7 +41,7 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Fit the 13 lower-body capsules to an avatar and report the fit quality.
     Fit(FitArgs),
-    /// Print a pa'u design's cut list, optionally writing the SVG cut plan.
+    /// Print a paʻu design's cut list, optionally writing the SVG cut plan.
     Pattern(PatternArgs),
 }
 
@@ -95,7 +95,7 @@ pub enum CliError {
         /// Why its avatar could not be measured.
         source: project::SceneError,
     },
-    /// `pattern`: the pa'u design cannot be laid out (exit code 2).
+    /// `pattern`: the paʻu design cannot be laid out (exit code 2).
     #[error("invalid design: {0}")]
     Design(#[from] ::pattern::DesignError),
     /// An output file could not be written (exit code 1).

@@ -1,5 +1,5 @@
-//! `hula-cad pattern [PROJECT.ron] [--json] [--svg FILE.svg]`: the cut list of a pa'u design
-//! (the project's costume, or the built-in default pa'u), as text or JSON, and its SVG cut plan.
+//! `hula-cad pattern [PROJECT.ron] [--json] [--svg FILE.svg]`: the cut list of a paʻu design
+//! (the project's costume, or the built-in default paʻu), as text or JSON, and its SVG cut plan.
 //! All logic lives in the `pattern` crate (layout) and the `project` crate (the avatar's body
 //! measurements, [`project::body_measurements`]); this module only reads arguments and files.
 
@@ -10,7 +10,7 @@ use std::path::PathBuf;
 /// Arguments of `hula-cad pattern`.
 #[derive(clap::Args, Debug)]
 pub struct PatternArgs {
-    /// Project file (.ron); without one, the built-in default pa'u on the default body.
+    /// Project file (.ron); without one, the built-in default paʻu on the default body.
     pub project: Option<PathBuf>,
     /// Print the cut list as JSON instead of text.
     #[arg(long)]
