@@ -16,6 +16,7 @@ use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -80,7 +81,11 @@ fn at(i: &Index, len: usize) -> usize {
     }
     let head = len.min(4096);
     let k = i.index(2 * len);
-    if k % 2 == 0 { (k / 2) % head } else { k / 2 }
+    if k.is_multiple_of(2) {
+        (k / 2) % head
+    } else {
+        k / 2
+    }
 }
 
 fn apply(seeds: &[Vec<u8>], seed: &Index, mutations: &[Mutation]) -> Vec<u8> {
@@ -134,7 +139,7 @@ fn repo() -> PathBuf {
 }
 
 /// Runs `load` on mutated seeds; fails on a panic or a hang with the smallest input found.
-fn fuzz(name: &str, seeds: Vec<Vec<u8>>, default_cases: u32, load: fn(&[u8])) {
+fn fuzz(name: &str, seeds: Vec<Vec<u8>>, default_cases: u32, load: fn(&[u8]) -> bool) {
     assert!(!seeds.is_empty());
     let config = Config {
         cases: cases(default_cases),
@@ -152,10 +157,19 @@ fn fuzz(name: &str, seeds: Vec<Vec<u8>>, default_cases: u32, load: fn(&[u8])) {
     let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &key);
     let mut runner = TestRunner::new_with_rng(config, rng);
     let strategy = (any::<Index>(), proptest::collection::vec(mutation(), 1..6));
+    let (runs, loaded) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let result = runner.run(&strategy, |(seed, mutations)| {
         let input = apply(&seeds, &seed, &mutations);
-        check(&input, load)
+        runs.fetch_add(1, Ordering::Relaxed);
+        let ok = check(&input, load)?;
+        loaded.fetch_add(ok as usize, Ordering::Relaxed);
+        Ok(())
     });
+    println!(
+        "{name}: {} inputs, {} of them loaded, the rest refused with an error",
+        runs.into_inner(),
+        loaded.into_inner()
+    );
     if let Err(e) = result {
         let dir = repo().join("target/fuzz-failures");
         std::fs::create_dir_all(&dir).unwrap();
@@ -173,40 +187,40 @@ fn fuzz(name: &str, seeds: Vec<Vec<u8>>, default_cases: u32, load: fn(&[u8])) {
 }
 
 /// Runs `load` on its own thread: a panic or running past [`HANG`] fails the case.
-fn check(input: &[u8], load: fn(&[u8])) -> Result<(), TestCaseError> {
+fn check(input: &[u8], load: fn(&[u8]) -> bool) -> Result<bool, TestCaseError> {
     let (tx, rx) = mpsc::channel();
     let owned = input.to_vec();
     std::thread::spawn(move || {
-        let outcome = std::panic::catch_unwind(|| load(&owned));
-        let _ = tx.send(outcome.is_ok());
+        let _ = tx.send(std::panic::catch_unwind(|| load(&owned)).ok());
     });
     match rx.recv_timeout(HANG) {
-        Ok(true) => Ok(()),
-        Ok(false) => Err(TestCaseError::fail("the loader panicked")),
+        Ok(Some(loaded)) => Ok(loaded),
+        Ok(None) => Err(TestCaseError::fail("the loader panicked")),
         Err(_) => Err(TestCaseError::fail(format!(
             "the loader ran for more than {HANG:?}"
         ))),
     }
 }
 
-fn load_project(bytes: &[u8]) {
+fn load_project(bytes: &[u8]) -> bool {
     let text = String::from_utf8_lossy(bytes);
-    let _ = project::Project::from_ron_str(&text, "fuzz.ron");
+    project::Project::from_ron_str(&text, "fuzz.ron").is_ok()
 }
 
-fn load_avatar(bytes: &[u8]) {
-    let _ = body_capsules::Avatar::from_slice(bytes, None, "fuzz.glb");
+fn load_avatar(bytes: &[u8]) -> bool {
+    body_capsules::Avatar::from_slice(bytes, None, "fuzz.glb").is_ok()
 }
 
-fn load_image(bytes: &[u8]) {
+fn load_image(bytes: &[u8]) -> bool {
     let dir = std::env::temp_dir().join(format!("hula-cad-fuzz-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let id = std::thread::current().id();
     let file = dir.join(format!("{id:?}.img").replace(['(', ')'], ""));
     std::fs::write(&file, bytes).unwrap();
     let spec = pattern::PrintSpec::image(&file, [12.0, 12.0]);
-    let _ = pattern::render_print_in(&spec, 2.0, Path::new("."));
+    let loaded = pattern::render_print_in(&spec, 2.0, Path::new(".")).is_ok();
     let _ = std::fs::remove_file(&file);
+    loaded
 }
 
 fn project_seeds() -> Vec<Vec<u8>> {
@@ -246,7 +260,7 @@ fn the_project_loader_survives_mutated_projects() {
         // The seeds themselves load: the mutations start from valid files.
         project::Project::from_ron_str(std::str::from_utf8(s).unwrap(), "seed").unwrap();
     }
-    fuzz("project", seeds, 1500, load_project);
+    fuzz("project", seeds, 4000, load_project);
 }
 
 #[test]
@@ -255,11 +269,11 @@ fn the_avatar_loader_survives_mutated_glb() {
     for s in &seeds {
         body_capsules::Avatar::from_slice(s, None, "seed").unwrap();
     }
-    fuzz("avatar", seeds, 120, load_avatar);
+    fuzz("avatar", seeds, 400, load_avatar);
 }
 
 #[test]
 fn the_image_import_survives_mutated_png_and_jpeg() {
     let seeds = image_seeds();
-    fuzz("image", seeds, 600, load_image);
+    fuzz("image", seeds, 2000, load_image);
 }

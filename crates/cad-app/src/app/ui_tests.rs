@@ -295,10 +295,17 @@ fn the_units_setting_shows_lengths_in_inches_and_yards_and_reaches_the_cut_list(
     assert_eq!(h.state().units, pattern::UnitSystem::Metric);
     let close = |a: f64, b: f64| (a - b).abs() < 1e-6 * b.abs().max(1.0);
     let bolt_cm = shown_number(&h, "Bolt width");
-    assert!(close(bolt_cm, design.fabric_width_m * 100.0), "{bolt_cm} cm");
+    assert!(
+        close(bolt_cm, design.fabric_width_m * 100.0),
+        "{bolt_cm} cm"
+    );
     let fold_cm = shown_number(&h, "Waistband fold");
     assert!(close(fold_cm, design.waistband.fold_depth_m * 100.0));
-    dialogs.answers.lock().unwrap().push_back(metric_txt.clone());
+    dialogs
+        .answers
+        .lock()
+        .unwrap()
+        .push_back(metric_txt.clone());
     h.get_by_label("Cut list").click();
     h.run_steps(2);
 
@@ -309,9 +316,15 @@ fn the_units_setting_shows_lengths_in_inches_and_yards_and_reaches_the_cut_list(
     h.run_steps(3);
     assert_eq!(h.state().units, pattern::UnitSystem::Imperial);
     let bolt_in = shown_number(&h, "Bolt width");
-    assert!(close(bolt_in, design.fabric_width_m / 0.0254), "{bolt_in} in");
+    assert!(
+        close(bolt_in, design.fabric_width_m / 0.0254),
+        "{bolt_in} in"
+    );
     let fabric_yd = shown_number(&h, "Fabric length");
-    assert!(close(fabric_yd, design.fabric_length_m / 0.9144), "{fabric_yd} yd");
+    assert!(
+        close(fabric_yd, design.fabric_length_m / 0.9144),
+        "{fabric_yd} yd"
+    );
     // Showing other units is no edit: the design keeps its metres and nothing is unsaved.
     assert_eq!(h.state().doc.project.costume.pau, design);
     assert!(!h.state().doc.is_dirty());
@@ -324,7 +337,11 @@ fn the_units_setting_shows_lengths_in_inches_and_yards_and_reaches_the_cut_list(
     let typed = h.state().doc.project.costume.pau.fabric_width_m;
     assert!((typed - 1.524).abs() < 1e-9, "{typed} m");
     h.state_mut().doc.project.costume.pau.fabric_width_m = design.fabric_width_m;
-    dialogs.answers.lock().unwrap().push_back(imperial_txt.clone());
+    dialogs
+        .answers
+        .lock()
+        .unwrap()
+        .push_back(imperial_txt.clone());
     h.get_by_label("Cut list").click();
     h.run_steps(2);
     assert!(h.state().error.is_none(), "{:?}", h.state().error);
@@ -332,7 +349,10 @@ fn the_units_setting_shows_lengths_in_inches_and_yards_and_reaches_the_cut_list(
     let metric = std::fs::read_to_string(&metric_txt).unwrap();
     let imperial = std::fs::read_to_string(&imperial_txt).unwrap();
     assert!(metric.contains(" cm") && !metric.contains('"'), "{metric}");
-    assert!(imperial.contains('"') && !imperial.contains(" cm"), "{imperial}");
+    assert!(
+        imperial.contains('"') && !imperial.contains(" cm"),
+        "{imperial}"
+    );
     // Yardage reads the same in both.
     assert!(imperial.contains(" yd") && metric.contains(" yd"));
 }

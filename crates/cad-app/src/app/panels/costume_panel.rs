@@ -218,7 +218,10 @@ fn print_ui(
         // The print keeps its repeat in fabric centimetres.
         for (k, way) in [(0, "around"), (1, "up")] {
             let mut m = print.repeat_cm[k] * pattern::CM;
-            if ui.add(length(&mut m, 0.01..=2.0, units, Span::Short)).changed() {
+            if ui
+                .add(length(&mut m, 0.01..=2.0, units, Span::Short))
+                .changed()
+            {
                 print.repeat_cm[k] = pattern::to_cm(m);
             }
             ui.label(way);
