@@ -88,16 +88,17 @@ impl StepKind {
         }
     }
 
-    /// The Hawaiian name, with diacritics.
+    /// The Hawaiian name, with kahakō; the ʻokina is written U+2018 (‘), its usual typographic
+    /// stand-in, because egui's bundled font has no U+02BB glyph.
     pub fn display_name(self) -> &'static str {
         match self {
             StepKind::Kaholo => "kāholo",
-            StepKind::Kao => "kaʻo",
+            StepKind::Kao => "ka‘o",
             StepKind::Hela => "hela",
-            StepKind::Uwehe => "ʻuwehe",
-            StepKind::Ami => "ʻami",
-            StepKind::AmiKuku => "ʻami kūkū",
-            StepKind::Lele => "lele ʻuwehe",
+            StepKind::Uwehe => "‘uwehe",
+            StepKind::Ami => "‘ami",
+            StepKind::AmiKuku => "‘ami kūkū",
+            StepKind::Lele => "lele ‘uwehe",
             StepKind::Kawelu => "kāwelu",
         }
     }

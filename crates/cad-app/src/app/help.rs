@@ -29,8 +29,8 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
             for (name, text) in [
                 ("Project", "New, open, save, save as, recent files; exports of the viewport (PNG), the animated skirt (.glb), the cut plan (SVG) and the cut list. A path field opens or saves without a dialog."),
                 ("Avatar", "Body preset and measurements, or a skinned glTF avatar; show the 13 collision capsules."),
-                ("Costume", "The paʻu: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
-                ("Motion", "The hula steps (kāholo, kaʻo, hela, ʻuwehe, ʻami, ʻami kūkū, lele ʻuwehe, kāwelu) in sequence, tempo (beats per minute), amplitude (hip sway, or the ʻami circle radius), play/pause, the timeline to scrub, loop and playback speed."),
+                ("Costume", "The pa‘u: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
+                ("Motion", "The hula steps (kāholo, ka‘o, hela, ‘uwehe, ‘ami, ‘ami kūkū, lele ‘uwehe, kāwelu) in sequence, tempo (beats per minute), amplitude (hip sway, or the ‘ami circle radius), play/pause, the timeline to scrub, loop and playback speed."),
                 ("Simulation", "Integrator, substep size, wind, capsule contact stiffness, damping and friction, and reset drape (start the cloth again from rest)."),
                 ("Figures", "Frames per second, simulation time per frame, real-time factor, particle count, deepest penetration into the body, and cloth energy, with a plot. When a frame's simulation would overrun its budget (30 ms) the dance clock slows down so the skirt stays right; the viewport then says how fast the clock runs against the chosen speed."),
             ] {
