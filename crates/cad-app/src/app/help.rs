@@ -20,12 +20,20 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                  field shows the accepted value and the status line says why until an edit goes \
                  through. A value from a file outside a field's range is kept as it is.",
             );
+            ui.heading("Units");
+            ui.label(
+                "The Units menu above the view shows every length of the Avatar, Costume and Motion \
+                 panels, the cut plan and the cut list in centimetres and metres or in inches and \
+                 yards (fabric length). It is a setting of the app, kept between sessions; the \
+                 project file always stores metres. The Simulation panel's solver values stay in SI \
+                 units.",
+            );
             ui.heading("Panels");
             for (name, text) in [
                 ("Project", "New, open, save, save as, recent files; exports of the viewport (PNG), the whole dance as one animated .glb (avatar, skirt layers, print), the cut plan (SVG) and the cut list. A path field opens or saves without a dialog."),
-                ("Avatar", "Body preset and measurements (m), or a skinned glTF avatar; show the 13 collision capsules."),
-                ("Costume", "The pa'u: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
-                ("Motion", "The hula step or sequence, tempo (beats per minute), amplitude, counts (kept when a step changes kind; a count that ends mid-cycle is noted), play/pause, the timeline to scrub, loop and playback speed."),
+                ("Avatar", "Body preset and measurements, or a skinned glTF avatar; show the 13 collision capsules."),
+                ("Costume", "The pa‘u: length, fullness, waistband and elastic rows, tiers; the fabric preset or custom physical values; the print, its colours or an imported image."),
+                ("Motion", "The hula steps (kāholo, ka‘o, hela, ‘uwehe, ‘ami, ‘ami kūkū, lele ‘uwehe, kāwelu) in sequence, tempo (beats per minute), amplitude (hip sway, or the ‘ami circle radius), counts (kept when a step changes kind; a count that ends mid-cycle is noted), play/pause, the timeline to scrub, loop and playback speed."),
                 ("Simulation", "Integrator (choosing one also sets its stable substep), substep size, the substeps a frame really takes (for XPBD its own split of each step), wind, capsule contact stiffness, damping and friction, and reset drape (start the cloth again from rest). If the cloth becomes NaN or infinite the simulation stops and a banner over the view offers to reset the drape with a stable step."),
                 ("Figures", "Frames per second, simulation time per frame, real-time factor, particle count, deepest penetration into the body, and cloth energy, with a plot. When a frame's simulation would overrun its budget (30 ms) the dance clock slows down so the skirt stays right; the viewport then says how fast the clock runs against the chosen speed. The clock in the view shows the time into the current pass of the dance, as the timeline does, with the pass number after the first."),
             ] {

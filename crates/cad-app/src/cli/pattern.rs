@@ -1,4 +1,4 @@
-//! `hula-cad pattern [PROJECT.ron] [--json] [--svg FILE.svg]`: the cut list of a pa'u design
+//! `hula-cad pattern [PROJECT.ron] [--json] [--svg FILE.svg]`: the cut list of a paʻu design
 //! (the project's costume on its avatar, or the default project's), as text or JSON, and its SVG cut plan.
 //! All logic lives in the `pattern` crate (layout) and the `project` crate (the avatar's body
 //! measurements, [`project::body_measurements`]); this module only reads arguments and files.
@@ -10,7 +10,7 @@ use std::path::PathBuf;
 /// Arguments of `hula-cad pattern`.
 #[derive(clap::Args, Debug)]
 pub struct PatternArgs {
-    /// Project file (.ron); without one, the default project's pa'u on its avatar.
+    /// Project file (.ron); without one, the default project's paʻu on its avatar.
     pub project: Option<PathBuf>,
     /// Print the cut list as JSON instead of text.
     #[arg(long)]
