@@ -193,8 +193,10 @@ impl Project {
         Ok(s)
     }
 
-    /// Saves atomically: the text goes to `.<name>.tmp` in the same folder, is flushed to disk,
-    /// then renamed over `path`. If anything fails, an existing file at `path` is untouched.
+    /// Saves atomically: the text goes to a temporary file with a unique name beside the real
+    /// file (a symlink is followed to its target, so the link stays and the target is
+    /// updated), is flushed to disk, renamed over it, and the folder is synced. If anything
+    /// fails, an existing file is untouched. See [`write_atomic`].
     pub fn save(&self, path: &Path) -> Result<(), ProjectError> {
         let text = self.to_ron_string()?;
         write_atomic(path, text.as_bytes()).map_err(|source| ProjectError::Write {
@@ -204,34 +206,265 @@ impl Project {
     }
 }
 
-/// The temporary sibling that [`Project::save`] writes before renaming: `.<name>.tmp`.
-pub fn temp_path_for(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp"))
+/// Most symbolic links followed from a saved path to its target (as Linux's `ELOOP` limit).
+const MAX_SYMLINK_HOPS: usize = 40;
+
+/// The file a save to `path` really writes: `path` itself, or, when it is a symbolic link (or
+/// a chain of them), the file it points to, which need not exist yet.
+pub fn save_target(path: &Path) -> io::Result<PathBuf> {
+    let mut target = path.to_path_buf();
+    for _ in 0..MAX_SYMLINK_HOPS {
+        match fs::symlink_metadata(&target) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let link = fs::read_link(&target)?;
+                target = match target.parent() {
+                    Some(dir) if link.is_relative() => dir.join(link),
+                    _ => link,
+                };
+            }
+            Ok(_) => return Ok(target),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(target),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(io::Error::other(format!(
+        "more than {MAX_SYMLINK_HOPS} symbolic links from {}",
+        path.display()
+    )))
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so that
-/// readers see either the old or the new content, never a half-written file.
+/// Folder of `path` as a path that can be opened ("." for a bare file name).
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    }
+}
+
+/// Name of `path`'s file, or an error when it names none (`/`, `..`).
+fn file_name_of(path: &Path) -> io::Result<String> {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path names no file"))
+}
+
+/// Temporary files that a save to `path` (after following symlinks) left behind when it was
+/// interrupted: `.<name>.<random>.tmp` (and the older fixed `.<name>.tmp`) beside the target,
+/// newest first. A save in progress in another process shows here too for a moment.
+pub fn left_over_temps(path: &Path) -> Vec<PathBuf> {
+    let Ok(target) = save_target(path) else {
+        return Vec::new();
+    };
+    let Ok(name) = file_name_of(&target) else {
+        return Vec::new();
+    };
+    let (prefix, suffix) = (format!(".{name}."), ".tmp");
+    let Ok(entries) = fs::read_dir(folder_of(&target)) else {
+        return Vec::new();
+    };
+    let mut found: Vec<(std::time::SystemTime, PathBuf)> = entries
+        .flatten()
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n == format!(".{name}.tmp")
+                || (n.len() > prefix.len() + suffix.len()
+                    && n.starts_with(&prefix)
+                    && n.ends_with(suffix))
+        })
+        .filter_map(|e| {
+            let meta = e.metadata().ok()?;
+            meta.is_file()
+                .then(|| (meta.modified().unwrap_or(std::time::UNIX_EPOCH), e.path()))
+        })
+        .collect();
+    found.sort_by(|a, b| b.0.cmp(&a.0));
+    found.into_iter().map(|(_, p)| p).collect()
+}
+
+/// Writes `bytes` to `path` atomically: readers see the old or the new content, never a
+/// half-written file. See [`write_atomic_with`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    if path.file_name().is_none() {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            "the path names no file",
-        ));
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// Writes a file atomically with `write`: a symbolic link at `path` is followed to its target
+/// (the link stays a link); a temporary file with a unique name (`.<name>.<random>.tmp`) is
+/// created beside the target with the target's permissions, filled by `write`, synced, renamed
+/// over the target, and then the folder is synced so the rename itself survives a power cut.
+/// On any error before the rename the temporary file is removed and the target is unchanged.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut fs::File) -> io::Result<()>,
+) -> io::Result<()> {
+    let target = save_target(path)?;
+    let name = file_name_of(&target)?;
+    let folder = folder_of(&target);
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(folder)?;
+    if let Ok(meta) = fs::metadata(&target) {
+        tmp.as_file().set_permissions(meta.permissions())?;
     }
-    let tmp = temp_path_for(path);
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() && tmp.is_file() {
-        let _ = fs::remove_file(&tmp);
+    write(tmp.as_file_mut())?;
+    tmp.as_file().sync_all()?;
+    // On error the temporary file is dropped, which removes it.
+    tmp.persist(&target).map_err(|e| e.error)?;
+    sync_folder(folder)
+}
+
+/// Flushes a folder's entries (a rename in it) to disk. Filesystems that cannot sync a folder
+/// (some network mounts) answer "unsupported", which is not an error of the save.
+fn sync_folder(folder: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    {
+        match fs::File::open(folder).and_then(|d| d.sync_all()) {
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::InvalidInput | io::ErrorKind::Unsupported
+                ) => {}
+            other => other?,
+        }
     }
-    result
+    #[cfg(not(unix))]
+    let _ = folder;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("project-file-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_writer_that_fails_leaves_the_old_file_and_no_temp() {
+        let dir = scratch("fail");
+        let path = dir.join("p.ron");
+        fs::write(&path, "old").unwrap();
+        let e = write_atomic_with(&path, |f| {
+            f.write_all(b"half")?;
+            Err(io::Error::other("disk full"))
+        })
+        .unwrap_err();
+        assert_eq!(e.to_string(), "disk full");
+        assert_eq!(fs::read_to_string(&path).unwrap(), "old");
+        assert!(left_over_temps(&path).is_empty());
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "only p.ron");
+    }
+
+    #[test]
+    fn two_saves_use_different_temp_names() {
+        let dir = scratch("unique");
+        let path = dir.join("p.ron");
+        let mut names = Vec::new();
+        for _ in 0..2 {
+            write_atomic_with(&path, |f| {
+                names.push(
+                    fs::read_dir(&dir)
+                        .unwrap()
+                        .flatten()
+                        .map(|e| e.path())
+                        .collect::<Vec<_>>(),
+                );
+                f.write_all(b"x")
+            })
+            .unwrap();
+        }
+        let temp = |seen: &Vec<PathBuf>| {
+            seen.iter()
+                .find(|p| p.extension().is_some_and(|e| e == "tmp"))
+                .cloned()
+                .expect("a temp file while writing")
+        };
+        let (a, b) = (temp(&names[0]), temp(&names[1]));
+        assert_ne!(a, b);
+        for t in [&a, &b] {
+            let n = t.file_name().unwrap().to_string_lossy().into_owned();
+            assert!(n.starts_with(".p.ron.") && n.ends_with(".tmp"), "{n}");
+            assert!(!t.exists(), "renamed away");
+        }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn saving_through_a_symlink_updates_the_target_and_keeps_the_link() {
+        use std::os::unix::fs::{PermissionsExt, symlink};
+        let dir = scratch("symlink");
+        fs::create_dir_all(dir.join("real")).unwrap();
+        let target = dir.join("real/p.ron");
+        fs::write(&target, "old").unwrap();
+        fs::set_permissions(&target, fs::Permissions::from_mode(0o640)).unwrap();
+        // a relative link, through a second link
+        let link = dir.join("link.ron");
+        symlink("real/p.ron", &link).unwrap();
+        let link2 = dir.join("link2.ron");
+        symlink(&link, &link2).unwrap();
+        assert_eq!(save_target(&link2).unwrap(), dir.join("real/p.ron"));
+
+        write_atomic(&link2, b"new").unwrap();
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert!(
+            fs::symlink_metadata(&link2)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(fs::read_to_string(&target).unwrap(), "new");
+        let mode = fs::metadata(&target).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o640, "the target keeps its permissions");
+        assert_eq!(
+            fs::read_dir(&dir).unwrap().count(),
+            3,
+            "no temp left beside the links"
+        );
+        assert_eq!(fs::read_dir(dir.join("real")).unwrap().count(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_dangling_symlink_creates_its_target_and_a_loop_is_refused() {
+        use std::os::unix::fs::symlink;
+        let dir = scratch("dangling");
+        let link = dir.join("p.ron");
+        symlink(dir.join("new.ron"), &link).unwrap();
+        write_atomic(&link, b"made").unwrap();
+        assert_eq!(fs::read_to_string(dir.join("new.ron")).unwrap(), "made");
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+
+        let (a, b) = (dir.join("a.ron"), dir.join("b.ron"));
+        symlink(&b, &a).unwrap();
+        symlink(&a, &b).unwrap();
+        assert!(write_atomic(&a, b"x").is_err());
+    }
+
+    #[test]
+    fn left_over_temps_are_found_newest_first() {
+        let dir = scratch("leftover");
+        let path = dir.join("p.ron");
+        fs::write(&path, "saved").unwrap();
+        let old = dir.join(".p.ron.tmp");
+        fs::write(&old, "older").unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        let new = dir.join(".p.ron.Ab12Cd.tmp");
+        fs::write(&new, "newer").unwrap();
+        fs::write(dir.join(".q.ron.Zz.tmp"), "another file's").unwrap();
+        assert_eq!(left_over_temps(&path), vec![new, old]);
+    }
 }

@@ -6,7 +6,9 @@
 //! * the document: [`Project`] is the whole design as one serde value (avatar, costume,
 //!   motion, simulation), saved as human-readable, diff-friendly RON with a
 //!   [`FORMAT_VERSION`]; [`Project::load`] migrates older versions and refuses newer or broken
-//!   files with a [`ProjectError`] naming the problem, [`Project::save`] is atomic, and
+//!   files with a [`ProjectError`] naming the problem, [`Project::save`] is atomic (through symlinks, with
+//!   unique temporary names and a synced folder; [`left_over_temps`] finds what an interrupted
+//!   save left), and
 //!   [`Project::validate`] names every out-of-range value ([`InvalidProject`]). Stored paths
 //!   are relative to the project file ([`paths`]);
 //! * the change between two versions: [`ProjectChange::between`] says, part by part, what an
@@ -40,7 +42,10 @@ pub use document::{
     Simulation,
 };
 pub use export::{ExportError, ExportMesh, SkirtClip, SkirtRecorder};
-pub use file::{OLDEST_FORMAT_VERSION, ProjectError, pretty_config, temp_path_for, write_atomic};
+pub use file::{
+    OLDEST_FORMAT_VERSION, ProjectError, left_over_temps, pretty_config, save_target, write_atomic,
+    write_atomic_with,
+};
 pub use migrate::MigrationError;
 pub use report::{EnergySeries, RunReport, RunStats, simulate};
 pub use scene::{

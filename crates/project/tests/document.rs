@@ -1,7 +1,7 @@
 //! The project file: round trip, migration of every fixture, refusal of broken and newer files,
 //! atomic saving.
 
-use project::{FORMAT_VERSION, Project, ProjectError, temp_path_for};
+use project::{FORMAT_VERSION, Project, ProjectError, left_over_temps};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -46,7 +46,7 @@ fn default_round_trips_through_a_file() {
         back.save(&path).unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), text1);
         assert!(
-            !temp_path_for(&path).exists(),
+            left_over_temps(&path).is_empty(),
             "the temporary file is gone after saving"
         );
     }
@@ -205,17 +205,39 @@ fn a_failed_load_leaves_the_open_project_and_the_file_untouched() {
 }
 
 #[test]
-fn a_failed_save_leaves_the_old_file() {
+fn a_failed_save_leaves_what_was_there_and_no_temporary_file() {
     let dir = scratch("atomic");
+    // a folder with a file in it where the project should go: the final rename fails
     let path = dir.join("p.ron");
-    Project::default().save(&path).unwrap();
-    let old = fs::read_to_string(&path).unwrap();
-    // a directory where the temporary file would go makes the write fail
-    fs::create_dir(temp_path_for(&path)).unwrap();
+    fs::create_dir(&path).unwrap();
+    fs::write(path.join("keep.txt"), "kept").unwrap();
     let e = edited_project().save(&path).unwrap_err();
     assert!(matches!(e, ProjectError::Write { .. }), "{e}");
-    assert_eq!(fs::read_to_string(&path).unwrap(), old);
-    assert_eq!(Project::load(&path).unwrap(), Project::default());
+    assert_eq!(fs::read_to_string(path.join("keep.txt")).unwrap(), "kept");
+    assert!(left_over_temps(&path).is_empty());
+    assert_eq!(
+        fs::read_dir(&dir).unwrap().count(),
+        1,
+        "no temporary file left"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn saving_a_symlinked_project_updates_its_target() {
+    let dir = scratch("symlink");
+    let real = dir.join("real.ron");
+    Project::default().save(&real).unwrap();
+    let link = dir.join("link.ron");
+    std::os::unix::fs::symlink("real.ron", &link).unwrap();
+    edited_project().save(&link).unwrap();
+    assert!(
+        fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(Project::load(&real).unwrap(), edited_project());
 }
 
 #[test]
