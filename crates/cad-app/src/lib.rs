@@ -32,8 +32,8 @@ pub use viewport::{
 
 #[cfg(feature = "gui")]
 pub use app::{
-    Action, Dialogs, Document, FileKind, HulaApp, Pending, RfdDialogs, UnsavedChoice,
-    run as run_window,
+    Action, BuiltInDialogs, DialogSetting, Dialogs, Document, FileKind, HulaApp, Pending, Pick,
+    RecoveryStore, SystemDialogs, UnsavedChoice, run as run_window,
 };
 #[cfg(feature = "gui")]
 pub use render::{RenderError, RenderRequest, frame_at, render_image, render_to_png};

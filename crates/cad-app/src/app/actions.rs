@@ -1,9 +1,9 @@
 //! File and export commands, the same for buttons, shortcuts and tests.
 
 use super::HulaApp;
-use super::dialogs::FileKind;
+use super::dialogs::{FileKind, Pick};
 use super::document::Document;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A command of the Project panel, the menu or a shortcut.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,12 +28,38 @@ pub enum Action {
     Quit,
     /// Ask for a file and save a PNG of the viewport.
     ExportPng,
+    /// Save a PNG of the viewport to this file.
+    ExportPngPath(PathBuf),
     /// Ask for a file and export the animated skirt as .glb.
     ExportGlb,
+    /// Export the animated skirt to this file.
+    ExportGlbPath(PathBuf),
     /// Ask for a file and write the SVG cut plan.
     ExportSvg,
+    /// Write the SVG cut plan to this file.
+    ExportSvgPath(PathBuf),
     /// Ask for a file and write the cut list as text.
     ExportCutList,
+    /// Write the cut list to this file.
+    ExportCutListPath(PathBuf),
+    /// Ask for a glTF avatar and dance with it.
+    LoadAvatar,
+    /// Dance with this glTF avatar (stored relative to the project's folder).
+    LoadAvatarPath(PathBuf),
+    /// Ask for an image and print it on the fabric.
+    ImportImage,
+    /// Print this image on the fabric (stored relative to the project's folder).
+    ImportImagePath(PathBuf),
+}
+
+/// A file action waiting for the dialog shown inside the window.
+#[derive(Clone, Debug)]
+pub struct AwaitingFile {
+    /// The action that runs with the chosen file.
+    pub then: fn(PathBuf) -> Action,
+    /// An action to run afterwards if the document is then saved (New after "Save" in the
+    /// unsaved-changes question of an untitled project).
+    pub after: Option<Action>,
 }
 
 /// The answer to "save changes first?".
@@ -73,23 +99,66 @@ fn suggested(app: &HulaApp, ext: &str) -> String {
     format!("{stem}.{ext}")
 }
 
+/// Asks for a file of `kind` (to write when `save_name` is given) and runs `then` with it, now
+/// or, when the dialog is drawn inside the window, once it is answered ([`answer`]).
+fn ask(app: &mut HulaApp, kind: FileKind, save_name: Option<String>, then: fn(PathBuf) -> Action) {
+    let pick = match save_name {
+        Some(name) => app.dialogs.pick_save(kind, &name),
+        None => app.dialogs.pick_open(kind),
+    };
+    match pick {
+        Pick::Chosen(p) => perform(app, then(p)),
+        Pick::Cancelled => app.status = "no file chosen".into(),
+        Pick::InWindow => app.awaiting_file = Some(AwaitingFile { then, after: None }),
+    }
+}
+
+/// The dialog inside the window was answered: runs the action waiting for it.
+pub(crate) fn answer(app: &mut HulaApp, pick: Pick) {
+    let Some(waiting) = app.awaiting_file.take() else {
+        return;
+    };
+    match pick {
+        Pick::Chosen(p) => {
+            perform(app, (waiting.then)(p));
+            if let Some(after) = waiting.after {
+                if !app.doc.is_dirty() {
+                    perform(app, after);
+                }
+            }
+        }
+        Pick::Cancelled | Pick::InWindow => app.status = "no file chosen".into(),
+    }
+}
+
+/// A file the user picked to read must be one: says so in the window when it is not.
+fn readable(app: &mut HulaApp, path: &Path) -> bool {
+    if path.is_file() {
+        return true;
+    }
+    app.error = Some(format!("Could not read {}: no such file", path.display()));
+    false
+}
+
 /// Runs `action` now (the unsaved-changes question has been dealt with).
 pub(crate) fn perform(app: &mut HulaApp, action: Action) {
     match action {
         Action::New => {
             app.replace_document(Document::new());
+            app.autosaver.discard();
             app.status = "new project".into();
         }
-        Action::Open => {
-            if let Some(p) = app.dialogs.pick_open(FileKind::Project) {
-                perform(app, Action::OpenPath(p));
-            }
-        }
+        Action::Open => ask(app, FileKind::Project, None, Action::OpenPath),
         Action::OpenPath(path) => match Document::open(&path) {
             Ok(doc) => {
                 app.replace_document(doc);
+                app.autosaver.discard();
                 app.remember(&path);
                 app.status = format!("opened {}", path.display());
+                app.recovery_offer
+                    .extend(super::recovery::left_over_temps(std::slice::from_ref(
+                        &path,
+                    )));
             }
             // The open project stays as it was.
             Err(e) => app.error = Some(format!("Could not open {}:\n{e}", path.display())),
@@ -105,9 +174,7 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
         },
         Action::SaveAs => {
             let name = suggested(app, "ron");
-            if let Some(p) = app.dialogs.pick_save(FileKind::Project, &name) {
-                perform(app, Action::SaveAsPath(p));
-            }
+            ask(app, FileKind::Project, Some(name), Action::SaveAsPath);
         }
         Action::SaveAsPath(path) => match app.doc.save_as(&path) {
             Ok(()) => {
@@ -132,46 +199,78 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
                 app.status = "redo".into();
             }
         }
-        Action::Quit => app.close_now(),
+        Action::Quit => {
+            // The unsaved changes were saved or deliberately dropped: nothing to recover.
+            app.autosaver.discard();
+            app.close_now();
+        }
         Action::ExportPng => {
             let name = suggested(app, "png");
-            if let Some(p) = app.dialogs.pick_save(FileKind::Png, &name) {
-                app.runtime.png_request = Some(p);
-            }
+            ask(app, FileKind::Png, Some(name), Action::ExportPngPath);
         }
+        Action::ExportPngPath(p) => app.runtime.png_request = Some(p),
         Action::ExportGlb => {
             let name = suggested(app, "glb");
-            if let Some(p) = app.dialogs.pick_save(FileKind::Glb, &name) {
-                app.status = match app
-                    .runtime
-                    .export_glb(&app.doc.project, &app.doc.base_dir(), &p)
-                {
-                    Ok(msg) => msg,
-                    Err(e) => {
-                        app.error = Some(format!("Could not export {}: {e}", p.display()));
-                        String::new()
-                    }
-                };
+            ask(app, FileKind::Glb, Some(name), Action::ExportGlbPath);
+        }
+        Action::ExportGlbPath(p) => {
+            app.status = match app
+                .runtime
+                .export_glb(&app.doc.project, &app.doc.base_dir(), &p)
+            {
+                Ok(msg) => msg,
+                Err(e) => {
+                    app.error = Some(format!("Could not export {}: {e}", p.display()));
+                    String::new()
+                }
+            };
+        }
+        Action::ExportSvg => {
+            let name = suggested(app, "svg");
+            ask(app, FileKind::Svg, Some(name), Action::ExportSvgPath);
+        }
+        Action::ExportCutList => {
+            let name = suggested(app, "txt");
+            ask(
+                app,
+                FileKind::CutList,
+                Some(name),
+                Action::ExportCutListPath,
+            );
+        }
+        Action::ExportSvgPath(ref p) | Action::ExportCutListPath(ref p) => {
+            let svg = matches!(action, Action::ExportSvgPath(_));
+            let Some(body) = app.runtime.body() else {
+                app.error = Some("The avatar is still being built: try again in a moment.".into());
+                return;
+            };
+            match super::exports::write_cut_plan(&app.doc.project, &body, p, svg) {
+                Ok(()) => app.status = format!("wrote {}", p.display()),
+                Err(e) => app.error = Some(format!("Could not write {}: {e}", p.display())),
             }
         }
-        Action::ExportSvg | Action::ExportCutList => {
-            let svg = action == Action::ExportSvg;
-            let (kind, ext) = if svg {
-                (FileKind::Svg, "svg")
-            } else {
-                (FileKind::CutList, "txt")
-            };
-            let name = suggested(app, ext);
-            if let Some(p) = app.dialogs.pick_save(kind, &name) {
-                let Some(body) = app.runtime.body() else {
-                    app.error =
-                        Some("The avatar is still being built: try again in a moment.".into());
-                    return;
+        Action::LoadAvatar => ask(app, FileKind::Avatar, None, Action::LoadAvatarPath),
+        Action::LoadAvatarPath(p) => {
+            if readable(app, &p) {
+                let mut draft = app.doc.project.clone();
+                draft.avatar = project::AvatarChoice::Gltf {
+                    path: project::paths::relative_to(&p, &app.doc.base_dir()),
                 };
-                match super::exports::write_cut_plan(&app.doc.project, &body, &p, svg) {
-                    Ok(()) => app.status = format!("wrote {}", p.display()),
-                    Err(e) => app.error = Some(format!("Could not write {}: {e}", p.display())),
-                }
+                app.commit_draft(draft, false);
+                app.status = format!("avatar {}", p.display());
+            }
+        }
+        Action::ImportImage => ask(app, FileKind::Image, None, Action::ImportImagePath),
+        Action::ImportImagePath(p) => {
+            if readable(app, &p) {
+                let mut draft = app.doc.project.clone();
+                let size = draft.costume.pau.print.repeat_cm;
+                draft.costume.pau.print = pattern::PrintSpec::image(
+                    project::paths::relative_to(&p, &app.doc.base_dir()),
+                    size,
+                );
+                app.commit_draft(draft, false);
+                app.status = format!("print {}", p.display());
             }
         }
     }

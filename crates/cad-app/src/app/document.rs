@@ -49,6 +49,21 @@ impl Document {
         })
     }
 
+    /// A document holding recovered work for `path` (`None`: untitled): unsaved against what
+    /// is in that file now (or against the default project when there is no readable file).
+    pub fn recovered(project: Project, path: Option<PathBuf>) -> Self {
+        let saved = path
+            .as_deref()
+            .and_then(|p| Project::load(p).ok())
+            .unwrap_or_default();
+        Self {
+            saved,
+            project,
+            path,
+            history: History::new(UNDO_LIMIT),
+        }
+    }
+
     /// Saves to the current path; `Ok(false)` when there is none yet (ask for one: save as).
     pub fn save(&mut self) -> Result<bool, ProjectError> {
         let Some(path) = self.path.clone() else {

@@ -11,9 +11,12 @@ mod dialogs;
 mod document;
 mod draw_cache;
 pub(crate) mod exports;
+#[cfg(test)]
+mod file_ui_tests;
 mod help;
 mod history;
 mod panels;
+mod recovery;
 pub(crate) mod runtime;
 mod scene_host;
 mod stats;
@@ -22,8 +25,9 @@ mod ui_tests;
 
 use crate::viewport::{OrbitCamera, Overlays, ViewPreset, widget};
 pub use actions::{Action, UnsavedChoice};
-pub use dialogs::{Dialogs, FileKind, RfdDialogs};
+pub use dialogs::{BuiltInDialogs, DialogSetting, Dialogs, FileKind, Pick, SystemDialogs};
 pub use document::Document;
+pub use recovery::RecoveryStore;
 use runtime::Runtime;
 use stats::Stats;
 use std::path::PathBuf;
@@ -44,8 +48,14 @@ pub struct Pending {
 pub struct HulaApp {
     /// The design being edited.
     pub doc: Document,
-    /// File dialogs (rfd in the window, scripted in tests).
+    /// File dialogs (the desktop's or the built-in one in the window, scripted in tests).
     pub dialogs: Box<dyn Dialogs>,
+    /// A file action waiting for the dialog drawn inside the window.
+    pub awaiting_file: Option<actions::AwaitingFile>,
+    /// Writes unsaved changes to the recovery file now and then (no store: no autosave).
+    pub autosaver: recovery::Autosaver,
+    /// Unsaved work found at start (or beside a project just opened), offered one by one.
+    pub recovery_offer: Vec<recovery::Candidate>,
     /// Recently opened or saved projects, newest first.
     pub recent: Vec<PathBuf>,
     /// The simulation and dance clock.
@@ -86,6 +96,9 @@ impl HulaApp {
         Self {
             doc,
             dialogs,
+            awaiting_file: None,
+            autosaver: recovery::Autosaver::default(),
+            recovery_offer: Vec::new(),
             recent: Vec::new(),
             runtime,
             camera: OrbitCamera::default(),
@@ -158,6 +171,9 @@ impl HulaApp {
                 self.perform(Action::Save);
                 if !self.doc.is_dirty() {
                     self.perform(p.action);
+                } else if let Some(waiting) = &mut self.awaiting_file {
+                    // Saving goes on in the window's dialog: the action follows once it is saved.
+                    waiting.after = Some(p.action);
                 }
             }
         }
@@ -187,15 +203,17 @@ impl HulaApp {
         let redo_a = KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
         let redo_b = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
         let undo = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
+        let save_as = KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
         let save = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
         let open = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
         let new = KeyboardShortcut::new(Modifiers::COMMAND, Key::N);
         // Longest modifier set first, so Ctrl+Shift+Z is not taken for Ctrl+Z.
-        let (r1, r2, u, s, o, n) = ctx.input_mut(|i| {
+        let (r1, r2, u, sa, s, o, n) = ctx.input_mut(|i| {
             (
                 i.consume_shortcut(&redo_a),
                 i.consume_shortcut(&redo_b),
                 i.consume_shortcut(&undo),
+                i.consume_shortcut(&save_as),
                 i.consume_shortcut(&save),
                 i.consume_shortcut(&open),
                 i.consume_shortcut(&new),
@@ -206,6 +224,9 @@ impl HulaApp {
         }
         if u {
             self.run_action(Action::Undo);
+        }
+        if sa {
+            self.run_action(Action::SaveAs);
         }
         if s {
             self.run_action(Action::Save);
@@ -261,6 +282,62 @@ impl HulaApp {
         });
         if let Some(c) = choice {
             self.resolve_pending(c);
+        }
+    }
+
+    /// Uses the autosave store and offers the unsaved work found in it and beside `recent`.
+    pub fn use_recovery(&mut self, store: Option<RecoveryStore>) {
+        self.recovery_offer = recovery::candidates(store.as_ref(), &self.recent);
+        self.autosaver = recovery::Autosaver::new(store);
+    }
+
+    /// The user answered "recover unsaved work?" for the first piece offered.
+    pub fn resolve_recovery(&mut self, recover: bool) {
+        if self.recovery_offer.is_empty() {
+            return;
+        }
+        let c = self.recovery_offer.remove(0);
+        if !recover {
+            c.discard();
+            self.status = "discarded the unsaved work".into();
+            return;
+        }
+        match c.recover() {
+            Ok(doc) => {
+                self.replace_document(doc);
+                // Kept in the autosave at once, so the work is never only in memory.
+                if let Err(e) = self.autosaver.write_now(&self.doc) {
+                    self.error = Some(format!("Could not write the recovery file: {e}"));
+                }
+                if c.source == recovery::Source::LeftOverTemp {
+                    c.discard();
+                }
+                self.status = format!("recovered {} (not saved yet)", c.file.display());
+            }
+            Err(e) => self.error = Some(format!("Could not recover {}:\n{e}", c.file.display())),
+        }
+    }
+
+    fn recovery_modal(&mut self, ctx: &egui::Context) {
+        let Some(c) = self.recovery_offer.first() else {
+            return;
+        };
+        let text = c.describe();
+        let mut choice = None;
+        egui::Modal::new(egui::Id::unique("recover-unsaved-work")).show(ctx, |ui| {
+            ui.heading("Recover unsaved work?");
+            ui.label(text);
+            ui.horizontal(|ui| {
+                if ui.button("Recover").clicked() {
+                    choice = Some(true);
+                }
+                if ui.button("Discard").clicked() {
+                    choice = Some(false);
+                }
+            });
+        });
+        if let Some(recover) = choice {
+            self.resolve_recovery(recover);
         }
     }
 
@@ -427,6 +504,19 @@ impl HulaApp {
         });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
         help::window(&ctx, &mut self.help_open);
+        if let Some(pick) = self.dialogs.show(&ctx) {
+            actions::answer(self, pick);
+        }
+        if let Err(e) = self.autosaver.tick(&self.doc, now) {
+            self.autosaver.discard();
+            self.error = Some(format!(
+                "Autosave failed (it stays off until the next change): {e}"
+            ));
+        }
+        if let Some(wait) = self.autosaver.due_in(now) {
+            ctx.request_repaint_after(wait);
+        }
+        self.recovery_modal(&ctx);
         self.unsaved_modal(&ctx);
         self.error_modal(&ctx);
 
@@ -483,7 +573,7 @@ pub fn run() -> Result<(), eframe::Error> {
         "hula-cad",
         options,
         Box::new(|cc| {
-            let mut app = HulaApp::new(Box::new(RfdDialogs));
+            let mut app = HulaApp::new(Box::new(SystemDialogs::new()));
             if let Some(storage) = cc.storage {
                 let recent: Vec<PathBuf> =
                     eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
@@ -493,6 +583,7 @@ pub fn run() -> Result<(), eframe::Error> {
                     .take(RECENT_LIMIT)
                     .collect();
             }
+            app.use_recovery(RecoveryStore::in_data_dir());
             Ok(Box::new(app))
         }),
     )

@@ -2,7 +2,7 @@
 //! (accessibility tree and simulated input, no GPU), with scripted file dialogs.
 
 use super::HulaApp;
-use super::dialogs::{Dialogs, FileKind};
+use super::dialogs::{Dialogs, FileKind, Pick};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::collections::VecDeque;
@@ -11,24 +11,36 @@ use std::sync::{Arc, Mutex};
 
 /// Dialog answers given in order; records what was asked.
 #[derive(Clone, Default)]
-struct Scripted {
-    answers: Arc<Mutex<VecDeque<PathBuf>>>,
-    asked: Arc<Mutex<Vec<FileKind>>>,
+pub(super) struct Scripted {
+    pub(super) answers: Arc<Mutex<VecDeque<PathBuf>>>,
+    pub(super) asked: Arc<Mutex<Vec<FileKind>>>,
 }
 
 impl Dialogs for Scripted {
-    fn pick_open(&mut self, kind: FileKind) -> Option<PathBuf> {
+    fn pick_open(&mut self, kind: FileKind) -> Pick {
         self.asked.lock().unwrap().push(kind);
-        self.answers.lock().unwrap().pop_front()
+        self.answers
+            .lock()
+            .unwrap()
+            .pop_front()
+            .map_or(Pick::Cancelled, Pick::Chosen)
     }
-    fn pick_save(&mut self, kind: FileKind, _suggested: &str) -> Option<PathBuf> {
+    fn pick_save(&mut self, kind: FileKind, _suggested: &str) -> Pick {
         self.asked.lock().unwrap().push(kind);
-        self.answers.lock().unwrap().pop_front()
+        self.answers
+            .lock()
+            .unwrap()
+            .pop_front()
+            .map_or(Pick::Cancelled, Pick::Chosen)
     }
 }
 
-fn harness(dialogs: Scripted) -> Harness<'static, HulaApp> {
-    let mut app = HulaApp::new(Box::new(dialogs));
+pub(super) fn harness(dialogs: Scripted) -> Harness<'static, HulaApp> {
+    harness_of(HulaApp::new(Box::new(dialogs)))
+}
+
+/// The window on `app` (paused, its first scene built), a few frames in.
+pub(super) fn harness_of(mut app: HulaApp) -> Harness<'static, HulaApp> {
     app.runtime.set_playing(false);
     app.runtime.wait_for_build();
     let mut h = Harness::builder()
@@ -44,7 +56,7 @@ fn open_fabric_menu(h: &mut Harness<'static, HulaApp>) {
         .click();
 }
 
-fn tmp_dir(name: &str) -> PathBuf {
+pub(super) fn tmp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hula-cad-ui-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d

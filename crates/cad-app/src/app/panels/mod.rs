@@ -11,7 +11,6 @@ mod project_panel;
 mod simulation_panel;
 
 use super::HulaApp;
-use super::dialogs::FileKind;
 use std::ops::RangeInclusive;
 
 /// A number with its unit: a drag value kept in `range`, changing by `speed` a pixel dragged,
@@ -77,25 +76,16 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
         .show(ui, |ui| {
             sim_req = simulation_panel::ui(ui, &mut draft);
         });
-    // Files asked for by the panels: stored relative to the project's folder.
-    let base = app.doc.base_dir();
-    if avatar_req.load_gltf {
-        if let Some(p) = app.dialogs.pick_open(FileKind::Avatar) {
-            draft.avatar = project::AvatarChoice::Gltf {
-                path: project::paths::relative_to(&p, &base),
-            };
-        }
-    }
-    if costume_req.import_image {
-        if let Some(p) = app.dialogs.pick_open(FileKind::Image) {
-            let size = draft.costume.pau.print.repeat_cm;
-            draft.costume.pau.print =
-                pattern::PrintSpec::image(project::paths::relative_to(&p, &base), size);
-        }
-    }
     // A drag in progress folds into the previous undo step.
     let continuous = ui.ctx().input(|i| i.pointer.any_down());
     app.commit_draft(draft, continuous);
+    // Files asked for by the panels (after the draft, which they then edit).
+    if avatar_req.load_gltf {
+        app.run_action(crate::app::Action::LoadAvatar);
+    }
+    if costume_req.import_image {
+        app.run_action(crate::app::Action::ImportImage);
+    }
     if sim_req.reset_drape {
         app.runtime.reset_drape();
     }
