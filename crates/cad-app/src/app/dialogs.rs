@@ -359,20 +359,4 @@ mod tests {
         assert!(!FileKind::Project.accepts(Path::new("p.ron.tmp")));
         assert!(!FileKind::Svg.accepts(Path::new("plan")));
     }
-
-    #[test]
-    fn a_built_in_dialog_opens_in_the_window_and_is_answered_there() {
-        let mut d = BuiltInDialogs::default();
-        assert_eq!(d.pick_save(FileKind::Project, "pau.ron"), Pick::InWindow);
-        assert!(d.is_open());
-        let ctx = egui::Context::default();
-        let mut answer = None;
-        for _ in 0..2 {
-            let _ = ctx.run_ui(egui::RawInput::default(), |ui| {
-                answer = d.show(ui.ctx());
-            });
-        }
-        assert_eq!(answer, None, "open until the user answers");
-        assert!(d.is_open());
-    }
 }

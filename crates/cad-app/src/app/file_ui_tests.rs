@@ -35,6 +35,16 @@ impl Dialogs for Deferred {
     }
 }
 
+/// The window with the built-in dialogs starting in `dir`. egui_file puts an emoji before its
+/// titles (💾, 📂) that egui's bundled fonts lack; the window draws a box for it (egui's
+/// default), which the tests allow too instead of panicking.
+fn builtin_harness(dir: &std::path::Path) -> egui_kittest::Harness<'static, HulaApp> {
+    let h = harness_of(HulaApp::new(Box::new(BuiltInDialogs::starting_in(dir))));
+    h.ctx
+        .set_missing_glyph_policy(egui::epaint::text::MissingGlyphPolicy::Tofu);
+    h
+}
+
 fn rename(h: &mut egui_kittest::Harness<'static, HulaApp>, name: &str) {
     let mut p = h.state().doc.project.clone();
     p.name = name.into();
@@ -44,19 +54,19 @@ fn rename(h: &mut egui_kittest::Harness<'static, HulaApp>, name: &str) {
 #[test]
 fn save_as_shows_the_built_in_dialog_in_the_window_and_cancel_says_so() {
     let dir = tmp_dir("builtin-dialog");
-    let mut h = harness_of(HulaApp::new(Box::new(BuiltInDialogs::starting_in(&dir))));
+    let mut h = builtin_harness(&dir);
     h.get_by_label("Save as…").click();
     h.run_steps(3);
     assert!(h.state().awaiting_file.is_some(), "waits for the dialog");
     // The dialog is a window of the app, with its title and buttons.
-    h.get_by_label("Save hula-cad project");
+    h.get_by_label_contains("Save hula-cad project");
     h.get_by_label("Cancel").click();
     h.run_steps(3);
     let app = h.state();
     assert!(app.awaiting_file.is_none());
     assert_eq!(app.status, "no file chosen");
     assert!(
-        h.query_by_label("Save hula-cad project").is_none(),
+        h.query_by_label_contains("Save hula-cad project").is_none(),
         "closed"
     );
 }
@@ -64,28 +74,28 @@ fn save_as_shows_the_built_in_dialog_in_the_window_and_cancel_says_so() {
 #[test]
 fn ctrl_s_on_an_untitled_project_opens_the_built_in_dialog() {
     let dir = tmp_dir("builtin-ctrl-s");
-    let mut h = harness_of(HulaApp::new(Box::new(BuiltInDialogs::starting_in(&dir))));
+    let mut h = builtin_harness(&dir);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
     h.run_steps(3);
-    h.get_by_label("Save hula-cad project");
+    h.get_by_label_contains("Save hula-cad project");
     h.key_press_modifiers(
         egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
         egui::Key::S,
     );
     h.run_steps(3);
-    h.get_by_label("Save hula-cad project");
+    h.get_by_label_contains("Save hula-cad project");
 }
 
 #[test]
 fn the_built_in_dialog_for_avatars_and_images_opens_from_the_panels() {
     let dir = tmp_dir("builtin-open");
-    let mut h = harness_of(HulaApp::new(Box::new(BuiltInDialogs::starting_in(&dir))));
+    let mut h = builtin_harness(&dir);
     h.state_mut().run_action(super::Action::LoadAvatar);
     h.run_steps(3);
-    h.get_by_label("Open glTF avatar");
+    h.get_by_label_contains("Open glTF avatar");
     h.state_mut().run_action(super::Action::ImportImage);
     h.run_steps(3);
-    h.get_by_label("Open Image");
+    h.get_by_label_contains("Open Image");
 }
 
 #[test]
@@ -100,7 +110,9 @@ fn an_answer_on_a_later_frame_saves_and_the_waiting_new_follows() {
     // New on an untitled, edited project: "Save" opens the dialog; New waits for it.
     h.get_by_label("New").click();
     h.run_steps(2);
-    h.get_by_label("Save").click();
+    assert!(h.state().pending.is_some(), "asks first");
+    // The question's "Save" (the panel has Save buttons of the same name).
+    h.state_mut().resolve_pending(super::UnsavedChoice::Save);
     h.run_steps(2);
     assert!(h.state().awaiting_file.is_some());
     assert_eq!(h.state().doc.project.name, "Kahiko", "nothing replaced yet");
