@@ -14,8 +14,16 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
             ui.label(
                 "Every change shows at once. Changes that need a new cloth mesh (length, fullness, \
                  particle spacing, avatar) are rebuilt in the background with a progress bar while the \
-                 old skirt keeps playing. Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, Ctrl+S saves. \
-                 The title shows the file name and * when there are unsaved changes.",
+                 old skirt keeps playing. Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, Ctrl+S saves, \
+                 Ctrl+Shift+S saves as. The title shows the file name and * when there are unsaved \
+                 changes.",
+            );
+            ui.heading("Files and unsaved work");
+            ui.label(
+                "File dialogs are the desktop's when it offers one (the file-chooser portal or \
+                 zenity), otherwise a dialog inside this window; set HULA_CAD_FILE_DIALOG=builtin or \
+                 =system to choose. Unsaved changes are autosaved every 2 minutes; after a crash the \
+                 next start offers to recover them (or a save that was interrupted).",
             );
             ui.heading("Panels");
             for (name, text) in [
