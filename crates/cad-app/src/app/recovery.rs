@@ -325,8 +325,10 @@ mod tests {
         fs::create_dir_all(&dir).unwrap();
         let file = dir.join("p.ron");
         Project::default().save(&file).unwrap();
-        let mut p = Project::default();
-        p.name = "cut short".into();
+        let p = Project {
+            name: "cut short".into(),
+            ..Project::default()
+        };
         let temp = dir.join(".p.ron.a1b2c3.tmp");
         fs::write(&temp, p.to_ron_string().unwrap()).unwrap();
         let found = candidates(None, &[file.clone(), file.clone()]);
