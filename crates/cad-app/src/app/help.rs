@@ -14,8 +14,8 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
             ui.label(
                 "Every change shows at once. Changes that need a new cloth mesh (length, fullness, \
                  particle spacing, avatar) are rebuilt in the background with a progress bar while the \
-                 old skirt keeps playing. Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, Ctrl+S saves. \
-                 The title shows the file name and * when there are unsaved changes. An edit the \
+                 old skirt keeps playing. Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, Ctrl+S saves, \
+                 Ctrl+Shift+S saves as. The title shows the file name and * when there are unsaved changes. An edit the \
                  simulation cannot take (a panel taller than the bolt is wide...) is taken back: the \
                  field shows the accepted value and the status line says why until an edit goes \
                  through. A value from a file outside a field's range is kept as it is.",
@@ -27,6 +27,13 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                  yards (fabric length). It is a setting of the app, kept between sessions; the \
                  project file always stores metres. The Simulation panel's solver values stay in SI \
                  units.",
+            );
+            ui.heading("Files and unsaved work");
+            ui.label(
+                "File dialogs are the desktop's when it offers one (the file-chooser portal or \
+                 zenity), otherwise a dialog inside this window; set HULA_CAD_FILE_DIALOG=builtin or \
+                 =system to choose. Unsaved changes are autosaved every 2 minutes; after a crash the \
+                 next start offers to recover them (or a save that was interrupted).",
             );
             ui.heading("Panels");
             for (name, text) in [
