@@ -88,17 +88,17 @@ impl StepKind {
         }
     }
 
-    /// The Hawaiian name, with kahakō; the ʻokina is written U+2018 (‘), its usual typographic
-    /// stand-in, because egui's bundled font has no U+02BB glyph.
+    /// The Hawaiian name as people write it, with the ʻokina (U+02BB) and kahakō; the ASCII
+    /// names of project files stay the enum's serde names (`kao`, `uwehe`, ...).
     pub fn display_name(self) -> &'static str {
         match self {
             StepKind::Kaholo => "kāholo",
-            StepKind::Kao => "ka‘o",
+            StepKind::Kao => "kaʻo",
             StepKind::Hela => "hela",
-            StepKind::Uwehe => "‘uwehe",
-            StepKind::Ami => "‘ami",
-            StepKind::AmiKuku => "‘ami kūkū",
-            StepKind::Lele => "lele ‘uwehe",
+            StepKind::Uwehe => "ʻuwehe",
+            StepKind::Ami => "ʻami",
+            StepKind::AmiKuku => "ʻami kūkū",
+            StepKind::Lele => "lele ʻuwehe",
             StepKind::Kawelu => "kāwelu",
         }
     }

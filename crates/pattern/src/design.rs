@@ -210,7 +210,7 @@ impl PauDesign {
         if wb.row_count == 0 {
             return Err(DesignError::new(
                 "waistband.row_count",
-                "a pa‘u needs at least one stitched row to gather it",
+                "a paʻu needs at least one stitched row to gather it",
             ));
         }
         if wb.row_count > 20 {

@@ -35,14 +35,10 @@ impl Dialogs for Deferred {
     }
 }
 
-/// The window with the built-in dialogs starting in `dir`. egui_file puts an emoji before its
-/// titles (💾, 📂) that egui's bundled fonts lack; the window draws a box for it (egui's
-/// default), which the tests allow too instead of panicking.
+/// The window with the built-in dialogs starting in `dir` (its icons, 💾 📂, come from the
+/// window's fallback fonts: a missing glyph would fail the test).
 fn builtin_harness(dir: &std::path::Path) -> egui_kittest::Harness<'static, HulaApp> {
-    let h = harness_of(HulaApp::new(Box::new(BuiltInDialogs::starting_in(dir))));
-    h.ctx
-        .set_missing_glyph_policy(egui::epaint::text::MissingGlyphPolicy::Tofu);
-    h
+    harness_of(HulaApp::new(Box::new(BuiltInDialogs::starting_in(dir))))
 }
 
 fn rename(h: &mut egui_kittest::Harness<'static, HulaApp>, name: &str) {

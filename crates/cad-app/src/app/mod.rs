@@ -14,6 +14,7 @@ pub(crate) mod exports;
 mod figure;
 #[cfg(test)]
 mod file_ui_tests;
+mod fonts;
 mod help;
 mod history;
 mod panels;
@@ -721,6 +722,7 @@ pub fn run() -> Result<(), eframe::Error> {
         "hula-cad",
         options,
         Box::new(|cc| {
+            fonts::install(&cc.egui_ctx);
             let mut app = HulaApp::new(Box::new(SystemDialogs::new()));
             if let Some(storage) = cc.storage {
                 let recent: Vec<PathBuf> =

@@ -45,6 +45,7 @@ pub(super) fn harness_of(mut app: HulaApp) -> Harness<'static, HulaApp> {
     app.runtime.wait_for_build();
     let mut h = Harness::builder()
         .with_size(egui::vec2(1400.0, 2400.0))
+        .with_context_setup(super::fonts::install)
         .build_ui_state(|ui, app: &mut HulaApp| app.frame_ui(ui), app);
     h.run_steps(3);
     h
@@ -479,10 +480,11 @@ fn a_refused_edit_is_taken_back_and_its_message_goes_after_an_edit_that_works() 
     let why = app.refused.clone().expect("a refusal");
     assert!(why.contains("panel needs"), "{why}");
     assert!(h.query_by_label(&why).is_some(), "shown in the status line");
+    // the field shows the accepted width, in cm (the default units)
     let bolt = h.get_by_label("Bolt width");
     let shown = bolt.accesskit_node().numeric_value().unwrap();
     assert!(
-        (shown - accepted.costume.pau.fabric_width_m).abs() < 1e-9,
+        (shown - accepted.costume.pau.fabric_width_m * 100.0).abs() < 1e-6,
         "{shown}"
     );
 

@@ -133,7 +133,7 @@ fn step_ui(
         let amplitude = length(&mut amplitude_m, 0.0..=0.2, units, Span::Short);
         if ui
             .add(amplitude)
-            .on_hover_text("Hip sway (or ‘ami circle radius)")
+            .on_hover_text("Hip sway (or ʻami circle radius)")
             .changed()
         {
             s.amplitude = amplitude_m as f32;
