@@ -71,7 +71,7 @@ pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, 
 pub use diagnostics::{Energy, all_finite, energy, max_penetration, max_stretch_ratio};
 pub use forces::{total_forces, wind_force, wind_scalar};
 pub use settings::{
-    ContactSettings, ImplicitSettings, Integrator, InvalidSettings, SimSettings, UnknownIntegrator,
-    WindSettings, XpbdSettings,
+    ContactSettings, FieldRange, ImplicitSettings, Integrator, InvalidSettings, SimSettings,
+    UnknownIntegrator, WindSettings, XpbdSettings,
 };
 pub use solver::{Solver, SolverError, StepReport};

@@ -200,15 +200,58 @@ impl Default for SimSettings {
     }
 }
 
-/// A setting out of its range, found by [`SimSettings::validate`].
+/// The range a number of the settings (or of a document holding them) must lie in, with its
+/// unit: the physical range the tools accept from files and people. Ranges are closed
+/// (`min..=max`); a non-finite value is never in range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldRange {
+    /// Field path (`dt`, `contact.stiffness`, ...).
+    pub field: &'static str,
+    /// Smallest value allowed.
+    pub min: f64,
+    /// Largest value allowed.
+    pub max: f64,
+    /// Unit of the value (`s`, `N/m`, or empty for a pure number).
+    pub unit: &'static str,
+}
+
+impl FieldRange {
+    /// Whether `v` is finite and within `min..=max`.
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite() && (self.min..=self.max).contains(&v)
+    }
+
+    /// `Err` naming the field, the value and this range when `v` is outside it.
+    pub fn check(&self, v: f64) -> Result<(), InvalidSettings> {
+        if self.contains(v) {
+            Ok(())
+        } else {
+            Err(InvalidSettings {
+                field: self.field,
+                value: v,
+                range: *self,
+            })
+        }
+    }
+}
+
+impl fmt::Display for FieldRange {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let sep = if self.unit.is_empty() { "" } else { " " };
+        write!(f, "{} to {}{sep}{}", self.min, self.max, self.unit)
+    }
+}
+
+/// A setting out of its range, found by [`SimSettings::validate`] or
+/// [`SimSettings::check_ranges`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct InvalidSettings {
     /// The setting, as a field path (`dt`, `contact.stiffness`, ...).
     pub field: &'static str,
     /// Its value.
     pub value: f64,
-    /// What it must be.
-    pub expected: &'static str,
+    /// The range it must lie in.
+    pub range: FieldRange,
 }
 
 impl fmt::Display for InvalidSettings {
@@ -216,39 +259,179 @@ impl fmt::Display for InvalidSettings {
         write!(
             f,
             "invalid simulation setting {} = {}: must be {}",
-            self.field, self.value, self.expected
+            self.field, self.value, self.range
         )
     }
 }
 
 impl std::error::Error for InvalidSettings {}
 
+/// A range for one of the solver's own finiteness checks ([`SimSettings::validate`]).
+const fn any(field: &'static str, min: f64, unit: &'static str) -> FieldRange {
+    FieldRange {
+        field,
+        min,
+        max: f64::MAX,
+        unit,
+    }
+}
+
 impl SimSettings {
-    /// Checks every number is in range: `dt` finite and > 0; gravity finite; air damping, wind
-    /// amplitude, contact stiffness, damping, friction and margin finite and >= 0 (wind may be
-    /// negative: it only flips the direction); CG tolerance finite and > 0.
+    /// The physical range of every number of the settings, in the order of the struct (the
+    /// table of docs/project-format.md). Wider values are absurd for cloth on a dancer and some
+    /// make a frame's work unbounded (a Δt of 1e-300 s, 4294967295 XPBD iterations), so files
+    /// and people are held to these by [`SimSettings::check_ranges`].
+    pub const RANGES: [FieldRange; 14] = [
+        FieldRange {
+            field: "dt",
+            min: 1e-6,
+            max: 0.1,
+            unit: "s",
+        },
+        FieldRange {
+            field: "gravity.x",
+            min: -100.0,
+            max: 100.0,
+            unit: "m/s²",
+        },
+        FieldRange {
+            field: "gravity.y",
+            min: -100.0,
+            max: 100.0,
+            unit: "m/s²",
+        },
+        FieldRange {
+            field: "gravity.z",
+            min: -100.0,
+            max: 100.0,
+            unit: "m/s²",
+        },
+        FieldRange {
+            field: "air_damping",
+            min: 0.0,
+            max: 1.0,
+            unit: "N s/m",
+        },
+        FieldRange {
+            field: "wind.amplitude",
+            min: -1.0,
+            max: 1.0,
+            unit: "N per point",
+        },
+        FieldRange {
+            field: "contact.stiffness",
+            min: 0.0,
+            max: 1e6,
+            unit: "N/m",
+        },
+        FieldRange {
+            field: "contact.damping",
+            min: 0.0,
+            max: 1e3,
+            unit: "N s/m",
+        },
+        FieldRange {
+            field: "contact.friction",
+            min: 0.0,
+            max: 5.0,
+            unit: "",
+        },
+        FieldRange {
+            field: "contact.margin",
+            min: 0.0,
+            max: 0.05,
+            unit: "m",
+        },
+        FieldRange {
+            field: "implicit.cg_max_iterations",
+            min: 1.0,
+            max: 10_000.0,
+            unit: "",
+        },
+        FieldRange {
+            field: "implicit.cg_tolerance",
+            min: 1e-12,
+            max: 1.0,
+            unit: "",
+        },
+        FieldRange {
+            field: "xpbd.iterations",
+            min: 1.0,
+            max: 100.0,
+            unit: "",
+        },
+        FieldRange {
+            field: "xpbd.max_substep",
+            min: 1e-6,
+            max: 0.1,
+            unit: "s",
+        },
+    ];
+
+    /// The values of the settings in the order of [`SimSettings::RANGES`].
+    fn range_values(&self) -> [f64; 14] {
+        [
+            self.dt,
+            self.gravity.x,
+            self.gravity.y,
+            self.gravity.z,
+            self.air_damping,
+            self.wind.amplitude,
+            self.contact.stiffness,
+            self.contact.damping,
+            self.contact.friction,
+            self.contact.margin,
+            self.implicit.cg_max_iterations as f64,
+            self.implicit.cg_tolerance,
+            self.xpbd.iterations as f64,
+            self.xpbd.max_substep,
+        ]
+    }
+
+    /// Checks every number against its physical range ([`SimSettings::RANGES`]); the first
+    /// one outside is named with its value and range. For settings from files and people; the
+    /// solver itself only needs [`SimSettings::validate`].
+    pub fn check_ranges(&self) -> Result<(), InvalidSettings> {
+        Self::RANGES
+            .iter()
+            .zip(self.range_values())
+            .try_for_each(|(r, v)| r.check(v))
+    }
+
+    /// Every setting outside its range ([`SimSettings::check_ranges`], all of them).
+    pub fn out_of_range(&self) -> Vec<InvalidSettings> {
+        Self::RANGES
+            .iter()
+            .zip(self.range_values())
+            .filter_map(|(r, v)| r.check(v).err())
+            .collect()
+    }
+
+    /// Checks what the solver needs to step at all: `dt` finite and > 0; gravity finite; air
+    /// damping, wind amplitude, contact stiffness, damping, friction and margin finite and >= 0
+    /// (wind may be negative: it only flips the direction); CG tolerance and the XPBD substep
+    /// finite and > 0. Ranges of physical sense are [`SimSettings::check_ranges`]'s.
     pub fn validate(&self) -> Result<(), InvalidSettings> {
-        let bad = |field, value, expected| {
-            Err(InvalidSettings {
-                field,
-                value,
-                expected,
-            })
+        let check = |field, value: f64, min: f64, open: bool, unit| {
+            let ok = value.is_finite() && if open { value > min } else { value >= min };
+            if ok {
+                Ok(())
+            } else {
+                Err(InvalidSettings {
+                    field,
+                    value,
+                    range: any(field, min, unit),
+                })
+            }
         };
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return bad("dt", self.dt, "finite and > 0 s");
-        }
+        check("dt", self.dt, 0.0, true, "s")?;
         for (field, v) in [
             ("gravity.x", self.gravity.x),
             ("gravity.y", self.gravity.y),
             ("gravity.z", self.gravity.z),
+            ("wind.amplitude", self.wind.amplitude),
         ] {
-            if !v.is_finite() {
-                return bad(field, v, "finite");
-            }
-        }
-        if !self.wind.amplitude.is_finite() {
-            return bad("wind.amplitude", self.wind.amplitude, "finite");
+            check(field, v, -f64::MAX, false, "")?;
         }
         for (field, v) in [
             ("air_damping", self.air_damping),
@@ -257,21 +440,16 @@ impl SimSettings {
             ("contact.friction", self.contact.friction),
             ("contact.margin", self.contact.margin),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(field, v, "finite and >= 0");
-            }
+            check(field, v, 0.0, false, "")?;
         }
-        if !(self.implicit.cg_tolerance.is_finite() && self.implicit.cg_tolerance > 0.0) {
-            return bad(
-                "implicit.cg_tolerance",
-                self.implicit.cg_tolerance,
-                "finite and > 0",
-            );
-        }
-        if !(self.xpbd.max_substep.is_finite() && self.xpbd.max_substep > 0.0) {
-            return bad("xpbd.max_substep", self.xpbd.max_substep, "finite and > 0");
-        }
-        Ok(())
+        check(
+            "implicit.cg_tolerance",
+            self.implicit.cg_tolerance,
+            0.0,
+            true,
+            "",
+        )?;
+        check("xpbd.max_substep", self.xpbd.max_substep, 0.0, true, "s")
     }
 }
 
@@ -298,7 +476,7 @@ mod tests {
         .validate()
         .unwrap_err();
         assert_eq!(e.field, "dt");
-        assert!(e.to_string().contains("dt = 0"));
+        assert!(e.to_string().contains("dt = 0"), "{e}");
         let mut s = SimSettings::default();
         s.contact.friction = -0.1;
         assert_eq!(s.validate().unwrap_err().field, "contact.friction");
@@ -307,5 +485,48 @@ mod tests {
             ..SimSettings::default()
         };
         assert_eq!(s.validate().unwrap_err().field, "air_damping");
+    }
+
+    #[test]
+    fn every_range_names_its_field_and_the_defaults_are_inside() {
+        assert_eq!(SimSettings::default().check_ranges(), Ok(()));
+        let fields: Vec<&str> = SimSettings::RANGES.iter().map(|r| r.field).collect();
+        for absurd in [
+            SimSettings {
+                dt: 1e300,
+                ..SimSettings::default()
+            },
+            SimSettings {
+                dt: 1e-300,
+                ..SimSettings::default()
+            },
+        ] {
+            let e = absurd.check_ranges().unwrap_err();
+            assert_eq!(e.field, "dt");
+            assert!(
+                e.to_string().contains("1e-6 to 0.1 s")
+                    || e.to_string().contains("0.000001 to 0.1 s"),
+                "{e}"
+            );
+        }
+        let mut s = SimSettings::default();
+        s.xpbd.iterations = u32::MAX;
+        s.gravity.y = f64::NAN;
+        s.contact.stiffness = 1e12;
+        s.wind.amplitude = 1e6;
+        let bad: Vec<&str> = s.out_of_range().iter().map(|e| e.field).collect();
+        assert_eq!(
+            bad,
+            [
+                "gravity.y",
+                "wind.amplitude",
+                "contact.stiffness",
+                "xpbd.iterations"
+            ]
+        );
+        assert!(bad.iter().all(|f| fields.contains(f)));
+        let e = s.check_ranges().unwrap_err();
+        assert_eq!(e.field, "gravity.y");
+        assert!(e.to_string().contains("-100 to 100 m/s²"), "{e}");
     }
 }
