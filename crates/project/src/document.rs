@@ -5,7 +5,7 @@
 //! solver settings from `cloth-core`); this module only gathers them with a format version and
 //! the few settings that belong to the pipeline itself (frame rate, mesh resolution).
 
-use cloth_core::SimSettings;
+use cloth_core::{FieldRange, SimSettings};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -217,28 +217,37 @@ impl Simulation {
     }
 }
 
+/// Most solver substeps one pipeline frame may take (XPBD's own substeps counted): the bound
+/// on the work of a frame. The default project takes 10; an explicit integrator at its
+/// recommended step 32.
+pub const MAX_SUBSTEPS_PER_FRAME: f64 = 10_000.0;
+
 /// One value of a project out of the range serde cannot check, named by its field path (the
 /// message is what a person reads; the variant is what a caller matches on).
 #[derive(Debug, thiserror::Error)]
 pub enum InvalidValue {
-    /// `simulation.solver.dt` is not a finite positive substep.
-    #[error("simulation.solver.dt must be > 0 s")]
-    SubstepDt,
-    /// `simulation.frame_rate_hz` is not a finite positive rate.
-    #[error("simulation.frame_rate_hz must be > 0 Hz")]
-    FrameRate,
-    /// `simulation.mesh.spacing_m` is outside 2 mm to 20 cm.
-    #[error("simulation.mesh.spacing_m must be 0.002 to 0.2 m")]
-    MeshSpacing,
-    /// `simulation.stiffness_cap_n_per_m` is given but not a finite positive stiffness.
-    #[error("simulation.stiffness_cap_n_per_m must be > 0 N/m")]
-    StiffnessCap,
-    /// A value of `simulation.solver.contact` is negative.
-    #[error("simulation.solver.contact values must be >= 0")]
-    Contact,
-    /// `motion.speed` is negative or not finite.
-    #[error("motion.speed must be >= 0")]
-    MotionSpeed,
+    /// A number of the document outside its range in [`Project::RANGES`].
+    #[error("{} = {value}: must be {range}", range.field)]
+    OutOfRange {
+        /// The value found.
+        value: f64,
+        /// Its range (with the field path).
+        range: FieldRange,
+    },
+    /// A solver setting outside its range in [`cloth_core::SimSettings::RANGES`].
+    #[error("simulation.solver.{} = {}: must be {}", .0.field, .0.value, .0.range)]
+    Solver(cloth_core::InvalidSettings),
+    /// The frame rate and the substep ask for more than [`MAX_SUBSTEPS_PER_FRAME`] substeps
+    /// in one frame.
+    #[error(
+        "simulation: {substeps:.0} solver substeps per frame (frame_rate_hz, solver.dt and \
+         solver.xpbd.max_substep) exceed the limit of {MAX_SUBSTEPS_PER_FRAME}: use a longer \
+         substep or a higher frame rate"
+    )]
+    WorkPerFrame {
+        /// Substeps one frame would take.
+        substeps: f64,
+    },
     /// The parametric avatar's measurements cannot make a body.
     #[error("avatar.measurements: {0}")]
     Measurements(body_capsules::AvatarError),
@@ -255,18 +264,15 @@ pub enum InvalidValue {
 
 impl InvalidValue {
     /// The project field (or group of fields) at fault, as a path in the document.
-    pub fn field(&self) -> &'static str {
+    pub fn field(&self) -> String {
         match self {
-            InvalidValue::SubstepDt => "simulation.solver.dt",
-            InvalidValue::FrameRate => "simulation.frame_rate_hz",
-            InvalidValue::MeshSpacing => "simulation.mesh.spacing_m",
-            InvalidValue::StiffnessCap => "simulation.stiffness_cap_n_per_m",
-            InvalidValue::Contact => "simulation.solver.contact",
-            InvalidValue::MotionSpeed => "motion.speed",
-            InvalidValue::Measurements(_) => "avatar.measurements",
-            InvalidValue::Dance(_) => "motion.dance",
-            InvalidValue::Fabric(_) => "costume.pau.fabric",
-            InvalidValue::Print(_) => "costume.pau.print",
+            InvalidValue::OutOfRange { range, .. } => range.field.to_string(),
+            InvalidValue::Solver(e) => format!("simulation.solver.{}", e.field),
+            InvalidValue::WorkPerFrame { .. } => "simulation.solver.dt".to_string(),
+            InvalidValue::Measurements(_) => "avatar.measurements".to_string(),
+            InvalidValue::Dance(_) => "motion.dance".to_string(),
+            InvalidValue::Fabric(_) => "costume.pau.fabric".to_string(),
+            InvalidValue::Print(_) => "costume.pau.print".to_string(),
         }
     }
 }
@@ -287,44 +293,93 @@ fn join(values: &[InvalidValue]) -> String {
         .join("; ")
 }
 
+impl Simulation {
+    /// Solver substeps one frame takes: `max(1, round(frame / dt))` solver steps, each split
+    /// into XPBD's own substeps for XPBD (computed in f64, so an absurd ratio is not clipped).
+    pub fn solver_substeps_per_frame(&self) -> f64 {
+        let steps = ((1.0 / self.frame_rate_hz) / self.solver.dt)
+            .round()
+            .max(1.0);
+        let xpbd = &self.solver.xpbd;
+        if self.solver.integrator == cloth_core::Integrator::Xpbd
+            && self.solver.dt > xpbd.max_substep
+        {
+            steps * (self.solver.dt / xpbd.max_substep).ceil()
+        } else {
+            steps
+        }
+    }
+}
+
 impl Project {
-    /// Checks ranges that serde cannot: positive finite step sizes, spacing and speeds, and the
-    /// avatar, dance, fabric and print checks of their own crates. The error names every bad
-    /// value.
+    /// The physical range of every number of the document outside the solver settings (those
+    /// are [`cloth_core::SimSettings::RANGES`]); docs/project-format.md lists both.
+    pub const RANGES: [FieldRange; 5] = [
+        FieldRange {
+            field: "simulation.frame_rate_hz",
+            min: 1.0,
+            max: 1000.0,
+            unit: "Hz",
+        },
+        FieldRange {
+            field: "simulation.mesh.spacing_m",
+            min: 0.002,
+            max: 0.2,
+            unit: "m",
+        },
+        FieldRange {
+            field: "simulation.mesh.render_subdivisions",
+            min: 1.0,
+            max: 8.0,
+            unit: "",
+        },
+        FieldRange {
+            field: "simulation.stiffness_cap_n_per_m",
+            min: 0.001,
+            max: 1e6,
+            unit: "N/m",
+        },
+        FieldRange {
+            field: "motion.speed",
+            min: 0.0,
+            max: 10.0,
+            unit: "",
+        },
+    ];
+
+    /// Checks ranges that serde cannot: every number against its range ([`Project::RANGES`],
+    /// [`cloth_core::SimSettings::RANGES`]), the work of a frame
+    /// ([`MAX_SUBSTEPS_PER_FRAME`]), and the avatar, dance, fabric and print checks of their
+    /// own crates. The error names every bad value.
     pub fn validate(&self) -> Result<(), InvalidProject> {
-        let mut bad = Vec::new();
-        let mut check = |ok: bool, what: InvalidValue| {
-            if !ok {
-                bad.push(what);
-            }
-        };
         let s = &self.simulation;
-        check(
-            s.solver.dt.is_finite() && s.solver.dt > 0.0,
-            InvalidValue::SubstepDt,
-        );
-        check(
-            s.frame_rate_hz.is_finite() && s.frame_rate_hz > 0.0,
-            InvalidValue::FrameRate,
-        );
-        check(
-            s.mesh.spacing_m.is_finite() && (0.002..=0.2).contains(&s.mesh.spacing_m),
-            InvalidValue::MeshSpacing,
-        );
-        check(
-            s.stiffness_cap_n_per_m
-                .is_none_or(|c| c.is_finite() && c > 0.0),
-            InvalidValue::StiffnessCap,
-        );
-        let c = &s.solver.contact;
-        check(
-            c.stiffness >= 0.0 && c.damping >= 0.0 && c.friction >= 0.0 && c.margin >= 0.0,
-            InvalidValue::Contact,
-        );
-        check(
-            self.motion.speed.is_finite() && self.motion.speed >= 0.0,
-            InvalidValue::MotionSpeed,
-        );
+        let values = [
+            Some(s.frame_rate_hz),
+            Some(s.mesh.spacing_m),
+            Some(s.mesh.render_subdivisions as f64),
+            s.stiffness_cap_n_per_m,
+            Some(self.motion.speed),
+        ];
+        let mut bad: Vec<InvalidValue> = Self::RANGES
+            .iter()
+            .zip(values)
+            .filter_map(|(range, v)| {
+                let v = v?;
+                (!range.contains(v)).then_some(InvalidValue::OutOfRange {
+                    value: v,
+                    range: *range,
+                })
+            })
+            .collect();
+        let solver_bad = s.solver.out_of_range();
+        let solver_ok = solver_bad.is_empty();
+        bad.extend(solver_bad.into_iter().map(InvalidValue::Solver));
+        if solver_ok && Self::RANGES[0].contains(s.frame_rate_hz) {
+            let substeps = s.solver_substeps_per_frame();
+            if substeps > MAX_SUBSTEPS_PER_FRAME {
+                bad.push(InvalidValue::WorkPerFrame { substeps });
+            }
+        }
         if let AvatarChoice::Parametric { measurements, .. } = &self.avatar
             && let Err(e) = measurements.validate()
         {
@@ -344,5 +399,83 @@ impl Project {
         } else {
             Err(InvalidProject { values: bad })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fields(p: &Project) -> Vec<String> {
+        p.validate()
+            .map(|()| Vec::new())
+            .unwrap_or_else(|e| e.values.iter().map(|v| v.field()).collect())
+    }
+
+    #[test]
+    fn the_default_project_is_in_range() {
+        assert!(Project::default().validate().is_ok());
+        for i in cloth_core::Integrator::ALL {
+            let mut p = Project::default();
+            p.simulation.use_integrator(i);
+            assert!(p.validate().is_ok(), "{i}");
+        }
+    }
+
+    #[test]
+    fn absurd_values_are_named_with_their_range() {
+        for rate in [1e300, 1e9, 1e-6, f64::NAN] {
+            let mut p = Project::default();
+            p.simulation.frame_rate_hz = rate;
+            assert_eq!(fields(&p), ["simulation.frame_rate_hz"], "{rate}");
+            let e = p.validate().unwrap_err().to_string();
+            assert!(e.contains("must be 1 to 1000 Hz"), "{e}");
+        }
+        for dt in [1e300, 1e-300] {
+            let mut p = Project::default();
+            p.simulation.solver.dt = dt;
+            assert_eq!(fields(&p), ["simulation.solver.dt"], "{dt}");
+            let e = p.validate().unwrap_err().to_string();
+            assert!(
+                e.contains("simulation.solver.dt") && e.contains("0.1 s"),
+                "{e}"
+            );
+        }
+        let mut p = Project::default();
+        p.simulation.solver.xpbd.iterations = u32::MAX;
+        p.simulation.solver.gravity.y = f64::NAN;
+        assert_eq!(
+            fields(&p),
+            [
+                "simulation.solver.gravity.y",
+                "simulation.solver.xpbd.iterations"
+            ]
+        );
+        let mut p = Project::default();
+        p.simulation.mesh.render_subdivisions = u32::MAX;
+        p.motion.speed = -1.0;
+        assert_eq!(
+            fields(&p),
+            ["simulation.mesh.render_subdivisions", "motion.speed"]
+        );
+    }
+
+    #[test]
+    fn a_frame_s_work_is_bounded() {
+        let mut p = Project::default();
+        p.simulation.use_integrator(cloth_core::Integrator::FbEuler);
+        p.simulation.frame_rate_hz = 1.0;
+        p.simulation.solver.dt = 1e-5;
+        assert_eq!(p.simulation.solver_substeps_per_frame(), 100_000.0);
+        let e = p.validate().unwrap_err();
+        assert!(
+            matches!(e.values[..], [InvalidValue::WorkPerFrame { .. }]),
+            "{e}"
+        );
+        assert!(e.to_string().contains("limit of 10000"), "{e}");
+        let mut p = Project::default();
+        p.simulation.solver.xpbd.max_substep = 1e-6;
+        assert_eq!(p.simulation.solver_substeps_per_frame(), 16_667.0);
+        assert!(p.validate().is_err());
     }
 }

@@ -180,9 +180,8 @@ struct DrawBuffers {
     avatar_fresh: bool,
 }
 
-/// Checks the solver settings and every other range of a project.
+/// Checks every range of a project, the solver settings' among them ([`Project::validate`]).
 fn check_settings(p: &Project) -> Result<(), SceneError> {
-    p.simulation.solver.validate()?;
     Ok(p.validate()?)
 }
 
