@@ -15,10 +15,55 @@ use std::path::{Path, PathBuf};
 /// Oldest format version that can still be migrated.
 pub const OLDEST_FORMAT_VERSION: u32 = 1;
 
+/// Largest project file read, bytes (4 MiB; the default project is about 3 KB). A bigger file
+/// is refused before reading, so that no file can make loading run out of memory.
+pub const MAX_PROJECT_BYTES: u64 = 4 << 20;
+
+/// A field in a project file that this version does not know (a typo, or a field of a newer
+/// build): loading ignores it and says so.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownField {
+    /// File or `<text>`.
+    pub origin: String,
+    /// The field's path in the document (`simulation.solver.dtt`).
+    pub path: String,
+    /// 1-based line where the field is written (0 when it cannot be found).
+    pub line: usize,
+}
+
+impl std::fmt::Display for UnknownField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}:{}: unknown field `{}` ignored (misspelt, or written by another version?)",
+            self.origin, self.line, self.path
+        )
+    }
+}
+
 /// Why a project could not be read or written. `origin` names the file (or `<text>` for a
 /// string), so a message can be shown as it is.
 #[derive(Debug, thiserror::Error)]
 pub enum ProjectError {
+    /// The path is not a regular file (a folder, a FIFO, a device): refused before reading.
+    #[error("cannot read {}: not a regular file", path.display())]
+    NotAFile {
+        /// The path.
+        path: PathBuf,
+    },
+    /// The file is larger than [`MAX_PROJECT_BYTES`]: refused before reading.
+    #[error(
+        "cannot read {}: {size} bytes is more than a project file can be ({max} bytes)",
+        path.display()
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its size, bytes.
+        size: u64,
+        /// The limit, bytes.
+        max: u64,
+    },
     /// The file could not be read.
     #[error("cannot read {}: {source}", path.display())]
     Read {
@@ -123,9 +168,116 @@ pub fn pretty_config() -> ron::ser::PrettyConfig {
         .enumerate_arrays(false)
 }
 
+/// The paths of the fields `text` holds that a `T` does not know, with the line of each. Used
+/// after a successful parse, so errors here are only those of the text already reported.
+fn unknown_fields<T: serde::de::DeserializeOwned>(text: &str, origin: &str) -> Vec<UnknownField> {
+    let mut paths = Vec::new();
+    if let Ok(mut de) = ron::Deserializer::from_str_with_options(text, &ron_options()) {
+        let _: Result<T, _> = serde_ignored::deserialize(&mut de, |path| {
+            let mut keys = Vec::new();
+            map_keys(&path, &mut keys);
+            paths.push((path.to_string(), keys));
+        });
+    }
+    paths
+        .into_iter()
+        .map(|(path, keys)| UnknownField {
+            origin: origin.to_string(),
+            line: line_of(text, &keys),
+            path,
+        })
+        .collect()
+}
+
+/// The struct field names along `path`, outermost first.
+fn map_keys(path: &serde_ignored::Path<'_>, out: &mut Vec<String>) {
+    use serde_ignored::Path;
+    match path {
+        Path::Root => {}
+        Path::Seq { parent, .. }
+        | Path::Some { parent }
+        | Path::NewtypeStruct { parent }
+        | Path::NewtypeVariant { parent } => map_keys(parent, out),
+        Path::Map { parent, key } => {
+            map_keys(parent, out);
+            out.push(key.clone());
+        }
+    }
+}
+
+/// 1-based line of the last of `keys`, each looked for as `key:` after the one before it
+/// (0 when one is not found).
+fn line_of(text: &str, keys: &[String]) -> usize {
+    let mut at = 0;
+    for key in keys {
+        let found = text[at..].match_indices(key.as_str()).find(|&(i, _)| {
+            let start = at + i;
+            let before_ok = text[..start]
+                .chars()
+                .next_back()
+                .is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
+            let after = text[start + key.len()..].trim_start();
+            before_ok && after.starts_with(':')
+        });
+        match found {
+            Some((i, _)) => at += i,
+            None => return 0,
+        }
+    }
+    text[..at].matches('\n').count() + 1
+}
+
+/// Reads the regular file at `path` as text, refusing before any read what is not a regular
+/// file (a FIFO would block, `/dev/zero` never ends) or is larger than `max` bytes.
+fn read_capped(path: &Path, max: u64) -> Result<String, ProjectError> {
+    use std::io::Read;
+    let read_err = |source| ProjectError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let meta = fs::metadata(path).map_err(read_err)?;
+    if !meta.is_file() {
+        return Err(ProjectError::NotAFile {
+            path: path.to_path_buf(),
+        });
+    }
+    if meta.len() > max {
+        return Err(ProjectError::TooLarge {
+            path: path.to_path_buf(),
+            size: meta.len(),
+            max,
+        });
+    }
+    let file = fs::File::open(path).map_err(read_err)?;
+    let mut text = String::new();
+    // the file may have grown since: read no more than the limit and one byte
+    let n = file
+        .take(max + 1)
+        .read_to_string(&mut text)
+        .map_err(read_err)?;
+    if n as u64 > max {
+        return Err(ProjectError::TooLarge {
+            path: path.to_path_buf(),
+            size: n as u64,
+            max,
+        });
+    }
+    Ok(text)
+}
+
 impl Project {
     /// Parses project text of any supported version; `origin` names it in error messages.
+    /// Unknown fields are ignored ([`Project::from_ron_str_checked`] names them).
     pub fn from_ron_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
+        Ok(Self::from_ron_str_checked(text, origin)?.0)
+    }
+
+    /// [`Project::from_ron_str`] with the fields the text holds that its version does not know
+    /// (each with its path and line), for the caller to warn about.
+    pub fn from_ron_str_checked(
+        text: &str,
+        origin: &str,
+    ) -> Result<(Project, Vec<UnknownField>), ProjectError> {
         let opts = ron_options();
         let probe: VersionProbe = opts.from_str(text).map_err(|e| parse_error(origin, e))?;
         let version = probe.format_version.ok_or_else(|| ProjectError::Parse {
@@ -134,9 +286,11 @@ impl Project {
             column: 1,
             message: "missing field `format_version`".to_string(),
         })?;
+        let unknown;
         let project = match version {
             FORMAT_VERSION => {
                 let p: Project = opts.from_str(text).map_err(|e| parse_error(origin, e))?;
+                unknown = unknown_fields::<Project>(text, origin);
                 p
             }
             v if v > FORMAT_VERSION => {
@@ -149,6 +303,7 @@ impl Project {
             1 => {
                 let old: migrate::ProjectV1 =
                     opts.from_str(text).map_err(|e| parse_error(origin, e))?;
+                unknown = unknown_fields::<migrate::ProjectV1>(text, origin);
                 migrate::v1_to_v2(old).map_err(|problem| ProjectError::Migration {
                     origin: origin.to_string(),
                     version: 1,
@@ -168,18 +323,22 @@ impl Project {
                 origin: origin.to_string(),
                 problem,
             })?;
-        Ok(project)
+        Ok((project, unknown))
     }
 
     /// Reads and, when older, migrates the project at `path`. On error nothing else changes: the
     /// caller keeps whatever project it had. Relative paths inside stay relative; resolve them
     /// against [`crate::paths::base_dir_of`]`(path)`.
+    /// Only a regular file of at most [`MAX_PROJECT_BYTES`] is read. Unknown fields are
+    /// ignored ([`Project::load_checked`] names them).
     pub fn load(path: &Path) -> Result<Project, ProjectError> {
-        let text = fs::read_to_string(path).map_err(|source| ProjectError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Project::from_ron_str(&text, &path.display().to_string())
+        Ok(Self::load_checked(path)?.0)
+    }
+
+    /// [`Project::load`] with the unknown fields of the file, each with its path and line.
+    pub fn load_checked(path: &Path) -> Result<(Project, Vec<UnknownField>), ProjectError> {
+        let text = read_capped(path, MAX_PROJECT_BYTES)?;
+        Project::from_ron_str_checked(&text, &path.display().to_string())
     }
 
     /// The project as RON text of the current format version.

@@ -40,7 +40,10 @@ pub use document::{
     Motion, Project, Simulation,
 };
 pub use export::{ExportError, ExportMesh, SkirtClip, SkirtRecorder};
-pub use file::{OLDEST_FORMAT_VERSION, ProjectError, pretty_config, temp_path_for, write_atomic};
+pub use file::{
+    MAX_PROJECT_BYTES, OLDEST_FORMAT_VERSION, ProjectError, UnknownField, pretty_config,
+    temp_path_for, write_atomic,
+};
 pub use migrate::MigrationError;
 pub use report::{EnergySeries, RunReport, RunStats, simulate};
 pub use scene::{
