@@ -159,12 +159,57 @@ fn load_err(path: &str, reason: impl std::fmt::Display) -> AvatarError {
     }
 }
 
+/// Largest avatar file read, bytes (256 MiB; the default avatars are under 1 MB). A bigger
+/// file, or a GLB declaring a bigger length, is refused before reading.
+pub const MAX_AVATAR_BYTES: u64 = 256 << 20;
+
+/// The bytes of the regular file at `path`, refusing before any read what is not a regular
+/// file (a FIFO would block, `/dev/zero` never ends), a file over [`MAX_AVATAR_BYTES`], and a
+/// GLB whose header declares a length other than the file's.
+fn read_avatar_file(path: &Path, label: &str) -> Result<Vec<u8>, AvatarError> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| load_err(label, e))?;
+    if !meta.is_file() {
+        return Err(load_err(label, "not a regular file"));
+    }
+    let too_large = |size: u64| {
+        load_err(
+            label,
+            format!("{size} bytes is more than an avatar file can be ({MAX_AVATAR_BYTES} bytes)"),
+        )
+    };
+    if meta.len() > MAX_AVATAR_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_AVATAR_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| load_err(label, e))?;
+    if bytes.len() as u64 > MAX_AVATAR_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
+    if bytes.len() >= 12 && &bytes[..4] == b"glTF" {
+        let declared = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as u64;
+        if declared != bytes.len() as u64 {
+            return Err(load_err(
+                label,
+                format!(
+                    "the GLB header declares {declared} bytes, the file has {}",
+                    bytes.len()
+                ),
+            ));
+        }
+    }
+    Ok(bytes)
+}
+
 impl Avatar {
-    /// Loads a .gltf or .glb avatar file.
+    /// Loads a .gltf or .glb avatar file: only a regular file of at most
+    /// [`MAX_AVATAR_BYTES`] is read.
     pub fn load(path: impl AsRef<Path>) -> Result<Avatar, AvatarError> {
         let path = path.as_ref();
         let label = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| load_err(&label, e))?;
+        let bytes = read_avatar_file(path, &label)?;
         Self::from_slice(&bytes, path.parent(), &label)
     }
 

@@ -26,7 +26,9 @@ mod report;
 mod shape;
 mod spatial;
 
-pub use avatar::{Avatar, MaterialInfo, MeshPart, SkinnedMesh, SkinnedPose, TextureRef};
+pub use avatar::{
+    Avatar, MAX_AVATAR_BYTES, MaterialInfo, MeshPart, SkinnedMesh, SkinnedPose, TextureRef,
+};
 pub use error::AvatarError;
 pub use fit::{CAPSULE_NAMES, CapsuleSet, FitParams, FittedCapsule, LowerBody};
 pub use glb::{to_glb, write_preset_avatars};
