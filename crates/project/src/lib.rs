@@ -45,7 +45,10 @@ pub use file::{
     temp_path_for, write_atomic,
 };
 pub use migrate::MigrationError;
-pub use report::{EnergySeries, RunReport, RunStats, simulate};
+pub use report::{
+    BLOW_UP_ENERGY_J_PER_KG, BLOW_UP_STRETCH_RATIO, BlowUp, EnergySeries, RunReport, RunStats,
+    simulate,
+};
 pub use scene::{
     Applied, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics, PRINT_PX_PER_CM,
     ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneError, WaistFit, body_measurements,

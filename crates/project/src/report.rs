@@ -72,6 +72,37 @@ pub struct RunReport {
     pub first_non_finite_s: Option<f64>,
     /// Energy per frame.
     pub energy: EnergySeries,
+    /// Whether the run blew up, finite or not.
+    pub blow_up: BlowUp,
+}
+
+/// Energy gained per kilogram of cloth above which a run is a blow-up, J/kg: the energy of
+/// every point moving at 14 m/s, which no dance gives a skirt.
+pub const BLOW_UP_ENERGY_J_PER_KG: f64 = 100.0;
+
+/// Spring length ÷ rest length above which a run is a blow-up: woven fabric stretches a few
+/// per cent, a cloth whose springs double has torn apart numerically.
+pub const BLOW_UP_STRETCH_RATIO: f64 = 2.0;
+
+/// The figures that tell a blown-up run from a sound one, even when every number stays
+/// finite (a contact stiffness or wind far outside its range pumps energy in without a NaN).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BlowUp {
+    /// Largest total energy of any frame minus that of the first frame, J.
+    pub energy_growth: f64,
+    /// Largest spring length ÷ rest length at the end of any frame (1 = unstretched).
+    pub max_stretch_ratio: f64,
+    /// `stable`; `blow-up` when the energy grew by more than [`BLOW_UP_ENERGY_J_PER_KG`]
+    /// per kg of cloth or a spring stretched beyond [`BLOW_UP_STRETCH_RATIO`]; `non-finite`
+    /// when a position or velocity became NaN or infinite.
+    pub verdict: String,
+}
+
+impl BlowUp {
+    /// Whether the verdict is anything but `stable`.
+    pub fn blew_up(&self) -> bool {
+        self.verdict != "stable"
+    }
 }
 
 /// Accumulates per-frame figures into a [`RunReport`].
@@ -86,6 +117,7 @@ pub struct RunStats {
     inside: u64,
     point_frames: u64,
     first_non_finite: Option<f64>,
+    max_stretch: f64,
     energy: EnergySeries,
 }
 
@@ -112,6 +144,35 @@ impl RunStats {
         self.energy.kinetic_j.push(m.kinetic_j);
     }
 
+    /// Adds the spring stretch of the cloth at the end of a frame
+    /// ([`cloth_core::max_stretch_ratio`]).
+    pub fn push_stretch(&mut self, cloth: &cloth_core::Cloth) {
+        let r = cloth_core::max_stretch_ratio(cloth);
+        if r > self.max_stretch || r.is_nan() {
+            self.max_stretch = r;
+        }
+    }
+
+    fn blow_up(&self, cloth_mass_kg: f64) -> BlowUp {
+        let e = &self.energy.total_j;
+        let first = e.first().copied().unwrap_or(0.0);
+        let growth = e.iter().fold(0.0f64, |g, &x| g.max(x - first));
+        let verdict = if self.first_non_finite.is_some() {
+            "non-finite"
+        } else if growth > BLOW_UP_ENERGY_J_PER_KG * cloth_mass_kg
+            || self.max_stretch > BLOW_UP_STRETCH_RATIO
+        {
+            "blow-up"
+        } else {
+            "stable"
+        };
+        BlowUp {
+            energy_growth: growth,
+            max_stretch_ratio: self.max_stretch,
+            verdict: verdict.into(),
+        }
+    }
+
     /// The report of a run of `scene` (for its settings and sizes) described by `project`.
     pub fn finish(self, scene: &Scene, project: &str, build_s: f64) -> RunReport {
         let sim = &scene.project().simulation;
@@ -121,7 +182,9 @@ impl RunStats {
         } else {
             f64::INFINITY
         };
+        let mass: f64 = scene.cloth().masses().iter().sum();
         RunReport {
+            blow_up: self.blow_up(mass),
             scene: "skirt-dance".into(),
             project: project.into(),
             integrator: sim.solver.integrator.name().into(),
@@ -173,6 +236,7 @@ pub fn simulate(scene: &mut Scene, seconds: f64, mut clip: Option<&mut SkirtReco
         let m = scene.advance(dt);
         let wall = start.elapsed().as_secs_f64();
         stats.push(scene.time(), &m, wall);
+        stats.push_stretch(scene.cloth());
         if let Some(c) = clip.as_deref_mut()
             && c.wants(scene.time(), dt)
         {
@@ -183,4 +247,55 @@ pub fn simulate(scene: &mut Scene, seconds: f64, mut clip: Option<&mut SkirtReco
         }
     }
     stats
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(energy_j: f64, finite: bool) -> FrameMetrics {
+        FrameMetrics {
+            energy_j,
+            finite,
+            particles: 4,
+            ..FrameMetrics::default()
+        }
+    }
+
+    #[test]
+    fn a_finite_energy_growth_is_a_blow_up() {
+        let mut s = RunStats::default();
+        for (k, e) in [1.0, 1.5, 0.8].into_iter().enumerate() {
+            s.push(k as f64, &frame(e, true), 0.0);
+        }
+        let b = s.blow_up(0.3);
+        assert_eq!(b.verdict, "stable");
+        assert_eq!(b.energy_growth, 0.5);
+        assert!(!b.blew_up());
+        // 4e17 J, as a contact stiffness of 1e12 N/m gave, with every number finite
+        s.push(3.0, &frame(4e17, true), 0.0);
+        let b = s.blow_up(0.3);
+        assert_eq!(b.verdict, "blow-up");
+        assert!(b.blew_up() && b.energy_growth > 1e17);
+        s.push(4.0, &frame(f64::NAN, false), 0.0);
+        assert_eq!(s.blow_up(0.3).verdict, "non-finite");
+    }
+
+    #[test]
+    fn a_spring_stretched_past_the_limit_is_a_blow_up() {
+        let mut cloth = cloth_core::Cloth::new();
+        let a = cloth.add_point(glam::DVec3::ZERO, 0.01);
+        let b = cloth.add_point(glam::DVec3::X, 0.01);
+        let params = cloth_core::SpringParams {
+            stiffness: 100.0,
+            damping: 0.0,
+        };
+        cloth.add_spring_with_rest(a, b, cloth_core::SpringKind::Structural, params, 0.4);
+        let mut s = RunStats::default();
+        s.push(0.0, &frame(0.0, true), 0.0);
+        s.push_stretch(&cloth);
+        let b = s.blow_up(0.02);
+        assert_eq!(b.max_stretch_ratio, 2.5);
+        assert_eq!(b.verdict, "blow-up");
+    }
 }
