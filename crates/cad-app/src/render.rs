@@ -41,15 +41,26 @@ pub enum RenderError {
         /// What the pipeline reported.
         reason: String,
     },
+    /// The cloth became NaN or infinite before the time to draw: there is nothing to show.
+    #[error(
+        "the simulation became NaN or infinite before t = {time_s} s: nothing to draw (try a \
+         smaller substep or a stable integrator: xpbd, implicit-euler)"
+    )]
+    NonFinite {
+        /// The dance time asked for, s.
+        time_s: f64,
+    },
     /// The PNG could not be written.
     #[error(transparent)]
     Png(#[from] PngError),
 }
 
 impl RenderError {
-    /// True when the request's input (the project file) is at fault, not the machine.
+    /// True when the request's input is at fault, not the machine: a project file that cannot
+    /// be read or understood, or one whose scene cannot be built (a missing avatar or print
+    /// image, a dance the avatar cannot dance).
     pub fn is_input(&self) -> bool {
-        matches!(self, Self::Project(_))
+        matches!(self, Self::Project(_) | Self::Scene { .. })
     }
 }
 
@@ -81,7 +92,13 @@ pub fn frame_at(
     capsules: bool,
 ) -> Result<Arc<FrameView>, RenderError> {
     let (project, base) = match path {
-        Some(p) => (project::Project::load(p)?, project::paths::base_dir_of(p)),
+        Some(p) => {
+            let (project, unknown) = project::Project::load_checked(p)?;
+            for u in unknown {
+                eprintln!("hula-cad: warning: {u}");
+            }
+            (project, project::paths::base_dir_of(p))
+        }
         None => (
             project::Project::default(),
             std::env::current_dir().unwrap_or_else(|_| ".".into()),
@@ -94,10 +111,18 @@ pub fn frame_at(
         return Err(RenderError::Scene { reason });
     }
     runtime.seek_now(time);
-    Ok(runtime.frame_view(Overlays {
+    let frame = runtime.frame_view(Overlays {
         capsules,
         ..Overlays::default()
-    }))
+    });
+    let finite = |m: &Option<crate::viewport::MeshView>| {
+        m.as_ref()
+            .is_none_or(|m| m.positions.iter().flatten().all(|c| c.is_finite()))
+    };
+    if !(finite(&frame.skirt) && finite(&frame.avatar)) {
+        return Err(RenderError::NonFinite { time_s: time });
+    }
+    Ok(frame)
 }
 
 #[cfg(test)]
@@ -111,6 +136,33 @@ mod tests {
         assert!(e.to_string().contains("pau.ron"), "{e}");
         let gpu = RenderError::Gpu(HeadlessError::NoDevice);
         assert!(!gpu.is_input());
+        let unbuildable = RenderError::Scene {
+            reason: "avatar: cannot load avatar x.glb".into(),
+        };
+        assert!(unbuildable.is_input());
+        assert!(!RenderError::NonFinite { time_s: 1.0 }.is_input());
+    }
+
+    #[test]
+    fn a_project_that_goes_non_finite_is_an_error_not_an_empty_picture() {
+        let dir = std::env::temp_dir().join(format!("hula-cad-render-nan-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("explodes.ron");
+        exploding_project().save(&path).unwrap();
+        let e = frame_at(Some(&path), 0.5, false).unwrap_err();
+        assert!(matches!(e, RenderError::NonFinite { .. }), "{e}");
+        assert!(e.to_string().contains("NaN or infinite"), "{e}");
+    }
+
+    /// A coarse project whose explicit Euler step is far beyond its stability limit.
+    fn exploding_project() -> project::Project {
+        let mut p = project::Project::default();
+        p.simulation.mesh.spacing_m = 0.05;
+        p.simulation.mesh.render_subdivisions = 1;
+        p.simulation.use_integrator(cloth_core::Integrator::Euler);
+        p.simulation.stiffness_cap_n_per_m = None;
+        p.simulation.solver.dt = 0.1;
+        p
     }
 
     #[test]

@@ -9,6 +9,12 @@ use std::path::PathBuf;
 
 /// Arguments of `hula-cad render`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Exit codes: 0 ok; 1 the simulation became NaN/infinite before --time (no \
+picture is written), no offscreen OpenGL, or the PNG could not be written (a full disk); 2 bad \
+arguments or an unusable project (missing, broken, a value out of its range, an avatar or print \
+image that cannot be loaded)."
+)]
 pub struct RenderArgs {
     /// Project file (.ron); the built-in default project when omitted.
     pub project: Option<PathBuf>,

@@ -10,8 +10,9 @@ use std::time::Instant;
 /// Arguments of `hula-cad simulate`.
 #[derive(clap::Args, Debug)]
 #[command(
-    after_help = "Exit codes: 0 ok; 1 the run became NaN/infinite (report still written) or a \
-file could not be written; 2 bad arguments or an unusable project."
+    after_help = "Exit codes: 0 ok; 1 the run became NaN/infinite or blew up (energy growth or \
+spring stretch; report still written) or a file could not be written; 2 bad arguments or an \
+unusable project (a value out of its range names the field and the range)."
 )]
 pub struct SimulateArgs {
     /// Project file (.ron); the built-in default project when omitted.
@@ -55,7 +56,11 @@ pub fn run(args: SimulateArgs) -> CliResult {
     }
     let (mut project, base, label) = match &args.project {
         Some(path) => {
-            let p = Project::load(path).map_err(|e| CliError::usage(e.to_string()))?;
+            let (p, unknown) =
+                Project::load_checked(path).map_err(|e| CliError::usage(e.to_string()))?;
+            for u in unknown {
+                eprintln!("hula-cad: warning: {u}");
+            }
             (p, paths::base_dir_of(path), path.display().to_string())
         }
         None => (
@@ -109,6 +114,17 @@ pub fn run(args: SimulateArgs) -> CliResult {
             rep.first_non_finite_s.unwrap_or(0.0)
         )));
     }
+    if rep.blow_up.blew_up() {
+        return Err(CliError::failure(format!(
+            "the simulation blew up: the energy grew by {:.3e} J and a spring stretched to {:.2} \
+             times its rest length (limits {} J per kg of cloth, {}x); try a smaller substep or \
+             a stable integrator (xpbd, implicit-euler)",
+            rep.blow_up.energy_growth,
+            rep.blow_up.max_stretch_ratio,
+            project::BLOW_UP_ENERGY_J_PER_KG,
+            project::BLOW_UP_STRETCH_RATIO
+        )));
+    }
     Ok(())
 }
 
@@ -138,5 +154,9 @@ fn print_summary(r: &RunReport) {
     println!(
         "energy {e0:.4} J -> {e1:.4} J; non-finite: {}",
         if r.non_finite { "YES" } else { "no" }
+    );
+    println!(
+        "blow-up check: {} (energy growth {:.3e} J, largest spring stretch {:.3}x)",
+        r.blow_up.verdict, r.blow_up.energy_growth, r.blow_up.max_stretch_ratio
     );
 }

@@ -37,11 +37,16 @@ pub fn write_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<
             height,
             bytes,
         })?;
-    img.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|source| PngError::Write {
-            path: path.to_path_buf(),
-            source,
-        })
+    // encoded in memory and written with one checked write: a buffered file writer would drop
+    // the error of its last flush (a full disk, /dev/full) and report success
+    let mut encoded = std::io::Cursor::new(Vec::new());
+    let write_err = |source| PngError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    img.write_to(&mut encoded, image::ImageFormat::Png)
+        .map_err(write_err)?;
+    std::fs::write(path, encoded.into_inner()).map_err(|e| write_err(image::ImageError::IoError(e)))
 }
 
 #[cfg(test)]
