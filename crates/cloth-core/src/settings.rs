@@ -235,10 +235,24 @@ impl FieldRange {
     }
 }
 
+impl FieldRange {
+    /// `v` as people read it in a message: plain between 0.001 and a million (`0.05`, `60`),
+    /// in exponent form beyond (`1e-6`, `1e300`), so that no value prints 300 digits.
+    pub fn show(v: f64) -> String {
+        let a = v.abs();
+        if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&a) {
+            format!("{v}")
+        } else {
+            format!("{v:e}")
+        }
+    }
+}
+
 impl fmt::Display for FieldRange {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let sep = if self.unit.is_empty() { "" } else { " " };
-        write!(f, "{} to {}{sep}{}", self.min, self.max, self.unit)
+        let (min, max) = (Self::show(self.min), Self::show(self.max));
+        write!(f, "{min} to {max}{sep}{}", self.unit)
     }
 }
 
@@ -259,7 +273,9 @@ impl fmt::Display for InvalidSettings {
         write!(
             f,
             "invalid simulation setting {} = {}: must be {}",
-            self.field, self.value, self.range
+            self.field,
+            FieldRange::show(self.value),
+            self.range
         )
     }
 }
@@ -528,5 +544,9 @@ mod tests {
         let e = s.check_ranges().unwrap_err();
         assert_eq!(e.field, "gravity.y");
         assert!(e.to_string().contains("-100 to 100 m/s²"), "{e}");
+        assert_eq!(FieldRange::show(1e300), "1e300");
+        assert_eq!(FieldRange::show(1e-300), "1e-300");
+        assert_eq!(FieldRange::show(0.05), "0.05");
+        assert_eq!(FieldRange::show(f64::NAN), "NaN");
     }
 }

@@ -227,7 +227,7 @@ pub const MAX_SUBSTEPS_PER_FRAME: f64 = 10_000.0;
 #[derive(Debug, thiserror::Error)]
 pub enum InvalidValue {
     /// A number of the document outside its range in [`Project::RANGES`].
-    #[error("{} = {value}: must be {range}", range.field)]
+    #[error("{} = {}: must be {range}", range.field, FieldRange::show(*value))]
     OutOfRange {
         /// The value found.
         value: f64,
@@ -235,7 +235,12 @@ pub enum InvalidValue {
         range: FieldRange,
     },
     /// A solver setting outside its range in [`cloth_core::SimSettings::RANGES`].
-    #[error("simulation.solver.{} = {}: must be {}", .0.field, .0.value, .0.range)]
+    #[error(
+        "simulation.solver.{} = {}: must be {}",
+        .0.field,
+        FieldRange::show(.0.value),
+        .0.range
+    )]
     Solver(cloth_core::InvalidSettings),
     /// The frame rate and the substep ask for more than [`MAX_SUBSTEPS_PER_FRAME`] substeps
     /// in one frame.

@@ -145,3 +145,50 @@ impl Drop for SceneBuilder {
         self.cancel();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coarse() -> Project {
+        let mut p = Project::default();
+        p.simulation.mesh.spacing_m = 0.05;
+        p.simulation.mesh.render_subdivisions = 1;
+        p
+    }
+
+    #[test]
+    fn a_cancelled_build_stops_and_says_so() {
+        let builder = SceneBuilder::spawn(coarse(), PathBuf::from("."));
+        builder.cancel();
+        // the avatar alone takes longer than the cancel: the first check stops the build
+        assert!(matches!(builder.wait(), Err(SceneError::Cancelled)));
+    }
+
+    #[test]
+    fn a_cancel_during_the_drape_stops_it_within_a_frame() {
+        let cancel = AtomicBool::new(false);
+        let frames = std::cell::Cell::new(0);
+        let progress = |stage: BuildStage, _f: f32| {
+            if stage == BuildStage::Drape {
+                frames.set(frames.get() + 1);
+                if frames.get() == 2 {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
+        };
+        let r = Scene::build_with(&coarse(), std::path::Path::new("."), &progress, &cancel);
+        assert!(matches!(r, Err(SceneError::Cancelled)));
+        // the drape reports every 8th of its 60 frames: it stopped at the next frame after the
+        // second report, not at the end
+        assert_eq!(frames.get(), 2);
+    }
+
+    #[test]
+    fn a_build_runs_to_the_end_when_not_cancelled() {
+        let builder = SceneBuilder::spawn(coarse(), PathBuf::from("."));
+        let scene = builder.wait().unwrap();
+        assert_eq!(scene.time(), 0.0);
+        assert!(scene.cloth().len() > 100);
+    }
+}

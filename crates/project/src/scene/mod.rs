@@ -253,6 +253,7 @@ impl Scene {
         dancer.pose_at(0.0, 0.0);
         let rest = RestBody::of(&dancer);
         let mut skirt = build_skirt(project, &fit, &rest)?;
+        check_cancel()?;
         let print =
             pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
         check_cancel()?;
