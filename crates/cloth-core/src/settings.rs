@@ -251,8 +251,14 @@ impl FieldRange {
 impl fmt::Display for FieldRange {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let sep = if self.unit.is_empty() { "" } else { " " };
+        let unit = self.unit;
         let (min, max) = (Self::show(self.min), Self::show(self.max));
-        write!(f, "{min} to {max}{sep}{}", self.unit)
+        match (self.min, self.max) {
+            (f64::MIN, f64::MAX) => f.write_str("finite"),
+            (f64::MIN_POSITIVE, f64::MAX) => write!(f, "finite and > 0{sep}{unit}"),
+            (_, f64::MAX) => write!(f, "finite and >= {min}{sep}{unit}"),
+            _ => write!(f, "{min} to {max}{sep}{unit}"),
+        }
     }
 }
 
@@ -433,6 +439,8 @@ impl SimSettings {
             if ok {
                 Ok(())
             } else {
+                // an open bound at 0 is shown as "> 0"
+                let min = if open { f64::MIN_POSITIVE } else { min };
                 Err(InvalidSettings {
                     field,
                     value,
@@ -447,7 +455,7 @@ impl SimSettings {
             ("gravity.z", self.gravity.z),
             ("wind.amplitude", self.wind.amplitude),
         ] {
-            check(field, v, -f64::MAX, false, "")?;
+            check(field, v, f64::MIN, false, "")?;
         }
         for (field, v) in [
             ("air_damping", self.air_damping),
@@ -492,7 +500,10 @@ mod tests {
         .validate()
         .unwrap_err();
         assert_eq!(e.field, "dt");
-        assert!(e.to_string().contains("dt = 0"), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "invalid simulation setting dt = 0: must be finite and > 0 s"
+        );
         let mut s = SimSettings::default();
         s.contact.friction = -0.1;
         assert_eq!(s.validate().unwrap_err().field, "contact.friction");
@@ -500,7 +511,9 @@ mod tests {
             air_damping: f64::NAN,
             ..SimSettings::default()
         };
-        assert_eq!(s.validate().unwrap_err().field, "air_damping");
+        let e = s.validate().unwrap_err();
+        assert_eq!(e.field, "air_damping");
+        assert!(e.to_string().ends_with("must be finite and >= 0"), "{e}");
     }
 
     #[test]
