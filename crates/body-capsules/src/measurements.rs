@@ -201,6 +201,15 @@ impl Measurements {
                 "height {h} m is outside 0.5..2.5 m"
             )));
         }
+        // no girth or length of a body exceeds 1.6 × its height (a larger one made the mesher
+        // panic)
+        for (name, v) in &fields[1..] {
+            if *v > 1.6 * h {
+                return Err(AvatarError::Measurements(format!(
+                    "{name} {v} m is more than 1.6 times the height {h} m"
+                )));
+            }
+        }
         if self.inseam < 0.35 * h || self.inseam > 0.6 * h {
             return Err(AvatarError::Measurements(format!(
                 "inseam {} m must be between 35 % and 60 % of the height {h} m",
@@ -310,6 +319,24 @@ mod tests {
         }
         assert_eq!(Preset::from_name("Full-Figured"), Some(Preset::FullFigured));
         assert_eq!(Preset::from_name("giant"), None);
+    }
+
+    #[test]
+    fn an_absurd_girth_is_an_error_not_a_panic() {
+        for field in ["calf", "neck", "upper_arm", "head"] {
+            let mut m = Measurements::default();
+            match field {
+                "calf" => m.calf = 1e300,
+                "neck" => m.neck = 1e300,
+                "upper_arm" => m.upper_arm = 1e300,
+                _ => m.head = 1e300,
+            }
+            let e = m.validate().unwrap_err().to_string();
+            assert!(
+                e.contains(field) && e.contains("1.6 times the height"),
+                "{e}"
+            );
+        }
     }
 
     #[test]
