@@ -133,9 +133,18 @@ fn a_fifo_or_a_device_as_the_project_is_refused_before_reading() {
             path: "/dev/zero".into(),
         }
     });
-    let o = hula_cad(&["simulate", &avatar, "--seconds", "0.1"], &dir);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    let print = project_file(&dir, "zero-print.ron", |p| {
+        p.costume.pau.print = pattern::PrintSpec::image("/dev/zero", [30.0, 30.0]);
+    });
+    for file in [avatar, print] {
+        let o = hula_cad(&["simulate", &file, "--seconds", "0.1"], &dir);
+        assert_eq!(o.status.code(), Some(2), "{file}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("not a regular file"),
+            "{file}: {}",
+            stderr(&o)
+        );
+    }
 }
 
 #[test]

@@ -44,8 +44,8 @@ pub use mesh::{
     build_cloth,
 };
 pub use print::{
-    MAX_TILE_PX, PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb, VerticalRepeat,
-    render_print, render_print_in,
+    MAX_IMAGE_BYTES, MAX_TILE_PX, PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb,
+    VerticalRepeat, render_print, render_print_in,
 };
 pub use sheet::fabric_sheet;
 pub use tiered::TieredSkirt;

@@ -286,6 +286,7 @@ pub fn render_print_in(
             } else {
                 base.join(path)
             };
+            check_image_file(&full)?;
             let img = image::ImageReader::open(&full)
                 .map_err(|e| PrintError::Image {
                     path: full.clone(),
@@ -310,6 +311,29 @@ pub fn render_print_in(
         repeat_cm: spec.repeat_cm,
         vertical: spec.vertical_repeat(),
     })
+}
+
+/// Largest print image file read, bytes (256 MiB).
+pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
+
+/// Refuses, before opening, what is not a regular file (a FIFO would block, a device never
+/// ends) and a file over [`MAX_IMAGE_BYTES`].
+fn check_image_file(path: &Path) -> Result<(), PrintError> {
+    let err = |message: String| PrintError::Image {
+        path: path.to_path_buf(),
+        message,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| err(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(err("not a regular file".into()));
+    }
+    if meta.len() > MAX_IMAGE_BYTES {
+        return Err(err(format!(
+            "{} bytes is more than a print image can be ({MAX_IMAGE_BYTES} bytes)",
+            meta.len()
+        )));
+    }
+    Ok(())
 }
 
 fn mix(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
