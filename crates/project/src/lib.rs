@@ -5,10 +5,12 @@
 //!
 //! * the document: [`Project`] is the whole design as one serde value (avatar, costume,
 //!   motion, simulation), saved as human-readable, diff-friendly RON with a
-//!   [`FORMAT_VERSION`]; [`Project::load`] migrates older versions and refuses newer or broken
-//!   files with a [`ProjectError`] naming the problem, [`Project::save`] is atomic, and
-//!   [`Project::validate`] names every out-of-range value ([`InvalidProject`]). Stored paths
-//!   are relative to the project file ([`paths`]);
+//!   [`FORMAT_VERSION`]; [`Project::load`] reads only a regular file of at most
+//!   [`MAX_PROJECT_BYTES`], migrates older versions and refuses newer or broken files with a
+//!   [`ProjectError`] naming the problem ([`Project::load_checked`] also names unknown
+//!   fields), [`Project::save`] is atomic, and [`Project::validate`] holds every number to
+//!   its range ([`Project::RANGES`]) and names every value outside ([`InvalidProject`]).
+//!   Stored paths are relative to the project file ([`paths`]);
 //! * the change between two versions: [`ProjectChange::between`] says, part by part, what an
 //!   edit changed;
 //! * the scene: [`Scene`] turns a project into avatar, capsules, skirt cloth and dance and
