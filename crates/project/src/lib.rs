@@ -5,12 +5,14 @@
 //!
 //! * the document: [`Project`] is the whole design as one serde value (avatar, costume,
 //!   motion, simulation), saved as human-readable, diff-friendly RON with a
-//!   [`FORMAT_VERSION`]; [`Project::load`] migrates older versions and refuses newer or broken
-//!   files with a [`ProjectError`] naming the problem, [`Project::save`] is atomic (through symlinks, with
-//!   unique temporary names and a synced folder; [`left_over_temps`] finds what an interrupted
-//!   save left), and
-//!   [`Project::validate`] names every out-of-range value ([`InvalidProject`]). Stored paths
-//!   are relative to the project file ([`paths`]);
+//!   [`FORMAT_VERSION`]; [`Project::load`] reads only a regular file of at most
+//!   [`MAX_PROJECT_BYTES`], migrates older versions and refuses newer or broken files with a
+//!   [`ProjectError`] naming the problem ([`Project::load_checked`] also names unknown
+//!   fields), [`Project::save`] is atomic (through symlinks, with unique temporary names and a
+//!   synced folder; [`left_over_temps`] finds what an interrupted save left), and
+//!   [`Project::validate`] holds every number to its range ([`Project::RANGES`]) and names
+//!   every value outside ([`InvalidProject`]). Stored paths are relative to the project file
+//!   ([`paths`]);
 //! * the change between two versions: [`ProjectChange::between`] says, part by part, what an
 //!   edit changed;
 //! * the scene: [`Scene`] turns a project into avatar, capsules, skirt cloth and dance and
@@ -39,19 +41,22 @@ mod scene;
 pub use change::ProjectChange;
 pub use document::{
     AvatarChoice, Costume, DEFAULT_CONTACT, DEFAULT_INTEGRATOR, DEFAULT_STIFFNESS_CAP_N_PER_M,
-    DEFAULT_XPBD_SUBSTEP_S, FORMAT_VERSION, InvalidProject, InvalidValue, Motion, Project,
-    Simulation,
+    DEFAULT_XPBD_SUBSTEP_S, FORMAT_VERSION, InvalidProject, InvalidValue, MAX_SUBSTEPS_PER_FRAME,
+    Motion, Project, Simulation,
 };
 pub use export::{
     AvatarTrack, ExportError, ExportMesh, GlbOptions, LayerTrack, SceneClip, SkirtLayer,
     SkirtRecorder, skirt_layers,
 };
 pub use file::{
-    OLDEST_FORMAT_VERSION, ProjectError, left_over_temps, pretty_config, save_target, write_atomic,
-    write_atomic_with,
+    MAX_PROJECT_BYTES, OLDEST_FORMAT_VERSION, ProjectError, UnknownField, left_over_temps,
+    pretty_config, save_target, write_atomic, write_atomic_with,
 };
 pub use migrate::MigrationError;
-pub use report::{EnergySeries, RunReport, RunStats, simulate};
+pub use report::{
+    BLOW_UP_ENERGY_J_PER_KG, BLOW_UP_STRETCH_RATIO, BlowUp, EnergySeries, RunReport, RunStats,
+    simulate,
+};
 pub use scene::{
     Applied, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics, PRINT_PX_PER_CM,
     ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneError, WaistFit, body_measurements,

@@ -180,9 +180,8 @@ struct DrawBuffers {
     avatar_fresh: bool,
 }
 
-/// Checks the solver settings and every other range of a project.
+/// Checks every range of a project, the solver settings' among them ([`Project::validate`]).
 fn check_settings(p: &Project) -> Result<(), SceneError> {
-    p.simulation.solver.validate()?;
     Ok(p.validate()?)
 }
 
@@ -254,6 +253,7 @@ impl Scene {
         dancer.pose_at(0.0, 0.0);
         let rest = RestBody::of(&dancer);
         let mut skirt = build_skirt(project, &fit, &rest)?;
+        check_cancel()?;
         let print =
             pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
         check_cancel()?;
