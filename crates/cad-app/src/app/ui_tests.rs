@@ -595,3 +595,17 @@ fn the_units_setting_shows_lengths_in_inches_and_yards_and_reaches_the_cut_list(
     // Yardage reads the same in both.
     assert!(imperial.contains(" yd") && metric.contains(" yd"));
 }
+
+#[test]
+fn the_project_buttons_keep_their_labels_on_one_line() {
+    let h = harness(Scripted::default());
+    let height = |label: &str| h.get_by_label(label).rect().height();
+    let one_line = height("New");
+    for label in ["Undo", "Redo"] {
+        assert!(
+            height(label) <= one_line + 0.5,
+            "{label} is {} points high, New {one_line}",
+            height(label)
+        );
+    }
+}

@@ -19,16 +19,16 @@ pub fn ui(app: &mut HulaApp, ui: &mut egui::Ui) {
         if ui.button("Save as…").clicked() {
             action = Some(Action::SaveAs);
         }
-        ui.add_enabled_ui(app.doc.can_undo(), |ui| {
-            if ui.button("Undo").on_hover_text("Ctrl+Z").clicked() {
-                action = Some(Action::Undo);
-            }
-        });
-        ui.add_enabled_ui(app.doc.can_redo(), |ui| {
-            if ui.button("Redo").on_hover_text("Ctrl+Shift+Z").clicked() {
-                action = Some(Action::Redo);
-            }
-        });
+        // Buttons straight in the wrapped row (a child UI per button would get only the width
+        // left on the line and break its label into letters).
+        let undo = ui.add_enabled(app.doc.can_undo(), egui::Button::new("Undo"));
+        if undo.on_hover_text("Ctrl+Z").clicked() {
+            action = Some(Action::Undo);
+        }
+        let redo = ui.add_enabled(app.doc.can_redo(), egui::Button::new("Redo"));
+        if redo.on_hover_text("Ctrl+Shift+Z").clicked() {
+            action = Some(Action::Redo);
+        }
     });
     ui.horizontal(|ui| {
         ui.label("Path");
