@@ -149,12 +149,20 @@ pub(crate) fn perform(app: &mut HulaApp, action: Action) {
             app.status = "new project".into();
         }
         Action::Open => ask(app, FileKind::Project, None, Action::OpenPath),
-        Action::OpenPath(path) => match Document::open(&path) {
-            Ok(doc) => {
+        Action::OpenPath(path) => match Document::open_checked(&path) {
+            Ok((doc, unknown)) => {
                 app.replace_document(doc);
                 app.autosaver.discard();
                 app.remember(&path);
                 app.status = format!("opened {}", path.display());
+                if !unknown.is_empty() {
+                    let lines: Vec<String> = unknown.iter().map(ToString::to_string).collect();
+                    app.error = Some(format!(
+                        "Opened {}, but ignored what this version does not know:\n{}",
+                        path.display(),
+                        lines.join("\n")
+                    ));
+                }
                 app.recovery_offer
                     .extend(super::recovery::left_over_temps(std::slice::from_ref(
                         &path,

@@ -2,7 +2,7 @@
 //! edit history. No UI and no dialogs here, so every button's code path is testable.
 
 use super::history::History;
-use project::{Project, ProjectError};
+use project::{Project, ProjectError, UnknownField};
 use std::path::{Path, PathBuf};
 
 /// Undo steps kept.
@@ -43,14 +43,21 @@ impl Document {
 
     /// Opens a project file. On error nothing is returned and the caller keeps its document.
     pub fn open(path: &Path) -> Result<Self, ProjectError> {
-        let project = Project::load(path)?;
-        Ok(Self {
+        Ok(Self::open_checked(path)?.0)
+    }
+
+    /// [`Document::open`] with the fields of the file this version does not know (a typo, or a
+    /// newer version's field), each with its line, for the window to show.
+    pub fn open_checked(path: &Path) -> Result<(Self, Vec<UnknownField>), ProjectError> {
+        let (project, unknown) = Project::load_checked(path)?;
+        let doc = Self {
             saved: project.clone(),
             project,
             path: Some(path.to_path_buf()),
             history: History::new(UNDO_LIMIT),
             last_edit_recorded: false,
-        })
+        };
+        Ok((doc, unknown))
     }
 
     /// A document holding recovered work for `path` (`None`: untitled): unsaved against what

@@ -33,7 +33,8 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                 "File dialogs are the desktop's when it offers one (the file-chooser portal or \
                  zenity), otherwise a dialog inside this window; set HULA_CAD_FILE_DIALOG=builtin or \
                  =system to choose. Unsaved changes are autosaved every 2 minutes; after a crash the \
-                 next start offers to recover them (or a save that was interrupted).",
+                 next start offers to recover them (or a save that was interrupted). Opening a file \
+                 that has a field this version does not know (a typo) names it with its line.",
             );
             ui.heading("Panels");
             for (name, text) in [

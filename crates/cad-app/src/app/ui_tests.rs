@@ -609,3 +609,32 @@ fn the_project_buttons_keep_their_labels_on_one_line() {
         );
     }
 }
+
+#[test]
+fn opening_a_file_with_an_unknown_field_opens_it_and_names_the_field_and_line() {
+    let dir = tmp_dir("typo");
+    let file = dir.join("typo.ron");
+    let text = project::Project::default().to_ron_string().unwrap();
+    let (at, _) = text
+        .lines()
+        .enumerate()
+        .find(|(_, l)| l.trim_start().starts_with("speed:"))
+        .expect("the motion speed line");
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(at + 1, "        speeed: 2.0,");
+    std::fs::write(&file, lines.join("\n")).unwrap();
+    let dialogs = Scripted::default();
+    let mut h = harness(dialogs.clone());
+    dialogs.answers.lock().unwrap().push_back(file);
+    h.get_by_label("Open…").click();
+    h.run_steps(4);
+    let app = h.state();
+    assert_eq!(app.doc.file_name(), "typo.ron", "the file is open");
+    let shown = app.error.clone().expect("the unknown field is shown");
+    assert!(shown.contains("speeed"), "{shown}");
+    assert!(
+        shown.contains(&format!(":{}:", at + 2)),
+        "names the line: {shown}"
+    );
+    assert!(h.query_by_label("Problem").is_some(), "in a window");
+}
