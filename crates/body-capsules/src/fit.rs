@@ -93,6 +93,8 @@ enum Group {
     Trunk,
     Thigh(usize),
     Shin(usize),
+    /// A foot (either side) and its toes.
+    Foot,
     Other,
 }
 
@@ -117,6 +119,8 @@ pub struct LowerBody {
     groups: Vec<Group>,
     /// Indices of the lower-body skin vertices (waist to ankles, trunk and legs).
     pub vertices: Vec<usize>,
+    /// Indices of [`LowerBody::vertices`] and the feet: every skin vertex from the waist down.
+    pub vertices_with_feet: Vec<usize>,
 }
 
 impl LowerBody {
@@ -169,7 +173,7 @@ impl LowerBody {
             .map(|j| {
                 for (s, leg) in leg_j.iter().enumerate() {
                     if in_sub(leg[2], j) {
-                        return Group::Other;
+                        return Group::Foot;
                     }
                     if in_sub(leg[1], j) {
                         return Group::Shin(s);
@@ -200,8 +204,15 @@ impl LowerBody {
                     Group::Trunk => hv <= waist_h && hv >= 0.0,
                     Group::Thigh(_) => hv <= waist_h,
                     Group::Shin(s) => hv >= h(legs[s][2]),
-                    Group::Other => false,
+                    Group::Foot | Group::Other => false,
                 }
+            })
+            .collect();
+        let vertices_with_feet = (0..positions.len())
+            .filter(|&v| match groups[v] {
+                Group::Trunk | Group::Thigh(_) => h(positions[v]) <= waist_h,
+                Group::Shin(_) | Group::Foot => true,
+                Group::Other => false,
             })
             .collect();
         Ok(LowerBody {
@@ -216,6 +227,7 @@ impl LowerBody {
             positions,
             groups,
             vertices,
+            vertices_with_feet,
         })
     }
 

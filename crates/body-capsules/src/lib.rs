@@ -24,6 +24,7 @@ mod quality;
 mod raster;
 mod report;
 mod shape;
+mod skin_volume;
 mod spatial;
 
 pub use avatar::{
@@ -36,3 +37,4 @@ pub use measurements::{Measurements, Preset, hull_perimeter};
 pub use parametric::{GeneratedAvatar, JOINT_NAMES, JOINT_PARENTS, SKIN_COLOUR, generate};
 pub use quality::{CapsuleQuality, FitQuality, fit_quality};
 pub use report::{FitReport, ReportCapsule, ReportFit};
+pub use skin_volume::{OpenEdges, SkinVolume};
