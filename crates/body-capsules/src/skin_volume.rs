@@ -98,7 +98,8 @@ impl SkinVolume {
     /// Triangles naming a vertex beyond `positions` are left out.
     pub fn update(&mut self, positions: &[Vec3]) {
         self.positions.clear();
-        self.positions.extend(positions.iter().map(|p| p.as_dvec3()));
+        self.positions
+            .extend(positions.iter().map(|p| p.as_dvec3()));
         let n = self.positions.len() as u32;
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for t in &self.triangles {
@@ -156,7 +157,8 @@ impl SkinVolume {
                 for c in 0..cells {
                     self.cell_start[c + 1] += self.cell_start[c];
                 }
-                self.cell_triangles.resize(self.cell_start[cells] as usize, 0);
+                self.cell_triangles
+                    .resize(self.cell_start[cells] as usize, 0);
                 self.cursor.extend_from_slice(&self.cell_start[..cells]);
             }
         }
@@ -166,7 +168,11 @@ impl SkinVolume {
     fn key(&self, p: DVec3) -> [usize; 3] {
         let k = ((p - self.origin) / self.cell).floor();
         let c = |v: f64, d: usize| (v.max(0.0) as usize).min(d - 1);
-        [c(k.x, self.dims[0]), c(k.y, self.dims[1]), c(k.z, self.dims[2])]
+        [
+            c(k.x, self.dims[0]),
+            c(k.y, self.dims[1]),
+            c(k.z, self.dims[2]),
+        ]
     }
 
     fn index(&self, k: [usize; 3]) -> usize {
@@ -214,8 +220,8 @@ impl SkinVolume {
                 };
                 let (wa, wb, wc) = (e(b, c), e(c, a), e(a, b));
                 let sum = wa + wb + wc;
-                let inside_2d = (wa > 0.0 && wb > 0.0 && wc > 0.0)
-                    || (wa < 0.0 && wb < 0.0 && wc < 0.0);
+                let inside_2d =
+                    (wa > 0.0 && wb > 0.0 && wc > 0.0) || (wa < 0.0 && wb < 0.0 && wc < 0.0);
                 if !inside_2d {
                     continue;
                 }
@@ -363,18 +369,43 @@ mod tests {
     fn icosphere(r: f32, n: usize) -> (Vec<Vec3>, Vec<u32>) {
         let t = (1.0 + 5f32.sqrt()) / 2.0;
         let mut pos: Vec<Vec3> = [
-            [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
-            [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
-            [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
+            [-1.0, t, 0.0],
+            [1.0, t, 0.0],
+            [-1.0, -t, 0.0],
+            [1.0, -t, 0.0],
+            [0.0, -1.0, t],
+            [0.0, 1.0, t],
+            [0.0, -1.0, -t],
+            [0.0, 1.0, -t],
+            [t, 0.0, -1.0],
+            [t, 0.0, 1.0],
+            [-t, 0.0, -1.0],
+            [-t, 0.0, 1.0],
         ]
         .iter()
         .map(|p| Vec3::from_array(*p).normalize())
         .collect();
         let mut tris: Vec<[u32; 3]> = vec![
-            [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-            [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-            [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-            [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
         ];
         for _ in 0..n {
             let mut mid = std::collections::HashMap::new();
@@ -440,8 +471,7 @@ mod tests {
         let mut k = 0u32;
         for i in 0..400 {
             let f = i as f64;
-            let dir = DVec3::new((f * 0.37).sin(), (f * 0.91).cos(), (f * 0.53).sin())
-                .normalize();
+            let dir = DVec3::new((f * 0.37).sin(), (f * 0.91).cos(), (f * 0.53).sin()).normalize();
             let r = 0.6 * (f * 0.271).fract();
             let p = dir * r;
             if (r - 0.3).abs() > sag {
@@ -450,7 +480,10 @@ mod tests {
             }
             if let Some(d) = v.depth(p) {
                 let to_sphere = 0.3 - r;
-                assert!(d <= to_sphere + 1e-9 && d >= to_sphere - sag, "depth {d} at r {r}");
+                assert!(
+                    d <= to_sphere + 1e-9 && d >= to_sphere - sag,
+                    "depth {d} at r {r}"
+                );
             }
         }
         assert!(k > 350);

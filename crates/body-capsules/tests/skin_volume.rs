@@ -14,13 +14,20 @@ fn preset_skins_are_closed_and_hold_their_joints() {
         v.update(&a.rest_positions);
         let world = a.skeleton.rest_world();
         let roles = a.humanoid_roles().unwrap();
-        for r in [anim::HumanoidRole::Hips, anim::HumanoidRole::LeftUpperLeg, anim::HumanoidRole::RightLowerLeg] {
+        for r in [
+            anim::HumanoidRole::Hips,
+            anim::HumanoidRole::LeftUpperLeg,
+            anim::HumanoidRole::RightLowerLeg,
+        ] {
             let j = roles.get(r).unwrap();
             let x = world[j].w_axis.truncate().as_dvec3();
             assert!(v.contains(x), "{p:?}: {r:?} joint inside the skin");
             assert!(v.depth(x).unwrap() > 0.02);
         }
-        let hips = world[roles.get(anim::HumanoidRole::Hips).unwrap()].w_axis.truncate().as_dvec3();
+        let hips = world[roles.get(anim::HumanoidRole::Hips).unwrap()]
+            .w_axis
+            .truncate()
+            .as_dvec3();
         assert!(!v.contains(hips + DVec3::new(0.0, 0.0, 0.5)));
         assert!(!v.contains(hips + DVec3::new(0.0, 3.0, 0.0)));
     }

@@ -68,6 +68,7 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
         "max_penetration_mm",
         "inside_share",
         "substep_s",
+        "skin_penetration_max_mm",
     ] {
         assert!(
             r[f].as_f64().is_some_and(|v| v.is_finite() && v >= 0.0),
@@ -80,6 +81,12 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
     let mm = r["max_penetration_mm"].as_f64().unwrap();
     let m = r["max_penetration_m"].as_f64().unwrap();
     assert!((mm - 1e3 * m).abs() < 1e-9);
+    // measured against the posed skin: point-frames inside it, and a depth only with some
+    let skin_inside = r["skin_inside_point_frames"].as_u64().unwrap();
+    let skin_mm = r["skin_penetration_max_mm"].as_f64().unwrap();
+    assert!(skin_inside <= r["point_frames"].as_u64().unwrap());
+    assert_eq!(skin_inside == 0, skin_mm == 0.0, "{skin_inside} {skin_mm}");
+    assert!(stdout.contains("against the skin"), "{stdout}");
     assert!(
         (r["real_time_factor"].as_f64().unwrap() * r["wall_s_per_sim_s"].as_f64().unwrap() - 1.0)
             .abs()

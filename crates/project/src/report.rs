@@ -65,6 +65,13 @@ pub struct RunReport {
     pub max_penetration_mm: f64,
     /// Scene time of that deepest penetration, s.
     pub max_penetration_time_s: f64,
+    /// Deepest free cloth point inside the avatar's posed skinned mesh at the end of any frame
+    /// (distance to the nearest skin triangle), mm; 0 when none ever was.
+    pub skin_penetration_max_mm: f64,
+    /// Scene time of that deepest skin penetration, s.
+    pub skin_penetration_max_time_s: f64,
+    /// Point-frames with a free cloth point inside the posed skin.
+    pub skin_inside_point_frames: u64,
     /// Point-frames with the point inside a capsule ÷ all point-frames.
     pub inside_share: f64,
     /// Point-frames with the point inside a capsule.
@@ -120,6 +127,9 @@ pub struct RunStats {
     max_pen: f64,
     max_pen_t: f64,
     inside: u64,
+    skin_max: f64,
+    skin_max_t: f64,
+    skin_inside: u64,
     point_frames: u64,
     first_non_finite: Option<f64>,
     max_stretch: f64,
@@ -140,6 +150,11 @@ impl RunStats {
             self.max_pen_t = t;
         }
         self.inside += m.points_inside as u64;
+        if m.skin_penetration_m > self.skin_max {
+            self.skin_max = m.skin_penetration_m;
+            self.skin_max_t = t;
+        }
+        self.skin_inside += m.skin_points_inside as u64;
         self.point_frames += m.particles as u64;
         if !m.finite && self.first_non_finite.is_none() {
             self.first_non_finite = Some(t);
@@ -227,6 +242,9 @@ impl RunStats {
                 0.0
             },
             inside_point_frames: self.inside,
+            skin_penetration_max_mm: self.skin_max * 1e3,
+            skin_penetration_max_time_s: self.skin_max_t,
+            skin_inside_point_frames: self.skin_inside,
             point_frames: self.point_frames,
             non_finite: self.first_non_finite.is_some(),
             first_non_finite_s: self.first_non_finite,

@@ -429,3 +429,47 @@ fn an_edit_that_needs_a_rebuild_names_why() {
         other => panic!("expected the two bad values, got {other:?}"),
     }
 }
+
+#[test]
+fn skin_figures_count_the_free_points_inside_the_drawn_skin() {
+    let mut s = coarse_scene();
+    let mut stats = project::RunStats::default();
+    let (mut frames_inside, mut deepest) = (0u64, 0.0f64);
+    let mut skin = body_capsules::SkinVolume::new(s.avatar_indices());
+    for _ in 0..15 {
+        let m = s.step_frame();
+        stats.push(s.time(), &m, 0.0);
+        // the skin the figures were measured on is the one drawn
+        s.prepare_draw();
+        let drawn: Vec<glam::Vec3> = s
+            .avatar_positions()
+            .iter()
+            .map(|p| glam::Vec3::from_array(*p))
+            .collect();
+        skin.update(&drawn);
+        let (mut n, mut d) = (0usize, 0.0f64);
+        for (&x, st) in s.cloth().positions().iter().zip(s.cloth().states()) {
+            if *st == cloth_core::PointState::Free
+                && let Some(depth) = skin.depth(x)
+            {
+                n += 1;
+                d = d.max(depth);
+            }
+        }
+        assert_eq!(m.skin_points_inside, n);
+        assert_eq!(m.skin_penetration_m, d);
+        assert_eq!(n == 0, d == 0.0);
+        frames_inside += n as u64;
+        deepest = deepest.max(d);
+    }
+    let r = stats.finish(&s, "coarse", 0.0);
+    assert_eq!(r.skin_inside_point_frames, frames_inside);
+    assert_eq!(r.skin_penetration_max_mm, deepest * 1e3);
+    println!(
+        "coarse default, 0.5 s: {frames_inside} point-frames inside the skin, deepest {:.2} mm",
+        deepest * 1e3
+    );
+    // a reset is the drape's state: no frame measured yet
+    s.reset_drape();
+    assert_eq!(s.metrics().skin_points_inside, 0);
+}

@@ -158,6 +158,10 @@ fn print_summary(r: &RunReport) {
         r.max_penetration_time_s,
         100.0 * r.inside_share
     );
+    println!(
+        "against the skin: deepest {:.2} mm at t = {:.2} s; point-frames inside the skin {}",
+        r.skin_penetration_max_mm, r.skin_penetration_max_time_s, r.skin_inside_point_frames
+    );
     let (e0, e1) = (
         r.energy.total_j.first().copied().unwrap_or(0.0),
         r.energy.total_j.last().copied().unwrap_or(0.0),

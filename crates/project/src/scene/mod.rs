@@ -32,7 +32,7 @@ pub use builder::{BuildProgress, BuildStage, SceneBuilder};
 use crate::change::ProjectChange;
 use crate::document::{AvatarChoice, InvalidProject, Project};
 use crate::paths;
-use body_capsules::{Avatar, AvatarError, SkinnedPose};
+use body_capsules::{Avatar, AvatarError, SkinVolume, SkinnedPose};
 use cloth_core::{Capsule, Cloth, PointState, Solver, energy};
 use glam::{DMat4, DVec3};
 use pattern::{BodyMeasurements, PrintTexture, SkirtMesh};
@@ -89,6 +89,12 @@ pub struct FrameMetrics {
     pub max_penetration_m: f64,
     /// Free cloth points inside a capsule at the end of the frame.
     pub points_inside: usize,
+    /// Deepest free cloth point inside the posed skinned mesh of the avatar at the end of the
+    /// frame (its distance to the nearest skin triangle), m; 0 when none is inside. What a
+    /// user sees, where the capsules are only the collision body.
+    pub skin_penetration_m: f64,
+    /// Free cloth points inside the posed skin at the end of the frame.
+    pub skin_points_inside: usize,
     /// Total mechanical energy (kinetic + gravitational + elastic), J.
     pub energy_j: f64,
     /// Kinetic energy, J.
@@ -163,6 +169,8 @@ pub struct Scene {
     print: PrintTexture,
     metrics: FrameMetrics,
     draw: DrawBuffers,
+    /// The avatar's skin as a volume, placed at each frame end's skinned pose.
+    skin: SkinVolume,
 }
 
 /// Buffers for drawing, refreshed by [`Scene::prepare_draw`].
@@ -173,6 +181,8 @@ struct DrawBuffers {
     skirt_uvs: Vec<[f32; 2]>,
     skirt_indices: Vec<u32>,
     skinned: SkinnedPose,
+    /// `skinned` is the avatar at the current pose.
+    skinned_fresh: bool,
     avatar_positions: Vec<[f32; 3]>,
     avatar_normals: Vec<[f32; 3]>,
     avatar_indices: Vec<u32>,
@@ -280,6 +290,7 @@ impl Scene {
             print,
             metrics: FrameMetrics::default(),
             draw: DrawBuffers::default(),
+            skin: SkinVolume::default(),
         };
         scene.init_draw_static();
         progress(BuildStage::Drape, 0.5);
@@ -329,6 +340,7 @@ impl Scene {
         let t_next = self.time + frame_dt;
         self.dancer.pose_at(t_next, 1.0);
         self.frame(frame_dt);
+        self.measure_skin();
         self.time = t_next;
         self.metrics
     }
@@ -371,12 +383,36 @@ impl Scene {
             particles: self.cloth.len(),
             max_penetration_m: deepest,
             points_inside: inside,
+            // measured by `advance` (drape frames are not measured)
+            skin_penetration_m: 0.0,
+            skin_points_inside: 0,
             energy_j: e.total_j,
             kinetic_j: e.kinetic_j,
             finite: report.finite,
         };
         self.draw.skirt_fresh = false;
         self.draw.avatar_fresh = false;
+        self.draw.skinned_fresh = false;
+    }
+
+    /// Skins the avatar at the frame's end pose (the skinning [`Scene::prepare_draw`] then
+    /// draws) and measures the free cloth points inside that skin into the frame's figures.
+    fn measure_skin(&mut self) {
+        let start = Instant::now();
+        self.skin_current_pose();
+        self.skin.update(&self.draw.skinned.positions);
+        let (deepest, inside) = skin_penetration(&self.cloth, &self.skin);
+        self.metrics.skin_penetration_m = deepest;
+        self.metrics.skin_points_inside = inside;
+        self.metrics.frame_ms += start.elapsed().as_secs_f64() * 1e3;
+    }
+
+    /// Skins the avatar for the current pose into the draw buffers, unless already done.
+    fn skin_current_pose(&mut self) {
+        if !self.draw.skinned_fresh {
+            self.dancer.skin_into(&mut self.draw.skinned);
+            self.draw.skinned_fresh = true;
+        }
     }
 
     /// Back to the draped state at time 0.
@@ -394,6 +430,7 @@ impl Scene {
         };
         self.draw.skirt_fresh = false;
         self.draw.avatar_fresh = false;
+        self.draw.skinned_fresh = false;
     }
 
     /// Goes to time `t` (s): cloth motion depends on its history, so this resets the drape and
@@ -467,7 +504,7 @@ impl Scene {
     pub fn prepare_draw(&mut self) {
         self.prepare_skirt();
         if !self.draw.avatar_fresh {
-            self.dancer.skin_into(&mut self.draw.skinned);
+            self.skin_current_pose();
             let d = &mut self.draw;
             d.avatar_positions.clear();
             d.avatar_positions
@@ -556,8 +593,10 @@ impl Scene {
             .collect();
         d.skirt_uvs = skirt_tex_coords(&self.skirt, &self.print);
         d.avatar_indices = self.dancer.avatar.mesh.indices.clone();
+        self.skin = SkinVolume::new(&self.dancer.avatar.mesh.indices);
         d.skirt_fresh = false;
         d.avatar_fresh = false;
+        d.skinned_fresh = false;
     }
 
     /// [`Scene::apply_change`] for a `project` compared with the scene's own
@@ -733,6 +772,25 @@ fn skirt_tex_coords(skirt: &SkirtMesh, print: &PrintTexture) -> Vec<[f32; 2]> {
         .iter()
         .map(|uv| print.tex_coord(*uv))
         .collect()
+}
+
+/// Deepest penetration (m) into the posed skin and the number of points inside it, over the
+/// free points.
+fn skin_penetration(cloth: &Cloth, skin: &SkinVolume) -> (f64, usize) {
+    let mut deepest = 0.0f64;
+    let mut inside = 0usize;
+    for (&x, _) in cloth
+        .positions()
+        .iter()
+        .zip(cloth.states())
+        .filter(|(_, s)| **s == PointState::Free)
+    {
+        if let Some(d) = skin.depth(x) {
+            inside += 1;
+            deepest = deepest.max(d);
+        }
+    }
+    (deepest, inside)
 }
 
 /// Deepest penetration (m) into the bare capsules and the number of points inside any, over the
