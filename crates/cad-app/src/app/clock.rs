@@ -97,6 +97,8 @@ impl DanceClock {
             wall_dt_s: wall_dt,
             particles: metrics.particles,
             max_penetration_m: metrics.max_penetration_m,
+            skin_penetration_m: metrics.skin_penetration_m,
+            skin_points_inside: metrics.skin_points_inside,
             energy_j: metrics.energy_j,
             finite: metrics.finite,
         })

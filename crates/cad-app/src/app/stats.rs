@@ -21,6 +21,10 @@ pub struct Sample {
     pub particles: usize,
     /// Deepest point inside a capsule, m.
     pub max_penetration_m: f64,
+    /// Deepest skirt point inside the posed skin (distance to the skin), m.
+    pub skin_penetration_m: f64,
+    /// Skirt points inside the posed skin.
+    pub skin_points_inside: usize,
     /// Cloth energy (kinetic + potential), J.
     pub energy_j: f64,
     /// Every position and velocity finite.
@@ -136,7 +140,17 @@ impl Stats {
             );
             row(ui, "Particles", format!("{}", last.particles));
             let depth_mm = last.max_penetration_m * 1e3;
-            row(ui, "Deepest penetration", figure(depth_mm, 1, "mm"));
+            row(ui, "Deepest into capsules", figure(depth_mm, 1, "mm"));
+            let skin_mm = last.skin_penetration_m * 1e3;
+            row(
+                ui,
+                "Deepest into the skin",
+                format!(
+                    "{} ({} points)",
+                    figure(skin_mm, 1, "mm"),
+                    last.skin_points_inside
+                ),
+            );
             row(ui, "Energy", figure(last.energy_j, 3, "J"));
             ui.label("State");
             if last.finite {

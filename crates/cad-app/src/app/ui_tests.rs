@@ -349,11 +349,17 @@ fn a_300_digit_figure_cannot_widen_the_panel_nor_can_dragging_its_edge() {
     h.state_mut().stats.push(super::stats::Sample {
         energy_j: 1e300,
         max_penetration_m: f64::MAX,
+        skin_penetration_m: 0.0123,
+        skin_points_inside: 4,
         dance_time_s: 0.1,
         ..Default::default()
     });
     h.run_steps(3);
     assert!(h.query_by_label("1.0e300 J").is_some(), "bounded figure");
+    assert!(
+        h.query_by_label("12.3 mm (4 points)").is_some(),
+        "the skin figure beside the capsules'"
+    );
     let view = h.state().viewport_rect;
     assert_eq!(
         view, view_before,
