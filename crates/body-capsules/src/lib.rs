@@ -36,5 +36,5 @@ pub use glb::{to_glb, write_preset_avatars};
 pub use measurements::{Measurements, Preset, hull_perimeter};
 pub use parametric::{GeneratedAvatar, JOINT_NAMES, JOINT_PARENTS, SKIN_COLOUR, generate};
 pub use quality::{CapsuleQuality, FitQuality, fit_quality};
-pub use report::{FitReport, ReportCapsule, ReportFit};
+pub use report::{FitReport, FitVerdict, ReportCapsule, ReportFit};
 pub use skin_volume::{OpenEdges, SkinVolume};

@@ -22,6 +22,10 @@ pub struct CapsuleQuality {
     pub protrusion_m: f64,
     /// Number of skin vertices measured.
     pub vertices: usize,
+    /// How far the skin stands outside the capsules' union at most, over the vertices of the
+    /// closed skin from the waist down, feet included, whose nearest capsule this is (m, 0
+    /// when all lie inside).
+    pub poke_out_m: f64,
 }
 
 /// The fit quality of a capsule set on an avatar, in the rest pose.
@@ -35,6 +39,9 @@ pub struct FitQuality {
     pub max_protrusion_m: f64,
     /// Number of lower-body vertices.
     pub vertices: usize,
+    /// How far the skin stands outside the capsules' union at most, over every vertex of the
+    /// closed skin from the waist down, feet included (m, 0 when all lie inside).
+    pub max_poke_out_m: f64,
     /// Per capsule, over the vertices nearest to it.
     pub per_capsule: Vec<CapsuleQuality>,
 }
@@ -95,14 +102,26 @@ pub fn fit_quality(avatar: &Avatar, set: &CapsuleSet) -> Result<FitQuality, Avat
             max_m: max[i],
             protrusion_m: prot,
             vertices: cnt[i],
+            poke_out_m: 0.0,
         });
     }
+    // Poke-out: the skin outside the capsules, from the waist down with the feet.
+    let mut poke = vec![0.0f64; n];
+    for &v in &lb.vertices_with_feet {
+        let (d, i) = union_sd(&caps, pos[v]);
+        poke[i] = poke[i].max(d);
+    }
+    for (q, p) in per.iter_mut().zip(&poke) {
+        q.poke_out_m = *p;
+    }
+    let max_poke_out_m = poke.iter().fold(0.0f64, |a, &b| a.max(b));
     let nv = lb.vertices.len();
     Ok(FitQuality {
         mean_m: if nv > 0 { tsum / nv as f64 } else { 0.0 },
         max_m: tmax,
         max_protrusion_m: max_prot,
         vertices: nv,
+        max_poke_out_m,
         per_capsule: per,
     })
 }

@@ -33,6 +33,51 @@ pub struct ReportFit {
     pub max_protrusion_m: f64,
     /// Per-capsule figures.
     pub per_capsule: Vec<CapsuleQuality>,
+    /// How far the skin stands outside the capsules at most: every vertex of the closed skin
+    /// from the waist down, feet included (m).
+    pub max_poke_out_m: f64,
+    /// `good`, `loose` or `unusable`, from `max_poke_out_m` ([`FitVerdict`]).
+    pub verdict: FitVerdict,
+}
+
+/// How well the capsules stand for the skin, from the largest poke-out of the skin through them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FitVerdict {
+    /// The skin stands at most [`FitVerdict::GOOD_M`] outside the capsules.
+    Good,
+    /// At most [`FitVerdict::LOOSE_M`]: the skirt will show the skin through it in places.
+    Loose,
+    /// More: the capsules do not stand for this body.
+    Unusable,
+}
+
+impl FitVerdict {
+    /// Largest poke-out of a good fit (m): the default contact margin and the fabric's
+    /// thickness are a few millimetres, so 1 cm more is what a skirt hides.
+    pub const GOOD_M: f64 = 0.010;
+    /// Largest poke-out of a loose fit (m).
+    pub const LOOSE_M: f64 = 0.050;
+
+    /// The verdict for a largest poke-out of `poke_out_m` metres (NaN is unusable).
+    pub fn of(poke_out_m: f64) -> FitVerdict {
+        if poke_out_m <= Self::GOOD_M {
+            FitVerdict::Good
+        } else if poke_out_m <= Self::LOOSE_M {
+            FitVerdict::Loose
+        } else {
+            FitVerdict::Unusable
+        }
+    }
+
+    /// The word printed and written in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FitVerdict::Good => "good",
+            FitVerdict::Loose => "loose",
+            FitVerdict::Unusable => "unusable",
+        }
+    }
 }
 
 /// The whole report: `{"capsules": [...], "fit": {"mean_m", "max_m", ...}, ...}`.
@@ -76,6 +121,8 @@ impl FitReport {
                 max_m: q.max_m,
                 max_protrusion_m: q.max_protrusion_m,
                 per_capsule: q.per_capsule,
+                max_poke_out_m: q.max_poke_out_m,
+                verdict: FitVerdict::of(q.max_poke_out_m),
             },
         };
         Ok((report, set))
@@ -89,18 +136,19 @@ impl FitReport {
             self.margin_m * 1000.0
         );
         s += &format!(
-            "{:<18} {:<28} {:>9} {:>9} {:>9} {:>10} {:>6}\n",
-            "capsule", "joint", "radius mm", "mean mm", "max mm", "poke mm", "verts"
+            "{:<18} {:<28} {:>9} {:>9} {:>9} {:>10} {:>12} {:>6}\n",
+            "capsule", "joint", "radius mm", "mean mm", "max mm", "poke mm", "skin out mm", "verts"
         );
         for (c, q) in self.capsules.iter().zip(&self.fit.per_capsule) {
             s += &format!(
-                "{:<18} {:<28} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>6}\n",
+                "{:<18} {:<28} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>12.1} {:>6}\n",
                 c.name,
                 c.joint,
                 c.radius_m * 1000.0,
                 q.mean_m * 1000.0,
                 q.max_m * 1000.0,
                 q.protrusion_m * 1000.0,
+                q.poke_out_m * 1000.0,
                 q.vertices
             );
         }
@@ -109,6 +157,14 @@ impl FitReport {
             self.fit.mean_m * 1000.0,
             self.fit.max_m * 1000.0,
             self.fit.max_protrusion_m * 1000.0
+        );
+        s += &format!(
+            "skin outside the capsules (waist down, feet included): up to {:.1} mm; fit: {} \
+             (good <= {:.0} mm, loose <= {:.0} mm)\n",
+            self.fit.max_poke_out_m * 1000.0,
+            self.fit.verdict.as_str(),
+            FitVerdict::GOOD_M * 1000.0,
+            FitVerdict::LOOSE_M * 1000.0
         );
         s
     }

@@ -58,6 +58,26 @@ fn default_avatar_json_has_13_capsules_and_fit_numbers() {
         mean > 0.0 && mean <= 0.01 && max >= mean && max <= 0.03,
         "mean {mean} max {max}"
     );
+    // the skin outside the capsules, waist down with the feet: overall is the largest capsule's
+    let poke = v["fit"]["max_poke_out_m"].as_f64().unwrap();
+    let per: Vec<f64> = v["fit"]["per_capsule"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|q| q["poke_out_m"].as_f64().unwrap())
+        .collect();
+    assert_eq!(per.len(), 13);
+    assert!(per.iter().all(|p| *p >= 0.0 && *p <= poke));
+    assert_eq!(per.iter().fold(0.0f64, |a, &b| a.max(b)), poke);
+    let verdict = v["fit"]["verdict"].as_str().unwrap();
+    let expected = if poke <= 0.01 {
+        "good"
+    } else if poke <= 0.05 {
+        "loose"
+    } else {
+        "unusable"
+    };
+    assert_eq!(verdict, expected, "poke-out {poke} m");
 }
 
 #[test]
@@ -65,7 +85,14 @@ fn text_report_names_every_capsule() {
     let out = hula().args(["fit", "--preset", "child"]).output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    for name in ["waist", "left_buttock", "right_shin", "lower body: mean"] {
+    for name in [
+        "waist",
+        "left_buttock",
+        "right_shin",
+        "lower body: mean",
+        "skin outside the capsules",
+        "fit: ",
+    ] {
         assert!(text.contains(name), "{text}");
     }
 }
