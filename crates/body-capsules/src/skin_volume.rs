@@ -1,9 +1,9 @@
 //! Inside or outside the skin: the volume a closed triangle mesh (the posed avatar) encloses.
 //!
 //! A point is inside when the winding number of the mesh around it is non-zero. The winding
-//! number is counted along three axis-aligned rays from the point (+x, +y, +z): each crossed
-//! triangle adds +1 when the ray leaves through it (outward normal along the ray) and −1 when
-//! it enters. On a closed, consistently oriented mesh the three counts agree; the point is taken
+//! number is counted along three axis-aligned rays from the point (along x, y, z, each towards the
+//! nearer side of the mesh's box): each crossed triangle adds +1 when the ray leaves through it
+//! (outward normal along the ray) and −1 when it enters. On a closed, consistently oriented mesh the three counts agree; the point is taken
 //! as inside when at least two of them say so, so a ray through a small hole or exactly through
 //! an edge cannot flip the answer alone. Overlapping closed parts (a hand mesh through a sleeve)
 //! still count as inside, which plain ray parity would get wrong.
@@ -200,7 +200,8 @@ impl SkinVolume {
         p.cmpge(self.origin).all() && p.cmplt(hi).all()
     }
 
-    /// Winding number of the mesh around `p` counted along the ray from `p` in +`axis`.
+    /// Winding number of the mesh around `p` counted along the ray from `p` along `axis`,
+    /// towards the nearer end of the grid (fewer cells to visit).
     fn ray_winding(&self, p: DVec3, axis: usize) -> i32 {
         let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
         let mut k = self.key(p);
@@ -209,8 +210,14 @@ impl SkinVolume {
         // strict test below would count in none or both of them) for meshes on round numbers.
         let (pu, pv) = (p[u] + RAY_SHIFT_M[0], p[v] + RAY_SHIFT_M[1]);
         let start = k[axis];
+        let forward = 2 * start >= self.dims[axis];
+        let cells = if forward {
+            start..self.dims[axis]
+        } else {
+            0..start + 1
+        };
         let mut w = 0;
-        for along in start..self.dims[axis] {
+        for along in cells {
             k[axis] = along;
             for &t in self.cell_list(self.index(k)) {
                 let [a, b, c] = self.corners(t);
@@ -226,7 +233,7 @@ impl SkinVolume {
                     continue;
                 }
                 let x = (wa * a[axis] + wb * b[axis] + wc * c[axis]) / sum;
-                if x <= p[axis] {
+                if (forward && x <= p[axis]) || (!forward && x >= p[axis]) {
                     continue;
                 }
                 // count each crossing once: in the cell along the ray that holds it
@@ -236,20 +243,23 @@ impl SkinVolume {
                     continue;
                 }
                 // the triangle's normal along the ray: + leaves the volume, − enters it
-                w += if sum > 0.0 { 1 } else { -1 };
+                w += if (sum > 0.0) == forward { 1 } else { -1 };
             }
         }
         w
     }
 
     /// True when `p` is inside the skin (non-zero winding number on at least two of three
-    /// axis rays).
+    /// axis rays; the third is cast only when the first two disagree).
     pub fn contains(&self, p: DVec3) -> bool {
         if !self.in_grid(p) {
             return false;
         }
-        let votes = (0..3).filter(|&a| self.ray_winding(p, a) != 0).count();
-        votes >= 2
+        let x = self.ray_winding(p, 0) != 0;
+        if x == (self.ray_winding(p, 1) != 0) {
+            return x;
+        }
+        self.ray_winding(p, 2) != 0
     }
 
     /// Distance from `p` to the nearest triangle (m); infinite for an empty mesh.
