@@ -84,20 +84,109 @@ pub fn all_finite(cloth: &Cloth) -> bool {
     cloth.pos.iter().all(|p| p.is_finite()) && cloth.vel.iter().all(|v| v.is_finite())
 }
 
+/// Current length ÷ rest length of `s` in `cloth`; None when its rest length is not positive.
+fn length_ratio(cloth: &Cloth, s: &crate::cloth::Spring) -> Option<f64> {
+    (s.rest_length > 0.0)
+        .then(|| cloth.pos[s.a as usize].distance(cloth.pos[s.b as usize]) / s.rest_length)
+}
+
 /// Largest ratio of current length to rest length over the springs with a positive rest length
 /// (1 = unstretched); 0 for a cloth without such springs, infinite or NaN if the state is.
 pub fn max_stretch_ratio(cloth: &Cloth) -> f64 {
     let mut worst = 0.0f64;
-    for s in &cloth.springs {
-        if s.rest_length > 0.0 {
-            let r = cloth.pos[s.a as usize].distance(cloth.pos[s.b as usize]) / s.rest_length;
-            if r.is_nan() {
-                return f64::NAN;
-            }
-            worst = worst.max(r);
+    for r in cloth.springs.iter().filter_map(|s| length_ratio(cloth, s)) {
+        if r.is_nan() {
+            return f64::NAN;
         }
+        worst = worst.max(r);
     }
     worst
+}
+
+/// Strain figures of a set of springs, strain = length ÷ rest length − 1 (signed: a compressed
+/// spring has a negative strain; 0.01 = 1 % stretched).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StrainStats {
+    /// Mean strain over the springs.
+    pub mean: f64,
+    /// 99th percentile (nearest rank: the `ceil(0.99 n)`-th smallest strain).
+    pub p99: f64,
+    /// Largest strain.
+    pub max: f64,
+}
+
+impl StrainStats {
+    /// Each figure the larger of the two (NaN when either is NaN): the worst over frames.
+    pub fn worst(self, other: StrainStats) -> StrainStats {
+        let w = |a: f64, b: f64| {
+            if a.is_nan() || b.is_nan() {
+                f64::NAN
+            } else {
+                a.max(b)
+            }
+        };
+        StrainStats {
+            mean: w(self.mean, other.mean),
+            p99: w(self.p99, other.p99),
+            max: w(self.max, other.max),
+        }
+    }
+}
+
+/// Measures [`StrainStats`] of a selection of springs, keeping the buffer the 99th percentile
+/// is selected in: after the first call with the largest selection, no allocation.
+#[derive(Clone, Debug, Default)]
+pub struct StrainScratch {
+    strains: Vec<f64>,
+}
+
+impl StrainScratch {
+    /// A scratch with room for `springs` strains.
+    pub fn with_capacity(springs: usize) -> Self {
+        Self {
+            strains: Vec::with_capacity(springs),
+        }
+    }
+
+    /// Strain figures of the springs of `cloth` whose indices (into [`Cloth::springs`]) are
+    /// `selection`; springs without a positive rest length are skipped. All zero for an empty
+    /// selection; all NaN when a selected spring's length is NaN.
+    ///
+    /// # Panics
+    /// When an index is not a spring of `cloth`.
+    pub fn measure(&mut self, cloth: &Cloth, selection: &[u32]) -> StrainStats {
+        self.strains.clear();
+        let mut sum = 0.0;
+        for &k in selection {
+            if let Some(r) = length_ratio(cloth, &cloth.springs[k as usize]) {
+                if r.is_nan() {
+                    let nan = f64::NAN;
+                    return StrainStats {
+                        mean: nan,
+                        p99: nan,
+                        max: nan,
+                    };
+                }
+                sum += r - 1.0;
+                self.strains.push(r - 1.0);
+            }
+        }
+        let n = self.strains.len();
+        if n == 0 {
+            return StrainStats::default();
+        }
+        let max = self
+            .strains
+            .iter()
+            .fold(f64::NEG_INFINITY, |m, &x| m.max(x));
+        let rank = ((0.99 * n as f64).ceil() as usize).clamp(1, n) - 1;
+        let (_, p99, _) = self.strains.select_nth_unstable_by(rank, f64::total_cmp);
+        StrainStats {
+            mean: sum / n as f64,
+            p99: *p99,
+            max,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -122,6 +211,81 @@ mod tests {
         assert!(all_finite(&c));
         c.vel[1].x = f64::NAN;
         assert!(!all_finite(&c));
+    }
+
+    /// A chain of three points along x with rest lengths 1 m and 2 m, stretched to 1.1 m and
+    /// 2.6 m: strains 0.1 and 0.3.
+    fn stretched_chain() -> Cloth {
+        let mut c = Cloth::new();
+        c.add_point(DVec3::ZERO, 1.0);
+        c.add_point(DVec3::new(1.1, 0.0, 0.0), 1.0);
+        c.add_point(DVec3::new(3.7, 0.0, 0.0), 1.0);
+        let p = SpringParams::new(10.0);
+        c.add_spring_with_rest(0, 1, SpringKind::Structural, p, 1.0);
+        c.add_spring_with_rest(1, 2, SpringKind::Structural, p, 2.0);
+        c.add_spring_with_rest(0, 2, SpringKind::Bending, p, 3.7);
+        c
+    }
+
+    #[test]
+    fn strain_of_a_stretched_two_spring_chain() {
+        let c = stretched_chain();
+        let mut scratch = StrainScratch::default();
+        let s = scratch.measure(&c, &[0, 1]);
+        assert!((s.mean - 0.2).abs() < 1e-12, "{s:?}");
+        // nearest rank: ceil(0.99 * 2) = 2nd smallest of two
+        assert!((s.p99 - 0.3).abs() < 1e-12, "{s:?}");
+        assert!((s.max - 0.3).abs() < 1e-12, "{s:?}");
+        let one = scratch.measure(&c, &[0]);
+        assert!((one.mean - 0.1).abs() < 1e-12 && (one.p99 - 0.1).abs() < 1e-12);
+        assert!((one.max - 0.1).abs() < 1e-12);
+        // the bending spring is at rest: the unselected springs do not count
+        let bend = scratch.measure(&c, &[2]);
+        assert!(bend.max.abs() < 1e-12);
+        assert_eq!(scratch.measure(&c, &[]), StrainStats::default());
+        // max_stretch_ratio over all springs agrees with the largest strain
+        assert!((max_stretch_ratio(&c) - 1.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn strain_percentile_is_the_nearest_rank_and_compression_is_negative() {
+        // 200 springs: 198 at rest, one at +5 %, one compressed by 2 %
+        let mut c = Cloth::new();
+        c.add_point(DVec3::ZERO, 1.0);
+        for k in 0..200 {
+            let len = match k {
+                7 => 1.05,
+                8 => 0.98,
+                _ => 1.0,
+            };
+            c.add_point(DVec3::new(len, k as f64, 0.0), 1.0);
+            let i = c.len() as u32 - 1;
+            let l = c.pos[0].distance(c.pos[i as usize]) / len;
+            c.add_spring_with_rest(0, i, SpringKind::Structural, SpringParams::new(1.0), l);
+        }
+        let all: Vec<u32> = (0..200).collect();
+        let mut scratch = StrainScratch::with_capacity(200);
+        let s = scratch.measure(&c, &all);
+        // rank ceil(198) = 198th smallest of 200: at rest
+        assert!(s.p99.abs() < 1e-12, "{s:?}");
+        assert!((s.max - 0.05).abs() < 1e-12);
+        assert!((s.mean - 0.03 / 200.0).abs() < 1e-12);
+        let worse = s.worst(StrainStats {
+            mean: 0.0,
+            p99: 0.01,
+            max: 0.0,
+        });
+        assert_eq!((worse.mean, worse.p99, worse.max), (s.mean, 0.01, s.max));
+        assert!(
+            s.worst(StrainStats {
+                mean: f64::NAN,
+                ..s
+            })
+            .mean
+            .is_nan()
+        );
+        c.pos[3].x = f64::NAN;
+        assert!(scratch.measure(&c, &all).max.is_nan());
     }
 
     #[test]

@@ -17,7 +17,8 @@
 //!   Euler ([`ImplicitSettings`]) and XPBD ([`XpbdSettings`]), one private module each under
 //!   `integrators`, sharing the force evaluation of the private module `step`; fixed substeps
 //!   without heap allocation, bit-for-bit deterministic ([`StepReport`]);
-//! - diagnostics ([`energy`], [`max_penetration`], [`all_finite`], [`max_stretch_ratio`]) and
+//! - diagnostics ([`energy`], [`max_penetration`], [`all_finite`], [`max_stretch_ratio`], the
+//!   strain of a chosen set of springs: [`StrainScratch`], [`StrainStats`]) and
 //!   the built-in benchmark scenes ([`scenes`], the one public module: a namespace of scene
 //!   builders, including the moving lower body of `hula-cad bench`).
 //!
@@ -68,7 +69,9 @@ mod step;
 
 pub use capsule::{Capsule, CapsuleContact, CapsulePart};
 pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, SpringParams};
-pub use diagnostics::{Energy, all_finite, energy, max_penetration, max_stretch_ratio};
+pub use diagnostics::{
+    Energy, StrainScratch, StrainStats, all_finite, energy, max_penetration, max_stretch_ratio,
+};
 pub use forces::{total_forces, wind_force, wind_scalar};
 pub use settings::{
     ContactSettings, FieldRange, ImplicitSettings, Integrator, InvalidSettings, SimSettings,
