@@ -56,6 +56,77 @@ pub fn sheet_wind() -> (Cloth, SimSettings) {
     (cloth, settings)
 }
 
+/// The fabric `sheet-stiff` is made of: the default poly-cotton broadcloth of the `pattern`
+/// crate's presets, as documented numbers (cloth-core does not depend on `pattern`; a test there
+/// checks that [`sheet_stiff_springs`] gives exactly what its skirt mesh gives a cell).
+pub mod poly_cotton {
+    /// Areal density ρ, kg/m² (110 g/m²).
+    pub const AREAL_DENSITY_KG_M2: f64 = 0.110;
+    /// Tensile (stretch) stiffness E, N/m.
+    pub const STRETCH_N_PER_M: f64 = 12_000.0;
+    /// Shear stiffness G, N/m per radian: 1.2 gf/(cm·degree).
+    pub const SHEAR_N_PER_M: f64 = 1.2 * (9.80665e-3 / 0.01 * (180.0 / std::f64::consts::PI));
+    /// Bending rigidity B, N·m: 0.07 gf·cm²/cm.
+    pub const BENDING_N_M: f64 = 0.07 * 9.80665e-5;
+    /// Internal damping time τ, s: each spring's dashpot is `k τ`.
+    pub const DAMPING_S: f64 = 2.0e-5;
+    /// Gravity of the bending length `c = (B / (ρ g))^(1/3)`, m/s².
+    pub const BENDING_LENGTH_G: f64 = 9.81;
+}
+
+/// Point spacing of `sheet-stiff` (= `sheet-swing`'s, 1/16 m), m.
+pub const SHEET_STIFF_SPACING: f64 = 1.0 / 16.0;
+
+/// The per-spring constants of [`poly_cotton`] on a square grid of spacing `h` (m), as the
+/// skirt mesh derives them from a fabric (pattern's `Fabric::cell_springs` with `du = dv = h`,
+/// one layer): shear `k_s = G`; bending `k_b = 9 B c² / h⁴` with the bending length
+/// `c = (B / (ρ g))^(1/3)`; structural `k = max(E − G − 4 k_b, 0.1 E)`, so that the grid's
+/// tensile stiffness is the fabric's E; every spring a dashpot `k τ`.
+pub fn sheet_stiff_springs(h: f64) -> GridSprings {
+    use poly_cotton::*;
+    let c = (BENDING_N_M / (AREAL_DENSITY_KG_M2 * BENDING_LENGTH_G)).cbrt();
+    let shear = SHEAR_N_PER_M;
+    let bending = 9.0 * BENDING_N_M * c * c / h.powi(4);
+    let structural = (STRETCH_N_PER_M - shear - 4.0 * bending).max(0.1 * STRETCH_N_PER_M);
+    let p = |k: f64| SpringParams {
+        stiffness: k,
+        damping: k * DAMPING_S,
+    };
+    GridSprings {
+        structural: p(structural),
+        shear: p(shear),
+        bending: p(bending),
+    }
+}
+
+/// `sheet-stiff`: [`sheet_swing`]'s grid (17 x 17 points, side 1 m, [`SHEET_STIFF_SPACING`],
+/// (0, 0) and (16, 0) pinned, gravity, `-ρ v` with ρ = 0.001 N s/m, no wind or collision) in
+/// the default poly-cotton broadcloth: 0.110 kg in all (ρ × 1 m², spread evenly like
+/// sheet-swing's 0.2 kg) and the fabric's per-spring constants with their dashpots
+/// ([`sheet_stiff_springs`]: structural 11,932.6 N/m, shear 67.43 N/m, bending 1.39e-3 N/m).
+/// Stiff: the fastest mode is about 1.6e4 rad/s, so the explicit methods need Δt ≲ 1e-4 s.
+/// The settings choose classical RK4 at Δt = 1e-5 s (the caller may change them).
+pub fn sheet_stiff() -> (Cloth, SimSettings) {
+    let n = SHEET_SWING_N;
+    let h = SHEET_STIFF_SPACING;
+    let mut cloth = Cloth::grid(
+        n,
+        n,
+        DVec3::ZERO,
+        DVec3::new(h, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, h),
+        poly_cotton::AREAL_DENSITY_KG_M2 / (n * n) as f64,
+        sheet_stiff_springs(h),
+    );
+    cloth.pin(0);
+    cloth.pin(16);
+    let settings = SimSettings {
+        dt: 1e-5,
+        ..sheet_swing().1
+    };
+    (cloth, settings)
+}
+
 /// `drape-capsules` with `nx` x `ny` points (default 64 x 24; also 128 x 48, 256 x 96): spacing
 /// 0.1 m, 0.1 kg each, at rest, horizontal at y = 4 m, point (i, j) at (0.1 i, 4, 0.1 j), row
 /// j = 0 pinned; structural, shear and bending springs all 1000 N/m with a 1.0 N s/m dashpot;
@@ -225,6 +296,8 @@ pub enum BenchScene {
     SheetWind,
     /// `drape-capsules`: the sheet other simulators were timed on ([`drape_capsules`]).
     DrapeCapsules,
+    /// `sheet-stiff`: `sheet-swing`'s grid in the default poly-cotton ([`sheet_stiff`]).
+    SheetStiff,
     /// `pau-tube`: the pa'u tube at [`PAU_COLUMNS`] x [`PAU_ROWS`] points, [`PAU_SPACING`]
     /// apart, waist row attached and gathered onto a waistband, 13 capsules moving like hips
     /// and legs ([`moving_pau_tube`]).
@@ -233,18 +306,21 @@ pub enum BenchScene {
 
 impl BenchScene {
     /// Every scene `bench run` takes.
-    pub const ALL: [BenchScene; 4] = [
+    pub const ALL: [BenchScene; 5] = [
         Self::SheetSwing,
         Self::SheetWind,
+        Self::SheetStiff,
         Self::DrapeCapsules,
         Self::PauTube,
     ];
 
-    /// The command-line name: `sheet-swing`, `sheet-wind`, `drape-capsules`, `pau-tube`.
+    /// The command-line name: `sheet-swing`, `sheet-wind`, `sheet-stiff`, `drape-capsules`,
+    /// `pau-tube`.
     pub fn name(self) -> &'static str {
         match self {
             Self::SheetSwing => "sheet-swing",
             Self::SheetWind => "sheet-wind",
+            Self::SheetStiff => "sheet-stiff",
             Self::DrapeCapsules => "drape-capsules",
             Self::PauTube => "pau-tube",
         }
@@ -266,6 +342,10 @@ impl BenchScene {
             }
             Self::SheetWind => {
                 let (cloth, settings) = sheet_wind();
+                still((cloth, settings, Vec::new()))
+            }
+            Self::SheetStiff => {
+                let (cloth, settings) = sheet_stiff();
                 still((cloth, settings, Vec::new()))
             }
             Self::DrapeCapsules => {
@@ -465,6 +545,41 @@ mod tests {
         assert_eq!(s.wind.amplitude, 0.0);
         assert!(c.springs.iter().all(|s| s.damping == 0.0));
         assert_eq!(sheet_wind().1.wind.amplitude, 0.002);
+    }
+
+    #[test]
+    fn sheet_stiff_is_sheet_swing_in_poly_cotton() {
+        let (c, s) = sheet_stiff();
+        let (swing, swing_settings) = sheet_swing();
+        assert_eq!(c.positions(), swing.positions());
+        assert_eq!(c.states(), swing.states());
+        assert_eq!(c.spring_kinds(), swing.spring_kinds());
+        assert!((c.total_mass() - 0.110).abs() < 1e-14);
+        assert_eq!(s.dt, 1e-5);
+        assert_eq!(s.integrator, Integrator::Rk4);
+        assert_eq!(s.air_damping, swing_settings.air_damping);
+        assert_eq!(s.gravity, swing_settings.gravity);
+        // the documented constants: G = 1.2 gf/(cm deg) = 67.43 N/m, c = 18.5 mm,
+        // k_b = 9 B c^2 / h^4, structural E - G - 4 k_b
+        let g = sheet_stiff_springs(SHEET_STIFF_SPACING);
+        assert!((g.shear.stiffness - 67.4256).abs() < 1e-3, "{g:?}");
+        let b: f64 = 0.07 * 9.80665e-5;
+        let cb = (b / (0.110 * 9.81)).cbrt();
+        assert!((cb - 0.018526).abs() < 1e-5, "{cb}");
+        let kb = 9.0 * b * cb * cb / SHEET_STIFF_SPACING.powi(4);
+        assert!((g.bending.stiffness - kb).abs() < 1e-15 && (kb - 1.390e-3).abs() < 1e-6);
+        assert!((g.structural.stiffness - (12_000.0 - 67.4256 - 4.0 * kb)).abs() < 1e-3);
+        assert_eq!(g.structural.damping, g.structural.stiffness * 2.0e-5);
+        let kinds = c.spring_kinds();
+        for (sp, kind) in c.springs().iter().zip(kinds) {
+            let want = match kind {
+                crate::cloth::SpringKind::Structural => g.structural,
+                crate::cloth::SpringKind::Shear => g.shear,
+                _ => g.bending,
+            };
+            assert_eq!((sp.stiffness, sp.damping), (want.stiffness, want.damping));
+        }
+        assert_eq!(BenchScene::SheetStiff.build(None).cloth, c);
     }
 
     #[test]

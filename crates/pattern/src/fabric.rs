@@ -308,6 +308,30 @@ impl Default for Fabric {
 mod tests {
     use super::*;
 
+    /// cloth-core's `sheet-stiff` writes poly-cotton's numbers and the cell derivation down
+    /// again (it cannot depend on this crate): they must stay what this preset gives.
+    #[test]
+    fn sheet_stiff_has_the_default_fabrics_cell_springs() {
+        use cloth_core::scenes::{SHEET_STIFF_SPACING, poly_cotton, sheet_stiff_springs};
+        let f = Fabric::poly_cotton_broadcloth();
+        assert_eq!(f.areal_density_kg_m2, poly_cotton::AREAL_DENSITY_KG_M2);
+        assert_eq!(f.stretch_n_per_m, poly_cotton::STRETCH_N_PER_M);
+        assert_eq!(f.shear_n_per_m, poly_cotton::SHEAR_N_PER_M);
+        assert_eq!(f.bending_n_m, poly_cotton::BENDING_N_M);
+        assert_eq!(f.damping_s, poly_cotton::DAMPING_S);
+        assert_eq!(G0, poly_cotton::BENDING_LENGTH_G);
+        let h = SHEET_STIFF_SPACING;
+        let mine = f.cell_springs(h, h, 1.0).grid();
+        let theirs = sheet_stiff_springs(h);
+        let close = |a: SpringParams, b: SpringParams| {
+            (a.stiffness - b.stiffness).abs() <= 1e-12 * a.stiffness
+                && (a.damping - b.damping).abs() <= 1e-12 * a.damping
+        };
+        assert!(close(mine.structural, theirs.structural), "{mine:?} {theirs:?}");
+        assert!(close(mine.shear, theirs.shear), "{mine:?} {theirs:?}");
+        assert!(close(mine.bending, theirs.bending), "{mine:?} {theirs:?}");
+    }
+
     #[test]
     fn presets_are_valid_and_ordered_by_weight() {
         for p in FabricPreset::ALL {
