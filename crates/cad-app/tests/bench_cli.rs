@@ -46,6 +46,7 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
             "point_substeps_per_s",
             "points",
             "scene",
+            "strain_max",
             "wall_s_per_sim_s"
         ]
     );
@@ -57,6 +58,9 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     assert!(v["wall_s_per_sim_s"].as_f64().unwrap() > 0.0);
     assert!(v["point_substeps_per_s"].as_f64().unwrap() > 0.0);
     assert_eq!(v["max_penetration_m"], 0.0);
+    // the soft sheet (50 N/m) hangs stretched by its own weight, not torn
+    let strain = v["strain_max"].as_f64().unwrap();
+    assert!(strain > 1e-3 && strain < 1.0, "strain_max {strain}");
 
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -67,6 +71,30 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     assert_eq!(last[0], 288.0);
     assert!(last[2] < 0.0, "the sheet fell: y = {}", last[2]);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sheet_stiff_runs_and_stretches_far_less_than_sheet_swing() {
+    let run = |scene: &str| {
+        let out = hula_cad()
+            .args(["bench", "run", "--scene", scene, "--integrator", "rk4"])
+            .args(["--dt", "2e-5", "--seconds", "0.02", "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["scene"], scene);
+        assert_eq!(v["finite"], true);
+        v["strain_max"].as_f64().unwrap()
+    };
+    let stiff = run("sheet-stiff");
+    let soft = run("sheet-swing");
+    // 12,000 N/m against 50 N/m: two orders of magnitude less stretch after 20 ms of fall
+    assert!(stiff > 0.0 && stiff < 0.01 * soft, "stiff {stiff}, soft {soft}");
 }
 
 #[test]

@@ -32,7 +32,7 @@ pub struct BenchArgs {
 enum BenchCommand {
     /// Work-precision: RMS error at t = 1 s against wall time, for each integrator and a range of Δt.
     Precision {
-        /// Scene: sheet-swing or sheet-wind.
+        /// Scene: sheet-swing, sheet-wind or sheet-stiff.
         #[arg(long, default_value = "sheet-swing")]
         scene: BenchScene,
         /// Output directory for precision.json, precision.svg and the cached reference.
@@ -50,7 +50,7 @@ enum BenchCommand {
     },
     /// One timed run of one configuration.
     Run {
-        /// Scene: sheet-swing, sheet-wind, drape-capsules or pau-tube.
+        /// Scene: sheet-swing, sheet-wind, sheet-stiff, drape-capsules or pau-tube.
         #[arg(long)]
         scene: BenchScene,
         /// Integrator: euler, fb-euler, rk4, implicit-euler or xpbd.
@@ -78,9 +78,12 @@ enum BenchCommand {
 pub fn run(args: BenchArgs) -> CliResult {
     match args.command {
         BenchCommand::Precision { scene, out } => {
-            if !matches!(scene, BenchScene::SheetSwing | BenchScene::SheetWind) {
+            if !matches!(
+                scene,
+                BenchScene::SheetSwing | BenchScene::SheetWind | BenchScene::SheetStiff
+            ) {
                 return Err(CliError::usage(format!(
-                    "bench precision takes --scene sheet-swing or sheet-wind, not '{}'",
+                    "bench precision takes --scene sheet-swing, sheet-wind or sheet-stiff, not '{}'",
                     scene.name()
                 )));
             }

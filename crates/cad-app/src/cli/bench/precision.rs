@@ -1,11 +1,13 @@
-//! `hula-cad bench precision`: work-precision of every integrator on `sheet-swing` or
-//! `sheet-wind`.
+//! `hula-cad bench precision`: work-precision of every integrator on `sheet-swing`,
+//! `sheet-wind` or `sheet-stiff`.
 //!
 //! For each integrator and each Δt = 1/N s, N in {60, 120, ..., 61440} and 1e-5 s, the scene is
 //! run to t = 1 s; the error is the RMS over all points of the distance to a reference run
 //! (classical RK4 in f64 at Δt = 1e-5 s, computed once and cached as
 //! `DIR/reference-<scene>.json`); the cost is the median wall time per simulated second of
-//! several runs.
+//! several runs. The reference is verified when it is computed: RK4 at half its step must agree
+//! with it within [`REFERENCE_AGREEMENT_M`] RMS (else the command fails), and the difference is
+//! kept in the cache and printed.
 
 use super::plot::{self, Axes, Line};
 use super::{CliError, CliResult};
@@ -20,6 +22,9 @@ use std::time::Instant;
 pub const REFERENCE_DT: f64 = 1e-5;
 /// Horizon, s.
 pub const HORIZON_S: f64 = 1.0;
+/// Largest RMS distance (m) between the reference and RK4 at half its step for the reference
+/// to count as converged: ten times below the smallest error the summary compares at (1e-5 m).
+pub const REFERENCE_AGREEMENT_M: f64 = 1e-6;
 
 /// One row of `precision.json` (field names are the command's contract).
 #[derive(Serialize, Deserialize, Debug, Clone)]
@@ -43,6 +48,9 @@ struct Reference {
     dt: f64,
     seconds: f64,
     positions: Vec<[f64; 3]>,
+    /// RMS distance to RK4 at `dt / 2`, m (absent in caches written before the check).
+    #[serde(default)]
+    half_step_rms_m: Option<f64>,
 }
 
 /// The Δt values measured, s (each divides 1 s exactly).
@@ -54,16 +62,62 @@ pub fn dts() -> Vec<f64> {
     v
 }
 
-/// Runs `scene` with `integrator` at `dt` to t = 1 s; returns (positions, wall s, stable).
-/// Stops early once the state is not finite.
+/// Runs `scene` with `integrator` at `dt` to t = [`HORIZON_S`]; returns (positions, wall s,
+/// stable).
 fn run_once(scene: BenchScene, integrator: Integrator, dt: f64) -> (Vec<DVec3>, f64, bool) {
+    run_to(scene, integrator, dt, HORIZON_S)
+}
+
+/// RMS over the points of the distance between two position sets, m.
+fn rms_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
+    let sum: f64 = a.iter().zip(b).map(|(p, q)| p.distance_squared(*q)).sum();
+    (sum / a.len().max(1) as f64).sqrt()
+}
+
+/// RK4 on `scene` at `dt` to t = `horizon` s, checked against RK4 at `dt / 2`.
+struct CheckedRk4 {
+    positions: Vec<DVec3>,
+    /// Wall time of the run at `dt`, s.
+    wall_s: f64,
+    /// Both runs stable.
+    stable: bool,
+    /// RMS distance between the two runs' positions at the horizon, m: how far the run at `dt`
+    /// is from converged (RK4's error falls 16-fold a halving, so this is about its own
+    /// error). NaN when either run is not stable.
+    half_step_rms_m: f64,
+}
+
+fn checked_rk4(scene: BenchScene, dt: f64, horizon: f64) -> CheckedRk4 {
+    let (positions, wall_s, sa) = run_to(scene, Integrator::Rk4, dt, horizon);
+    let (half, _, sb) = run_to(scene, Integrator::Rk4, 0.5 * dt, horizon);
+    let stable = sa && sb;
+    CheckedRk4 {
+        half_step_rms_m: if stable {
+            rms_distance(&positions, &half)
+        } else {
+            f64::NAN
+        },
+        positions,
+        wall_s,
+        stable,
+    }
+}
+
+/// Runs `scene` with `integrator` at `dt` to t = `horizon` s; returns (positions, wall s,
+/// stable). Stops early once the state is not finite.
+fn run_to(
+    scene: BenchScene,
+    integrator: Integrator,
+    dt: f64,
+    horizon: f64,
+) -> (Vec<DVec3>, f64, bool) {
     let s = scene.build(None);
     let mut cloth = s.cloth;
     let mut settings = s.settings;
     settings.integrator = integrator;
     settings.dt = dt;
     let mut solver = Solver::new(settings, &cloth);
-    let n = (HORIZON_S / dt).round() as usize;
+    let n = (horizon / dt).round() as usize;
     let check = ((0.05 / dt) as usize).max(1);
     let start = Instant::now();
     let mut finite = true;
@@ -96,12 +150,25 @@ fn reference(scene: BenchScene, dir: &Path) -> Result<Vec<DVec3>, CliError> {
         }
     }
     eprintln!("reference: classical RK4 at dt = {REFERENCE_DT:e} s to t = {HORIZON_S} s ...");
-    let (pos, wall, stable) = run_once(scene, Integrator::Rk4, REFERENCE_DT);
+    let CheckedRk4 {
+        positions: pos,
+        wall_s: wall,
+        stable,
+        half_step_rms_m: agreement,
+    } = checked_rk4(scene, REFERENCE_DT, HORIZON_S);
     if !stable {
         return Err(CliError::failure("the RK4 reference run is not stable"));
     }
+    eprintln!("reference: done in {wall:.1} s (and RK4 at dt / 2 to check it)");
+    // NaN fails too
+    if !(agreement <= REFERENCE_AGREEMENT_M) {
+        return Err(CliError::failure(format!(
+            "the RK4 reference is not converged: RK4 at dt / 2 differs by {agreement:e} m RMS \
+             (at most {REFERENCE_AGREEMENT_M:e} m)"
+        )));
+    }
     eprintln!(
-        "reference: done in {wall:.1} s, cached in {}",
+        "reference: RK4 at dt / 2 agrees within {agreement:.3e} m RMS; cached in {}",
         path.display()
     );
     let r = Reference {
@@ -110,6 +177,7 @@ fn reference(scene: BenchScene, dir: &Path) -> Result<Vec<DVec3>, CliError> {
         dt: REFERENCE_DT,
         seconds: HORIZON_S,
         positions: pos.iter().map(|p| p.to_array()).collect(),
+        half_step_rms_m: Some(agreement),
     };
     let text = serde_json::to_string(&r).map_err(|e| CliError::failure(e.to_string()))?;
     std::fs::write(&path, text)
@@ -145,12 +213,7 @@ fn measure(
     }
     let finite = pos.iter().all(|p| p.is_finite());
     let error = if finite {
-        let sum: f64 = pos
-            .iter()
-            .zip(reference)
-            .map(|(a, b)| a.distance_squared(*b))
-            .sum();
-        Some((sum / pos.len() as f64).sqrt())
+        Some(rms_distance(&pos, reference))
     } else {
         None
     };
@@ -319,6 +382,25 @@ mod tests {
         assert!((w - 10f64.sqrt()).abs() < 1e-9, "{w}");
         assert_eq!(wall_at_error(&r, 1e-2).unwrap(), 1.0);
         assert!(wall_at_error(&r, 1e-7).is_none());
+    }
+
+    /// The sheet-stiff reference is converged: over a short horizon (0.05 s, so the test stays
+    /// quick; the fabric's stiff modes ring down within a few ms under its dashpots, so the
+    /// start is the hardest part), two refinements of RK4 from 2e-5 s agree, and halving the
+    /// reference step changes the state by far less than REFERENCE_AGREEMENT_M. The command
+    /// checks the full 1 s horizon itself when it computes the reference.
+    #[test]
+    fn the_sheet_stiff_reference_is_converged() {
+        let horizon = 0.05;
+        let coarse = checked_rk4(BenchScene::SheetStiff, 2.0 * REFERENCE_DT, horizon);
+        let fine = checked_rk4(BenchScene::SheetStiff, REFERENCE_DT, horizon);
+        assert!(coarse.stable && fine.stable);
+        let (coarse, fine) = (coarse.half_step_rms_m, fine.half_step_rms_m);
+        eprintln!("2e-5 vs 1e-5: {coarse:e} m; 1e-5 vs 5e-6: {fine:e} m");
+        assert!(fine <= REFERENCE_AGREEMENT_M, "{fine}");
+        assert!(coarse <= REFERENCE_AGREEMENT_M, "{coarse}");
+        // refining converges: the difference shrinks with the step (or both are at round-off)
+        assert!(fine <= coarse || fine < 1e-12, "{coarse} {fine}");
     }
 
     #[test]

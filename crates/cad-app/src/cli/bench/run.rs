@@ -2,7 +2,7 @@
 
 use super::{CliError, CliResult};
 use cloth_core::scenes::{BenchScene, Scene};
-use cloth_core::{Cloth, Integrator, Solver};
+use cloth_core::{Cloth, Integrator, Solver, SpringKind, StrainScratch};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -40,6 +40,20 @@ pub struct RunReport {
     pub max_penetration_m: f64,
     /// False when a position or velocity became NaN or infinite.
     pub finite: bool,
+    /// Largest strain (length ÷ rest length − 1) of the structural springs at the end of the
+    /// run ([`structural_strain_max`]); NaN when the state is not finite.
+    pub strain_max: f64,
+}
+
+/// Largest strain of the structural springs of `cloth` (every spring of
+/// [`SpringKind::Structural`], pinned or attached ends included), 0 without any.
+pub fn structural_strain_max(cloth: &Cloth) -> f64 {
+    let structural: Vec<u32> = (0..cloth.springs().len() as u32)
+        .filter(|&k| cloth.spring_kinds()[k as usize] == SpringKind::Structural)
+        .collect();
+    StrainScratch::with_capacity(structural.len())
+        .measure(cloth, &structural)
+        .max
 }
 
 /// Frames of 1/60 s (or one substep when Δt is longer): the capsules and waist targets are
@@ -96,6 +110,7 @@ pub fn simulate(
         point_substeps_per_s: (points * done * inner) as f64 / wall,
         max_penetration_m: deepest,
         finite,
+        strain_max: structural_strain_max(&scene.cloth),
     };
     (report, scene.cloth)
 }
@@ -126,7 +141,8 @@ pub fn run(cfg: RunConfig) -> CliResult {
     } else {
         println!(
             "{} with {} at dt = {:e} s: {} points, {:.4} wall s per simulated s ({:.3}x real time), \
-             {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}",
+             {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}, \
+             largest structural strain {:.3} %",
             report.scene,
             report.integrator,
             report.dt,
@@ -135,7 +151,8 @@ pub fn run(cfg: RunConfig) -> CliResult {
             1.0 / report.wall_s_per_sim_s,
             report.point_substeps_per_s,
             report.max_penetration_m * 1e3,
-            report.finite
+            report.finite,
+            report.strain_max * 100.0
         );
     }
     Ok(())
