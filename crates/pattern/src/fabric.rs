@@ -327,7 +327,10 @@ mod tests {
             (a.stiffness - b.stiffness).abs() <= 1e-12 * a.stiffness
                 && (a.damping - b.damping).abs() <= 1e-12 * a.damping
         };
-        assert!(close(mine.structural, theirs.structural), "{mine:?} {theirs:?}");
+        assert!(
+            close(mine.structural, theirs.structural),
+            "{mine:?} {theirs:?}"
+        );
         assert!(close(mine.shear, theirs.shear), "{mine:?} {theirs:?}");
         assert!(close(mine.bending, theirs.bending), "{mine:?} {theirs:?}");
     }

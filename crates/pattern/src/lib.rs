@@ -40,8 +40,8 @@ pub use design::{FinishedLength, HemTier, PauDesign, Waistband};
 pub use error::DesignError;
 pub use fabric::{CellSprings, Fabric, FabricPreset, GF_CM2_PER_CM, GF_PER_CM_DEG, OZ_PER_YD2};
 pub use mesh::{
-    MeshResolution, RenderMesh, RespringError, RingLayout, RowRing, RowScratch, SkirtMesh,
-    build_cloth,
+    FreeStructuralSprings, MeshResolution, RenderMesh, RespringError, RingLayout, RowRing,
+    RowScratch, SkirtMesh, build_cloth,
 };
 pub use print::{
     MAX_IMAGE_BYTES, MAX_TILE_PX, PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb,

@@ -135,6 +135,27 @@ pub struct SkirtMesh {
     pub rings: RingLayout,
 }
 
+/// The free skirt's structural springs, by index into the mesh's `Cloth::springs`, split by
+/// direction (what [`SkirtMesh::free_structural_springs`] selects).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FreeStructuralSprings {
+    /// Springs down a column, from one ring to the next.
+    pub vertical: Vec<u32>,
+    /// Springs along a ring, from one column to the next (across the seam too).
+    pub horizontal: Vec<u32>,
+}
+
+impl FreeStructuralSprings {
+    /// Both directions, vertical first.
+    pub fn all(&self) -> Vec<u32> {
+        self.vertical
+            .iter()
+            .chain(&self.horizontal)
+            .copied()
+            .collect()
+    }
+}
+
 /// Why [`SkirtMesh::respring`] left the cloth as it was. Nothing of the mesh's geometry depends
 /// on the fabric, so neither reason is a fabric that needs new geometry: an invalid fabric is
 /// refused as [`build_cloth`] refuses it, and a cloth that is not the one built for the mesh's
@@ -173,6 +194,43 @@ impl SkirtMesh {
     /// Index of the point at `column`, `ring`.
     pub fn index(&self, column: usize, ring: usize) -> u32 {
         grid_index(self.columns, column, ring)
+    }
+
+    /// The structural springs of the fabric that hangs free: every
+    /// [`SpringKind::Structural`](cloth_core::SpringKind::Structural) spring of the mesh's
+    /// cloth whose two ends are free points on rings strictly below the lowest stitched row
+    /// (below the waistband: the rings between and on the rows are held by their targets, so
+    /// their strain is the waistband's, not the fabric's). Their strain (length ÷ rest length −
+    /// 1) is the skirt's `strain` figure.
+    pub fn free_structural_springs(&self) -> FreeStructuralSprings {
+        let below = self
+            .rows
+            .iter()
+            .map(|r| r.mesh_ring)
+            .max()
+            .map_or(0, |r| r + 1);
+        let columns = self.columns.max(1);
+        let states = self.cloth.states();
+        let free_below = |i: u32| {
+            let i = i as usize;
+            i / columns >= below && states.get(i) == Some(&PointState::Free)
+        };
+        let mut out = FreeStructuralSprings::default();
+        let kinds = self.cloth.spring_kinds();
+        for (k, s) in self.cloth.springs().iter().enumerate() {
+            if kinds[k] != cloth_core::SpringKind::Structural
+                || !free_below(s.a)
+                || !free_below(s.b)
+            {
+                continue;
+            }
+            if s.a as usize / columns == s.b as usize / columns {
+                out.horizontal.push(k as u32);
+            } else {
+                out.vertical.push(k as u32);
+            }
+        }
+        out
     }
 
     /// Gives the cloth the masses and spring constants (stiffness and dashpot) of `fabric`,
@@ -502,6 +560,37 @@ mod tests {
             render_subdivisions: 1,
         };
         build_cloth(d, f, &WaistBody::default(), res).unwrap()
+    }
+
+    #[test]
+    fn free_structural_springs_are_the_hanging_fabrics_rings_and_columns() {
+        for d in designs() {
+            let m = build(&d, &Fabric::poly_cotton_broadcloth());
+            let sel = m.free_structural_springs();
+            let below = m.rows.iter().map(|r| r.mesh_ring).max().unwrap() + 1;
+            let hanging = m.ring_count() - below;
+            assert!(hanging > 5, "{hanging} rings below the waistband");
+            // a tube: every hanging ring closes on itself, every pair of them is joined
+            assert_eq!(sel.horizontal.len(), m.columns * hanging);
+            assert_eq!(sel.vertical.len(), m.columns * (hanging - 1));
+            let ring = |i: u32| i as usize / m.columns;
+            for &k in &sel.vertical {
+                let s = m.cloth.springs()[k as usize];
+                assert_eq!(s.a as usize % m.columns, s.b as usize % m.columns);
+                assert_eq!(ring(s.a).abs_diff(ring(s.b)), 1);
+                assert!(ring(s.a).min(ring(s.b)) >= below);
+            }
+            for &k in &sel.horizontal {
+                let s = m.cloth.springs()[k as usize];
+                assert_eq!(ring(s.a), ring(s.b));
+                assert!(ring(s.a) >= below);
+                assert_eq!(
+                    m.cloth.spring_kinds()[k as usize],
+                    cloth_core::SpringKind::Structural
+                );
+            }
+            assert_eq!(sel.all().len(), sel.vertical.len() + sel.horizontal.len());
+        }
     }
 
     #[test]
