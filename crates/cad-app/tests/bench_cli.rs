@@ -94,7 +94,10 @@ fn sheet_stiff_runs_and_stretches_far_less_than_sheet_swing() {
     let stiff = run("sheet-stiff");
     let soft = run("sheet-swing");
     // 12,000 N/m against 50 N/m: two orders of magnitude less stretch after 20 ms of fall
-    assert!(stiff > 0.0 && stiff < 0.01 * soft, "stiff {stiff}, soft {soft}");
+    assert!(
+        stiff > 0.0 && stiff < 0.01 * soft,
+        "stiff {stiff}, soft {soft}"
+    );
 }
 
 #[test]

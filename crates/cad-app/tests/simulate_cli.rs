@@ -76,6 +76,16 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
         );
     }
     assert!(r["particles"].as_u64().unwrap() > 100);
+    for f in ["strain", "strain_vertical", "strain_horizontal"] {
+        let (mean, p99, max) = (
+            r[f]["mean"].as_f64().unwrap(),
+            r[f]["p99"].as_f64().unwrap(),
+            r[f]["max"].as_f64().unwrap(),
+        );
+        // the hanging skirt is stretched, not torn, and the figures are ordered
+        assert!(max > 0.0 && max < 1.0, "{f}: {}", r[f]);
+        assert!(mean <= p99 && p99 <= max, "{f}: {}", r[f]);
+    }
     assert_eq!(r["non_finite"], false);
     let mm = r["max_penetration_mm"].as_f64().unwrap();
     let m = r["max_penetration_m"].as_f64().unwrap();

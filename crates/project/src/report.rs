@@ -5,6 +5,7 @@
 
 use crate::export::SkirtRecorder;
 use crate::scene::{FrameMetrics, Scene};
+use cloth_core::StrainStats;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -79,6 +80,15 @@ pub struct RunReport {
     pub energy: EnergySeries,
     /// Whether the run blew up, finite or not.
     pub blow_up: BlowUp,
+    /// Strain (length ÷ rest length − 1, 0.01 = 1 %) of the free skirt's structural springs
+    /// (between free points below the lowest stitched row,
+    /// [`pattern::SkirtMesh::free_structural_springs`]) at the end of each frame: each of mean,
+    /// 99th percentile and max the worst over the frames.
+    pub strain: StrainStats,
+    /// The same, of the springs down the columns only.
+    pub strain_vertical: StrainStats,
+    /// The same, of the springs along the rings only.
+    pub strain_horizontal: StrainStats,
 }
 
 /// Energy gained per kilogram of cloth above which a run is a blow-up, J/kg: the energy of
@@ -124,6 +134,7 @@ pub struct RunStats {
     first_non_finite: Option<f64>,
     max_stretch: f64,
     energy: EnergySeries,
+    strain: Option<[StrainStats; 3]>,
 }
 
 impl RunStats {
@@ -147,6 +158,11 @@ impl RunStats {
         self.energy.time_s.push(t);
         self.energy.total_j.push(m.energy_j);
         self.energy.kinetic_j.push(m.kinetic_j);
+        let now = [m.strain, m.strain_vertical, m.strain_horizontal];
+        self.strain = Some(match self.strain {
+            None => now,
+            Some(w) => [0, 1, 2].map(|k| w[k].worst(now[k])),
+        });
     }
 
     /// Adds the spring stretch of the cloth at the end of a frame
@@ -195,7 +211,11 @@ impl RunStats {
             .layout(&scene.waist_fit().body.measurements)
             .ok();
         let mass: f64 = scene.cloth().masses().iter().sum();
+        let [strain, strain_vertical, strain_horizontal] = self.strain.unwrap_or_default();
         RunReport {
+            strain,
+            strain_vertical,
+            strain_horizontal,
             blow_up: self.blow_up(mass),
             scene: "skirt-dance".into(),
             project: project.into(),
@@ -293,6 +313,25 @@ mod tests {
         assert!(b.blew_up() && b.energy_growth > 1e17);
         s.push(4.0, &frame(f64::NAN, false), 0.0);
         assert_eq!(s.blow_up(0.3).verdict, "non-finite");
+    }
+
+    #[test]
+    fn strain_is_the_worst_of_the_frames() {
+        let st = |mean, p99, max| StrainStats { mean, p99, max };
+        let mut s = RunStats::default();
+        let mut a = frame(0.0, true);
+        a.strain = st(0.01, 0.03, 0.05);
+        a.strain_vertical = st(-0.01, 0.02, 0.04);
+        let mut b = frame(0.0, true);
+        b.strain = st(0.02, 0.01, 0.04);
+        b.strain_horizontal = st(0.001, 0.002, 0.003);
+        s.push(0.0, &a, 0.0);
+        s.push(1.0, &b, 0.0);
+        let w = s.strain.unwrap();
+        assert_eq!(w[0], st(0.02, 0.03, 0.05));
+        // the second frame had no vertical strain (0), above the first one's negative mean
+        assert_eq!(w[1], st(0.0, 0.02, 0.04));
+        assert_eq!(w[2], st(0.001, 0.002, 0.003));
     }
 
     #[test]

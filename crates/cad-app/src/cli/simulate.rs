@@ -170,4 +170,18 @@ fn print_summary(r: &RunReport) {
         "blow-up check: {} (energy growth {:.3e} J, largest spring stretch {:.3}x)",
         r.blow_up.verdict, r.blow_up.energy_growth, r.blow_up.max_stretch_ratio
     );
+    let pc = |s: &cloth_core::StrainStats| {
+        format!(
+            "mean {:.3} %, p99 {:.3} %, max {:.3} %",
+            100.0 * s.mean,
+            100.0 * s.p99,
+            100.0 * s.max
+        )
+    };
+    println!(
+        "free skirt strain, worst frame: {}; vertical {}; horizontal {}",
+        pc(&r.strain),
+        pc(&r.strain_vertical),
+        pc(&r.strain_horizontal)
+    );
 }

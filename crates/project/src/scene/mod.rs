@@ -33,7 +33,7 @@ use crate::change::ProjectChange;
 use crate::document::{AvatarChoice, InvalidProject, Project};
 use crate::paths;
 use body_capsules::{Avatar, AvatarError, SkinnedPose};
-use cloth_core::{Capsule, Cloth, PointState, Solver, energy};
+use cloth_core::{Capsule, Cloth, PointState, Solver, StrainScratch, StrainStats, energy};
 use glam::{DMat4, DVec3};
 use pattern::{BodyMeasurements, PrintTexture, SkirtMesh};
 use std::path::{Path, PathBuf};
@@ -95,6 +95,14 @@ pub struct FrameMetrics {
     pub kinetic_j: f64,
     /// False when a position or velocity became NaN or infinite.
     pub finite: bool,
+    /// Strain (length ÷ rest length − 1) of the free skirt's structural springs at the end of
+    /// the frame: those between free points below the lowest stitched row
+    /// ([`pattern::SkirtMesh::free_structural_springs`]), both directions.
+    pub strain: StrainStats,
+    /// The same, of the springs down the columns only.
+    pub strain_vertical: StrainStats,
+    /// The same, of the springs along the rings only.
+    pub strain_horizontal: StrainStats,
 }
 
 /// Why an edit needs a new scene instead of a live change.
@@ -160,9 +168,41 @@ pub struct Scene {
     rest: RestBody,
     /// Scratch for seating the rows each frame.
     row_scratch: pattern::RowScratch,
+    /// The free skirt's structural springs whose strain the figures give, both directions
+    /// (vertical first), and the buffer their 99th percentile is selected in.
+    strain_springs: FreeStrain,
     print: PrintTexture,
     metrics: FrameMetrics,
     draw: DrawBuffers,
+}
+
+/// The springs of the strain figures and the scratch they are measured with.
+#[derive(Clone, Debug)]
+struct FreeStrain {
+    /// Vertical then horizontal springs.
+    all: Vec<u32>,
+    /// Where the horizontal ones start in `all`.
+    split: usize,
+    scratch: StrainScratch,
+}
+
+impl FreeStrain {
+    fn new(springs: pattern::FreeStructuralSprings) -> Self {
+        let all = springs.all();
+        Self {
+            split: springs.vertical.len(),
+            scratch: StrainScratch::with_capacity(all.len()),
+            all,
+        }
+    }
+
+    /// Writes the three strain figures of `cloth` into `m` (no allocation).
+    fn measure(&mut self, cloth: &Cloth, m: &mut FrameMetrics) {
+        let (v, h) = self.all.split_at(self.split);
+        m.strain = self.scratch.measure(cloth, &self.all);
+        m.strain_vertical = self.scratch.measure(cloth, v);
+        m.strain_horizontal = self.scratch.measure(cloth, h);
+    }
 }
 
 /// Buffers for drawing, refreshed by [`Scene::prepare_draw`].
@@ -257,6 +297,7 @@ impl Scene {
         let print =
             pattern::render_print_in(&project.costume.pau.print, PRINT_PX_PER_CM, base_dir)?;
         check_cancel()?;
+        let strain_springs = FreeStrain::new(skirt.free_structural_springs());
         let cloth = std::mem::take(&mut skirt.cloth);
         let solver = Solver::new(project.simulation.solver, &cloth);
         // the dancer is still at rest: the frames start from the rest body
@@ -277,6 +318,7 @@ impl Scene {
             hips_now,
             rest,
             row_scratch: pattern::RowScratch::default(),
+            strain_springs,
             print,
             metrics: FrameMetrics::default(),
             draw: DrawBuffers::default(),
@@ -374,7 +416,9 @@ impl Scene {
             energy_j: e.total_j,
             kinetic_j: e.kinetic_j,
             finite: report.finite,
+            ..FrameMetrics::default()
         };
+        self.strain_springs.measure(&self.cloth, &mut self.metrics);
         self.draw.skirt_fresh = false;
         self.draw.avatar_fresh = false;
     }
