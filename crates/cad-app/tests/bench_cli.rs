@@ -78,7 +78,7 @@ fn sheet_stiff_runs_and_stretches_far_less_than_sheet_swing() {
     let run = |scene: &str| {
         let out = hula_cad()
             .args(["bench", "run", "--scene", scene, "--integrator", "rk4"])
-            .args(["--dt", "2e-5", "--seconds", "0.02", "--json"])
+            .args(["--dt", "2e-5", "--seconds", "0.2", "--json"])
             .output()
             .unwrap();
         assert!(
@@ -93,7 +93,8 @@ fn sheet_stiff_runs_and_stretches_far_less_than_sheet_swing() {
     };
     let stiff = run("sheet-stiff");
     let soft = run("sheet-swing");
-    // 12,000 N/m against 50 N/m: two orders of magnitude less stretch after 20 ms of fall
+    // 12,000 N/m against 50 N/m: two orders of magnitude less stretch after 0.2 s of fall
+    // (measured 0.09 % against 15 %)
     assert!(
         stiff > 0.0 && stiff < 0.01 * soft,
         "stiff {stiff}, soft {soft}"

@@ -161,7 +161,7 @@ fn reference(scene: BenchScene, dir: &Path) -> Result<Vec<DVec3>, CliError> {
     }
     eprintln!("reference: done in {wall:.1} s (and RK4 at dt / 2 to check it)");
     // NaN fails too
-    if !(agreement <= REFERENCE_AGREEMENT_M) {
+    if agreement.is_nan() || agreement > REFERENCE_AGREEMENT_M {
         return Err(CliError::failure(format!(
             "the RK4 reference is not converged: RK4 at dt / 2 differs by {agreement:e} m RMS \
              (at most {REFERENCE_AGREEMENT_M:e} m)"
