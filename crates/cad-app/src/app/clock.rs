@@ -99,6 +99,11 @@ impl DanceClock {
             max_penetration_m: metrics.max_penetration_m,
             skin_penetration_m: metrics.skin_penetration_m,
             skin_points_inside: metrics.skin_points_inside,
+            strain: [
+                metrics.strain.mean,
+                metrics.strain.p99,
+                metrics.strain.max,
+            ],
             energy_j: metrics.energy_j,
             finite: metrics.finite,
         })

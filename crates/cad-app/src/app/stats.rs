@@ -25,6 +25,9 @@ pub struct Sample {
     pub skin_penetration_m: f64,
     /// Skirt points inside the posed skin.
     pub skin_points_inside: usize,
+    /// Strain (length / rest length − 1) of the free skirt's structural springs at the end of
+    /// the frame: mean, 99th percentile and largest, 1 (0.01 = 1 %).
+    pub strain: [f64; 3],
     /// Cloth energy (kinetic + potential), J.
     pub energy_j: f64,
     /// Every position and velocity finite.
@@ -149,6 +152,17 @@ impl Stats {
                     "{} ({} points)",
                     figure(skin_mm, 1, "mm"),
                     last.skin_points_inside
+                ),
+            );
+            let [mean, p99, max] = last.strain.map(|e| e * 100.0);
+            row(
+                ui,
+                "Fabric strain",
+                format!(
+                    "{} mean, {} p99, {} max",
+                    figure(mean, 2, "%"),
+                    figure(p99, 2, "%"),
+                    figure(max, 2, "%")
                 ),
             );
             row(ui, "Energy", figure(last.energy_j, 3, "J"));

@@ -351,10 +351,15 @@ fn a_300_digit_figure_cannot_widen_the_panel_nor_can_dragging_its_edge() {
         max_penetration_m: f64::MAX,
         skin_penetration_m: 0.0123,
         skin_points_inside: 4,
+        strain: [0.0064, 0.056, f64::INFINITY],
         dance_time_s: 0.1,
         ..Default::default()
     });
     h.run_steps(3);
+    assert!(
+        h.query_by_label("0.64 % mean, 5.60 % p99, ∞ % max").is_some(),
+        "the fabric's strain, bounded too"
+    );
     assert!(h.query_by_label("1.0e300 J").is_some(), "bounded figure");
     assert!(
         h.query_by_label("12.3 mm (4 points)").is_some(),
