@@ -17,6 +17,9 @@
 //!   Euler ([`ImplicitSettings`]) and XPBD ([`XpbdSettings`]), one private module each under
 //!   `integrators`, sharing the force evaluation of the private module `step`; fixed substeps
 //!   without heap allocation, bit-for-bit deterministic ([`StepReport`]);
+//! - the exact count of a cloth's crossing triangle pairs ([`SelfIntersections`], with
+//!   [`triangles_cross`] and the triangles of grid and tube cloths, [`grid_triangles`],
+//!   [`tube_triangles`]): geometry only, the measure of self-contact;
 //! - diagnostics ([`energy`], [`max_penetration`], [`all_finite`], [`max_stretch_ratio`]) and
 //!   the built-in benchmark scenes ([`scenes`], the one public module: a namespace of scene
 //!   builders, including the moving lower body of `hula-cad bench`).
@@ -62,6 +65,7 @@ mod forces;
 mod integrators;
 pub mod scenes;
 mod settings;
+mod self_intersection;
 mod solver;
 mod spring_runs;
 mod step;
@@ -73,5 +77,8 @@ pub use forces::{total_forces, wind_force, wind_scalar};
 pub use settings::{
     ContactSettings, FieldRange, ImplicitSettings, Integrator, InvalidSettings, SimSettings,
     UnknownIntegrator, WindSettings, XpbdSettings,
+};
+pub use self_intersection::{
+    MAX_CELLS_PER_TRIANGLE, SelfIntersections, grid_triangles, triangles_cross, tube_triangles,
 };
 pub use solver::{Solver, SolverError, StepReport};

@@ -5,6 +5,7 @@
 
 use crate::capsule::Capsule;
 use crate::cloth::{Cloth, GridSprings, PointState, SpringParams};
+use crate::self_intersection::{grid_triangles, tube_triangles};
 use crate::settings::{ContactSettings, Integrator, SimSettings, WindSettings};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -253,24 +254,26 @@ impl BenchScene {
     /// Builds the scene; `grid` (points along x and along z) applies to `drape-capsules`
     /// (default 64 x 24) and is ignored by the others.
     pub fn build(self, grid: Option<(usize, usize)>) -> Scene {
-        let still = |(cloth, settings, capsules)| Scene {
+        let still = |(cloth, settings, capsules), triangles| Scene {
             cloth,
             settings,
             capsules,
             motion: None,
+            triangles,
         };
+        let sheet = || grid_triangles(SHEET_SWING_N, SHEET_SWING_N);
         match self {
             Self::SheetSwing => {
                 let (cloth, settings) = sheet_swing();
-                still((cloth, settings, Vec::new()))
+                still((cloth, settings, Vec::new()), sheet())
             }
             Self::SheetWind => {
                 let (cloth, settings) = sheet_wind();
-                still((cloth, settings, Vec::new()))
+                still((cloth, settings, Vec::new()), sheet())
             }
             Self::DrapeCapsules => {
                 let (nx, ny) = grid.unwrap_or((64, 24));
-                still(drape_capsules(nx, ny))
+                still(drape_capsules(nx, ny), grid_triangles(nx, ny))
             }
             Self::PauTube => moving_pau_tube(),
         }
@@ -342,6 +345,9 @@ pub struct Scene {
     pub settings: SimSettings,
     /// Capsules at t = 0.
     pub capsules: Vec<Capsule>,
+    /// The cloth's triangles, two a grid cell (for the self-intersection count,
+    /// [`crate::SelfIntersections`]).
+    pub triangles: Vec<[u32; 3]>,
     /// For `pau-tube`: rest capsules and attached points' rest positions, moved each frame.
     pub motion: Option<BodyMotion>,
 }
@@ -441,6 +447,7 @@ pub fn moving_pau_tube() -> Scene {
         settings,
         capsules,
         motion: Some(motion),
+        triangles: tube_triangles(PAU_COLUMNS, PAU_ROWS),
     }
 }
 
@@ -489,6 +496,23 @@ mod tests {
         );
         assert_eq!((s.contact.stiffness, s.contact.damping), (1.0e4, 10.0));
         assert_eq!(s.dt, 1.0 / 1920.0);
+    }
+
+    #[test]
+    fn every_bench_scene_has_triangles_over_its_points_and_starts_uncrossed() {
+        let mut counter = crate::SelfIntersections::new();
+        for scene in BenchScene::ALL {
+            let s = scene.build(Some((12, 6)));
+            let cells = match scene {
+                BenchScene::SheetSwing | BenchScene::SheetWind => 16 * 16,
+                BenchScene::DrapeCapsules => 11 * 5,
+                BenchScene::PauTube => PAU_COLUMNS * (PAU_ROWS - 1),
+            };
+            assert_eq!(s.triangles.len(), 2 * cells, "{scene}");
+            let n = s.cloth.len() as u32;
+            assert!(s.triangles.iter().flatten().all(|&i| i < n), "{scene}");
+            assert_eq!(counter.count(s.cloth.positions(), &s.triangles), 0, "{scene}");
+        }
     }
 
     #[test]
