@@ -85,6 +85,15 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
             .abs()
             < 1e-6
     );
+    // the self-intersection figures: a count of pairs, at most every frame with any
+    let crossings_max = r["self_intersections_max"].as_u64().expect("self_intersections_max");
+    let crossing_frames = r["self_intersections_frames"]
+        .as_u64()
+        .expect("self_intersections_frames");
+    assert!(crossing_frames <= r["frames"].as_u64().unwrap());
+    assert_eq!(crossings_max == 0, crossing_frames == 0);
+    let count_s = r["self_intersection_wall_s"].as_f64().unwrap();
+    assert!(count_s >= 0.0 && count_s <= r["wall_s"].as_f64().unwrap());
     let e = r["energy"]["total_j"].as_array().unwrap();
     assert_eq!(e.len(), 30);
     assert_eq!(r["energy"]["time_s"].as_array().unwrap().len(), 30);

@@ -79,6 +79,16 @@ pub struct RunReport {
     pub energy: EnergySeries,
     /// Whether the run blew up, finite or not.
     pub blow_up: BlowUp,
+    /// Largest number of crossing skirt triangle pairs (sharing no vertex) at the end of one
+    /// frame, over the run ([`FrameMetrics::self_intersections`]; all layers together).
+    pub self_intersections_max: usize,
+    /// Frames that ended with at least one crossing pair (at most `frames`).
+    pub self_intersections_frames: usize,
+    /// Scene time of the frame with `self_intersections_max`, s (the first such frame; 0 when
+    /// no frame has any).
+    pub self_intersections_max_time_s: f64,
+    /// Wall time of counting the crossings over the run, s (part of `wall_s`).
+    pub self_intersection_wall_s: f64,
 }
 
 /// Energy gained per kilogram of cloth above which a run is a blow-up, J/kg: the energy of
@@ -124,6 +134,10 @@ pub struct RunStats {
     first_non_finite: Option<f64>,
     max_stretch: f64,
     energy: EnergySeries,
+    crossings_max: usize,
+    crossings_max_t: f64,
+    crossing_frames: usize,
+    crossing_wall_s: f64,
 }
 
 impl RunStats {
@@ -147,6 +161,14 @@ impl RunStats {
         self.energy.time_s.push(t);
         self.energy.total_j.push(m.energy_j);
         self.energy.kinetic_j.push(m.kinetic_j);
+        if m.self_intersections > self.crossings_max {
+            self.crossings_max = m.self_intersections;
+            self.crossings_max_t = t;
+        }
+        if m.self_intersections > 0 {
+            self.crossing_frames += 1;
+        }
+        self.crossing_wall_s += m.self_intersection_ms * 1e-3;
     }
 
     /// Adds the spring stretch of the cloth at the end of a frame
@@ -231,6 +253,10 @@ impl RunStats {
             non_finite: self.first_non_finite.is_some(),
             first_non_finite_s: self.first_non_finite,
             energy: self.energy,
+            self_intersections_max: self.crossings_max,
+            self_intersections_frames: self.crossing_frames,
+            self_intersections_max_time_s: self.crossings_max_t,
+            self_intersection_wall_s: self.crossing_wall_s,
         }
     }
 }
@@ -293,6 +319,23 @@ mod tests {
         assert!(b.blew_up() && b.energy_growth > 1e17);
         s.push(4.0, &frame(f64::NAN, false), 0.0);
         assert_eq!(s.blow_up(0.3).verdict, "non-finite");
+    }
+
+    #[test]
+    fn crossings_give_the_largest_count_and_the_frames_with_any() {
+        let mut s = RunStats::default();
+        for (k, n) in [0, 7, 3, 7, 0].into_iter().enumerate() {
+            let m = FrameMetrics {
+                self_intersections: n,
+                self_intersection_ms: 2.0,
+                ..frame(1.0, true)
+            };
+            s.push(k as f64 * 0.5, &m, 0.01);
+        }
+        assert_eq!(s.crossings_max, 7);
+        assert_eq!(s.crossings_max_t, 0.5);
+        assert_eq!(s.crossing_frames, 3);
+        assert!((s.crossing_wall_s - 0.01).abs() < 1e-15);
     }
 
     #[test]

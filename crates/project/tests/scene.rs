@@ -107,6 +107,27 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
 }
 
 #[test]
+fn the_frame_counts_the_skirts_crossing_triangles_exactly() {
+    let mut s = coarse_scene();
+    let mut counter = cloth_core::SelfIntersections::new();
+    for _ in 0..10 {
+        let m = s.step_frame();
+        // the figure is the exact count over the simulation triangles at the frame's end
+        let expected = counter.count(s.cloth().positions(), &s.skirt().triangles);
+        assert_eq!(m.self_intersections, expected);
+        assert!(m.self_intersection_ms >= 0.0 && m.self_intersection_ms <= m.frame_ms);
+    }
+    // the simulation triangles close the tube: two per cell, every point used
+    let columns = s.skirt().columns;
+    let rings = s.cloth().len() / columns;
+    assert_eq!(s.skirt().triangles.len(), 2 * columns * (rings - 1));
+    // a reset counts the draped state again
+    s.reset_drape();
+    let draped = counter.count(s.cloth().positions(), &s.skirt().triangles);
+    assert_eq!(s.metrics().self_intersections, draped);
+}
+
+#[test]
 fn reset_and_seek_replay_the_same_motion() {
     let mut s = coarse_scene();
     for _ in 0..12 {

@@ -33,7 +33,7 @@ use crate::change::ProjectChange;
 use crate::document::{AvatarChoice, InvalidProject, Project};
 use crate::paths;
 use body_capsules::{Avatar, AvatarError, SkinnedPose};
-use cloth_core::{Capsule, Cloth, PointState, Solver, energy};
+use cloth_core::{Capsule, Cloth, PointState, SelfIntersections, Solver, energy};
 use glam::{DMat4, DVec3};
 use pattern::{BodyMeasurements, PrintTexture, SkirtMesh};
 use std::path::{Path, PathBuf};
@@ -95,6 +95,13 @@ pub struct FrameMetrics {
     pub kinetic_j: f64,
     /// False when a position or velocity became NaN or infinite.
     pub finite: bool,
+    /// Pairs of skirt triangles that share no vertex and cross each other at the end of the
+    /// frame (exact test, [`cloth_core::SelfIntersections`]), over the triangles of the
+    /// simulation points (`SkirtMesh::triangles`): the drawn skirt is interpolated from those
+    /// points, so its folds cross where these do.
+    pub self_intersections: usize,
+    /// Wall time of that count, ms (part of `frame_ms`).
+    pub self_intersection_ms: f64,
 }
 
 /// Why an edit needs a new scene instead of a live change.
@@ -162,6 +169,8 @@ pub struct Scene {
     row_scratch: pattern::RowScratch,
     print: PrintTexture,
     metrics: FrameMetrics,
+    /// The counter of crossing skirt triangles, its buffers kept from frame to frame.
+    crossings: SelfIntersections,
     draw: DrawBuffers,
 }
 
@@ -279,6 +288,7 @@ impl Scene {
             row_scratch: pattern::RowScratch::default(),
             print,
             metrics: FrameMetrics::default(),
+            crossings: SelfIntersections::new(),
             draw: DrawBuffers::default(),
         };
         scene.init_draw_static();
@@ -364,6 +374,7 @@ impl Scene {
         self.hips_now = hips_next;
         let (deepest, inside) = penetration(&self.cloth, &self.caps_now);
         let e = energy(&self.cloth, &self.solver.settings);
+        let (crossings, crossing_ms) = self.count_crossings();
         self.metrics = FrameMetrics {
             sim_ms,
             frame_ms: start.elapsed().as_secs_f64() * 1e3,
@@ -374,9 +385,21 @@ impl Scene {
             energy_j: e.total_j,
             kinetic_j: e.kinetic_j,
             finite: report.finite,
+            self_intersections: crossings,
+            self_intersection_ms: crossing_ms,
         };
         self.draw.skirt_fresh = false;
         self.draw.avatar_fresh = false;
+    }
+
+    /// The crossing skirt triangle pairs of the cloth as it is, and the wall time of the
+    /// count, ms.
+    fn count_crossings(&mut self) -> (usize, f64) {
+        let start = Instant::now();
+        let n = self
+            .crossings
+            .count(self.cloth.positions(), &self.skirt.triangles);
+        (n, start.elapsed().as_secs_f64() * 1e3)
     }
 
     /// Back to the draped state at time 0.
@@ -387,9 +410,12 @@ impl Scene {
         self.dancer.pose_at(0.0, 1.0);
         self.hips_now = self.dancer.hips_matrix();
         self.dancer.capsules_into(&mut self.caps_now);
+        let (crossings, crossing_ms) = self.count_crossings();
         self.metrics = FrameMetrics {
             particles: self.cloth.len(),
             finite: true,
+            self_intersections: crossings,
+            self_intersection_ms: crossing_ms,
             ..FrameMetrics::default()
         };
         self.draw.skirt_fresh = false;
