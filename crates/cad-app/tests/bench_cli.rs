@@ -46,6 +46,7 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
             "point_substeps_per_s",
             "points",
             "scene",
+            "self_intersections",
             "wall_s_per_sim_s"
         ]
     );
@@ -57,6 +58,8 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     assert!(v["wall_s_per_sim_s"].as_f64().unwrap() > 0.0);
     assert!(v["point_substeps_per_s"].as_f64().unwrap() > 0.0);
     assert_eq!(v["max_penetration_m"], 0.0);
+    // a sheet swinging down for 0.1 s does not fold through itself
+    assert_eq!(v["self_intersections"], 0);
 
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();

@@ -2,7 +2,7 @@
 
 use super::{CliError, CliResult};
 use cloth_core::scenes::{BenchScene, Scene};
-use cloth_core::{Cloth, Integrator, Solver};
+use cloth_core::{Cloth, Integrator, SelfIntersections, Solver};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -40,6 +40,9 @@ pub struct RunReport {
     pub max_penetration_m: f64,
     /// False when a position or velocity became NaN or infinite.
     pub finite: bool,
+    /// Pairs of the cloth's triangles (two a grid cell) that share no vertex and cross each
+    /// other at the end of the run (exact test, [`cloth_core::SelfIntersections`]; not timed).
+    pub self_intersections: usize,
 }
 
 /// Frames of 1/60 s (or one substep when Δt is longer): the capsules and waist targets are
@@ -85,6 +88,8 @@ pub fn simulate(
         }
     }
     let wall = start.elapsed().as_secs_f64();
+    let self_intersections =
+        SelfIntersections::new().count(scene.cloth.positions(), &scene.triangles);
     let simulated = done as f64 * dt;
     let points = scene.cloth.len();
     let report = RunReport {
@@ -96,6 +101,7 @@ pub fn simulate(
         point_substeps_per_s: (points * done * inner) as f64 / wall,
         max_penetration_m: deepest,
         finite,
+        self_intersections,
     };
     (report, scene.cloth)
 }
@@ -126,7 +132,8 @@ pub fn run(cfg: RunConfig) -> CliResult {
     } else {
         println!(
             "{} with {} at dt = {:e} s: {} points, {:.4} wall s per simulated s ({:.3}x real time), \
-             {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}",
+             {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}, \
+             crossing triangle pairs at the end: {}",
             report.scene,
             report.integrator,
             report.dt,
@@ -135,7 +142,8 @@ pub fn run(cfg: RunConfig) -> CliResult {
             1.0 / report.wall_s_per_sim_s,
             report.point_substeps_per_s,
             report.max_penetration_m * 1e3,
-            report.finite
+            report.finite,
+            report.self_intersections
         );
     }
     Ok(())
