@@ -98,6 +98,7 @@ impl DanceClock {
             particles: metrics.particles,
             max_penetration_m: metrics.max_penetration_m,
             energy_j: metrics.energy_j,
+            self_intersections: metrics.self_intersections,
             finite: metrics.finite,
         })
     }

@@ -23,6 +23,9 @@ pub struct Sample {
     pub max_penetration_m: f64,
     /// Cloth energy (kinetic + potential), J.
     pub energy_j: f64,
+    /// Pairs of skirt triangles sharing no vertex that cross each other at the end of the
+    /// last frame (`project::FrameMetrics::self_intersections`).
+    pub self_intersections: usize,
     /// Every position and velocity finite.
     pub finite: bool,
 }
@@ -137,6 +140,11 @@ impl Stats {
             row(ui, "Particles", format!("{}", last.particles));
             let depth_mm = last.max_penetration_m * 1e3;
             row(ui, "Deepest penetration", figure(depth_mm, 1, "mm"));
+            row(
+                ui,
+                "Crossing triangle pairs",
+                format!("{}", last.self_intersections),
+            );
             row(ui, "Energy", figure(last.energy_j, 3, "J"));
             ui.label("State");
             if last.finite {

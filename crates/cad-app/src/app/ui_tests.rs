@@ -343,6 +343,20 @@ fn switching_integrator_takes_its_stable_step_and_the_view_survives_with_a_finit
 }
 
 #[test]
+fn the_figures_show_the_crossing_triangle_pairs() {
+    let mut h = harness(Scripted::default());
+    h.state_mut().stats.push(super::stats::Sample {
+        self_intersections: 2417,
+        dance_time_s: 0.1,
+        finite: true,
+        ..Default::default()
+    });
+    h.run_steps(3);
+    assert!(h.query_by_label("Crossing triangle pairs").is_some());
+    assert!(h.query_by_label("2417").is_some(), "the current count");
+}
+
+#[test]
 fn a_300_digit_figure_cannot_widen_the_panel_nor_can_dragging_its_edge() {
     let mut h = harness(Scripted::default());
     let view_before = h.state().viewport_rect;
