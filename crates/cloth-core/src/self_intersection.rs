@@ -36,10 +36,14 @@ enum Slot {
     Oversized,
 }
 
-/// A triangle entered in one grid cell; sorting groups a cell's triangles together.
+/// Bits of a cell index along one axis in a packed cell key.
+const CELL_BITS: u32 = 21;
+
+/// A triangle entered in one grid cell (the cell's three indices packed into `cell`); sorting
+/// groups a cell's triangles together.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct CellEntry {
-    cell: [i64; 3],
+    cell: u64,
     triangle: u32,
 }
 
@@ -110,9 +114,15 @@ impl SelfIntersections {
         if !(mean_extent > 0.0) {
             return 0;
         }
+        // Cells no smaller than the world's extent / 2^20, so every cell index fits its 21 bits.
+        let world_hi = (0..n)
+            .filter(|&t| self.slots[t] == Slot::Grid)
+            .fold(world_lo, |hi, t| hi.max(self.hi[t]));
+        let world_extent = (world_hi - world_lo).max_element();
+        let cell_side = mean_extent.max(world_extent / f64::from(1u32 << (CELL_BITS - 1)));
         let grid = Grid {
             origin: world_lo,
-            inv_cell: 1.0 / mean_extent,
+            inv_cell: 1.0 / cell_side,
         };
         for t in 0..n {
             if self.slots[t] != Slot::Grid {
@@ -131,7 +141,7 @@ impl SelfIntersections {
                 for y in lo[1]..=hi[1] {
                     for z in lo[2]..=hi[2] {
                         self.entries.push(CellEntry {
-                            cell: [x, y, z],
+                            cell: pack([x, y, z]),
                             triangle: t as u32,
                         });
                     }
@@ -159,7 +169,7 @@ impl SelfIntersections {
                     }
                     // The pair is judged in one cell only: the one holding the lowest corner
                     // of the overlap of the two boxes.
-                    if grid.cell(self.lo[a].max(self.lo[b])) != cell {
+                    if pack(grid.cell(self.lo[a].max(self.lo[b]))) != cell {
                         continue;
                     }
                     if pair_crosses(positions, triangles, a, b) {
@@ -205,6 +215,12 @@ impl Grid {
     }
 }
 
+/// One key for a cell's three indices (each in 0..2^21 by the choice of the cell side).
+fn pack([x, y, z]: [i64; 3]) -> u64 {
+    let mask = (1u64 << CELL_BITS) - 1;
+    ((x as u64 & mask) << (2 * CELL_BITS)) | ((y as u64 & mask) << CELL_BITS) | (z as u64 & mask)
+}
+
 fn corners(positions: &[DVec3], t: &[u32; 3]) -> [DVec3; 3] {
     t.map(|i| positions[i as usize])
 }
@@ -221,21 +237,38 @@ fn pair_crosses(positions: &[DVec3], triangles: &[[u32; 3]], a: usize, b: usize)
 /// Whether an edge of either triangle passes strictly through the interior of the other (see
 /// the module doc): exact for the given coordinates. Touching at a boundary is not crossing.
 pub fn triangles_cross(a: [DVec3; 3], b: [DVec3; 3]) -> bool {
-    let edges_through = |s: &[DVec3; 3], t: &[DVec3; 3]| {
-        (0..3).any(|i| segment_crosses_triangle(s[i], s[(i + 1) % 3], t))
-    };
-    edges_through(&a, &b) || edges_through(&b, &a)
-}
-
-/// Whether the segment `p`-`q` passes strictly through the interior of triangle `t`.
-fn segment_crosses_triangle(p: DVec3, q: DVec3, [a, b, c]: &[DVec3; 3]) -> bool {
-    let sp = orientation(*a, *b, *c, p);
-    let sq = orientation(*a, *b, *c, q);
-    if sp == 0 || sq == 0 || sp == sq {
+    // Each corner's side of the other triangle's plane, computed once: a triangle wholly on
+    // one side of the other's plane crosses nothing, which settles most pairs with three signs.
+    let side = |t: &[DVec3; 3], p: DVec3| orientation(t[0], t[1], t[2], p);
+    let sa = a.map(|p| side(&b, p));
+    if one_side(sa) {
         return false;
     }
-    let s1 = orientation(p, q, *a, *b);
-    s1 != 0 && s1 == orientation(p, q, *b, *c) && s1 == orientation(p, q, *c, *a)
+    let sb = b.map(|p| side(&a, p));
+    if one_side(sb) {
+        return false;
+    }
+    edges_through(&a, sa, &b) || edges_through(&b, sb, &a)
+}
+
+/// All three signs the same and not zero.
+fn one_side(s: [i8; 3]) -> bool {
+    s[0] != 0 && s[0] == s[1] && s[1] == s[2]
+}
+
+/// Whether an edge of `s`, whose corners lie on the sides `sides` of the plane of `t`, passes
+/// strictly through the interior of `t`.
+fn edges_through(s: &[DVec3; 3], sides: [i8; 3], [a, b, c]: &[DVec3; 3]) -> bool {
+    (0..3).any(|i| {
+        let j = (i + 1) % 3;
+        // the end points strictly on either side of the plane
+        if sides[i] * sides[j] >= 0 {
+            return false;
+        }
+        let (p, q) = (s[i], s[j]);
+        let s1 = orientation(p, q, *a, *b);
+        s1 != 0 && s1 == orientation(p, q, *b, *c) && s1 == orientation(p, q, *c, *a)
+    })
 }
 
 /// The exact sign (-1, 0, 1) of the volume of the tetrahedron `a b c d`.
