@@ -86,7 +86,9 @@ fn a_run_writes_a_report_with_every_field_and_a_playable_glb() {
             < 1e-6
     );
     // the self-intersection figures: a count of pairs, at most every frame with any
-    let crossings_max = r["self_intersections_max"].as_u64().expect("self_intersections_max");
+    let crossings_max = r["self_intersections_max"]
+        .as_u64()
+        .expect("self_intersections_max");
     let crossing_frames = r["self_intersections_frames"]
         .as_u64()
         .expect("self_intersections_frames");

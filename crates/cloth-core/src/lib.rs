@@ -64,8 +64,8 @@ mod diagnostics;
 mod forces;
 mod integrators;
 pub mod scenes;
-mod settings;
 mod self_intersection;
+mod settings;
 mod solver;
 mod spring_runs;
 mod step;
@@ -74,11 +74,11 @@ pub use capsule::{Capsule, CapsuleContact, CapsulePart};
 pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, SpringParams};
 pub use diagnostics::{Energy, all_finite, energy, max_penetration, max_stretch_ratio};
 pub use forces::{total_forces, wind_force, wind_scalar};
+pub use self_intersection::{
+    MAX_CELLS_PER_TRIANGLE, SelfIntersections, grid_triangles, triangles_cross, tube_triangles,
+};
 pub use settings::{
     ContactSettings, FieldRange, ImplicitSettings, Integrator, InvalidSettings, SimSettings,
     UnknownIntegrator, WindSettings, XpbdSettings,
-};
-pub use self_intersection::{
-    MAX_CELLS_PER_TRIANGLE, SelfIntersections, grid_triangles, triangles_cross, tube_triangles,
 };
 pub use solver::{Solver, SolverError, StepReport};

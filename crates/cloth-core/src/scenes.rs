@@ -511,7 +511,11 @@ mod tests {
             assert_eq!(s.triangles.len(), 2 * cells, "{scene}");
             let n = s.cloth.len() as u32;
             assert!(s.triangles.iter().flatten().all(|&i| i < n), "{scene}");
-            assert_eq!(counter.count(s.cloth.positions(), &s.triangles), 0, "{scene}");
+            assert_eq!(
+                counter.count(s.cloth.positions(), &s.triangles),
+                0,
+                "{scene}"
+            );
         }
     }
 

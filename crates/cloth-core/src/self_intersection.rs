@@ -111,7 +111,7 @@ impl SelfIntersections {
         }
         let mean_extent = extent_sum / finite as f64;
         // Every box a point: the triangles are points too, and points cross nothing.
-        if !(mean_extent > 0.0) {
+        if mean_extent == 0.0 {
             return 0;
         }
         // Cells no smaller than the world's extent / 2^20, so every cell index fits its 21 bits.
@@ -431,7 +431,12 @@ mod tests {
             .collect();
         let triangles = tube_triangles(columns, rows);
         assert_eq!(triangles.len(), 2 * columns * (rows - 1));
-        assert!(triangles.iter().flatten().all(|&i| (i as usize) < points.len()));
+        assert!(
+            triangles
+                .iter()
+                .flatten()
+                .all(|&i| (i as usize) < points.len())
+        );
         assert_eq!(count(&points, &triangles), 0);
     }
 
@@ -510,7 +515,10 @@ mod tests {
         }
         let triangles = grid_triangles(n, n);
         let expected = brute_force(&points, &triangles);
-        assert!(expected > 10, "the crumple should cross itself ({expected})");
+        assert!(
+            expected > 10,
+            "the crumple should cross itself ({expected})"
+        );
         let mut counter = SelfIntersections::new();
         assert_eq!(counter.count(&points, &triangles), expected);
         // the same again with the warmed buffers

@@ -170,4 +170,11 @@ fn print_summary(r: &RunReport) {
         "blow-up check: {} (energy growth {:.3e} J, largest spring stretch {:.3}x)",
         r.blow_up.verdict, r.blow_up.energy_growth, r.blow_up.max_stretch_ratio
     );
+    println!(
+        "crossing triangle pairs: at most {} in a frame (t = {:.2} s), {} of {} frames with any",
+        r.self_intersections_max,
+        r.self_intersections_max_time_s,
+        r.self_intersections_frames,
+        r.frames
+    );
 }
