@@ -47,6 +47,7 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
             "points",
             "scene",
             "strain_max",
+            "self_intersections",
             "wall_s_per_sim_s"
         ]
     );
@@ -61,6 +62,8 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     // the soft sheet (50 N/m) hangs stretched by its own weight, not torn
     let strain = v["strain_max"].as_f64().unwrap();
     assert!(strain > 1e-3 && strain < 1.0, "strain_max {strain}");
+    // a sheet swinging down for 0.1 s does not fold through itself
+    assert_eq!(v["self_intersections"], 0);
 
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();

@@ -96,6 +96,16 @@ pub struct RunReport {
     pub strain_vertical: StrainStats,
     /// The same, of the springs along the rings only.
     pub strain_horizontal: StrainStats,
+    /// Largest number of crossing skirt triangle pairs (sharing no vertex) at the end of one
+    /// frame, over the run ([`FrameMetrics::self_intersections`]; all layers together).
+    pub self_intersections_max: usize,
+    /// Frames that ended with at least one crossing pair (at most `frames`).
+    pub self_intersections_frames: usize,
+    /// Scene time of the frame with `self_intersections_max`, s (the first such frame; 0 when
+    /// no frame has any).
+    pub self_intersections_max_time_s: f64,
+    /// Wall time of counting the crossings over the run, s (part of `wall_s`).
+    pub self_intersection_wall_s: f64,
 }
 
 /// Energy gained per kilogram of cloth above which a run is a blow-up, J/kg: the energy of
@@ -145,6 +155,10 @@ pub struct RunStats {
     max_stretch: f64,
     energy: EnergySeries,
     strain: Option<[StrainStats; 3]>,
+    crossings_max: usize,
+    crossings_max_t: f64,
+    crossing_frames: usize,
+    crossing_wall_s: f64,
 }
 
 impl RunStats {
@@ -178,6 +192,14 @@ impl RunStats {
             None => now,
             Some(w) => [0, 1, 2].map(|k| w[k].worst(now[k])),
         });
+        if m.self_intersections > self.crossings_max {
+            self.crossings_max = m.self_intersections;
+            self.crossings_max_t = t;
+        }
+        if m.self_intersections > 0 {
+            self.crossing_frames += 1;
+        }
+        self.crossing_wall_s += m.self_intersection_ms * 1e-3;
     }
 
     /// Adds the spring stretch of the cloth at the end of a frame
@@ -269,6 +291,10 @@ impl RunStats {
             non_finite: self.first_non_finite.is_some(),
             first_non_finite_s: self.first_non_finite,
             energy: self.energy,
+            self_intersections_max: self.crossings_max,
+            self_intersections_frames: self.crossing_frames,
+            self_intersections_max_time_s: self.crossings_max_t,
+            self_intersection_wall_s: self.crossing_wall_s,
         }
     }
 }
@@ -350,6 +376,23 @@ mod tests {
         // the second frame had no vertical strain (0), above the first one's negative mean
         assert_eq!(w[1], st(0.0, 0.02, 0.04));
         assert_eq!(w[2], st(0.001, 0.002, 0.003));
+    }
+
+    #[test]
+    fn crossings_give_the_largest_count_and_the_frames_with_any() {
+        let mut s = RunStats::default();
+        for (k, n) in [0, 7, 3, 7, 0].into_iter().enumerate() {
+            let m = FrameMetrics {
+                self_intersections: n,
+                self_intersection_ms: 2.0,
+                ..frame(1.0, true)
+            };
+            s.push(k as f64 * 0.5, &m, 0.01);
+        }
+        assert_eq!(s.crossings_max, 7);
+        assert_eq!(s.crossings_max_t, 0.5);
+        assert_eq!(s.crossing_frames, 3);
+        assert!((s.crossing_wall_s - 0.01).abs() < 1e-15);
     }
 
     #[test]

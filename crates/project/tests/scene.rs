@@ -107,6 +107,27 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
 }
 
 #[test]
+fn the_frame_counts_the_skirts_crossing_triangles_exactly() {
+    let mut s = coarse_scene();
+    let mut counter = cloth_core::SelfIntersections::new();
+    for _ in 0..10 {
+        let m = s.step_frame();
+        // the figure is the exact count over the simulation triangles at the frame's end
+        let expected = counter.count(s.cloth().positions(), &s.skirt().triangles);
+        assert_eq!(m.self_intersections, expected);
+        assert!(m.self_intersection_ms >= 0.0 && m.self_intersection_ms <= m.frame_ms);
+    }
+    // the simulation triangles close the tube: two per cell, every point used
+    let columns = s.skirt().columns;
+    let rings = s.cloth().len() / columns;
+    assert_eq!(s.skirt().triangles.len(), 2 * columns * (rings - 1));
+    // a reset counts the draped state again
+    s.reset_drape();
+    let draped = counter.count(s.cloth().positions(), &s.skirt().triangles);
+    assert_eq!(s.metrics().self_intersections, draped);
+}
+
+#[test]
 fn reset_and_seek_replay_the_same_motion() {
     let mut s = coarse_scene();
     for _ in 0..12 {
@@ -472,4 +493,29 @@ fn skin_figures_count_the_free_points_inside_the_drawn_skin() {
     // a reset is the drape's state: no frame measured yet
     s.reset_drape();
     assert_eq!(s.metrics().skin_points_inside, 0);
+}
+
+#[test]
+fn a_figure_period_measures_the_costly_figures_every_nth_frame_and_carries_them_between() {
+    let mut every = coarse_scene();
+    let mut third = coarse_scene();
+    third.set_figure_period(3);
+    for frame in 1..=6 {
+        let a = every.step_frame();
+        let b = third.step_frame();
+        assert!(
+            a.self_intersection_ms > 0.0,
+            "frame {frame}: measured every frame"
+        );
+        if frame % 3 == 0 {
+            assert!(b.self_intersection_ms > 0.0, "frame {frame}: measured");
+            assert_eq!(b.self_intersections, a.self_intersections, "frame {frame}");
+            assert_eq!(b.skin_points_inside, a.skin_points_inside, "frame {frame}");
+            assert_eq!(b.skin_penetration_m, a.skin_penetration_m, "frame {frame}");
+        } else {
+            assert_eq!(b.self_intersection_ms, 0.0, "frame {frame}: not measured");
+        }
+        // the figures never change the simulation
+        assert_eq!(every.cloth().positions(), third.cloth().positions());
+    }
 }

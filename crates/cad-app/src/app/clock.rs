@@ -99,12 +99,9 @@ impl DanceClock {
             max_penetration_m: metrics.max_penetration_m,
             skin_penetration_m: metrics.skin_penetration_m,
             skin_points_inside: metrics.skin_points_inside,
-            strain: [
-                metrics.strain.mean,
-                metrics.strain.p99,
-                metrics.strain.max,
-            ],
+            strain: [metrics.strain.mean, metrics.strain.p99, metrics.strain.max],
             energy_j: metrics.energy_j,
+            self_intersections: metrics.self_intersections,
             finite: metrics.finite,
         })
     }

@@ -8,6 +8,11 @@ use project::{
 };
 use std::path::PathBuf;
 
+/// The window measures the costly figures (skin penetration, crossing triangle pairs) every
+/// tenth frame ([`Scene::set_figure_period`]): six times a second at 60 frames, a tenth of
+/// their cost, while the dance keeps its frame budget for the cloth.
+pub const WINDOW_FIGURE_PERIOD: u32 = 10;
+
 /// What an edit did to the running scene.
 #[derive(Debug)]
 pub enum Edited {
@@ -138,6 +143,7 @@ impl SceneHost {
             Ok(scene) => scene,
             Err(e) => return Some(Arrived::Failed(e)),
         };
+        scene.set_figure_period(WINDOW_FIGURE_PERIOD);
         let time = self.dance_time();
         let (mut rebuilding, mut refused) = (None, None);
         self.in_sync = true;

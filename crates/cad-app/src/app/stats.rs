@@ -30,6 +30,9 @@ pub struct Sample {
     pub strain: [f64; 3],
     /// Cloth energy (kinetic + potential), J.
     pub energy_j: f64,
+    /// Pairs of skirt triangles sharing no vertex that cross each other at the end of the
+    /// last frame (`project::FrameMetrics::self_intersections`).
+    pub self_intersections: usize,
     /// Every position and velocity finite.
     pub finite: bool,
 }
@@ -164,6 +167,11 @@ impl Stats {
                     figure(p99, 2, "%"),
                     figure(max, 2, "%")
                 ),
+            );
+            row(
+                ui,
+                "Crossing triangle pairs",
+                format!("{}", last.self_intersections),
             );
             row(ui, "Energy", figure(last.energy_j, 3, "J"));
             ui.label("State");

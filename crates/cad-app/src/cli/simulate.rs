@@ -188,4 +188,11 @@ fn print_summary(r: &RunReport) {
         pc(&r.strain_vertical),
         pc(&r.strain_horizontal)
     );
+    println!(
+        "crossing triangle pairs: at most {} in a frame (t = {:.2} s), {} of {} frames with any",
+        r.self_intersections_max,
+        r.self_intersections_max_time_s,
+        r.self_intersections_frames,
+        r.frames
+    );
 }

@@ -33,7 +33,9 @@ use crate::change::ProjectChange;
 use crate::document::{AvatarChoice, InvalidProject, Project};
 use crate::paths;
 use body_capsules::{Avatar, AvatarError, SkinVolume, SkinnedPose};
-use cloth_core::{Capsule, Cloth, PointState, Solver, StrainScratch, StrainStats, energy};
+use cloth_core::{
+    Capsule, Cloth, PointState, SelfIntersections, Solver, StrainScratch, StrainStats, energy,
+};
 use glam::{DMat4, DVec3};
 use pattern::{BodyMeasurements, PrintTexture, SkirtMesh};
 use std::path::{Path, PathBuf};
@@ -91,7 +93,8 @@ pub struct FrameMetrics {
     pub points_inside: usize,
     /// Deepest free cloth point inside the posed skinned mesh of the avatar at the end of the
     /// frame (its distance to the nearest skin triangle), m; 0 when none is inside. What a
-    /// user sees, where the capsules are only the collision body.
+    /// user sees, where the capsules are only the collision body. Measured every
+    /// [`Scene::set_figure_period`] frames (by default every frame), carried in between.
     pub skin_penetration_m: f64,
     /// Free cloth points inside the posed skin at the end of the frame.
     pub skin_points_inside: usize,
@@ -109,6 +112,13 @@ pub struct FrameMetrics {
     pub strain_vertical: StrainStats,
     /// The same, of the springs along the rings only.
     pub strain_horizontal: StrainStats,
+    /// Pairs of skirt triangles that share no vertex and cross each other at the end of the
+    /// frame (exact test, [`cloth_core::SelfIntersections`]), over the triangles of the
+    /// simulation points (`SkirtMesh::triangles`): the drawn skirt is interpolated from those
+    /// points, so its folds cross where these do. Measured like `skin_penetration_m`.
+    pub self_intersections: usize,
+    /// Wall time of that count, ms (part of `frame_ms`; 0 in a frame that did not measure).
+    pub self_intersection_ms: f64,
 }
 
 /// Why an edit needs a new scene instead of a live change.
@@ -179,6 +189,13 @@ pub struct Scene {
     strain_springs: FreeStrain,
     print: PrintTexture,
     metrics: FrameMetrics,
+    /// The counter of crossing skirt triangles, its buffers kept from frame to frame.
+    crossings: SelfIntersections,
+    /// Frames between two measurements of the costly figures (skin penetration, crossing
+    /// triangle pairs): 1 measures every frame ([`Scene::set_figure_period`]).
+    figure_period: u32,
+    /// Frames advanced since those figures were last measured.
+    frames_since_figures: u32,
     draw: DrawBuffers,
     /// The avatar's skin as a volume, placed at each frame end's skinned pose.
     skin: SkinVolume,
@@ -331,6 +348,9 @@ impl Scene {
             strain_springs,
             print,
             metrics: FrameMetrics::default(),
+            crossings: SelfIntersections::new(),
+            figure_period: 1,
+            frames_since_figures: 0,
             draw: DrawBuffers::default(),
             skin: SkinVolume::default(),
         };
@@ -382,9 +402,23 @@ impl Scene {
         let t_next = self.time + frame_dt;
         self.dancer.pose_at(t_next, 1.0);
         self.frame(frame_dt);
-        self.measure_skin();
+        self.frames_since_figures += 1;
+        if self.frames_since_figures >= self.figure_period {
+            self.frames_since_figures = 0;
+            self.measure_skin();
+            self.measure_crossings();
+        }
         self.time = t_next;
         self.metrics
+    }
+
+    /// Measures the costly figures of a frame end, the cloth's penetration into the posed skin
+    /// and its crossing triangle pairs, only every `frames` frames (at least 1, the default:
+    /// every frame, as `hula-cad simulate` reports them); in between, [`FrameMetrics`] carries
+    /// the last measured values. The window measures every tenth frame, so that the figures
+    /// cost it a tenth of what they cost a run that reports them.
+    pub fn set_figure_period(&mut self, frames: u32) {
+        self.figure_period = frames.max(1);
     }
 
     /// One frame of the project's frame period.
@@ -418,6 +452,9 @@ impl Scene {
         self.hips_now = hips_next;
         let (deepest, inside) = penetration(&self.cloth, &self.caps_now);
         let e = energy(&self.cloth, &self.solver.settings);
+        // the costly figures are measured by `advance` (drape frames are not measured); until
+        // then the frame carries the last measured values
+        let last = self.metrics;
         self.metrics = FrameMetrics {
             sim_ms,
             frame_ms: start.elapsed().as_secs_f64() * 1e3,
@@ -425,12 +462,13 @@ impl Scene {
             particles: self.cloth.len(),
             max_penetration_m: deepest,
             points_inside: inside,
-            // measured by `advance` (drape frames are not measured)
-            skin_penetration_m: 0.0,
-            skin_points_inside: 0,
+            skin_penetration_m: last.skin_penetration_m,
+            skin_points_inside: last.skin_points_inside,
             energy_j: e.total_j,
             kinetic_j: e.kinetic_j,
             finite: report.finite,
+            self_intersections: last.self_intersections,
+            self_intersection_ms: 0.0,
             ..FrameMetrics::default()
         };
         self.strain_springs.measure(&self.cloth, &mut self.metrics);
@@ -459,6 +497,24 @@ impl Scene {
         }
     }
 
+    /// Counts the crossing skirt triangle pairs of the frame end into the frame's figures.
+    fn measure_crossings(&mut self) {
+        let (n, ms) = self.count_crossings();
+        self.metrics.self_intersections = n;
+        self.metrics.self_intersection_ms = ms;
+        self.metrics.frame_ms += ms;
+    }
+
+    /// The crossing skirt triangle pairs of the cloth as it is, and the wall time of the
+    /// count, ms.
+    fn count_crossings(&mut self) -> (usize, f64) {
+        let start = Instant::now();
+        let n = self
+            .crossings
+            .count(self.cloth.positions(), &self.skirt.triangles);
+        (n, start.elapsed().as_secs_f64() * 1e3)
+    }
+
     /// Back to the draped state at time 0.
     pub fn reset_drape(&mut self) {
         self.cloth.clone_from(&self.draped);
@@ -467,9 +523,12 @@ impl Scene {
         self.dancer.pose_at(0.0, 1.0);
         self.hips_now = self.dancer.hips_matrix();
         self.dancer.capsules_into(&mut self.caps_now);
+        let (crossings, crossing_ms) = self.count_crossings();
         self.metrics = FrameMetrics {
             particles: self.cloth.len(),
             finite: true,
+            self_intersections: crossings,
+            self_intersection_ms: crossing_ms,
             ..FrameMetrics::default()
         };
         self.draw.skirt_fresh = false;

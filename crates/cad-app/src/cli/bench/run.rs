@@ -2,7 +2,7 @@
 
 use super::{CliError, CliResult};
 use cloth_core::scenes::{BenchScene, Scene};
-use cloth_core::{Cloth, Integrator, Solver, SpringKind, StrainScratch};
+use cloth_core::{Cloth, Integrator, SelfIntersections, Solver, SpringKind, StrainScratch};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -40,6 +40,9 @@ pub struct RunReport {
     pub max_penetration_m: f64,
     /// False when a position or velocity became NaN or infinite.
     pub finite: bool,
+    /// Pairs of the cloth's triangles (two a grid cell) that share no vertex and cross each
+    /// other at the end of the run (exact test, [`cloth_core::SelfIntersections`]; not timed).
+    pub self_intersections: usize,
     /// Largest strain (length ÷ rest length − 1) of the structural springs at the end of the
     /// run ([`structural_strain_max`]); NaN when the state is not finite.
     pub strain_max: f64,
@@ -99,6 +102,8 @@ pub fn simulate(
         }
     }
     let wall = start.elapsed().as_secs_f64();
+    let self_intersections =
+        SelfIntersections::new().count(scene.cloth.positions(), &scene.triangles);
     let simulated = done as f64 * dt;
     let points = scene.cloth.len();
     let report = RunReport {
@@ -111,6 +116,7 @@ pub fn simulate(
         max_penetration_m: deepest,
         finite,
         strain_max: structural_strain_max(&scene.cloth),
+        self_intersections,
     };
     (report, scene.cloth)
 }
@@ -142,7 +148,7 @@ pub fn run(cfg: RunConfig) -> CliResult {
         println!(
             "{} with {} at dt = {:e} s: {} points, {:.4} wall s per simulated s ({:.3}x real time), \
              {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}, \
-             largest structural strain {:.3} %",
+             largest structural strain {:.3} %, crossing triangle pairs at the end: {}",
             report.scene,
             report.integrator,
             report.dt,
@@ -152,7 +158,8 @@ pub fn run(cfg: RunConfig) -> CliResult {
             report.point_substeps_per_s,
             report.max_penetration_m * 1e3,
             report.finite,
-            report.strain_max * 100.0
+            report.strain_max * 100.0,
+            report.self_intersections
         );
     }
     Ok(())
