@@ -58,7 +58,7 @@ pub use report::{
     simulate,
 };
 pub use scene::{
-    Applied, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics, PRINT_PX_PER_CM,
-    ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneError, WaistFit, body_measurements,
-    fit_waist, hull_girth, make_avatar, waist_fit,
+    Applied, BLOWN_UP_STRAIN, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics,
+    PRINT_PX_PER_CM, ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneError, WaistFit,
+    body_measurements, fit_waist, hull_girth, make_avatar, waist_fit,
 };

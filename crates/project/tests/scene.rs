@@ -519,3 +519,28 @@ fn a_figure_period_measures_the_costly_figures_every_nth_frame_and_carries_them_
         assert_eq!(every.cloth().positions(), third.cloth().positions());
     }
 }
+
+#[test]
+fn a_cloth_that_blew_up_is_not_measured_for_skin_and_crossings() {
+    let mut p = coarse();
+    // explicit Euler far past its stable step: the cloth explodes within a few frames
+    p.simulation.solver.integrator = cloth_core::Integrator::Euler;
+    p.simulation.solver.dt = 1.0 / 60.0;
+    let mut s = Scene::build(&p, Path::new(".")).unwrap();
+    let mut blown = None;
+    for frame in 0..120 {
+        let m = s.step_frame();
+        if !m.finite || m.strain.max > project::BLOWN_UP_STRAIN {
+            blown = Some(frame);
+            break;
+        }
+    }
+    let frame = blown.expect("Euler at 1/60 s blows up");
+    for _ in 0..3 {
+        let m = s.step_frame();
+        assert_eq!(
+            m.self_intersection_ms, 0.0,
+            "blown up at frame {frame}: not counted"
+        );
+    }
+}

@@ -94,7 +94,8 @@ pub struct FrameMetrics {
     /// Deepest free cloth point inside the posed skinned mesh of the avatar at the end of the
     /// frame (its distance to the nearest skin triangle), m; 0 when none is inside. What a
     /// user sees, where the capsules are only the collision body. Measured every
-    /// [`Scene::set_figure_period`] frames (by default every frame), carried in between.
+    /// [`Scene::set_figure_period`] frames (by default every frame), carried in between, and
+    /// not for a cloth that blew up (non-finite, or strain past [`BLOWN_UP_STRAIN`]).
     pub skin_penetration_m: f64,
     /// Free cloth points inside the posed skin at the end of the frame.
     pub skin_points_inside: usize,
@@ -403,13 +404,21 @@ impl Scene {
         self.dancer.pose_at(t_next, 1.0);
         self.frame(frame_dt);
         self.frames_since_figures += 1;
-        if self.frames_since_figures >= self.figure_period {
+        if self.frames_since_figures >= self.figure_period && !self.blew_up() {
             self.frames_since_figures = 0;
             self.measure_skin();
             self.measure_crossings();
         }
         self.time = t_next;
         self.metrics
+    }
+
+    /// The cloth of the last frame blew up: a position or velocity is not finite, or a free
+    /// thread is stretched past twice its rest length ([`BLOWN_UP_STRAIN`]). Its skin and
+    /// crossing figures are not measured (they would say nothing, and the crossing count of a
+    /// cloth strewn over kilometres costs minutes); the run's report flags the blow-up.
+    fn blew_up(&self) -> bool {
+        !self.metrics.finite || !(self.metrics.strain.max <= BLOWN_UP_STRAIN)
     }
 
     /// Measures the costly figures of a frame end, the cloth's penetration into the posed skin
@@ -842,6 +851,10 @@ fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh
     );
     Ok(skirt)
 }
+
+/// Strain of a free structural thread (length / rest length − 1) past which the cloth has blown
+/// up rather than stretched: a fabric that doubles its length is no fabric.
+pub const BLOWN_UP_STRAIN: f64 = 1.0;
 
 /// How far outside the contact surface (capsule radius + contact margin) a stitched row is
 /// seated, m: a millimetre, so the free ring next to it is not pressed against the surface.
