@@ -418,7 +418,8 @@ impl Scene {
     /// crossing figures are not measured (they would say nothing, and the crossing count of a
     /// cloth strewn over kilometres costs minutes); the run's report flags the blow-up.
     fn blew_up(&self) -> bool {
-        !self.metrics.finite || !(self.metrics.strain.max <= BLOWN_UP_STRAIN)
+        let max = self.metrics.strain.max;
+        !self.metrics.finite || max.is_nan() || max > BLOWN_UP_STRAIN
     }
 
     /// Measures the costly figures of a frame end, the cloth's penetration into the posed skin
