@@ -46,8 +46,8 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
             "point_substeps_per_s",
             "points",
             "scene",
-            "strain_max",
             "self_intersections",
+            "strain_max",
             "wall_s_per_sim_s"
         ]
     );
