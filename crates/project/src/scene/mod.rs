@@ -894,20 +894,7 @@ fn skirt_tex_coords(skirt: &SkirtMesh, print: &PrintTexture) -> Vec<[f32; 2]> {
 /// Deepest penetration (m) into the posed skin and the number of points inside it, over the
 /// free points.
 fn skin_penetration(cloth: &Cloth, skin: &SkinVolume) -> (f64, usize) {
-    let mut deepest = 0.0f64;
-    let mut inside = 0usize;
-    for (&x, _) in cloth
-        .positions()
-        .iter()
-        .zip(cloth.states())
-        .filter(|(_, s)| **s == PointState::Free)
-    {
-        if let Some(d) = skin.depth(x) {
-            inside += 1;
-            deepest = deepest.max(d);
-        }
-    }
-    (deepest, inside)
+    deepest_free_point(cloth, |x| skin.depth(x))
 }
 
 /// Deepest penetration (m) into the bare capsules and the number of points inside any, over the
@@ -917,16 +904,8 @@ fn penetration(cloth: &Cloth, capsules: &[Capsule]) -> (f64, usize) {
     for (b, c) in boxes.iter_mut().zip(capsules) {
         *b = c.aabb(0.0);
     }
-    let mut deepest = 0.0f64;
-    let mut inside = 0usize;
-    for (&x, _) in cloth
-        .positions()
-        .iter()
-        .zip(cloth.states())
-        .filter(|(_, s)| **s == PointState::Free)
-    {
-        let mut d_point = 0.0f64;
-        let mut hit = false;
+    deepest_free_point(cloth, |x| {
+        let mut deepest: Option<f64> = None;
         for (k, c) in capsules.iter().enumerate() {
             let (lo, hi) = if k < boxes.len() {
                 boxes[k]
@@ -937,13 +916,27 @@ fn penetration(cloth: &Cloth, capsules: &[Capsule]) -> (f64, usize) {
                 continue;
             }
             if let Some(h) = c.contact(x) {
-                hit = true;
-                d_point = d_point.max(h.depth);
+                deepest = Some(deepest.unwrap_or(0.0).max(h.depth));
             }
         }
-        if hit {
+        deepest
+    })
+}
+
+/// The largest `depth` (m) over the cloth's free points and the number of free points that
+/// have one (`depth` is `None` for a point outside).
+fn deepest_free_point(cloth: &Cloth, mut depth: impl FnMut(DVec3) -> Option<f64>) -> (f64, usize) {
+    let mut deepest = 0.0f64;
+    let mut inside = 0usize;
+    for (&x, _) in cloth
+        .positions()
+        .iter()
+        .zip(cloth.states())
+        .filter(|(_, s)| **s == PointState::Free)
+    {
+        if let Some(d) = depth(x) {
             inside += 1;
-            deepest = deepest.max(d_point);
+            deepest = deepest.max(d);
         }
     }
     (deepest, inside)
