@@ -62,6 +62,7 @@
 //! assert!(report.finite);
 //! ```
 
+mod box_grid;
 mod capsule;
 mod cloth;
 mod cloth_contact;

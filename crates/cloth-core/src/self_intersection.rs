@@ -11,41 +11,19 @@
 //! position that intersect always have such an edge, so only these measure-zero cases are
 //! left out.
 //!
-//! Broad phase: a uniform grid of cells as wide as the mean triangle's box, stored as a sorted
-//! list of (cell, triangle) entries, so no hash collisions and no allocation once the buffers
-//! have grown to the mesh. A pair is judged only in the cell holding the lowest corner of the
-//! overlap of the two boxes, so it counts once however many cells it shares. A triangle whose
-//! box covers more than [`MAX_CELLS_PER_TRIANGLE`] cells (stretched or blown up) is tested
-//! against every triangle instead of flooding the grid.
+//! Broad phase: the triangles' boxes in the uniform grid that cloth-cloth contact uses too
+//! (cells as wide as the mean triangle's box, each pair judged once, no allocation once the
+//! buffers have grown to the mesh). A triangle whose box covers more than
+//! [`MAX_CELLS_PER_TRIANGLE`] cells (stretched or blown up) is tested against every triangle
+//! instead of flooding the grid.
 
+use crate::box_grid::BoxGrid;
 use glam::DVec3;
 use robust::{Coord3D, orient3d};
 
 /// Most grid cells one triangle's box may cover before that triangle is tested against every
 /// other triangle instead.
-pub const MAX_CELLS_PER_TRIANGLE: i64 = 64;
-
-/// How a triangle takes part in the broad phase of one count.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Slot {
-    /// Non-finite coordinates: nothing can be said of it, and it is left out.
-    Skipped,
-    /// Entered in the grid cells its box covers.
-    Grid,
-    /// Its box covers too many cells: tested against every triangle.
-    Oversized,
-}
-
-/// Bits of a cell index along one axis in a packed cell key.
-const CELL_BITS: u32 = 21;
-
-/// A triangle entered in one grid cell (the cell's three indices packed into `cell`); sorting
-/// groups a cell's triangles together.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-struct CellEntry {
-    cell: u64,
-    triangle: u32,
-}
+pub const MAX_CELLS_PER_TRIANGLE: i64 = crate::box_grid::MAX_CELLS;
 
 /// The counter of crossing triangle pairs, with the buffers it reuses from call to call (they
 /// grow to the largest mesh counted and are kept).
@@ -63,11 +41,8 @@ struct CellEntry {
 /// ```
 #[derive(Clone, Debug, Default)]
 pub struct SelfIntersections {
-    lo: Vec<DVec3>,
-    hi: Vec<DVec3>,
-    slots: Vec<Slot>,
-    entries: Vec<CellEntry>,
-    oversized: Vec<u32>,
+    /// The triangles' boxes and the grid over them.
+    grid: BoxGrid,
 }
 
 impl SelfIntersections {
@@ -83,142 +58,23 @@ impl SelfIntersections {
     /// # Panics
     /// If a triangle names a point outside `positions`.
     pub fn count(&mut self, positions: &[DVec3], triangles: &[[u32; 3]]) -> usize {
-        let n = triangles.len();
-        self.lo.clear();
-        self.hi.clear();
-        self.slots.clear();
-        self.entries.clear();
-        self.oversized.clear();
-        let mut world_lo = DVec3::splat(f64::INFINITY);
-        let mut extent_sum = 0.0;
-        let mut finite = 0usize;
+        self.grid.clear();
         for t in triangles {
             let [a, b, c] = corners(positions, t);
-            let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
             // (min and max pass over a NaN, so the corners themselves are checked)
             let ok = a.is_finite() && b.is_finite() && c.is_finite();
-            if ok {
-                world_lo = world_lo.min(lo);
-                extent_sum += (hi - lo).max_element();
-                finite += 1;
-            }
-            self.lo.push(lo);
-            self.hi.push(hi);
-            self.slots.push(if ok { Slot::Grid } else { Slot::Skipped });
+            self.grid.push(a.min(b).min(c), a.max(b).max(c), ok);
         }
-        if finite < 2 {
-            return 0;
-        }
-        let mean_extent = extent_sum / finite as f64;
-        // Every box a point: the triangles are points too, and points cross nothing.
-        if mean_extent == 0.0 {
-            return 0;
-        }
-        // Cells no smaller than the world's extent / 2^20, so every cell index fits its 21 bits.
-        let world_hi = (0..n)
-            .filter(|&t| self.slots[t] == Slot::Grid)
-            .fold(world_lo, |hi, t| hi.max(self.hi[t]));
-        let world_extent = (world_hi - world_lo).max_element();
-        let cell_side = mean_extent.max(world_extent / f64::from(1u32 << (CELL_BITS - 1)));
-        let grid = Grid {
-            origin: world_lo,
-            inv_cell: 1.0 / cell_side,
-        };
-        for t in 0..n {
-            if self.slots[t] != Slot::Grid {
-                continue;
-            }
-            let (lo, hi) = (grid.cell(self.lo[t]), grid.cell(self.hi[t]));
-            let cells = (0..3).fold(1i64, |acc, k| {
-                acc.saturating_mul(hi[k].saturating_sub(lo[k]).saturating_add(1))
-            });
-            if cells > MAX_CELLS_PER_TRIANGLE {
-                self.slots[t] = Slot::Oversized;
-                self.oversized.push(t as u32);
-                continue;
-            }
-            for x in lo[0]..=hi[0] {
-                for y in lo[1]..=hi[1] {
-                    for z in lo[2]..=hi[2] {
-                        self.entries.push(CellEntry {
-                            cell: pack([x, y, z]),
-                            triangle: t as u32,
-                        });
-                    }
-                }
-            }
-        }
-        self.entries.sort_unstable();
-
+        let n = triangles.len();
         let mut crossings = 0;
-        let mut start = 0;
-        while start < self.entries.len() {
-            let cell = self.entries[start].cell;
-            let mut end = start + 1;
-            while end < self.entries.len() && self.entries[end].cell == cell {
-                end += 1;
-            }
-            for i in start..end {
-                for j in i + 1..end {
-                    let (a, b) = (
-                        self.entries[i].triangle as usize,
-                        self.entries[j].triangle as usize,
-                    );
-                    if !self.boxes_overlap(a, b) {
-                        continue;
-                    }
-                    // The pair is judged in one cell only: the one holding the lowest corner
-                    // of the overlap of the two boxes.
-                    if pack(grid.cell(self.lo[a].max(self.lo[b]))) != cell {
-                        continue;
-                    }
-                    if pair_crosses(positions, triangles, a, b) {
-                        crossings += 1;
-                    }
-                }
-            }
-            start = end;
-        }
-
-        for &o in &self.oversized {
-            let o = o as usize;
-            for t in 0..n {
-                let counted_already = self.slots[t] == Slot::Oversized && t <= o;
-                if t == o || self.slots[t] == Slot::Skipped || counted_already {
-                    continue;
-                }
-                if self.boxes_overlap(o, t) && pair_crosses(positions, triangles, o, t) {
-                    crossings += 1;
-                }
-            }
-        }
+        self.grid.for_each_pair(
+            0..n,
+            n,
+            |_, _| true,
+            |a, b| crossings += usize::from(pair_crosses(positions, triangles, a, b)),
+        );
         crossings
     }
-
-    fn boxes_overlap(&self, a: usize, b: usize) -> bool {
-        self.lo[a].cmple(self.hi[b]).all() && self.lo[b].cmple(self.hi[a]).all()
-    }
-}
-
-/// The uniform grid of one count: cells of side `1 / inv_cell` from `origin`.
-#[derive(Clone, Copy, Debug)]
-struct Grid {
-    origin: DVec3,
-    inv_cell: f64,
-}
-
-impl Grid {
-    /// The cell holding `p` (a float cell index beyond the i64 range saturates).
-    fn cell(&self, p: DVec3) -> [i64; 3] {
-        let c = ((p - self.origin) * self.inv_cell).floor();
-        [c.x as i64, c.y as i64, c.z as i64]
-    }
-}
-
-/// One key for a cell's three indices (each in 0..2^21 by the choice of the cell side).
-fn pack([x, y, z]: [i64; 3]) -> u64 {
-    let mask = (1u64 << CELL_BITS) - 1;
-    ((x as u64 & mask) << (2 * CELL_BITS)) | ((y as u64 & mask) << CELL_BITS) | (z as u64 & mask)
 }
 
 fn corners(positions: &[DVec3], t: &[u32; 3]) -> [DVec3; 3] {

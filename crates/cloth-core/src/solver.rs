@@ -203,8 +203,8 @@ impl Solver {
                 c.before_step(cloth);
             }
         }
-        let (ctx, state, _) = self.split(capsules);
-        state.step(&ctx, cloth);
+        let (ctx, state, _, contact) = self.split(capsules);
+        state.step(&ctx, cloth, contact);
         if contact_on && force_based {
             if let Some(c) = &mut self.cloth_contact {
                 c.after_step(cloth, &self.settings.self_contact);
@@ -239,11 +239,6 @@ impl Solver {
         }
         let n = ((duration / dt).round() as usize).max(1);
         self.frame_start = self.time;
-        if self.settings.self_contact.enabled {
-            if let Some(c) = &mut self.cloth_contact {
-                c.collect(cloth, n as f64 * dt, &self.settings.self_contact);
-            }
-        }
         for _ in 0..n {
             self.step(cloth, capsules);
         }
@@ -261,7 +256,7 @@ impl Solver {
     /// with `capsules` as given at the frame start: exactly what the integrators evaluate.
     /// Returns the solver's force buffer (allocated by the first call, reused after).
     pub fn forces(&mut self, cloth: &Cloth, capsules: &[Capsule]) -> &[DVec3] {
-        let (ctx, _, out) = self.split(capsules);
+        let (ctx, _, out, _) = self.split(capsules);
         out.resize(cloth.len(), DVec3::ZERO);
         ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, out);
         out
@@ -279,18 +274,26 @@ impl Solver {
         self.springs.springs.len()
     }
 
-    /// The context of a substep from now with `capsules`, beside the integrator's state and the
-    /// force buffer of [`Solver::forces`] (one borrow of the solver, split).
+    /// The context of a substep from now with `capsules`, beside the integrator's state, the
+    /// force buffer of [`Solver::forces`] and the cloth-cloth contact when it is on (one
+    /// borrow of the solver, split).
     fn split<'s: 'c, 'c>(
         &'s mut self,
         capsules: &'c [Capsule],
-    ) -> (StepContext<'c>, &'s mut IntegratorState, &'s mut Vec<DVec3>) {
+    ) -> (
+        StepContext<'c>,
+        &'s mut IntegratorState,
+        &'s mut Vec<DVec3>,
+        Option<&'s mut ClothContact>,
+    ) {
         let tau = self.time - self.frame_start;
-        let mut ctx = StepContext::new(&self.settings, &self.springs, capsules, self.time, tau);
-        if self.settings.self_contact.enabled {
-            ctx.cloth_contact = self.cloth_contact.as_ref();
-        }
-        (ctx, &mut self.state, &mut self.forces)
+        let ctx = StepContext::new(&self.settings, &self.springs, capsules, self.time, tau);
+        let contact = if self.settings.self_contact.enabled {
+            self.cloth_contact.as_mut()
+        } else {
+            None
+        };
+        (ctx, &mut self.state, &mut self.forces, contact)
     }
 }
 

@@ -7,7 +7,6 @@
 
 use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState};
-use crate::cloth_contact::ClothContact;
 use crate::contact::add_contact_forces;
 use crate::forces::{SpringSet, add_spring_forces, set_external_forces};
 use crate::settings::SimSettings;
@@ -27,8 +26,6 @@ pub(crate) struct StepContext<'a> {
     pub(crate) time: f64,
     /// Time since the frame start, s.
     pub(crate) tau: f64,
-    /// Cloth-cloth contact with this frame's candidates, when it is on.
-    pub(crate) cloth_contact: Option<&'a ClothContact>,
 }
 
 impl<'a> StepContext<'a> {
@@ -46,7 +43,6 @@ impl<'a> StepContext<'a> {
             capsules,
             time,
             tau,
-            cloth_contact: None,
         }
     }
 

@@ -2,30 +2,36 @@
 //! one sheet and between the sheets of one cloth (several layers are several sheets of one
 //! [`crate::Cloth`], their triangles given together), with friction.
 //!
-//! Geometry is kept apart from dynamics: [`broad_phase`] finds the boxes that may meet over a
-//! frame, [`proximity`] measures a point against a triangle and an edge against an edge, and
-//! this module collects the candidate pairs (the narrow phase) and projects them (the
-//! response). The method (docs/self-contact.md says why):
-//! 1. **Collect once per frame** ([`ClothContact::collect`], from [`crate::Solver::advance`]):
-//!    every point against every triangle not holding it, and every edge against every edge
-//!    sharing no point, whose swept boxes (position now and after the frame at the current
-//!    velocity, grown by the thickness and a slack for the acceleration) overlap; kept when the
-//!    distance now is within the thickness plus the pair's relative motion over the frame. Each
-//!    candidate remembers **on which side** its pair is now: a point above or below the
-//!    triangle's plane, the direction from one edge to the other.
-//! 2. **Project at every substep** ([`ClothContact::project`]), as a zero-compliance inequality
-//!    constraint (XPBD: Macklin et al. 2016, 2019): `C = side · distance − thickness ≥ 0`, the
-//!    distance from the point to the triangle's plane (its foot inside the triangle), or
-//!    between the two edges' closest interior points, the correction shared by inverse mass
-//!    and barycentric weight (Bridson, Fedkiw & Anderson 2002, §7.1's weighting), then
-//!    position-level Coulomb friction on the pair's relative tangential motion over the
-//!    substep (Macklin et al. 2014, §6.1). The remembered side is what stops a pass-through:
-//!    a point that crossed the plane within the frame is still pushed back to where it came
-//!    from.
-//! 3. The force-based integrators take the same projection of the positions after each of
-//!    their steps, then a velocity filter: every pair still within the thickness loses its
-//!    approaching normal velocity (an inelastic impulse, shared as the projection is) and part
-//!    of its tangential velocity by Coulomb friction (Bridson et al. 2002, §7.1-7.2).
+//! Geometry is kept apart from dynamics: [`broad_phase`] finds the boxes that may meet (on the
+//! grid of [`crate::box_grid`], shared with the crossing count), [`proximity`] measures a
+//! point against a triangle and an edge against an edge, and this module collects the
+//! candidate pairs (the narrow phase) and projects them (the response). The method
+//! (docs/self-contact.md says why):
+//! 1. **Collect when needed** ([`ClothContact::refresh`], at every XPBD substep and after every
+//!    force-based step): each point has a window, the box of its motion over the substep at the
+//!    last collection. While every point, less the cloth's mean motion since, stays within
+//!    [`SKIN`] of its window the candidates are complete and are kept; when one leaves, every
+//!    point is paired with every triangle not holding it, and every edge with every edge
+//!    sharing no point, whose boxes (the windows grown by half the thickness and the skin)
+//!    overlap, kept when the distance at the substep's start is within the thickness plus
+//!    `2 √3` skins plus the pair's travel over the substep. A substep so costs the pairs within
+//!    reach of its own motion, not of a frame's. Each candidate has **a side**: a point above
+//!    or below the triangle's plane, the direction from one edge to the other; a pair already
+//!    a candidate keeps the side it had while its foot stays inside (its closest points
+//!    interior).
+//! 2. **Project** ([`ClothContact::project`]), as a zero-compliance inequality constraint (XPBD:
+//!    Macklin et al. 2016, 2019): `C = side · distance − thickness ≥ 0`, the distance from the
+//!    point to the triangle's plane (its foot inside the triangle), or between the two edges'
+//!    closest interior points, the correction shared by inverse mass and barycentric weight
+//!    (Bridson, Fedkiw & Anderson 2002, §7.1's weighting), then position-level Coulomb friction
+//!    on the pair's relative tangential motion over the substep (Macklin et al. 2014, §6.1).
+//!    The remembered side is what stops a pass-through: a point that crossed the plane is
+//!    still pushed back to where it came from, by at most its own motion in the substep and
+//!    [`WRONG_SIDE_STEP`] thicknesses.
+//! 3. The force-based integrators take the same check and projection of the positions after
+//!    each of their steps, then a velocity filter: every pair still within the thickness loses
+//!    its approaching normal velocity (an inelastic impulse, shared as the projection is) and
+//!    part of its tangential velocity by Coulomb friction (Bridson et al. 2002, §7.1-7.2).
 //!
 //! No step allocates once the buffers have grown to the mesh and the candidates.
 
@@ -39,25 +45,25 @@ use glam::DVec3;
 use proximity::{edge_edge, point_triangle};
 use std::time::Instant;
 
-/// A point near a triangle at the frame start.
+/// A point near a triangle at the last collection.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct VertexFace {
     point: u32,
     triangle: u32,
     /// +1 when the point was on the side of the triangle's normal, −1 when not.
     side: f64,
-    /// Deepest wrong-side distance still taken for a pass-through this frame, m.
+    /// Deepest wrong-side distance still taken for a pass-through, m.
     reach: f64,
 }
 
-/// Two edges near each other at the frame start.
+/// Two edges near each other at the last collection.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct EdgeEdge {
     a: u32,
     b: u32,
-    /// Unit direction from edge `b`'s closest point to edge `a`'s at the frame start.
+    /// Unit direction from edge `b`'s closest point to edge `a`'s (the side `a` stays on).
     dir: DVec3,
-    /// Deepest wrong-side distance still taken for a pass-through this frame, m.
+    /// Deepest wrong-side distance still taken for a pass-through, m.
     reach: f64,
 }
 
@@ -72,14 +78,28 @@ pub struct SelfContactTiming {
     /// Projecting the candidates in the substeps, s (force-based integrators; for XPBD it is
     /// inside the integrator's step and not timed apart).
     pub response_s: f64,
-    /// Candidate point-triangle pairs of the last frame.
+    /// Candidate point-triangle pairs of the last collection.
     pub vertex_face: usize,
-    /// Candidate edge-edge pairs of the last frame.
+    /// Candidate edge-edge pairs of the last collection.
     pub edge_edge: usize,
+    /// Collections so far (a collection is taken when a point leaves its window).
+    #[serde(default)]
+    pub collections: u64,
+    /// Windows checked so far (one a substep), so `collections / checks` is how often the
+    /// candidates were renewed.
+    #[serde(default)]
+    pub checks: u64,
+    /// Point-triangle candidates summed over the checks (divide by `checks` for the mean
+    /// number projected a substep).
+    #[serde(default)]
+    pub vertex_face_sum: u64,
+    /// Edge-edge candidates summed over the checks.
+    #[serde(default)]
+    pub edge_edge_sum: u64,
 }
 
-/// The contact mesh of one solver (triangles and their edges), the candidates of the current
-/// frame and the buffers of both.
+/// The contact mesh of one solver (triangles and their edges), the candidates of the last
+/// collection, each point's window, and the buffers of all.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ClothContact {
     triangles: Vec<[u32; 3]>,
@@ -88,8 +108,24 @@ pub(crate) struct ClothContact {
     broad: BroadPhase,
     /// Box pairs of the broad phase (indices of [`BroadPhase`]).
     pairs: Vec<[u32; 2]>,
+    /// Candidates, in the order the grid reports them.
     vf: Vec<VertexFace>,
     ee: Vec<EdgeEdge>,
+    /// The candidates of the collection before, whose sides a new collection inherits.
+    old_vf: Vec<VertexFace>,
+    old_ee: Vec<EdgeEdge>,
+    /// Each point's window: the box of its substep motion at the collection (start to
+    /// predicted end), m, in the collection's frame. The candidates hold while every point,
+    /// less the cloth's mean motion since, stays within [`SKIN`] of its window.
+    window_lo: Vec<DVec3>,
+    window_hi: Vec<DVec3>,
+    /// Mean predicted position at the collection, m.
+    window_mean: DVec3,
+    /// Whether the candidates and windows are of this cloth's state (false before the first
+    /// collection and after a change of the settings).
+    collected: bool,
+    /// Thickness the candidates were collected for, m.
+    collected_thickness: f64,
     /// Inverse masses, 1/kg (0 for pinned and attached points).
     inv_mass: Vec<f64>,
     /// Positions before a force-based step, m.
@@ -97,8 +133,27 @@ pub(crate) struct ClothContact {
     timing: SelfContactTiming,
 }
 
-/// Acceleration the collection allows for beyond the velocity (about 1.5 g), m/s².
-const SLACK_ACCELERATION: f64 = 15.0;
+/// How far (m, along each axis) a point may move from its window, beyond the cloth's mean
+/// motion, before the candidates are collected again. Two points within the thickness now
+/// were within `thickness + 2 √3 SKIN` plus their substep's travel at the collection, so the
+/// candidates are every pair within that: a wider skin means fewer collections and more
+/// candidates to project at every substep.
+const SKIN: f64 = 0.002;
+
+/// How deep (in thicknesses, beyond its own motion along the normal in the substep) a pair
+/// found through the other is put back in one substep: a pass-through of this substep goes
+/// back at once, and a tangle older than the candidates comes apart over a few substeps
+/// instead of being flung (unbounded, the tangled gathered waist of the default skirt blew
+/// the cloth up within 0.1 s).
+const WRONG_SIDE_STEP: f64 = 3.0;
+
+/// Longest travel of a point over one substep the reach allows for, m (12 m/s at 1/600 s): a
+/// point moving farther is flying off, and its reach stays bounded.
+const MAX_TRAVEL: f64 = 0.02;
+
+/// A point this far (m) beyond its window has jumped (a reset, a seek), not moved: the sides
+/// remembered from before are dropped.
+const JUMP: f64 = 0.1;
 
 impl ClothContact {
     /// The contact of `triangles` (indices into a cloth of `points` points).
@@ -132,19 +187,94 @@ impl ClothContact {
         self.timing
     }
 
-    /// Collects the candidate pairs for a frame of `span` seconds from the cloth's state now.
-    pub(crate) fn collect(&mut self, cloth: &Cloth, span: f64, settings: &SelfContactSettings) {
-        let t0 = Instant::now();
-        for ((w, state), m) in self.inv_mass.iter_mut().zip(&cloth.state).zip(&cloth.mass) {
-            *w = if *state == PointState::Free {
-                1.0 / m
-            } else {
-                0.0
-            };
+    /// Makes the candidates hold for positions `now` (m) that were `prev` (m) at the start of
+    /// the substep, with inverse masses `w` (1/kg): collects them again when a point has left
+    /// its window (or on the first call), else keeps them. A substep then costs what the
+    /// pairs within reach of its motion cost, not those of a frame's.
+    fn refresh(
+        &mut self,
+        prev: &[DVec3],
+        now: &[DVec3],
+        w: &[f64],
+        settings: &SelfContactSettings,
+    ) {
+        self.timing.checks += 1;
+        let excursion = if self.collected && self.collected_thickness == settings.thickness {
+            self.excursion(now)
+        } else {
+            f64::INFINITY
+        };
+        if excursion > SKIN || excursion.is_nan() {
+            self.collect(prev, now, w, excursion <= JUMP, settings);
         }
-        let (pos, vel) = (&cloth.pos, &cloth.vel);
+        self.timing.vertex_face_sum += self.vf.len() as u64;
+        self.timing.edge_edge_sum += self.ee.len() as u64;
+    }
+
+    /// The response of one XPBD substep: the candidates made to hold for positions `pos` (m)
+    /// that were `prev` (m) at the substep's start ([`ClothContact::refresh`]), then each
+    /// projected once ([`ClothContact::project`]), with inverse masses `w` (1/kg).
+    pub(crate) fn substep(
+        &mut self,
+        pos: &mut [DVec3],
+        prev: &[DVec3],
+        w: &[f64],
+        settings: &SelfContactSettings,
+    ) {
+        self.refresh(prev, pos, w, settings);
+        self.project(pos, prev, w, settings);
+    }
+
+    /// The farthest any point of `pred` (m), less the mean motion since the collection, lies
+    /// outside its window along an axis, m (0 when all are inside; NaN for a NaN position).
+    fn excursion(&self, pred: &[DVec3]) -> f64 {
+        if pred.is_empty() {
+            return 0.0;
+        }
+        let mean = pred.iter().copied().sum::<DVec3>() / pred.len() as f64;
+        let shift = mean - self.window_mean;
+        let mut worst = 0.0f64;
+        for ((x, lo), hi) in pred.iter().zip(&self.window_lo).zip(&self.window_hi) {
+            let y = *x - shift;
+            let out = (*lo - y).max(y - *hi).max_element();
+            if out.is_nan() {
+                // a NaN position ends the search: no window holds it
+                return f64::NAN;
+            }
+            worst = worst.max(out);
+        }
+        worst
+    }
+
+    /// Collects the candidate pairs of a substep from `prev` (m) to `now` (m), with inverse
+    /// masses `w` (1/kg): every point against every triangle not holding it, and every edge against every
+    /// edge sharing no point, whose boxes (each point's box from `prev` to `now`,
+    /// grown by half the thickness and [`SKIN`]) overlap, kept when the distance at `prev` is
+    /// within the reach `thickness + 2 √3 SKIN` plus the pair's travel. A pair also in the
+    /// collection before (`keep_sides`) keeps the side it had while its foot is inside the
+    /// triangle (edges: their closest points inside both), so a pair that passed through
+    /// between two collections is still pushed back.
+    fn collect(
+        &mut self,
+        prev: &[DVec3],
+        pred: &[DVec3],
+        inv_mass: &[f64],
+        keep_sides: bool,
+        settings: &SelfContactSettings,
+    ) {
+        let t0 = Instant::now();
+        self.timing.collections += 1;
         let h = settings.thickness;
-        let slack = 0.5 * SLACK_ACCELERATION * span * span;
+        std::mem::swap(&mut self.vf, &mut self.old_vf);
+        std::mem::swap(&mut self.ee, &mut self.old_ee);
+        if keep_sides {
+            // sorted for the look-ups; the new candidates stay in the grid's order
+            self.old_vf.sort_unstable_by_key(|c| (c.point, c.triangle));
+            self.old_ee.sort_unstable_by_key(|c| (c.a, c.b));
+        } else {
+            self.old_vf.clear();
+            self.old_ee.clear();
+        }
         let Self {
             triangles,
             edges,
@@ -152,11 +282,24 @@ impl ClothContact {
             pairs,
             vf,
             ee,
-            inv_mass,
+            old_vf,
+            old_ee,
+            window_lo,
+            window_hi,
+            window_mean,
             timing,
             ..
         } = self;
-        broad.build(pos, vel, span, 0.5 * (h + slack), edges, triangles);
+        window_lo.clear();
+        window_hi.clear();
+        window_lo.extend(prev.iter().zip(pred).map(|(a, b)| a.min(*b)));
+        window_hi.extend(prev.iter().zip(pred).map(|(a, b)| a.max(*b)));
+        *window_mean = if pred.is_empty() {
+            DVec3::ZERO
+        } else {
+            pred.iter().copied().sum::<DVec3>() / pred.len() as f64
+        };
+        broad.build(window_lo, window_hi, 0.5 * h + SKIN, edges, triangles);
         pairs.clear();
         broad.for_each_pair(|a, b| pairs.push([a as u32, b as u32]));
         let t1 = Instant::now();
@@ -164,7 +307,12 @@ impl ClothContact {
         vf.clear();
         ee.clear();
         let (edge0, tri0) = (broad.edge_base(), broad.triangle_base());
-        let travel = |i: u32| vel[i as usize].length() * span;
+        let base = h + 2.0 * 3f64.sqrt() * SKIN;
+        let travel = |i: u32| {
+            (pred[i as usize] - prev[i as usize])
+                .length()
+                .min(MAX_TRAVEL)
+        };
         let moving = |ids: &[u32]| ids.iter().any(|&i| inv_mass[i as usize] > 0.0);
         for &[a, b] in pairs.iter() {
             let (a, b) = (a as usize, b as usize);
@@ -174,19 +322,28 @@ impl ClothContact {
                 if t.contains(&p) || !(moving(&t) || inv_mass[a] > 0.0) {
                     continue;
                 }
-                let [ta, tb, tc] = t.map(|i| pos[i as usize]);
-                let Some(pt) = point_triangle(pos[a], ta, tb, tc) else {
+                let [ta, tb, tc] = t.map(|i| prev[i as usize]);
+                let Some(pt) = point_triangle(prev[a], ta, tb, tc) else {
                     continue;
                 };
-                let reach = h + slack + travel(p) + t.map(travel).into_iter().fold(0.0, f64::max);
+                let reach = base + travel(p) + t.map(travel).into_iter().fold(0.0, f64::max);
                 // A point beside the triangle and in its plane is a neighbour on the same
                 // surface (a flat or gently curved sheet), not a layer: it has no side.
                 let same_surface = pt.distance.abs() < 0.5 * h && !pt.inside(0.0);
                 if pt.distance.abs() < reach && !same_surface {
+                    let triangle = (b - tri0) as u32;
+                    let mut side = if pt.distance >= 0.0 { 1.0 } else { -1.0 };
+                    if pt.inside(0.0) {
+                        let key = (p, triangle);
+                        if let Ok(k) = old_vf.binary_search_by_key(&key, |c| (c.point, c.triangle))
+                        {
+                            side = old_vf[k].side;
+                        }
+                    }
                     vf.push(VertexFace {
                         point: p,
-                        triangle: (b - tri0) as u32,
-                        side: if pt.distance >= 0.0 { 1.0 } else { -1.0 },
+                        triangle,
+                        side,
                         reach,
                     });
                 }
@@ -196,20 +353,25 @@ impl ClothContact {
                 if ea.iter().any(|p| eb.contains(p)) || !moving(&ends) {
                     continue;
                 }
-                let [p0, p1, q0, q1] = ends.map(|i| pos[i as usize]);
+                let [p0, p1, q0, q1] = ends.map(|i| prev[i as usize]);
                 let Some((s, t)) = edge_edge(p0, p1, q0, q1) else {
                     continue;
                 };
                 let d = p0.lerp(p1, s) - q0.lerp(q1, t);
                 let len = d.length();
-                let reach = h + slack + 2.0 * ends.map(travel).into_iter().fold(0.0, f64::max);
+                let reach = base + 2.0 * ends.map(travel).into_iter().fold(0.0, f64::max);
                 if len > 0.0 && len < reach {
-                    ee.push(EdgeEdge {
-                        a: (a - edge0) as u32,
-                        b: (b - edge0) as u32,
-                        dir: d / len,
-                        reach,
-                    });
+                    let (a, b) = ((a - edge0) as u32, (b - edge0) as u32);
+                    let mut dir = d / len;
+                    if s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0 {
+                        if let Ok(k) = old_ee.binary_search_by_key(&(a, b), |c| (c.a, c.b)) {
+                            // the side it was on, in today's direction
+                            if dir.dot(old_ee[k].dir) < 0.0 {
+                                dir = -dir;
+                            }
+                        }
+                    }
+                    ee.push(EdgeEdge { a, b, dir, reach });
                 }
             }
         }
@@ -217,11 +379,12 @@ impl ClothContact {
         timing.narrow_phase_s += t1.elapsed().as_secs_f64();
         timing.vertex_face = vf.len();
         timing.edge_edge = ee.len();
+        self.collected = true;
+        self.collected_thickness = h;
     }
 
     /// Projects every candidate once (Gauss-Seidel, in collection order) on positions `pos`
-    /// (m) that were `prev` (m) at the start of the substep of `dt` seconds, with inverse masses
-    /// `w` (1/kg): the response of one XPBD substep.
+    /// (m) that were `prev` (m) at the start of the substep, with inverse masses `w` (1/kg).
     pub(crate) fn project(
         &self,
         pos: &mut [DVec3],
@@ -233,8 +396,22 @@ impl ClothContact {
         // each pair is measured after the corrections of the pairs before it (Gauss-Seidel)
         for k in 0..self.vf.len() + self.ee.len() {
             if let Some((pair, depth)) = self.active(k, pos, h) {
+                // through the other: back by its motion in this substep and a few thicknesses
+                let through = WRONG_SIDE_STEP * h + pair.normal_motion(pos, prev).abs();
+                let depth = if depth > h { depth.min(through) } else { depth };
                 pair.solve(pos, prev, w, depth, mu);
             }
+        }
+    }
+
+    /// The inverse masses of `cloth`'s points, 1/kg (0 for pinned and attached points).
+    fn set_inverse_masses(&mut self, cloth: &Cloth) {
+        for ((w, state), m) in self.inv_mass.iter_mut().zip(&cloth.state).zip(&cloth.mass) {
+            *w = if *state == PointState::Free {
+                1.0 / m
+            } else {
+                0.0
+            };
         }
     }
 
@@ -244,21 +421,31 @@ impl ClothContact {
         self.before.extend_from_slice(&cloth.pos);
     }
 
-    /// The response after a force-based integrator's step: the projection of
+    /// The response after a force-based integrator's step: the candidates made to hold for
+    /// the step's motion ([`ClothContact::refresh`]), the projection of
     /// [`ClothContact::project`] over the step (positions only), then the velocity filter:
     /// every pair within the thickness loses its approaching normal velocity (an inelastic
     /// impulse shared as the projection is) and its tangential velocity is reduced by `μ`
     /// times that change (Bridson, Fedkiw & Anderson 2002, §7.1-7.2).
     pub(crate) fn after_step(&mut self, cloth: &mut Cloth, settings: &SelfContactSettings) {
-        let t0 = Instant::now();
+        self.set_inverse_masses(cloth);
+        let (before, inv_mass) = (
+            std::mem::take(&mut self.before),
+            std::mem::take(&mut self.inv_mass),
+        );
+        self.refresh(&before, &cloth.pos, &inv_mass, settings);
+        let t1 = Instant::now();
         let Cloth { pos, vel, .. } = cloth;
-        self.project(pos, &self.before, &self.inv_mass, settings);
+        self.project(pos, &before, &inv_mass, settings);
         for k in 0..self.vf.len() + self.ee.len() {
             if let Some((pair, _)) = self.active(k, pos, settings.thickness) {
-                pair.stop_approach(vel, &self.inv_mass, settings.friction);
+                pair.stop_approach(vel, &inv_mass, settings.friction);
             }
         }
-        self.timing.response_s += t0.elapsed().as_secs_f64();
+        self.before = before;
+        self.inv_mass = inv_mass;
+        // (the collection times itself as the broad and narrow phases)
+        self.timing.response_s += t1.elapsed().as_secs_f64();
     }
 
     /// Candidate `k` (the point-triangle pairs first, then the edge-edge pairs) as a pair to
@@ -319,6 +506,15 @@ struct Pair {
 }
 
 impl Pair {
+    /// The pair's relative motion along its normal since `prev` (m).
+    #[inline]
+    fn normal_motion(&self, pos: &[DVec3], prev: &[DVec3]) -> f64 {
+        let rel: DVec3 = (0..4)
+            .map(|k| (pos[self.ids[k]] - prev[self.ids[k]]) * self.g[k])
+            .sum();
+        rel.dot(self.n)
+    }
+
     /// Removes the pair's approaching relative normal velocity from `vel` (m/s), shared by
     /// inverse mass `w` (1/kg), and reduces the relative tangential velocity by `mu` times the
     /// normal change (removed entirely when smaller).

@@ -400,7 +400,6 @@ mod tests {
             capsules: &[],
             time: 0.0,
             tau: 0.0,
-            cloth_contact: None,
         };
         assemble(&mut st, &ctx, &c);
         let basis = |k: usize| {

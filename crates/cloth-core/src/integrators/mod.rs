@@ -14,6 +14,7 @@ mod rk4;
 mod xpbd;
 
 use crate::cloth::Cloth;
+use crate::cloth_contact::ClothContact;
 use crate::forces::SpringSet;
 use crate::settings::Integrator;
 use crate::step::StepContext;
@@ -53,14 +54,20 @@ impl IntegratorState {
         }
     }
 
-    /// One step of `ctx.settings.dt` from `ctx.time`.
-    pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+    /// One step of `ctx.settings.dt` from `ctx.time`; XPBD projects the cloth-cloth `contact`
+    /// in its substeps (the force-based integrators' is taken around their step by the solver).
+    pub(crate) fn step(
+        &mut self,
+        ctx: &StepContext,
+        cloth: &mut Cloth,
+        contact: Option<&mut ClothContact>,
+    ) {
         match self {
             Self::Euler(s) => s.step(ctx, cloth),
             Self::FbEuler(s) => s.step(ctx, cloth),
             Self::Rk4(s) => s.step(ctx, cloth),
             Self::ImplicitEuler(s) => s.step(ctx, cloth),
-            Self::Xpbd(s) => s.step(ctx, cloth),
+            Self::Xpbd(s) => s.step(ctx, cloth, contact),
         }
     }
 

@@ -65,6 +65,7 @@
 
 use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState, Spring};
+use crate::cloth_contact::ClothContact;
 use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
 use crate::settings::{SimSettings, XpbdSettings};
@@ -173,18 +174,30 @@ impl XpbdState {
 
     /// One solver step of `ctx.settings.dt`: `n` XPBD substeps of `dt / n`, `n` from
     /// [`crate::XpbdSettings::substeps`].
-    pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+    pub(crate) fn step(
+        &mut self,
+        ctx: &StepContext,
+        cloth: &mut Cloth,
+        mut contact: Option<&mut ClothContact>,
+    ) {
         let settings = ctx.settings;
         let n = settings.xpbd.substeps(settings.dt);
         let h = settings.dt / n as f64;
         for k in 0..n {
             let off = k as f64 * h;
-            self.substep(&ctx.later(off), cloth, h);
+            self.substep(&ctx.later(off), cloth, h, contact.as_deref_mut());
         }
     }
 
-    /// One XPBD substep of `h` seconds starting at `ctx.time`.
-    fn substep(&mut self, ctx: &StepContext, cloth: &mut Cloth, h: f64) {
+    /// One XPBD substep of `h` seconds starting at `ctx.time`, with the cloth-cloth `contact`
+    /// projected after the springs.
+    fn substep(
+        &mut self,
+        ctx: &StepContext,
+        cloth: &mut Cloth,
+        h: f64,
+        mut contact: Option<&mut ClothContact>,
+    ) {
         let (settings, tau) = (ctx.settings, ctx.tau);
         drive_kinematic(cloth, tau);
         predict(self, settings, cloth, ctx.time, h);
@@ -212,8 +225,8 @@ impl XpbdState {
             }
             self.limits
                 .project(&settings.xpbd, &self.inv_mass, &mut cloth.pos);
-            if let Some(contact) = ctx.cloth_contact {
-                contact.project(
+            if let Some(contact) = contact.as_deref_mut() {
+                contact.substep(
                     &mut cloth.pos,
                     &self.prev,
                     &self.inv_mass,
@@ -714,9 +727,8 @@ mod tests {
             capsules,
             time: 0.0,
             tau: 0.0,
-            cloth_contact: None,
         };
-        state.step(&ctx, cloth);
+        state.step(&ctx, cloth, None);
     }
 
     #[test]
