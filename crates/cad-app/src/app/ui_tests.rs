@@ -738,3 +738,42 @@ fn the_figures_say_the_capsule_fit_verdict_plainly() {
         "a loose glTF fit is named"
     );
 }
+
+#[test]
+fn the_cloth_contact_checkbox_reaches_the_simulation_without_a_rebuild() {
+    let mut h = harness(Scripted::default());
+    let running = |h: &mut Harness<'static, HulaApp>| {
+        h.state_mut()
+            .runtime
+            .with_scene(|s| s.unwrap().solver().settings.self_contact.enabled)
+    };
+    let before = h.state().doc.project.simulation.solver.self_contact.enabled;
+    assert_eq!(running(&mut h), before);
+    open_panel(&mut h, "Simulation");
+    h.get_by_role_and_label(egui::accesskit::Role::CheckBox, "Cloth-cloth contact")
+        .click();
+    h.run_steps(3);
+    let app = h.state();
+    assert_eq!(
+        app.doc.project.simulation.solver.self_contact.enabled,
+        !before
+    );
+    assert!(app.doc.is_dirty());
+    assert_eq!(
+        running(&mut h),
+        !before,
+        "the running scene's solver follows"
+    );
+
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert_eq!(
+        h.state().doc.project.simulation.solver.self_contact.enabled,
+        before
+    );
+    assert_eq!(
+        running(&mut h),
+        before,
+        "undo takes it back in the simulation"
+    );
+}

@@ -125,8 +125,18 @@ pub fn run(args: SimulateArgs) -> CliResult {
             println!(
                 "self-contact: broad phase {:.3} s, narrow phase {:.3} s, response after \
                  force-based steps {:.3} s (XPBD's is inside its substeps); last frame {} \
-                 point-triangle and {} edge-edge candidates",
-                t.broad_phase_s, t.narrow_phase_s, t.response_s, t.vertex_face, t.edge_edge
+                 point-triangle and {} edge-edge candidates; collected {} times in {} \
+                 substeps, {:.0} point-triangle and {:.0} edge-edge candidates a substep on \
+                 average",
+                t.broad_phase_s,
+                t.narrow_phase_s,
+                t.response_s,
+                t.vertex_face,
+                t.edge_edge,
+                t.collections,
+                t.checks,
+                t.vertex_face_sum as f64 / t.checks.max(1) as f64,
+                t.edge_edge_sum as f64 / t.checks.max(1) as f64,
             );
         }
     }

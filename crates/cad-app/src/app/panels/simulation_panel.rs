@@ -1,4 +1,5 @@
-//! Simulation panel: integrator, step size and substeps, air and wind, capsule contact, reset.
+//! Simulation panel: integrator, step size and substeps, air and wind, capsule contact,
+//! cloth-cloth contact, reset.
 
 use super::{grid_row, quantity, slider};
 use cloth_core::Integrator;
@@ -69,6 +70,11 @@ pub fn ui(ui: &mut egui::Ui, draft: &mut Project) -> SimulationRequests {
         grid_row(ui, "Friction μ", slider(&mut contact.friction, 0.0..=1.5));
         let margin = slider(&mut contact.margin, 0.0..=0.02).suffix(" m");
         grid_row(ui, "Cloth margin", margin);
+        let cloth_contact = egui::Checkbox::without_text(&mut solver.self_contact.enabled);
+        grid_row(ui, "Cloth-cloth contact", cloth_contact).on_hover_text(
+            "Keeps the skirt's folds from passing through each other (a thickness of \
+             simulation.solver.self_contact.thickness, 3 mm by default); costs simulation time",
+        );
     });
     if ui
         .button("Reset drape")
