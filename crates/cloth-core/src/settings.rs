@@ -117,11 +117,11 @@ pub struct SelfContactSettings {
     pub friction: f64,
 }
 
-/// Off by default: on the default project (5,402 points in deep folds) it costs about five
-/// times the cloth step today (docs/integrators.md, "Cloth-cloth contact"), which would take
-/// the window far below real time; it is turned on in a project file
-/// (`simulation.solver.self_contact.enabled`), with `hula-cad simulate --self-contact on`, or in
-/// `hula-cad bench run` (docs/self-contact.md).
+/// Off by default: on the default project (5,402 points in deep folds) it still costs far more
+/// than the cloth step (docs/integrators.md, "Cloth-cloth contact"), which would take the
+/// window far below real time; it is turned on in the window's Simulation panel, in a project
+/// file (`simulation.solver.self_contact.enabled`), with `hula-cad simulate --self-contact on`,
+/// or in `hula-cad bench run` (docs/self-contact.md).
 impl Default for SelfContactSettings {
     fn default() -> Self {
         Self {
