@@ -72,6 +72,7 @@ mod integrators;
 pub mod scenes;
 mod self_intersection;
 mod settings;
+mod snapshot;
 mod solver;
 mod spring_runs;
 mod step;
@@ -92,4 +93,5 @@ pub use settings::{
     ContactSettings, FieldRange, ImplicitSettings, Integrator, InvalidSettings,
     SelfContactSettings, SimSettings, UnknownIntegrator, WindSettings, XpbdSettings,
 };
+pub use snapshot::{SnapshotMismatch, SolverSnapshot};
 pub use solver::{Solver, SolverError, StepReport};

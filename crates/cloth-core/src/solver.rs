@@ -52,16 +52,16 @@ pub struct Solver {
     /// Integrator, Δt and force constants; the caller may change them between steps.
     pub settings: SimSettings,
     /// Simulated time, s.
-    time: f64,
+    pub(crate) time: f64,
     /// Time at which the capsules and targets passed to `step` are given (start of the frame), s.
-    frame_start: f64,
+    pub(crate) frame_start: f64,
     /// Points of the cloth the solver was built for.
-    points: usize,
+    pub(crate) points: usize,
     /// Active springs of the cloth, laid out for the force loop.
-    springs: SpringSet,
+    pub(crate) springs: SpringSet,
     /// The buffers of the integrator last stepped with (rebuilt when `settings.integrator`
     /// names another).
-    state: IntegratorState,
+    pub(crate) state: IntegratorState,
     /// The output of [`Solver::forces`], N (empty until its first call).
     forces: Vec<DVec3>,
     /// Cloth-cloth contact over the triangles of [`Solver::set_contact_mesh`] (none until

@@ -124,6 +124,20 @@ impl ImplicitState {
         self.dv.fill(DVec3::ZERO);
     }
 
+    /// The velocity change of the last step, m/s: the warm start of the next solve.
+    pub(crate) fn warm_start(&self) -> &[DVec3] {
+        &self.dv
+    }
+
+    /// Sets the warm start (`None`: zero, as in a fresh state); one of another length is
+    /// taken as none.
+    pub(crate) fn set_warm_start(&mut self, dv: Option<&[DVec3]>) {
+        match dv {
+            Some(dv) if dv.len() == self.dv.len() => self.dv.copy_from_slice(dv),
+            _ => self.dv.fill(DVec3::ZERO),
+        }
+    }
+
     /// One backward-Euler step of `ctx.settings.dt`.
     pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
         let tau = ctx.tau;
