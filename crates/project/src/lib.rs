@@ -22,6 +22,9 @@
 //! * the export: [`SkirtRecorder`] samples the running scene (the skinned avatar and its
 //!   dance, every skirt layer, the print) into a [`SceneClip`], written as one animated glTF
 //!   binary;
+//! * the frame cache: [`FrameCache`] keeps the simulated frames (bounded by bytes) and
+//!   checkpoints of the scene's moving state ([`SceneCheckpoint`]) to re-simulate from, so
+//!   scrubbing back shows kept frames at once; [`Invalidation::of`] says what an edit drops;
 //! * the report: [`simulate`] runs a scene for some seconds, gathering the figures of a
 //!   [`RunReport`] and recording the skirt when asked.
 //!
@@ -33,6 +36,7 @@ mod change;
 mod document;
 mod export;
 mod file;
+mod frame_cache;
 mod migrate;
 pub mod paths;
 mod report;
@@ -52,6 +56,9 @@ pub use file::{
     MAX_PROJECT_BYTES, OLDEST_FORMAT_VERSION, ProjectError, UnknownField, left_over_temps,
     pretty_config, save_target, write_atomic, write_atomic_with,
 };
+pub use frame_cache::{
+    CachedFrame, DEFAULT_CACHE_BUDGET_BYTES, FrameCache, FrameCacheSettings, Invalidation,
+};
 pub use migrate::MigrationError;
 pub use report::{
     BLOW_UP_ENERGY_J_PER_KG, BLOW_UP_STRETCH_RATIO, BlowUp, EnergySeries, RunReport, RunStats,
@@ -59,6 +66,6 @@ pub use report::{
 };
 pub use scene::{
     Applied, BLOWN_UP_STRAIN, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics,
-    PRINT_PX_PER_CM, ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneError, WaistFit,
-    body_measurements, fit_waist, hull_girth, make_avatar, waist_fit,
+    PRINT_PX_PER_CM, ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneCheckpoint,
+    SceneError, WaistFit, body_measurements, fit_waist, hull_girth, make_avatar, waist_fit,
 };

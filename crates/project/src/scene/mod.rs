@@ -25,10 +25,12 @@
 
 mod body;
 mod builder;
+mod checkpoint;
 mod motion;
 
 pub use body::{Dancer, WaistFit, fit_waist, hull_girth};
 pub use builder::{BuildProgress, BuildStage, SceneBuilder};
+pub use checkpoint::SceneCheckpoint;
 
 use crate::change::ProjectChange;
 use crate::document::{AvatarChoice, InvalidProject, Project};
@@ -270,6 +272,10 @@ struct DrawBuffers {
     avatar_indices: Vec<u32>,
     skirt_fresh: bool,
     avatar_fresh: bool,
+    /// The buffers hold a kept frame ([`Scene::show_frame`]), not the live state.
+    showing_kept: bool,
+    /// The capsules of that kept frame.
+    shown_capsules: Vec<Capsule>,
 }
 
 /// Checks every range of a project, the solver settings' among them ([`Project::validate`]).
@@ -511,9 +517,7 @@ impl Scene {
             ..FrameMetrics::default()
         };
         self.strain_springs.measure(&self.cloth, &mut self.metrics);
-        self.draw.skirt_fresh = false;
-        self.draw.avatar_fresh = false;
-        self.draw.skinned_fresh = false;
+        self.draw_live();
     }
 
     /// Skins the avatar at the frame's end pose (the skinning [`Scene::prepare_draw`] then
@@ -570,9 +574,7 @@ impl Scene {
             self_intersection_ms: crossing_ms,
             ..FrameMetrics::default()
         };
-        self.draw.skirt_fresh = false;
-        self.draw.avatar_fresh = false;
-        self.draw.skinned_fresh = false;
+        self.draw_live();
     }
 
     /// Goes to time `t` (s): cloth motion depends on its history, so this resets the drape and
