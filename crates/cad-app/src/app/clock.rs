@@ -1,9 +1,10 @@
 //! The dance clock of the window: wall time × the project's speed factor, advanced in whole
 //! pipeline frames within a per-frame work budget (beyond it the dance slows down rather than
-//! freezing the window), play and pause, and seeks spread over several UI frames.
+//! freezing the window), play and pause, and seeks spread over several UI frames. Every frame
+//! it simulates goes into the frame cache ([`FrameCache::record`]).
 
 use super::stats::Sample;
-use project::Scene;
+use project::{FrameCache, Scene};
 use std::time::Instant;
 
 /// Most wall time spent simulating per UI frame, s: beyond it the dance clock slows down
@@ -56,9 +57,14 @@ impl Default for DanceClock {
 
 impl DanceClock {
     /// Advances `scene` by `wall_dt` s of wall time × the speed factor (when playing), within
-    /// the frame budget; returns this frame's figures when playing.
-    /// A cloth that becomes non-finite stops the clock ([`DanceClock::non_finite_at`]).
-    pub fn advance(&mut self, scene: &mut Scene, wall_dt: f64) -> Option<Sample> {
+    /// the frame budget, keeping each frame in `cache`; returns this frame's figures when
+    /// playing. A cloth that becomes non-finite stops the clock ([`DanceClock::non_finite_at`]).
+    pub fn advance(
+        &mut self,
+        scene: &mut Scene,
+        wall_dt: f64,
+        cache: &mut FrameCache,
+    ) -> Option<Sample> {
         if !self.playing || self.non_finite_at.is_some() {
             return None;
         }
@@ -75,6 +81,9 @@ impl DanceClock {
                 break;
             }
             metrics = scene.advance(frame_dt);
+            if metrics.finite {
+                cache.record(scene);
+            }
             want -= frame_dt;
             advanced += frame_dt;
             if !metrics.finite {
@@ -135,7 +144,8 @@ impl DanceClock {
     }
 
     /// Sets out for dance time `t` (s): cloth motion depends on its history, so the scene is
-    /// re-simulated up to `t` (from the drape when going back), a budget's worth per UI frame
+    /// re-simulated up to `t` (from the drape when going back: the caller restores a checkpoint
+    /// before `t` first when it has one), a budget's worth per UI frame
     /// ([`DanceClock::continue_seek`]).
     pub fn seek(&mut self, scene: &mut Scene, t: f64) {
         let t = t.max(0.0);
@@ -147,12 +157,11 @@ impl DanceClock {
         self.debt_s = 0.0;
     }
 
-    /// Goes to dance time `t` (s) at once, however long it takes (batch rendering).
-    pub fn seek_now(&mut self, scene: &mut Scene, t: f64) {
-        scene.seek(t.max(0.0));
-        self.seek_target = None;
+    /// The scene was put back to a checkpoint (finite, before any blow-up): the clock is no
+    /// longer stopped by one.
+    pub fn restored(&mut self) {
+        self.non_finite_at = None;
         self.debt_s = 0.0;
-        self.non_finite_at = (!scene.metrics().finite).then(|| scene.time());
     }
 
     /// The dance time a pending seek works towards, s.
@@ -160,8 +169,9 @@ impl DanceClock {
         self.seek_target
     }
 
-    /// Works towards a pending seek within the frame budget; true while one is still pending.
-    pub fn continue_seek(&mut self, scene: &mut Scene) -> bool {
+    /// Works towards a pending seek within the frame budget, keeping each frame in `cache`;
+    /// true while one is still pending.
+    pub fn continue_seek(&mut self, scene: &mut Scene, cache: &mut FrameCache) -> bool {
         let Some(target) = self.seek_target else {
             return false;
         };
@@ -175,6 +185,7 @@ impl DanceClock {
                 self.stop_non_finite(scene.time());
                 return false;
             }
+            cache.record(scene);
         }
         self.seek_target = None;
         false

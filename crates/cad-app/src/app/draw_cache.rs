@@ -120,7 +120,7 @@ impl DrawCache {
             skirt_texture: self.texture.clone(),
             skirt_tint: [255, 255, 255],
             capsules: scene
-                .capsules()
+                .drawn_capsules()
                 .iter()
                 .map(|c| CapsuleView {
                     a: c.a.as_vec3().to_array(),

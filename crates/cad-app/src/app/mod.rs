@@ -491,11 +491,24 @@ impl HulaApp {
         }
         let mut lines = vec![clock_line];
         if let Some((now, target)) = self.runtime.seeking() {
-            lines.push(format!(
-                "seeking: simulating up to {} ({} done)",
-                figure::figure(target, 2, "s"),
-                figure::figure(now, 2, "s")
-            ));
+            match self.runtime.resimulating() {
+                Some((from, shown)) => lines.push(format!(
+                    "re-simulating from the checkpoint at {} up to {} ({} done){}",
+                    figure::figure(from, 2, "s"),
+                    figure::figure(target, 2, "s"),
+                    figure::figure(now, 2, "s"),
+                    if shown {
+                        "; the kept frame is shown"
+                    } else {
+                        ""
+                    }
+                )),
+                None => lines.push(format!(
+                    "seeking: simulating up to {} ({} done)",
+                    figure::figure(target, 2, "s"),
+                    figure::figure(now, 2, "s")
+                )),
+            }
         }
         if !self.runtime.has_scene() {
             lines.push("building the scene…".into());

@@ -228,6 +228,25 @@ impl Runtime {
         self.worker.read(|p| Some((p.dance_time_s, p.seek_target?)))
     }
 
+    /// The runs of kept frames, `(first, last)` scene times, s.
+    pub fn kept_spans(&self) -> Arc<Vec<(f64, f64)>> {
+        self.worker.read(|p| Arc::clone(&p.cache_spans))
+    }
+
+    /// Bytes the frame cache holds, and its budget.
+    pub fn cache_bytes(&self) -> (usize, usize) {
+        self.worker.read(|p| (p.cache_bytes, p.cache_budget_bytes))
+    }
+
+    /// While a seek re-simulates: the checkpoint it started from (s) and whether a kept frame
+    /// is drawn meanwhile.
+    pub fn resimulating(&self) -> Option<(f64, bool)> {
+        self.worker.read(|p| {
+            p.seek_target?;
+            Some((p.resimulating_from_s?, p.kept_frame_shown_s.is_some()))
+        })
+    }
+
     /// True while the dance plays.
     pub fn is_playing(&self) -> bool {
         self.worker.read(|p| p.playing)

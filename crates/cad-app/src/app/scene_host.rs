@@ -16,8 +16,11 @@ pub const WINDOW_FIGURE_PERIOD: u32 = 10;
 /// What an edit did to the running scene.
 #[derive(Debug)]
 pub enum Edited {
-    /// Applied in place; `print` and `cloth` say what the drawing must refresh.
+    /// Applied in place; `print` and `cloth` say what the drawing must refresh, `change` what
+    /// differed (what the frame cache drops).
     Live {
+        /// The parts of the project that changed.
+        change: ProjectChange,
         /// The print texture (and the skirt's uvs) changed.
         print: bool,
         /// The cloth's constants changed (or its shape, for a same-topology cut edit).
@@ -114,7 +117,11 @@ impl SceneHost {
                     // A rebuild of an older design is running: it must pick up this edit too.
                     self.rebuild();
                 }
-                Edited::Live { print, cloth }
+                Edited::Live {
+                    change,
+                    print,
+                    cloth,
+                }
             }
             Ok(Applied::NeedsRebuild(why)) => {
                 self.rebuild();

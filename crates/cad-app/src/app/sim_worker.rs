@@ -5,6 +5,12 @@
 //! is held only to copy or swap plain data, never during a step, so the window draws at the
 //! display's rate whatever the cloth costs.
 //!
+//! Every frame the worker simulates goes into its frame cache ([`FrameCache`]): a seek to a
+//! kept frame draws it at once, while the worker puts the scene back to the checkpoint before it
+//! and re-simulates up to it (bit-identical) in the background, so playing on continues from
+//! there; a seek elsewhere re-simulates from the nearest checkpoint before it (from the drape
+//! without one). Edits drop what [`project::Invalidation::of`] says; a new scene empties it.
+//!
 //! The worker works only when it has something to do: it blocks on its command queue while
 //! paused with no seek and no build, so a paused window costs no CPU.
 //!
@@ -22,7 +28,7 @@ use super::stats::Sample;
 use crate::viewport::{FrameView, Overlays};
 #[cfg(test)]
 use project::Scene;
-use project::{BuildProgress, Project};
+use project::{BuildProgress, CachedFrame, FrameCache, Project};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError, channel};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -52,7 +58,8 @@ pub enum Command {
     SetPlaying(bool),
     /// Play when paused, pause when playing.
     TogglePlay,
-    /// Go to dance time `t` (s), a frame budget's worth of re-simulation per round.
+    /// Go to dance time `t` (s): a kept frame is drawn at once; the re-simulation from the
+    /// checkpoint before `t` takes a frame budget's worth per round.
     Seek(f64),
     /// Go to dance time `t` (s) at once.
     SeekNow(f64),
@@ -115,6 +122,16 @@ pub struct Published {
     pub frames_advanced: u64,
     /// Rounds the worker went through (one per wake-up).
     pub rounds: u64,
+    /// The runs of kept frames, `(first, last)` scene times, s (the timeline shades them).
+    pub cache_spans: Arc<Vec<(f64, f64)>>,
+    /// Bytes the frame cache holds, and its budget.
+    pub cache_bytes: usize,
+    /// The frame cache's budget, bytes.
+    pub cache_budget_bytes: usize,
+    /// A kept frame at this scene time (s) is drawn while the scene re-simulates up to it.
+    pub kept_frame_shown_s: Option<f64>,
+    /// The checkpoint (scene time, s) the pending seek re-simulates from, when it restored one.
+    pub resimulating_from_s: Option<f64>,
 }
 
 impl Default for Published {
@@ -137,6 +154,11 @@ impl Default for Published {
             refusals: Vec::new(),
             frames_advanced: 0,
             rounds: 0,
+            cache_spans: Arc::new(Vec::new()),
+            cache_bytes: 0,
+            cache_budget_bytes: 0,
+            kept_frame_shown_s: None,
+            resimulating_from_s: None,
         }
     }
 }
@@ -180,6 +202,10 @@ impl SimulationWorker {
             own_clock: None,
             frames_advanced: 0,
             out: Outbox::default(),
+            cache: FrameCache::default(),
+            shown: None,
+            resimulating_from_s: None,
+            spans: (u64::MAX, Arc::new(Vec::new())),
         };
         let s = Arc::clone(&shared);
         std::thread::Builder::new()
@@ -290,6 +316,14 @@ struct Worker {
     own_clock: Option<Option<Instant>>,
     frames_advanced: u64,
     out: Outbox,
+    /// The frames simulated so far, and checkpoints to re-simulate from.
+    cache: FrameCache,
+    /// The kept frame drawn while a seek re-simulates up to it.
+    shown: Option<CachedFrame>,
+    /// The checkpoint time (s) the pending seek started from.
+    resimulating_from_s: Option<f64>,
+    /// The cache revision the spans were taken at, and the spans.
+    spans: (u64, Arc<Vec<(f64, f64)>>),
 }
 
 impl Worker {
@@ -379,21 +413,25 @@ impl Worker {
             }
             Command::SetPlaying(on) => self.set_playing(on),
             Command::TogglePlay => self.set_playing(!self.clock.is_playing()),
-            Command::Seek(t) => {
-                if let Some(s) = self.host.scene_mut() {
-                    self.clock.seek(s, t);
-                    self.draw.moved();
-                }
-            }
+            Command::Seek(t) => self.seek(t),
             Command::SeekNow(t) => {
+                self.seek(t);
                 if let Some(s) = self.host.scene_mut() {
-                    self.clock.seek_now(s, t);
-                    self.draw.moved();
+                    while self.clock.continue_seek(s, &mut self.cache) {}
                 }
+                self.seek_done();
             }
             Command::ResetDrape => {
                 if let Some(s) = self.host.scene_mut() {
                     self.clock.reset_drape(s);
+                    // the drape as first simulated (the integrator's carried state too)
+                    if let Some(c) = self.cache.checkpoint_before(0.0)
+                        && c.time_s() == 0.0
+                        && s.restore(c).is_ok()
+                    {
+                        self.cache.resume_from(0.0);
+                    }
+                    self.seek_done();
                     self.draw.moved();
                 }
             }
@@ -401,6 +439,40 @@ impl Worker {
             #[cfg(test)]
             Command::Inspect(f) => f(self.host.scene()),
         }
+    }
+
+    /// Sets out for dance time `t` (s): draws the kept frame there at once, if any; puts the
+    /// scene back to the checkpoint before `t` when that saves re-simulation (going back, or
+    /// far ahead); the clock re-simulates the rest in the following rounds.
+    fn seek(&mut self, t: f64) {
+        let Some(scene) = self.host.scene_mut() else {
+            return;
+        };
+        let t = t.max(0.0);
+        let half = 0.5 * scene.frame_dt();
+        self.shown = self.cache.frame_at(t).cloned();
+        self.resimulating_from_s = None;
+        if let Some(c) = self.cache.checkpoint_before(t) {
+            let back = t + half < scene.time() || self.clock.non_finite_at().is_some();
+            let ahead = c.time_s() > scene.time() + half;
+            if (back || ahead) && scene.restore(c).is_ok() {
+                let from = c.time_s();
+                self.cache.resume_from(from);
+                self.clock.restored();
+                self.resimulating_from_s = Some(from);
+            }
+        }
+        self.clock.seek(scene, t);
+        if let Some(f) = &self.shown {
+            scene.show_frame(f);
+        }
+        self.draw.moved();
+    }
+
+    /// No seek pending any more: the scene is drawn live again.
+    fn seek_done(&mut self) {
+        self.shown = None;
+        self.resimulating_from_s = None;
     }
 
     fn set_playing(&mut self, on: bool) {
@@ -414,8 +486,14 @@ impl Worker {
     fn edit(&mut self, before: Project, after: Project, base_dir: PathBuf) {
         let had_scene = self.host.scene().is_some();
         match self.host.project_changed(&before, &after, base_dir) {
-            Edited::Live { print, cloth } => {
+            Edited::Live {
+                change,
+                print,
+                cloth,
+            } => {
                 self.out.problem = Some(None);
+                let now = self.host.dance_time();
+                self.cache.invalidate(&change, now);
                 if print {
                     self.draw.print_changed();
                 }
@@ -449,9 +527,18 @@ impl Worker {
             let t0 = scene.time();
             let seeking = self.clock.seek_target().is_some() && {
                 self.draw.moved();
-                self.clock.continue_seek(scene)
+                self.clock.continue_seek(scene, &mut self.cache)
             };
-            if !seeking && let Some(sample) = self.clock.advance(scene, owed) {
+            match (&self.shown, seeking) {
+                // still on the way: the kept frame stays on screen
+                (Some(f), true) => scene.show_frame(f),
+                (_, true) => {}
+                (_, false) => {
+                    self.shown = None;
+                    self.resimulating_from_s = None;
+                }
+            }
+            if !seeking && let Some(sample) = self.clock.advance(scene, owed, &mut self.cache) {
                 if sample.sim_advanced_s > 0.0 {
                     self.draw.moved();
                 }
@@ -470,6 +557,11 @@ impl Worker {
                 refused,
             }) => {
                 self.draw.scene_replaced();
+                self.cache.clear();
+                self.seek_done();
+                if let Some(s) = self.host.scene() {
+                    self.cache.record(s);
+                }
                 self.out.problem = Some(match (rebuilding, refused) {
                     (Some(why), _) => Some(format!("rebuilding the scene: {why}")),
                     (None, Some(e)) => Some(format!("not applied: {e}")),
@@ -486,6 +578,9 @@ impl Worker {
         let frame = self.draw.view(self.host.scene_mut(), self.overlays);
         let body = self.host.scene().map(|s| s.waist_fit().body.measurements);
         let out = std::mem::take(&mut self.out);
+        if self.spans.0 != self.cache.revision() {
+            self.spans = (self.cache.revision(), Arc::new(self.cache.spans()));
+        }
         {
             let mut st = shared.lock();
             st.handled += handled;
@@ -511,6 +606,11 @@ impl Worker {
             st.refusals.extend(out.refusals);
             st.frames_advanced = self.frames_advanced;
             st.rounds += 1;
+            st.cache_spans = Arc::clone(&self.spans.1);
+            st.cache_bytes = self.cache.bytes();
+            st.cache_budget_bytes = self.cache.settings().budget_bytes;
+            st.kept_frame_shown_s = self.shown.as_ref().map(CachedFrame::time_s);
+            st.resimulating_from_s = self.resimulating_from_s;
         }
         shared.round.notify_all();
     }

@@ -156,10 +156,13 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
                 .seeking()
                 .map(|(_, target)| target)
                 .unwrap_or_else(|| app.runtime.dance_time());
+            let kept = app.runtime.kept_spans();
             let playback = motion_panel::Playback {
                 playing: app.runtime.is_playing(),
                 time_s,
                 clip_duration_s: app.runtime.motion_duration_s(),
+                kept: &kept,
+                kept_bytes: app.runtime.cache_bytes(),
             };
             let base_dir = app.doc.base_dir();
             import_motion =

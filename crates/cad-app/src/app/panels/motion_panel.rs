@@ -18,7 +18,7 @@ pub struct MotionRequests {
 
 /// Playback state shown by the panel.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Playback {
+pub struct Playback<'a> {
     /// Playing.
     pub playing: bool,
     /// Scene time, s (the timeline shows its place in the pass, [`motion_position`]).
@@ -26,13 +26,18 @@ pub struct Playback {
     /// Length of the clip playing when the motion is a clip (not the steps), s; `None` while
     /// the scene is being built.
     pub clip_duration_s: Option<f64>,
+    /// The runs of kept frames, `(first, last)` scene times, s: shaded under the timeline (a
+    /// seek there shows the frame at once).
+    pub kept: &'a [(f64, f64)],
+    /// Bytes the frame cache holds, and its budget.
+    pub kept_bytes: (usize, usize),
 }
 
 /// Edits the dance in place (amplitudes shown in `units`); returns playback requests.
 pub fn ui(
     ui: &mut egui::Ui,
     motion: &mut Motion,
-    playback: Playback,
+    playback: Playback<'_>,
     units: UnitSystem,
 ) -> MotionRequests {
     let mut req = MotionRequests::default();
@@ -60,6 +65,7 @@ pub fn ui(
     if resp.changed() {
         req.seek_s = Some(t);
     }
+    kept_bar(ui, duration, &playback);
     ui.add(
         slider(&mut motion.speed, 0.1..=2.0)
             .suffix("×")
@@ -72,6 +78,31 @@ pub fn ui(
         ui.weak("A clip plays: choose Hula steps above to edit the steps.");
     }
     req
+}
+
+/// A thin bar under the timeline, shaded where the frames of the first pass are kept (the
+/// timeline seeks into the first pass).
+fn kept_bar(ui: &mut egui::Ui, duration: f64, playback: &Playback<'_>) {
+    let width = ui.spacing().slider_width;
+    let (rect, resp) = ui.allocate_exact_size(egui::vec2(width, 4.0), egui::Sense::hover());
+    let painter = ui.painter();
+    let visuals = ui.visuals();
+    painter.rect_filled(rect, 1.0, visuals.extreme_bg_color);
+    let x = |t: f64| rect.left() + (t / duration).clamp(0.0, 1.0) as f32 * rect.width();
+    for &(a, b) in playback.kept {
+        if a > duration {
+            break;
+        }
+        let span = egui::Rect::from_x_y_ranges(x(a)..=x(b).max(x(a) + 1.0), rect.y_range());
+        painter.rect_filled(span, 1.0, visuals.selection.bg_fill);
+    }
+    let (bytes, budget) = playback.kept_bytes;
+    resp.on_hover_text(format!(
+        "Kept frames (shaded): scrubbing there shows them at once. Elsewhere the cloth is \
+         re-simulated from the nearest checkpoint before. Cache: {:.0} of {:.0} MB.",
+        bytes as f64 / 1e6,
+        budget as f64 / 1e6
+    ));
 }
 
 fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec, units: UnitSystem) {
