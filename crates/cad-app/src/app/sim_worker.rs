@@ -751,4 +751,122 @@ mod tests {
         );
         assert_eq!(rounds_after, rounds + 1, "one round for the one command");
     }
+
+    /// The cloth's positions as bits, on the worker's thread.
+    fn cloth_bits(w: &mut SimulationWorker) -> (f64, Vec<[u64; 3]>) {
+        w.inspect(|s| {
+            let s = s.expect("a scene");
+            let bits = s
+                .cloth()
+                .positions()
+                .iter()
+                .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+                .collect();
+            (s.time(), bits)
+        })
+    }
+
+    #[test]
+    fn a_seek_back_shows_the_kept_frame_at_once_and_re_simulates_it_bit_for_bit() {
+        let mut w = paused_worker();
+        w.send(Command::SeekNow(0.4));
+        w.settle();
+        let (t04, at_04) = cloth_bits(&mut w);
+        w.send(Command::SeekNow(0.6));
+        w.settle();
+        let (t06, at_06) = cloth_bits(&mut w);
+        assert!(
+            (t04 - 0.4).abs() < 0.01 && (t06 - 0.6).abs() < 0.01,
+            "{t04} {t06}"
+        );
+        let (spans, bytes) = w.read(|p| (p.cache_spans.clone(), p.cache_bytes));
+        assert_eq!(spans.len(), 1, "{spans:?}");
+        assert!(
+            spans[0].0 == 0.0 && (spans[0].1 - t06).abs() < 1e-9,
+            "{spans:?}"
+        );
+        assert!(bytes > 0);
+        let frame_06 = w.read(|p| p.frame.clone());
+
+        // back to 0.4: the kept frame is drawn in the round that takes the seek, while the
+        // scene goes back to the checkpoint at 0 and re-simulates on the worker
+        w.send(Command::Seek(0.4));
+        w.settle();
+        let (shown, from, frame) = w.read(|p| {
+            (
+                p.kept_frame_shown_s.or(p.seek_target.map(|_| -1.0)),
+                p.resimulating_from_s,
+                p.frame.clone(),
+            )
+        });
+        assert!(!Arc::ptr_eq(&frame, &frame_06), "another frame at once");
+        if w.read(|p| p.seek_target.is_some()) {
+            assert_eq!(
+                shown,
+                Some(t04),
+                "the kept frame is drawn while re-simulating"
+            );
+            assert_eq!(from, Some(0.0), "from the checkpoint at 0");
+        }
+        wait_until(&w, |p| p.seek_target.is_none());
+        let (t, bits) = cloth_bits(&mut w);
+        assert_eq!(t.to_bits(), t04.to_bits());
+        assert!(
+            bits == at_04,
+            "re-simulated from the checkpoint, bit for bit"
+        );
+        // ahead again: from the checkpoint at 0.5, bit for bit
+        w.send(Command::SeekNow(0.6));
+        w.settle();
+        let (t, bits) = cloth_bits(&mut w);
+        assert_eq!(t.to_bits(), t06.to_bits());
+        assert!(
+            bits == at_06,
+            "re-simulated from the checkpoint at 0.5, bit for bit"
+        );
+        let p = w.read(|p| p.clone());
+        assert_eq!(p.kept_frame_shown_s, None);
+        assert_eq!(p.cache_spans, spans, "nothing new to keep");
+    }
+
+    #[test]
+    fn edits_drop_the_kept_frames_their_rule_says() {
+        let mut w = paused_worker();
+        w.send(Command::SeekNow(0.5));
+        w.settle();
+        let spans = |w: &SimulationWorker| w.read(|p| p.cache_spans.clone());
+        let kept = spans(&w);
+        assert_eq!(kept.len(), 1);
+        let end = kept[0].1;
+        let before = Project::default();
+        // a colour: nothing goes
+        let mut colour = before.clone();
+        colour.costume.pau.print.ground = [10, 200, 30];
+        edit(&mut w, &before, &colour);
+        w.settle();
+        assert_eq!(spans(&w), kept);
+        // a fabric at the end: what follows goes (nothing yet); going back to 0.3 resumes from
+        // the checkpoint at 0, before the edit: the old fabric's frames after it go, the kept
+        // frame at 0.3 is still drawn at once, and the new fabric's frames are kept again
+        let mut fabric = colour.clone();
+        fabric.costume.pau.fabric = pattern::Fabric::preset(pattern::FabricPreset::Chiffon);
+        edit(&mut w, &colour, &fabric);
+        w.settle();
+        assert_eq!(spans(&w), kept);
+        w.send(Command::Seek(0.3));
+        w.settle();
+        wait_until(&w, |p| p.seek_target.is_none());
+        let after = spans(&w);
+        assert_eq!(after.len(), 1);
+        assert!(
+            (after[0].1 - 0.3).abs() < 0.02 && after[0].1 < end,
+            "{after:?}"
+        );
+        // a dance edit: everything goes
+        let mut dance = fabric.clone();
+        dance.motion.dance.steps[0].tempo_bpm += 10.0;
+        edit(&mut w, &fabric, &dance);
+        w.settle();
+        assert!(spans(&w).is_empty(), "{:?}", spans(&w));
+    }
 }
