@@ -1,40 +1,26 @@
 //! Inputs that used to hang or fail silently: each now ends at once with a message and its exit
 //! code (2 for bad input, 1 for a failure).
 
+pub mod common;
+
+use common::{coarse_project, run_in as hula_cad, stderr};
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn hula_cad(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hula-cad"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the hula-cad binary runs")
-}
+use std::process::Command;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("absurd-cli-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch(&format!("absurd-cli-{name}"))
 }
 
 /// A coarse default project with `edit` applied, saved to `dir/name`.
 fn project_file(dir: &Path, name: &str, edit: impl FnOnce(&mut project::Project)) -> String {
-    let mut p = project::Project::default();
-    p.simulation.mesh.spacing_m = 0.05;
-    p.simulation.mesh.render_subdivisions = 1;
+    let mut p = coarse_project();
     edit(&mut p);
     let text = ron::Options::default()
         .to_string_pretty(&p, project::pretty_config())
         .unwrap();
     fs::write(dir.join(name), text).unwrap();
     name.to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 #[test]

@@ -1,10 +1,8 @@
 //! `hula-cad bench run`: the JSON fields, the positions CSV, and exit code 2 for bad input.
 
-use std::process::Command;
+pub mod common;
 
-fn hula_cad() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hula-cad"))
-}
+use common::hula_cad;
 
 #[test]
 fn bench_run_prints_the_json_fields_and_writes_positions() {

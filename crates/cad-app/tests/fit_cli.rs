@@ -1,11 +1,9 @@
 //! `hula-cad fit`: the JSON contract, the default avatar, and clear errors for non-humanoids.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+pub mod common;
 
-fn hula() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hula-cad"))
-}
+use common::hula_cad as hula;
+use std::path::{Path, PathBuf};
 
 fn shared() -> Option<PathBuf> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");

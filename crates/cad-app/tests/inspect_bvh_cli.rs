@@ -1,25 +1,15 @@
 //! `hula-cad inspect FILE.bvh`: the same JSON fields as for glTF plus `frames`, `rate` and
 //! `units`; a broken BVH file fails with exit code 2 and a message naming the line.
 
+pub mod common;
+
+use common::run;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../anim/tests/fixtures")
         .join(name)
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hula-cad"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

@@ -1,8 +1,10 @@
 //! `hula-cad inspect`: the JSON contract on the shared samples, the human-readable default, and
 //! bad files → message on stderr and a non-zero exit, never a panic.
 
+pub mod common;
+
+use common::run;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const ROLES: [&str; 19] = [
     "hips",
@@ -29,18 +31,6 @@ const ROLES: [&str; 19] = [
 fn samples() -> Option<PathBuf> {
     let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
     if d.is_dir() { Some(d) } else { None }
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hula-cad"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

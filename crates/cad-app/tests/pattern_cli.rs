@@ -1,12 +1,10 @@
 //! `hula-cad pattern`: cut list as text and JSON (field names are a contract), the SVG cut plan
 //! in mm, project files, and clear errors for bad designs.
 
-use std::path::PathBuf;
-use std::process::Command;
+pub mod common;
 
-fn hula() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hula-cad"))
-}
+use common::hula_cad as hula;
+use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hula-pattern-cli-{}", std::process::id()));

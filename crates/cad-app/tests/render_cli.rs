@@ -5,12 +5,10 @@
 //! `render` reports that the viewport is left out).
 #![cfg(feature = "gui")]
 
-use std::path::PathBuf;
-use std::process::Command;
+pub mod common;
 
-fn exe() -> &'static str {
-    env!("CARGO_BIN_EXE_hula-cad")
-}
+use common::hula_cad;
+use std::path::PathBuf;
 
 fn out_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hula-cad-render-{}-{name}", std::process::id()));
@@ -44,7 +42,7 @@ fn render_shows_skirt_and_avatar() {
         return;
     }
     let out = out_dir("ok").join("view.png");
-    let o = Command::new(exe())
+    let o = hula_cad()
         .args([
             "render", "--time", "1.0", "--view", "front", "--size", "320x400", "--out",
         ])
@@ -91,7 +89,7 @@ fn bad_arguments_exit_2() {
         vec!["render", "--out", "x.png", "--time", "-3"],
         vec!["render", "--time", "1"],
     ] {
-        let o = Command::new(exe()).args(&args).output().unwrap();
+        let o = hula_cad().args(&args).output().unwrap();
         assert_eq!(
             o.status.code(),
             Some(2),
@@ -101,7 +99,7 @@ fn bad_arguments_exit_2() {
         assert!(!o.stderr.is_empty());
     }
     let missing = out_dir("missing").join("none.ron");
-    let o = Command::new(exe())
+    let o = hula_cad()
         .arg("render")
         .arg(&missing)
         .args(["--out", "x.png"])

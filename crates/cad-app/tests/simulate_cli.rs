@@ -1,31 +1,19 @@
 //! `hula-cad simulate` as a user runs it: exit codes, the JSON report's fields, the .glb.
 
+pub mod common;
+
+use common::run_in as hula_cad;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn hula_cad(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hula-cad"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the hula-cad binary runs")
-}
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("simulate-cli-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch(&format!("simulate-cli-{name}"))
 }
 
 /// A small version of the default project (coarse mesh) saved to `dir`.
 fn small_project(dir: &Path) -> PathBuf {
-    let mut p = project::Project::default();
-    p.simulation.mesh.spacing_m = 0.05;
-    p.simulation.mesh.render_subdivisions = 1;
     let path = dir.join("small.ron");
-    p.save(&path).unwrap();
+    common::coarse_project().save(&path).unwrap();
     path
 }
 
