@@ -480,8 +480,11 @@ impl HulaApp {
     /// first build, a slowed clock.
     pub fn overlay_lines(&self) -> Vec<String> {
         // The clock shows what the timeline shows: the time into the pass of the dance.
+        // (a kept frame drawn while the scene re-simulates up to it: that frame's time)
         let (t, pass) = panels::motion_source_panel::motion_position(
-            self.runtime.dance_time(),
+            self.runtime
+                .kept_frame_shown()
+                .unwrap_or_else(|| self.runtime.dance_time()),
             &self.doc.project.motion,
             self.runtime.motion_duration_s(),
         );

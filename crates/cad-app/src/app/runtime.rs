@@ -247,6 +247,11 @@ impl Runtime {
         })
     }
 
+    /// The scene time (s) of the kept frame drawn while a seek re-simulates up to it.
+    pub fn kept_frame_shown(&self) -> Option<f64> {
+        self.worker.read(|p| p.kept_frame_shown_s)
+    }
+
     /// True while the dance plays.
     pub fn is_playing(&self) -> bool {
         self.worker.read(|p| p.playing)
