@@ -213,7 +213,12 @@ impl Runtime {
         self.worker.send(Command::Seek(t));
         // what the window shows at once; the thread confirms it after its round
         if !self.worker.is_synchronous() {
-            self.worker.read(|p| p.seek_target = Some(t.max(0.0)));
+            self.worker.read(|p| {
+                p.seek_target = Some(t.max(0.0));
+                // what the worker said of the previous seek no longer holds
+                p.kept_frame_shown_s = None;
+                p.resimulating_from_s = None;
+            });
         }
     }
 

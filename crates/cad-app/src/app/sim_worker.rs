@@ -815,6 +815,15 @@ mod tests {
             bits == at_04,
             "re-simulated from the checkpoint, bit for bit"
         );
+        // two seeks in a row (a drag over the timeline): the last one counts, bit for bit
+        w.send(Command::SeekNow(0.6));
+        w.send(Command::Seek(0.5));
+        w.send(Command::Seek(0.4));
+        w.settle();
+        wait_until(&w, |p| p.seek_target.is_none());
+        let (t, bits) = cloth_bits(&mut w);
+        assert_eq!(t.to_bits(), t04.to_bits());
+        assert!(bits == at_04, "the second seek re-simulated from the checkpoint at 0");
         // ahead again: from the checkpoint at 0.5, bit for bit
         w.send(Command::SeekNow(0.6));
         w.settle();
