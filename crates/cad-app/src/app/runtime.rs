@@ -252,6 +252,14 @@ impl Runtime {
         })
     }
 
+    /// Sets the frame cache's budget, bytes (frames go at once when it is smaller).
+    pub fn set_cache_budget(&mut self, bytes: usize) {
+        self.worker.send(Command::CacheBudget(bytes));
+        if !self.worker.is_synchronous() {
+            self.worker.read(|p| p.cache_budget_bytes = bytes);
+        }
+    }
+
     /// The scene time (s) of the kept frame drawn while a seek re-simulates up to it.
     pub fn kept_frame_shown(&self) -> Option<f64> {
         self.worker.read(|p| p.kept_frame_shown_s)

@@ -65,6 +65,8 @@ pub enum Command {
     SeekNow(f64),
     /// Start the cloth again from rest.
     ResetDrape,
+    /// The frame cache's budget, bytes.
+    CacheBudget(usize),
     /// The layers the frame is drawn with.
     Overlays(Overlays),
     /// Run a closure on the scene.
@@ -436,6 +438,13 @@ impl Worker {
                 }
             }
             Command::Overlays(o) => self.overlays = o,
+            Command::CacheBudget(bytes) => {
+                let settings = self.cache.settings();
+                self.cache.set_settings(project::FrameCacheSettings {
+                    budget_bytes: bytes,
+                    ..settings
+                });
+            }
             #[cfg(test)]
             Command::Inspect(f) => f(self.host.scene()),
         }
@@ -823,7 +832,10 @@ mod tests {
         wait_until(&w, |p| p.seek_target.is_none());
         let (t, bits) = cloth_bits(&mut w);
         assert_eq!(t.to_bits(), t04.to_bits());
-        assert!(bits == at_04, "the second seek re-simulated from the checkpoint at 0");
+        assert!(
+            bits == at_04,
+            "the second seek re-simulated from the checkpoint at 0"
+        );
         // ahead again: from the checkpoint at 0.5, bit for bit
         w.send(Command::SeekNow(0.6));
         w.settle();
@@ -877,5 +889,26 @@ mod tests {
         edit(&mut w, &fabric, &dance);
         w.settle();
         assert!(spans(&w).is_empty(), "{:?}", spans(&w));
+    }
+
+    #[test]
+    fn a_smaller_cache_budget_holds_at_once_and_while_simulating() {
+        let mut w = paused_worker();
+        w.send(Command::SeekNow(0.3));
+        w.settle();
+        let (bytes, budget) = w.read(|p| (p.cache_bytes, p.cache_budget_bytes));
+        assert_eq!(budget, project::DEFAULT_CACHE_BUDGET_BYTES);
+        assert!(bytes > 1_000_000, "{bytes} bytes for 0.3 s");
+        w.send(Command::CacheBudget(1_000_000));
+        w.settle();
+        let (bytes, budget) = w.read(|p| (p.cache_bytes, p.cache_budget_bytes));
+        assert_eq!(budget, 1_000_000);
+        assert!(bytes <= budget, "{bytes} > {budget}");
+        w.send(Command::SeekNow(0.6));
+        w.settle();
+        let (bytes, spans) = w.read(|p| (p.cache_bytes, p.cache_spans.clone()));
+        assert!(bytes <= 1_000_000, "{bytes}");
+        let last = spans.last().expect("the newest frames are kept");
+        assert!((last.1 - 0.6).abs() < 0.01, "{spans:?}");
     }
 }

@@ -196,6 +196,9 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
     if let Some(t) = motion_req.seek_s {
         app.runtime.seek(t);
     }
+    if let Some(b) = motion_req.cache_budget_bytes {
+        app.runtime.set_cache_budget(b);
+    }
     egui::CollapsingHeader::new("Figures")
         .default_open(true)
         .show(ui, |ui| app.stats.ui(ui));

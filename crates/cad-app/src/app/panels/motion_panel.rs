@@ -14,6 +14,8 @@ pub struct MotionRequests {
     pub toggle_play: bool,
     /// Jump to this dance time, s.
     pub seek_s: Option<f64>,
+    /// A new budget for the frame cache, bytes.
+    pub cache_budget_bytes: Option<usize>,
 }
 
 /// Playback state shown by the panel.
@@ -66,6 +68,7 @@ pub fn ui(
         req.seek_s = Some(t);
     }
     kept_bar(ui, duration, &playback);
+    req.cache_budget_bytes = cache_budget_ui(ui, playback.kept_bytes);
     ui.add(
         slider(&mut motion.speed, 0.1..=2.0)
             .suffix("×")
@@ -103,6 +106,32 @@ fn kept_bar(ui: &mut egui::Ui, duration: f64, playback: &Playback<'_>) {
         bytes as f64 / 1e6,
         budget as f64 / 1e6
     ));
+}
+
+/// The frame cache's budget in MB (a window setting, not saved in the project); a new budget.
+fn cache_budget_ui(ui: &mut egui::Ui, (bytes, budget): (usize, usize)) -> Option<usize> {
+    let mut mb = (budget as f64 / 1e6).round();
+    let before = mb;
+    let changed = ui
+        .horizontal(|ui| {
+            let l = ui.label("Kept frames");
+            let r = ui
+                .add(
+                    egui::DragValue::new(&mut mb)
+                        .range(0.0..=64_000.0)
+                        .speed(10.0)
+                        .suffix(" MB"),
+                )
+                .labelled_by(l.id)
+                .on_hover_text(
+                    "Most memory the kept frames and checkpoints may take (default 1000 MB); \
+                     over it the frames farthest from the play head go first",
+                );
+            ui.weak(format!("{:.0} MB used", bytes as f64 / 1e6));
+            r.changed()
+        })
+        .inner;
+    (changed && mb != before).then(|| (mb * 1e6) as usize)
 }
 
 fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec, units: UnitSystem) {
