@@ -131,7 +131,7 @@ fn cache_budget_ui(ui: &mut egui::Ui, (bytes, budget): (usize, usize)) -> Option
             r.changed()
         })
         .inner;
-    (changed && mb != before).then(|| (mb * 1e6) as usize)
+    (changed && mb != before).then_some((mb * 1e6) as usize)
 }
 
 fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec, units: UnitSystem) {
