@@ -738,3 +738,34 @@ fn the_figures_say_the_capsule_fit_verdict_plainly() {
         "a loose glTF fit is named"
     );
 }
+
+#[test]
+fn the_timeline_keeps_the_frames_played_and_a_seek_back_lands_on_them() {
+    let mut h = harness(Scripted::default());
+    h.state_mut().runtime.seek_now(0.5);
+    h.run_steps(2);
+    let kept = h.state().runtime.kept_spans();
+    assert_eq!(kept.len(), 1, "{kept:?}");
+    assert!(
+        kept[0].0 == 0.0 && (kept[0].1 - 0.5).abs() < 0.01,
+        "{kept:?}"
+    );
+    let budget = h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "Kept frames");
+    assert_eq!(budget.accesskit_node().numeric_value(), Some(1000.0), "MB");
+    h.state_mut().runtime.seek(0.2);
+    for _ in 0..600 {
+        if h.state().runtime.seeking().is_none() {
+            break;
+        }
+        h.run_steps(1);
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let app = h.state();
+    assert!(app.runtime.seeking().is_none(), "the seek ended");
+    assert!((app.runtime.dance_time() - 0.2).abs() < 0.01);
+    assert_eq!(
+        app.runtime.kept_spans(),
+        kept,
+        "nothing new to keep, nothing dropped"
+    );
+}
