@@ -18,8 +18,8 @@
 //!   vertical: the pelvis goes round the step's pivot (between the feet), each foot's stance
 //!   point and orientation turn with the foot's own heading, the head and the arms follow.
 //!
-//! The body frame comes from the rest pose: up is +Y, forward is the direction the toes point
-//! (or +Z), left = up x forward.
+//! The body frame comes from the rest pose: up is +Y, forward is [`RoleMap::facing`] (the toes'
+//! direction, or the hips' lateral axis × up), left = up x forward.
 
 use glam::{Mat4, Quat, Vec3};
 
@@ -166,19 +166,7 @@ impl HulaRig {
         let rest = skeleton.rest_world();
         let p = |j: usize| pos(&rest[j]);
         let up = Vec3::Y;
-        // Facing from the feet: toes forward of the ankles, else +Z.
-        let mut fwd = Vec3::ZERO;
-        for (f, t) in [(H::LeftFoot, H::LeftToes), (H::RightFoot, H::RightToes)] {
-            if let (Some(f), Some(t)) = (roles.get(f), roles.get(t)) {
-                let d = p(t) - p(f);
-                fwd += Vec3::new(d.x, 0.0, d.z);
-            }
-        }
-        let forward = if fwd.length() > 1e-4 {
-            fwd.normalize()
-        } else {
-            Vec3::Z
-        };
+        let forward = roles.facing(skeleton);
         let left = up.cross(forward).normalize();
 
         let mut legs = Vec::new();
@@ -383,6 +371,39 @@ impl HulaRig {
         let centre = 0.5 * (l + r);
         let p = centre + 0.5 * pivot * (l - r);
         about(about(x, h, p), h0, centre)
+    }
+
+    /// The stance centre (m, scene space): midway between the rest ankles, the point a dance
+    /// heading turns the body about.
+    pub fn stance_centre(&self) -> Vec3 {
+        0.5 * (self.legs[0].stance_ankle + self.legs[1].stance_ankle)
+    }
+
+    /// The scene-space turn of a dance facing `heading` (rad, positive to the left): a
+    /// rotation about the vertical through [`HulaRig::stance_centre`]. The whole body of
+    /// [`HulaRig::pose_facing`] is the heading-0 body moved by it.
+    pub fn heading_turn(&self, heading: f32) -> Mat4 {
+        let c = self.stance_centre();
+        Mat4::from_translation(c)
+            * Mat4::from_axis_angle(self.up, heading)
+            * Mat4::from_translation(-c)
+    }
+
+    /// Sets `pose` to the rest pose turned to face `heading` (rad) as
+    /// [`HulaRig::pose_facing`] turns the dance: the pelvis driver turned about the vertical
+    /// through the stance centre, the rest of the body with it. What a skirt is built and
+    /// draped on for a dance facing that way.
+    pub fn rest_facing(&self, s: &Skeleton, heading: f32, pose: &mut Pose) {
+        pose.reset_to_rest(s);
+        pose.update_world(s);
+        if heading == 0.0 {
+            return;
+        }
+        let turn = Quat::from_axis_angle(self.up, heading);
+        rotate_world(pose, s, self.pelvis, turn);
+        let p0 = pos(&pose.world[self.pelvis]);
+        translate_world(pose, s, self.pelvis, self.place(p0, 0.0, 0.0, heading) - p0);
+        pose.update_world(s);
     }
 
     /// Knee flexion of the left and right legs in `world` (deg): 0 = straight.

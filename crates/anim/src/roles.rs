@@ -239,6 +239,49 @@ impl RoleMap {
     }
 }
 
+impl RoleMap {
+    /// The direction the character faces in its rest pose (unit, horizontal, scene space, Y
+    /// up): from the hips' lateral axis, `left × up` where left runs from the right upper leg to
+    /// the left one; the toes' direction from the ankles when the feet have toe joints that
+    /// agree with it within 60° (a foot's own line, exact for a rig whose feet point straight
+    /// ahead); `+Z` (glTF's forward) when neither is known. A glTF character facing the Front
+    /// view faces `+Z`; CesiumMan faces `+X`.
+    pub fn facing(&self, skeleton: &Skeleton) -> Vec3 {
+        use HumanoidRole as H;
+        let w = skeleton.rest_world();
+        let p = |r: HumanoidRole| self.get(r).map(|j| w[j].w_axis.truncate());
+        let lateral = match (p(H::LeftUpperLeg), p(H::RightUpperLeg)) {
+            (Some(l), Some(r)) => horizontal(l - r),
+            _ => Vec3::ZERO,
+        };
+        let from_hips = lateral.cross(Vec3::Y).normalize_or_zero();
+        let mut toes = Vec3::ZERO;
+        for (f, t) in [(H::LeftFoot, H::LeftToes), (H::RightFoot, H::RightToes)] {
+            if let (Some(f), Some(t)) = (p(f), p(t)) {
+                toes += horizontal(t - f);
+            }
+        }
+        let from_toes = if toes.length() > 1e-4 {
+            toes.normalize()
+        } else {
+            Vec3::ZERO
+        };
+        match (from_hips == Vec3::ZERO, from_toes == Vec3::ZERO) {
+            (_, false) if from_hips == Vec3::ZERO || from_toes.dot(from_hips) > 0.5 => from_toes,
+            (false, _) => from_hips,
+            _ => Vec3::Z,
+        }
+    }
+
+    /// The turn about the vertical (rad, positive to the left, i.e. counter-clockwise seen
+    /// from above) from `+Z` to [`RoleMap::facing`]: turning the character by minus this angle
+    /// makes it face `+Z`, the Front view.
+    pub fn facing_angle(&self, skeleton: &Skeleton) -> f32 {
+        let f = self.facing(skeleton);
+        f.x.atan2(f.z)
+    }
+}
+
 /// Finds the humanoid roles of a skeleton (names first, then shape) and checks it is a usable
 /// upright biped; the error names the missing roles.
 pub fn map_roles(skeleton: &Skeleton) -> Result<RoleMap, AnimError> {

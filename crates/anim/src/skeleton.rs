@@ -129,6 +129,17 @@ impl Skeleton {
         self.pre[j]
     }
 
+    /// Moves the whole skeleton by the scene-space transform `m` (e.g. a turn about the
+    /// vertical): every root's pre-transform becomes `m · pre`, so every pose of it, rest and
+    /// animated, comes out moved by `m`; local transforms and clips stay valid.
+    pub fn transform_roots(&mut self, m: Mat4) {
+        for (j, pre) in self.pre.iter_mut().enumerate() {
+            if self.joints[j].parent.is_none() {
+                *pre = m * *pre;
+            }
+        }
+    }
+
     /// Index of the first joint with exactly this (non-empty) name.
     pub fn find(&self, name: &str) -> Option<usize> {
         if name.is_empty() {

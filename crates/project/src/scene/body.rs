@@ -7,7 +7,7 @@ use anim::Player;
 use anim::{HumanoidRole, PoseMotion, Transform};
 use body_capsules::{Avatar, CapsuleSet, FitParams, FitQuality, FitVerdict, SkinnedPose};
 use cloth_core::Capsule;
-use glam::{DMat4, DVec3, Mat4};
+use glam::{DMat4, DVec3, Mat4, Vec3};
 use pattern::{BodyMeasurements, WaistBody};
 
 /// Avatar + capsules + dance, posed at any time.
@@ -23,8 +23,12 @@ pub struct Dancer {
     pub player: Player,
     /// Pose at the last [`Dancer::pose_at`], world matrices and their derivatives.
     pub motion: PoseMotion,
-    /// Rest-pose locals, for the blend-in from rest during the drape.
+    /// Rest-pose locals, turned to the dance's heading ([`Dancer::rest_turn`]), for the
+    /// blend-in from rest during the drape.
     rest_local: Vec<Transform>,
+    /// The turn of that rest pose from the avatar's own (a rotation about the vertical through
+    /// the stance centre; identity for a dance facing the front).
+    rest_turn: DMat4,
     /// The hips joint.
     hips_joint: usize,
     /// Inverse of the hips joint's rest world matrix (f64).
@@ -45,7 +49,10 @@ pub struct WaistFit {
 
 impl Dancer {
     /// Fits capsules to `avatar` and prepares `player`; the pose is the dance at time 0.
-    pub fn new(avatar: Avatar, player: Player) -> Result<Dancer, SceneError> {
+    /// `heading` (rad, positive to the left) is the direction the dance faces
+    /// ([`anim::DanceSpec::heading_deg`]): the rest pose the drape starts from is turned with
+    /// it, so the skirt is built and draped on a body that already faces that way.
+    pub fn new(avatar: Avatar, player: Player, heading: f32) -> Result<Dancer, SceneError> {
         let roles = avatar.humanoid_roles().map_err(SceneError::Avatar)?;
         let hips_joint = roles.get(HumanoidRole::Hips).ok_or_else(|| {
             SceneError::Avatar(body_capsules::AvatarError::NotHumanoid(
@@ -57,7 +64,14 @@ impl Dancer {
         let fit = body_capsules::fit_quality(&avatar, &capsules).map_err(SceneError::Avatar)?;
         let motion = PoseMotion::rest(&avatar.skeleton);
         let hips_rest = motion.world[hips_joint].as_dmat4();
-        let rest_local = avatar.skeleton.rest_locals();
+        let (rest_local, rest_turn) = if heading == 0.0 {
+            (avatar.skeleton.rest_locals(), DMat4::IDENTITY)
+        } else {
+            let rig = anim::HulaRig::new(&avatar.skeleton, roles)?;
+            let mut pose = anim::Pose::rest(&avatar.skeleton);
+            rig.rest_facing(&avatar.skeleton, heading, &mut pose);
+            (pose.local, rig.heading_turn(heading).as_dmat4())
+        };
         let mut d = Dancer {
             hips_rest_inv: hips_rest.inverse(),
             hips_rest_pos: hips_rest.w_axis.truncate(),
@@ -67,6 +81,7 @@ impl Dancer {
             player,
             motion,
             rest_local,
+            rest_turn,
             hips_joint,
         };
         d.pose_at(0.0, 1.0);
@@ -76,6 +91,12 @@ impl Dancer {
     /// The verdict on the capsules' fit to this avatar's skin ([`FitVerdict::of_fit`]).
     pub fn fit_verdict(&self) -> FitVerdict {
         FitVerdict::of_fit(self.fit.max_poke_out_m, self.fit.mean_m)
+    }
+
+    /// The turn (scene space) of the rest pose the skirt is built on, from the avatar's own
+    /// rest pose: the dance's heading about the stance centre.
+    pub fn rest_turn(&self) -> DMat4 {
+        self.rest_turn
     }
 
     /// Poses the dancer at dance time `t` (s). `weight` < 1 blends from the rest pose towards
@@ -115,6 +136,38 @@ impl Dancer {
     pub fn waist_fit(&self, girths: Option<(f64, f64)>) -> Result<WaistFit, SceneError> {
         fit_waist(&self.avatar, girths)
     }
+}
+
+/// Turns `a` about the vertical through the middle of its feet so that it faces the Front
+/// view (`+Z`), whichever way it was modelled ([`anim::RoleMap::facing`]: the hips' lateral
+/// axis and the toes): its skeleton's roots and its rest skin. Returns the turn (rad, positive
+/// to the left); an avatar already facing the front (within 1e-4 rad), or one without the
+/// humanoid roles, is left as it is (0).
+pub fn face_front(a: &mut Avatar) -> f32 {
+    let Ok(roles) = a.humanoid_roles() else {
+        return 0.0;
+    };
+    let facing = roles.facing_angle(&a.skeleton);
+    if facing.abs() < 1e-4 {
+        return 0.0;
+    }
+    let rest = a.skeleton.rest_world();
+    let feet: Vec<Vec3> = [HumanoidRole::LeftFoot, HumanoidRole::RightFoot]
+        .iter()
+        .filter_map(|&r| roles.get(r))
+        .map(|j| rest[j].w_axis.truncate())
+        .collect();
+    let mut c = feet.iter().copied().sum::<Vec3>() / feet.len().max(1) as f32;
+    c.y = 0.0;
+    let m = Mat4::from_translation(c) * Mat4::from_rotation_y(-facing) * Mat4::from_translation(-c);
+    a.skeleton.transform_roots(m);
+    for p in &mut a.rest_positions {
+        *p = m.transform_point3(*p);
+    }
+    for n in &mut a.rest_normals {
+        *n = m.transform_vector3(*n);
+    }
+    -facing
 }
 
 /// [`Dancer::waist_fit`] on a bare avatar (no capsules, no dance): the waist and hip girths and

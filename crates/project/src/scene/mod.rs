@@ -27,7 +27,7 @@ mod body;
 mod builder;
 mod motion;
 
-pub use body::{Dancer, WaistFit, fit_waist, hull_girth};
+pub use body::{Dancer, WaistFit, face_front, fit_waist, hull_girth};
 pub use builder::{BuildProgress, BuildStage, SceneBuilder};
 
 use crate::change::ProjectChange;
@@ -277,12 +277,23 @@ fn check_settings(p: &Project) -> Result<(), SceneError> {
     Ok(p.validate()?)
 }
 
-/// The avatar a project asks for.
+/// The avatar a project asks for, turned to face the Front view ([`face_front`]).
 pub fn make_avatar(p: &Project, base_dir: &Path) -> Result<Avatar, SceneError> {
-    Ok(match &p.avatar {
+    let mut a = match &p.avatar {
         AvatarChoice::Parametric { measurements, .. } => Avatar::from_measurements(measurements)?,
         AvatarChoice::Gltf { path } => Avatar::load(paths::resolve(base_dir, path))?,
-    })
+    };
+    face_front(&mut a);
+    Ok(a)
+}
+
+/// The direction a project's dance faces (rad, positive to the left): the steps' heading; a
+/// clip plays as it was recorded (0).
+fn dance_heading(p: &Project) -> f32 {
+    match p.motion.source {
+        crate::document::MotionSource::Steps => p.motion.dance.heading_deg.to_radians(),
+        _ => 0.0,
+    }
 }
 
 /// The girths a project states for its avatar (waist, hip circumference, m): a parametric
@@ -338,7 +349,7 @@ impl Scene {
         check_cancel()?;
         progress(BuildStage::Capsules, 0.15);
         let player = motion::make_player(project, &avatar, base_dir)?;
-        let mut dancer = Dancer::new(avatar, player)?;
+        let mut dancer = Dancer::new(avatar, player, dance_heading(project))?;
         check_cancel()?;
         progress(BuildStage::Skirt, 0.35);
         let fit = dancer.waist_fit(avatar_girths(project))?;
@@ -767,7 +778,7 @@ impl Scene {
         if change.mesh_resolution {
             return Ok(Applied::NeedsRebuild(RebuildReason::MeshResolution));
         }
-        if change.heading {
+        if change.heading || dance_heading(project) != dance_heading(&self.project) {
             return Ok(Applied::NeedsRebuild(RebuildReason::Heading));
         }
         // A new cut brings its own rows and render mesh (and constants); a new fabric alone
@@ -875,6 +886,13 @@ fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     let mut skirt = pattern::build_cloth(&p.costume.pau, &fabric, &fit.body, p.simulation.mesh)?;
     skirt.cloth.translate(fit.offset);
+    // Built in the body's frame: turned with the dancer when the dance faces another way (the
+    // stitched rows are seated on the turned body below).
+    if rest.turn != DMat4::IDENTITY {
+        for x in skirt.cloth.positions_mut() {
+            *x = rest.turn.transform_point3(*x);
+        }
+    }
     let clearance = p.simulation.solver.contact.margin + ROW_SEAT_GAP_M;
     skirt.seat_rows(&rest.capsules, rest.hips, clearance);
     seat_free_points(&mut skirt.cloth, &rest.capsules, clearance);
@@ -927,6 +945,8 @@ pub const ROW_SEAT_GAP_M: f64 = 0.001;
 struct RestBody {
     capsules: Vec<Capsule>,
     hips: DMat4,
+    /// The turn of this rest body from the avatar's own rest pose ([`Dancer::rest_turn`]).
+    turn: DMat4,
 }
 
 impl RestBody {
@@ -937,6 +957,7 @@ impl RestBody {
         RestBody {
             capsules,
             hips: dancer.hips_matrix(),
+            turn: dancer.rest_turn(),
         }
     }
 }
