@@ -180,3 +180,75 @@ fn same_bone_directions(b: &Skeleton, label: &str) {
         worst.0, worst.1
     );
 }
+
+/// `common::mixamo(false)` turned about the vertical by `angle` (rad, to the left), optionally
+/// without its toe joints (the facing then comes from the hips alone).
+fn turned_rig(angle: f32, toes: bool) -> Skeleton {
+    let plain = common::mixamo(false);
+    let keep: Vec<usize> = (0..plain.len())
+        .filter(|&j| toes || !plain.joints[j].name.contains("Toe"))
+        .collect();
+    let joints: Vec<Joint> = keep
+        .iter()
+        .map(|&j| {
+            let mut joint = plain.joints[j].clone();
+            joint.parent = joint
+                .parent
+                .map(|p| keep.iter().position(|&k| k == p).unwrap());
+            joint
+        })
+        .collect();
+    let mut s = Skeleton::new(joints).unwrap();
+    s.transform_roots(Mat4::from_rotation_y(angle));
+    s
+}
+
+#[test]
+fn the_facing_is_found_from_the_feet_or_the_hips_and_the_steps_follow_it() {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    let plain = common::mixamo(false);
+    let rp = HulaRig::from_skeleton(&plain).unwrap();
+    assert!(rp.roles().facing(&plain).abs_diff_eq(Vec3::Z, 1e-6));
+    for (angle, want, label) in [
+        (FRAC_PI_2, Vec3::X, "facing +X"),
+        (PI, Vec3::NEG_Z, "facing -Z"),
+        (
+            -0.6,
+            Quat::from_rotation_y(-0.6) * Vec3::Z,
+            "facing 34° right",
+        ),
+    ] {
+        for toes in [true, false] {
+            let s = turned_rig(angle, toes);
+            let rig = HulaRig::from_skeleton(&s).unwrap();
+            let f = rig.roles().facing(&s);
+            assert!(f.abs_diff_eq(want, 1e-5), "{label}, toes {toes}: {f}");
+            let a = rig.roles().facing_angle(&s);
+            let d = (a - angle).rem_euclid(2.0 * PI);
+            assert!(d < 1e-5 || 2.0 * PI - d < 1e-5, "{label}: {a} vs {angle}");
+            // The same step on the turned rig is the plain rig's turned with it.
+            let turn = Quat::from_rotation_y(angle);
+            let spec = StepSpec {
+                arms: ArmMotion::Kaholo,
+                ..StepSpec::new(StepKind::Hela)
+            };
+            let (mut pt, mut pp) = (Pose::rest(&s), Pose::rest(&plain));
+            for i in 0..8 {
+                let t = spec.period_s() * i as f32 / 8.0;
+                rig.pose_at(&s, &spec, t, &mut pt);
+                rp.pose_at(&plain, &spec, t, &mut pp);
+                let present = |r: H| rig.roles().get(r).is_some();
+                for &(from, to) in BONES.iter().filter(|(f, t)| present(*f) && present(*t)) {
+                    let d = |r: &HulaRig, p: &Pose| {
+                        let (f, t) = (r.roles().get(from).unwrap(), r.roles().get(to).unwrap());
+                        (p.world[t].w_axis - p.world[f].w_axis)
+                            .truncate()
+                            .normalize()
+                    };
+                    let a = d(&rig, &pt).angle_between(turn * d(&rp, &pp)).to_degrees();
+                    assert!(a < 0.5, "{label}, toes {toes}, t {t}: {from:?}→{to:?} {a}°");
+                }
+            }
+        }
+    }
+}

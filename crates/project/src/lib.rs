@@ -60,5 +60,5 @@ pub use report::{
 pub use scene::{
     Applied, BLOWN_UP_STRAIN, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics,
     PRINT_PX_PER_CM, ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneError, WaistFit,
-    body_measurements, fit_waist, hull_girth, make_avatar, waist_fit,
+    body_measurements, face_front, fit_waist, hull_girth, make_avatar, waist_fit,
 };
