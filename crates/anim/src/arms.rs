@@ -240,10 +240,12 @@ impl ArmMotion {
             .unwrap_or(keys.len() - 2);
         let (a, b) = (&keys[i], &keys[i + 1]);
         let s = smootherstep((c - a.0) / (b.0 - a.0));
-        // Written as p·(1 − s) + q·s so the ends of a segment are its keys exactly.
+        // Directions turn along their great circle at the eased rate (a normalised straight
+        // line would turn up to 2.4 times faster mid-way between keys 130° apart); the ends of
+        // a segment are its keys exactly.
         let mix = |p: ArmPose, q: ArmPose| ArmPose {
-            upper: (p.upper * (1.0 - s) + q.upper * s).normalize(),
-            fore: (p.fore * (1.0 - s) + q.fore * s).normalize(),
+            upper: arc_between(p.upper, q.upper, s),
+            fore: arc_between(p.fore, q.fore, s),
             wrist: p.wrist * (1.0 - s) + q.wrist * s,
         };
         let mut arms = [mix(a.1, b.1), mix(a.2, b.2)];
@@ -260,6 +262,18 @@ impl ArmMotion {
         }
         arms
     }
+}
+
+/// The unit direction a fraction `s` of the way from `a` to `b` along their great circle
+/// (spherical interpolation of the normalised directions): `a` at 0 and `b` at 1 exactly.
+fn arc_between(a: Vec3, b: Vec3, s: f32) -> Vec3 {
+    let (a, b) = (a.normalize(), b.normalize());
+    let theta = a.dot(b).clamp(-1.0, 1.0).acos();
+    if theta < 1e-4 {
+        return (a * (1.0 - s) + b * s).normalize();
+    }
+    let sin = theta.sin();
+    (a * (((1.0 - s) * theta).sin() / sin) + b * ((s * theta).sin() / sin)).normalize()
 }
 
 /// A bump 0 → 1 → 0 over counts \[a, b\] (sin², C¹).

@@ -91,6 +91,6 @@ pub use roles::{HumanoidRole, RoleMap, map_roles};
 pub use skeleton::{Joint, Skeleton};
 pub use steps::{
     BASE_KNEE_FLEXION_DEG, DanceSpec, FootTarget, MIN_KNEE_FLEXION_DEG, NOMINAL_AMPLITUDE_M,
-    PatternSample, StepKind, StepSpec, smootherstep,
+    PatternSample, StepEnding, StepKind, StepSpec, smootherstep,
 };
 pub use transform::{Transform, TransformRate};

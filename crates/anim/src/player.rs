@@ -351,25 +351,46 @@ impl Player {
     }
 
     /// A player for a dance on `skeleton`: each step baked once on a [`HulaRig`] (identical
-    /// steps share a clip), played as a looping sequence with the dance's cross-fades.
+    /// steps facing the same way share a clip), played as a looping sequence with the dance's
+    /// cross-fades. A step that ends with a huli turns the steps after it; when the turns of
+    /// one pass add up to a half turn (an odd number of huli), the sequence holds two passes,
+    /// the second danced facing the other way, so that it loops where it started.
     pub fn from_dance(skeleton: &Skeleton, dance: &DanceSpec) -> Result<Player, AnimError> {
         dance.validate()?;
         let rig = HulaRig::from_skeleton(skeleton)?;
-        let heading = dance.heading_deg.to_radians();
+        let halves: i32 = dance
+            .steps
+            .iter()
+            .map(|s| (s.ending.turn_rad() / std::f32::consts::PI).round() as i32)
+            .sum();
+        let passes = if halves % 2 == 0 { 1 } else { 2 };
         let mut p = Player::new();
-        let mut baked: Vec<(crate::steps::StepSpec, usize)> = Vec::new();
+        let mut baked: Vec<(crate::steps::StepSpec, i32, usize)> = Vec::new();
         let mut items = Vec::new();
-        for s in &dance.steps {
-            let key = crate::steps::StepSpec { counts: 0, ..*s };
-            let idx = match baked.iter().find(|(k, _)| *k == key) {
-                Some((_, i)) => *i,
-                None => {
-                    let i = p.add_clip(rig.bake_facing(skeleton, s, heading)?);
-                    baked.push((key, i));
-                    i
-                }
-            };
-            items.push((idx, s.duration_s()));
+        // The heading in half turns from the dance's own, kept modulo a full turn.
+        let mut turned = 0i32;
+        for _ in 0..passes {
+            for s in &dance.steps {
+                // A cycle baked once serves any length; a step with an ending is baked whole.
+                let key = match s.ending {
+                    crate::steps::StepEnding::None => crate::steps::StepSpec { counts: 0, ..*s },
+                    _ => *s,
+                };
+                let idx = match baked.iter().find(|(k, h, _)| *k == key && *h == turned) {
+                    Some((_, _, i)) => *i,
+                    None => {
+                        let heading =
+                            dance.heading_deg.to_radians() + turned as f32 * std::f32::consts::PI;
+                        let clip = rig.bake_danced(skeleton, s, heading, dance.crossfade_s)?;
+                        let i = p.add_clip(clip);
+                        baked.push((key, turned, i));
+                        i
+                    }
+                };
+                items.push((idx, s.duration_s()));
+                turned = (turned + (s.ending.turn_rad() / std::f32::consts::PI).round() as i32)
+                    .rem_euclid(2);
+            }
         }
         p.play_sequence(&items, dance.crossfade_s)?;
         Ok(p)

@@ -434,7 +434,7 @@ impl HulaRig {
     ) {
         pose.reset_to_rest(s);
         pose.update_world(s);
-        let ps = spec.sample(t);
+        let ps = spec.sample_danced(t);
         let body = self.frame(heading + ps.heading);
 
         // Pelvis.
@@ -601,14 +601,35 @@ impl HulaRig {
         spec: &StepSpec,
         heading: f32,
     ) -> Result<Clip, AnimError> {
+        self.bake_danced(s, spec, heading, 0.0)
+    }
+
+    /// [`HulaRig::bake_facing`] of a step as danced in a sequence. A step without an ending
+    /// gives its looping cycle. A step that ends with a turn ([`StepSpec::ending`]) gives one
+    /// clip of its whole [`StepSpec::duration_s`] and `tail_s` (s) more, danced on with the
+    /// turn held, so that a cross-fade of that length out of it never wraps to its unturned
+    /// start; its ends differ by the turn.
+    pub fn bake_danced(
+        &self,
+        s: &Skeleton,
+        spec: &StepSpec,
+        heading: f32,
+        tail_s: f32,
+    ) -> Result<Clip, AnimError> {
         spec.validate()?;
         if !heading.is_finite() {
             return Err(AnimError::Parameter(
                 "heading must be a finite angle".into(),
             ));
         }
-        let period = spec.period_s();
-        let n = spec.cycle_counts() * KEYS_PER_COUNT;
+        let looped = spec.ending == crate::steps::StepEnding::None;
+        let (period, n) = if looped {
+            (spec.period_s(), spec.cycle_counts() * KEYS_PER_COUNT)
+        } else {
+            let length = spec.duration_s() + tail_s.max(0.0);
+            let keys = (length / spec.beat_s() * KEYS_PER_COUNT as f32).ceil();
+            (length, keys.max(1.0) as u32)
+        };
         // Arm motions flex the wrists: the hands get channels of their own.
         let mut rotated = self.rotated.clone();
         if spec.arms != ArmMotion::Ready {
@@ -626,8 +647,12 @@ impl HulaRig {
         let mut rot: Vec<Vec<Quat>> = vec![Vec::with_capacity(3 * times.len()); nr];
         let mut tra: Vec<Vec<Vec3>> = vec![Vec::with_capacity(3 * times.len()); nt];
         for (k, &t) in times.iter().enumerate() {
-            // The last key is the first one again (exact loop).
-            let tt = if k == times.len() - 1 { 0.0 } else { t };
+            // The last key of a cycle is the first one again (exact loop).
+            let tt = if looped && k == times.len() - 1 {
+                0.0
+            } else {
+                t
+            };
             self.pose_facing(s, spec, tt, heading, &mut pose);
             self.pose_facing(s, spec, tt + h, heading, &mut plus);
             self.pose_facing(s, spec, tt - h, heading, &mut minus);

@@ -126,8 +126,49 @@ impl StepKind {
     }
 }
 
-/// One step as the project stores it: which step, how fast, how big, for how long, and the
-/// arm motion danced with it.
+/// How a step ends in a sequence: as it is, or with a huli, a half turn over its last
+/// [`StepEnding::COUNTS`] counts (the feet stepping round, the leading foot first). The next
+/// step is danced facing the new way; see [`DanceSpec`] for how a dance with turns loops.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepEnding {
+    /// No turn.
+    #[default]
+    None,
+    /// Huli: a half turn to the right.
+    Huli,
+    /// Huli to the left: a half turn to the left.
+    HuliLeft,
+}
+
+impl StepEnding {
+    /// Every ending.
+    pub const ALL: [StepEnding; 3] = [StepEnding::None, StepEnding::Huli, StepEnding::HuliLeft];
+
+    /// Counts the turn takes, at the end of the step.
+    pub const COUNTS: u32 = 2;
+
+    /// The turn (rad, positive to the left).
+    pub fn turn_rad(self) -> f32 {
+        match self {
+            StepEnding::None => 0.0,
+            StepEnding::Huli => -PI,
+            StepEnding::HuliLeft => PI,
+        }
+    }
+
+    /// The name the Motion panel shows.
+    pub fn display_name(self) -> &'static str {
+        match self {
+            StepEnding::None => "no turn",
+            StepEnding::Huli => "huli (half turn right)",
+            StepEnding::HuliLeft => "huli (half turn left)",
+        }
+    }
+}
+
+/// One step as the project stores it: which step, how fast, how big, for how long, the arm
+/// motion danced with it and how it ends.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepSpec {
     /// The step.
@@ -141,6 +182,9 @@ pub struct StepSpec {
     /// The arms and hands (absent in older files: the ready position).
     #[serde(default)]
     pub arms: ArmMotion,
+    /// A turn over the step's last counts (absent in older files: none).
+    #[serde(default)]
+    pub ending: StepEnding,
 }
 
 impl StepSpec {
@@ -152,6 +196,7 @@ impl StepSpec {
             amplitude: NOMINAL_AMPLITUDE_M,
             counts: kind.cycle_counts(),
             arms: ArmMotion::Ready,
+            ending: StepEnding::None,
         }
     }
 
@@ -173,6 +218,14 @@ impl StepSpec {
             return Err(AnimError::Parameter(
                 "a step needs at least one count".into(),
             ));
+        }
+        if self.ending != StepEnding::None && self.counts < StepEnding::COUNTS {
+            return Err(AnimError::Parameter(format!(
+                "a huli ending takes {} counts: the {} step has {}",
+                StepEnding::COUNTS,
+                self.kind.display_name(),
+                self.counts
+            )));
         }
         Ok(())
     }
@@ -212,6 +265,32 @@ impl StepSpec {
         pattern(self.kind, c, self.amplitude)
     }
 
+    /// The step's pattern at time `t` (s) from its start as danced in a sequence: the
+    /// periodic [`StepSpec::sample`] plus the ending's turn over the last
+    /// [`StepEnding::COUNTS`] counts of [`StepSpec::duration_s`] (held after it). The turn is
+    /// about the stance centre (the step's own turns, as kaʻapuni's, go first); the leading
+    /// foot (the right one for a turn to the right) lifts and steps round over 1.4 counts from
+    /// the turn's start, the other over the last 1.4.
+    pub fn sample_danced(&self, t: f32) -> PatternSample {
+        let mut p = self.sample(t);
+        let turn = self.ending.turn_rad();
+        if turn == 0.0 {
+            return p;
+        }
+        let c = t / self.beat_s() - (self.counts - StepEnding::COUNTS) as f32;
+        let w = StepEnding::COUNTS as f32;
+        let lead = if turn < 0.0 { 1 } else { 0 };
+        let lag_start = 0.3 * w;
+        let span = 0.7 * w;
+        p.heading += turn * smootherstep(c / w);
+        p.foot_heading[lead] += turn * smootherstep(c / span);
+        p.foot_heading[1 - lead] += turn * smootherstep((c - lag_start) / span);
+        let lift = 0.03 * self.amplitude / NOMINAL_AMPLITUDE_M;
+        p.feet[lead].offset.y += lift * bump(c, 0.0, span);
+        p.feet[1 - lead].offset.y += lift * bump(c, lag_start, lag_start + span);
+        p
+    }
+
     /// The arms (left, right) at time `t` (s), periodic with the arm motion's cycle.
     pub fn arms_at(&self, t: f32) -> [ArmPose; 2] {
         let n = self.arms.cycle_counts() as f32;
@@ -229,7 +308,10 @@ pub struct DanceSpec {
     pub crossfade_s: f32,
     /// The direction the dancer faces, turned from the avatar's own front about the vertical
     /// (deg, positive turns to the dancer's left; absent in older files: 0). The whole body
-    /// turns, so the capsules and the skirt follow.
+    /// turns, so the capsules and the skirt follow. Steps that end with a huli
+    /// ([`StepSpec::ending`]) turn the dancer further for the steps after them; when a pass's
+    /// turns add up to a half turn, the next pass is danced facing the other way (the dance
+    /// loops over two passes, as a dancer who turned keeps facing where she turned to).
     #[serde(default)]
     pub heading_deg: f32,
 }

@@ -261,8 +261,176 @@ fn older_specs_load_with_the_ready_arms_and_no_heading() {
     let old = r#"{"steps":[{"kind":"kaholo","tempo_bpm":90.0,"amplitude":0.05,"counts":8}],"crossfade_s":0.3}"#;
     let d: DanceSpec = serde_json::from_str(old).unwrap();
     assert_eq!(d.steps[0].arms, ArmMotion::Ready);
+    assert_eq!(d.steps[0].ending, anim::StepEnding::None);
     assert_eq!(d.heading_deg, 0.0);
     let kinds = r#"["ami_kahela","kaapuni","huli"]"#;
     let k: Vec<StepKind> = serde_json::from_str(kinds).unwrap();
     assert_eq!(k, [StepKind::AmiKahela, StepKind::Kaapuni, StepKind::Huli]);
+}
+
+/// A huli at the end of a step: the dancer turns half round to the right over the step's last
+/// 2 counts and dances the next step facing the back; one huli in a pass makes the dance loop
+/// over two passes (the second facing the back first), so the heading accumulates across the
+/// passes and the loop closes without a jump; two huli in a pass close it in one.
+#[test]
+fn a_huli_ending_turns_the_next_steps_and_loops_without_a_jump() {
+    use anim::StepEnding;
+    use std::f32::consts::{PI, TAU};
+    for (name, s) in rigs() {
+        let rig = HulaRig::from_skeleton(&s).unwrap();
+        let pj = rig.pelvis_joint();
+        let rest = rot(&s.rest_world()[pj]);
+        let dance = DanceSpec {
+            steps: vec![
+                StepSpec {
+                    arms: ArmMotion::Kaholo,
+                    ending: StepEnding::Huli,
+                    ..StepSpec::new(StepKind::Kaholo)
+                },
+                StepSpec {
+                    counts: 4,
+                    ..StepSpec::new(StepKind::Kao)
+                },
+            ],
+            crossfade_s: 0.3,
+            heading_deg: 0.0,
+        };
+        let mut p = Player::from_dance(&s, &dance).unwrap();
+        let pass = dance.duration_s();
+        let d = p.duration_s().unwrap();
+        assert!((d - 2.0 * pass).abs() < 1e-5, "{name}: two passes, {d} s");
+        let mut m = PoseMotion::rest(&s);
+        let beat = 60.0 / 90.0;
+        let heading_at = |p: &mut Player, m: &mut PoseMotion, t: f32| {
+            p.seek(t);
+            p.sample(&s, m);
+            pelvis_heading(rest, rot(&m.world[pj]))
+        };
+        // Facing the back in the first pass's kaʻo, the front again in the second's.
+        let back = heading_at(&mut p, &mut m, 10.0 * beat);
+        let front = heading_at(&mut p, &mut m, pass + 10.0 * beat);
+        println!(
+            "{name}: heading in pass 1's kaʻo {:.1}°, pass 2's {:.1}°",
+            back.to_degrees(),
+            front.to_degrees()
+        );
+        assert!((back.abs() - PI).abs() < 0.1, "{name}: {back}");
+        assert!(front.abs() < 0.1, "{name}: {front}");
+        // Round the whole loop and over its end at 60 Hz: the heading moves continuously
+        // (two half turns to the right), every joint moves continuously.
+        let n = (d * 60.0).ceil() as usize + 30;
+        let (mut turned, mut max_turn, mut max_move) = (0.0f32, 0.0f32, 0.0f32);
+        let mut worst = (0, 0.0);
+        let mut prev: Option<(f32, Vec<Vec3>)> = None;
+        for i in 0..=n {
+            let h = heading_at(&mut p, &mut m, i as f32 / 60.0);
+            let at: Vec<Vec3> = m.world.iter().map(pos).collect();
+            if let Some((ph, pa)) = &prev {
+                let dh = (h - ph + PI).rem_euclid(TAU) - PI;
+                if i as f32 / 60.0 <= d {
+                    turned += dh;
+                }
+                max_turn = max_turn.max(dh.abs());
+                for (j, (a, b)) in pa.iter().zip(&at).enumerate() {
+                    if (*a - *b).length() > max_move {
+                        max_move = (*a - *b).length();
+                        worst = (j, i as f32 / 60.0);
+                    }
+                }
+            }
+            prev = Some((h, at));
+        }
+        println!(
+            "{name}: turned {:.1}° a loop, largest step {:.2}° and {:.1} mm a frame ({} at {:.2} s)",
+            turned.to_degrees(),
+            max_turn.to_degrees(),
+            max_move * 1e3,
+            s.joints[worst.0].name,
+            worst.1
+        );
+        assert!(
+            (turned.to_degrees() + 360.0).abs() < 5.0,
+            "{name}: {turned}"
+        );
+        assert!(max_turn.to_degrees() < 8.0, "{name}: {max_turn}");
+        // (the extended hands of kāholo go round at up to 4.1 m/s in the turn)
+        assert!(max_move < 0.1, "{name}: a joint jumps {max_move} m");
+        // Two huli in a pass: back to the front at its end, one pass.
+        let mut twice = dance.clone();
+        twice.steps[1].ending = StepEnding::HuliLeft;
+        let p2 = Player::from_dance(&s, &twice).unwrap();
+        assert!((p2.duration_s().unwrap() - pass).abs() < 1e-5);
+    }
+    // The turn needs its 2 counts.
+    let short = StepSpec {
+        counts: 1,
+        ending: StepEnding::Huli,
+        ..StepSpec::new(StepKind::Kao)
+    };
+    let e = short.validate().unwrap_err().to_string();
+    assert!(e.contains("2 counts"), "{e}");
+}
+
+/// The fastest the wrist and the fingertips (18 cm past the wrist along the hand, carried by
+/// the hand joint) move over one cycle of `spec` on `s`, sampled at 240 Hz (m/s).
+fn hand_speeds(s: &Skeleton, spec: &StepSpec) -> (f32, f32) {
+    let rig = HulaRig::from_skeleton(s).unwrap();
+    let rest = s.rest_world();
+    let tips: Vec<(usize, Vec3)> = [
+        (HumanoidRole::LeftLowerArm, HumanoidRole::LeftHand),
+        (HumanoidRole::RightLowerArm, HumanoidRole::RightHand),
+    ]
+    .iter()
+    .map(|&(f, h)| {
+        let (f, h) = (rig.roles().get(f).unwrap(), rig.roles().get(h).unwrap());
+        let along = (pos(&rest[h]) - pos(&rest[f])).normalize() * 0.18;
+        (h, rest[h].inverse().transform_point3(pos(&rest[h]) + along))
+    })
+    .collect();
+    let dt = 1.0 / 240.0;
+    let n = (spec.period_s() / dt).ceil() as usize;
+    let mut pose = Pose::rest(s);
+    let mut prev: Option<Vec<Vec3>> = None;
+    let (mut wrist, mut tip) = (0.0f32, 0.0f32);
+    for i in 0..=n {
+        rig.pose_at(s, spec, i as f32 * dt, &mut pose);
+        let now: Vec<Vec3> = tips
+            .iter()
+            .flat_map(|&(h, t)| [pos(&pose.world[h]), pose.world[h].transform_point3(t)])
+            .collect();
+        if let Some(p) = &prev {
+            for (k, (a, b)) in p.iter().zip(&now).enumerate() {
+                let v = (*b - *a).length() / dt;
+                if k % 2 == 0 {
+                    wrist = wrist.max(v);
+                } else {
+                    tip = tip.max(v);
+                }
+            }
+        }
+        prev = Some(now);
+    }
+    (wrist, tip)
+}
+
+/// A dancer's hands move at about 2–4 m/s at most: every arm motion at 120 BPM, danced with
+/// kaʻo (the hips swaying, the feet still), keeps the wrists and the fingertips under 4 m/s.
+#[test]
+fn hands_move_no_faster_than_a_dancers() {
+    let mut too_fast = Vec::new();
+    for (name, s) in rigs() {
+        for arms in ArmMotion::ALL {
+            let spec = StepSpec {
+                arms,
+                tempo_bpm: 120.0,
+                ..StepSpec::new(StepKind::Kao)
+            };
+            let (wrist, tip) = hand_speeds(&s, &spec);
+            println!("{name} {arms:?} at 120 BPM: wrist {wrist:.2} m/s, fingertips {tip:.2} m/s");
+            if tip >= 4.0 || wrist >= 4.0 {
+                too_fast.push(format!("{name} {arms:?}: {wrist:.2} / {tip:.2} m/s"));
+            }
+        }
+    }
+    assert!(too_fast.is_empty(), "{too_fast:?}");
 }

@@ -3,7 +3,7 @@
 
 use super::motion_source_panel::motion_position;
 use super::{Span, length, quantity, slider};
-use anim::{ArmMotion, DanceSpec, StepKind, StepSpec};
+use anim::{ArmMotion, DanceSpec, StepEnding, StepKind, StepSpec};
 use pattern::UnitSystem;
 use project::Motion;
 
@@ -176,6 +176,20 @@ fn step_ui(
             .response
             .labelled_by(l.id)
             .on_hover_text("Arm and hand motion danced with this step, timed to its counts");
+        let l = ui.label("Ends");
+        egui::ComboBox::from_id_salt("ending")
+            .selected_text(s.ending.display_name())
+            .width(150.0)
+            .show_ui(ui, |ui| {
+                for e in StepEnding::ALL {
+                    ui.selectable_value(&mut s.ending, e, e.display_name());
+                }
+            })
+            .response
+            .labelled_by(l.id)
+            .on_hover_text(
+                "A half turn over this step's last 2 counts; the steps after it face the new way",
+            );
     });
     let cycle = s.cycle_counts();
     if s.counts % cycle != 0 {
