@@ -379,6 +379,24 @@ impl<'a> Tokens<'a> {
         let (line, t) = self.next(what)?;
         parse_number(line, t)
     }
+
+    /// A whole number of things (frames, channels), the next token.
+    fn count(&mut self, what: &str) -> Result<usize, BvhError> {
+        let (line, t) = self.next(what)?;
+        t.parse().map_err(|_| BvhError::Number {
+            line,
+            text: t.to_string(),
+        })
+    }
+
+    /// The three numbers after an `OFFSET`.
+    fn offset(&mut self) -> Result<Vec3, BvhError> {
+        Ok(Vec3::new(
+            self.number("the OFFSET x")?,
+            self.number("the OFFSET y")?,
+            self.number("the OFFSET z")?,
+        ))
+    }
 }
 
 fn parse_number(line: usize, t: &str) -> Result<f32, BvhError> {
@@ -422,11 +440,7 @@ fn parse_raw(text: &str) -> Result<RawBvh, BvhError> {
         });
     }
     let frames_line = tok.keyword("Frames:")?;
-    let (l, t) = tok.next("the frame count")?;
-    let declared: usize = t.parse().map_err(|_| BvhError::Number {
-        line: l,
-        text: t.to_string(),
-    })?;
+    let declared = tok.count("the frame count")?;
     tok.keyword("Frame")?;
     let time_line = tok.keyword("Time:")?;
     let frame_time_s = tok.number("the frame time")?;
@@ -501,17 +515,9 @@ fn parse_joint(
     }
     tok.keyword("{")?;
     tok.keyword("OFFSET")?;
-    let offset = Vec3::new(
-        tok.number("the OFFSET x")?,
-        tok.number("the OFFSET y")?,
-        tok.number("the OFFSET z")?,
-    );
+    let offset = tok.offset()?;
     let ch_line = tok.keyword("CHANNELS")?;
-    let (l, t) = tok.next("the channel count")?;
-    let n: usize = t.parse().map_err(|_| BvhError::Number {
-        line: l,
-        text: t.to_string(),
-    })?;
+    let n = tok.count("the channel count")?;
     let mut channels = Vec::with_capacity(n);
     for _ in 0..n {
         let (line, t) = tok.next("a channel name")?;
@@ -554,11 +560,7 @@ fn parse_joint(
             tok.keyword("Site")?;
             tok.keyword("{")?;
             tok.keyword("OFFSET")?;
-            let o = Vec3::new(
-                tok.number("the OFFSET x")?,
-                tok.number("the OFFSET y")?,
-                tok.number("the OFFSET z")?,
-            );
+            let o = tok.offset()?;
             tok.keyword("}")?;
             end_sites.push((me, o));
         } else {
