@@ -2,13 +2,16 @@
 //! the counts of the step they are danced with. [`crate::procedural`] aims the upper arm, the
 //! forearm and the hand of any humanoid skeleton at them.
 //!
-//! Each arm's pose is three things in the body frame (x = the dancer's left, y = up,
+//! Each arm's pose is four things in the body frame (x = the dancer's left, y = up,
 //! z = forward): the direction of the upper arm (shoulder → elbow), of the forearm (elbow →
-//! wrist) and the wrist flexion (rad, positive lifts the fingertips; the bend is about the
-//! horizontal axis across the forearm). Between keys the directions and the flexion follow a
+//! wrist), the wrist flexion (rad, positive lifts the fingertips; the bend is about the
+//! horizontal axis across the forearm) and the curl of the fingers (rad at each finger joint,
+//! where the skeleton has fingers: a soft curl, 0.15–0.3, in most poses; open, 0.05, for lani,
+//! ua's raised hands, mauna, the opened flower and aloha; a closed bud, 0.5, for pua). Between
+//! keys the directions turn along great circles and the flexion and curl follow a
 //! [`smootherstep`] (C², so a held pose is reached without a jolt); waves and flutters of the
-//! wrist are added on top as sinusoids with a whole number of periods per count. The first and
-//! last key of every motion are the same pose, so a motion loops exactly.
+//! wrist (and ua's fingers) are added on top with a whole number of periods per count. The
+//! first and last key of every motion are the same pose, so a motion loops exactly.
 //!
 //! | motion | cycle | key poses (counts) |
 //! |---|---|---|
@@ -38,6 +41,9 @@ pub struct ArmPose {
     pub fore: Vec3,
     /// Wrist flexion (rad, positive lifts the fingertips).
     pub wrist: f32,
+    /// Finger curl toward the palm at each finger joint (rad; 0 = straight, the open hand of
+    /// lani and ua), where the skeleton has fingers (the thumb curls half as much).
+    pub fingers: f32,
 }
 
 /// A hula arm and hand motion, danced with any step (the project stores one per step).
@@ -68,32 +74,33 @@ pub enum ArmMotion {
 /// A key pose at a count: (count, left arm, right arm).
 type Key = (f32, ArmPose, ArmPose);
 
-const fn pose(upper: [f32; 3], fore: [f32; 3], wrist: f32) -> ArmPose {
+const fn pose(upper: [f32; 3], fore: [f32; 3], wrist: f32, fingers: f32) -> ArmPose {
     ArmPose {
         upper: Vec3::from_array(upper),
         fore: Vec3::from_array(fore),
         wrist,
+        fingers,
     }
 }
 
 /// The left arm's poses (the right arm is the mirror image, [`mirror`]).
-const READY: ArmPose = pose([0.45, -0.85, 0.25], [0.1, -0.3, 1.0], 0.0);
-const HIP: ArmPose = pose([0.55, -0.75, -0.3], [-0.55, -0.55, 0.45], 0.0);
-const SIDE: ArmPose = pose([0.95, -0.15, 0.25], [0.92, -0.05, 0.38], 0.15);
-const CHEST: ArmPose = pose([0.7, -0.45, 0.55], [-0.9, 0.05, 0.4], 0.0);
-const FRONT_LOW: ArmPose = pose([0.3, -0.75, 0.6], [0.15, -0.1, 1.0], 0.1);
-const RAIN_HIGH: ArmPose = pose([0.6, 0.55, 0.58], [0.55, 0.6, 0.58], 0.3);
-const OVERHEAD: ArmPose = pose([0.35, 0.92, 0.15], [-0.35, 0.93, 0.1], 0.3);
-const CHEST_TIPS: ArmPose = pose([0.55, -0.6, 0.58], [-0.75, 0.3, 0.6], 0.0);
-const PEAK: ArmPose = pose([0.4, 0.75, 0.5], [-0.45, 0.8, 0.4], 0.0);
-const HEART: ArmPose = pose([0.15, -0.7, 0.7], [-0.95, 0.3, 0.1], 0.0);
-const OPEN: ArmPose = pose([0.45, -0.4, 0.8], [0.35, 0.05, 0.94], 0.2);
-const BUD: ArmPose = pose([0.3, -0.8, 0.5], [-0.35, 0.35, 0.87], 0.5);
-const BLOOM: ArmPose = pose([0.5, -0.1, 0.86], [0.4, 0.35, 0.85], 0.35);
+const READY: ArmPose = pose([0.45, -0.85, 0.25], [0.1, -0.3, 1.0], 0.0, 0.25);
+const HIP: ArmPose = pose([0.55, -0.75, -0.3], [-0.55, -0.55, 0.45], 0.0, 0.3);
+const SIDE: ArmPose = pose([0.95, -0.15, 0.25], [0.92, -0.05, 0.38], 0.15, 0.1);
+const CHEST: ArmPose = pose([0.7, -0.45, 0.55], [-0.9, 0.05, 0.4], 0.0, 0.15);
+const FRONT_LOW: ArmPose = pose([0.3, -0.75, 0.6], [0.15, -0.1, 1.0], 0.1, 0.15);
+const RAIN_HIGH: ArmPose = pose([0.6, 0.55, 0.58], [0.55, 0.6, 0.58], 0.3, 0.05);
+const OVERHEAD: ArmPose = pose([0.35, 0.92, 0.15], [-0.35, 0.93, 0.1], 0.3, 0.05);
+const CHEST_TIPS: ArmPose = pose([0.55, -0.6, 0.58], [-0.75, 0.3, 0.6], 0.0, 0.05);
+const PEAK: ArmPose = pose([0.4, 0.75, 0.5], [-0.45, 0.8, 0.4], 0.0, 0.05);
+const HEART: ArmPose = pose([0.15, -0.7, 0.7], [-0.95, 0.3, 0.1], 0.0, 0.15);
+const OPEN: ArmPose = pose([0.45, -0.4, 0.8], [0.35, 0.05, 0.94], 0.2, 0.05);
+const BUD: ArmPose = pose([0.3, -0.8, 0.5], [-0.35, 0.35, 0.87], 0.5, 0.5);
+const BLOOM: ArmPose = pose([0.5, -0.1, 0.86], [0.4, 0.35, 0.85], 0.35, 0.05);
 /// Kai: the left arm when both reach to the right (forward, across the body)...
-const KAI_ACROSS: ArmPose = pose([0.05, -0.6, 0.8], [-0.6, -0.15, 0.78], 0.0);
+const KAI_ACROSS: ArmPose = pose([0.05, -0.6, 0.8], [-0.6, -0.15, 0.78], 0.0, 0.15);
 /// ...and the right arm then (out to its own side).
-const KAI_OUT: ArmPose = pose([0.75, -0.5, 0.45], [0.85, -0.15, 0.5], 0.0);
+const KAI_OUT: ArmPose = pose([0.75, -0.5, 0.45], [0.85, -0.15, 0.5], 0.0, 0.15);
 
 /// The mirror image of a left-arm pose: the right arm's.
 pub fn mirror(p: ArmPose) -> ArmPose {
@@ -102,6 +109,7 @@ pub fn mirror(p: ArmPose) -> ArmPose {
         upper: m(p.upper),
         fore: m(p.fore),
         wrist: p.wrist,
+        fingers: p.fingers,
     }
 }
 
@@ -247,11 +255,19 @@ impl ArmMotion {
             upper: arc_between(p.upper, q.upper, s),
             fore: arc_between(p.fore, q.fore, s),
             wrist: p.wrist * (1.0 - s) + q.wrist * s,
+            fingers: p.fingers * (1.0 - s) + q.fingers * s,
         };
         let mut arms = [mix(a.1, b.1), mix(a.2, b.2)];
         let wave = self.wrist_wave(c);
+        // Ua's rain: the fingers flutter with the wrists, from the open hand.
+        let flutter = if self == ArmMotion::Ua {
+            0.2 * bump((2.0 * (c - c.floor())).fract(), 0.0, 1.0) * bump(c, 1.0, 3.5)
+        } else {
+            0.0
+        };
         for arm in &mut arms {
             arm.wrist += wave;
+            arm.fingers += flutter;
         }
         if self == ArmMotion::Kai {
             // The forearms rise with the wave a quarter count ahead of the wrist.
@@ -303,6 +319,7 @@ mod tests {
                 assert!((a[k].upper - b[k].upper).length() < 1e-9, "{m:?}");
                 assert!((a[k].fore - b[k].fore).length() < 1e-9, "{m:?}");
                 assert!((a[k].wrist - b[k].wrist).abs() < 1e-6, "{m:?}");
+                assert!((a[k].fingers - b[k].fingers).abs() < 1e-6, "{m:?}");
             }
         }
     }
@@ -321,7 +338,8 @@ mod tests {
                     max = max
                         .max(angle(prev[k].upper, cur[k].upper))
                         .max(angle(prev[k].fore, cur[k].fore))
-                        .max((prev[k].wrist - cur[k].wrist).abs());
+                        .max((prev[k].wrist - cur[k].wrist).abs())
+                        .max((prev[k].fingers - cur[k].fingers).abs());
                 }
                 prev = cur;
             }

@@ -64,6 +64,10 @@ pub struct InspectReport {
     pub missing_roles: Vec<&'static str>,
     /// Every animation, in file order.
     pub clips: Vec<ClipReport>,
+    /// Finger joints found under the main skin's hands ([`crate::FingerJoints`]; the arm
+    /// motions curl them). In the text report, not in the JSON (whose fields are fixed).
+    #[serde(skip)]
+    pub finger_joints: usize,
     /// A BVH file's frame count (absent for glTF).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frames: Option<usize>,
@@ -102,7 +106,7 @@ impl InspectReport {
             })
             .collect();
         let main_skin = asset.main_skin();
-        let (roles, missing_roles, humanoid_problem) = match main_skin {
+        let (roles, missing_roles, humanoid_problem, finger_joints) = match main_skin {
             Some(i) => {
                 let sk = &asset.skins[i].skeleton;
                 let m = RoleMap::detect(sk);
@@ -116,12 +120,14 @@ impl InspectReport {
                     RoleEntries(found),
                     missing,
                     m.check_humanoid(sk).err().map(|e| e.to_string()),
+                    m.fingers().count(),
                 )
             }
             None => (
                 RoleEntries::default(),
                 HumanoidRole::ALL.iter().map(|r| r.as_str()).collect(),
                 Some("the file has no skin".to_string()),
+                0,
             ),
         };
         InspectReport {
@@ -129,6 +135,7 @@ impl InspectReport {
             roles,
             missing_roles,
             clips,
+            finger_joints,
             frames: None,
             rate: None,
             units: None,
@@ -153,6 +160,7 @@ impl InspectReport {
                     .collect(),
             ),
             missing_roles: m.missing().into_iter().map(HumanoidRole::as_str).collect(),
+            finger_joints: m.fingers().count(),
             clips: vec![ClipReport {
                 name: asset.clip.name.clone(),
                 start_s: asset.clip.start_s,
@@ -210,6 +218,13 @@ impl InspectReport {
             for (r, n) in &self.roles.0 {
                 let _ = writeln!(o, "  {:<16} {n}", r.as_str());
             }
+        }
+        if self.main_skin.is_some() && self.finger_joints > 0 {
+            let _ = writeln!(
+                o,
+                "fingers: {} joints (curled by the arm motions)",
+                self.finger_joints
+            );
         }
         if self.missing_roles.is_empty() {
             let _ = writeln!(o, "missing roles: none");

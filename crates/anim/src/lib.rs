@@ -16,7 +16,7 @@
 //!   file); [`parse_gltf`] for callers that also read the meshes.
 //! - [`HumanoidRole`], [`RoleMap`]: humanoid roles (hips, spine, chest, neck, head, legs, feet,
 //!   toes, arms) found by joint names (Mixamo, VRM, Rigify, plain, RobotExpressive, VRoid), then
-//!   by shape.
+//!   by shape; the finger joints under the hands by name ([`Finger`], [`FingerJoints`]).
 //! - [`ArmMotion`]: hula arm and hand motions as body-frame key poses ([`ArmPose`]).
 //! - [`StepSpec`], [`DanceSpec`]: the hula steps as serde specs (what the project file stores)
 //!   and their body-frame patterns ([`PatternSample`]); [`HulaRig`] retargets them onto any
@@ -87,7 +87,7 @@ pub use player::{Player, Segment};
 pub use pose::{Pose, PoseMotion};
 pub use procedural::{HulaRig, KEYS_PER_COUNT, step_clip};
 pub use retarget::{RetargetOptions, retarget_clip};
-pub use roles::{HumanoidRole, RoleMap, map_roles};
+pub use roles::{Finger, FingerJoints, HumanoidRole, RoleMap, map_roles};
 pub use skeleton::{Joint, Skeleton};
 pub use steps::{
     BASE_KNEE_FLEXION_DEG, DanceSpec, FootTarget, MIN_KNEE_FLEXION_DEG, NOMINAL_AMPLITUDE_M,

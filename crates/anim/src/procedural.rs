@@ -12,8 +12,10 @@
 //!   ankle and the forward direction (knees forward), then the shin at the ankle target; the
 //!   feet keep their rest world orientation, pitched for heel lifts; toes stay flat;
 //! - the arms take the step's arm motion ([`crate::ArmMotion`]): the upper arm and the forearm
-//!   aimed at their body-frame directions, the hand flexed at the wrist; the default is the
-//!   soft ready position (upper arms down and out, forearms forward);
+//!   aimed at their body-frame directions, the hand flexed at the wrist, and the fingers, where
+//!   the skeleton has them ([`crate::FingerJoints`]), curled toward the palm at each joint; the
+//!   default is the soft ready position (upper arms down and out, forearms forward, the
+//!   fingers as they are at rest);
 //! - a turn (the step's heading, and the dance's facing) turns the body frame about the
 //!   vertical: the pelvis goes round the step's pivot (between the feet), each foot's stance
 //!   point and orientation turn with the foot's own heading, the head and the arms follow.
@@ -63,6 +65,62 @@ struct ArmRig {
     hand: Option<usize>,
     elbow_in_upper: Vec3,
     wrist_in_lower: Option<Vec3>,
+    /// The fingers under the hand, where the skeleton has them.
+    fingers: Vec<FingerRig>,
+}
+
+/// One finger's joints and the axis it curls about.
+#[derive(Clone, Debug)]
+struct FingerRig {
+    /// From the hand out.
+    joints: Vec<usize>,
+    /// The curl axis in the hand joint's frame (unit; a positive turn about it takes the
+    /// finger toward the palm).
+    axis_in_hand: Vec3,
+    /// How much of the pose's curl this finger takes (the thumb half).
+    share: f32,
+}
+
+/// The fingers of one hand ready to curl: each finger's curl axis is across the finger and
+/// in the palm's plane, the palm's normal from the knuckle line (the first finger's base to
+/// the last's, index to little) crossed with the finger, its sign from the side (mirror
+/// images); none when fewer than two fingers beside the thumb are there to give the palm.
+fn finger_rigs(roles: &RoleMap, rest: &[Mat4], hand: usize, left: bool) -> Vec<FingerRig> {
+    use crate::roles::Finger;
+    let p = |j: usize| pos(&rest[j]);
+    let chains: Vec<(Finger, Vec<usize>)> = Finger::ALL
+        .iter()
+        .map(|&f| (f, roles.fingers().chain(left, f)))
+        .filter(|(_, c)| !c.is_empty())
+        .collect();
+    let knuckles: Vec<usize> = chains
+        .iter()
+        .filter(|(f, _)| *f != Finger::Thumb)
+        .map(|(_, c)| c[0])
+        .collect();
+    if knuckles.len() < 2 {
+        return Vec::new();
+    }
+    let line = p(knuckles[knuckles.len() - 1]) - p(knuckles[0]);
+    let side = if left { 1.0 } else { -1.0 };
+    let hand_rot = world_rot(&rest[hand]).inverse();
+    chains
+        .into_iter()
+        .filter_map(|(f, joints)| {
+            let dir = match joints.as_slice() {
+                [a, b, ..] => p(*b) - p(*a),
+                [a] => p(*a) - p(hand),
+                [] => return None,
+            };
+            let palm = (line.cross(dir) * side).normalize_or_zero();
+            let axis = dir.cross(palm).normalize_or_zero();
+            (axis != Vec3::ZERO).then(|| FingerRig {
+                joints,
+                axis_in_hand: hand_rot * axis,
+                share: if f == Finger::Thumb { 0.5 } else { 1.0 },
+            })
+        })
+        .collect()
 }
 
 /// The body frame at one instant: the rig's axes turned about the vertical by the heading.
@@ -271,6 +329,9 @@ impl HulaRig {
                         hand,
                         elbow_in_upper: rest[upper].inverse().transform_point3(p(lower)),
                         wrist_in_lower,
+                        fingers: hand
+                            .map(|hj| finger_rigs(roles, &rest, hj, k == 0))
+                            .unwrap_or_default(),
                     });
                 }
             }
@@ -582,6 +643,21 @@ impl HulaRig {
                     .normalize_or(fore.cross(body.forward).normalize());
                 rotate_world(pose, s, hand, Quat::from_axis_angle(axis, want.wrist));
                 pose.update_world(s);
+                // Fingers: each joint curled about the finger's axis, carried by the hand
+                // (the axis is fixed under the curl, so one axis serves the whole finger).
+                if !arm.fingers.is_empty() {
+                    let hand_rot = world_rot(&pose.world[hand]);
+                    for finger in &arm.fingers {
+                        let curl = Quat::from_axis_angle(
+                            hand_rot * finger.axis_in_hand,
+                            want.fingers * finger.share,
+                        );
+                        for &j in &finger.joints {
+                            rotate_world(pose, s, j, curl);
+                            pose.update_world(s);
+                        }
+                    }
+                }
             }
         }
     }
@@ -634,6 +710,9 @@ impl HulaRig {
         let mut rotated = self.rotated.clone();
         if spec.arms != ArmMotion::Ready {
             rotated.extend(self.arms.iter().flatten().filter_map(|a| a.hand));
+            for a in self.arms.iter().flatten() {
+                rotated.extend(a.fingers.iter().flat_map(|f| f.joints.iter().copied()));
+            }
             rotated.sort_unstable();
             rotated.dedup();
         }

@@ -130,10 +130,124 @@ impl HumanoidRole {
     }
 }
 
-/// Which joint plays each role (joint indices of one skeleton).
+/// A finger of a hand.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[allow(missing_docs)]
+pub enum Finger {
+    Thumb,
+    Index,
+    Middle,
+    Ring,
+    Little,
+}
+
+impl Finger {
+    /// The five fingers, thumb first.
+    pub const ALL: [Finger; 5] = [
+        Finger::Thumb,
+        Finger::Index,
+        Finger::Middle,
+        Finger::Ring,
+        Finger::Little,
+    ];
+
+    /// The snake_case name used in reports (`thumb`, `index`...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Finger::Thumb => "thumb",
+            Finger::Index => "index",
+            Finger::Middle => "middle",
+            Finger::Ring => "ring",
+            Finger::Little => "little",
+        }
+    }
+
+    /// The finger a joint-name token names (Mixamo `LeftHandIndex1`, Rigify `f_index.01.L`,
+    /// VRM `leftIndexProximal`, VRoid `J_Bip_L_Index1`, Unreal `index_01_l`, CMU BVH `LThumb`).
+    fn from_token(t: &str) -> Option<Finger> {
+        Some(match t {
+            "thumb" => Finger::Thumb,
+            "index" | "pointer" => Finger::Index,
+            "middle" => Finger::Middle,
+            "ring" => Finger::Ring,
+            "pinky" | "pinkie" | "little" => Finger::Little,
+            _ => return None,
+        })
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// The finger joints of both hands, found by name under each hand joint: for each hand and
+/// finger, up to three joints from the hand out (the thumb from its base), each hanging from
+/// the one before. Empty for a skeleton without fingers (the parametric avatar's).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FingerJoints {
+    /// [left, right][finger][segment].
+    joints: [[[Option<usize>; 3]; 5]; 2],
+}
+
+impl FingerJoints {
+    /// The joints of `finger` of the left (`left`) or right hand, from the hand out; fewer than
+    /// three (or none) where the skeleton has fewer.
+    pub fn chain(&self, left: bool, finger: Finger) -> Vec<usize> {
+        self.joints[usize::from(!left)][finger.index()]
+            .iter()
+            .flatten()
+            .copied()
+            .collect()
+    }
+
+    /// Finger joints found on both hands.
+    pub fn count(&self) -> usize {
+        self.joints.iter().flatten().flatten().flatten().count()
+    }
+
+    /// Finds the fingers under the hands of `m` by their names.
+    fn detect(s: &Skeleton, m: &RoleMap) -> FingerJoints {
+        let mut out = FingerJoints::default();
+        let named: Vec<(usize, Finger)> = (0..s.len())
+            .filter_map(|j| {
+                let name = &s.joints[j].name;
+                let base = name.rsplit([':', '|']).next().unwrap_or(name);
+                let f = tokens(base).iter().find_map(|t| Finger::from_token(t))?;
+                Some((j, f))
+            })
+            .collect();
+        for (side, hand) in [HumanoidRole::LeftHand, HumanoidRole::RightHand]
+            .iter()
+            .enumerate()
+        {
+            let Some(hand) = m.get(*hand) else { continue };
+            for finger in Finger::ALL {
+                let mut at = hand;
+                for seg in 0..3 {
+                    // The shallowest joint of this finger below the last one found.
+                    let next = named
+                        .iter()
+                        .filter(|&&(j, f)| f == finger && j != at && s.is_ancestor(at, j))
+                        .map(|&(j, _)| j)
+                        .min_by_key(|&j| s.depth(j));
+                    let Some(j) = next else { break };
+                    out.joints[side][finger.index()][seg] = Some(j);
+                    at = j;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Which joint plays each role (joint indices of one skeleton), and the fingers' joints.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RoleMap {
     joints: [Option<usize>; 19],
+    /// The finger joints under the hands (absent: none).
+    #[serde(default)]
+    fingers: FingerJoints,
 }
 
 impl RoleMap {
@@ -183,7 +297,13 @@ impl RoleMap {
     pub fn detect(skeleton: &Skeleton) -> RoleMap {
         let mut m = by_names(skeleton);
         by_shape(skeleton, &mut m);
+        m.fingers = FingerJoints::detect(skeleton, &m);
         m
+    }
+
+    /// The finger joints found under the hands (by name, [`RoleMap::detect`]).
+    pub fn fingers(&self) -> &FingerJoints {
+        &self.fingers
     }
 
     /// Checks that the map can drive a dance on `skeleton`: every [`HumanoidRole::REQUIRED`] role

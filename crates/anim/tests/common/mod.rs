@@ -34,6 +34,16 @@ pub const MIXAMO: &[(&str, Option<usize>, [f32; 3])] = &[
 /// the whole rig sits under a Z-up → Y-up, centimetre (scale 0.01) root transform, as exported
 /// by many tools; the scene-space rest positions are the same either way.
 pub fn mixamo(twisted: bool) -> Skeleton {
+    let list: Vec<(String, Option<usize>, [f32; 3])> = MIXAMO
+        .iter()
+        .map(|&(n, p, x)| (n.to_string(), p, x))
+        .collect();
+    build(&list, twisted)
+}
+
+/// A skeleton of (name, parent, world rest position (m, Y up, facing +Z)) joints, the root
+/// first; `twisted` as in [`mixamo`].
+pub fn build(list: &[(String, Option<usize>, [f32; 3])], twisted: bool) -> Skeleton {
     let pre_root = if twisted {
         Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2) * Mat4::from_scale(Vec3::splat(0.01))
     } else {
@@ -55,7 +65,8 @@ pub fn mixamo(twisted: bool) -> Skeleton {
     };
     let mut world: Vec<Mat4> = Vec::new();
     let mut joints = Vec::new();
-    for (i, &(name, parent, p)) in MIXAMO.iter().enumerate() {
+    for (i, (name, parent, p)) in list.iter().enumerate() {
+        let (parent, p) = (*parent, *p);
         let w = Mat4::from_rotation_translation(rot(i), Vec3::from(p));
         let parent_frame = match parent {
             Some(pi) => world[pi],
@@ -75,7 +86,7 @@ pub fn mixamo(twisted: bool) -> Skeleton {
         };
         world.push(w);
         joints.push(Joint {
-            name: name.into(),
+            name: name.clone(),
             parent,
             rest: scale_fixed,
             inverse_bind: w.inverse(),
