@@ -148,6 +148,11 @@ impl StepEnding {
     /// Counts the turn takes, at the end of the step.
     pub const COUNTS: u32 = 2;
 
+    /// True for [`StepEnding::None`].
+    pub fn is_none(&self) -> bool {
+        *self == StepEnding::None
+    }
+
     /// The turn (rad, positive to the left).
     pub fn turn_rad(self) -> f32 {
         match self {
@@ -182,8 +187,9 @@ pub struct StepSpec {
     /// The arms and hands (absent in older files: the ready position).
     #[serde(default)]
     pub arms: ArmMotion,
-    /// A turn over the step's last counts (absent in older files: none).
-    #[serde(default)]
+    /// A turn over the step's last counts (absent in older files: none; not written when
+    /// none, so a project without turns saves as before).
+    #[serde(default, skip_serializing_if = "StepEnding::is_none")]
     pub ending: StepEnding,
 }
 

@@ -130,3 +130,30 @@ fn arms_and_heading_survive_the_file_and_older_files_load() {
             .all(|s| s.arms == anim::ArmMotion::Ready)
     );
 }
+
+#[test]
+fn a_huli_ending_survives_the_file_and_steps_without_one_save_as_before() {
+    let p = coarse();
+    let plain = p.to_ron_string().unwrap();
+    assert!(!plain.contains("ending: "), "{plain}");
+    let mut q = p.clone();
+    q.motion.dance.steps[0].ending = anim::StepEnding::Huli;
+    let text = q.to_ron_string().unwrap();
+    assert!(text.contains("ending: huli"), "{text}");
+    assert_eq!(Project::from_ron_str(&text, "test").unwrap(), q);
+    // An ending is a dance edit the scene takes live (the steps are baked again).
+    let mut s = Scene::build(&p, Path::new(".")).unwrap();
+    assert!(matches!(
+        s.apply_settings(&q).unwrap(),
+        Applied::Live { motion: true, .. }
+    ));
+    let one_pass = p.motion.dance.duration_s();
+    let d = s.dancer().player.duration_s().unwrap();
+    assert!(
+        (d - 2.0 * one_pass).abs() < 1e-4,
+        "one huli: two passes, {d} s"
+    );
+    for _ in 0..5 {
+        assert!(s.step_frame().finite);
+    }
+}
