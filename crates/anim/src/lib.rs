@@ -83,7 +83,7 @@ pub use error::AnimError;
 pub use gltf_io::{GltfAnimAsset, GltfAnimation, GltfNode, GltfSkin, parse_gltf};
 pub use inspect::{ClipReport, InspectReport, RoleEntries, SkinReport, is_bvh_path};
 pub use motion_file::MotionFile;
-pub use player::{Player, Segment};
+pub use player::{ARM_CHANGE_COUNTS, Player, Segment};
 pub use pose::{Pose, PoseMotion};
 pub use procedural::{HulaRig, KEYS_PER_COUNT, step_clip};
 pub use retarget::{RetargetOptions, retarget_clip};

@@ -10,6 +10,10 @@ use crate::skeleton::Skeleton;
 use crate::steps::{DanceSpec, smootherstep};
 use crate::transform::{Transform, TransformRate};
 
+/// Counts a cross-fade into a step lasts when its arm motion differs from the step before's
+/// (see [`Player::from_dance`]).
+pub const ARM_CHANGE_COUNTS: f32 = 2.0;
+
 /// One clip on the playback timeline: it starts at `start_s` and fades in over `fade_in_s` from
 /// the segment before it.
 #[derive(Clone, Debug, PartialEq)]
@@ -355,9 +359,29 @@ impl Player {
     /// cross-fades. A step that ends with a huli turns the steps after it; when the turns of
     /// one pass add up to a half turn (an odd number of huli), the sequence holds two passes,
     /// the second danced facing the other way, so that it loops where it started.
+    ///
+    /// Where a step's arm motion differs from the one before it (the last step's, for the
+    /// first), the cross-fade into it lasts [`ARM_CHANGE_COUNTS`] of its counts (at least the
+    /// dance's cross-fade, at most half the step): the arms go from one motion's pose to the
+    /// other's at a dancer's speed (a 0.3 s fade from kāholo arms to lani moved the hands at
+    /// 9 m/s at 150 BPM).
     pub fn from_dance(skeleton: &Skeleton, dance: &DanceSpec) -> Result<Player, AnimError> {
         dance.validate()?;
         let rig = HulaRig::from_skeleton(skeleton)?;
+        let n = dance.steps.len();
+        let fades: Vec<f32> = (0..n)
+            .map(|i| {
+                let (s, before) = (&dance.steps[i], &dance.steps[(i + n - 1) % n]);
+                if s.arms == before.arms {
+                    dance.crossfade_s
+                } else {
+                    (ARM_CHANGE_COUNTS * s.beat_s())
+                        .min(0.5 * s.duration_s())
+                        .max(dance.crossfade_s)
+                }
+            })
+            .collect();
+        let tail_s = fades.iter().copied().fold(dance.crossfade_s, f32::max);
         let halves: i32 = dance
             .steps
             .iter()
@@ -381,7 +405,7 @@ impl Player {
                     None => {
                         let heading =
                             dance.heading_deg.to_radians() + turned as f32 * std::f32::consts::PI;
-                        let clip = rig.bake_danced(skeleton, s, heading, dance.crossfade_s)?;
+                        let clip = rig.bake_danced(skeleton, s, heading, tail_s)?;
                         let i = p.add_clip(clip);
                         baked.push((key, turned, i));
                         i
@@ -393,6 +417,9 @@ impl Player {
             }
         }
         p.play_sequence(&items, dance.crossfade_s)?;
+        for (seg, fade) in p.segments.iter_mut().zip(fades.iter().cycle()) {
+            seg.fade_in_s = *fade;
+        }
         Ok(p)
     }
 }

@@ -372,9 +372,10 @@ fn a_huli_ending_turns_the_next_steps_and_loops_without_a_jump() {
 }
 
 /// The fastest the wrist and the fingertips (18 cm past the wrist along the hand, carried by
-/// the hand joint) move over one cycle of `spec` on `s`, sampled at 240 Hz (m/s).
-fn hand_speeds(s: &Skeleton, spec: &StepSpec) -> (f32, f32) {
-    let rig = HulaRig::from_skeleton(s).unwrap();
+/// the hand joint) move over `length` s of the motion `pose_at` gives on `s`, sampled at
+/// 240 Hz (m/s).
+fn hand_speeds(s: &Skeleton, length: f32, mut pose_at: impl FnMut(f32, &mut Pose)) -> (f32, f32) {
+    let roles = anim::RoleMap::detect(s);
     let rest = s.rest_world();
     let tips: Vec<(usize, Vec3)> = [
         (HumanoidRole::LeftLowerArm, HumanoidRole::LeftHand),
@@ -382,18 +383,18 @@ fn hand_speeds(s: &Skeleton, spec: &StepSpec) -> (f32, f32) {
     ]
     .iter()
     .map(|&(f, h)| {
-        let (f, h) = (rig.roles().get(f).unwrap(), rig.roles().get(h).unwrap());
+        let (f, h) = (roles.get(f).unwrap(), roles.get(h).unwrap());
         let along = (pos(&rest[h]) - pos(&rest[f])).normalize() * 0.18;
         (h, rest[h].inverse().transform_point3(pos(&rest[h]) + along))
     })
     .collect();
     let dt = 1.0 / 240.0;
-    let n = (spec.period_s() / dt).ceil() as usize;
+    let n = (length / dt).ceil() as usize;
     let mut pose = Pose::rest(s);
     let mut prev: Option<Vec<Vec3>> = None;
     let (mut wrist, mut tip) = (0.0f32, 0.0f32);
     for i in 0..=n {
-        rig.pose_at(s, spec, i as f32 * dt, &mut pose);
+        pose_at(i as f32 * dt, &mut pose);
         let now: Vec<Vec3> = tips
             .iter()
             .flat_map(|&(h, t)| [pos(&pose.world[h]), pose.world[h].transform_point3(t)])
@@ -425,7 +426,9 @@ fn hands_move_no_faster_than_a_dancers() {
                 tempo_bpm: 120.0,
                 ..StepSpec::new(StepKind::Kao)
             };
-            let (wrist, tip) = hand_speeds(&s, &spec);
+            let rig = HulaRig::from_skeleton(&s).unwrap();
+            let (wrist, tip) =
+                hand_speeds(&s, spec.period_s(), |t, p| rig.pose_at(&s, &spec, t, p));
             println!("{name} {arms:?} at 120 BPM: wrist {wrist:.2} m/s, fingertips {tip:.2} m/s");
             if tip >= 4.0 || wrist >= 4.0 {
                 too_fast.push(format!("{name} {arms:?}: {wrist:.2} / {tip:.2} m/s"));
@@ -433,4 +436,38 @@ fn hands_move_no_faster_than_a_dancers() {
         }
     }
     assert!(too_fast.is_empty(), "{too_fast:?}");
+}
+
+/// The change from one arm motion to the next takes two counts (`anim::ARM_CHANGE_COUNTS`), so
+/// the hands keep a dancer's speed there too: a dance of 4 counts of kaʻo with each arm motion
+/// in turn at 120 BPM, looping, keeps wrists and fingertips under 4 m/s over the whole loop.
+#[test]
+fn changing_arm_motions_keeps_the_hands_at_a_dancers_speed() {
+    for (name, s) in rigs() {
+        let dance = DanceSpec {
+            steps: ArmMotion::ALL
+                .iter()
+                .map(|&arms| StepSpec {
+                    arms,
+                    tempo_bpm: 120.0,
+                    counts: 4,
+                    ..StepSpec::new(StepKind::Kao)
+                })
+                .collect(),
+            crossfade_s: 0.3,
+            heading_deg: 0.0,
+        };
+        let mut p = Player::from_dance(&s, &dance).unwrap();
+        let mut m = PoseMotion::rest(&s);
+        let length = p.duration_s().unwrap() + 0.5;
+        let (wrist, tip) = hand_speeds(&s, length, |t, pose| {
+            p.seek(t);
+            p.sample(&s, &mut m);
+            m.write_pose(pose);
+        });
+        println!(
+            "{name}: every arm motion in turn at 120 BPM: wrist {wrist:.2} m/s, fingertips {tip:.2} m/s"
+        );
+        assert!(wrist < 4.0 && tip < 4.0, "{name}: {wrist} / {tip} m/s");
+    }
 }

@@ -61,7 +61,7 @@ fn a_dance_facing_sideways_turns_capsules_and_skirt() {
     // sideways) and across it: the shape went round with her. (A single fold's extreme is too
     // sensitive to rounding, which contact amplifies, to compare.) The skirt is built and
     // draped on the body already turned to the heading, so only rounding (amplified by contact
-    // over the drape and 15 frames) parts the two: measured 0.8 mm forward, 2.7 mm across
+    // over the drape and 15 frames) parts the two: measured 0.9 mm forward, 0.1 mm across
     // (when the skirt was built facing the front and the drape turned the body under it:
     // 1.0 cm and 0.9 cm).
     let spread = |s: &Scene, c: DVec3, axis: DVec3| {

@@ -4,8 +4,10 @@
 //! inside a capsule deeper than a millimetre, for the default XPBD and for FB Euler at its own
 //! recommended step. (The capsules move with velocities that bring them exactly to the frame's
 //! end, and XPBD projects contact in every substep; a tunnelled point would end a frame inside.)
-//! Measured: the dancer turns 360°, the hands move at up to 8.8 m/s (lani's rise at 150 beats
-//! per minute), and no point ends a frame inside, 0.000 mm for both integrators.
+//! Measured: the dancer turns 360°, the hands move at up to 4.8 m/s (huli's half turn with the
+//! kāholo arms out at 150 beats per minute; 9.0 m/s before the arm changes took two counts, in
+//! the 0.3 s fade from kāholo arms to lani), and no point ends a frame inside, 0.000 mm for both
+//! integrators.
 
 use anim::{ArmMotion, StepKind, StepSpec};
 use project::{Project, Scene, Simulation};
