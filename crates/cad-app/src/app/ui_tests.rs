@@ -542,6 +542,17 @@ fn the_motion_panel_chooses_each_steps_arms_and_the_facing() {
     );
     let facing = h.get_by_label("Facing");
     assert_eq!(facing.accesskit_node().numeric_value(), Some(0.0));
+    // A huli at the end of the first step.
+    h.get_all_by_role_and_label(egui::accesskit::Role::ComboBox, "Ends")
+        .next()
+        .expect("an ending choice per step")
+        .click();
+    h.run_steps(2);
+    h.get_by_label(anim::StepEnding::Huli.display_name()).click();
+    h.run_steps(2);
+    let dance = &h.state().doc.project.motion.dance;
+    assert_eq!(dance.steps[0].ending, anim::StepEnding::Huli);
+    assert_eq!(dance.steps[1].ending, anim::StepEnding::None);
 }
 
 #[test]
