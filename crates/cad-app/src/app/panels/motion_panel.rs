@@ -115,6 +115,14 @@ fn steps_ui(ui: &mut egui::Ui, dance: &mut DanceSpec, units: UnitSystem) {
             );
     });
     ui.label(format!("One pass: {:.1} s", dance.duration_s()));
+    let half_turns = dance
+        .steps
+        .iter()
+        .filter(|s| s.ending != StepEnding::None)
+        .count();
+    if half_turns % 2 == 1 {
+        ui.weak("One huli in a pass: the loop is two passes, the second facing the other way");
+    }
 }
 
 fn step_ui(
