@@ -548,7 +548,8 @@ fn the_motion_panel_chooses_each_steps_arms_and_the_facing() {
         .expect("an ending choice per step")
         .click();
     h.run_steps(2);
-    h.get_by_label(anim::StepEnding::Huli.display_name()).click();
+    h.get_by_label(anim::StepEnding::Huli.display_name())
+        .click();
     h.run_steps(2);
     let dance = &h.state().doc.project.motion.dance;
     assert_eq!(dance.steps[0].ending, anim::StepEnding::Huli);
