@@ -233,10 +233,12 @@ impl Landmarks {
         let neck_y = inseam + 0.705 * upper;
         let chin_y = inseam + 0.755 * upper;
         let head_y = chin_y + 0.01 * h;
-        // Leg line through the crotch-level thigh centre and the ankle.
+        // Leg line through the crotch-level thigh centre and the ankle. The thighs' centres
+        // stand a little more than a thigh radius off the mid-plane, so the legs are two
+        // volumes below the crotch (a gap of about a fifth of the thigh radius each side).
         let r_thigh = m.thigh / tau;
         let r_ankle = m.ankle / tau;
-        let x_c = 0.9 * r_thigh;
+        let x_c = 1.12 * r_thigh;
         let x_a = 1.45 * r_ankle;
         // Foot.
         let foot_len = 0.148 * h;
@@ -749,7 +751,11 @@ impl BodyPlan {
         } = parts;
         BodyPlan {
             joints: joint_positions(&l),
-            shape: BodyShape { parts, blend },
+            shape: BodyShape {
+                parts,
+                blend,
+                side: sides.clone(),
+            },
             chains,
             sides,
             shoulder,

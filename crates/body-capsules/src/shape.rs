@@ -292,23 +292,41 @@ pub fn smin(a: f64, b: f64, k: f64) -> f64 {
 }
 
 /// A body: parts joined in order, part `i` blended into the union of the earlier ones with
-/// radius `blend[i]` (m).
+/// radius `blend[i]` (m). A part of one side (`side[i]` = +1 left, -1 right; 0 the middle)
+/// counts only on its side of the mid-plane x = 0, so the legs stay two volumes below the
+/// crotch instead of being blended into one (the body is symmetric, so the field stays
+/// continuous across the mid-plane).
 #[derive(Clone, Debug)]
 pub struct BodyShape {
     /// The parts.
     pub parts: Vec<Loft>,
     /// Blend radius of each part with the parts before it (m).
     pub blend: Vec<f64>,
+    /// Side of each part: +1 the avatar's left (x > 0), -1 its right, 0 both.
+    pub side: Vec<f64>,
 }
 
 impl BodyShape {
     /// The field of each part at `p` into `out` (length = part count), culled by bounding box:
     /// a part whose box is farther than `far` (m) reports the box distance (a lower bound).
+    /// A part on the other side of the mid-plane reports `f64::INFINITY`.
     pub fn part_fields(&self, p: DVec3, far: f64, out: &mut [f64]) {
-        for (o, part) in out.iter_mut().zip(&self.parts) {
+        for (i, (o, part)) in out.iter_mut().zip(&self.parts).enumerate() {
             let bd = part.bbox_distance(p);
-            *o = if bd > far { bd } else { part.field(p) };
+            *o = if !self.on_its_side(i, p) {
+                f64::INFINITY
+            } else if bd > far {
+                bd
+            } else {
+                part.field(p)
+            };
         }
+    }
+
+    /// Whether `p` is on part `i`'s side of the mid-plane (always, for a middle part).
+    fn on_its_side(&self, i: usize, p: DVec3) -> bool {
+        let s = self.side.get(i).copied().unwrap_or(0.0);
+        s == 0.0 || s * p.x >= 0.0
     }
 
     /// The body's field at `p` (m, negative inside).
@@ -316,6 +334,9 @@ impl BodyShape {
         let far = self.blend.iter().cloned().fold(0.0, f64::max) * 2.0 + 0.01;
         let mut f = f64::INFINITY;
         for (i, part) in self.parts.iter().enumerate() {
+            if !self.on_its_side(i, p) {
+                continue;
+            }
             let bd = part.bbox_distance(p);
             let fi = if bd > far { bd } else { part.field(p) };
             f = if i == 0 {

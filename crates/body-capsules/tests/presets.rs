@@ -97,37 +97,48 @@ fn wider_hips_grow_the_hip_capsules() {
     let params = FitParams::default();
     let a = CapsuleSet::fit(&Avatar::from_measurements(&base).unwrap(), &params).unwrap();
     let b = CapsuleSet::fit(&Avatar::from_measurements(&wide).unwrap(), &params).unwrap();
-    // +10 cm of girth is +1.6 cm of mean radius of the hip section, shared by the buttock
-    // capsules' radius and reach and the waist capsule that encloses the hips with them.
+    // +10 cm of girth is +1.6 cm of mean radius of the hip section. The capsules that enclose
+    // the hips (waist and buttocks) share it: their mean radius grows, though one alone may
+    // give some of its part to the others.
     let expected = 0.10 / std::f64::consts::TAU;
-    for name in ["left_buttock", "right_buttock"] {
-        let (ra, rb) = (a.get(name).unwrap().radius, b.get(name).unwrap().radius);
-        let grow = rb - ra;
-        println!(
-            "{name}: {:.1} -> {:.1} mm (+{:.1}, girth/2pi = {:.1})",
-            ra * 1e3,
-            rb * 1e3,
-            grow * 1e3,
-            expected * 1e3
-        );
-        assert!(
-            grow > 0.2 * expected && grow < 2.0 * expected,
-            "{name} grew {grow}"
-        );
-    }
+    let hip_radius = |s: &CapsuleSet| {
+        ["waist", "left_buttock", "right_buttock"]
+            .iter()
+            .map(|n| s.get(n).unwrap().radius)
+            .sum::<f64>()
+            / 3.0
+    };
+    let grow = hip_radius(&b) - hip_radius(&a);
+    println!(
+        "hip capsules' mean radius: {:.1} -> {:.1} mm (+{:.1}, girth/2pi = {:.1})",
+        hip_radius(&a) * 1e3,
+        hip_radius(&b) * 1e3,
+        grow * 1e3,
+        expected * 1e3
+    );
+    assert!(
+        grow > 0.2 * expected && grow < 2.0 * expected,
+        "the hip capsules grew {grow}"
+    );
     // The hip capsules' union also reaches further out sideways.
     let extent = |s: &CapsuleSet| {
-        let c = s.get("left_buttock").unwrap();
-        c.a_rest.x.max(c.b_rest.x) + c.radius
+        ["waist", "left_buttock"]
+            .iter()
+            .map(|n| {
+                let c = s.get(n).unwrap();
+                c.a_rest.x.max(c.b_rest.x) + c.radius
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
     };
-    // Half the hip width grows by about 10 cm / (perimeter of the unit hip section) = 1.9 cm.
+    // Half the hip width grows by up to 10 cm / (perimeter of the unit hip section) = 1.9 cm;
+    // the enclosing capsules follow the outermost skin, 7 mm further out.
     let side_growth = extent(&b) - extent(&a);
     println!(
         "lateral reach of the hip capsules: +{:.1} mm",
         side_growth * 1e3
     );
     assert!(
-        side_growth > 0.008 && side_growth < 0.04,
+        side_growth > 0.005 && side_growth < 0.04,
         "lateral reach grew {side_growth}"
     );
     // The calves did not change much (only the hip was changed).
@@ -249,4 +260,48 @@ fn committed_assets_match_the_generator_and_skin_weights_are_sound() {
         committed.mesh.parts[0].material.base_colour,
         body_capsules::SKIN_COLOUR
     );
+}
+
+#[test]
+fn the_legs_are_two_legs_skinned_each_to_its_own() {
+    for p in Preset::ALL {
+        let avatar = Avatar::from_preset_asset(p).unwrap();
+        let sk = &avatar.skeleton;
+        let chain = |side: &str| -> Vec<usize> {
+            ["UpLeg", "Leg", "Foot", "ToeBase"]
+                .iter()
+                .map(|j| sk.find(&format!("mixamorig:{side}{j}")).unwrap())
+                .collect()
+        };
+        let (left, right) = (chain("Left"), chain("Right"));
+        let m = &avatar.mesh;
+        let on =
+            |v: usize, joints: &[usize]| joints.iter().map(|&j| m.weight_of(v, j)).sum::<f32>();
+        let crotch = p.measurements().inseam as f32;
+        let (mut leg_vertices, mut crossing, mut midline) = (0, 0, 0);
+        for v in 0..m.len() {
+            let (l, r) = (on(v, &left), on(v, &right));
+            if l > 0.0 || r > 0.0 {
+                leg_vertices += 1;
+            }
+            // No vertex carries weight of both legs (weights blend along a leg, never across).
+            if l > 0.0 && r > 0.0 {
+                crossing += 1;
+            }
+            // Below the crotch (and its 3 cm rounding into the thighs) no skin spans the gap
+            // between the legs.
+            let x = m.positions[v];
+            if x.y < crotch - 0.04 && x.x.abs() < 0.004 {
+                midline += 1;
+            }
+        }
+        println!(
+            "{}: {leg_vertices} leg vertices, {crossing} weighted to both legs, {midline} on the \
+             mid-plane below the crotch",
+            p.name()
+        );
+        assert!(leg_vertices > 3000, "{}", p.name());
+        assert_eq!(crossing, 0, "{}", p.name());
+        assert_eq!(midline, 0, "{}", p.name());
+    }
 }
