@@ -26,6 +26,7 @@
 mod body;
 mod builder;
 mod motion;
+mod seating;
 
 pub use body::{Dancer, WaistFit, fit_waist, hull_girth};
 pub use builder::{BuildProgress, BuildStage, SceneBuilder};
@@ -877,40 +878,8 @@ fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh
     skirt.cloth.translate(fit.offset);
     let clearance = p.simulation.solver.contact.margin + ROW_SEAT_GAP_M;
     skirt.seat_rows(&rest.capsules, rest.hips, clearance);
-    seat_free_points(&mut skirt.cloth, &rest.capsules, clearance);
+    seating::seat_free_points(&mut skirt.cloth, &rest.capsules, clearance);
     Ok(skirt)
-}
-
-/// Moves every free point of the skirt as built that starts inside a rest capsule (or within
-/// `clearance` of it) out along that capsule's normal, a few passes over all capsules so that
-/// a push out of one does not leave it in another. The skirt is cut for the waist and hip
-/// ellipses; the capsules that enclose the skin stand up to a few centimetres outside it, and a
-/// penalty integrator (FB Euler) cannot push a point out of where two capsules overlap, so the
-/// cloth must start outside them.
-fn seat_free_points(cloth: &mut cloth_core::Cloth, capsules: &[Capsule], clearance: f64) {
-    let free: Vec<bool> = cloth
-        .states()
-        .iter()
-        .map(|s| *s == cloth_core::PointState::Free)
-        .collect();
-    for (x, free) in cloth.positions_mut().iter_mut().zip(free) {
-        if !free {
-            continue;
-        }
-        for _ in 0..4 {
-            let mut moved = false;
-            for c in capsules {
-                let (sd, normal, _, _) = c.signed_distance(*x);
-                if sd < clearance {
-                    *x += normal * (clearance - sd);
-                    moved = true;
-                }
-            }
-            if !moved {
-                break;
-            }
-        }
-    }
 }
 
 /// Strain of a free structural thread (length / rest length − 1) past which the cloth has blown

@@ -1,0 +1,164 @@
+//! Seating the skirt as built on the avatar's rest capsules before the drape.
+//!
+//! The skirt is cut for the waist and hip ellipses of the skin; the capsules that enclose the
+//! skin stand up to a few centimetres outside it. The stitched rows are seated just outside the
+//! capsules ([`pattern::SkirtMesh::seat_rows`]) and the free points pushed out along the
+//! capsule normals, each on its own: a row pushed 3 cm out while the free points next to it
+//! are pushed less (or the other way) leaves short springs stretched to twice their rest length
+//! and more. XPBD takes that in its stride; a force integrator (FB Euler) turns it into
+//! hundreds of metres a second in the first frame, and those points pass through the capsules
+//! (on the two-legged default avatar, 76 free points up to 11 cm inside after the drape).
+//! [`seat_free_points`] therefore relaxes the stretched springs after the push, keeping every
+//! free point outside the capsules: the cloth starts seated and unstretched.
+
+use cloth_core::{Capsule, Cloth, PointState};
+use glam::DVec3;
+
+/// Passes of the push out of the capsules over every free point.
+const PUSH_PASSES: usize = 4;
+
+/// Relaxation passes over the stretched springs (each followed by a push out of the capsules).
+/// A pass moves a correction about one spring along the cloth; 200 passes carry the rows' seat
+/// across a ruffle. On the default project the seat left 166 springs stretched past twice their
+/// rest length (the worst 2.6 times); relaxed, none is, the worst is 1.84 times, and FB Euler's
+/// first drape frame no longer throws points through the capsules.
+const RELAX_PASSES: usize = 200;
+
+/// Moves every free point of `cloth` that lies inside a capsule (or within `clearance` of it,
+/// m) out along that capsule's normal, then relaxes the springs the push (and the rows' seat)
+/// left stretched, pulling only free points, passing over the capsules after every pass so that
+/// no free point ends inside one. Springs shorter than their rest length are left alone (cloth
+/// buckles rather than pushes).
+pub(super) fn seat_free_points(cloth: &mut Cloth, capsules: &[Capsule], clearance: f64) {
+    let free: Vec<bool> = cloth
+        .states()
+        .iter()
+        .map(|s| *s == PointState::Free)
+        .collect();
+    let springs: Vec<(usize, usize, f64)> = cloth
+        .springs()
+        .iter()
+        .map(|s| (s.a as usize, s.b as usize, s.rest_length))
+        .collect();
+    let x = cloth.positions_mut();
+    push_out(x, &free, capsules, clearance);
+    for _ in 0..RELAX_PASSES {
+        for &(a, b, rest) in &springs {
+            let (fa, fb) = (free[a], free[b]);
+            if !(fa || fb) {
+                continue;
+            }
+            let d = x[b] - x[a];
+            let len = d.length();
+            if len <= rest || len == 0.0 {
+                continue;
+            }
+            let corr: DVec3 = d * ((len - rest) / len);
+            match (fa, fb) {
+                (true, true) => {
+                    x[a] += 0.5 * corr;
+                    x[b] -= 0.5 * corr;
+                }
+                (true, false) => x[a] += corr,
+                _ => x[b] -= corr,
+            }
+        }
+        push_out(x, &free, capsules, clearance);
+    }
+}
+
+/// [`PUSH_PASSES`] passes of pushing each free point out of every capsule it is within
+/// `clearance` of (m), along that capsule's normal.
+fn push_out(x: &mut [DVec3], free: &[bool], capsules: &[Capsule], clearance: f64) {
+    for (x, &free) in x.iter_mut().zip(free) {
+        if !free {
+            continue;
+        }
+        for _ in 0..PUSH_PASSES {
+            let mut moved = false;
+            for c in capsules {
+                let (sd, normal, _, _) = c.signed_distance(*x);
+                if sd < clearance {
+                    *x += normal * (clearance - sd);
+                    moved = true;
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cloth_core::{GridSprings, SpringParams};
+
+    const CLEARANCE: f64 = 0.005;
+
+    /// A skirt-like tube cut at the radius of a vertical capsule (0.10 m), its top row held
+    /// 3 cm further out, as `seat_rows` leaves a row where the capsules bulge past its ring.
+    fn seated_tube() -> (Cloth, Capsule) {
+        let capsule = Capsule::new(DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, 1.0, 0.0), 0.10);
+        let (columns, rows) = (48, 12);
+        let ring = |j: usize, i: usize| {
+            let a = std::f64::consts::TAU * i as f64 / columns as f64;
+            DVec3::new(0.10 * a.cos(), 0.9 - 0.013 * j as f64, 0.10 * a.sin())
+        };
+        let s = SpringParams::new(100.0);
+        let springs = GridSprings {
+            structural: s,
+            shear: s,
+            bending: s,
+        };
+        let mut cloth = Cloth::tube(columns, rows, ring, 0.001, springs);
+        for i in 0..columns {
+            cloth.attach(i as u32);
+            let p = cloth.positions()[i];
+            cloth.place(i as u32, DVec3::new(1.3 * p.x, p.y, 1.3 * p.z));
+        }
+        (cloth, capsule)
+    }
+
+    /// Largest stretch (length / rest length − 1) of the springs with a free end.
+    fn max_free_stretch(cloth: &Cloth) -> f64 {
+        let x = cloth.positions();
+        let free = |i: u32| cloth.states()[i as usize] == PointState::Free;
+        cloth
+            .springs()
+            .iter()
+            .filter(|s| free(s.a) || free(s.b))
+            .map(|s| (x[s.a as usize] - x[s.b as usize]).length() / s.rest_length - 1.0)
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn seated_points_are_outside_the_capsules_and_the_seat_leaves_no_spring_torn() {
+        let (mut pushed, capsule) = seated_tube();
+        let (mut seated, _) = seated_tube();
+        let free: Vec<bool> = pushed
+            .states()
+            .iter()
+            .map(|s| *s == PointState::Free)
+            .collect();
+        push_out(pushed.positions_mut(), &free, &[capsule], CLEARANCE);
+        seat_free_points(&mut seated, &[capsule], CLEARANCE);
+        let (torn, relaxed) = (max_free_stretch(&pushed), max_free_stretch(&seated));
+        println!("pushed only: {torn:.3}; seated: {relaxed:.3}");
+        // Pushed one by one, the ring under the held row hangs on springs stretched to twice
+        // their rest length and more; seated, the stretch is shared with the rings below (whose
+        // hoops must grow with the row: no seat leaves every spring at rest).
+        assert!(torn > 1.0, "{torn}");
+        assert!(relaxed < 0.5 * torn, "{relaxed}");
+        for (x, s) in seated.positions().iter().zip(seated.states()) {
+            if *s == PointState::Free {
+                let sd = capsule.signed_distance(*x).0;
+                assert!(sd >= CLEARANCE - 1e-9, "a free point {sd} m from the capsule");
+            }
+        }
+        // The held row did not move.
+        let (before, _) = seated_tube();
+        assert_eq!(&seated.positions()[..48], &before.positions()[..48]);
+    }
+}
