@@ -13,6 +13,7 @@
 //! allocation once the buffers have grown), so a ray visits only the cells along its line and a
 //! nearest-triangle search only the rings of cells around the point.
 
+use cloth_core::{Capsule, point_triangle};
 use glam::{DVec3, Vec3};
 
 /// Sideways shift of the inside-test rays (m): about a nanometre, along no round direction.
@@ -296,7 +297,7 @@ impl SkinVolume {
                         let c = self.index(k.map(|x| x as usize));
                         for &t in self.cell_list(c) {
                             let [a, b, cc] = self.corners(t);
-                            best = best.min((closest_on_triangle(p, a, b, cc) - p).length());
+                            best = best.min(triangle_distance(p, a, b, cc));
                         }
                     }
                 }
@@ -315,42 +316,47 @@ impl SkinVolume {
     }
 }
 
-/// The point of triangle `abc` nearest to `p` (Ericson, Real-Time Collision Detection, 5.1.5).
-fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
+/// Distance from `p` to triangle `abc` (m): along the normal when the point's foot on the
+/// plane lies in the triangle ([`cloth_core::point_triangle`]), else to the nearest edge (a
+/// zero-radius [`Capsule`]'s distance: the nearest point of a segment). A degenerate triangle
+/// is its edges.
+fn triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    if let Some(pt) = point_triangle(p, a, b, c)
+        && pt.inside(0.0)
+    {
+        return pt.distance.abs();
     }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return a + ab * (d1 / (d1 - d3));
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return a + ac * (d2 / (d2 - d6));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    a + ab * (vb * denom) + ac * (vc * denom)
+    [(a, b), (b, c), (c, a)]
+        .iter()
+        .map(|&(u, v)| Capsule::new(u, v, 0.0).signed_distance(p).0)
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn triangle_distance_is_exact_in_every_region_of_the_triangle() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0));
+        let d = |p: DVec3| triangle_distance(p, a, b, c);
+        let near = |x: f64, y: f64| (x - y).abs() < 1e-15;
+        // over the face (either side): the height
+        assert!(near(d(DVec3::new(0.5, 0.5, 0.3)), 0.3));
+        assert!(near(d(DVec3::new(0.5, 0.5, -0.3)), 0.3));
+        // beyond each corner: the distance to the corner
+        assert!(near(d(DVec3::new(-3.0, -4.0, 0.0)), 5.0));
+        assert!(near(d(DVec3::new(5.0, -4.0, 0.0)), 5.0));
+        assert!(near(d(DVec3::new(0.0, 5.0, 4.0)), 5.0));
+        // beyond each edge: the distance to the edge
+        assert!(near(d(DVec3::new(1.0, -0.5, 0.0)), 0.5));
+        assert!(near(d(DVec3::new(-0.5, 1.0, 1.2)), 1.3));
+        let off = DVec3::new(1.0, 1.0, 0.0) + DVec3::new(1.0, 1.0, 0.0).normalize() * 0.6;
+        assert!((d(off) - 0.6).abs() < 1e-15);
+        // a degenerate triangle is its edges
+        let flat = triangle_distance(DVec3::new(1.0, 1.0, 0.0), a, b, 2.0 * b);
+        assert!(near(flat, 1.0));
+    }
 
     /// The closed box [-h, h]³, triangles counter-clockwise seen from outside.
     fn cube(h: f32) -> (Vec<Vec3>, Vec<u32>) {

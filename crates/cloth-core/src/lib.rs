@@ -15,7 +15,9 @@
 //! - cloth-cloth contact (private module `cloth_contact`, settings in
 //!   [`SelfContactSettings`]): the triangles given to [`Solver::set_contact_mesh`] (every sheet
 //!   of the cloth) kept a thickness apart, point against triangle and edge against edge, with
-//!   friction; timings in [`SelfContactTiming`];
+//!   friction; timings in [`SelfContactTiming`]; its point-against-plane geometry
+//!   ([`point_triangle`], [`PointTriangle`]) is also the nearest-triangle distance of
+//!   body-capsules' skin volume;
 //! - the time stepping ([`Solver`], settings in [`SimSettings`], method in [`Integrator`]):
 //!   explicit Euler (eq. 8), forward-backward Euler (eq. 9), classical RK4 (eq. 10), backward
 //!   Euler ([`ImplicitSettings`]) and XPBD ([`XpbdSettings`]), one private module each under
@@ -80,7 +82,7 @@ mod tethers;
 
 pub use capsule::{Capsule, CapsuleContact, CapsulePart};
 pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, SpringParams};
-pub use cloth_contact::SelfContactTiming;
+pub use cloth_contact::{PointTriangle, SelfContactTiming, point_triangle};
 pub use diagnostics::{
     Energy, StrainScratch, StrainStats, all_finite, energy, max_penetration, max_stretch_ratio,
 };

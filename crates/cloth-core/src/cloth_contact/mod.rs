@@ -36,7 +36,8 @@ use crate::cloth::{Cloth, ClothError, PointState};
 use crate::settings::SelfContactSettings;
 use broad_phase::{BroadPhase, Kind};
 use glam::DVec3;
-use proximity::{edge_edge, point_triangle};
+use proximity::edge_edge;
+pub use proximity::{PointTriangle, point_triangle};
 use std::time::Instant;
 
 /// A point near a triangle at the frame start.

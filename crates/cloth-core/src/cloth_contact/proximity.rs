@@ -7,27 +7,27 @@ use glam::DVec3;
 /// A point against a triangle `a b c`: the point's foot on the triangle's plane in barycentric
 /// coordinates and its signed distance along the unit normal `(b − a) × (c − a)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct PointTriangle {
+pub struct PointTriangle {
     /// Barycentric weights of `a`, `b`, `c` of the foot (unclamped: outside the triangle one is
     /// negative).
-    pub(crate) bary: [f64; 3],
+    pub bary: [f64; 3],
     /// Unit normal of the triangle.
-    pub(crate) normal: DVec3,
+    pub normal: DVec3,
     /// Signed distance of the point from the plane along `normal`, m.
-    pub(crate) distance: f64,
+    pub distance: f64,
 }
 
 impl PointTriangle {
     /// Whether the foot lies within the triangle, grown by `slack` in barycentric terms.
     #[inline]
-    pub(crate) fn inside(&self, slack: f64) -> bool {
+    pub fn inside(&self, slack: f64) -> bool {
         self.bary.iter().all(|&w| w >= -slack)
     }
 }
 
 /// The foot of `p` on the plane of `a b c`; `None` for a degenerate (zero-area) triangle.
 #[inline]
-pub(crate) fn point_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> Option<PointTriangle> {
+pub fn point_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> Option<PointTriangle> {
     let (e1, e2) = (b - a, c - a);
     let n = e1.cross(e2);
     let area2 = n.length_squared();
