@@ -4,9 +4,14 @@
 //! Y up, facing +Z, metres, feet on y = 0, the character's left on +X, arms in an A pose
 //! (45° below horizontal). Every joint's rest rotation is the identity, so joint axes are the
 //! world axes at rest. The body is an implicit surface (see [`crate::shape`]): lofted torso,
-//! legs, feet, neck, head, arms and hands whose cross-sections have the girths of the
-//! measurements, blended by a smooth minimum at the hips, crotch, shoulders and neck, meshed by
-//! surface nets and skinned with weights that blend smoothly across every joint.
+//! legs, feet, neck, head and arms whose cross-sections have the girths of the measurements,
+//! blended by a smooth minimum at the hips, shoulders and neck, meshed by surface nets and
+//! skinned with weights that blend smoothly across every joint along a limb. Below the crotch
+//! the legs are two volumes, each skinned to its own leg only. The hands (palm, four fingers,
+//! thumb) and the toes are shapes of their own, meshed on a finer grid so that fingers and toes
+//! stand apart, and added to the body's mesh as closed surfaces reaching into the wrist and the
+//! ball of the foot (no finger or toe joints: a hand moves with the hand joint, the toes with
+//! the toe joint).
 
 use glam::{DVec3, Vec3};
 
@@ -155,6 +160,8 @@ pub struct BodyPlan {
     sides: Vec<f64>,
     /// Which part index is the torso (for the shoulder weights).
     shoulder: ShoulderRule,
+    /// The hands and the toes, meshed apart from the body on a finer grid.
+    extremities: Vec<Extremity>,
     /// Length scale (height / 1.63 m).
     scale: f64,
 }
@@ -197,7 +204,6 @@ struct Landmarks {
     foot_len: f64,
     foot_w: f64,
     heel_z: f64,
-    toe_z: f64,
     toe_joint_z: f64,
     /// Arm angle below horizontal (rad, the A pose).
     arm_angle: f64,
@@ -244,7 +250,6 @@ impl Landmarks {
         let foot_len = 0.148 * h;
         let foot_w = 0.056 * h;
         let heel_z = -0.040 * h;
-        let toe_z = heel_z + foot_len;
         let toe_joint_z = heel_z + 0.72 * foot_len;
         // Arms: A pose, 45° below horizontal.
         let arm_angle = 45f64.to_radians();
@@ -280,7 +285,6 @@ impl Landmarks {
             foot_len,
             foot_w,
             heel_z,
-            toe_z,
             toe_joint_z,
             arm_angle,
             r_upper,
@@ -532,17 +536,26 @@ fn leg(l: &Landmarks, m: &Measurements, side: f64) -> (Loft, Chain) {
     (leg, chain)
 }
 
-/// Foot on `side`: heel to toe along +z, flat sole at y = 0; skinned to foot and toes.
+/// Foot on `side`: heel to the ball of the foot along +z (the toes are a shape of their own,
+/// [`toes`]), flat sole at y = 0, the instep rising to the ankle; skinned to foot and toes.
 fn foot(l: &Landmarks, side: f64) -> (Loft, Chain) {
     let (h, s, foot_w) = (l.h, l.s, l.foot_w);
+    // the loft ends under the toes' middle; stations are placed in fractions of the foot length
+    let reach = 0.82;
     let xa = side * l.x_a;
     let start = DVec3::new(xa, 0.0, l.heel_z);
-    let end = DVec3::new(xa + side * 0.008 * h, 0.0, l.toe_z);
+    let end = DVec3::new(
+        xa + side * 0.008 * h * reach,
+        0.0,
+        l.heel_z + reach * l.foot_len,
+    );
     let bottom = -0.006 * h;
-    let st_at = |t: f64, half_w: f64, top: f64| {
+    let st_at = |f: f64, half_w: f64, top: f64| {
         let c = 0.5 * (top + bottom);
         let b = 0.5 * (top - bottom);
-        Station::ellipse(t, half_w, b, b).with_n(2.4).offset(0.0, c)
+        Station::ellipse(f / reach, half_w, b, b)
+            .with_n(2.4)
+            .offset(0.0, c)
     };
     let st = vec![
         st_at(0.0, 0.20 * foot_w, 0.030 * h),
@@ -550,17 +563,18 @@ fn foot(l: &Landmarks, side: f64) -> (Loft, Chain) {
         st_at(0.20, 0.38 * foot_w, 0.056 * h),
         st_at(0.42, 0.42 * foot_w, 0.046 * h),
         st_at(0.70, 0.50 * foot_w, 0.030 * h),
-        st_at(0.86, 0.48 * foot_w, 0.022 * h),
-        st_at(1.0, 0.30 * foot_w, 0.013 * h),
+        st_at(0.76, 0.46 * foot_w, 0.023 * h),
+        st_at(0.80, 0.34 * foot_w, 0.015 * h),
+        st_at(reach, 0.18 * foot_w, 0.008 * h),
     ];
     // u = -x makes v = u × w point up (+y).
     let foot = Loft::new(start, end, -DVec3::X, &st).with_cut_y(0.0);
     let j0 = sided(side, L_FOOT, mirror_joint(L_FOOT));
-    let tj = (l.toe_joint_z - l.heel_z) / l.foot_len;
+    let tj = (l.toe_joint_z - l.heel_z) / (reach * l.foot_len);
     let chain = Chain {
         joints: vec![j0, j0 + 1],
         bounds: vec![tj],
-        blend: vec![0.02 * s / l.foot_len],
+        blend: vec![0.02 * s / (reach * l.foot_len)],
     };
     (foot, chain)
 }
@@ -669,24 +683,145 @@ fn arm(l: &Landmarks, m: &Measurements, side: f64) -> (Loft, Chain) {
     (arm, chain)
 }
 
-/// Hand on `side`: from just inside the wrist along the arm's line.
-fn hand(l: &Landmarks, side: f64) -> Loft {
-    let h = l.h;
-    let dir = l.arm_dir(side);
-    let wr = l.shoulder_on(side) + dir * (l.upper_len + l.fore_len);
-    let hstart = wr - dir * 0.01 * h;
-    let hend = wr + dir * l.hand_len;
-    let hs: Vec<Station> = [
-        (0.0, 0.011, 0.017),
-        (0.30, 0.0135, 0.029),
-        (0.60, 0.011, 0.027),
-        (0.85, 0.008, 0.023),
-        (1.0, 0.004, 0.012),
-    ]
-    .iter()
-    .map(|&(t, a, b)| Station::ellipse(t, a * h, b * h, b * h).with_n(2.5))
-    .collect();
-    Loft::new(hstart, hend, l.arm_up_out(side), &hs)
+/// The fingers of a hand from the thumb side (index, middle, ring, little): offset of the base
+/// across the palm (fraction of the palm's half width, + towards the thumb), length (fraction
+/// of the hand length) and spread from the hand's line (rad, + towards the thumb).
+const FINGERS: [(f64, f64, f64); 4] = [
+    (0.68, 0.40, 0.06),
+    (0.22, 0.44, 0.0),
+    (-0.23, 0.41, -0.05),
+    (-0.66, 0.33, -0.11),
+];
+
+/// Hand on `side`: palm, four fingers and a thumb, from inside the wrist along the arm's line;
+/// the palm faces the body (-u, the A pose), the thumb points forward (+z). A shape of its own,
+/// meshed on a finer grid than the body (see [`FINE_CELL_FRACTION`]) so that the fingers stand
+/// apart; its first station matches the arm's wrist so the two meet without a step.
+fn hand(l: &Landmarks, m: &Measurements, side: f64) -> BodyShape {
+    let (h, s) = (l.h, l.s);
+    let d = l.arm_dir(side);
+    let u = l.arm_up_out(side);
+    let fwd = DVec3::Z;
+    let wr = l.shoulder_on(side) + d * (l.upper_len + l.fore_len);
+    let wrist = girth_station(0.0, m.wrist, 1.35, 1.35, 2.0);
+    let palm_len = 0.53 * l.hand_len;
+    let back = 0.02 * h;
+    let (pa, pb) = (0.0095 * h, 0.026 * h);
+    let tp = |x: f64| (x + back) / (back + palm_len);
+    // Loft's v = u × w: across the palm, towards the thumb on the right hand, away on the left.
+    let v_sign = u.cross(d).dot(fwd).signum();
+    let palm_st = vec![
+        Station::ellipse(0.0, wrist.a, wrist.bf, wrist.bb),
+        Station::ellipse(tp(0.0), 1.02 * wrist.a, 1.03 * wrist.bf, 1.03 * wrist.bb),
+        Station::ellipse(tp(0.35 * palm_len), 1.05 * pa, 0.92 * pb, 0.92 * pb)
+            .with_n(2.4)
+            .offset(0.0, v_sign * 0.1 * pb),
+        Station::ellipse(tp(0.8 * palm_len), pa, pb, pb).with_n(2.6),
+        Station::ellipse(tp(0.93 * palm_len), 0.85 * pa, 0.96 * pb, 0.96 * pb).with_n(2.6),
+        Station::ellipse(1.0, 0.45 * pa, 0.8 * pb, 0.8 * pb).with_n(2.6),
+    ];
+    let mut parts = vec![Loft::new(wr - d * back, wr + d * palm_len, u, &palm_st)];
+    let finger = |base: DVec3, dir: DVec3, len: f64, r: f64| {
+        let st: Vec<Station> = [
+            (0.0, 1.0),
+            (0.45, 0.93),
+            (0.8, 0.86),
+            (0.92, 0.72),
+            (1.0, 0.35),
+        ]
+        .iter()
+        .map(|&(t, f)| Station::ellipse(t, 0.9 * f * r, f * r, f * r))
+        .collect();
+        Loft::new(base, base + dir * len, u, &st)
+    };
+    let r_finger = 0.0056 * h;
+    for (across, len, spread) in FINGERS {
+        let base = wr + d * (palm_len - 0.02 * h) + fwd * (across * pb);
+        let dir = (d * spread.cos() + fwd * spread.sin() - u * 0.08).normalize();
+        parts.push(finger(base, dir, len * l.hand_len + 0.02 * h, r_finger));
+    }
+    // Thumb: from the palm's thumb side near the wrist, forward, along and a little palmwards.
+    let thumb_base = wr + d * (0.18 * palm_len) + fwd * (0.55 * pb) - u * (0.3 * pa);
+    let thumb_dir = (d * 0.72 + fwd * 0.6 - u * 0.35).normalize();
+    parts.push(finger(
+        thumb_base,
+        thumb_dir,
+        0.44 * l.hand_len,
+        1.2 * r_finger,
+    ));
+    let n = parts.len();
+    let mut blend = vec![0.003 * s; n];
+    blend[0] = 0.0;
+    // the thumb's root blends wider into the ball of the thumb
+    blend[n - 1] = 0.008 * s;
+    BodyShape {
+        parts,
+        blend,
+        side: vec![0.0; n],
+    }
+}
+
+/// Grid cell of the hands' and toes' meshes as a fraction of the body's ([`CELL_PER_HEIGHT`]):
+/// fine enough for a few cells across a finger and one in the gap between two.
+pub const FINE_CELL_FRACTION: f64 = 1.0 / 3.0;
+
+/// A hand or the toes of a foot: a shape meshed apart from the body on a finer grid, and the
+/// body part (arm, foot) whose skinning chain carries it.
+#[derive(Clone, Debug)]
+struct Extremity {
+    shape: BodyShape,
+    part: usize,
+}
+
+/// The toes of a foot from the big toe out: offset across the foot from its axis (fraction of
+/// the foot's width, + outwards), length beyond the ball (fraction of the foot length) and
+/// radius (fraction of the height; a toe is 0.8 of it wide and 0.9 of it high). Neighbours
+/// stand 0.05 foot widths apart, a few fine cells, so that the toes are meshed apart.
+const TOES: [(f64, f64, f64); 5] = [
+    (-0.32, 0.29, 0.0078),
+    (-0.084, 0.27, 0.0052),
+    (0.11, 0.245, 0.0049),
+    (0.296, 0.215, 0.0046),
+    (0.473, 0.18, 0.0043),
+];
+
+/// The toes on `side`: five rounded lofts along +z from inside the ball of the foot, their
+/// soles flat on the ground; meshed like the hands.
+fn toes(l: &Landmarks, side: f64) -> BodyShape {
+    let (h, s) = (l.h, l.s);
+    let ball_z = l.heel_z + 0.70 * l.foot_len;
+    let x0 = side * (l.x_a + 0.006 * h);
+    let mut parts = Vec::with_capacity(TOES.len());
+    for (across, len, r) in TOES {
+        let r = r * h;
+        let x = x0 + side * across * l.foot_w;
+        let start = DVec3::new(x, r, ball_z);
+        let end = DVec3::new(
+            x + side * 0.04 * len * l.foot_len,
+            0.85 * r,
+            ball_z + len * l.foot_len,
+        );
+        let st: Vec<Station> = [
+            (0.0, 1.0),
+            (0.5, 0.95),
+            (0.8, 0.88),
+            (0.93, 0.7),
+            (1.0, 0.3),
+        ]
+        .iter()
+        .map(|&(t, f)| Station::ellipse(t, 0.8 * f * r, 0.9 * f * r, 0.9 * f * r))
+        .collect();
+        // u = -x makes v = u × w point up (+y), as for the foot.
+        parts.push(Loft::new(start, end, -DVec3::X, &st).with_cut_y(0.0));
+    }
+    let n = parts.len();
+    let mut blend = vec![0.0015 * s; n];
+    blend[0] = 0.0;
+    BodyShape {
+        parts,
+        blend,
+        side: vec![0.0; n],
+    }
 }
 
 /// Nose (so the face reads as a face).
@@ -722,18 +857,25 @@ impl BodyPlan {
             let (loft, chain) = leg(&l, m, side);
             parts.push(loft, chain, 0.035 * s, side);
         }
+        let mut extremities = Vec::with_capacity(4);
         for side in [1.0, -1.0] {
             let (loft, chain) = foot(&l, side);
-            parts.push(loft, chain, 0.02 * s, side);
+            let part = parts.push(loft, chain, 0.02 * s, side);
+            extremities.push(Extremity {
+                shape: toes(&l, side),
+                part,
+            });
         }
         let (loft, chain) = neck(&l, m);
         parts.push(loft, chain, 0.02 * s, 0.0);
         parts.push(head(&l, m), Chain::single(HEAD), 0.02 * s, 0.0);
         for side in [1.0, -1.0] {
             let (loft, chain) = arm(&l, m, side);
-            let hand_joint = chain.joints[2];
-            parts.push(loft, chain, 0.025 * s, side);
-            parts.push(hand(&l, side), Chain::single(hand_joint), 0.012 * s, side);
+            let part = parts.push(loft, chain, 0.025 * s, side);
+            extremities.push(Extremity {
+                shape: hand(&l, m, side),
+                part,
+            });
         }
         parts.push(nose(&l, m), Chain::single(HEAD), 0.006 * s, 0.0);
         let shoulder = ShoulderRule {
@@ -759,8 +901,30 @@ impl BodyPlan {
             chains,
             sides,
             shoulder,
+            extremities,
             scale: s,
         }
+    }
+
+    /// Skin weights of a vertex of extremity `k`: its part's chain at the vertex's place along
+    /// the part (a hand: the hand joint beyond the wrist, blending into the forearm before it;
+    /// toes: the toe joint).
+    fn extremity_weights(
+        &self,
+        k: usize,
+        p: DVec3,
+        scratch: &mut Vec<(usize, f64)>,
+    ) -> [(usize, f64); 4] {
+        let part = self.extremities[k].part;
+        scratch.clear();
+        self.chains[part].weights(self.shape.parts[part].param(p), scratch);
+        scratch.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let mut out = [(0usize, 0f64); 4];
+        for (o, w) in out.iter_mut().zip(scratch.iter()) {
+            *o = *w;
+        }
+        let total: f64 = out.iter().map(|o| o.1).sum();
+        out.map(|(j, w)| (j, w / total))
     }
 
     /// Skin weights of the surface point `p`: up to four (joint, weight) pairs summing to 1.
@@ -860,6 +1024,26 @@ pub fn generate(m: &Measurements) -> GeneratedAvatar {
         let w = plan.skin_weights(*p, &mut fields, &mut scratch);
         joints.push(w.map(|(j, _)| j as u16));
         weights.push(w.map(|(_, w)| w as f32));
+    }
+    // The hands and toes: closed meshes of their own, reaching into the forearm's end and the
+    // ball of the foot.
+    let fine = FINE_CELL_FRACTION * cell;
+    for (k, ext) in plan.extremities.iter().enumerate() {
+        let (lo, hi) = ext.shape.bbox();
+        let pad = DVec3::splat(2.0 * fine);
+        let field = |p: DVec3| ext.shape.field(p);
+        let mut part = surface_nets(&field, lo - pad, hi + pad, fine);
+        project_to_surface(&mut part, &field, fine);
+        let first = mesh.positions.len() as u32;
+        for p in &part.positions {
+            let w = plan.extremity_weights(k, *p, &mut scratch);
+            joints.push(w.map(|(j, _)| j as u16));
+            weights.push(w.map(|(_, w)| w as f32));
+        }
+        mesh.positions.extend_from_slice(&part.positions);
+        mesh.normals.extend_from_slice(&part.normals);
+        mesh.triangles
+            .extend(part.triangles.iter().map(|t| t.map(|i| i + first)));
     }
     GeneratedAvatar {
         measurements: *m,

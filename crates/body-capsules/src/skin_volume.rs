@@ -338,7 +338,11 @@ mod tests {
 
     #[test]
     fn triangle_distance_is_exact_in_every_region_of_the_triangle() {
-        let (a, b, c) = (DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0));
+        let (a, b, c) = (
+            DVec3::ZERO,
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(0.0, 2.0, 0.0),
+        );
         let d = |p: DVec3| triangle_distance(p, a, b, c);
         let near = |x: f64, y: f64| (x - y).abs() < 1e-15;
         // over the face (either side): the height

@@ -305,3 +305,66 @@ fn the_legs_are_two_legs_skinned_each_to_its_own() {
         assert_eq!(midline, 0, "{}", p.name());
     }
 }
+
+/// Stretches of `inside` along `steps` samples (how many separate runs of `true`).
+fn runs(steps: usize, inside: impl Fn(usize) -> bool) -> usize {
+    (0..steps)
+        .filter(|&i| inside(i) && (i == 0 || !inside(i - 1)))
+        .count()
+}
+
+#[test]
+fn hands_have_four_fingers_apart_and_a_thumb_and_feet_five_toes() {
+    use body_capsules::SkinVolume;
+    use glam::DVec3;
+    for p in Preset::ALL {
+        let avatar = Avatar::from_preset_asset(p).unwrap();
+        let mut skin = SkinVolume::new(&avatar.mesh.indices);
+        skin.update(&avatar.rest_positions);
+        let pos: Vec<DVec3> = avatar.rest_positions.iter().map(|v| v.as_dvec3()).collect();
+        let h = p.measurements().height;
+        // The left hand hangs along d (the A pose, 45° below horizontal), palm towards the body.
+        let d = DVec3::new(1.0, -1.0, 0.0).normalize();
+        let hand: Vec<&DVec3> = pos.iter().filter(|x| x.x > 0.2 && x.y > 0.3 * h).collect();
+        let tip = hand
+            .iter()
+            .map(|x| x.dot(d))
+            .fold(f64::NEG_INFINITY, f64::max);
+        // across the fingers a fifth of the hand length (0.105 h) short of the longest's tip
+        let along = tip - 0.2 * 0.105 * h;
+        let slab: Vec<&DVec3> = hand
+            .iter()
+            .copied()
+            .filter(|x| (x.dot(d) - along).abs() < 0.003)
+            .collect();
+        let mid = slab.iter().map(|x| **x).sum::<DVec3>() / slab.len() as f64;
+        let at = mid + d * (along - mid.dot(d));
+        let line = |i: usize| at + DVec3::new(0.0, 0.0, -0.1 + 0.0005 * i as f64);
+        let fingers = runs(400, |i| skin.contains(line(i)));
+        // the thumb: a hand point well forward of the palm, nearer the wrist than the fingers
+        let thumb = hand
+            .iter()
+            .filter(|x| (tip - x.dot(d)) > 0.45 * 0.105 * h)
+            .map(|x| x.z)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let fingers_front = slab.iter().map(|x| x.z).fold(f64::NEG_INFINITY, f64::max);
+        // The left foot's toes: across them past the ball's end (84.5 % of heel to big toe's
+        // tip), 6 mm up.
+        let foot: Vec<&DVec3> = pos.iter().filter(|x| x.y < 0.02 && x.x > 0.0).collect();
+        let heel = foot.iter().map(|x| x.z).fold(f64::INFINITY, f64::min);
+        let toe_tip = foot.iter().map(|x| x.z).fold(f64::NEG_INFINITY, f64::max);
+        let z = heel + 0.845 * (toe_tip - heel);
+        let toes = runs(400, |i| {
+            skin.contains(DVec3::new(0.0005 * i as f64, 0.006, z))
+        });
+        println!(
+            "{}: {fingers} fingers across the hand, thumb {:.0} mm ahead of the fingers, {toes} \
+             toes",
+            p.name(),
+            (thumb - fingers_front) * 1e3
+        );
+        assert_eq!(fingers, 4, "{}", p.name());
+        assert!(thumb - fingers_front > 0.01, "{}", p.name());
+        assert_eq!(toes, 5, "{}", p.name());
+    }
+}

@@ -154,7 +154,10 @@ mod tests {
         for (x, s) in seated.positions().iter().zip(seated.states()) {
             if *s == PointState::Free {
                 let sd = capsule.signed_distance(*x).0;
-                assert!(sd >= CLEARANCE - 1e-9, "a free point {sd} m from the capsule");
+                assert!(
+                    sd >= CLEARANCE - 1e-9,
+                    "a free point {sd} m from the capsule"
+                );
             }
         }
         // The held row did not move.
