@@ -33,12 +33,13 @@ fn run(integrator: Integrator) -> project::RunReport {
     r
 }
 
-/// Reached bounds over the two seconds (before the enclosing capsules, the default project
-/// had about 3,100 point-frames inside the skin a second and 24 mm deepest). What is left is
-/// the web of skin between the default avatar's fused thighs when the feet step apart, and
-/// the skirt's hem passes through it (docs/capsules.md).
-const MAX_SKIN_MM: f64 = 25.0;
-const MAX_INSIDE_POINT_FRAMES: u64 = 1500;
+/// Deepest a free skirt point may lie inside the skin at a frame end, mm (the goal:
+/// no point inside, to within a millimetre). Before the enclosing capsules the default project
+/// had about 3,100 point-frames inside the skin a second, 24 mm deep; with them and the fused
+/// thighs, 258 (xpbd) and 101 (fb-euler) in these two seconds, 19 mm deep (the web of skin
+/// between the thighs). With two legs, hands and toes and the relaxed seat: none
+/// (docs/capsules.md).
+const MAX_SKIN_MM: f64 = 1.0;
 
 #[test]
 fn the_default_project_keeps_the_skirt_out_of_the_skin() {
@@ -49,7 +50,7 @@ fn the_default_project_keeps_the_skirt_out_of_the_skin() {
         assert_eq!(r.fit_verdict, "good");
         assert!(r.fit_max_poke_out_mm <= 2.0 + 1e-6);
         assert!(
-            r.max_penetration_mm <= 10.0,
+            r.max_penetration_mm <= 1.0,
             "{}: {} mm into the capsules",
             r.integrator,
             r.max_penetration_mm
@@ -60,8 +61,8 @@ fn the_default_project_keeps_the_skirt_out_of_the_skin() {
             r.integrator,
             r.skin_penetration_max_mm
         );
-        assert!(
-            r.skin_inside_point_frames <= MAX_INSIDE_POINT_FRAMES,
+        assert_eq!(
+            r.skin_inside_point_frames, 0,
             "{}: {} point-frames inside the skin",
             r.integrator,
             r.skin_inside_point_frames
