@@ -20,14 +20,20 @@ const PUSH_PASSES: usize = 4;
 /// Relaxation passes over the stretched springs (each followed by a push out of the capsules).
 /// A pass moves a correction about one spring along the cloth; 200 passes carry the rows' seat
 /// across a ruffle. On the default project the seat left 166 springs stretched past twice their
-/// rest length (the worst 2.6 times); relaxed, none is, the worst is 1.84 times, and FB Euler's
-/// first drape frame no longer throws points through the capsules.
+/// rest length, and FB Euler's first drape frame threw 76 free points up to 11 cm into the
+/// capsules; relaxed, none ends the drape or a frame of the dance inside the capsules or the skin
+/// (`crates/project/tests/skin_contact.rs`).
 const RELAX_PASSES: usize = 200;
+
+/// Stretch (length / rest length − 1) the relaxation leaves a spring with at most: the seat's
+/// tearing (twice the rest length and more) is taken out, a stretch the drape itself settles is
+/// left as it was, so the skirt hangs as it would from the seated rows.
+const RELAXED_STRETCH: f64 = 0.1;
 
 /// Moves every free point of `cloth` that lies inside a capsule (or within `clearance` of it,
 /// m) out along that capsule's normal, then relaxes the springs the push (and the rows' seat)
-/// left stretched, pulling only free points, passing over the capsules after every pass so that
-/// no free point ends inside one. Springs shorter than their rest length are left alone (cloth
+/// left stretched past [`RELAXED_STRETCH`], pulling only free points, passing over the capsules
+/// after every pass so that no free point ends inside one. Shorter springs are left alone (cloth
 /// buckles rather than pushes).
 pub(super) fn seat_free_points(cloth: &mut Cloth, capsules: &[Capsule], clearance: f64) {
     let free: Vec<bool> = cloth
@@ -50,10 +56,11 @@ pub(super) fn seat_free_points(cloth: &mut Cloth, capsules: &[Capsule], clearanc
             }
             let d = x[b] - x[a];
             let len = d.length();
-            if len <= rest || len == 0.0 {
+            let most = rest * (1.0 + RELAXED_STRETCH);
+            if len <= most {
                 continue;
             }
-            let corr: DVec3 = d * ((len - rest) / len);
+            let corr: DVec3 = d * ((len - most) / len);
             match (fa, fb) {
                 (true, true) => {
                     x[a] += 0.5 * corr;
