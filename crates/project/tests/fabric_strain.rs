@@ -42,8 +42,10 @@ fn the_default_skirt_strain_over_ten_seconds_stays_within_its_bounds() {
 /// The mean stretch the default reaches over 10 s (measured 0.297 %), with a margin.
 const MEAN_REACHED: f64 = 0.0035;
 
-/// The 99th percentile the default reaches over 10 s (measured 2.55 %), with a margin.
-const P99_REACHED: f64 = 0.03;
+/// The 99th percentile the default reaches over 10 s (measured 2.55 %; 3.26 % on the two-legged
+/// avatar with hands and toes and its seat relaxed, issue 13: 3.06 % with the avatar alone),
+/// with a margin.
+const P99_REACHED: f64 = 0.034;
 
 /// The max the default reaches over 10 s (measured 11.9 %), with a margin.
 const MAX_REACHED: f64 = 0.13;
