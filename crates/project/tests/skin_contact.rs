@@ -64,8 +64,7 @@ fn the_default_project_keeps_the_skirt_out_of_the_skin() {
         assert_eq!(
             r.skin_inside_point_frames, 0,
             "{}: {} point-frames inside the skin",
-            r.integrator,
-            r.skin_inside_point_frames
+            r.integrator, r.skin_inside_point_frames
         );
     }
 }
