@@ -180,6 +180,26 @@ pub struct XpbdSettings {
     /// it): no limit.
     #[serde(default)]
     pub strain_limit: Option<f64>,
+    /// Most pairs of strain-limit passes (down the cloth's order and back) per iteration, 1 to
+    /// 16; the limit stops after a pair that shortened nothing. One pair (the default of files
+    /// that do not name it) leaves a hanging column over the limit, since shortening one spring
+    /// stretches its neighbours; more pairs take that out. Ignored without a strain limit.
+    #[serde(default = "default_strain_limit_passes")]
+    pub strain_limit_passes: u32,
+    /// Before the strain limit's passes, project every stretched run of each column of
+    /// structural springs (a chain hanging from the held points) onto the limit at once, by an
+    /// exact solve along the chain (fast projection restricted to chains): a hanging column
+    /// comes to the limit in one pass instead of one spring per pass. Off in files that do not
+    /// name it. Ignored without a strain limit.
+    #[serde(default)]
+    pub strain_limit_chains: bool,
+    /// After the capsule contact of each iteration, the strain limit once more and the capsule
+    /// contact once more: a point pushed out of a capsule stretches its springs (most under the
+    /// waistband, where a row holds the fabric over the hips), and the second round takes that
+    /// out while still leaving no point inside a capsule. Off in files that do not name it.
+    /// Ignored without a strain limit.
+    #[serde(default)]
+    pub strain_limit_contact: bool,
     /// Over-relaxation factor ω of the spring sweep with more than one iteration (successive
     /// over-relaxation of the multipliers, `Δλ ← ω Δλ`; 1 = plain Gauss-Seidel). Ignored with
     /// one iteration.
@@ -189,6 +209,10 @@ pub struct XpbdSettings {
 
 fn default_max_substep() -> f64 {
     1.0 / 600.0
+}
+
+fn default_strain_limit_passes() -> u32 {
+    1
 }
 
 fn default_over_relaxation() -> f64 {
@@ -214,6 +238,9 @@ impl Default for XpbdSettings {
             max_substep: default_max_substep(),
             tethers: false,
             strain_limit: None,
+            strain_limit_passes: default_strain_limit_passes(),
+            strain_limit_chains: false,
+            strain_limit_contact: false,
             over_relaxation: default_over_relaxation(),
         }
     }
@@ -362,7 +389,7 @@ impl SimSettings {
     /// table of docs/project-format.md). Wider values are absurd for cloth on a dancer and some
     /// make a frame's work unbounded (a Δt of 1e-300 s, 4294967295 XPBD iterations), so files
     /// and people are held to these by [`SimSettings::check_ranges`].
-    pub const RANGES: [FieldRange; 18] = [
+    pub const RANGES: [FieldRange; 19] = [
         FieldRange {
             field: "dt",
             min: 1e-6,
@@ -454,6 +481,12 @@ impl SimSettings {
             unit: "",
         },
         FieldRange {
+            field: "xpbd.strain_limit_passes",
+            min: 1.0,
+            max: 16.0,
+            unit: "",
+        },
+        FieldRange {
             field: "xpbd.over_relaxation",
             min: 1.0,
             max: 1.95,
@@ -474,7 +507,7 @@ impl SimSettings {
     ];
 
     /// The values of the settings in the order of [`SimSettings::RANGES`].
-    fn range_values(&self) -> [f64; 18] {
+    fn range_values(&self) -> [f64; 19] {
         [
             self.dt,
             self.gravity.x,
@@ -492,6 +525,7 @@ impl SimSettings {
             self.xpbd.max_substep,
             // no limit is in range
             self.xpbd.strain_limit.unwrap_or(0.0),
+            self.xpbd.strain_limit_passes as f64,
             self.xpbd.over_relaxation,
             self.self_contact.thickness,
             self.self_contact.friction,

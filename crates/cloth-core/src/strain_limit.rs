@@ -7,11 +7,26 @@
 //! a spring a few per cent long (a seat of stress: under the waistband, over a swinging thigh)
 //! this pass takes the excess out where it is. It is a unilateral, zero-compliance
 //! constraint: below `(1 + ε) L` it does nothing, so the fabric's own stiffness still governs
-//! small strains. Two Gauss-Seidel passes, in the cloth's order and back (rings from the top
+//! small strains. Gauss-Seidel passes in pairs, in the cloth's order and back (rings from the top
 //! down on a skirt and up again: a correction travels down a column in the first pass, and what
-//! shortening a spring stretched in the one before it is taken out in the second).
+//! shortening a spring stretched in the one before it is taken out in the second), as many
+//! pairs as [`crate::XpbdSettings::strain_limit_passes`] asks.
+
+//!
+//! Shortening a spring moves both its ends, so it stretches its neighbours down a column again:
+//! a Gauss-Seidel pass carries a correction about one spring, and a column of `n` springs
+//! needs about `n` passes. With [`crate::XpbdSettings::strain_limit_chains`] the stretched runs of
+//! each **chain** (a column of structural springs, each point hanging from the neighbour one
+//! spring nearer the held points along the fabric) are first projected together: the run's
+//! linearised constraints `len_k − (1 + ε) L_k = 0` give the tridiagonal system
+//! `J W Jᵀ λ = C` (Goldenthal et al. 2007, "Efficient simulation of inextensible cloth", fast
+//! projection, restricted to chains), solved exactly in one sweep (Thomas algorithm), so the
+//! whole run comes to the limit at once; the Gauss-Seidel passes then take out what is left
+//! (springs across the chains, and the linearisation: exact on a straight run, it leaves the two
+//! springs at a bend a little long, since it moves the bend point sideways).
 
 use crate::cloth::{Cloth, Spring, SpringKind};
+use crate::tethers::FabricDistance;
 use glam::DVec3;
 
 /// The structural springs of a cloth, for the strain-limiting pass.
@@ -19,32 +34,244 @@ use glam::DVec3;
 pub(crate) struct StrainLimit {
     /// The cloth's structural springs, in the cloth's order.
     springs: Vec<Spring>,
+    /// The structural springs' chains for the exact projection of their stretched runs.
+    chains: Box<Chains>,
+    /// Number of held points the chains were built for (a change of point states rebuilds).
+    held: usize,
+}
+
+/// Disjoint chains of structural springs, each from a point down to the end of its column
+/// (see the module doc), and the scratch of their solve.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Chains {
+    /// The points of every chain, chain after chain, top first.
+    points: Vec<u32>,
+    /// The rest length of the spring from each point to the next in its chain, m (the last
+    /// point of a chain has none: 0).
+    rest: Vec<f64>,
+    /// Where each chain starts in `points`, and the end of the last.
+    starts: Vec<u32>,
+    /// Scratch, one entry per spring of the longest chain: unit direction down the chain.
+    dir: Vec<DVec3>,
+    /// Scratch: constraint value `len − (1 + ε) L`, then the multiplier λ.
+    c: Vec<f64>,
+    /// Scratch: the Thomas algorithm's modified upper diagonal.
+    upper: Vec<f64>,
+}
+
+impl Chains {
+    /// The chains of `cloth`: each point hangs from the structural neighbour nearest the held
+    /// points whose rest distance along the fabric is one spring shorter (each point keeps one
+    /// such parent and each parent one child, the first in the cloth's order).
+    fn new(cloth: &Cloth, springs: &[Spring]) -> Self {
+        let depth = FabricDistance::new(cloth);
+        let n = cloth.len();
+        let mut parent = vec![u32::MAX; n];
+        let mut parent_rest = vec![0.0; n];
+        let mut child = vec![u32::MAX; n];
+        for s in springs {
+            let (a, b) = (s.a as usize, s.b as usize);
+            let (da, db) = (depth.dist[a], depth.dist[b]);
+            if !(da.is_finite() && db.is_finite()) {
+                continue;
+            }
+            // the deeper end hangs from the other when the spring runs down the fabric
+            let (up, down) = if db > da { (a, b) } else { (b, a) };
+            if (depth.dist[down] - depth.dist[up]) < 0.5 * s.rest_length {
+                continue;
+            }
+            if parent[down] == u32::MAX && child[up] == u32::MAX {
+                parent[down] = up as u32;
+                parent_rest[down] = s.rest_length;
+                child[up] = down as u32;
+            }
+        }
+        let mut out = Chains::default();
+        let mut longest = 0;
+        for top in 0..n {
+            if parent[top] != u32::MAX || child[top] == u32::MAX {
+                continue;
+            }
+            out.starts.push(out.points.len() as u32);
+            let mut p = top;
+            let mut len = 0;
+            loop {
+                out.points.push(p as u32);
+                let c = child[p];
+                if c == u32::MAX {
+                    out.rest.push(0.0);
+                    break;
+                }
+                out.rest.push(parent_rest[c as usize]);
+                p = c as usize;
+                len += 1;
+            }
+            longest = longest.max(len);
+        }
+        out.starts.push(out.points.len() as u32);
+        out.dir = vec![DVec3::ZERO; longest];
+        out.c = vec![0.0; longest];
+        out.upper = vec![0.0; longest];
+        out
+    }
+
+    /// Projects every run of consecutive springs longer than `ratio` × rest length in every
+    /// chain onto that length at once (linearised, solved exactly); `w` are inverse masses.
+    fn project(&mut self, ratio: f64, w: &[f64], pos: &mut [DVec3]) {
+        for k in 0..self.starts.len() - 1 {
+            let (from, to) = (self.starts[k] as usize, self.starts[k + 1] as usize);
+            let springs = to - from - 1;
+            let mut i = 0;
+            while i < springs {
+                // a run of stretched springs i..j of this chain
+                let mut j = i;
+                while j < springs && self.stretch(from, j, ratio, w, pos) {
+                    j += 1;
+                }
+                if j > i {
+                    self.solve_run(from, i, j, w, pos);
+                    i = j;
+                } else {
+                    i += 1;
+                }
+            }
+        }
+    }
+
+    /// Whether spring `s` of the chain starting at `from` is over the limit (with a movable
+    /// end); records its direction and constraint value in the scratch.
+    #[inline]
+    fn stretch(&mut self, from: usize, s: usize, ratio: f64, w: &[f64], pos: &[DVec3]) -> bool {
+        let (a, b) = (
+            self.points[from + s] as usize,
+            self.points[from + s + 1] as usize,
+        );
+        if w[a] + w[b] == 0.0 {
+            return false;
+        }
+        let d = pos[b] - pos[a];
+        let len = d.length();
+        let most = ratio * self.rest[from + s];
+        if len <= most {
+            return false;
+        }
+        self.dir[s] = d / len;
+        self.c[s] = len - most;
+        true
+    }
+
+    /// Solves `J W Jᵀ λ = C` over the springs `i..j` of the chain starting at `from` (their
+    /// directions and constraint values are in the scratch) and moves its points by
+    /// `Δx = −W Jᵀ λ`.
+    fn solve_run(&mut self, from: usize, i: usize, j: usize, w: &[f64], pos: &mut [DVec3]) {
+        let wp = |s: usize| w[self.points[from + s] as usize];
+        // spring s joins points s and s + 1: diagonal w_s + w_{s+1}, off-diagonal between s and
+        // s + 1 is −w_{s+1} n_s·n_{s+1}
+        let mut prev_upper = 0.0;
+        let mut prev_c = 0.0;
+        for s in i..j {
+            let diag = wp(s) + wp(s + 1);
+            let lower = if s > i {
+                -wp(s) * self.dir[s - 1].dot(self.dir[s])
+            } else {
+                0.0
+            };
+            let denom = diag - lower * prev_upper;
+            let upper = if s + 1 < j {
+                -wp(s + 1) * self.dir[s].dot(self.dir[s + 1])
+            } else {
+                0.0
+            };
+            self.upper[s] = upper / denom;
+            self.c[s] = (self.c[s] - lower * prev_c) / denom;
+            prev_upper = self.upper[s];
+            prev_c = self.c[s];
+        }
+        for s in (i..j.saturating_sub(1)).rev() {
+            self.c[s] -= self.upper[s] * self.c[s + 1];
+        }
+        // point s (i..=j) is the lower end of spring s − 1 and the upper end of spring s
+        for s in i..=j {
+            let mut pull = DVec3::ZERO;
+            if s > i {
+                pull -= self.dir[s - 1] * self.c[s - 1];
+            }
+            if s < j {
+                pull += self.dir[s] * self.c[s];
+            }
+            let p = self.points[from + s] as usize;
+            pos[p] += pull * w[p];
+        }
+    }
 }
 
 impl StrainLimit {
     /// The structural springs of `cloth` with a rest length.
     pub(crate) fn new(cloth: &Cloth) -> Self {
-        let springs = cloth
+        let springs: Vec<Spring> = cloth
             .springs()
             .iter()
             .zip(cloth.spring_kinds())
             .filter(|(s, k)| **k == SpringKind::Structural && s.rest_length > 0.0)
             .map(|(s, _)| *s)
             .collect();
-        Self { springs }
+        let chains = Box::new(Chains::new(cloth, &springs));
+        let held = cloth
+            .states()
+            .iter()
+            .filter(|s| **s != crate::cloth::PointState::Free)
+            .count();
+        Self {
+            springs,
+            chains,
+            held,
+        }
     }
 
-    /// Shortens every structural spring longer than `(1 + strain) L` to that length; `w` are the
-    /// inverse masses (0 for held points). No allocation.
-    pub(crate) fn project(&self, strain: f64, w: &[f64], pos: &mut [DVec3]) {
+    /// Whether this limit was built for a cloth with `held` held points.
+    pub(crate) fn built_for(&self, held: usize) -> bool {
+        self.held == held
+    }
+
+    /// Shortens every structural spring longer than `(1 + strain) L` to that length, in up to
+    /// `passes` pairs of Gauss-Seidel passes (in the cloth's order and back), stopping after a
+    /// pair that shortened nothing (the passes it skips would change nothing either); `w` are
+    /// the inverse masses (0 for held points). No allocation.
+    ///
+    /// Shortening a spring moves both its ends, so it stretches its neighbours down the column
+    /// again: one pair leaves a hanging column well over the limit (on the default skirt 2.6 %
+    /// at the 99th percentile for a limit of 0.1 %), each further pair takes a share of that out.
+    pub(crate) fn project(
+        &mut self,
+        strain: f64,
+        passes: u32,
+        chains: bool,
+        w: &[f64],
+        pos: &mut [DVec3],
+    ) {
         let ratio = 1.0 + strain;
-        limit(self.springs.iter(), ratio, w, pos);
-        limit(self.springs.iter().rev(), ratio, w, pos);
+        if chains {
+            self.chains.project(ratio, w, pos);
+        }
+        for _ in 0..passes.max(1) {
+            let down = limit(self.springs.iter(), ratio, w, pos);
+            let up = limit(self.springs.iter().rev(), ratio, w, pos);
+            if !(down || up) {
+                break;
+            }
+        }
     }
 }
 
-/// One Gauss-Seidel pass of the limit `ratio` × rest length over `springs`.
-fn limit<'a>(springs: impl Iterator<Item = &'a Spring>, ratio: f64, w: &[f64], pos: &mut [DVec3]) {
+/// One Gauss-Seidel pass of the limit `ratio` × rest length over `springs`; whether it
+/// shortened any spring.
+fn limit<'a>(
+    springs: impl Iterator<Item = &'a Spring>,
+    ratio: f64,
+    w: &[f64],
+    pos: &mut [DVec3],
+) -> bool {
+    let mut any = false;
     for s in springs {
         let (a, b) = (s.a as usize, s.b as usize);
         let wsum = w[a] + w[b];
@@ -62,7 +289,9 @@ fn limit<'a>(springs: impl Iterator<Item = &'a Spring>, ratio: f64, w: &[f64], p
         let scale = (most - len) / (len * wsum);
         pos[a] += d * (w[a] * scale);
         pos[b] -= d * (w[b] * scale);
+        any = true;
     }
+    any
 }
 
 #[cfg(test)]
@@ -83,14 +312,109 @@ mod tests {
         c.add_spring_with_rest(0, 1, SpringKind::Structural, p, 1.0);
         c.add_spring_with_rest(1, 2, SpringKind::Structural, p, 1.0);
         c.add_spring_with_rest(0, 2, SpringKind::Bending, p, 1.0);
-        let sl = StrainLimit::new(&c);
+        let mut sl = StrainLimit::new(&c);
         assert_eq!(sl.springs.len(), 2);
         // point 0 held: the first spring moves point 1 alone, from 1.2 to 1.1
         let w = [0.0, 1.0, 1.0];
         let mut pos = c.positions().to_vec();
-        sl.project(0.1, &w, &mut pos);
+        sl.project(0.1, 1, false, &w, &mut pos);
         assert!((pos[1].x - 1.1).abs() < 1e-12, "{}", pos[1].x);
         // then 1-2 is 1.1 long, at the limit: kept (the bending spring is not limited)
         assert!((pos[2].x - 2.2).abs() < 1e-12);
+    }
+
+    /// A column of 20 springs of 0.1 m hanging from a pinned top, every spring 0.3 % long (as
+    /// gravity leaves a column under one iteration), bent by 17° halfway down.
+    fn stretched_column() -> (Cloth, Vec<f64>, Vec<DVec3>) {
+        let mut c = Cloth::new();
+        let p = SpringParams {
+            stiffness: 10.0,
+            damping: 0.0,
+        };
+        let mut x = DVec3::ZERO;
+        for k in 0..21 {
+            c.add_point(x, 0.01);
+            let dir = if k < 10 {
+                DVec3::NEG_Y
+            } else {
+                DVec3::new(0.3, -1.0, 0.0).normalize()
+            };
+            x += dir * 0.1003;
+        }
+        for k in 0..20 {
+            c.add_spring_with_rest(k, k + 1, SpringKind::Structural, p, 0.1);
+        }
+        c.pin(0);
+        let w: Vec<f64> = (0..c.len())
+            .map(|i| if i == 0 { 0.0 } else { 100.0 })
+            .collect();
+        let pos = c.positions().to_vec();
+        (c, w, pos)
+    }
+
+    fn worst_strain(c: &Cloth, pos: &[DVec3]) -> f64 {
+        c.springs()
+            .iter()
+            .map(|s| (pos[s.a as usize] - pos[s.b as usize]).length() / s.rest_length - 1.0)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    #[test]
+    fn a_column_is_one_chain_from_its_held_top() {
+        let (c, ..) = stretched_column();
+        let sl = StrainLimit::new(&c);
+        assert_eq!(sl.chains.starts, vec![0, 21]);
+        assert_eq!(sl.chains.points, (0..21).collect::<Vec<u32>>());
+        assert!(sl.chains.rest[..20].iter().all(|&r| r == 0.1));
+    }
+
+    #[test]
+    fn the_chain_solve_brings_a_stretched_column_near_the_limit_in_one_pass() {
+        let (c, w, start) = stretched_column();
+        let mut sl = StrainLimit::new(&c);
+        let limit = 0.001;
+        // Gauss-Seidel alone: one pair of passes leaves the column over the limit
+        let mut gs = start.clone();
+        sl.project(limit, 1, false, &w, &mut gs);
+        let gs_worst = worst_strain(&c, &gs);
+        assert!(gs_worst > 0.0025, "{gs_worst}");
+        // the chain solve alone: exact on the straight parts; at the bend the linearised step
+        // moves the bend point sideways and leaves its two springs a little long
+        let mut chain = start.clone();
+        sl.chains.project(1.0 + limit, &w, &mut chain);
+        for (k, s) in c.springs().iter().enumerate() {
+            let e = (chain[s.a as usize] - chain[s.b as usize]).length() / s.rest_length - 1.0;
+            if k == 9 || k == 10 {
+                assert!(e < 0.006, "spring {k}: {e}");
+            } else {
+                assert!((e - limit).abs() < 1e-9, "spring {k}: {e}");
+            }
+        }
+        // with the Gauss-Seidel pair after it, the column is within a tenth of a per cent of
+        // the limit, several times nearer than the passes alone
+        let mut both = start.clone();
+        sl.project(limit, 1, true, &w, &mut both);
+        let worst = worst_strain(&c, &both);
+        assert!(
+            worst < limit + 1e-3 && worst < gs_worst / 2.0,
+            "{worst} vs {gs_worst}"
+        );
+        // the pinned top did not move
+        assert_eq!(both[0], start[0]);
+    }
+
+    #[test]
+    fn more_pairs_of_passes_take_out_more_and_stop_when_nothing_is_over() {
+        let (c, w, start) = stretched_column();
+        let mut sl = StrainLimit::new(&c);
+        let mut one = start.clone();
+        sl.project(0.001, 1, false, &w, &mut one);
+        let mut eight = start.clone();
+        sl.project(0.001, 8, false, &w, &mut eight);
+        assert!(worst_strain(&c, &eight) < worst_strain(&c, &one));
+        // within the limit already: sixteen pairs change nothing
+        let mut slack = start.clone();
+        sl.project(0.05, 16, true, &w, &mut slack);
+        assert_eq!(slack, start);
     }
 }

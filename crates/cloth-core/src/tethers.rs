@@ -56,9 +56,21 @@ impl PartialOrd for Frontier {
     }
 }
 
-impl Tethers {
-    /// The tethers of `cloth`: for each free point the held point nearest along the springs
-    /// (rest lengths) and that distance. Free points no held point reaches get none.
+/// Every point's rest distance along the fabric to its nearest held point (pinned or
+/// attached): the shortest path over the cloth's springs with their rest lengths, Dijkstra from
+/// all held points at once. The tethers' reach, and the strain limit's chains (each point hangs
+/// from the neighbour one spring nearer the held points).
+pub(crate) struct FabricDistance {
+    /// Distance of each point, m (0 for a held point, infinite where no held point reaches).
+    pub(crate) dist: Vec<f64>,
+    /// The held point each point is nearest to (`u32::MAX` where none reaches).
+    pub(crate) from: Vec<u32>,
+    /// Number of held points.
+    pub(crate) held: usize,
+}
+
+impl FabricDistance {
+    /// The distances of `cloth`'s points (see the type).
     pub(crate) fn new(cloth: &Cloth) -> Self {
         let n = cloth.len();
         let states = cloth.states();
@@ -94,6 +106,17 @@ impl Tethers {
                 }
             }
         }
+        Self { dist, from, held }
+    }
+}
+
+impl Tethers {
+    /// The tethers of `cloth`: for each free point the held point nearest along the springs
+    /// (rest lengths) and that distance. Free points no held point reaches get none.
+    pub(crate) fn new(cloth: &Cloth) -> Self {
+        let n = cloth.len();
+        let states = cloth.states();
+        let FabricDistance { dist, from, held } = FabricDistance::new(cloth);
         let mut out = Tethers {
             held,
             ..Tethers::default()

@@ -11,7 +11,7 @@ use std::path::Path;
 /// A candidate: its name and how it changes the default project's XPBD settings.
 type Candidate = (&'static str, fn(&mut cloth_core::XpbdSettings));
 
-const CANDIDATES: [Candidate; 12] = [
+const CANDIDATES: [Candidate; 17] = [
     ("default-before", |x| {
         x.iterations = 1;
         x.tethers = false;
@@ -76,7 +76,41 @@ const CANDIDATES: [Candidate; 12] = [
         x.tethers = true;
         x.strain_limit = Some(0.001);
     }),
+    ("tethers+limit-0.1%+passes4", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+        x.strain_limit_passes = 4;
+    }),
+    ("tethers+limit-0.1%+passes8", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+        x.strain_limit_passes = 8;
+    }),
+    ("tethers+limit-0.1%+chains", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+        x.strain_limit_chains = true;
+    }),
+    ("tethers+limit-0.1%+contact", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+        x.strain_limit_contact = true;
+    }),
+    ("default (chains+contact)", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+        x.strain_limit_chains = true;
+        x.strain_limit_contact = true;
+    }),
 ];
+
+/// The settings every candidate starts from: the default project's, without the strain limit's
+/// chain solve, second round after contact and extra passes (each candidate names its own).
+fn baseline(x: &mut cloth_core::XpbdSettings) {
+    x.strain_limit_passes = 1;
+    x.strain_limit_chains = false;
+    x.strain_limit_contact = false;
+}
 
 fn main() {
     let mut args = std::env::args().skip(1).peekable();
@@ -92,7 +126,7 @@ fn main() {
         .unwrap_or(10.0);
     let names: Vec<String> = args.collect();
     println!(
-        "{:<26} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "{:<28} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "candidate", "cloth s/s", "mean %", "p99 %", "max %", "v mean", "v p99", "h p99"
     );
     for (name, change) in CANDIDATES {
@@ -100,6 +134,7 @@ fn main() {
             continue;
         }
         let mut project = Project::default();
+        baseline(&mut project.simulation.solver.xpbd);
         change(&mut project.simulation.solver.xpbd);
         project.validate().expect("a valid candidate");
         let mut scene = Scene::build(&project, Path::new(".")).expect("the default scene");
@@ -107,7 +142,7 @@ fn main() {
         let rep = stats.finish(&scene, name, 0.0);
         let pc = 100.0;
         println!(
-            "{:<26} {:>9.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3}",
+            "{:<28} {:>9.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3}",
             name,
             rep.cloth_wall_s / seconds,
             rep.strain.mean * pc,

@@ -180,7 +180,9 @@ pub const DEFAULT_STIFFNESS_CAP_N_PER_M: f64 = 30.0;
 
 /// Default integrator of the project: XPBD, one solver step per 60 Hz frame split into
 /// [`DEFAULT_XPBD_SUBSTEP_S`] substeps with one iteration each, with tethers and the strain
-/// limit [`DEFAULT_XPBD_STRAIN_LIMIT`]. It is stable at any stiffness
+/// limit [`DEFAULT_XPBD_STRAIN_LIMIT`] (its stretched runs down each column solved exactly,
+/// `strain_limit_chains`, and limited again after the capsule contact, `strain_limit_contact`).
+/// It is stable at any stiffness
 /// (so the real fabric is simulated), contact is a hard constraint (no point ends a substep
 /// inside a capsule), and it was the fastest of the five on the default skirt.
 pub const DEFAULT_INTEGRATOR: cloth_core::Integrator = cloth_core::Integrator::Xpbd;
@@ -191,8 +193,8 @@ pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 600.0;
 /// Strain limit of the default project's structural springs (XPBD), 0.1 %: ten times the
 /// strain of the lightest preset under its own weight (chiffon, ρ g L / E ≈ 0.01 % over a
 /// 0.75 m skirt), so it never holds woven fabric shorter than it hangs. (The capsule contact,
-/// projected after it in each substep, can still stretch a spring past it: see the report's
-/// `strain`.) With the tethers (each free point within its rest distance
+/// projected after it in each substep, can still stretch a spring past it: the default limits
+/// again after the contact, see the report's `strain`.) With the tethers (each free point within its rest distance
 /// along the fabric of the nearest stitched point) it was the best of the candidates measured
 /// at the same cost as plain one-iteration XPBD (docs/integrators.md, "Stiff fabric in real
 /// time").
@@ -211,6 +213,8 @@ impl Default for Simulation {
                     max_substep: DEFAULT_XPBD_SUBSTEP_S,
                     tethers: true,
                     strain_limit: Some(DEFAULT_XPBD_STRAIN_LIMIT),
+                    strain_limit_chains: true,
+                    strain_limit_contact: true,
                     ..cloth_core::XpbdSettings::default()
                 },
                 ..SimSettings::default()

@@ -1,15 +1,17 @@
 //! The default project's free skirt stretches as little as the default solver makes it: its
 //! structural strain (`simulate --report`'s `strain`, the worst frame of 10 s of dance) held to
-//! the figures measured when the tethers and the strain limit became the default.
+//! the figures the default reaches.
 //!
 //! The goal of issue 14 is mean ≤ 0.1 %, 99th percentile ≤ 0.5 %, max ≤ 1.5 % (the mean of the
-//! stretch, max(0, strain), so compressed springs in the folds do not cancel it). The default
-//! reaches none of them yet: measured mean 0.297 %, p99 2.55 %, max 11.9 % with the 23 enclosing
-//! capsules; the p99 and the max sit in the waistband (the first rings below the last stitched
-//! row, pulled by rows whose targets disagree with the fabric's rest lengths) and where the
-//! capsule contact pushes points. They are asserted here at what is reached (docs/integrators.md,
-//! "Stiff fabric in real time"), as a regression bound: a change that stretches the skirt again
-//! fails.
+//! stretch, max(0, strain), so compressed springs in the folds do not cancel it). With the
+//! strain limit's chain solve and its second round after the capsule contact the default
+//! reaches the mean and the 99th percentile: measured mean 0.082 %, p99 0.360 %, max 3.39 %
+//! (before them 0.297 %, 2.55 % and 11.9 %: a Gauss-Seidel pass carries a correction one spring
+//! down a column, and the contact re-stretched what the limit had shortened). The max, in the
+//! first rings below the last stitched row where the row holds the fabric against the hips'
+//! capsules, is not at the goal yet. They are asserted here at what is reached
+//! (docs/integrators.md, "Stiff fabric in real time"): the mean and p99 at the goal, the max as a
+//! regression bound.
 
 use project::{Project, Scene};
 use std::path::Path;
@@ -33,17 +35,18 @@ fn the_default_skirt_strain_over_ten_seconds_stays_within_its_bounds() {
         pc(worst.p99),
         pc(worst.max)
     );
-    // regression bounds at what the default reaches (goal: 0.1 %, 0.5 % and 1.5 %)
+    // the goal for the mean and the 99th percentile; the max at what the default reaches
+    // (goal 1.5 %)
     assert!(worst.mean <= MEAN_REACHED, "mean {:.3} %", pc(worst.mean));
     assert!(worst.p99 <= P99_REACHED, "p99 {:.3} %", pc(worst.p99));
     assert!(worst.max <= MAX_REACHED, "max {:.3} %", pc(worst.max));
 }
 
-/// The mean stretch the default reaches over 10 s (measured 0.297 %), with a margin.
-const MEAN_REACHED: f64 = 0.0035;
+/// The mean stretch the default reaches over 10 s (measured 0.082 %): the goal, 0.1 %.
+const MEAN_REACHED: f64 = 0.001;
 
-/// The 99th percentile the default reaches over 10 s (measured 2.55 %), with a margin.
-const P99_REACHED: f64 = 0.03;
+/// The 99th percentile the default reaches over 10 s (measured 0.360 %): the goal, 0.5 %.
+const P99_REACHED: f64 = 0.005;
 
-/// The max the default reaches over 10 s (measured 11.9 %), with a margin.
-const MAX_REACHED: f64 = 0.13;
+/// The max the default reaches over 10 s (measured 3.39 %), with a margin (goal 1.5 %).
+const MAX_REACHED: f64 = 0.04;

@@ -30,7 +30,9 @@
 //!    Then the length limits the settings ask for: **tethers** ([`crate::XpbdSettings::tethers`],
 //!    module `tethers`: each free point within its rest distance along the fabric of its
 //!    nearest held point) and the **strain limit** ([`crate::XpbdSettings::strain_limit`],
-//!    module `strain_limit`: no structural spring longer than `(1 + limit) L`). With more than
+//!    module `strain_limit`: no structural spring longer than `(1 + limit) L`, its stretched
+//!    runs down each column solved at once with [`crate::XpbdSettings::strain_limit_chains`],
+//!    then [`crate::XpbdSettings::strain_limit_passes`] Gauss-Seidel pairs). With more than
 //!    one iteration the multiplier updates are scaled by
 //!    [`crate::XpbdSettings::over_relaxation`].
 //! 3. **Capsule contact**, an inequality constraint `C = |x − axis point| − (r + margin) ≥ 0` of
@@ -39,7 +41,10 @@
 //!    eq. 11-13 sees it outside). A point moved out of one capsule into an overlapping one is
 //!    projected again (up to [`CONTACT_PASSES`] passes), so **no free point ends a substep
 //!    inside a capsule**. The penalty constants of [`crate::ContactSettings`] do not apply
-//!    (the contact is hard); its margin and friction do.
+//!    (the contact is hard); its margin and friction do. With
+//!    [`crate::XpbdSettings::strain_limit_contact`] the strain limit and this contact are
+//!    projected once more: a point pushed out of a capsule stretches its springs, and the
+//!    second round shortens them and again leaves no point inside.
 //! 4. **Friction**, position-level static/dynamic Coulomb friction (Macklin et al. 2014,
 //!    "Unified particle physics", §6.1) with `μ_s = μ_k = μ` ([`crate::ContactSettings::friction`]):
 //!    with `d` the depth just corrected and `Δx_t` the tangential part of the point's
@@ -127,18 +132,31 @@ impl LengthLimits {
                 self.tethers = Some(Tethers::new(cloth));
             }
         }
-        if settings.strain_limit.is_some() && self.strain.is_none() {
-            self.strain = Some(StrainLimit::new(cloth));
+        if settings.strain_limit.is_some() {
+            let held = cloth
+                .states()
+                .iter()
+                .filter(|s| **s != PointState::Free)
+                .count();
+            if !self.strain.as_ref().is_some_and(|s| s.built_for(held)) {
+                self.strain = Some(StrainLimit::new(cloth));
+            }
         }
     }
 
-    /// Projects the tethers, then the strain limit (each only when `settings` asks for it).
-    fn project(&self, settings: &XpbdSettings, w: &[f64], pos: &mut [DVec3]) {
+    /// Projects the tethers, then the strain limit, each only when `settings` asks for it.
+    fn project(&mut self, settings: &XpbdSettings, w: &[f64], pos: &mut [DVec3]) {
         if let (true, Some(t)) = (settings.tethers, &self.tethers) {
             t.project(w, pos);
         }
-        if let (Some(limit), Some(sl)) = (settings.strain_limit, &self.strain) {
-            sl.project(limit, w, pos);
+        self.project_strain(settings, w, pos);
+    }
+
+    /// Projects the strain limit (when `settings` asks for it).
+    fn project_strain(&mut self, settings: &XpbdSettings, w: &[f64], pos: &mut [DVec3]) {
+        if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
+            let (passes, chains) = (settings.strain_limit_passes, settings.strain_limit_chains);
+            sl.project(limit, passes, chains, w, pos);
         }
     }
 }
@@ -221,6 +239,12 @@ impl XpbdState {
                 );
             }
             project_contacts(self, settings, ctx.capsules, tau + h, h, cloth);
+            if settings.xpbd.strain_limit_contact && settings.xpbd.strain_limit.is_some() {
+                // what the contact stretched, limited again, and contact once more
+                self.limits
+                    .project_strain(&settings.xpbd, &self.inv_mass, &mut cloth.pos);
+                project_contacts(self, settings, ctx.capsules, tau + h, h, cloth);
+            }
         }
 
         let inv_h = 1.0 / h;
