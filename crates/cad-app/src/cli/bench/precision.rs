@@ -8,11 +8,16 @@
 //! several runs. The reference is verified when it is computed: RK4 at half its step must agree
 //! with it within [`REFERENCE_AGREEMENT_M`] RMS (else the command fails), and the difference is
 //! kept in the cache and printed.
+//!
+//! Besides the five integrators, XPBD runs with the length limits of the default project
+//! ([`XPBD_VARIANTS`]: tethers and the 0.1 % strain limit, with and without the chain solve),
+//! rows with a `variant`, so the plot shows what they cost and how far they move the motion
+//! from the converged one.
 
 use super::plot::{self, Axes, Line};
 use super::{CliError, CliResult};
 use cloth_core::scenes::BenchScene;
-use cloth_core::{Integrator, Solver, all_finite, max_stretch_ratio};
+use cloth_core::{Integrator, Solver, XpbdSettings, all_finite, max_stretch_ratio};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -39,6 +44,67 @@ pub struct PrecisionRow {
     pub wall_s_per_sim_s: f64,
     /// Finite and no spring past 3x its rest length at t = 1 s.
     pub stable: bool,
+    /// The XPBD length limits of the run ([`XPBD_VARIANTS`]); absent for the plain integrators.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
+}
+
+/// A method on the plot: an integrator, and for XPBD variants their name and settings.
+#[derive(Clone, Copy)]
+struct Method {
+    integrator: Integrator,
+    variant: Option<&'static str>,
+    xpbd: fn(&mut XpbdSettings),
+}
+
+impl Method {
+    /// The name on the plot and in the summary.
+    fn label(&self) -> String {
+        match self.variant {
+            Some(v) => format!("{} {v}", self.integrator.name()),
+            None => self.integrator.name().to_string(),
+        }
+    }
+
+    /// Whether `row` is a run of this method.
+    fn owns(&self, row: &PrecisionRow) -> bool {
+        row.integrator == self.integrator && row.variant.as_deref() == self.variant
+    }
+}
+
+/// Leaves the scene's XPBD settings as they are.
+fn plain(_: &mut XpbdSettings) {}
+
+/// The XPBD variants measured besides plain XPBD: the default project's length limits.
+pub const XPBD_VARIANTS: [(&str, fn(&mut XpbdSettings)); 2] = [
+    ("tethers+limit-0.1%", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+    }),
+    ("tethers+limit-0.1%+chains", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+        x.strain_limit_chains = true;
+        x.strain_limit_contact = true;
+    }),
+];
+
+/// Every method: the five integrators, then the XPBD variants.
+fn methods() -> Vec<Method> {
+    let mut m: Vec<Method> = Integrator::ALL
+        .iter()
+        .map(|&integrator| Method {
+            integrator,
+            variant: None,
+            xpbd: plain,
+        })
+        .collect();
+    m.extend(XPBD_VARIANTS.iter().map(|&(name, xpbd)| Method {
+        integrator: Integrator::Xpbd,
+        variant: Some(name),
+        xpbd,
+    }));
+    m
 }
 
 #[derive(Serialize, Deserialize)]
@@ -64,8 +130,8 @@ pub fn dts() -> Vec<f64> {
 
 /// Runs `scene` with `integrator` at `dt` to t = [`HORIZON_S`]; returns (positions, wall s,
 /// stable).
-fn run_once(scene: BenchScene, integrator: Integrator, dt: f64) -> (Vec<DVec3>, f64, bool) {
-    run_to(scene, integrator, dt, HORIZON_S)
+fn run_once(scene: BenchScene, method: Method, dt: f64) -> (Vec<DVec3>, f64, bool) {
+    run_to(scene, method.integrator, method.xpbd, dt, HORIZON_S)
 }
 
 /// RMS over the points of the distance between two position sets, m.
@@ -88,8 +154,8 @@ struct CheckedRk4 {
 }
 
 fn checked_rk4(scene: BenchScene, dt: f64, horizon: f64) -> CheckedRk4 {
-    let (positions, wall_s, sa) = run_to(scene, Integrator::Rk4, dt, horizon);
-    let (half, _, sb) = run_to(scene, Integrator::Rk4, 0.5 * dt, horizon);
+    let (positions, wall_s, sa) = run_to(scene, Integrator::Rk4, plain, dt, horizon);
+    let (half, _, sb) = run_to(scene, Integrator::Rk4, plain, 0.5 * dt, horizon);
     let stable = sa && sb;
     CheckedRk4 {
         half_step_rms_m: if stable {
@@ -103,11 +169,12 @@ fn checked_rk4(scene: BenchScene, dt: f64, horizon: f64) -> CheckedRk4 {
     }
 }
 
-/// Runs `scene` with `integrator` at `dt` to t = `horizon` s; returns (positions, wall s,
-/// stable). Stops early once the state is not finite.
+/// Runs `scene` with `integrator` (its XPBD settings changed by `xpbd`) at `dt` to t =
+/// `horizon` s; returns (positions, wall s, stable). Stops early once the state is not finite.
 fn run_to(
     scene: BenchScene,
     integrator: Integrator,
+    xpbd: fn(&mut XpbdSettings),
     dt: f64,
     horizon: f64,
 ) -> (Vec<DVec3>, f64, bool) {
@@ -116,6 +183,7 @@ fn run_to(
     let mut settings = s.settings;
     settings.integrator = integrator;
     settings.dt = dt;
+    xpbd(&mut settings.xpbd);
     let mut solver = Solver::new(settings, &cloth);
     let n = (horizon / dt).round() as usize;
     let check = ((0.05 / dt) as usize).max(1);
@@ -197,17 +265,12 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Measures one (integrator, Δt): median wall time of 3 runs (a single run when it takes more
 /// than 2 s, fewer once 6 s were spent).
-fn measure(
-    scene: BenchScene,
-    integrator: Integrator,
-    dt: f64,
-    reference: &[DVec3],
-) -> PrecisionRow {
-    let (pos, wall0, stable) = run_once(scene, integrator, dt);
+fn measure(scene: BenchScene, method: Method, dt: f64, reference: &[DVec3]) -> PrecisionRow {
+    let (pos, wall0, stable) = run_once(scene, method, dt);
     let mut walls = vec![wall0];
     let mut spent = wall0;
     while walls.len() < 3 && wall0 <= 2.0 && spent < 6.0 {
-        let (_, w, _) = run_once(scene, integrator, dt);
+        let (_, w, _) = run_once(scene, method, dt);
         walls.push(w);
         spent += w;
     }
@@ -218,11 +281,12 @@ fn measure(
         None
     };
     PrecisionRow {
-        integrator,
+        integrator: method.integrator,
         dt,
         error_m: error,
         wall_s_per_sim_s: median(walls) / HORIZON_S,
         stable,
+        variant: method.variant.map(str::to_string),
     }
 }
 
@@ -267,15 +331,16 @@ pub fn run(scene: BenchScene, out: &Path) -> CliResult {
     let reference = reference(scene, out)?;
     let mut rows = Vec::new();
     println!(
-        "{:<15} {:>12} {:>12} {:>16} {:>7}",
+        "{:<30} {:>12} {:>12} {:>16} {:>7}",
         "integrator", "dt (s)", "error (m)", "wall s / sim s", "stable"
     );
-    for integrator in Integrator::ALL {
+    let methods = methods();
+    for &method in &methods {
         for dt in dts() {
-            let row = measure(scene, integrator, dt, &reference);
+            let row = measure(scene, method, dt, &reference);
             println!(
-                "{:<15} {:>12.4e} {:>12} {:>16.4e} {:>7}",
-                row.integrator,
+                "{:<30} {:>12.4e} {:>12} {:>16.4e} {:>7}",
+                method.label(),
                 row.dt,
                 row.error_m
                     .map_or("nan".to_string(), |e| format!("{e:.4e}")),
@@ -290,13 +355,13 @@ pub fn run(scene: BenchScene, out: &Path) -> CliResult {
     std::fs::write(&json_path, json)
         .map_err(|e| CliError::failure(format!("cannot write {}: {e}", json_path.display())))?;
 
-    let lines: Vec<Line> = Integrator::ALL
+    let lines: Vec<Line> = methods
         .iter()
-        .map(|i| Line {
-            label: i.name().to_string(),
+        .map(|m| Line {
+            label: m.label(),
             points: rows
                 .iter()
-                .filter(|r| r.integrator == *i && r.stable)
+                .filter(|r| m.owns(r) && r.stable)
                 .filter_map(|r| r.error_m.map(|e| (r.wall_s_per_sim_s, e)))
                 .collect(),
         })
@@ -321,16 +386,16 @@ pub fn run(scene: BenchScene, out: &Path) -> CliResult {
         "At equal error: wall s per simulated s, and FB Euler's cost over the fastest integrator's"
     );
     for target in SUMMARY_ERRORS {
-        let per: Vec<(Integrator, Option<f64>)> = Integrator::ALL
+        let per: Vec<(Method, Option<f64>)> = methods
             .iter()
-            .map(|i| {
-                let r: Vec<&PrecisionRow> = rows.iter().filter(|r| r.integrator == *i).collect();
-                (*i, wall_at_error(&r, target))
+            .map(|m| {
+                let r: Vec<&PrecisionRow> = rows.iter().filter(|r| m.owns(r)).collect();
+                (*m, wall_at_error(&r, target))
             })
             .collect();
         let fb = per
             .iter()
-            .find(|(i, _)| *i == Integrator::FbEuler)
+            .find(|(m, _)| m.integrator == Integrator::FbEuler)
             .and_then(|p| p.1);
         let fastest = per
             .iter()
@@ -338,18 +403,18 @@ pub fn run(scene: BenchScene, out: &Path) -> CliResult {
             .min_by(|a, b| a.1.total_cmp(&b.1));
         let cells: Vec<String> = per
             .iter()
-            .map(|(i, w)| {
+            .map(|(m, w)| {
                 format!(
                     "{}={}",
-                    i.name(),
+                    m.label(),
                     w.map_or("-".to_string(), |w| format!("{w:.3e}"))
                 )
             })
             .collect();
         let ratio = match (fb, fastest) {
-            (Some(fb), Some((i, w))) => format!(
+            (Some(fb), Some((m, w))) => format!(
                 "fastest {} is {:.1}x faster than fb-euler",
-                i.name(),
+                m.label(),
                 fb / w
             ),
             _ => "not reached by fb-euler or no integrator".to_string(),
@@ -371,6 +436,7 @@ mod tests {
             error_m: Some(e),
             wall_s_per_sim_s: w,
             stable: true,
+            variant: None,
         }
     }
 
@@ -401,6 +467,40 @@ mod tests {
         assert!(coarse <= REFERENCE_AGREEMENT_M, "{coarse}");
         // refining converges: the difference shrinks with the step (or both are at round-off)
         assert!(fine <= coarse || fine < 1e-12, "{coarse} {fine}");
+    }
+
+    #[test]
+    fn the_xpbd_variants_are_methods_of_their_own_and_change_the_motion() {
+        let m = methods();
+        assert_eq!(m.len(), Integrator::ALL.len() + XPBD_VARIANTS.len());
+        let mut labels: Vec<String> = m.iter().map(Method::label).collect();
+        labels.sort();
+        labels.dedup();
+        assert_eq!(labels.len(), m.len(), "one label a method");
+        // at a frame step plain XPBD leaves the stiff sheet stretched; the limits take it out
+        let dt = 1.0 / 60.0;
+        let (plain_pos, _, _) = run_to(BenchScene::SheetStiff, Integrator::Xpbd, plain, dt, 0.2);
+        let (limited, _, stable) = run_to(
+            BenchScene::SheetStiff,
+            Integrator::Xpbd,
+            XPBD_VARIANTS[1].1,
+            dt,
+            0.2,
+        );
+        assert!(stable);
+        assert!(rms_distance(&plain_pos, &limited) > 1e-3);
+        // a variant's row names it, a plain one has none
+        let variant_row = PrecisionRow {
+            variant: Some(XPBD_VARIANTS[0].0.to_string()),
+            integrator: Integrator::Xpbd,
+            ..row(1.0, 1e-3)
+        };
+        assert!(m[Integrator::ALL.len()].owns(&variant_row) && !m[4].owns(&variant_row));
+        let json = serde_json::to_string(&row(1.0, 1e-3)).unwrap();
+        assert!(
+            !json.contains("variant"),
+            "plain rows keep their fields: {json}"
+        );
     }
 
     #[test]
