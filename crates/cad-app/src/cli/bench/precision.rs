@@ -75,8 +75,11 @@ impl Method {
 /// Leaves the scene's XPBD settings as they are.
 fn plain(_: &mut XpbdSettings) {}
 
+/// An XPBD variant: its name on the plot and how it changes the scene's XPBD settings.
+pub type XpbdVariant = (&'static str, fn(&mut XpbdSettings));
+
 /// The XPBD variants measured besides plain XPBD: the default project's length limits.
-pub const XPBD_VARIANTS: [(&str, fn(&mut XpbdSettings)); 2] = [
+pub const XPBD_VARIANTS: [XpbdVariant; 2] = [
     ("tethers+limit-0.1%", |x| {
         x.tethers = true;
         x.strain_limit = Some(0.001);
