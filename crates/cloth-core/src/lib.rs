@@ -69,6 +69,7 @@ mod contact;
 mod diagnostics;
 mod forces;
 mod integrators;
+mod parallel;
 pub mod scenes;
 mod self_intersection;
 mod settings;

@@ -23,6 +23,7 @@ use crate::cloth_contact::{ClothContact, SelfContactTiming};
 use crate::diagnostics;
 use crate::forces::{SpringSet, add_spring_forces};
 use crate::integrators::IntegratorState;
+use crate::parallel::Pool;
 use crate::settings::{Integrator, InvalidSettings, SimSettings};
 use crate::step::StepContext;
 use glam::DVec3;
@@ -67,6 +68,8 @@ pub struct Solver {
     /// Cloth-cloth contact over the triangles of [`Solver::set_contact_mesh`] (none until
     /// then).
     cloth_contact: Option<ClothContact>,
+    /// The worker threads of [`Solver::set_threads`] (none: the caller's thread steps).
+    pool: Option<Pool>,
 }
 
 /// Why [`Solver::try_new`] refused a cloth or settings.
@@ -121,7 +124,24 @@ impl Solver {
             state,
             forces: Vec::new(),
             cloth_contact: None,
+            pool: None,
         }
+    }
+
+    /// Steps on `threads` threads from now on (1, the default: on the caller's thread). The
+    /// pool is built here, once, and kept for every step; the results are bit-identical for
+    /// any thread count. Forward, explicit and RK4 Euler split their force evaluations;
+    /// backward Euler and XPBD step on one thread whatever the count. If the system refuses to
+    /// start the threads the solver steps on one ([`Solver::threads`] says so).
+    pub fn set_threads(&mut self, threads: usize) {
+        if threads.max(1) != self.threads() {
+            self.pool = Pool::new(threads);
+        }
+    }
+
+    /// Threads the solver steps on.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, Pool::threads)
     }
 
     /// Gives the solver the cloth's triangles for cloth-cloth contact
@@ -149,7 +169,9 @@ impl Solver {
     pub fn refresh(&mut self, cloth: &Cloth) {
         let (settings, time, frame_start) = (self.settings, self.time, self.frame_start);
         let contact = self.cloth_contact.take();
+        let pool = self.pool.take();
         *self = Solver::new(settings, cloth);
+        self.pool = pool;
         self.time = time;
         self.frame_start = frame_start;
         self.cloth_contact = contact.filter(|_| cloth.len() == self.points);
@@ -261,9 +283,10 @@ impl Solver {
     /// with `capsules` as given at the frame start: exactly what the integrators evaluate.
     /// Returns the solver's force buffer (allocated by the first call, reused after).
     pub fn forces(&mut self, cloth: &Cloth, capsules: &[Capsule]) -> &[DVec3] {
-        let (ctx, _, out) = self.split(capsules);
+        let (mut ctx, _, out) = self.split(capsules);
+        ctx.pool = None; // one evaluation: not worth the pool's scratch
         out.resize(cloth.len(), DVec3::ZERO);
-        ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, out);
+        ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, out, &mut []);
         out
     }
 
@@ -290,6 +313,7 @@ impl Solver {
         if self.settings.self_contact.enabled {
             ctx.cloth_contact = self.cloth_contact.as_ref();
         }
+        ctx.pool = self.pool.as_ref();
         (ctx, &mut self.state, &mut self.forces)
     }
 }
@@ -374,6 +398,60 @@ mod tests {
         );
         assert_eq!(cloth.masses(), before.masses());
         assert_eq!(cloth.springs(), before.springs());
+    }
+
+    #[test]
+    fn every_integrator_gives_the_same_bits_on_one_two_and_three_threads() {
+        // the tube: attached waist, dashpots, capsules moving; the drape: pinned corners and
+        // contact with friction
+        let scenes: [(Cloth, SimSettings, Vec<Capsule>); 2] = [
+            scenes::pau_tube(48, 12, 0.03),
+            scenes::drape_capsules(24, 12),
+        ];
+        for (cloth0, mut settings, capsules) in scenes {
+            for integrator in Integrator::ALL {
+                settings.integrator = integrator;
+                if matches!(integrator, Integrator::ImplicitEuler | Integrator::Xpbd) {
+                    settings.dt = 1.0 / 240.0;
+                }
+                let mut runs = Vec::new();
+                for threads in [1, 2, 3] {
+                    let mut cloth = cloth0.clone();
+                    let mut solver = Solver::new(settings, &cloth);
+                    solver.set_threads(threads);
+                    assert_eq!(solver.threads(), threads);
+                    for _ in 0..5 {
+                        assert!(solver.advance(&mut cloth, &capsules, 1.0 / 60.0).finite);
+                    }
+                    runs.push(cloth);
+                }
+                assert_ne!(
+                    runs[0].positions(),
+                    cloth0.positions(),
+                    "{integrator} moved"
+                );
+                for (threads, cloth) in [2, 3].iter().zip(&runs[1..]) {
+                    assert_eq!(
+                        cloth.positions(),
+                        runs[0].positions(),
+                        "{integrator} on {threads} threads"
+                    );
+                    assert_eq!(cloth.velocities(), runs[0].velocities(), "{integrator}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_thread_count_survives_a_refresh_and_one_thread_drops_the_pool() {
+        let (cloth, settings, _) = scenes::drape_capsules(12, 6);
+        let mut solver = Solver::new(settings, &cloth);
+        assert_eq!(solver.threads(), 1);
+        solver.set_threads(2);
+        solver.refresh(&cloth);
+        assert_eq!(solver.threads(), 2);
+        solver.set_threads(0);
+        assert_eq!(solver.threads(), 1);
     }
 
     #[test]

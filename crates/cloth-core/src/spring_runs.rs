@@ -238,6 +238,132 @@ impl SpringRuns {
     }
 }
 
+/// Where one spring's force goes in the force loop: `+f` on the point (`minus` false, the
+/// spring's `a` end) or `-f` (`b` end), `f` being the force of the spring at `slot`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Scatter {
+    /// The point receiving the force.
+    pub(crate) point: u32,
+    /// The spring's slot (its place in the sweep order, see [`SpringRuns::slots`]).
+    pub(crate) slot: u32,
+    /// Whether the force is subtracted (the spring's `b` end).
+    pub(crate) minus: bool,
+}
+
+impl SpringRuns {
+    /// Springs of this class: each has a *slot* `0..slots()`, its place in the sweep: the runs'
+    /// springs at their constant index, then the loose ones.
+    pub(crate) fn slots(&self) -> usize {
+        self.in_runs() + self.loose()
+    }
+
+    /// Every update the force loop ([`SpringRuns::add_undamped`], [`SpringRuns::add_damped`])
+    /// makes to a point, in the order it makes them, with slots counted from `base`: a block
+    /// adds its eight `a` ends, then subtracts at its eight `b` ends; a single spring adds at
+    /// `a`, then subtracts at `b`. Summing each point's updates in this order gives the loop's
+    /// result bit for bit.
+    pub(crate) fn scatter_order(&self, base: u32, out: &mut Vec<Scatter>) {
+        let push = |out: &mut Vec<Scatter>, a: usize, b: usize, slot: usize| {
+            let slot = base + slot as u32;
+            out.push(Scatter {
+                point: a as u32,
+                slot,
+                minus: false,
+            });
+            out.push(Scatter {
+                point: b as u32,
+                slot,
+                minus: true,
+            });
+        };
+        for run in &self.layout.runs {
+            let (first, offset, start, len) = run.unpack();
+            let full = len / BLOCK * BLOCK;
+            for j in (0..full).step_by(BLOCK) {
+                for (minus, end) in [(false, first + j), (true, first + offset + j)] {
+                    for e in 0..BLOCK {
+                        out.push(Scatter {
+                            point: (end + e) as u32,
+                            slot: base + (start + j + e) as u32,
+                            minus,
+                        });
+                    }
+                }
+            }
+            for j in full..len {
+                push(out, first + j, first + offset + j, start + j);
+            }
+        }
+        let in_runs = self.in_runs();
+        for (k, s) in self.loose.iter().enumerate() {
+            push(out, s.a as usize, s.b as usize, in_runs + k);
+        }
+    }
+
+    /// The force `f` of each spring whose slot is in `first..first + out.len()` into `out`
+    /// (`+f` acts on its `a` end, `-f` on its `b` end), with `DAMPED` as in the force loop and
+    /// bit for bit the `f` the loop adds. Full blocks of a run go through the vector block.
+    pub(crate) fn forces_into<const DAMPED: bool>(
+        &self,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        first: usize,
+        out: &mut [DVec3],
+    ) {
+        let end = first + out.len();
+        let in_runs = self.in_runs();
+        // the runs are in slot order: start at the one holding `first`
+        let r0 = self
+            .layout
+            .runs
+            .partition_point(|r| (r.start + r.len) as usize <= first);
+        for run in &self.layout.runs[r0..] {
+            let (p0, offset, start, len) = run.unpack();
+            if start >= end {
+                break;
+            }
+            let j0 = first.saturating_sub(start);
+            let j1 = len.min(end - start);
+            let mut j = j0;
+            while j < j1 {
+                let slot = start + j - first;
+                if j + BLOCK <= j1 {
+                    let a = p0 + j;
+                    let f = block_forces::<DAMPED>(
+                        pos,
+                        vel,
+                        a,
+                        a + offset,
+                        self.layout.consts(start + j),
+                    );
+                    out[slot..slot + BLOCK].copy_from_slice(&f);
+                    j += BLOCK;
+                } else {
+                    let s = self.layout.spring(p0 + j, p0 + offset + j, start + j);
+                    out[slot] = one_force::<DAMPED>(&s, pos, vel);
+                    j += 1;
+                }
+            }
+        }
+        for slot in first.max(in_runs)..end {
+            out[slot - first] = one_force::<DAMPED>(&self.loose[slot - in_runs], pos, vel);
+        }
+    }
+}
+
+impl Run {
+    /// `(first, offset, start, len)` as indices.
+    #[inline(always)]
+    fn unpack(&self) -> (usize, usize, usize, usize) {
+        (
+            self.first as usize,
+            self.offset as usize,
+            self.start as usize,
+            self.len as usize,
+        )
+    }
+}
+
 /// The maximal runs of `springs` (each with `a < b`, in [`sorted`] order) as `(index of the
 /// first, length)`: consecutive springs `(a + j, a + offset + j)` of one offset. Every spring is
 /// in exactly one run (a lone spring is a run of length 1).
@@ -300,9 +426,9 @@ fn coefficient<const DAMPED: bool>(l2: f64, r: f64, rest: f64, k: f64, damping: 
     if l2 > 0.0 { c } else { 0.0 }
 }
 
-/// One spring (the scalar path).
+/// The force on the `a` end of one spring (the scalar path).
 #[inline(always)]
-fn spring_one<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+fn one_force<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3]) -> DVec3 {
     let (a, b) = (s.a as usize, s.b as usize);
     let d = pos[b] - pos[a];
     let r = if DAMPED {
@@ -310,9 +436,15 @@ fn spring_one<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3], out:
     } else {
         0.0
     };
-    let f = d * coefficient::<DAMPED>(d.length_squared(), r, s.rest_length, s.stiffness, s.damping);
-    out[a] += f;
-    out[b] -= f;
+    d * coefficient::<DAMPED>(d.length_squared(), r, s.rest_length, s.stiffness, s.damping)
+}
+
+/// One spring (the scalar path).
+#[inline(always)]
+fn spring_one<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+    let f = one_force::<DAMPED>(s, pos, vel);
+    out[s.a as usize] += f;
+    out[s.b as usize] -= f;
 }
 
 /// `BLOCK` springs `(a + j, b + j)`; `consts` = rest lengths, stiffnesses, dashpots (the
@@ -326,6 +458,26 @@ fn spring_block<const DAMPED: bool>(
     b: usize,
     consts: [&[f64; BLOCK]; 3],
 ) {
+    let f = block_forces::<DAMPED>(pos, vel, a, b, consts);
+    let oa: &mut [DVec3; BLOCK] = (&mut out[a..a + BLOCK]).try_into().expect("block");
+    for j in 0..BLOCK {
+        oa[j] += f[j];
+    }
+    let ob: &mut [DVec3; BLOCK] = (&mut out[b..b + BLOCK]).try_into().expect("block");
+    for j in 0..BLOCK {
+        ob[j] -= f[j];
+    }
+}
+
+/// The forces on the `a` ends of the `BLOCK` springs `(a + j, b + j)`, as in [`spring_block`].
+#[inline(always)]
+fn block_forces<const DAMPED: bool>(
+    pos: &[DVec3],
+    vel: &[DVec3],
+    a: usize,
+    b: usize,
+    consts: [&[f64; BLOCK]; 3],
+) -> [DVec3; BLOCK] {
     let [rest, k, damping] = consts;
     let pa: &[DVec3; BLOCK] = pos[a..a + BLOCK].try_into().expect("block");
     let pb: &[DVec3; BLOCK] = pos[b..b + BLOCK].try_into().expect("block");
@@ -355,14 +507,7 @@ fn spring_block<const DAMPED: bool>(
     for j in 0..BLOCK {
         f[j] = d[j] * coef[j];
     }
-    let oa: &mut [DVec3; BLOCK] = (&mut out[a..a + BLOCK]).try_into().expect("block");
-    for j in 0..BLOCK {
-        oa[j] += f[j];
-    }
-    let ob: &mut [DVec3; BLOCK] = (&mut out[b..b + BLOCK]).try_into().expect("block");
-    for j in 0..BLOCK {
-        ob[j] -= f[j];
-    }
+    f
 }
 
 /// A small deterministic pseudo-random sequence in [-1, 1), for jittering test cloths.
@@ -444,6 +589,31 @@ mod tests {
             out[b] -= f;
         }
         out
+    }
+
+    #[test]
+    fn per_spring_forces_gathered_per_point_are_the_loop_bit_for_bit() {
+        let c = jittered_tube();
+        let set = SpringSet::new(&c);
+        let mut expect = vec![DVec3::ZERO; c.len()];
+        add_spring_forces(&set, &c.pos, &c.vel, &mut expect);
+        // chunk lengths that cut blocks, runs and the class boundary anywhere
+        for chunk in [1, 5, 8, 13, 64, set.springs.len()] {
+            let mut per_spring = vec![DVec3::splat(f64::NAN); set.springs.len()];
+            for (k, f) in per_spring.chunks_mut(chunk).enumerate() {
+                set.forces_into(&c.pos, &c.vel, k * chunk, f);
+            }
+            for point_chunk in [1, 7, c.len()] {
+                let mut out = vec![DVec3::ZERO; c.len()];
+                for (k, o) in out.chunks_mut(point_chunk).enumerate() {
+                    set.gather.add(&per_spring, k * point_chunk, o);
+                }
+                assert_eq!(
+                    out, expect,
+                    "spring chunk {chunk}, point chunk {point_chunk}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -10,6 +10,7 @@ use crate::cloth::{Cloth, PointState};
 use crate::cloth_contact::ClothContact;
 use crate::contact::add_contact_forces;
 use crate::forces::{SpringSet, add_spring_forces, set_external_forces};
+use crate::parallel::{self, Pool};
 use crate::settings::SimSettings;
 use glam::DVec3;
 
@@ -29,6 +30,8 @@ pub(crate) struct StepContext<'a> {
     pub(crate) tau: f64,
     /// Cloth-cloth contact with this frame's candidates, when it is on.
     pub(crate) cloth_contact: Option<&'a ClothContact>,
+    /// The solver's worker threads (none: step on the caller's thread).
+    pub(crate) pool: Option<&'a Pool>,
 }
 
 impl<'a> StepContext<'a> {
@@ -47,6 +50,7 @@ impl<'a> StepContext<'a> {
             time,
             tau,
             cloth_contact: None,
+            pool: None,
         }
     }
 
@@ -64,13 +68,21 @@ impl<'a> StepContext<'a> {
     /// velocities `vel` (m/s) into `out` (N): external forces (gravity, `-ρ v`, wind), springs
     /// with their dashpots, and capsule contact with the capsules moved by `tau`. Forces on
     /// pinned and attached points are computed but meaningless (the integrators ignore them).
+    ///
+    /// With a pool the work is split over its threads (module `parallel`), bit for bit the same
+    /// forces; `spring_force` (one entry per active spring) is its scratch, unused without one.
     pub(crate) fn eval_forces(
         &self,
         cloth: &Cloth,
         pos: &[DVec3],
         vel: &[DVec3],
         out: &mut [DVec3],
+        spring_force: &mut [DVec3],
     ) {
+        if let Some(pool) = self.pool {
+            parallel::eval_forces(pool, self, cloth, pos, vel, out, spring_force);
+            return;
+        }
         let settings = self.settings;
         set_external_forces(settings, &cloth.mass, vel, self.time, out);
         add_spring_forces(self.springs, pos, vel, out);

@@ -2,6 +2,7 @@
 //! and the step skeleton it shares with forward-backward Euler ([`super::fb_euler`]).
 
 use crate::cloth::{Cloth, PointState};
+use crate::forces::SpringSet;
 use crate::step::{StepContext, drive_kinematic};
 use glam::DVec3;
 
@@ -10,38 +11,54 @@ use glam::DVec3;
 pub(crate) struct Euler {
     /// Force per point, N.
     force: Vec<DVec3>,
+    /// Force per active spring, N (the scratch of the force evaluation on several threads).
+    spring_force: Vec<DVec3>,
 }
 
 impl Euler {
-    /// Scratch for a cloth of `points` points.
-    pub(crate) fn new(points: usize) -> Self {
+    /// Scratch for a cloth of `points` points and the solver's active `springs`.
+    pub(crate) fn new(points: usize, springs: &SpringSet) -> Self {
         Self {
             force: vec![DVec3::ZERO; points],
+            spring_force: vec![DVec3::ZERO; springs.springs.len()],
         }
+    }
+
+    /// New spring constants on the same points: the per-spring scratch fits `springs`.
+    pub(crate) fn respring(&mut self, springs: &SpringSet) {
+        self.spring_force.resize(springs.springs.len(), DVec3::ZERO);
     }
 
     /// `x += v Δt`, then `v += a Δt`.
     pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
-        one_evaluation_step(&mut self.force, ctx, cloth, |x, v, a, dt| {
-            *x += *v * dt;
-            *v += a * dt;
-        });
+        one_evaluation_step(
+            &mut self.force,
+            &mut self.spring_force,
+            ctx,
+            cloth,
+            |x, v, a, dt| {
+                *x += *v * dt;
+                *v += a * dt;
+            },
+        );
     }
 }
 
 /// A step with one force evaluation at the start state: drives the kinematic points to the
-/// step start, evaluates the forces into `force`, applies `update(x, v, a, Δt)` to every free
+/// step start, evaluates the forces into `force` (`spring_force` is the evaluation's
+/// per-spring scratch), applies `update(x, v, a, Δt)` to every free
 /// point, and drives the kinematic points to the step end.
 #[inline(always)]
 pub(super) fn one_evaluation_step(
     force: &mut [DVec3],
+    spring_force: &mut [DVec3],
     ctx: &StepContext,
     cloth: &mut Cloth,
     update: impl Fn(&mut DVec3, &mut DVec3, DVec3, f64),
 ) {
     let dt = ctx.settings.dt;
     drive_kinematic(cloth, ctx.tau);
-    ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, force);
+    ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, force, spring_force);
     let (pos, vel, mass, state) = cloth.motion_mut();
     for i in 0..pos.len() {
         if state[i] != PointState::Free {

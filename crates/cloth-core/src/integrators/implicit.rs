@@ -394,14 +394,7 @@ mod tests {
         };
         let set = SpringSet::new(&c);
         let mut st = ImplicitState::new(3, set.springs.len());
-        let ctx = StepContext {
-            settings: &settings,
-            springs: &set,
-            capsules: &[],
-            time: 0.0,
-            tau: 0.0,
-            cloth_contact: None,
-        };
+        let ctx = StepContext::new(&settings, &set, &[], 0.0, 0.0);
         assemble(&mut st, &ctx, &c);
         let basis = |k: usize| {
             let mut y = vec![DVec3::ZERO; 3];

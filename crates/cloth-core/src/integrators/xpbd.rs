@@ -708,14 +708,7 @@ mod tests {
     fn step_fresh(settings: &SimSettings, cloth: &mut Cloth, capsules: &[Capsule]) {
         let springs = SpringSet::new(cloth);
         let mut state = XpbdState::new(cloth.len(), &springs);
-        let ctx = StepContext {
-            settings,
-            springs: &springs,
-            capsules,
-            time: 0.0,
-            tau: 0.0,
-            cloth_contact: None,
-        };
+        let ctx = StepContext::new(settings, &springs, capsules, 0.0, 0.0);
         state.step(&ctx, cloth);
     }
 

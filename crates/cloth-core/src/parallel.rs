@@ -1,0 +1,106 @@
+//! Stepping on several threads: the solver's persistent thread pool ([`Pool`]) and the force
+//! evaluation split so that no two threads write one point and every point's forces are summed
+//! in the same order whatever the number of threads.
+//!
+//! The force evaluation on the pool runs in two passes:
+//! 1. every spring's force into a buffer by its slot ([`SpringSet::forces_into`]): chunks of
+//!    slots, each spring computed exactly as the one-thread loop computes it;
+//! 2. per chunk of points: the external forces, then the point's spring forces summed from the
+//!    buffer in the one-thread loop's order ([`crate::forces::SpringGather`]), then capsule
+//!    contact (a point's contact depends on that point alone).
+//!
+//! Each point goes through exactly the floating-point operations of the one-thread evaluation
+//! in the same order, so positions are bit-identical for any thread count (tested on every
+//! integrator in `solver.rs`). The chunk sizes only split the work; they do not change a bit.
+
+use crate::cloth::Cloth;
+use crate::contact::add_contact_forces;
+use crate::forces::set_external_forces;
+use crate::step::StepContext;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// A pool of worker threads built once for a solver (shared by its clones) and reused by every
+/// step.
+#[derive(Clone, Debug)]
+pub(crate) struct Pool {
+    pool: Arc<rayon::ThreadPool>,
+    threads: usize,
+}
+
+impl Pool {
+    /// A pool of `threads` workers; `None` for one thread (the solver then steps on the caller's
+    /// thread), or when the system refuses to start the threads (the solver then also steps on
+    /// one).
+    pub(crate) fn new(threads: usize) -> Option<Self> {
+        if threads <= 1 {
+            return None;
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("cloth-step-{i}"))
+            .build()
+            .ok()?;
+        Some(Self {
+            pool: Arc::new(pool),
+            threads,
+        })
+    }
+
+    /// Worker threads.
+    pub(crate) fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Runs `f` on the pool (its parallel iterators use the pool's workers).
+    pub(crate) fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
+    }
+
+    /// A chunk length that splits `len` items into about four chunks per thread, at least
+    /// `min` long (chunk lengths never change a result).
+    pub(crate) fn chunk(&self, len: usize, min: usize) -> usize {
+        len.div_ceil(4 * self.threads).max(min)
+    }
+}
+
+/// [`StepContext::eval_forces`] on the pool: the same forces, bit for bit. `spring_force`
+/// holds one entry per active spring (the per-slot buffer of pass 1).
+pub(crate) fn eval_forces(
+    pool: &Pool,
+    ctx: &StepContext,
+    cloth: &Cloth,
+    pos: &[DVec3],
+    vel: &[DVec3],
+    out: &mut [DVec3],
+    spring_force: &mut [DVec3],
+) {
+    let (settings, springs) = (ctx.settings, ctx.springs);
+    let (mass, state) = (&cloth.mass[..], &cloth.state[..]);
+    pool.install(|| {
+        let chunk = pool.chunk(spring_force.len(), 1024);
+        spring_force
+            .par_chunks_mut(chunk)
+            .enumerate()
+            .for_each(|(c, f)| springs.forces_into(pos, vel, c * chunk, f));
+        let spring_force = &*spring_force;
+        let chunk = pool.chunk(out.len(), 256);
+        out.par_chunks_mut(chunk).enumerate().for_each(|(c, o)| {
+            let r = c * chunk..c * chunk + o.len();
+            set_external_forces(settings, &mass[r.clone()], &vel[r.clone()], ctx.time, o);
+            springs.gather.add(spring_force, r.start, o);
+            add_contact_forces(
+                &settings.contact,
+                settings.dt,
+                ctx.capsules,
+                ctx.tau,
+                &pos[r.clone()],
+                &vel[r.clone()],
+                &mass[r.clone()],
+                &state[r],
+                o,
+            );
+        });
+    });
+}
