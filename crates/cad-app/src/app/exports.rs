@@ -164,6 +164,7 @@ mod tests {
             glb_fps: GLB_FPS,
             glb_no_avatar: false,
             self_contact: None,
+            threads: 1,
         })
         .unwrap();
         let (a, b) = (

@@ -51,8 +51,8 @@ enum BenchCommand {
         #[arg(long)]
         integrator: Vec<Integrator>,
     },
-    /// Scaling: wall time per simulated second against points, FB Euler and XPBD, with the
-    /// log-log slope (one thread; two threads once the step runs on several).
+    /// Scaling: wall time per simulated second against points, FB Euler and XPBD, on 1 and 2
+    /// threads, with the log-log slope of each line and the two-thread speed-up.
     Scaling {
         /// Output directory for scaling.json and scaling.svg.
         #[arg(long, default_value = "bench-out")]
@@ -66,6 +66,10 @@ enum BenchCommand {
         /// Simulated time per size, s (> 0).
         #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
         seconds: f64,
+        /// Thread counts measured, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,2",
+              value_parser = clap::value_parser!(u16).range(1..=256))]
+        threads: Vec<u16>,
     },
     /// One timed run of one configuration.
     Run {
@@ -94,6 +98,9 @@ enum BenchCommand {
         /// Cloth-cloth contact over the scene's triangles: on or off.
         #[arg(long, value_name = "on|off", default_value = "on")]
         self_contact: super::simulate::OnOff,
+        /// Threads the cloth step runs on (the results are the same bits for any count).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
+        threads: u16,
     },
 }
 
@@ -125,11 +132,13 @@ pub fn run(args: BenchArgs) -> CliResult {
             min_points,
             max_points,
             seconds,
+            threads,
         } => scaling::run(
             &out,
             min_points,
             max_points,
             positive("--seconds", seconds)?,
+            &threads.iter().map(|&t| usize::from(t)).collect::<Vec<_>>(),
         ),
         BenchCommand::Run {
             scene,
@@ -140,6 +149,7 @@ pub fn run(args: BenchArgs) -> CliResult {
             positions_csv,
             json,
             self_contact,
+            threads,
         } => {
             let dt = positive("--dt", dt)?;
             let seconds = positive("--seconds", seconds)?;
@@ -161,6 +171,7 @@ pub fn run(args: BenchArgs) -> CliResult {
                 positions_csv,
                 json,
                 self_contact: self_contact.is_on(),
+                threads: threads.into(),
             })
         }
     }

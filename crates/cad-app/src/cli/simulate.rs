@@ -47,6 +47,9 @@ pub struct SimulateArgs {
     /// on).
     #[arg(long, value_name = "on|off")]
     pub self_contact: Option<OnOff>,
+    /// Threads the cloth step runs on (the results are the same bits for any count).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub threads: u16,
 }
 
 /// A switch given as `on` or `off` on the command line.
@@ -109,6 +112,14 @@ pub fn run(args: SimulateArgs) -> CliResult {
     let mut scene =
         Scene::build(&project, &base).map_err(|e| CliError::usage(format!("{label}: {e}")))?;
     let build_s = t0.elapsed().as_secs_f64();
+    scene.set_threads(args.threads.into());
+    if scene.solver().threads() != usize::from(args.threads) {
+        eprintln!(
+            "hula-cad: warning: could not start {} threads; stepping on {}",
+            args.threads,
+            scene.solver().threads()
+        );
+    }
     let options = GlbOptions::new(args.glb_fps).with_avatar(!args.glb_no_avatar);
     let mut rec = match &args.glb {
         Some(_) => Some(

@@ -63,6 +63,7 @@
 //!
 //! No allocation in a step: the buffers are in [`XpbdState`].
 
+use super::xpbd_tiles::TiledSweep;
 use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::contact::points_aabb;
@@ -95,8 +96,9 @@ pub(crate) struct XpbdState {
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
-    /// The same springs laid out for the one-iteration sweep ([`BlockSweep`]).
-    sweep: BlockSweep,
+    /// The same springs laid out for the one-iteration sweep ([`BlockSweep`]), tile by tile
+    /// ([`TiledSweep`]: tiles side by side on the solver's threads).
+    sweep: TiledSweep,
     /// Per-point air-damping factors `exp(−h ρ / m)` for the (h, ρ) in `damp_key`.
     damp: Vec<f64>,
     /// The substep (s) and ρ (N s/m) `damp` was computed for.
@@ -152,7 +154,7 @@ impl XpbdState {
             lambda: vec![0.0; springs.springs.len()],
             touched: Vec::with_capacity(points),
             springs: colour_order(&springs.springs, points),
-            sweep: BlockSweep::new(springs, points),
+            sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
             damp_key: (f64::NAN, f64::NAN),
             limits: LengthLimits::default(),
@@ -166,7 +168,7 @@ impl XpbdState {
         let points = self.prev.len();
         self.lambda = vec![0.0; springs.springs.len()];
         self.springs = colour_order(&springs.springs, points);
-        self.sweep = BlockSweep::new(springs, points);
+        self.sweep = TiledSweep::new(springs, points);
         self.damp_key = (f64::NAN, f64::NAN);
         self.limits = LengthLimits::default();
     }
@@ -198,7 +200,7 @@ impl XpbdState {
         for _ in 0..iterations {
             if iterations == 1 {
                 self.sweep
-                    .project_once(&self.inv_mass, &self.prev, &mut cloth.pos, h);
+                    .project_once(ctx.pool, &self.inv_mass, &self.prev, &mut cloth.pos, h);
             } else {
                 project_springs(
                     &self.springs,
@@ -271,7 +273,7 @@ fn colour_order(springs: &[Spring], points: usize) -> Vec<Spring> {
 /// chunks, then its odd chunks, [`BLOCK`] springs at a time from `2 BLOCK` consecutive points
 /// ([`project_short_block`]). That too is exactly a sequential Gauss-Seidel sweep, in that order.
 #[derive(Clone, Debug, Default)]
-struct BlockSweep {
+pub(super) struct BlockSweep {
     /// The runs swept in blocks, and the constants of the short-offset blocks after theirs.
     layout: RunLayout,
     /// `(first point, offset, start of constants)` of each block of a short-offset run; the
@@ -296,13 +298,20 @@ const fn short_pairs<const O: usize>() -> [(usize, usize); BLOCK] {
 }
 
 impl BlockSweep {
+    #[cfg(test)]
     fn new(set: &SpringSet, points: usize) -> Self {
+        Self::from_classes(set.classes(), points)
+    }
+
+    /// The sweep of the springs of `classes` (undamped, damped; each sorted as in
+    /// [`SpringSet`]) over `points` points.
+    pub(super) fn from_classes(classes: [&[Spring]; 2], points: usize) -> Self {
         let mut out = BlockSweep {
             layout: RunLayout::new(true),
             ..BlockSweep::default()
         };
         let mut single = Vec::new();
-        for class in set.classes() {
+        for class in classes {
             for (i, len) in maximal_runs(class) {
                 let group = &class[i..i + len];
                 let offset = group[0].b - group[0].a;
@@ -353,9 +362,15 @@ impl BlockSweep {
         self.layout.len()
     }
 
+    /// Springs swept.
+    #[cfg(test)]
+    pub(super) fn springs(&self) -> usize {
+        self.layout.len() + self.single.len()
+    }
+
     /// Step 2 with one iteration (`λ = 0`, nothing stored per spring): the runs block by block,
     /// then the single springs.
-    fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
+    pub(super) fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
         self.layout.sweep(&mut ProjectOnce { w, prev, pos, h });
         for &[first, offset, start] in &self.short_blocks {
             let (p0, c) = (first as usize, start as usize);

@@ -636,6 +636,13 @@ impl Scene {
         &self.solver
     }
 
+    /// Steps the cloth on `threads` threads from now on (1 when built; the results are the
+    /// same bits for any count, see [`Solver::set_threads`]). A rebuilt scene starts on one
+    /// again: its owner sets the count it wants.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.solver.set_threads(threads);
+    }
+
     /// The print tile (RGBA) and the fabric it covers (`repeat_cm`).
     pub fn print_texture(&self) -> &PrintTexture {
         &self.print

@@ -21,6 +21,8 @@ pub struct RunConfig {
     pub json: bool,
     /// Cloth-cloth contact over the scene's triangles.
     pub self_contact: bool,
+    /// Threads the cloth step runs on.
+    pub threads: usize,
 }
 
 /// What `bench run --json` prints (field names are the command's contract).
@@ -48,6 +50,8 @@ pub struct RunReport {
     /// Largest strain (length ÷ rest length − 1) of the structural springs at the end of the
     /// run ([`structural_strain_max`]); NaN when the state is not finite.
     pub strain_max: f64,
+    /// Threads the cloth step ran on.
+    pub threads: usize,
 }
 
 /// Largest strain of the structural springs of `cloth` (every spring of
@@ -65,8 +69,8 @@ pub fn structural_strain_max(cloth: &Cloth) -> f64 {
 /// updated once per frame, as the app does.
 pub const FRAME_S: f64 = 1.0 / 60.0;
 
-/// Runs `scene` (built from `name`) with `integrator` at `dt` for `seconds`, in frames; returns
-/// the report and the final cloth. Non-finite states stop the run early (reported
+/// Runs `scene` (built from `name`) with `integrator` at `dt` for `seconds`, in frames, the step
+/// on `threads` threads; returns the report and the final cloth. Non-finite states stop the run early (reported
 /// `finite: false`).
 pub fn simulate(
     mut scene: Scene,
@@ -74,11 +78,13 @@ pub fn simulate(
     dt: f64,
     seconds: f64,
     name: BenchScene,
+    threads: usize,
 ) -> (RunReport, Cloth) {
     let mut settings = scene.settings;
     settings.integrator = integrator;
     settings.dt = dt;
     let mut solver = Solver::new(settings, &scene.cloth);
+    solver.set_threads(threads);
     // cloth-cloth contact over the scene's triangles, on when its settings say so
     solver
         .set_contact_mesh(&scene.triangles)
@@ -123,6 +129,7 @@ pub fn simulate(
         finite,
         strain_max: structural_strain_max(&scene.cloth),
         self_intersections,
+        threads: solver.threads(),
     };
     (report, scene.cloth)
 }
@@ -144,7 +151,14 @@ pub fn write_positions(path: &PathBuf, cloth: &Cloth) -> Result<(), CliError> {
 pub fn run(cfg: RunConfig) -> CliResult {
     let mut scene = cfg.scene.build(cfg.grid);
     scene.settings.self_contact.enabled = cfg.self_contact;
-    let (report, cloth) = simulate(scene, cfg.integrator, cfg.dt, cfg.seconds, cfg.scene);
+    let (report, cloth) = simulate(
+        scene,
+        cfg.integrator,
+        cfg.dt,
+        cfg.seconds,
+        cfg.scene,
+        cfg.threads,
+    );
     if let Some(path) = &cfg.positions_csv {
         write_positions(path, &cloth)?;
     }
@@ -153,12 +167,13 @@ pub fn run(cfg: RunConfig) -> CliResult {
         println!("{s}");
     } else {
         println!(
-            "{} with {} at dt = {:e} s: {} points, {:.4} wall s per simulated s ({:.3}x real time), \
+            "{} with {} at dt = {:e} s on {} thread(s): {} points, {:.4} wall s per simulated s ({:.3}x real time), \
              {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}, \
              largest structural strain {:.3} %, crossing triangle pairs at the end: {}",
             report.scene,
             report.integrator,
             report.dt,
+            report.threads,
             report.points,
             report.wall_s_per_sim_s,
             1.0 / report.wall_s_per_sim_s,

@@ -2,8 +2,8 @@
 //! FB Euler and XPBD on tubes of the pa'u tube's make and proportions ([`scenes::pau_tube`] at
 //! 2 cm, its top ring attached, at rest over the hips' capsules; 1k points to 64k by default), with the log-log slope of each line.
 //!
-//! One thread only: the cloth step has no threads yet (parallel stepping, issue 15 item 3), so
-//! the two-thread line is reported as pending, not measured.
+//! Each size is measured on every thread count asked for (1 and 2 by default) back to back, so
+//! that the ratios come from one sitting; the JSON gives the speed-up over one thread per size.
 
 use super::plot::{self, Axes, Line};
 use super::run::simulate;
@@ -19,10 +19,6 @@ pub const INTEGRATORS: [(Integrator, f64); 2] = [
     (Integrator::FbEuler, 1.0 / 1920.0),
     (Integrator::Xpbd, 1.0 / 60.0),
 ];
-
-/// What the JSON says of two threads until the step runs on several.
-pub const TWO_THREADS: &str =
-    "pending: the cloth step runs on one thread until parallel stepping (issue 15 item 3) lands";
 
 /// One measured size.
 #[derive(Serialize, Debug, Clone)]
@@ -65,10 +61,23 @@ pub struct ScalingReport {
     pub seconds: f64,
     /// Thread counts measured.
     pub threads_measured: Vec<usize>,
-    /// Why two threads are not measured.
+    /// Whether two threads were measured (`measured`), or why not.
     pub two_threads: String,
     pub rows: Vec<ScalingRow>,
     pub slopes: Vec<Slope>,
+    /// Speed-up of each thread count over one thread, per integrator and size (when one thread
+    /// was measured).
+    pub speedups: Vec<Speedup>,
+}
+
+/// Wall time on one thread over wall time on `threads`, for one integrator and size.
+#[derive(Serialize, Debug, Clone)]
+pub struct Speedup {
+    pub integrator: Integrator,
+    pub points: usize,
+    pub threads: usize,
+    /// One thread's wall time over this count's; 2 would be perfect on two threads.
+    pub speedup: f64,
 }
 
 /// The point counts from `min` to `max`, doubling (1024, 2048, ... 65536 by default).
@@ -129,9 +138,15 @@ pub fn log_log_slope(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// Measures every size with both integrators; writes `scaling.json` and `scaling.svg` into
-/// `out`.
-pub fn run(out: &Path, min_points: usize, max_points: usize, seconds: f64) -> CliResult {
+/// Measures every size with both integrators on each of `threads`; writes `scaling.json` and
+/// `scaling.svg` into `out`.
+pub fn run(
+    out: &Path,
+    min_points: usize,
+    max_points: usize,
+    seconds: f64,
+    threads: &[usize],
+) -> CliResult {
     std::fs::create_dir_all(out)
         .map_err(|e| CliError::failure(format!("cannot create {}: {e}", out.display())))?;
     let sizes = sizes(min_points, max_points);
@@ -140,6 +155,12 @@ pub fn run(out: &Path, min_points: usize, max_points: usize, seconds: f64) -> Cl
             "--min-points {min_points} is above --max-points {max_points}"
         )));
     }
+    let mut counts = threads.to_vec();
+    counts.sort_unstable();
+    counts.dedup();
+    if counts.is_empty() || counts[0] == 0 {
+        return Err(CliError::usage("--threads takes counts of at least 1"));
+    }
     println!(
         "{:<10} {:>7} {:>8} {:>10} {:>16} {:>18}",
         "integrator", "threads", "points", "tube", "wall s / sim s", "point-substeps/s"
@@ -147,57 +168,74 @@ pub fn run(out: &Path, min_points: usize, max_points: usize, seconds: f64) -> Cl
     let mut rows = Vec::new();
     for (integrator, dt) in INTEGRATORS {
         for &n in &sizes {
-            let (scene, columns, tube_rows) = tube(n);
-            let (r, _) = simulate(scene, integrator, dt, seconds, BenchScene::PauTube);
-            let row = ScalingRow {
-                integrator,
-                threads: 1,
-                points: r.points,
-                columns,
-                rows: tube_rows,
-                dt,
-                wall_s_per_sim_s: r.wall_s_per_sim_s,
-                point_substeps_per_s: r.point_substeps_per_s,
-                finite: r.finite,
-            };
-            println!(
-                "{:<10} {:>7} {:>8} {:>10} {:>16.4e} {:>18.4e}",
-                row.integrator.name(),
-                row.threads,
-                row.points,
-                format!("{columns}x{tube_rows}"),
-                row.wall_s_per_sim_s,
-                row.point_substeps_per_s
-            );
-            rows.push(row);
+            for &t in &counts {
+                let (scene, columns, tube_rows) = tube(n);
+                let (r, _) = simulate(scene, integrator, dt, seconds, BenchScene::PauTube, t);
+                let row = ScalingRow {
+                    integrator,
+                    threads: r.threads,
+                    points: r.points,
+                    columns,
+                    rows: tube_rows,
+                    dt,
+                    wall_s_per_sim_s: r.wall_s_per_sim_s,
+                    point_substeps_per_s: r.point_substeps_per_s,
+                    finite: r.finite,
+                };
+                println!(
+                    "{:<10} {:>7} {:>8} {:>10} {:>16.4e} {:>18.4e}",
+                    row.integrator.name(),
+                    row.threads,
+                    row.points,
+                    format!("{columns}x{tube_rows}"),
+                    row.wall_s_per_sim_s,
+                    row.point_substeps_per_s
+                );
+                rows.push(row);
+            }
         }
     }
-    let line = |rows: &[ScalingRow], i: Integrator| -> Vec<(f64, f64)> {
+    let line = |rows: &[ScalingRow], i: Integrator, t: usize| -> Vec<(f64, f64)> {
         rows.iter()
-            .filter(|r| r.integrator == i && r.finite)
+            .filter(|r| r.integrator == i && r.threads == t && r.finite)
             .map(|r| (r.points as f64, r.wall_s_per_sim_s))
             .collect()
     };
-    let slopes: Vec<Slope> = INTEGRATORS
-        .iter()
-        .map(|&(i, _)| {
-            let pts = line(&rows, i);
+    let mut slopes = Vec::new();
+    for &(i, _) in &INTEGRATORS {
+        for &t in &counts {
+            let pts = line(&rows, i, t);
             let (lo, hi) = pts.iter().fold((usize::MAX, 0), |(lo, hi), p| {
                 (lo.min(p.0 as usize), hi.max(p.0 as usize))
             });
-            Slope {
+            slopes.push(Slope {
                 integrator: i,
-                threads: 1,
+                threads: t,
                 points_min: lo,
                 points_max: hi,
                 slope: log_log_slope(&pts),
-            }
+            });
+        }
+    }
+    let speedups: Vec<Speedup> = rows
+        .iter()
+        .filter(|r| r.threads > 1)
+        .filter_map(|r| {
+            let one = rows
+                .iter()
+                .find(|o| o.threads == 1 && o.integrator == r.integrator && o.points == r.points)?;
+            Some(Speedup {
+                integrator: r.integrator,
+                points: r.points,
+                threads: r.threads,
+                speedup: one.wall_s_per_sim_s / r.wall_s_per_sim_s,
+            })
         })
         .collect();
     println!();
     for s in &slopes {
         println!(
-            "log-log slope, {} on {} thread, {} to {} points: {:.3}",
+            "log-log slope, {} on {} thread(s), {} to {} points: {:.3}",
             s.integrator.name(),
             s.threads,
             s.points_min,
@@ -205,21 +243,37 @@ pub fn run(out: &Path, min_points: usize, max_points: usize, seconds: f64) -> Cl
             s.slope
         );
     }
-    println!("2 threads: {TWO_THREADS}");
+    for s in &speedups {
+        println!(
+            "speed-up of {} threads over one, {} at {} points: {:.2}x",
+            s.threads,
+            s.integrator.name(),
+            s.points,
+            s.speedup
+        );
+    }
 
-    let lines: Vec<Line> = INTEGRATORS
-        .iter()
-        .map(|&(i, dt)| Line {
-            label: format!("{} (dt {:.3e} s), 1 thread", i.name(), dt),
-            points: line(&rows, i),
-        })
-        .collect();
+    let mut lines: Vec<Line> = Vec::new();
+    for &(i, dt) in &INTEGRATORS {
+        for &t in &counts {
+            lines.push(Line {
+                label: format!("{} (dt {:.3e} s), {t} thread(s)", i.name(), dt),
+                points: line(&rows, i, t),
+            });
+        }
+    }
+    let two_threads = if counts.contains(&2) {
+        "measured".to_string()
+    } else {
+        "not measured: --threads did not ask for 2".to_string()
+    };
     let report = ScalingReport {
         seconds,
-        threads_measured: vec![1],
-        two_threads: TWO_THREADS.to_string(),
+        threads_measured: counts,
+        two_threads,
         rows,
         slopes,
+        speedups,
     };
     let json =
         serde_json::to_string_pretty(&report).map_err(|e| CliError::failure(e.to_string()))?;
@@ -266,20 +320,33 @@ mod tests {
     #[test]
     fn a_tiny_range_writes_the_json_and_the_plot() {
         let out = std::env::temp_dir().join(format!("hula-scaling-{}", std::process::id()));
-        run(&out, 256, 512, 1.0 / 60.0).unwrap();
+        run(&out, 256, 512, 1.0 / 60.0, &[2, 1]).unwrap();
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("scaling.json")).unwrap())
                 .unwrap();
         let rows = json["rows"].as_array().unwrap();
-        assert_eq!(rows.len(), 4, "two sizes, two integrators");
+        assert_eq!(
+            rows.len(),
+            8,
+            "two sizes, two integrators, two thread counts"
+        );
+        assert_eq!(json["threads_measured"], serde_json::json!([1, 2]));
+        assert_eq!(rows[1]["threads"], 2);
         assert!(
             rows.iter()
                 .all(|r| r["wall_s_per_sim_s"].as_f64().unwrap() > 0.0)
         );
         assert!(rows.iter().all(|r| r["finite"].as_bool().unwrap()));
-        assert_eq!(json["slopes"].as_array().unwrap().len(), 2);
+        assert_eq!(json["slopes"].as_array().unwrap().len(), 4);
         assert!(json["slopes"][0]["slope"].as_f64().unwrap().is_finite());
-        assert!(json["two_threads"].as_str().unwrap().starts_with("pending"));
+        assert_eq!(json["two_threads"], "measured");
+        let speedups = json["speedups"].as_array().unwrap();
+        assert_eq!(speedups.len(), 4, "two sizes, two integrators");
+        assert!(
+            speedups
+                .iter()
+                .all(|s| s["speedup"].as_f64().unwrap() > 0.0)
+        );
         let svg = std::fs::read_to_string(out.join("scaling.svg")).unwrap();
         assert!(svg.contains("<svg") && svg.contains("xpbd"));
         std::fs::remove_dir_all(&out).ok();
