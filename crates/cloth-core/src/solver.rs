@@ -402,11 +402,12 @@ mod tests {
 
     #[test]
     fn every_integrator_gives_the_same_bits_on_one_two_and_three_threads() {
-        // the tube: attached waist, dashpots, capsules moving; the drape: pinned corners and
-        // contact with friction
-        let scenes: [(Cloth, SimSettings, Vec<Capsule>); 2] = [
+        // the tubes: attached waist, dashpots, capsules (the large one in XPBD's tiles); the
+        // drape: pinned corners and contact with friction
+        let scenes: [(Cloth, SimSettings, Vec<Capsule>); 3] = [
             scenes::pau_tube(48, 12, 0.03),
             scenes::drape_capsules(24, 12),
+            scenes::pau_tube(160, 34, 0.02),
         ];
         for (cloth0, mut settings, capsules) in scenes {
             for integrator in Integrator::ALL {

@@ -68,12 +68,14 @@ use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
+use crate::parallel::Pool;
 use crate::settings::{SimSettings, XpbdSettings};
 use crate::spring_runs::{BLOCK, RunLayout, SpringPass, maximal_runs};
 use crate::step::{StepContext, drive_kinematic};
 use crate::strain_limit::StrainLimit;
 use crate::tethers::Tethers;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Most contact projection passes per substep (for points pushed from one capsule into an
 /// overlapping one).
@@ -93,6 +95,9 @@ pub(crate) struct XpbdState {
     lambda: Vec<f64>,
     /// Points corrected by the first contact pass (re-tested by the later passes).
     touched: Vec<u32>,
+    /// How often the first contact pass pushed each point out (the contact pass on several
+    /// threads keeps this instead of `touched`).
+    touches: Vec<u16>,
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
@@ -153,6 +158,7 @@ impl XpbdState {
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
             touched: Vec::with_capacity(points),
+            touches: vec![0; points],
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
@@ -189,7 +195,7 @@ impl XpbdState {
     fn substep(&mut self, ctx: &StepContext, cloth: &mut Cloth, h: f64) {
         let (settings, tau) = (ctx.settings, ctx.tau);
         drive_kinematic(cloth, tau);
-        predict(self, settings, cloth, ctx.time, h);
+        predict(self, settings, cloth, ctx.time, h, ctx.pool);
         drive_kinematic(cloth, tau + h);
 
         let iterations = settings.xpbd.iterations.max(1);
@@ -222,17 +228,29 @@ impl XpbdState {
                     &settings.self_contact,
                 );
             }
-            project_contacts(self, settings, ctx.capsules, tau + h, h, cloth);
+            project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
         }
 
         let inv_h = 1.0 / h;
         let Cloth {
             pos, vel, state, ..
         } = cloth;
-        for i in 0..pos.len() {
-            if state[i] == PointState::Free {
-                vel[i] = (pos[i] - self.prev[i]) * inv_h;
+        let velocity = |first: usize, vel: &mut [DVec3]| {
+            for (k, v) in vel.iter_mut().enumerate() {
+                let i = first + k;
+                if state[i] == PointState::Free {
+                    *v = (pos[i] - self.prev[i]) * inv_h;
+                }
             }
+        };
+        match ctx.pool {
+            Some(pool) => pool.install(|| {
+                let c = pool.chunk(vel.len(), 512);
+                vel.par_chunks_mut(c)
+                    .enumerate()
+                    .for_each(|(k, v)| velocity(k * c, v));
+            }),
+            None => velocity(0, vel),
         }
     }
 }
@@ -518,9 +536,16 @@ fn block_corrections(
     [da, db]
 }
 
-/// Step 1: explicit external velocity update, exact air damping, predicted positions.
-fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64, h: f64) {
-    let g = settings.gravity;
+/// Step 1: explicit external velocity update, exact air damping, predicted positions (per
+/// point, on the pool's threads when there is one: the same bits).
+fn predict(
+    st: &mut XpbdState,
+    settings: &SimSettings,
+    cloth: &mut Cloth,
+    t: f64,
+    h: f64,
+    pool: Option<&Pool>,
+) {
     let has_wind = settings.wind.amplitude != 0.0;
     let wind = if has_wind {
         wind_force(settings.wind.amplitude, t)
@@ -536,24 +561,82 @@ fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64
         }
         st.damp_key = (h, rho);
     }
-    for i in 0..pos.len() {
-        st.prev[i] = pos[i];
-        if state[i] != PointState::Free {
-            st.inv_mass[i] = 0.0;
-            continue;
+    let step = Predict {
+        g: settings.gravity,
+        wind: has_wind.then_some(wind),
+        damped: rho != 0.0,
+        h,
+    };
+    let damp = &st.damp[..];
+    let Some(pool) = pool else {
+        let out = (&mut *pos, &mut *vel, &mut st.prev[..], &mut st.inv_mass[..]);
+        return step.points(out, (mass, state, damp));
+    };
+    pool.install(|| {
+        let c = pool.chunk(pos.len(), 512);
+        pos.par_chunks_mut(c)
+            .zip(vel.par_chunks_mut(c))
+            .zip(st.prev.par_chunks_mut(c))
+            .zip(st.inv_mass.par_chunks_mut(c))
+            .enumerate()
+            .for_each(|(k, (((x, v), p), w))| {
+                let r = k * c..k * c + x.len();
+                step.points(
+                    (x, v, p, w),
+                    (&mass[r.clone()], &state[r.clone()], &damp[r]),
+                );
+            });
+    });
+}
+
+/// What step 1 writes for a range of points: positions, velocities, start positions, inverse
+/// masses.
+type PredictOut<'a> = (
+    &'a mut [DVec3],
+    &'a mut [DVec3],
+    &'a mut [DVec3],
+    &'a mut [f64],
+);
+
+/// The constants of step 1 in one substep.
+struct Predict {
+    /// Gravity, m/s².
+    g: DVec3,
+    /// The wind force at the substep start, N (none when there is no wind).
+    wind: Option<DVec3>,
+    /// Whether the air-damping factors apply.
+    damped: bool,
+    /// Substep, s.
+    h: f64,
+}
+
+impl Predict {
+    /// Step 1 on a range of points: `out` = positions, velocities, start positions, inverse
+    /// masses; `given` = masses, states, air-damping factors.
+    #[inline]
+    fn points(&self, out: PredictOut, given: (&[f64], &[PointState], &[f64])) {
+        let (pos, vel, prev, inv_mass) = out;
+        let (mass, state, damp) = given;
+        let (g, h) = (self.g, self.h);
+        for i in 0..pos.len() {
+            prev[i] = pos[i];
+            if state[i] != PointState::Free {
+                inv_mass[i] = 0.0;
+                continue;
+            }
+            let w = 1.0 / mass[i];
+            inv_mass[i] = w;
+            let mut v = vel[i];
+            if self.damped {
+                v *= damp[i];
+            }
+            v += g * h;
+            if let Some(wind) = self.wind {
+                v += wind * (w * h);
+            }
+            vel[i] = v;
+            pos[i] += v * h;
         }
-        let w = 1.0 / mass[i];
-        st.inv_mass[i] = w;
-        let mut v = vel[i];
-        if rho != 0.0 {
-            v *= st.damp[i];
-        }
-        v += g * h;
-        if has_wind {
-            v += wind * (w * h);
-        }
-        vel[i] = v;
-        pos[i] += v * h;
     }
 }
 
@@ -661,6 +744,7 @@ fn project_contacts(
     tau_end: f64,
     h: f64,
     cloth: &mut Cloth,
+    pool: Option<&Pool>,
 ) {
     if capsules.is_empty() || cloth.is_empty() {
         return;
@@ -678,6 +762,21 @@ fn project_contacts(
     };
     let cloth_box = points_aabb(&cloth.pos);
     let Cloth { pos, state, .. } = cloth;
+    if let Some(pool) = pool {
+        let c = pool.chunk(pos.len(), 512);
+        let prev = &st.prev[..];
+        let state = &state[..];
+        return pool.install(|| {
+            pos.par_chunks_mut(c)
+                .zip(st.touches.par_chunks_mut(c))
+                .enumerate()
+                .for_each(|(k, (x, touches))| {
+                    let r = k * c..k * c + x.len();
+                    let given = (&state[r.clone()], &prev[r]);
+                    contacts_in_range(capsules, &moved, cloth_box, (h, mu), x, given, touches);
+                });
+        });
+    }
     st.touched.clear();
     // Pass 1: every capsule whose box meets the cloth's, every free point in its box.
     for cap in capsules {
@@ -709,6 +808,56 @@ fn project_contacts(
         }
         if !any {
             return;
+        }
+    }
+}
+
+/// [`project_contacts`] on the points of one range (`x`, with `given` = their states and
+/// substep start positions; substep `h`, s, and friction `mu`), the same updates to each point in the same order: pass 1 counts
+/// in `touches` how often a point is pushed out (a point is re-tested once per push, as the
+/// one-thread list holds it once per push), the later passes go point by point (a point that
+/// no capsule moved in a pass stays where it is in every later pass, so stopping it there is
+/// the one-thread early stop).
+fn contacts_in_range(
+    capsules: &[Capsule],
+    moved: &impl Fn(&Capsule) -> Capsule,
+    cloth_box: (DVec3, DVec3),
+    (h, mu): (f64, f64),
+    x: &mut [DVec3],
+    given: (&[PointState], &[DVec3]),
+    touches: &mut [u16],
+) {
+    let (state, prev) = given;
+    touches.fill(0);
+    for cap in capsules {
+        let c = moved(cap);
+        let (lo, hi) = c.aabb(0.0);
+        if !(cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all()) {
+            continue;
+        }
+        for i in 0..x.len() {
+            let p = x[i];
+            if !(p.cmpge(lo).all() && p.cmple(hi).all()) || state[i] != PointState::Free {
+                continue;
+            }
+            if project_point(&c, &mut x[i], prev[i], h, mu) > 0.0 {
+                touches[i] += 1;
+            }
+        }
+    }
+    for i in 0..x.len() {
+        for _ in 1..CONTACT_PASSES {
+            let mut any = false;
+            for _ in 0..touches[i] {
+                for cap in capsules {
+                    if project_point(&moved(cap), &mut x[i], prev[i], h, mu) > 0.0 {
+                        any = true;
+                    }
+                }
+            }
+            if !any {
+                break;
+            }
         }
     }
 }
