@@ -73,6 +73,13 @@ pub struct SceneHost {
     /// The scene shows `wanted` (no edit refused since), so the document's before and after
     /// describe the scene's next change exactly.
     in_sync: bool,
+    /// Threads the cloth steps on ([`cloth_threads`]), given to every scene that arrives.
+    threads: usize,
+}
+
+/// Threads for the window's cloth: every core but the one the UI draws on (at least one).
+pub fn cloth_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1))
 }
 
 impl SceneHost {
@@ -84,6 +91,7 @@ impl SceneHost {
             wanted: project.clone(),
             base_dir,
             in_sync: false,
+            threads: cloth_threads(),
         }
     }
 
@@ -144,6 +152,7 @@ impl SceneHost {
             Err(e) => return Some(Arrived::Failed(e)),
         };
         scene.set_figure_period(WINDOW_FIGURE_PERIOD);
+        scene.set_threads(self.threads);
         let time = self.dance_time();
         let (mut rebuilding, mut refused) = (None, None);
         self.in_sync = true;

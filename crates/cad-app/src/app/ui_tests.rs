@@ -64,6 +64,18 @@ pub(super) fn tmp_dir(name: &str) -> PathBuf {
 }
 
 #[test]
+fn the_window_steps_the_cloth_on_every_core_but_the_uis() {
+    let mut h = harness(Scripted::default());
+    let threads = h
+        .state_mut()
+        .runtime
+        .with_scene(|s| s.unwrap().solver().threads());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert_eq!(threads, (cores - 1).max(1));
+    assert_eq!(threads, super::scene_host::cloth_threads());
+}
+
+#[test]
 fn fabric_choice_in_the_costume_panel_reaches_the_simulation_and_undo_restores_it() {
     let mut h = harness(Scripted::default());
     let before = h.state_mut().runtime.fabric_in_use().expect("a scene");
