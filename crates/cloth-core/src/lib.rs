@@ -75,6 +75,7 @@ mod self_intersection;
 mod settings;
 mod solver;
 mod spring_runs;
+mod spring_runs_wide;
 mod step;
 mod strain_limit;
 mod tethers;

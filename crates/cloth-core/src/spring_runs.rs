@@ -18,6 +18,7 @@
 //! changes with the layout (it is fixed by the cloth, so results stay deterministic).
 
 use crate::cloth::Spring;
+use crate::spring_runs_wide::Width;
 use glam::DVec3;
 
 /// Springs per vector block: eight measured fastest on the benchmark machine (4: 138, 8: 155, 16:
@@ -162,6 +163,8 @@ pub(crate) struct SpringRuns {
     layout: RunLayout,
     /// Springs in no run of at least [`BLOCK`] springs.
     loose: Vec<Spring>,
+    /// The vector unit the force loop runs on (the widest the processor has).
+    width: Width,
 }
 
 /// The spring force pass over a layout: adds the forces at `pos` (and, `DAMPED`, the dashpots'
@@ -191,6 +194,7 @@ impl SpringRuns {
         let mut out = SpringRuns {
             layout: RunLayout::new(damped),
             loose: Vec::new(),
+            width: Width::detect(),
         };
         for (i, len) in maximal_runs(springs) {
             let group = &springs[i..i + len];
@@ -225,11 +229,23 @@ impl SpringRuns {
         self.add::<true>(pos, vel, out);
     }
 
-    /// The force loop: blocks of [`BLOCK`] springs along each run, the run's tail and the loose
-    /// springs one at a time. `DAMPED` picks the formula at compile time (the undamped loop
-    /// reads no velocities and no dashpots).
+    /// The force loop on the widest vector unit of the processor (`spring_runs_wide`).
     #[inline(always)]
     fn add<const DAMPED: bool>(&self, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+        crate::spring_runs_wide::add::<DAMPED>(self.width, self, pos, vel, out);
+    }
+
+    /// The force loop: blocks of [`BLOCK`] springs along each run, the run's tail and the loose
+    /// springs one at a time. `DAMPED` picks the formula at compile time (the undamped loop
+    /// reads no velocities and no dashpots). Compiled for the baseline vector unit here and
+    /// for wider ones in `spring_runs_wide`.
+    #[inline(always)]
+    pub(crate) fn add_scalar<const DAMPED: bool>(
+        &self,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        out: &mut [DVec3],
+    ) {
         let mut pass = AddForces::<DAMPED> { pos, vel, out };
         self.layout.sweep(&mut pass);
         for s in &self.loose {
@@ -589,6 +605,30 @@ mod tests {
             out[b] -= f;
         }
         out
+    }
+
+    #[test]
+    fn every_vector_width_gives_the_baseline_forces_bit_for_bit() {
+        use crate::spring_runs_wide::Width;
+        let c = jittered_tube();
+        let mut set = SpringSet::new(&c);
+        let mut forces = |width: Width| {
+            set.undamped_runs.width = width;
+            set.damped_runs.width = width;
+            let mut out = vec![DVec3::ZERO; c.len()];
+            add_spring_forces(&set, &c.pos, &c.vel, &mut out);
+            out
+        };
+        let baseline = forces(Width::Baseline);
+        assert!(baseline.iter().any(|f| f.length() > 1e-3));
+        for width in [Width::Avx2, Width::Avx512] {
+            if width.available() {
+                assert_eq!(forces(width), baseline, "{width:?}");
+            } else {
+                println!("{width:?}: not on this processor, not compared");
+            }
+        }
+        assert!(Width::detect().available());
     }
 
     #[test]
