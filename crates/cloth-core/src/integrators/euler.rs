@@ -5,6 +5,7 @@ use crate::cloth::{Cloth, PointState};
 use crate::forces::SpringSet;
 use crate::step::{StepContext, drive_kinematic};
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Scratch of explicit Euler: one force evaluation's output.
 #[derive(Clone, Debug)]
@@ -54,18 +55,32 @@ pub(super) fn one_evaluation_step(
     spring_force: &mut [DVec3],
     ctx: &StepContext,
     cloth: &mut Cloth,
-    update: impl Fn(&mut DVec3, &mut DVec3, DVec3, f64),
+    update: impl Fn(&mut DVec3, &mut DVec3, DVec3, f64) + Sync,
 ) {
     let dt = ctx.settings.dt;
     drive_kinematic(cloth, ctx.tau);
     ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, force, spring_force);
     let (pos, vel, mass, state) = cloth.motion_mut();
-    for i in 0..pos.len() {
-        if state[i] != PointState::Free {
-            continue;
+    let force = &*force;
+    let update_range = |first: usize, pos: &mut [DVec3], vel: &mut [DVec3]| {
+        for k in 0..pos.len() {
+            let i = first + k;
+            if state[i] != PointState::Free {
+                continue;
+            }
+            let a = force[i] / mass[i];
+            update(&mut pos[k], &mut vel[k], a, dt);
         }
-        let a = force[i] / mass[i];
-        update(&mut pos[i], &mut vel[i], a, dt);
+    };
+    match ctx.pool {
+        Some(pool) => pool.install(|| {
+            let c = pool.chunk(pos.len(), 512);
+            pos.par_chunks_mut(c)
+                .zip(vel.par_chunks_mut(c))
+                .enumerate()
+                .for_each(|(k, (x, v))| update_range(k * c, x, v));
+        }),
+        None => update_range(0, pos, vel),
     }
     drive_kinematic(cloth, ctx.tau + dt);
 }
