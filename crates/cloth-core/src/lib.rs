@@ -20,7 +20,10 @@
 //!   explicit Euler (eq. 8), forward-backward Euler (eq. 9), classical RK4 (eq. 10), backward
 //!   Euler ([`ImplicitSettings`]) and XPBD ([`XpbdSettings`]), one private module each under
 //!   `integrators`, sharing the force evaluation of the private module `step`; fixed substeps
-//!   without heap allocation, bit-for-bit deterministic ([`StepReport`]);
+//!   without heap allocation, bit-for-bit deterministic ([`StepReport`]), on one thread or on a
+//!   persistent pool of several ([`Solver::set_threads`], private module `parallel`: the same
+//!   bits for any count); the spring force loop on the widest vector unit of the processor
+//!   (private module `spring_runs_wide`);
 //! - the exact count of a cloth's crossing triangle pairs ([`SelfIntersections`], with
 //!   [`triangles_cross`] and the triangles of grid and tube cloths, [`grid_triangles`],
 //!   [`tube_triangles`]): geometry only, the measure of self-contact;
