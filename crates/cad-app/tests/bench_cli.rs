@@ -48,9 +48,11 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
             "scene",
             "self_intersections",
             "strain_max",
+            "threads",
             "wall_s_per_sim_s"
         ]
     );
+    assert_eq!(v["threads"], 1);
     assert_eq!(v["scene"], "sheet-swing");
     assert_eq!(v["integrator"], "xpbd");
     assert_eq!(v["dt"], 0.005);
@@ -74,6 +76,63 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     assert_eq!(last[0], 288.0);
     assert!(last[2] < 0.0, "the sheet fell: y = {}", last[2]);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn two_threads_write_the_same_positions_as_one() {
+    let dir = std::env::temp_dir().join(format!("hula-cad-bench-threads-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |threads: &str| {
+        let csv = dir.join(format!("pos-{threads}.csv"));
+        let out = hula_cad()
+            .args([
+                "bench",
+                "run",
+                "--scene",
+                "drape-capsules",
+                "--grid",
+                "16x8",
+            ])
+            .args([
+                "--integrator",
+                "fb-euler",
+                "--dt",
+                "0.0005",
+                "--seconds",
+                "0.05",
+            ])
+            .args(["--json", "--threads", threads, "--positions-csv"])
+            .arg(&csv)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["threads"].to_string(), threads);
+        std::fs::read_to_string(&csv).unwrap()
+    };
+    let (one, two) = (run("1"), run("2"));
+    assert_eq!(one.lines().count(), 16 * 8 + 1);
+    assert_eq!(one, two, "the same bits on two threads");
+    std::fs::remove_dir_all(&dir).ok();
+    assert_usage_error(
+        &[
+            "bench",
+            "run",
+            "--scene",
+            "sheet-swing",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "0.001",
+            "--threads",
+            "0",
+        ],
+        "--threads",
+    );
 }
 
 #[test]
