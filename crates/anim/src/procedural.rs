@@ -12,14 +12,16 @@
 //!   ankle and the forward direction (knees forward), then the shin at the ankle target; the
 //!   feet keep their rest world orientation, pitched for heel lifts; toes stay flat;
 //! - the arms take the step's arm motion ([`crate::ArmMotion`]): the upper arm and the forearm
-//!   aimed at their body-frame directions, the hand flexed at the wrist; the default is the
-//!   soft ready position (upper arms down and out, forearms forward);
+//!   aimed at their body-frame directions, the hand flexed at the wrist, and the fingers, where
+//!   the skeleton has them ([`crate::FingerJoints`]), curled toward the palm at each joint; the
+//!   default is the soft ready position (upper arms down and out, forearms forward, the
+//!   fingers as they are at rest);
 //! - a turn (the step's heading, and the dance's facing) turns the body frame about the
 //!   vertical: the pelvis goes round the step's pivot (between the feet), each foot's stance
 //!   point and orientation turn with the foot's own heading, the head and the arms follow.
 //!
-//! The body frame comes from the rest pose: up is +Y, forward is the direction the toes point
-//! (or +Z), left = up x forward.
+//! The body frame comes from the rest pose: up is +Y, forward is [`RoleMap::facing`] (the toes'
+//! direction, or the hips' lateral axis × up), left = up x forward.
 
 use glam::{Mat4, Quat, Vec3};
 
@@ -63,6 +65,62 @@ struct ArmRig {
     hand: Option<usize>,
     elbow_in_upper: Vec3,
     wrist_in_lower: Option<Vec3>,
+    /// The fingers under the hand, where the skeleton has them.
+    fingers: Vec<FingerRig>,
+}
+
+/// One finger's joints and the axis it curls about.
+#[derive(Clone, Debug)]
+struct FingerRig {
+    /// From the hand out.
+    joints: Vec<usize>,
+    /// The curl axis in the hand joint's frame (unit; a positive turn about it takes the
+    /// finger toward the palm).
+    axis_in_hand: Vec3,
+    /// How much of the pose's curl this finger takes (the thumb half).
+    share: f32,
+}
+
+/// The fingers of one hand ready to curl: each finger's curl axis is across the finger and
+/// in the palm's plane, the palm's normal from the knuckle line (the first finger's base to
+/// the last's, index to little) crossed with the finger, its sign from the side (mirror
+/// images); none when fewer than two fingers beside the thumb are there to give the palm.
+fn finger_rigs(roles: &RoleMap, rest: &[Mat4], hand: usize, left: bool) -> Vec<FingerRig> {
+    use crate::roles::Finger;
+    let p = |j: usize| pos(&rest[j]);
+    let chains: Vec<(Finger, Vec<usize>)> = Finger::ALL
+        .iter()
+        .map(|&f| (f, roles.fingers().chain(left, f)))
+        .filter(|(_, c)| !c.is_empty())
+        .collect();
+    let knuckles: Vec<usize> = chains
+        .iter()
+        .filter(|(f, _)| *f != Finger::Thumb)
+        .map(|(_, c)| c[0])
+        .collect();
+    if knuckles.len() < 2 {
+        return Vec::new();
+    }
+    let line = p(knuckles[knuckles.len() - 1]) - p(knuckles[0]);
+    let side = if left { 1.0 } else { -1.0 };
+    let hand_rot = world_rot(&rest[hand]).inverse();
+    chains
+        .into_iter()
+        .filter_map(|(f, joints)| {
+            let dir = match joints.as_slice() {
+                [a, b, ..] => p(*b) - p(*a),
+                [a] => p(*a) - p(hand),
+                [] => return None,
+            };
+            let palm = (line.cross(dir) * side).normalize_or_zero();
+            let axis = dir.cross(palm).normalize_or_zero();
+            (axis != Vec3::ZERO).then(|| FingerRig {
+                joints,
+                axis_in_hand: hand_rot * axis,
+                share: if f == Finger::Thumb { 0.5 } else { 1.0 },
+            })
+        })
+        .collect()
 }
 
 /// The body frame at one instant: the rig's axes turned about the vertical by the heading.
@@ -166,19 +224,7 @@ impl HulaRig {
         let rest = skeleton.rest_world();
         let p = |j: usize| pos(&rest[j]);
         let up = Vec3::Y;
-        // Facing from the feet: toes forward of the ankles, else +Z.
-        let mut fwd = Vec3::ZERO;
-        for (f, t) in [(H::LeftFoot, H::LeftToes), (H::RightFoot, H::RightToes)] {
-            if let (Some(f), Some(t)) = (roles.get(f), roles.get(t)) {
-                let d = p(t) - p(f);
-                fwd += Vec3::new(d.x, 0.0, d.z);
-            }
-        }
-        let forward = if fwd.length() > 1e-4 {
-            fwd.normalize()
-        } else {
-            Vec3::Z
-        };
+        let forward = roles.facing(skeleton);
         let left = up.cross(forward).normalize();
 
         let mut legs = Vec::new();
@@ -283,6 +329,9 @@ impl HulaRig {
                         hand,
                         elbow_in_upper: rest[upper].inverse().transform_point3(p(lower)),
                         wrist_in_lower,
+                        fingers: hand
+                            .map(|hj| finger_rigs(roles, &rest, hj, k == 0))
+                            .unwrap_or_default(),
                     });
                 }
             }
@@ -385,6 +434,39 @@ impl HulaRig {
         about(about(x, h, p), h0, centre)
     }
 
+    /// The stance centre (m, scene space): midway between the rest ankles, the point a dance
+    /// heading turns the body about.
+    pub fn stance_centre(&self) -> Vec3 {
+        0.5 * (self.legs[0].stance_ankle + self.legs[1].stance_ankle)
+    }
+
+    /// The scene-space turn of a dance facing `heading` (rad, positive to the left): a
+    /// rotation about the vertical through [`HulaRig::stance_centre`]. The whole body of
+    /// [`HulaRig::pose_facing`] is the heading-0 body moved by it.
+    pub fn heading_turn(&self, heading: f32) -> Mat4 {
+        let c = self.stance_centre();
+        Mat4::from_translation(c)
+            * Mat4::from_axis_angle(self.up, heading)
+            * Mat4::from_translation(-c)
+    }
+
+    /// Sets `pose` to the rest pose turned to face `heading` (rad) as
+    /// [`HulaRig::pose_facing`] turns the dance: the pelvis driver turned about the vertical
+    /// through the stance centre, the rest of the body with it. What a skirt is built and
+    /// draped on for a dance facing that way.
+    pub fn rest_facing(&self, s: &Skeleton, heading: f32, pose: &mut Pose) {
+        pose.reset_to_rest(s);
+        pose.update_world(s);
+        if heading == 0.0 {
+            return;
+        }
+        let turn = Quat::from_axis_angle(self.up, heading);
+        rotate_world(pose, s, self.pelvis, turn);
+        let p0 = pos(&pose.world[self.pelvis]);
+        translate_world(pose, s, self.pelvis, self.place(p0, 0.0, 0.0, heading) - p0);
+        pose.update_world(s);
+    }
+
     /// Knee flexion of the left and right legs in `world` (deg): 0 = straight.
     pub fn knee_flexion_deg(&self, world: &[Mat4]) -> [f32; 2] {
         let f = |leg: &LegRig| {
@@ -413,7 +495,7 @@ impl HulaRig {
     ) {
         pose.reset_to_rest(s);
         pose.update_world(s);
-        let ps = spec.sample(t);
+        let ps = spec.sample_danced(t);
         let body = self.frame(heading + ps.heading);
 
         // Pelvis.
@@ -561,6 +643,21 @@ impl HulaRig {
                     .normalize_or(fore.cross(body.forward).normalize());
                 rotate_world(pose, s, hand, Quat::from_axis_angle(axis, want.wrist));
                 pose.update_world(s);
+                // Fingers: each joint curled about the finger's axis, carried by the hand
+                // (the axis is fixed under the curl, so one axis serves the whole finger).
+                if !arm.fingers.is_empty() {
+                    let hand_rot = world_rot(&pose.world[hand]);
+                    for finger in &arm.fingers {
+                        let curl = Quat::from_axis_angle(
+                            hand_rot * finger.axis_in_hand,
+                            want.fingers * finger.share,
+                        );
+                        for &j in &finger.joints {
+                            rotate_world(pose, s, j, curl);
+                            pose.update_world(s);
+                        }
+                    }
+                }
             }
         }
     }
@@ -580,18 +677,42 @@ impl HulaRig {
         spec: &StepSpec,
         heading: f32,
     ) -> Result<Clip, AnimError> {
+        self.bake_danced(s, spec, heading, 0.0)
+    }
+
+    /// [`HulaRig::bake_facing`] of a step as danced in a sequence. A step without an ending
+    /// gives its looping cycle. A step that ends with a turn ([`StepSpec::ending`]) gives one
+    /// clip of its whole [`StepSpec::duration_s`] and `tail_s` (s) more, danced on with the
+    /// turn held, so that a cross-fade of that length out of it never wraps to its unturned
+    /// start; its ends differ by the turn.
+    pub fn bake_danced(
+        &self,
+        s: &Skeleton,
+        spec: &StepSpec,
+        heading: f32,
+        tail_s: f32,
+    ) -> Result<Clip, AnimError> {
         spec.validate()?;
         if !heading.is_finite() {
             return Err(AnimError::Parameter(
                 "heading must be a finite angle".into(),
             ));
         }
-        let period = spec.period_s();
-        let n = spec.cycle_counts() * KEYS_PER_COUNT;
+        let looped = spec.ending == crate::steps::StepEnding::None;
+        let (period, n) = if looped {
+            (spec.period_s(), spec.cycle_counts() * KEYS_PER_COUNT)
+        } else {
+            let length = spec.duration_s() + tail_s.max(0.0);
+            let keys = (length / spec.beat_s() * KEYS_PER_COUNT as f32).ceil();
+            (length, keys.max(1.0) as u32)
+        };
         // Arm motions flex the wrists: the hands get channels of their own.
         let mut rotated = self.rotated.clone();
         if spec.arms != ArmMotion::Ready {
             rotated.extend(self.arms.iter().flatten().filter_map(|a| a.hand));
+            for a in self.arms.iter().flatten() {
+                rotated.extend(a.fingers.iter().flat_map(|f| f.joints.iter().copied()));
+            }
             rotated.sort_unstable();
             rotated.dedup();
         }
@@ -605,8 +726,12 @@ impl HulaRig {
         let mut rot: Vec<Vec<Quat>> = vec![Vec::with_capacity(3 * times.len()); nr];
         let mut tra: Vec<Vec<Vec3>> = vec![Vec::with_capacity(3 * times.len()); nt];
         for (k, &t) in times.iter().enumerate() {
-            // The last key is the first one again (exact loop).
-            let tt = if k == times.len() - 1 { 0.0 } else { t };
+            // The last key of a cycle is the first one again (exact loop).
+            let tt = if looped && k == times.len() - 1 {
+                0.0
+            } else {
+                t
+            };
             self.pose_facing(s, spec, tt, heading, &mut pose);
             self.pose_facing(s, spec, tt + h, heading, &mut plus);
             self.pose_facing(s, spec, tt - h, heading, &mut minus);

@@ -15,12 +15,17 @@
 //! - cloth-cloth contact (private module `cloth_contact`, settings in
 //!   [`SelfContactSettings`]): the triangles given to [`Solver::set_contact_mesh`] (every sheet
 //!   of the cloth) kept a thickness apart, point against triangle and edge against edge, with
-//!   friction; timings in [`SelfContactTiming`];
+//!   friction; timings in [`SelfContactTiming`]; its point-against-plane geometry
+//!   ([`point_triangle`], [`PointTriangle`]) is also the nearest-triangle distance of
+//!   body-capsules' skin volume;
 //! - the time stepping ([`Solver`], settings in [`SimSettings`], method in [`Integrator`]):
 //!   explicit Euler (eq. 8), forward-backward Euler (eq. 9), classical RK4 (eq. 10), backward
 //!   Euler ([`ImplicitSettings`]) and XPBD ([`XpbdSettings`]), one private module each under
 //!   `integrators`, sharing the force evaluation of the private module `step`; fixed substeps
-//!   without heap allocation, bit-for-bit deterministic ([`StepReport`]);
+//!   without heap allocation, bit-for-bit deterministic ([`StepReport`]), on one thread or on a
+//!   persistent pool of several ([`Solver::set_threads`], private module `parallel`: the same
+//!   bits for any count); the spring force loop on the widest vector unit of the processor
+//!   (private module `spring_runs_wide`);
 //! - the exact count of a cloth's crossing triangle pairs ([`SelfIntersections`], with
 //!   [`triangles_cross`] and the triangles of grid and tube cloths, [`grid_triangles`],
 //!   [`tube_triangles`]): geometry only, the measure of self-contact;
@@ -70,18 +75,21 @@ mod contact;
 mod diagnostics;
 mod forces;
 mod integrators;
+mod parallel;
 pub mod scenes;
 mod self_intersection;
 mod settings;
+mod snapshot;
 mod solver;
 mod spring_runs;
+mod spring_runs_wide;
 mod step;
 mod strain_limit;
 mod tethers;
 
 pub use capsule::{Capsule, CapsuleContact, CapsulePart};
 pub use cloth::{Cloth, ClothError, GridSprings, PointState, Spring, SpringKind, SpringParams};
-pub use cloth_contact::SelfContactTiming;
+pub use cloth_contact::{PointTriangle, SelfContactTiming, point_triangle};
 pub use diagnostics::{
     Energy, StrainScratch, StrainStats, all_finite, energy, max_penetration, max_stretch_ratio,
 };
@@ -93,4 +101,5 @@ pub use settings::{
     ContactSettings, FieldRange, ImplicitSettings, Integrator, InvalidSettings,
     SelfContactSettings, SimSettings, UnknownIntegrator, WindSettings, XpbdSettings,
 };
+pub use snapshot::{SnapshotMismatch, SolverSnapshot};
 pub use solver::{Solver, SolverError, StepReport};

@@ -23,6 +23,7 @@ use crate::cloth_contact::{ClothContact, SelfContactTiming};
 use crate::diagnostics;
 use crate::forces::{SpringSet, add_spring_forces};
 use crate::integrators::IntegratorState;
+use crate::parallel::Pool;
 use crate::settings::{Integrator, InvalidSettings, SimSettings};
 use crate::step::StepContext;
 use glam::DVec3;
@@ -52,21 +53,23 @@ pub struct Solver {
     /// Integrator, Δt and force constants; the caller may change them between steps.
     pub settings: SimSettings,
     /// Simulated time, s.
-    time: f64,
+    pub(crate) time: f64,
     /// Time at which the capsules and targets passed to `step` are given (start of the frame), s.
-    frame_start: f64,
+    pub(crate) frame_start: f64,
     /// Points of the cloth the solver was built for.
-    points: usize,
+    pub(crate) points: usize,
     /// Active springs of the cloth, laid out for the force loop.
-    springs: SpringSet,
+    pub(crate) springs: SpringSet,
     /// The buffers of the integrator last stepped with (rebuilt when `settings.integrator`
     /// names another).
-    state: IntegratorState,
+    pub(crate) state: IntegratorState,
     /// The output of [`Solver::forces`], N (empty until its first call).
     forces: Vec<DVec3>,
     /// Cloth-cloth contact over the triangles of [`Solver::set_contact_mesh`] (none until
     /// then).
     cloth_contact: Option<ClothContact>,
+    /// The worker threads of [`Solver::set_threads`] (none: the caller's thread steps).
+    pool: Option<Pool>,
 }
 
 /// Why [`Solver::try_new`] refused a cloth or settings.
@@ -121,7 +124,24 @@ impl Solver {
             state,
             forces: Vec::new(),
             cloth_contact: None,
+            pool: None,
         }
+    }
+
+    /// Steps on `threads` threads from now on (1, the default: on the caller's thread). The
+    /// pool is built here, once, and kept for every step; the results are bit-identical for
+    /// any thread count. Forward, explicit and RK4 Euler split their force evaluations;
+    /// backward Euler and XPBD step on one thread whatever the count. If the system refuses to
+    /// start the threads the solver steps on one ([`Solver::threads`] says so).
+    pub fn set_threads(&mut self, threads: usize) {
+        if threads.max(1) != self.threads() {
+            self.pool = Pool::new(threads);
+        }
+    }
+
+    /// Threads the solver steps on.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, Pool::threads)
     }
 
     /// Gives the solver the cloth's triangles for cloth-cloth contact
@@ -149,7 +169,9 @@ impl Solver {
     pub fn refresh(&mut self, cloth: &Cloth) {
         let (settings, time, frame_start) = (self.settings, self.time, self.frame_start);
         let contact = self.cloth_contact.take();
+        let pool = self.pool.take();
         *self = Solver::new(settings, cloth);
+        self.pool = pool;
         self.time = time;
         self.frame_start = frame_start;
         self.cloth_contact = contact.filter(|_| cloth.len() == self.points);
@@ -256,9 +278,10 @@ impl Solver {
     /// with `capsules` as given at the frame start: exactly what the integrators evaluate.
     /// Returns the solver's force buffer (allocated by the first call, reused after).
     pub fn forces(&mut self, cloth: &Cloth, capsules: &[Capsule]) -> &[DVec3] {
-        let (ctx, _, out, _) = self.split(capsules);
+        let (mut ctx, _, out, _) = self.split(capsules);
+        ctx.pool = None; // one evaluation: not worth the pool's scratch
         out.resize(cloth.len(), DVec3::ZERO);
-        ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, out);
+        ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, out, &mut []);
         out
     }
 
@@ -287,12 +310,13 @@ impl Solver {
         Option<&'s mut ClothContact>,
     ) {
         let tau = self.time - self.frame_start;
-        let ctx = StepContext::new(&self.settings, &self.springs, capsules, self.time, tau);
+        let mut ctx = StepContext::new(&self.settings, &self.springs, capsules, self.time, tau);
         let contact = if self.settings.self_contact.enabled {
             self.cloth_contact.as_mut()
         } else {
             None
         };
+        ctx.pool = self.pool.as_ref();
         (ctx, &mut self.state, &mut self.forces, contact)
     }
 }
@@ -377,6 +401,61 @@ mod tests {
         );
         assert_eq!(cloth.masses(), before.masses());
         assert_eq!(cloth.springs(), before.springs());
+    }
+
+    #[test]
+    fn every_integrator_gives_the_same_bits_on_one_two_and_three_threads() {
+        // the tubes: attached waist, dashpots, capsules (the large one in XPBD's tiles); the
+        // drape: pinned corners and contact with friction
+        let scenes: [(Cloth, SimSettings, Vec<Capsule>); 3] = [
+            scenes::pau_tube(48, 12, 0.03),
+            scenes::drape_capsules(24, 12),
+            scenes::pau_tube(160, 34, 0.02),
+        ];
+        for (cloth0, mut settings, capsules) in scenes {
+            for integrator in Integrator::ALL {
+                settings.integrator = integrator;
+                if matches!(integrator, Integrator::ImplicitEuler | Integrator::Xpbd) {
+                    settings.dt = 1.0 / 240.0;
+                }
+                let mut runs = Vec::new();
+                for threads in [1, 2, 3] {
+                    let mut cloth = cloth0.clone();
+                    let mut solver = Solver::new(settings, &cloth);
+                    solver.set_threads(threads);
+                    assert_eq!(solver.threads(), threads);
+                    for _ in 0..5 {
+                        assert!(solver.advance(&mut cloth, &capsules, 1.0 / 60.0).finite);
+                    }
+                    runs.push(cloth);
+                }
+                assert_ne!(
+                    runs[0].positions(),
+                    cloth0.positions(),
+                    "{integrator} moved"
+                );
+                for (threads, cloth) in [2, 3].iter().zip(&runs[1..]) {
+                    assert_eq!(
+                        cloth.positions(),
+                        runs[0].positions(),
+                        "{integrator} on {threads} threads"
+                    );
+                    assert_eq!(cloth.velocities(), runs[0].velocities(), "{integrator}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_thread_count_survives_a_refresh_and_one_thread_drops_the_pool() {
+        let (cloth, settings, _) = scenes::drape_capsules(12, 6);
+        let mut solver = Solver::new(settings, &cloth);
+        assert_eq!(solver.threads(), 1);
+        solver.set_threads(2);
+        solver.refresh(&cloth);
+        assert_eq!(solver.threads(), 2);
+        solver.set_threads(0);
+        assert_eq!(solver.threads(), 1);
     }
 
     #[test]

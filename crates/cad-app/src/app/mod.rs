@@ -480,8 +480,11 @@ impl HulaApp {
     /// first build, a slowed clock.
     pub fn overlay_lines(&self) -> Vec<String> {
         // The clock shows what the timeline shows: the time into the pass of the dance.
+        // (a kept frame drawn while the scene re-simulates up to it: that frame's time)
         let (t, pass) = panels::motion_source_panel::motion_position(
-            self.runtime.dance_time(),
+            self.runtime
+                .kept_frame_shown()
+                .unwrap_or_else(|| self.runtime.dance_time()),
             &self.doc.project.motion,
             self.runtime.motion_duration_s(),
         );
@@ -491,11 +494,24 @@ impl HulaApp {
         }
         let mut lines = vec![clock_line];
         if let Some((now, target)) = self.runtime.seeking() {
-            lines.push(format!(
-                "seeking: simulating up to {} ({} done)",
-                figure::figure(target, 2, "s"),
-                figure::figure(now, 2, "s")
-            ));
+            match self.runtime.resimulating() {
+                Some((from, shown)) => lines.push(format!(
+                    "re-simulating from the checkpoint at {} up to {} ({} done){}",
+                    figure::figure(from, 2, "s"),
+                    figure::figure(target, 2, "s"),
+                    figure::figure(now, 2, "s"),
+                    if shown {
+                        "; the kept frame is shown"
+                    } else {
+                        ""
+                    }
+                )),
+                None => lines.push(format!(
+                    "seeking: simulating up to {} ({} done)",
+                    figure::figure(target, 2, "s"),
+                    figure::figure(now, 2, "s")
+                )),
+            }
         }
         if !self.runtime.has_scene() {
             lines.push("building the scene…".into());

@@ -213,7 +213,12 @@ impl Runtime {
         self.worker.send(Command::Seek(t));
         // what the window shows at once; the thread confirms it after its round
         if !self.worker.is_synchronous() {
-            self.worker.read(|p| p.seek_target = Some(t.max(0.0)));
+            self.worker.read(|p| {
+                p.seek_target = Some(t.max(0.0));
+                // what the worker said of the previous seek no longer holds
+                p.kept_frame_shown_s = None;
+                p.resimulating_from_s = None;
+            });
         }
     }
 
@@ -226,6 +231,38 @@ impl Runtime {
     /// While a seek runs: (time reached, target time), s.
     pub fn seeking(&self) -> Option<(f64, f64)> {
         self.worker.read(|p| Some((p.dance_time_s, p.seek_target?)))
+    }
+
+    /// The runs of kept frames, `(first, last)` scene times, s.
+    pub fn kept_spans(&self) -> Arc<Vec<(f64, f64)>> {
+        self.worker.read(|p| Arc::clone(&p.cache_spans))
+    }
+
+    /// Bytes the frame cache holds, and its budget.
+    pub fn cache_bytes(&self) -> (usize, usize) {
+        self.worker.read(|p| (p.cache_bytes, p.cache_budget_bytes))
+    }
+
+    /// While a seek re-simulates: the checkpoint it started from (s) and whether a kept frame
+    /// is drawn meanwhile.
+    pub fn resimulating(&self) -> Option<(f64, bool)> {
+        self.worker.read(|p| {
+            p.seek_target?;
+            Some((p.resimulating_from_s?, p.kept_frame_shown_s.is_some()))
+        })
+    }
+
+    /// Sets the frame cache's budget, bytes (frames go at once when it is smaller).
+    pub fn set_cache_budget(&mut self, bytes: usize) {
+        self.worker.send(Command::CacheBudget(bytes));
+        if !self.worker.is_synchronous() {
+            self.worker.read(|p| p.cache_budget_bytes = bytes);
+        }
+    }
+
+    /// The scene time (s) of the kept frame drawn while a seek re-simulates up to it.
+    pub fn kept_frame_shown(&self) -> Option<f64> {
+        self.worker.read(|p| p.kept_frame_shown_s)
     }
 
     /// True while the dance plays.

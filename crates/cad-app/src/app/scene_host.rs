@@ -16,8 +16,11 @@ pub const WINDOW_FIGURE_PERIOD: u32 = 10;
 /// What an edit did to the running scene.
 #[derive(Debug)]
 pub enum Edited {
-    /// Applied in place; `print` and `cloth` say what the drawing must refresh.
+    /// Applied in place; `print` and `cloth` say what the drawing must refresh, `change` what
+    /// differed (what the frame cache drops).
     Live {
+        /// The parts of the project that changed.
+        change: ProjectChange,
         /// The print texture (and the skirt's uvs) changed.
         print: bool,
         /// The cloth's constants changed (or its shape, for a same-topology cut edit).
@@ -73,6 +76,13 @@ pub struct SceneHost {
     /// The scene shows `wanted` (no edit refused since), so the document's before and after
     /// describe the scene's next change exactly.
     in_sync: bool,
+    /// Threads the cloth steps on ([`cloth_threads`]), given to every scene that arrives.
+    threads: usize,
+}
+
+/// Threads for the window's cloth: every core but the one the UI draws on (at least one).
+pub fn cloth_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1))
 }
 
 impl SceneHost {
@@ -84,6 +94,7 @@ impl SceneHost {
             wanted: project.clone(),
             base_dir,
             in_sync: false,
+            threads: cloth_threads(),
         }
     }
 
@@ -114,7 +125,11 @@ impl SceneHost {
                     // A rebuild of an older design is running: it must pick up this edit too.
                     self.rebuild();
                 }
-                Edited::Live { print, cloth }
+                Edited::Live {
+                    change,
+                    print,
+                    cloth,
+                }
             }
             Ok(Applied::NeedsRebuild(why)) => {
                 self.rebuild();
@@ -144,6 +159,7 @@ impl SceneHost {
             Err(e) => return Some(Arrived::Failed(e)),
         };
         scene.set_figure_period(WINDOW_FIGURE_PERIOD);
+        scene.set_threads(self.threads);
         let time = self.dance_time();
         let (mut rebuilding, mut refused) = (None, None);
         self.in_sync = true;

@@ -5,6 +5,12 @@
 //! is held only to copy or swap plain data, never during a step, so the window draws at the
 //! display's rate whatever the cloth costs.
 //!
+//! Every frame the worker simulates goes into its frame cache ([`FrameCache`]): a seek to a
+//! kept frame draws it at once, while the worker puts the scene back to the checkpoint before it
+//! and re-simulates up to it (bit-identical) in the background, so playing on continues from
+//! there; a seek elsewhere re-simulates from the nearest checkpoint before it (from the drape
+//! without one). Edits drop what [`project::Invalidation::of`] says; a new scene empties it.
+//!
 //! The worker works only when it has something to do: it blocks on its command queue while
 //! paused with no seek and no build, so a paused window costs no CPU.
 //!
@@ -22,7 +28,7 @@ use super::stats::Sample;
 use crate::viewport::{FrameView, Overlays};
 #[cfg(test)]
 use project::Scene;
-use project::{BuildProgress, Project};
+use project::{BuildProgress, CachedFrame, FrameCache, Project};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError, channel};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -52,12 +58,15 @@ pub enum Command {
     SetPlaying(bool),
     /// Play when paused, pause when playing.
     TogglePlay,
-    /// Go to dance time `t` (s), a frame budget's worth of re-simulation per round.
+    /// Go to dance time `t` (s): a kept frame is drawn at once; the re-simulation from the
+    /// checkpoint before `t` takes a frame budget's worth per round.
     Seek(f64),
     /// Go to dance time `t` (s) at once.
     SeekNow(f64),
     /// Start the cloth again from rest.
     ResetDrape,
+    /// The frame cache's budget, bytes.
+    CacheBudget(usize),
     /// The layers the frame is drawn with.
     Overlays(Overlays),
     /// Run a closure on the scene.
@@ -115,6 +124,16 @@ pub struct Published {
     pub frames_advanced: u64,
     /// Rounds the worker went through (one per wake-up).
     pub rounds: u64,
+    /// The runs of kept frames, `(first, last)` scene times, s (the timeline shades them).
+    pub cache_spans: Arc<Vec<(f64, f64)>>,
+    /// Bytes the frame cache holds, and its budget.
+    pub cache_bytes: usize,
+    /// The frame cache's budget, bytes.
+    pub cache_budget_bytes: usize,
+    /// A kept frame at this scene time (s) is drawn while the scene re-simulates up to it.
+    pub kept_frame_shown_s: Option<f64>,
+    /// The checkpoint (scene time, s) the pending seek re-simulates from, when it restored one.
+    pub resimulating_from_s: Option<f64>,
 }
 
 impl Default for Published {
@@ -137,6 +156,11 @@ impl Default for Published {
             refusals: Vec::new(),
             frames_advanced: 0,
             rounds: 0,
+            cache_spans: Arc::new(Vec::new()),
+            cache_bytes: 0,
+            cache_budget_bytes: 0,
+            kept_frame_shown_s: None,
+            resimulating_from_s: None,
         }
     }
 }
@@ -180,6 +204,10 @@ impl SimulationWorker {
             own_clock: None,
             frames_advanced: 0,
             out: Outbox::default(),
+            cache: FrameCache::default(),
+            shown: None,
+            resimulating_from_s: None,
+            spans: (u64::MAX, Arc::new(Vec::new())),
         };
         let s = Arc::clone(&shared);
         std::thread::Builder::new()
@@ -290,6 +318,14 @@ struct Worker {
     own_clock: Option<Option<Instant>>,
     frames_advanced: u64,
     out: Outbox,
+    /// The frames simulated so far, and checkpoints to re-simulate from.
+    cache: FrameCache,
+    /// The kept frame drawn while a seek re-simulates up to it.
+    shown: Option<CachedFrame>,
+    /// The checkpoint time (s) the pending seek started from.
+    resimulating_from_s: Option<f64>,
+    /// The cache revision the spans were taken at, and the spans.
+    spans: (u64, Arc<Vec<(f64, f64)>>),
 }
 
 impl Worker {
@@ -379,28 +415,73 @@ impl Worker {
             }
             Command::SetPlaying(on) => self.set_playing(on),
             Command::TogglePlay => self.set_playing(!self.clock.is_playing()),
-            Command::Seek(t) => {
-                if let Some(s) = self.host.scene_mut() {
-                    self.clock.seek(s, t);
-                    self.draw.moved();
-                }
-            }
+            Command::Seek(t) => self.seek(t),
             Command::SeekNow(t) => {
+                self.seek(t);
                 if let Some(s) = self.host.scene_mut() {
-                    self.clock.seek_now(s, t);
-                    self.draw.moved();
+                    while self.clock.continue_seek(s, &mut self.cache) {}
                 }
+                self.seek_done();
             }
             Command::ResetDrape => {
                 if let Some(s) = self.host.scene_mut() {
                     self.clock.reset_drape(s);
+                    // the drape as first simulated (the integrator's carried state too)
+                    if let Some(c) = self.cache.checkpoint_before(0.0)
+                        && c.time_s() == 0.0
+                        && s.restore(c).is_ok()
+                    {
+                        self.cache.resume_from(0.0);
+                    }
+                    self.seek_done();
                     self.draw.moved();
                 }
             }
             Command::Overlays(o) => self.overlays = o,
+            Command::CacheBudget(bytes) => {
+                let settings = self.cache.settings();
+                self.cache.set_settings(project::FrameCacheSettings {
+                    budget_bytes: bytes,
+                    ..settings
+                });
+            }
             #[cfg(test)]
             Command::Inspect(f) => f(self.host.scene()),
         }
+    }
+
+    /// Sets out for dance time `t` (s): draws the kept frame there at once, if any; puts the
+    /// scene back to the checkpoint before `t` when that saves re-simulation (going back, or
+    /// far ahead); the clock re-simulates the rest in the following rounds.
+    fn seek(&mut self, t: f64) {
+        let Some(scene) = self.host.scene_mut() else {
+            return;
+        };
+        let t = t.max(0.0);
+        let half = 0.5 * scene.frame_dt();
+        self.shown = self.cache.frame_at(t).cloned();
+        self.resimulating_from_s = None;
+        if let Some(c) = self.cache.checkpoint_before(t) {
+            let back = t + half < scene.time() || self.clock.non_finite_at().is_some();
+            let ahead = c.time_s() > scene.time() + half;
+            if (back || ahead) && scene.restore(c).is_ok() {
+                let from = c.time_s();
+                self.cache.resume_from(from);
+                self.clock.restored();
+                self.resimulating_from_s = Some(from);
+            }
+        }
+        self.clock.seek(scene, t);
+        if let Some(f) = &self.shown {
+            scene.show_frame(f);
+        }
+        self.draw.moved();
+    }
+
+    /// No seek pending any more: the scene is drawn live again.
+    fn seek_done(&mut self) {
+        self.shown = None;
+        self.resimulating_from_s = None;
     }
 
     fn set_playing(&mut self, on: bool) {
@@ -414,8 +495,14 @@ impl Worker {
     fn edit(&mut self, before: Project, after: Project, base_dir: PathBuf) {
         let had_scene = self.host.scene().is_some();
         match self.host.project_changed(&before, &after, base_dir) {
-            Edited::Live { print, cloth } => {
+            Edited::Live {
+                change,
+                print,
+                cloth,
+            } => {
                 self.out.problem = Some(None);
+                let now = self.host.dance_time();
+                self.cache.invalidate(&change, now);
                 if print {
                     self.draw.print_changed();
                 }
@@ -449,9 +536,18 @@ impl Worker {
             let t0 = scene.time();
             let seeking = self.clock.seek_target().is_some() && {
                 self.draw.moved();
-                self.clock.continue_seek(scene)
+                self.clock.continue_seek(scene, &mut self.cache)
             };
-            if !seeking && let Some(sample) = self.clock.advance(scene, owed) {
+            match (&self.shown, seeking) {
+                // still on the way: the kept frame stays on screen
+                (Some(f), true) => scene.show_frame(f),
+                (_, true) => {}
+                (_, false) => {
+                    self.shown = None;
+                    self.resimulating_from_s = None;
+                }
+            }
+            if !seeking && let Some(sample) = self.clock.advance(scene, owed, &mut self.cache) {
                 if sample.sim_advanced_s > 0.0 {
                     self.draw.moved();
                 }
@@ -470,6 +566,11 @@ impl Worker {
                 refused,
             }) => {
                 self.draw.scene_replaced();
+                self.cache.clear();
+                self.seek_done();
+                if let Some(s) = self.host.scene() {
+                    self.cache.record(s);
+                }
                 self.out.problem = Some(match (rebuilding, refused) {
                     (Some(why), _) => Some(format!("rebuilding the scene: {why}")),
                     (None, Some(e)) => Some(format!("not applied: {e}")),
@@ -486,6 +587,9 @@ impl Worker {
         let frame = self.draw.view(self.host.scene_mut(), self.overlays);
         let body = self.host.scene().map(|s| s.waist_fit().body.measurements);
         let out = std::mem::take(&mut self.out);
+        if self.spans.0 != self.cache.revision() {
+            self.spans = (self.cache.revision(), Arc::new(self.cache.spans()));
+        }
         {
             let mut st = shared.lock();
             st.handled += handled;
@@ -511,6 +615,11 @@ impl Worker {
             st.refusals.extend(out.refusals);
             st.frames_advanced = self.frames_advanced;
             st.rounds += 1;
+            st.cache_spans = Arc::clone(&self.spans.1);
+            st.cache_bytes = self.cache.bytes();
+            st.cache_budget_bytes = self.cache.settings().budget_bytes;
+            st.kept_frame_shown_s = self.shown.as_ref().map(CachedFrame::time_s);
+            st.resimulating_from_s = self.resimulating_from_s;
         }
         shared.round.notify_all();
     }
@@ -650,5 +759,156 @@ mod tests {
             "the worker sleeps until a command comes (no polling while idle)"
         );
         assert_eq!(rounds_after, rounds + 1, "one round for the one command");
+    }
+
+    /// The cloth's positions as bits, on the worker's thread.
+    fn cloth_bits(w: &mut SimulationWorker) -> (f64, Vec<[u64; 3]>) {
+        w.inspect(|s| {
+            let s = s.expect("a scene");
+            let bits = s
+                .cloth()
+                .positions()
+                .iter()
+                .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+                .collect();
+            (s.time(), bits)
+        })
+    }
+
+    #[test]
+    fn a_seek_back_shows_the_kept_frame_at_once_and_re_simulates_it_bit_for_bit() {
+        let mut w = paused_worker();
+        w.send(Command::SeekNow(0.4));
+        w.settle();
+        let (t04, at_04) = cloth_bits(&mut w);
+        w.send(Command::SeekNow(0.6));
+        w.settle();
+        let (t06, at_06) = cloth_bits(&mut w);
+        assert!(
+            (t04 - 0.4).abs() < 0.01 && (t06 - 0.6).abs() < 0.01,
+            "{t04} {t06}"
+        );
+        let (spans, bytes) = w.read(|p| (p.cache_spans.clone(), p.cache_bytes));
+        assert_eq!(spans.len(), 1, "{spans:?}");
+        assert!(
+            spans[0].0 == 0.0 && (spans[0].1 - t06).abs() < 1e-9,
+            "{spans:?}"
+        );
+        assert!(bytes > 0);
+        let frame_06 = w.read(|p| p.frame.clone());
+
+        // back to 0.4: the kept frame is drawn in the round that takes the seek, while the
+        // scene goes back to the checkpoint at 0 and re-simulates on the worker
+        w.send(Command::Seek(0.4));
+        w.settle();
+        let (shown, from, frame) = w.read(|p| {
+            (
+                p.kept_frame_shown_s.or(p.seek_target.map(|_| -1.0)),
+                p.resimulating_from_s,
+                p.frame.clone(),
+            )
+        });
+        assert!(!Arc::ptr_eq(&frame, &frame_06), "another frame at once");
+        if w.read(|p| p.seek_target.is_some()) {
+            assert_eq!(
+                shown,
+                Some(t04),
+                "the kept frame is drawn while re-simulating"
+            );
+            assert_eq!(from, Some(0.0), "from the checkpoint at 0");
+        }
+        wait_until(&w, |p| p.seek_target.is_none());
+        let (t, bits) = cloth_bits(&mut w);
+        assert_eq!(t.to_bits(), t04.to_bits());
+        assert!(
+            bits == at_04,
+            "re-simulated from the checkpoint, bit for bit"
+        );
+        // two seeks in a row (a drag over the timeline): the last one counts, bit for bit
+        w.send(Command::SeekNow(0.6));
+        w.send(Command::Seek(0.5));
+        w.send(Command::Seek(0.4));
+        w.settle();
+        wait_until(&w, |p| p.seek_target.is_none());
+        let (t, bits) = cloth_bits(&mut w);
+        assert_eq!(t.to_bits(), t04.to_bits());
+        assert!(
+            bits == at_04,
+            "the second seek re-simulated from the checkpoint at 0"
+        );
+        // ahead again: from the checkpoint at 0.5, bit for bit
+        w.send(Command::SeekNow(0.6));
+        w.settle();
+        let (t, bits) = cloth_bits(&mut w);
+        assert_eq!(t.to_bits(), t06.to_bits());
+        assert!(
+            bits == at_06,
+            "re-simulated from the checkpoint at 0.5, bit for bit"
+        );
+        let p = w.read(|p| p.clone());
+        assert_eq!(p.kept_frame_shown_s, None);
+        assert_eq!(p.cache_spans, spans, "nothing new to keep");
+    }
+
+    #[test]
+    fn edits_drop_the_kept_frames_their_rule_says() {
+        let mut w = paused_worker();
+        w.send(Command::SeekNow(0.5));
+        w.settle();
+        let spans = |w: &SimulationWorker| w.read(|p| p.cache_spans.clone());
+        let kept = spans(&w);
+        assert_eq!(kept.len(), 1);
+        let end = kept[0].1;
+        let before = Project::default();
+        // a colour: nothing goes
+        let mut colour = before.clone();
+        colour.costume.pau.print.ground = [10, 200, 30];
+        edit(&mut w, &before, &colour);
+        w.settle();
+        assert_eq!(spans(&w), kept);
+        // a fabric at the end: what follows goes (nothing yet); going back to 0.3 resumes from
+        // the checkpoint at 0, before the edit: the old fabric's frames after it go, the kept
+        // frame at 0.3 is still drawn at once, and the new fabric's frames are kept again
+        let mut fabric = colour.clone();
+        fabric.costume.pau.fabric = pattern::Fabric::preset(pattern::FabricPreset::Chiffon);
+        edit(&mut w, &colour, &fabric);
+        w.settle();
+        assert_eq!(spans(&w), kept);
+        w.send(Command::Seek(0.3));
+        w.settle();
+        wait_until(&w, |p| p.seek_target.is_none());
+        let after = spans(&w);
+        assert_eq!(after.len(), 1);
+        assert!(
+            (after[0].1 - 0.3).abs() < 0.02 && after[0].1 < end,
+            "{after:?}"
+        );
+        // a dance edit: everything goes
+        let mut dance = fabric.clone();
+        dance.motion.dance.steps[0].tempo_bpm += 10.0;
+        edit(&mut w, &fabric, &dance);
+        w.settle();
+        assert!(spans(&w).is_empty(), "{:?}", spans(&w));
+    }
+
+    #[test]
+    fn a_smaller_cache_budget_holds_at_once_and_while_simulating() {
+        let mut w = paused_worker();
+        w.send(Command::SeekNow(0.3));
+        w.settle();
+        let (bytes, budget) = w.read(|p| (p.cache_bytes, p.cache_budget_bytes));
+        assert_eq!(budget, project::DEFAULT_CACHE_BUDGET_BYTES);
+        assert!(bytes > 1_000_000, "{bytes} bytes for 0.3 s");
+        w.send(Command::CacheBudget(1_000_000));
+        w.settle();
+        let (bytes, budget) = w.read(|p| (p.cache_bytes, p.cache_budget_bytes));
+        assert_eq!(budget, 1_000_000);
+        assert!(bytes <= budget, "{bytes} > {budget}");
+        w.send(Command::SeekNow(0.6));
+        w.settle();
+        let (bytes, spans) = w.read(|p| (p.cache_bytes, p.cache_spans.clone()));
+        assert!(bytes <= 1_000_000, "{bytes}");
+        let last = spans.last().expect("the newest frames are kept");
+        assert!((last.1 - 0.6).abs() < 0.01, "{spans:?}");
     }
 }

@@ -64,6 +64,18 @@ pub(super) fn tmp_dir(name: &str) -> PathBuf {
 }
 
 #[test]
+fn the_window_steps_the_cloth_on_every_core_but_the_uis() {
+    let mut h = harness(Scripted::default());
+    let threads = h
+        .state_mut()
+        .runtime
+        .with_scene(|s| s.unwrap().solver().threads());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert_eq!(threads, (cores - 1).max(1));
+    assert_eq!(threads, super::scene_host::cloth_threads());
+}
+
+#[test]
 fn fabric_choice_in_the_costume_panel_reaches_the_simulation_and_undo_restores_it() {
     let mut h = harness(Scripted::default());
     let before = h.state_mut().runtime.fabric_in_use().expect("a scene");
@@ -542,6 +554,18 @@ fn the_motion_panel_chooses_each_steps_arms_and_the_facing() {
     );
     let facing = h.get_by_label("Facing");
     assert_eq!(facing.accesskit_node().numeric_value(), Some(0.0));
+    // A huli at the end of the first step.
+    h.get_all_by_role_and_label(egui::accesskit::Role::ComboBox, "Ends")
+        .next()
+        .expect("an ending choice per step")
+        .click();
+    h.run_steps(2);
+    h.get_by_label(anim::StepEnding::Huli.display_name())
+        .click();
+    h.run_steps(2);
+    let dance = &h.state().doc.project.motion.dance;
+    assert_eq!(dance.steps[0].ending, anim::StepEnding::Huli);
+    assert_eq!(dance.steps[1].ending, anim::StepEnding::None);
 }
 
 #[test]
@@ -775,5 +799,36 @@ fn the_cloth_contact_checkbox_reaches_the_simulation_without_a_rebuild() {
         running(&mut h),
         before,
         "undo takes it back in the simulation"
+    );
+}
+
+#[test]
+fn the_timeline_keeps_the_frames_played_and_a_seek_back_lands_on_them() {
+    let mut h = harness(Scripted::default());
+    h.state_mut().runtime.seek_now(0.5);
+    h.run_steps(2);
+    let kept = h.state().runtime.kept_spans();
+    assert_eq!(kept.len(), 1, "{kept:?}");
+    assert!(
+        kept[0].0 == 0.0 && (kept[0].1 - 0.5).abs() < 0.01,
+        "{kept:?}"
+    );
+    let budget = h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "Kept frames");
+    assert_eq!(budget.accesskit_node().numeric_value(), Some(1000.0), "MB");
+    h.state_mut().runtime.seek(0.2);
+    for _ in 0..600 {
+        if h.state().runtime.seeking().is_none() {
+            break;
+        }
+        h.run_steps(1);
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let app = h.state();
+    assert!(app.runtime.seeking().is_none(), "the seek ended");
+    assert!((app.runtime.dance_time() - 0.2).abs() < 0.01);
+    assert_eq!(
+        app.runtime.kept_spans(),
+        kept,
+        "nothing new to keep, nothing dropped"
     );
 }

@@ -124,6 +124,20 @@ impl ImplicitState {
         self.dv.fill(DVec3::ZERO);
     }
 
+    /// The velocity change of the last step, m/s: the warm start of the next solve.
+    pub(crate) fn warm_start(&self) -> &[DVec3] {
+        &self.dv
+    }
+
+    /// Sets the warm start (`None`: zero, as in a fresh state); one of another length is
+    /// taken as none.
+    pub(crate) fn set_warm_start(&mut self, dv: Option<&[DVec3]>) {
+        match dv {
+            Some(dv) if dv.len() == self.dv.len() => self.dv.copy_from_slice(dv),
+            _ => self.dv.fill(DVec3::ZERO),
+        }
+    }
+
     /// One backward-Euler step of `ctx.settings.dt`.
     pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
         let tau = ctx.tau;
@@ -394,13 +408,7 @@ mod tests {
         };
         let set = SpringSet::new(&c);
         let mut st = ImplicitState::new(3, set.springs.len());
-        let ctx = StepContext {
-            settings: &settings,
-            springs: &set,
-            capsules: &[],
-            time: 0.0,
-            tau: 0.0,
-        };
+        let ctx = StepContext::new(&settings, &set, &[], 0.0, 0.0);
         assemble(&mut st, &ctx, &c);
         let basis = |k: usize| {
             let mut y = vec![DVec3::ZERO; 3];

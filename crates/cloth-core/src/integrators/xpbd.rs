@@ -30,7 +30,9 @@
 //!    Then the length limits the settings ask for: **tethers** ([`crate::XpbdSettings::tethers`],
 //!    module `tethers`: each free point within its rest distance along the fabric of its
 //!    nearest held point) and the **strain limit** ([`crate::XpbdSettings::strain_limit`],
-//!    module `strain_limit`: no structural spring longer than `(1 + limit) L`). With more than
+//!    module `strain_limit`: no structural spring longer than `(1 + limit) L`, its stretched
+//!    runs down each column solved at once with [`crate::XpbdSettings::strain_limit_chains`],
+//!    then [`crate::XpbdSettings::strain_limit_passes`] Gauss-Seidel pairs). With more than
 //!    one iteration the multiplier updates are scaled by
 //!    [`crate::XpbdSettings::over_relaxation`].
 //! 3. **Capsule contact**, an inequality constraint `C = |x − axis point| − (r + margin) ≥ 0` of
@@ -39,7 +41,10 @@
 //!    eq. 11-13 sees it outside). A point moved out of one capsule into an overlapping one is
 //!    projected again (up to [`CONTACT_PASSES`] passes), so **no free point ends a substep
 //!    inside a capsule**. The penalty constants of [`crate::ContactSettings`] do not apply
-//!    (the contact is hard); its margin and friction do.
+//!    (the contact is hard); its margin and friction do. With
+//!    [`crate::XpbdSettings::strain_limit_contact`] the strain limit and this contact are
+//!    projected once more: a point pushed out of a capsule stretches its springs, and the
+//!    second round shortens them and again leaves no point inside.
 //! 4. **Friction**, position-level static/dynamic Coulomb friction (Macklin et al. 2014,
 //!    "Unified particle physics", §6.1) with `μ_s = μ_k = μ` ([`crate::ContactSettings::friction`]):
 //!    with `d` the depth just corrected and `Δx_t` the tangential part of the point's
@@ -63,17 +68,20 @@
 //!
 //! No allocation in a step: the buffers are in [`XpbdState`].
 
+use super::xpbd_tiles::TiledSweep;
 use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::cloth_contact::ClothContact;
 use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
+use crate::parallel::Pool;
 use crate::settings::{SimSettings, XpbdSettings};
 use crate::spring_runs::{BLOCK, RunLayout, SpringPass, maximal_runs};
 use crate::step::{StepContext, drive_kinematic};
 use crate::strain_limit::StrainLimit;
 use crate::tethers::Tethers;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Most contact projection passes per substep (for points pushed from one capsule into an
 /// overlapping one).
@@ -93,11 +101,15 @@ pub(crate) struct XpbdState {
     lambda: Vec<f64>,
     /// Points corrected by the first contact pass (re-tested by the later passes).
     touched: Vec<u32>,
+    /// How often the first contact pass pushed each point out (the contact pass on several
+    /// threads keeps this instead of `touched`).
+    touches: Vec<u16>,
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
-    /// The same springs laid out for the one-iteration sweep ([`BlockSweep`]).
-    sweep: BlockSweep,
+    /// The same springs laid out for the one-iteration sweep ([`BlockSweep`]), tile by tile
+    /// ([`TiledSweep`]: tiles side by side on the solver's threads).
+    sweep: TiledSweep,
     /// Per-point air-damping factors `exp(−h ρ / m)` for the (h, ρ) in `damp_key`.
     damp: Vec<f64>,
     /// The substep (s) and ρ (N s/m) `damp` was computed for.
@@ -128,18 +140,31 @@ impl LengthLimits {
                 self.tethers = Some(Tethers::new(cloth));
             }
         }
-        if settings.strain_limit.is_some() && self.strain.is_none() {
-            self.strain = Some(StrainLimit::new(cloth));
+        if settings.strain_limit.is_some() {
+            let held = cloth
+                .states()
+                .iter()
+                .filter(|s| **s != PointState::Free)
+                .count();
+            if !self.strain.as_ref().is_some_and(|s| s.built_for(held)) {
+                self.strain = Some(StrainLimit::new(cloth));
+            }
         }
     }
 
-    /// Projects the tethers, then the strain limit (each only when `settings` asks for it).
-    fn project(&self, settings: &XpbdSettings, w: &[f64], pos: &mut [DVec3]) {
+    /// Projects the tethers, then the strain limit, each only when `settings` asks for it.
+    fn project(&mut self, settings: &XpbdSettings, w: &[f64], pos: &mut [DVec3]) {
         if let (true, Some(t)) = (settings.tethers, &self.tethers) {
             t.project(w, pos);
         }
-        if let (Some(limit), Some(sl)) = (settings.strain_limit, &self.strain) {
-            sl.project(limit, w, pos);
+        self.project_strain(settings, w, pos);
+    }
+
+    /// Projects the strain limit (when `settings` asks for it).
+    fn project_strain(&mut self, settings: &XpbdSettings, w: &[f64], pos: &mut [DVec3]) {
+        if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
+            let (passes, chains) = (settings.strain_limit_passes, settings.strain_limit_chains);
+            sl.project(limit, passes, chains, w, pos);
         }
     }
 }
@@ -152,8 +177,9 @@ impl XpbdState {
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
             touched: Vec::with_capacity(points),
+            touches: vec![0; points],
             springs: colour_order(&springs.springs, points),
-            sweep: BlockSweep::new(springs, points),
+            sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
             damp_key: (f64::NAN, f64::NAN),
             limits: LengthLimits::default(),
@@ -167,7 +193,7 @@ impl XpbdState {
         let points = self.prev.len();
         self.lambda = vec![0.0; springs.springs.len()];
         self.springs = colour_order(&springs.springs, points);
-        self.sweep = BlockSweep::new(springs, points);
+        self.sweep = TiledSweep::new(springs, points);
         self.damp_key = (f64::NAN, f64::NAN);
         self.limits = LengthLimits::default();
     }
@@ -200,7 +226,7 @@ impl XpbdState {
     ) {
         let (settings, tau) = (ctx.settings, ctx.tau);
         drive_kinematic(cloth, tau);
-        predict(self, settings, cloth, ctx.time, h);
+        predict(self, settings, cloth, ctx.time, h, ctx.pool);
         drive_kinematic(cloth, tau + h);
 
         let iterations = settings.xpbd.iterations.max(1);
@@ -211,7 +237,7 @@ impl XpbdState {
         for _ in 0..iterations {
             if iterations == 1 {
                 self.sweep
-                    .project_once(&self.inv_mass, &self.prev, &mut cloth.pos, h);
+                    .project_once(ctx.pool, &self.inv_mass, &self.prev, &mut cloth.pos, h);
             } else {
                 project_springs(
                     &self.springs,
@@ -233,17 +259,35 @@ impl XpbdState {
                     &settings.self_contact,
                 );
             }
-            project_contacts(self, settings, ctx.capsules, tau + h, h, cloth);
+            project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
+            if settings.xpbd.strain_limit_contact && settings.xpbd.strain_limit.is_some() {
+                // what the contact stretched, limited again, and contact once more
+                self.limits
+                    .project_strain(&settings.xpbd, &self.inv_mass, &mut cloth.pos);
+                project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
+            }
         }
 
         let inv_h = 1.0 / h;
         let Cloth {
             pos, vel, state, ..
         } = cloth;
-        for i in 0..pos.len() {
-            if state[i] == PointState::Free {
-                vel[i] = (pos[i] - self.prev[i]) * inv_h;
+        let velocity = |first: usize, vel: &mut [DVec3]| {
+            for (k, v) in vel.iter_mut().enumerate() {
+                let i = first + k;
+                if state[i] == PointState::Free {
+                    *v = (pos[i] - self.prev[i]) * inv_h;
+                }
             }
+        };
+        match ctx.pool {
+            Some(pool) => pool.install(|| {
+                let c = pool.chunk(vel.len(), 512);
+                vel.par_chunks_mut(c)
+                    .enumerate()
+                    .for_each(|(k, v)| velocity(k * c, v));
+            }),
+            None => velocity(0, vel),
         }
     }
 }
@@ -284,7 +328,7 @@ fn colour_order(springs: &[Spring], points: usize) -> Vec<Spring> {
 /// chunks, then its odd chunks, [`BLOCK`] springs at a time from `2 BLOCK` consecutive points
 /// ([`project_short_block`]). That too is exactly a sequential Gauss-Seidel sweep, in that order.
 #[derive(Clone, Debug, Default)]
-struct BlockSweep {
+pub(super) struct BlockSweep {
     /// The runs swept in blocks, and the constants of the short-offset blocks after theirs.
     layout: RunLayout,
     /// `(first point, offset, start of constants)` of each block of a short-offset run; the
@@ -309,13 +353,20 @@ const fn short_pairs<const O: usize>() -> [(usize, usize); BLOCK] {
 }
 
 impl BlockSweep {
+    #[cfg(test)]
     fn new(set: &SpringSet, points: usize) -> Self {
+        Self::from_classes(set.classes(), points)
+    }
+
+    /// The sweep of the springs of `classes` (undamped, damped; each sorted as in
+    /// [`SpringSet`]) over `points` points.
+    pub(super) fn from_classes(classes: [&[Spring]; 2], points: usize) -> Self {
         let mut out = BlockSweep {
             layout: RunLayout::new(true),
             ..BlockSweep::default()
         };
         let mut single = Vec::new();
-        for class in set.classes() {
+        for class in classes {
             for (i, len) in maximal_runs(class) {
                 let group = &class[i..i + len];
                 let offset = group[0].b - group[0].a;
@@ -366,9 +417,15 @@ impl BlockSweep {
         self.layout.len()
     }
 
+    /// Springs swept.
+    #[cfg(test)]
+    pub(super) fn springs(&self) -> usize {
+        self.layout.len() + self.single.len()
+    }
+
     /// Step 2 with one iteration (`λ = 0`, nothing stored per spring): the runs block by block,
     /// then the single springs.
-    fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
+    pub(super) fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
         self.layout.sweep(&mut ProjectOnce { w, prev, pos, h });
         for &[first, offset, start] in &self.short_blocks {
             let (p0, c) = (first as usize, start as usize);
@@ -516,9 +573,16 @@ fn block_corrections(
     [da, db]
 }
 
-/// Step 1: explicit external velocity update, exact air damping, predicted positions.
-fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64, h: f64) {
-    let g = settings.gravity;
+/// Step 1: explicit external velocity update, exact air damping, predicted positions (per
+/// point, on the pool's threads when there is one: the same bits).
+fn predict(
+    st: &mut XpbdState,
+    settings: &SimSettings,
+    cloth: &mut Cloth,
+    t: f64,
+    h: f64,
+    pool: Option<&Pool>,
+) {
     let has_wind = settings.wind.amplitude != 0.0;
     let wind = if has_wind {
         wind_force(settings.wind.amplitude, t)
@@ -534,24 +598,82 @@ fn predict(st: &mut XpbdState, settings: &SimSettings, cloth: &mut Cloth, t: f64
         }
         st.damp_key = (h, rho);
     }
-    for i in 0..pos.len() {
-        st.prev[i] = pos[i];
-        if state[i] != PointState::Free {
-            st.inv_mass[i] = 0.0;
-            continue;
+    let step = Predict {
+        g: settings.gravity,
+        wind: has_wind.then_some(wind),
+        damped: rho != 0.0,
+        h,
+    };
+    let damp = &st.damp[..];
+    let Some(pool) = pool else {
+        let out = (&mut *pos, &mut *vel, &mut st.prev[..], &mut st.inv_mass[..]);
+        return step.points(out, (mass, state, damp));
+    };
+    pool.install(|| {
+        let c = pool.chunk(pos.len(), 512);
+        pos.par_chunks_mut(c)
+            .zip(vel.par_chunks_mut(c))
+            .zip(st.prev.par_chunks_mut(c))
+            .zip(st.inv_mass.par_chunks_mut(c))
+            .enumerate()
+            .for_each(|(k, (((x, v), p), w))| {
+                let r = k * c..k * c + x.len();
+                step.points(
+                    (x, v, p, w),
+                    (&mass[r.clone()], &state[r.clone()], &damp[r]),
+                );
+            });
+    });
+}
+
+/// What step 1 writes for a range of points: positions, velocities, start positions, inverse
+/// masses.
+type PredictOut<'a> = (
+    &'a mut [DVec3],
+    &'a mut [DVec3],
+    &'a mut [DVec3],
+    &'a mut [f64],
+);
+
+/// The constants of step 1 in one substep.
+struct Predict {
+    /// Gravity, m/s².
+    g: DVec3,
+    /// The wind force at the substep start, N (none when there is no wind).
+    wind: Option<DVec3>,
+    /// Whether the air-damping factors apply.
+    damped: bool,
+    /// Substep, s.
+    h: f64,
+}
+
+impl Predict {
+    /// Step 1 on a range of points: `out` = positions, velocities, start positions, inverse
+    /// masses; `given` = masses, states, air-damping factors.
+    #[inline]
+    fn points(&self, out: PredictOut, given: (&[f64], &[PointState], &[f64])) {
+        let (pos, vel, prev, inv_mass) = out;
+        let (mass, state, damp) = given;
+        let (g, h) = (self.g, self.h);
+        for i in 0..pos.len() {
+            prev[i] = pos[i];
+            if state[i] != PointState::Free {
+                inv_mass[i] = 0.0;
+                continue;
+            }
+            let w = 1.0 / mass[i];
+            inv_mass[i] = w;
+            let mut v = vel[i];
+            if self.damped {
+                v *= damp[i];
+            }
+            v += g * h;
+            if let Some(wind) = self.wind {
+                v += wind * (w * h);
+            }
+            vel[i] = v;
+            pos[i] += v * h;
         }
-        let w = 1.0 / mass[i];
-        st.inv_mass[i] = w;
-        let mut v = vel[i];
-        if rho != 0.0 {
-            v *= st.damp[i];
-        }
-        v += g * h;
-        if has_wind {
-            v += wind * (w * h);
-        }
-        vel[i] = v;
-        pos[i] += v * h;
     }
 }
 
@@ -659,6 +781,7 @@ fn project_contacts(
     tau_end: f64,
     h: f64,
     cloth: &mut Cloth,
+    pool: Option<&Pool>,
 ) {
     if capsules.is_empty() || cloth.is_empty() {
         return;
@@ -676,6 +799,21 @@ fn project_contacts(
     };
     let cloth_box = points_aabb(&cloth.pos);
     let Cloth { pos, state, .. } = cloth;
+    if let Some(pool) = pool {
+        let c = pool.chunk(pos.len(), 512);
+        let prev = &st.prev[..];
+        let state = &state[..];
+        return pool.install(|| {
+            pos.par_chunks_mut(c)
+                .zip(st.touches.par_chunks_mut(c))
+                .enumerate()
+                .for_each(|(k, (x, touches))| {
+                    let r = k * c..k * c + x.len();
+                    let given = (&state[r.clone()], &prev[r]);
+                    contacts_in_range(capsules, &moved, cloth_box, (h, mu), x, given, touches);
+                });
+        });
+    }
     st.touched.clear();
     // Pass 1: every capsule whose box meets the cloth's, every free point in its box.
     for cap in capsules {
@@ -711,6 +849,56 @@ fn project_contacts(
     }
 }
 
+/// [`project_contacts`] on the points of one range (`x`, with `given` = their states and
+/// substep start positions; substep `h`, s, and friction `mu`), the same updates to each point in the same order: pass 1 counts
+/// in `touches` how often a point is pushed out (a point is re-tested once per push, as the
+/// one-thread list holds it once per push), the later passes go point by point (a point that
+/// no capsule moved in a pass stays where it is in every later pass, so stopping it there is
+/// the one-thread early stop).
+fn contacts_in_range(
+    capsules: &[Capsule],
+    moved: &impl Fn(&Capsule) -> Capsule,
+    cloth_box: (DVec3, DVec3),
+    (h, mu): (f64, f64),
+    x: &mut [DVec3],
+    given: (&[PointState], &[DVec3]),
+    touches: &mut [u16],
+) {
+    let (state, prev) = given;
+    touches.fill(0);
+    for cap in capsules {
+        let c = moved(cap);
+        let (lo, hi) = c.aabb(0.0);
+        if !(cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all()) {
+            continue;
+        }
+        for i in 0..x.len() {
+            let p = x[i];
+            if !(p.cmpge(lo).all() && p.cmple(hi).all()) || state[i] != PointState::Free {
+                continue;
+            }
+            if project_point(&c, &mut x[i], prev[i], h, mu) > 0.0 {
+                touches[i] += 1;
+            }
+        }
+    }
+    for i in 0..x.len() {
+        for _ in 1..CONTACT_PASSES {
+            let mut any = false;
+            for _ in 0..touches[i] {
+                for cap in capsules {
+                    if project_point(&moved(cap), &mut x[i], prev[i], h, mu) > 0.0 {
+                        any = true;
+                    }
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -721,13 +909,7 @@ mod tests {
     fn step_fresh(settings: &SimSettings, cloth: &mut Cloth, capsules: &[Capsule]) {
         let springs = SpringSet::new(cloth);
         let mut state = XpbdState::new(cloth.len(), &springs);
-        let ctx = StepContext {
-            settings,
-            springs: &springs,
-            capsules,
-            time: 0.0,
-            tau: 0.0,
-        };
+        let ctx = StepContext::new(settings, &springs, capsules, 0.0, 0.0);
         state.step(&ctx, cloth, None);
     }
 

@@ -25,10 +25,13 @@
 
 mod body;
 mod builder;
+mod checkpoint;
 mod motion;
+mod seating;
 
-pub use body::{Dancer, WaistFit, fit_waist, hull_girth};
+pub use body::{Dancer, WaistFit, face_front, fit_waist, hull_girth};
 pub use builder::{BuildProgress, BuildStage, SceneBuilder};
+pub use checkpoint::SceneCheckpoint;
 
 use crate::change::ProjectChange;
 use crate::document::{AvatarChoice, InvalidProject, Project};
@@ -270,6 +273,10 @@ struct DrawBuffers {
     avatar_indices: Vec<u32>,
     skirt_fresh: bool,
     avatar_fresh: bool,
+    /// The buffers hold a kept frame ([`Scene::show_frame`]), not the live state.
+    showing_kept: bool,
+    /// The capsules of that kept frame.
+    shown_capsules: Vec<Capsule>,
 }
 
 /// Checks every range of a project, the solver settings' among them ([`Project::validate`]).
@@ -277,12 +284,23 @@ fn check_settings(p: &Project) -> Result<(), SceneError> {
     Ok(p.validate()?)
 }
 
-/// The avatar a project asks for.
+/// The avatar a project asks for, turned to face the Front view ([`face_front`]).
 pub fn make_avatar(p: &Project, base_dir: &Path) -> Result<Avatar, SceneError> {
-    Ok(match &p.avatar {
+    let mut a = match &p.avatar {
         AvatarChoice::Parametric { measurements, .. } => Avatar::from_measurements(measurements)?,
         AvatarChoice::Gltf { path } => Avatar::load(paths::resolve(base_dir, path))?,
-    })
+    };
+    face_front(&mut a);
+    Ok(a)
+}
+
+/// The direction a project's dance faces (rad, positive to the left): the steps' heading; a
+/// clip plays as it was recorded (0).
+fn dance_heading(p: &Project) -> f32 {
+    match p.motion.source {
+        crate::document::MotionSource::Steps => p.motion.dance.heading_deg.to_radians(),
+        _ => 0.0,
+    }
 }
 
 /// The girths a project states for its avatar (waist, hip circumference, m): a parametric
@@ -338,7 +356,7 @@ impl Scene {
         check_cancel()?;
         progress(BuildStage::Capsules, 0.15);
         let player = motion::make_player(project, &avatar, base_dir)?;
-        let mut dancer = Dancer::new(avatar, player)?;
+        let mut dancer = Dancer::new(avatar, player, dance_heading(project))?;
         check_cancel()?;
         progress(BuildStage::Skirt, 0.35);
         let fit = dancer.waist_fit(avatar_girths(project))?;
@@ -511,9 +529,7 @@ impl Scene {
             ..FrameMetrics::default()
         };
         self.strain_springs.measure(&self.cloth, &mut self.metrics);
-        self.draw.skirt_fresh = false;
-        self.draw.avatar_fresh = false;
-        self.draw.skinned_fresh = false;
+        self.draw_live();
     }
 
     /// Skins the avatar at the frame's end pose (the skinning [`Scene::prepare_draw`] then
@@ -570,9 +586,7 @@ impl Scene {
             self_intersection_ms: crossing_ms,
             ..FrameMetrics::default()
         };
-        self.draw.skirt_fresh = false;
-        self.draw.avatar_fresh = false;
-        self.draw.skinned_fresh = false;
+        self.draw_live();
     }
 
     /// Goes to time `t` (s): cloth motion depends on its history, so this resets the drape and
@@ -634,6 +648,13 @@ impl Scene {
     /// The solver (settings, simulated time).
     pub fn solver(&self) -> &Solver {
         &self.solver
+    }
+
+    /// Steps the cloth on `threads` threads from now on (1 when built; the results are the
+    /// same bits for any count, see [`Solver::set_threads`]). A rebuilt scene starts on one
+    /// again: its owner sets the count it wants.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.solver.set_threads(threads);
     }
 
     /// The print tile (RGBA) and the fabric it covers (`repeat_cm`).
@@ -767,7 +788,7 @@ impl Scene {
         if change.mesh_resolution {
             return Ok(Applied::NeedsRebuild(RebuildReason::MeshResolution));
         }
-        if change.heading {
+        if change.heading || dance_heading(project) != dance_heading(&self.project) {
             return Ok(Applied::NeedsRebuild(RebuildReason::Heading));
         }
         // A new cut brings its own rows and render mesh (and constants); a new fabric alone
@@ -875,42 +896,17 @@ fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     let mut skirt = pattern::build_cloth(&p.costume.pau, &fabric, &fit.body, p.simulation.mesh)?;
     skirt.cloth.translate(fit.offset);
-    let clearance = p.simulation.solver.contact.margin + ROW_SEAT_GAP_M;
-    skirt.seat_rows(&rest.capsules, rest.hips, clearance);
-    seat_free_points(&mut skirt.cloth, &rest.capsules, clearance);
-    Ok(skirt)
-}
-
-/// Moves every free point of the skirt as built that starts inside a rest capsule (or within
-/// `clearance` of it) out along that capsule's normal, a few passes over all capsules so that
-/// a push out of one does not leave it in another. The skirt is cut for the waist and hip
-/// ellipses; the capsules that enclose the skin stand up to a few centimetres outside it, and a
-/// penalty integrator (FB Euler) cannot push a point out of where two capsules overlap, so the
-/// cloth must start outside them.
-fn seat_free_points(cloth: &mut cloth_core::Cloth, capsules: &[Capsule], clearance: f64) {
-    let free: Vec<bool> = cloth
-        .states()
-        .iter()
-        .map(|s| *s == cloth_core::PointState::Free)
-        .collect();
-    for (x, free) in cloth.positions_mut().iter_mut().zip(free) {
-        if !free {
-            continue;
-        }
-        for _ in 0..4 {
-            let mut moved = false;
-            for c in capsules {
-                let (sd, normal, _, _) = c.signed_distance(*x);
-                if sd < clearance {
-                    *x += normal * (clearance - sd);
-                    moved = true;
-                }
-            }
-            if !moved {
-                break;
-            }
+    // Built in the body's frame: turned with the dancer when the dance faces another way (the
+    // stitched rows are seated on the turned body below).
+    if rest.turn != DMat4::IDENTITY {
+        for x in skirt.cloth.positions_mut() {
+            *x = rest.turn.transform_point3(*x);
         }
     }
+    let clearance = p.simulation.solver.contact.margin + ROW_SEAT_GAP_M;
+    skirt.seat_rows(&rest.capsules, rest.hips, clearance);
+    seating::seat_free_points(&mut skirt.cloth, &rest.capsules, clearance);
+    Ok(skirt)
 }
 
 /// Strain of a free structural thread (length / rest length − 1) past which the cloth has blown
@@ -927,6 +923,8 @@ pub const ROW_SEAT_GAP_M: f64 = 0.001;
 struct RestBody {
     capsules: Vec<Capsule>,
     hips: DMat4,
+    /// The turn of this rest body from the avatar's own rest pose ([`Dancer::rest_turn`]).
+    turn: DMat4,
 }
 
 impl RestBody {
@@ -937,6 +935,7 @@ impl RestBody {
         RestBody {
             capsules,
             hips: dancer.hips_matrix(),
+            turn: dancer.rest_turn(),
         }
     }
 }
