@@ -67,6 +67,7 @@
 //! assert!(report.finite);
 //! ```
 
+mod box_grid;
 mod capsule;
 mod cloth;
 mod cloth_contact;

@@ -7,7 +7,6 @@
 
 use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState};
-use crate::cloth_contact::ClothContact;
 use crate::contact::add_contact_forces;
 use crate::forces::{SpringSet, add_spring_forces, set_external_forces};
 use crate::parallel::{self, Pool};
@@ -28,8 +27,6 @@ pub(crate) struct StepContext<'a> {
     pub(crate) time: f64,
     /// Time since the frame start, s.
     pub(crate) tau: f64,
-    /// Cloth-cloth contact with this frame's candidates, when it is on.
-    pub(crate) cloth_contact: Option<&'a ClothContact>,
     /// The solver's worker threads (none: step on the caller's thread).
     pub(crate) pool: Option<&'a Pool>,
 }
@@ -49,7 +46,6 @@ impl<'a> StepContext<'a> {
             capsules,
             time,
             tau,
-            cloth_contact: None,
             pool: None,
         }
     }
