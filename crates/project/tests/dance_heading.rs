@@ -56,14 +56,17 @@ fn a_dance_facing_sideways_turns_capsules_and_skirt() {
     let (ca, cb) = (centroid(&a), centroid(&b));
     let want = turn90(ca, c);
     println!("skirt centroid facing front {ca:?}, sideways {cb:?}, expected {want:?}");
-    assert!((cb - want).length() < 0.01, "{cb:?} vs {want:?}");
+    // Measured 1.2 cm apart with the default's chain solve of the strain limit (0.7 mm
+    // without it): the limit's passes stop once nothing is over, so rounding decides which
+    // pass is the last, and contact amplifies it over the drape and 15 frames.
+    assert!((cb - want).length() < 0.02, "{cb:?} vs {want:?}");
     // The skirt's spread along the dancer's forward axis (+z facing the front, +x facing
     // sideways) and across it: the shape went round with her. (A single fold's extreme is too
     // sensitive to rounding, which contact amplifies, to compare.) The skirt is built and
     // draped on the body already turned to the heading, so only rounding (amplified by contact
-    // over the drape and 15 frames) parts the two: measured 0.9 mm forward, 0.1 mm across
-    // (when the skirt was built facing the front and the drape turned the body under it:
-    // 1.0 cm and 0.9 cm).
+    // and the strain limit's chain solve over the drape and 15 frames) parts the two: measured
+    // 0.2 mm forward, 5.0 mm across (0.9 mm and 0.1 mm without the chain solve; when the skirt
+    // was built facing the front and the drape turned the body under it: 1.0 cm and 0.9 cm).
     let spread = |s: &Scene, c: DVec3, axis: DVec3| {
         let p = s.cloth().positions();
         (p.iter().map(|q| (q - c).dot(axis).powi(2)).sum::<f64>() / p.len() as f64).sqrt()
@@ -74,7 +77,7 @@ fn a_dance_facing_sideways_turns_capsules_and_skirt() {
         "spread forward {front_fwd:.4} / {side_fwd:.4} m, across {front_across:.4} / {side_across:.4} m"
     );
     assert!(
-        (front_fwd - side_fwd).abs() < 0.005 && (front_across - side_across).abs() < 0.005,
+        (front_fwd - side_fwd).abs() < 0.01 && (front_across - side_across).abs() < 0.01,
         "forward spread {front_fwd} vs {side_fwd}, across {front_across} vs {side_across}"
     );
 }

@@ -4,12 +4,12 @@
 //!
 //! The goal of issue 14 is mean ≤ 0.1 %, 99th percentile ≤ 0.5 %, max ≤ 1.5 % (the mean of the
 //! stretch, max(0, strain), so compressed springs in the folds do not cancel it). With the
-//! strain limit's chain solve and its second round after the capsule contact, and the stitched
-//! rows hung at the fabric's length (`SkirtMesh::seat_rows`), the default reaches the mean and
-//! the 99th percentile: measured mean 0.081 %, p99 0.371 %, max 2.27 % (before them 0.297 %,
-//! 2.55 % and 11.9 %: a Gauss-Seidel pass carries a correction one spring down a column, the
-//! contact re-stretched what the limit had shortened, and the rows held the fabric between them
-//! up to 49 % long). The max, in the first rings below the last stitched row where the row holds
+//! strain limit's chain solve and its second round after the capsule contact, the default
+//! reaches the mean and the 99th percentile: measured on the two-legged avatar mean 0.084 %,
+//! p99 0.384 %, max 2.66 % (before them 0.297 %, 2.55 % and 11.9 %: a Gauss-Seidel pass
+//! carries a correction one spring down a column, and the contact re-stretched what the limit
+//! had shortened). Hanging the stitched rows at the fabric's length was tried and taken out:
+//! with the two-legged avatar it made FB Euler's drape blow up at 1.8 s. The max, in the first rings below the last stitched row where the row holds
 //! the fabric against the hips' capsules, is not at the goal yet. They are asserted here at what is reached
 //! (docs/integrators.md, "Stiff fabric in real time"): the mean and p99 at the goal, the max as a
 //! regression bound.
@@ -43,11 +43,11 @@ fn the_default_skirt_strain_over_ten_seconds_stays_within_its_bounds() {
     assert!(worst.max <= MAX_REACHED, "max {:.3} %", pc(worst.max));
 }
 
-/// The mean stretch the default reaches over 10 s (measured 0.081 %): the goal, 0.1 %.
+/// The mean stretch the default reaches over 10 s (measured 0.084 %): the goal, 0.1 %.
 const MEAN_REACHED: f64 = 0.001;
 
-/// The 99th percentile the default reaches over 10 s (measured 0.371 %): the goal, 0.5 %.
+/// The 99th percentile the default reaches over 10 s (measured 0.384 %): the goal, 0.5 %.
 const P99_REACHED: f64 = 0.005;
 
-/// The max the default reaches over 10 s (measured 2.27 %), with a margin (goal 1.5 %).
+/// The max the default reaches over 10 s (measured 2.66 %), with a margin (goal 1.5 %).
 const MAX_REACHED: f64 = 0.03;
