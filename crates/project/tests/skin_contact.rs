@@ -1,14 +1,14 @@
-//! The skirt stays out of the skin: the default project, danced for two seconds with XPBD and
+//! The skirt stays out of the skin: the default project, danced for ten seconds with XPBD and
 //! with FB Euler (each at its recommended step), measured against the posed skinned mesh after
 //! every frame (`skin_penetration_max_mm`, `skin_inside_point_frames` of the report).
-//! docs/capsules.md has the 10 s figures.
+//! docs/capsules.md has the figures of every integrator.
 
 use cloth_core::Integrator;
 use project::{Project, Scene, simulate};
 use std::path::Path;
 
 /// Seconds danced after the drape.
-const SECONDS: f64 = 2.0;
+const SECONDS: f64 = 10.0;
 
 fn run(integrator: Integrator) -> project::RunReport {
     let mut p = Project::default();
@@ -36,7 +36,7 @@ fn run(integrator: Integrator) -> project::RunReport {
 /// Deepest a free skirt point may lie inside the skin at a frame end, mm (the goal:
 /// no point inside, to within a millimetre). Before the enclosing capsules the default project
 /// had about 3,100 point-frames inside the skin a second, 24 mm deep; with them and the fused
-/// thighs, 258 (xpbd) and 101 (fb-euler) in these two seconds, 19 mm deep (the web of skin
+/// thighs, 258 (xpbd) and 101 (fb-euler) in two seconds, 19 mm deep (the web of skin
 /// between the thighs). With two legs, hands and toes and the relaxed seat: none
 /// (docs/capsules.md).
 const MAX_SKIN_MM: f64 = 1.0;
