@@ -52,8 +52,10 @@ fn default_avatar_json_has_23_capsules_and_fit_numbers() {
     assert!(caps.iter().any(|c| c["name"] == "waist"));
     let mean = v["fit"]["mean_m"].as_f64().unwrap();
     let max = v["fit"]["max_m"].as_f64().unwrap();
+    // the largest |distance| is inside the enclosing buttock capsules, at the crease between the
+    // two legs: 31.3 mm on the two-legged average avatar (26 mm on the fused thighs)
     assert!(
-        mean > 0.0 && mean <= 0.01 && max >= mean && max <= 0.03,
+        mean > 0.0 && mean <= 0.01 && max >= mean && max <= 0.035,
         "mean {mean} max {max}"
     );
     // the skin outside the capsules, waist down with the feet: overall is the largest capsule's
