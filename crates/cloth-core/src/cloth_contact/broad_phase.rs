@@ -152,13 +152,7 @@ mod tests {
         vel[40] = DVec3::splat(300.0);
         pos[7] = DVec3::NAN;
         let triangles = crate::grid_triangles(nx, ny);
-        let mut edges: Vec<[u32; 2]> = triangles
-            .iter()
-            .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
-            .map(|[a, b]| [a.min(b), a.max(b)])
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
+        let edges = crate::cloth_contact::unique_edges(&triangles);
         let mut bp = BroadPhase::default();
         let end: Vec<DVec3> = pos.iter().zip(&vel).map(|(x, v)| *x + *v / 60.0).collect();
         let lo: Vec<DVec3> = pos.iter().zip(&end).map(|(a, b)| a.min(*b)).collect();

@@ -168,13 +168,7 @@ impl ClothContact {
                 return Err(ClothError::BadTriangle { triangle: i });
             }
         }
-        let mut edges: Vec<[u32; 2]> = triangles
-            .iter()
-            .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
-            .map(|[a, b]| [a.min(b), a.max(b)])
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
+        let edges = unique_edges(triangles);
         Ok(Self {
             triangles: triangles.to_vec(),
             edges,
@@ -574,4 +568,16 @@ impl Pair {
             pos[ids[k]] += correction * (w[ids[k]] * g[k]);
         }
     }
+}
+
+/// The triangles' edges, each once, as (smaller, larger) point indices in sorted order.
+pub(crate) fn unique_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
+    let mut edges: Vec<[u32; 2]> = triangles
+        .iter()
+        .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
+        .map(|[a, b]| [a.min(b), a.max(b)])
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges
 }
