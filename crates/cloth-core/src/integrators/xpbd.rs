@@ -55,8 +55,9 @@
 //! ## Cost, stability, damping
 //! Per substep: two passes over the points (predict, velocity), one over the springs (one square
 //! root and one division each), and the contact pass (a box test of the cloth against each
-//! capsule, then a box test per point against each overlapping capsule and the exact test only
-//! inside the box). No force evaluation, no linear solve.
+//! capsule, then of each block of 32 points against each capsule left, a box test per point of
+//! the blocks that overlap it and the exact test only inside the box). No force evaluation, no
+//! linear solve.
 //!
 //! Stability: positions are projected, never integrated from stiff forces, so no stiffness or
 //! step size makes it blow up (the constraint solve is a Gauss-Seidel sweep on a well-posed
@@ -99,11 +100,11 @@ pub(crate) struct XpbdState {
     inv_mass: Vec<f64>,
     /// Accumulated Lagrange multipliers `λ k h²` per spring (used with more than one iteration).
     lambda: Vec<f64>,
-    /// Points corrected by the first contact pass (re-tested by the later passes).
-    touched: Vec<u32>,
-    /// How often the first contact pass pushed each point out (the contact pass on several
-    /// threads keeps this instead of `touched`).
+    /// How often the first contact pass pushed each point out (the later passes re-test it as
+    /// often).
     touches: Vec<u16>,
+    /// The capsules of the current contact pass (kept to reuse the allocation).
+    capsules: Box<ContactCapsules>,
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
@@ -130,25 +131,21 @@ struct LengthLimits {
 impl LengthLimits {
     /// Builds what `settings` asks for and `cloth` does not have yet.
     fn prepare(&mut self, settings: &XpbdSettings, cloth: &Cloth) {
-        if settings.tethers {
-            let held = cloth
-                .states()
-                .iter()
-                .filter(|s| **s != PointState::Free)
-                .count();
-            if !self.tethers.as_ref().is_some_and(|t| t.built_for(held)) {
-                self.tethers = Some(Tethers::new(cloth));
-            }
+        if !settings.tethers && settings.strain_limit.is_none() {
+            return;
         }
-        if settings.strain_limit.is_some() {
-            let held = cloth
-                .states()
-                .iter()
-                .filter(|s| **s != PointState::Free)
-                .count();
-            if !self.strain.as_ref().is_some_and(|s| s.built_for(held)) {
-                self.strain = Some(StrainLimit::new(cloth));
-            }
+        let held = cloth
+            .states()
+            .iter()
+            .filter(|s| **s != PointState::Free)
+            .count();
+        if settings.tethers && !self.tethers.as_ref().is_some_and(|t| t.built_for(held)) {
+            self.tethers = Some(Tethers::new(cloth));
+        }
+        if settings.strain_limit.is_some()
+            && !self.strain.as_ref().is_some_and(|s| s.built_for(held))
+        {
+            self.strain = Some(StrainLimit::new(cloth));
         }
     }
 
@@ -176,8 +173,8 @@ impl XpbdState {
             prev: vec![DVec3::ZERO; points],
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
-            touched: Vec::with_capacity(points),
             touches: vec![0; points],
+            capsules: Box::default(),
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
@@ -209,9 +206,17 @@ impl XpbdState {
         let settings = ctx.settings;
         let n = settings.xpbd.substeps(settings.dt);
         let h = settings.dt / n as f64;
-        for k in 0..n {
-            let off = k as f64 * h;
-            self.substep(&ctx.later(off), cloth, h, contact.as_deref_mut());
+        let mut substeps = || {
+            for k in 0..n {
+                let off = k as f64 * h;
+                self.substep(&ctx.later(off), cloth, h, contact.as_deref_mut());
+            }
+        };
+        match ctx.pool {
+            // the whole step on the pool: its parallel loops start from a worker (no hand-off
+            // to the pool and back for each loop; the serial parts run on that worker)
+            Some(pool) => pool.install(substeps),
+            None => substeps(),
         }
     }
 
@@ -772,8 +777,36 @@ fn project_point(c: &Capsule, x: &mut DVec3, prev: DVec3, h: f64, mu: f64) -> f6
     depth
 }
 
+/// Points per block of the contact pass's culling: each block's bounding box is tested
+/// against a capsule's before its points are.
+const CONTACT_BLOCK: usize = 32;
+
+/// How much the capsule boxes of the later contact passes are widened, m (1 µm): a point
+/// outside the widened box is farther than the radius from the axis (whatever the rounding of
+/// the box), so skipping it leaves the projection exact.
+const LATER_PASS_BOX_SLACK: f64 = 1e-6;
+
+/// A capsule moved to the end of the substep, its radius grown by the contact margin, with its
+/// bounding box.
+#[derive(Clone, Copy, Debug)]
+struct MovedCapsule {
+    capsule: Capsule,
+    lo: DVec3,
+    hi: DVec3,
+}
+
+/// The capsules of one contact pass: every capsule moved to the substep end with the margin,
+/// and those whose box meets the cloth's.
+#[derive(Clone, Debug, Default)]
+struct ContactCapsules {
+    moved: Vec<MovedCapsule>,
+    near: Vec<MovedCapsule>,
+}
+
 /// Steps 3-4: projects the free points out of the capsules moved to `tau_end` (s after the
-/// frame start), in up to [`CONTACT_PASSES`] passes.
+/// frame start), in up to [`CONTACT_PASSES`] passes, block by block of points on the pool's
+/// threads when there is one (the same bits: each point sees the same capsules in the same
+/// order, [`contacts_in_range`]).
 fn project_contacts(
     st: &mut XpbdState,
     settings: &SimSettings,
@@ -788,77 +821,60 @@ fn project_contacts(
     }
     let mu = settings.contact.friction;
     let margin = settings.contact.margin;
-    let moved = |cap: &Capsule| {
+    let cloth_box = points_aabb(&cloth.pos);
+    // the capsules once per call (not once per point and pass); the first pass takes those
+    // whose box meets the cloth's, the later ones every capsule
+    let ContactCapsules { moved, near } = &mut *st.capsules;
+    moved.clear();
+    near.clear();
+    for cap in capsules {
         let mut c = if tau_end != 0.0 {
             cap.advanced(tau_end)
         } else {
             *cap
         };
         c.radius += margin;
-        c
-    };
-    let cloth_box = points_aabb(&cloth.pos);
+        let (lo, hi) = c.aabb(0.0);
+        let c = MovedCapsule { capsule: c, lo, hi };
+        moved.push(c);
+        if cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all() {
+            near.push(c);
+        }
+    }
+    let caps = (&near[..], &moved[..]);
     let Cloth { pos, state, .. } = cloth;
-    if let Some(pool) = pool {
-        let c = pool.chunk(pos.len(), 512);
-        let prev = &st.prev[..];
-        let state = &state[..];
-        return pool.install(|| {
+    let (prev, state) = (&st.prev[..], &state[..]);
+    match pool {
+        Some(pool) => pool.install(|| {
+            let c = pool.chunk(pos.len(), 512);
             pos.par_chunks_mut(c)
                 .zip(st.touches.par_chunks_mut(c))
                 .enumerate()
                 .for_each(|(k, (x, touches))| {
                     let r = k * c..k * c + x.len();
                     let given = (&state[r.clone()], &prev[r]);
-                    contacts_in_range(capsules, &moved, cloth_box, (h, mu), x, given, touches);
+                    contacts_in_range(caps, (h, mu), x, given, touches);
                 });
-        });
-    }
-    st.touched.clear();
-    // Pass 1: every capsule whose box meets the cloth's, every free point in its box.
-    for cap in capsules {
-        let c = moved(cap);
-        let (lo, hi) = c.aabb(0.0);
-        if !(cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all()) {
-            continue;
-        }
-        for i in 0..pos.len() {
-            let x = pos[i];
-            if !(x.cmpge(lo).all() && x.cmple(hi).all()) || state[i] != PointState::Free {
-                continue;
-            }
-            if project_point(&c, &mut pos[i], st.prev[i], h, mu) > 0.0 {
-                st.touched.push(i as u32);
-            }
-        }
-    }
-    // Later passes: only the points moved so far can have been pushed into another capsule.
-    for _ in 1..CONTACT_PASSES {
-        let mut any = false;
-        for &i in &st.touched {
-            let i = i as usize;
-            for cap in capsules {
-                if project_point(&moved(cap), &mut pos[i], st.prev[i], h, mu) > 0.0 {
-                    any = true;
-                }
-            }
-        }
-        if !any {
-            return;
-        }
+        }),
+        None => contacts_in_range(caps, (h, mu), pos, (state, prev), &mut st.touches),
     }
 }
 
 /// [`project_contacts`] on the points of one range (`x`, with `given` = their states and
-/// substep start positions; substep `h`, s, and friction `mu`), the same updates to each point in the same order: pass 1 counts
-/// in `touches` how often a point is pushed out (a point is re-tested once per push, as the
-/// one-thread list holds it once per push), the later passes go point by point (a point that
-/// no capsule moved in a pass stays where it is in every later pass, so stopping it there is
-/// the one-thread early stop).
+/// substep start positions; substep `h`, s, and friction `mu`; `caps` = the capsules whose box
+/// meets the cloth's, then all), each point projected out of the same capsules in the same
+/// order whatever the range.
+///
+/// Pass 1 goes block by block of [`CONTACT_BLOCK`] points: a capsule whose box misses the
+/// block's box is skipped for the whole block (the block's box grows with every point a
+/// capsule moves, so it always holds the block's points and the skip is exact), the others
+/// test each point's box, then the capsule itself, in capsule order; `touches` counts how
+/// often a point is pushed out. The later passes go point by point over the touched points (a
+/// point is re-tested once per push; a point that no capsule moved in a pass stays where it is
+/// in every later pass, so it stops there), each against every capsule whose widened box
+/// holds it.
 fn contacts_in_range(
-    capsules: &[Capsule],
-    moved: &impl Fn(&Capsule) -> Capsule,
-    cloth_box: (DVec3, DVec3),
+    (near, all): (&[MovedCapsule], &[MovedCapsule]),
     (h, mu): (f64, f64),
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
@@ -866,28 +882,36 @@ fn contacts_in_range(
 ) {
     let (state, prev) = given;
     touches.fill(0);
-    for cap in capsules {
-        let c = moved(cap);
-        let (lo, hi) = c.aabb(0.0);
-        if !(cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all()) {
-            continue;
-        }
-        for i in 0..x.len() {
-            let p = x[i];
-            if !(p.cmpge(lo).all() && p.cmple(hi).all()) || state[i] != PointState::Free {
+    for (b, xs) in x.chunks_mut(CONTACT_BLOCK).enumerate() {
+        let first = b * CONTACT_BLOCK;
+        let (mut lo, mut hi) = points_aabb(xs);
+        for c in near {
+            if !(lo.cmple(c.hi).all() && c.lo.cmple(hi).all()) {
                 continue;
             }
-            if project_point(&c, &mut x[i], prev[i], h, mu) > 0.0 {
-                touches[i] += 1;
+            for (j, p) in xs.iter_mut().enumerate() {
+                let i = first + j;
+                if !(p.cmpge(c.lo).all() && p.cmple(c.hi).all()) || state[i] != PointState::Free {
+                    continue;
+                }
+                if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
+                    touches[i] += 1;
+                    (lo, hi) = (lo.min(*p), hi.max(*p));
+                }
             }
         }
     }
+    let slack = DVec3::splat(LATER_PASS_BOX_SLACK);
     for i in 0..x.len() {
         for _ in 1..CONTACT_PASSES {
             let mut any = false;
             for _ in 0..touches[i] {
-                for cap in capsules {
-                    if project_point(&moved(cap), &mut x[i], prev[i], h, mu) > 0.0 {
+                for c in all {
+                    let p = x[i];
+                    if !((p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all()) {
+                        continue;
+                    }
+                    if project_point(&c.capsule, &mut x[i], prev[i], h, mu) > 0.0 {
                         any = true;
                     }
                 }
@@ -1070,5 +1094,83 @@ mod tests {
         let (sd, n, _, _) = cap.signed_distance(c.pos[0]);
         assert!((0.0..1e-8).contains(&sd), "sd {sd}");
         assert!((n - DVec3::Y).length() < 1e-9);
+    }
+
+    /// The contact pass projected point by point against every capsule in order, with no
+    /// culling: what [`contacts_in_range`] must give.
+    fn contacts_plain(caps: &[MovedCapsule], (h, mu): (f64, f64), x: &mut [DVec3], prev: &[DVec3]) {
+        let mut touches = vec![0u16; x.len()];
+        for c in caps {
+            for (i, p) in x.iter_mut().enumerate() {
+                if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
+                    touches[i] += 1;
+                }
+            }
+        }
+        for (i, p) in x.iter_mut().enumerate() {
+            for _ in 1..CONTACT_PASSES {
+                let mut any = false;
+                for _ in 0..touches[i] {
+                    for c in caps {
+                        any |= project_point(&c.capsule, p, prev[i], h, mu) > 0.0;
+                    }
+                }
+                if !any {
+                    break;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_culled_contact_pass_moves_every_point_as_the_plain_pass_does() {
+        // a cloud of points around three overlapping capsules, many inside one or two
+        let caps: Vec<MovedCapsule> = [
+            Capsule::new(DVec3::new(-0.2, 0.0, 0.0), DVec3::new(0.2, 0.1, 0.0), 0.15),
+            Capsule::new(DVec3::new(0.1, -0.3, 0.05), DVec3::new(0.15, 0.2, 0.0), 0.1),
+            Capsule::new(DVec3::new(0.0, 0.0, 0.3), DVec3::new(0.0, 0.0, 0.3), 0.12),
+        ]
+        .iter()
+        .map(|&capsule| {
+            let (lo, hi) = capsule.aabb(0.0);
+            MovedCapsule { capsule, lo, hi }
+        })
+        .collect();
+        let mut seed = 7u64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let x0: Vec<DVec3> = (0..1000)
+            .map(|_| DVec3::new(unit(), unit(), unit()) * 0.9)
+            .collect();
+        let prev: Vec<DVec3> = x0.iter().map(|p| *p + DVec3::splat(0.01)).collect();
+        let state = vec![PointState::Free; x0.len()];
+        let (h, mu) = (1.0 / 600.0, 0.3);
+        let mut want = x0.clone();
+        contacts_plain(&caps, (h, mu), &mut want, &prev);
+        let moved = want.iter().zip(&x0).filter(|(a, b)| a != b).count();
+        assert!(moved > 50, "{moved} points moved");
+        // the whole range at once and in ranges of 100 (the pool's chunks), the cloth's box
+        // meeting every capsule
+        let mut got = x0.clone();
+        let mut touches = vec![0; x0.len()];
+        contacts_in_range(
+            (&caps, &caps),
+            (h, mu),
+            &mut got,
+            (&state, &prev),
+            &mut touches,
+        );
+        assert!(got == want, "the whole range");
+        let mut got = x0.clone();
+        for (k, x) in got.chunks_mut(100).enumerate() {
+            let r = k * 100..k * 100 + x.len();
+            let given = (&state[r.clone()], &prev[r.clone()]);
+            contacts_in_range((&caps, &caps), (h, mu), x, given, &mut touches[r]);
+        }
+        assert!(got == want, "in ranges");
     }
 }
