@@ -786,13 +786,53 @@ const CONTACT_BLOCK: usize = 32;
 /// the box), so skipping it leaves the projection exact.
 const LATER_PASS_BOX_SLACK: f64 = 1e-6;
 
+/// Relative slack of [`MovedCapsule::may_touch`]'s distance test: far above its rounding (a
+/// few 1e-16), far below any depth that matters.
+const AXIS_TEST_SLACK: f64 = 1e-9;
+
 /// A capsule moved to the end of the substep, its radius grown by the contact margin, with its
-/// bounding box.
+/// bounding box and the constants of [`MovedCapsule::may_touch`].
 #[derive(Clone, Copy, Debug)]
 struct MovedCapsule {
     capsule: Capsule,
     lo: DVec3,
     hi: DVec3,
+    /// Axis `b − a`, m, and its squared length, m².
+    axis: DVec3,
+    axis2: f64,
+    /// Squared radius, m².
+    radius2: f64,
+}
+
+impl MovedCapsule {
+    fn new(capsule: Capsule) -> Self {
+        let (lo, hi) = capsule.aabb(0.0);
+        let axis = capsule.b - capsule.a;
+        Self {
+            capsule,
+            lo,
+            hi,
+            axis,
+            axis2: axis.length_squared(),
+            radius2: capsule.radius * capsule.radius,
+        }
+    }
+
+    /// False only when `p` is surely outside the capsule: its distance to the axis line (no
+    /// nearer than to the axis segment) is over the radius by more than the test's rounding
+    /// can make up ([`AXIS_TEST_SLACK`]). No division (the capsule's exact test has one), so
+    /// the points of the box that the capsule misses cost less.
+    #[inline(always)]
+    fn may_touch(&self, p: DVec3) -> bool {
+        let e = p - self.capsule.a;
+        let ee = e.length_squared();
+        if self.axis2 == 0.0 {
+            return ee < self.radius2 * (1.0 + AXIS_TEST_SLACK);
+        }
+        let t = e.dot(self.axis);
+        // |e|² |ab|² − (e·ab)² = (distance to the line)² |ab|²
+        ee * self.axis2 - t * t < (self.radius2 + AXIS_TEST_SLACK * ee) * self.axis2
+    }
 }
 
 /// The capsules of one contact pass: every capsule moved to the substep end with the margin,
@@ -834,10 +874,9 @@ fn project_contacts(
             *cap
         };
         c.radius += margin;
-        let (lo, hi) = c.aabb(0.0);
-        let c = MovedCapsule { capsule: c, lo, hi };
+        let c = MovedCapsule::new(c);
         moved.push(c);
-        if cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all() {
+        if cloth_box.0.cmple(c.hi).all() && c.lo.cmple(cloth_box.1).all() {
             near.push(c);
         }
     }
@@ -891,7 +930,10 @@ fn contacts_in_range(
             }
             for (j, p) in xs.iter_mut().enumerate() {
                 let i = first + j;
-                if !(p.cmpge(c.lo).all() && p.cmple(c.hi).all()) || state[i] != PointState::Free {
+                if !(p.cmpge(c.lo).all() && p.cmple(c.hi).all())
+                    || state[i] != PointState::Free
+                    || !c.may_touch(*p)
+                {
                     continue;
                 }
                 if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
@@ -908,7 +950,9 @@ fn contacts_in_range(
             for _ in 0..touches[i] {
                 for c in all {
                     let p = x[i];
-                    if !((p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all()) {
+                    if !((p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all())
+                        || !c.may_touch(p)
+                    {
                         continue;
                     }
                     if project_point(&c.capsule, &mut x[i], prev[i], h, mu) > 0.0 {
@@ -1130,11 +1174,8 @@ mod tests {
             Capsule::new(DVec3::new(0.1, -0.3, 0.05), DVec3::new(0.15, 0.2, 0.0), 0.1),
             Capsule::new(DVec3::new(0.0, 0.0, 0.3), DVec3::new(0.0, 0.0, 0.3), 0.12),
         ]
-        .iter()
-        .map(|&capsule| {
-            let (lo, hi) = capsule.aabb(0.0);
-            MovedCapsule { capsule, lo, hi }
-        })
+        .into_iter()
+        .map(MovedCapsule::new)
         .collect();
         let mut seed = 7u64;
         let mut unit = || {
