@@ -88,6 +88,10 @@ use rayon::prelude::*;
 /// overlapping one).
 const CONTACT_PASSES: usize = 3;
 
+/// Fewest points for which predict and the velocity update (a few operations a point) run on
+/// the pool's threads; below, on the calling thread (the same bits either way).
+const LIGHT_LOOP_MIN_POINTS: usize = 16_384;
+
 /// Distance outside the surface a projected point is put at, m (1 nm).
 const SKIN: f64 = 1e-9;
 
@@ -230,8 +234,11 @@ impl XpbdState {
         mut contact: Option<&mut ClothContact>,
     ) {
         let (settings, tau) = (ctx.settings, ctx.tau);
+        // predict and velocity do a few operations a point: on a smaller cloth waking a second
+        // thread for them costs more than it saves
+        let light_pool = ctx.pool.filter(|_| cloth.len() >= LIGHT_LOOP_MIN_POINTS);
         drive_kinematic(cloth, tau);
-        predict(self, settings, cloth, ctx.time, h, ctx.pool);
+        predict(self, settings, cloth, ctx.time, h, light_pool);
         drive_kinematic(cloth, tau + h);
 
         let iterations = settings.xpbd.iterations.max(1);
@@ -285,7 +292,7 @@ impl XpbdState {
                 }
             }
         };
-        match ctx.pool {
+        match light_pool {
             Some(pool) => pool.install(|| {
                 let c = pool.chunk(vel.len(), 512);
                 vel.par_chunks_mut(c)
@@ -950,9 +957,8 @@ fn contacts_in_range(
             for _ in 0..touches[i] {
                 for c in all {
                     let p = x[i];
-                    if !((p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all())
-                        || !c.may_touch(p)
-                    {
+                    let in_box = (p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all();
+                    if !(in_box && c.may_touch(p)) {
                         continue;
                     }
                     if project_point(&c.capsule, &mut x[i], prev[i], h, mu) > 0.0 {
@@ -1213,5 +1219,33 @@ mod tests {
             contacts_in_range((&caps, &caps), (h, mu), x, given, &mut touches[r]);
         }
         assert!(got == want, "in ranges");
+    }
+
+    #[test]
+    fn a_cloth_past_the_light_loop_threshold_gives_the_same_bits_on_one_and_two_threads() {
+        // predict and velocity on the pool too, with the default project's length limits
+        let (cloth0, mut settings, capsules) = crate::scenes::pau_tube(256, 66, 0.02);
+        assert!(cloth0.len() >= LIGHT_LOOP_MIN_POINTS);
+        settings.integrator = Integrator::Xpbd;
+        settings.dt = 1.0 / 240.0;
+        settings.xpbd.tethers = true;
+        settings.xpbd.strain_limit = Some(0.001);
+        settings.xpbd.strain_limit_chains = true;
+        settings.xpbd.strain_limit_contact = true;
+        let runs: Vec<Cloth> = [1, 2]
+            .into_iter()
+            .map(|threads| {
+                let mut cloth = cloth0.clone();
+                let mut solver = crate::Solver::new(settings, &cloth);
+                solver.set_threads(threads);
+                for _ in 0..3 {
+                    assert!(solver.advance(&mut cloth, &capsules, 1.0 / 60.0).finite);
+                }
+                cloth
+            })
+            .collect();
+        assert_ne!(runs[0].positions(), cloth0.positions());
+        assert_eq!(runs[1].positions(), runs[0].positions());
+        assert_eq!(runs[1].velocities(), runs[0].velocities());
     }
 }
