@@ -12,6 +12,7 @@ mod fb_euler;
 mod implicit;
 mod rk4;
 mod xpbd;
+mod xpbd_sweep_wide;
 mod xpbd_tiles;
 
 use crate::cloth::Cloth;

@@ -436,7 +436,8 @@ impl BlockSweep {
     }
 
     /// Step 2 with one iteration (`λ = 0`, nothing stored per spring): the runs block by block,
-    /// then the single springs.
+    /// then the single springs (inlined into the wide twins of `xpbd_sweep_wide`).
+    #[inline(always)]
     pub(super) fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
         self.layout.sweep(&mut ProjectOnce { w, prev, pos, h });
         for &[first, offset, start] in &self.short_blocks {

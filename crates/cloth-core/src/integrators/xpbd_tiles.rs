@@ -17,9 +17,11 @@
 //! tile: its sweep is exactly [`BlockSweep`]'s.
 
 use super::xpbd::BlockSweep;
+use super::xpbd_sweep_wide;
 use crate::cloth::Spring;
 use crate::forces::SpringSet;
 use crate::parallel::Pool;
+use crate::spring_runs_wide::Width;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -40,6 +42,17 @@ pub(super) struct TiledSweep {
     shifted: Vec<BlockSweep>,
     /// Phase 3: the rest, indices as in the cloth.
     rest: BlockSweep,
+    /// The vector unit the sweeps run on ([`sweep_width`]).
+    width: Width,
+}
+
+/// The vector unit of the sweep: the widest the processor has up to AVX2. Measured on the
+/// default project (one core, Xeon with AVX-512, shares of the same run against the contact
+/// pass): AVX2 0.92-1.0 of the baseline's time, AVX-512 1.15-1.2 (its code is no wider where
+/// it counts, the block's points being loaded three coordinates at a time, and it runs at a
+/// lower clock).
+fn sweep_width() -> Width {
+    Width::detect().min(Width::Avx2)
 }
 
 /// Tiles for a cloth of `points` points: one below [`MIN_TILED_POINTS`], else two per 2048
@@ -60,6 +73,7 @@ impl TiledSweep {
             return Self {
                 tile: points.max(1),
                 tiles: vec![BlockSweep::from_classes(springs.classes(), points)],
+                width: sweep_width(),
                 ..Self::default()
             };
         }
@@ -96,6 +110,7 @@ impl TiledSweep {
             tiles: tiles.iter().map(|l| sweep(l, m)).collect(),
             shifted: shifted.iter().map(|l| sweep(l, m)).collect(),
             rest: sweep(&rest, points),
+            width: sweep_width(),
         }
     }
 
@@ -114,7 +129,7 @@ impl TiledSweep {
         let half = m / 2;
         let sweep_tile = |k: usize, first: usize, sweep: &BlockSweep, x: &mut [DVec3]| {
             let r = first + k * m..first + k * m + x.len();
-            sweep.project_once(&w[r.clone()], &prev[r], x, h);
+            xpbd_sweep_wide::project_once(self.width, sweep, &w[r.clone()], &prev[r], x, h);
         };
         match pool {
             Some(pool) if self.tiles.len() > 1 => pool.install(|| {
@@ -139,7 +154,7 @@ impl TiledSweep {
                 }
             }
         }
-        self.rest.project_once(w, prev, pos, h);
+        xpbd_sweep_wide::project_once(self.width, &self.rest, w, prev, pos, h);
     }
 
     /// Springs in each phase: inside tiles, across tile boundaries, the rest.
