@@ -55,8 +55,9 @@
 //! ## Cost, stability, damping
 //! Per substep: two passes over the points (predict, velocity), one over the springs (one square
 //! root and one division each), and the contact pass (a box test of the cloth against each
-//! capsule, then a box test per point against each overlapping capsule and the exact test only
-//! inside the box). No force evaluation, no linear solve.
+//! capsule, then of each block of 32 points against each capsule left, a box test per point of
+//! the blocks that overlap it and the exact test only inside the box). No force evaluation, no
+//! linear solve.
 //!
 //! Stability: positions are projected, never integrated from stiff forces, so no stiffness or
 //! step size makes it blow up (the constraint solve is a Gauss-Seidel sweep on a well-posed
@@ -87,6 +88,10 @@ use rayon::prelude::*;
 /// overlapping one).
 const CONTACT_PASSES: usize = 3;
 
+/// Fewest points for which predict and the velocity update (a few operations a point) run on
+/// the pool's threads; below, on the calling thread (the same bits either way).
+const LIGHT_LOOP_MIN_POINTS: usize = 16_384;
+
 /// Distance outside the surface a projected point is put at, m (1 nm).
 const SKIN: f64 = 1e-9;
 
@@ -99,11 +104,11 @@ pub(crate) struct XpbdState {
     inv_mass: Vec<f64>,
     /// Accumulated Lagrange multipliers `λ k h²` per spring (used with more than one iteration).
     lambda: Vec<f64>,
-    /// Points corrected by the first contact pass (re-tested by the later passes).
-    touched: Vec<u32>,
-    /// How often the first contact pass pushed each point out (the contact pass on several
-    /// threads keeps this instead of `touched`).
+    /// How often the first contact pass pushed each point out (the later passes re-test it as
+    /// often).
     touches: Vec<u16>,
+    /// The capsules of the current contact pass (kept to reuse the allocation).
+    capsules: Box<ContactCapsules>,
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
@@ -130,25 +135,21 @@ struct LengthLimits {
 impl LengthLimits {
     /// Builds what `settings` asks for and `cloth` does not have yet.
     fn prepare(&mut self, settings: &XpbdSettings, cloth: &Cloth) {
-        if settings.tethers {
-            let held = cloth
-                .states()
-                .iter()
-                .filter(|s| **s != PointState::Free)
-                .count();
-            if !self.tethers.as_ref().is_some_and(|t| t.built_for(held)) {
-                self.tethers = Some(Tethers::new(cloth));
-            }
+        if !settings.tethers && settings.strain_limit.is_none() {
+            return;
         }
-        if settings.strain_limit.is_some() {
-            let held = cloth
-                .states()
-                .iter()
-                .filter(|s| **s != PointState::Free)
-                .count();
-            if !self.strain.as_ref().is_some_and(|s| s.built_for(held)) {
-                self.strain = Some(StrainLimit::new(cloth));
-            }
+        let held = cloth
+            .states()
+            .iter()
+            .filter(|s| **s != PointState::Free)
+            .count();
+        if settings.tethers && !self.tethers.as_ref().is_some_and(|t| t.built_for(held)) {
+            self.tethers = Some(Tethers::new(cloth));
+        }
+        if settings.strain_limit.is_some()
+            && !self.strain.as_ref().is_some_and(|s| s.built_for(held))
+        {
+            self.strain = Some(StrainLimit::new(cloth));
         }
     }
 
@@ -176,8 +177,8 @@ impl XpbdState {
             prev: vec![DVec3::ZERO; points],
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
-            touched: Vec::with_capacity(points),
             touches: vec![0; points],
+            capsules: Box::default(),
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
@@ -209,9 +210,17 @@ impl XpbdState {
         let settings = ctx.settings;
         let n = settings.xpbd.substeps(settings.dt);
         let h = settings.dt / n as f64;
-        for k in 0..n {
-            let off = k as f64 * h;
-            self.substep(&ctx.later(off), cloth, h, contact.as_deref_mut());
+        let mut substeps = || {
+            for k in 0..n {
+                let off = k as f64 * h;
+                self.substep(&ctx.later(off), cloth, h, contact.as_deref_mut());
+            }
+        };
+        match ctx.pool {
+            // the whole step on the pool: its parallel loops start from a worker (no hand-off
+            // to the pool and back for each loop; the serial parts run on that worker)
+            Some(pool) => pool.install(substeps),
+            None => substeps(),
         }
     }
 
@@ -225,8 +234,11 @@ impl XpbdState {
         mut contact: Option<&mut ClothContact>,
     ) {
         let (settings, tau) = (ctx.settings, ctx.tau);
+        // predict and velocity do a few operations a point: on a smaller cloth waking a second
+        // thread for them costs more than it saves
+        let light_pool = ctx.pool.filter(|_| cloth.len() >= LIGHT_LOOP_MIN_POINTS);
         drive_kinematic(cloth, tau);
-        predict(self, settings, cloth, ctx.time, h, ctx.pool);
+        predict(self, settings, cloth, ctx.time, h, light_pool);
         drive_kinematic(cloth, tau + h);
 
         let iterations = settings.xpbd.iterations.max(1);
@@ -280,7 +292,7 @@ impl XpbdState {
                 }
             }
         };
-        match ctx.pool {
+        match light_pool {
             Some(pool) => pool.install(|| {
                 let c = pool.chunk(vel.len(), 512);
                 vel.par_chunks_mut(c)
@@ -424,7 +436,8 @@ impl BlockSweep {
     }
 
     /// Step 2 with one iteration (`λ = 0`, nothing stored per spring): the runs block by block,
-    /// then the single springs.
+    /// then the single springs (inlined into the wide twins of `xpbd_sweep_wide`).
+    #[inline(always)]
     pub(super) fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
         self.layout.sweep(&mut ProjectOnce { w, prev, pos, h });
         for &[first, offset, start] in &self.short_blocks {
@@ -772,8 +785,76 @@ fn project_point(c: &Capsule, x: &mut DVec3, prev: DVec3, h: f64, mu: f64) -> f6
     depth
 }
 
+/// Points per block of the contact pass's culling: each block's bounding box is tested
+/// against a capsule's before its points are.
+const CONTACT_BLOCK: usize = 32;
+
+/// How much the capsule boxes of the later contact passes are widened, m (1 µm): a point
+/// outside the widened box is farther than the radius from the axis (whatever the rounding of
+/// the box), so skipping it leaves the projection exact.
+const LATER_PASS_BOX_SLACK: f64 = 1e-6;
+
+/// Relative slack of [`MovedCapsule::may_touch`]'s distance test: far above its rounding (a
+/// few 1e-16), far below any depth that matters.
+const AXIS_TEST_SLACK: f64 = 1e-9;
+
+/// A capsule moved to the end of the substep, its radius grown by the contact margin, with its
+/// bounding box and the constants of [`MovedCapsule::may_touch`].
+#[derive(Clone, Copy, Debug)]
+struct MovedCapsule {
+    capsule: Capsule,
+    lo: DVec3,
+    hi: DVec3,
+    /// Axis `b − a`, m, and its squared length, m².
+    axis: DVec3,
+    axis2: f64,
+    /// Squared radius, m².
+    radius2: f64,
+}
+
+impl MovedCapsule {
+    fn new(capsule: Capsule) -> Self {
+        let (lo, hi) = capsule.aabb(0.0);
+        let axis = capsule.b - capsule.a;
+        Self {
+            capsule,
+            lo,
+            hi,
+            axis,
+            axis2: axis.length_squared(),
+            radius2: capsule.radius * capsule.radius,
+        }
+    }
+
+    /// False only when `p` is surely outside the capsule: its distance to the axis line (no
+    /// nearer than to the axis segment) is over the radius by more than the test's rounding
+    /// can make up ([`AXIS_TEST_SLACK`]). No division (the capsule's exact test has one), so
+    /// the points of the box that the capsule misses cost less.
+    #[inline(always)]
+    fn may_touch(&self, p: DVec3) -> bool {
+        let e = p - self.capsule.a;
+        let ee = e.length_squared();
+        if self.axis2 == 0.0 {
+            return ee < self.radius2 * (1.0 + AXIS_TEST_SLACK);
+        }
+        let t = e.dot(self.axis);
+        // |e|² |ab|² − (e·ab)² = (distance to the line)² |ab|²
+        ee * self.axis2 - t * t < (self.radius2 + AXIS_TEST_SLACK * ee) * self.axis2
+    }
+}
+
+/// The capsules of one contact pass: every capsule moved to the substep end with the margin,
+/// and those whose box meets the cloth's.
+#[derive(Clone, Debug, Default)]
+struct ContactCapsules {
+    moved: Vec<MovedCapsule>,
+    near: Vec<MovedCapsule>,
+}
+
 /// Steps 3-4: projects the free points out of the capsules moved to `tau_end` (s after the
-/// frame start), in up to [`CONTACT_PASSES`] passes.
+/// frame start), in up to [`CONTACT_PASSES`] passes, block by block of points on the pool's
+/// threads when there is one (the same bits: each point sees the same capsules in the same
+/// order, [`contacts_in_range`]).
 fn project_contacts(
     st: &mut XpbdState,
     settings: &SimSettings,
@@ -788,77 +869,59 @@ fn project_contacts(
     }
     let mu = settings.contact.friction;
     let margin = settings.contact.margin;
-    let moved = |cap: &Capsule| {
+    let cloth_box = points_aabb(&cloth.pos);
+    // the capsules once per call (not once per point and pass); the first pass takes those
+    // whose box meets the cloth's, the later ones every capsule
+    let ContactCapsules { moved, near } = &mut *st.capsules;
+    moved.clear();
+    near.clear();
+    for cap in capsules {
         let mut c = if tau_end != 0.0 {
             cap.advanced(tau_end)
         } else {
             *cap
         };
         c.radius += margin;
-        c
-    };
-    let cloth_box = points_aabb(&cloth.pos);
+        let c = MovedCapsule::new(c);
+        moved.push(c);
+        if cloth_box.0.cmple(c.hi).all() && c.lo.cmple(cloth_box.1).all() {
+            near.push(c);
+        }
+    }
+    let caps = (&near[..], &moved[..]);
     let Cloth { pos, state, .. } = cloth;
-    if let Some(pool) = pool {
-        let c = pool.chunk(pos.len(), 512);
-        let prev = &st.prev[..];
-        let state = &state[..];
-        return pool.install(|| {
+    let (prev, state) = (&st.prev[..], &state[..]);
+    match pool {
+        Some(pool) => pool.install(|| {
+            let c = pool.chunk(pos.len(), 512);
             pos.par_chunks_mut(c)
                 .zip(st.touches.par_chunks_mut(c))
                 .enumerate()
                 .for_each(|(k, (x, touches))| {
                     let r = k * c..k * c + x.len();
                     let given = (&state[r.clone()], &prev[r]);
-                    contacts_in_range(capsules, &moved, cloth_box, (h, mu), x, given, touches);
+                    contacts_in_range(caps, (h, mu), x, given, touches);
                 });
-        });
-    }
-    st.touched.clear();
-    // Pass 1: every capsule whose box meets the cloth's, every free point in its box.
-    for cap in capsules {
-        let c = moved(cap);
-        let (lo, hi) = c.aabb(0.0);
-        if !(cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all()) {
-            continue;
-        }
-        for i in 0..pos.len() {
-            let x = pos[i];
-            if !(x.cmpge(lo).all() && x.cmple(hi).all()) || state[i] != PointState::Free {
-                continue;
-            }
-            if project_point(&c, &mut pos[i], st.prev[i], h, mu) > 0.0 {
-                st.touched.push(i as u32);
-            }
-        }
-    }
-    // Later passes: only the points moved so far can have been pushed into another capsule.
-    for _ in 1..CONTACT_PASSES {
-        let mut any = false;
-        for &i in &st.touched {
-            let i = i as usize;
-            for cap in capsules {
-                if project_point(&moved(cap), &mut pos[i], st.prev[i], h, mu) > 0.0 {
-                    any = true;
-                }
-            }
-        }
-        if !any {
-            return;
-        }
+        }),
+        None => contacts_in_range(caps, (h, mu), pos, (state, prev), &mut st.touches),
     }
 }
 
 /// [`project_contacts`] on the points of one range (`x`, with `given` = their states and
-/// substep start positions; substep `h`, s, and friction `mu`), the same updates to each point in the same order: pass 1 counts
-/// in `touches` how often a point is pushed out (a point is re-tested once per push, as the
-/// one-thread list holds it once per push), the later passes go point by point (a point that
-/// no capsule moved in a pass stays where it is in every later pass, so stopping it there is
-/// the one-thread early stop).
+/// substep start positions; substep `h`, s, and friction `mu`; `caps` = the capsules whose box
+/// meets the cloth's, then all), each point projected out of the same capsules in the same
+/// order whatever the range.
+///
+/// Pass 1 goes block by block of [`CONTACT_BLOCK`] points: a capsule whose box misses the
+/// block's box is skipped for the whole block (the block's box grows with every point a
+/// capsule moves, so it always holds the block's points and the skip is exact), the others
+/// test each point's box, then the capsule itself, in capsule order; `touches` counts how
+/// often a point is pushed out. The later passes go point by point over the touched points (a
+/// point is re-tested once per push; a point that no capsule moved in a pass stays where it is
+/// in every later pass, so it stops there), each against every capsule whose widened box
+/// holds it.
 fn contacts_in_range(
-    capsules: &[Capsule],
-    moved: &impl Fn(&Capsule) -> Capsule,
-    cloth_box: (DVec3, DVec3),
+    (near, all): (&[MovedCapsule], &[MovedCapsule]),
     (h, mu): (f64, f64),
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
@@ -866,28 +929,40 @@ fn contacts_in_range(
 ) {
     let (state, prev) = given;
     touches.fill(0);
-    for cap in capsules {
-        let c = moved(cap);
-        let (lo, hi) = c.aabb(0.0);
-        if !(cloth_box.0.cmple(hi).all() && lo.cmple(cloth_box.1).all()) {
-            continue;
-        }
-        for i in 0..x.len() {
-            let p = x[i];
-            if !(p.cmpge(lo).all() && p.cmple(hi).all()) || state[i] != PointState::Free {
+    for (b, xs) in x.chunks_mut(CONTACT_BLOCK).enumerate() {
+        let first = b * CONTACT_BLOCK;
+        let (mut lo, mut hi) = points_aabb(xs);
+        for c in near {
+            if !(lo.cmple(c.hi).all() && c.lo.cmple(hi).all()) {
                 continue;
             }
-            if project_point(&c, &mut x[i], prev[i], h, mu) > 0.0 {
-                touches[i] += 1;
+            for (j, p) in xs.iter_mut().enumerate() {
+                let i = first + j;
+                if !(p.cmpge(c.lo).all() && p.cmple(c.hi).all())
+                    || state[i] != PointState::Free
+                    || !c.may_touch(*p)
+                {
+                    continue;
+                }
+                if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
+                    touches[i] += 1;
+                    (lo, hi) = (lo.min(*p), hi.max(*p));
+                }
             }
         }
     }
+    let slack = DVec3::splat(LATER_PASS_BOX_SLACK);
     for i in 0..x.len() {
         for _ in 1..CONTACT_PASSES {
             let mut any = false;
             for _ in 0..touches[i] {
-                for cap in capsules {
-                    if project_point(&moved(cap), &mut x[i], prev[i], h, mu) > 0.0 {
+                for c in all {
+                    let p = x[i];
+                    let in_box = (p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all();
+                    if !(in_box && c.may_touch(p)) {
+                        continue;
+                    }
+                    if project_point(&c.capsule, &mut x[i], prev[i], h, mu) > 0.0 {
                         any = true;
                     }
                 }
@@ -1070,5 +1145,108 @@ mod tests {
         let (sd, n, _, _) = cap.signed_distance(c.pos[0]);
         assert!((0.0..1e-8).contains(&sd), "sd {sd}");
         assert!((n - DVec3::Y).length() < 1e-9);
+    }
+
+    /// The contact pass projected point by point against every capsule in order, with no
+    /// culling: what [`contacts_in_range`] must give.
+    fn contacts_plain(caps: &[MovedCapsule], (h, mu): (f64, f64), x: &mut [DVec3], prev: &[DVec3]) {
+        let mut touches = vec![0u16; x.len()];
+        for c in caps {
+            for (i, p) in x.iter_mut().enumerate() {
+                if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
+                    touches[i] += 1;
+                }
+            }
+        }
+        for (i, p) in x.iter_mut().enumerate() {
+            for _ in 1..CONTACT_PASSES {
+                let mut any = false;
+                for _ in 0..touches[i] {
+                    for c in caps {
+                        any |= project_point(&c.capsule, p, prev[i], h, mu) > 0.0;
+                    }
+                }
+                if !any {
+                    break;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_culled_contact_pass_moves_every_point_as_the_plain_pass_does() {
+        // a cloud of points around three overlapping capsules, many inside one or two
+        let caps: Vec<MovedCapsule> = [
+            Capsule::new(DVec3::new(-0.2, 0.0, 0.0), DVec3::new(0.2, 0.1, 0.0), 0.15),
+            Capsule::new(DVec3::new(0.1, -0.3, 0.05), DVec3::new(0.15, 0.2, 0.0), 0.1),
+            Capsule::new(DVec3::new(0.0, 0.0, 0.3), DVec3::new(0.0, 0.0, 0.3), 0.12),
+        ]
+        .into_iter()
+        .map(MovedCapsule::new)
+        .collect();
+        let mut seed = 7u64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let x0: Vec<DVec3> = (0..1000)
+            .map(|_| DVec3::new(unit(), unit(), unit()) * 0.9)
+            .collect();
+        let prev: Vec<DVec3> = x0.iter().map(|p| *p + DVec3::splat(0.01)).collect();
+        let state = vec![PointState::Free; x0.len()];
+        let (h, mu) = (1.0 / 600.0, 0.3);
+        let mut want = x0.clone();
+        contacts_plain(&caps, (h, mu), &mut want, &prev);
+        let moved = want.iter().zip(&x0).filter(|(a, b)| a != b).count();
+        assert!(moved > 50, "{moved} points moved");
+        // the whole range at once and in ranges of 100 (the pool's chunks), the cloth's box
+        // meeting every capsule
+        let mut got = x0.clone();
+        let mut touches = vec![0; x0.len()];
+        contacts_in_range(
+            (&caps, &caps),
+            (h, mu),
+            &mut got,
+            (&state, &prev),
+            &mut touches,
+        );
+        assert!(got == want, "the whole range");
+        let mut got = x0.clone();
+        for (k, x) in got.chunks_mut(100).enumerate() {
+            let r = k * 100..k * 100 + x.len();
+            let given = (&state[r.clone()], &prev[r.clone()]);
+            contacts_in_range((&caps, &caps), (h, mu), x, given, &mut touches[r]);
+        }
+        assert!(got == want, "in ranges");
+    }
+
+    #[test]
+    fn a_cloth_past_the_light_loop_threshold_gives_the_same_bits_on_one_and_two_threads() {
+        // predict and velocity on the pool too, with the default project's length limits
+        let (cloth0, mut settings, capsules) = crate::scenes::pau_tube(256, 66, 0.02);
+        assert!(cloth0.len() >= LIGHT_LOOP_MIN_POINTS);
+        settings.integrator = Integrator::Xpbd;
+        settings.dt = 1.0 / 240.0;
+        settings.xpbd.tethers = true;
+        settings.xpbd.strain_limit = Some(0.001);
+        settings.xpbd.strain_limit_chains = true;
+        settings.xpbd.strain_limit_contact = true;
+        let runs: Vec<Cloth> = [1, 2]
+            .into_iter()
+            .map(|threads| {
+                let mut cloth = cloth0.clone();
+                let mut solver = crate::Solver::new(settings, &cloth);
+                solver.set_threads(threads);
+                for _ in 0..3 {
+                    assert!(solver.advance(&mut cloth, &capsules, 1.0 / 60.0).finite);
+                }
+                cloth
+            })
+            .collect();
+        assert_ne!(runs[0].positions(), cloth0.positions());
+        assert_eq!(runs[1].positions(), runs[0].positions());
+        assert_eq!(runs[1].velocities(), runs[0].velocities());
     }
 }
