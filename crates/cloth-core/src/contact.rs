@@ -12,9 +12,11 @@
 //! stop the tangential sliding within one step instead of reversing it (no chatter, no
 //! stiffness that would break the explicit integrators).
 //!
-//! Broad phase: per evaluation, the cloth's bounding box is tested against each capsule's box;
-//! only when they overlap are the points tested one by one (a cheap box test before the exact
-//! eq. 11-13 test), so capsules far from the cloth cost almost nothing.
+//! Broad phase: per evaluation, the capsules' boxes are binned along the axis where their union
+//! is longest; a point outside the union costs one box test, a point inside is tested against
+//! the boxes of its bin's capsules only, and the exact eq. 11-13 test follows a box hit. (On
+//! `drape-capsules` this took contact from 36 % of an FB Euler step to a few per cent: every
+//! point against every capsule's box was 13 box tests a point.)
 
 use crate::capsule::Capsule;
 use crate::cloth::PointState;
@@ -32,12 +34,93 @@ pub(crate) fn points_aabb(pos: &[DVec3]) -> (DVec3, DVec3) {
     (lo, hi)
 }
 
-fn boxes_overlap(a: (DVec3, DVec3), b: (DVec3, DVec3)) -> bool {
-    a.0.cmple(b.1).all() && b.0.cmple(a.1).all()
-}
-
 fn in_box(p: DVec3, b: (DVec3, DVec3)) -> bool {
     p.cmpge(b.0).all() && p.cmple(b.1).all()
+}
+
+/// Capsules a force evaluation tests at once (a set of up to this many shares one bin mask).
+const GROUP: usize = 64;
+
+/// Bins of the coarse grid along the capsules' longest axis.
+const BINS: usize = 64;
+
+/// Up to [`GROUP`] capsules of one force evaluation, moved and grown by the margin, with their
+/// boxes and a coarse grid of those boxes along the axis where their union is longest: each bin
+/// has a bit per capsule whose box (widened by one bin each side, so that rounding never drops
+/// one) reaches it. A point outside the union box meets no capsule; inside, it is tested only
+/// against the capsules of its bin.
+struct CapsuleBins {
+    capsules: [Capsule; GROUP],
+    boxes: [(DVec3, DVec3); GROUP],
+    /// The union of the boxes.
+    union: (DVec3, DVec3),
+    axis: usize,
+    /// Bins per metre along `axis`.
+    scale: f64,
+    bins: [u64; BINS],
+}
+
+impl CapsuleBins {
+    /// `capsules` (at most [`GROUP`]) moved by `tau` (s) and grown by `margin` (m).
+    fn new(capsules: &[Capsule], tau: f64, margin: f64) -> Self {
+        debug_assert!(capsules.len() <= GROUP);
+        let rest = Capsule::new(DVec3::ZERO, DVec3::ZERO, 0.0);
+        let mut bins = CapsuleBins {
+            capsules: [rest; GROUP],
+            boxes: [(DVec3::ZERO, DVec3::ZERO); GROUP],
+            union: (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            axis: 0,
+            scale: 0.0,
+            bins: [0; BINS],
+        };
+        for (k, cap) in capsules.iter().enumerate() {
+            let mut c = if tau != 0.0 { cap.advanced(tau) } else { *cap };
+            c.radius += margin;
+            let b = c.aabb(0.0);
+            bins.capsules[k] = c;
+            bins.boxes[k] = b;
+            bins.union = (bins.union.0.min(b.0), bins.union.1.max(b.1));
+        }
+        let extent = bins.union.1 - bins.union.0;
+        bins.axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        let length = extent[bins.axis];
+        bins.scale = if length > 0.0 && length.is_finite() {
+            BINS as f64 / length
+        } else {
+            0.0
+        };
+        for k in 0..capsules.len() {
+            let (lo, hi) = bins.boxes[k];
+            let first = bins.bin(lo[bins.axis]).saturating_sub(1);
+            let last = (bins.bin(hi[bins.axis]) + 1).min(BINS - 1);
+            for bin in &mut bins.bins[first..=last] {
+                *bin |= 1 << k;
+            }
+        }
+        bins
+    }
+
+    /// The bin of coordinate `x` along the axis (clamped to the grid).
+    #[inline(always)]
+    fn bin(&self, x: f64) -> usize {
+        (((x - self.union.0[self.axis]) * self.scale) as usize).min(BINS - 1)
+    }
+
+    /// The capsules whose boxes may hold `x`, one bit each.
+    #[inline(always)]
+    fn candidates(&self, x: DVec3) -> u64 {
+        if in_box(x, self.union) {
+            self.bins[self.bin(x[self.axis])]
+        } else {
+            0
+        }
+    }
 }
 
 /// Adds the contact forces (N) of `capsules`, each moved by its end-point velocities over
@@ -45,6 +128,9 @@ fn in_box(p: DVec3, b: (DVec3, DVec3)) -> bool {
 /// (depth below the capsule surface grown by the margin; 0 when nothing touches).
 ///
 /// `dt` (s) is the substep, used only by the friction regularisation.
+///
+/// A point meets only the capsules of its bin ([`CapsuleBins`]), each in the order of
+/// `capsules`, so a point's forces are summed in the same order as by testing every capsule.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn add_contact_forces(
     contact: &ContactSettings,
@@ -57,43 +143,60 @@ pub(crate) fn add_contact_forces(
     state: &[PointState],
     out: &mut [DVec3],
 ) -> f64 {
-    if capsules.is_empty() || pos.is_empty() {
-        return 0.0;
-    }
-    let cloth_box = points_aabb(pos);
     let mut deepest = 0.0f64;
-    for cap in capsules {
-        let mut c = if tau != 0.0 { cap.advanced(tau) } else { *cap };
-        c.radius += contact.margin;
-        let cap_box = c.aabb(0.0);
-        if !boxes_overlap(cloth_box, cap_box) {
-            continue;
-        }
+    if pos.is_empty() {
+        return deepest;
+    }
+    for group in capsules.chunks(GROUP) {
+        let bins = CapsuleBins::new(group, tau, contact.margin);
         for i in 0..pos.len() {
             let x = pos[i];
-            if !in_box(x, cap_box) || state[i] != PointState::Free {
+            let mut mask = bins.candidates(x);
+            if mask == 0 || state[i] != PointState::Free {
                 continue;
             }
-            let Some(hit) = c.contact(x) else { continue };
-            deepest = deepest.max(hit.depth);
-            let n = hit.normal;
-            let v_rel = vel[i] - hit.surface_velocity;
-            let vn = v_rel.dot(n);
-            let fn_mag = contact.stiffness * hit.depth + contact.damping * (-vn).max(0.0);
-            let mut f = n * fn_mag;
-            if contact.friction > 0.0 {
-                let vt = v_rel - n * vn;
-                let vt_len = vt.length();
-                if vt_len > 0.0 {
-                    let cap_force = contact.friction * fn_mag;
-                    let stop_force = mass[i] * vt_len / dt;
-                    f -= vt * (cap_force.min(stop_force) / vt_len);
+            while mask != 0 {
+                let k = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if !in_box(x, bins.boxes[k]) {
+                    continue;
                 }
+                let Some(hit) = bins.capsules[k].contact(x) else {
+                    continue;
+                };
+                deepest = deepest.max(hit.depth);
+                out[i] += contact_force(contact, dt, &hit, vel[i], mass[i]);
             }
-            out[i] += f;
         }
     }
     deepest
+}
+
+/// The force of one contact `hit` on a point of velocity `vel` (m/s) and `mass` (kg), N:
+/// penalty, inward damping and the regularised friction of the module doc.
+#[inline(always)]
+fn contact_force(
+    contact: &ContactSettings,
+    dt: f64,
+    hit: &crate::capsule::CapsuleContact,
+    vel: DVec3,
+    mass: f64,
+) -> DVec3 {
+    let n = hit.normal;
+    let v_rel = vel - hit.surface_velocity;
+    let vn = v_rel.dot(n);
+    let fn_mag = contact.stiffness * hit.depth + contact.damping * (-vn).max(0.0);
+    let mut f = n * fn_mag;
+    if contact.friction > 0.0 {
+        let vt = v_rel - n * vn;
+        let vt_len = vt.length();
+        if vt_len > 0.0 {
+            let cap_force = contact.friction * fn_mag;
+            let stop_force = mass * vt_len / dt;
+            f -= vt * (cap_force.min(stop_force) / vt_len);
+        }
+    }
+    f
 }
 
 #[cfg(test)]
