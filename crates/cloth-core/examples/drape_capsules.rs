@@ -1,6 +1,8 @@
 //! Times the `drape-capsules` scene (64 x 24 by default, FB Euler at 1/1920 s, no cloth-cloth
-//! contact) the way `hula-cad bench run` does, frame by frame, and prints the wall time per
-//! simulated second with a hash of the final positions' bits (to check that a change keeps them).
+//! contact) the way `hula-cad bench run` does, frame by frame, and prints the CPU time per
+//! simulated second (the thread's own, so that other work on a loaded machine does not count),
+//! a hash of the final positions' bits (to check that a change keeps them) and the spring pass
+//! alone on the final state in M springs/s.
 //!
 //! ```text
 //! cargo run --release -p cloth-core --example drape_capsules -- [SECONDS] [THREADS] [NX NY]
@@ -10,9 +12,22 @@ use cloth_core::Solver;
 use cloth_core::scenes::BenchScene;
 use std::time::Instant;
 
+/// The CPU time this thread has run, s (Linux; the wall time elsewhere), so that a loaded
+/// machine's waits do not count.
+fn cpu_s(wall: Instant) -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or_else(|| wall.elapsed().as_secs_f64(), |ns| ns * 1e-9)
+}
+
 fn main() {
+    let origin = Instant::now();
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let arg = |i: usize, default: f64| args.get(i).map_or(default, |a| a.parse().expect("a number"));
+    let arg = |i: usize, default: f64| {
+        args.get(i)
+            .map_or(default, |a| a.parse().expect("a number"))
+    };
     let seconds = arg(0, 4.0);
     let threads = arg(1, 1.0) as usize;
     let grid = (arg(2, 64.0) as usize, arg(3, 24.0) as usize);
@@ -25,7 +40,7 @@ fn main() {
     solver.set_threads(threads);
     let total = (seconds / dt).round() as usize;
     let per_frame = (1.0 / 60.0 / dt).round() as usize;
-    let start = Instant::now();
+    let start = cpu_s(origin);
     let mut done = 0;
     while done < total {
         let n = per_frame.min(total - done);
@@ -33,7 +48,34 @@ fn main() {
             .advance(&mut scene.cloth, &scene.capsules, n as f64 * dt)
             .substeps;
     }
-    let wall = start.elapsed().as_secs_f64();
+    let cpu = cpu_s(origin) - start;
+    // the spring pass alone on the draped state, on each vector width in turn (alternated
+    // five times; the median of each)
+    let (pos, vel) = (scene.cloth.positions(), scene.cloth.velocities());
+    let mut force = vec![glam::DVec3::ZERO; pos.len()];
+    let widths = ["baseline", "avx2", "avx512"];
+    let mut rates = vec![Vec::new(); widths.len()];
+    for _ in 0..5 {
+        for (w, rate) in widths.iter().zip(&mut rates) {
+            // SAFETY: this example has one thread (the solver is built on one).
+            unsafe { std::env::set_var("HULA_CAD_VECTOR_WIDTH", w) };
+            let solver = Solver::new(scene.settings, &scene.cloth);
+            let passes = 5_000;
+            let t = cpu_s(origin);
+            for _ in 0..passes {
+                solver.add_spring_forces(pos, vel, std::hint::black_box(&mut force));
+            }
+            rate.push((passes * solver.active_springs()) as f64 / (cpu_s(origin) - t) / 1e6);
+        }
+    }
+    let springs: Vec<String> = widths
+        .iter()
+        .zip(&mut rates)
+        .map(|(w, r)| {
+            r.sort_by(f64::total_cmp);
+            format!("{w} {:.0}", r[2])
+        })
+        .collect();
     let mut hash = 0xcbf2_9ce4_8422_2325u64;
     for p in scene.cloth.positions() {
         for x in [p.x, p.y, p.z] {
@@ -41,8 +83,9 @@ fn main() {
         }
     }
     println!(
-        "wall_s_per_sim_s {:.4} points {} hash {hash:016x}",
-        wall / (done as f64 * dt),
-        scene.cloth.len()
+        "cpu_s_per_sim_s {:.4} points {} hash {hash:016x} spring_pass_M_per_s {}",
+        cpu / (done as f64 * dt),
+        scene.cloth.len(),
+        springs.join(" ")
     );
 }

@@ -246,8 +246,14 @@ impl SpringRuns {
         vel: &[DVec3],
         out: &mut [DVec3],
     ) {
-        let mut pass = AddForces::<DAMPED> { pos, vel, out };
-        self.layout.sweep(&mut pass);
+        self.sweep(&mut AddForces::<DAMPED> { pos, vel, out });
+    }
+
+    /// Every spring through `pass`: the runs ([`RunLayout::sweep`]), then the loose springs one
+    /// at a time (the force loop's order, whatever the pass's vector unit).
+    #[inline(always)]
+    pub(crate) fn sweep(&self, pass: &mut impl SpringPass) {
+        self.layout.sweep(pass);
         for s in &self.loose {
             pass.one(s);
         }
@@ -457,7 +463,12 @@ fn one_force<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3]) -> DV
 
 /// One spring (the scalar path).
 #[inline(always)]
-fn spring_one<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+pub(crate) fn spring_one<const DAMPED: bool>(
+    s: &Spring,
+    pos: &[DVec3],
+    vel: &[DVec3],
+    out: &mut [DVec3],
+) {
     let f = one_force::<DAMPED>(s, pos, vel);
     out[s.a as usize] += f;
     out[s.b as usize] -= f;

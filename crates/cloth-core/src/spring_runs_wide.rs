@@ -103,7 +103,9 @@ unsafe fn add_avx2<const DAMPED: bool>(
     runs.add_scalar::<DAMPED>(pos, vel, out);
 }
 
-/// The loop with AVX-512F enabled (eight lanes).
+/// The loop with AVX-512F enabled: each full block of eight springs through
+/// [`avx512::block`] (explicit eight-lane code on the points' interleaved coordinates), the
+/// rest as in the baseline.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn add_avx512<const DAMPED: bool>(
@@ -112,5 +114,200 @@ unsafe fn add_avx512<const DAMPED: bool>(
     vel: &[DVec3],
     out: &mut [DVec3],
 ) {
-    runs.add_scalar::<DAMPED>(pos, vel, out);
+    runs.sweep(&mut avx512::AddForces::<DAMPED> { pos, vel, out });
+}
+
+/// The force loop's block of eight springs written for AVX-512F.
+///
+/// Eight consecutive points are 24 consecutive f64 (x, y, z interleaved): three 512-bit
+/// registers. The differences `x_b - x_a` (and `v_b - v_a`) are taken in that interleaved form,
+/// split into x, y, z registers by two permutes a coordinate, the squared lengths, square
+/// roots, divisions and coefficients computed eight lanes at once, the coefficients spread back
+/// over the interleaved form by one permute a register, and the forces added at the `a` ends and
+/// subtracted at the `b` ends with three loads and stores each. Every lane does the scalar
+/// loop's IEEE operations in its order (no fused multiply-add), so the forces are the
+/// baseline's bit for bit.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use crate::cloth::Spring;
+    use crate::spring_runs::{BLOCK, SpringPass, spring_one};
+    use glam::DVec3;
+    use std::arch::x86_64::*;
+
+    // the block reads eight points as 24 packed f64
+    const _: () = assert!(BLOCK == 8 && std::mem::size_of::<DVec3>() == 24);
+
+    /// The spring force pass with the block in AVX-512F; built only inside a function that
+    /// enables it ([`super::add_avx512`]).
+    pub(super) struct AddForces<'a, const DAMPED: bool> {
+        pub(super) pos: &'a [DVec3],
+        pub(super) vel: &'a [DVec3],
+        pub(super) out: &'a mut [DVec3],
+    }
+
+    impl<const DAMPED: bool> SpringPass for AddForces<'_, DAMPED> {
+        #[inline(always)]
+        fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
+            // SAFETY: this pass is only built in `add_avx512`, which runs where the processor
+            // has AVX-512F.
+            unsafe { block::<DAMPED>(self.pos, self.vel, self.out, a, b, consts) }
+        }
+
+        #[inline(always)]
+        fn one(&mut self, spring: &Spring) {
+            spring_one::<DAMPED>(spring, self.pos, self.vel, self.out);
+        }
+    }
+
+    /// Eight interleaved points (24 f64) from `p`.
+    ///
+    /// # Safety
+    /// `p` points at eight readable `DVec3`.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn load(p: *const DVec3) -> [__m512d; 3] {
+        let p = p.cast::<f64>();
+        // SAFETY: eight DVec3 are 24 f64 (size asserted above).
+        unsafe {
+            [
+                _mm512_loadu_pd(p),
+                _mm512_loadu_pd(p.add(8)),
+                _mm512_loadu_pd(p.add(16)),
+            ]
+        }
+    }
+
+    /// Stores eight interleaved points at `p`.
+    ///
+    /// # Safety
+    /// `p` points at eight writable `DVec3`.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn store(p: *mut DVec3, v: [__m512d; 3]) {
+        let p = p.cast::<f64>();
+        // SAFETY: as in `load`, for writing.
+        unsafe {
+            _mm512_storeu_pd(p, v[0]);
+            _mm512_storeu_pd(p.add(8), v[1]);
+            _mm512_storeu_pd(p.add(16), v[2]);
+        }
+    }
+
+    /// `a - b`, register by register.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn sub3(a: [__m512d; 3], b: [__m512d; 3]) -> [__m512d; 3] {
+        [
+            _mm512_sub_pd(a[0], b[0]),
+            _mm512_sub_pd(a[1], b[1]),
+            _mm512_sub_pd(a[2], b[2]),
+        ]
+    }
+
+    /// Interleaved x y z of eight points into the x, y and z of each.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn split(v: [__m512d; 3]) -> [__m512d; 3] {
+        let pick = |i1: __m512i, i2: __m512i| {
+            _mm512_permutex2var_pd(_mm512_permutex2var_pd(v[0], i1, v[1]), i2, v[2])
+        };
+        [
+            pick(
+                _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0),
+                _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13),
+            ),
+            pick(
+                _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0),
+                _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14),
+            ),
+            pick(
+                _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0),
+                _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15),
+            ),
+        ]
+    }
+
+    /// `(a.x b.x + a.y b.y) + a.z b.z` lane by lane (glam's `dot` order).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn dot(a: [__m512d; 3], b: [__m512d; 3]) -> __m512d {
+        _mm512_add_pd(
+            _mm512_add_pd(_mm512_mul_pd(a[0], b[0]), _mm512_mul_pd(a[1], b[1])),
+            _mm512_mul_pd(a[2], b[2]),
+        )
+    }
+
+    /// The force loop's block ([`crate::spring_runs`]'s `spring_block`) in AVX-512F.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn block<const DAMPED: bool>(
+        pos: &[DVec3],
+        vel: &[DVec3],
+        out: &mut [DVec3],
+        a: usize,
+        b: usize,
+        consts: [&[f64; BLOCK]; 3],
+    ) {
+        let n = pos.len().min(out.len());
+        assert!(
+            a.max(b) + BLOCK <= n && (!DAMPED || vel.len() >= n),
+            "block out of range"
+        );
+        // SAFETY (every load and store below): `a..a + 8` and `b..b + 8` are inside `pos`,
+        // `out` and, when damped, `vel` (asserted).
+        let d_aos = unsafe { sub3(load(pos.as_ptr().add(b)), load(pos.as_ptr().add(a))) };
+        let d = split(d_aos);
+        let l2 = dot(d, d);
+        let [rest, k, damping] = consts.map(|c| {
+            // SAFETY: a block of constants is BLOCK = 8 f64.
+            unsafe { _mm512_loadu_pd(c.as_ptr()) }
+        });
+        let one = _mm512_set1_pd(1.0);
+        let c = if DAMPED {
+            let dv = unsafe { sub3(load(vel.as_ptr().add(b)), load(vel.as_ptr().add(a))) };
+            let dv = split(dv);
+            let r = dot(dv, d);
+            let inv = _mm512_div_pd(one, _mm512_sqrt_pd(l2));
+            _mm512_add_pd(
+                _mm512_mul_pd(k, _mm512_sub_pd(one, _mm512_mul_pd(rest, inv))),
+                _mm512_mul_pd(damping, _mm512_mul_pd(_mm512_mul_pd(r, inv), inv)),
+            )
+        } else {
+            _mm512_mul_pd(
+                k,
+                _mm512_sub_pd(one, _mm512_div_pd(rest, _mm512_sqrt_pd(l2))),
+            )
+        };
+        // a spring of zero length (or a NaN one) exerts none, as `l2 > 0.0` in the scalar loop
+        let c = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(l2, _mm512_setzero_pd()), c);
+        let f = [
+            _mm512_mul_pd(
+                d_aos[0],
+                _mm512_permutexvar_pd(_mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2), c),
+            ),
+            _mm512_mul_pd(
+                d_aos[1],
+                _mm512_permutexvar_pd(_mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5), c),
+            ),
+            _mm512_mul_pd(
+                d_aos[2],
+                _mm512_permutexvar_pd(_mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7), c),
+            ),
+        ];
+        let o = out.as_mut_ptr();
+        unsafe {
+            let sum = load(o.add(a));
+            store(
+                o.add(a),
+                [
+                    _mm512_add_pd(sum[0], f[0]),
+                    _mm512_add_pd(sum[1], f[1]),
+                    _mm512_add_pd(sum[2], f[2]),
+                ],
+            );
+            // loaded after the store: where the ends' ranges overlap, the `a` updates come first
+            let sum = load(o.add(b));
+            store(o.add(b), sub3(sum, f));
+        }
+    }
 }
