@@ -2,10 +2,10 @@
 //! contact) the way `hula-cad bench run` does, frame by frame, and prints the CPU time per
 //! simulated second (the thread's own, so that other work on a loaded machine does not count),
 //! a hash of the final positions' bits (to check that a change keeps them) and the spring pass
-//! alone on the final state in M springs/s.
+//! alone on the final state in M springs/s on each vector width (`--widths`).
 //!
 //! ```text
-//! cargo run --release -p cloth-core --example drape_capsules -- [SECONDS] [THREADS] [NX NY]
+//! cargo run --release -p cloth-core --example drape_capsules -- [SECONDS] [THREADS] [NX NY] [--widths]
 //! ```
 
 use cloth_core::Solver;
@@ -23,7 +23,9 @@ fn cpu_s(wall: Instant) -> f64 {
 
 fn main() {
     let origin = Instant::now();
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let compare_widths = args.iter().any(|a| a == "--widths");
+    args.retain(|a| a != "--widths");
     let arg = |i: usize, default: f64| {
         args.get(i)
             .map_or(default, |a| a.parse().expect("a number"))
@@ -55,7 +57,7 @@ fn main() {
     let mut force = vec![glam::DVec3::ZERO; pos.len()];
     let widths = ["baseline", "avx2", "avx512"];
     let mut rates = vec![Vec::new(); widths.len()];
-    for _ in 0..5 {
+    for _ in 0..if compare_widths { 5 } else { 0 } {
         for (w, rate) in widths.iter().zip(&mut rates) {
             // SAFETY: this example has one thread (the solver is built on one).
             unsafe { std::env::set_var("HULA_CAD_VECTOR_WIDTH", w) };
@@ -71,6 +73,7 @@ fn main() {
     let springs: Vec<String> = widths
         .iter()
         .zip(&mut rates)
+        .filter(|(_, r)| !r.is_empty())
         .map(|(w, r)| {
             r.sort_by(f64::total_cmp);
             format!("{w} {:.0}", r[2])

@@ -81,6 +81,13 @@ impl CapsuleBins {
             bins.boxes[k] = b;
             bins.union = (bins.union.0.min(b.0), bins.union.1.max(b.1));
         }
+        // grown by a hair, so that a point that rounding puts just outside a box (but that the
+        // exact test finds inside the capsule) is still a candidate for `max_depth`
+        let pad = 1e-9 * (1.0 + bins.union.0.abs().max(bins.union.1.abs()).max_element());
+        bins.union = (
+            bins.union.0 - DVec3::splat(pad),
+            bins.union.1 + DVec3::splat(pad),
+        );
         let extent = bins.union.1 - bins.union.0;
         bins.axis = if extent.x >= extent.y && extent.x >= extent.z {
             0
@@ -166,6 +173,27 @@ pub(crate) fn add_contact_forces(
                 };
                 deepest = deepest.max(hit.depth);
                 out[i] += contact_force(contact, dt, &hit, vel[i], mass[i]);
+            }
+        }
+    }
+    deepest
+}
+
+/// The deepest penetration of any of `pos` into `capsules` moved by `tau` (s) and grown by
+/// `margin` (m), m (0 when none is inside): every point a capsule's exact test finds inside,
+/// found through the bins of [`add_contact_forces`].
+pub(crate) fn max_depth(capsules: &[Capsule], tau: f64, margin: f64, pos: &[DVec3]) -> f64 {
+    let mut deepest = 0.0f64;
+    for group in capsules.chunks(GROUP) {
+        let bins = CapsuleBins::new(group, tau, margin);
+        for &x in pos {
+            let mut mask = bins.candidates(x);
+            while mask != 0 {
+                let k = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if let Some(hit) = bins.capsules[k].contact(x) {
+                    deepest = deepest.max(hit.depth);
+                }
             }
         }
     }

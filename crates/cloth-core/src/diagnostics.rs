@@ -2,7 +2,6 @@
 
 use crate::capsule::Capsule;
 use crate::cloth::Cloth;
-use crate::contact::points_aabb;
 use crate::settings::SimSettings;
 use serde::{Deserialize, Serialize};
 
@@ -55,28 +54,7 @@ pub(crate) fn max_penetration_at(
     margin: f64,
     tau: f64,
 ) -> f64 {
-    if cloth.is_empty() {
-        return 0.0;
-    }
-    let (lo, hi) = points_aabb(&cloth.pos);
-    let mut deepest = 0.0f64;
-    for cap in capsules {
-        let moved = if tau != 0.0 { cap.advanced(tau) } else { *cap };
-        let c = Capsule {
-            radius: cap.radius + margin,
-            ..moved
-        };
-        let (clo, chi) = c.aabb(0.0);
-        if !(lo.cmple(chi).all() && clo.cmple(hi).all()) {
-            continue;
-        }
-        for &x in &cloth.pos {
-            if let Some(hit) = c.contact(x) {
-                deepest = deepest.max(hit.depth);
-            }
-        }
-    }
-    deepest
+    crate::contact::max_depth(capsules, tau, margin, &cloth.pos)
 }
 
 /// True when every position and velocity is finite.

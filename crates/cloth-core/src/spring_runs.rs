@@ -59,6 +59,14 @@ pub(crate) trait SpringPass {
     fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]);
     /// One spring.
     fn one(&mut self, spring: &Spring);
+    /// The `n < BLOCK` springs `(a + j, b + j)` at the end of a run, their constants from `c`
+    /// on in `layout`: one at a time through [`SpringPass::one`] unless the pass does better.
+    #[inline(always)]
+    fn tail(&mut self, layout: &RunLayout, a: usize, b: usize, c: usize, n: usize) {
+        for j in 0..n {
+            self.one(&layout.spring(a + j, b + j, c + j));
+        }
+    }
 }
 
 /// The dashpots of a block of an undamped layout.
@@ -148,11 +156,21 @@ impl RunLayout {
                 let a = first + j;
                 pass.block(a, a + offset, self.consts(start + j));
             }
-            for j in full..len {
-                let a = first + j;
-                pass.one(&self.spring(a, a + offset, start + j));
+            if full < len {
+                let a = first + full;
+                pass.tail(self, a, a + offset, start + full, len - full);
             }
         }
+    }
+
+    /// The constants (rest lengths, stiffnesses, dashpots or `None` undamped) from `c` on.
+    #[inline(always)]
+    pub(crate) fn consts_from(&self, c: usize) -> [Option<&[f64]>; 3] {
+        [
+            Some(&self.rest[c..]),
+            Some(&self.stiffness[c..]),
+            self.damped.then(|| &self.damping[c..]),
+        ]
     }
 }
 

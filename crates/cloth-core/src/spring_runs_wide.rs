@@ -130,7 +130,7 @@ unsafe fn add_avx512<const DAMPED: bool>(
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use crate::cloth::Spring;
-    use crate::spring_runs::{BLOCK, SpringPass, spring_one};
+    use crate::spring_runs::{BLOCK, RunLayout, SpringPass, spring_one};
     use glam::DVec3;
     use std::arch::x86_64::*;
 
@@ -150,46 +150,88 @@ mod avx512 {
         fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
             // SAFETY: this pass is only built in `add_avx512`, which runs where the processor
             // has AVX-512F.
-            unsafe { block::<DAMPED>(self.pos, self.vel, self.out, a, b, consts) }
+            unsafe { block::<DAMPED>(self.pos, self.vel, self.out, a, b, Consts::Full(consts)) }
         }
 
         #[inline(always)]
         fn one(&mut self, spring: &Spring) {
             spring_one::<DAMPED>(spring, self.pos, self.vel, self.out);
         }
+
+        #[inline(always)]
+        fn tail(&mut self, layout: &RunLayout, a: usize, b: usize, c: usize, n: usize) {
+            if b - a < n {
+                // the tail's `a` and `b` ends overlap: one at a time, in the scalar order
+                for j in 0..n {
+                    self.one(&layout.spring(a + j, b + j, c + j));
+                }
+                return;
+            }
+            // No point is both an `a` and a `b` end of the tail, so each takes one update from
+            // it and all `a`s before all `b`s is the scalar order's result.
+            let [rest, k, damping] = layout.consts_from(c);
+            let consts = Consts::Tail {
+                rest: &rest.expect("rest lengths")[..n],
+                k: &k.expect("stiffnesses")[..n],
+                damping: damping.map(|d| &d[..n]),
+            };
+            // SAFETY: as in `block`.
+            unsafe { block::<DAMPED>(self.pos, self.vel, self.out, a, b, consts) }
+        }
     }
 
-    /// Eight interleaved points (24 f64) from `p`.
+    /// The constants of a block.
+    #[derive(Clone, Copy)]
+    enum Consts<'a> {
+        /// A full block of [`BLOCK`] springs: rest lengths, stiffnesses, dashpots.
+        Full([&'a [f64; BLOCK]; 3]),
+        /// The first `rest.len() < BLOCK` springs of a block (no dashpots undamped).
+        Tail {
+            rest: &'a [f64],
+            k: &'a [f64],
+            damping: Option<&'a [f64]>,
+        },
+    }
+
+    /// The lanes of the three registers of `n <= 8` interleaved points.
+    #[inline(always)]
+    fn lanes(n: usize) -> [__mmask8; 3] {
+        let bits = |from: usize| ((1u32 << (3 * n).saturating_sub(from).min(8)) - 1) as __mmask8;
+        [bits(0), bits(8), bits(16)]
+    }
+
+    /// `n <= 8` interleaved points (24 f64, the lanes past `3 n` zero) from `p`.
     ///
     /// # Safety
-    /// `p` points at eight readable `DVec3`.
+    /// `p` points at `n` readable `DVec3` (masked lanes are not read).
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn load(p: *const DVec3) -> [__m512d; 3] {
+    unsafe fn load(p: *const DVec3, m: [__mmask8; 3]) -> [__m512d; 3] {
         let p = p.cast::<f64>();
-        // SAFETY: eight DVec3 are 24 f64 (size asserted above).
+        // SAFETY: the lanes read are inside the `n` DVec3 (size asserted above); masked
+        // lanes do not fault.
         unsafe {
             [
-                _mm512_loadu_pd(p),
-                _mm512_loadu_pd(p.add(8)),
-                _mm512_loadu_pd(p.add(16)),
+                _mm512_maskz_loadu_pd(m[0], p),
+                _mm512_maskz_loadu_pd(m[1], p.add(8)),
+                _mm512_maskz_loadu_pd(m[2], p.add(16)),
             ]
         }
     }
 
-    /// Stores eight interleaved points at `p`.
+    /// Stores `n <= 8` interleaved points at `p` (the lanes of `m`).
     ///
     /// # Safety
-    /// `p` points at eight writable `DVec3`.
+    /// `p` points at `n` writable `DVec3`.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn store(p: *mut DVec3, v: [__m512d; 3]) {
+    unsafe fn store(p: *mut DVec3, m: [__mmask8; 3], v: [__m512d; 3]) {
         let p = p.cast::<f64>();
         // SAFETY: as in `load`, for writing.
         unsafe {
-            _mm512_storeu_pd(p, v[0]);
-            _mm512_storeu_pd(p.add(8), v[1]);
-            _mm512_storeu_pd(p.add(16), v[2]);
+            _mm512_mask_storeu_pd(p, m[0], v[0]);
+            _mm512_mask_storeu_pd(p.add(8), m[1], v[1]);
+            _mm512_mask_storeu_pd(p.add(16), m[2], v[2]);
         }
     }
 
@@ -237,7 +279,8 @@ mod avx512 {
         )
     }
 
-    /// The force loop's block ([`crate::spring_runs`]'s `spring_block`) in AVX-512F.
+    /// The force loop's block ([`crate::spring_runs`]'s `spring_block`) in AVX-512F: the
+    /// springs `(a + j, b + j)` for `j` below the block's length (8, or a tail's).
     #[inline]
     #[target_feature(enable = "avx512f")]
     fn block<const DAMPED: bool>(
@@ -246,25 +289,38 @@ mod avx512 {
         out: &mut [DVec3],
         a: usize,
         b: usize,
-        consts: [&[f64; BLOCK]; 3],
+        consts: Consts,
     ) {
+        let (len, m, [rest, k, damping]) = match consts {
+            Consts::Full(c) => (
+                BLOCK,
+                [0xff; 3],
+                // SAFETY: a block of constants is BLOCK = 8 f64.
+                c.map(|c| unsafe { _mm512_loadu_pd(c.as_ptr()) }),
+            ),
+            Consts::Tail { rest, k, damping } => {
+                let len = rest.len();
+                assert!(len < BLOCK && k.len() == len && damping.is_none_or(|d| d.len() == len));
+                let mask = ((1u32 << len) - 1) as __mmask8;
+                // SAFETY: `len` f64 are read from each slice of `len` (masked lanes are not).
+                let get = |c: &[f64]| unsafe { _mm512_maskz_loadu_pd(mask, c.as_ptr()) };
+                let d = damping.map_or(_mm512_setzero_pd(), get);
+                (len, lanes(len), [get(rest), get(k), d])
+            }
+        };
         let n = pos.len().min(out.len());
         assert!(
-            a.max(b) + BLOCK <= n && (!DAMPED || vel.len() >= n),
+            a.max(b) + len <= n && (!DAMPED || vel.len() >= n),
             "block out of range"
         );
-        // SAFETY (every load and store below): `a..a + 8` and `b..b + 8` are inside `pos`,
-        // `out` and, when damped, `vel` (asserted).
-        let d_aos = unsafe { sub3(load(pos.as_ptr().add(b)), load(pos.as_ptr().add(a))) };
+        // SAFETY (every load and store below): `a..a + len` and `b..b + len` are inside `pos`,
+        // `out` and, when damped, `vel` (asserted), and the masks `m` cover `len` points.
+        let d_aos = unsafe { sub3(load(pos.as_ptr().add(b), m), load(pos.as_ptr().add(a), m)) };
         let d = split(d_aos);
         let l2 = dot(d, d);
-        let [rest, k, damping] = consts.map(|c| {
-            // SAFETY: a block of constants is BLOCK = 8 f64.
-            unsafe { _mm512_loadu_pd(c.as_ptr()) }
-        });
         let one = _mm512_set1_pd(1.0);
         let c = if DAMPED {
-            let dv = unsafe { sub3(load(vel.as_ptr().add(b)), load(vel.as_ptr().add(a))) };
+            let dv = unsafe { sub3(load(vel.as_ptr().add(b), m), load(vel.as_ptr().add(a), m)) };
             let dv = split(dv);
             let r = dot(dv, d);
             let inv = _mm512_div_pd(one, _mm512_sqrt_pd(l2));
@@ -296,9 +352,10 @@ mod avx512 {
         ];
         let o = out.as_mut_ptr();
         unsafe {
-            let sum = load(o.add(a));
+            let sum = load(o.add(a), m);
             store(
                 o.add(a),
+                m,
                 [
                     _mm512_add_pd(sum[0], f[0]),
                     _mm512_add_pd(sum[1], f[1]),
@@ -306,8 +363,8 @@ mod avx512 {
                 ],
             );
             // loaded after the store: where the ends' ranges overlap, the `a` updates come first
-            let sum = load(o.add(b));
-            store(o.add(b), sub3(sum, f));
+            let sum = load(o.add(b), m);
+            store(o.add(b), m, sub3(sum, f));
         }
     }
 }
