@@ -220,17 +220,19 @@ impl Solver {
         }
         let contact_on = self.settings.self_contact.enabled;
         let force_based = self.settings.integrator != Integrator::Xpbd;
-        if contact_on && force_based {
-            if let Some(c) = &mut self.cloth_contact {
-                c.before_step(cloth);
-            }
+        if contact_on
+            && force_based
+            && let Some(c) = &mut self.cloth_contact
+        {
+            c.before_step(cloth);
         }
         let (ctx, state, _, contact) = self.split(capsules);
         state.step(&ctx, cloth, contact);
-        if contact_on && force_based {
-            if let Some(c) = &mut self.cloth_contact {
-                c.after_step(cloth, &self.settings.self_contact);
-            }
+        if contact_on
+            && force_based
+            && let Some(c) = &mut self.cloth_contact
+        {
+            c.after_step(cloth, &self.settings.self_contact);
         }
         self.time += self.settings.dt;
     }

@@ -1,14 +1,17 @@
-//! The spring force loop of [`crate::spring_runs`] compiled for the widest vector unit the
-//! processor has, chosen once at run time: AVX-512 (eight f64 lanes), AVX2 (four), or the
-//! SSE2 baseline (two) that every x86-64 processor has. Other architectures take the baseline.
+//! The spring force loop of [`crate::spring_runs`] on the widest vector unit the processor
+//! has, chosen once at run time: AVX-512 (eight f64 lanes), AVX2 (four), or the SSE2 baseline
+//! (two) that every x86-64 processor has. Other architectures take the baseline.
 //!
 //! The environment variable `HULA_CAD_VECTOR_WIDTH` (`baseline`, `avx2`, `avx512`) caps the
 //! choice, so that one width can be measured against another with one build.
 //!
-//! The wide versions are the same Rust code (the block sweep is written so that the compiler
-//! vectorises it), compiled with the wider instruction set enabled: the same IEEE operations
-//! (add, multiply, divide, square root, all correctly rounded; Rust contracts nothing into
-//! fused multiply-adds), so the forces are bit for bit those of the baseline (tested).
+//! AVX2 is the same Rust code as the baseline (the block sweep is written so that the compiler
+//! vectorises it), compiled with the wider instruction set enabled. AVX-512 has its own block
+//! written with intrinsics ([`avx512`]): the compiled AVX-512 loop was the slowest of the three
+//! on the benchmark machine (201 M springs/s against 254 for SSE2; the intrinsics: 387-405).
+//! Every width does the same IEEE operations in the same order (add, multiply, divide, square
+//! root, all correctly rounded; nothing is contracted into fused multiply-adds), so the forces
+//! are bit for bit those of the baseline (tested).
 
 use crate::spring_runs::SpringRuns;
 use glam::DVec3;

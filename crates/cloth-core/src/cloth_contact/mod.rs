@@ -358,13 +358,15 @@ impl ClothContact {
                 if len > 0.0 && len < reach {
                     let (a, b) = ((a - edge0) as u32, (b - edge0) as u32);
                     let mut dir = d / len;
-                    if s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0 {
-                        if let Ok(k) = old_ee.binary_search_by_key(&(a, b), |c| (c.a, c.b)) {
-                            // the side it was on, in today's direction
-                            if dir.dot(old_ee[k].dir) < 0.0 {
-                                dir = -dir;
-                            }
-                        }
+                    // the side it was on, in today's direction
+                    if s > 0.0
+                        && s < 1.0
+                        && t > 0.0
+                        && t < 1.0
+                        && let Ok(k) = old_ee.binary_search_by_key(&(a, b), |c| (c.a, c.b))
+                        && dir.dot(old_ee[k].dir) < 0.0
+                    {
+                        dir = -dir;
                     }
                     ee.push(EdgeEdge { a, b, dir, reach });
                 }
