@@ -4,6 +4,7 @@
 use super::euler::one_evaluation_step;
 use crate::cloth::Cloth;
 use crate::forces::SpringSet;
+use crate::spring_runs_wide::Width;
 use crate::step::StepContext;
 use glam::DVec3;
 
@@ -14,6 +15,8 @@ pub(crate) struct FbEuler {
     force: Vec<DVec3>,
     /// Force per active spring, N (the scratch of the force evaluation on several threads).
     spring_force: Vec<DVec3>,
+    /// The vector unit of the one-thread point update.
+    width: Width,
 }
 
 impl FbEuler {
@@ -22,6 +25,7 @@ impl FbEuler {
         Self {
             force: vec![DVec3::ZERO; points],
             spring_force: vec![DVec3::ZERO; springs.springs.len()],
+            width: Width::detect(),
         }
     }
 
@@ -32,6 +36,19 @@ impl FbEuler {
 
     /// `v += a Δt`, then `x += v Δt`.
     pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+        #[cfg(target_arch = "x86_64")]
+        if ctx.pool.is_none() && self.width == Width::Avx512 {
+            // `one_evaluation_step` with the point update eight points at a time
+            let dt = ctx.settings.dt;
+            crate::step::drive_kinematic(cloth, ctx.tau);
+            let (force, spring_force) = (&mut self.force, &mut self.spring_force);
+            ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, force, spring_force);
+            let (pos, vel, mass, state) = cloth.motion_mut();
+            // SAFETY: `width` came from `Width::detect`: the processor runs AVX-512F.
+            unsafe { update_avx512(pos, vel, force, mass, state, dt) };
+            crate::step::drive_kinematic(cloth, ctx.tau + dt);
+            return;
+        }
         one_evaluation_step(
             &mut self.force,
             &mut self.spring_force,
@@ -42,5 +59,73 @@ impl FbEuler {
                 *x += *v * dt;
             },
         );
+    }
+}
+
+/// The update of the free points, `a = f / m`, `v += a Δt`, `x += v Δt`, eight points (three
+/// registers of interleaved x y z) at a time with masked stores for the free ones: the scalar
+/// update's IEEE operations lane by lane, so the same bits (its three divisions a point were
+/// a tenth of a `drape-capsules` step).
+///
+/// # Safety
+/// The processor runs AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn update_avx512(
+    pos: &mut [DVec3],
+    vel: &mut [DVec3],
+    force: &[DVec3],
+    mass: &[f64],
+    state: &[crate::cloth::PointState],
+    dt: f64,
+) {
+    use crate::cloth::PointState;
+    use std::arch::x86_64::*;
+    const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
+    let n = pos.len();
+    assert!(vel.len() == n && force.len() >= n && mass.len() >= n && state.len() >= n);
+    let h = _mm512_set1_pd(dt);
+    // each register's lanes hold x y z of points: their masses spread the same way
+    let spread = [
+        _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2),
+        _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5),
+        _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7),
+    ];
+    let full = n / 8 * 8;
+    for i in (0..full).step_by(8) {
+        let mut free = 0u32;
+        for j in 0..8 {
+            free |= ((state[i + j] == PointState::Free) as u32 * 0b111) << (3 * j);
+        }
+        if free == 0 {
+            continue;
+        }
+        // SAFETY: points `i..i + 8` are inside all five slices (asserted): 24 f64 of each
+        // vector slice, 8 masses.
+        unsafe {
+            let m = _mm512_loadu_pd(mass.as_ptr().add(i));
+            let (f, v, x) = (
+                force.as_ptr().add(i).cast::<f64>(),
+                vel.as_mut_ptr().add(i).cast::<f64>(),
+                pos.as_mut_ptr().add(i).cast::<f64>(),
+            );
+            for (r, spread) in spread.iter().enumerate() {
+                let keep = (free >> (8 * r)) as __mmask8;
+                let a = _mm512_div_pd(
+                    _mm512_loadu_pd(f.add(8 * r)),
+                    _mm512_permutexvar_pd(*spread, m),
+                );
+                let v1 = _mm512_add_pd(_mm512_loadu_pd(v.add(8 * r)), _mm512_mul_pd(a, h));
+                let x1 = _mm512_add_pd(_mm512_loadu_pd(x.add(8 * r)), _mm512_mul_pd(v1, h));
+                _mm512_mask_storeu_pd(v.add(8 * r), keep, v1);
+                _mm512_mask_storeu_pd(x.add(8 * r), keep, x1);
+            }
+        }
+    }
+    for i in full..n {
+        if state[i] == PointState::Free {
+            vel[i] += force[i] / mass[i] * dt;
+            pos[i] += vel[i] * dt;
+        }
     }
 }
