@@ -163,14 +163,14 @@ impl RunLayout {
         }
     }
 
-    /// The constants (rest lengths, stiffnesses, dashpots or `None` undamped) from `c` on.
+    /// The `n` constants from `c` on: rest lengths, stiffnesses and (`None` undamped) dashpots.
     #[inline(always)]
-    pub(crate) fn consts_from(&self, c: usize) -> [Option<&[f64]>; 3] {
-        [
-            Some(&self.rest[c..]),
-            Some(&self.stiffness[c..]),
-            self.damped.then(|| &self.damping[c..]),
-        ]
+    pub(crate) fn consts_n(&self, c: usize, n: usize) -> (&[f64], &[f64], Option<&[f64]>) {
+        (
+            &self.rest[c..c + n],
+            &self.stiffness[c..c + n],
+            self.damped.then(|| &self.damping[c..c + n]),
+        )
     }
 }
 

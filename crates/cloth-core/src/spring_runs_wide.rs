@@ -172,12 +172,8 @@ mod avx512 {
             }
             // No point is both an `a` and a `b` end of the tail, so each takes one update from
             // it and all `a`s before all `b`s is the scalar order's result.
-            let [rest, k, damping] = layout.consts_from(c);
-            let consts = Consts::Tail {
-                rest: &rest.expect("rest lengths")[..n],
-                k: &k.expect("stiffnesses")[..n],
-                damping: damping.map(|d| &d[..n]),
-            };
+            let (rest, k, damping) = layout.consts_n(c, n);
+            let consts = Consts::Tail { rest, k, damping };
             // SAFETY: as in `block`.
             unsafe { block::<DAMPED>(self.pos, self.vel, self.out, a, b, consts) }
         }
