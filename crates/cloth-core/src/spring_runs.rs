@@ -59,6 +59,14 @@ pub(crate) trait SpringPass {
     fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]);
     /// One spring.
     fn one(&mut self, spring: &Spring);
+    /// The `n < BLOCK` springs `(a + j, b + j)` at the end of a run, their constants from `c`
+    /// on in `layout`: one at a time through [`SpringPass::one`] unless the pass does better.
+    #[inline(always)]
+    fn tail(&mut self, layout: &RunLayout, a: usize, b: usize, c: usize, n: usize) {
+        for j in 0..n {
+            self.one(&layout.spring(a + j, b + j, c + j));
+        }
+    }
 }
 
 /// The dashpots of a block of an undamped layout.
@@ -148,11 +156,21 @@ impl RunLayout {
                 let a = first + j;
                 pass.block(a, a + offset, self.consts(start + j));
             }
-            for j in full..len {
-                let a = first + j;
-                pass.one(&self.spring(a, a + offset, start + j));
+            if full < len {
+                let a = first + full;
+                pass.tail(self, a, a + offset, start + full, len - full);
             }
         }
+    }
+
+    /// The `n` constants from `c` on: rest lengths, stiffnesses and (`None` undamped) dashpots.
+    #[inline(always)]
+    pub(crate) fn consts_n(&self, c: usize, n: usize) -> (&[f64], &[f64], Option<&[f64]>) {
+        (
+            &self.rest[c..c + n],
+            &self.stiffness[c..c + n],
+            self.damped.then(|| &self.damping[c..c + n]),
+        )
     }
 }
 
@@ -246,8 +264,14 @@ impl SpringRuns {
         vel: &[DVec3],
         out: &mut [DVec3],
     ) {
-        let mut pass = AddForces::<DAMPED> { pos, vel, out };
-        self.layout.sweep(&mut pass);
+        self.sweep(&mut AddForces::<DAMPED> { pos, vel, out });
+    }
+
+    /// Every spring through `pass`: the runs ([`RunLayout::sweep`]), then the loose springs one
+    /// at a time (the force loop's order, whatever the pass's vector unit).
+    #[inline(always)]
+    pub(crate) fn sweep(&self, pass: &mut impl SpringPass) {
+        self.layout.sweep(pass);
         for s in &self.loose {
             pass.one(s);
         }
@@ -457,7 +481,12 @@ fn one_force<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3]) -> DV
 
 /// One spring (the scalar path).
 #[inline(always)]
-fn spring_one<const DAMPED: bool>(s: &Spring, pos: &[DVec3], vel: &[DVec3], out: &mut [DVec3]) {
+pub(crate) fn spring_one<const DAMPED: bool>(
+    s: &Spring,
+    pos: &[DVec3],
+    vel: &[DVec3],
+    out: &mut [DVec3],
+) {
     let f = one_force::<DAMPED>(s, pos, vel);
     out[s.a as usize] += f;
     out[s.b as usize] -= f;
