@@ -67,18 +67,6 @@ impl BoxGrid {
             .push(if finite { Slot::Grid } else { Slot::Skipped });
     }
 
-    /// Lower corner of box `id`, m.
-    #[inline]
-    pub(crate) fn lo(&self, id: usize) -> DVec3 {
-        self.lo[id]
-    }
-
-    /// Upper corner of box `id`, m.
-    #[inline]
-    pub(crate) fn hi(&self, id: usize) -> DVec3 {
-        self.hi[id]
-    }
-
     /// Calls `f(a, b)` once for every pair of overlapping boxes `a < b` for which
     /// `pairs(a, b)` holds. The cells are as wide as the mean box of `sizing` (none there: no
     /// pairs). Boxes from `inert` on pair with no box after them (a range of one kind that

@@ -70,14 +70,7 @@ fn twist_tube_stays_uncrossed_with_contact_and_tangles_without() {
             "{}: the tube must wring through itself",
             method.0
         );
-        if method.0 == Integrator::Xpbd {
-            assert_eq!(on.max, 0, "{}: {} frames crossed", method.0, on.frames);
-        } else {
-            // Not yet crossing-free with FB Euler since the candidates are renewed every few
-            // steps (docs/self-contact.md, "Where it stands"): a few pairs not undone before a
-            // renewal keep their crossing.
-            assert!(on.max * 10 < off.max, "{}: on {} max", method.0, on.max);
-        }
+        assert_eq!(on.max, 0, "{}: {} frames crossed", method.0, on.frames);
     }
 }
 

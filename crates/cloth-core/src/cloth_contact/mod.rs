@@ -46,18 +46,18 @@ use proximity::edge_edge;
 pub use proximity::{PointTriangle, point_triangle};
 use std::time::Instant;
 
-/// A point near a triangle at the last collection.
+/// A point near a triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct VertexFace {
     point: u32,
     triangle: u32,
-    /// +1 when the point was on the side of the triangle's normal, −1 when not.
+    /// +1 when the point is kept on the side of the triangle's normal, −1 when not.
     side: f64,
     /// Deepest wrong-side distance still taken for a pass-through, m.
     reach: f64,
 }
 
-/// Two edges near each other at the last collection.
+/// Two edges near each other.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct EdgeEdge {
     a: u32,
@@ -68,26 +68,28 @@ struct EdgeEdge {
     reach: f64,
 }
 
-/// Wall time of the contact's parts over the solver's life, s: broad phase (boxes and grid),
-/// narrow phase (the distance tests that keep a candidate), response (the projections).
+/// Wall time of the contact's parts over the solver's life, s: broad phase (windows, boxes and
+/// grid), narrow phase (the grid queries and distance tests that keep a candidate), response
+/// (the projections).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SelfContactTiming {
-    /// Building the swept boxes and the grid, and pairing the boxes, s.
+    /// Checking the windows, building or refitting the boxes and the grid, s.
     pub broad_phase_s: f64,
-    /// Measuring the box pairs and keeping the candidates, s.
+    /// Querying the grid for the renewed boxes and measuring the box pairs, s.
     pub narrow_phase_s: f64,
-    /// Projecting the candidates in the substeps, s (force-based integrators; for XPBD it is
-    /// inside the integrator's step and not timed apart).
+    /// Projecting the candidates (and, for the force-based integrators, the velocity filter),
+    /// s.
     pub response_s: f64,
-    /// Candidate point-triangle pairs of the last collection.
+    /// Candidate point-triangle pairs now.
     pub vertex_face: usize,
-    /// Candidate edge-edge pairs of the last collection.
+    /// Candidate edge-edge pairs now.
     pub edge_edge: usize,
-    /// Collections so far (a collection is taken when a point leaves its window).
+    /// Full collections so far (the first, a new thickness, a jump, or more than a quarter of
+    /// the points out of their windows at once).
     #[serde(default)]
     pub collections: u64,
     /// Windows checked so far (one a substep), so `collections / checks` is how often the
-    /// candidates were renewed.
+    /// candidates were collected in full.
     #[serde(default)]
     pub checks: u64,
     /// Point-triangle candidates summed over the checks (divide by `checks` for the mean
@@ -97,31 +99,36 @@ pub struct SelfContactTiming {
     /// Edge-edge candidates summed over the checks.
     #[serde(default)]
     pub edge_edge_sum: u64,
+    /// Partial renewals so far: substeps where some points left their windows and only their
+    /// candidates were collected again.
+    #[serde(default)]
+    pub renewals: u64,
+    /// Points given new windows by the partial renewals, summed.
+    #[serde(default)]
+    pub renewed_points: u64,
 }
 
-/// The contact mesh of one solver (triangles and their edges), the candidates of the last
-/// collection, each point's window, and the buffers of all.
+/// The contact mesh of one solver (triangles and their edges), the candidates, each point's
+/// window, and the buffers of all.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ClothContact {
     triangles: Vec<[u32; 3]>,
     /// Every edge of the triangles once, the lower index first.
     edges: Vec<[u32; 2]>,
     broad: BroadPhase,
-    /// Box pairs of the broad phase (indices of [`BroadPhase`]).
-    pairs: Vec<[u32; 2]>,
-    /// Candidates, in the order the grid reports them.
+    /// Candidates.
     vf: Vec<VertexFace>,
     ee: Vec<EdgeEdge>,
-    /// The candidates of the collection before, whose sides a new collection inherits.
+    /// The candidates given up by a renewal, whose sides the new ones inherit (sorted).
     old_vf: Vec<VertexFace>,
     old_ee: Vec<EdgeEdge>,
-    /// Each point's window: the box of its substep motion at the collection (start to
-    /// predicted end), m, in the collection's frame. The candidates hold while every point,
-    /// less the cloth's mean motion since, stays within [`SKIN`] of its window.
+    /// Each point's window, m: the box of its motion over the substep it was set in (start to
+    /// end, stretched [`LOOKAHEAD`] times further along it). The candidates hold while every
+    /// point stays within [`SKIN`] of its window.
     window_lo: Vec<DVec3>,
     window_hi: Vec<DVec3>,
-    /// Mean predicted position at the collection, m.
-    window_mean: DVec3,
+    /// The points out of their windows at this check.
+    moved: Vec<u32>,
     /// Whether the candidates and windows are of this cloth's state (false before the first
     /// collection and after a change of the settings).
     collected: bool,
@@ -134,12 +141,22 @@ pub(crate) struct ClothContact {
     timing: SelfContactTiming,
 }
 
-/// How far (m, along each axis) a point may move from its window, beyond the cloth's mean
-/// motion, before the candidates are collected again. Two points within the thickness now
-/// were within `thickness + 2 √3 SKIN` plus their substep's travel at the collection, so the
-/// candidates are every pair within that: a wider skin means fewer collections and more
-/// candidates to project at every substep.
+/// How far (m, along each axis) a point may move out of its window before its candidates are
+/// collected again. Two points within the thickness now had boxes (windows grown by half the
+/// thickness and the skin) that overlap, so the candidates are complete: a wider skin means
+/// fewer renewals and more candidates to project at every substep.
 const SKIN: f64 = 0.002;
+
+/// How many substeps ahead a point's window reaches along its motion: a point moving steadily
+/// keeps its window (and its candidates) for that many substeps.
+const LOOKAHEAD: f64 = 3.0;
+
+/// Longest stretch of a window ahead of its point, m: a fast point's window stays small.
+const MAX_AHEAD: f64 = 0.006;
+
+/// Most points (a fraction of all) renewed one by one; more out of their windows at once and
+/// the candidates are collected in full, which is then cheaper.
+const RENEW_FRACTION: f64 = 0.25;
 
 /// How deep (in thicknesses, beyond its own motion along the normal in the substep) a pair
 /// found through the other is put back in one substep: a pass-through of this substep goes
@@ -148,8 +165,8 @@ const SKIN: f64 = 0.002;
 /// the cloth up within 0.1 s).
 const WRONG_SIDE_STEP: f64 = 3.0;
 
-/// Longest travel of a point over one substep the reach allows for, m (12 m/s at 1/600 s): a
-/// point moving farther is flying off, and its reach stays bounded.
+/// Longest travel of a point within its window the reach allows for, m: a point moving
+/// farther is flying off, and its reach stays bounded.
 const MAX_TRAVEL: f64 = 0.02;
 
 /// A point this far (m) beyond its window has jumped (a reset, a seek), not moved: the sides
@@ -183,9 +200,10 @@ impl ClothContact {
     }
 
     /// Makes the candidates hold for positions `now` (m) that were `prev` (m) at the start of
-    /// the substep, with inverse masses `w` (1/kg): collects them again when a point has left
-    /// its window (or on the first call), else keeps them. A substep then costs what the
-    /// pairs within reach of its motion cost, not those of a frame's.
+    /// the substep, with inverse masses `w` (1/kg): the points out of their windows get new
+    /// windows and only their candidates are collected again ([`ClothContact::renew`]); on the
+    /// first call, for a new thickness, after a jump or when many points left at once, all are
+    /// ([`ClothContact::collect`]).
     fn refresh(
         &mut self,
         prev: &[DVec3],
@@ -194,14 +212,35 @@ impl ClothContact {
         settings: &SelfContactSettings,
     ) {
         self.timing.checks += 1;
-        let excursion = if self.collected && self.collected_thickness == settings.thickness {
-            self.excursion(now)
+        if !self.collected || self.collected_thickness != settings.thickness {
+            self.collect(prev, now, w, false, settings);
         } else {
-            f64::INFINITY
-        };
-        if excursion > SKIN || excursion.is_nan() {
-            self.collect(prev, now, w, excursion <= JUMP, settings);
+            let t0 = Instant::now();
+            self.moved.clear();
+            let mut jumped = false;
+            for (i, ((x, lo), hi)) in now
+                .iter()
+                .zip(&self.window_lo)
+                .zip(&self.window_hi)
+                .enumerate()
+            {
+                let out = (*lo - *x).max(*x - *hi).max_element();
+                // (a NaN position is never inside: it is renewed, its boxes left out)
+                if !(out <= SKIN) {
+                    self.moved.push(i as u32);
+                    jumped |= out > JUMP && out.is_finite();
+                }
+            }
+            self.timing.broad_phase_s += t0.elapsed().as_secs_f64();
+            let many = self.moved.len() as f64 > RENEW_FRACTION * now.len() as f64;
+            if jumped || many {
+                self.collect(prev, now, w, !jumped, settings);
+            } else if !self.moved.is_empty() {
+                self.renew(prev, now, w, settings);
+            }
         }
+        self.timing.vertex_face = self.vf.len();
+        self.timing.edge_edge = self.ee.len();
         self.timing.vertex_face_sum += self.vf.len() as u64;
         self.timing.edge_edge_sum += self.ee.len() as u64;
     }
@@ -217,42 +256,37 @@ impl ClothContact {
         settings: &SelfContactSettings,
     ) {
         self.refresh(prev, pos, w, settings);
+        let t0 = Instant::now();
         self.project(pos, prev, w, settings);
+        self.timing.response_s += t0.elapsed().as_secs_f64();
     }
 
-    /// The farthest any point of `pred` (m), less the mean motion since the collection, lies
-    /// outside its window along an axis, m (0 when all are inside; NaN for a NaN position).
-    fn excursion(&self, pred: &[DVec3]) -> f64 {
-        if pred.is_empty() {
-            return 0.0;
-        }
-        let mean = pred.iter().copied().sum::<DVec3>() / pred.len() as f64;
-        let shift = mean - self.window_mean;
-        let mut worst = 0.0f64;
-        for ((x, lo), hi) in pred.iter().zip(&self.window_lo).zip(&self.window_hi) {
-            let y = *x - shift;
-            let out = (*lo - y).max(y - *hi).max_element();
-            if out.is_nan() {
-                // a NaN position ends the search: no window holds it
-                return f64::NAN;
-            }
-            worst = worst.max(out);
-        }
-        worst
+    /// Point `i`'s window for its motion from `prev` to `now` (m).
+    #[inline]
+    fn set_window(&mut self, i: usize, prev: DVec3, now: DVec3) {
+        let step = now - prev;
+        let ahead = step * LOOKAHEAD;
+        let len = ahead.length();
+        let ahead = if len > MAX_AHEAD {
+            ahead * (MAX_AHEAD / len)
+        } else {
+            ahead
+        };
+        let far = now + ahead;
+        self.window_lo[i] = prev.min(now).min(far);
+        self.window_hi[i] = prev.max(now).max(far);
     }
 
-    /// Collects the candidate pairs of a substep from `prev` (m) to `now` (m), with inverse
-    /// masses `w` (1/kg): every point against every triangle not holding it, and every edge against every
-    /// edge sharing no point, whose boxes (each point's box from `prev` to `now`,
-    /// grown by half the thickness and [`SKIN`]) overlap, kept when the distance at `prev` is
-    /// within the reach `thickness + 2 √3 SKIN` plus the pair's travel. A pair also in the
-    /// collection before (`keep_sides`) keeps the side it had while its foot is inside the
-    /// triangle (edges: their closest points inside both), so a pair that passed through
-    /// between two collections is still pushed back.
+    /// Collects every candidate pair of a substep from `prev` (m) to `now` (m), with inverse
+    /// masses `w` (1/kg): each point gets a new window, the grid is built over all boxes
+    /// (windows grown by half the thickness and [`SKIN`]) and every point is paired with every
+    /// triangle not holding it, every edge with every edge sharing no point, whose boxes
+    /// overlap ([`Narrow`] keeps those within reach). With `keep_sides` a pair that was a
+    /// candidate keeps the side it had.
     fn collect(
         &mut self,
         prev: &[DVec3],
-        pred: &[DVec3],
+        now: &[DVec3],
         inv_mass: &[f64],
         keep_sides: bool,
         settings: &SelfContactSettings,
@@ -263,119 +297,165 @@ impl ClothContact {
         std::mem::swap(&mut self.vf, &mut self.old_vf);
         std::mem::swap(&mut self.ee, &mut self.old_ee);
         if keep_sides {
-            // sorted for the look-ups; the new candidates stay in the grid's order
             self.old_vf.sort_unstable_by_key(|c| (c.point, c.triangle));
             self.old_ee.sort_unstable_by_key(|c| (c.a, c.b));
         } else {
             self.old_vf.clear();
             self.old_ee.clear();
         }
+        self.window_lo.resize(now.len(), DVec3::ZERO);
+        self.window_hi.resize(now.len(), DVec3::ZERO);
+        for i in 0..now.len() {
+            self.set_window(i, prev[i], now[i]);
+        }
+        let pad = 0.5 * h + SKIN;
+        self.broad.rebuild(
+            &self.window_lo,
+            &self.window_hi,
+            pad,
+            &self.edges,
+            &self.triangles,
+        );
+        let t1 = Instant::now();
+        self.vf.clear();
+        self.ee.clear();
         let Self {
             triangles,
             edges,
             broad,
-            pairs,
             vf,
             ee,
             old_vf,
             old_ee,
             window_lo,
             window_hi,
-            window_mean,
-            timing,
             ..
         } = self;
-        window_lo.clear();
-        window_hi.clear();
-        window_lo.extend(prev.iter().zip(pred).map(|(a, b)| a.min(*b)));
-        window_hi.extend(prev.iter().zip(pred).map(|(a, b)| a.max(*b)));
-        *window_mean = if pred.is_empty() {
-            DVec3::ZERO
-        } else {
-            pred.iter().copied().sum::<DVec3>() / pred.len() as f64
+        let narrow = Narrow {
+            triangles,
+            edges,
+            prev,
+            inv_mass,
+            window_lo,
+            window_hi,
+            old_vf,
+            old_ee,
+            h,
+            edge0: broad.edge_base(),
+            tri0: broad.triangle_base(),
         };
-        broad.build(window_lo, window_hi, 0.5 * h + SKIN, edges, triangles);
-        pairs.clear();
-        broad.for_each_pair(|a, b| pairs.push([a as u32, b as u32]));
-        let t1 = Instant::now();
-
-        vf.clear();
-        ee.clear();
-        let (edge0, tri0) = (broad.edge_base(), broad.triangle_base());
-        let base = h + 2.0 * 3f64.sqrt() * SKIN;
-        let travel = |i: u32| {
-            (pred[i as usize] - prev[i as usize])
-                .length()
-                .min(MAX_TRAVEL)
-        };
-        let moving = |ids: &[u32]| ids.iter().any(|&i| inv_mass[i as usize] > 0.0);
-        for &[a, b] in pairs.iter() {
-            let (a, b) = (a as usize, b as usize);
-            if broad.kind(a) == Kind::Point {
-                let p = a as u32;
-                let t = triangles[b - tri0];
-                if t.contains(&p) || !(moving(&t) || inv_mass[a] > 0.0) {
-                    continue;
-                }
-                let [ta, tb, tc] = t.map(|i| prev[i as usize]);
-                let Some(pt) = point_triangle(prev[a], ta, tb, tc) else {
-                    continue;
-                };
-                let reach = base + travel(p) + t.map(travel).into_iter().fold(0.0, f64::max);
-                // A point beside the triangle and in its plane is a neighbour on the same
-                // surface (a flat or gently curved sheet), not a layer: it has no side.
-                let same_surface = pt.distance.abs() < 0.5 * h && !pt.inside(0.0);
-                if pt.distance.abs() < reach && !same_surface {
-                    let triangle = (b - tri0) as u32;
-                    let mut side = if pt.distance >= 0.0 { 1.0 } else { -1.0 };
-                    if pt.inside(0.0) {
-                        let key = (p, triangle);
-                        if let Ok(k) = old_vf.binary_search_by_key(&key, |c| (c.point, c.triangle))
-                        {
-                            side = old_vf[k].side;
-                        }
-                    }
-                    vf.push(VertexFace {
-                        point: p,
-                        triangle,
-                        side,
-                        reach,
-                    });
-                }
-            } else {
-                let (ea, eb) = (edges[a - edge0], edges[b - edge0]);
-                let ends = [ea[0], ea[1], eb[0], eb[1]];
-                if ea.iter().any(|p| eb.contains(p)) || !moving(&ends) {
-                    continue;
-                }
-                let [p0, p1, q0, q1] = ends.map(|i| prev[i as usize]);
-                let Some((s, t)) = edge_edge(p0, p1, q0, q1) else {
-                    continue;
-                };
-                let d = p0.lerp(p1, s) - q0.lerp(q1, t);
-                let len = d.length();
-                let reach = base + 2.0 * ends.map(travel).into_iter().fold(0.0, f64::max);
-                if len > 0.0 && len < reach {
-                    let (a, b) = ((a - edge0) as u32, (b - edge0) as u32);
-                    let mut dir = d / len;
-                    if s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0 {
-                        if let Ok(k) = old_ee.binary_search_by_key(&(a, b), |c| (c.a, c.b)) {
-                            // the side it was on, in today's direction
-                            if dir.dot(old_ee[k].dir) < 0.0 {
-                                dir = -dir;
-                            }
-                        }
-                    }
-                    ee.push(EdgeEdge { a, b, dir, reach });
-                }
-            }
+        for p in 0..now.len() {
+            broad.query(p, |t| narrow.vertex_face(p, t, vf));
         }
-        timing.broad_phase_s += (t1 - t0).as_secs_f64();
-        timing.narrow_phase_s += t1.elapsed().as_secs_f64();
-        timing.vertex_face = vf.len();
-        timing.edge_edge = ee.len();
+        for e in broad.edge_base()..broad.triangle_base() {
+            broad.query(e, |f| {
+                if f > e {
+                    narrow.edge_edge(e, f, ee);
+                }
+            });
+        }
+        self.timing.broad_phase_s += (t1 - t0).as_secs_f64();
+        self.timing.narrow_phase_s += t1.elapsed().as_secs_f64();
         self.collected = true;
         self.collected_thickness = h;
+    }
+
+    /// Renews the candidates of the points [`ClothContact::refresh`] found out of their
+    /// windows (`self.moved`), for a substep from `prev` (m) to `now` (m) with inverse masses
+    /// `w` (1/kg): they get new windows, their boxes and those of their edges and triangles
+    /// are refitted in the grid, every candidate of a renewed box is given up and each renewed
+    /// box queried again. A pair found again keeps the side it had.
+    fn renew(
+        &mut self,
+        prev: &[DVec3],
+        now: &[DVec3],
+        inv_mass: &[f64],
+        settings: &SelfContactSettings,
+    ) {
+        let t0 = Instant::now();
+        self.timing.renewals += 1;
+        self.timing.renewed_points += self.moved.len() as u64;
+        let h = settings.thickness;
+        for k in 0..self.moved.len() {
+            let i = self.moved[k] as usize;
+            self.set_window(i, prev[i], now[i]);
+        }
+        self.broad.refit(
+            &self.moved,
+            &self.window_lo,
+            &self.window_hi,
+            0.5 * h + SKIN,
+            &self.edges,
+            &self.triangles,
+        );
+        let t1 = Instant::now();
+        let Self {
+            triangles,
+            edges,
+            broad,
+            vf,
+            ee,
+            old_vf,
+            old_ee,
+            window_lo,
+            window_hi,
+            ..
+        } = self;
+        let (edge0, tri0) = (broad.edge_base(), broad.triangle_base());
+        // the candidates of renewed boxes are given up, their sides kept for the look-ups
+        old_vf.clear();
+        old_ee.clear();
+        vf.retain(|c| {
+            let gone =
+                broad.is_renewed(c.point as usize) || broad.is_renewed(tri0 + c.triangle as usize);
+            if gone {
+                old_vf.push(*c);
+            }
+            !gone
+        });
+        ee.retain(|c| {
+            let gone =
+                broad.is_renewed(edge0 + c.a as usize) || broad.is_renewed(edge0 + c.b as usize);
+            if gone {
+                old_ee.push(*c);
+            }
+            !gone
+        });
+        old_vf.sort_unstable_by_key(|c| (c.point, c.triangle));
+        old_ee.sort_unstable_by_key(|c| (c.a, c.b));
+        let narrow = Narrow {
+            triangles,
+            edges,
+            prev,
+            inv_mass,
+            window_lo,
+            window_hi,
+            old_vf,
+            old_ee,
+            h,
+            edge0,
+            tri0,
+        };
+        for &id in broad.renewed() {
+            let id = id as usize;
+            match broad.kind(id) {
+                Kind::Point => broad.query(id, |t| narrow.vertex_face(id, t, vf)),
+                // a point renewed too was paired from its own query
+                Kind::Triangle => broad.query(id, |p| {
+                    if !broad.is_renewed(p) {
+                        narrow.vertex_face(p, id, vf);
+                    }
+                }),
+                Kind::Edge => broad.query(id, |f| {
+                    if !broad.is_renewed(f) || f > id {
+                        narrow.edge_edge(id.min(f), id.max(f), ee);
+                    }
+                }),
+            }
+        }
+        broad.end_refit();
+        self.timing.broad_phase_s += (t1 - t0).as_secs_f64();
+        self.timing.narrow_phase_s += t1.elapsed().as_secs_f64();
     }
 
     /// Projects every candidate once (Gauss-Seidel, in collection order) on positions `pos`
@@ -449,9 +529,13 @@ impl ClothContact {
         if let Some(c) = self.vf.get(k) {
             let p = c.point as usize;
             let t = self.triangles[c.triangle as usize].map(|i| i as usize);
-            let pt = point_triangle(pos[p], pos[t[0]], pos[t[1]], pos[t[2]])?;
+            let [ta, tb, tc] = t.map(|i| pos[i]);
+            let pt = point_triangle(pos[p], ta, tb, tc)?;
+            if !pt.inside(0.0) {
+                return None;
+            }
             let signed = c.side * pt.distance;
-            if signed >= h || signed < -c.reach || !pt.inside(0.0) {
+            if signed >= h || signed < -c.reach {
                 return None;
             }
             let [b0, b1, b2] = pt.bary;
@@ -467,11 +551,11 @@ impl ClothContact {
         let ids = [ea[0], ea[1], eb[0], eb[1]].map(|i| i as usize);
         let [p0, p1, q0, q1] = ids.map(|i| pos[i]);
         let (s, t) = edge_edge(p0, p1, q0, q1)?;
+        let d = p0.lerp(p1, s) - q0.lerp(q1, t);
+        let len = d.length();
         if s <= 0.0 || s >= 1.0 || t <= 0.0 || t >= 1.0 {
             return None;
         }
-        let d = p0.lerp(p1, s) - q0.lerp(q1, t);
-        let len = d.length();
         let crossed = d.dot(c.dir) < 0.0;
         let signed = if crossed { -len } else { len };
         if signed >= h || signed < -c.reach {
@@ -488,6 +572,140 @@ impl ClothContact {
             n,
         };
         Some((pair, h - signed))
+    }
+}
+
+/// The narrow phase of one collection or renewal: which box pairs the grid reports are kept
+/// as candidates, with their sides.
+struct Narrow<'a> {
+    triangles: &'a [[u32; 3]],
+    edges: &'a [[u32; 2]],
+    /// Positions at the substep's start, m, where distances and sides are measured.
+    prev: &'a [DVec3],
+    /// Inverse masses, 1/kg.
+    inv_mass: &'a [f64],
+    window_lo: &'a [DVec3],
+    window_hi: &'a [DVec3],
+    /// Candidates given up, sorted, whose sides a pair found again keeps.
+    old_vf: &'a [VertexFace],
+    old_ee: &'a [EdgeEdge],
+    /// Thickness, m.
+    h: f64,
+    /// First box ids of the edges and the triangles.
+    edge0: usize,
+    tri0: usize,
+}
+
+impl Narrow<'_> {
+    /// How far point `i` may travel while it keeps its window, m: the window's diagonal
+    /// (bounded by [`MAX_TRAVEL`]).
+    #[inline]
+    fn travel(&self, i: u32) -> f64 {
+        let i = i as usize;
+        (self.window_hi[i] - self.window_lo[i])
+            .length()
+            .min(MAX_TRAVEL)
+    }
+
+    /// The reach of a pair: the thickness, the skins and the travel, m. Two points within the
+    /// thickness at some time the windows hold were within the reach of each other at the
+    /// substep's start.
+    #[inline]
+    fn base(&self) -> f64 {
+        self.h + 2.0 * 3f64.sqrt() * SKIN
+    }
+
+    /// Whether one of `ids` can move.
+    #[inline]
+    fn moving(&self, ids: &[u32]) -> bool {
+        ids.iter().any(|&i| self.inv_mass[i as usize] > 0.0)
+    }
+
+    /// Keeps point `p` against the triangle of box `t_box` as a candidate when the point is
+    /// not one of its corners, something of them moves, and the point is within reach of the
+    /// triangle's plane and not a neighbour in it.
+    #[inline]
+    fn vertex_face(&self, p: usize, t_box: usize, out: &mut Vec<VertexFace>) {
+        let triangle = (t_box - self.tri0) as u32;
+        let t = self.triangles[triangle as usize];
+        let point = p as u32;
+        if t.contains(&point) || !(self.moving(&t) || self.inv_mass[p] > 0.0) {
+            return;
+        }
+        let prev = self.prev;
+        let [ta, tb, tc] = t.map(|i| prev[i as usize]);
+        let corners = t.map(|i| self.travel(i)).into_iter().fold(0.0, f64::max);
+        let reach = self.base() + self.travel(point) + corners;
+        // farther than the reach from the triangle's box: it cannot come within the
+        // thickness while the windows hold (a few comparisons)
+        let r = DVec3::splat(reach);
+        let (lo, hi) = (ta.min(tb).min(tc) - r, ta.max(tb).max(tc) + r);
+        if !(prev[p].cmpge(lo).all() && prev[p].cmple(hi).all()) {
+            return;
+        }
+        let Some(pt) = point_triangle(prev[p], ta, tb, tc) else {
+            return;
+        };
+        // A point beside the triangle and in its plane is a neighbour on the same surface (a
+        // flat or gently curved sheet), not a layer: it has no side.
+        let same_surface = pt.distance.abs() < 0.5 * self.h && !pt.inside(0.0);
+        if pt.distance.abs() >= reach || same_surface {
+            return;
+        }
+        let key = (point, triangle);
+        let side = match self
+            .old_vf
+            .binary_search_by_key(&key, |c| (c.point, c.triangle))
+        {
+            Ok(k) if pt.inside(0.0) => self.old_vf[k].side,
+            _ if pt.distance >= 0.0 => 1.0,
+            _ => -1.0,
+        };
+        out.push(VertexFace {
+            point,
+            triangle,
+            side,
+            reach,
+        });
+    }
+
+    /// Keeps the edges of boxes `a_box < b_box` as a candidate when they share no point,
+    /// something of them moves and their closest points are within reach.
+    #[inline]
+    fn edge_edge(&self, a_box: usize, b_box: usize, out: &mut Vec<EdgeEdge>) {
+        let (a, b) = ((a_box - self.edge0) as u32, (b_box - self.edge0) as u32);
+        let (ea, eb) = (self.edges[a as usize], self.edges[b as usize]);
+        let ends = [ea[0], ea[1], eb[0], eb[1]];
+        if ea.iter().any(|p| eb.contains(p)) || !self.moving(&ends) {
+            return;
+        }
+        let [p0, p1, q0, q1] = ends.map(|i| self.prev[i as usize]);
+        let reach =
+            self.base() + 2.0 * ends.map(|i| self.travel(i)).into_iter().fold(0.0, f64::max);
+        // the edges' boxes farther apart than the reach: out, in a few comparisons
+        let r = DVec3::splat(reach);
+        if !(p0.min(p1).cmple(q0.max(q1) + r).all() && p0.max(p1).cmpge(q0.min(q1) - r).all()) {
+            return;
+        }
+        let Some((s, t)) = edge_edge(p0, p1, q0, q1) else {
+            return;
+        };
+        let d = p0.lerp(p1, s) - q0.lerp(q1, t);
+        let len = d.length();
+        if len <= 0.0 || len >= reach {
+            return;
+        }
+        let mut dir = d / len;
+        let interior = s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0;
+        if let Ok(k) = self.old_ee.binary_search_by_key(&(a, b), |c| (c.a, c.b))
+            && interior
+        {
+            // the side it was on, in today's direction
+            if dir.dot(self.old_ee[k].dir) < 0.0 {
+                dir = -dir;
+            }
+        }
+        out.push(EdgeEdge { a, b, dir, reach });
     }
 }
 
