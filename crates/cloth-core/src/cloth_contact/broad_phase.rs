@@ -511,8 +511,16 @@ mod tests {
         got
     }
 
+    /// Points' boxes (lower and upper corners) with the mesh's edges and triangles.
+    struct Sheet {
+        lo: Vec<DVec3>,
+        hi: Vec<DVec3>,
+        edges: Vec<[u32; 2]>,
+        triangles: Vec<[u32; 3]>,
+    }
+
     /// A crumpled 9 x 9 sheet, one point flung far (an oversized box) and one NaN point.
-    fn sheet() -> (Vec<DVec3>, Vec<DVec3>, Vec<[u32; 2]>, Vec<[u32; 3]>) {
+    fn sheet() -> Sheet {
         let (nx, ny) = (9usize, 9usize);
         let mut seed = 5u64;
         let mut pos = Vec::new();
@@ -534,12 +542,22 @@ mod tests {
         let end: Vec<DVec3> = pos.iter().zip(&vel).map(|(x, v)| *x + *v / 60.0).collect();
         let lo: Vec<DVec3> = pos.iter().zip(&end).map(|(a, b)| a.min(*b)).collect();
         let hi: Vec<DVec3> = pos.iter().zip(&end).map(|(a, b)| a.max(*b)).collect();
-        (lo, hi, edges, triangles)
+        Sheet {
+            lo,
+            hi,
+            edges,
+            triangles,
+        }
     }
 
     #[test]
     fn the_grid_reports_every_overlapping_pair_once() {
-        let (lo, hi, edges, triangles) = sheet();
+        let Sheet {
+            lo,
+            hi,
+            edges,
+            triangles,
+        } = sheet();
         let mut bp = BroadPhase::default();
         bp.rebuild(&lo, &hi, 0.01, &edges, &triangles);
         assert!(!bp.oversized.is_empty(), "the flung point is tested apart");
@@ -550,7 +568,12 @@ mod tests {
 
     #[test]
     fn a_refit_of_some_points_gives_the_pairs_of_a_rebuild() {
-        let (mut lo, mut hi, edges, triangles) = sheet();
+        let Sheet {
+            mut lo,
+            mut hi,
+            edges,
+            triangles,
+        } = sheet();
         let mut bp = BroadPhase::default();
         bp.rebuild(&lo, &hi, 0.01, &edges, &triangles);
         // move a few points (one back from its flight, one far out, one a little)

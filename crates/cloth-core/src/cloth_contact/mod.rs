@@ -226,7 +226,7 @@ impl ClothContact {
             {
                 let out = (*lo - *x).max(*x - *hi).max_element();
                 // (a NaN position is never inside: it is renewed, its boxes left out)
-                if !(out <= SKIN) {
+                if out > SKIN || out.is_nan() {
                     self.moved.push(i as u32);
                     jumped |= out > JUMP && out.is_finite();
                 }
