@@ -45,6 +45,8 @@ pub(crate) struct BoxGrid {
     /// Upper corners, m.
     hi: Vec<DVec3>,
     slots: Vec<Slot>,
+    /// The cell of each box's lower corner in the last pass.
+    cell_lo: Vec<[i64; 3]>,
     entries: Vec<CellEntry>,
     oversized: Vec<u32>,
 }
@@ -110,11 +112,13 @@ impl BoxGrid {
             origin: world_lo,
             inv_cell: 1.0 / cell_side,
         };
+        self.cell_lo.resize(n, [0; 3]);
         for id in 0..n {
             if self.slots[id] != Slot::Grid {
                 continue;
             }
             let (lo, hi) = (grid.cell(self.lo[id]), grid.cell(self.hi[id]));
+            self.cell_lo[id] = lo;
             let cells = (0..3).fold(1i64, |acc, k| {
                 acc.saturating_mul(hi[k].saturating_sub(lo[k]).saturating_add(1))
             });
@@ -155,7 +159,9 @@ impl BoxGrid {
                         continue;
                     }
                     // judged in one cell only: the one holding the lowest corner of the overlap
-                    if pack(grid.cell(self.lo[a].max(self.lo[b]))) != cell {
+                    // (the cell of the larger coordinate is the larger cell)
+                    let (ca, cb) = (self.cell_lo[a], self.cell_lo[b]);
+                    if pack([ca[0].max(cb[0]), ca[1].max(cb[1]), ca[2].max(cb[2])]) != cell {
                         continue;
                     }
                     f(a, b);
