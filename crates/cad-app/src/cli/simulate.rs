@@ -134,9 +134,9 @@ pub fn run(args: SimulateArgs) -> CliResult {
     if let Some(t) = scene.solver().self_contact_timing() {
         if scene.solver().settings.self_contact.enabled {
             println!(
-                "self-contact: broad phase {:.3} s, narrow phase {:.3} s, response after \
-                 force-based steps {:.3} s (XPBD's is inside its substeps); last frame {} \
-                 point-triangle and {} edge-edge candidates; collected {} times in {} \
+                "self-contact: broad phase {:.3} s, narrow phase {:.3} s, response {:.3} s \
+                 (drape included); last frame {} point-triangle and {} edge-edge candidates; \
+                 collected in full {} times and renewed {} times ({} points) in {} \
                  substeps, {:.0} point-triangle and {:.0} edge-edge candidates a substep on \
                  average",
                 t.broad_phase_s,
@@ -145,6 +145,8 @@ pub fn run(args: SimulateArgs) -> CliResult {
                 t.vertex_face,
                 t.edge_edge,
                 t.collections,
+                t.renewals,
+                t.renewed_points,
                 t.checks,
                 t.vertex_face_sum as f64 / t.checks.max(1) as f64,
                 t.edge_edge_sum as f64 / t.checks.max(1) as f64,
