@@ -4,6 +4,7 @@
 use crate::body::BodyMeasurements;
 use crate::design::PauDesign;
 use crate::error::DesignError;
+use crate::print::{PrintPattern, PrintSpec};
 use crate::units::{UnitSystem, YARD, eighths, show, to_yards};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -93,6 +94,44 @@ pub struct PauLayout {
     pub elastic_loops: u32,
     /// Layers.
     pub layers: u32,
+    /// Each layer as cut, innermost first (`layers` of them).
+    pub layer_layouts: Vec<LayerLayout>,
+}
+
+/// One layer of a [`PauLayout`] as cut.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LayerLayout {
+    /// 0 for the innermost layer.
+    pub index: u32,
+    /// Waistline (top row) to hem, m.
+    pub finished_length_m: f64,
+    /// Hem height above the floor, m.
+    pub hem_height_m: f64,
+    /// Its fabric's name.
+    pub fabric: String,
+    /// Its print's name.
+    pub print: String,
+    /// Its main panel as cut: height across the bolt, m (the length is the design's).
+    pub panel_cut_height_m: f64,
+    /// Fabric to buy for it (its panel and tier strips), m.
+    pub yardage_m: f64,
+}
+
+/// One layer of [`PatternSummary::layers`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LayerSummary {
+    /// Waistline to hem, m.
+    pub finished_length_m: f64,
+    /// Hem height above the floor, m.
+    pub hem_height_m: f64,
+    /// Its fabric's name.
+    pub fabric: String,
+    /// Its print's name.
+    pub print: String,
+    /// Its main panel's height across the bolt, m.
+    pub panel_cut_height_m: f64,
+    /// Fabric to buy for it, m.
+    pub yardage_m: f64,
 }
 
 /// The `hula-cad pattern --json` record (field names are a contract).
@@ -112,6 +151,8 @@ pub struct PatternSummary {
     pub yardage_m: f64,
     /// The same in yards.
     pub yardage_yd: f64,
+    /// The layers, innermost first.
+    pub layers: Vec<LayerSummary>,
 }
 
 /// One row of [`PatternSummary`].
@@ -155,12 +196,45 @@ impl PauDesign {
         let layers = self.layers;
         let cut_len = self.fabric_length_m + 2.0 * self.seam_allowance_m;
         let cut_h = self.panel_cut_height(body);
-        let mut pieces = vec![CutPiece {
-            name: "Main panel".into(),
-            count: layers,
-            length_m: cut_len,
-            height_m: cut_h,
-        }];
+        let sheets = self.layer_designs();
+        let mut layer_layouts: Vec<LayerLayout> = sheets
+            .iter()
+            .enumerate()
+            .map(|(k, d)| {
+                let finished = d.length.resolve(body);
+                LayerLayout {
+                    index: k as u32,
+                    finished_length_m: finished,
+                    hem_height_m: waist_h - finished,
+                    fabric: d.fabric.name.clone(),
+                    print: print_name(&d.print),
+                    panel_cut_height_m: d.panel_cut_height(body),
+                    yardage_m: cut_len,
+                }
+            })
+            .collect();
+        // one line of identical main panels, or one a layer when they differ
+        let alike = layer_layouts
+            .iter()
+            .all(|l| l.panel_cut_height_m == cut_h && l.fabric == layer_layouts[0].fabric);
+        let mut pieces = if alike {
+            vec![CutPiece {
+                name: "Main panel".into(),
+                count: layers,
+                length_m: cut_len,
+                height_m: cut_h,
+            }]
+        } else {
+            layer_layouts
+                .iter()
+                .map(|l| CutPiece {
+                    name: format!("Main panel, layer {} ({})", l.index + 1, l.fabric),
+                    count: 1,
+                    length_m: cut_len,
+                    height_m: l.panel_cut_height_m,
+                })
+                .collect()
+        };
         let mut yardage = layers as f64 * cut_len;
         let mut tiers = Vec::new();
         let mut parent = self.fabric_length_m;
@@ -189,6 +263,9 @@ impl PauDesign {
                 height_m: strip_h,
             });
             yardage += (strips * layers) as f64 * strip_h;
+            for l in &mut layer_layouts {
+                l.yardage_m += strips as f64 * strip_h;
+            }
             parent = circ;
         }
         let loops = wb.elastic_rows.len() as u32;
@@ -212,6 +289,7 @@ impl PauDesign {
             elastic_total_m: loops as f64 * (elastic + wb.elastic_overlap_m),
             elastic_loops: loops,
             layers,
+            layer_layouts,
         })
     }
 }
@@ -245,6 +323,18 @@ impl PauLayout {
                 .collect(),
             yardage_m: self.yardage_m,
             yardage_yd: self.yardage_yd(),
+            layers: self
+                .layer_layouts
+                .iter()
+                .map(|l| LayerSummary {
+                    finished_length_m: l.finished_length_m,
+                    hem_height_m: l.hem_height_m,
+                    fabric: l.fabric.clone(),
+                    print: l.print.clone(),
+                    panel_cut_height_m: l.panel_cut_height_m,
+                    yardage_m: l.yardage_m,
+                })
+                .collect(),
         }
     }
 
@@ -286,6 +376,24 @@ impl PauLayout {
                 s(self.trim_m)
             );
         }
+        if self.layer_layouts.len() > 1 {
+            let _ = writeln!(
+                out,
+                "Layers (inside to outside, sewn together at the rows):"
+            );
+            for l in &self.layer_layouts {
+                let _ = writeln!(
+                    out,
+                    "  layer {}: {}, {} print, finished length {} (hem {} off the floor), {:.2} m of fabric",
+                    l.index + 1,
+                    l.fabric,
+                    l.print,
+                    s(l.finished_length_m),
+                    s(l.hem_height_m),
+                    l.yardage_m
+                );
+            }
+        }
         let _ = writeln!(out, "Rows (from the fold down):");
         for r in &self.rows {
             let el = match r.elastic_length_m {
@@ -319,7 +427,72 @@ impl PauLayout {
     }
 }
 
+/// A print as the cut list names it: its pattern, or an image's file.
+fn print_name(print: &PrintSpec) -> String {
+    match &print.pattern {
+        PrintPattern::Solid => "solid".into(),
+        PrintPattern::Hibiscus => "hibiscus".into(),
+        PrintPattern::Palaka => "palaka".into(),
+        PrintPattern::Tapa => "tapa".into(),
+        PrintPattern::Stripes { .. } => "stripes".into(),
+        PrintPattern::HemBorder => "hem border".into(),
+        PrintPattern::Image { path } => path.display().to_string(),
+    }
+}
+
 fn fmt_eighths(yd: f64) -> String {
     let (whole, frac) = eighths(yd);
     format!("{whole}{frac}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::LayerStyle;
+    use crate::{Fabric, FinishedLength};
+
+    #[test]
+    fn each_layer_is_cut_and_counted_with_its_own_length_and_fabric() {
+        let body = BodyMeasurements::default();
+        let alike = PauDesign {
+            layers: 3,
+            ..PauDesign::default()
+        };
+        let l = alike.layout(&body).unwrap();
+        assert_eq!(l.pieces[0].count, 3, "three alike panels on one line");
+        assert_eq!(l.layer_layouts.len(), 3);
+        let sum: f64 = l.layer_layouts.iter().map(|l| l.yardage_m).sum();
+        assert!((sum - l.yardage_m).abs() < 1e-12);
+
+        let short = PauDesign {
+            layers: 2,
+            layer_styles: vec![
+                LayerStyle::default(),
+                LayerStyle {
+                    length: Some(FinishedLength::Custom(0.45)),
+                    fabric: Some(Fabric::chiffon()),
+                    print: Some(PrintSpec {
+                        pattern: PrintPattern::Solid,
+                        ..PrintSpec::default()
+                    }),
+                },
+            ],
+            ..PauDesign::default()
+        };
+        let l = short.layout(&body).unwrap();
+        assert_eq!(l.pieces.len(), 2, "{:?}", l.pieces);
+        assert!(l.pieces.iter().all(|p| p.count == 1));
+        assert!(l.pieces[1].name.contains("layer 2"), "{}", l.pieces[1].name);
+        assert!(l.pieces[1].height_m < l.pieces[0].height_m - 0.1);
+        let s = l.summary();
+        assert_eq!(s.layers.len(), 2);
+        assert!((s.layers[1].finished_length_m - 0.45).abs() < 1e-12);
+        assert_eq!(s.layers[1].fabric, Fabric::chiffon().name);
+        assert_eq!(s.layers[1].print, "solid");
+        assert_eq!(s.layers[0].print, "hibiscus");
+        let ron = ron::to_string(&s).unwrap();
+        assert!(ron.contains("layers:["), "{ron}");
+        let text = l.cut_list_text("two", "poly-cotton", UnitSystem::Metric);
+        assert!(text.contains("layer 2: "), "{text}");
+    }
 }

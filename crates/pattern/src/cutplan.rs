@@ -143,6 +143,30 @@ pub fn cut_plan_svg(design: &PauDesign, layout: &PauLayout, units: UnitSystem) -
         s(layout.panel_cut_length_m),
         s(layout.panel_cut_height_m)
     );
+    // Layers cut shorter than the innermost: their own cut line across the same panel.
+    for l in layout.layer_layouts.iter().skip(1) {
+        if (l.panel_cut_height_m - layout.panel_cut_height_m).abs() < 1e-9 {
+            continue;
+        }
+        let yl = y + mm(l.panel_cut_height_m);
+        let _ = writeln!(
+            body,
+            r#"<line class="cut layer" data-layer="{}" x1="{x0:.1}" y1="{yl:.1}" x2="{:.1}" y2="{yl:.1}"/>"#,
+            l.index,
+            x0 + len
+        );
+        let _ = writeln!(
+            body,
+            r#"<text x="{:.1}" y="{:.1}" class="label">LAYER {} ({}): cut here, {} high (finished length {}, hem fold {} above)</text>"#,
+            x0 + len * 0.5,
+            yl - 8.0,
+            l.index + 1,
+            esc(&l.fabric),
+            s(l.panel_cut_height_m),
+            s(l.finished_length_m),
+            s(bottom_allow)
+        );
+    }
     if layout.trim_m > 1e-4 {
         let _ = writeln!(
             body,
@@ -216,6 +240,7 @@ pub fn cut_plan_svg(design: &PauDesign, layout: &PauLayout, units: UnitSystem) -
 .fold {{ stroke: #06c; stroke-width: 1.0; stroke-dasharray: 20 5 3 5 }}
 .stitch {{ stroke: #444; stroke-width: 0.6; stroke-dasharray: 3 3 }}
 .stitch.elastic {{ stroke: #d60; stroke-width: 1.0 }}
+.cut.layer {{ fill: none; stroke-dasharray: 10 4 }}
 .elastic-piece {{ fill: #fbe3c8; stroke: #d60; stroke-width: 0.6 }}
 text {{ font-family: sans-serif; fill: #222 }}
 .title {{ font-size: {t1:.0}px; font-weight: bold }}

@@ -69,6 +69,25 @@ pub struct HemTier {
     pub fullness: f64,
 }
 
+/// What one layer of a several-layer pa'u has of its own; each `None` takes the design's.
+/// Layers are counted from the inside out (0 is worn against the body).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LayerStyle {
+    /// Where this layer's hem falls (an outer layer may be shorter than the one beneath it,
+    /// never longer).
+    #[serde(default)]
+    pub length: Option<FinishedLength>,
+    /// This layer's fabric.
+    #[serde(default)]
+    pub fabric: Option<Fabric>,
+    /// This layer's print.
+    #[serde(default)]
+    pub print: Option<PrintSpec>,
+}
+
+/// Most layers a design may have (historically five of kapa).
+pub const MAX_LAYERS: u32 = 5;
+
 /// A pa'u design in the maker's own terms (SI units inside).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PauDesign {
@@ -93,8 +112,13 @@ pub struct PauDesign {
     pub seam_allowance_m: f64,
     /// Fabric taken up by the hem (e.g. 1/2" + 1/2" double fold = 1"), m.
     pub hem_allowance_m: f64,
-    /// Layers of fabric sewn together at the waistband (1, 2, historically 5).
+    /// Layers of fabric sewn together at the stitched rows (1 to [`MAX_LAYERS`]; historically
+    /// 5): each its own sheet of cloth, from the inside out.
     pub layers: u32,
+    /// What layers have of their own, innermost first (at most `layers` entries; a layer
+    /// without an entry is the design's length, fabric and print). Not written when empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub layer_styles: Vec<LayerStyle>,
     /// The fabric.
     pub fabric: Fabric,
     /// The print on it.
@@ -132,6 +156,7 @@ impl Default for PauDesign {
             seam_allowance_m: inches(0.625),
             hem_allowance_m: inches(1.0),
             layers: 1,
+            layer_styles: Vec::new(),
             fabric: Fabric::poly_cotton_broadcloth(),
             print: PrintSpec::default(),
         }
@@ -199,10 +224,20 @@ impl PauDesign {
         positive("fabric_width_m", self.fabric_width_m, 3.5)?;
         non_negative("seam_allowance_m", self.seam_allowance_m, 0.1)?;
         non_negative("hem_allowance_m", self.hem_allowance_m, 0.2)?;
-        if self.layers == 0 || self.layers > 8 {
+        if self.layers == 0 || self.layers > MAX_LAYERS {
             return Err(DesignError::new(
                 "layers",
-                format!("must be 1 to 8, got {}", self.layers),
+                format!("must be 1 to {MAX_LAYERS}, got {}", self.layers),
+            ));
+        }
+        if self.layer_styles.len() > self.layers as usize {
+            return Err(DesignError::new(
+                "layer_styles",
+                format!(
+                    "{} styles for {} layers",
+                    self.layer_styles.len(),
+                    self.layers
+                ),
             ));
         }
         let wb = &self.waistband;
@@ -346,7 +381,83 @@ impl PauDesign {
         }
         self.fabric.validate()?;
         self.print.validate()?;
+        self.validate_layers(body)
+    }
+
+    /// Each layer as a design of one sheet: its own length, fabric and print where its style
+    /// gives them, the design's otherwise; innermost first, `layers` of them.
+    pub fn layer_designs(&self) -> Vec<PauDesign> {
+        (0..self.layers.max(1) as usize)
+            .map(|k| {
+                let style = self.layer_styles.get(k);
+                PauDesign {
+                    length: style.and_then(|s| s.length).unwrap_or(self.length),
+                    fabric: style
+                        .and_then(|s| s.fabric.clone())
+                        .unwrap_or_else(|| self.fabric.clone()),
+                    print: style
+                        .and_then(|s| s.print.clone())
+                        .unwrap_or_else(|| self.print.clone()),
+                    layers: 1,
+                    layer_styles: Vec::new(),
+                    ..self.clone()
+                }
+            })
+            .collect()
+    }
+
+    /// Checks each layer of its own (a length, fabric or print in `layer_styles[k]`, named so)
+    /// and that no layer hangs below the one beneath it.
+    fn validate_layers(&self, body: &BodyMeasurements) -> Result<(), DesignError> {
+        if self.layers == 1 && self.layer_styles.is_empty() {
+            return Ok(());
+        }
+        let mut beneath: Option<f64> = None;
+        for (k, d) in self.layer_designs().iter().enumerate() {
+            if let Some(style) = self.layer_styles.get(k) {
+                let prefix = |e: DesignError| {
+                    DesignError::new(format!("layer_styles[{k}].{}", e.field), e.message)
+                };
+                if style.length.is_some() {
+                    // the rest of the layer is the design's, already checked: what fails is
+                    // the length (not positive, too long, no skirt below the tiers)
+                    d.validate_single(body).map_err(|e| {
+                        prefix(DesignError::new(
+                            "length",
+                            format!("{}: {}", e.field, e.message),
+                        ))
+                    })?;
+                }
+                if style.fabric.is_some() {
+                    d.fabric.validate().map_err(prefix)?;
+                }
+                if style.print.is_some() {
+                    d.print.validate().map_err(prefix)?;
+                }
+            }
+            let length = d.length.resolve(body);
+            if let Some(inner) = beneath
+                && length > inner + 1e-9
+            {
+                return Err(DesignError::new(
+                    format!("layer_styles[{k}].length"),
+                    format!(
+                        "layer {} ({length:.3} m) would hang below layer {} ({inner:.3} m) beneath it: \
+                         an outer layer is as long as the one beneath or shorter",
+                        k + 1,
+                        k
+                    ),
+                ));
+            }
+            beneath = Some(length);
+        }
         Ok(())
+    }
+
+    /// [`PauDesign::validate`] of a one-layer design (what [`PauDesign::layer_designs`] gives).
+    fn validate_single(&self, body: &BodyMeasurements) -> Result<(), DesignError> {
+        debug_assert!(self.layers == 1 && self.layer_styles.is_empty());
+        self.validate(body)
     }
 
     /// Height of the main panel as cut (across the bolt), m: fold-down + heading + visible

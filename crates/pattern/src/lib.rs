@@ -2,7 +2,8 @@
 //!
 //! The pa'u as the costume maker designs it, and everything made from the design. Every item is
 //! at the crate root; the modules behind them are private:
-//! - the design: [`PauDesign`] (panel, [`Waistband`] rows, elastic, layers, [`HemTier`]s) and its
+//! - the design: [`PauDesign`] (panel, [`Waistband`] rows, elastic, layers with their own
+//!   [`LayerStyle`]s, [`HemTier`]s) and its
 //!   validation, which names the offending field ([`DesignError`]);
 //! - the body: [`BodyMeasurements`] a design needs and the waist/hip [`Ellipse`]s of a
 //!   [`WaistBody`];
@@ -12,7 +13,8 @@
 //!   spring constants ([`CellSprings`]);
 //! - prints: [`PrintSpec`], procedural and imported, with a physical repeat size, rendered to a
 //!   [`PrintTexture`];
-//! - the mesh: the cloth-core tube built from a design ([`build_cloth`] → [`SkirtMesh`]), whose
+//! - the mesh: the cloth-core tubes built from a design, one a layer ([`build_cloth`] →
+//!   [`SkirtMesh`], its [`MeshLayer`]s), whose
 //!   masses and springs follow a new fabric without a rebuild ([`SkirtMesh::respring`]), and
 //!   whose stitched rows ride on the body ([`SkirtMesh::set_targets`]);
 //! - [`TieredSkirt`]: a second design, the gathered tiered skirt, expressed through the pa'u's
@@ -34,14 +36,17 @@ mod tiered;
 mod units;
 
 pub use body::{BodyMeasurements, Ellipse, WaistBody};
-pub use cutlist::{CutPiece, PatternSummary, PauLayout, RowLayout, RowSummary, TierLayout};
+pub use cutlist::{
+    CutPiece, LayerLayout, LayerSummary, PatternSummary, PauLayout, RowLayout, RowSummary,
+    TierLayout,
+};
 pub use cutplan::cut_plan_svg;
-pub use design::{FinishedLength, HemTier, PauDesign, Waistband};
+pub use design::{FinishedLength, HemTier, LayerStyle, MAX_LAYERS, PauDesign, Waistband};
 pub use error::DesignError;
 pub use fabric::{CellSprings, Fabric, FabricPreset, GF_CM2_PER_CM, GF_PER_CM_DEG, OZ_PER_YD2};
 pub use mesh::{
-    FreeStructuralSprings, MeshResolution, RenderMesh, RespringError, RingLayout, RowRing,
-    RowScratch, SkirtMesh, build_cloth,
+    FreeStructuralSprings, MeshLayer, MeshResolution, RenderMesh, RespringError, RingLayout,
+    RowRing, RowScratch, SkirtMesh, build_cloth, layer_gap_m,
 };
 pub use print::{
     MAX_IMAGE_BYTES, MAX_TILE_PX, PrintError, PrintPattern, PrintSpec, PrintTexture, Rgb,

@@ -99,6 +99,7 @@ impl TieredSkirt {
             seam_allowance_m: self.seam_allowance_m,
             hem_allowance_m: self.hem_allowance_m,
             layers: self.layers,
+            layer_styles: Vec::new(),
             fabric: self.fabric.clone(),
             print: self.print.clone(),
         }

@@ -113,7 +113,7 @@ impl RingLayout {
     }
 
     /// Number of cloth points (columns × rings).
-    pub(super) fn point_count(&self) -> usize {
+    pub(crate) fn point_count(&self) -> usize {
         self.columns * self.ring_count()
     }
 

@@ -7,8 +7,10 @@
 //! from the (gathered) start positions; spring constants and masses come from the fabric via
 //! [`Fabric::cell_springs`](crate::Fabric::cell_springs), so they follow the actual cell sizes.
 //!
-//! Several layers are simulated as one tube of their combined mass and stiffness (they are
-//! sewn together at the waistband; no self-collision between them).
+//! Several layers are several tubes in the one cloth, from the inside out, each its own
+//! connected component (no point, spring or triangle shared), built a few millimetres outside
+//! the one beneath and held to it at the stitched rows by their targets (`layers`,
+//! [`MeshLayer`]); cloth-cloth contact keeps them apart below.
 //!
 //! At rest every ring is pleated: a zigzag whose odd columns sit on the ring (an ellipse of the
 //! worn circumference at a stitched row's height, of the body's girth plus clearance lower down)
@@ -25,10 +27,12 @@
 //! and triangles.
 
 mod constants;
+mod layers;
 mod layout;
 mod render;
 mod seat;
 
+pub use layers::{MeshLayer, build_cloth, layer_gap_m};
 pub use layout::RingLayout;
 pub use seat::RowScratch;
 
@@ -79,6 +83,10 @@ pub struct RowRing {
     /// Their targets in hips-local coordinates (relative to `WaistBody::hips_origin`, body
     /// axes): transform by the hips' world matrix to get world targets.
     pub local_targets: Vec<DVec3>,
+    /// How far outside the innermost layer's row this row is held, m (0 on the innermost
+    /// layer): added to the clearance it is seated at outside the capsules, so the layers stay
+    /// stacked at the stitched rows.
+    pub stack_offset_m: f64,
 }
 
 /// A render mesh finer than (or equal to) the simulation mesh; each vertex is a weighted sum of
@@ -109,30 +117,36 @@ impl RenderMesh {
     }
 }
 
-/// The pa'u as cloth.
+/// The pa'u as cloth: every layer's points, triangles and rows in one cloth, the layers'
+/// ranges in `layers`. Fields that describe one grid of rings (`columns`, `ring_below_fold_m`,
+/// `rings`, [`SkirtMesh::index`]) are the innermost layer's; every layer has the same columns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SkirtMesh {
-    /// The simulation cloth (stitched-row points attached).
+    /// The simulation cloth (stitched-row points attached), every layer.
     pub cloth: Cloth,
-    /// Points per ring (around the skirt).
+    /// Points per ring (around the skirt), the same on every layer.
     pub columns: usize,
-    /// Distance of each ring below the fold, measured on the flat fabric, m.
+    /// Distance of each ring of the innermost layer below the fold, measured on the flat
+    /// fabric, m.
     pub ring_below_fold_m: Vec<f64>,
     /// Fabric coordinates of each simulation point, cm: [along the circumference from the seam,
-    /// up from the hem].
+    /// up from its layer's hem].
     pub uvs_cm: Vec<[f64; 2]>,
-    /// Triangles over the simulation points (the seam shares points; use `render` for
-    /// textures, which duplicates the seam column).
+    /// Triangles over the simulation points, every layer (the seam shares points; use `render`
+    /// for textures, which duplicates the seam column).
     pub triangles: Vec<[u32; 3]>,
-    /// The render mesh.
+    /// The render mesh, every layer.
     pub render: RenderMesh,
-    /// The stitched rows and their rings.
+    /// The stitched rows and their rings, every layer's (innermost layer's first).
     pub rows: Vec<RowRing>,
     /// Hips joint at rest, body frame, m.
     pub hips_origin: DVec3,
-    /// The rings on the flat fabric, from which a fabric gives the masses and spring constants
-    /// ([`SkirtMesh::respring`]).
+    /// The innermost layer's rings on the flat fabric, from which a fabric gives the masses
+    /// and spring constants ([`SkirtMesh::respring`]; each layer's own in `layers`).
     pub rings: RingLayout,
+    /// The layers, innermost first: each one's points, triangles, render mesh and rows as
+    /// ranges of the fields above (one layer covers them all).
+    pub layers: Vec<MeshLayer>,
 }
 
 /// The free skirt's structural springs, by index into the mesh's `Cloth::springs`, split by
@@ -203,18 +217,24 @@ impl SkirtMesh {
     /// their strain is the waistband's, not the fabric's). Their strain (length ÷ rest length −
     /// 1) is the skirt's `strain` figure.
     pub fn free_structural_springs(&self) -> FreeStructuralSprings {
-        let below = self
-            .rows
-            .iter()
-            .map(|r| r.mesh_ring)
-            .max()
-            .map_or(0, |r| r + 1);
         let columns = self.columns.max(1);
         let states = self.cloth.states();
-        let free_below = |i: u32| {
-            let i = i as usize;
-            i / columns >= below && states.get(i) == Some(&PointState::Free)
-        };
+        // each point's ring on its layer, and whether it hangs free below its layer's rows
+        let mut ring_of = vec![0usize; self.cloth.len()];
+        let mut hanging = vec![false; self.cloth.len()];
+        for layer in &self.layers {
+            let below = self.rows[layer.rows.clone()]
+                .iter()
+                .map(|r| r.mesh_ring)
+                .max()
+                .map_or(0, |r| r + 1);
+            for i in layer.points() {
+                let ring = (i - layer.first_point as usize) / columns;
+                ring_of[i] = ring;
+                hanging[i] = ring >= below && states.get(i) == Some(&PointState::Free);
+            }
+        }
+        let free_below = |i: u32| hanging.get(i as usize) == Some(&true);
         let mut out = FreeStructuralSprings::default();
         let kinds = self.cloth.spring_kinds();
         for (k, s) in self.cloth.springs().iter().enumerate() {
@@ -224,7 +244,7 @@ impl SkirtMesh {
             {
                 continue;
             }
-            if s.a as usize / columns == s.b as usize / columns {
+            if ring_of[s.a as usize] == ring_of[s.b as usize] {
                 out.horizontal.push(k as u32);
             } else {
                 out.vertical.push(k as u32);
@@ -245,20 +265,25 @@ impl SkirtMesh {
     /// damping time (spring constants). Its thickness and friction are contact parameters of
     /// the solver, not of the mesh. So the only refusals are an invalid fabric and a cloth that
     /// is not this mesh's ([`RespringError`]); the cloth is then left as it was.
+    /// A layer with a fabric of its own ([`MeshLayer::own_fabric`]) keeps it; `fabric` is
+    /// every other layer's.
     pub fn respring(&mut self, fabric: &Fabric) -> Result<(), RespringError> {
         fabric.validate()?;
-        let expected = self.rings.point_count();
+        let expected: usize = self.layers.iter().map(|l| l.rings.point_count()).sum();
         if self.cloth.len() != expected {
             return Err(RespringError::PointCount {
                 points: self.cloth.len(),
                 expected,
             });
         }
-        let masses = self.rings.point_masses(fabric);
-        let columns = self.rings.columns;
         let mut constants = Cloth::new();
-        for (i, &p) in self.cloth.positions().iter().enumerate() {
-            constants.add_point(p, masses[i / columns]);
+        for layer in &self.layers {
+            let fabric = layer.own_fabric.as_ref().unwrap_or(fabric);
+            let masses = layer.rings.point_masses(fabric);
+            let (first, columns) = (layer.first_point as usize, layer.rings.columns);
+            for i in layer.points() {
+                constants.add_point(self.cloth.positions()[i], masses[(i - first) / columns]);
+            }
         }
         for (i, state) in self.cloth.states().iter().enumerate() {
             match state {
@@ -267,28 +292,48 @@ impl SkirtMesh {
                 PointState::Attached => constants.attach(i as u32),
             }
         }
-        self.rings.springs(fabric, |a, b, kind, p, rest| {
-            constants.add_spring_with_rest(a, b, kind, p, rest)
-        });
+        for layer in &self.layers {
+            let fabric = layer.own_fabric.as_ref().unwrap_or(fabric);
+            let first = layer.first_point;
+            layer.rings.springs(fabric, |a, b, kind, p, rest| {
+                constants.add_spring_with_rest(a + first, b + first, kind, p, rest)
+            });
+        }
         self.cloth
             .adopt_constants(&constants)
             .map_err(|_| RespringError::Springs)
     }
 }
 
-/// Builds the cloth of `design` in `fabric` on `body` at `resolution`.
-pub fn build_cloth(
+/// Builds one sheet of cloth: `design` (one layer) in `fabric` on `body` at `resolution`,
+/// `stack_m` (m) outside the innermost layer (0 for it): each ring's worn circumference grows
+/// so that the walls of its pleats, nested in those of the sheet beneath, stand `stack_m`
+/// apart (a ring gathered g : 1 moves out g × `stack_m`). Its one [`MeshLayer`] is filled in
+/// by the caller.
+fn build_sheet(
     design: &PauDesign,
     fabric: &Fabric,
     body: &WaistBody,
     resolution: MeshResolution,
+    stack_m: f64,
 ) -> Result<SkirtMesh, DesignError> {
     let layout = design.layout(&body.measurements)?;
     fabric.validate()?;
     let n = column_count(design, resolution)?;
     let rings = RingLayout::new(design, &layout, resolution.spacing_m, n);
     let row_ring = row_of_each_ring(&layout, &rings);
-    let worn = worn_circumferences(&layout, body, &rings, &row_ring);
+    let mut worn = worn_circumferences(&layout, body, &rings, &row_ring);
+    let mut stack = vec![0.0; worn.len()];
+    if stack_m > 0.0 {
+        for ((w, d), &circ) in worn
+            .iter_mut()
+            .zip(&mut stack)
+            .zip(&rings.ring_circumference_m)
+        {
+            *d = stack_m * (circ / *w).max(1.0);
+            *w = (*w + std::f64::consts::TAU * *d).min(circ);
+        }
+    }
     let mut cloth = Cloth::new();
     let uvs = place_points(
         &mut cloth,
@@ -301,7 +346,14 @@ pub fn build_cloth(
     rings.springs(fabric, |a, b, kind, p, rest| {
         cloth.add_spring_with_rest(a, b, kind, p, rest)
     });
-    let rows = attach_rows(&mut cloth, &rings, &row_ring, &layout, body);
+    let rows = attach_rows(
+        &mut cloth,
+        &rings,
+        &row_ring,
+        &layout,
+        body,
+        (&worn, &stack),
+    );
     let (triangles, outward) = outward_triangles(&cloth, &rings);
     let render = render_mesh(&rings, resolution.render_subdivisions as usize, outward);
     Ok(SkirtMesh {
@@ -314,6 +366,7 @@ pub fn build_cloth(
         rows,
         hips_origin: body.hips_origin,
         rings,
+        layers: Vec::new(),
     })
 }
 
@@ -432,13 +485,15 @@ fn place_points(
 }
 
 /// Attaches the stitched rows' points in `cloth` and returns the rows, their targets where the
-/// points are (hips-local).
+/// points are (hips-local); `(worn, stack)` are each ring's worn circumference and stack
+/// offset (m).
 fn attach_rows(
     cloth: &mut Cloth,
     rings: &RingLayout,
     row_ring: &[Option<usize>],
     layout: &PauLayout,
     body: &WaistBody,
+    (worn, stack): (&[f64], &[f64]),
 ) -> Vec<RowRing> {
     let mut rows = Vec::new();
     for (j, r) in row_ring.iter().enumerate() {
@@ -456,12 +511,10 @@ fn attach_rows(
                 row: rl.index,
                 mesh_ring: j,
                 elastic: rl.elastic,
-                ellipse: body.ring(
-                    layout.fold_height_m - rings.below_fold_m[j],
-                    rl.worn_circumference_m,
-                ),
+                ellipse: body.ring(layout.fold_height_m - rings.below_fold_m[j], worn[j]),
                 points,
                 local_targets,
+                stack_offset_m: stack[j],
             });
         }
     }
@@ -567,13 +620,16 @@ mod tests {
         for d in designs() {
             let m = build(&d, &Fabric::poly_cotton_broadcloth());
             let sel = m.free_structural_springs();
+            // one layer's rings (every layer of these designs is alike)
+            assert!(m.layers.iter().all(|l| l.rings == m.rings));
+            let layers = m.layers.len();
             let below = m.rows.iter().map(|r| r.mesh_ring).max().unwrap() + 1;
             let hanging = m.ring_count() - below;
             assert!(hanging > 5, "{hanging} rings below the waistband");
-            // a tube: every hanging ring closes on itself, every pair of them is joined
-            assert_eq!(sel.horizontal.len(), m.columns * hanging);
-            assert_eq!(sel.vertical.len(), m.columns * (hanging - 1));
-            let ring = |i: u32| i as usize / m.columns;
+            // tubes: every hanging ring closes on itself, every pair of them is joined
+            assert_eq!(sel.horizontal.len(), layers * m.columns * hanging);
+            assert_eq!(sel.vertical.len(), layers * m.columns * (hanging - 1));
+            let ring = |i: u32| (i as usize % m.rings.point_count()) / m.columns;
             for &k in &sel.vertical {
                 let s = m.cloth.springs()[k as usize];
                 assert_eq!(s.a as usize % m.columns, s.b as usize % m.columns);

@@ -81,7 +81,12 @@ impl SkirtMesh {
             let from = out.len();
             out.extend(row.local_targets.iter().map(|l| hips.transform_point3(*l)));
             push.resize(row.points.len(), DVec3::ZERO);
-            seat_ring(&mut out[from..], push, capsules, clearance);
+            seat_ring(
+                &mut out[from..],
+                push,
+                capsules,
+                clearance + row.stack_offset_m,
+            );
         }
     }
 
@@ -102,7 +107,12 @@ impl SkirtMesh {
                 .map(|l| hips.transform_point3(*l))
                 .collect();
             let mut push = vec![DVec3::ZERO; ring.len()];
-            seat_ring(&mut ring, &mut push, capsules, clearance);
+            seat_ring(
+                &mut ring,
+                &mut push,
+                capsules,
+                clearance + row.stack_offset_m,
+            );
             for ((&i, local), w) in row
                 .points
                 .iter()

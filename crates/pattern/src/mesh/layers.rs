@@ -1,0 +1,377 @@
+//! Real layers: a design of N layers becomes N sheets of cloth in one [`Cloth`], innermost
+//! first, each its own connected component (no point, spring or triangle shared), so the
+//! solver's contact, its parallel stepping, a frame cache and an export see one cloth while
+//! each layer keeps its own length and fabric.
+//!
+//! Each sheet is built as a one-layer design ([`PauDesign::layer_designs`]) a stack offset
+//! outside the innermost (k × [`layer_gap_m`] for layer k): its pleats nest in
+//! those beneath with their walls that far apart. The layers are sewn together at the stitched
+//! rows: every layer's row points are attached to targets on the same rows, held the stack
+//! offset further out ([`RowRing::stack_offset_m`](super::RowRing::stack_offset_m)).
+
+use super::{MeshResolution, SkirtMesh, build_sheet};
+use crate::body::WaistBody;
+use crate::design::PauDesign;
+use crate::error::DesignError;
+use crate::fabric::Fabric;
+use cloth_core::{Cloth, PointState, SelfContactSettings};
+use serde::{Deserialize, Serialize};
+use std::ops::Range;
+
+/// One layer of a [`SkirtMesh`]: where its parts lie in the mesh's arrays.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeshLayer {
+    /// Its first cloth point; its points follow on, ring after ring, `columns` a ring.
+    pub first_point: u32,
+    /// Its triangles, a range of [`SkirtMesh::triangles`].
+    pub triangles: Range<usize>,
+    /// Its render vertices, a range of the render mesh's vertices.
+    pub render_vertices: Range<usize>,
+    /// Its render triangles, a range of the render mesh's triangles.
+    pub render_triangles: Range<usize>,
+    /// Its stitched rows, a range of [`SkirtMesh::rows`].
+    pub rows: Range<usize>,
+    /// Distance of each of its rings below the fold on the flat fabric, m.
+    pub ring_below_fold_m: Vec<f64>,
+    /// Its rings on the flat fabric (masses and spring constants from a fabric).
+    pub rings: super::RingLayout,
+    /// Its finished length, waistline to hem, m.
+    pub finished_length_m: f64,
+    /// The fabric of its own, as simulated (`None`: the design's; a respring to a new design
+    /// fabric leaves a layer's own fabric as it is).
+    pub own_fabric: Option<Fabric>,
+    /// How far its pleat walls stand outside the innermost layer's, m (0 for the innermost).
+    pub stack_offset_m: f64,
+}
+
+impl MeshLayer {
+    /// Its cloth points, as indices.
+    pub fn points(&self) -> Range<usize> {
+        let first = self.first_point as usize;
+        first..first + self.rings.point_count()
+    }
+
+    /// Whether cloth point `i` is one of its points.
+    pub fn contains(&self, i: u32) -> bool {
+        self.points().contains(&(i as usize))
+    }
+}
+
+/// The distance kept between the pleat walls of one layer and the next, m: the cloth-cloth
+/// contact's default thickness ([`SelfContactSettings`], which is a fabric's thickness and a
+/// margin) and 1 mm more, so the layers start just outside each other's contact. It does not
+/// depend on the fabric, so neither does the mesh's geometry ([`SkirtMesh::respring`] keeps it).
+pub fn layer_gap_m() -> f64 {
+    SelfContactSettings::default().thickness + 0.001
+}
+
+/// Builds the cloth of `design` in `fabric` on `body` at `resolution`: one sheet for each of
+/// its layers, innermost first (see the module doc). `fabric` is the fabric as simulated of
+/// every layer without one of its own (a layer's own fabric is taken from the design as it
+/// is: pass a design whose layer fabrics are the simulated ones).
+pub fn build_cloth(
+    design: &PauDesign,
+    fabric: &Fabric,
+    body: &WaistBody,
+    resolution: MeshResolution,
+) -> Result<SkirtMesh, DesignError> {
+    design.validate(&body.measurements)?;
+    let mut sheets = Vec::new();
+    let mut stack = 0.0;
+    for (k, sheet) in design.layer_designs().iter().enumerate() {
+        let own = design.layer_styles.get(k).and_then(|s| s.fabric.clone());
+        let layer_fabric = own.clone().unwrap_or_else(|| fabric.clone());
+        if k > 0 {
+            stack += layer_gap_m();
+        }
+        let mut mesh = build_sheet(sheet, &layer_fabric, body, resolution, stack)?;
+        let finished_length_m = sheet.length.resolve(&body.measurements);
+        mesh.layers = vec![whole_layer(&mesh, finished_length_m, own, stack)];
+        sheets.push(mesh);
+    }
+    Ok(stacked(sheets))
+}
+
+/// The one layer of a sheet: all of it.
+fn whole_layer(
+    mesh: &SkirtMesh,
+    finished_length_m: f64,
+    own_fabric: Option<Fabric>,
+    stack_offset_m: f64,
+) -> MeshLayer {
+    MeshLayer {
+        first_point: 0,
+        triangles: 0..mesh.triangles.len(),
+        render_vertices: 0..mesh.render.sources.len(),
+        render_triangles: 0..mesh.render.triangles.len(),
+        rows: 0..mesh.rows.len(),
+        ring_below_fold_m: mesh.ring_below_fold_m.clone(),
+        rings: mesh.rings.clone(),
+        finished_length_m,
+        own_fabric,
+        stack_offset_m,
+    }
+}
+
+/// The sheets (one layer each, innermost first) as one mesh: their points, springs,
+/// triangles, render meshes and rows one after the other, indices moved on; the grid fields
+/// are the innermost sheet's. One sheet is returned as it is.
+fn stacked(mut sheets: Vec<SkirtMesh>) -> SkirtMesh {
+    if sheets.len() == 1 {
+        return sheets.pop().expect("one sheet");
+    }
+    let first = &sheets[0];
+    let mut out = SkirtMesh {
+        cloth: Cloth::new(),
+        columns: first.columns,
+        ring_below_fold_m: first.ring_below_fold_m.clone(),
+        uvs_cm: Vec::new(),
+        triangles: Vec::new(),
+        render: super::RenderMesh {
+            uvs_cm: Vec::new(),
+            triangles: Vec::new(),
+            sources: Vec::new(),
+        },
+        rows: Vec::new(),
+        hips_origin: first.hips_origin,
+        rings: first.rings.clone(),
+        layers: Vec::new(),
+    };
+    for sheet in sheets {
+        let p0 = out.cloth.len() as u32;
+        let (t0, rv0, rt0, r0) = (
+            out.triangles.len(),
+            out.render.sources.len() as u32,
+            out.render.triangles.len(),
+            out.rows.len(),
+        );
+        let c = &sheet.cloth;
+        for (&x, &m) in c.positions().iter().zip(c.masses()) {
+            out.cloth.add_point(x, m);
+        }
+        for (i, state) in c.states().iter().enumerate() {
+            match state {
+                PointState::Free => {}
+                PointState::Pinned => out.cloth.pin(p0 + i as u32),
+                PointState::Attached => out.cloth.attach(p0 + i as u32),
+            }
+        }
+        for (s, &kind) in c.springs().iter().zip(c.spring_kinds()) {
+            let params = cloth_core::SpringParams {
+                stiffness: s.stiffness,
+                damping: s.damping,
+            };
+            out.cloth
+                .add_spring_with_rest(s.a + p0, s.b + p0, kind, params, s.rest_length);
+        }
+        out.uvs_cm.extend_from_slice(&sheet.uvs_cm);
+        out.triangles
+            .extend(sheet.triangles.iter().map(|t| t.map(|i| i + p0)));
+        out.render.uvs_cm.extend_from_slice(&sheet.render.uvs_cm);
+        out.render
+            .triangles
+            .extend(sheet.render.triangles.iter().map(|t| t.map(|i| i + rv0)));
+        out.render.sources.extend(
+            sheet
+                .render
+                .sources
+                .iter()
+                .map(|s| s.map(|(i, w)| (i + p0, w))),
+        );
+        out.rows.extend(sheet.rows.into_iter().map(|mut r| {
+            r.points.iter_mut().for_each(|i| *i += p0);
+            r
+        }));
+        let mut layer = sheet
+            .layers
+            .into_iter()
+            .next()
+            .expect("a sheet has its layer");
+        layer.first_point = p0;
+        layer.triangles = t0..out.triangles.len();
+        layer.render_vertices = rv0 as usize..out.render.sources.len();
+        layer.render_triangles = rt0..out.render.triangles.len();
+        layer.rows = r0..out.rows.len();
+        out.layers.push(layer);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::FinishedLength;
+    use crate::design::LayerStyle;
+
+    fn res() -> MeshResolution {
+        MeshResolution {
+            spacing_m: 0.04,
+            render_subdivisions: 1,
+        }
+    }
+
+    /// The connected components of the triangles' points (union-find), as a label a point.
+    fn components(n: usize, triangles: &[[u32; 3]]) -> Vec<usize> {
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn root(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        for t in triangles {
+            for e in [(t[0], t[1]), (t[1], t[2])] {
+                let (a, b) = (
+                    root(&mut parent, e.0 as usize),
+                    root(&mut parent, e.1 as usize),
+                );
+                parent[a] = b;
+            }
+        }
+        (0..n).map(|i| root(&mut parent, i)).collect()
+    }
+
+    #[test]
+    fn three_layers_are_three_components_of_their_own_lengths_stacked_outward() {
+        let body = WaistBody::default();
+        let d = PauDesign {
+            layers: 3,
+            layer_styles: vec![
+                LayerStyle::default(),
+                LayerStyle {
+                    length: Some(FinishedLength::Custom(0.55)),
+                    fabric: Some(Fabric::chiffon()),
+                    print: None,
+                },
+                LayerStyle {
+                    length: Some(FinishedLength::Custom(0.40)),
+                    ..LayerStyle::default()
+                },
+            ],
+            ..PauDesign::default()
+        };
+        let m = build_cloth(&d, &d.fabric, &body, res()).unwrap();
+        assert_eq!(m.layers.len(), 3);
+        let labels = components(m.cloth.len(), &m.triangles);
+        let mut seen = Vec::new();
+        for (k, layer) in m.layers.iter().enumerate() {
+            // one component a layer, none shared
+            let label = labels[layer.first_point as usize];
+            assert!(layer.points().all(|i| labels[i] == label), "layer {k}");
+            assert!(!seen.contains(&label), "layer {k} shares a component");
+            seen.push(label);
+            for t in &m.triangles[layer.triangles.clone()] {
+                assert!(t.iter().all(|&i| layer.contains(i)), "layer {k}: {t:?}");
+            }
+            for r in &m.rows[layer.rows.clone()] {
+                assert!(r.points.iter().all(|&i| layer.contains(i)));
+                // a gathered row stands out its gathers × the layer's stack offset
+                if k == 0 {
+                    assert_eq!(r.stack_offset_m, 0.0);
+                } else {
+                    assert!(r.stack_offset_m > 2.0 * layer.stack_offset_m, "{r:?}");
+                }
+            }
+            for s in &m.render.sources[layer.render_vertices.clone()] {
+                assert!(s.iter().all(|&(i, _)| layer.contains(i)));
+            }
+        }
+        assert_eq!(m.layers.last().unwrap().points().end, m.cloth.len());
+        assert_eq!(m.layers[2].triangles.end, m.triangles.len());
+        for s in m.cloth.springs() {
+            let k = m.layers.iter().position(|l| l.contains(s.a)).unwrap();
+            assert!(m.layers[k].contains(s.b), "a spring joins two layers");
+        }
+        // lengths: the design's, then 0.55 and 0.40 m; each hem is its layer's lowest ring
+        let inner = d.length.resolve(&body.measurements);
+        let want = [inner, 0.55, 0.40];
+        for (layer, w) in m.layers.iter().zip(want) {
+            assert!((layer.finished_length_m - w).abs() < 1e-12);
+            let hem = layer.points().end - m.columns;
+            let fold = layer.points().start;
+            let (hem_y, fold_y) = (m.cloth.positions()[hem].y, m.cloth.positions()[fold].y);
+            assert!(fold_y - hem_y > w, "{fold_y} - {hem_y} vs {w}");
+        }
+        assert!(m.layers[0].own_fabric.is_none());
+        assert_eq!(m.layers[1].own_fabric, Some(Fabric::chiffon()));
+        // stacked outward: each layer's first row further out than the one beneath
+        let radius = |layer: &MeshLayer| {
+            let r = &m.rows[layer.rows.start];
+            r.points
+                .iter()
+                .map(|&i| {
+                    let p = m.cloth.positions()[i as usize] - m.hips_origin;
+                    (p.x * p.x + p.z * p.z).sqrt()
+                })
+                .sum::<f64>()
+                / r.points.len() as f64
+        };
+        let gap = layer_gap_m();
+        assert!(radius(&m.layers[1]) > radius(&m.layers[0]) + gap);
+        assert!(radius(&m.layers[2]) > radius(&m.layers[1]) + gap);
+        assert!(m.layers[1].stack_offset_m > 0.0);
+        assert!(m.layers[2].stack_offset_m > m.layers[1].stack_offset_m);
+        // a respring gives every layer the constants build_cloth gives it
+        let mut again = m.clone();
+        again.respring(&Fabric::satin()).unwrap();
+        let satin = build_cloth(&d, &Fabric::satin(), &body, res()).unwrap();
+        assert_eq!(again.cloth.masses(), satin.cloth.masses());
+        assert_eq!(again.cloth.springs(), satin.cloth.springs());
+        // free structural springs: every layer's hanging fabric
+        let sel = m.free_structural_springs();
+        let hanging: usize = m
+            .layers
+            .iter()
+            .map(|l| {
+                let below = m.rows[l.rows.clone()]
+                    .iter()
+                    .map(|r| r.mesh_ring)
+                    .max()
+                    .unwrap()
+                    + 1;
+                l.ring_below_fold_m.len() - below
+            })
+            .sum();
+        assert_eq!(sel.horizontal.len(), m.columns * hanging);
+    }
+
+    #[test]
+    fn one_layer_is_the_sheet_as_built() {
+        let body = WaistBody::default();
+        let d = PauDesign::default();
+        let m = build_cloth(&d, &d.fabric, &body, res()).unwrap();
+        let sheet = build_sheet(&d, &d.fabric, &body, res(), 0.0).unwrap();
+        assert_eq!(m.cloth, sheet.cloth);
+        assert_eq!(m.triangles, sheet.triangles);
+        assert_eq!(m.layers.len(), 1);
+        assert_eq!(m.layers[0].points(), 0..m.cloth.len());
+        assert!(m.rows.iter().all(|r| r.stack_offset_m == 0.0));
+    }
+
+    #[test]
+    fn an_outer_layer_longer_than_the_one_beneath_is_refused() {
+        let d = PauDesign {
+            layers: 2,
+            layer_styles: vec![
+                LayerStyle {
+                    length: Some(FinishedLength::Custom(0.5)),
+                    ..LayerStyle::default()
+                },
+                LayerStyle {
+                    length: Some(FinishedLength::Custom(0.6)),
+                    ..LayerStyle::default()
+                },
+            ],
+            ..PauDesign::default()
+        };
+        let e = build_cloth(&d, &d.fabric, &WaistBody::default(), res()).unwrap_err();
+        assert_eq!(e.field, "layer_styles[1].length", "{e}");
+        let six = PauDesign {
+            layers: 6,
+            ..PauDesign::default()
+        };
+        let e = build_cloth(&six, &six.fabric, &WaistBody::default(), res()).unwrap_err();
+        assert_eq!(e.field, "layers", "{e}");
+    }
+}
