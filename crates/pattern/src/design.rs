@@ -224,22 +224,7 @@ impl PauDesign {
         positive("fabric_width_m", self.fabric_width_m, 3.5)?;
         non_negative("seam_allowance_m", self.seam_allowance_m, 0.1)?;
         non_negative("hem_allowance_m", self.hem_allowance_m, 0.2)?;
-        if self.layers == 0 || self.layers > MAX_LAYERS {
-            return Err(DesignError::new(
-                "layers",
-                format!("must be 1 to {MAX_LAYERS}, got {}", self.layers),
-            ));
-        }
-        if self.layer_styles.len() > self.layers as usize {
-            return Err(DesignError::new(
-                "layer_styles",
-                format!(
-                    "{} styles for {} layers",
-                    self.layer_styles.len(),
-                    self.layers
-                ),
-            ));
-        }
+        self.validate_layer_styles()?;
         let wb = &self.waistband;
         positive("waistband.fold_depth_m", wb.fold_depth_m, 0.6)?;
         if wb.row_count == 0 {
@@ -406,34 +391,56 @@ impl PauDesign {
             .collect()
     }
 
-    /// Checks each layer of its own (a length, fabric or print in `layer_styles[k]`, named so)
-    /// and that no layer hangs below the one beneath it.
+    /// The checks of the layers that need no body: 1 to [`MAX_LAYERS`] layers, no more styles
+    /// than layers, and each style's own fabric and print (named `layer_styles[k].fabric...`).
+    pub fn validate_layer_styles(&self) -> Result<(), DesignError> {
+        if self.layers == 0 || self.layers > MAX_LAYERS {
+            return Err(DesignError::new(
+                "layers",
+                format!("must be 1 to {MAX_LAYERS}, got {}", self.layers),
+            ));
+        }
+        if self.layer_styles.len() > self.layers as usize {
+            return Err(DesignError::new(
+                "layer_styles",
+                format!(
+                    "{} styles for {} layers",
+                    self.layer_styles.len(),
+                    self.layers
+                ),
+            ));
+        }
+        for (k, style) in self.layer_styles.iter().enumerate() {
+            let prefix = |e: DesignError| {
+                DesignError::new(format!("layer_styles[{k}].{}", e.field), e.message)
+            };
+            if let Some(f) = &style.fabric {
+                f.validate().map_err(prefix)?;
+            }
+            if let Some(p) = &style.print {
+                p.validate().map_err(prefix)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks each layer's own length (named `layer_styles[k].length`) and that no layer
+    /// hangs below the one beneath it.
     fn validate_layers(&self, body: &BodyMeasurements) -> Result<(), DesignError> {
         if self.layers == 1 && self.layer_styles.is_empty() {
             return Ok(());
         }
         let mut beneath: Option<f64> = None;
         for (k, d) in self.layer_designs().iter().enumerate() {
-            if let Some(style) = self.layer_styles.get(k) {
-                let prefix = |e: DesignError| {
-                    DesignError::new(format!("layer_styles[{k}].{}", e.field), e.message)
-                };
-                if style.length.is_some() {
-                    // the rest of the layer is the design's, already checked: what fails is
-                    // the length (not positive, too long, no skirt below the tiers)
-                    d.validate_single(body).map_err(|e| {
-                        prefix(DesignError::new(
-                            "length",
-                            format!("{}: {}", e.field, e.message),
-                        ))
-                    })?;
-                }
-                if style.fabric.is_some() {
-                    d.fabric.validate().map_err(prefix)?;
-                }
-                if style.print.is_some() {
-                    d.print.validate().map_err(prefix)?;
-                }
+            if self.layer_styles.get(k).is_some_and(|s| s.length.is_some()) {
+                // the rest of the layer is the design's or checked: what fails is the length
+                // (not positive, too long, no skirt below the tiers)
+                d.validate_single(body).map_err(|e| {
+                    DesignError::new(
+                        format!("layer_styles[{k}].length"),
+                        format!("{}: {}", e.field, e.message),
+                    )
+                })?;
             }
             let length = d.length.resolve(body);
             if let Some(inner) = beneath

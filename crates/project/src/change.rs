@@ -18,6 +18,9 @@ pub struct ProjectChange {
     /// The pa'u's cut and construction (`costume.pau` apart from its fabric and print): what
     /// the skirt's geometry is made from.
     pub skirt_shape: bool,
+    /// `costume.pau.layers` or `costume.pau.layer_styles`: how many layers, and a layer's own
+    /// length, fabric or print (part of `skirt_shape` too).
+    pub layers: bool,
     /// The fabric as simulated ([`crate::Simulation::simulated_fabric`]): the design's fabric,
     /// or its stiffness cap for an explicit integrator. Masses and spring constants follow it.
     pub fabric: bool,
@@ -53,6 +56,7 @@ impl ProjectChange {
             avatar: before.avatar != after.avatar,
             mesh_resolution: sa.mesh != sb.mesh,
             skirt_shape: shape_differs(a, b),
+            layers: a.layers != b.layers || a.layer_styles != b.layer_styles,
             fabric: sa.simulated_fabric(&a.fabric) != sb.simulated_fabric(&b.fabric),
             design_fabric: a.fabric != b.fabric,
             print: a.print != b.print,
@@ -87,6 +91,7 @@ fn shape_differs(a: &pattern::PauDesign, b: &pattern::PauDesign) -> bool {
         seam_allowance_m,
         hem_allowance_m,
         layers,
+        layer_styles,
         fabric: _,
         print: _,
     } = a;
@@ -100,6 +105,7 @@ fn shape_differs(a: &pattern::PauDesign, b: &pattern::PauDesign) -> bool {
         || *seam_allowance_m != b.seam_allowance_m
         || *hem_allowance_m != b.hem_allowance_m
         || *layers != b.layers
+        || *layer_styles != b.layer_styles
 }
 
 #[cfg(test)]
@@ -132,6 +138,24 @@ mod tests {
                 ..ProjectChange::default()
             }
         );
+
+        let mut q = p.clone();
+        q.costume.pau.layers = 3;
+        assert_eq!(
+            ProjectChange::between(&p, &q),
+            ProjectChange {
+                skirt_shape: true,
+                layers: true,
+                ..ProjectChange::default()
+            }
+        );
+        let mut r = q.clone();
+        r.costume.pau.layer_styles = vec![pattern::LayerStyle {
+            length: Some(pattern::FinishedLength::Custom(0.5)),
+            ..pattern::LayerStyle::default()
+        }];
+        let c = ProjectChange::between(&q, &r);
+        assert!(c.layers && c.skirt_shape && !c.fabric, "{c:?}");
 
         let mut q = p.clone();
         q.simulation.mesh.spacing_m = 0.05;

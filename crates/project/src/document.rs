@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 /// The format version this build writes. Older versions are migrated on load; newer ones are
 /// refused.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// A hula-cad project: avatar, costume, motion and simulation settings.
 ///
@@ -344,6 +344,10 @@ pub enum InvalidValue {
     /// The print has a value out of range (the inner error names the print field).
     #[error("costume.pau.{0}")]
     Print(pattern::DesignError),
+    /// The layers: their count, or a layer's own fabric or print (the inner error names the
+    /// field: `layers`, `layer_styles[k].fabric...`).
+    #[error("costume.pau.{0}")]
+    Layers(pattern::DesignError),
 }
 
 impl InvalidValue {
@@ -357,6 +361,7 @@ impl InvalidValue {
             InvalidValue::Dance(_) => "motion.dance".to_string(),
             InvalidValue::Fabric(_) => "costume.pau.fabric".to_string(),
             InvalidValue::Print(_) => "costume.pau.print".to_string(),
+            InvalidValue::Layers(e) => format!("costume.pau.{}", e.field),
         }
     }
 }
@@ -477,6 +482,9 @@ impl Project {
         }
         if let Err(e) = self.costume.pau.print.validate() {
             bad.push(InvalidValue::Print(e));
+        }
+        if let Err(e) = self.costume.pau.validate_layer_styles() {
+            bad.push(InvalidValue::Layers(e));
         }
         if bad.is_empty() {
             Ok(())

@@ -772,31 +772,37 @@ pub struct ExportMesh {
 
 impl ExportMesh {
     /// The export mesh of a skirt layer, its texture coordinates into the print `tex`.
+    /// Its vertices are the layer's cloth points (then the seam copies), numbered from 0.
     pub fn new(layer: &SkirtLayer<'_>, tex: &PrintTexture) -> ExportMesh {
         let skirt = layer.mesh;
+        let part = &skirt.layers[layer.layer];
         let cols = skirt.columns.max(1);
-        let n = skirt.uvs_cm.len();
-        let mut source: Vec<u32> = (0..n as u32).collect();
-        let mut uvs_cm: Vec<[f64; 2]> = skirt.uvs_cm.clone();
+        let points = part.points();
+        let first = points.start;
+        let n = points.len();
+        let mut source: Vec<u32> = points.clone().map(|i| i as u32).collect();
+        let layer_uvs = &skirt.uvs_cm[points];
+        let mut uvs_cm: Vec<[f64; 2]> = layer_uvs.to_vec();
         // duplicate of the column-0 point of each ring, placed one column past the last
         let mut dup = vec![u32::MAX; n];
-        let mut indices = Vec::with_capacity(skirt.triangles.len() * 3);
-        for t in &skirt.triangles {
-            let has_last = t.iter().any(|&i| i as usize % cols == cols - 1);
-            let has_first = t.iter().any(|&i| i as usize % cols == 0);
-            for &i in t {
-                let iu = i as usize;
+        let triangles = &skirt.triangles[part.triangles.clone()];
+        let mut indices = Vec::with_capacity(triangles.len() * 3);
+        for t in triangles {
+            let local = t.map(|i| i as usize - first);
+            let has_last = local.iter().any(|&i| i % cols == cols - 1);
+            let has_first = local.iter().any(|&i| i % cols == 0);
+            for iu in local {
                 if cols > 2 && has_last && has_first && iu % cols == 0 {
                     if dup[iu] == u32::MAX {
                         let last = iu + cols - 1;
-                        let step = skirt.uvs_cm[last][0] - skirt.uvs_cm[last - 1][0];
+                        let step = layer_uvs[last][0] - layer_uvs[last - 1][0];
                         dup[iu] = source.len() as u32;
-                        source.push(i);
-                        uvs_cm.push([skirt.uvs_cm[last][0] + step, skirt.uvs_cm[iu][1]]);
+                        source.push((first + iu) as u32);
+                        uvs_cm.push([layer_uvs[last][0] + step, layer_uvs[iu][1]]);
                     }
                     indices.push(dup[iu]);
                 } else {
-                    indices.push(i);
+                    indices.push(iu as u32);
                 }
             }
         }
@@ -845,20 +851,36 @@ impl ExportMesh {
 pub struct SkirtLayer<'a> {
     /// The mesh's name in the .glb (unique in the file).
     pub name: &'a str,
-    /// Rows, rings and texture coordinates of the layer.
+    /// Rows, rings and texture coordinates of the skirt (every layer).
     pub mesh: &'a SkirtMesh,
-    /// The layer's simulated cloth.
+    /// Which of the mesh's layers ([`SkirtMesh::layers`], 0 innermost).
+    pub layer: usize,
+    /// The skirt's simulated cloth (every layer: one cloth).
     pub cloth: &'a Cloth,
 }
 
-/// The skirt layers of `scene`, innermost first: one mesh each in the .glb. A scene holds one
-/// layer today; when it holds several, this list is the one place that names them.
+/// The names of the skirt's layers in a .glb, innermost first: `skirt` alone for one layer
+/// (as a one-layer file always was), `skirt`, `skirt layer 2`, ... for several.
+const LAYER_NAMES: [&str; pattern::MAX_LAYERS as usize] = [
+    "skirt",
+    "skirt layer 2",
+    "skirt layer 3",
+    "skirt layer 4",
+    "skirt layer 5",
+];
+
+/// The skirt layers of `scene`, innermost first: one mesh each in the .glb; this list is the
+/// one place that names them.
 pub fn skirt_layers(scene: &Scene) -> Vec<SkirtLayer<'_>> {
-    vec![SkirtLayer {
-        name: "skirt",
-        mesh: scene.skirt(),
-        cloth: scene.cloth(),
-    }]
+    let mesh = scene.skirt();
+    (0..mesh.layers.len().min(LAYER_NAMES.len()))
+        .map(|layer| SkirtLayer {
+            name: LAYER_NAMES[layer],
+            mesh,
+            layer,
+            cloth: scene.cloth(),
+        })
+        .collect()
 }
 
 /// The one recorder of the scene's motion: the avatar's pose and every skirt layer's export

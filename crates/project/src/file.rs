@@ -304,9 +304,21 @@ impl Project {
                 let old: migrate::ProjectV1 =
                     opts.from_str(text).map_err(|e| parse_error(origin, e))?;
                 unknown = unknown_fields::<migrate::ProjectV1>(text, origin);
-                migrate::v1_to_v2(old).map_err(|problem| ProjectError::Migration {
+                migrate::v1_to_v2(old)
+                    .and_then(migrate::v2_to_v3)
+                    .map_err(|problem| ProjectError::Migration {
+                        origin: origin.to_string(),
+                        version: 1,
+                        problem,
+                    })?
+            }
+            2 => {
+                // version 2 is version 3's schema without the layers' own styles
+                let old: Project = opts.from_str(text).map_err(|e| parse_error(origin, e))?;
+                unknown = unknown_fields::<Project>(text, origin);
+                migrate::v2_to_v3(old).map_err(|problem| ProjectError::Migration {
                     origin: origin.to_string(),
-                    version: 1,
+                    version: 2,
                     problem,
                 })?
             }

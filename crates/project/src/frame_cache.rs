@@ -101,6 +101,7 @@ impl Invalidation {
             avatar,
             mesh_resolution,
             skirt_shape,
+            layers,
             fabric,
             design_fabric: _,
             print: _,
@@ -112,7 +113,15 @@ impl Invalidation {
             frame_rate,
             stiffness_cap: _,
         } = *change;
-        if avatar || mesh_resolution || skirt_shape || dance || heading || looping || frame_rate {
+        if avatar
+            || mesh_resolution
+            || skirt_shape
+            || layers
+            || dance
+            || heading
+            || looping
+            || frame_rate
+        {
             Invalidation::All
         } else if fabric || solver {
             Invalidation::AfterNow

@@ -3,7 +3,11 @@
 //! Version 1 (the first release) was a flat record with lengths in centimetres, the step as a
 //! name, a fixed 60 Hz frame with a substep count, and no wind or contact settings. Version 2
 //! nests the parts under their owning crates' types, stores every length in metres and the
-//! substep in seconds, and adds wind and contact.
+//! substep in seconds, and adds wind and contact. Version 3 makes the pa'u's `layers` real:
+//! N sheets of cloth sewn together at the rows instead of one sheet of N times the mass and
+//! stiffness, at most [`pattern::MAX_LAYERS`], each with an optional length, fabric and print
+//! of its own (`layer_styles`); a version-2 `layers: N` becomes N real layers of the design's
+//! length, fabric and print.
 
 use crate::document::{AvatarChoice, Project};
 use anim::{DanceSpec, StepKind, StepSpec};
@@ -33,6 +37,15 @@ pub enum MigrationError {
     /// `step` names no hula step.
     #[error("unknown step '{0}' in a version-1 file")]
     Step(String),
+    /// `costume.pau.layers` of a version-2 file is more than real layers can be: version 2
+    /// allowed 8 (one sheet of 8 times the mass), version 3 simulates each layer, at most
+    /// [`pattern::MAX_LAYERS`].
+    #[error(
+        "costume.pau.layers: {0} layers were one sheet of {0} times the fabric in version 2; \
+         real layers are 1 to {max}: set layers to {max} or fewer",
+        max = pattern::MAX_LAYERS
+    )]
+    Layers(u32),
 }
 
 /// A version-1 project file, exactly as it was written (frozen: never change this struct).
@@ -162,4 +175,19 @@ fn set_motion(p: &mut Project, old: &ProjectV1) -> Result<(), MigrationError> {
     };
     p.motion.looping = true;
     Ok(())
+}
+
+/// Migrates a version-2 project (version 3's schema without `layer_styles`): its `layers: N`
+/// become N real layers of the design's length, fabric and print. A count above
+/// [`pattern::MAX_LAYERS`] is refused naming the field rather than clamped, so no file loads
+/// as a lighter costume than it was saved as.
+pub(crate) fn v2_to_v3(mut p: Project) -> Result<Project, MigrationError> {
+    let pau = &mut p.costume.pau;
+    if pau.layers > pattern::MAX_LAYERS {
+        return Err(MigrationError::Layers(pau.layers));
+    }
+    // version 2 had no per-layer styles: a field of that name was never read
+    pau.layer_styles.clear();
+    p.format_version = crate::document::FORMAT_VERSION;
+    Ok(p)
 }

@@ -121,6 +121,61 @@ fn v1_lengths_are_converted_from_centimetres() {
 }
 
 #[test]
+fn v2_layers_become_real_layers_and_v3_layers_keep_their_own_styles() {
+    // a v2 `layers: 3` (one sheet of three times the fabric) is three real layers of the
+    // design's length, fabric and print
+    let v2 = Project::load(&fixtures_dir().join("v2-three-layers.ron")).unwrap();
+    let one = Project::load(&fixtures_dir().join("v2-fb-euler.ron")).unwrap();
+    assert_eq!(v2.format_version, 3);
+    assert_eq!(v2.costume.pau.layers, 3);
+    assert!(v2.costume.pau.layer_styles.is_empty());
+    let sheets = v2.costume.pau.layer_designs();
+    assert_eq!(sheets.len(), 3);
+    for d in &sheets {
+        assert_eq!(d.length, one.costume.pau.length);
+        assert_eq!(d.fabric, one.costume.pau.fabric);
+        assert_eq!(d.print, one.costume.pau.print);
+    }
+    // a v3 file: short over long, a chiffon middle layer, a solid outer one
+    let v3 = Project::load(&fixtures_dir().join("v3-short-over-long.ron")).unwrap();
+    let sheets = v3.costume.pau.layer_designs();
+    assert_eq!(sheets.len(), 3);
+    assert_eq!(sheets[0].length, pattern::FinishedLength::MidCalf);
+    assert_eq!(sheets[1].length, pattern::FinishedLength::Custom(0.55));
+    assert_eq!(sheets[2].length, pattern::FinishedLength::Custom(0.4));
+    assert_eq!(sheets[1].fabric.preset, pattern::FabricPreset::Chiffon);
+    assert_eq!(sheets[2].fabric, v3.costume.pau.fabric);
+    assert_eq!(sheets[2].print.pattern, pattern::PrintPattern::Solid);
+    let text = v3.to_ron_string().unwrap();
+    assert!(text.contains("layer_styles: ["), "{text}");
+    assert_eq!(Project::from_ron_str(&text, "resaved").unwrap(), v3);
+    // a one-layer project writes no layer_styles (a v3 file of one layer reads like v2's)
+    assert!(
+        !Project::default()
+            .to_ron_string()
+            .unwrap()
+            .contains("layer_styles")
+    );
+    // v2 allowed 8 layers of one sheet; more than 5 real ones are refused naming the field
+    let text = fs::read_to_string(fixtures_dir().join("v2-three-layers.ron"))
+        .unwrap()
+        .replace("layers: 3,", "layers: 8,");
+    let e = Project::from_ron_str(&text, "eight.ron").unwrap_err();
+    assert!(
+        matches!(e, ProjectError::Migration { version: 2, .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("costume.pau.layers: 8"), "{e}");
+    // and a v3 file of 6 is an invalid design naming the field
+    let six = Project::default()
+        .to_ron_string()
+        .unwrap()
+        .replace("layers: 1,", "layers: 6,");
+    let e = Project::from_ron_str(&six, "six.ron").unwrap_err();
+    assert!(e.to_string().contains("layers"), "{e}");
+}
+
+#[test]
 fn broken_files_name_line_and_column() {
     let good = Project::default().to_ron_string().unwrap();
     // cut the file in the middle

@@ -160,6 +160,8 @@ pub enum RebuildReason {
     /// The dance faces another way: the skirt is draped again on the turned dancer (turning
     /// the body at once would leave the cloth behind).
     Heading,
+    /// Another number of layers, or a layer's own length: other sheets of cloth.
+    Layers,
 }
 
 impl std::fmt::Display for RebuildReason {
@@ -170,6 +172,7 @@ impl std::fmt::Display for RebuildReason {
             RebuildReason::SkirtShape => "the skirt's mesh changes shape",
             RebuildReason::FabricChangesMesh => "the new fabric changes the skirt's mesh",
             RebuildReason::Heading => "the dance faces another way",
+            RebuildReason::Layers => "the skirt's layers changed",
         })
     }
 }
@@ -796,7 +799,11 @@ impl Scene {
         let new_skirt = if change.skirt_shape {
             let s = build_skirt(project, &self.fit, &self.rest)?;
             if !s.cloth.same_topology(&self.cloth) {
-                return Ok(Applied::NeedsRebuild(RebuildReason::SkirtShape));
+                return Ok(Applied::NeedsRebuild(if change.layers {
+                    RebuildReason::Layers
+                } else {
+                    RebuildReason::SkirtShape
+                }));
             }
             Some(s)
         } else {
@@ -872,6 +879,13 @@ impl Scene {
         let fabric = project
             .simulation
             .simulated_fabric(&project.costume.pau.fabric);
+        // a layer of its own fabric keeps it, as simulated now
+        let styles = &project.costume.pau.layer_styles;
+        for (layer, style) in self.skirt.layers.iter_mut().zip(styles) {
+            if let Some(own) = &style.fabric {
+                layer.own_fabric = Some(project.simulation.simulated_fabric(own));
+            }
+        }
         self.skirt.cloth = self.draped.clone();
         let resprung = self.skirt.respring(&fabric);
         let cloth = std::mem::take(&mut self.skirt.cloth);
@@ -894,7 +908,14 @@ fn constants_changed(change: &ProjectChange) -> bool {
 /// stitched rows seated on the rest pose's capsules ([`SkirtMesh::seat_rows`]).
 fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh, SceneError> {
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
-    let mut skirt = pattern::build_cloth(&p.costume.pau, &fabric, &fit.body, p.simulation.mesh)?;
+    // the layers' own fabrics as simulated too
+    let mut design = p.costume.pau.clone();
+    for style in &mut design.layer_styles {
+        if let Some(own) = &mut style.fabric {
+            *own = p.simulation.simulated_fabric(own);
+        }
+    }
+    let mut skirt = pattern::build_cloth(&design, &fabric, &fit.body, p.simulation.mesh)?;
     skirt.cloth.translate(fit.offset);
     // Built in the body's frame: turned with the dancer when the dance faces another way (the
     // stitched rows are seated on the turned body below).
