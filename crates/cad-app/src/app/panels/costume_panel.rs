@@ -3,7 +3,8 @@
 
 use super::{Span, grid_row, length, quantity};
 use pattern::{
-    Fabric, FabricPreset, FinishedLength, HemTier, PauDesign, PrintPattern, PrintSpec, UnitSystem,
+    Fabric, FabricPreset, FinishedLength, HemTier, LayerStyle, PauDesign, PrintPattern, PrintSpec,
+    UnitSystem,
 };
 
 /// What the panel asked for besides edits of the design.
@@ -245,8 +246,9 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign, units: UnitSystem) -> Costu
         grid_row(
             ui,
             "Layers",
-            egui::DragValue::new(&mut design.layers).range(1..=5),
-        );
+            egui::DragValue::new(&mut design.layers).range(1..=pattern::MAX_LAYERS),
+        )
+        .on_hover_text("Sheets of fabric sewn together at the rows, inside to outside");
         let band = &mut design.waistband;
         let fold = length(&mut band.fold_depth_m, 0.02..=0.3, units, Span::Short);
         grid_row(ui, "Waistband fold", fold);
@@ -319,9 +321,110 @@ pub fn ui(ui: &mut egui::Ui, design: &mut PauDesign, units: UnitSystem) -> Costu
             ui.add(quantity(&mut t.fullness, 1.0..=3.0, 0.01, "× fullness"));
         });
     }
+    layers_ui(ui, design, units);
     ui.separator();
     fabric_ui(ui, design);
     ui.separator();
     print_ui(ui, &mut design.print, &mut req, units);
     req
+}
+
+/// The prints a layer can have of its own (an image stays the design's).
+const LAYER_PRINTS: [(&str, PrintPattern); 5] = [
+    ("Solid", PrintPattern::Solid),
+    ("Hibiscus", PrintPattern::Hibiscus),
+    ("Palaka", PrintPattern::Palaka),
+    ("Tapa", PrintPattern::Tapa),
+    ("Hem border", PrintPattern::HemBorder),
+];
+
+/// Each outer layer's own length, fabric and print ([`LayerStyle`]); layer 1, the innermost,
+/// is the design's. Keeps `layer_styles` no longer than the layers and without trailing
+/// entries that have nothing of their own, so a plain design saves as before.
+fn layers_ui(ui: &mut egui::Ui, design: &mut PauDesign, units: UnitSystem) {
+    let n = design.layers as usize;
+    design.layer_styles.truncate(n);
+    if n > 1 {
+        design.layer_styles.resize(n, LayerStyle::default());
+        ui.label(
+            "Layers, inside to outside (an outer layer as long as the one beneath or shorter):",
+        );
+        for k in 1..n {
+            let own_from = (design.length, design.print.clone());
+            let style = &mut design.layer_styles[k];
+            ui.push_id(("layer", k), |ui| layer_row(ui, k, style, units, own_from));
+        }
+    }
+    while design.layer_styles.last() == Some(&LayerStyle::default()) {
+        design.layer_styles.pop();
+    }
+}
+
+/// One layer's row: its own length (or the design's), fabric and print; `design` is the
+/// design's (length, print) an own value starts from.
+fn layer_row(
+    ui: &mut egui::Ui,
+    k: usize,
+    style: &mut LayerStyle,
+    units: UnitSystem,
+    design: (FinishedLength, PrintSpec),
+) {
+    ui.horizontal(|ui| {
+        let l = ui.label(format!("Layer {}", k + 1));
+        let mut own = style.length.is_some();
+        if ui
+            .checkbox(&mut own, "own length")
+            .labelled_by(l.id)
+            .changed()
+        {
+            style.length = own.then_some(design.0);
+        }
+        if let Some(length) = &mut style.length {
+            finished_length_ui(ui, length, l.id, units);
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.add_space(16.0);
+        let fabric = style
+            .fabric
+            .as_ref()
+            .map_or("as layer 1", |f| preset_label(f.preset));
+        let mut chosen = style.fabric.as_ref().map(|f| f.preset);
+        egui::ComboBox::from_id_salt("layer-fabric")
+            .selected_text(fabric)
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut chosen, None, "as layer 1");
+                for p in FabricPreset::ALL {
+                    ui.selectable_value(&mut chosen, Some(p), preset_label(p));
+                }
+            })
+            .response
+            .on_hover_text("This layer's fabric");
+        if chosen != style.fabric.as_ref().map(|f| f.preset) {
+            style.fabric = chosen.map(Fabric::preset);
+        }
+        let print = style.print.as_ref().map_or("as layer 1", |p| {
+            LAYER_PRINTS
+                .iter()
+                .find(|(_, q)| *q == p.pattern)
+                .map_or("own", |(name, _)| name)
+        });
+        let mut chosen = style.print.as_ref().map(|p| p.pattern.clone());
+        egui::ComboBox::from_id_salt("layer-print")
+            .selected_text(print)
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut chosen, None, "as layer 1");
+                for (name, pattern) in &LAYER_PRINTS {
+                    ui.selectable_value(&mut chosen, Some(pattern.clone()), *name);
+                }
+            })
+            .response
+            .on_hover_text("This layer's print (in the design's colours)");
+        if chosen != style.print.as_ref().map(|p| p.pattern.clone()) {
+            style.print = chosen.map(|pattern| PrintSpec {
+                pattern,
+                ..design.1.clone()
+            });
+        }
+    });
 }
