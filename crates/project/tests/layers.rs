@@ -35,15 +35,12 @@ fn three_layers_step_as_one_cloth_and_export_as_three_meshes() {
     assert_eq!(scene.cloth().len(), skirt.layers[2].points().end);
     let points: Vec<usize> = skirt.layers.iter().map(|l| l.points().len()).collect();
     assert!(points[0] > points[1] && points[1] > points[2], "{points:?}");
-    // layers are laid out outward: the outer's stitched rows further from the hips' axis
     let mut rec = SkirtRecorder::with_options(&scene, GlbOptions::new(30.0)).unwrap();
     rec.sample(&scene);
     let dt = scene.frame_dt();
-    let mut frames = 0;
-    for _ in 0..12 {
+    for frame in 0..12 {
         let m = scene.advance(dt);
-        assert!(m.finite, "frame {frames}");
-        frames += 1;
+        assert!(m.finite, "frame {frame}");
         if rec.wants(scene.time(), dt) {
             rec.sample(&scene);
         }
@@ -51,8 +48,7 @@ fn three_layers_step_as_one_cloth_and_export_as_three_meshes() {
     assert!(scene.cloth().positions().iter().all(|x| x.is_finite()));
     let names: Vec<&str> = skirt_layers(&scene).iter().map(|l| l.name).collect();
     assert_eq!(names, ["skirt", "skirt layer 2", "skirt layer 3"]);
-    let samples = rec.meshes().len();
-    assert_eq!(samples, 3);
+    assert_eq!(rec.meshes().len(), 3);
     let vertices: Vec<usize> = rec.meshes().iter().map(|m| m.positions().len()).collect();
     let bytes = rec.into_clip().to_glb().unwrap();
     let (doc, _, _) = gltf::import_slice(&bytes).expect("the glb parses");
