@@ -114,3 +114,37 @@ fn svg_panel_is_as_long_and_wide_as_the_design() {
         }
     }
 }
+
+#[test]
+fn a_shorter_layer_has_its_own_cut_line_across_the_panel() {
+    let body = BodyMeasurements::default();
+    let d = PauDesign {
+        layers: 2,
+        layer_styles: vec![
+            pattern::LayerStyle::default(),
+            pattern::LayerStyle {
+                length: Some(pattern::FinishedLength::Custom(0.45)),
+                ..pattern::LayerStyle::default()
+            },
+        ],
+        ..PauDesign::default()
+    };
+    let l = d.layout(&body).unwrap();
+    let svg = cut_plan_svg(&d, &l, UnitSystem::Metric);
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed XML");
+    let line = doc
+        .descendants()
+        .find(|n| n.attribute("data-layer") == Some("1"))
+        .expect("the outer layer's cut line");
+    let panel = doc
+        .descendants()
+        .find(|n| n.attribute("id") == Some("panel"))
+        .unwrap();
+    let y = |n: roxmltree::Node, a: &str| n.attribute(a).unwrap().parse::<f64>().unwrap();
+    let cut = y(line, "y1") - y(panel, "y");
+    assert!(
+        (cut - l.layer_layouts[1].panel_cut_height_m * 1000.0).abs() < 0.1,
+        "{cut}"
+    );
+    assert!(svg.contains("LAYER 2"), "{svg}");
+}
