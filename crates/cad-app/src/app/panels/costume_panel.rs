@@ -428,3 +428,42 @@ fn layer_row(
         }
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `design` after one frame of the layers' rows.
+    fn shown(mut design: PauDesign) -> PauDesign {
+        let ctx = egui::Context::default();
+        let mut output = ctx.run_ui(egui::RawInput::default(), |ui| {
+            layers_ui(ui, &mut design, UnitSystem::Metric);
+        });
+        output.textures_delta.clear();
+        design
+    }
+
+    #[test]
+    fn layer_styles_follow_the_layer_count_and_keep_only_what_is_their_own() {
+        // styles with nothing of their own are not kept (a plain design saves as before)
+        let plain = shown(PauDesign {
+            layers: 3,
+            ..PauDesign::default()
+        });
+        assert!(plain.layer_styles.is_empty());
+        // an outer layer's own length is kept; fewer layers drop the styles past them
+        let short = LayerStyle {
+            length: Some(FinishedLength::Custom(0.4)),
+            ..LayerStyle::default()
+        };
+        let three = PauDesign {
+            layers: 3,
+            layer_styles: vec![LayerStyle::default(), short.clone(), short.clone()],
+            ..PauDesign::default()
+        };
+        assert_eq!(shown(three.clone()).layer_styles, three.layer_styles);
+        let two = shown(PauDesign { layers: 2, ..three });
+        assert_eq!(two.layer_styles, vec![LayerStyle::default(), short]);
+        two.validate(&pattern::BodyMeasurements::default()).unwrap();
+    }
+}
