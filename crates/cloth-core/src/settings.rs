@@ -181,9 +181,11 @@ pub struct XpbdSettings {
     #[serde(default)]
     pub strain_limit: Option<f64>,
     /// Most pairs of strain-limit passes (down the cloth's order and back) per iteration, 1 to
-    /// 16; the limit stops after a pair that shortened nothing. One pair (the default of files
-    /// that do not name it) leaves a hanging column over the limit, since shortening one spring
-    /// stretches its neighbours; more pairs take that out. Ignored without a strain limit.
+    /// 16; the limit stops when no spring is left that a pass could shorten. One pair (the
+    /// default of files that do not name it) leaves a hanging column over the limit, since
+    /// shortening one spring stretches its neighbours; the later pairs take out what is left
+    /// over three times the limit (only the springs whose ends moved are looked at again).
+    /// Ignored without a strain limit.
     #[serde(default = "default_strain_limit_passes")]
     pub strain_limit_passes: u32,
     /// Before the strain limit's passes, project every stretched run of each column of
@@ -200,6 +202,13 @@ pub struct XpbdSettings {
     /// Ignored without a strain limit.
     #[serde(default)]
     pub strain_limit_contact: bool,
+    /// Most pairs of strain-limit passes in the round after the capsule contact
+    /// ([`XpbdSettings::strain_limit_contact`]), 1 to 16, as `strain_limit_passes` counts them;
+    /// `None` (the default of files that do not name it): `strain_limit_passes`. Where a row
+    /// holds the fabric against a capsule the contact leaves a few springs far over the limit,
+    /// and the later pairs of this round take them out (docs/integrators.md).
+    #[serde(default)]
+    pub strain_limit_contact_passes: Option<u32>,
     /// Over-relaxation factor ω of the spring sweep with more than one iteration (successive
     /// over-relaxation of the multipliers, `Δλ ← ω Δλ`; 1 = plain Gauss-Seidel). Ignored with
     /// one iteration.
@@ -241,6 +250,7 @@ impl Default for XpbdSettings {
             strain_limit_passes: default_strain_limit_passes(),
             strain_limit_chains: false,
             strain_limit_contact: false,
+            strain_limit_contact_passes: None,
             over_relaxation: default_over_relaxation(),
         }
     }
@@ -389,7 +399,7 @@ impl SimSettings {
     /// table of docs/project-format.md). Wider values are absurd for cloth on a dancer and some
     /// make a frame's work unbounded (a Δt of 1e-300 s, 4294967295 XPBD iterations), so files
     /// and people are held to these by [`SimSettings::check_ranges`].
-    pub const RANGES: [FieldRange; 19] = [
+    pub const RANGES: [FieldRange; 20] = [
         FieldRange {
             field: "dt",
             min: 1e-6,
@@ -487,6 +497,12 @@ impl SimSettings {
             unit: "",
         },
         FieldRange {
+            field: "xpbd.strain_limit_contact_passes",
+            min: 1.0,
+            max: 16.0,
+            unit: "",
+        },
+        FieldRange {
             field: "xpbd.over_relaxation",
             min: 1.0,
             max: 1.95,
@@ -507,7 +523,7 @@ impl SimSettings {
     ];
 
     /// The values of the settings in the order of [`SimSettings::RANGES`].
-    fn range_values(&self) -> [f64; 19] {
+    fn range_values(&self) -> [f64; 20] {
         [
             self.dt,
             self.gravity.x,
@@ -526,6 +542,10 @@ impl SimSettings {
             // no limit is in range
             self.xpbd.strain_limit.unwrap_or(0.0),
             self.xpbd.strain_limit_passes as f64,
+            // none is the other passes' count
+            self.xpbd
+                .strain_limit_contact_passes
+                .unwrap_or(self.xpbd.strain_limit_passes) as f64,
             self.xpbd.over_relaxation,
             self.self_contact.thickness,
             self.self_contact.friction,

@@ -29,11 +29,34 @@ use crate::cloth::{Cloth, Spring, SpringKind};
 use crate::tethers::FabricDistance;
 use glam::DVec3;
 
+/// Below this fraction of the squared limit a spring is within it whatever the rounding of the
+/// square root: the chain solve skips the root for it.
+const CERTAINLY_WITHIN: f64 = 1.0 - 1e-9;
+
+/// The pairs of Gauss-Seidel passes after the first shorten (to the limit) only the springs
+/// over this many times the limit: the first pair leaves most springs a hair over it (one
+/// constraint iteration leaves most of a skirt just past 0.1 %, so the limit shortens most of
+/// them every substep), and taking those out again would cost a full pair each time; what the
+/// later pairs are for is the few far over it (on the default skirt, the first rings below the
+/// waistband on the hips' capsules). Measured on the default project over 10 s with four pairs
+/// after the contact: 3x the limit looks at 39 % fewer springs than the full pairs for the same
+/// max (1.14 % against 1.19 %) and p99 (0.31 %); 5x gives p99 0.41 %.
+const FOLLOW_UP_TRIGGER: f64 = 3.0;
+
 /// The structural springs of a cloth, for the strain-limiting pass.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct StrainLimit {
     /// The cloth's structural springs, in the cloth's order.
     springs: Vec<Spring>,
+    /// Where each point's springs start in `incident`, and the end of the last.
+    incident_start: Vec<u32>,
+    /// The positions in `springs` of the springs at each point, point after point.
+    incident: Vec<u32>,
+    /// One bit per spring of `springs`: whether the Gauss-Seidel passes must look at it again
+    /// (an end moved since it was last found within the limit). A spring whose ends did not
+    /// move is still within the limit, so the passes skip it and give the bits of passes over
+    /// every spring.
+    dirty: Vec<u64>,
     /// The structural springs' chains for the exact projection of their stretched runs.
     chains: Box<Chains>,
     /// Number of held points the chains were built for (a change of point states rebuilds).
@@ -150,8 +173,13 @@ impl Chains {
             return false;
         }
         let d = pos[b] - pos[a];
-        let len = d.length();
         let most = ratio * self.rest[from + s];
+        // most springs are well within the limit: rejected without the square root (the
+        // margin keeps the exact test below the one that decides at the boundary)
+        if d.length_squared() < most * most * CERTAINLY_WITHIN {
+            return false;
+        }
+        let len = d.length();
         if len <= most {
             return false;
         }
@@ -221,8 +249,28 @@ impl StrainLimit {
             .iter()
             .filter(|s| **s != crate::cloth::PointState::Free)
             .count();
+        let mut incident_start = vec![0u32; cloth.len() + 1];
+        for s in &springs {
+            incident_start[s.a as usize + 1] += 1;
+            incident_start[s.b as usize + 1] += 1;
+        }
+        for i in 0..cloth.len() {
+            incident_start[i + 1] += incident_start[i];
+        }
+        let mut fill = incident_start.clone();
+        let mut incident = vec![0u32; 2 * springs.len()];
+        for (k, s) in springs.iter().enumerate() {
+            for p in [s.a as usize, s.b as usize] {
+                incident[fill[p] as usize] = k as u32;
+                fill[p] += 1;
+            }
+        }
+        let dirty = vec![0; springs.len().div_ceil(64)];
         Self {
             springs,
+            incident_start,
+            incident,
+            dirty,
             chains,
             held,
         }
@@ -234,9 +282,10 @@ impl StrainLimit {
     }
 
     /// Shortens every structural spring longer than `(1 + strain) L` to that length, in up to
-    /// `passes` pairs of Gauss-Seidel passes (in the cloth's order and back), stopping after a
-    /// pair that shortened nothing (the passes it skips would change nothing either); `w` are
-    /// the inverse masses (0 for held points). No allocation.
+    /// `passes` pairs of Gauss-Seidel passes (in the cloth's order and back; the pairs after the
+    /// first only the springs longer than `(1 + 3 strain) L`, [`FOLLOW_UP_TRIGGER`]), stopping
+    /// when nothing is left that a pass could shorten; `w` are the inverse masses (0 for held
+    /// points). No allocation.
     ///
     /// Shortening a spring moves both its ends, so it stretches its neighbours down the column
     /// again: one pair leaves a hanging column well over the limit (on the default skirt 2.6 %
@@ -253,45 +302,92 @@ impl StrainLimit {
         if chains {
             self.chains.project(ratio, w, pos);
         }
-        for _ in 0..passes.max(1) {
-            let down = limit(self.springs.iter(), ratio, w, pos);
-            let up = limit(self.springs.iter().rev(), ratio, w, pos);
-            if !(down || up) {
+        // every spring is looked at in the first pass
+        self.dirty.fill(!0);
+        if let Some(last) = self.dirty.last_mut() {
+            let tail = self.springs.len() % 64;
+            if tail != 0 {
+                *last = (1u64 << tail) - 1;
+            }
+        }
+        for pair in 0..passes.max(1) {
+            // the first pair shortens every spring over the limit, the later ones those far over
+            let trigger = if pair == 0 {
+                ratio
+            } else {
+                1.0 + FOLLOW_UP_TRIGGER * strain
+            };
+            self.pass(true, trigger, ratio, w, pos);
+            self.pass(false, trigger, ratio, w, pos);
+            // nothing left to look at: a further pair would shorten nothing
+            if self.dirty.iter().all(|&d| d == 0) {
                 break;
+            }
+        }
+    }
+
+    /// One Gauss-Seidel pass of the limit `ratio` × rest length over the springs marked in
+    /// `dirty`, in the cloth's order (`down`) or back: each is cleared as it is looked at, and
+    /// when it is shortened the springs at its two ends are marked (those ahead in this pass
+    /// are looked at in it, those behind in the next), so the pass moves every point as a pass
+    /// over all springs does.
+    fn pass(&mut self, down: bool, trigger: f64, ratio: f64, w: &[f64], pos: &mut [DVec3]) {
+        let words = self.dirty.len();
+        for step in 0..words {
+            let word = if down { step } else { words - 1 - step };
+            let mut ahead = !0u64;
+            loop {
+                let bits = self.dirty[word] & ahead;
+                if bits == 0 {
+                    break;
+                }
+                let bit = if down {
+                    bits.trailing_zeros()
+                } else {
+                    63 - bits.leading_zeros()
+                };
+                self.dirty[word] &= !(1u64 << bit);
+                ahead = if down {
+                    (!0u64).checked_shl(bit + 1).unwrap_or(0)
+                } else {
+                    (1u64 << bit) - 1
+                };
+                let s = self.springs[word * 64 + bit as usize];
+                if limit_spring(s, trigger, ratio, w, pos) {
+                    for p in [s.a as usize, s.b as usize] {
+                        let (from, to) = (self.incident_start[p], self.incident_start[p + 1]);
+                        for &k in &self.incident[from as usize..to as usize] {
+                            self.dirty[k as usize / 64] |= 1u64 << (k % 64);
+                        }
+                    }
+                }
             }
         }
     }
 }
 
-/// One Gauss-Seidel pass of the limit `ratio` × rest length over `springs`; whether it
-/// shortened any spring.
-fn limit<'a>(
-    springs: impl Iterator<Item = &'a Spring>,
-    ratio: f64,
-    w: &[f64],
-    pos: &mut [DVec3],
-) -> bool {
-    let mut any = false;
-    for s in springs {
-        let (a, b) = (s.a as usize, s.b as usize);
-        let wsum = w[a] + w[b];
-        if wsum == 0.0 {
-            continue;
-        }
-        let d = pos[a] - pos[b];
-        let len2 = d.length_squared();
-        let most = ratio * s.rest_length;
-        if len2 <= most * most {
-            continue;
-        }
-        let len = len2.sqrt();
-        // Δx_a = −w_a/(w_a + w_b) (len − most) d/len, Δx_b the opposite share
-        let scale = (most - len) / (len * wsum);
-        pos[a] += d * (w[a] * scale);
-        pos[b] -= d * (w[b] * scale);
-        any = true;
+/// Shortens spring `s` to `ratio` × its rest length when it is longer (its ends moved in
+/// inverse proportion to their masses `w`); whether it did.
+#[inline]
+fn limit_spring(s: Spring, trigger: f64, ratio: f64, w: &[f64], pos: &mut [DVec3]) -> bool {
+    let (a, b) = (s.a as usize, s.b as usize);
+    let wsum = w[a] + w[b];
+    if wsum == 0.0 {
+        return false;
     }
-    any
+    let d = pos[a] - pos[b];
+    let len2 = d.length_squared();
+    let most = ratio * s.rest_length;
+    let over = trigger * s.rest_length;
+    if len2 <= over * over {
+        return false;
+    }
+    let len = len2.sqrt();
+    // Δx_a = −w_a/(w_a + w_b) (len − most) d/len, Δx_b the opposite share
+    let scale = (most - len) / (len * wsum);
+    pos[a] += d * (w[a] * scale);
+    pos[b] -= d * (w[b] * scale);
+    true
 }
 
 #[cfg(test)]
@@ -416,5 +512,77 @@ mod tests {
         let mut slack = start.clone();
         sl.project(0.05, 16, true, &w, &mut slack);
         assert_eq!(slack, start);
+    }
+
+    /// The Gauss-Seidel pairs over every spring in every pass, the later pairs with the
+    /// follow-up trigger, stopping after a pair that shortened nothing.
+    fn passes_over_all(sl: &StrainLimit, strain: f64, passes: u32, w: &[f64], pos: &mut [DVec3]) {
+        let ratio = 1.0 + strain;
+        for pair in 0..passes {
+            let trigger = if pair == 0 {
+                ratio
+            } else {
+                1.0 + FOLLOW_UP_TRIGGER * strain
+            };
+            let mut any = false;
+            for s in sl.springs.iter() {
+                any |= limit_spring(*s, trigger, ratio, w, pos);
+            }
+            for s in sl.springs.iter().rev() {
+                any |= limit_spring(*s, trigger, ratio, w, pos);
+            }
+            if !any {
+                break;
+            }
+        }
+    }
+
+    #[test]
+    fn passes_over_the_marked_springs_give_the_bits_of_passes_over_all() {
+        use crate::cloth::GridSprings;
+        let p = SpringParams {
+            stiffness: 10.0,
+            damping: 0.0,
+        };
+        // a 9 x 12 grid of 0.1 m cells (more than 64 structural springs: several words),
+        // top row pinned, every point moved by a different amount
+        let mut c = Cloth::grid(
+            9,
+            12,
+            DVec3::ZERO,
+            DVec3::X * 0.1,
+            DVec3::NEG_Y * 0.1,
+            0.01,
+            GridSprings {
+                structural: p,
+                shear: p,
+                bending: p,
+            },
+        );
+        for i in 0..9 {
+            c.pin(i);
+        }
+        let w: Vec<f64> = (0..c.len())
+            .map(|i| if i < 9 { 0.0 } else { 100.0 })
+            .collect();
+        let start: Vec<DVec3> = c
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let t = i as f64;
+                *x + DVec3::new((t * 0.7).sin(), (t * 1.3).cos() - 0.5, (t * 0.4).sin()) * 0.004
+            })
+            .collect();
+        let mut sl = StrainLimit::new(&c);
+        assert!(sl.springs.len() > 128);
+        for passes in [1, 2, 5, 16] {
+            let mut marked = start.clone();
+            sl.project(0.001, passes, false, &w, &mut marked);
+            let mut all = start.clone();
+            passes_over_all(&sl, 0.001, passes, &w, &mut all);
+            assert_eq!(marked, all, "{passes} pairs");
+            assert_ne!(marked, start);
+        }
     }
 }

@@ -11,7 +11,7 @@ use std::path::Path;
 /// A candidate: its name and how it changes the default project's XPBD settings.
 type Candidate = (&'static str, fn(&mut cloth_core::XpbdSettings));
 
-const CANDIDATES: [Candidate; 17] = [
+const CANDIDATES: [Candidate; 18] = [
     ("default-before", |x| {
         x.iterations = 1;
         x.tethers = false;
@@ -96,11 +96,18 @@ const CANDIDATES: [Candidate; 17] = [
         x.strain_limit = Some(0.001);
         x.strain_limit_contact = true;
     }),
+    ("chains+contact, one pair after contact", |x| {
+        x.tethers = true;
+        x.strain_limit = Some(0.001);
+        x.strain_limit_chains = true;
+        x.strain_limit_contact = true;
+    }),
     ("default (chains+contact)", |x| {
         x.tethers = true;
         x.strain_limit = Some(0.001);
         x.strain_limit_chains = true;
         x.strain_limit_contact = true;
+        x.strain_limit_contact_passes = Some(project::DEFAULT_XPBD_CONTACT_PASSES);
     }),
 ];
 
@@ -110,6 +117,7 @@ fn baseline(x: &mut cloth_core::XpbdSettings) {
     x.strain_limit_passes = 1;
     x.strain_limit_chains = false;
     x.strain_limit_contact = false;
+    x.strain_limit_contact_passes = None;
 }
 
 fn main() {

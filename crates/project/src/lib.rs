@@ -45,8 +45,9 @@ mod scene;
 pub use change::ProjectChange;
 pub use document::{
     AvatarChoice, Costume, DEFAULT_CONTACT, DEFAULT_INTEGRATOR, DEFAULT_STIFFNESS_CAP_N_PER_M,
-    DEFAULT_XPBD_STRAIN_LIMIT, DEFAULT_XPBD_SUBSTEP_S, FORMAT_VERSION, InvalidProject,
-    InvalidValue, MAX_SUBSTEPS_PER_FRAME, Motion, MotionSource, Project, Simulation,
+    DEFAULT_XPBD_CONTACT_PASSES, DEFAULT_XPBD_STRAIN_LIMIT, DEFAULT_XPBD_SUBSTEP_S, FORMAT_VERSION,
+    InvalidProject, InvalidValue, MAX_SUBSTEPS_PER_FRAME, Motion, MotionSource, Project,
+    Simulation,
 };
 pub use export::{
     AvatarTrack, ExportError, ExportMesh, GlbOptions, LayerTrack, SceneClip, SkirtLayer,

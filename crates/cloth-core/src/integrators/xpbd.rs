@@ -162,9 +162,33 @@ impl LengthLimits {
 
     /// Projects the strain limit (when `settings` asks for it).
     fn project_strain(&mut self, settings: &XpbdSettings, w: &[f64], pos: &mut [DVec3]) {
+        self.project_strain_pairs(settings, settings.strain_limit_passes, w, pos);
+    }
+
+    /// Projects the strain limit's round after the capsule contact (when `settings` asks for
+    /// the limit), with [`crate::XpbdSettings::strain_limit_contact_passes`] pairs.
+    fn project_strain_after_contact(
+        &mut self,
+        settings: &XpbdSettings,
+        w: &[f64],
+        pos: &mut [DVec3],
+    ) {
+        let passes = settings
+            .strain_limit_contact_passes
+            .unwrap_or(settings.strain_limit_passes);
+        self.project_strain_pairs(settings, passes, w, pos);
+    }
+
+    /// The strain limit with up to `passes` pairs of Gauss-Seidel passes.
+    fn project_strain_pairs(
+        &mut self,
+        settings: &XpbdSettings,
+        passes: u32,
+        w: &[f64],
+        pos: &mut [DVec3],
+    ) {
         if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
-            let (passes, chains) = (settings.strain_limit_passes, settings.strain_limit_chains);
-            sl.project(limit, passes, chains, w, pos);
+            sl.project(limit, passes, settings.strain_limit_chains, w, pos);
         }
     }
 }
@@ -262,8 +286,11 @@ impl XpbdState {
             project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
             if settings.xpbd.strain_limit_contact && settings.xpbd.strain_limit.is_some() {
                 // what the contact stretched, limited again, and contact once more
-                self.limits
-                    .project_strain(&settings.xpbd, &self.inv_mass, &mut cloth.pos);
+                self.limits.project_strain_after_contact(
+                    &settings.xpbd,
+                    &self.inv_mass,
+                    &mut cloth.pos,
+                );
                 project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
             }
         }
