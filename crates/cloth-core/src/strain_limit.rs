@@ -43,11 +43,35 @@ const CERTAINLY_WITHIN: f64 = 1.0 - 1e-9;
 /// max (1.14 % against 1.19 %) and p99 (0.31 %); 5x gives p99 0.41 %.
 const FOLLOW_UP_TRIGGER: f64 = 3.0;
 
+/// One spring's constants for a limit `ε` and the inverse masses of its ends.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct LimitConsts {
+    /// `1 / ((1 + ε) L)²`, 1/m².
+    inv_most2: f64,
+    /// `((1 + ε) L)²` where a pass may move an end, else infinite (never shortened), m².
+    over2: f64,
+    /// `((1 + 3 ε) L)²`, the later pairs' trigger ([`FOLLOW_UP_TRIGGER`]), infinite as `over2`.
+    follow2: f64,
+    /// The ends' shares of a correction, `w_a / (w_a + w_b)` and `w_b / (w_a + w_b)`.
+    share: [f64; 2],
+}
+
+/// Where `len² / most² − 1` is below this, `most / len` is taken from its series to the cubic
+/// term, without a square root or division (relative error under `35/128 e⁴`, 5e-8 at the
+/// bound); above, exactly.
+const SERIES_BELOW: f64 = 0.02;
+
 /// The structural springs of a cloth, for the strain-limiting pass.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct StrainLimit {
     /// The cloth's structural springs, in the cloth's order.
     springs: Vec<Spring>,
+    /// Each spring's constants for the limit and the masses of the last projection, in the
+    /// order of `springs`.
+    consts: Vec<LimitConsts>,
+    /// The strain and inverse masses `consts` were computed for (recomputed when either
+    /// changes: no division by the masses in the passes).
+    consts_key: (f64, Vec<f64>),
     /// Where each point's springs start in `incident`, and the end of the last.
     incident_start: Vec<u32>,
     /// The positions in `springs` of the springs at each point, point after point.
@@ -267,6 +291,8 @@ impl StrainLimit {
         }
         let dirty = vec![0; springs.len().div_ceil(64)];
         Self {
+            consts: vec![LimitConsts::default(); springs.len()],
+            consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
             springs,
             incident_start,
             incident,
@@ -302,6 +328,7 @@ impl StrainLimit {
         if chains {
             self.chains.project(ratio, w, pos);
         }
+        self.prepare(strain, w);
         // every spring is looked at in the first pass
         self.dirty.fill(!0);
         if let Some(last) = self.dirty.last_mut() {
@@ -312,13 +339,15 @@ impl StrainLimit {
         }
         for pair in 0..passes.max(1) {
             // the first pair shortens every spring over the limit, the later ones those far over
-            let trigger = if pair == 0 {
-                ratio
+            let follow = pair > 0;
+            if follow {
+                self.pass(true, follow, pos);
             } else {
-                1.0 + FOLLOW_UP_TRIGGER * strain
-            };
-            self.pass(true, trigger, ratio, w, pos);
-            self.pass(false, trigger, ratio, w, pos);
+                // every spring is marked for the first pass: the same moves without the marks
+                // (all stay set for the pass back)
+                self.first_pass(pos);
+            }
+            self.pass(false, follow, pos);
             // nothing left to look at: a further pair would shorten nothing
             if self.dirty.iter().all(|&d| d == 0) {
                 break;
@@ -326,12 +355,61 @@ impl StrainLimit {
         }
     }
 
-    /// One Gauss-Seidel pass of the limit `ratio` × rest length over the springs marked in
-    /// `dirty`, in the cloth's order (`down`) or back: each is cleared as it is looked at, and
-    /// when it is shortened the springs at its two ends are marked (those ahead in this pass
-    /// are looked at in it, those behind in the next), so the pass moves every point as a pass
-    /// over all springs does.
-    fn pass(&mut self, down: bool, trigger: f64, ratio: f64, w: &[f64], pos: &mut [DVec3]) {
+    /// Computes the springs' constants for the limit `strain` and inverse masses `w`, unless
+    /// they are those of the last call. No allocation after the first.
+    fn prepare(&mut self, strain: f64, w: &[f64]) {
+        let (key_strain, key_w) = &mut self.consts_key;
+        if *key_strain == strain && key_w.as_slice() == w {
+            return;
+        }
+        *key_strain = strain;
+        key_w.clear();
+        key_w.extend_from_slice(w);
+        for (c, s) in self.consts.iter_mut().zip(&self.springs) {
+            let (wa, wb) = (w[s.a as usize], w[s.b as usize]);
+            let wsum = wa + wb;
+            let most = (1.0 + strain) * s.rest_length;
+            let follow = (1.0 + FOLLOW_UP_TRIGGER * strain) * s.rest_length;
+            *c = if wsum == 0.0 {
+                LimitConsts {
+                    inv_most2: 0.0,
+                    over2: f64::INFINITY,
+                    follow2: f64::INFINITY,
+                    share: [0.0; 2],
+                }
+            } else {
+                LimitConsts {
+                    inv_most2: 1.0 / (most * most),
+                    over2: most * most,
+                    follow2: follow * follow,
+                    share: [wa / wsum, wb / wsum],
+                }
+            };
+        }
+    }
+
+    /// The first Gauss-Seidel pass down the cloth's order over every spring, as [`Self::pass`]
+    /// makes it with every spring marked, without branching on which are over the limit (the
+    /// first pass shortens about half of them on a skirt, a branch the processor cannot guess):
+    /// a spring within the limit gets a zero correction.
+    fn first_pass(&mut self, pos: &mut [DVec3]) {
+        for (s, c) in self.springs.iter().zip(&self.consts) {
+            let (a, b) = (s.a as usize, s.b as usize);
+            let d = pos[a] - pos[b];
+            let len2 = d.length_squared();
+            let f = correction(len2, c);
+            let f = if len2 > c.over2 { f } else { 0.0 };
+            pos[a] += d * (c.share[0] * f);
+            pos[b] -= d * (c.share[1] * f);
+        }
+    }
+
+    /// One Gauss-Seidel pass of the limit over the springs marked in `dirty` (those over the
+    /// later pairs' trigger when `follow`), in the cloth's order (`down`) or back: each is
+    /// cleared as it is looked at, and when it is shortened the springs at its two ends are
+    /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
+    /// pass moves every point as a pass over all springs does.
+    fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
         let words = self.dirty.len();
         for step in 0..words {
             let word = if down { step } else { words - 1 - step };
@@ -352,8 +430,9 @@ impl StrainLimit {
                 } else {
                     (1u64 << bit) - 1
                 };
-                let s = self.springs[word * 64 + bit as usize];
-                if limit_spring(s, trigger, ratio, w, pos) {
+                let k = word * 64 + bit as usize;
+                let s = self.springs[k];
+                if limit_spring(s, &self.consts[k], follow, pos) {
                     for p in [s.a as usize, s.b as usize] {
                         let (from, to) = (self.incident_start[p], self.incident_start[p + 1]);
                         for &k in &self.incident[from as usize..to as usize] {
@@ -366,28 +445,34 @@ impl StrainLimit {
     }
 }
 
-/// Shortens spring `s` to `ratio` × its rest length when it is longer (its ends moved in
-/// inverse proportion to their masses `w`); whether it did.
+/// Shortens spring `s` to `(1 + ε) L` when it is longer than that (than `(1 + 3 ε) L` when
+/// `follow`), its ends moved by their shares of the correction (`c`); whether it did.
 #[inline]
-fn limit_spring(s: Spring, trigger: f64, ratio: f64, w: &[f64], pos: &mut [DVec3]) -> bool {
+fn limit_spring(s: Spring, c: &LimitConsts, follow: bool, pos: &mut [DVec3]) -> bool {
     let (a, b) = (s.a as usize, s.b as usize);
-    let wsum = w[a] + w[b];
-    if wsum == 0.0 {
-        return false;
-    }
     let d = pos[a] - pos[b];
     let len2 = d.length_squared();
-    let most = ratio * s.rest_length;
-    let over = trigger * s.rest_length;
-    if len2 <= over * over {
+    if len2 <= if follow { c.follow2 } else { c.over2 } {
         return false;
     }
-    let len = len2.sqrt();
-    // Δx_a = −w_a/(w_a + w_b) (len − most) d/len, Δx_b the opposite share
-    let scale = (most - len) / (len * wsum);
-    pos[a] += d * (w[a] * scale);
-    pos[b] -= d * (w[b] * scale);
+    let f = correction(len2, c);
+    pos[a] += d * (c.share[0] * f);
+    pos[b] -= d * (c.share[1] * f);
     true
+}
+
+/// `most / len − 1` of a spring of squared length `len2` (`c`: its constants), the factor of
+/// its correction: `Δx_a = −w_a/(w_a + w_b) (len − most) d/len = w_a/(w_a + w_b) (most/len − 1) d`.
+/// Near the limit `most / len` comes from its series in `e = len²/most² − 1`.
+#[inline]
+fn correction(len2: f64, c: &LimitConsts) -> f64 {
+    let e = len2 * c.inv_most2 - 1.0;
+    let ratio = if e < SERIES_BELOW {
+        1.0 + e * (-0.5 + e * (0.375 - 0.3125 * e))
+    } else {
+        1.0 / (len2 * c.inv_most2).sqrt()
+    };
+    ratio - 1.0
 }
 
 #[cfg(test)]
@@ -516,20 +601,15 @@ mod tests {
 
     /// The Gauss-Seidel pairs over every spring in every pass, the later pairs with the
     /// follow-up trigger, stopping after a pair that shortened nothing.
-    fn passes_over_all(sl: &StrainLimit, strain: f64, passes: u32, w: &[f64], pos: &mut [DVec3]) {
-        let ratio = 1.0 + strain;
+    fn passes_over_all(sl: &StrainLimit, passes: u32, pos: &mut [DVec3]) {
         for pair in 0..passes {
-            let trigger = if pair == 0 {
-                ratio
-            } else {
-                1.0 + FOLLOW_UP_TRIGGER * strain
-            };
+            let follow = pair > 0;
             let mut any = false;
-            for s in sl.springs.iter() {
-                any |= limit_spring(*s, trigger, ratio, w, pos);
+            for (s, c) in sl.springs.iter().zip(&sl.consts) {
+                any |= limit_spring(*s, c, follow, pos);
             }
-            for s in sl.springs.iter().rev() {
-                any |= limit_spring(*s, trigger, ratio, w, pos);
+            for (s, c) in sl.springs.iter().zip(&sl.consts).rev() {
+                any |= limit_spring(*s, c, follow, pos);
             }
             if !any {
                 break;
@@ -580,9 +660,38 @@ mod tests {
             let mut marked = start.clone();
             sl.project(0.001, passes, false, &w, &mut marked);
             let mut all = start.clone();
-            passes_over_all(&sl, 0.001, passes, &w, &mut all);
+            passes_over_all(&sl, passes, &mut all);
             assert_eq!(marked, all, "{passes} pairs");
             assert_ne!(marked, start);
         }
+    }
+
+    #[test]
+    fn near_the_limit_the_series_shortens_a_spring_to_it_within_a_millionth() {
+        let c = LimitConsts {
+            inv_most2: 1.0 / (1.001f64 * 1.001),
+            over2: 1.001 * 1.001,
+            follow2: 1.003 * 1.003,
+            share: [0.25, 0.75],
+        };
+        let s = Spring {
+            a: 0,
+            b: 1,
+            rest_length: 1.0,
+            stiffness: 0.0,
+            damping: 0.0,
+        };
+        // 0.2 % to 2.4 % over the rest length (the series up to e = 5 %), and 30 % (exact)
+        for len in [1.002, 1.01, 1.024, 1.3] {
+            let mut pos = [DVec3::ZERO, DVec3::new(len, 0.0, 0.0)];
+            assert!(limit_spring(s, &c, false, &mut pos));
+            let after = (pos[1] - pos[0]).length();
+            assert!((after / 1.001 - 1.0).abs() < 1e-6, "{len}: {after}");
+            // the ends moved by their shares: a quarter and three quarters of the correction
+            assert!((pos[0].x / (len - after) - 0.25).abs() < 1e-6, "{len}");
+        }
+        // between the limit and the later pairs' trigger: only the first pair shortens
+        let mut pos = [DVec3::ZERO, DVec3::new(1.002, 0.0, 0.0)];
+        assert!(!limit_spring(s, &c, true, &mut pos));
     }
 }
