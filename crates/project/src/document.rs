@@ -203,7 +203,7 @@ pub const DEFAULT_XPBD_STRAIN_LIMIT: f64 = 0.001;
 /// Pairs of strain-limit passes in the default's round after the capsule contact: the later
 /// three take out what the contact leaves far over the limit where the last stitched row holds
 /// the fabric against the hips' capsules (the default skirt's max strain over 10 s 2.66 % with
-/// one pair, 1.14 % with four; docs/integrators.md, "The strain limit after contact").
+/// one pair, 1.42 % with four; docs/integrators.md, "The strain limit after contact").
 pub const DEFAULT_XPBD_CONTACT_PASSES: u32 = 4;
 
 impl Default for Simulation {
