@@ -61,9 +61,9 @@ struct LimitConsts {
 /// bound); above, exactly.
 const SERIES_BELOW: f64 = 0.02;
 
-/// The structural springs of a cloth, for the strain-limiting pass.
+/// The structural springs of the Gauss-Seidel passes, their constants and marks.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct StrainLimit {
+struct Passes {
     /// The cloth's structural springs, in the cloth's order.
     springs: Vec<Spring>,
     /// Each spring's constants for the limit and the masses of the last projection, in the
@@ -81,6 +81,14 @@ pub(crate) struct StrainLimit {
     /// move is still within the limit, so the passes skip it and give the bits of passes over
     /// every spring.
     dirty: Vec<u64>,
+}
+
+/// The structural springs of a cloth, for the strain-limiting pass.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct StrainLimit {
+    /// The springs of the Gauss-Seidel passes and their constants (boxed: the integrator's
+    /// state stays small).
+    gs: Box<Passes>,
     /// The structural springs' chains for the exact projection of their stretched runs.
     chains: Box<Chains>,
     /// Number of held points the chains were built for (a change of point states rebuilds).
@@ -291,12 +299,14 @@ impl StrainLimit {
         }
         let dirty = vec![0; springs.len().div_ceil(64)];
         Self {
-            consts: vec![LimitConsts::default(); springs.len()],
-            consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
-            springs,
-            incident_start,
-            incident,
-            dirty,
+            gs: Box::new(Passes {
+                consts: vec![LimitConsts::default(); springs.len()],
+                consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
+                springs,
+                incident_start,
+                incident,
+                dirty,
+            }),
             chains,
             held,
         }
@@ -330,9 +340,9 @@ impl StrainLimit {
         }
         self.prepare(strain, w);
         // every spring is looked at in the first pass
-        self.dirty.fill(!0);
-        if let Some(last) = self.dirty.last_mut() {
-            let tail = self.springs.len() % 64;
+        self.gs.dirty.fill(!0);
+        if let Some(last) = self.gs.dirty.last_mut() {
+            let tail = self.gs.springs.len() % 64;
             if tail != 0 {
                 *last = (1u64 << tail) - 1;
             }
@@ -349,7 +359,7 @@ impl StrainLimit {
             }
             self.pass(false, follow, pos);
             // nothing left to look at: a further pair would shorten nothing
-            if self.dirty.iter().all(|&d| d == 0) {
+            if self.gs.dirty.iter().all(|&d| d == 0) {
                 break;
             }
         }
@@ -358,14 +368,14 @@ impl StrainLimit {
     /// Computes the springs' constants for the limit `strain` and inverse masses `w`, unless
     /// they are those of the last call. No allocation after the first.
     fn prepare(&mut self, strain: f64, w: &[f64]) {
-        let (key_strain, key_w) = &mut self.consts_key;
+        let (key_strain, key_w) = &mut self.gs.consts_key;
         if *key_strain == strain && key_w.as_slice() == w {
             return;
         }
         *key_strain = strain;
         key_w.clear();
         key_w.extend_from_slice(w);
-        for (c, s) in self.consts.iter_mut().zip(&self.springs) {
+        for (c, s) in self.gs.consts.iter_mut().zip(&self.gs.springs) {
             let (wa, wb) = (w[s.a as usize], w[s.b as usize]);
             let wsum = wa + wb;
             let most = (1.0 + strain) * s.rest_length;
@@ -393,7 +403,7 @@ impl StrainLimit {
     /// first pass shortens about half of them on a skirt, a branch the processor cannot guess):
     /// a spring within the limit gets a zero correction.
     fn first_pass(&mut self, pos: &mut [DVec3]) {
-        for (s, c) in self.springs.iter().zip(&self.consts) {
+        for (s, c) in self.gs.springs.iter().zip(&self.gs.consts) {
             let (a, b) = (s.a as usize, s.b as usize);
             let d = pos[a] - pos[b];
             let len2 = d.length_squared();
@@ -410,12 +420,12 @@ impl StrainLimit {
     /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
     /// pass moves every point as a pass over all springs does.
     fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
-        let words = self.dirty.len();
+        let words = self.gs.dirty.len();
         for step in 0..words {
             let word = if down { step } else { words - 1 - step };
             let mut ahead = !0u64;
             loop {
-                let bits = self.dirty[word] & ahead;
+                let bits = self.gs.dirty[word] & ahead;
                 if bits == 0 {
                     break;
                 }
@@ -424,19 +434,19 @@ impl StrainLimit {
                 } else {
                     63 - bits.leading_zeros()
                 };
-                self.dirty[word] &= !(1u64 << bit);
+                self.gs.dirty[word] &= !(1u64 << bit);
                 ahead = if down {
                     (!0u64).checked_shl(bit + 1).unwrap_or(0)
                 } else {
                     (1u64 << bit) - 1
                 };
                 let k = word * 64 + bit as usize;
-                let s = self.springs[k];
-                if limit_spring(s, &self.consts[k], follow, pos) {
+                let s = self.gs.springs[k];
+                if limit_spring(s, &self.gs.consts[k], follow, pos) {
                     for p in [s.a as usize, s.b as usize] {
-                        let (from, to) = (self.incident_start[p], self.incident_start[p + 1]);
-                        for &k in &self.incident[from as usize..to as usize] {
-                            self.dirty[k as usize / 64] |= 1u64 << (k % 64);
+                        let (from, to) = (self.gs.incident_start[p], self.gs.incident_start[p + 1]);
+                        for &k in &self.gs.incident[from as usize..to as usize] {
+                            self.gs.dirty[k as usize / 64] |= 1u64 << (k % 64);
                         }
                     }
                 }
@@ -494,7 +504,7 @@ mod tests {
         c.add_spring_with_rest(1, 2, SpringKind::Structural, p, 1.0);
         c.add_spring_with_rest(0, 2, SpringKind::Bending, p, 1.0);
         let mut sl = StrainLimit::new(&c);
-        assert_eq!(sl.springs.len(), 2);
+        assert_eq!(sl.gs.springs.len(), 2);
         // point 0 held: the first spring moves point 1 alone, from 1.2 to 1.1
         let w = [0.0, 1.0, 1.0];
         let mut pos = c.positions().to_vec();
@@ -605,10 +615,10 @@ mod tests {
         for pair in 0..passes {
             let follow = pair > 0;
             let mut any = false;
-            for (s, c) in sl.springs.iter().zip(&sl.consts) {
+            for (s, c) in sl.gs.springs.iter().zip(&sl.gs.consts) {
                 any |= limit_spring(*s, c, follow, pos);
             }
-            for (s, c) in sl.springs.iter().zip(&sl.consts).rev() {
+            for (s, c) in sl.gs.springs.iter().zip(&sl.gs.consts).rev() {
                 any |= limit_spring(*s, c, follow, pos);
             }
             if !any {
@@ -655,7 +665,7 @@ mod tests {
             })
             .collect();
         let mut sl = StrainLimit::new(&c);
-        assert!(sl.springs.len() > 128);
+        assert!(sl.gs.springs.len() > 128);
         for passes in [1, 2, 5, 16] {
             let mut marked = start.clone();
             sl.project(0.001, passes, false, &w, &mut marked);
