@@ -29,11 +29,66 @@ use crate::cloth::{Cloth, Spring, SpringKind};
 use crate::tethers::FabricDistance;
 use glam::DVec3;
 
+/// Below this fraction of the squared limit a spring is within it whatever the rounding of the
+/// square root: the chain solve skips the root for it.
+const CERTAINLY_WITHIN: f64 = 1.0 - 1e-9;
+
+/// The pairs of Gauss-Seidel passes after the first shorten (to the limit) only the springs
+/// over this many times the limit: the first pair leaves most springs a hair over it (one
+/// constraint iteration leaves most of a skirt just past 0.1 %, so the limit shortens most of
+/// them every substep), and taking those out again would cost a full pair each time; what the
+/// later pairs are for is the few far over it (on the default skirt, the first rings below the
+/// waistband on the hips' capsules). Measured on the default project over 10 s with four pairs
+/// after the contact: 3x the limit looks at 39 % fewer springs than the full pairs for the same
+/// max (1.14 % against 1.19 %) and p99 (0.31 %); 5x gives p99 0.41 %.
+const FOLLOW_UP_TRIGGER: f64 = 3.0;
+
+/// One spring's constants for a limit `ε` and the inverse masses of its ends.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct LimitConsts {
+    /// `1 / ((1 + ε) L)²`, 1/m².
+    inv_most2: f64,
+    /// `((1 + ε) L)²` where a pass may move an end, else infinite (never shortened), m².
+    over2: f64,
+    /// `((1 + 3 ε) L)²`, the later pairs' trigger ([`FOLLOW_UP_TRIGGER`]), infinite as `over2`.
+    follow2: f64,
+    /// The ends' shares of a correction, `w_a / (w_a + w_b)` and `w_b / (w_a + w_b)`.
+    share: [f64; 2],
+}
+
+/// Where `len² / most² − 1` is below this, `most / len` is taken from its series to the cubic
+/// term, without a square root or division (relative error under `35/128 e⁴`, 5e-8 at the
+/// bound); above, exactly.
+const SERIES_BELOW: f64 = 0.02;
+
+/// The structural springs of the Gauss-Seidel passes, their constants and marks.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Passes {
+    /// The cloth's structural springs, in the cloth's order.
+    springs: Vec<Spring>,
+    /// Each spring's constants for the limit and the masses of the last projection, in the
+    /// order of `springs`.
+    consts: Vec<LimitConsts>,
+    /// The strain and inverse masses `consts` were computed for (recomputed when either
+    /// changes: no division by the masses in the passes).
+    consts_key: (f64, Vec<f64>),
+    /// Where each point's springs start in `incident`, and the end of the last.
+    incident_start: Vec<u32>,
+    /// The positions in `springs` of the springs at each point, point after point.
+    incident: Vec<u32>,
+    /// One bit per spring of `springs`: whether the Gauss-Seidel passes must look at it again
+    /// (an end moved since it was last found within the limit). A spring whose ends did not
+    /// move is still within the limit, so the passes skip it and give the bits of passes over
+    /// every spring.
+    dirty: Vec<u64>,
+}
+
 /// The structural springs of a cloth, for the strain-limiting pass.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct StrainLimit {
-    /// The cloth's structural springs, in the cloth's order.
-    springs: Vec<Spring>,
+    /// The springs of the Gauss-Seidel passes and their constants (boxed: the integrator's
+    /// state stays small).
+    gs: Box<Passes>,
     /// The structural springs' chains for the exact projection of their stretched runs.
     chains: Box<Chains>,
     /// Number of held points the chains were built for (a change of point states rebuilds).
@@ -150,8 +205,13 @@ impl Chains {
             return false;
         }
         let d = pos[b] - pos[a];
-        let len = d.length();
         let most = ratio * self.rest[from + s];
+        // most springs are well within the limit: rejected without the square root (the
+        // margin keeps the exact test below the one that decides at the boundary)
+        if d.length_squared() < most * most * CERTAINLY_WITHIN {
+            return false;
+        }
+        let len = d.length();
         if len <= most {
             return false;
         }
@@ -221,8 +281,32 @@ impl StrainLimit {
             .iter()
             .filter(|s| **s != crate::cloth::PointState::Free)
             .count();
+        let mut incident_start = vec![0u32; cloth.len() + 1];
+        for s in &springs {
+            incident_start[s.a as usize + 1] += 1;
+            incident_start[s.b as usize + 1] += 1;
+        }
+        for i in 0..cloth.len() {
+            incident_start[i + 1] += incident_start[i];
+        }
+        let mut fill = incident_start.clone();
+        let mut incident = vec![0u32; 2 * springs.len()];
+        for (k, s) in springs.iter().enumerate() {
+            for p in [s.a as usize, s.b as usize] {
+                incident[fill[p] as usize] = k as u32;
+                fill[p] += 1;
+            }
+        }
+        let dirty = vec![0; springs.len().div_ceil(64)];
         Self {
-            springs,
+            gs: Box::new(Passes {
+                consts: vec![LimitConsts::default(); springs.len()],
+                consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
+                springs,
+                incident_start,
+                incident,
+                dirty,
+            }),
             chains,
             held,
         }
@@ -234,9 +318,10 @@ impl StrainLimit {
     }
 
     /// Shortens every structural spring longer than `(1 + strain) L` to that length, in up to
-    /// `passes` pairs of Gauss-Seidel passes (in the cloth's order and back), stopping after a
-    /// pair that shortened nothing (the passes it skips would change nothing either); `w` are
-    /// the inverse masses (0 for held points). No allocation.
+    /// `passes` pairs of Gauss-Seidel passes (in the cloth's order and back; the pairs after the
+    /// first only the springs longer than `(1 + 3 strain) L`, [`FOLLOW_UP_TRIGGER`]), stopping
+    /// when nothing is left that a pass could shorten; `w` are the inverse masses (0 for held
+    /// points). No allocation.
     ///
     /// Shortening a spring moves both its ends, so it stretches its neighbours down the column
     /// again: one pair leaves a hanging column well over the limit (on the default skirt 2.6 %
@@ -253,45 +338,151 @@ impl StrainLimit {
         if chains {
             self.chains.project(ratio, w, pos);
         }
-        for _ in 0..passes.max(1) {
-            let down = limit(self.springs.iter(), ratio, w, pos);
-            let up = limit(self.springs.iter().rev(), ratio, w, pos);
-            if !(down || up) {
+        self.prepare(strain, w);
+        // every spring is looked at in the first pass
+        self.gs.dirty.fill(!0);
+        if let Some(last) = self.gs.dirty.last_mut() {
+            let tail = self.gs.springs.len() % 64;
+            if tail != 0 {
+                *last = (1u64 << tail) - 1;
+            }
+        }
+        for pair in 0..passes.max(1) {
+            // the first pair shortens every spring over the limit, the later ones those far over
+            let follow = pair > 0;
+            if follow {
+                self.pass(true, follow, pos);
+            } else {
+                // every spring is marked for the first pass: the same moves without the marks
+                // (all stay set for the pass back)
+                self.first_pass(pos);
+            }
+            self.pass(false, follow, pos);
+            // nothing left to look at: a further pair would shorten nothing
+            if self.gs.dirty.iter().all(|&d| d == 0) {
                 break;
+            }
+        }
+    }
+
+    /// Computes the springs' constants for the limit `strain` and inverse masses `w`, unless
+    /// they are those of the last call. No allocation after the first.
+    fn prepare(&mut self, strain: f64, w: &[f64]) {
+        let (key_strain, key_w) = &mut self.gs.consts_key;
+        if *key_strain == strain && key_w.as_slice() == w {
+            return;
+        }
+        *key_strain = strain;
+        key_w.clear();
+        key_w.extend_from_slice(w);
+        for (c, s) in self.gs.consts.iter_mut().zip(&self.gs.springs) {
+            let (wa, wb) = (w[s.a as usize], w[s.b as usize]);
+            let wsum = wa + wb;
+            let most = (1.0 + strain) * s.rest_length;
+            let follow = (1.0 + FOLLOW_UP_TRIGGER * strain) * s.rest_length;
+            *c = if wsum == 0.0 {
+                LimitConsts {
+                    inv_most2: 0.0,
+                    over2: f64::INFINITY,
+                    follow2: f64::INFINITY,
+                    share: [0.0; 2],
+                }
+            } else {
+                LimitConsts {
+                    inv_most2: 1.0 / (most * most),
+                    over2: most * most,
+                    follow2: follow * follow,
+                    share: [wa / wsum, wb / wsum],
+                }
+            };
+        }
+    }
+
+    /// The first Gauss-Seidel pass down the cloth's order over every spring, as [`Self::pass`]
+    /// makes it with every spring marked, without branching on which are over the limit (the
+    /// first pass shortens about half of them on a skirt, a branch the processor cannot guess):
+    /// a spring within the limit gets a zero correction.
+    fn first_pass(&mut self, pos: &mut [DVec3]) {
+        for (s, c) in self.gs.springs.iter().zip(&self.gs.consts) {
+            let (a, b) = (s.a as usize, s.b as usize);
+            let d = pos[a] - pos[b];
+            let len2 = d.length_squared();
+            let f = correction(len2, c);
+            let f = if len2 > c.over2 { f } else { 0.0 };
+            pos[a] += d * (c.share[0] * f);
+            pos[b] -= d * (c.share[1] * f);
+        }
+    }
+
+    /// One Gauss-Seidel pass of the limit over the springs marked in `dirty` (those over the
+    /// later pairs' trigger when `follow`), in the cloth's order (`down`) or back: each is
+    /// cleared as it is looked at, and when it is shortened the springs at its two ends are
+    /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
+    /// pass moves every point as a pass over all springs does.
+    fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
+        let words = self.gs.dirty.len();
+        for step in 0..words {
+            let word = if down { step } else { words - 1 - step };
+            let mut ahead = !0u64;
+            loop {
+                let bits = self.gs.dirty[word] & ahead;
+                if bits == 0 {
+                    break;
+                }
+                let bit = if down {
+                    bits.trailing_zeros()
+                } else {
+                    63 - bits.leading_zeros()
+                };
+                self.gs.dirty[word] &= !(1u64 << bit);
+                ahead = if down {
+                    (!0u64).checked_shl(bit + 1).unwrap_or(0)
+                } else {
+                    (1u64 << bit) - 1
+                };
+                let k = word * 64 + bit as usize;
+                let s = self.gs.springs[k];
+                if limit_spring(s, &self.gs.consts[k], follow, pos) {
+                    for p in [s.a as usize, s.b as usize] {
+                        let (from, to) = (self.gs.incident_start[p], self.gs.incident_start[p + 1]);
+                        for &k in &self.gs.incident[from as usize..to as usize] {
+                            self.gs.dirty[k as usize / 64] |= 1u64 << (k % 64);
+                        }
+                    }
+                }
             }
         }
     }
 }
 
-/// One Gauss-Seidel pass of the limit `ratio` × rest length over `springs`; whether it
-/// shortened any spring.
-fn limit<'a>(
-    springs: impl Iterator<Item = &'a Spring>,
-    ratio: f64,
-    w: &[f64],
-    pos: &mut [DVec3],
-) -> bool {
-    let mut any = false;
-    for s in springs {
-        let (a, b) = (s.a as usize, s.b as usize);
-        let wsum = w[a] + w[b];
-        if wsum == 0.0 {
-            continue;
-        }
-        let d = pos[a] - pos[b];
-        let len2 = d.length_squared();
-        let most = ratio * s.rest_length;
-        if len2 <= most * most {
-            continue;
-        }
-        let len = len2.sqrt();
-        // Δx_a = −w_a/(w_a + w_b) (len − most) d/len, Δx_b the opposite share
-        let scale = (most - len) / (len * wsum);
-        pos[a] += d * (w[a] * scale);
-        pos[b] -= d * (w[b] * scale);
-        any = true;
+/// Shortens spring `s` to `(1 + ε) L` when it is longer than that (than `(1 + 3 ε) L` when
+/// `follow`), its ends moved by their shares of the correction (`c`); whether it did.
+#[inline]
+fn limit_spring(s: Spring, c: &LimitConsts, follow: bool, pos: &mut [DVec3]) -> bool {
+    let (a, b) = (s.a as usize, s.b as usize);
+    let d = pos[a] - pos[b];
+    let len2 = d.length_squared();
+    if len2 <= if follow { c.follow2 } else { c.over2 } {
+        return false;
     }
-    any
+    let f = correction(len2, c);
+    pos[a] += d * (c.share[0] * f);
+    pos[b] -= d * (c.share[1] * f);
+    true
+}
+
+/// `most / len − 1` of a spring of squared length `len2` (`c`: its constants), the factor of
+/// its correction: `Δx_a = −w_a/(w_a + w_b) (len − most) d/len = w_a/(w_a + w_b) (most/len − 1) d`.
+/// Near the limit `most / len` comes from its series in `e = len²/most² − 1`.
+#[inline]
+fn correction(len2: f64, c: &LimitConsts) -> f64 {
+    let e = len2 * c.inv_most2 - 1.0;
+    let ratio = if e < SERIES_BELOW {
+        1.0 + e * (-0.5 + e * (0.375 - 0.3125 * e))
+    } else {
+        1.0 / (len2 * c.inv_most2).sqrt()
+    };
+    ratio - 1.0
 }
 
 #[cfg(test)]
@@ -313,7 +504,7 @@ mod tests {
         c.add_spring_with_rest(1, 2, SpringKind::Structural, p, 1.0);
         c.add_spring_with_rest(0, 2, SpringKind::Bending, p, 1.0);
         let mut sl = StrainLimit::new(&c);
-        assert_eq!(sl.springs.len(), 2);
+        assert_eq!(sl.gs.springs.len(), 2);
         // point 0 held: the first spring moves point 1 alone, from 1.2 to 1.1
         let w = [0.0, 1.0, 1.0];
         let mut pos = c.positions().to_vec();
@@ -416,5 +607,101 @@ mod tests {
         let mut slack = start.clone();
         sl.project(0.05, 16, true, &w, &mut slack);
         assert_eq!(slack, start);
+    }
+
+    /// The Gauss-Seidel pairs over every spring in every pass, the later pairs with the
+    /// follow-up trigger, stopping after a pair that shortened nothing.
+    fn passes_over_all(sl: &StrainLimit, passes: u32, pos: &mut [DVec3]) {
+        for pair in 0..passes {
+            let follow = pair > 0;
+            let mut any = false;
+            for (s, c) in sl.gs.springs.iter().zip(&sl.gs.consts) {
+                any |= limit_spring(*s, c, follow, pos);
+            }
+            for (s, c) in sl.gs.springs.iter().zip(&sl.gs.consts).rev() {
+                any |= limit_spring(*s, c, follow, pos);
+            }
+            if !any {
+                break;
+            }
+        }
+    }
+
+    #[test]
+    fn passes_over_the_marked_springs_give_the_bits_of_passes_over_all() {
+        use crate::cloth::GridSprings;
+        let p = SpringParams {
+            stiffness: 10.0,
+            damping: 0.0,
+        };
+        // a 9 x 12 grid of 0.1 m cells (more than 64 structural springs: several words),
+        // top row pinned, every point moved by a different amount
+        let mut c = Cloth::grid(
+            9,
+            12,
+            DVec3::ZERO,
+            DVec3::X * 0.1,
+            DVec3::NEG_Y * 0.1,
+            0.01,
+            GridSprings {
+                structural: p,
+                shear: p,
+                bending: p,
+            },
+        );
+        for i in 0..9 {
+            c.pin(i);
+        }
+        let w: Vec<f64> = (0..c.len())
+            .map(|i| if i < 9 { 0.0 } else { 100.0 })
+            .collect();
+        let start: Vec<DVec3> = c
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let t = i as f64;
+                *x + DVec3::new((t * 0.7).sin(), (t * 1.3).cos() - 0.5, (t * 0.4).sin()) * 0.004
+            })
+            .collect();
+        let mut sl = StrainLimit::new(&c);
+        assert!(sl.gs.springs.len() > 128);
+        for passes in [1, 2, 5, 16] {
+            let mut marked = start.clone();
+            sl.project(0.001, passes, false, &w, &mut marked);
+            let mut all = start.clone();
+            passes_over_all(&sl, passes, &mut all);
+            assert_eq!(marked, all, "{passes} pairs");
+            assert_ne!(marked, start);
+        }
+    }
+
+    #[test]
+    fn near_the_limit_the_series_shortens_a_spring_to_it_within_a_millionth() {
+        let c = LimitConsts {
+            inv_most2: 1.0 / (1.001f64 * 1.001),
+            over2: 1.001 * 1.001,
+            follow2: 1.003 * 1.003,
+            share: [0.25, 0.75],
+        };
+        let s = Spring {
+            a: 0,
+            b: 1,
+            rest_length: 1.0,
+            stiffness: 0.0,
+            damping: 0.0,
+        };
+        // 0.2 % to 2.4 % over the rest length (the series up to e = 5 %), and 30 % (exact)
+        for len in [1.002, 1.01, 1.024, 1.3] {
+            let mut pos = [DVec3::ZERO, DVec3::new(len, 0.0, 0.0)];
+            assert!(limit_spring(s, &c, false, &mut pos));
+            let after = (pos[1] - pos[0]).length();
+            assert!((after / 1.001 - 1.0).abs() < 1e-6, "{len}: {after}");
+            // the ends moved by their shares: a quarter and three quarters of the correction
+            assert!((pos[0].x / (len - after) - 0.25).abs() < 1e-6, "{len}");
+        }
+        // between the limit and the later pairs' trigger: only the first pair shortens
+        let mut pos = [DVec3::ZERO, DVec3::new(1.002, 0.0, 0.0)];
+        assert!(!limit_spring(s, &c, true, &mut pos));
     }
 }
