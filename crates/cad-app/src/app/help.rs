@@ -36,6 +36,16 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                  next start offers to recover them (or a save that was interrupted). Opening a file \
                  that has a field this version does not know (a typo) names it with its line.",
             );
+            ui.heading("Simulation threads");
+            ui.label(
+                "The Simulation panel's Cloth threads chooser sets how many threads the cloth \
+                 steps on: by default every core but the one the window draws on (one on a \
+                 two-core machine), or a count from one to this computer's cores. It applies at \
+                 once, without a rebuild, and the skirt moves the same, bit for bit, on any count: \
+                 only the simulation's speed changes (the Figures panel's real-time factor shows \
+                 it). It is a setting of this computer, kept between sessions, not saved in the \
+                 project.",
+            );
             ui.heading("Panels");
             for (name, text) in [
                 ("Project", "New, open, save, save as, recent files; exports of the viewport (PNG), the whole dance as one animated .glb (avatar, skirt layers, print), the cut plan (SVG) and the cut list. A path field opens or saves without a dialog."),

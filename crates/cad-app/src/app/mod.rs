@@ -25,6 +25,7 @@ pub(crate) mod runtime;
 mod scene_host;
 mod sim_worker;
 mod stats;
+mod threads;
 #[cfg(test)]
 mod ui_tests;
 
@@ -38,6 +39,7 @@ use stats::Stats;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
+pub use threads::ClothThreads;
 
 /// Most recent files kept.
 const RECENT_LIMIT: usize = 8;
@@ -77,6 +79,10 @@ pub struct HulaApp {
     /// Units lengths are shown in (panels, cut plan, cut list); a setting of the app kept
     /// between sessions, not part of the project, which stays in metres.
     pub units: pattern::UnitSystem,
+    /// Threads the cloth steps on; a setting of the app kept between sessions (see
+    /// [`ClothThreads`] for why not in the project). Change it with
+    /// [`HulaApp::set_cloth_threads`].
+    pub cloth_threads: ClothThreads,
     /// Live figures.
     pub stats: Stats,
     /// Help window shown.
@@ -118,6 +124,7 @@ impl HulaApp {
             home_camera: None,
             overlays: Overlays::default(),
             units: pattern::UnitSystem::default(),
+            cloth_threads: ClothThreads::default(),
             stats: Stats::default(),
             help_open: false,
             pending: None,
@@ -149,9 +156,30 @@ impl HulaApp {
     fn replace_document(&mut self, doc: Document) {
         self.doc = doc;
         self.runtime = Runtime::new(&self.doc.project, self.doc.base_dir());
+        self.runtime.set_cloth_threads(self.cloth_threads.count());
         self.stats.clear();
         self.refused = None;
         self.edit_in_progress = false;
+    }
+
+    /// Steps the cloth on the threads `setting` gives from now on, at once (the running scene
+    /// takes a new pool; no rebuild, the same results).
+    pub fn set_cloth_threads(&mut self, setting: ClothThreads) {
+        self.cloth_threads = setting;
+        self.runtime.set_cloth_threads(setting.count());
+    }
+
+    /// Takes the settings kept between sessions (recent files, units, cloth threads) from the
+    /// app's storage; what is missing keeps its default.
+    pub fn restore_settings(&mut self, storage: &dyn eframe::Storage) {
+        let recent: Vec<PathBuf> = eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
+        self.recent = recent
+            .into_iter()
+            .filter(|p| p.exists())
+            .take(RECENT_LIMIT)
+            .collect();
+        self.units = eframe::get_value(storage, UNITS_KEY).unwrap_or_default();
+        self.set_cloth_threads(eframe::get_value(storage, THREADS_KEY).unwrap_or_default());
     }
 
     /// Hands an edited draft to the document (undoable) and the runtime.
@@ -718,6 +746,8 @@ impl HulaApp {
 const RECENT_KEY: &str = "hula-cad.recent-files";
 /// Storage key of the units setting.
 const UNITS_KEY: &str = "hula-cad.units";
+/// Storage key of the cloth thread setting.
+const THREADS_KEY: &str = "hula-cad.cloth-threads";
 
 /// The units chooser of the toolbar.
 fn units_ui(ui: &mut egui::Ui, units: &mut pattern::UnitSystem) {
@@ -744,10 +774,12 @@ impl eframe::App for HulaApp {
         self.frame_ui(ui);
     }
 
-    /// Keeps the recent files and the units between sessions (eframe's app storage).
+    /// Keeps the recent files, the units and the cloth threads between sessions (eframe's app
+    /// storage).
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, RECENT_KEY, &self.recent);
         eframe::set_value(storage, UNITS_KEY, &self.units);
+        eframe::set_value(storage, THREADS_KEY, &self.cloth_threads);
     }
 }
 
@@ -769,14 +801,7 @@ pub fn run() -> Result<(), eframe::Error> {
             fonts::install(&cc.egui_ctx);
             let mut app = HulaApp::new(Box::new(SystemDialogs::new()));
             if let Some(storage) = cc.storage {
-                let recent: Vec<PathBuf> =
-                    eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
-                app.recent = recent
-                    .into_iter()
-                    .filter(|p| p.exists())
-                    .take(RECENT_LIMIT)
-                    .collect();
-                app.units = eframe::get_value(storage, UNITS_KEY).unwrap_or_default();
+                app.restore_settings(storage);
             }
             app.use_recovery(RecoveryStore::in_data_dir());
             Ok(Box::new(app))

@@ -260,6 +260,12 @@ impl Runtime {
         }
     }
 
+    /// Steps the cloth on `threads` threads from now on, without a rebuild (the results are the
+    /// same bits on any count; only the wall time changes).
+    pub fn set_cloth_threads(&mut self, threads: usize) {
+        self.worker.send(Command::Threads(threads));
+    }
+
     /// The scene time (s) of the kept frame drawn while a seek re-simulates up to it.
     pub fn kept_frame_shown(&self) -> Option<f64> {
         self.worker.read(|p| p.kept_frame_shown_s)

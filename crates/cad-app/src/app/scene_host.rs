@@ -150,6 +150,15 @@ impl SceneHost {
         ));
     }
 
+    /// Steps the cloth on `threads` threads (at least one) from now on: the running scene at
+    /// once (same bits, another pool) and every scene built later.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+        if let Some(scene) = &mut self.scene {
+            scene.set_threads(self.threads);
+        }
+    }
+
     /// Takes a finished background build, if one is ready.
     pub fn poll(&mut self) -> Option<Arrived> {
         let result = self.builder.as_mut()?.try_take()?;

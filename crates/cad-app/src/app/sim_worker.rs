@@ -67,6 +67,8 @@ pub enum Command {
     ResetDrape,
     /// The frame cache's budget, bytes.
     CacheBudget(usize),
+    /// Step the cloth on this many threads from now on (the running scene and every later one).
+    Threads(usize),
     /// The layers the frame is drawn with.
     Overlays(Overlays),
     /// Run a closure on the scene.
@@ -445,6 +447,7 @@ impl Worker {
                     ..settings
                 });
             }
+            Command::Threads(n) => self.host.set_threads(n),
             #[cfg(test)]
             Command::Inspect(f) => f(self.host.scene()),
         }

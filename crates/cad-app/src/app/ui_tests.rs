@@ -75,6 +75,80 @@ fn the_window_steps_the_cloth_on_every_core_but_the_uis() {
     assert_eq!(threads, super::scene_host::cloth_threads());
 }
 
+/// The app's storage between sessions, in memory.
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_owned(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
+
+fn scene_threads(app: &mut HulaApp) -> usize {
+    app.runtime.with_scene(|s| s.unwrap().solver().threads())
+}
+
+#[test]
+fn the_cloth_threads_chooser_applies_at_once_and_is_kept_between_sessions() {
+    use super::ClothThreads;
+    let cores = super::threads::cores();
+    let mut h = harness(Scripted::default());
+    assert_eq!(h.state().cloth_threads, ClothThreads::Automatic);
+    h.get_by_label("Simulation").click();
+    h.run_steps(2);
+    let chooser = h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Cloth threads");
+    assert_eq!(
+        chooser.value().as_deref(),
+        Some(ClothThreads::Automatic.label().as_str())
+    );
+    chooser.click();
+    h.run_steps(2);
+    h.get_by_label(&ClothThreads::Fixed(cores).label()).click();
+    h.run_steps(3);
+
+    let app = h.state_mut();
+    assert_eq!(app.cloth_threads, ClothThreads::Fixed(cores));
+    assert_eq!(
+        scene_threads(app),
+        cores,
+        "the running scene steps on the new count"
+    );
+    assert!(
+        app.runtime.build_progress().is_none(),
+        "no rebuild for a thread count"
+    );
+    // The project is untouched: the count is the app's.
+    assert!(!app.doc.is_dirty());
+
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(app, &mut storage);
+    let mut next = HulaApp::new(Box::new(Scripted::default()));
+    next.restore_settings(&storage);
+    next.runtime.wait_for_build();
+    assert_eq!(next.cloth_threads, ClothThreads::Fixed(cores));
+    assert_eq!(
+        scene_threads(&mut next),
+        cores,
+        "the next session steps on it too"
+    );
+
+    // A project opened afterwards keeps the setting.
+    next.set_cloth_threads(ClothThreads::Fixed(1));
+    next.run_action(super::Action::New);
+    next.runtime.wait_for_build();
+    assert_eq!(scene_threads(&mut next), 1);
+    next.set_cloth_threads(ClothThreads::Automatic);
+    assert_eq!(scene_threads(&mut next), super::scene_host::cloth_threads());
+}
+
 #[test]
 fn fabric_choice_in_the_costume_panel_reaches_the_simulation_and_undo_restores_it() {
     let mut h = harness(Scripted::default());

@@ -10,6 +10,7 @@ mod motion_panel;
 pub(crate) mod motion_source_panel;
 mod project_panel;
 mod simulation_panel;
+mod simulation_threads;
 
 use super::HulaApp;
 use pattern::UnitSystem;
@@ -173,6 +174,10 @@ pub fn design_panels(app: &mut HulaApp, ui: &mut egui::Ui) {
         .default_open(false)
         .show(ui, |ui| {
             sim_req = simulation_panel::ui(ui, &mut draft);
+            let mut threads = app.cloth_threads;
+            if simulation_threads::ui(ui, &mut threads) {
+                app.set_cloth_threads(threads);
+            }
         });
     // A drag in progress folds into the previous undo step.
     let continuous = ui.ctx().input(|i| i.pointer.any_down());
