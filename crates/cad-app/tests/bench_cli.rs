@@ -2,35 +2,28 @@
 
 pub mod common;
 
-use common::hula_cad;
+use common::{hula_cad, json_of, stderr_of_failure};
 
 #[test]
 fn bench_run_prints_the_json_fields_and_writes_positions() {
     let dir = std::env::temp_dir().join(format!("hula-cad-bench-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("pos.csv");
-    let out = hula_cad()
-        .args([
-            "bench",
-            "run",
-            "--scene",
-            "sheet-swing",
-            "--integrator",
-            "xpbd",
-            "--dt",
-            "0.005",
-        ])
-        .args(["--seconds", "0.1", "--json", "--positions-csv"])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_of(
+        hula_cad()
+            .args([
+                "bench",
+                "run",
+                "--scene",
+                "sheet-swing",
+                "--integrator",
+                "xpbd",
+                "--dt",
+                "0.005",
+            ])
+            .args(["--seconds", "0.1", "--json", "--positions-csv"])
+            .arg(&csv),
     );
-    let v: serde_json::Value =
-        serde_json::from_slice(&out.stdout).expect("one JSON object on stdout");
     let obj = v.as_object().unwrap();
     let mut keys: Vec<&str> = obj.keys().map(|k| k.as_str()).collect();
     keys.sort();
@@ -82,33 +75,27 @@ fn two_threads_write_the_same_positions_as_one() {
     std::fs::create_dir_all(&dir).unwrap();
     let run = |threads: &str| {
         let csv = dir.join(format!("pos-{threads}.csv"));
-        let out = hula_cad()
-            .args([
-                "bench",
-                "run",
-                "--scene",
-                "drape-capsules",
-                "--grid",
-                "16x8",
-            ])
-            .args([
-                "--integrator",
-                "fb-euler",
-                "--dt",
-                "0.0005",
-                "--seconds",
-                "0.05",
-            ])
-            .args(["--json", "--threads", threads, "--positions-csv"])
-            .arg(&csv)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let v = json_of(
+            hula_cad()
+                .args([
+                    "bench",
+                    "run",
+                    "--scene",
+                    "drape-capsules",
+                    "--grid",
+                    "16x8",
+                ])
+                .args([
+                    "--integrator",
+                    "fb-euler",
+                    "--dt",
+                    "0.0005",
+                    "--seconds",
+                    "0.05",
+                ])
+                .args(["--json", "--threads", threads, "--positions-csv"])
+                .arg(&csv),
         );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["threads"].to_string(), threads);
         std::fs::read_to_string(&csv).unwrap()
     };
@@ -136,17 +123,11 @@ fn two_threads_write_the_same_positions_as_one() {
 #[test]
 fn sheet_stiff_runs_and_stretches_far_less_than_sheet_swing() {
     let run = |scene: &str| {
-        let out = hula_cad()
-            .args(["bench", "run", "--scene", scene, "--integrator", "rk4"])
-            .args(["--dt", "2e-5", "--seconds", "0.2", "--json"])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "stderr: {}",
-            String::from_utf8_lossy(&out.stderr)
+        let v = json_of(
+            hula_cad()
+                .args(["bench", "run", "--scene", scene, "--integrator", "rk4"])
+                .args(["--dt", "2e-5", "--seconds", "0.2", "--json"]),
         );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["scene"], scene);
         assert_eq!(v["finite"], true);
         v["strain_max"].as_f64().unwrap()
@@ -163,38 +144,25 @@ fn sheet_stiff_runs_and_stretches_far_less_than_sheet_swing() {
 
 #[test]
 fn drape_capsules_takes_a_grid() {
-    let out = hula_cad()
-        .args([
-            "bench",
-            "run",
-            "--scene",
-            "drape-capsules",
-            "--grid",
-            "8x5",
-            "--integrator",
-            "fb-euler",
-        ])
-        .args(["--dt", "0.001", "--seconds", "0.05", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_of(
+        hula_cad()
+            .args([
+                "bench",
+                "run",
+                "--scene",
+                "drape-capsules",
+                "--grid",
+                "8x5",
+                "--integrator",
+                "fb-euler",
+            ])
+            .args(["--dt", "0.001", "--seconds", "0.05", "--json"]),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["points"], 40);
 }
 
 fn assert_usage_error(args: &[&str], needle: &str) {
-    let out = hula_cad().args(args).output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{args:?}: stderr {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr_of_failure(hula_cad().args(args), Some(2));
     assert!(
         err.contains(needle),
         "{args:?}: stderr {err:?} lacks {needle:?}"
@@ -222,32 +190,12 @@ fn bad_scene_integrator_or_dt_exit_with_code_2() {
         ]),
         "verlet",
     );
-    assert_usage_error(
-        &with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", "0"]),
-        "--dt",
-    );
-    assert_usage_error(
-        &with(&[
-            "--scene",
-            "sheet-swing",
-            "--integrator",
-            "rk4",
-            "--dt",
-            "-0.01",
-        ]),
-        "--dt",
-    );
-    assert_usage_error(
-        &with(&[
-            "--scene",
-            "sheet-swing",
-            "--integrator",
-            "rk4",
-            "--dt",
-            "abc",
-        ]),
-        "abc",
-    );
+    // sheet-swing with RK4 at a bad --dt
+    let rk4_at =
+        |dt: &'static str| with(&["--scene", "sheet-swing", "--integrator", "rk4", "--dt", dt]);
+    assert_usage_error(&rk4_at("0"), "--dt");
+    assert_usage_error(&rk4_at("-0.01"), "--dt");
+    assert_usage_error(&rk4_at("abc"), "abc");
     assert_usage_error(
         &["bench", "precision", "--scene", "drape-capsules"],
         "sheet-swing",

@@ -2,7 +2,7 @@
 
 pub mod common;
 
-use common::hula_cad as hula;
+use common::{hula_cad as hula, json_of, stderr_of_failure, stdout_of};
 use std::path::{Path, PathBuf};
 
 fn shared() -> Option<PathBuf> {
@@ -17,13 +17,7 @@ fn shared() -> Option<PathBuf> {
 
 #[test]
 fn default_avatar_json_has_23_capsules_and_fit_numbers() {
-    let out = hula().args(["fit", "--json"]).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_of(hula().args(["fit", "--json"]));
     let caps = v["capsules"].as_array().unwrap();
     // The paper's 13 lower-body capsules, then feet, trunk, arms and hands.
     assert_eq!(caps.len(), 23);
@@ -85,9 +79,8 @@ fn default_avatar_json_has_23_capsules_and_fit_numbers() {
 
 #[test]
 fn text_report_names_every_capsule() {
-    let out = hula().args(["fit", "--preset", "child"]).output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
+    let out = stdout_of(hula().args(["fit", "--preset", "child"]));
+    let text = String::from_utf8_lossy(&out);
     for name in [
         "waist",
         "left_buttock",
@@ -103,24 +96,20 @@ fn text_report_names_every_capsule() {
 #[test]
 fn quadruped_and_two_bone_files_fail_with_a_reason() {
     let Some(s) = shared() else { return };
-    let out = hula()
-        .args(["fit", "--json"])
-        .arg(s.join("Fox/Fox.glb"))
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr_of_failure(
+        hula().args(["fit", "--json"]).arg(s.join("Fox/Fox.glb")),
+        None,
+    );
     assert!(
         err.contains("not a humanoid") && err.contains("quadruped"),
         "{err}"
     );
-    let out = hula()
-        .arg("fit")
-        .arg(s.join("RiggedSimple/RiggedSimple.glb"))
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr_of_failure(
+        hula()
+            .arg("fit")
+            .arg(s.join("RiggedSimple/RiggedSimple.glb")),
+        None,
+    );
     assert!(
         err.contains("missing roles") && err.contains("left_upper_leg"),
         "{err}"
@@ -130,26 +119,16 @@ fn quadruped_and_two_bone_files_fail_with_a_reason() {
 #[test]
 fn humanoid_sample_fits() {
     let Some(s) = shared() else { return };
-    let out = hula()
-        .args(["fit", "--json"])
-        .arg(s.join("CesiumMan/CesiumMan.glb"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_of(
+        hula()
+            .args(["fit", "--json"])
+            .arg(s.join("CesiumMan/CesiumMan.glb")),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["capsules"].as_array().unwrap().len() >= 13);
 }
 
 #[test]
 fn missing_file_is_an_error() {
-    let out = hula()
-        .args(["fit", "/nonexistent/avatar.glb"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot load avatar"));
+    let err = stderr_of_failure(hula().args(["fit", "/nonexistent/avatar.glb"]), Some(2));
+    assert!(err.contains("cannot load avatar"), "{err}");
 }

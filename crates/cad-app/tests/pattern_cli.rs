@@ -3,7 +3,7 @@
 
 pub mod common;
 
-use common::hula_cad as hula;
+use common::{hula_cad as hula, stderr_of_failure, stdout_of};
 use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
@@ -13,18 +13,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn json_of(args: &[&str]) -> serde_json::Value {
-    let out = hula()
-        .arg("pattern")
-        .args(args)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+    common::json_of(hula().arg("pattern").args(args).arg("--json"))
 }
 
 /// The default project's avatar, measured as the scene measures it.
@@ -91,17 +80,7 @@ fn default_pau_json_has_exactly_the_contract_fields() {
 #[test]
 fn text_cut_list_and_svg_in_mm() {
     let svg = tmp("default.svg");
-    let out = hula()
-        .args(["pattern", "--svg"])
-        .arg(&svg)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = String::from_utf8(stdout_of(hula().args(["pattern", "--svg"]).arg(&svg))).unwrap();
     assert!(
         text.contains("Main panel") && text.contains("elastic") && text.contains("yd"),
         "{text}"
@@ -148,26 +127,18 @@ fn bad_designs_and_files_fail_clearly() {
     p.costume.pau.waistband.elastic_rows.clear();
     let path = tmp("no-rows.ron");
     p.save(&path).unwrap();
-    let out = hula().arg("pattern").arg(&path).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr_of_failure(hula().arg("pattern").arg(&path), Some(2));
     assert!(err.contains("waistband.row_count"), "{err}");
 
-    let out = hula()
-        .args(["pattern", "/nonexistent/dir/x.ron"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("x.ron"));
+    let err = stderr_of_failure(hula().args(["pattern", "/nonexistent/dir/x.ron"]), Some(2));
+    assert!(err.contains("x.ron"), "{err}");
 }
 
 /// One body everywhere: without a project, `pattern` cuts for the default project's avatar,
 /// so its cut list and `simulate`'s report give the same waist and finished length.
 #[test]
 fn pattern_and_simulate_agree_on_the_default_projects_finished_length() {
-    let out = hula().arg("pattern").output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = String::from_utf8(stdout_of(hula().arg("pattern"))).unwrap();
     let line = text
         .lines()
         .find(|l| l.contains("finished length"))
@@ -181,15 +152,10 @@ fn pattern_and_simulate_agree_on_the_default_projects_finished_length() {
     let waist = json_of(&[])["waist_m"].as_f64().unwrap();
 
     let report = tmp("default-report.json");
-    let out = hula()
-        .args(["simulate", "--seconds", "0.05", "--report"])
-        .arg(&report)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    stdout_of(
+        hula()
+            .args(["simulate", "--seconds", "0.05", "--report"])
+            .arg(&report),
     );
     let rep: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     let sim_length = rep["finished_length_m"].as_f64().unwrap();

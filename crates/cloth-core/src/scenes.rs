@@ -214,30 +214,8 @@ pub const PAU_WAIST_Y: f64 = 1.0;
 /// Δt shrinks with the spacing: `1 / (1920 ceil(0.02 / spacing))`. Use `columns * spacing`
 /// ≥ 1.3 m (e.g. 64 x 24 at 0.02 m) so the skirt starts outside the hips.
 pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSettings, Vec<Capsule>) {
-    let radius = columns as f64 * spacing / std::f64::consts::TAU;
-    let sp = |k: f64| SpringParams {
-        stiffness: k,
-        damping: 0.002,
-    };
-    let point_mass = 0.15 * spacing * spacing;
-    let mut cloth = Cloth::tube(
-        columns,
-        rows,
-        |j, i| {
-            let a = i as f64 / columns as f64 * std::f64::consts::TAU;
-            DVec3::new(
-                radius * a.sin(),
-                PAU_WAIST_Y - j as f64 * spacing,
-                radius * a.cos(),
-            )
-        },
-        point_mass,
-        GridSprings {
-            structural: sp(20.0),
-            shear: sp(5.0),
-            bending: sp(0.5),
-        },
-    );
+    let point_mass = FABRIC_AREAL_DENSITY * spacing * spacing;
+    let mut cloth = fabric_tube(columns, rows, spacing, PAU_WAIST_Y);
     for i in 0..columns {
         cloth.attach(i as u32);
     }
@@ -246,22 +224,10 @@ pub fn pau_tube(columns: usize, rows: usize, spacing: f64) -> (Cloth, SimSetting
     } else {
         1.0
     };
-    let settings = SimSettings {
-        integrator: Integrator::FbEuler,
-        dt: 1.0 / (1920.0 * refine),
-        gravity: DVec3::new(0.0, -9.81, 0.0),
-        air_damping: 1e-5,
-        wind: WindSettings {
-            amplitude: PAU_WIND_WEIGHT_FRACTION * point_mass * 9.81,
-        },
-        contact: ContactSettings {
-            stiffness: 200.0,
-            damping: 0.05,
-            friction: 0.3,
-            margin: 0.005,
-        },
-        ..SimSettings::default()
-    };
+    let settings = fabric_settings(
+        1.0 / (1920.0 * refine),
+        PAU_WIND_WEIGHT_FRACTION * point_mass * 9.81,
+    );
     (cloth, settings, lower_body_capsules())
 }
 
@@ -588,22 +554,14 @@ pub const FOLD_DROP_N: usize = 41;
 pub fn fold_drop() -> Scene {
     let n = FOLD_DROP_N;
     let spacing = 1.0 / (n - 1) as f64;
-    let sp = |k: f64| SpringParams {
-        stiffness: k,
-        damping: 0.002,
-    };
     let cloth = Cloth::grid(
         n,
         n,
         DVec3::new(-0.25, 0.6, -0.5),
         DVec3::new(spacing, 0.0, 0.0),
         DVec3::new(0.0, 0.0, spacing),
-        0.15 / (n * n) as f64,
-        GridSprings {
-            structural: sp(20.0),
-            shear: sp(5.0),
-            bending: sp(0.5),
-        },
+        FABRIC_AREAL_DENSITY / (n * n) as f64,
+        fabric_springs(),
     );
     let floor_r = 50.0;
     let capsules = vec![
@@ -635,25 +593,7 @@ pub const TWIST_TUBE_ROWS: usize = 26;
 /// The fabric, damping and contact constants and the integrator are [`fold_drop`]'s.
 pub fn twist_tube() -> Scene {
     let (cols, rows, spacing) = (TWIST_TUBE_COLUMNS, TWIST_TUBE_ROWS, 0.02);
-    let radius = cols as f64 * spacing / TAU;
-    let sp = |k: f64| SpringParams {
-        stiffness: k,
-        damping: 0.002,
-    };
-    let mut cloth = Cloth::tube(
-        cols,
-        rows,
-        |j, i| {
-            let a = i as f64 / cols as f64 * TAU;
-            DVec3::new(radius * a.sin(), 1.0 - j as f64 * spacing, radius * a.cos())
-        },
-        0.15 * spacing * spacing,
-        GridSprings {
-            structural: sp(20.0),
-            shear: sp(5.0),
-            bending: sp(0.5),
-        },
-    );
+    let mut cloth = fabric_tube(cols, rows, spacing, 1.0);
     let mut waist = Vec::new();
     for i in (0..cols).chain((rows - 1) * cols..rows * cols) {
         cloth.attach(i as u32);
@@ -682,12 +622,57 @@ pub fn twist_tube() -> Scene {
 
 /// The settings of the cloth-cloth contact scenes ([`fold_drop`], [`twist_tube`]).
 fn contact_scene_settings() -> SimSettings {
+    fabric_settings(1.0 / 1920.0, 0.0)
+}
+
+/// Areal density of the fabric of [`pau_tube`], [`fold_drop`] and [`twist_tube`], kg/m².
+const FABRIC_AREAL_DENSITY: f64 = 0.15;
+
+/// The springs of [`pau_tube`], [`fold_drop`] and [`twist_tube`]: structural 20 N/m, shear
+/// 5 N/m, bending 0.5 N/m, each with a 0.002 N s/m dashpot.
+fn fabric_springs() -> GridSprings {
+    let sp = |k: f64| SpringParams {
+        stiffness: k,
+        damping: 0.002,
+    };
+    GridSprings {
+        structural: sp(20.0),
+        shear: sp(5.0),
+        bending: sp(0.5),
+    }
+}
+
+/// A vertical tube of that fabric centred on the y axis: `cols` points around (radius
+/// `cols * spacing / (2π)`, point `i` at angle `2π i / cols` from +z towards +x), `rows` rings
+/// `spacing` (m) apart from `top_y` (m) down, each point `0.15 spacing²` kg.
+fn fabric_tube(cols: usize, rows: usize, spacing: f64, top_y: f64) -> Cloth {
+    let radius = cols as f64 * spacing / TAU;
+    Cloth::tube(
+        cols,
+        rows,
+        |j, i| {
+            let a = i as f64 / cols as f64 * TAU;
+            DVec3::new(
+                radius * a.sin(),
+                top_y - j as f64 * spacing,
+                radius * a.cos(),
+            )
+        },
+        FABRIC_AREAL_DENSITY * spacing * spacing,
+        fabric_springs(),
+    )
+}
+
+/// The settings of the fabric scenes: FB Euler at `dt` (s), gravity, `-ρ v` with ρ = 1e-5 N s/m,
+/// the paper's wind of amplitude `wind` (N a point), contact 200 N/m, 0.05 N s/m, friction 0.3,
+/// margin 5 mm.
+fn fabric_settings(dt: f64, wind: f64) -> SimSettings {
     SimSettings {
         integrator: Integrator::FbEuler,
-        dt: 1.0 / 1920.0,
+        dt,
         gravity: DVec3::new(0.0, -9.81, 0.0),
         air_damping: 1e-5,
-        wind: WindSettings { amplitude: 0.0 },
+        wind: WindSettings { amplitude: wind },
         contact: ContactSettings {
             stiffness: 200.0,
             damping: 0.05,

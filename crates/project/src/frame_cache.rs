@@ -379,6 +379,19 @@ mod tests {
             .collect()
     }
 
+    /// The coarse scene, its frame step (s) and a cache of the default budget that keeps a
+    /// checkpoint every `frames` frames, with the scene's first frame recorded.
+    fn recording(frames: u32) -> (Scene, f64, FrameCache) {
+        let s = scene();
+        let dt = s.frame_dt();
+        let mut cache = FrameCache::new(FrameCacheSettings {
+            checkpoint_every_s: f64::from(frames) * dt,
+            ..FrameCacheSettings::default()
+        });
+        cache.record(&s);
+        (s, dt, cache)
+    }
+
     fn advance_recording(scene: &mut Scene, cache: &mut FrameCache, frames: usize) {
         for _ in 0..frames {
             scene.step_frame();
@@ -388,13 +401,7 @@ mod tests {
 
     #[test]
     fn a_frame_re_simulated_from_a_checkpoint_is_bit_identical_to_the_first_run() {
-        let mut s = scene();
-        let dt = s.frame_dt();
-        let mut cache = FrameCache::new(FrameCacheSettings {
-            checkpoint_every_s: 4.0 * dt,
-            ..FrameCacheSettings::default()
-        });
-        cache.record(&s);
+        let (mut s, dt, mut cache) = recording(4);
         let mut first = Vec::new();
         for _ in 0..14 {
             s.step_frame();
@@ -518,13 +525,7 @@ mod tests {
             AfterNow
         );
 
-        let mut s = scene();
-        let dt = s.frame_dt();
-        let mut cache = FrameCache::new(FrameCacheSettings {
-            checkpoint_every_s: 4.0 * dt,
-            ..FrameCacheSettings::default()
-        });
-        cache.record(&s);
+        let (mut s, dt, mut cache) = recording(4);
         advance_recording(&mut s, &mut cache, 12);
         let (frames, bytes, rev) = (cache.frames(), cache.bytes(), cache.revision());
         let print = ProjectChange::between(&p, &colour);

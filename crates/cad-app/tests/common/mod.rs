@@ -39,6 +39,35 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Runs `command`, asserts that it succeeded (its stderr in the message) and gives its stdout.
+pub fn stdout_of(command: &mut Command) -> Vec<u8> {
+    let out = command.output().expect("the hula-cad binary runs");
+    assert!(
+        out.status.success(),
+        "{command:?}: {}, stderr: {}",
+        out.status,
+        stderr(&out)
+    );
+    out.stdout
+}
+
+/// Runs `command`, asserts that it succeeded and gives the one JSON value it printed.
+pub fn json_of(command: &mut Command) -> serde_json::Value {
+    serde_json::from_slice(&stdout_of(command)).expect("one JSON value on stdout")
+}
+
+/// Runs `command`, asserts that it failed with exit code `code` (`None`: any failure) and gives
+/// its stderr.
+pub fn stderr_of_failure(command: &mut Command, code: Option<i32>) -> String {
+    let out = command.output().expect("the hula-cad binary runs");
+    let err = stderr(&out);
+    match code {
+        Some(c) => assert_eq!(out.status.code(), Some(c), "{command:?}: stderr {err}"),
+        None => assert!(!out.status.success(), "{command:?} succeeded: stderr {err}"),
+    }
+    err
+}
+
 /// An empty folder `name` under the build's scratch folder (emptied if it was there).
 pub fn scratch(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
