@@ -36,7 +36,7 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                  next start offers to recover them (or a save that was interrupted). Opening a file \
                  that has a field this version does not know (a typo) names it with its line.",
             );
-            ui.heading("Simulation threads");
+            ui.heading("Speed and threads");
             ui.label(
                 "The Simulation panel's Cloth threads chooser sets how many threads the cloth \
                  steps on: by default every core but the one the window draws on (one on a \
@@ -44,7 +44,12 @@ pub fn window(ctx: &egui::Context, open: &mut bool) {
                  once, without a rebuild, and the skirt moves the same, bit for bit, on any count: \
                  only the simulation's speed changes (the Figures panel's real-time factor shows \
                  it). It is a setting of this computer, kept between sessions, not saved in the \
-                 project.",
+                 project. The Figures panel's UI frame time says where a frame of the window goes: \
+                 the time from one frame to the next, the window's own work (panels, figures, \
+                 egui's drawing), the 3D view's uploads and draw calls, and the buffer swap with \
+                 the wait for the next frame (with software GL the 3D view is rasterised in the \
+                 swap). Paused with nothing changing, the window draws nothing and the \
+                 simulation thread sleeps.",
             );
             ui.heading("Panels");
             for (name, text) in [

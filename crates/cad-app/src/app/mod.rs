@@ -44,6 +44,9 @@ pub use threads::ClothThreads;
 /// Most recent files kept.
 const RECENT_LIMIT: usize = 8;
 
+/// Longest the window waits for the simulation thread's wake while frames are due.
+const WAKE_FALLBACK: std::time::Duration = std::time::Duration::from_millis(250);
+
 /// Least share of the window's width the 3D view keeps beside the design panel.
 pub const MIN_VIEWPORT_SHARE: f32 = 0.5;
 
@@ -102,6 +105,10 @@ pub struct HulaApp {
     /// A continuous edit (slider drag) is in progress: fold it into one undo step.
     edit_in_progress: bool,
     last_frame: Option<Instant>,
+    /// eframe's time of the frame before up to its buffer swap, s (none in tests).
+    frame_cpu_s: Option<f64>,
+    /// The simulation thread has the window's repaint request ([`Runtime::set_waker`]).
+    waker_set: bool,
     last_title: String,
     viewport_rect: egui::Rect,
     screenshot_result: Arc<Mutex<Option<String>>>,
@@ -135,6 +142,8 @@ impl HulaApp {
             allow_close: false,
             edit_in_progress: false,
             last_frame: None,
+            frame_cpu_s: None,
+            waker_set: false,
             last_title: String::new(),
             viewport_rect: egui::Rect::NOTHING,
             screenshot_result: Arc::new(Mutex::new(None)),
@@ -157,6 +166,7 @@ impl HulaApp {
         self.doc = doc;
         self.runtime = Runtime::new(&self.doc.project, self.doc.base_dir());
         self.runtime.set_cloth_threads(self.cloth_threads.count());
+        self.waker_set = false;
         self.stats.clear();
         self.refused = None;
         self.edit_in_progress = false;
@@ -730,10 +740,25 @@ impl HulaApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.last_title = title;
         }
-        // Work only while something moves: playing, building, or a pending screenshot.
-        if self.runtime.wants_repaint() {
-            ctx.request_repaint();
+        // Work only while something moves. The simulation thread wakes the window for each new
+        // frame, figure or build step (set once, on the first frame); the window polls only
+        // what it alone watches (a pending screenshot, an export), and while frames are due it
+        // looks again within WAKE_FALLBACK in case a wake was missed.
+        if !self.waker_set {
+            let waking = ctx.clone();
+            self.runtime.set_waker(move || waking.request_repaint());
+            self.waker_set = true;
         }
+        if self.runtime.polls() {
+            ctx.request_repaint();
+        } else if self.runtime.wants_repaint() {
+            ctx.request_repaint_after(WAKE_FALLBACK);
+        }
+        self.stats.ui_work(stats::UiWork {
+            panels_s: now.elapsed().as_secs_f64(),
+            draw_s: widget::last_draw_s(),
+            cpu_s: self.frame_cpu_s,
+        });
     }
 
     /// Lets the window close on the next frame (after the unsaved-changes question).
@@ -770,7 +795,8 @@ fn units_ui(ui: &mut egui::Ui, units: &mut pattern::UnitSystem) {
 }
 
 impl eframe::App for HulaApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.frame_cpu_s = frame.info().cpu_usage.map(f64::from);
         self.frame_ui(ui);
     }
 

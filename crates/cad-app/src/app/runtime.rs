@@ -297,6 +297,19 @@ impl Runtime {
         }
     }
 
+    /// Calls `wake` on the simulation thread after each round that changed what the window
+    /// shows (the window's repaint request): playing, the window then draws each new frame
+    /// once instead of the same frame in a loop.
+    pub fn set_waker(&mut self, wake: impl Fn() + Send + 'static) {
+        self.worker.send(Command::Waker(Box::new(wake)));
+    }
+
+    /// True while only the window can see what changes: a viewport PNG or a .glb export
+    /// pending (the simulation thread wakes the window for everything else).
+    pub fn polls(&self) -> bool {
+        self.png_request.is_some() || self.export.is_running()
+    }
+
     /// True while frames must keep coming (playing, building, a screenshot pending).
     pub fn wants_repaint(&self) -> bool {
         self.worker

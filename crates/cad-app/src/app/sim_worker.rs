@@ -41,6 +41,9 @@ const BUILD_POLL: Duration = Duration::from_millis(5);
 #[cfg(test)]
 type Inspect = Box<dyn FnOnce(Option<&Scene>) + Send>;
 
+/// Asks the window for a repaint (egui's `request_repaint`), from the simulation thread.
+pub type Waker = Box<dyn Fn() + Send>;
+
 /// What the window asks of the simulation.
 pub enum Command {
     /// The design changed from `before` to `after` (paths relative to `base_dir`).
@@ -69,6 +72,10 @@ pub enum Command {
     CacheBudget(usize),
     /// Step the cloth on this many threads from now on (the running scene and every later one).
     Threads(usize),
+    /// Call this after every round that changed what the window shows (a new frame, figures,
+    /// a build's progress...), so that the window repaints when there is something new
+    /// instead of drawing the same frame again and again.
+    Waker(Waker),
     /// The layers the frame is drawn with.
     Overlays(Overlays),
     /// Run a closure on the scene.
@@ -210,6 +217,7 @@ impl SimulationWorker {
             shown: None,
             resimulating_from_s: None,
             spans: (u64::MAX, Arc::new(Vec::new())),
+            waker: None,
         };
         let s = Arc::clone(&shared);
         std::thread::Builder::new()
@@ -328,6 +336,20 @@ struct Worker {
     resimulating_from_s: Option<f64>,
     /// The cache revision the spans were taken at, and the spans.
     spans: (u64, Arc<Vec<(f64, f64)>>),
+    /// Asks the window to repaint after a round that changed what it shows.
+    waker: Option<Waker>,
+}
+
+/// What the window shows of the published state: a round that leaves it as it was (a command
+/// that changed nothing the window draws) needs no repaint.
+fn shown(p: &Published) -> impl PartialEq + use<> {
+    (
+        Arc::as_ptr(&p.frame),
+        (p.playing, p.slowed, p.building, p.has_scene),
+        (p.seek_target, p.non_finite_at, p.kept_frame_shown_s),
+        p.build_progress.clone(),
+        (Arc::as_ptr(&p.cache_spans), p.cache_bytes),
+    )
 }
 
 impl Worker {
@@ -448,6 +470,7 @@ impl Worker {
                 });
             }
             Command::Threads(n) => self.host.set_threads(n),
+            Command::Waker(w) => self.waker = Some(w),
             #[cfg(test)]
             Command::Inspect(f) => f(self.host.scene()),
         }
@@ -593,8 +616,11 @@ impl Worker {
         if self.spans.0 != self.cache.revision() {
             self.spans = (self.cache.revision(), Arc::new(self.cache.spans()));
         }
+        let news = !out.samples.is_empty() || out.problem.is_some() || !out.refusals.is_empty();
+        let changed;
         {
             let mut st = shared.lock();
+            let before = shown(&st);
             st.handled += handled;
             st.frame = frame;
             st.dance_time_s = self.host.dance_time();
@@ -623,6 +649,11 @@ impl Worker {
             st.cache_budget_bytes = self.cache.settings().budget_bytes;
             st.kept_frame_shown_s = self.shown.as_ref().map(CachedFrame::time_s);
             st.resimulating_from_s = self.resimulating_from_s;
+            changed = news || shown(&st) != before;
+        }
+        // the window's wake first, so that whoever waits for this round sees it counted
+        if changed && let Some(wake) = &self.waker {
+            wake();
         }
         shared.round.notify_all();
     }
@@ -739,6 +770,41 @@ mod tests {
         assert_eq!(refusals[0].before, before);
         let width = w.inspect(|s| s.unwrap().project().costume.pau.fabric_width_m);
         assert_eq!(width, before.costume.pau.fabric_width_m);
+    }
+
+    #[test]
+    fn the_worker_wakes_the_window_for_new_frames_only() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let mut w = paused_worker();
+        let wakes = Arc::new(AtomicUsize::new(0));
+        let counter = Arc::clone(&wakes);
+        w.send(Command::Waker(Box::new(move || {
+            counter.fetch_add(1, Ordering::Relaxed);
+        })));
+        w.settle();
+        // paused: commands that change nothing drawn wake nothing
+        let idle = wakes.load(Ordering::Relaxed);
+        for _ in 0..5 {
+            w.send(Command::Advance { wall_dt: 0.02 });
+        }
+        w.settle();
+        std::thread::sleep(Duration::from_millis(100));
+        assert_eq!(
+            wakes.load(Ordering::Relaxed),
+            idle,
+            "nothing new, no repaint"
+        );
+        // playing: a wake for the new frames
+        w.send(Command::SetPlaying(true));
+        wait_until(&w, |p| p.frames_advanced >= 3);
+        let frames = w.read(|p| p.frames_advanced) as usize;
+        let woken = wakes.load(Ordering::Relaxed) - idle;
+        assert!(woken >= 3, "{woken} wakes for {frames} frames");
+        w.send(Command::SetPlaying(false));
+        w.settle();
+        let paused = wakes.load(Ordering::Relaxed);
+        std::thread::sleep(Duration::from_millis(200));
+        assert_eq!(wakes.load(Ordering::Relaxed), paused, "paused: no repaint");
     }
 
     #[test]

@@ -71,6 +71,32 @@ fn capsule_fit_row(ui: &mut egui::Ui, s: &Sample) {
 /// One figure read off a sample (a plotted series).
 type Figure = fn(&Sample) -> f64;
 
+/// Where one UI frame's time went, s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UiWork {
+    /// The window's own code this frame: the runtime's tick, the panels, the figures.
+    pub panels_s: f64,
+    /// The 3D paint callback of the frame before: uploads of what changed and the draw calls.
+    pub draw_s: f64,
+    /// eframe's whole frame before the buffer swap, the frame before: the above, egui's
+    /// tessellation and painting (none without eframe, in tests).
+    pub cpu_s: Option<f64>,
+}
+
+/// The mean split of the recent UI frames, s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameSplit {
+    /// From one frame to the next (1 / frames per second).
+    pub interval_s: f64,
+    /// The UI's work before the swap but the 3D callback (only the panels without eframe).
+    pub ui_s: f64,
+    /// The 3D paint callback.
+    pub draw_s: f64,
+    /// The rest: the buffer swap (where software GL rasterises) and waiting for the next
+    /// frame (none without eframe's figure).
+    pub swap_wait_s: Option<f64>,
+}
+
 /// The recent figures.
 #[derive(Clone, Debug, Default)]
 pub struct Stats {
@@ -78,6 +104,8 @@ pub struct Stats {
     /// Wall time of the recent UI frames, s (the window draws on its own, at the display's
     /// rate, whatever the simulation costs).
     ui_frames: VecDeque<f64>,
+    /// Where the recent UI frames' time went.
+    ui_work: VecDeque<UiWork>,
 }
 
 impl Stats {
@@ -99,10 +127,46 @@ impl Stats {
         }
     }
 
+    /// Counts where a UI frame's time went.
+    pub fn ui_work(&mut self, work: UiWork) {
+        if self.ui_work.len() == 60 {
+            self.ui_work.pop_front();
+        }
+        self.ui_work.push_back(work);
+    }
+
+    /// The mean split of the recent UI frames (none before the first frames).
+    pub fn frame_split(&self) -> Option<FrameSplit> {
+        if self.ui_frames.is_empty() || self.ui_work.is_empty() {
+            return None;
+        }
+        let interval_s = self.ui_frames.iter().sum::<f64>() / self.ui_frames.len() as f64;
+        let n = self.ui_work.len() as f64;
+        let mean = |f: fn(&UiWork) -> f64| self.ui_work.iter().map(f).sum::<f64>() / n;
+        let draw_s = mean(|w| w.draw_s);
+        let cpu: Vec<f64> = self.ui_work.iter().filter_map(|w| w.cpu_s).collect();
+        let (ui_s, swap_wait_s) = if cpu.is_empty() {
+            (mean(|w| w.panels_s), None)
+        } else {
+            let cpu_s = cpu.iter().sum::<f64>() / cpu.len() as f64;
+            (
+                (cpu_s - draw_s).max(0.0),
+                Some((interval_s - cpu_s).max(0.0)),
+            )
+        };
+        Some(FrameSplit {
+            interval_s,
+            ui_s,
+            draw_s,
+            swap_wait_s,
+        })
+    }
+
     /// Forgets everything (after a rebuild or a seek).
     pub fn clear(&mut self) {
         self.samples.clear();
         self.ui_frames.clear();
+        self.ui_work.clear();
     }
 
     /// The last sample.
@@ -185,6 +249,19 @@ impl Stats {
                 ui.end_row();
             };
             row(ui, "Frames per second", figure(self.fps(), 0, ""));
+            if let Some(f) = self.frame_split() {
+                let ms = |s: f64| figure(s * 1e3, 1, "");
+                let mut split = format!(
+                    "{} ms: UI {}, 3D {}",
+                    ms(f.interval_s),
+                    ms(f.ui_s),
+                    ms(f.draw_s)
+                );
+                if let Some(w) = f.swap_wait_s {
+                    split.push_str(&format!(", swap {}", ms(w)));
+                }
+                row(ui, "UI frame time", split);
+            }
             row(ui, "Simulation per frame", figure(self.sim_ms(), 1, "ms"));
             row(
                 ui,
@@ -274,6 +351,36 @@ impl Stats {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_frame_time_splits_into_ui_3d_and_swap() {
+        let mut s = Stats::default();
+        assert_eq!(s.frame_split(), None);
+        for _ in 0..80 {
+            s.ui_frame(0.040);
+            s.ui_work(UiWork {
+                panels_s: 0.003,
+                draw_s: 0.002,
+                cpu_s: Some(0.010),
+            });
+        }
+        let f = s.frame_split().unwrap();
+        assert!((f.interval_s - 0.040).abs() < 1e-12);
+        assert!((f.draw_s - 0.002).abs() < 1e-12);
+        // eframe's 10 ms before the swap less the 3D callback's 2 ms
+        assert!((f.ui_s - 0.008).abs() < 1e-12);
+        assert!((f.swap_wait_s.unwrap() - 0.030).abs() < 1e-12);
+        // without eframe's figure (tests): the panels' own time, no swap
+        s.clear();
+        s.ui_frame(0.020);
+        s.ui_work(UiWork {
+            panels_s: 0.004,
+            draw_s: 0.0,
+            cpu_s: None,
+        });
+        let f = s.frame_split().unwrap();
+        assert!((f.ui_s - 0.004).abs() < 1e-12 && f.swap_wait_s.is_none());
+    }
 
     #[test]
     fn rates_come_from_the_recent_samples() {

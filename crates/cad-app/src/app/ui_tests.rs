@@ -102,8 +102,7 @@ fn the_cloth_threads_chooser_applies_at_once_and_is_kept_between_sessions() {
     let cores = super::threads::cores();
     let mut h = harness(Scripted::default());
     assert_eq!(h.state().cloth_threads, ClothThreads::Automatic);
-    h.get_by_label("Simulation").click();
-    h.run_steps(2);
+    open_panel(&mut h, "Simulation");
     let chooser = h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Cloth threads");
     assert_eq!(
         chooser.value().as_deref(),

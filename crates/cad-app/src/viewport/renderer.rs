@@ -4,6 +4,7 @@
 
 use super::camera::OrbitCamera;
 use super::frame::{CapsuleView, FrameView, MeshView, TextureView};
+use std::sync::Arc;
 use three_d::{
     AmbientLight, Camera, ClearState, ColorMaterial, Context, CpuMaterial, CpuMesh, CpuTexture,
     Cull, DirectionalLight, Gm, Indices, Interpolation, Light, Mesh, Object, PhysicalMaterial,
@@ -27,6 +28,8 @@ pub struct Renderer {
     avatar: Option<Uploaded<PhysicalMaterial>>,
     skirt: Option<Uploaded<PhysicalMaterial>>,
     skirt_texture_revision: Option<u64>,
+    /// The frame last brought to the GPU by [`Renderer::sync_shared`].
+    synced: Option<Arc<FrameView>>,
     grid: Gm<Mesh, ColorMaterial>,
     floor: Gm<Mesh, PhysicalMaterial>,
     key: DirectionalLight,
@@ -276,6 +279,7 @@ impl Renderer {
             avatar: None,
             skirt: None,
             skirt_texture_revision: None,
+            synced: None,
             grid,
             floor,
             key,
@@ -303,6 +307,17 @@ impl Renderer {
             0.02,
             100.0,
         )
+    }
+
+    /// [`Renderer::sync`] unless `frame` is the one synced last: the window draws the same
+    /// frame again (paused with the mouse over it, or drawing faster than the cloth steps)
+    /// without uploading its vertices again.
+    pub fn sync_shared(&mut self, frame: &Arc<FrameView>) {
+        if self.synced.as_ref().is_some_and(|s| Arc::ptr_eq(s, frame)) {
+            return;
+        }
+        self.sync(frame);
+        self.synced = Some(Arc::clone(frame));
     }
 
     /// Brings the GPU meshes up to date with `frame` (cheap when only positions moved).

@@ -8,12 +8,23 @@ use eframe::egui_glow;
 use eframe::glow::{self, HasContext as _};
 use std::cell::RefCell;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 use three_d::{RenderTarget, ScissorBox, Viewport};
 
 thread_local! {
     // three-d's context is not Send while paint callbacks must be: the GPU state lives on the
     // painting thread and is created on the first paint.
     static RENDERER: RefCell<Option<Renderer>> = const { RefCell::new(None) };
+}
+
+/// Wall time of the last paint callback (upload of what changed and the three-d draw calls;
+/// with software GL most of the rasterising happens later, at the buffer swap), ns.
+static LAST_DRAW_NS: AtomicU64 = AtomicU64::new(0);
+
+/// Wall time of the last 3D paint callback, s (0 before the first).
+pub fn last_draw_s() -> f64 {
+    LAST_DRAW_NS.load(Ordering::Relaxed) as f64 * 1e-9
 }
 
 /// What the user did to the camera this frame (for repaint decisions).
@@ -57,6 +68,7 @@ pub fn handle_input(
 /// Queues the three-d drawing of `frame` into `rect`.
 pub fn paint(ui: &egui::Ui, rect: egui::Rect, frame: Arc<FrameView>, camera: OrbitCamera) {
     let callback = egui_glow::CallbackFn::new(move |info, painter| {
+        let start = Instant::now();
         RENDERER.with(|cell| {
             let mut slot = cell.borrow_mut();
             if slot.is_none() {
@@ -73,7 +85,7 @@ pub fn paint(ui: &egui::Ui, rect: egui::Rect, frame: Arc<FrameView>, camera: Orb
             };
             // SAFETY: plain GL state change on eframe's current context; egui sets what it needs.
             unsafe { painter.gl().disable(glow::FRAMEBUFFER_SRGB) };
-            renderer.sync(&frame);
+            renderer.sync_shared(&frame);
             let vp = info.viewport_in_pixels();
             let clip = info.clip_rect_in_pixels();
             let viewport = Viewport {
@@ -99,6 +111,8 @@ pub fn paint(ui: &egui::Ui, rect: egui::Rect, frame: Arc<FrameView>, camera: Orb
             // Hand egui's framebuffer back without deleting it.
             let _ = target.into_framebuffer();
         });
+        let ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        LAST_DRAW_NS.store(ns, Ordering::Relaxed);
     });
     // Clipped to `rect`: the callback clears its clip rectangle, which must not cover the
     // toolbar above the view.
