@@ -347,7 +347,7 @@ fn shown(p: &Published) -> impl PartialEq + use<> {
         Arc::as_ptr(&p.frame),
         (p.playing, p.slowed, p.building, p.has_scene),
         (p.seek_target, p.non_finite_at, p.kept_frame_shown_s),
-        p.build_progress.clone(),
+        p.build_progress,
         (Arc::as_ptr(&p.cache_spans), p.cache_bytes),
     )
 }
