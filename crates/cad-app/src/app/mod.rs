@@ -25,6 +25,7 @@ pub(crate) mod runtime;
 mod scene_host;
 mod sim_worker;
 mod stats;
+mod threads;
 #[cfg(test)]
 mod ui_tests;
 
@@ -38,9 +39,13 @@ use stats::Stats;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
+pub use threads::ClothThreads;
 
 /// Most recent files kept.
 const RECENT_LIMIT: usize = 8;
+
+/// Longest the window waits for the simulation thread's wake while frames are due.
+const WAKE_FALLBACK: std::time::Duration = std::time::Duration::from_millis(250);
 
 /// Least share of the window's width the 3D view keeps beside the design panel.
 pub const MIN_VIEWPORT_SHARE: f32 = 0.5;
@@ -77,6 +82,10 @@ pub struct HulaApp {
     /// Units lengths are shown in (panels, cut plan, cut list); a setting of the app kept
     /// between sessions, not part of the project, which stays in metres.
     pub units: pattern::UnitSystem,
+    /// Threads the cloth steps on; a setting of the app kept between sessions (see
+    /// [`ClothThreads`] for why not in the project). Change it with
+    /// [`HulaApp::set_cloth_threads`].
+    pub cloth_threads: ClothThreads,
     /// Live figures.
     pub stats: Stats,
     /// Help window shown.
@@ -96,6 +105,10 @@ pub struct HulaApp {
     /// A continuous edit (slider drag) is in progress: fold it into one undo step.
     edit_in_progress: bool,
     last_frame: Option<Instant>,
+    /// eframe's time of the frame before up to its buffer swap, s (none in tests).
+    frame_cpu_s: Option<f64>,
+    /// The simulation thread has the window's repaint request ([`Runtime::set_waker`]).
+    waker_set: bool,
     last_title: String,
     viewport_rect: egui::Rect,
     screenshot_result: Arc<Mutex<Option<String>>>,
@@ -118,6 +131,7 @@ impl HulaApp {
             home_camera: None,
             overlays: Overlays::default(),
             units: pattern::UnitSystem::default(),
+            cloth_threads: ClothThreads::default(),
             stats: Stats::default(),
             help_open: false,
             pending: None,
@@ -128,6 +142,8 @@ impl HulaApp {
             allow_close: false,
             edit_in_progress: false,
             last_frame: None,
+            frame_cpu_s: None,
+            waker_set: false,
             last_title: String::new(),
             viewport_rect: egui::Rect::NOTHING,
             screenshot_result: Arc::new(Mutex::new(None)),
@@ -149,9 +165,31 @@ impl HulaApp {
     fn replace_document(&mut self, doc: Document) {
         self.doc = doc;
         self.runtime = Runtime::new(&self.doc.project, self.doc.base_dir());
+        self.runtime.set_cloth_threads(self.cloth_threads.count());
+        self.waker_set = false;
         self.stats.clear();
         self.refused = None;
         self.edit_in_progress = false;
+    }
+
+    /// Steps the cloth on the threads `setting` gives from now on, at once (the running scene
+    /// takes a new pool; no rebuild, the same results).
+    pub fn set_cloth_threads(&mut self, setting: ClothThreads) {
+        self.cloth_threads = setting;
+        self.runtime.set_cloth_threads(setting.count());
+    }
+
+    /// Takes the settings kept between sessions (recent files, units, cloth threads) from the
+    /// app's storage; what is missing keeps its default.
+    pub fn restore_settings(&mut self, storage: &dyn eframe::Storage) {
+        let recent: Vec<PathBuf> = eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
+        self.recent = recent
+            .into_iter()
+            .filter(|p| p.exists())
+            .take(RECENT_LIMIT)
+            .collect();
+        self.units = eframe::get_value(storage, UNITS_KEY).unwrap_or_default();
+        self.set_cloth_threads(eframe::get_value(storage, THREADS_KEY).unwrap_or_default());
     }
 
     /// Hands an edited draft to the document (undoable) and the runtime.
@@ -702,10 +740,25 @@ impl HulaApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.last_title = title;
         }
-        // Work only while something moves: playing, building, or a pending screenshot.
-        if self.runtime.wants_repaint() {
-            ctx.request_repaint();
+        // Work only while something moves. The simulation thread wakes the window for each new
+        // frame, figure or build step (set once, on the first frame); the window polls only
+        // what it alone watches (a pending screenshot, an export), and while frames are due it
+        // looks again within WAKE_FALLBACK in case a wake was missed.
+        if !self.waker_set {
+            let waking = ctx.clone();
+            self.runtime.set_waker(move || waking.request_repaint());
+            self.waker_set = true;
         }
+        if self.runtime.polls() {
+            ctx.request_repaint();
+        } else if self.runtime.wants_repaint() {
+            ctx.request_repaint_after(WAKE_FALLBACK);
+        }
+        self.stats.ui_work(stats::UiWork {
+            panels_s: now.elapsed().as_secs_f64(),
+            draw_s: widget::last_draw_s(),
+            cpu_s: self.frame_cpu_s,
+        });
     }
 
     /// Lets the window close on the next frame (after the unsaved-changes question).
@@ -718,6 +771,8 @@ impl HulaApp {
 const RECENT_KEY: &str = "hula-cad.recent-files";
 /// Storage key of the units setting.
 const UNITS_KEY: &str = "hula-cad.units";
+/// Storage key of the cloth thread setting.
+const THREADS_KEY: &str = "hula-cad.cloth-threads";
 
 /// The units chooser of the toolbar.
 fn units_ui(ui: &mut egui::Ui, units: &mut pattern::UnitSystem) {
@@ -740,14 +795,17 @@ fn units_ui(ui: &mut egui::Ui, units: &mut pattern::UnitSystem) {
 }
 
 impl eframe::App for HulaApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.frame_cpu_s = frame.info().cpu_usage.map(f64::from);
         self.frame_ui(ui);
     }
 
-    /// Keeps the recent files and the units between sessions (eframe's app storage).
+    /// Keeps the recent files, the units and the cloth threads between sessions (eframe's app
+    /// storage).
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, RECENT_KEY, &self.recent);
         eframe::set_value(storage, UNITS_KEY, &self.units);
+        eframe::set_value(storage, THREADS_KEY, &self.cloth_threads);
     }
 }
 
@@ -769,14 +827,7 @@ pub fn run() -> Result<(), eframe::Error> {
             fonts::install(&cc.egui_ctx);
             let mut app = HulaApp::new(Box::new(SystemDialogs::new()));
             if let Some(storage) = cc.storage {
-                let recent: Vec<PathBuf> =
-                    eframe::get_value(storage, RECENT_KEY).unwrap_or_default();
-                app.recent = recent
-                    .into_iter()
-                    .filter(|p| p.exists())
-                    .take(RECENT_LIMIT)
-                    .collect();
-                app.units = eframe::get_value(storage, UNITS_KEY).unwrap_or_default();
+                app.restore_settings(storage);
             }
             app.use_recovery(RecoveryStore::in_data_dir());
             Ok(Box::new(app))

@@ -260,6 +260,12 @@ impl Runtime {
         }
     }
 
+    /// Steps the cloth on `threads` threads from now on, without a rebuild (the results are the
+    /// same bits on any count; only the wall time changes).
+    pub fn set_cloth_threads(&mut self, threads: usize) {
+        self.worker.send(Command::Threads(threads));
+    }
+
     /// The scene time (s) of the kept frame drawn while a seek re-simulates up to it.
     pub fn kept_frame_shown(&self) -> Option<f64> {
         self.worker.read(|p| p.kept_frame_shown_s)
@@ -289,6 +295,19 @@ impl Runtime {
             self.worker
                 .read(|p| p.playing = on && p.non_finite_at.is_none());
         }
+    }
+
+    /// Calls `wake` on the simulation thread after each round that changed what the window
+    /// shows (the window's repaint request): playing, the window then draws each new frame
+    /// once instead of the same frame in a loop.
+    pub fn set_waker(&mut self, wake: impl Fn() + Send + 'static) {
+        self.worker.send(Command::Waker(Box::new(wake)));
+    }
+
+    /// True while only the window can see what changes: a viewport PNG or a .glb export
+    /// pending (the simulation thread wakes the window for everything else).
+    pub fn polls(&self) -> bool {
+        self.png_request.is_some() || self.export.is_running()
     }
 
     /// True while frames must keep coming (playing, building, a screenshot pending).
