@@ -98,7 +98,7 @@ pub struct PauLayout {
     pub layer_layouts: Vec<LayerLayout>,
 }
 
-/// One layer of a [`PauLayout`] as cut.
+/// One layer of a [`PauLayout`] as cut (also a layer of `hula-cad pattern --json`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LayerLayout {
     /// 0 for the innermost layer.
@@ -114,23 +114,6 @@ pub struct LayerLayout {
     /// Its main panel as cut: height across the bolt, m (the length is the design's).
     pub panel_cut_height_m: f64,
     /// Fabric to buy for it (its panel and tier strips), m.
-    pub yardage_m: f64,
-}
-
-/// One layer of [`PatternSummary::layers`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LayerSummary {
-    /// Waistline to hem, m.
-    pub finished_length_m: f64,
-    /// Hem height above the floor, m.
-    pub hem_height_m: f64,
-    /// Its fabric's name.
-    pub fabric: String,
-    /// Its print's name.
-    pub print: String,
-    /// Its main panel's height across the bolt, m.
-    pub panel_cut_height_m: f64,
-    /// Fabric to buy for it, m.
     pub yardage_m: f64,
 }
 
@@ -151,8 +134,8 @@ pub struct PatternSummary {
     pub yardage_m: f64,
     /// The same in yards.
     pub yardage_yd: f64,
-    /// The layers, innermost first.
-    pub layers: Vec<LayerSummary>,
+    /// The layers, innermost first (as cut: [`PauLayout::layer_layouts`]).
+    pub layers: Vec<LayerLayout>,
 }
 
 /// One row of [`PatternSummary`].
@@ -323,18 +306,7 @@ impl PauLayout {
                 .collect(),
             yardage_m: self.yardage_m,
             yardage_yd: self.yardage_yd(),
-            layers: self
-                .layer_layouts
-                .iter()
-                .map(|l| LayerSummary {
-                    finished_length_m: l.finished_length_m,
-                    hem_height_m: l.hem_height_m,
-                    fabric: l.fabric.clone(),
-                    print: l.print.clone(),
-                    panel_cut_height_m: l.panel_cut_height_m,
-                    yardage_m: l.yardage_m,
-                })
-                .collect(),
+            layers: self.layer_layouts.clone(),
         }
     }
 

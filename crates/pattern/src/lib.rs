@@ -37,8 +37,7 @@ mod units;
 
 pub use body::{BodyMeasurements, Ellipse, WaistBody};
 pub use cutlist::{
-    CutPiece, LayerLayout, LayerSummary, PatternSummary, PauLayout, RowLayout, RowSummary,
-    TierLayout,
+    CutPiece, LayerLayout, PatternSummary, PauLayout, RowLayout, RowSummary, TierLayout,
 };
 pub use cutplan::cut_plan_svg;
 pub use design::{FinishedLength, HemTier, LayerStyle, MAX_LAYERS, PauDesign, Waistband};
