@@ -35,6 +35,7 @@ fn default_pau_json_has_exactly_the_contract_fields() {
             "fabric_length_m",
             "fabric_width_m",
             "gather_ratio",
+            "layers",
             "rows",
             "waist_m",
             "yardage_m",
@@ -75,6 +76,31 @@ fn default_pau_json_has_exactly_the_contract_fields() {
     }
     // rows go down the body
     assert!(rows[0]["height_m"].as_f64().unwrap() > rows[5]["height_m"].as_f64().unwrap());
+    // one real layer: the design's own length, fabric and print, and all the fabric to buy
+    let layers = v["layers"].as_array().unwrap();
+    assert_eq!(layers.len(), 1);
+    let l = &layers[0];
+    let mut k: Vec<&str> = l.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    k.sort();
+    assert_eq!(
+        k,
+        [
+            "fabric",
+            "finished_length_m",
+            "hem_height_m",
+            "index",
+            "panel_cut_height_m",
+            "print",
+            "yardage_m"
+        ]
+    );
+    assert_eq!(l["index"].as_u64(), Some(0));
+    assert!((l["yardage_m"].as_f64().unwrap() - f("yardage_m")).abs() < 1e-9);
+    let length = l["finished_length_m"].as_f64().unwrap();
+    assert!((0.3..1.2).contains(&length), "{length}");
+    assert!(l["hem_height_m"].as_f64().unwrap() > 0.0);
+    assert!(!l["fabric"].as_str().unwrap().is_empty());
+    assert!(!l["print"].as_str().unwrap().is_empty());
 }
 
 #[test]
