@@ -194,7 +194,10 @@ fn bad_arguments_and_unusable_projects_exit_with_code_2() {
     let text = project::Project::default()
         .to_ron_string()
         .unwrap()
-        .replace("format_version: 2", "format_version: 7");
+        .replace(
+            &format!("format_version: {}", project::FORMAT_VERSION),
+            "format_version: 7",
+        );
     fs::write(dir.join("newer.ron"), text).unwrap();
     let out = hula_cad(&["simulate", "newer.ron", "--seconds", "1"], &dir);
     assert_eq!(out.status.code(), Some(2));
