@@ -147,6 +147,13 @@ pub(crate) struct ClothContact {
 /// fewer renewals and more candidates to project at every substep.
 const SKIN: f64 = 0.002;
 
+/// How far a point's window is grown into its box in the grid (m) for contact thickness `h`
+/// (m): half the thickness and [`SKIN`]. The full collection and the renewal's refit must pad
+/// alike, or a refitted box would not match a rebuilt one.
+fn box_pad(h: f64) -> f64 {
+    0.5 * h + SKIN
+}
+
 /// How many substeps ahead a point's window reaches along its motion: a point moving steadily
 /// keeps its window (and its candidates) for that many substeps.
 const LOOKAHEAD: f64 = 3.0;
@@ -308,11 +315,10 @@ impl ClothContact {
         for i in 0..now.len() {
             self.set_window(i, prev[i], now[i]);
         }
-        let pad = 0.5 * h + SKIN;
         self.broad.rebuild(
             &self.window_lo,
             &self.window_hi,
-            pad,
+            box_pad(h),
             &self.edges,
             &self.triangles,
         );
@@ -384,7 +390,7 @@ impl ClothContact {
             &self.moved,
             &self.window_lo,
             &self.window_hi,
-            0.5 * h + SKIN,
+            box_pad(h),
             &self.edges,
             &self.triangles,
         );
