@@ -5,23 +5,27 @@
 //! velocity) handed work to the second thread five times a substep; between loops the idle
 //! worker went to sleep and woke late, so the thread that started a loop did most of it
 //! (measured on the 32k-point tube, two threads: 74 % of the sweep on one of them). Here the
-//! whole step is one sequence of work items ([`Items`]) that the threads take in turn from one
-//! counter, each item waiting only for what it reads:
+//! whole step is one sequence of work items ([`Items`]) that the threads take phase by phase,
+//! the even ones from a phase's first item up and the odd ones from its last down (so that on
+//! two threads each keeps its end of the cloth from phase to phase), each item waiting only for
+//! what it reads:
 //! 1. per tile of [`TiledSweep`]: the velocities of the previous substep, kinematic driving,
 //!    predict and phase 1 of the tile, on the tile's points (after every item of the previous
 //!    substep);
 //! 2. per shifted tile: phase 2 (after phase 1 of its two tiles, a flag per tile);
 //! 3. one item: the rest of the springs, the length limits, the cloth-cloth contact and the
 //!    capsules moved for the cloth's box (after all the items before it);
-//! 4. per stripe of points: capsule contact (the strain limit after contact and contact again
-//!    as one more item and stripes, when that setting is on);
+//! 4. per stripe of points (at most [`MAX_STRIPES`] a substep on large cloths): capsule
+//!    contact (the strain limit after contact and contact again as one more item and stripes,
+//!    when that setting is on);
 //! 5. after the last substep, per tile: the velocities.
 //!
 //! "After" is a count of finished items: an item waits until as many items as precede its
 //! phase have finished (the items of a phase only finish after that phase's own wait, so the
 //! count cannot run ahead). A thread that the system does not run meanwhile holds up no one
-//! unless it holds an item; the others take the rest (a fixed share of the tiles per thread,
-//! with barriers, lost to the fork-join version on a machine busy with other work).
+//! unless it holds an item; the others take the rest, from their end (a fixed share of the
+//! tiles per thread, with barriers, lost to the fork-join version on a machine busy with other
+//! work).
 //!
 //! Every point and every spring goes through the operations of the one-thread substep in an
 //! order that gives the same bits (the tiles of one phase share no point; a shifted tile
@@ -42,7 +46,7 @@ use crate::step::StepContext;
 use glam::DVec3;
 use std::marker::PhantomData;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 /// Spins of a wait before it yields its core at every further check.
 const SPINS_BEFORE_YIELD: u32 = 2000;
@@ -51,10 +55,25 @@ const SPINS_BEFORE_YIELD: u32 = 2000;
 /// hundred nanoseconds).
 const POOL_CHECK_SPINS: u32 = 32;
 
-/// Points of a stripe of the capsule contact (the points in contact are bunched, at the waist
-/// and over the thighs: many short stripes share them out). A multiple of the contact's blocks
-/// of 32 points.
+/// Fewest points of a stripe of the capsule contact (the points in contact are bunched, at
+/// the waist and over the thighs: many short stripes share them out). A multiple of the
+/// contact's blocks of 32 points.
 const CONTACT_STRIPE: usize = 256;
+
+/// Most stripes of the capsule contact a substep: every item costs a few transfers of the
+/// shared counters' cache lines between the cores (some tenths of a microsecond each), about
+/// what a stripe of 256 points out of contact takes, and on large cloths most are out of
+/// contact (a tube of 16k points: capsule contact is about 4 % of the step on one thread).
+const MAX_STRIPES: usize = 32;
+
+/// Points of a contact stripe on a cloth of `points` points: [`CONTACT_STRIPE`], longer on
+/// cloths of more than [`MAX_STRIPES`] such stripes (16k points: 512, 64k: 2,048).
+fn stripe_len(points: usize) -> usize {
+    points
+        .div_ceil(MAX_STRIPES)
+        .next_multiple_of(CONTACT_STRIPE)
+        .max(CONTACT_STRIPE)
+}
 
 /// One solver step (`n` substeps of `h` s) on every thread of `pool` (see the module doc).
 /// `st.limits` are prepared for `cloth` by the caller.
@@ -76,10 +95,11 @@ pub(super) fn step(
         tiles: st.sweep.tile_count(),
         shifted: st.sweep.shifted_count(),
         stripes: if has_capsules {
-            points.div_ceil(CONTACT_STRIPE)
+            points.div_ceil(stripe_len(points))
         } else {
             0
         },
+        stripe: stripe_len(points),
         strain_after_contact: settings.xpbd.strain_limit_contact
             && settings.xpbd.strain_limit.is_some(),
     };
@@ -135,16 +155,20 @@ pub(super) fn step(
         serial_moves,
         has_capsules,
     };
+    assert!(
+        items.phases() < 1 << PHASE_BITS && items.tiles.max(items.stripes) < 1 << END_BITS,
+        "{items:?}"
+    );
     let progress = Progress {
-        next: AtomicUsize::new(0),
-        done: AtomicUsize::new(0),
+        taking: Line(AtomicU64::new(pack(0, 0, items.phase(0).len()))),
+        done: Line(AtomicUsize::new(0)),
         tile_swept: std::array::from_fn(|_| AtomicUsize::new(0)),
         abandoned: AtomicBool::new(false),
     };
     pool.install(|| {
-        rayon::broadcast(|_| {
+        rayon::broadcast(|b| {
             // SAFETY: every item waits for the items whose points it uses (module doc).
-            unsafe { progress.work(&items, &given, &shared) }
+            unsafe { progress.work(&items, &given, &shared, b.index() % 2 == 0) }
         })
     });
 }
@@ -197,6 +221,8 @@ struct Items {
     tiles: usize,
     shifted: usize,
     stripes: usize,
+    /// Points per contact stripe.
+    stripe: usize,
     strain_after_contact: bool,
 }
 
@@ -216,6 +242,32 @@ enum Item {
 }
 
 impl Items {
+    /// Phases of one substep: tiles, shifted tiles, the serial item, the contact stripes (and
+    /// the second serial item and stripes with the strain limit after contact).
+    fn phases_per_substep(&self) -> usize {
+        if self.strain_after_contact { 6 } else { 4 }
+    }
+
+    /// Phases of the step: every substep's, then the final velocities.
+    fn phases(&self) -> usize {
+        self.substeps * self.phases_per_substep() + 1
+    }
+
+    /// The items of phase `q` (< [`Items::phases`]), numbered as in [`Items::get`]: a phase's
+    /// items all wait for the same items (or, shifted tiles, for the tiles' flags), so they
+    /// may be taken in any order.
+    fn phase(&self, q: usize) -> Range<usize> {
+        let per_phase = self.phases_per_substep();
+        let (substep, k) = (q / per_phase, q % per_phase);
+        let base = substep * self.per_substep();
+        if substep == self.substeps {
+            return base..base + self.tiles;
+        }
+        let lens = [self.tiles, self.shifted, 1, self.stripes, 1, self.stripes];
+        let start = base + lens[..k].iter().sum::<usize>();
+        start..start + lens[k]
+    }
+
     /// Items of one substep.
     fn per_substep(&self) -> usize {
         let contact = 1 + self.stripes;
@@ -229,6 +281,7 @@ impl Items {
     }
 
     /// Items of the step.
+    #[cfg(test)]
     fn total(&self) -> usize {
         self.substeps * self.per_substep() + self.tiles
     }
@@ -273,16 +326,54 @@ impl Items {
     }
 }
 
+/// Bits of the phase number in [`Progress::taking`].
+const PHASE_BITS: u32 = 22;
+
+/// Bits of each end of the untaken items of a phase in [`Progress::taking`].
+const END_BITS: u32 = 21;
+
+/// `(phase, lo, hi)` packed into one word: the phase being taken and its items `lo..hi` (from
+/// the phase's first item) not taken yet.
+fn pack(phase: usize, lo: usize, hi: usize) -> u64 {
+    ((phase as u64) << (2 * END_BITS)) | ((lo as u64) << END_BITS) | hi as u64
+}
+
+/// [`pack`] undone.
+fn unpack(word: u64) -> (usize, usize, usize) {
+    let end = (1u64 << END_BITS) - 1;
+    (
+        (word >> (2 * END_BITS)) as usize,
+        ((word >> END_BITS) & end) as usize,
+        (word & end) as usize,
+    )
+}
+
 /// The threads' progress through one step's items.
 struct Progress {
-    /// The next item to take.
-    next: AtomicUsize,
-    /// Items finished.
-    done: AtomicUsize,
+    /// The phase being taken and its items not taken yet ([`pack`]): the even threads take a
+    /// phase's items from its first up, the odd ones from its last down, so that on two
+    /// threads each keeps the same end of the cloth, tile after tile, phase after phase and
+    /// substep after substep (its points stay in its core's cache; taken from one counter,
+    /// every phase handed about half the points to the other core).
+    taking: Line<AtomicU64>,
+    /// Items finished (on its own cache line: the waiting threads read it over and over).
+    done: Line<AtomicUsize>,
     /// Per tile: the last substep (counted from 1) whose phase 1 it finished.
     tile_swept: [AtomicUsize; MAX_TILES],
     /// Set when an item panicked.
     abandoned: AtomicBool,
+}
+
+/// A value on cache lines of its own (two: the processors fetch lines in pairs), so that
+/// writing it does not take the lines of its neighbours from the other cores.
+#[repr(align(128))]
+struct Line<T>(T);
+
+impl<T> std::ops::Deref for Line<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
 }
 
 /// Sets its flag when dropped by a panic.
@@ -302,16 +393,12 @@ impl Progress {
     /// # Safety
     /// `given` and `shared` are the cloth's and the state's for `given.sweep` and `items`,
     /// and every thread that runs this at once has the same.
-    unsafe fn work(&self, items: &Items, given: &Given, shared: &Shared) {
-        let total = items.total();
+    unsafe fn work(&self, items: &Items, given: &Given, shared: &Shared, from_first: bool) {
         // a panicking item lets the other threads stop (they would wait for it for ever)
         let _guard = AbandonOnPanic(&self.abandoned);
         let abandoned = || self.abandoned.load(Ordering::Relaxed);
-        loop {
-            let i = self.next.fetch_add(1, Ordering::Relaxed);
-            if i >= total {
-                return;
-            }
+        let mut phase = 0;
+        while let Some(i) = self.take(items, &mut phase, from_first) {
             let (item, after) = items.get(i);
             spin_until(|| abandoned() || self.done.load(Ordering::Acquire) >= after);
             if let Item::Shifted { substep, tile } = item {
@@ -326,8 +413,53 @@ impl Progress {
             }
             // SAFETY: the waits above order this item after every item whose points it uses,
             // and no item that uses its points starts before it is counted done.
-            unsafe { self.run(item, given, shared) };
+            unsafe { self.run(item, items, given, shared) };
             self.done.fetch_add(1, Ordering::AcqRel);
+        }
+    }
+
+    /// The next item for this thread, from phase `phase` on (advanced past the phases found
+    /// fully taken), from the phase's first item up or (`from_first` false) its last down;
+    /// `None` when every item of the step is taken. A phase is opened only once the one before
+    /// it is fully taken, so the items are taken phase by phase whatever the threads do.
+    fn take(&self, items: &Items, phase: &mut usize, from_first: bool) -> Option<usize> {
+        let mut word = self.taking.load(Ordering::Acquire);
+        loop {
+            if *phase >= items.phases() {
+                return None;
+            }
+            let (p, lo, hi) = unpack(word);
+            if p > *phase {
+                // the others took every item up to phase `p`
+                *phase = p;
+                continue;
+            }
+            let next = if p < *phase {
+                // this thread found phase `p` = `phase - 1` fully taken: open `phase`
+                pack(*phase, 0, items.phase(*phase).len())
+            } else if lo >= hi {
+                *phase += 1;
+                continue;
+            } else if from_first {
+                pack(p, lo + 1, hi)
+            } else {
+                pack(p, lo, hi - 1)
+            };
+            match self
+                .taking
+                .compare_exchange_weak(word, next, Ordering::AcqRel, Ordering::Acquire)
+            {
+                Ok(_) if p == *phase => {
+                    let first = items.phase(p).start;
+                    return Some(if from_first {
+                        first + lo
+                    } else {
+                        first + hi - 1
+                    });
+                }
+                Ok(_) => word = next,
+                Err(now) => word = now,
+            }
         }
     }
 
@@ -335,7 +467,7 @@ impl Progress {
     ///
     /// # Safety
     /// No item that uses the same points runs meanwhile.
-    unsafe fn run(&self, item: Item, given: &Given, shared: &Shared) {
+    unsafe fn run(&self, item: Item, items: &Items, given: &Given, shared: &Shared) {
         let Given {
             ctx,
             sweep,
@@ -396,8 +528,8 @@ impl Progress {
                     self.serial_part(given, shared, tau_end, after_contact);
                 }
                 Item::Contact { stripe, .. } => {
-                    let first = stripe * CONTACT_STRIPE;
-                    let r = first..(first + CONTACT_STRIPE).min(points);
+                    let first = stripe * items.stripe;
+                    let r = first..(first + items.stripe).min(points);
                     let caps = shared.serial.read().capsules.lists();
                     let x = shared.pos.get(r.clone());
                     let own = (&state[r.clone()], shared.prev.read(r.clone()));
@@ -636,6 +768,7 @@ mod tests {
                 tiles,
                 shifted,
                 stripes,
+                stripe: CONTACT_STRIPE,
                 strain_after_contact,
             };
             let mut seen = Vec::new();
@@ -660,6 +793,19 @@ mod tests {
                     (tiles, shifted, rounds, rounds * stripes)
                 );
             }
+            // the phases cut the items in order, each phase's items waiting for the same count
+            let mut next = 0;
+            for q in 0..items.phases() {
+                let r = items.phase(q);
+                assert_eq!(r.start, next, "phase {q} of {items:?}");
+                next = r.end;
+                let waits: Vec<usize> = r.map(|i| items.get(i).1).collect();
+                assert!(
+                    waits.windows(2).all(|w| w[0] == w[1]),
+                    "phase {q}: {waits:?}"
+                );
+            }
+            assert_eq!(next, items.total());
             let last: Vec<Item> = (0..tiles).map(|tile| Item::Velocity { tile }).collect();
             assert_eq!(seen[seen.len() - tiles..], last[..]);
             // a contact stripe waits for its serial item, a serial item for all before it
@@ -671,6 +817,63 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn large_cloths_have_at_most_32_contact_stripes_of_whole_blocks() {
+        for (points, stripe) in [
+            (100, 256),
+            (5402, 256),
+            (8192, 256),
+            (16368, 512),
+            (65500, 2048),
+        ] {
+            assert_eq!(stripe_len(points), stripe, "{points} points");
+            assert!(points.div_ceil(stripe) <= MAX_STRIPES.max(points.div_ceil(256)));
+            assert_eq!(stripe % 32, 0);
+        }
+    }
+
+    #[test]
+    fn threads_taking_from_both_ends_take_every_item_once_phase_by_phase() {
+        let items = Items {
+            substeps: 3,
+            tiles: 6,
+            shifted: 5,
+            stripes: 7,
+            stripe: CONTACT_STRIPE,
+            strain_after_contact: true,
+        };
+        let progress = Progress {
+            taking: Line(AtomicU64::new(pack(0, 0, items.phase(0).len()))),
+            done: Line(AtomicUsize::new(0)),
+            tile_swept: std::array::from_fn(|_| AtomicUsize::new(0)),
+            abandoned: AtomicBool::new(false),
+        };
+        // three takers in turn: two from the first item up, one from the last down; one of
+        // them falls behind by a few phases and must skip what the others took
+        let mut phases = [0usize; 3];
+        let mut taken = Vec::new();
+        for turn in 0.. {
+            let who = if turn % 7 == 6 { 2 } else { turn % 2 };
+            match progress.take(&items, &mut phases[who], who != 1) {
+                Some(i) => taken.push((i, who)),
+                None if phases.iter().all(|q| *q >= items.phases()) => break,
+                None => {}
+            }
+        }
+        let order: Vec<usize> = taken.iter().map(|t| t.0).collect();
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..items.total()).collect::<Vec<_>>());
+        // phase by phase: an item of a later phase is never taken before one of an earlier
+        let phase_of = |i: usize| (0..items.phases()).find(|q| items.phase(*q).contains(&i));
+        let phases_taken: Vec<_> = order.iter().map(|i| phase_of(*i)).collect();
+        assert!(phases_taken.windows(2).all(|w| w[0] <= w[1]));
+        // the first taker starts each tile phase at its first tile, the second at its last
+        let first_tiles = taken.iter().find(|t| t.1 == 0).map(|t| t.0);
+        let last_tiles = taken.iter().find(|t| t.1 == 1).map(|t| t.0);
+        assert_eq!((first_tiles, last_tiles), (Some(0), Some(items.tiles - 1)));
     }
 
     #[test]
