@@ -64,6 +64,42 @@ impl Pool {
     }
 }
 
+/// Points from which [`frame_end`] splits its sums over the pool.
+const FRAME_END_POOL_MIN_POINTS: usize = 8192;
+
+/// The figures of a frame's end: the deepest penetration (m) of any point of `cloth` into the
+/// `capsules` grown by `margin` (m) and moved by `tau` (s), and whether every position and
+/// velocity is finite; by chunks of points on `pool` for a large cloth (a serial pass over
+/// 16k points is a few per cent of a frame on two threads). The same figures either way (a
+/// largest value and an "all" do not depend on the order).
+pub(crate) fn frame_end(
+    pool: Option<&Pool>,
+    capsules: &[crate::capsule::Capsule],
+    margin: f64,
+    tau: f64,
+    cloth: &Cloth,
+) -> (f64, bool) {
+    let one = |pos: &[DVec3], vel: &[DVec3]| {
+        let finite = pos.iter().all(|p| p.is_finite()) && vel.iter().all(|v| v.is_finite());
+        (
+            crate::contact::max_depth(capsules, tau, margin, pos),
+            finite,
+        )
+    };
+    match pool.filter(|_| cloth.len() >= FRAME_END_POOL_MIN_POINTS) {
+        Some(pool) => pool.install(|| {
+            let c = force_chunk(pool, cloth.len());
+            cloth
+                .pos
+                .par_chunks(c)
+                .zip(cloth.vel.par_chunks(c))
+                .map(|(p, v)| one(p, v))
+                .reduce(|| (0.0, true), |a, b| (a.0.max(b.0), a.1 && b.1))
+        }),
+        None => one(&cloth.pos, &cloth.vel),
+    }
+}
+
 /// Points per chunk of the force evaluation on the pool: two chunks a thread (each chunk
 /// recomputes the springs across its two borders, so fewer, larger chunks waste less), a
 /// multiple of eight (the vector update's points).

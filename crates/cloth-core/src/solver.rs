@@ -22,8 +22,8 @@ use crate::cloth::{Cloth, ClothError};
 use crate::cloth_contact::{ClothContact, SelfContactTiming};
 use crate::diagnostics;
 use crate::forces::{SpringSet, add_spring_forces};
-use crate::integrators::IntegratorState;
-use crate::parallel::Pool;
+use crate::integrators::{IntegratorState, steps_on_pool};
+use crate::parallel::{self, Pool};
 use crate::settings::{Integrator, InvalidSettings, SimSettings};
 use crate::step::StepContext;
 use glam::DVec3;
@@ -267,19 +267,33 @@ impl Solver {
             };
         }
         let n = ((duration / dt).round() as usize).max(1);
-        self.frame_start = self.time;
-        self.check_tangles(cloth, true);
-        for _ in 0..n {
-            self.step(cloth, capsules);
-        }
-        self.check_tangles(cloth, false);
-        let tau = self.time - self.frame_start;
-        let margin = self.settings.contact.margin;
-        let deepest = diagnostics::max_penetration_at(cloth, capsules, margin, tau);
-        StepReport {
-            substeps: n,
-            max_penetration_m: deepest,
-            finite: diagnostics::all_finite(cloth),
+        // a frame whose steps use the pool is one visit to it: the caller's thread sleeps and
+        // is woken once a frame, not once a step (FB Euler: 32 a frame at 1/1920 s), and the
+        // frame-end figures are split over the pool too
+        let pool = self
+            .pool
+            .clone()
+            .filter(|_| steps_on_pool(self.settings.integrator, self.points));
+        let frame = |solver: &mut Self, cloth: &mut Cloth| {
+            solver.frame_start = solver.time;
+            solver.check_tangles(cloth, true);
+            for _ in 0..n {
+                solver.step(cloth, capsules);
+            }
+            solver.check_tangles(cloth, false);
+            let tau = solver.time - solver.frame_start;
+            let margin = solver.settings.contact.margin;
+            let (deepest, finite) =
+                parallel::frame_end(pool.as_ref(), capsules, margin, tau, cloth);
+            StepReport {
+                substeps: n,
+                max_penetration_m: deepest,
+                finite,
+            }
+        };
+        match &pool {
+            Some(p) => p.install(|| frame(self, cloth)),
+            None => frame(self, cloth),
         }
     }
 

@@ -22,6 +22,18 @@ use crate::forces::SpringSet;
 use crate::settings::Integrator;
 use crate::step::StepContext;
 
+/// Whether a step of `integrator` on a cloth of `points` points uses the solver's pool (when
+/// it has one): FB and explicit Euler from [`euler::POOL_MIN_POINTS`] points, RK4 always (its
+/// force evaluations), XPBD on a cloth of two tiles or more, backward Euler never.
+pub(crate) fn steps_on_pool(integrator: Integrator, points: usize) -> bool {
+    match integrator {
+        Integrator::Euler | Integrator::FbEuler => points >= euler::POOL_MIN_POINTS,
+        Integrator::Rk4 => true,
+        Integrator::ImplicitEuler => false,
+        Integrator::Xpbd => points >= xpbd_tiles::MIN_TILED_POINTS,
+    }
+}
+
 /// The state of the chosen integrator: its scratch buffers, sized for one cloth.
 #[derive(Clone, Debug)]
 pub(crate) enum IntegratorState {
