@@ -130,9 +130,11 @@ impl Solver {
 
     /// Steps on `threads` threads from now on (1, the default: on the caller's thread). The
     /// pool is built here, once, and kept for every step; the results are bit-identical for
-    /// any thread count. Forward, explicit and RK4 Euler split their force evaluations;
-    /// backward Euler and XPBD step on one thread whatever the count. If the system refuses to
-    /// start the threads the solver steps on one ([`Solver::threads`] says so).
+    /// any thread count. Forward, explicit and RK4 Euler split their force evaluations and
+    /// one-iteration XPBD its substeps (from 2,048 points), each frame of [`Solver::advance`]
+    /// in one visit to the pool; backward Euler steps on one thread whatever the count. If the
+    /// system refuses to start the threads the solver steps on one ([`Solver::threads`] says
+    /// so).
     pub fn set_threads(&mut self, threads: usize) {
         if threads.max(1) != self.threads() {
             self.pool = Pool::new(threads);
