@@ -24,9 +24,17 @@ fn main() {
         let stats = project::simulate(&mut scene, seconds, None);
         let rep = stats.finish(&scene, "default", 0.0);
         let label = if on { "on" } else { "off" };
+        // the positions' bits, to check that a change keeps them
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        for p in scene.cloth().positions() {
+            for x in [p.x, p.y, p.z] {
+                hash = (hash ^ x.to_bits()).wrapping_mul(0x100_0000_01b3);
+            }
+        }
         println!(
             "contact {label}: cloth {:.3} s for {seconds} s ({:.3} cloth s per simulated s), \
-             crossings max {} in a frame, {} frames with any; crossing count {:.3} s",
+             crossings max {} in a frame, {} frames with any; crossing count {:.3} s; \
+             positions hash {hash:016x}",
             rep.cloth_wall_s,
             rep.cloth_wall_s / seconds,
             rep.self_intersections_max,

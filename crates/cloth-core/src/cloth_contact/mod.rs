@@ -41,14 +41,18 @@
 //! No step allocates once the buffers have grown to the mesh and the candidates.
 
 mod broad_phase;
+mod candidates;
 mod proximity;
 mod remembered;
 mod repulsion;
 mod untangle;
+mod wide;
 
 use crate::cloth::{Cloth, ClothError, PointState};
 use crate::settings::SelfContactSettings;
+use crate::spring_runs_wide::Width;
 use broad_phase::{BroadPhase, Kind};
+use candidates::{EeList, VfList};
 use glam::DVec3;
 pub use proximity::{PointTriangle, point_triangle};
 use proximity::{edge_edge, point_plane};
@@ -141,9 +145,9 @@ pub(crate) struct ClothContact {
     /// Every edge of the triangles once, the lower index first.
     edges: Vec<[u32; 2]>,
     broad: BroadPhase,
-    /// Candidates.
-    vf: Vec<VertexFace>,
-    ee: Vec<EdgeEdge>,
+    /// Candidates, by field ([`candidates`]).
+    vf: VfList,
+    ee: EeList,
     /// The candidates given up by a collection or renewal (there), whose sides the new ones
     /// inherit, grouped by point and by lower edge (`old_vf`, `old_ee`).
     gone_vf: Vec<VertexFace>,
@@ -169,6 +173,8 @@ pub(crate) struct ClothContact {
     /// The regions found crossing and pushed back through the cloth.
     untangle: untangle::Untangle,
     timing: SelfContactTiming,
+    /// The vector unit of the substep's first test of the candidates ([`wide`]).
+    width: Width,
 }
 
 /// How far (m, along each axis) a point may move out of its window before its candidates are
@@ -227,6 +233,7 @@ impl ClothContact {
             triangles: triangles.to_vec(),
             edges,
             inv_mass: vec![0.0; points],
+            width: Width::detect(),
             ..Self::default()
         })
     }
@@ -333,8 +340,12 @@ impl ClothContact {
         self.timing.collections += 1;
         let h = settings.thickness;
         if keep_sides {
-            self.old_vf.group(now.len(), &self.vf, |c| c.point);
-            self.old_ee.group(self.edges.len(), &self.ee, |c| c.a);
+            self.gone_vf.clear();
+            self.gone_vf.extend(self.vf.iter());
+            self.gone_ee.clear();
+            self.gone_ee.extend(self.ee.iter());
+            self.old_vf.group(now.len(), &self.gone_vf, |c| c.point);
+            self.old_ee.group(self.edges.len(), &self.gone_ee, |c| c.a);
         } else {
             self.old_vf.clear();
             self.old_ee.clear();
@@ -506,18 +517,18 @@ impl ClothContact {
         settings: &SelfContactSettings,
     ) -> u64 {
         let (h, mu) = (settings.thickness, settings.friction);
-        let mut moved = 0;
-        // each pair is measured after the corrections of the pairs before it (Gauss-Seidel)
-        for k in 0..self.vf.len() + self.ee.len() {
-            if let Some((pair, depth)) = self.active(k, pos, h) {
-                // through the other: back by its motion in this substep and a few thicknesses
-                let through = WRONG_SIDE_STEP * h + pair.normal_motion(pos, prev).abs();
-                let depth = if depth > h { depth.min(through) } else { depth };
-                pair.solve(pos, prev, w, depth, mu);
-                moved += 1;
-            }
-        }
-        moved
+        // each pair is measured after the corrections of the pairs before it (Gauss-Seidel);
+        // the wide test passes over those it shows inactive
+        self.sweep_may_act(pos, h, |k, pos| {
+            let Some((pair, depth)) = self.active(k, pos, h) else {
+                return false;
+            };
+            // through the other: back by its motion in this substep and a few thicknesses
+            let through = WRONG_SIDE_STEP * h + pair.normal_motion(pos, prev).abs();
+            let depth = if depth > h { depth.min(through) } else { depth };
+            pair.solve(pos, prev, w, depth, mu);
+            true
+        })
     }
 
     /// The inverse masses of `cloth`'s points, 1/kg (0 for pinned and attached points).
@@ -554,11 +565,11 @@ impl ClothContact {
         let Cloth { pos, vel, .. } = cloth;
         self.timing.projections += self.project(pos, &before, &inv_mass, settings);
         self.untangle.push(pos, &inv_mass, &self.triangles);
-        for k in 0..self.vf.len() + self.ee.len() {
+        self.each_may_act(pos, settings.thickness, |k| {
             if let Some((pair, _)) = self.active(k, pos, settings.thickness) {
                 pair.stop_approach(vel, &inv_mass, settings.friction);
             }
-        }
+        });
         self.before = before;
         self.inv_mass = inv_mass;
         // (the collection times itself as the broad and narrow phases)
@@ -568,7 +579,8 @@ impl ClothContact {
     /// Candidate `k` (the point-triangle pairs first, then the edge-edge pairs) as a pair to
     /// solve with its depth below `h` (m), when it is now closer than `h` on its side.
     fn active(&self, k: usize, pos: &[DVec3], h: f64) -> Option<(Pair, f64)> {
-        if let Some(c) = self.vf.get(k) {
+        if k < self.vf.len() {
+            let c = self.vf.get(k);
             let p = c.point as usize;
             let t = self.triangles[c.triangle as usize].map(|i| i as usize);
             let [ta, tb, tc] = t.map(|i| pos[i]);
@@ -594,7 +606,7 @@ impl ClothContact {
             };
             return Some((pair, h - signed));
         }
-        let c = &self.ee[k - self.vf.len()];
+        let c = self.ee.get(k - self.vf.len());
         let (ea, eb) = (self.edges[c.a as usize], self.edges[c.b as usize]);
         let ids = [ea[0], ea[1], eb[0], eb[1]].map(|i| i as usize);
         if self.untangle.exempt(&ids) {
@@ -676,7 +688,7 @@ impl Narrow<'_> {
     /// not one of its corners, something of them moves, and the point is within reach of the
     /// triangle's plane and not a neighbour in it.
     #[inline]
-    fn vertex_face(&self, p: usize, t_box: usize, out: &mut Vec<VertexFace>) {
+    fn vertex_face(&self, p: usize, t_box: usize, out: &mut VfList) {
         let triangle = (t_box - self.tri0) as u32;
         let t = self.triangles[triangle as usize];
         let point = p as u32;
@@ -723,7 +735,7 @@ impl Narrow<'_> {
     /// Keeps the edges of boxes `a_box < b_box` as a candidate when they share no point,
     /// something of them moves and their closest points are within reach.
     #[inline]
-    fn edge_edge(&self, a_box: usize, b_box: usize, out: &mut Vec<EdgeEdge>) {
+    fn edge_edge(&self, a_box: usize, b_box: usize, out: &mut EeList) {
         let (a, b) = ((a_box - self.edge0) as u32, (b_box - self.edge0) as u32);
         let (ea, eb) = (self.edges[a as usize], self.edges[b as usize]);
         let ends = [ea[0], ea[1], eb[0], eb[1]];

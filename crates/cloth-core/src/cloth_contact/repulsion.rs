@@ -78,13 +78,13 @@ impl ClothContact {
         out: &mut [DVec3],
     ) {
         let (h, dt) = (settings.self_contact.thickness, settings.dt);
-        for k in 0..self.vf.len() + self.ee.len() {
+        self.each_may_act(pos, RANGE * h, |k| {
             if let Some(p) = self.push_of(k, pos, vel, h, dt) {
                 for j in 0..4 {
                     out[p.pair.ids[j]] += p.pair.n * (p.force * p.pair.g[j]);
                 }
             }
-        }
+        });
     }
 }
 
@@ -120,9 +120,10 @@ impl RepulsionBlocks {
     ) {
         self.blocks.clear();
         let (thickness, h) = (settings.self_contact.thickness, settings.dt);
-        for k in 0..contact.vf.len() + contact.ee.len() {
+        let blocks = &mut self.blocks;
+        contact.each_may_act(pos, RANGE * thickness, |k| {
             let Some(p) = contact.push_of(k, pos, vel, thickness, h) else {
-                continue;
+                return;
             };
             let (ids, g, n) = (p.pair.ids, p.pair.g, p.pair.n);
             let vn: f64 = (0..4).map(|j| vel[ids[j]].dot(n) * g[j]).sum();
@@ -134,13 +135,13 @@ impl RepulsionBlocks {
                 precond[ids[j]] +=
                     DMat3::from_cols(n * n.x, n * n.y, n * n.z) * (coef * g[j] * g[j]);
             }
-            self.blocks.push(Block {
+            blocks.push(Block {
                 ids: ids.map(|i| i as u32),
                 g,
                 n,
                 coef,
             });
-        }
+        });
     }
 
     /// No blocks (the contact off).

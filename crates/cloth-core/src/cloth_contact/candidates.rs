@@ -1,0 +1,186 @@
+//! The candidate pairs of cloth-cloth contact as structures of arrays: each field of the
+//! point-triangle and the edge-edge candidates in its own array (indices in `u32`, the
+//! remembered side beside them), so that the substep's test ([`super::wide`]) reads four
+//! candidates' fields with one vector load each. The collection pushes and filters whole
+//! candidates ([`VertexFace`], [`EdgeEdge`]); the order is the order of the pushes.
+
+use super::{EdgeEdge, VertexFace};
+use glam::DVec3;
+
+/// Point-triangle candidates, one array a field of [`VertexFace`].
+#[derive(Clone, Debug, Default)]
+pub(super) struct VfList {
+    pub(super) point: Vec<u32>,
+    pub(super) triangle: Vec<u32>,
+    /// +1 when the point is kept on the side of the triangle's normal, −1 when not.
+    pub(super) side: Vec<f64>,
+    /// Deepest wrong-side distance still taken for a pass-through, m.
+    pub(super) reach: Vec<f64>,
+}
+
+impl VfList {
+    #[inline]
+    pub(super) fn len(&self) -> usize {
+        self.point.len()
+    }
+
+    pub(super) fn clear(&mut self) {
+        self.point.clear();
+        self.triangle.clear();
+        self.side.clear();
+        self.reach.clear();
+    }
+
+    #[inline]
+    pub(super) fn push(&mut self, c: VertexFace) {
+        self.point.push(c.point);
+        self.triangle.push(c.triangle);
+        self.side.push(c.side);
+        self.reach.push(c.reach);
+    }
+
+    /// Candidate `k`.
+    #[inline]
+    pub(super) fn get(&self, k: usize) -> VertexFace {
+        VertexFace {
+            point: self.point[k],
+            triangle: self.triangle[k],
+            side: self.side[k],
+            reach: self.reach[k],
+        }
+    }
+
+    /// Every candidate in order.
+    pub(super) fn iter(&self) -> impl Iterator<Item = VertexFace> + '_ {
+        (0..self.len()).map(|k| self.get(k))
+    }
+
+    /// Keeps the candidates `keep` says to, in their order.
+    pub(super) fn retain(&mut self, mut keep: impl FnMut(&VertexFace) -> bool) {
+        let mut n = 0;
+        for k in 0..self.len() {
+            if keep(&self.get(k)) {
+                self.point[n] = self.point[k];
+                self.triangle[n] = self.triangle[k];
+                self.side[n] = self.side[k];
+                self.reach[n] = self.reach[k];
+                n += 1;
+            }
+        }
+        self.point.truncate(n);
+        self.triangle.truncate(n);
+        self.side.truncate(n);
+        self.reach.truncate(n);
+    }
+}
+
+/// Edge-edge candidates, one array a field of [`EdgeEdge`] (the direction by coordinates).
+#[derive(Clone, Debug, Default)]
+pub(super) struct EeList {
+    pub(super) a: Vec<u32>,
+    pub(super) b: Vec<u32>,
+    /// Unit direction from edge `b`'s closest point to edge `a`'s, by coordinate.
+    pub(super) dir: [Vec<f64>; 3],
+    /// Deepest wrong-side distance still taken for a pass-through, m.
+    pub(super) reach: Vec<f64>,
+}
+
+impl EeList {
+    #[inline]
+    pub(super) fn len(&self) -> usize {
+        self.a.len()
+    }
+
+    pub(super) fn clear(&mut self) {
+        self.a.clear();
+        self.b.clear();
+        self.dir.iter_mut().for_each(Vec::clear);
+        self.reach.clear();
+    }
+
+    #[inline]
+    pub(super) fn push(&mut self, c: EdgeEdge) {
+        self.a.push(c.a);
+        self.b.push(c.b);
+        self.dir[0].push(c.dir.x);
+        self.dir[1].push(c.dir.y);
+        self.dir[2].push(c.dir.z);
+        self.reach.push(c.reach);
+    }
+
+    /// Candidate `k`.
+    #[inline]
+    pub(super) fn get(&self, k: usize) -> EdgeEdge {
+        EdgeEdge {
+            a: self.a[k],
+            b: self.b[k],
+            dir: DVec3::new(self.dir[0][k], self.dir[1][k], self.dir[2][k]),
+            reach: self.reach[k],
+        }
+    }
+
+    /// Every candidate in order.
+    pub(super) fn iter(&self) -> impl Iterator<Item = EdgeEdge> + '_ {
+        (0..self.len()).map(|k| self.get(k))
+    }
+
+    /// Keeps the candidates `keep` says to, in their order.
+    pub(super) fn retain(&mut self, mut keep: impl FnMut(&EdgeEdge) -> bool) {
+        let mut n = 0;
+        for k in 0..self.len() {
+            if keep(&self.get(k)) {
+                self.a[n] = self.a[k];
+                self.b[n] = self.b[k];
+                for d in &mut self.dir {
+                    d[n] = d[k];
+                }
+                self.reach[n] = self.reach[k];
+                n += 1;
+            }
+        }
+        self.a.truncate(n);
+        self.b.truncate(n);
+        self.dir.iter_mut().for_each(|d| d.truncate(n));
+        self.reach.truncate(n);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pushed_candidates_come_back_in_order_and_retain_keeps_the_chosen() {
+        let mut vf = VfList::default();
+        let mut ee = EeList::default();
+        for i in 0..7u32 {
+            vf.push(VertexFace {
+                point: i,
+                triangle: 10 + i,
+                side: if i % 2 == 0 { 1.0 } else { -1.0 },
+                reach: 0.01 * f64::from(i),
+            });
+            ee.push(EdgeEdge {
+                a: i,
+                b: 20 + i,
+                dir: DVec3::new(f64::from(i), -1.0, 0.5),
+                reach: 0.02 * f64::from(i),
+            });
+        }
+        assert_eq!(vf.len(), 7);
+        assert_eq!(vf.get(3).triangle, 13);
+        assert_eq!(ee.get(4).dir, DVec3::new(4.0, -1.0, 0.5));
+        vf.retain(|c| c.point % 3 != 0);
+        ee.retain(|c| c.a % 3 == 0);
+        assert_eq!(vf.iter().map(|c| c.point).collect::<Vec<_>>(), [1, 2, 4, 5]);
+        assert_eq!(vf.get(2).side, 1.0);
+        assert_eq!(vf.get(3).reach, 0.05);
+        let kept: Vec<EdgeEdge> = ee.iter().collect();
+        assert_eq!(kept.iter().map(|c| c.b).collect::<Vec<_>>(), [20, 23, 26]);
+        assert_eq!(kept[2].dir, DVec3::new(6.0, -1.0, 0.5));
+        assert_eq!(kept[1].reach, 0.02 * 3.0);
+        vf.clear();
+        ee.clear();
+        assert_eq!((vf.len(), ee.len()), (0, 0));
+    }
+}
