@@ -138,6 +138,34 @@ impl Capsule {
         }
     }
 
+    /// [`Capsule::contact`], or when the point is not inside, its distance to the surface, m
+    /// (as computed, to within rounding; 0 for a point the squared test puts inside and the
+    /// square root on the surface). The contact is the same as [`Capsule::contact`]'s, bit for
+    /// bit: the distance costs a square root only for a point outside.
+    #[inline]
+    pub(crate) fn contact_or_distance(&self, x: DVec3) -> Result<CapsuleContact, f64> {
+        let (axis_point, s, part) = self.foot(x);
+        let d = x - axis_point;
+        let l2 = d.length_squared();
+        if l2 >= self.radius * self.radius {
+            return Err(l2.sqrt() - self.radius);
+        }
+        let (dist, normal) = self.outward(d);
+        let sd = dist - self.radius;
+        if sd < 0.0 {
+            let t = s.clamp(0.0, 1.0);
+            Ok(CapsuleContact {
+                depth: -sd,
+                normal,
+                surface_velocity: self.vel_a.lerp(self.vel_b, t),
+                s,
+                part,
+            })
+        } else {
+            Err(0.0)
+        }
+    }
+
     /// Axis-aligned bounding box of the capsule grown by `margin` (m): (min, max).
     pub fn aabb(&self, margin: f64) -> (DVec3, DVec3) {
         let r = DVec3::splat(self.radius + margin);

@@ -58,6 +58,11 @@ struct CapsuleBins {
     /// Bins per metre along `axis`.
     scale: f64,
     bins: [u64; BINS],
+    /// How much the union was grown past the boxes (a hair, for rounding), m.
+    pad: f64,
+    /// A lower bound of the distance from a point in a bin to the box of any capsule not in
+    /// the bin's set (each box is set in the bins it reaches and one more each side), m.
+    beyond_bin: f64,
 }
 
 impl CapsuleBins {
@@ -72,6 +77,8 @@ impl CapsuleBins {
             axis: 0,
             scale: 0.0,
             bins: [0; BINS],
+            pad: 0.0,
+            beyond_bin: f64::INFINITY,
         };
         for (k, cap) in capsules.iter().enumerate() {
             let mut c = if tau != 0.0 { cap.advanced(tau) } else { *cap };
@@ -88,6 +95,7 @@ impl CapsuleBins {
             bins.union.0 - DVec3::splat(pad),
             bins.union.1 + DVec3::splat(pad),
         );
+        bins.pad = pad;
         let extent = bins.union.1 - bins.union.0;
         bins.axis = if extent.x >= extent.y && extent.x >= extent.z {
             0
@@ -102,6 +110,12 @@ impl CapsuleBins {
         } else {
             0.0
         };
+        // a box outside a point's bin set starts at least two bins from the point's bin, so
+        // more than one bin's width away along the axis (less the rounding of `bin`, relative
+        // to the 64 bins: far below 1e-12); with no scale every box is in every bin
+        if bins.scale > 0.0 {
+            bins.beyond_bin = (1.0 - 1e-12) / bins.scale;
+        }
         for k in 0..capsules.len() {
             let (lo, hi) = bins.boxes[k];
             let first = bins.bin(lo[bins.axis]).saturating_sub(1);
@@ -127,6 +141,177 @@ impl CapsuleBins {
         } else {
             0
         }
+    }
+
+    /// [`add_contact_forces`]' work on one free point at `x` (its forces added to `out`, the
+    /// same operations in the same order), and a lower bound of the point's distance to every
+    /// capsule, m, to within the rounding of the bounds (0 when it touches one): outside the
+    /// union its distance to the union; inside, the least of the bin's bound
+    /// ([`CapsuleBins::beyond_bin`]), its distance to each of the bin's boxes it is outside of
+    /// and to each of their capsules.
+    #[inline(always)]
+    fn point_and_clearance(
+        &self,
+        contact: &ContactSettings,
+        dt: f64,
+        x: DVec3,
+        vel: DVec3,
+        mass: f64,
+        out: &mut DVec3,
+    ) -> f64 {
+        if !in_box(x, self.union) {
+            return box_distance(x, self.union);
+        }
+        let mut mask = self.bins[self.bin(x[self.axis])];
+        let mut clear = self.beyond_bin;
+        while mask != 0 {
+            let k = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if !in_box(x, self.boxes[k]) {
+                clear = clear.min(box_distance(x, self.boxes[k]));
+                continue;
+            }
+            match self.capsules[k].contact_or_distance(x) {
+                Ok(hit) => {
+                    *out += contact_force(contact, dt, &hit, vel, mass);
+                    clear = 0.0;
+                }
+                Err(distance) => clear = clear.min(distance),
+            }
+        }
+        clear
+    }
+}
+
+/// The distance from `p` to the box `b` (0 inside), m.
+#[inline(always)]
+fn box_distance(p: DVec3, b: (DVec3, DVec3)) -> f64 {
+    (b.0 - p).max(p - b.1).max(DVec3::ZERO).length()
+}
+
+/// What bounds of motion are multiplied by, to cover their rounding (relative, a few units in
+/// the last place of each sum, product and square root).
+const SLACK: f64 = 1.0 + 1e-12;
+
+/// The capsule contact of a force-based step on one thread, remembering between the steps of
+/// one [`crate::Solver::advance`] how far each point was from every capsule at its last test
+/// and where it was then: a point is tested again only once its own travel since plus the
+/// fastest capsule end's could have brought it to a capsule. A point that is skipped is
+/// outside every capsule's box or capsule, so it would have got no force: the forces are bit
+/// for bit those of [`add_contact_forces`]. On `drape-capsules` most points are many steps of
+/// their travel from every capsule (docs/integrators.md, session 8).
+#[derive(Clone, Debug)]
+pub(crate) struct ContactClearance {
+    /// Per point: its clearance at its last test (m, less a hair for rounding) plus the
+    /// capsules' travel then (`travel`); +∞ for a point that is not free (never tested while
+    /// the budgets hold).
+    budget: Vec<f64>,
+    /// Per point: where it was at its last test, m.
+    at: Vec<DVec3>,
+    /// A bound of how far any capsule surface moved since the budgets were set, m.
+    travel: f64,
+    /// The `tau` of the last evaluation, s.
+    tau: f64,
+    /// Whether the budgets hold for the capsules and point states of the next evaluation.
+    valid: bool,
+    /// Points tested by the last evaluation.
+    #[cfg(test)]
+    tested: usize,
+}
+
+impl ContactClearance {
+    /// Budgets for `points` points, to be set by the first evaluation.
+    pub(crate) fn new(points: usize) -> Self {
+        Self {
+            budget: vec![0.0; points],
+            at: vec![DVec3::ZERO; points],
+            travel: 0.0,
+            tau: 0.0,
+            valid: false,
+            #[cfg(test)]
+            tested: 0,
+        }
+    }
+
+    /// The next evaluation tests every point (another advance: other capsules, states or
+    /// contact settings may come).
+    pub(crate) fn forget(&mut self) {
+        self.valid = false;
+    }
+
+    /// [`add_contact_forces`] (same arguments, the same forces bit for bit, without the
+    /// deepest penetration), testing only the points that may have come within reach of a
+    /// capsule since their last test, unless [`ContactClearance::forget`] was called since
+    /// the last evaluation. Between two evaluations the capsules must be the same (moved by
+    /// `tau`), and the contact settings and the points' states too; the points may move
+    /// anywhere.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn add_forces(
+        &mut self,
+        contact: &ContactSettings,
+        dt: f64,
+        capsules: &[Capsule],
+        tau: f64,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        mass: &[f64],
+        state: &[PointState],
+        out: &mut [DVec3],
+    ) {
+        if capsules.len() > GROUP || self.budget.len() != pos.len() {
+            // more capsules than one bin mask holds: every point, every step
+            self.valid = false;
+            add_contact_forces(contact, dt, capsules, tau, pos, vel, mass, state, out);
+            return;
+        }
+        if capsules.is_empty() {
+            return;
+        }
+        let bins = CapsuleBins::new(capsules, tau, contact.margin);
+        if self.valid {
+            // a capsule's surface moves no faster than its faster end
+            let speed = capsules
+                .iter()
+                .map(|c| c.vel_a.length_squared().max(c.vel_b.length_squared()))
+                .fold(0.0, f64::max)
+                .sqrt();
+            self.travel += speed * (tau - self.tau).abs() * SLACK;
+        } else {
+            self.travel = 0.0;
+        }
+        // the bounds' rounding: the boxes, the union and the distances, each within a few
+        // units in the last place of the coordinates, which the union's pad exceeds
+        let hair = 4.0 * bins.pad;
+        let travel = self.travel;
+        #[cfg(test)]
+        {
+            self.tested = 0;
+        }
+        for i in 0..pos.len() {
+            let x = pos[i];
+            if self.valid {
+                // the point cannot have reached a capsule if its own travel is below what is
+                // left of its clearance (a NaN anywhere tests it)
+                let left = self.budget[i] - travel;
+                if left > 0.0 && (x - self.at[i]).length_squared() * SLACK < left * left {
+                    continue;
+                }
+            }
+            if state[i] != PointState::Free {
+                self.budget[i] = f64::INFINITY;
+                continue;
+            }
+            #[cfg(test)]
+            {
+                self.tested += 1;
+            }
+            let clear = bins.point_and_clearance(contact, dt, x, vel[i], mass[i], &mut out[i]);
+            // a NaN clearance (a NaN point) gives 0: tested every step
+            self.budget[i] = (clear - hair).max(0.0) + travel;
+            self.at[i] = x;
+        }
+        self.tau = tau;
+        self.valid = true;
     }
 }
 
@@ -351,5 +536,91 @@ mod tests {
             &mut out,
         );
         assert_eq!(out[0], DVec3::ZERO);
+    }
+    #[test]
+    fn remembered_clearances_give_the_same_forces_bit_for_bit_and_skip_far_points() {
+        use crate::spring_runs::test_noise;
+        let (_, settings, mut capsules) = crate::scenes::drape_capsules(64, 24);
+        let contact = ContactSettings {
+            friction: 0.4,
+            margin: 0.01,
+            ..settings.contact
+        };
+        let mut seed = 11;
+        // the capsules sway, each at its own speed
+        for c in &mut capsules {
+            c.vel_a = DVec3::new(test_noise(&mut seed), 0.2 * test_noise(&mut seed), 0.0);
+            c.vel_b = DVec3::new(test_noise(&mut seed), 0.0, 0.5 * test_noise(&mut seed));
+        }
+        // points about and inside the capsules' region (x 0..6.3, y 2.1..3.4, z 0.2..0.5)
+        let n = 3000;
+        let mut pos: Vec<DVec3> = (0..n)
+            .map(|_| {
+                DVec3::new(
+                    3.2 + 3.4 * test_noise(&mut seed),
+                    2.75 + 0.9 * test_noise(&mut seed),
+                    0.35 + 0.6 * test_noise(&mut seed),
+                )
+            })
+            .collect();
+        let vel: Vec<DVec3> = (0..n)
+            .map(|_| DVec3::new(test_noise(&mut seed), test_noise(&mut seed), 0.0))
+            .collect();
+        let mass = vec![0.1; n];
+        let mut state = vec![PointState::Free; n];
+        for i in (0..n).step_by(97) {
+            state[i] = PointState::Pinned;
+        }
+        let dt = 1.0 / 1920.0;
+        let mut remembered = ContactClearance::new(n);
+        let (mut tested, mut touched) = (0, 0);
+        for step in 0..300 {
+            let tau = step as f64 * dt;
+            let start: Vec<DVec3> = (0..n).map(|i| DVec3::splat(i as f64 * 0.01)).collect();
+            let mut expect = start.clone();
+            add_contact_forces(
+                &contact,
+                dt,
+                &capsules,
+                tau,
+                &pos,
+                &vel,
+                &mass,
+                &state,
+                &mut expect,
+            );
+            let mut out = start.clone();
+            remembered.add_forces(
+                &contact, dt, &capsules, tau, &pos, &vel, &mass, &state, &mut out,
+            );
+            assert_eq!(out, expect, "step {step}");
+            touched += (0..n).filter(|&i| out[i] != start[i]).count();
+            if step > 0 {
+                tested += remembered.tested;
+            }
+            // every free point drifts, a few fast (up to 2 cm a step), and one jumps
+            for i in 0..n {
+                if state[i] != PointState::Free {
+                    continue;
+                }
+                let fast = if i % 50 == 0 { 2e-2 } else { 5e-4 };
+                pos[i] += DVec3::new(test_noise(&mut seed), test_noise(&mut seed), 0.0) * fast;
+            }
+            pos[1 + step % 7] = capsules[step % 13].a + DVec3::new(0.01, 0.3, 0.0);
+        }
+        assert!(touched > 300, "points in contact: {touched}");
+        let share = tested as f64 / (299 * n) as f64;
+        assert!(
+            share < 0.3,
+            "tested {:.1} % of the points a step",
+            share * 100.0
+        );
+        // forgotten: every point again
+        remembered.forget();
+        let mut out = vec![DVec3::ZERO; n];
+        remembered.add_forces(
+            &contact, dt, &capsules, 0.0, &pos, &vel, &mass, &state, &mut out,
+        );
+        assert_eq!(remembered.tested, n - n.div_ceil(97));
     }
 }

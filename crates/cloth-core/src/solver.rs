@@ -211,6 +211,19 @@ impl Solver {
     /// One substep of `settings.dt` with the chosen integrator. `capsules` and the attached
     /// points' targets are those of the frame start (see the module doc).
     pub fn step(&mut self, cloth: &mut Cloth, capsules: &[Capsule]) {
+        self.step_in_run(cloth, capsules, false, false);
+    }
+
+    /// [`Solver::step`] as the `continues`-th step of a run of steps with the same cloth and
+    /// capsules and nothing else moving the cloth between them ([`Solver::advance`]'s):
+    /// `continues` when it follows the run's previous step, `continued` when another follows.
+    fn step_in_run(
+        &mut self,
+        cloth: &mut Cloth,
+        capsules: &[Capsule],
+        continues: bool,
+        continued: bool,
+    ) {
         debug_assert_eq!(
             self.points,
             cloth.len(),
@@ -228,6 +241,7 @@ impl Solver {
             c.before_step(cloth);
         }
         let (mut ctx, state, _, mut contact) = self.split(capsules);
+        (ctx.continues, ctx.continued) = (continues, continued);
         if force_based {
             // their part of the contact in the step: the repulsion force
             ctx.cloth_contact = contact.take().map(|c| &*c);
@@ -269,8 +283,8 @@ impl Solver {
         let n = ((duration / dt).round() as usize).max(1);
         self.frame_start = self.time;
         self.check_tangles(cloth, true);
-        for _ in 0..n {
-            self.step(cloth, capsules);
+        for i in 0..n {
+            self.step_in_run(cloth, capsules, i > 0, i + 1 < n);
         }
         self.check_tangles(cloth, false);
         let tau = self.time - self.frame_start;

@@ -33,6 +33,12 @@ pub(crate) struct StepContext<'a> {
     /// Cloth-cloth contact whose repulsion the force-based integrators add to the forces
     /// (none: contact off, or XPBD, which projects it instead).
     pub(crate) cloth_contact: Option<&'a ClothContact>,
+    /// This step follows the previous one of the same [`crate::Solver::advance`]: the same
+    /// cloth, capsules, point states and settings (what a step keeps of its capsule contact
+    /// tests, `contact::ContactClearance`, still holds).
+    pub(crate) continues: bool,
+    /// The next step will continue this one (see `continues`).
+    pub(crate) continued: bool,
 }
 
 impl<'a> StepContext<'a> {
@@ -52,6 +58,8 @@ impl<'a> StepContext<'a> {
             tau,
             pool: None,
             cloth_contact: None,
+            continues: false,
+            continued: false,
         }
     }
 

@@ -1,10 +1,12 @@
 //! Forward-backward (semi-implicit, symplectic) Euler, eq. 9: the velocity first, then the
 //! position with the new velocity.
 
-use super::euler::{ChunkUpdate, one_evaluation_step, update_free};
+use super::euler::{ChunkUpdate, POOL_MIN_POINTS, one_evaluation_step, update_free};
 use crate::cloth::Cloth;
+use crate::contact::ContactClearance;
+use crate::forces::{add_spring_forces, set_external_forces};
 use crate::spring_runs_wide::Width;
-use crate::step::{LinePoints, StepContext};
+use crate::step::{LinePoints, StepContext, drive_kinematic};
 use glam::DVec3;
 
 /// Scratch of forward-backward Euler: one force evaluation's output.
@@ -14,6 +16,8 @@ pub(crate) struct FbEuler {
     force: LinePoints,
     /// The vector unit of the one-thread point update.
     width: Width,
+    /// The one-thread step's capsule contact tests, kept over the steps of an advance.
+    clearance: ContactClearance,
 }
 
 impl FbEuler {
@@ -22,11 +26,20 @@ impl FbEuler {
         Self {
             force: LinePoints::new(points),
             width: Width::detect(),
+            clearance: ContactClearance::new(points),
         }
     }
 
     /// `v += a Δt`, then `x += v Δt`.
     pub(crate) fn step(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+        let one_thread = ctx.pool.is_none() || cloth.len() < POOL_MIN_POINTS;
+        if !(one_thread && ctx.continues) {
+            self.clearance.forget();
+        }
+        if one_thread && (ctx.continues || ctx.continued) {
+            self.step_in_run(ctx, cloth);
+            return;
+        }
         #[cfg(target_arch = "x86_64")]
         if self.width == Width::Avx512 {
             // SAFETY: `width` came from `Width::detect`: the processor runs AVX-512F.
@@ -46,6 +59,47 @@ impl FbEuler {
                 })
             },
         );
+    }
+
+    /// A step on the calling thread in a run of steps ([`StepContext::continues`]): the
+    /// single-thread branch of `one_evaluation_step` (the forces of `StepContext::eval_forces`
+    /// term by term in its order, then the update), its capsule contact testing only the points
+    /// that may have reached a capsule since their last test ([`ContactClearance`]; the same
+    /// forces).
+    fn step_in_run(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
+        let settings = ctx.settings;
+        let dt = settings.dt;
+        drive_kinematic(cloth, ctx.tau);
+        let force = self.force.as_mut_slice();
+        set_external_forces(settings, &cloth.mass, &cloth.vel, ctx.time, force);
+        add_spring_forces(ctx.springs, &cloth.pos, &cloth.vel, force);
+        self.clearance.add_forces(
+            &settings.contact,
+            dt,
+            ctx.capsules,
+            ctx.tau,
+            &cloth.pos,
+            &cloth.vel,
+            &cloth.mass,
+            &cloth.state,
+            force,
+        );
+        if let Some(c) = ctx.cloth_contact {
+            c.add_repulsion_forces(settings, &cloth.pos, &cloth.vel, force);
+        }
+        let (pos, vel, mass, state) = cloth.motion_mut();
+        #[cfg(target_arch = "x86_64")]
+        if self.width == Width::Avx512 {
+            // SAFETY: `width` came from `Width::detect`: the processor runs AVX-512F.
+            unsafe { update_avx512(pos, vel, force, mass, state, dt) };
+            drive_kinematic(cloth, ctx.tau + dt);
+            return;
+        }
+        update_free(pos, vel, force, mass, state, dt, |x, v, a, dt| {
+            *v += a * dt;
+            *x += *v * dt;
+        });
+        drive_kinematic(cloth, ctx.tau + dt);
     }
 }
 
@@ -114,5 +168,42 @@ unsafe fn update_avx512(
             vel[i] += force[i] / mass[i] * dt;
             pos[i] += vel[i] * dt;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Solver, scenes};
+    use glam::DVec3;
+
+    #[test]
+    fn an_advance_gives_the_bits_of_its_steps_taken_one_by_one() {
+        // an advance keeps its capsule tests from step to step; steps by hand test every point
+        let (mut cloth, settings, mut capsules) = scenes::drape_capsules(32, 12);
+        for (k, c) in capsules.iter_mut().enumerate() {
+            c.vel_a = DVec3::new(0.3 * (k as f64 - 6.0) / 6.0, 0.1, 0.2);
+            c.vel_b = DVec3::new(0.0, 0.1, -0.3);
+        }
+        cloth.attach(200);
+        cloth.set_target(200, cloth.positions()[200], DVec3::new(0.0, 0.5, 0.0));
+        let mut by_hand = cloth.clone();
+        let (mut advancing, mut stepping) =
+            (Solver::new(settings, &cloth), Solver::new(settings, &cloth));
+        for _ in 0..45 {
+            let report = advancing.advance(&mut cloth, &capsules, 1.0 / 60.0);
+            assert_eq!(report.substeps, 32);
+            stepping.begin_frame();
+            for _ in 0..32 {
+                stepping.step(&mut by_hand, &capsules);
+            }
+            assert_eq!(cloth.positions(), by_hand.positions());
+            assert_eq!(cloth.velocities(), by_hand.velocities());
+        }
+        let start = scenes::drape_capsules(32, 12).0;
+        assert_ne!(cloth.positions(), start.positions());
+        assert!(
+            crate::diagnostics::max_penetration(&cloth, &capsules, 0.0) > 0.0,
+            "in contact"
+        );
     }
 }
