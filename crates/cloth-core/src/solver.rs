@@ -214,9 +214,9 @@ impl Solver {
         self.step_in_run(cloth, capsules, false, false);
     }
 
-    /// [`Solver::step`] as the `continues`-th step of a run of steps with the same cloth and
-    /// capsules and nothing else moving the cloth between them ([`Solver::advance`]'s):
-    /// `continues` when it follows the run's previous step, `continued` when another follows.
+    /// [`Solver::step`] as one of a run of steps with the same cloth, capsules, states and
+    /// settings ([`Solver::advance`]'s): `continues` when it follows the run's previous step,
+    /// `continued` when another follows (what the integrator may keep between them).
     fn step_in_run(
         &mut self,
         cloth: &mut Cloth,
