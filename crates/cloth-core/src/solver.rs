@@ -213,6 +213,19 @@ impl Solver {
     /// One substep of `settings.dt` with the chosen integrator. `capsules` and the attached
     /// points' targets are those of the frame start (see the module doc).
     pub fn step(&mut self, cloth: &mut Cloth, capsules: &[Capsule]) {
+        self.step_in_run(cloth, capsules, false, false);
+    }
+
+    /// [`Solver::step`] as one of a run of steps with the same cloth, capsules, states and
+    /// settings ([`Solver::advance`]'s): `continues` when it follows the run's previous step,
+    /// `continued` when another follows (what the integrator may keep between them).
+    fn step_in_run(
+        &mut self,
+        cloth: &mut Cloth,
+        capsules: &[Capsule],
+        continues: bool,
+        continued: bool,
+    ) {
         debug_assert_eq!(
             self.points,
             cloth.len(),
@@ -230,6 +243,7 @@ impl Solver {
             c.before_step(cloth);
         }
         let (mut ctx, state, _, mut contact) = self.split(capsules);
+        (ctx.continues, ctx.continued) = (continues, continued);
         if force_based {
             // their part of the contact in the step: the repulsion force
             ctx.cloth_contact = contact.take().map(|c| &*c);
@@ -279,8 +293,8 @@ impl Solver {
         let frame = |solver: &mut Self, cloth: &mut Cloth| {
             solver.frame_start = solver.time;
             solver.check_tangles(cloth, true);
-            for _ in 0..n {
-                solver.step(cloth, capsules);
+            for i in 0..n {
+                solver.step_in_run(cloth, capsules, i > 0, i + 1 < n);
             }
             solver.check_tangles(cloth, false);
             let tau = solver.time - solver.frame_start;
