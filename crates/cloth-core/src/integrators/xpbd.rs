@@ -79,7 +79,7 @@ use crate::forces::{SpringSet, wind_force};
 use crate::parallel::Pool;
 use crate::settings::{SimSettings, XpbdSettings};
 use crate::spring_runs::{BLOCK, RunLayout, SpringPass, maximal_runs};
-use crate::step::{StepContext, drive_kinematic};
+use crate::step::StepContext;
 use crate::strain_limit::StrainLimit;
 use crate::tethers::Tethers;
 use glam::DVec3;
@@ -110,6 +110,9 @@ pub(crate) struct XpbdState {
     pub(super) touches: Vec<u16>,
     /// The capsules of the current contact pass (kept to reuse the allocation).
     pub(super) capsules: Box<ContactCapsules>,
+    /// What the contact passes know of each point's distance to the capsules, so that a point
+    /// surely outside every capsule is not tested ([`Clearance`]).
+    pub(super) clearance: Clearance,
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
@@ -204,6 +207,7 @@ impl XpbdState {
             lambda: vec![0.0; springs.springs.len()],
             touches: vec![0; points],
             capsules: Box::default(),
+            clearance: Clearance::new(points),
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
@@ -255,8 +259,10 @@ impl XpbdState {
         let mut substeps = || {
             for k in 0..n {
                 let off = k as f64 * h;
-                self.substep(&ctx.later(off), cloth, h, contact.as_deref_mut());
+                // the velocities of the substep before are taken in this one's predict
+                self.substep(&ctx.later(off), cloth, h, contact.as_deref_mut(), k > 0);
             }
+            self.finish_velocities(ctx, cloth, h);
         };
         match ctx.pool {
             // the whole step on the pool: its parallel loops start from a worker (no hand-off
@@ -267,21 +273,27 @@ impl XpbdState {
     }
 
     /// One XPBD substep of `h` seconds starting at `ctx.time`, with the cloth-cloth `contact`
-    /// projected after the springs.
+    /// projected after the springs. With `pending` the velocities of the substep before are
+    /// still to be taken (in this one's predict); this substep leaves its own to the next one
+    /// or to [`XpbdState::finish_velocities`].
     fn substep(
         &mut self,
         ctx: &StepContext,
         cloth: &mut Cloth,
         h: f64,
         mut contact: Option<&mut ClothContact>,
+        pending: bool,
     ) {
         let (settings, tau) = (ctx.settings, ctx.tau);
         // predict and velocity do a few operations a point: on a smaller cloth waking a second
         // thread for them costs more than it saves
         let light_pool = ctx.pool.filter(|_| cloth.len() >= LIGHT_LOOP_MIN_POINTS);
-        drive_kinematic(cloth, tau);
-        predict(self, settings, cloth, ctx.time, h, light_pool);
-        drive_kinematic(cloth, tau + h);
+        // kinematic driving at the substep's start and end, in predict's pass over the points
+        let driven = Driven {
+            tau,
+            inv_h: pending.then(|| 1.0 / h),
+        };
+        predict(self, settings, cloth, (ctx.time, h), driven, light_pool);
 
         let iterations = settings.xpbd.iterations.max(1);
         if iterations > 1 {
@@ -324,7 +336,11 @@ impl XpbdState {
                 project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
             }
         }
+    }
 
+    /// Step 5 of the last substep of a step: the velocities of the free points.
+    fn finish_velocities(&self, ctx: &StepContext, cloth: &mut Cloth, h: f64) {
+        let light_pool = ctx.pool.filter(|_| cloth.len() >= LIGHT_LOOP_MIN_POINTS);
         let inv_h = 1.0 / h;
         let Cloth {
             pos, vel, state, ..
@@ -649,23 +665,38 @@ fn block_corrections(
     [da, db]
 }
 
-/// Step 1: explicit external velocity update, exact air damping, predicted positions (per
-/// point, on the pool's threads when there is one: the same bits).
+/// Step 1: explicit external velocity update, exact air damping, predicted positions, with
+/// the kinematic driving of `driven` (per point, on the pool's threads when there is one: the
+/// same bits). `(t, h)`: the substep's start time and length, s.
 fn predict(
     st: &mut XpbdState,
     settings: &SimSettings,
     cloth: &mut Cloth,
-    t: f64,
-    h: f64,
+    (t, h): (f64, f64),
+    driven: Driven,
     pool: Option<&Pool>,
 ) {
     st.update_damping(settings, &cloth.mass, h);
     let step = Predict::new(settings, t, h);
-    let (pos, vel, mass, state) = cloth.motion_mut();
+    let Cloth {
+        pos,
+        vel,
+        mass,
+        state,
+        target_pos,
+        target_vel,
+        ..
+    } = cloth;
     let damp = &st.damp[..];
     let Some(pool) = pool else {
-        let out = (&mut *pos, &mut *vel, &mut st.prev[..], &mut st.inv_mass[..]);
-        return step.points(out, (mass, state, damp));
+        let out = (
+            &mut pos[..],
+            &mut vel[..],
+            &mut st.prev[..],
+            &mut st.inv_mass[..],
+        );
+        let targets = (&target_pos[..], &target_vel[..]);
+        return step.points_driven(out, (mass, state, damp), targets, driven);
     };
     pool.install(|| {
         let c = pool.chunk(pos.len(), 512);
@@ -676,12 +707,20 @@ fn predict(
             .enumerate()
             .for_each(|(k, (((x, v), p), w))| {
                 let r = k * c..k * c + x.len();
-                step.points(
-                    (x, v, p, w),
-                    (&mass[r.clone()], &state[r.clone()], &damp[r]),
-                );
+                let own = (&mass[r.clone()], &state[r.clone()], &damp[r.clone()]);
+                let targets = (&target_pos[r.clone()], &target_vel[r]);
+                step.points_driven((x, v, p, w), own, targets, driven);
             });
     });
+}
+
+/// What [`Predict::points_driven`] does besides step 1: the kinematic driving of the substep
+/// that starts `tau` s after the frame start (held points on their state at the start, then
+/// at the end), and with `inv_h` (1/s) the velocities of the substep before, first.
+#[derive(Clone, Copy, Debug)]
+struct Driven {
+    tau: f64,
+    inv_h: Option<f64>,
 }
 
 impl XpbdState {
@@ -753,6 +792,58 @@ impl Predict {
             let w = 1.0 / mass[i];
             inv_mass[i] = w;
             let mut v = vel[i];
+            if self.damped {
+                v *= damp[i];
+            }
+            v += g * h;
+            if let Some(wind) = self.wind {
+                v += wind * (w * h);
+            }
+            vel[i] = v;
+            pos[i] += v * h;
+        }
+    }
+
+    /// [`Predict::points`] with [`crate::step::drive_kinematic`] at the substep's start before it and at
+    /// its end after it, and with `driven.inv_h` the velocities of the substep before (step 5,
+    /// [`velocities`]) first, in one pass over the points: the same operations on each point
+    /// as those four passes. `targets`: the points' target positions and velocities.
+    #[inline]
+    fn points_driven(
+        &self,
+        out: PredictOut,
+        given: (&[f64], &[PointState], &[f64]),
+        (target_pos, target_vel): (&[DVec3], &[DVec3]),
+        driven: Driven,
+    ) {
+        let (pos, vel, prev, inv_mass) = out;
+        let (mass, state, damp) = given;
+        let (g, h, tau) = (self.g, self.h, driven.tau);
+        for i in 0..pos.len() {
+            match state[i] {
+                PointState::Free => {}
+                PointState::Pinned => {
+                    vel[i] = DVec3::ZERO;
+                    prev[i] = pos[i];
+                    inv_mass[i] = 0.0;
+                    continue;
+                }
+                PointState::Attached => {
+                    let start = target_pos[i] + target_vel[i] * tau;
+                    prev[i] = start;
+                    pos[i] = target_pos[i] + target_vel[i] * (tau + h);
+                    vel[i] = target_vel[i];
+                    inv_mass[i] = 0.0;
+                    continue;
+                }
+            }
+            let mut v = match driven.inv_h {
+                Some(inv_h) => (pos[i] - prev[i]) * inv_h,
+                None => vel[i],
+            };
+            prev[i] = pos[i];
+            let w = 1.0 / mass[i];
+            inv_mass[i] = w;
             if self.damped {
                 v *= damp[i];
             }
@@ -884,6 +975,8 @@ pub(super) struct MovedCapsule {
     /// Axis `b − a`, m, and its squared length, m².
     axis: DVec3,
     axis2: f64,
+    /// `1 / axis2` (0 for a sphere), 1/m².
+    inv_axis2: f64,
     /// Squared radius, m².
     radius2: f64,
 }
@@ -898,6 +991,11 @@ impl MovedCapsule {
             hi,
             axis,
             axis2: axis.length_squared(),
+            inv_axis2: if axis == DVec3::ZERO {
+                0.0
+            } else {
+                1.0 / axis.length_squared()
+            },
             radius2: capsule.radius * capsule.radius,
         }
     }
@@ -917,14 +1015,40 @@ impl MovedCapsule {
         // |e|² |ab|² − (e·ab)² = (distance to the line)² |ab|²
         ee * self.axis2 - t * t < (self.radius2 + AXIS_TEST_SLACK * ee) * self.axis2
     }
+
+    /// A lower bound of the distance from `p` to the capsule, m, from its distance to the axis
+    /// line (no nearer than to the axis segment); may be negative.
+    #[inline(always)]
+    fn axis_clearance(&self, p: DVec3) -> f64 {
+        let e = p - self.capsule.a;
+        let ee = e.length_squared();
+        let line2 = if self.axis2 == 0.0 {
+            ee
+        } else {
+            let t = e.dot(self.axis);
+            (ee - t * t * self.inv_axis2).max(0.0)
+        };
+        line2.sqrt() - self.capsule.radius
+    }
 }
 
 /// The capsules of one contact pass: every capsule moved to the substep end with the margin,
-/// and those whose box meets the cloth's.
+/// and those whose box meets the cloth's; with how far the capsules have travelled over all
+/// passes so far ([`ContactCapsules::travel`]).
 #[derive(Clone, Debug, Default)]
 pub(super) struct ContactCapsules {
     moved: Vec<MovedCapsule>,
     near: Vec<MovedCapsule>,
+    /// An upper bound of how far any point of any capsule's surface has moved, summed over
+    /// the passes so far (for each pass the largest end-point move plus the radius change of
+    /// any capsule since the pass before), m. Never decreases.
+    travel: f64,
+    /// A lower bound of the distance from the cloth's box to every capsule not in `near`, m
+    /// (infinite when every capsule is near).
+    far: f64,
+    /// Counts the passes whose capsules were not those of the pass before one for one (their
+    /// number changed): a clearance found before such a pass does not hold.
+    generation: u64,
 }
 
 impl ContactCapsules {
@@ -939,9 +1063,12 @@ impl ContactCapsules {
         margin: f64,
         cloth_box: (DVec3, DVec3),
     ) {
-        self.moved.clear();
-        self.near.clear();
-        for cap in capsules {
+        let mut step = 0.0f64;
+        let renewed = self.moved.len() != capsules.len();
+        if renewed {
+            self.generation += 1;
+        }
+        for (k, cap) in capsules.iter().enumerate() {
             let mut c = if tau_end != 0.0 {
                 cap.advanced(tau_end)
             } else {
@@ -949,9 +1076,40 @@ impl ContactCapsules {
             };
             c.radius += margin;
             let c = MovedCapsule::new(c);
-            self.moved.push(c);
+            if let Some(last) = self.moved.get(k).filter(|_| !renewed) {
+                // a point's distance to a capsule changes by at most the larger move of the
+                // axis' ends (every axis point moves by a mix of the two) and the radius'
+                let ends = (c.capsule.a - last.capsule.a)
+                    .length()
+                    .max((c.capsule.b - last.capsule.b).length());
+                step = step.max(ends + (c.capsule.radius - last.capsule.radius).abs());
+            }
+            if k < self.moved.len() {
+                self.moved[k] = c;
+            } else {
+                self.moved.push(c);
+            }
+        }
+        self.moved.truncate(capsules.len());
+        if step > 0.0 {
+            // rounded up: the sum is a bound (at least one unit in the last place more)
+            let t = self.travel + step * (1.0 + 1e-12);
+            self.travel = if t > self.travel {
+                t
+            } else {
+                f64::from_bits(self.travel.to_bits() + 1)
+            };
+        }
+        self.near.clear();
+        self.far = f64::INFINITY;
+        for c in &self.moved {
             if cloth_box.0.cmple(c.hi).all() && c.lo.cmple(cloth_box.1).all() {
-                self.near.push(c);
+                self.near.push(*c);
+            } else {
+                let gap = (c.lo - cloth_box.1)
+                    .max(cloth_box.0 - c.hi)
+                    .max(DVec3::ZERO);
+                self.far = self.far.min(gap.length());
             }
         }
     }
@@ -959,6 +1117,81 @@ impl ContactCapsules {
     /// The capsules near the cloth, then all, as [`contacts_in_range`] takes them.
     pub(super) fn lists(&self) -> (&[MovedCapsule], &[MovedCapsule]) {
         (&self.near, &self.moved)
+    }
+}
+
+/// Relative slack taken off every clearance [`Clearance`] keeps, m (1 µm): far above the
+/// rounding of the distances and of the travel sum, far below any clearance that saves a test.
+const CLEARANCE_SLACK: f64 = 1e-6;
+
+/// Per point, what the contact passes last found of its distance to the capsules: where the
+/// point was and a lower bound of its clearance then. A point that has since moved less than
+/// its clearance minus the capsules' travel since ([`ContactCapsules::travel`]) is surely
+/// outside every capsule, so projecting it would leave it as it is: the pass skips it (the
+/// same bits as testing it). Most of a skirt hangs centimetres away from the legs, so most of
+/// its points are tested once in many substeps.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Clearance {
+    /// The point's position when its clearance was found, m.
+    at: Vec<DVec3>,
+    /// The clearance then (less [`CLEARANCE_SLACK`], at least 0) plus the capsules' travel
+    /// counter then, m; −∞ when nothing is known (a point left inside a capsule).
+    budget: Vec<f64>,
+    /// The capsules' [`ContactCapsules::generation`] the clearances were found for.
+    generation: u64,
+}
+
+impl Clearance {
+    /// Nothing known of `points` points.
+    fn new(points: usize) -> Self {
+        Self {
+            at: vec![DVec3::ZERO; points],
+            budget: vec![f64::NEG_INFINITY; points],
+            generation: 0,
+        }
+    }
+
+    /// Forgets every point's clearance unless it was found for the capsules' `generation`.
+    fn renew(&mut self, generation: u64) {
+        if self.generation != generation {
+            self.budget.fill(f64::NEG_INFINITY);
+            self.generation = generation;
+        }
+    }
+}
+
+/// The clearances of one range of points as one contact pass uses them: `at` and `budget` of
+/// [`Clearance`] for the range, the capsules' travel counter and `far` of [`ContactCapsules`].
+pub(super) struct ClearanceRange<'a> {
+    at: &'a mut [DVec3],
+    budget: &'a mut [f64],
+    travel: f64,
+    far: f64,
+}
+
+impl ClearanceRange<'_> {
+    /// Whether point `i` of the range, now at `p`, is surely outside every capsule: it moved
+    /// less than what is left of its clearance after the capsules' travel, or (nothing left)
+    /// neither it nor a capsule moved since it was found outside.
+    #[inline(always)]
+    fn surely_outside(&self, i: usize, p: DVec3) -> bool {
+        let left = self.budget[i] - self.travel;
+        let d2 = (p - self.at[i]).length_squared();
+        left >= 0.0 && (d2 == 0.0 || d2 < left * left)
+    }
+
+    /// Point `i`, at `p`, was found outside every capsule with clearance at least `lower`
+    /// (m, 0 when only its being outside is known).
+    #[inline(always)]
+    fn found(&mut self, i: usize, p: DVec3, lower: f64) {
+        self.at[i] = p;
+        self.budget[i] = self.travel + (lower - CLEARANCE_SLACK).max(0.0);
+    }
+
+    /// Point `i` may be inside a capsule: nothing is known.
+    #[inline(always)]
+    fn unknown(&mut self, i: usize) {
+        self.budget[i] = f64::NEG_INFINITY;
     }
 }
 
@@ -982,23 +1215,47 @@ fn project_contacts(
     let cloth_box = points_aabb(&cloth.pos);
     st.capsules
         .prepare(capsules, tau_end, settings.contact.margin, cloth_box);
-    let ContactCapsules { moved, near } = &*st.capsules;
-    let caps = (&near[..], &moved[..]);
+    st.clearance.renew(st.capsules.generation);
+    let ContactCapsules {
+        moved,
+        near,
+        travel,
+        far,
+        ..
+    } = &*st.capsules;
+    let (caps, travel, far) = ((&near[..], &moved[..]), *travel, *far);
     let Cloth { pos, state, .. } = cloth;
     let (prev, state) = (&st.prev[..], &state[..]);
+    let Clearance { at, budget, .. } = &mut st.clearance;
     match pool {
         Some(pool) => pool.install(|| {
             let c = pool.chunk(pos.len(), 512);
             pos.par_chunks_mut(c)
                 .zip(st.touches.par_chunks_mut(c))
+                .zip(at.par_chunks_mut(c).zip(budget.par_chunks_mut(c)))
                 .enumerate()
-                .for_each(|(k, (x, touches))| {
+                .for_each(|(k, ((x, touches), (at, budget)))| {
                     let r = k * c..k * c + x.len();
                     let given = (&state[r.clone()], &prev[r]);
-                    contacts_in_range(caps, (h, mu), x, given, touches);
+                    let clear = ClearanceRange {
+                        at,
+                        budget,
+                        travel,
+                        far,
+                    };
+                    contacts_in_range(caps, (h, mu), x, given, touches, Some(clear));
                 });
         }),
-        None => contacts_in_range(caps, (h, mu), pos, (state, prev), &mut st.touches),
+        None => {
+            let clear = ClearanceRange {
+                at,
+                budget,
+                travel,
+                far,
+            };
+            let given = (state, prev);
+            contacts_in_range(caps, (h, mu), pos, given, &mut st.touches, Some(clear));
+        }
     }
 }
 
@@ -1007,13 +1264,16 @@ fn project_contacts(
 /// meets the cloth's, then all), each point projected out of the same capsules in the same
 /// order whatever the range.
 ///
+/// With `clear` (the range's [`Clearance`]) a point surely outside every capsule is left out
+/// (projecting it would not move it), and each point tested gets its clearance anew.
+///
 /// Pass 1 goes block by block of [`CONTACT_BLOCK`] points: a capsule whose box misses the
-/// block's box is skipped for the whole block (the block's box grows with every point a
-/// capsule moves, so it always holds the block's points and the skip is exact), the others
-/// test each point's box, then the capsule itself, in capsule order; `touches` counts how
-/// often a point is pushed out. The later passes go point by point over the touched points (a
-/// point is re-tested once per push; a point that no capsule moved in a pass stays where it is
-/// in every later pass, so it stops there), each against every capsule whose widened box
+/// box of the block's points left to test is skipped for the whole block (the block's box
+/// grows with every point a capsule moves, so it always holds them and the skip is exact), the
+/// others test each point's box, then the capsule itself, in capsule order; `touches` counts
+/// how often a point is pushed out. The later passes go point by point over the touched points
+/// (a point is re-tested once per push; a point that no capsule moved in a pass stays where it
+/// is in every later pass, so it stops there), each against every capsule whose widened box
 /// holds it.
 pub(super) fn contacts_in_range(
     (near, all): (&[MovedCapsule], &[MovedCapsule]),
@@ -1021,33 +1281,89 @@ pub(super) fn contacts_in_range(
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
     touches: &mut [u16],
+    mut clear: Option<ClearanceRange>,
 ) {
     let (state, prev) = given;
     touches.fill(0);
     for (b, xs) in x.chunks_mut(CONTACT_BLOCK).enumerate() {
         let first = b * CONTACT_BLOCK;
-        let (mut lo, mut hi) = points_aabb(xs);
-        for c in near {
-            if !(lo.cmple(c.hi).all() && c.lo.cmple(hi).all()) {
+        // the block's free points not surely outside every capsule
+        let mut test = 0u32;
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for (j, p) in xs.iter().enumerate() {
+            let i = first + j;
+            if state[i] != PointState::Free
+                || clear.as_ref().is_some_and(|c| c.surely_outside(i, *p))
+            {
                 continue;
             }
-            for (j, p) in xs.iter_mut().enumerate() {
-                let i = first + j;
-                if !(p.cmpge(c.lo).all() && p.cmple(c.hi).all())
-                    || state[i] != PointState::Free
-                    || !c.may_touch(*p)
-                {
+            test |= 1 << j;
+            (lo, hi) = (lo.min(*p), hi.max(*p));
+        }
+        if test == 0 {
+            continue;
+        }
+        // lower bounds of the test points' distances to the capsules passed so far (only with
+        // `clear`): squared from boxes (the block's, m², and each point's, m²), and from the
+        // axes (m)
+        let mut block_gap2 = f64::INFINITY;
+        let mut gap2 = [f64::INFINITY; CONTACT_BLOCK];
+        let mut lower = [f64::INFINITY; CONTACT_BLOCK];
+        for c in near {
+            if !(lo.cmple(c.hi).all() && c.lo.cmple(hi).all()) {
+                if clear.is_some() {
+                    // the block's box misses the capsule's: so do its points, by the gap
+                    let gap = (c.lo - hi).max(lo - c.hi).max(DVec3::ZERO);
+                    block_gap2 = block_gap2.min(gap.length_squared());
+                }
+                continue;
+            }
+            let mut m = test;
+            while m != 0 {
+                let j = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let (i, p) = (first + j, &mut xs[j]);
+                if !(p.cmpge(c.lo).all() && p.cmple(c.hi).all()) {
+                    if clear.is_some() {
+                        let gap = (c.lo - *p).max(*p - c.hi).max(DVec3::ZERO);
+                        gap2[j] = gap2[j].min(gap.length_squared());
+                    }
+                    continue;
+                }
+                if !c.may_touch(*p) {
+                    if clear.is_some() {
+                        lower[j] = lower[j].min(c.axis_clearance(*p));
+                    }
                     continue;
                 }
                 if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
                     touches[i] += 1;
                     (lo, hi) = (lo.min(*p), hi.max(*p));
+                } else {
+                    lower[j] = 0.0;
+                }
+            }
+        }
+        if let Some(clear) = clear.as_mut() {
+            let mut m = test;
+            while m != 0 {
+                let j = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let i = first + j;
+                if touches[i] == 0 {
+                    // outside every capsule near the cloth, and the others are `far`
+                    let boxes = gap2[j].min(block_gap2).sqrt();
+                    clear.found(i, xs[j], lower[j].min(boxes).min(clear.far));
                 }
             }
         }
     }
     let slack = DVec3::splat(LATER_PASS_BOX_SLACK);
     for i in 0..x.len() {
+        if touches[i] == 0 {
+            continue;
+        }
+        let mut outside = false;
         for _ in 1..CONTACT_PASSES {
             let mut any = false;
             for _ in 0..touches[i] {
@@ -1063,7 +1379,16 @@ pub(super) fn contacts_in_range(
                 }
             }
             if !any {
+                // a pass over every capsule moved it no more: outside them all
+                outside = true;
                 break;
+            }
+        }
+        if let Some(clear) = clear.as_mut() {
+            if outside {
+                clear.found(i, x[i], 0.0);
+            } else {
+                clear.unknown(i);
             }
         }
     }
@@ -1306,15 +1631,112 @@ mod tests {
             &mut got,
             (&state, &prev),
             &mut touches,
+            None,
         );
         assert!(got == want, "the whole range");
         let mut got = x0.clone();
         for (k, x) in got.chunks_mut(100).enumerate() {
             let r = k * 100..k * 100 + x.len();
             let given = (&state[r.clone()], &prev[r.clone()]);
-            contacts_in_range((&caps, &caps), (h, mu), x, given, &mut touches[r]);
+            contacts_in_range((&caps, &caps), (h, mu), x, given, &mut touches[r], None);
         }
         assert!(got == want, "in ranges");
+    }
+
+    #[test]
+    fn passes_that_skip_the_points_surely_outside_move_every_point_as_the_plain_pass_does() {
+        // three capsules (two overlapping) that move, and points that drift through them: each
+        // round the pass with the kept clearances must give the plain pass's bits
+        let base = [
+            Capsule::new(DVec3::new(-0.2, 0.0, 0.0), DVec3::new(0.2, 0.1, 0.0), 0.15),
+            Capsule::new(DVec3::new(0.1, -0.3, 0.05), DVec3::new(0.15, 0.2, 0.0), 0.1),
+            Capsule::new(DVec3::new(0.6, 0.0, 0.3), DVec3::new(0.6, 0.0, 0.3), 0.12),
+        ];
+        let mut seed = 5u64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let n = 700;
+        let mut x: Vec<DVec3> = (0..n)
+            .map(|_| DVec3::new(unit() * 1.6, unit(), unit()))
+            .collect();
+        let mut state = vec![PointState::Free; n];
+        state[3] = PointState::Pinned;
+        let (h, mu) = (1.0 / 600.0, 0.3);
+        let mut st = XpbdState::new(n, &SpringSet::new(&Cloth::new()));
+        let mut skipped = 0;
+        for round in 0..60 {
+            // the capsules swing, the points drift (some not at all)
+            let s = round as f64 * 0.02;
+            let caps: Vec<Capsule> = base
+                .iter()
+                .map(|c| {
+                    let d = DVec3::new(s.sin() * 0.1, (1.3 * s).cos() * 0.05, 0.0);
+                    Capsule::new(c.a + d, c.b - d * 0.5, c.radius)
+                })
+                .collect();
+            let prev = x.clone();
+            for (i, p) in x.iter_mut().enumerate() {
+                if i % 3 != 0 {
+                    *p += DVec3::new(unit(), unit(), unit()) * 0.004;
+                }
+            }
+            let mut want = x.clone();
+            let moved: Vec<MovedCapsule> = caps.iter().map(|c| MovedCapsule::new(*c)).collect();
+            contacts_plain(&moved, (h, mu), &mut want, &prev);
+            for i in 0..n {
+                if state[i] != PointState::Free {
+                    want[i] = x[i];
+                }
+            }
+            st.capsules.prepare(&caps, 0.0, 0.0, points_aabb(&x));
+            st.clearance.renew(st.capsules.generation);
+            let known = (0..n)
+                .filter(|&i| {
+                    let c = &st.capsules;
+                    let Clearance { at, budget, .. } = &mut st.clearance;
+                    let r = ClearanceRange {
+                        at,
+                        budget,
+                        travel: c.travel,
+                        far: c.far,
+                    };
+                    r.surely_outside(i, x[i])
+                })
+                .count();
+            skipped += known;
+            let ContactCapsules {
+                moved,
+                near,
+                travel,
+                far,
+                ..
+            } = &*st.capsules;
+            let clear = ClearanceRange {
+                at: &mut st.clearance.at,
+                budget: &mut st.clearance.budget,
+                travel: *travel,
+                far: *far,
+            };
+            let given = (&state[..], &prev[..]);
+            let caps_lists = (&near[..], &moved[..]);
+            contacts_in_range(
+                caps_lists,
+                (h, mu),
+                &mut x,
+                given,
+                &mut st.touches,
+                Some(clear),
+            );
+            assert!(x == want, "round {round}");
+        }
+        assert!(
+            skipped > 60 * n / 4,
+            "{skipped} points skipped in 60 rounds of {n}"
+        );
     }
 
     #[test]

@@ -401,7 +401,7 @@ impl Progress {
                     let caps = shared.serial.read().capsules.lists();
                     let x = shared.pos.get(r.clone());
                     let own = (&state[r.clone()], shared.prev.read(r.clone()));
-                    contacts_in_range(caps, (h, mu), x, own, shared.touches.get(r));
+                    contacts_in_range(caps, (h, mu), x, own, shared.touches.get(r), None);
                 }
                 Item::Velocity { tile } => {
                     let r = sweep.tile_range(tile, points);
