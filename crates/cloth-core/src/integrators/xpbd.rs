@@ -53,10 +53,13 @@
 //! 5. **Velocity** `v = (x − x_prev) / h`; attached points take their target's velocity.
 //!
 //! ## Cost, stability, damping
-//! Per substep: two passes over the points (predict, velocity), one over the springs (one square
+//! Per substep: one pass over the points (predict, which also drives the held points and takes
+//! the velocities of the substep before), one over the springs (one square
 //! root and one division each), and the contact pass (a box test of the cloth against each
 //! capsule, then of each block of 32 points against each capsule left, a box test per point of
-//! the blocks that overlap it and the exact test only inside the box). No force evaluation, no
+//! the blocks that overlap it and the exact test only inside the box; outside `xpbd_team`'s
+//! step a point whose kept clearance to the capsules, less their travel since, exceeds its own
+//! move is not tested at all, [`Clearance`]). No force evaluation, no
 //! linear solve.
 //!
 //! Stability: positions are projected, never integrated from stiff forces, so no stiffness or
