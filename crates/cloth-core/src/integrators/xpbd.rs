@@ -115,7 +115,7 @@ pub(crate) struct XpbdState {
     pub(super) capsules: Box<ContactCapsules>,
     /// What the contact passes know of each point's distance to the capsules, so that a point
     /// surely outside every capsule is not tested ([`Clearance`]).
-    pub(super) clearance: Clearance,
+    pub(super) clearance: Box<Clearance>,
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
@@ -210,7 +210,7 @@ impl XpbdState {
             lambda: vec![0.0; springs.springs.len()],
             touches: vec![0; points],
             capsules: Box::default(),
-            clearance: Clearance::new(points),
+            clearance: Box::new(Clearance::new(points)),
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
@@ -1229,7 +1229,7 @@ fn project_contacts(
     let (caps, travel, far) = ((&near[..], &moved[..]), *travel, *far);
     let Cloth { pos, state, .. } = cloth;
     let (prev, state) = (&st.prev[..], &state[..]);
-    let Clearance { at, budget, .. } = &mut st.clearance;
+    let Clearance { at, budget, .. } = &mut *st.clearance;
     match pool {
         Some(pool) => pool.install(|| {
             let c = pool.chunk(pos.len(), 512);
@@ -1700,7 +1700,7 @@ mod tests {
             let known = (0..n)
                 .filter(|&i| {
                     let c = &st.capsules;
-                    let Clearance { at, budget, .. } = &mut st.clearance;
+                    let Clearance { at, budget, .. } = &mut *st.clearance;
                     let r = ClearanceRange {
                         at,
                         budget,
