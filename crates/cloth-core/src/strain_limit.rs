@@ -10,7 +10,9 @@
 //! small strains. Gauss-Seidel passes in pairs, in the cloth's order and back (rings from the top
 //! down on a skirt and up again: a correction travels down a column in the first pass, and what
 //! shortening a spring stretched in the one before it is taken out in the second), as many
-//! pairs as [`crate::XpbdSettings::strain_limit_passes`] asks.
+//! pairs as [`crate::XpbdSettings::strain_limit_passes`] asks. The springs are stored in an
+//! order with the same bits that lets the processor overlap independent springs
+//! ([`level_order`]).
 
 //!
 //! Shortening a spring moves both its ends, so it stretches its neighbours down a column again:
@@ -64,7 +66,7 @@ const SERIES_BELOW: f64 = 0.02;
 /// The structural springs of the Gauss-Seidel passes, their constants and marks.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Passes {
-    /// The cloth's structural springs, in the cloth's order.
+    /// The cloth's structural springs, in the passes' order ([`level_order`]).
     springs: Vec<Spring>,
     /// Each spring's constants for the limit and the masses of the last projection, in the
     /// order of `springs`.
@@ -268,6 +270,32 @@ impl Chains {
     }
 }
 
+/// `springs` (the cloth's order) in the order of the Gauss-Seidel passes, which gives the same
+/// bits as the cloth's order (and its reverse as the reverse): sorted by depth in the pass's
+/// dependencies (a spring is one deeper than the deepest spring before it at either of its
+/// ends), springs of one depth in the cloth's order. Two springs at one point keep their order,
+/// so every point is moved by the same springs in the same order.
+///
+/// In the cloth's order a skirt's ring comes spring after spring around it (each reading the
+/// point the one before wrote), then the springs down from it: the processor waits on each
+/// spring around the ring while the springs down, which need only their ring's spring at their
+/// top, wait behind the whole ring. Sorted by depth, each spring down follows its ring's spring
+/// at its top and runs in the shadow of the next ones around.
+fn level_order(springs: Vec<Spring>, points: usize) -> Vec<Spring> {
+    let mut at = vec![0u32; points];
+    let mut level = Vec::with_capacity(springs.len());
+    for s in &springs {
+        let (a, b) = (s.a as usize, s.b as usize);
+        let l = at[a].max(at[b]) + 1;
+        at[a] = l;
+        at[b] = l;
+        level.push(l);
+    }
+    let mut order: Vec<usize> = (0..springs.len()).collect();
+    order.sort_by_key(|&k| level[k]);
+    order.into_iter().map(|k| springs[k]).collect()
+}
+
 impl StrainLimit {
     /// The structural springs of `cloth` with a rest length.
     pub(crate) fn new(cloth: &Cloth) -> Self {
@@ -279,6 +307,8 @@ impl StrainLimit {
             .map(|(s, _)| *s)
             .collect();
         let chains = Box::new(Chains::new(cloth, &springs));
+        // the chains from the cloth's order (each point's parent is the first in it)
+        let springs = level_order(springs, cloth.len());
         let held = cloth
             .states()
             .iter()
@@ -773,6 +803,32 @@ mod tests {
             set > 0 && (set as usize) < scanned.gs.springs.len(),
             "{set}"
         );
+    }
+
+    #[test]
+    fn the_passes_order_gives_the_bits_of_the_cloths_order() {
+        let (c, w, start) = stretched_grid();
+        let sl = StrainLimit::new(&c);
+        let mut cloth_order = sl.clone();
+        cloth_order.gs.springs = c
+            .springs()
+            .iter()
+            .zip(c.spring_kinds())
+            .filter(|(_, k)| **k == SpringKind::Structural)
+            .map(|(s, _)| *s)
+            .collect();
+        assert_ne!(cloth_order.gs.springs, sl.gs.springs, "the order changed");
+        let (mut sorted, mut plain) = (sl, cloth_order);
+        sorted.prepare(0.001, &w);
+        plain.prepare(0.001, &w);
+        for passes in [1, 3] {
+            let mut a = start.clone();
+            passes_over_all(&sorted, passes, &mut a);
+            let mut b = start.clone();
+            passes_over_all(&plain, passes, &mut b);
+            assert_eq!(a, b, "{passes} pairs");
+            assert_ne!(a, start);
+        }
     }
 
     #[test]
