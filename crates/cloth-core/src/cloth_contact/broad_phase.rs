@@ -3,17 +3,25 @@
 //!
 //! Every primitive has an axis-aligned box: a point's box is its window (its motion over the
 //! substep, stretched along it), grown by half the contact radius and the skin; an edge's and
-//! a triangle's box is the union of their corners' boxes. The boxes live in a hashed uniform
-//! grid (cells as wide as the mean triangle box at the last rebuild, each cell's boxes in a
-//! bucket of a table of buckets, one table for each kind, so that a query scans only the kind
-//! it pairs with) that is **refitted**, not rebuilt, when some points get new
-//! windows: the boxes of those points and of the edges and triangles holding them leave their
-//! old cells and enter their new ones ([`BroadPhase::refit`]), and only they are queried again
-//! ([`BroadPhase::query`]). A pair is reported from the one cell holding the lowest corner of
-//! the two boxes' overlap, so once however many cells they share. A box covering more than
-//! [`MAX_CELLS`] cells (stretched, blown up, a point flying off) stays out of the buckets and is
-//! tested against every box instead. The buckets keep their capacity: once grown, nothing is
-//! allocated.
+//! a triangle's box is the union of their corners' boxes. Each kind's boxes are sorted into
+//! **columns**: a uniform grid over the two shorter axes of the world (cells as wide as the
+//! mean triangle box for points and triangles, as the mean edge box for edges), the columns
+//! hashed into slots, each slot's boxes in one run of a flat array (a counting sort by slot)
+//! sorted along the longest axis, as `f32` boxes rounded outwards beside their ids. Pairs are
+//! found by a sweep along that axis within each slot (sweep and prune: a box meets only the
+//! boxes that start before it ends), then the exact `f64` test. A pair is reported from the
+//! one column holding the lowest corner of the two boxes' overlap, so once however many
+//! columns they share.
+//!
+//! A full collection sorts every box ([`BroadPhase::rebuild`]) and sweeps every slot
+//! ([`BroadPhase::point_triangle_pairs`], [`BroadPhase::edge_pairs`]). When some points get new
+//! windows ([`BroadPhase::refit`]), the boxes of those points and of the edges and triangles
+//! holding them change: they are marked stale in the sorted columns and sorted again into a
+//! small second set of columns of every box changed since the sort, and only they are queried
+//! again ([`BroadPhase::query`], both sets); once more than [`RESORT_FRACTION`] of the boxes
+//! are stale, all are sorted again. A box covering more than [`MAX_CELLS`] columns
+//! (stretched, blown up, a point flying off) stays out of the columns and is tested against
+//! every box instead. The buffers keep their capacity: once grown, nothing is allocated.
 
 use crate::box_grid::MAX_CELLS;
 use glam::DVec3;
@@ -26,18 +34,212 @@ pub(crate) enum Kind {
     Triangle,
 }
 
+impl Kind {
+    /// Index of the kind's columns.
+    #[inline]
+    fn index(self) -> usize {
+        match self {
+            Kind::Point => 0,
+            Kind::Edge => 1,
+            Kind::Triangle => 2,
+        }
+    }
+}
+
 /// How a box takes part.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Slot {
     /// Non-finite: left out.
     Skipped,
-    /// In the buckets of its cells.
+    /// In the columns.
     Grid,
-    /// Too large for the grid: tested against every box.
+    /// Too large for the columns: tested against every box.
     Oversized,
 }
 
-/// The boxes of the contact mesh and the hashed grid over them.
+/// Above this fraction of the boxes changed since the last sort, all are sorted again (the
+/// second set of columns, sorted again at every refit, would cost more).
+const RESORT_FRACTION: f64 = 0.2;
+
+/// Bits of a column index along one axis (a column is packed into one `u32`).
+const COLUMN_BITS: u32 = 15;
+
+/// A box in a column: its `f32` corners rounded outwards, the sweep axis first, its id and
+/// the packed column of its lower corner.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Entry {
+    lo: [f32; 3],
+    hi: [f32; 3],
+    id: u32,
+    column: u32,
+}
+
+impl Entry {
+    /// Whether the two boxes overlap across the columns' two axes (touching counts).
+    #[inline]
+    fn overlap_across(&self, o: &Entry) -> bool {
+        self.lo[1] <= o.hi[1]
+            && o.lo[1] <= self.hi[1]
+            && self.lo[2] <= o.hi[2]
+            && o.lo[2] <= self.hi[2]
+    }
+}
+
+/// The columns of one pairing (points with triangles, edges with edges): the sweep axis and
+/// the two axes across, the origin and the columns per metre, the number of slots.
+#[derive(Clone, Copy, Debug, Default)]
+struct Grid {
+    axes: [usize; 3],
+    origin: [f64; 2],
+    inv_cell: f64,
+    mask: u32,
+}
+
+impl Grid {
+    /// The column of coordinate `x` (m) along the `k`-th axis across.
+    #[inline]
+    fn column(&self, x: f32, k: usize) -> u32 {
+        let c = ((f64::from(x) - self.origin[k]) * self.inv_cell).floor();
+        c.clamp(0.0, f64::from((1u32 << COLUMN_BITS) - 1)) as u32
+    }
+
+    /// The `f32` entry of box `lo ..= hi` (m) with id `id`, and its columns `lo ..= hi`.
+    #[inline]
+    fn entry(&self, lo: DVec3, hi: DVec3, id: u32) -> (Entry, [u32; 2], [u32; 2]) {
+        let lo = self.axes.map(|a| down(lo[a]));
+        let hi = self.axes.map(|a| up(hi[a]));
+        let c_lo = [self.column(lo[1], 0), self.column(lo[2], 1)];
+        let c_hi = [self.column(hi[1], 0), self.column(hi[2], 1)];
+        let column = (c_lo[0] << COLUMN_BITS) | c_lo[1];
+        (Entry { lo, hi, id, column }, c_lo, c_hi)
+    }
+
+    /// The slot of column `(a, b)`.
+    #[inline]
+    fn slot(&self, a: u32, b: u32) -> usize {
+        let h = a.wrapping_mul(0x9E37_79B1) ^ b.wrapping_mul(0x85EB_CA77);
+        ((h ^ (h >> 15)) & self.mask) as usize
+    }
+}
+
+/// The nearest `f32` at or below `x`.
+#[inline]
+fn down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
+/// The nearest `f32` at or above `x`.
+#[inline]
+fn up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
+/// Number of columns `lo ..= hi`.
+#[inline]
+fn column_count(lo: [u32; 2], hi: [u32; 2]) -> i64 {
+    i64::from(hi[0] - lo[0] + 1) * i64::from(hi[1] - lo[1] + 1)
+}
+
+/// One kind's boxes sorted into the slots of its columns: slot `s` is
+/// `entries[start[s]..start[s + 1]]`, sorted by the lower corner along the sweep axis, each
+/// box once in each slot of its columns; `reach[s]` is the longest extent of a slot's boxes
+/// along the sweep axis (a query starts that far before its own box).
+#[derive(Clone, Debug, Default)]
+struct Columns {
+    start: Vec<u32>,
+    entries: Vec<Entry>,
+    reach: Vec<f32>,
+    /// The entries and their slots before the counting sort.
+    staged: Vec<Entry>,
+    staged_slot: Vec<u32>,
+}
+
+impl Columns {
+    /// Sorts the boxes `ids` (m, corners `lo`, `hi`; each must be finite and cover at most
+    /// [`MAX_CELLS`] columns of `grid`) into `grid`'s columns.
+    fn sort(&mut self, grid: &Grid, ids: impl Iterator<Item = u32>, lo: &[DVec3], hi: &[DVec3]) {
+        self.staged.clear();
+        self.staged_slot.clear();
+        let mut seen = [0u32; MAX_CELLS as usize];
+        for id in ids {
+            let (e, c_lo, c_hi) = grid.entry(lo[id as usize], hi[id as usize], id);
+            let mut n = 0;
+            for a in c_lo[0]..=c_hi[0] {
+                for b in c_lo[1]..=c_hi[1] {
+                    let s = grid.slot(a, b) as u32;
+                    // two columns of one box may share a slot: once is enough
+                    if !seen[..n].contains(&s) {
+                        seen[n] = s;
+                        n += 1;
+                        self.staged.push(e);
+                        self.staged_slot.push(s);
+                    }
+                }
+            }
+        }
+        let slots = grid.mask as usize + 1;
+        self.start.clear();
+        self.start.resize(slots + 2, 0);
+        for &s in &self.staged_slot {
+            self.start[s as usize + 2] += 1;
+        }
+        for k in 2..self.start.len() {
+            self.start[k] += self.start[k - 1];
+        }
+        // start[s + 1] is where slot s starts; it walks to where it ends
+        self.entries.clear();
+        self.entries.resize(self.staged.len(), Entry::default());
+        for (e, &s) in self.staged.iter().zip(&self.staged_slot) {
+            let at = &mut self.start[s as usize + 1];
+            self.entries[*at as usize] = *e;
+            *at += 1;
+        }
+        self.start.pop();
+        self.reach.clear();
+        self.reach.resize(slots, 0.0);
+        for s in 0..slots {
+            let run = &mut self.entries[self.start[s] as usize..self.start[s + 1] as usize];
+            run.sort_unstable_by(|a, b| a.lo[0].total_cmp(&b.lo[0]).then(a.id.cmp(&b.id)));
+            self.reach[s] = run.iter().map(|e| e.hi[0] - e.lo[0]).fold(0.0, f32::max);
+        }
+    }
+
+    /// Empties the columns (`slots` of them).
+    fn clear(&mut self, slots: usize) {
+        self.entries.clear();
+        self.start.clear();
+        self.start.resize(slots + 1, 0);
+        self.reach.clear();
+        self.reach.resize(slots, 0.0);
+    }
+
+    /// The entries of slot `s`.
+    #[inline]
+    fn run(&self, s: usize) -> &[Entry] {
+        &self.entries[self.start[s] as usize..self.start[s + 1] as usize]
+    }
+
+    /// Calls `f(other)` for every entry of slot `s` that overlaps `e` (in `f32`) and may start
+    /// where `e` does or before it ends.
+    #[inline]
+    fn scan(&self, s: usize, e: &Entry, mut f: impl FnMut(&Entry)) {
+        let run = self.run(s);
+        let from = e.lo[0] - self.reach[s];
+        let first = run.partition_point(|o| o.lo[0] < from);
+        for o in &run[first..] {
+            if o.lo[0] > e.hi[0] {
+                break;
+            }
+            if o.hi[0] >= e.lo[0] && e.overlap_across(o) {
+                f(o);
+            }
+        }
+    }
+}
+
+/// The boxes of the contact mesh and the columns over them.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct BroadPhase {
     /// Number of points and of edges (the index ranges of the kinds).
@@ -47,17 +249,18 @@ pub(crate) struct BroadPhase {
     lo: Vec<DVec3>,
     hi: Vec<DVec3>,
     slots: Vec<Slot>,
-    /// The cell of each box's lower corner (set when it enters the grid).
-    cell_lo: Vec<[i64; 3]>,
-    /// Boxes out of the grid, tested against every box.
+    /// Boxes out of the columns, tested against every box.
     oversized: Vec<u32>,
-    /// Grid origin, m, and cells per metre.
-    origin: DVec3,
-    inv_cell: f64,
-    /// Box ids by kind and hashed cell: `table` (a power of two) buckets for the points, then
-    /// as many for the edges and for the triangles; a box is in each bucket of its cells once.
-    buckets: Vec<Vec<u32>>,
-    table: usize,
+    /// The columns of points and triangles, and of edges.
+    grid_pt: Grid,
+    grid_ee: Grid,
+    /// Each kind's boxes as of the last sort, and the boxes changed since.
+    sorted: [Columns; 3],
+    changed: [Columns; 3],
+    /// Whether a box changed since the last sort (its entry in `sorted` is out of date), and
+    /// the list of those.
+    stale: Vec<bool>,
+    stale_list: Vec<u32>,
     /// Edges and triangles holding each point (compressed rows: `first[p]..first[p + 1]` into
     /// `held`, as box ids).
     first: Vec<u32>,
@@ -92,9 +295,29 @@ impl BroadPhase {
         self.lo.len()
     }
 
-    /// Sets up the boxes of the mesh and their grid: point `i`'s box is
+    /// The columns of boxes of kind `k`.
+    #[inline]
+    fn grid(&self, k: Kind) -> &Grid {
+        match k {
+            Kind::Edge => &self.grid_ee,
+            _ => &self.grid_pt,
+        }
+    }
+
+    /// The index range of the boxes of kind `k`.
+    #[inline]
+    fn range(&self, k: Kind) -> std::ops::Range<usize> {
+        match k {
+            Kind::Point => 0..self.points,
+            Kind::Edge => self.points..self.triangle_base(),
+            Kind::Triangle => self.triangle_base()..self.len(),
+        }
+    }
+
+    /// Sets up the boxes of the mesh and sorts them into their columns: point `i`'s box is
     /// `point_lo[i] ..= point_hi[i]` (m) grown by `pad` (m) on every side; edges and triangles
-    /// take the union of their corners' boxes. The cells are as wide as the mean triangle box.
+    /// take the union of their corners' boxes. The columns are as wide as the mean triangle box
+    /// (points and triangles) and the mean edge box (edges).
     pub(crate) fn rebuild(
         &mut self,
         point_lo: &[DVec3],
@@ -113,8 +336,8 @@ impl BroadPhase {
         self.lo.resize(n, DVec3::ZERO);
         self.hi.resize(n, DVec3::ZERO);
         self.slots.resize(n, Slot::Skipped);
-        self.cell_lo.resize(n, [0; 3]);
         self.renewed.resize(n, false);
+        self.stale.resize(n, false);
         for (id, (lo, hi)) in point_lo.iter().zip(point_hi).enumerate() {
             self.lo[id] = *lo - DVec3::splat(pad);
             self.hi[id] = *hi + DVec3::splat(pad);
@@ -122,45 +345,115 @@ impl BroadPhase {
         for id in points..n {
             self.fit(id, edges, triangles);
         }
-        // the cell: the mean triangle box, no smaller than the world / 2^20
+        // the columns: the mean triangle (edge) box, no narrower than the world / 2^15
         let (mut world_lo, mut world_hi) = (DVec3::splat(f64::INFINITY), DVec3::INFINITY * -1.0);
-        let (mut extent, mut counted) = (0.0, 0usize);
+        let mut extent = [0.0; 3];
+        let mut counted = [0usize; 3];
         for id in 0..n {
             if finite(self.lo[id], self.hi[id]) {
                 world_lo = world_lo.min(self.lo[id]);
                 world_hi = world_hi.max(self.hi[id]);
-                if id >= self.triangle_base() {
-                    extent += (self.hi[id] - self.lo[id]).max_element();
-                    counted += 1;
-                }
+                let k = self.kind(id).index();
+                extent[k] += (self.hi[id] - self.lo[id]).max_element();
+                counted[k] += 1;
             }
         }
-        let mean = if counted > 0 {
-            extent / counted as f64
+        let world = world_hi - world_lo;
+        let sweep = if world.is_finite() {
+            if world.x >= world.y && world.x >= world.z {
+                0
+            } else if world.y >= world.z {
+                1
+            } else {
+                2
+            }
+        } else {
+            0
+        };
+        let axes = [sweep, (sweep + 1) % 3, (sweep + 2) % 3];
+        let origin = if world_lo.is_finite() {
+            [world_lo[axes[1]], world_lo[axes[2]]]
+        } else {
+            [0.0; 2]
+        };
+        let span = if world.is_finite() {
+            world[axes[1]].max(world[axes[2]])
         } else {
             0.0
         };
-        let world = (world_hi - world_lo).max_element();
-        let side = mean.max(world / f64::from(1u32 << 20));
-        self.origin = if world_lo.is_finite() {
-            world_lo
-        } else {
-            DVec3::ZERO
+        let make = |k: usize, boxes: usize| {
+            let mean = if counted[k] > 0 {
+                extent[k] / counted[k] as f64
+            } else {
+                0.0
+            };
+            let side = mean.max(span / f64::from(1u32 << COLUMN_BITS));
+            Grid {
+                axes,
+                origin,
+                inv_cell: if side > 0.0 && side.is_finite() {
+                    1.0 / side
+                } else {
+                    0.0
+                },
+                mask: (2 * boxes).next_power_of_two().max(16) as u32 - 1,
+            }
         };
-        self.inv_cell = if side > 0.0 && side.is_finite() {
-            1.0 / side
-        } else {
-            0.0
-        };
-        self.table = (2 * n / 3).next_power_of_two().max(16);
-        self.buckets.resize_with(3 * self.table, Vec::new);
-        for b in &mut self.buckets {
-            b.clear();
-        }
+        self.grid_pt = make(Kind::Triangle.index(), points + triangles.len());
+        self.grid_ee = make(Kind::Edge.index(), edges.len());
         self.oversized.clear();
         self.end_refit();
         for id in 0..n {
-            self.enter(id);
+            self.classify(id);
+        }
+        self.sort_all();
+    }
+
+    /// Sorts every box into the columns again; none is stale after.
+    fn sort_all(&mut self) {
+        for &id in &self.stale_list {
+            self.stale[id as usize] = false;
+        }
+        self.stale_list.clear();
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let grid = *self.grid(k);
+            let range = self.range(k);
+            let slots = &self.slots;
+            let ids = range
+                .filter(|&id| slots[id] == Slot::Grid)
+                .map(|id| id as u32);
+            self.sorted[k.index()].sort(&grid, ids, &self.lo, &self.hi);
+            self.changed[k.index()].clear(grid.mask as usize + 1);
+        }
+    }
+
+    /// Sorts the boxes changed since the last sort into their columns.
+    fn sort_changed(&mut self) {
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let grid = *self.grid(k);
+            let range = self.range(k);
+            let slots = &self.slots;
+            let ids =
+                self.stale_list.iter().copied().filter(|&id| {
+                    range.contains(&(id as usize)) && slots[id as usize] == Slot::Grid
+                });
+            self.changed[k.index()].sort(&grid, ids, &self.lo, &self.hi);
+        }
+    }
+
+    /// Whether box `id` goes into the columns, among the oversized, or nowhere.
+    fn classify(&mut self, id: usize) {
+        let (lo, hi) = (self.lo[id], self.hi[id]);
+        if !finite(lo, hi) {
+            self.slots[id] = Slot::Skipped;
+            return;
+        }
+        let (_, c_lo, c_hi) = self.grid(self.kind(id)).entry(lo, hi, id as u32);
+        if column_count(c_lo, c_hi) > MAX_CELLS {
+            self.slots[id] = Slot::Oversized;
+            self.oversized.push(id as u32);
+        } else {
+            self.slots[id] = Slot::Grid;
         }
     }
 
@@ -229,9 +522,6 @@ impl BroadPhase {
                 }
             }
         }
-        for &id in &renewed {
-            self.leave(id as usize);
-        }
         for &p in moved {
             let p = p as usize;
             self.lo[p] = point_lo[p] - DVec3::splat(pad);
@@ -242,9 +532,23 @@ impl BroadPhase {
             if id >= self.points {
                 self.fit(id, edges, triangles);
             }
-            self.enter(id);
+            if self.slots[id] == Slot::Oversized
+                && let Some(k) = self.oversized.iter().position(|&o| o as usize == id)
+            {
+                self.oversized.swap_remove(k);
+            }
+            self.classify(id);
+            if !self.stale[id] {
+                self.stale[id] = true;
+                self.stale_list.push(id as u32);
+            }
         }
         self.renewed_list = renewed;
+        if self.stale_list.len() as f64 > RESORT_FRACTION * self.len() as f64 {
+            self.sort_all();
+        } else {
+            self.sort_changed();
+        }
     }
 
     /// The boxes the last [`BroadPhase::refit`] renewed, each once.
@@ -291,86 +595,116 @@ impl BroadPhase {
         self.hi[id] = hi;
     }
 
-    /// The cells `lo ..= hi` of box `id` (inclusive), or `None` when it is not finite.
-    #[inline]
-    fn cells(&self, id: usize) -> Option<([i64; 3], [i64; 3])> {
-        let (lo, hi) = (self.lo[id], self.hi[id]);
-        if !finite(lo, hi) {
-            return None;
-        }
-        Some((self.cell(lo), self.cell(hi)))
-    }
-
-    /// The cell holding `p`.
-    #[inline]
-    fn cell(&self, p: DVec3) -> [i64; 3] {
-        let c = ((p - self.origin) * self.inv_cell).floor();
-        [c.x as i64, c.y as i64, c.z as i64]
-    }
-
-    /// The bucket of cell `c` in the table of kind `k`.
-    #[inline]
-    fn bucket(&self, [x, y, z]: [i64; 3], k: Kind) -> usize {
-        let h = (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (y as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-            ^ (z as u64).wrapping_mul(0x1656_67B1_9E37_79F9);
-        let table = match k {
-            Kind::Point => 0,
-            Kind::Edge => self.table,
-            Kind::Triangle => 2 * self.table,
-        };
-        table + (((h ^ (h >> 29)) as usize) & (self.table - 1))
-    }
-
-    /// Puts box `id` into the buckets of its cells (or among the oversized).
-    fn enter(&mut self, id: usize) {
-        let Some((lo, hi)) = self.cells(id) else {
-            self.slots[id] = Slot::Skipped;
-            return;
-        };
-        if cell_count(lo, hi) > MAX_CELLS {
-            self.slots[id] = Slot::Oversized;
-            self.oversized.push(id as u32);
-            return;
-        }
-        self.slots[id] = Slot::Grid;
-        self.cell_lo[id] = lo;
-        let k = self.kind(id);
-        for_cells(lo, hi, |c| {
-            let b = self.bucket(c, k);
-            let bucket = &mut self.buckets[b];
-            // two cells of one box may share a bucket: once is enough (the box is in no
-            // bucket before it enters, so one it is in already ends with it)
-            if bucket.last() != Some(&(id as u32)) {
-                bucket.push(id as u32);
-            }
-        });
-    }
-
-    /// Takes box `id` out of the buckets of its cells (or out of the oversized).
-    fn leave(&mut self, id: usize) {
-        match self.slots[id] {
-            Slot::Skipped => {}
-            Slot::Oversized => {
-                if let Some(k) = self.oversized.iter().position(|&o| o as usize == id) {
-                    self.oversized.swap_remove(k);
+    /// Calls `f(point, triangle)` (box ids) once for every point box overlapping a triangle
+    /// box, as of the last [`BroadPhase::rebuild`] (a sweep of every slot).
+    pub(crate) fn point_triangle_pairs(&self, mut f: impl FnMut(usize, usize)) {
+        let grid = &self.grid_pt;
+        let (points, triangles) = (&self.sorted[0], &self.sorted[2]);
+        for s in 0..=grid.mask as usize {
+            let (p, t) = (points.run(s), triangles.run(s));
+            let (mut i, mut j) = (0, 0);
+            // the box that starts first meets the boxes of the other kind that start before
+            // it ends
+            while i < p.len() && j < t.len() {
+                if p[i].lo[0] <= t[j].lo[0] {
+                    for o in &t[j..] {
+                        if o.lo[0] > p[i].hi[0] {
+                            break;
+                        }
+                        self.report(grid, s, &p[i], o, &mut f);
+                    }
+                    i += 1;
+                } else {
+                    for o in &p[i..] {
+                        if o.lo[0] > t[j].hi[0] {
+                            break;
+                        }
+                        self.report(grid, s, o, &t[j], &mut f);
+                    }
+                    j += 1;
                 }
             }
-            Slot::Grid => {
-                let Some((lo, hi)) = self.cells(id) else {
-                    return;
-                };
-                let k = self.kind(id);
-                for_cells(lo, hi, |c| {
-                    let b = self.bucket(c, k);
-                    let bucket = &mut self.buckets[b];
-                    if let Some(k) = bucket.iter().position(|&o| o as usize == id) {
-                        bucket.swap_remove(k);
+        }
+        self.oversized_pairs(Kind::Point, &mut f);
+    }
+
+    /// Calls `f(a, b)` (box ids, `a < b`) once for every two overlapping edge boxes, as of the
+    /// last [`BroadPhase::rebuild`] (a sweep of every slot).
+    pub(crate) fn edge_pairs(&self, mut f: impl FnMut(usize, usize)) {
+        let grid = &self.grid_ee;
+        let edges = &self.sorted[1];
+        for s in 0..=grid.mask as usize {
+            let run = edges.run(s);
+            for (i, a) in run.iter().enumerate() {
+                for b in &run[i + 1..] {
+                    if b.lo[0] > a.hi[0] {
+                        break;
                     }
-                });
+                    let (x, y) = if a.id < b.id { (a, b) } else { (b, a) };
+                    self.report(grid, s, x, y, &mut f);
+                }
             }
         }
-        self.slots[id] = Slot::Skipped;
+        self.oversized_pairs(Kind::Edge, &mut f);
+    }
+
+    /// Reports `a`, `b` of slot `s` (overlapping along the sweep axis) when they overlap
+    /// across too, in `f64`, and `s` is the slot of the column holding the lowest corner of
+    /// their overlap.
+    #[inline]
+    fn report(
+        &self,
+        grid: &Grid,
+        s: usize,
+        a: &Entry,
+        b: &Entry,
+        f: &mut impl FnMut(usize, usize),
+    ) {
+        if !a.overlap_across(b) {
+            return;
+        }
+        let m = COLUMN_BITS;
+        let low = (1 << m) - 1;
+        let ca = (a.column >> m).max(b.column >> m);
+        let cb = (a.column & low).max(b.column & low);
+        if grid.slot(ca, cb) != s {
+            return;
+        }
+        let (x, y) = (a.id as usize, b.id as usize);
+        if self.overlap(x, y) {
+            f(x, y);
+        }
+    }
+
+    /// The pairs of an oversized box (of kind `k`, or of its partner kind when `k` is a point)
+    /// with every box of the partner kind, each once, in the order `f(k's box, partner's box)`
+    /// (edges: the lower id first).
+    fn oversized_pairs(&self, k: Kind, f: &mut impl FnMut(usize, usize)) {
+        for &o in &self.oversized {
+            let o = o as usize;
+            let ko = self.kind(o);
+            let (first, other) = match (k, ko) {
+                (Kind::Edge, Kind::Edge) | (Kind::Point, Kind::Point) => (true, partner(ko)),
+                (Kind::Point, Kind::Triangle) => (false, Kind::Point),
+                _ => continue,
+            };
+            for b in self.range(other) {
+                let skip = match self.slots[b] {
+                    Slot::Skipped => true,
+                    // two oversized: reported from the lower edge, or from the point
+                    Slot::Oversized => (ko == Kind::Edge && b < o) || ko == Kind::Triangle,
+                    Slot::Grid => false,
+                };
+                if skip || b == o || !self.overlap(o, b) {
+                    continue;
+                }
+                match (first, ko) {
+                    (true, Kind::Edge) => f(o.min(b), o.max(b)),
+                    (true, _) => f(o, b),
+                    (false, _) => f(b, o),
+                }
+            }
+        }
     }
 
     /// Calls `f(other)` once for every box overlapping box `id` that makes a candidate pair
@@ -380,12 +714,7 @@ impl BroadPhase {
         match self.slots[id] {
             Slot::Skipped => return,
             Slot::Oversized => {
-                let range = match want {
-                    Kind::Triangle => self.triangle_base()..self.len(),
-                    Kind::Point => 0..self.points,
-                    Kind::Edge => self.points..self.triangle_base(),
-                };
-                for other in range {
+                for other in self.range(want) {
                     if other != id && self.slots[other] != Slot::Skipped && self.overlap(id, other)
                     {
                         f(other);
@@ -395,24 +724,35 @@ impl BroadPhase {
             }
             Slot::Grid => {}
         }
-        let Some((lo, hi)) = self.cells(id) else {
-            return;
-        };
-        for_cells(lo, hi, |c| {
-            for &other in &self.buckets[self.bucket(c, want)] {
-                let other = other as usize;
-                if other == id || !self.overlap(id, other) {
-                    continue;
-                }
-                // judged in one cell only: the one holding the lowest corner of the overlap
-                // (the cell of a larger coordinate is the larger cell)
-                let (a, b) = (self.cell_lo[id], self.cell_lo[other]);
-                if [a[0].max(b[0]), a[1].max(b[1]), a[2].max(b[2])] != c {
-                    continue;
-                }
-                f(other);
+        let grid = self.grid(want);
+        let (e, c_lo, c_hi) = grid.entry(self.lo[id], self.hi[id], id as u32);
+        let (sorted, changed) = (&self.sorted[want.index()], &self.changed[want.index()]);
+        let m = COLUMN_BITS;
+        let low = (1 << m) - 1;
+        for a in c_lo[0]..=c_hi[0] {
+            for b in c_lo[1]..=c_hi[1] {
+                let s = grid.slot(a, b);
+                let mut hit = |o: &Entry| {
+                    let other = o.id as usize;
+                    // judged in one column only: the one holding the lowest corner of the
+                    // overlap
+                    if other == id
+                        || (e.column >> m).max(o.column >> m) != a
+                        || (e.column & low).max(o.column & low) != b
+                        || !self.overlap(id, other)
+                    {
+                        return;
+                    }
+                    f(other);
+                };
+                sorted.scan(s, &e, |o| {
+                    if !self.stale[o.id as usize] {
+                        hit(o);
+                    }
+                });
+                changed.scan(s, &e, &mut hit);
             }
-        });
+        }
         for &o in &self.oversized {
             let o = o as usize;
             if self.kind(o) == want && self.overlap(id, o) {
@@ -432,26 +772,6 @@ impl BroadPhase {
 #[inline]
 fn finite(lo: DVec3, hi: DVec3) -> bool {
     lo.is_finite() && hi.is_finite()
-}
-
-/// Number of cells `lo ..= hi` (saturating).
-#[inline]
-fn cell_count(lo: [i64; 3], hi: [i64; 3]) -> i64 {
-    (0..3).fold(1i64, |acc, k| {
-        acc.saturating_mul(hi[k].saturating_sub(lo[k]).saturating_add(1))
-    })
-}
-
-/// Calls `f` for every cell `lo ..= hi`.
-#[inline]
-fn for_cells(lo: [i64; 3], hi: [i64; 3], mut f: impl FnMut([i64; 3])) {
-    for x in lo[0]..=hi[0] {
-        for y in lo[1]..=hi[1] {
-            for z in lo[2]..=hi[2] {
-                f([x, y, z]);
-            }
-        }
-    }
 }
 
 /// The kind of box `id` with `points` points' and `edges` edges' boxes first.
@@ -512,6 +832,25 @@ mod tests {
         got
     }
 
+    /// Every pair the sweeps of a full collection report, each as (smaller, larger), sorted;
+    /// each pair is reported once and in its kinds' order.
+    fn swept(bp: &BroadPhase) -> Vec<(usize, usize)> {
+        let mut got = Vec::new();
+        bp.point_triangle_pairs(|p, t| {
+            assert_eq!((bp.kind(p), bp.kind(t)), (Kind::Point, Kind::Triangle));
+            got.push((p, t));
+        });
+        bp.edge_pairs(|a, b| {
+            assert!(a < b && bp.kind(a) == Kind::Edge && bp.kind(b) == Kind::Edge);
+            got.push((a, b));
+        });
+        let n = got.len();
+        got.sort_unstable();
+        got.dedup();
+        assert_eq!(got.len(), n, "a pair reported twice");
+        got
+    }
+
     /// Points' boxes (lower and upper corners) with the mesh's edges and triangles.
     struct Sheet {
         lo: Vec<DVec3>,
@@ -565,6 +904,7 @@ mod tests {
         let want = brute(&bp);
         assert!(want.len() > 100, "{} pairs", want.len());
         assert_eq!(queried(&bp), want);
+        assert_eq!(swept(&bp), want);
     }
 
     #[test]
@@ -601,5 +941,31 @@ mod tests {
         // the same boxes, so the same pairs (the cells may differ: the pairs may not)
         assert_eq!(got, brute(&fresh));
         assert_eq!(got, queried(&fresh));
+        assert_eq!(got, swept(&fresh));
+        assert!(
+            !bp.stale_list.is_empty(),
+            "the changed boxes were queried from their own columns"
+        );
+        // a second refit, of the same points and a few more, before any sort
+        let moved = [40u32, 41, 12, 70];
+        for p in moved {
+            lo[p as usize] += DVec3::new(-0.01, 0.015, 0.02);
+            hi[p as usize] += DVec3::new(-0.01, 0.015, 0.02);
+        }
+        bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
+        let got = queried(&bp);
+        fresh.rebuild(&lo, &hi, 0.01, &edges, &triangles);
+        assert_eq!(got, brute(&fresh));
+        // so many moved that every box is sorted again
+        let moved: Vec<u32> = (0..81).filter(|p| p % 3 == 0).collect();
+        for &p in &moved {
+            lo[p as usize] += DVec3::new(0.005, -0.01, 0.0);
+            hi[p as usize] += DVec3::new(0.005, -0.01, 0.0);
+        }
+        bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
+        assert!(bp.stale_list.is_empty(), "all sorted again");
+        let got = queried(&bp);
+        fresh.rebuild(&lo, &hi, 0.01, &edges, &triangles);
+        assert_eq!(got, brute(&fresh));
     }
 }

@@ -379,16 +379,8 @@ impl ClothContact {
             edge0: broad.edge_base(),
             tri0: broad.triangle_base(),
         };
-        for p in 0..now.len() {
-            broad.query(p, |t| narrow.vertex_face(p, t, vf));
-        }
-        for e in broad.edge_base()..broad.triangle_base() {
-            broad.query(e, |f| {
-                if f > e {
-                    narrow.edge_edge(e, f, ee);
-                }
-            });
-        }
+        broad.point_triangle_pairs(|p, t| narrow.vertex_face(p, t, vf));
+        broad.edge_pairs(|a, b| narrow.edge_edge(a, b, ee));
         self.timing.broad_phase_s += (t1 - t0).as_secs_f64();
         self.timing.narrow_phase_s += t1.elapsed().as_secs_f64();
         self.collected = true;
