@@ -154,6 +154,8 @@ struct Columns {
     /// The entries and their slots before the counting sort.
     staged: Vec<Entry>,
     staged_slot: Vec<u32>,
+    /// The slots holding boxes.
+    touched: Vec<u32>,
 }
 
 impl Columns {
@@ -182,8 +184,13 @@ impl Columns {
         let slots = grid.mask as usize + 1;
         self.start.clear();
         self.start.resize(slots + 2, 0);
+        self.touched.clear();
         for &s in &self.staged_slot {
-            self.start[s as usize + 2] += 1;
+            let count = &mut self.start[s as usize + 2];
+            if *count == 0 {
+                self.touched.push(s);
+            }
+            *count += 1;
         }
         for k in 2..self.start.len() {
             self.start[k] += self.start[k - 1];
@@ -199,7 +206,9 @@ impl Columns {
         self.start.pop();
         self.reach.clear();
         self.reach.resize(slots, 0.0);
-        for s in 0..slots {
+        // (only the slots holding boxes: a refit sorts a few thousand boxes into many slots)
+        for &s in &self.touched {
+            let s = s as usize;
             let run = &mut self.entries[self.start[s] as usize..self.start[s + 1] as usize];
             run.sort_unstable_by(|a, b| a.lo[0].total_cmp(&b.lo[0]).then(a.id.cmp(&b.id)));
             self.reach[s] = run.iter().map(|e| e.hi[0] - e.lo[0]).fold(0.0, f32::max);
