@@ -54,6 +54,11 @@ fn main() {
                     (t.vertex_face_sum - drape.vertex_face_sum) as f64 / checks,
                     (t.edge_edge_sum - drape.edge_edge_sum) as f64 / checks,
                 );
+                println!(
+                    "  a full collection: {:.1} ms (mean of the dance's)",
+                    1e3 * (t.collection_s - drape.collection_s)
+                        / (t.collections - drape.collections).max(1) as f64
+                );
             }
         } else {
             cloth_off = rep.cloth_wall_s;

@@ -98,6 +98,10 @@ pub struct SelfContactTiming {
     /// the points out of their windows at once).
     #[serde(default)]
     pub collections: u64,
+    /// Time of the full collections alone (their broad and narrow phases), s: divided by
+    /// `collections`, what one costs.
+    #[serde(default)]
+    pub collection_s: f64,
     /// Windows checked so far (one a substep), so `collections / checks` is how often the
     /// candidates were collected in full.
     #[serde(default)]
@@ -383,6 +387,7 @@ impl ClothContact {
         broad.edge_pairs(|a, b| narrow.edge_edge(a, b, ee));
         self.timing.broad_phase_s += (t1 - t0).as_secs_f64();
         self.timing.narrow_phase_s += t1.elapsed().as_secs_f64();
+        self.timing.collection_s += t0.elapsed().as_secs_f64();
         self.collected = true;
         self.collected_thickness = h;
     }
