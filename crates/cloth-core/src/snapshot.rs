@@ -4,19 +4,22 @@
 //! re-simulates from such checkpoints).
 //!
 //! What is saved: the points' positions and velocities, the attached points' targets and how
-//! each point is driven, the simulated time and frame start, and the warm start of backward
-//! Euler's velocity solve. What is not: what depends only on the springs and masses (they do
+//! each point is driven, the simulated time and frame start, the warm start of backward
+//! Euler's velocity solve, and the cloth-cloth contact's moving state (its candidates with the
+//! sides they keep, the points' windows, its grid and the untangling's regions: the contact's
+//! history, which the positions alone do not give back). What is not: what depends only on the springs and masses (they do
 //! not change while the cloth moves; a fabric edit renews them through
 //! [`Solver::adopt_constants`]) and the scratch every step overwrites before reading.
 
 use crate::cloth::{Cloth, PointState};
+use crate::cloth_contact::SavedContact;
 use crate::integrators::IntegratorState;
 use crate::settings::Integrator;
 use crate::solver::Solver;
 use glam::DVec3;
 
 /// The moving state of a cloth and its solver at one instant (see the module doc).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct SolverSnapshot {
     /// Simulated time, s.
     time: f64,
@@ -31,6 +34,8 @@ pub struct SolverSnapshot {
     /// velocity change, m/s; empty for the others, which carry nothing between steps).
     integrator: Integrator,
     carried: Vec<DVec3>,
+    /// The cloth-cloth contact's moving state (`None`: the solver had no contact mesh).
+    contact: Option<SavedContact>,
 }
 
 /// Why [`Solver::restore`] refused a snapshot.
@@ -71,11 +76,13 @@ impl SolverSnapshot {
         (self.pos.len() + self.vel.len() + self.target_pos.len() + self.target_vel.len()) * v
             + self.carried.len() * v
             + self.state.len() * std::mem::size_of::<PointState>()
+            + self.contact.as_ref().map_or(0, SavedContact::bytes)
     }
 }
 
 impl Solver {
-    /// The moving state of `cloth` and of this solver now (allocates the copy).
+    /// The moving state of `cloth` and of this solver now, the cloth-cloth contact's included
+    /// (allocates the copy).
     pub fn snapshot(&self, cloth: &Cloth) -> SolverSnapshot {
         SolverSnapshot {
             time: self.time,
@@ -87,14 +94,17 @@ impl Solver {
             target_vel: cloth.target_vel.clone(),
             integrator: self.state.integrator(),
             carried: self.state.carried().to_vec(),
+            contact: self.cloth_contact.as_ref().map(|c| c.save()),
         }
     }
 
-    /// Puts `cloth` and this solver back to `snap` (copied into the buffers they have; no
-    /// allocation). Settings, springs and masses stay as they are now. A snapshot taken with
-    /// another integrator than the one now set leaves that integrator's carried buffer at its
-    /// fresh value (as a switch of integrator does). A snapshot of another number of points is
-    /// refused and nothing changes.
+    /// Puts `cloth` and this solver back to `snap` (copied into the buffers they have; only
+    /// the contact's candidates and grid may need room they have not). Settings, springs and
+    /// masses stay as they are now. A snapshot taken with another integrator than the one now
+    /// set leaves that integrator's carried buffer at its fresh value (as a switch of
+    /// integrator does); one taken without a contact mesh, or with another, leaves the
+    /// contact to start afresh (every candidate collected with the sides it is on). A
+    /// snapshot of another number of points is refused and nothing changes.
     pub fn restore(
         &mut self,
         cloth: &mut Cloth,
@@ -114,6 +124,12 @@ impl Solver {
         cloth.target_vel.copy_from_slice(&snap.target_vel);
         self.time = snap.time;
         self.frame_start = snap.frame_start;
+        if let Some(c) = &mut self.cloth_contact {
+            match &snap.contact {
+                Some(saved) => c.restore(saved),
+                None => c.forget(),
+            }
+        }
         self.forget_frame_end_crossings();
         if self.state.integrator() != self.settings.integrator {
             self.state = IntegratorState::new(self.settings.integrator, self.points, &self.springs);

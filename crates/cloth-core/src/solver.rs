@@ -67,7 +67,7 @@ pub struct Solver {
     forces: Vec<DVec3>,
     /// Cloth-cloth contact over the triangles of [`Solver::set_contact_mesh`] (none until
     /// then).
-    cloth_contact: Option<ClothContact>,
+    pub(crate) cloth_contact: Option<ClothContact>,
     /// The worker threads of [`Solver::set_threads`] (none: the caller's thread steps).
     pool: Option<Pool>,
 }

@@ -254,3 +254,51 @@ fn the_tangled_starts_have_their_springs_near_rest() {
         }
     }
 }
+
+/// A solver restored to a snapshot taken while a tangle is being pushed apart (the regions
+/// found, the contact exempt on them, the candidates and their sides of that moment) steps on
+/// bit for bit as the original did: the same solver after running on, and a new one.
+#[test]
+fn a_solver_restored_mid_untangle_steps_on_bit_for_bit() {
+    let tangle = sheets_through_each_other();
+    for method in METHODS {
+        let mut cloth = tangle.cloth.clone();
+        let mut solver = Solver::new(settings(method, true), &cloth);
+        solver.set_contact_mesh(&tangle.triangles).unwrap();
+        // one frame in: still crossed, regions being pushed (fb-euler frees it at frame 10,
+        // xpbd at frame 2: a frame in, both are mid-untangle)
+        solver.advance(&mut cloth, &[], FRAME_S);
+        let tangled = solver.self_contact_timing().unwrap().tangled_pairs;
+        assert!(tangled > 0, "{}: mid-untangle at the snapshot", method.0);
+        let snap = solver.snapshot(&cloth);
+        let at_snapshot = cloth.clone();
+        let frames = 12;
+        let mut original = Vec::new();
+        for _ in 0..frames {
+            solver.advance(&mut cloth, &[], FRAME_S);
+            original.push(cloth.clone());
+        }
+        let free = SelfIntersections::new().count(cloth.positions(), &tangle.triangles);
+        assert_eq!(free, 0, "{}: untangled by the end", method.0);
+        let mut fresh = Solver::new(settings(method, true), &cloth);
+        fresh.set_contact_mesh(&tangle.triangles).unwrap();
+        for (who, s) in [
+            ("the same solver", &mut solver),
+            ("a new solver", &mut fresh),
+        ] {
+            let mut c = cloth.clone();
+            s.restore(&mut c, &snap).unwrap();
+            assert_eq!(c, at_snapshot);
+            assert_eq!(s.self_contact_timing().unwrap().tangled_pairs, tangled);
+            for (f, want) in original.iter().enumerate() {
+                s.advance(&mut c, &[], FRAME_S);
+                assert!(
+                    c.positions() == want.positions() && c.velocities() == want.velocities(),
+                    "{} {who}: frame {} after the restore differs",
+                    method.0,
+                    f + 1
+                );
+            }
+        }
+    }
+}

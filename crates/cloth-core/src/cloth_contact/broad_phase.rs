@@ -259,6 +259,24 @@ impl BroadPhase {
         self.renewed[id]
     }
 
+    /// Heap bytes of its boxes and grid (what a snapshot of the contact holds).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        fn of<T>(v: &[T]) -> usize {
+            std::mem::size_of_val(v)
+        }
+        of(&self.lo)
+            + of(&self.hi)
+            + of(&self.slots)
+            + of(&self.cell_lo)
+            + of(&self.oversized)
+            + of(&self.buckets)
+            + self.buckets.iter().map(|b| of(b)).sum::<usize>()
+            + of(&self.first)
+            + of(&self.held)
+            + of(&self.renewed)
+            + of(&self.renewed_list)
+    }
+
     /// Clears the marks of the last refit.
     pub(crate) fn end_refit(&mut self) {
         for &id in &self.renewed_list {

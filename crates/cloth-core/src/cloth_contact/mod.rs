@@ -44,6 +44,7 @@ mod broad_phase;
 mod proximity;
 mod remembered;
 mod repulsion;
+mod saved;
 mod untangle;
 
 use crate::cloth::{Cloth, ClothError, PointState};
@@ -54,6 +55,7 @@ pub use proximity::{PointTriangle, point_triangle};
 use proximity::{edge_edge, point_plane};
 use remembered::Remembered;
 pub(crate) use repulsion::RepulsionBlocks;
+pub(crate) use saved::SavedContact;
 use std::time::Instant;
 
 /// A point near a triangle.

@@ -263,6 +263,52 @@ impl Untangle {
     }
 }
 
+impl Untangle {
+    /// A copy of its state, without the scratch of the check (allocates it).
+    pub(super) fn save(&self) -> Untangle {
+        let mut out = Untangle::default();
+        out.restore(self);
+        out
+    }
+
+    /// Puts the state of `saved` back, into its own buffers (the scratch of the check stays).
+    pub(super) fn restore(&mut self, saved: &Untangle) {
+        // every field named: a field added later must be sorted into state or scratch here
+        let Untangle {
+            grid: _,
+            pairs,
+            cuts: _,
+            parent: _,
+            sheet,
+            size: _,
+            largest: _,
+            slot: _,
+            regions,
+            region_of,
+            any,
+            checked,
+            frame_end,
+            step,
+        } = saved;
+        self.pairs.clone_from(pairs);
+        self.sheet.clone_from(sheet);
+        self.regions.clone_from(regions);
+        self.region_of.clone_from(region_of);
+        self.any = *any;
+        self.checked = *checked;
+        self.frame_end = *frame_end;
+        self.step = *step;
+    }
+
+    /// Heap bytes of its state.
+    pub(super) fn heap_bytes(&self) -> usize {
+        std::mem::size_of_val(self.pairs.as_slice())
+            + std::mem::size_of_val(self.sheet.as_slice())
+            + std::mem::size_of_val(self.regions.as_slice())
+            + std::mem::size_of_val(self.region_of.as_slice())
+    }
+}
+
 impl ClothContact {
     /// The check of the untangling at positions `pos` (m), for substeps of `substep_s` (s):
     /// the crossing pairs and the regions to push back (module doc). With `first_only` it
