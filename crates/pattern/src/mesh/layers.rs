@@ -42,6 +42,11 @@ pub struct MeshLayer {
     pub own_fabric: Option<Fabric>,
     /// How far its pleat walls stand outside the innermost layer's, m (0 for the innermost).
     pub stack_offset_m: f64,
+    /// How far each of its rings was built outside the innermost layer's, m: the stack offset
+    /// times the ring's gathering (0 for the innermost). The seat before the drape keeps its
+    /// free points that much further out from the capsules ([`SkirtMesh::stack_offsets`]).
+    #[serde(default)]
+    pub ring_stack_offset_m: Vec<f64>,
 }
 
 impl MeshLayer {
@@ -84,9 +89,11 @@ pub fn build_cloth(
         if k > 0 {
             stack += layer_gap_m();
         }
-        let mut mesh = build_sheet(sheet, &layer_fabric, body, resolution, stack)?;
+        let (mut mesh, ring_stack) = build_sheet(sheet, &layer_fabric, body, resolution, stack)?;
         let finished_length_m = sheet.length.resolve(&body.measurements);
-        mesh.layers = vec![whole_layer(&mesh, finished_length_m, own, stack)];
+        let mut layer = whole_layer(&mesh, finished_length_m, own, stack);
+        layer.ring_stack_offset_m = ring_stack;
+        mesh.layers = vec![layer];
         sheets.push(mesh);
     }
     Ok(stacked(sheets))
@@ -110,6 +117,26 @@ fn whole_layer(
         finished_length_m,
         own_fabric,
         stack_offset_m,
+        ring_stack_offset_m: vec![0.0; mesh.ring_below_fold_m.len()],
+    }
+}
+
+impl SkirtMesh {
+    /// How far each cloth point's ring was built outside the innermost layer's, m
+    /// ([`MeshLayer::ring_stack_offset_m`]; 0 on the innermost layer): what a seat of the
+    /// points outside the capsules adds to its clearance so that the layers stay stacked, as
+    /// the rows do with [`RowRing::stack_offset_m`](super::RowRing::stack_offset_m).
+    pub fn stack_offsets(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.cloth.len()];
+        let n = self.columns.max(1);
+        for layer in &self.layers {
+            let first = layer.first_point as usize;
+            for i in layer.points() {
+                let ring = (i - first) / n;
+                out[i] = layer.ring_stack_offset_m.get(ring).copied().unwrap_or(0.0);
+            }
+        }
+        out
     }
 }
 
@@ -312,6 +339,18 @@ mod tests {
         assert!(radius(&m.layers[2]) > radius(&m.layers[1]) + gap);
         assert!(m.layers[1].stack_offset_m > 0.0);
         assert!(m.layers[2].stack_offset_m > m.layers[1].stack_offset_m);
+        // every point of an outer layer is seated at least its layer's offset further out
+        let offsets = m.stack_offsets();
+        for layer in &m.layers {
+            assert_eq!(
+                layer.ring_stack_offset_m.len(),
+                layer.ring_below_fold_m.len()
+            );
+            for i in layer.points() {
+                assert!(offsets[i] >= layer.stack_offset_m - 1e-12, "point {i}");
+                assert!(layer.stack_offset_m > 0.0 || offsets[i] == 0.0, "point {i}");
+            }
+        }
         // a respring gives every layer the constants build_cloth gives it
         let mut again = m.clone();
         again.respring(&Fabric::satin()).unwrap();
@@ -337,11 +376,27 @@ mod tests {
     }
 
     #[test]
+    fn three_layers_of_the_default_are_built_without_crossing_each_other() {
+        // the layers' points stand out along the innermost's ring normals, column by column:
+        // on the default pa'u's oval rings, built on ellipses of their own grown circumference
+        // (scaled out from the centre), they crossed in 1,530 triangle pairs
+        let body = WaistBody::default();
+        let d = PauDesign {
+            layers: 3,
+            ..PauDesign::default()
+        };
+        let m = build_cloth(&d, &d.fabric, &body, MeshResolution::default()).unwrap();
+        let n = cloth_core::SelfIntersections::new().count(m.cloth.positions(), &m.triangles);
+        assert_eq!(n, 0, "crossing triangle pairs as built");
+    }
+
+    #[test]
     fn one_layer_is_the_sheet_as_built() {
         let body = WaistBody::default();
         let d = PauDesign::default();
         let m = build_cloth(&d, &d.fabric, &body, res()).unwrap();
-        let sheet = build_sheet(&d, &d.fabric, &body, res(), 0.0).unwrap();
+        let (sheet, stack) = build_sheet(&d, &d.fabric, &body, res(), 0.0).unwrap();
+        assert!(stack.iter().all(|&s| s == 0.0));
         assert_eq!(m.cloth, sheet.cloth);
         assert_eq!(m.triangles, sheet.triangles);
         assert_eq!(m.layers.len(), 1);

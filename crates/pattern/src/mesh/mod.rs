@@ -309,14 +309,15 @@ impl SkirtMesh {
 /// `stack_m` (m) outside the innermost layer (0 for it): each ring's worn circumference grows
 /// so that the walls of its pleats, nested in those of the sheet beneath, stand `stack_m`
 /// apart (a ring gathered g : 1 moves out g × `stack_m`). Its one [`MeshLayer`] is filled in
-/// by the caller.
+/// by the caller; returned beside the sheet, each ring's stack offset, m (how far it was moved
+/// out).
 fn build_sheet(
     design: &PauDesign,
     fabric: &Fabric,
     body: &WaistBody,
     resolution: MeshResolution,
     stack_m: f64,
-) -> Result<SkirtMesh, DesignError> {
+) -> Result<(SkirtMesh, Vec<f64>), DesignError> {
     let layout = design.layout(&body.measurements)?;
     fabric.validate()?;
     let n = column_count(design, resolution)?;
@@ -326,6 +327,7 @@ fn build_sheet(
     }
     let row_ring = row_of_each_ring(&layout, &rings);
     let mut worn = worn_circumferences(&layout, body, &rings, &row_ring);
+    let base_worn = worn.clone();
     let mut stack = vec![0.0; worn.len()];
     if stack_m > 0.0 {
         for ((w, d), &circ) in worn
@@ -334,7 +336,10 @@ fn build_sheet(
             .zip(&rings.ring_circumference_m)
         {
             *d = stack_m * (circ / *w).max(1.0);
-            *w = (*w + std::f64::consts::TAU * *d).min(circ);
+            let grown = (*w + std::f64::consts::TAU * *d).min(circ);
+            // (no more than the fabric has: the offset its circumference allows)
+            *d = (grown - *w) / std::f64::consts::TAU;
+            *w = grown;
         }
     }
     let mut cloth = Cloth::new();
@@ -342,7 +347,7 @@ fn build_sheet(
         &mut cloth,
         &rings,
         &rings.point_masses(fabric),
-        &worn,
+        (&base_worn, &stack),
         body,
         layout.fold_height_m,
     );
@@ -359,7 +364,7 @@ fn build_sheet(
     );
     let (triangles, outward) = outward_triangles(&cloth, &rings);
     let render = render_mesh(&rings, resolution.render_subdivisions as usize, outward);
-    Ok(SkirtMesh {
+    let sheet = SkirtMesh {
         cloth,
         columns: n,
         ring_below_fold_m: rings.below_fold_m.clone(),
@@ -370,7 +375,8 @@ fn build_sheet(
         hips_origin: body.hips_origin,
         rings,
         layers: Vec::new(),
-    })
+    };
+    Ok((sheet, stack))
 }
 
 /// Points per ring for `design` at `resolution`: the panel's length over the spacing, at least
@@ -453,13 +459,19 @@ fn worn_circumferences(
         .collect()
 }
 
-/// Adds every ring's points to `cloth`, pleated on its ellipse of the `worn` circumference, each
-/// of its ring's mass (`masses`, kg); returns their fabric coordinates (cm).
+/// Adds every ring's points to `cloth`, pleated on its ellipse of the `worn` circumference
+/// moved out along its normals by the ring's `stack` offset (m; so the points of a layer stand
+/// that far outside those of the innermost layer, column by column, and their pleats nest in
+/// its pleats), each of its ring's mass (`masses`, kg); returns their fabric coordinates (cm).
+/// (Built instead on an ellipse of the grown circumference, its points were the innermost's
+/// scaled out from the centre: on the default pa'u's oval waist an outer layer's pleat walls
+/// then stood as close as 3 mm to the inner one's and crossed them, 1,530 triangle pairs
+/// between three layers before the drape.)
 fn place_points(
     cloth: &mut Cloth,
     rings: &RingLayout,
     masses: &[f64],
-    worn: &[f64],
+    (worn, stack): (&[f64], &[f64]),
     body: &WaistBody,
     fold_height: f64,
 ) -> Vec<[f64; 2]> {
@@ -471,14 +483,14 @@ fn place_points(
         let ellipse = body.ring(y, worn[j]);
         let ts = ellipse.equal_arc_parameters(n);
         let du = rings.ring_circumference_m[j] / n as f64;
-        let chord = worn[j] / n as f64;
+        let chord = (worn[j] + std::f64::consts::TAU * stack[j]) / n as f64;
         // Pleat depth: a zigzag whose inner points lie on the ring and whose outer points stand
         // `2 amp` out along its normal has segments of the flat fabric's length `du` when
         // `(2 amp)² = du² − chord²`. Stitched rows are pleated too (the fabric is gathered onto the
         // elastic, not shrunk), so rows and the rings between them start at rest length.
         let amp = 0.5 * (du * du - chord * chord).max(0.0).sqrt();
         for (i, &t) in ts.iter().enumerate() {
-            let out = if i % 2 == 0 { 2.0 * amp } else { 0.0 };
+            let out = stack[j] + if i % 2 == 0 { 2.0 * amp } else { 0.0 };
             let p = ellipse.point(t) + ellipse.normal(t) * out;
             cloth.add_point(p, masses[j]);
             uvs.push([i as f64 * du / CM, (hem_v - v) / CM]);

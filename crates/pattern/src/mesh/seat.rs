@@ -96,6 +96,13 @@ impl SkirtMesh {
         let mut above: Option<(usize, f64)> = None;
         for (r, row) in self.rows.iter().enumerate() {
             let from = out.len();
+            if let Some(inner) = self.innermost_row(r) {
+                // an outer layer's row: the innermost's as seated, moved out along its normals
+                let at = self.rows[..inner].iter().map(|r| r.points.len()).sum();
+                let up = hips.transform_vector3(DVec3::Y);
+                stack_ring(out, at, columns, up, row.stack_offset_m);
+                continue;
+            }
             out.extend(row.local_targets.iter().map(|l| hips.transform_point3(*l)));
             push.resize(row.points.len(), DVec3::ZERO);
             let clear = clearance + row.stack_offset_m;
@@ -121,6 +128,25 @@ impl SkirtMesh {
             }
             above = Some((from, v));
         }
+    }
+
+    /// For row `r` of an outer layer, the index in [`SkirtMesh::rows`] of the same stitched
+    /// row of the innermost layer, when both have a point in every column (else `None`: the
+    /// row is seated on its own).
+    fn innermost_row(&self, r: usize) -> Option<usize> {
+        let inner = self.layers.first()?;
+        if inner.rows.contains(&r) || !self.layers.iter().any(|l| l.rows.contains(&r)) {
+            return None;
+        }
+        let row = &self.rows[r];
+        let columns = self.columns;
+        if row.points.len() != columns || columns % 2 != 0 || columns < 4 {
+            return None;
+        }
+        inner
+            .rows
+            .clone()
+            .find(|&k| self.rows[k].row == row.row && self.rows[k].points.len() == columns)
     }
 
     /// Seats the stitched rows on the capsules of the pose the skirt is built on (`hips`, as in
@@ -223,6 +249,33 @@ impl SkirtMesh {
                 }
             }
         }
+    }
+}
+
+/// Appends to `out` the ring of `columns` points at `out[at..at + columns]` (a seated row of
+/// the innermost layer, world positions in column order) moved out by `offset` (m) along its
+/// horizontal normals (`up` the hips' up): each point along the normal of the curve through its
+/// neighbours, so the outer layer's pleats stand nested in the innermost's with their walls the
+/// layer gap apart, as the layers are built. (Seated, re-pleated and hung on their own, an
+/// outer layer's rows crossed the innermost's where the capsules bulge past the cut: 92
+/// triangle pairs on the default pa'u with three layers before the drape.)
+fn stack_ring(out: &mut Vec<DVec3>, at: usize, columns: usize, up: DVec3, offset: f64) {
+    let n = columns;
+    let centre = out[at..at + n].iter().copied().sum::<DVec3>() / n.max(1) as f64;
+    for i in 0..n {
+        let p = |k: usize| out[at + k % n];
+        // the neighbours on the curve of the inner points (odd columns) through this column
+        let (a, b) = if i % 2 == 0 {
+            (p(i + n - 1), p(i + 1))
+        } else {
+            (p(i + n - 2), p(i + 2))
+        };
+        let mut normal = (b - a).cross(up).normalize_or_zero();
+        if normal.dot(p(i) - centre) < 0.0 {
+            normal = -normal;
+        }
+        let q = p(i) + normal * offset;
+        out.push(q);
     }
 }
 
@@ -575,6 +628,32 @@ mod tests {
         for (_, t) in m.targets(hips) {
             for c in &caps {
                 assert!(c.signed_distance(t).0 > 0.006 - 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn seated_on_bulging_hips_three_layers_stay_stacked_without_crossing() {
+        let d = PauDesign {
+            layers: 3,
+            ..PauDesign::default()
+        };
+        let body = WaistBody::default();
+        let mut m = build_cloth(&d, &d.fabric, &body, MeshResolution::default()).unwrap();
+        let o = body.hips_origin;
+        m.seat_rows(&bulging_hips(o), DMat4::from_translation(o), 0.006);
+        let n = cloth_core::SelfIntersections::new().count(m.cloth.positions(), &m.triangles);
+        assert_eq!(n, 0, "crossing triangle pairs after the seat");
+        // each outer row stands its stack offset out from the innermost's, column by column
+        let inner = &m.rows[m.layers[0].rows.clone()];
+        for layer in &m.layers[1..] {
+            for row in &m.rows[layer.rows.clone()] {
+                let under = inner.iter().find(|r| r.row == row.row).unwrap();
+                for (&a, &b) in row.points.iter().zip(&under.points) {
+                    let gap = m.cloth.positions()[a as usize] - m.cloth.positions()[b as usize];
+                    let gap = (gap - DVec3::Y * gap.y).length();
+                    assert!((gap - row.stack_offset_m).abs() < 1e-9, "{gap} {row:?}");
+                }
             }
         }
     }
