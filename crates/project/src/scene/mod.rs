@@ -937,6 +937,7 @@ fn constants_changed(change: &ProjectChange) -> bool {
 
 /// The skirt cloth of a project around a measured waist, moved into the avatar's world, its
 /// stitched rows seated on the rest pose's capsules ([`SkirtMesh::seat_rows`]).
+
 fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh, SceneError> {
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     // the layers' own fabrics as simulated too
@@ -958,7 +959,14 @@ fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh
     let clearance = p.simulation.solver.contact.margin + ROW_SEAT_GAP_M;
     skirt.seat_rows(&rest.capsules, rest.hips, clearance);
     let waistband = skirt.waistband_points();
-    seating::seat_free_points(&mut skirt.cloth, &rest.capsules, clearance, &waistband);
+    let stack = skirt.stack_offsets();
+    seating::seat_free_points(
+        &mut skirt.cloth,
+        &rest.capsules,
+        clearance,
+        &waistband,
+        &stack,
+    );
     Ok(skirt)
 }
 

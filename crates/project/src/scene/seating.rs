@@ -42,8 +42,9 @@ const RELAX_PASSES: usize = 200;
 /// settles is left as it was, so the skirt hangs as it would from the seated rows.
 const RELAXED_STRETCH: f64 = 0.1;
 
-/// Moves every free point of `cloth` that lies inside a capsule (or within `clearance` of it,
-/// m) out along that capsule's normal, then relaxes the springs the push (and the rows' seat)
+/// Moves every free point `i` of `cloth` that lies inside a capsule (or within `clearance` +
+/// `stack[i]` of it, m; `stack` the point's layer offset, `SkirtMesh::stack_offsets`, missing
+/// entries 0) out along that capsule's normal, then relaxes the springs the push (and the rows' seat)
 /// left stretched past [`RELAXED_STRETCH`], and the structural and shear springs left shorter
 /// by more than it, moving only free points, passing over the capsules after every pass so
 /// that no free point ends inside one. Short bending springs are left alone (the pleats fold
@@ -55,6 +56,7 @@ pub(super) fn seat_free_points(
     capsules: &[Capsule],
     clearance: f64,
     placed: &[bool],
+    stack: &[f64],
 ) {
     let free: Vec<bool> = cloth
         .states()
@@ -73,7 +75,7 @@ pub(super) fn seat_free_points(
         })
         .collect();
     let x = cloth.positions_mut();
-    push_out(x, &free, capsules, clearance);
+    push_out(x, &free, capsules, clearance, stack);
     for _ in 0..RELAX_PASSES {
         for &(a, b, rest, lengthen) in &springs {
             let (fa, fb) = (free[a], free[b]);
@@ -101,17 +103,21 @@ pub(super) fn seat_free_points(
                 _ => x[b] -= corr,
             }
         }
-        push_out(x, &free, capsules, clearance);
+        push_out(x, &free, capsules, clearance, stack);
     }
 }
 
-/// [`PUSH_PASSES`] passes of pushing each free point out of every capsule it is within
-/// `clearance` of (m), along that capsule's normal.
-fn push_out(x: &mut [DVec3], free: &[bool], capsules: &[Capsule], clearance: f64) {
-    for (x, &free) in x.iter_mut().zip(free) {
+/// [`PUSH_PASSES`] passes of pushing each free point `i` out of every capsule it is within
+/// `clearance` + `stack[i]` of (m), along that capsule's normal: an outer layer's points stay
+/// their layer's offset outside the inner layer's, as built (pushed to one clearance, three
+/// layers lay on each other where the capsules bulge past the cut: 6,948 crossing triangle
+/// pairs in the first drape frame of the default with `layers: 3`).
+fn push_out(x: &mut [DVec3], free: &[bool], capsules: &[Capsule], clearance: f64, stack: &[f64]) {
+    for (i, (x, &free)) in x.iter_mut().zip(free).enumerate() {
         if !free {
             continue;
         }
+        let clearance = clearance + stack.get(i).copied().unwrap_or(0.0);
         for _ in 0..PUSH_PASSES {
             let mut moved = false;
             for c in capsules {
@@ -180,8 +186,8 @@ mod tests {
             .iter()
             .map(|s| *s == PointState::Free)
             .collect();
-        push_out(pushed.positions_mut(), &free, &[capsule], CLEARANCE);
-        seat_free_points(&mut seated, &[capsule], CLEARANCE, &[]);
+        push_out(pushed.positions_mut(), &free, &[capsule], CLEARANCE, &[]);
+        seat_free_points(&mut seated, &[capsule], CLEARANCE, &[], &[]);
         let (torn, relaxed) = (max_free_stretch(&pushed), max_free_stretch(&seated));
         println!("pushed only: {torn:.3}; seated: {relaxed:.3}");
         // Pushed one by one, the ring under the held row hangs on springs stretched to twice
@@ -227,7 +233,7 @@ mod tests {
         let threads = |k: SpringKind| k != SpringKind::Bending;
         let crushed = shortest(&cloth, threads);
         assert!(crushed < -0.7, "{crushed}");
-        seat_free_points(&mut cloth, &[], CLEARANCE, &[]);
+        seat_free_points(&mut cloth, &[], CLEARANCE, &[], &[]);
         let relaxed = shortest(&cloth, threads);
         println!("shortest thread: {crushed:.3} -> {relaxed:.3}");
         assert!(relaxed >= -RELAXED_STRETCH - 1e-3, "{relaxed}");
