@@ -937,7 +937,6 @@ fn constants_changed(change: &ProjectChange) -> bool {
 
 /// The skirt cloth of a project around a measured waist, moved into the avatar's world, its
 /// stitched rows seated on the rest pose's capsules ([`SkirtMesh::seat_rows`]).
-
 fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh, SceneError> {
     let fabric = p.simulation.simulated_fabric(&p.costume.pau.fabric);
     // the layers' own fabrics as simulated too
