@@ -45,6 +45,7 @@ mod candidates;
 mod proximity;
 mod remembered;
 mod repulsion;
+mod saved;
 mod untangle;
 mod wide;
 
@@ -58,6 +59,7 @@ pub use proximity::{PointTriangle, point_triangle};
 use proximity::{edge_edge, point_plane};
 use remembered::Remembered;
 pub(crate) use repulsion::RepulsionBlocks;
+pub(crate) use saved::SavedContact;
 use std::time::Instant;
 
 /// A point near a triangle.

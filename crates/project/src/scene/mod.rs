@@ -958,7 +958,14 @@ fn build_skirt(p: &Project, fit: &WaistFit, rest: &RestBody) -> Result<SkirtMesh
     let clearance = p.simulation.solver.contact.margin + ROW_SEAT_GAP_M;
     skirt.seat_rows(&rest.capsules, rest.hips, clearance);
     let waistband = skirt.waistband_points();
-    seating::seat_free_points(&mut skirt.cloth, &rest.capsules, clearance, &waistband);
+    let stack = skirt.stack_offsets();
+    seating::seat_free_points(
+        &mut skirt.cloth,
+        &rest.capsules,
+        clearance,
+        &waistband,
+        &stack,
+    );
     Ok(skirt)
 }
 
