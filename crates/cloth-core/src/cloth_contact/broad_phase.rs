@@ -577,13 +577,21 @@ impl BroadPhase {
         fn of<T>(v: &[T]) -> usize {
             std::mem::size_of_val(v)
         }
+        let columns = |c: &Columns| {
+            of(&c.start)
+                + of(&c.entries)
+                + of(&c.reach)
+                + of(&c.staged)
+                + of(&c.staged_slot)
+                + of(&c.touched)
+        };
         of(&self.lo)
             + of(&self.hi)
             + of(&self.slots)
-            + of(&self.cell_lo)
             + of(&self.oversized)
-            + of(&self.buckets)
-            + self.buckets.iter().map(|b| of(b)).sum::<usize>()
+            + self.sorted.iter().chain(&self.changed).map(columns).sum::<usize>()
+            + of(&self.stale)
+            + of(&self.stale_list)
             + of(&self.first)
             + of(&self.held)
             + of(&self.renewed)

@@ -24,6 +24,11 @@ impl VfList {
         self.point.len()
     }
 
+    /// Bytes its candidates take (what a snapshot of the contact holds).
+    pub(super) fn heap_bytes(&self) -> usize {
+        self.len() * (2 * std::mem::size_of::<u32>() + 2 * std::mem::size_of::<f64>())
+    }
+
     pub(super) fn clear(&mut self) {
         self.point.clear();
         self.triangle.clear();
@@ -89,6 +94,11 @@ impl EeList {
     #[inline]
     pub(super) fn len(&self) -> usize {
         self.a.len()
+    }
+
+    /// Bytes its candidates take (what a snapshot of the contact holds).
+    pub(super) fn heap_bytes(&self) -> usize {
+        self.len() * (2 * std::mem::size_of::<u32>() + 4 * std::mem::size_of::<f64>())
     }
 
     pub(super) fn clear(&mut self) {

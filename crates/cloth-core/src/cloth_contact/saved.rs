@@ -50,6 +50,7 @@ impl ClothContact {
             before: _,
             untangle,
             timing,
+            width: _,
         } = self;
         SavedContact {
             triangles: triangles.len(),
@@ -98,6 +99,7 @@ impl ClothContact {
             before: _,
             untangle,
             timing,
+            width: _,
         } = &saved.state;
         self.broad.clone_from(broad);
         self.vf.clone_from(vf);
@@ -130,8 +132,8 @@ impl ClothContact {
         of(&self.triangles)
             + of(&self.edges)
             + self.broad.heap_bytes()
-            + of(&self.vf)
-            + of(&self.ee)
+            + self.vf.heap_bytes()
+            + self.ee.heap_bytes()
             + of(&self.window_lo)
             + of(&self.window_hi)
             + of(&self.inv_mass)
