@@ -589,7 +589,12 @@ impl BroadPhase {
             + of(&self.hi)
             + of(&self.slots)
             + of(&self.oversized)
-            + self.sorted.iter().chain(&self.changed).map(columns).sum::<usize>()
+            + self
+                .sorted
+                .iter()
+                .chain(&self.changed)
+                .map(columns)
+                .sum::<usize>()
             + of(&self.stale)
             + of(&self.stale_list)
             + of(&self.first)

@@ -785,26 +785,40 @@ impl Predict {
     pub(super) fn points(&self, out: PredictOut, given: (&[f64], &[PointState], &[f64])) {
         let (pos, vel, prev, inv_mass) = out;
         let (mass, state, damp) = given;
-        let (g, h) = (self.g, self.h);
         for i in 0..pos.len() {
             prev[i] = pos[i];
             if state[i] != PointState::Free {
                 inv_mass[i] = 0.0;
                 continue;
             }
-            let w = 1.0 / mass[i];
-            inv_mass[i] = w;
-            let mut v = vel[i];
-            if self.damped {
-                v *= damp[i];
-            }
-            v += g * h;
-            if let Some(wind) = self.wind {
-                v += wind * (w * h);
-            }
-            vel[i] = v;
-            pos[i] += v * h;
+            inv_mass[i] = self.free_point(i, vel[i], (mass, damp), &mut pos[i], &mut vel[i]);
         }
+    }
+
+    /// Step 1 of free point `i` from its velocity `v` (m/s) at the substep's start, its start
+    /// position already kept: its velocity after air damping (factors `damp`), gravity and
+    /// wind, its predicted position, and its inverse mass (1/kg, from `mass`, kg), returned.
+    #[inline(always)]
+    fn free_point(
+        &self,
+        i: usize,
+        mut v: DVec3,
+        (mass, damp): (&[f64], &[f64]),
+        pos: &mut DVec3,
+        vel: &mut DVec3,
+    ) -> f64 {
+        let (g, h) = (self.g, self.h);
+        let w = 1.0 / mass[i];
+        if self.damped {
+            v *= damp[i];
+        }
+        v += g * h;
+        if let Some(wind) = self.wind {
+            v += wind * (w * h);
+        }
+        *vel = v;
+        *pos += v * h;
+        w
     }
 
     /// [`Predict::points`] with [`crate::step::drive_kinematic`] at the substep's start before it and at
@@ -821,7 +835,7 @@ impl Predict {
     ) {
         let (pos, vel, prev, inv_mass) = out;
         let (mass, state, damp) = given;
-        let (g, h, tau) = (self.g, self.h, driven.tau);
+        let (h, tau) = (self.h, driven.tau);
         for i in 0..pos.len() {
             match state[i] {
                 PointState::Free => {}
@@ -840,22 +854,12 @@ impl Predict {
                     continue;
                 }
             }
-            let mut v = match driven.inv_h {
+            let v = match driven.inv_h {
                 Some(inv_h) => (pos[i] - prev[i]) * inv_h,
                 None => vel[i],
             };
             prev[i] = pos[i];
-            let w = 1.0 / mass[i];
-            inv_mass[i] = w;
-            if self.damped {
-                v *= damp[i];
-            }
-            v += g * h;
-            if let Some(wind) = self.wind {
-                v += wind * (w * h);
-            }
-            vel[i] = v;
-            pos[i] += v * h;
+            inv_mass[i] = self.free_point(i, v, (mass, damp), &mut pos[i], &mut vel[i]);
         }
     }
 }
