@@ -30,7 +30,7 @@ use std::f32::consts::PI;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::steps::smootherstep;
+use crate::steps::{bump, smootherstep};
 
 /// The pose of one arm in the body frame (x left, y up, z forward).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -290,16 +290,6 @@ fn arc_between(a: Vec3, b: Vec3, s: f32) -> Vec3 {
     }
     let sin = theta.sin();
     (a * (((1.0 - s) * theta).sin() / sin) + b * ((s * theta).sin() / sin)).normalize()
-}
-
-/// A bump 0 → 1 → 0 over counts \[a, b\] (sin², C¹).
-fn bump(c: f32, a: f32, b: f32) -> f32 {
-    if c <= a || c >= b {
-        0.0
-    } else {
-        let s = ((c - a) / (b - a) * PI).sin();
-        s * s
-    }
 }
 
 #[cfg(test)]

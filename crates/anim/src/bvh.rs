@@ -650,6 +650,15 @@ mod tests {
         assert!((rest[0].w_axis.y - 0.95 * 2.54).abs() < 1e-5);
     }
 
+    /// The 1-based line of the sample's first three-channel joint.
+    fn first_channels_line() -> usize {
+        STEP_CM
+            .lines()
+            .position(|l| l.contains("CHANNELS 3"))
+            .unwrap()
+            + 1
+    }
+
     fn err(text: &str) -> BvhError {
         match BvhAsset::parse(text, None, BvhUnits::Auto) {
             Err(AnimError::Bvh(e)) => e,
@@ -679,16 +688,10 @@ mod tests {
             "CHANNELS 3 Zrotation Wrotation Yrotation",
             1,
         );
-        let e = err(&bad);
-        let line = STEP_CM
-            .lines()
-            .position(|l| l.contains("CHANNELS 3"))
-            .unwrap()
-            + 1;
         assert_eq!(
-            e,
+            err(&bad),
             BvhError::UnknownChannel {
-                line,
+                line: first_channels_line(),
                 name: "Wrotation".into()
             }
         );
@@ -732,15 +735,10 @@ mod tests {
             "CHANNELS 6 Zrotation Xrotation Yrotation",
             1,
         );
-        let line = STEP_CM
-            .lines()
-            .position(|l| l.contains("CHANNELS 3"))
-            .unwrap()
-            + 1;
         assert_eq!(
             err(&bad),
             BvhError::ChannelCount {
-                line,
+                line: first_channels_line(),
                 declared: 6,
                 listed: 3
             }

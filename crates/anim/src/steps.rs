@@ -435,7 +435,7 @@ fn ramp(c: f32, a: f32) -> f32 {
 }
 
 /// A bump 0 → 1 → 0 over counts \[a, b\] (sin², C¹).
-fn bump(c: f32, a: f32, b: f32) -> f32 {
+pub(crate) fn bump(c: f32, a: f32, b: f32) -> f32 {
     if c <= a || c >= b {
         0.0
     } else {
@@ -446,11 +446,26 @@ fn bump(c: f32, a: f32, b: f32) -> f32 {
 
 const LEWA_ROLL_RAD: f32 = 7.0 * PI / 180.0;
 
+/// Lewa: the hip away from the weight lifts (weight right → left hip up → positive roll), rad,
+/// for a sideways sway of the pelvis `sway` (m).
+fn lewa(sway: f32) -> f32 {
+    -sway / NOMINAL_AMPLITUDE_M * LEWA_ROLL_RAD
+}
+
+/// The ʻami's hip circle: the pelvis at phase `th` (rad) on a circle of `radius` (m) about a
+/// sideways `centre` (m), its roll following the sway (damped to 0.7 of the lewa) and its pitch
+/// the forward part of the circle, at most `pitch_rad` (rad).
+fn hip_circle(p: &mut PatternSample, centre: f32, radius: f32, th: f32, pitch_rad: f32) {
+    let (s, co) = th.sin_cos();
+    p.sway = centre + radius * s;
+    p.pelvis_offset = Vec3::new(p.sway, 0.0, radius * co);
+    p.roll = lewa(p.sway) * 0.7;
+    p.pitch = pitch_rad * co;
+}
+
 fn pattern(kind: StepKind, c: f32, amp: f32) -> PatternSample {
     let k = amp / NOMINAL_AMPLITUDE_M;
     let mut p = PatternSample::default();
-    // Lewa: the hip away from the weight lifts (weight right → left hip up → positive roll).
-    let lewa = |sway: f32| -sway / NOMINAL_AMPLITUDE_M * LEWA_ROLL_RAD;
     match kind {
         StepKind::Kaholo => {
             // Positions of each foot along x over 8 counts (units of the step width w):
@@ -521,22 +536,10 @@ fn pattern(kind: StepKind, c: f32, amp: f32) -> PatternSample {
             p.pelvis_offset = Vec3::new(sway, 0.0, 0.01 * k * bump(cc, 1.8, 3.6));
             p.roll = lewa(sway);
         }
-        StepKind::Ami => {
-            let th = PI * c;
-            let (s, co) = th.sin_cos();
-            p.sway = amp * s;
-            p.pelvis_offset = Vec3::new(amp * s, 0.0, amp * co);
-            p.roll = lewa(amp * s) * 0.7;
-            p.pitch = 0.5 * LEWA_ROLL_RAD * k * co;
-        }
+        StepKind::Ami => hip_circle(&mut p, 0.0, amp, PI * c, 0.5 * LEWA_ROLL_RAD * k),
         StepKind::AmiKuku => {
             let (th, r) = ami_kuku_phase(c);
-            let (s, co) = th.sin_cos();
-            let rad = amp * r;
-            p.sway = rad * s;
-            p.pelvis_offset = Vec3::new(rad * s, 0.0, rad * co);
-            p.roll = lewa(rad * s) * 0.7;
-            p.pitch = 0.5 * LEWA_ROLL_RAD * k * r * co;
+            hip_circle(&mut p, 0.0, amp * r, th, 0.5 * LEWA_ROLL_RAD * k * r);
         }
         StepKind::Lele => {
             // Side 1 travels right: R out (0-1), L points front (1-2), L closes (2-3), heel pop
@@ -593,12 +596,8 @@ fn pattern(kind: StepKind, c: f32, amp: f32) -> PatternSample {
             } else {
                 smootherstep((4.0 - c) / 2.0)
             };
-            let (s, co) = (2.0 * PI * g).sin_cos();
             let centre = -0.4 * amp * (0.5 * PI * (c - 1.0)).cos();
-            p.sway = centre + amp * s;
-            p.pelvis_offset = Vec3::new(p.sway, 0.0, amp * co);
-            p.roll = lewa(p.sway) * 0.7;
-            p.pitch = 0.5 * LEWA_ROLL_RAD * k * co;
+            hip_circle(&mut p, centre, amp, 2.0 * PI * g, 0.5 * LEWA_ROLL_RAD * k);
             p.feet[0].heel_lift = 0.015 * k * bump(c, 0.0, 2.0);
             p.feet[1].heel_lift = 0.015 * k * bump(c, 2.0, 4.0);
         }
@@ -606,12 +605,7 @@ fn pattern(kind: StepKind, c: f32, amp: f32) -> PatternSample {
             // 'Ami circles (one per 2 counts) while the body turns a full circle to the left at
             // an even rate, pivoting on the ball of the left foot; the right foot steps around
             // it once a count (45° each, lifted, in the first 0.6 count).
-            let th = PI * c;
-            let (s, co) = th.sin_cos();
-            p.sway = amp * s;
-            p.pelvis_offset = Vec3::new(amp * s, 0.0, amp * co);
-            p.roll = lewa(amp * s) * 0.7;
-            p.pitch = 0.5 * LEWA_ROLL_RAD * k * co;
+            hip_circle(&mut p, 0.0, amp, PI * c, 0.5 * LEWA_ROLL_RAD * k);
             p.heading = 0.25 * PI * c;
             p.pivot = 1.0;
             let steps: f32 = (0..8).map(|i| smootherstep((c - i as f32) / 0.6)).sum();

@@ -283,7 +283,7 @@ fn broken_inputs_are_errors_not_panics() {
     );
 
     // Every truncation of real GLB files.
-    if let Some(dir) = common::shared_samples() {
+    if let Some(dir) = shared_samples::gltf_samples() {
         for f in [
             "RiggedSimple/RiggedSimple.glb",
             "Fox/Fox.glb",
@@ -307,6 +307,6 @@ fn broken_inputs_are_errors_not_panics() {
             }
         }
     } else {
-        println!("skipping the truncated samples: ../shared is absent");
+        println!("(the truncated samples are skipped)");
     }
 }

@@ -1,14 +1,9 @@
 //! Loads every skinned glTF in ../shared/gltf-samples and checks it against the file itself.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anim::{ChannelValues, GltfAnimAsset, HumanoidRole, Pose, RoleMap, Transform, map_roles};
 use glam::Mat4;
-
-fn samples_dir() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
-    if d.is_dir() { Some(d) } else { None }
-}
 
 const FILES: [&str; 6] = [
     "SimpleSkin/SimpleSkin.gltf",
@@ -32,10 +27,7 @@ fn raw_json(path: &Path) -> serde_json::Value {
 }
 
 fn load_all() -> Option<Vec<(String, GltfAnimAsset, serde_json::Value)>> {
-    let Some(dir) = samples_dir() else {
-        println!("skipping: ../shared is absent");
-        return None;
-    };
+    let dir = shared_samples::gltf_samples()?;
     Some(
         FILES
             .iter()

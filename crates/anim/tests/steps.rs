@@ -16,7 +16,7 @@ fn skeletons() -> Vec<(String, Skeleton)> {
         ("mixamo".to_string(), common::mixamo(false)),
         ("mixamo-twisted".to_string(), common::mixamo(true)),
     ];
-    match common::shared_samples() {
+    match shared_samples::gltf_samples() {
         Some(d) => {
             for f in [
                 "RiggedFigure/RiggedFigure.glb",
@@ -27,7 +27,7 @@ fn skeletons() -> Vec<(String, Skeleton)> {
                 v.push((f.to_string(), a.skins[0].skeleton.clone()));
             }
         }
-        None => println!("skipping the shared samples: ../shared is absent"),
+        None => println!("(the mixamo skeletons only)"),
     }
     v
 }
@@ -260,8 +260,7 @@ fn knees_stay_bent_and_hips_carry_the_motion() {
 
 #[test]
 fn the_fox_and_two_bone_models_cannot_dance() {
-    let Some(d) = common::shared_samples() else {
-        println!("skipping: ../shared is absent");
+    let Some(d) = shared_samples::gltf_samples() else {
         return;
     };
     for f in [

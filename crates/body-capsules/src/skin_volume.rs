@@ -190,16 +190,21 @@ impl SkinVolume {
         self.triangles[t as usize].map(|v| self.positions[v as usize])
     }
 
-    fn in_grid(&self, p: DVec3) -> bool {
-        if self.dims[0] == 0 {
-            return false;
-        }
-        let hi = self.origin
+    /// The grid's far corner (m): its origin plus its cells.
+    fn grid_end(&self) -> DVec3 {
+        self.origin
             + DVec3::new(
                 self.dims[0] as f64,
                 self.dims[1] as f64,
                 self.dims[2] as f64,
-            ) * self.cell;
+            ) * self.cell
+    }
+
+    fn in_grid(&self, p: DVec3) -> bool {
+        if self.dims[0] == 0 {
+            return false;
+        }
+        let hi = self.grid_end();
         p.cmpge(self.origin).all() && p.cmplt(hi).all()
     }
 
@@ -272,12 +277,7 @@ impl SkinVolume {
         }
         let centre = self.key(p);
         // how far p lies outside the grid, so rings start counting from the grid's edge
-        let hi = self.origin
-            + DVec3::new(
-                self.dims[0] as f64,
-                self.dims[1] as f64,
-                self.dims[2] as f64,
-            ) * self.cell;
+        let hi = self.grid_end();
         let outside = (self.origin - p).max(p - hi).max(DVec3::ZERO).length();
         let max_ring = self.dims[0].max(self.dims[1]).max(self.dims[2]) as i64;
         let mut best = f64::INFINITY;

@@ -2,22 +2,12 @@
 //! (and those of the feet, trunk and arms it has skin for); a quadruped, a two-bone cylinder
 //! and a single bone give errors naming what is missing.
 
-use std::path::{Path, PathBuf};
-
 use body_capsules::{
     Avatar, AvatarError, CAPSULE_NAMES, CapsuleSet, FitParams, FitReport, LOWER_BODY_CAPSULES,
     SkinnedPose,
 };
 
-fn shared() -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
-    if p.is_dir() {
-        Some(p)
-    } else {
-        println!("skipping: ../shared is absent");
-        None
-    }
-}
+use shared_samples::gltf_samples as shared;
 
 #[test]
 fn every_humanoid_sample_gets_capsules_that_fit_its_body() {

@@ -3,17 +3,8 @@
 pub mod common;
 
 use common::{hula_cad as hula, json_of, stderr_of_failure, stdout_of};
-use std::path::{Path, PathBuf};
 
-fn shared() -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
-    if p.is_dir() {
-        Some(p)
-    } else {
-        println!("skipping: ../shared is absent");
-        None
-    }
-}
+use shared_samples::gltf_samples as shared;
 
 #[test]
 fn default_avatar_json_has_23_capsules_and_fit_numbers() {

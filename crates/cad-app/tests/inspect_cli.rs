@@ -4,7 +4,7 @@
 pub mod common;
 
 use common::run;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 const ROLES: [&str; 19] = [
     "hips",
@@ -28,15 +28,11 @@ const ROLES: [&str; 19] = [
     "right_hand",
 ];
 
-fn samples() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
-    if d.is_dir() { Some(d) } else { None }
-}
+use shared_samples::gltf_samples as samples;
 
 #[test]
 fn json_report_follows_the_contract() {
     let Some(dir) = samples() else {
-        println!("skipping: ../shared is absent");
         return;
     };
     for (file, skins, joints, clips) in [
@@ -103,7 +99,6 @@ fn json_report_follows_the_contract() {
 #[test]
 fn text_report_by_default() {
     let Some(dir) = samples() else {
-        println!("skipping: ../shared is absent");
         return;
     };
     let (code, out, _) = run(&["inspect", dir.join("Fox/Fox.glb").to_str().unwrap()]);

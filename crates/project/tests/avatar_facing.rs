@@ -59,12 +59,9 @@ fn an_avatar_modelled_facing_sideways_is_turned_to_the_front() {
 
 #[test]
 fn cesium_man_faces_the_front_view() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/gltf-samples/CesiumMan/CesiumMan.glb");
-    if !file.exists() {
-        println!("skipped: {} is absent", file.display());
+    let Some(file) = shared_samples::gltf_sample("CesiumMan/CesiumMan.glb") else {
         return;
-    }
+    };
     let modelled = Avatar::load(&file).unwrap();
     let mut a = modelled.clone();
     let before = faces_front(&a);

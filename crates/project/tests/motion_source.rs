@@ -121,12 +121,9 @@ fn a_bvh_clip_on_parametric_avatars_of_other_heights_keeps_the_planted_foot_on_t
 fn shared_sample_clips_retarget_onto_the_parametric_avatar_with_planted_feet() {
     // (its Walking is danced in place, the feet sliding back: no foot is planted in the world)
     for clip_name in ["Idle", "Dance", "Wave"] {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/gltf-samples/RobotExpressive/RobotExpressive.glb");
-        if !file.exists() {
-            println!("skipped: {} is absent", file.display());
+        let Some(file) = shared_samples::gltf_sample("RobotExpressive/RobotExpressive.glb") else {
             return;
-        }
+        };
         let motion = MotionFile::load(&file, BvhUnits::Auto).unwrap();
         let avatar = Avatar::from_measurements(&Preset::Average.measurements()).unwrap();
         let roles = avatar.humanoid_roles().unwrap().clone();
@@ -291,12 +288,9 @@ fn a_clip_plays_as_a_sequence_of_its_length_and_loops() {
 
 #[test]
 fn a_shared_avatar_plays_its_own_clip() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/gltf-samples/CesiumMan/CesiumMan.glb");
-    if !file.exists() {
-        println!("skipped: {} is absent", file.display());
+    let Some(file) = shared_samples::gltf_sample("CesiumMan/CesiumMan.glb") else {
         return;
-    }
+    };
     let mut p = coarse();
     p.avatar = project::AvatarChoice::Gltf { path: file.clone() };
     p.motion.source = MotionSource::AvatarClip {

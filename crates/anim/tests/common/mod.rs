@@ -96,8 +96,3 @@ pub fn build(list: &[(String, Option<usize>, [f32; 3])], twisted: bool) -> Skele
     pre[0] = pre_root;
     Skeleton::with_pre_transforms(joints, pre).unwrap()
 }
-
-pub fn shared_samples() -> Option<std::path::PathBuf> {
-    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
-    if d.is_dir() { Some(d) } else { None }
-}
