@@ -144,6 +144,21 @@ impl std::fmt::Display for ClothError {
 
 impl std::error::Error for ClothError {}
 
+/// A cloth's per-point arrays as a step splits them ([`Cloth::points_mut`]): the motion it
+/// updates, and what it reads beside it.
+pub(crate) struct PointsMut<'a> {
+    /// Positions, m.
+    pub(crate) pos: &'a mut [DVec3],
+    /// Velocities, m/s.
+    pub(crate) vel: &'a mut [DVec3],
+    /// Masses, kg.
+    pub(crate) mass: &'a [f64],
+    /// How each point is driven.
+    pub(crate) state: &'a [PointState],
+    /// The attached points' target positions (m) and velocities (m/s) at the frame start.
+    pub(crate) targets: (&'a [DVec3], &'a [DVec3]),
+}
+
 /// A cloth: mass points (structure of arrays) and springs.
 ///
 /// All arrays indexed by point have the same length, [`Cloth::len`].
@@ -348,6 +363,17 @@ impl Cloth {
     /// ways: `(positions, velocities, masses, states)`.
     pub(crate) fn motion_mut(&mut self) -> (&mut [DVec3], &mut [DVec3], &[f64], &[PointState]) {
         (&mut self.pos, &mut self.vel, &self.mass, &self.state)
+    }
+
+    /// [`Cloth::motion_mut`] with the targets that drive the attached points.
+    pub(crate) fn points_mut(&mut self) -> PointsMut<'_> {
+        PointsMut {
+            pos: &mut self.pos,
+            vel: &mut self.vel,
+            mass: &self.mass,
+            state: &self.state,
+            targets: (&self.target_pos, &self.target_vel),
+        }
     }
 
     /// Family of each spring (parallel to [`Cloth::springs`]).

@@ -19,6 +19,7 @@
 //! point against every capsule's box was 13 box tests a point.)
 
 use crate::capsule::Capsule;
+use crate::capsule_clearance::{Clearances, Travel, surface_speed};
 use crate::cloth::PointState;
 use crate::settings::ContactSettings;
 use glam::DVec3;
@@ -143,22 +144,15 @@ impl CapsuleBins {
         }
     }
 
-    /// [`add_contact_forces`]' work on one free point at `x` (its forces added to `out`, the
+    /// [`add_contact_forces`]' work on free point `i` of `inputs` (its forces added to `out`, the
     /// same operations in the same order), and a lower bound of the point's distance to every
     /// capsule, m, to within the rounding of the bounds (0 when it touches one): outside the
     /// union its distance to the union; inside, the least of the bin's bound
     /// ([`CapsuleBins::beyond_bin`]), its distance to each of the bin's boxes it is outside of
     /// and to each of their capsules.
     #[inline(always)]
-    fn point_and_clearance(
-        &self,
-        contact: &ContactSettings,
-        dt: f64,
-        x: DVec3,
-        vel: DVec3,
-        mass: f64,
-        out: &mut DVec3,
-    ) -> f64 {
+    fn point_and_clearance(&self, inputs: &ContactInputs, i: usize, out: &mut DVec3) -> f64 {
+        let x = inputs.pos[i];
         if !in_box(x, self.union) {
             return box_distance(x, self.union);
         }
@@ -173,7 +167,7 @@ impl CapsuleBins {
             }
             match self.capsules[k].contact_or_distance(x) {
                 Ok(hit) => {
-                    *out += contact_force(contact, dt, &hit, vel, mass);
+                    *out += contact_force(inputs, &hit, i);
                     clear = 0.0;
                 }
                 Err(distance) => clear = clear.min(distance),
@@ -189,45 +183,56 @@ fn box_distance(p: DVec3, b: (DVec3, DVec3)) -> f64 {
     (b.0 - p).max(p - b.1).max(DVec3::ZERO).length()
 }
 
-/// What bounds of motion are multiplied by, to cover their rounding (relative, a few units in
-/// the last place of each sum, product and square root).
-const SLACK: f64 = 1.0 + 1e-12;
+/// The inputs of one capsule contact force evaluation: the contact constants, the capsules and
+/// when, and the points.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ContactInputs<'a> {
+    /// Penalty constants, friction and margin.
+    pub(crate) contact: &'a ContactSettings,
+    /// The step, s (only the friction's regularisation uses it).
+    pub(crate) dt: f64,
+    /// The capsules at the frame start, each moved by its end-point velocities over `tau`.
+    pub(crate) capsules: &'a [Capsule],
+    /// Time since the frame start, s.
+    pub(crate) tau: f64,
+    /// The points' positions, m.
+    pub(crate) pos: &'a [DVec3],
+    /// Their velocities, m/s.
+    pub(crate) vel: &'a [DVec3],
+    /// Their masses, kg.
+    pub(crate) mass: &'a [f64],
+    /// Their states (only free points get a force).
+    pub(crate) state: &'a [PointState],
+}
 
 /// The capsule contact of a force-based step on one thread, remembering between the steps of
 /// one [`crate::Solver::advance`] how far each point was from every capsule at its last test
-/// and where it was then: a point is tested again only once its own travel since plus the
-/// fastest capsule end's could have brought it to a capsule. A point that is skipped is
-/// outside every capsule's box or capsule, so it would have got no force: the forces are bit
-/// for bit those of [`add_contact_forces`]. On `drape-capsules` most points are many steps of
-/// their travel from every capsule (docs/integrators.md, session 8).
+/// and where it was then ([`Clearances`]): a point is tested again only once its own travel
+/// since plus the fastest capsule end's could have brought it to a capsule. A point that is
+/// skipped is outside every capsule's box or capsule, so it would have got no force: the
+/// forces are bit for bit those of [`add_contact_forces`]. On `drape-capsules` most points are
+/// many steps of their travel from every capsule (docs/integrators.md, session 8).
 #[derive(Clone, Debug)]
 pub(crate) struct ContactClearance {
-    /// Per point: its clearance at its last test (m, less a hair for rounding) plus the
-    /// capsules' travel then (`travel`); +∞ for a point that is not free (never tested while
-    /// the budgets hold).
-    budget: Vec<f64>,
-    /// Per point: where it was at its last test, m.
-    at: Vec<DVec3>,
-    /// A bound of how far any capsule surface moved since the budgets were set, m.
-    travel: f64,
+    /// Per point, its clearance at its last test; +∞ for a point that is not free (never
+    /// tested while the clearances hold).
+    clear: Clearances,
+    /// A bound of how far any capsule surface moved since the clearances were forgotten, m.
+    travel: Travel,
     /// The `tau` of the last evaluation, s.
     tau: f64,
-    /// Whether the budgets hold for the capsules and point states of the next evaluation.
-    valid: bool,
     /// Points tested by the last evaluation.
     #[cfg(test)]
     tested: usize,
 }
 
 impl ContactClearance {
-    /// Budgets for `points` points, to be set by the first evaluation.
+    /// Clearances for `points` points, to be found by the first evaluation.
     pub(crate) fn new(points: usize) -> Self {
         Self {
-            budget: vec![0.0; points],
-            at: vec![DVec3::ZERO; points],
-            travel: 0.0,
+            clear: Clearances::new(points),
+            travel: Travel::default(),
             tau: 0.0,
-            valid: false,
             #[cfg(test)]
             tested: 0,
         }
@@ -236,111 +241,76 @@ impl ContactClearance {
     /// The next evaluation tests every point (another advance: other capsules, states or
     /// contact settings may come).
     pub(crate) fn forget(&mut self) {
-        self.valid = false;
+        self.clear.forget();
     }
 
-    /// [`add_contact_forces`] (same arguments, the same forces bit for bit, without the
-    /// deepest penetration), testing only the points that may have come within reach of a
-    /// capsule since their last test, unless [`ContactClearance::forget`] was called since
-    /// the last evaluation. Between two evaluations the capsules must be the same (moved by
-    /// `tau`), and the contact settings and the points' states too; the points may move
-    /// anywhere.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn add_forces(
-        &mut self,
-        contact: &ContactSettings,
-        dt: f64,
-        capsules: &[Capsule],
-        tau: f64,
-        pos: &[DVec3],
-        vel: &[DVec3],
-        mass: &[f64],
-        state: &[PointState],
-        out: &mut [DVec3],
-    ) {
-        if capsules.len() > GROUP || self.budget.len() != pos.len() {
+    /// [`add_contact_forces`] (the same forces bit for bit, without the deepest penetration),
+    /// testing only the points that may have come within reach of a capsule since their last
+    /// test, unless [`ContactClearance::forget`] was called since the last evaluation. Between
+    /// two evaluations the capsules must be the same (moved by `tau`), and the contact
+    /// settings and the points' states too; the points may move anywhere.
+    pub(crate) fn add_forces(&mut self, inputs: &ContactInputs, out: &mut [DVec3]) {
+        let (capsules, tau, pos) = (inputs.capsules, inputs.tau, inputs.pos);
+        if capsules.len() > GROUP || self.clear.len() != pos.len() {
             // more capsules than one bin mask holds: every point, every step
-            self.valid = false;
-            add_contact_forces(contact, dt, capsules, tau, pos, vel, mass, state, out);
+            self.clear.forget();
+            add_contact_forces(inputs, out);
             return;
         }
         if capsules.is_empty() {
             return;
         }
-        let bins = CapsuleBins::new(capsules, tau, contact.margin);
-        if self.valid {
-            // a capsule's surface moves no faster than its faster end
-            let speed = capsules
-                .iter()
-                .map(|c| c.vel_a.length_squared().max(c.vel_b.length_squared()))
-                .fold(0.0, f64::max)
-                .sqrt();
-            self.travel += speed * (tau - self.tau).abs() * SLACK;
-        } else {
-            self.travel = 0.0;
-        }
+        let bins = CapsuleBins::new(capsules, tau, inputs.contact.margin);
+        // a capsule's surface moves no faster than its faster end
+        self.travel
+            .add(surface_speed(capsules) * (tau - self.tau).abs());
+        self.tau = tau;
         // the bounds' rounding: the boxes, the union and the distances, each within a few
         // units in the last place of the coordinates, which the union's pad exceeds
         let hair = 4.0 * bins.pad;
-        let travel = self.travel;
+        let mut clear = self.clear.all(self.travel);
         #[cfg(test)]
         {
             self.tested = 0;
         }
         for i in 0..pos.len() {
             let x = pos[i];
-            if self.valid {
-                // the point cannot have reached a capsule if its own travel is below what is
-                // left of its clearance (a NaN anywhere tests it)
-                let left = self.budget[i] - travel;
-                if left > 0.0 && (x - self.at[i]).length_squared() * SLACK < left * left {
-                    continue;
-                }
+            if clear.surely_outside(i, x) {
+                continue;
             }
-            if state[i] != PointState::Free {
-                self.budget[i] = f64::INFINITY;
+            if inputs.state[i] != PointState::Free {
+                clear.found(i, x, f64::INFINITY);
                 continue;
             }
             #[cfg(test)]
             {
                 self.tested += 1;
             }
-            let clear = bins.point_and_clearance(contact, dt, x, vel[i], mass[i], &mut out[i]);
-            // a NaN clearance (a NaN point) gives 0: tested every step
-            self.budget[i] = (clear - hair).max(0.0) + travel;
-            self.at[i] = x;
+            let c = bins.point_and_clearance(inputs, i, &mut out[i]);
+            if c > 0.0 {
+                clear.found(i, x, c - hair);
+            } else {
+                // touching a capsule, or a NaN point: tested every step
+                clear.unknown(i);
+            }
         }
-        self.tau = tau;
-        self.valid = true;
     }
 }
 
-/// Adds the contact forces (N) of `capsules`, each moved by its end-point velocities over
-/// `tau` seconds, on the free points into `out`; returns the deepest penetration found, m
+/// Adds the contact forces (N) of `inputs.capsules`, each moved by its end-point velocities
+/// over `inputs.tau`, on the free points into `out`; returns the deepest penetration found, m
 /// (depth below the capsule surface grown by the margin; 0 when nothing touches).
-///
-/// `dt` (s) is the substep, used only by the friction regularisation.
 ///
 /// A point meets only the capsules of its bin ([`CapsuleBins`]), each in the order of
 /// `capsules`, so a point's forces are summed in the same order as by testing every capsule.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn add_contact_forces(
-    contact: &ContactSettings,
-    dt: f64,
-    capsules: &[Capsule],
-    tau: f64,
-    pos: &[DVec3],
-    vel: &[DVec3],
-    mass: &[f64],
-    state: &[PointState],
-    out: &mut [DVec3],
-) -> f64 {
+pub(crate) fn add_contact_forces(inputs: &ContactInputs, out: &mut [DVec3]) -> f64 {
+    let (capsules, pos, state) = (inputs.capsules, inputs.pos, inputs.state);
     let mut deepest = 0.0f64;
     if pos.is_empty() {
         return deepest;
     }
     for group in capsules.chunks(GROUP) {
-        let bins = CapsuleBins::new(group, tau, contact.margin);
+        let bins = CapsuleBins::new(group, inputs.tau, inputs.contact.margin);
         for i in 0..pos.len() {
             let x = pos[i];
             let mut mask = bins.candidates(x);
@@ -357,7 +327,7 @@ pub(crate) fn add_contact_forces(
                     continue;
                 };
                 deepest = deepest.max(hit.depth);
-                out[i] += contact_force(contact, dt, &hit, vel[i], mass[i]);
+                out[i] += contact_force(inputs, &hit, i);
             }
         }
     }
@@ -385,16 +355,11 @@ pub(crate) fn max_depth(capsules: &[Capsule], tau: f64, margin: f64, pos: &[DVec
     deepest
 }
 
-/// The force of one contact `hit` on a point of velocity `vel` (m/s) and `mass` (kg), N:
-/// penalty, inward damping and the regularised friction of the module doc.
+/// The force of one contact `hit` on point `i` of `inputs`, N: penalty, inward damping and the
+/// regularised friction of the module doc.
 #[inline(always)]
-fn contact_force(
-    contact: &ContactSettings,
-    dt: f64,
-    hit: &crate::capsule::CapsuleContact,
-    vel: DVec3,
-    mass: f64,
-) -> DVec3 {
+fn contact_force(inputs: &ContactInputs, hit: &crate::capsule::CapsuleContact, i: usize) -> DVec3 {
+    let (contact, dt, vel, mass) = (inputs.contact, inputs.dt, inputs.vel[i], inputs.mass[i]);
     let n = hit.normal;
     let v_rel = vel - hit.surface_velocity;
     let vn = v_rel.dot(n);
@@ -416,106 +381,97 @@ fn contact_force(
 mod tests {
     use super::*;
 
-    fn one(contact: &ContactSettings, cap: Capsule, x: DVec3, v: DVec3, m: f64) -> (DVec3, f64) {
+    /// Penalty stiffness 100 N/m with the given damping (N s/m), friction and margin (m).
+    fn penalty(damping: f64, friction: f64, margin: f64) -> ContactSettings {
+        ContactSettings {
+            stiffness: 100.0,
+            damping,
+            friction,
+            margin,
+        }
+    }
+
+    /// The force on one point at `x` (velocity `v`, mass `m`) in `state` and the deepest
+    /// penetration from `cap` moved by `tau` (s), with a step of 0.01 s.
+    fn force_on(
+        contact: &ContactSettings,
+        (cap, tau): (Capsule, f64),
+        (x, v, m): (DVec3, DVec3, f64),
+        state: PointState,
+    ) -> (DVec3, f64) {
         let mut out = [DVec3::ZERO];
-        let d = add_contact_forces(
+        let inputs = ContactInputs {
             contact,
-            0.01,
-            &[cap],
-            0.0,
-            &[x],
-            &[v],
-            &[m],
-            &[PointState::Free],
-            &mut out,
-        );
+            dt: 0.01,
+            capsules: &[cap],
+            tau,
+            pos: &[x],
+            vel: &[v],
+            mass: &[m],
+            state: &[state],
+        };
+        let d = add_contact_forces(&inputs, &mut out);
         (out[0], d)
+    }
+
+    /// [`force_on`] a free point.
+    fn one(
+        contact: &ContactSettings,
+        cap: Capsule,
+        tau: f64,
+        x: DVec3,
+        v: DVec3,
+        m: f64,
+    ) -> (DVec3, f64) {
+        force_on(contact, (cap, tau), (x, v, m), PointState::Free)
     }
 
     #[test]
     fn penalty_pushes_out_and_damps_only_inward_motion() {
         let cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
-        let c = ContactSettings {
-            stiffness: 100.0,
-            damping: 2.0,
-            friction: 0.0,
-            margin: 0.0,
-        };
+        let c = penalty(2.0, 0.0, 0.0);
         let x = DVec3::new(0.4, 0.5, 0.0);
-        let (f, d) = one(&c, cap, x, DVec3::ZERO, 1.0);
+        let (f, d) = one(&c, cap, 0.0, x, DVec3::ZERO, 1.0);
         assert!((d - 0.1).abs() < 1e-12);
         assert!((f - DVec3::new(10.0, 0.0, 0.0)).length() < 1e-9);
         // moving inward at 1 m/s: + b * 1
-        let (f, _) = one(&c, cap, x, DVec3::new(-1.0, 0.0, 0.0), 1.0);
+        let (f, _) = one(&c, cap, 0.0, x, DVec3::new(-1.0, 0.0, 0.0), 1.0);
         assert!((f.x - 12.0).abs() < 1e-9);
         // moving outward: no damping pull
-        let (f, _) = one(&c, cap, x, DVec3::new(1.0, 0.0, 0.0), 1.0);
+        let (f, _) = one(&c, cap, 0.0, x, DVec3::new(1.0, 0.0, 0.0), 1.0);
         assert!((f.x - 10.0).abs() < 1e-9);
         // outside: nothing
-        let (f, d) = one(&c, cap, DVec3::new(0.6, 0.5, 0.0), DVec3::ZERO, 1.0);
+        let (f, d) = one(&c, cap, 0.0, DVec3::new(0.6, 0.5, 0.0), DVec3::ZERO, 1.0);
         assert_eq!((f, d), (DVec3::ZERO, 0.0));
     }
 
     #[test]
     fn margin_grows_the_capsule_and_moving_capsule_is_moved() {
         let mut cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
-        let c = ContactSettings {
-            stiffness: 100.0,
-            damping: 0.0,
-            friction: 0.0,
-            margin: 0.2,
-        };
-        let (f, d) = one(&c, cap, DVec3::new(0.6, 0.5, 0.0), DVec3::ZERO, 1.0);
+        let c = penalty(0.0, 0.0, 0.2);
+        let (f, d) = one(&c, cap, 0.0, DVec3::new(0.6, 0.5, 0.0), DVec3::ZERO, 1.0);
         assert!((d - 0.1).abs() < 1e-12 && f.x > 0.0);
         // a capsule moving +x at 1 m/s reaches a point at x = 1.0 after 0.6 s (surface at 0.5 + 0.6)
         cap.vel_a = DVec3::X;
         cap.vel_b = DVec3::X;
-        let c0 = ContactSettings { margin: 0.0, ..c };
-        let mut out = [DVec3::ZERO];
-        let d = add_contact_forces(
-            &c0,
-            0.01,
-            &[cap],
-            0.6,
-            &[DVec3::new(1.0, 0.5, 0.0)],
-            &[DVec3::ZERO],
-            &[1.0],
-            &[PointState::Free],
-            &mut out,
-        );
+        let x = DVec3::new(1.0, 0.5, 0.0);
+        let (_, d) = one(&penalty(0.0, 0.0, 0.0), cap, 0.6, x, DVec3::ZERO, 1.0);
         assert!((d - 0.1).abs() < 1e-12);
         // relative normal velocity -1 m/s (the surface comes at the point): damping applies
-        let cd = ContactSettings { damping: 3.0, ..c0 };
-        let mut out = [DVec3::ZERO];
-        add_contact_forces(
-            &cd,
-            0.01,
-            &[cap],
-            0.6,
-            &[DVec3::new(1.0, 0.5, 0.0)],
-            &[DVec3::ZERO],
-            &[1.0],
-            &[PointState::Free],
-            &mut out,
-        );
-        assert!((out[0].x - 13.0).abs() < 1e-9);
+        let (f, _) = one(&penalty(3.0, 0.0, 0.0), cap, 0.6, x, DVec3::ZERO, 1.0);
+        assert!((f.x - 13.0).abs() < 1e-9);
     }
 
     #[test]
     fn friction_opposes_sliding_and_is_capped() {
         let cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
-        let c = ContactSettings {
-            stiffness: 100.0,
-            damping: 0.0,
-            friction: 0.5,
-            margin: 0.0,
-        };
+        let c = penalty(0.0, 0.5, 0.0);
         let x = DVec3::new(0.4, 0.5, 0.0);
         // fast sliding along +y: Coulomb cap μ f_n = 0.5 * 10 = 5
-        let (f, _) = one(&c, cap, x, DVec3::new(0.0, 100.0, 0.0), 1.0);
+        let (f, _) = one(&c, cap, 0.0, x, DVec3::new(0.0, 100.0, 0.0), 1.0);
         assert!((f - DVec3::new(10.0, -5.0, 0.0)).length() < 1e-9);
         // slow sliding: the force only stops it within the step, m |v_t| / dt = 1 * 0.01 / 0.01
-        let (f, _) = one(&c, cap, x, DVec3::new(0.0, 0.01, 0.0), 1.0);
+        let (f, _) = one(&c, cap, 0.0, x, DVec3::new(0.0, 0.01, 0.0), 1.0);
         assert!((f - DVec3::new(10.0, -1.0, 0.0)).length() < 1e-9);
     }
 
@@ -523,19 +479,10 @@ mod tests {
     fn non_free_points_get_no_contact_force() {
         let cap = Capsule::new(DVec3::ZERO, DVec3::Y, 0.5);
         let c = ContactSettings::default();
-        let mut out = [DVec3::ZERO];
-        add_contact_forces(
-            &c,
-            0.01,
-            &[cap],
-            0.0,
-            &[DVec3::new(0.1, 0.5, 0.0)],
-            &[DVec3::ZERO],
-            &[1.0],
-            &[PointState::Pinned],
-            &mut out,
-        );
-        assert_eq!(out[0], DVec3::ZERO);
+        let x = DVec3::new(0.1, 0.5, 0.0);
+        let (f, d) = force_on(&c, (cap, 0.0), (x, DVec3::ZERO, 1.0), PointState::Pinned);
+        assert_eq!(f, DVec3::ZERO);
+        assert_eq!(d, 0.0, "a held point is not tested");
     }
     #[test]
     fn remembered_clearances_give_the_same_forces_bit_for_bit_and_skip_far_points() {
@@ -577,25 +524,29 @@ mod tests {
         for step in 0..300 {
             let tau = step as f64 * dt;
             let start: Vec<DVec3> = (0..n).map(|i| DVec3::splat(i as f64 * 0.01)).collect();
-            let mut expect = start.clone();
-            add_contact_forces(
-                &contact,
+            let inputs = ContactInputs {
+                contact: &contact,
                 dt,
-                &capsules,
+                capsules: &capsules,
                 tau,
-                &pos,
-                &vel,
-                &mass,
-                &state,
-                &mut expect,
-            );
+                pos: &pos,
+                vel: &vel,
+                mass: &mass,
+                state: &state,
+            };
+            let mut expect = start.clone();
+            add_contact_forces(&inputs, &mut expect);
             let mut out = start.clone();
-            remembered.add_forces(
-                &contact, dt, &capsules, tau, &pos, &vel, &mass, &state, &mut out,
-            );
+            if step == 150 {
+                // forgotten: every point again
+                remembered.forget();
+            }
+            remembered.add_forces(&inputs, &mut out);
             assert_eq!(out, expect, "step {step}");
             touched += (0..n).filter(|&i| out[i] != start[i]).count();
-            if step > 0 {
+            if step == 150 {
+                assert_eq!(remembered.tested, n - n.div_ceil(97));
+            } else if step > 0 {
                 tested += remembered.tested;
             }
             // every free point drifts, a few fast (up to 2 cm a step), and one jumps
@@ -609,18 +560,11 @@ mod tests {
             pos[1 + step % 7] = capsules[step % 13].a + DVec3::new(0.01, 0.3, 0.0);
         }
         assert!(touched > 300, "points in contact: {touched}");
-        let share = tested as f64 / (299 * n) as f64;
+        let share = tested as f64 / (298 * n) as f64;
         assert!(
             share < 0.3,
             "tested {:.1} % of the points a step",
             share * 100.0
         );
-        // forgotten: every point again
-        remembered.forget();
-        let mut out = vec![DVec3::ZERO; n];
-        remembered.add_forces(
-            &contact, dt, &capsules, 0.0, &pos, &vel, &mass, &state, &mut out,
-        );
-        assert_eq!(remembered.tested, n - n.div_ceil(97));
     }
 }

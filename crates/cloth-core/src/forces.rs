@@ -151,17 +151,9 @@ pub fn total_forces(
     add_spring_forces(&springs, &cloth.pos, &cloth.vel, &mut out);
     // Contact on every point regardless of state: pretend all are free for the report.
     let free = vec![crate::cloth::PointState::Free; cloth.len()];
-    crate::contact::add_contact_forces(
-        &settings.contact,
-        settings.dt,
-        capsules,
-        0.0,
-        &cloth.pos,
-        &cloth.vel,
-        &cloth.mass,
-        &free,
-        &mut out,
-    );
+    let ctx = crate::step::StepContext::new(settings, &springs, capsules, t, 0.0);
+    let inputs = ctx.contact_inputs(&cloth.pos, &cloth.vel, &cloth.mass, &free);
+    crate::contact::add_contact_forces(&inputs, &mut out);
     out
 }
 

@@ -69,6 +69,7 @@
 
 mod box_grid;
 mod capsule;
+mod capsule_clearance;
 mod cloth;
 mod cloth_contact;
 mod contact;

@@ -130,17 +130,13 @@ pub(crate) fn eval_forces(
             let r = c * chunk..c * chunk + o.len();
             set_external_forces(settings, &mass[r.clone()], &vel[r.clone()], ctx.time, o);
             add_spring_forces_in(springs, pos, vel, r.start, o);
-            add_contact_forces(
-                &settings.contact,
-                settings.dt,
-                ctx.capsules,
-                ctx.tau,
+            let inputs = ctx.contact_inputs(
                 &pos[r.clone()],
                 &vel[r.clone()],
                 &mass[r.clone()],
                 &state[r],
-                o,
             );
+            add_contact_forces(&inputs, o);
         });
     });
 }

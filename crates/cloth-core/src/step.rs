@@ -8,7 +8,7 @@
 use crate::capsule::Capsule;
 use crate::cloth::{Cloth, PointState};
 use crate::cloth_contact::ClothContact;
-use crate::contact::add_contact_forces;
+use crate::contact::{ContactInputs, add_contact_forces};
 use crate::forces::{SpringSet, add_spring_forces, set_external_forces};
 use crate::parallel::{self, Pool};
 use crate::settings::SimSettings;
@@ -104,16 +104,30 @@ impl<'a> StepContext<'a> {
         set_external_forces(settings, &cloth.mass, vel, self.time, out);
         add_spring_forces(self.springs, pos, vel, out);
         add_contact_forces(
-            &settings.contact,
-            settings.dt,
-            self.capsules,
-            self.tau,
-            pos,
-            vel,
-            &cloth.mass,
-            &cloth.state,
+            &self.contact_inputs(pos, vel, &cloth.mass, &cloth.state),
             out,
         );
+    }
+
+    /// The capsule contact's inputs of this step for the points at `pos` (m) with velocities
+    /// `vel` (m/s), masses `mass` (kg) and states `state`.
+    pub(crate) fn contact_inputs(
+        &self,
+        pos: &'a [DVec3],
+        vel: &'a [DVec3],
+        mass: &'a [f64],
+        state: &'a [PointState],
+    ) -> ContactInputs<'a> {
+        ContactInputs {
+            contact: &self.settings.contact,
+            dt: self.settings.dt,
+            capsules: self.capsules,
+            tau: self.tau,
+            pos,
+            vel,
+            mass,
+            state,
+        }
     }
 }
 

@@ -68,38 +68,19 @@ pub(super) fn one_evaluation_step(
     // each chunk of points `k * c..`: the update of its free points with `force` (when
     // given), then its kinematic points driven to `tau`
     let update_and_drive = |cloth: &mut Cloth, tau: f64, force: Option<&[DVec3]>| {
-        let Cloth {
-            pos,
-            vel,
-            mass,
-            state,
-            target_pos,
-            target_vel,
-            ..
-        } = cloth;
-        pos.par_chunks_mut(c)
-            .zip(vel.par_chunks_mut(c))
+        let p = cloth.points_mut();
+        p.pos
+            .par_chunks_mut(c)
+            .zip(p.vel.par_chunks_mut(c))
             .enumerate()
             .for_each(|(k, (x, v))| {
                 let r = k * c..k * c + x.len();
+                let state = &p.state[r.clone()];
                 if let Some(force) = force {
-                    update(
-                        x,
-                        v,
-                        &force[r.clone()],
-                        &mass[r.clone()],
-                        &state[r.clone()],
-                        dt,
-                    );
+                    update(x, v, &force[r.clone()], &p.mass[r.clone()], state, dt);
                 }
-                drive_points(
-                    x,
-                    v,
-                    &state[r.clone()],
-                    &target_pos[r.clone()],
-                    &target_vel[r],
-                    tau,
-                );
+                let (target_pos, target_vel) = (&p.targets.0[r.clone()], &p.targets.1[r]);
+                drive_points(x, v, state, target_pos, target_vel, tau);
             });
     };
     pool.install(|| {

@@ -73,17 +73,8 @@ impl FbEuler {
         let force = self.force.as_mut_slice();
         set_external_forces(settings, &cloth.mass, &cloth.vel, ctx.time, force);
         add_spring_forces(ctx.springs, &cloth.pos, &cloth.vel, force);
-        self.clearance.add_forces(
-            &settings.contact,
-            dt,
-            ctx.capsules,
-            ctx.tau,
-            &cloth.pos,
-            &cloth.vel,
-            &cloth.mass,
-            &cloth.state,
-            force,
-        );
+        let inputs = ctx.contact_inputs(&cloth.pos, &cloth.vel, &cloth.mass, &cloth.state);
+        self.clearance.add_forces(&inputs, force);
         if let Some(c) = ctx.cloth_contact {
             c.add_repulsion_forces(settings, &cloth.pos, &cloth.vel, force);
         }

@@ -216,17 +216,8 @@ fn assemble(st: &mut ImplicitState, ctx: &StepContext, cloth: &Cloth) {
     }
 
     // Contact: forces (the shared penalty model) and normal blocks for the points in contact.
-    add_contact_forces(
-        &settings.contact,
-        h,
-        capsules,
-        tau,
-        pos,
-        vel,
-        &cloth.mass,
-        &cloth.state,
-        &mut st.force,
-    );
+    let inputs = ctx.contact_inputs(pos, vel, &cloth.mass, &cloth.state);
+    add_contact_forces(&inputs, &mut st.force);
     st.contacts.clear();
     if !capsules.is_empty() && n > 0 {
         let cloth_box = points_aabb(pos);

@@ -59,7 +59,7 @@
 //! capsule, then of each block of 32 points against each capsule left, a box test per point of
 //! the blocks that overlap it and the exact test only inside the box; outside `xpbd_team`'s
 //! step a point whose kept clearance to the capsules, less their travel since, exceeds its own
-//! move is not tested at all, [`Clearance`]). No force evaluation, no
+//! move is not tested at all, [`Clearances`]). No force evaluation, no
 //! linear solve.
 //!
 //! Stability: positions are projected, never integrated from stiff forces, so no stiffness or
@@ -75,6 +75,7 @@
 use super::xpbd_team;
 use super::xpbd_tiles::TiledSweep;
 use crate::capsule::Capsule;
+use crate::capsule_clearance::{ClearanceRange, Clearances, Travel, surface_move};
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::cloth_contact::ClothContact;
 use crate::contact::points_aabb;
@@ -114,8 +115,8 @@ pub(crate) struct XpbdState {
     /// The capsules of the current contact pass (kept to reuse the allocation).
     pub(super) capsules: Box<ContactCapsules>,
     /// What the contact passes know of each point's distance to the capsules, so that a point
-    /// surely outside every capsule is not tested ([`Clearance`]).
-    pub(super) clearance: Box<Clearance>,
+    /// surely outside every capsule is not tested ([`Clearances`]).
+    pub(super) clearance: Box<Clearances>,
     /// The solver's springs reordered by colour ([`colour_order`]) for the Gauss-Seidel sweep
     /// with accumulated multipliers (more than one iteration).
     springs: Vec<Spring>,
@@ -210,7 +211,7 @@ impl XpbdState {
             lambda: vec![0.0; springs.springs.len()],
             touches: vec![0; points],
             capsules: Box::default(),
-            clearance: Box::new(Clearance::new(points)),
+            clearance: Box::new(Clearances::new(points)),
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
             damp: vec![1.0; points],
@@ -681,37 +682,24 @@ fn predict(
 ) {
     st.update_damping(settings, &cloth.mass, h);
     let step = Predict::new(settings, t, h);
-    let Cloth {
-        pos,
-        vel,
-        mass,
-        state,
-        target_pos,
-        target_vel,
-        ..
-    } = cloth;
+    let cl = cloth.points_mut();
     let damp = &st.damp[..];
     let Some(pool) = pool else {
-        let out = (
-            &mut pos[..],
-            &mut vel[..],
-            &mut st.prev[..],
-            &mut st.inv_mass[..],
-        );
-        let targets = (&target_pos[..], &target_vel[..]);
-        return step.points_driven(out, (mass, state, damp), targets, driven);
+        let out = (cl.pos, cl.vel, &mut st.prev[..], &mut st.inv_mass[..]);
+        return step.points_driven(out, (cl.mass, cl.state, damp), cl.targets, driven);
     };
     pool.install(|| {
-        let c = pool.chunk(pos.len(), 512);
-        pos.par_chunks_mut(c)
-            .zip(vel.par_chunks_mut(c))
+        let c = pool.chunk(cl.pos.len(), 512);
+        cl.pos
+            .par_chunks_mut(c)
+            .zip(cl.vel.par_chunks_mut(c))
             .zip(st.prev.par_chunks_mut(c))
             .zip(st.inv_mass.par_chunks_mut(c))
             .enumerate()
             .for_each(|(k, (((x, v), p), w))| {
                 let r = k * c..k * c + x.len();
-                let own = (&mass[r.clone()], &state[r.clone()], &damp[r.clone()]);
-                let targets = (&target_pos[r.clone()], &target_vel[r]);
+                let own = (&cl.mass[r.clone()], &cl.state[r.clone()], &damp[r.clone()]);
+                let targets = (&cl.targets.0[r.clone()], &cl.targets.1[r]);
                 step.points_driven((x, v, p, w), own, targets, driven);
             });
     });
@@ -1041,15 +1029,15 @@ impl MovedCapsule {
 
 /// The capsules of one contact pass: every capsule moved to the substep end with the margin,
 /// and those whose box meets the cloth's; with how far the capsules have travelled over all
-/// passes so far ([`ContactCapsules::travel`]).
+/// passes so far ([`ContactCapsules::travel`], against which [`Clearances`] are kept).
 #[derive(Clone, Debug, Default)]
 pub(super) struct ContactCapsules {
     moved: Vec<MovedCapsule>,
     near: Vec<MovedCapsule>,
     /// An upper bound of how far any point of any capsule's surface has moved, summed over
-    /// the passes so far (for each pass the largest end-point move plus the radius change of
-    /// any capsule since the pass before), m. Never decreases.
-    travel: f64,
+    /// the passes so far (for each pass the largest [`surface_move`] of any capsule since the
+    /// pass before), m.
+    travel: Travel,
     /// A lower bound of the distance from the cloth's box to every capsule not in `near`, m
     /// (infinite when every capsule is near).
     far: f64,
@@ -1084,12 +1072,7 @@ impl ContactCapsules {
             c.radius += margin;
             let c = MovedCapsule::new(c);
             if let Some(last) = self.moved.get(k).filter(|_| !renewed) {
-                // a point's distance to a capsule changes by at most the larger move of the
-                // axis' ends (every axis point moves by a mix of the two) and the radius'
-                let ends = (c.capsule.a - last.capsule.a)
-                    .length()
-                    .max((c.capsule.b - last.capsule.b).length());
-                step = step.max(ends + (c.capsule.radius - last.capsule.radius).abs());
+                step = step.max(surface_move(&last.capsule, &c.capsule));
             }
             if k < self.moved.len() {
                 self.moved[k] = c;
@@ -1098,15 +1081,7 @@ impl ContactCapsules {
             }
         }
         self.moved.truncate(capsules.len());
-        if step > 0.0 {
-            // rounded up: the sum is a bound (at least one unit in the last place more)
-            let t = self.travel + step * (1.0 + 1e-12);
-            self.travel = if t > self.travel {
-                t
-            } else {
-                f64::from_bits(self.travel.to_bits() + 1)
-            };
-        }
+        self.travel.add(step);
         self.near.clear();
         self.far = f64::INFINITY;
         for c in &self.moved {
@@ -1121,85 +1096,25 @@ impl ContactCapsules {
         }
     }
 
-    /// The capsules near the cloth, then all, as [`contacts_in_range`] takes them.
-    pub(super) fn lists(&self) -> (&[MovedCapsule], &[MovedCapsule]) {
-        (&self.near, &self.moved)
-    }
-}
-
-/// Relative slack taken off every clearance [`Clearance`] keeps, m (1 µm): far above the
-/// rounding of the distances and of the travel sum, far below any clearance that saves a test.
-const CLEARANCE_SLACK: f64 = 1e-6;
-
-/// Per point, what the contact passes last found of its distance to the capsules: where the
-/// point was and a lower bound of its clearance then. A point that has since moved less than
-/// its clearance minus the capsules' travel since ([`ContactCapsules::travel`]) is surely
-/// outside every capsule, so projecting it would leave it as it is: the pass skips it (the
-/// same bits as testing it). Most of a skirt hangs centimetres away from the legs, so most of
-/// its points are tested once in many substeps.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Clearance {
-    /// The point's position when its clearance was found, m.
-    at: Vec<DVec3>,
-    /// The clearance then (less [`CLEARANCE_SLACK`], at least 0) plus the capsules' travel
-    /// counter then, m; −∞ when nothing is known (a point left inside a capsule).
-    budget: Vec<f64>,
-    /// The capsules' [`ContactCapsules::generation`] the clearances were found for.
-    generation: u64,
-}
-
-impl Clearance {
-    /// Nothing known of `points` points.
-    fn new(points: usize) -> Self {
-        Self {
-            at: vec![DVec3::ZERO; points],
-            budget: vec![f64::NEG_INFINITY; points],
-            generation: 0,
-        }
-    }
-
-    /// Forgets every point's clearance unless it was found for the capsules' `generation`.
-    fn renew(&mut self, generation: u64) {
-        if self.generation != generation {
-            self.budget.fill(f64::NEG_INFINITY);
-            self.generation = generation;
+    /// The capsules of the pass as [`contacts_in_range`] takes them.
+    pub(super) fn pass(&self) -> PassCapsules<'_> {
+        PassCapsules {
+            near: &self.near,
+            all: &self.moved,
+            far: self.far,
         }
     }
 }
 
-/// The clearances of one range of points as one contact pass uses them: `at` and `budget` of
-/// [`Clearance`] for the range, the capsules' travel counter and `far` of [`ContactCapsules`].
-pub(super) struct ClearanceRange<'a> {
-    at: &'a mut [DVec3],
-    budget: &'a mut [f64],
-    travel: f64,
+/// The capsules of one contact pass ([`ContactCapsules::pass`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PassCapsules<'a> {
+    /// Those whose box meets the cloth's (the first pass tests these).
+    near: &'a [MovedCapsule],
+    /// Every capsule (the later passes test these).
+    all: &'a [MovedCapsule],
+    /// A lower bound of the distance from the cloth's box to every capsule not in `near`, m.
     far: f64,
-}
-
-impl ClearanceRange<'_> {
-    /// Whether point `i` of the range, now at `p`, is surely outside every capsule: it moved
-    /// less than what is left of its clearance after the capsules' travel, or (nothing left)
-    /// neither it nor a capsule moved since it was found outside.
-    #[inline(always)]
-    fn surely_outside(&self, i: usize, p: DVec3) -> bool {
-        let left = self.budget[i] - self.travel;
-        let d2 = (p - self.at[i]).length_squared();
-        left >= 0.0 && (d2 == 0.0 || d2 < left * left)
-    }
-
-    /// Point `i`, at `p`, was found outside every capsule with clearance at least `lower`
-    /// (m, 0 when only its being outside is known).
-    #[inline(always)]
-    fn found(&mut self, i: usize, p: DVec3, lower: f64) {
-        self.at[i] = p;
-        self.budget[i] = self.travel + (lower - CLEARANCE_SLACK).max(0.0);
-    }
-
-    /// Point `i` may be inside a capsule: nothing is known.
-    #[inline(always)]
-    fn unknown(&mut self, i: usize) {
-        self.budget[i] = f64::NEG_INFINITY;
-    }
 }
 
 /// Steps 3-4: projects the free points out of the capsules moved to `tau_end` (s after the
@@ -1223,43 +1138,24 @@ fn project_contacts(
     st.capsules
         .prepare(capsules, tau_end, settings.contact.margin, cloth_box);
     st.clearance.renew(st.capsules.generation);
-    let ContactCapsules {
-        moved,
-        near,
-        travel,
-        far,
-        ..
-    } = &*st.capsules;
-    let (caps, travel, far) = ((&near[..], &moved[..]), *travel, *far);
+    let (caps, travel) = (st.capsules.pass(), st.capsules.travel);
     let Cloth { pos, state, .. } = cloth;
     let (prev, state) = (&st.prev[..], &state[..]);
-    let Clearance { at, budget, .. } = &mut *st.clearance;
     match pool {
         Some(pool) => pool.install(|| {
             let c = pool.chunk(pos.len(), 512);
             pos.par_chunks_mut(c)
                 .zip(st.touches.par_chunks_mut(c))
-                .zip(at.par_chunks_mut(c).zip(budget.par_chunks_mut(c)))
+                .zip(st.clearance.par_ranges(c, travel))
                 .enumerate()
-                .for_each(|(k, ((x, touches), (at, budget)))| {
+                .for_each(|(k, ((x, touches), clear))| {
                     let r = k * c..k * c + x.len();
                     let given = (&state[r.clone()], &prev[r]);
-                    let clear = ClearanceRange {
-                        at,
-                        budget,
-                        travel,
-                        far,
-                    };
                     contacts_in_range(caps, (h, mu), x, given, touches, Some(clear));
                 });
         }),
         None => {
-            let clear = ClearanceRange {
-                at,
-                budget,
-                travel,
-                far,
-            };
+            let clear = st.clearance.all(travel);
             let given = (state, prev);
             contacts_in_range(caps, (h, mu), pos, given, &mut st.touches, Some(clear));
         }
@@ -1267,11 +1163,11 @@ fn project_contacts(
 }
 
 /// [`project_contacts`] on the points of one range (`x`, with `given` = their states and
-/// substep start positions; substep `h`, s, and friction `mu`; `caps` = the capsules whose box
-/// meets the cloth's, then all), each point projected out of the same capsules in the same
+/// substep start positions; substep `h`, s, and friction `mu`; `caps` = the pass's capsules,
+/// [`PassCapsules`]), each point projected out of the same capsules in the same
 /// order whatever the range.
 ///
-/// With `clear` (the range's [`Clearance`]) a point surely outside every capsule is left out
+/// With `clear` (the range's [`Clearances`]) a point surely outside every capsule is left out
 /// (projecting it would not move it), and each point tested gets its clearance anew.
 ///
 /// Pass 1 goes block by block of [`CONTACT_BLOCK`] points: a capsule whose box misses the
@@ -1283,7 +1179,7 @@ fn project_contacts(
 /// is in every later pass, so it stops there), each against every capsule whose widened box
 /// holds it.
 pub(super) fn contacts_in_range(
-    (near, all): (&[MovedCapsule], &[MovedCapsule]),
+    caps: PassCapsules,
     (h, mu): (f64, f64),
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
@@ -1291,6 +1187,7 @@ pub(super) fn contacts_in_range(
     mut clear: Option<ClearanceRange>,
 ) {
     let (state, prev) = given;
+    let PassCapsules { near, all, far } = caps;
     touches.fill(0);
     for (b, xs) in x.chunks_mut(CONTACT_BLOCK).enumerate() {
         let first = b * CONTACT_BLOCK;
@@ -1360,7 +1257,7 @@ pub(super) fn contacts_in_range(
                 if touches[i] == 0 {
                     // outside every capsule near the cloth, and the others are `far`
                     let boxes = gap2[j].min(block_gap2).sqrt();
-                    clear.found(i, xs[j], lower[j].min(boxes).min(clear.far));
+                    clear.found(i, xs[j], lower[j].min(boxes).min(far));
                 }
             }
         }
@@ -1612,12 +1509,8 @@ mod tests {
         .map(MovedCapsule::new)
         .collect();
         let mut seed = 7u64;
-        let mut unit = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        // in [-0.5, 0.5)
+        let mut unit = || 0.5 * crate::spring_runs::test_noise(&mut seed);
         let x0: Vec<DVec3> = (0..1000)
             .map(|_| DVec3::new(unit(), unit(), unit()) * 0.9)
             .collect();
@@ -1632,8 +1525,13 @@ mod tests {
         // meeting every capsule
         let mut got = x0.clone();
         let mut touches = vec![0; x0.len()];
+        let every = PassCapsules {
+            near: &caps,
+            all: &caps,
+            far: f64::INFINITY,
+        };
         contacts_in_range(
-            (&caps, &caps),
+            every,
             (h, mu),
             &mut got,
             (&state, &prev),
@@ -1645,7 +1543,7 @@ mod tests {
         for (k, x) in got.chunks_mut(100).enumerate() {
             let r = k * 100..k * 100 + x.len();
             let given = (&state[r.clone()], &prev[r.clone()]);
-            contacts_in_range((&caps, &caps), (h, mu), x, given, &mut touches[r], None);
+            contacts_in_range(every, (h, mu), x, given, &mut touches[r], None);
         }
         assert!(got == want, "in ranges");
     }
@@ -1660,12 +1558,8 @@ mod tests {
             Capsule::new(DVec3::new(0.6, 0.0, 0.3), DVec3::new(0.6, 0.0, 0.3), 0.12),
         ];
         let mut seed = 5u64;
-        let mut unit = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        // in [-0.5, 0.5)
+        let mut unit = || 0.5 * crate::spring_runs::test_noise(&mut seed);
         let n = 700;
         let mut x: Vec<DVec3> = (0..n)
             .map(|_| DVec3::new(unit() * 1.6, unit(), unit()))
@@ -1701,43 +1595,11 @@ mod tests {
             }
             st.capsules.prepare(&caps, 0.0, 0.0, points_aabb(&x));
             st.clearance.renew(st.capsules.generation);
-            let known = (0..n)
-                .filter(|&i| {
-                    let c = &st.capsules;
-                    let Clearance { at, budget, .. } = &mut *st.clearance;
-                    let r = ClearanceRange {
-                        at,
-                        budget,
-                        travel: c.travel,
-                        far: c.far,
-                    };
-                    r.surely_outside(i, x[i])
-                })
-                .count();
-            skipped += known;
-            let ContactCapsules {
-                moved,
-                near,
-                travel,
-                far,
-                ..
-            } = &*st.capsules;
-            let clear = ClearanceRange {
-                at: &mut st.clearance.at,
-                budget: &mut st.clearance.budget,
-                travel: *travel,
-                far: *far,
-            };
+            let (pass, travel) = (st.capsules.pass(), st.capsules.travel);
+            let clear = st.clearance.all(travel);
+            skipped += (0..n).filter(|&i| clear.surely_outside(i, x[i])).count();
             let given = (&state[..], &prev[..]);
-            let caps_lists = (&near[..], &moved[..]);
-            contacts_in_range(
-                caps_lists,
-                (h, mu),
-                &mut x,
-                given,
-                &mut st.touches,
-                Some(clear),
-            );
+            contacts_in_range(pass, (h, mu), &mut x, given, &mut st.touches, Some(clear));
             assert!(x == want, "round {round}");
         }
         assert!(

@@ -103,15 +103,7 @@ pub(super) fn step(
         strain_after_contact: settings.xpbd.strain_limit_contact
             && settings.xpbd.strain_limit.is_some(),
     };
-    let Cloth {
-        pos,
-        vel,
-        mass,
-        state,
-        target_pos,
-        target_vel,
-        ..
-    } = cloth;
+    let cl = cloth.points_mut();
     let XpbdState {
         prev,
         inv_mass,
@@ -135,8 +127,8 @@ pub(super) fn step(
         contact,
     };
     let shared = Shared {
-        pos: Slice::new(pos),
-        vel: Slice::new(vel),
+        pos: Slice::new(cl.pos),
+        vel: Slice::new(cl.vel),
         prev: Slice::new(prev),
         inv_mass: Slice::new(inv_mass),
         touches: Slice::new(touches),
@@ -146,10 +138,9 @@ pub(super) fn step(
     let given = Given {
         ctx,
         sweep,
-        mass,
-        state,
-        target_pos,
-        target_vel,
+        mass: cl.mass,
+        state: cl.state,
+        targets: cl.targets,
         damp,
         h,
         serial_moves,
@@ -179,8 +170,8 @@ struct Given<'a> {
     sweep: &'a TiledSweep,
     mass: &'a [f64],
     state: &'a [PointState],
-    target_pos: &'a [DVec3],
-    target_vel: &'a [DVec3],
+    /// The attached points' target positions and velocities.
+    targets: (&'a [DVec3], &'a [DVec3]),
     damp: &'a [f64],
     /// Substep, s.
     h: f64,
@@ -468,18 +459,7 @@ impl Progress {
     /// # Safety
     /// No item that uses the same points runs meanwhile.
     unsafe fn run(&self, item: Item, items: &Items, given: &Given, shared: &Shared) {
-        let Given {
-            ctx,
-            sweep,
-            mass,
-            state,
-            target_pos,
-            target_vel,
-            damp,
-            h,
-            serial_moves,
-            ..
-        } = *given;
+        let (ctx, sweep, state, h) = (given.ctx, given.sweep, given.state, given.h);
         let settings = ctx.settings;
         let points = shared.pos.len;
         let inv_h = 1.0 / h;
@@ -497,14 +477,14 @@ impl Progress {
                     if substep > 0 {
                         velocities(v, x, p, st, inv_h);
                     }
-                    let targets = (&target_pos[r.clone()], &target_vel[r.clone()]);
+                    let targets = (&given.targets.0[r.clone()], &given.targets.1[r.clone()]);
                     drive_range(x, v, st, targets, c.tau);
-                    let own = (&mass[r.clone()], st, &damp[r.clone()]);
+                    let own = (&given.mass[r.clone()], st, &given.damp[r.clone()]);
                     Predict::new(settings, c.time, h)
                         .points((&mut *x, &mut *v, &mut *p, &mut *w), own);
                     drive_range(x, v, st, targets, c.tau + h);
                     sweep.sweep_tile(tile, w, p, x, h);
-                    if tile == 0 && !serial_moves {
+                    if tile == 0 && !given.serial_moves {
                         // the first half of tile 0 is in no shifted tile
                         let half = (sweep.shifted_range(0, points).start).min(x.len());
                         shared.boxes.get(MAX_TILES..MAX_TILES + 1)[0] = points_aabb(&x[..half]);
@@ -516,7 +496,7 @@ impl Progress {
                     let (w, p) = (shared.inv_mass.read(r.clone()), shared.prev.read(r.clone()));
                     let x = shared.pos.get(r);
                     sweep.sweep_shifted(tile, w, p, x, h);
-                    if !serial_moves {
+                    if !given.serial_moves {
                         shared.boxes.get(tile..tile + 1)[0] = points_aabb(x);
                     }
                 }
@@ -530,7 +510,7 @@ impl Progress {
                 Item::Contact { stripe, .. } => {
                     let first = stripe * items.stripe;
                     let r = first..(first + items.stripe).min(points);
-                    let caps = shared.serial.read().capsules.lists();
+                    let caps = shared.serial.read().capsules.pass();
                     let x = shared.pos.get(r.clone());
                     let own = (&state[r.clone()], shared.prev.read(r.clone()));
                     contacts_in_range(caps, (h, mu), x, own, shared.touches.get(r), None);
