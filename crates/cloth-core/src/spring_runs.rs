@@ -63,11 +63,19 @@ pub(crate) trait SpringPass {
     /// on in `layout`: one at a time through [`SpringPass::one`] unless the pass does better.
     #[inline(always)]
     fn tail(&mut self, layout: &RunLayout, a: usize, b: usize, c: usize, n: usize) {
-        for j in 0..n {
-            self.one(&layout.spring(a + j, b + j, c + j));
-        }
+        layout.one_by_one(self, a, b, c, n);
+    }
+    /// One run ([`Run`]): its full blocks through [`SpringPass::block`], then its tail
+    /// ([`RunLayout::run_blocks`]) unless the pass does better with the same updates in the
+    /// same order.
+    #[inline(always)]
+    fn run(&mut self, layout: &RunLayout, run: Run) {
+        layout.run_blocks(self, run);
     }
 }
+
+/// The constants of a run's tail: rest lengths, stiffnesses and (`None` undamped) dashpots.
+pub(crate) type TailConsts<'a> = (&'a [f64], &'a [f64], Option<&'a [f64]>);
 
 /// The dashpots of a block of an undamped layout.
 const NO_DAMPING: [f64; BLOCK] = [0.0; BLOCK];
@@ -145,22 +153,55 @@ impl RunLayout {
     #[inline(always)]
     pub(crate) fn sweep(&self, pass: &mut impl SpringPass) {
         for run in &self.runs {
-            let (first, offset, start, len) = (
-                run.first as usize,
-                run.offset as usize,
-                run.start as usize,
-                run.len as usize,
-            );
-            let full = len / BLOCK * BLOCK;
-            for j in (0..full).step_by(BLOCK) {
-                let a = first + j;
-                pass.block(a, a + offset, self.consts(start + j));
-            }
-            if full < len {
-                let a = first + full;
-                pass.tail(self, a, a + offset, start + full, len - full);
-            }
+            pass.run(self, *run);
         }
+    }
+
+    /// One run: its full blocks of [`BLOCK`] springs through [`SpringPass::block`], then its
+    /// tail through [`SpringPass::tail`].
+    #[inline(always)]
+    pub(crate) fn run_blocks(&self, pass: &mut (impl SpringPass + ?Sized), run: Run) {
+        let (first, offset, start, len) = run.unpack();
+        let full = len / BLOCK * BLOCK;
+        for j in (0..full).step_by(BLOCK) {
+            let a = first + j;
+            pass.block(a, a + offset, self.consts(start + j));
+        }
+        if full < len {
+            let a = first + full;
+            pass.tail(self, a, a + offset, start + full, len - full);
+        }
+    }
+
+    /// The `n` springs `(a + j, b + j)`, constants from `c` on, one at a time through
+    /// [`SpringPass::one`] (the order of a tail whose ends overlap).
+    #[inline(always)]
+    pub(crate) fn one_by_one(
+        &self,
+        pass: &mut (impl SpringPass + ?Sized),
+        a: usize,
+        b: usize,
+        c: usize,
+        n: usize,
+    ) {
+        for j in 0..n {
+            pass.one(&self.spring(a + j, b + j, c + j));
+        }
+    }
+
+    /// The constants of a tail of `n` springs from `c` on ([`RunLayout::consts_n`]) when its
+    /// `a` ends `a..a + n` and `b` ends `b..b + n` are apart: then each point takes one update
+    /// from it, so all its `a` updates before its `b` ones are the one-by-one order's result
+    /// and a vector block may take it. `None` when they overlap.
+    #[inline(always)]
+    pub(crate) fn apart_tail(
+        &self,
+        a: usize,
+        b: usize,
+        c: usize,
+        n: usize,
+    ) -> Option<TailConsts<'_>> {
+        (b - a >= n).then(|| self.consts_n(c, n))
     }
 
     /// [`RunLayout::sweep`] for the points `lo..hi` alone: the same blocks and tails in the
@@ -208,7 +249,7 @@ impl RunLayout {
 
     /// The `n` constants from `c` on: rest lengths, stiffnesses and (`None` undamped) dashpots.
     #[inline(always)]
-    pub(crate) fn consts_n(&self, c: usize, n: usize) -> (&[f64], &[f64], Option<&[f64]>) {
+    pub(crate) fn consts_n(&self, c: usize, n: usize) -> TailConsts<'_> {
         (
             &self.rest[c..c + n],
             &self.stiffness[c..c + n],
@@ -426,7 +467,7 @@ impl SpringRuns {
 impl Run {
     /// `(first, offset, start, len)` as indices.
     #[inline(always)]
-    fn unpack(&self) -> (usize, usize, usize, usize) {
+    pub(crate) fn unpack(&self) -> (usize, usize, usize, usize) {
         (
             self.first as usize,
             self.offset as usize,
@@ -697,6 +738,116 @@ mod tests {
             }
         }
         assert!(Width::detect().available());
+    }
+
+    /// The bits of `start` plus the spring forces of `set` on `c`, on the vector unit `width`.
+    fn force_bits(
+        set: &mut SpringSet,
+        c: &Cloth,
+        start: &[DVec3],
+        width: crate::spring_runs_wide::Width,
+    ) -> Vec<u64> {
+        set.undamped_runs.width = width;
+        set.damped_runs.width = width;
+        let mut out = start.to_vec();
+        add_spring_forces(set, &c.pos, &c.vel, &mut out);
+        out.iter()
+            .flat_map(|f| [f.x, f.y, f.z].map(f64::to_bits))
+            .collect()
+    }
+
+    #[test]
+    fn every_width_adds_the_baseline_forces_into_any_values_for_every_tail_length() {
+        use crate::spring_runs_wide::Width;
+        // grids of 9..=17 columns: row runs (offsets 1 and 2) and shear runs of every tail
+        // length 0..8, runs that end at the last point, bending springs undamped
+        for columns in 9..=17 {
+            let p = SpringParams {
+                stiffness: 30.0,
+                damping: 0.01,
+            };
+            let mut c = Cloth::grid(
+                columns,
+                4,
+                DVec3::ZERO,
+                DVec3::X * 0.02,
+                DVec3::Z * 0.02,
+                0.001,
+                GridSprings {
+                    structural: p,
+                    shear: p,
+                    bending: SpringParams::new(10.0),
+                },
+            );
+            let mut seed = columns as u64;
+            for i in 0..c.len() {
+                let jitter = |seed: &mut u64| {
+                    DVec3::new(test_noise(seed), test_noise(seed), test_noise(seed))
+                };
+                c.pos[i] += jitter(&mut seed) * 0.005;
+                c.vel[i] = jitter(&mut seed) * 0.2;
+            }
+            let mut set = SpringSet::new(&c);
+            // starting values the padded lanes must leave as they are: -0.0, +0.0, NaN
+            let start: Vec<DVec3> = (0..c.len())
+                .map(|i| match i % 4 {
+                    0 => DVec3::splat(-0.0),
+                    1 => DVec3::new(0.0, -0.0, f64::NAN),
+                    2 => DVec3::new(1e-3, -2e-3, 0.5),
+                    _ => DVec3::new(-0.0, 7.0, 0.0),
+                })
+                .collect();
+            let mut forces = |width| force_bits(&mut set, &c, &start, width);
+            let baseline = forces(Width::Baseline);
+            for width in [Width::Avx2, Width::Avx512] {
+                if width.available() {
+                    assert_eq!(forces(width), baseline, "{width:?}, {columns} columns");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn points_past_a_tail_keep_their_bits_on_every_width() {
+        use crate::spring_runs_wide::Width;
+        // runs of 13 springs (a block and a tail of 5) of offsets 1, 2 and 20 on points of their
+        // own, so the points past each tail take no update at all: they must keep -0.0 and NaN
+        for damping in [0.0, 0.01] {
+            let mut c = Cloth::new();
+            let mut seed = 3;
+            for i in 0..130 {
+                let jitter = DVec3::new(test_noise(&mut seed), test_noise(&mut seed), 0.0);
+                c.add_point(DVec3::X * (0.01 * i as f64) + jitter * 0.002, 0.001);
+                c.vel[i] = jitter;
+            }
+            let params = SpringParams {
+                stiffness: 30.0,
+                damping,
+            };
+            for (first, offset) in [(0, 1), (40, 2), (80, 20)] {
+                for j in 0..13 {
+                    let (a, b) = (first + j, first + j + offset);
+                    c.add_spring_with_rest(a, b, SpringKind::Structural, params, 0.009);
+                }
+            }
+            let mut set = SpringSet::new(&c);
+            let start: Vec<DVec3> = (0..c.len())
+                .map(|i| DVec3::new(-0.0, if i % 3 == 0 { f64::NAN } else { -0.0 }, 0.0))
+                .collect();
+            let mut forces = |width| force_bits(&mut set, &c, &start, width);
+            let baseline = forces(Width::Baseline);
+            let untouched = [14, 15, 55, 93, 94, 95, 113, 114, 115];
+            for i in untouched {
+                assert_eq!(baseline[3 * i], (-0.0f64).to_bits(), "point {i}");
+            }
+            for width in [Width::Avx2, Width::Avx512] {
+                if width.available() {
+                    let got = forces(width);
+                    let differ = (0..got.len()).find(|&i| got[i] != baseline[i]);
+                    assert_eq!(differ, None, "{width:?}, damping {damping}: f64 {differ:?}");
+                }
+            }
+        }
     }
 
     #[test]

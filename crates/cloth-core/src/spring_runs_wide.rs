@@ -147,7 +147,27 @@ unsafe fn add_in_avx512<const DAMPED: bool>(
     );
 }
 
-/// The loop with AVX2 enabled (the baseline's code, inlined and vectorised four lanes wide).
+/// The spring force pass of the vector width `W` ([`AVX2`] or [`AVX512`], whose blocks are in
+/// the module of that name): adds the forces at `pos` (and, `DAMPED`, the dashpots' at `vel`)
+/// into `out`. Built only inside a function that enables the width.
+#[cfg(target_arch = "x86_64")]
+struct AddForces<'a, const DAMPED: bool, const W: u8> {
+    pos: &'a [DVec3],
+    vel: &'a [DVec3],
+    out: &'a mut [DVec3],
+}
+
+/// [`AddForces`] with the blocks of [`avx2`].
+#[cfg(target_arch = "x86_64")]
+const AVX2: u8 = 2;
+
+/// [`AddForces`] with the blocks of [`avx512`].
+#[cfg(target_arch = "x86_64")]
+const AVX512: u8 = 5;
+
+/// The loop with AVX2 enabled: each full block of eight springs through [`avx2`] (explicit
+/// four-lane code on the points' interleaved coordinates), the row runs of offsets 1 and 2 with
+/// each block's forces carried to the next, the rest as in the baseline.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn add_avx2<const DAMPED: bool>(
@@ -156,7 +176,487 @@ unsafe fn add_avx2<const DAMPED: bool>(
     vel: &[DVec3],
     out: &mut [DVec3],
 ) {
-    runs.add_scalar::<DAMPED>(pos, vel, out);
+    runs.sweep(&mut AddForces::<DAMPED, AVX2> { pos, vel, out });
+}
+
+/// The force loop's blocks of eight springs written for AVX2, two groups of four lanes.
+///
+/// Four consecutive points are 12 consecutive f64 (x, y, z interleaved): three 256-bit
+/// registers. The differences are taken in that form, split into x, y, z by two blends, a
+/// `vperm2f128` and three in-lane shuffles, the four square roots and divisions done in one
+/// 256-bit instruction each (the compiled loop did them two lanes at a time, at half the
+/// divider's throughput on Zen 3), and the coefficients spread back over the interleaved form
+/// by one `vpermpd` a register. A run is taken in chunks of up to [`CHUNK`] blocks: first the
+/// coefficients of all of them (independent of each other, so the processor overlaps their
+/// long chains of square root and division), then their forces are added in block order (a
+/// block done whole, from loads to stores, is one chain of about 75 cycles that the processor
+/// could not overlap with the next).
+///
+/// The row runs (offsets 1 and 2) do not store a block's `a` ends and load them back shifted
+/// as its `b` ends: on Zen 3 a load that overlaps part of a just-stored register cannot take
+/// its data from the store and waits for it to reach the cache (12 ns a block of eight,
+/// measured). Each block instead loads and stores its eight `a` ends once, taking the previous
+/// block's forces on them (carried in registers, shifted by one or two points) in the scalar
+/// sweep's order. Tails are blocks whose lanes past the tail add -0.0 and subtract +0.0 (no
+/// masked stores: microcoded on AMD, 2.3 ns each, measured). Every lane does the scalar loop's
+/// IEEE operations in its order (no fused multiply-add), so the forces are the baseline's bit
+/// for bit.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{AVX2, AddForces};
+    use crate::cloth::Spring;
+    use crate::spring_runs::{BLOCK, Run, RunLayout, SpringPass, spring_one};
+    use glam::DVec3;
+    use std::arch::x86_64::*;
+
+    // a group reads four points as 12 packed f64, a block two groups
+    const _: () = assert!(BLOCK == 8 && std::mem::size_of::<DVec3>() == 24);
+
+    /// Four interleaved points (x y z x, y z x y, z x y z).
+    type Four = [__m256d; 3];
+
+    /// Eight interleaved points (a block's ends): six registers.
+    type Eight = [__m256d; 6];
+
+    /// Blocks whose coefficients are computed before their forces are added (64 springs: the
+    /// coefficients are 16 registers on the stack).
+    const CHUNK: usize = 8;
+
+    impl<const DAMPED: bool> SpringPass for AddForces<'_, DAMPED, AVX2> {
+        #[inline(always)]
+        fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
+            let consts = [consts[0].as_slice(), consts[1], consts[2]];
+            // SAFETY: this pass is only built in `add_avx2`, which runs where the processor
+            // has AVX2.
+            unsafe { padded_block(self, a, b, consts, BLOCK) }
+        }
+
+        #[inline(always)]
+        fn one(&mut self, spring: &Spring) {
+            spring_one::<DAMPED>(spring, self.pos, self.vel, self.out);
+        }
+
+        #[inline(always)]
+        fn tail(&mut self, layout: &RunLayout, a: usize, b: usize, c: usize, n: usize) {
+            match layout.apart_tail(a, b, c, n) {
+                Some((rest, k, damping))
+                    if a.max(b) + BLOCK <= self.pos.len().min(self.out.len()) =>
+                {
+                    let consts = [rest, k, damping.unwrap_or(&[])];
+                    // SAFETY: as in `block`.
+                    unsafe { padded_block(self, a, b, consts, n) }
+                }
+                // ends that overlap, or a block of eight from `a` or `b` past the last point
+                _ => layout.one_by_one(self, a, b, c, n),
+            }
+        }
+
+        #[inline(always)]
+        fn run(&mut self, layout: &RunLayout, run: Run) {
+            // SAFETY: as in `block`.
+            match run.offset {
+                1 => unsafe { run_chunks::<DAMPED, 1>(self, layout, run) },
+                2 => unsafe { run_chunks::<DAMPED, 2>(self, layout, run) },
+                _ => unsafe { run_chunks::<DAMPED, 0>(self, layout, run) },
+            }
+        }
+    }
+
+    /// Four interleaved points from `p`.
+    ///
+    /// # Safety
+    /// `p` points at four readable `DVec3`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn load(p: *const DVec3) -> Four {
+        let p = p.cast::<f64>();
+        // SAFETY: the 12 f64 are the caller's four points (size asserted above).
+        unsafe {
+            [
+                _mm256_loadu_pd(p),
+                _mm256_loadu_pd(p.add(4)),
+                _mm256_loadu_pd(p.add(8)),
+            ]
+        }
+    }
+
+    /// `a - b`, register by register.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn sub3(a: Four, b: Four) -> Four {
+        [
+            _mm256_sub_pd(a[0], b[0]),
+            _mm256_sub_pd(a[1], b[1]),
+            _mm256_sub_pd(a[2], b[2]),
+        ]
+    }
+
+    /// Interleaved x y z of four points into the x, y and z of each: the halves
+    /// (x0 y0 | x2 y2), (z0 x1 | z2 x3), (y1 z1 | y3 z3) by two blends and a `vperm2f128`, then
+    /// one in-lane shuffle a coordinate.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn split(v: Four) -> Four {
+        let xy = _mm256_blend_pd::<0b1100>(v[0], v[1]);
+        let zx = _mm256_permute2f128_pd::<0x21>(v[0], v[2]);
+        let yz = _mm256_blend_pd::<0b1100>(v[1], v[2]);
+        [
+            _mm256_shuffle_pd::<0b1010>(xy, zx),
+            _mm256_shuffle_pd::<0b0101>(xy, yz),
+            _mm256_shuffle_pd::<0b1010>(zx, yz),
+        ]
+    }
+
+    /// `(a.x b.x + a.y b.y) + a.z b.z` lane by lane (glam's `dot` order).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn dot(a: Four, b: Four) -> __m256d {
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(a[0], b[0]), _mm256_mul_pd(a[1], b[1])),
+            _mm256_mul_pd(a[2], b[2]),
+        )
+    }
+
+    /// The force coefficients `c` (`f_a = c d`) of the eight springs `(a + j, b + j)`, four
+    /// lanes a register, as [`crate::spring_runs`]'s `coefficient`; `consts` = rest lengths,
+    /// stiffnesses, dashpots (the dashpots and `vel` read only when `DAMPED`) of the first
+    /// `valid` of them (the lanes past `valid` read no constants and hold no use).
+    ///
+    /// # Safety
+    /// Points `a..a + 8` and `b..b + 8` are inside `pos` and, when damped, `vel`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn coefficients<const DAMPED: bool>(
+        pos: &[DVec3],
+        vel: &[DVec3],
+        a: usize,
+        b: usize,
+        consts: [&[f64]; 3],
+        valid: usize,
+    ) -> [__m256d; 2] {
+        let [rest, k, damping] = consts;
+        let valid = valid.min(BLOCK);
+        debug_assert!(a.max(b) + BLOCK <= pos.len() && (!DAMPED || vel.len() >= pos.len()));
+        assert!(
+            rest.len() >= valid && k.len() >= valid && (!DAMPED || damping.len() >= valid),
+            "constants out of range"
+        );
+        let one = _mm256_set1_pd(1.0);
+        let mut coefs = [_mm256_setzero_pd(); 2];
+        for (g, coef) in coefs.iter_mut().enumerate() {
+            let (pa, pb, c) = (a + 4 * g, b + 4 * g, 4 * g);
+            // SAFETY (every load below): points `pa..pa + 4` and `pb..pb + 4` are inside `pos`
+            // and, when damped, `vel` (the caller's), and `c..valid` inside each constant slice
+            // (asserted; masked lanes are not read).
+            let get = |v: &[f64]| unsafe {
+                if valid >= c + 4 {
+                    _mm256_loadu_pd(v.as_ptr().add(c))
+                } else {
+                    let m = _mm256_cmpgt_epi64(
+                        _mm256_set1_epi64x((valid.max(c) - c) as i64),
+                        _mm256_setr_epi64x(0, 1, 2, 3),
+                    );
+                    _mm256_maskload_pd(v.as_ptr().wrapping_add(c), m)
+                }
+            };
+            let d = unsafe { split(sub3(load(pos.as_ptr().add(pb)), load(pos.as_ptr().add(pa)))) };
+            let l2 = dot(d, d);
+            let (rest, k) = (get(rest), get(k));
+            let c = if DAMPED {
+                let dv = unsafe { sub3(load(vel.as_ptr().add(pb)), load(vel.as_ptr().add(pa))) };
+                let r = dot(split(dv), d);
+                let inv = _mm256_div_pd(one, _mm256_sqrt_pd(l2));
+                _mm256_add_pd(
+                    _mm256_mul_pd(k, _mm256_sub_pd(one, _mm256_mul_pd(rest, inv))),
+                    _mm256_mul_pd(get(damping), _mm256_mul_pd(_mm256_mul_pd(r, inv), inv)),
+                )
+            } else {
+                _mm256_mul_pd(
+                    k,
+                    _mm256_sub_pd(one, _mm256_div_pd(rest, _mm256_sqrt_pd(l2))),
+                )
+            };
+            // a spring of zero length (or a NaN one) exerts none, as `l2 > 0.0` in the scalar
+            // loop (the mask's zero lanes are +0.0)
+            *coef = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(l2, _mm256_setzero_pd()), c);
+        }
+        coefs
+    }
+
+    /// The forces `c d` on the `a` ends of the eight springs `(a + j, b + j)` with the
+    /// coefficients `coefs` ([`coefficients`]), interleaved like the points.
+    ///
+    /// # Safety
+    /// Points `a..a + 8` and `b..b + 8` are inside `pos`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn forces(pos: &[DVec3], a: usize, b: usize, coefs: [__m256d; 2]) -> Eight {
+        let mut f = [_mm256_setzero_pd(); 6];
+        for (g, c) in coefs.into_iter().enumerate() {
+            // SAFETY: the caller's.
+            let d = unsafe {
+                sub3(
+                    load(pos.as_ptr().add(b + 4 * g)),
+                    load(pos.as_ptr().add(a + 4 * g)),
+                )
+            };
+            f[3 * g] = _mm256_mul_pd(d[0], _mm256_permute4x64_pd::<0b01_00_00_00>(c));
+            f[3 * g + 1] = _mm256_mul_pd(d[1], _mm256_permute4x64_pd::<0b10_10_01_01>(c));
+            f[3 * g + 2] = _mm256_mul_pd(d[2], _mm256_permute4x64_pd::<0b11_11_11_10>(c));
+        }
+        f
+    }
+
+    /// Adds `fa` at the eight points from `a`, then subtracts `fb` at the eight from `b`
+    /// (loaded after the `a` ends' stores: where they overlap, the `a` updates come first).
+    ///
+    /// # Safety
+    /// Points `a..a + 8` and `b..b + 8` are inside `out`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn add_sub(out: &mut [DVec3], a: usize, b: usize, fa: &Eight, fb: &Eight) {
+        let o = out.as_mut_ptr().cast::<f64>();
+        // SAFETY: the caller's (a point is three f64).
+        unsafe {
+            for (r, f) in fa.iter().enumerate() {
+                let p = o.add(3 * a + 4 * r);
+                _mm256_storeu_pd(p, _mm256_add_pd(_mm256_loadu_pd(p), *f));
+            }
+            for (r, f) in fb.iter().enumerate() {
+                let p = o.add(3 * b + 4 * r);
+                _mm256_storeu_pd(p, _mm256_sub_pd(_mm256_loadu_pd(p), *f));
+            }
+        }
+    }
+
+    /// The block's forces `f` on the lanes of its first `n` springs (the first `3 n` f64) and
+    /// `zero` on the others.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn first_springs(f: Eight, n: usize, zero: f64) -> Eight {
+        let below = _mm256_set1_epi64x(3 * n as i64);
+        let mut kept = [_mm256_setzero_pd(); 6];
+        for (r, (kept, f)) in kept.iter_mut().zip(f).enumerate() {
+            let r = 4 * r as i64;
+            let lane = _mm256_setr_epi64x(r, r + 1, r + 2, r + 3);
+            let keep = _mm256_castsi256_pd(_mm256_cmpgt_epi64(below, lane));
+            *kept = _mm256_blendv_pd(_mm256_set1_pd(zero), f, keep);
+        }
+        kept
+    }
+
+    /// The first `n <= 8` springs `(a + j, b + j)` as a block of eight: a full block, or a
+    /// tail whose `a` and `b` ends are apart (each point takes one update from it) with the
+    /// lanes past `n` adding -0.0 at their `a` ends and subtracting +0.0 at their `b` ends,
+    /// which leaves every value as it is (-0.0 and NaN too): the points past the tail are
+    /// stored back unchanged.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn padded_block<const DAMPED: bool>(
+        pass: &mut AddForces<'_, DAMPED, AVX2>,
+        a: usize,
+        b: usize,
+        consts: [&[f64]; 3],
+        n: usize,
+    ) {
+        let (pos, vel) = (pass.pos, pass.vel);
+        assert!(
+            a.max(b) + BLOCK <= pos.len().min(pass.out.len())
+                && (!DAMPED || vel.len() >= pos.len()),
+            "block out of range"
+        );
+        // SAFETY: points `a..a + 8` and `b..b + 8` are inside `pos`, `vel` and `out` (asserted).
+        unsafe {
+            let f = forces(pos, a, b, coefficients::<DAMPED>(pos, vel, a, b, consts, n));
+            if n >= BLOCK {
+                add_sub(pass.out, a, b, &f, &f);
+            } else {
+                let (fa, fb) = (first_springs(f, n, -0.0), first_springs(f, n, 0.0));
+                add_sub(pass.out, a, b, &fa, &fb);
+            }
+        }
+    }
+
+    /// Subtracts the forces of the springs `from..from + count` of a block `f` at the points
+    /// `at..at + count` of `out` (the `b` ends past a block), one point at a time.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn past_block(out: &mut [DVec3], at: usize, f: &Eight, from: usize, count: usize) {
+        let mut each = [0.0; 3 * BLOCK];
+        for (r, f) in f.iter().enumerate() {
+            // SAFETY: `each` holds the six registers' 24 f64.
+            unsafe { _mm256_storeu_pd(each.as_mut_ptr().add(4 * r), *f) };
+        }
+        for i in 0..count {
+            out[at + i] -= DVec3::from_slice(&each[3 * (from + i)..]);
+        }
+    }
+
+    /// The forces `OFFSET` points behind those of the block `f`, the first `OFFSET` from the
+    /// previous block's `prev`: for `OFFSET` 1 each register is the last three lanes of one
+    /// and the first of the next (a `vperm2f128` and a shuffle), for 2 the upper half of one
+    /// and the lower of the next (a `vperm2f128`).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn behind<const OFFSET: usize>(prev: &Eight, f: &Eight) -> Eight {
+        let r = [prev[4], prev[5], f[0], f[1], f[2], f[3], f[4], f[5]];
+        let mut g = [_mm256_setzero_pd(); 6];
+        for (k, g) in g.iter_mut().enumerate() {
+            *g = if OFFSET == 1 {
+                let (lo, hi) = (r[1 + k], r[2 + k]);
+                _mm256_shuffle_pd::<0b0101>(lo, _mm256_permute2f128_pd::<0x21>(lo, hi))
+            } else {
+                _mm256_permute2f128_pd::<0x21>(r[k], r[1 + k])
+            };
+        }
+        g
+    }
+
+    /// A full block at `p` of a run of offset `OFFSET` (1 or 2) as the scalar sweep takes it:
+    /// point `i` of the block is an `a` end of spring `i` and a `b` end of spring
+    /// `i - OFFSET`, of this block (`i >= OFFSET`: `(x + f_i) - f_{i - OFFSET}`) or of the
+    /// previous one `prev` (`i < OFFSET`: `(x - f) + f_i`, the previous block's update
+    /// first). The eight `a` ends are loaded and stored once; `prev` becomes `f`.
+    ///
+    /// # Safety
+    /// Points `p..p + 8` are inside `out`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn carried<const OFFSET: usize>(
+        out: &mut [DVec3],
+        p: usize,
+        prev: &mut Eight,
+        f: Eight,
+    ) {
+        let g = behind::<OFFSET>(prev, &f);
+        let o = out.as_mut_ptr().cast::<f64>();
+        for (r, (f, g)) in f.iter().zip(&g).enumerate() {
+            // SAFETY: the caller's.
+            let x = unsafe { _mm256_loadu_pd(o.add(3 * p + 4 * r)) };
+            let plus_first = _mm256_sub_pd(_mm256_add_pd(x, *f), *g);
+            // lanes of the first `OFFSET` points (the first 3 OFFSET f64) take the previous
+            // block's update first
+            let x = match (OFFSET, r) {
+                (1, 0) | (2, 0) | (2, 1) => {
+                    let minus_first = _mm256_add_pd(_mm256_sub_pd(x, *g), *f);
+                    if OFFSET == 1 {
+                        _mm256_blend_pd::<0b1000>(minus_first, plus_first)
+                    } else if r == 0 {
+                        minus_first
+                    } else {
+                        _mm256_blend_pd::<0b1100>(minus_first, plus_first)
+                    }
+                }
+                _ => plus_first,
+            };
+            // SAFETY: as for the load.
+            unsafe { _mm256_storeu_pd(o.add(3 * p + 4 * r), x) };
+        }
+        *prev = f;
+    }
+
+    /// One run in chunks of up to [`CHUNK`] blocks (the coefficients of a chunk, then its
+    /// forces in block order), then its tail. `CARRY` 0: any offset, each block's `a` ends then
+    /// its `b` ends ([`add_sub`]); 1 or 2: the run's offset, each block through [`carried`],
+    /// the last block's updates of its last `CARRY` `b` ends made after it and the tail as a
+    /// block of eight in the one-by-one order.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn run_chunks<const DAMPED: bool, const CARRY: usize>(
+        pass: &mut AddForces<'_, DAMPED, AVX2>,
+        layout: &RunLayout,
+        run: Run,
+    ) {
+        let (first, offset, start, len) = run.unpack();
+        debug_assert!(CARRY == 0 || offset == CARRY);
+        let (pos, vel) = (pass.pos, pass.vel);
+        let n = pos.len().min(pass.out.len());
+        assert!(
+            first + offset + len <= n && (!DAMPED || vel.len() >= pos.len()),
+            "run out of range"
+        );
+        let full = len / BLOCK * BLOCK;
+        let mut prev = [_mm256_setzero_pd(); 6];
+        let mut j = 0;
+        while j < full {
+            let blocks = ((full - j) / BLOCK).min(CHUNK);
+            let mut coefs = [[_mm256_setzero_pd(); 2]; CHUNK];
+            for (i, coef) in coefs.iter_mut().enumerate().take(blocks) {
+                let (p, [rest, k, damping]) =
+                    (first + j + BLOCK * i, layout.consts(start + j + BLOCK * i));
+                // SAFETY: the run's points `first..first + offset + len` are inside `pos`,
+                // `vel` and `out` (asserted), and so those of its full blocks.
+                *coef = unsafe {
+                    coefficients::<DAMPED>(
+                        pos,
+                        vel,
+                        p,
+                        p + offset,
+                        [rest.as_slice(), k, damping],
+                        BLOCK,
+                    )
+                };
+            }
+            for (i, coef) in coefs.iter().enumerate().take(blocks) {
+                let p = first + j + BLOCK * i;
+                // SAFETY: as above.
+                unsafe {
+                    let f = forces(pos, p, p + offset, *coef);
+                    if CARRY == 0 {
+                        add_sub(pass.out, p, p + offset, &f, &f);
+                    } else {
+                        carried::<CARRY>(pass.out, p, &mut prev, f);
+                    }
+                }
+            }
+            j += BLOCK * blocks;
+        }
+        let (a, m) = (first + full, len - full);
+        if CARRY == 0 {
+            if m > 0 {
+                pass.tail(layout, a, a + offset, start + full, m);
+            }
+            return;
+        }
+        if m == 0 || a + BLOCK + CARRY > n {
+            // the last block's springs `8 - CARRY..8` on their `b` ends past it, then the
+            // tail one spring at a time
+            past_block(pass.out, a, &prev, BLOCK - CARRY, CARRY.min(full));
+            return layout.one_by_one(pass, a, a + CARRY, start + full, m);
+        }
+        // The tail as a block of eight whose lanes past `m` add -0.0 and subtract +0.0 (no
+        // change, as in `padded_block`). One spring at a time, each point's `b` update (of the
+        // spring `CARRY` before) comes before its `a` update: `(x - g) + f` on every lane.
+        let (rest, k, damping) = layout.consts_n(start + full, m);
+        let consts = [rest, k, damping.unwrap_or(&[])];
+        // SAFETY: points `a..a + 8 + CARRY` are inside `pos`, `vel` and `out` (checked above).
+        let f = unsafe {
+            forces(
+                pos,
+                a,
+                a + CARRY,
+                coefficients::<DAMPED>(pos, vel, a, a + CARRY, consts, m),
+            )
+        };
+        let (fa, fb) = (first_springs(f, m, -0.0), first_springs(f, m, 0.0));
+        let g = behind::<CARRY>(&prev, &fb);
+        let o = pass.out.as_mut_ptr().cast::<f64>();
+        for (r, (f, g)) in fa.iter().zip(&g).enumerate() {
+            // SAFETY: as above.
+            unsafe {
+                let p = o.add(3 * a + 4 * r);
+                _mm256_storeu_pd(p, _mm256_add_pd(_mm256_sub_pd(_mm256_loadu_pd(p), *g), *f));
+            }
+        }
+        // the `b` ends past the block, of the springs `8 - CARRY..m`
+        past_block(
+            pass.out,
+            a + BLOCK,
+            &fb,
+            BLOCK - CARRY,
+            (m + CARRY).saturating_sub(BLOCK),
+        );
+    }
 }
 
 /// The loop with AVX-512F enabled: each full block of eight springs through
@@ -170,7 +670,7 @@ unsafe fn add_avx512<const DAMPED: bool>(
     vel: &[DVec3],
     out: &mut [DVec3],
 ) {
-    runs.sweep(&mut avx512::AddForces::<DAMPED> { pos, vel, out });
+    runs.sweep(&mut AddForces::<DAMPED, AVX512> { pos, vel, out });
 }
 
 /// The force loop's block of eight springs written for AVX-512F.
@@ -185,6 +685,7 @@ unsafe fn add_avx512<const DAMPED: bool>(
 /// baseline's bit for bit.
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
+    use super::{AVX512, AddForces};
     use crate::cloth::Spring;
     use crate::spring_runs::{BLOCK, RunLayout, SpringPass, spring_one, spring_one_in};
     use glam::DVec3;
@@ -193,15 +694,7 @@ mod avx512 {
     // the block reads eight points as 24 packed f64
     const _: () = assert!(BLOCK == 8 && std::mem::size_of::<DVec3>() == 24);
 
-    /// The spring force pass with the block in AVX-512F; built only inside a function that
-    /// enables it ([`super::add_avx512`]).
-    pub(super) struct AddForces<'a, const DAMPED: bool> {
-        pub(super) pos: &'a [DVec3],
-        pub(super) vel: &'a [DVec3],
-        pub(super) out: &'a mut [DVec3],
-    }
-
-    impl<const DAMPED: bool> SpringPass for AddForces<'_, DAMPED> {
+    impl<const DAMPED: bool> SpringPass for AddForces<'_, DAMPED, AVX512> {
         #[inline(always)]
         fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
             // SAFETY: this pass is only built in `add_avx512`, which runs where the processor
@@ -216,19 +709,20 @@ mod avx512 {
 
         #[inline(always)]
         fn tail(&mut self, layout: &RunLayout, a: usize, b: usize, c: usize, n: usize) {
-            if b - a < n {
-                // the tail's `a` and `b` ends overlap: one at a time, in the scalar order
-                for j in 0..n {
-                    self.one(&layout.spring(a + j, b + j, c + j));
-                }
-                return;
-            }
-            // No point is both an `a` and a `b` end of the tail, so each takes one update from
-            // it and all `a`s before all `b`s is the scalar order's result.
-            let (rest, k, damping) = layout.consts_n(c, n);
-            let consts = Consts::Tail { rest, k, damping };
+            let Some((rest, k, damping)) = layout.apart_tail(a, b, c, n) else {
+                return layout.one_by_one(self, a, b, c, n);
+            };
             // SAFETY: as in `block`.
-            unsafe { block::<DAMPED>(self.pos, self.vel, self.out, a, b, consts) }
+            unsafe {
+                block::<DAMPED>(
+                    self.pos,
+                    self.vel,
+                    self.out,
+                    a,
+                    b,
+                    Consts::Tail { rest, k, damping },
+                )
+            }
         }
     }
 
@@ -265,13 +759,9 @@ mod avx512 {
 
         #[inline(always)]
         fn tail(&mut self, layout: &RunLayout, a: usize, b: usize, c: usize, n: usize) {
-            if b - a < n {
-                for j in 0..n {
-                    self.one(&layout.spring(a + j, b + j, c + j));
-                }
-                return;
-            }
-            let (rest, k, damping) = layout.consts_n(c, n);
+            let Some((rest, k, damping)) = layout.apart_tail(a, b, c, n) else {
+                return layout.one_by_one(self, a, b, c, n);
+            };
             let consts = Consts::Tail { rest, k, damping };
             // SAFETY: as in `block`.
             unsafe { block_in::<DAMPED>(self.pos, self.vel, self.lo, self.out, a, b, consts) }
