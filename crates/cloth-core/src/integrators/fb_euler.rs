@@ -2,7 +2,7 @@
 //! position with the new velocity.
 
 use super::euler::{ChunkUpdate, POOL_MIN_POINTS, one_evaluation_step, update_free};
-use crate::cloth::Cloth;
+use crate::cloth::{Cloth, PointState};
 use crate::contact::ContactClearance;
 use crate::forces::{add_spring_forces, set_external_forces};
 use crate::spring_runs_wide::Width;
@@ -40,25 +40,29 @@ impl FbEuler {
             self.step_in_run(ctx, cloth);
             return;
         }
-        #[cfg(target_arch = "x86_64")]
-        if self.width == Width::Avx512 {
-            // SAFETY: `width` came from `Width::detect`: the processor runs AVX-512F.
-            let update: ChunkUpdate =
-                |x, v, f, m, state, dt| unsafe { update_avx512(x, v, f, m, state, dt) };
-            one_evaluation_step(self.force.as_mut_slice(), ctx, cloth, update);
-            return;
-        }
         one_evaluation_step(
             self.force.as_mut_slice(),
             ctx,
             cloth,
-            |x, v, f, m, state, dt| {
-                update_free(x, v, f, m, state, dt, |x, v, a, dt| {
-                    *v += a * dt;
-                    *x += *v * dt;
-                })
-            },
+            Self::update(self.width),
         );
+    }
+
+    /// The update of the free points on the vector unit `width` (the same bits on each).
+    fn update(width: Width) -> ChunkUpdate {
+        match width {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `width` came from `Width::detect`: the processor runs AVX-512F.
+            Width::Avx512 => |x, v, f, m, state, dt| unsafe {
+                update_avx512(UpdateArrays::new(x, v, f, m, state), dt)
+            },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `width` came from `Width::detect`: the processor runs AVX2.
+            Width::Avx2 => |x, v, f, m, state, dt| unsafe {
+                update_avx2(UpdateArrays::new(x, v, f, m, state), dt)
+            },
+            _ => |x, v, f, m, state, dt| update_free(x, v, f, m, state, dt, advance_point),
+        }
     }
 
     /// A step on the calling thread in a run of steps ([`StepContext::continues`]): the
@@ -88,19 +92,105 @@ impl FbEuler {
             c.add_repulsion_forces(settings, &cloth.pos, &cloth.vel, force);
         }
         let (pos, vel, mass, state) = cloth.motion_mut();
-        #[cfg(target_arch = "x86_64")]
-        if self.width == Width::Avx512 {
-            // SAFETY: `width` came from `Width::detect`: the processor runs AVX-512F.
-            unsafe { update_avx512(pos, vel, force, mass, state, dt) };
-            drive_kinematic(cloth, ctx.tau + dt);
-            return;
-        }
-        update_free(pos, vel, force, mass, state, dt, |x, v, a, dt| {
-            *v += a * dt;
-            *x += *v * dt;
-        });
+        Self::update(self.width)(pos, vel, force, mass, state, dt);
         drive_kinematic(cloth, ctx.tau + dt);
     }
+}
+
+/// One free point's step: `v += a Δt`, then `x += v Δt` with the new velocity.
+#[inline(always)]
+fn advance_point(x: &mut DVec3, v: &mut DVec3, a: DVec3, dt: f64) {
+    *v += a * dt;
+    *x += *v * dt;
+}
+
+/// The arrays of a chunk's point update (a [`ChunkUpdate`]'s), for the wide updates: every
+/// point `0..n` is in each (checked), so a group of points can be read with vector loads.
+#[cfg(target_arch = "x86_64")]
+struct UpdateArrays<'a> {
+    pos: &'a mut [DVec3],
+    vel: &'a mut [DVec3],
+    force: &'a [DVec3],
+    mass: &'a [f64],
+    state: &'a [PointState],
+    /// Points, `pos.len()`.
+    n: usize,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<'a> UpdateArrays<'a> {
+    /// The arrays, with `vel` as long as `pos` and `force`, `mass` and `state` at least as long.
+    fn new(
+        pos: &'a mut [DVec3],
+        vel: &'a mut [DVec3],
+        force: &'a [DVec3],
+        mass: &'a [f64],
+        state: &'a [PointState],
+    ) -> Self {
+        const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
+        let n = pos.len();
+        assert!(vel.len() == n && force.len() >= n && mass.len() >= n && state.len() >= n);
+        Self {
+            pos,
+            vel,
+            force,
+            mass,
+            state,
+            n,
+        }
+    }
+}
+
+/// The update of the free points, `a = f / m`, `v += a Δt`, `x += v Δt`, four points (three
+/// registers of interleaved x y z) at a time where all four are free, one at a time in a group
+/// with a driven point (no masked stores: microcoded on AMD): the scalar update's IEEE
+/// operations lane by lane, so the same bits (its three divisions a point, two lanes at a
+/// time in the compiled loop, were 7-8 % of a `drape-capsules` step on Zen 3).
+///
+/// # Safety
+/// The processor runs AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn update_avx2(p: UpdateArrays<'_>, dt: f64) {
+    use std::arch::x86_64::*;
+    let h = _mm256_set1_pd(dt);
+    let full = p.n / 4 * 4;
+    for i in (0..full).step_by(4) {
+        let group = i..i + 4;
+        if p.state[group.clone()]
+            .iter()
+            .any(|s| *s != PointState::Free)
+        {
+            let (x, v) = (&mut p.pos[group.clone()], &mut p.vel[group.clone()]);
+            let (f, m) = (&p.force[group.clone()], &p.mass[group.clone()]);
+            update_free(x, v, f, m, &p.state[group], dt, advance_point);
+            continue;
+        }
+        // SAFETY: points `i..i + 4` are inside all five slices (`UpdateArrays::new`): 12 f64
+        // of each vector slice, 4 masses.
+        unsafe {
+            let m = _mm256_loadu_pd(p.mass.as_ptr().add(i));
+            // each register's lanes hold x y z of points: their masses spread the same way
+            let spread = [
+                _mm256_permute4x64_pd::<0b01_00_00_00>(m),
+                _mm256_permute4x64_pd::<0b10_10_01_01>(m),
+                _mm256_permute4x64_pd::<0b11_11_11_10>(m),
+            ];
+            let f = p.force.as_ptr().add(i).cast::<f64>();
+            let v = p.vel.as_mut_ptr().add(i).cast::<f64>();
+            let x = p.pos.as_mut_ptr().add(i).cast::<f64>();
+            for (r, m) in spread.iter().enumerate() {
+                let a = _mm256_div_pd(_mm256_loadu_pd(f.add(4 * r)), *m);
+                let v1 = _mm256_add_pd(_mm256_loadu_pd(v.add(4 * r)), _mm256_mul_pd(a, h));
+                _mm256_storeu_pd(v.add(4 * r), v1);
+                let x1 = _mm256_add_pd(_mm256_loadu_pd(x.add(4 * r)), _mm256_mul_pd(v1, h));
+                _mm256_storeu_pd(x.add(4 * r), x1);
+            }
+        }
+    }
+    let (x, v) = (&mut p.pos[full..], &mut p.vel[full..]);
+    let (f, m) = (&p.force[full..p.n], &p.mass[full..p.n]);
+    update_free(x, v, f, m, &p.state[full..p.n], dt, advance_point);
 }
 
 /// The update of the free points, `a = f / m`, `v += a Δt`, `x += v Δt`, eight points (three
@@ -112,19 +202,16 @@ impl FbEuler {
 /// The processor runs AVX-512F.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn update_avx512(
-    pos: &mut [DVec3],
-    vel: &mut [DVec3],
-    force: &[DVec3],
-    mass: &[f64],
-    state: &[crate::cloth::PointState],
-    dt: f64,
-) {
-    use crate::cloth::PointState;
+unsafe fn update_avx512(arrays: UpdateArrays<'_>, dt: f64) {
     use std::arch::x86_64::*;
-    const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
-    let n = pos.len();
-    assert!(vel.len() == n && force.len() >= n && mass.len() >= n && state.len() >= n);
+    let UpdateArrays {
+        pos,
+        vel,
+        force,
+        mass,
+        state,
+        n,
+    } = arrays;
     let h = _mm512_set1_pd(dt);
     // each register's lanes hold x y z of points: their masses spread the same way
     let spread = [
@@ -175,6 +262,52 @@ unsafe fn update_avx512(
 mod tests {
     use crate::{Solver, scenes};
     use glam::DVec3;
+
+    #[test]
+    fn the_wide_point_updates_give_the_scalar_bits() {
+        use super::{FbEuler, advance_point, update_free};
+        use crate::cloth::PointState;
+        use crate::spring_runs::test_noise;
+        use crate::spring_runs_wide::Width;
+        // 23 points (groups of four and a remainder), some pinned or attached
+        let n = 23;
+        let mut seed = 11;
+        let mut noise = |s: f64| {
+            DVec3::new(
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+            ) * s
+        };
+        let pos: Vec<DVec3> = (0..n).map(|_| noise(0.5)).collect();
+        let vel: Vec<DVec3> = (0..n).map(|_| noise(2.0)).collect();
+        let force: Vec<DVec3> = (0..n).map(|_| noise(0.01)).collect();
+        let mass: Vec<f64> = (0..n).map(|i| 1e-3 * (1.0 + i as f64 * 0.37)).collect();
+        let state: Vec<PointState> = (0..n)
+            .map(|i| match i {
+                5 => PointState::Pinned,
+                14 => PointState::Attached,
+                _ => PointState::Free,
+            })
+            .collect();
+        let dt = 1.0 / 1920.0;
+        let (mut x0, mut v0) = (pos.clone(), vel.clone());
+        update_free(&mut x0, &mut v0, &force, &mass, &state, dt, advance_point);
+        assert_ne!(x0, pos);
+        assert_eq!(
+            (x0[5], v0[14]),
+            (pos[5], vel[14]),
+            "driven points untouched"
+        );
+        for width in [Width::Avx2, Width::Avx512] {
+            if !width.available() {
+                continue;
+            }
+            let (mut x, mut v) = (pos.clone(), vel.clone());
+            FbEuler::update(width)(&mut x, &mut v, &force, &mass, &state, dt);
+            assert_eq!((x, v), (x0.clone(), v0.clone()), "{width:?}");
+        }
+    }
 
     #[test]
     fn an_advance_gives_the_bits_of_its_steps_taken_one_by_one() {
