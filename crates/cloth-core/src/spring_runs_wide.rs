@@ -186,11 +186,10 @@ unsafe fn add_avx2<const DAMPED: bool>(
 /// `vperm2f128` and three in-lane shuffles, the four square roots and divisions done in one
 /// 256-bit instruction each (the compiled loop did them two lanes at a time, at half the
 /// divider's throughput on Zen 3), and the coefficients spread back over the interleaved form
-/// by one `vpermpd` a register. A run is taken in chunks of up to [`CHUNK`] blocks: first the
-/// coefficients of all of them (independent of each other, so the processor overlaps their
-/// long chains of square root and division), then their forces are added in block order (a
-/// block done whole, from loads to stores, is one chain of about 75 cycles that the processor
-/// could not overlap with the next).
+/// by one `vpermpd` a register. Along a run each block's coefficients are computed before the
+/// previous block's forces are added: a block done whole, from loads to stores, is one chain
+/// of about 75 cycles (square root, division) that the processor could not overlap with the
+/// next, so the divider waited for the stores and the stores for the divider.
 ///
 /// The row runs (offsets 1 and 2) do not store a block's `a` ends and load them back shifted
 /// as its `b` ends: on Zen 3 a load that overlaps part of a just-stored register cannot take
@@ -217,10 +216,6 @@ mod avx2 {
 
     /// Eight interleaved points (a block's ends): six registers.
     type Eight = [__m256d; 6];
-
-    /// Blocks whose coefficients are computed before their forces are added (64 springs: the
-    /// coefficients are 16 registers on the stack).
-    const CHUNK: usize = 8;
 
     impl<const DAMPED: bool> SpringPass for AddForces<'_, DAMPED, AVX2> {
         #[inline(always)]
@@ -255,9 +250,9 @@ mod avx2 {
         fn run(&mut self, layout: &RunLayout, run: Run) {
             // SAFETY: as in `block`.
             match run.offset {
-                1 => unsafe { run_chunks::<DAMPED, 1>(self, layout, run) },
-                2 => unsafe { run_chunks::<DAMPED, 2>(self, layout, run) },
-                _ => unsafe { run_chunks::<DAMPED, 0>(self, layout, run) },
+                1 => unsafe { run_wide::<DAMPED, 1>(self, layout, run) },
+                2 => unsafe { run_wide::<DAMPED, 2>(self, layout, run) },
+                _ => unsafe { run_wide::<DAMPED, 0>(self, layout, run) },
             }
         }
     }
@@ -555,14 +550,14 @@ mod avx2 {
         *prev = f;
     }
 
-    /// One run in chunks of up to [`CHUNK`] blocks (the coefficients of a chunk, then its
-    /// forces in block order), then its tail. `CARRY` 0: any offset, each block's `a` ends then
+    /// One run, block by block with each block's coefficients computed before the previous
+    /// block's forces are added, then its tail. `CARRY` 0: any offset, each block's `a` ends then
     /// its `b` ends ([`add_sub`]); 1 or 2: the run's offset, each block through [`carried`],
     /// the last block's updates of its last `CARRY` `b` ends made after it and the tail as a
     /// block of eight in the one-by-one order.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn run_chunks<const DAMPED: bool, const CARRY: usize>(
+    fn run_wide<const DAMPED: bool, const CARRY: usize>(
         pass: &mut AddForces<'_, DAMPED, AVX2>,
         layout: &RunLayout,
         run: Run,
@@ -577,39 +572,45 @@ mod avx2 {
         );
         let full = len / BLOCK * BLOCK;
         let mut prev = [_mm256_setzero_pd(); 6];
-        let mut j = 0;
-        while j < full {
-            let blocks = ((full - j) / BLOCK).min(CHUNK);
-            let mut coefs = [[_mm256_setzero_pd(); 2]; CHUNK];
-            for (i, coef) in coefs.iter_mut().enumerate().take(blocks) {
-                let (p, [rest, k, damping]) =
-                    (first + j + BLOCK * i, layout.consts(start + j + BLOCK * i));
-                // SAFETY: the run's points `first..first + offset + len` are inside `pos`,
-                // `vel` and `out` (asserted), and so those of its full blocks.
-                *coef = unsafe {
-                    coefficients::<DAMPED>(
-                        pos,
-                        vel,
-                        p,
-                        p + offset,
-                        [rest.as_slice(), k, damping],
-                        BLOCK,
-                    )
-                };
+        let blocks = full / BLOCK;
+        let coefficients_of = |i: usize| {
+            let (p, [rest, k, damping]) = (first + BLOCK * i, layout.consts(start + BLOCK * i));
+            // SAFETY: the run's points `first..first + offset + len` are inside `pos`, `vel`
+            // and `out` (asserted), and so those of its full blocks.
+            unsafe {
+                coefficients::<DAMPED>(
+                    pos,
+                    vel,
+                    p,
+                    p + offset,
+                    [rest.as_slice(), k, damping],
+                    BLOCK,
+                )
             }
-            for (i, coef) in coefs.iter().enumerate().take(blocks) {
-                let p = first + j + BLOCK * i;
-                // SAFETY: as above.
-                unsafe {
-                    let f = forces(pos, p, p + offset, *coef);
-                    if CARRY == 0 {
-                        add_sub(pass.out, p, p + offset, &f, &f);
-                    } else {
-                        carried::<CARRY>(pass.out, p, &mut prev, f);
-                    }
+        };
+        let mut coef = [_mm256_setzero_pd(); 2];
+        if blocks > 0 {
+            coef = coefficients_of(0);
+        }
+        for i in 0..blocks {
+            // the next block's coefficients before this block's forces: the divider works on
+            // one while the other ports add the other
+            let next = if i + 1 < blocks {
+                coefficients_of(i + 1)
+            } else {
+                coef
+            };
+            let p = first + BLOCK * i;
+            // SAFETY: as above.
+            unsafe {
+                let f = forces(pos, p, p + offset, coef);
+                if CARRY == 0 {
+                    add_sub(pass.out, p, p + offset, &f, &f);
+                } else {
+                    carried::<CARRY>(pass.out, p, &mut prev, f);
                 }
             }
-            j += BLOCK * blocks;
+            coef = next;
         }
         let (a, m) = (first + full, len - full);
         if CARRY == 0 {
