@@ -5,10 +5,12 @@
 //! The environment variable `HULA_CAD_VECTOR_WIDTH` (`baseline`, `avx2`, `avx512`) caps the
 //! choice, so that one width can be measured against another with one build.
 //!
-//! AVX2 is the same Rust code as the baseline (the block sweep is written so that the compiler
-//! vectorises it), compiled with the wider instruction set enabled. AVX-512 has its own block
-//! written with intrinsics ([`avx512`]): the compiled AVX-512 loop was the slowest of the three
-//! on the benchmark machine (201 M springs/s against 254 for SSE2; the intrinsics: 387-405).
+//! AVX2 and AVX-512 have their own blocks written with intrinsics ([`avx2`], [`avx512`]): the
+//! compiled AVX-512 loop was the slowest of the three on the Xeon of earlier sessions (201 M
+//! springs/s against 254 for SSE2; the intrinsics: 387-405), and the compiled AVX2 loop took
+//! the square roots and divisions two lanes at a time, half the divider's throughput on Zen 3
+//! (166 M springs/s on `drape-capsules`; the intrinsics: 297-323). The pooled chunks
+//! (`add_in`) take the compiled AVX2 loop.
 //! Every width does the same IEEE operations in the same order (add, multiply, divide, square
 //! root, all correctly rounded; nothing is contracted into fused multiply-adds), so the forces
 //! are bit for bit those of the baseline (tested).
