@@ -83,16 +83,27 @@ impl Entry {
             && self.lo[2] <= o.hi[2]
             && o.lo[2] <= self.hi[2]
     }
+
+    /// The column of the lowest corner of this box's and `o`'s overlap (its two indices
+    /// across): the one column where the pair is judged, so it is reported once.
+    #[inline]
+    fn overlap_column(&self, o: &Entry) -> (u32, u32) {
+        let low = (1 << COLUMN_BITS) - 1;
+        (
+            (self.column >> COLUMN_BITS).max(o.column >> COLUMN_BITS),
+            (self.column & low).max(o.column & low),
+        )
+    }
 }
 
-/// The columns of one pairing (points with triangles, edges with edges): the sweep axis and
-/// the two axes across, the origin and the columns per metre, the number of slots.
+/// The columns of one pairing (points with triangles, edges with edges): the columns per
+/// metre, the number of slots (less one), the sweep axis and the two axes across, the origin.
 #[derive(Clone, Copy, Debug, Default)]
 struct Grid {
-    axes: [usize; 3],
-    origin: [f64; 2],
     inv_cell: f64,
     mask: u32,
+    axes: [usize; 3],
+    origin: [f64; 2],
 }
 
 impl Grid {
@@ -703,10 +714,7 @@ impl BroadPhase {
         if !a.overlap_across(b) {
             return;
         }
-        let m = COLUMN_BITS;
-        let low = (1 << m) - 1;
-        let ca = (a.column >> m).max(b.column >> m);
-        let cb = (a.column & low).max(b.column & low);
+        let (ca, cb) = a.overlap_column(b);
         if grid.slot(ca, cb) != s {
             return;
         }
@@ -767,8 +775,6 @@ impl BroadPhase {
         let grid = self.grid(want);
         let (e, c_lo, c_hi) = grid.entry(self.lo[id], self.hi[id], id as u32);
         let (sorted, changed) = (&self.sorted[want.index()], &self.changed[want.index()]);
-        let m = COLUMN_BITS;
-        let low = (1 << m) - 1;
         for a in c_lo[0]..=c_hi[0] {
             for b in c_lo[1]..=c_hi[1] {
                 let s = grid.slot(a, b);
@@ -776,11 +782,7 @@ impl BroadPhase {
                     let other = o.id as usize;
                     // judged in one column only: the one holding the lowest corner of the
                     // overlap
-                    if other == id
-                        || (e.column >> m).max(o.column >> m) != a
-                        || (e.column & low).max(o.column & low) != b
-                        || !self.overlap(id, other)
-                    {
+                    if other == id || e.overlap_column(o) != (a, b) || !self.overlap(id, other) {
                         return;
                     }
                     f(other);

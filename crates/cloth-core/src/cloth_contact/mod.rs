@@ -165,6 +165,10 @@ pub(crate) struct ClothContact {
     /// point stays within [`SKIN`] of its window.
     window_lo: Vec<DVec3>,
     window_hi: Vec<DVec3>,
+    /// How far each point may travel while it keeps its window, m: the window's diagonal, at
+    /// most [`MAX_TRAVEL`]. Scratch of the narrow phase, taken from the windows at its start
+    /// (once a point, not once for each of the hundreds of box pairs it is in).
+    travel: Vec<f64>,
     /// The points out of their windows at this check.
     moved: Vec<u32>,
     /// Whether the candidates and windows are of this cloth's state (false before the first
@@ -361,43 +365,11 @@ impl ClothContact {
         for i in 0..now.len() {
             self.set_window(i, prev[i], now[i]);
         }
-        self.broad.rebuild(
-            &self.window_lo,
-            &self.window_hi,
-            box_pad(h),
-            &self.edges,
-            &self.triangles,
-        );
+        self.fit_boxes(h, Reported::All);
         let t1 = Instant::now();
         self.vf.clear();
         self.ee.clear();
-        let Self {
-            triangles,
-            edges,
-            broad,
-            vf,
-            ee,
-            old_vf,
-            old_ee,
-            window_lo,
-            window_hi,
-            ..
-        } = self;
-        let narrow = Narrow {
-            triangles,
-            edges,
-            prev,
-            inv_mass,
-            window_lo,
-            window_hi,
-            old_vf,
-            old_ee,
-            h,
-            edge0: broad.edge_base(),
-            tri0: broad.triangle_base(),
-        };
-        broad.point_triangle_pairs(|p, t| narrow.vertex_face(p, t, vf));
-        broad.edge_pairs(|a, b| narrow.edge_edge(a, b, ee));
+        self.narrow_phase(prev, inv_mass, h, Reported::All);
         self.timing.broad_phase_s += (t1 - t0).as_secs_f64();
         self.timing.narrow_phase_s += t1.elapsed().as_secs_f64();
         self.timing.collection_s += t0.elapsed().as_secs_f64();
@@ -425,27 +397,17 @@ impl ClothContact {
             let i = self.moved[k] as usize;
             self.set_window(i, prev[i], now[i]);
         }
-        self.broad.refit(
-            &self.moved,
-            &self.window_lo,
-            &self.window_hi,
-            box_pad(h),
-            &self.edges,
-            &self.triangles,
-        );
+        self.fit_boxes(h, Reported::Renewed);
         let t1 = Instant::now();
+        let edge_count = self.edges.len();
         let Self {
-            triangles,
-            edges,
+            gone_vf,
+            gone_ee,
             broad,
             vf,
             ee,
             old_vf,
             old_ee,
-            gone_vf,
-            gone_ee,
-            window_lo,
-            window_hi,
             ..
         } = self;
         let (edge0, tri0) = (broad.edge_base(), broad.triangle_base());
@@ -469,20 +431,67 @@ impl ClothContact {
             !gone
         });
         old_vf.group(now.len(), gone_vf, |c| c.point);
-        old_ee.group(edges.len(), gone_ee, |c| c.a);
+        old_ee.group(edge_count, gone_ee, |c| c.a);
+        self.narrow_phase(prev, inv_mass, h, Reported::Renewed);
+        self.broad.end_refit();
+        self.timing.broad_phase_s += (t1 - t0).as_secs_f64();
+        self.timing.narrow_phase_s += t1.elapsed().as_secs_f64();
+    }
+
+    /// Gives the grid the boxes of the windows grown by [`box_pad`] for thickness `h` (m):
+    /// every box sorted again ([`Reported::All`]), or those of the points `self.moved` and of
+    /// their edges and triangles refitted ([`Reported::Renewed`]).
+    fn fit_boxes(&mut self, h: f64, which: Reported) {
+        let (lo, hi, pad) = (&self.window_lo, &self.window_hi, box_pad(h));
+        let (edges, triangles) = (&self.edges, &self.triangles);
+        match which {
+            Reported::All => self.broad.rebuild(lo, hi, pad, edges, triangles),
+            Reported::Renewed => self.broad.refit(&self.moved, lo, hi, pad, edges, triangles),
+        }
+    }
+
+    /// The narrow phase of a collection ([`Reported::All`]: every box pair of the sweeps) or
+    /// of a renewal ([`Reported::Renewed`]: the pairs of the renewed boxes' queries), on
+    /// positions `prev` (m) with inverse masses `inv_mass` (1/kg) and thickness `h` (m): the
+    /// pairs [`Narrow`] keeps are pushed to the candidates.
+    fn narrow_phase(&mut self, prev: &[DVec3], inv_mass: &[f64], h: f64, reported: Reported) {
+        let Self {
+            triangles,
+            edges,
+            broad,
+            vf,
+            ee,
+            old_vf,
+            old_ee,
+            window_lo,
+            window_hi,
+            travel,
+            ..
+        } = self;
+        travel.clear();
+        travel.extend(
+            window_lo
+                .iter()
+                .zip(window_hi.iter())
+                .map(|(lo, hi)| (*hi - *lo).length().min(MAX_TRAVEL)),
+        );
         let narrow = Narrow {
             triangles,
             edges,
             prev,
             inv_mass,
-            window_lo,
-            window_hi,
+            travel,
             old_vf,
             old_ee,
             h,
-            edge0,
-            tri0,
+            edge0: broad.edge_base(),
+            tri0: broad.triangle_base(),
         };
+        if reported == Reported::All {
+            broad.point_triangle_pairs(|p, t| narrow.vertex_face(p, t, vf));
+            broad.edge_pairs(|a, b| narrow.edge_edge(a, b, ee));
+            return;
+        }
         for &id in broad.renewed() {
             let id = id as usize;
             match broad.kind(id) {
@@ -500,9 +509,6 @@ impl ClothContact {
                 }),
             }
         }
-        broad.end_refit();
-        self.timing.broad_phase_s += (t1 - t0).as_secs_f64();
-        self.timing.narrow_phase_s += t1.elapsed().as_secs_f64();
     }
 
     /// Projects every candidate once (Gauss-Seidel, in collection order) on positions `pos`
@@ -637,6 +643,14 @@ impl ClothContact {
     }
 }
 
+/// Which box pairs a narrow phase takes: all of a full collection's sweeps, or those of the
+/// renewed boxes' queries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Reported {
+    All,
+    Renewed,
+}
+
 /// The narrow phase of one collection or renewal: which box pairs the grid reports are kept
 /// as candidates, with their sides.
 struct Narrow<'a> {
@@ -646,8 +660,8 @@ struct Narrow<'a> {
     prev: &'a [DVec3],
     /// Inverse masses, 1/kg.
     inv_mass: &'a [f64],
-    window_lo: &'a [DVec3],
-    window_hi: &'a [DVec3],
+    /// Each point's travel within its window, m ([`ClothContact::travel`]).
+    travel: &'a [f64],
     /// Candidates given up, whose sides a pair found again keeps.
     old_vf: &'a Remembered<VertexFace>,
     old_ee: &'a Remembered<EdgeEdge>,
@@ -663,10 +677,7 @@ impl Narrow<'_> {
     /// (bounded by [`MAX_TRAVEL`]).
     #[inline]
     fn travel(&self, i: u32) -> f64 {
-        let i = i as usize;
-        (self.window_hi[i] - self.window_lo[i])
-            .length()
-            .min(MAX_TRAVEL)
+        self.travel[i as usize]
     }
 
     /// The reach of a pair: the thickness, the skins and the travel, m. Two points within the
