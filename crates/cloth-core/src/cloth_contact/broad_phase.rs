@@ -4,8 +4,8 @@
 //! Every primitive has an axis-aligned box: a point's box is its window (its motion over the
 //! substep, stretched along it), grown by half the contact radius and the skin; an edge's and
 //! a triangle's box is the union of their corners' boxes. Each kind's boxes are sorted into
-//! **columns**: a uniform grid over the two shorter axes of the world (cells as wide as the
-//! mean triangle box for points and triangles, as the mean edge box for edges), the columns
+//! **columns**: a uniform grid over the two shorter axes of the world (cells [`COLUMN_WIDTH`]
+//! mean triangle boxes wide for points and triangles, mean edge boxes for edges), the columns
 //! hashed into slots, each slot's boxes in one run of a flat array (a counting sort by slot)
 //! sorted along the longest axis, as `f32` boxes rounded outwards beside their ids. Pairs are
 //! found by a sweep along that axis within each slot (sweep and prune: a box meets only the
@@ -60,6 +60,13 @@ enum Slot {
 /// Above this fraction of the boxes changed since the last sort, all are sorted again (the
 /// second set of columns, sorted again at every refit, would cost more).
 const RESORT_FRACTION: f64 = 0.2;
+
+/// How wide a column is, in mean boxes of its kind (the boxes' longest sides). Measured on the
+/// default skirt (docs/self-contact.md, "Cheaper renewals and collections (session 9)"): at
+/// 1 a renewal's queries spend most of their time in the binary searches into the slots of
+/// the columns a box covers; 2 takes about an eighth off the contact's CPU time, 0.5 and 0.33
+/// cost 1.4 and 1.9 times as much as 1, and 3 or 4 save no more than 2.
+const COLUMN_WIDTH: f64 = 2.0;
 
 /// Bits of a column index along one axis (a column is packed into one `u32`).
 const COLUMN_BITS: u32 = 15;
@@ -336,8 +343,8 @@ impl BroadPhase {
 
     /// Sets up the boxes of the mesh and sorts them into their columns: point `i`'s box is
     /// `point_lo[i] ..= point_hi[i]` (m) grown by `pad` (m) on every side; edges and triangles
-    /// take the union of their corners' boxes. The columns are as wide as the mean triangle box
-    /// (points and triangles) and the mean edge box (edges).
+    /// take the union of their corners' boxes. The columns are [`COLUMN_WIDTH`] mean triangle
+    /// boxes wide (points and triangles), mean edge boxes (edges).
     pub(crate) fn rebuild(
         &mut self,
         point_lo: &[DVec3],
@@ -407,7 +414,7 @@ impl BroadPhase {
             } else {
                 0.0
             };
-            let side = mean.max(span / f64::from(1u32 << COLUMN_BITS));
+            let side = (COLUMN_WIDTH * mean).max(span / f64::from(1u32 << COLUMN_BITS));
             Grid {
                 axes,
                 origin,
