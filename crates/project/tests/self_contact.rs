@@ -3,7 +3,8 @@
 //! included before), where with it off every frame has thousands of crossing pairs
 //! (docs/self-contact.md). A scene put back to a checkpoint taken with the contact on (its
 //! candidates, their sides and the untangling's state in the solver's snapshot) re-simulates
-//! the frames after it bit for bit, as the frame cache needs.
+//! the frames after it bit for bit, as the frame cache needs; so does a scene put back to the
+//! drape ([`Scene::reset_drape`], [`Scene::seek`]), whose snapshot holds the contact too.
 
 use project::{Project, Scene};
 use std::path::Path;
@@ -24,6 +25,16 @@ fn the_default_skirt_dances_two_seconds_without_crossing_itself() {
     let mut project = Project::default();
     project.simulation.solver.self_contact.enabled = true;
     let mut scene = Scene::build(&project, Path::new(".")).expect("the default scene");
+    // the first frames after the drape, on an independent copy of the scene
+    let head = 4;
+    let mut first = scene.clone();
+    let head_frames: Vec<Vec<u64>> = (0..head)
+        .map(|_| {
+            first.step_frame();
+            bits(&first)
+        })
+        .collect();
+    drop(first);
     let stats = project::simulate(&mut scene, 1.75, None);
     let checkpoint = scene.checkpoint();
     let tail = 15;
@@ -60,4 +71,16 @@ fn the_default_skirt_dances_two_seconds_without_crossing_itself() {
             k + 1
         );
     }
+    // back to the drape two seconds later (the contact's candidates are then those of 2 s):
+    // the first frames again, bit for bit, after a reset and after a seek
+    scene.reset_drape();
+    for (k, want) in head_frames.iter().enumerate() {
+        scene.step_frame();
+        assert!(&bits(&scene) == want, "frame {} after the reset", k + 1);
+    }
+    let dt = scene.frame_dt();
+    scene.seek(2.0 * dt);
+    assert!(&bits(&scene) == &head_frames[1], "the seek to frame 2");
+    scene.step_frame();
+    assert!(&bits(&scene) == &head_frames[2], "frame 3 after the seek");
 }

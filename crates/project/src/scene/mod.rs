@@ -39,7 +39,8 @@ use crate::document::{AvatarChoice, InvalidProject, Project};
 use crate::paths;
 use body_capsules::{Avatar, AvatarError, SkinVolume, SkinnedPose};
 use cloth_core::{
-    Capsule, Cloth, PointState, SelfIntersections, Solver, StrainScratch, StrainStats, energy,
+    Capsule, Cloth, PointState, SelfIntersections, Solver, SolverSnapshot, StrainScratch,
+    StrainStats, energy,
 };
 use glam::{DMat4, DVec3};
 use pattern::{BodyMeasurements, PrintTexture, SkirtMesh};
@@ -208,7 +209,10 @@ pub struct Scene {
     fit: WaistFit,
     skirt: SkirtMesh,
     cloth: Cloth,
-    draped: Cloth,
+    /// The cloth's and solver's moving state at the end of the drape (time 0), the cloth-cloth
+    /// contact's candidates, sides and untangling included: what [`Scene::reset_drape`] puts
+    /// back whole, so that a run from it is the first run again, bit for bit.
+    draped: SolverSnapshot,
     solver: Solver,
     time: f64,
     caps_now: Vec<Capsule>,
@@ -387,7 +391,7 @@ impl Scene {
             dancer,
             fit,
             skirt,
-            draped: cloth.clone(),
+            draped: solver.snapshot(&cloth),
             cloth,
             solver,
             time: 0.0,
@@ -434,7 +438,7 @@ impl Scene {
         }
         self.time = 0.0;
         self.solver.set_time(0.0);
-        self.draped = self.cloth.clone();
+        self.draped = self.solver.snapshot(&self.cloth);
         Ok(())
     }
 
@@ -582,11 +586,16 @@ impl Scene {
         (n, start.elapsed().as_secs_f64() * 1e3)
     }
 
-    /// Back to the draped state at time 0.
+    /// Back to the draped state at time 0: the cloth and the solver's moving state as the drape
+    /// left them ([`Solver::restore`], the cloth-cloth contact's candidates and sides included;
+    /// the fabric's constants stay those of now), so the frames that follow are those that
+    /// followed the drape, bit for bit, while the physics is unchanged.
     pub fn reset_drape(&mut self) {
-        self.cloth.clone_from(&self.draped);
+        self.solver
+            .restore(&mut self.cloth, &self.draped)
+            .expect("the scene's own cloth");
         self.time = 0.0;
-        self.solver.set_time(0.0);
+        self.frames_since_figures = 0;
         self.dancer.pose_at(0.0, 1.0);
         self.hips_now = self.dancer.hips_matrix();
         self.dancer.capsules_into(&mut self.caps_now);
@@ -876,7 +885,6 @@ impl Scene {
         if let Some(from) = constants {
             self.solver
                 .adopt_constants(&mut self.cloth, from)
-                .and_then(|()| self.draped.adopt_constants(from))
                 .expect("same topology, checked above");
         }
         if let Some(mut s) = new_skirt {
@@ -901,7 +909,7 @@ impl Scene {
         })
     }
 
-    /// The cloth of `project`'s fabric on this scene's mesh: the draped cloth with the masses
+    /// The cloth of `project`'s fabric on this scene's mesh: the live cloth with the masses
     /// and spring constants that [`pattern::SkirtMesh::respring`] gives the mesh for the fabric
     /// as simulated, which a fabric edit hands to the live cloth. `None` when the mesh refuses
     /// (its cloth is not the one it was built with): the caller rebuilds. The scene is left as
@@ -917,7 +925,7 @@ impl Scene {
                 layer.own_fabric = Some(project.simulation.simulated_fabric(own));
             }
         }
-        self.skirt.cloth = self.draped.clone();
+        self.skirt.cloth = self.cloth.clone();
         let resprung = self.skirt.respring(&fabric);
         let cloth = std::mem::take(&mut self.skirt.cloth);
         match resprung {
