@@ -628,9 +628,10 @@ fn contact_scene_settings() -> SimSettings {
 /// Areal density of the fabric of [`pau_tube`], [`fold_drop`] and [`twist_tube`], kg/m².
 const FABRIC_AREAL_DENSITY: f64 = 0.15;
 
-/// The springs of [`pau_tube`], [`fold_drop`] and [`twist_tube`]: structural 20 N/m, shear
-/// 5 N/m, bending 0.5 N/m, each with a 0.002 N s/m dashpot.
-fn fabric_springs() -> GridSprings {
+/// The springs of [`pau_tube`], [`fold_drop`] and [`twist_tube`] (and of the untangling
+/// tests' sheets): structural 20 N/m, shear 5 N/m, bending 0.5 N/m, each with a 0.002 N s/m
+/// dashpot.
+pub fn fabric_springs() -> GridSprings {
     let sp = |k: f64| SpringParams {
         stiffness: k,
         damping: 0.002,

@@ -4,10 +4,10 @@
 //! with the contact off they stay crossed, and the run is bit for bit that of a solver
 //! without a contact mesh. Gravity is off, so nothing but the untangling separates them.
 
-use cloth_core::scenes::BenchScene;
+use cloth_core::scenes::{self, BenchScene};
 use cloth_core::{
-    Cloth, GridSprings, Integrator, SelfIntersections, SimSettings, Solver, SpringKind,
-    SpringParams, grid_triangles,
+    Cloth, Integrator, SelfIntersections, SimSettings, Solver, SpringKind, SpringParams,
+    grid_triangles,
 };
 use glam::DVec3;
 
@@ -20,22 +20,17 @@ const METHODS: [(Integrator, f64); 2] = [
     (Integrator::FbEuler, 1.0 / 1920.0),
 ];
 
-/// The fabric of the contact scenes (structural 20 N/m, shear 5, bending 0.5, dashpots).
-fn springs() -> GridSprings {
-    let sp = |k: f64| SpringParams {
-        stiffness: k,
-        damping: 0.002,
-    };
-    GridSprings {
-        structural: sp(20.0),
-        shear: sp(5.0),
-        bending: sp(0.5),
-    }
-}
-
 /// A grid sheet of `nx` x `ny` points of that fabric from `origin` along `du` and `dv`.
 fn sheet(nx: usize, ny: usize, origin: DVec3, du: DVec3, dv: DVec3) -> Cloth {
-    Cloth::grid(nx, ny, origin, du, dv, 0.15 * SPACING * SPACING, springs())
+    Cloth::grid(
+        nx,
+        ny,
+        origin,
+        du,
+        dv,
+        0.15 * SPACING * SPACING,
+        scenes::fabric_springs(),
+    )
 }
 
 /// `b`'s points and springs added after `a`'s (two sheets of one cloth).
@@ -97,7 +92,7 @@ fn sheets_through_each_other() -> Tangle {
 fn sheet_folded_through_itself() -> Tangle {
     let (nx, ny) = (13, 5);
     // no bending springs: nothing unfolds the flap but the untangling
-    let mut springs = springs();
+    let mut springs = scenes::fabric_springs();
     springs.bending.stiffness = 0.0;
     let mut cloth = Cloth::grid(
         nx,
