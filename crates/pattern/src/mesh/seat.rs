@@ -479,36 +479,21 @@ mod tests {
             let c = body.hips_origin + DVec3::new(x, 0.0, 0.0);
             [Capsule::new(c - DVec3::X * 0.08, c + DVec3::X * 0.08, 0.15)]
         };
-        let (c0, c1, c2) = (body_at(0.0), body_at(0.01), body_at(0.02));
-        let ends = |a: f64, ca, b: f64, cb| [(hips(a), ca), (hips(b), cb)];
         let (clearance, dt) = (0.006, 1.0 / 60.0);
+        // one frame, the hips moving from `a` to `b` (m along x), seated with `scratch`
+        let frame = |cloth: &mut Cloth, a: f64, b: f64, scratch: &mut RowScratch| {
+            let (ca, cb) = (body_at(a), body_at(b));
+            let ends = [(hips(a), &ca[..]), (hips(b), &cb[..])];
+            m.set_targets(cloth, ends, clearance, dt, scratch);
+        };
         // two frames in a row with one scratch: the second starts from the first's end
         let mut chained = m.cloth.clone();
         let mut scratch = RowScratch::default();
-        m.set_targets(
-            &mut chained,
-            ends(0.0, &c0[..], 0.01, &c1[..]),
-            clearance,
-            dt,
-            &mut scratch,
-        );
-        m.set_targets(
-            &mut chained,
-            ends(0.01, &c1[..], 0.02, &c2[..]),
-            clearance,
-            dt,
-            &mut scratch,
-        );
+        frame(&mut chained, 0.0, 0.01, &mut scratch);
+        frame(&mut chained, 0.01, 0.02, &mut scratch);
         // the second frame alone, seated from scratch
         let mut fresh = m.cloth.clone();
-        let mut new_scratch = RowScratch::default();
-        m.set_targets(
-            &mut fresh,
-            ends(0.01, &c1[..], 0.02, &c2[..]),
-            clearance,
-            dt,
-            &mut new_scratch,
-        );
+        frame(&mut fresh, 0.01, 0.02, &mut RowScratch::default());
         assert_eq!(chained.target_positions(), fresh.target_positions());
         assert_eq!(chained.target_velocities(), fresh.target_velocities());
         assert_ne!(
@@ -525,21 +510,9 @@ mod tests {
             "the capsule seats the rows ({pushed} points moved)"
         );
         // a frame that does not start where the last ended is seated again
-        m.set_targets(
-            &mut chained,
-            ends(0.0, &c0[..], 0.01, &c1[..]),
-            clearance,
-            dt,
-            &mut scratch,
-        );
+        frame(&mut chained, 0.0, 0.01, &mut scratch);
         let mut again = m.cloth.clone();
-        m.set_targets(
-            &mut again,
-            ends(0.0, &c0[..], 0.01, &c1[..]),
-            clearance,
-            dt,
-            &mut RowScratch::default(),
-        );
+        frame(&mut again, 0.0, 0.01, &mut RowScratch::default());
         assert_eq!(chained.target_positions(), again.target_positions());
         assert_eq!(chained.target_velocities(), again.target_velocities());
     }
