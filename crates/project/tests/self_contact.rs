@@ -80,7 +80,7 @@ fn the_default_skirt_dances_two_seconds_without_crossing_itself() {
     }
     let dt = scene.frame_dt();
     scene.seek(2.0 * dt);
-    assert!(&bits(&scene) == &head_frames[1], "the seek to frame 2");
+    assert!(bits(&scene) == head_frames[1], "the seek to frame 2");
     scene.step_frame();
-    assert!(&bits(&scene) == &head_frames[2], "frame 3 after the seek");
+    assert!(bits(&scene) == head_frames[2], "frame 3 after the seek");
 }
