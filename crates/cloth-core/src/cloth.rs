@@ -497,6 +497,35 @@ fn add_grid_springs(
 }
 
 #[cfg(test)]
+impl Cloth {
+    /// The tests' hanging sheet: a grid of `columns` x `rows` points in 0.1 m cells down from
+    /// the origin (10 g each, every spring 10 N/m), its top row pinned.
+    pub(crate) fn hanging_grid(columns: usize, rows: usize) -> Self {
+        let p = SpringParams {
+            stiffness: 10.0,
+            damping: 0.0,
+        };
+        let mut c = Cloth::grid(
+            columns,
+            rows,
+            DVec3::ZERO,
+            DVec3::X * 0.1,
+            DVec3::NEG_Y * 0.1,
+            0.01,
+            GridSprings {
+                structural: p,
+                shear: p,
+                bending: p,
+            },
+        );
+        for i in 0..columns {
+            c.pin(i as u32);
+        }
+        c
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 

@@ -733,27 +733,7 @@ mod tests {
     /// A 9 x 12 grid of 0.1 m cells (more than 64 structural springs: several words), top row
     /// pinned, every point moved by a different amount: the cloth, inverse masses, positions.
     fn stretched_grid() -> (Cloth, Vec<f64>, Vec<DVec3>) {
-        use crate::cloth::GridSprings;
-        let p = SpringParams {
-            stiffness: 10.0,
-            damping: 0.0,
-        };
-        let mut c = Cloth::grid(
-            9,
-            12,
-            DVec3::ZERO,
-            DVec3::X * 0.1,
-            DVec3::NEG_Y * 0.1,
-            0.01,
-            GridSprings {
-                structural: p,
-                shear: p,
-                bending: p,
-            },
-        );
-        for i in 0..9 {
-            c.pin(i);
-        }
+        let c = Cloth::hanging_grid(9, 12);
         let w: Vec<f64> = (0..c.len())
             .map(|i| if i < 9 { 0.0 } else { 100.0 })
             .collect();

@@ -163,31 +163,11 @@ impl Tethers {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cloth::{GridSprings, SpringParams};
 
     #[test]
     fn a_column_is_tethered_to_its_top_by_its_rest_length() {
         // a 3 x 5 grid of 0.1 m cells, top row pinned
-        let p = SpringParams {
-            stiffness: 100.0,
-            damping: 0.0,
-        };
-        let mut c = Cloth::grid(
-            3,
-            5,
-            DVec3::ZERO,
-            DVec3::X * 0.1,
-            DVec3::NEG_Y * 0.1,
-            0.01,
-            GridSprings {
-                structural: p,
-                shear: p,
-                bending: p,
-            },
-        );
-        for i in 0..3 {
-            c.pin(i);
-        }
+        let c = Cloth::hanging_grid(3, 5);
         let t = Tethers::new(&c);
         assert_eq!(t.len(), 12);
         // the bottom middle point hangs from the top middle one, 0.4 m along the fabric
