@@ -83,9 +83,11 @@ struct Passes {
     /// move is still within the limit, so the passes skip it and give the bits of passes over
     /// every spring.
     dirty: Vec<u64>,
-    /// Scratch of [`StrainLimit::full_pass_back_marked`], one entry per point: the lowest
-    /// index of a spring at it shortened in the pass (`u32::MAX`: none).
-    lowest: Vec<u32>,
+    /// Scratch of the full passes that leave marks, one entry per point: the lowest index of
+    /// a spring at it shortened in the pass back ([`StrainLimit::full_pass_back_marked`],
+    /// `u32::MAX`: none), or one more than the highest in the pass down
+    /// ([`StrainLimit::full_follow_pass_marked`], 0: none).
+    shortened_at: Vec<u32>,
 }
 
 /// The structural springs of a cloth, for the strain-limiting pass.
@@ -339,7 +341,7 @@ impl StrainLimit {
                 incident_start,
                 incident,
                 dirty,
-                lowest: vec![u32::MAX; cloth.len()],
+                shortened_at: vec![u32::MAX; cloth.len()],
             }),
             chains,
             held,
@@ -380,7 +382,11 @@ impl StrainLimit {
             // the first pair shortens every spring over the limit, the later ones those far over
             let follow = pair > 0;
             let last = pair + 1 == pairs;
-            if follow {
+            if pair == 1 {
+                // the first pair's pass back marked most springs: the same moves as the marked
+                // pass without the marks' bookkeeping
+                self.full_follow_pass_marked(pos);
+            } else if follow {
                 self.pass(true, follow, pos);
             } else {
                 // every spring is marked for the first pass: the same moves without the marks
@@ -478,8 +484,7 @@ impl StrainLimit {
         let Passes {
             springs,
             consts,
-            dirty,
-            lowest,
+            shortened_at: lowest,
             ..
         } = &mut *self.gs;
         lowest.fill(u32::MAX);
@@ -491,12 +496,52 @@ impl StrainLimit {
                 lowest[p] = if shortened { k as u32 } else { was };
             }
         }
+        self.set_marks(|lowest, k| lowest <= k);
+    }
+
+    /// The pass down of the second pair (the first with the later pairs' trigger): every
+    /// spring, as [`Self::pass`] makes it from the marks [`Self::full_pass_back_marked`] leaves
+    /// (most of the springs: the ~half the pass back shortens mark their neighbours), without
+    /// the marks' bookkeeping, and the marks it leaves for the pass back, found after it. An
+    /// unmarked spring was within the limit when its ends last moved, so within the trigger:
+    /// this pass leaves it as `pass` does. `pass` down leaves spring `k` marked when a spring
+    /// shortened at or after it (an index `>= k`) shares an end with it, so with
+    /// `highest[p]` one more than the highest index of a shortened spring at point `p`, `k` is
+    /// marked when `highest[a] > k` or `highest[b] > k`. Few springs are over the trigger:
+    /// the branch is well guessed.
+    fn full_follow_pass_marked(&mut self, pos: &mut [DVec3]) {
+        let Passes {
+            springs,
+            consts,
+            shortened_at: highest,
+            ..
+        } = &mut *self.gs;
+        highest.fill(0);
+        for (k, (s, c)) in springs.iter().zip(consts.iter()).enumerate() {
+            if limit_spring(*s, c, true, pos) {
+                highest[s.a as usize] = k as u32 + 1;
+                highest[s.b as usize] = k as u32 + 1;
+            }
+        }
+        self.set_marks(|highest, k| highest > k);
+    }
+
+    /// Sets the mark of every spring `k` from the scratch `shortened_at` of its two ends:
+    /// marked when `marked(shortened_at[end], k)` holds for either end.
+    fn set_marks(&mut self, marked: impl Fn(u32, u32) -> bool) {
+        let Passes {
+            springs,
+            dirty,
+            shortened_at,
+            ..
+        } = &mut *self.gs;
         for (w, (word, chunk)) in dirty.iter_mut().zip(springs.chunks(64)).enumerate() {
             let mut bits = 0u64;
             for (bit, s) in chunk.iter().enumerate() {
                 let k = (w * 64 + bit) as u32;
-                let marked = lowest[s.a as usize] <= k || lowest[s.b as usize] <= k;
-                bits |= (marked as u64) << bit;
+                let m = marked(shortened_at[s.a as usize], k)
+                    || marked(shortened_at[s.b as usize], k);
+                bits |= (m as u64) << bit;
             }
             *word = bits;
         }
@@ -764,25 +809,42 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_pass_back_over_every_spring_leaves_the_marks_of_the_marked_pass() {
-        let (c, w, start) = stretched_grid();
-        let mut marked = StrainLimit::new(&c);
-        marked.prepare(0.001, &w);
-        marked.mark_all();
-        let mut pos = start.clone();
-        marked.full_pass(&mut pos, true);
+    /// Runs the marked pass (`down`, `follow`) on `marked` and `full` (the full pass that stands
+    /// for it) on a copy: the same positions and marks, some springs but not all left marked.
+    fn assert_full_pass_as_marked(
+        marked: &mut StrainLimit,
+        pos: &mut Vec<DVec3>,
+        (down, follow): (bool, bool),
+        full: fn(&mut StrainLimit, &mut [DVec3]),
+    ) {
         let mut scanned = marked.clone();
         let mut pos_scanned = pos.clone();
-        marked.pass(false, false, &mut pos);
-        scanned.full_pass_back_marked(&mut pos_scanned);
-        assert_eq!(pos, pos_scanned);
+        let before = pos.clone();
+        marked.pass(down, follow, pos);
+        full(&mut scanned, &mut pos_scanned);
+        assert_ne!(*pos, before, "the pass moved points");
+        assert_eq!(*pos, pos_scanned);
         assert_eq!(marked.gs.dirty, scanned.gs.dirty);
         let set: u32 = scanned.gs.dirty.iter().map(|d| d.count_ones()).sum();
         assert!(
             set > 0 && (set as usize) < scanned.gs.springs.len(),
             "{set}"
         );
+    }
+
+    #[test]
+    fn the_full_passes_of_the_first_two_pairs_leave_the_marks_of_the_marked_passes() {
+        let (c, w, start) = stretched_grid();
+        let mut sl = StrainLimit::new(&c);
+        sl.prepare(0.001, &w);
+        sl.mark_all();
+        let mut pos = start.clone();
+        sl.full_pass(&mut pos, true);
+        // the first pair's pass back over every spring, then the second pair's pass down
+        let back = (false, false);
+        assert_full_pass_as_marked(&mut sl, &mut pos, back, StrainLimit::full_pass_back_marked);
+        let down = (true, true);
+        assert_full_pass_as_marked(&mut sl, &mut pos, down, StrainLimit::full_follow_pass_marked);
     }
 
     #[test]
