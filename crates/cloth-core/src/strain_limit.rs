@@ -31,10 +31,6 @@ use crate::cloth::{Cloth, Spring, SpringKind};
 use crate::tethers::FabricDistance;
 use glam::DVec3;
 
-/// Below this fraction of the squared limit a spring is within it whatever the rounding of the
-/// square root: the chain solve skips the root for it.
-const CERTAINLY_WITHIN: f64 = 1.0 - 1e-9;
-
 /// The pairs of Gauss-Seidel passes after the first shorten (to the limit) only the springs
 /// over this many times the limit: the first pair leaves most springs a hair over it (one
 /// constraint iteration leaves most of a skirt just past 0.1 %, so the limit shortens most of
@@ -119,6 +115,10 @@ struct Chains {
     c: Vec<f64>,
     /// Scratch: the Thomas algorithm's modified upper diagonal.
     upper: Vec<f64>,
+    /// Scratch: the length of each spring of the chain when it was last tested, m.
+    len: Vec<f64>,
+    /// Scratch: one bit per spring of the chain, whether it is over the limit.
+    over: Vec<u64>,
 }
 
 impl Chains {
@@ -174,57 +174,65 @@ impl Chains {
         out.dir = vec![DVec3::ZERO; longest];
         out.c = vec![0.0; longest];
         out.upper = vec![0.0; longest];
+        out.len = vec![0.0; longest];
+        out.over = vec![0; longest.div_ceil(64)];
         out
     }
 
     /// Projects every run of consecutive springs longer than `ratio` × rest length in every
     /// chain onto that length at once (linearised, solved exactly); `w` are inverse masses.
+    ///
+    /// A chain's springs are tested first without a branch (most are a hair over or under the
+    /// limit: a branch on it is one the processor cannot guess), and its runs read from the
+    /// mask of those over. A run's solve moves the upper end of the spring after it, which is
+    /// tested again; the springs further down are as they were tested, so the runs are those
+    /// of testing spring after spring.
     fn project(&mut self, ratio: f64, w: &[f64], pos: &mut [DVec3]) {
         for k in 0..self.starts.len() - 1 {
             let (from, to) = (self.starts[k] as usize, self.starts[k + 1] as usize);
             let springs = to - from - 1;
-            let mut i = 0;
+            let words = springs.div_ceil(64);
+            self.over[..words].fill(0);
+            for s in 0..springs {
+                let over = self.test(from, s, ratio, w, pos);
+                self.over[s / 64] |= (over as u64) << (s % 64);
+            }
+            let mut i = next_bit(&self.over[..words], 0, true).min(springs);
             while i < springs {
                 // a run of stretched springs i..j of this chain
-                let mut j = i;
-                while j < springs && self.stretch(from, j, ratio, w, pos) {
-                    j += 1;
+                let j = next_bit(&self.over[..words], i, false).min(springs);
+                for s in i..j {
+                    let d = pos[self.points[from + s + 1] as usize]
+                        - pos[self.points[from + s] as usize];
+                    let len = self.len[s];
+                    self.dir[s] = d / len;
+                    self.c[s] = len - ratio * self.rest[from + s];
                 }
-                if j > i {
-                    self.solve_run(from, i, j, w, pos);
-                    i = j;
-                } else {
-                    i += 1;
+                self.solve_run(from, i, j, w, pos);
+                if j == springs {
+                    break;
                 }
+                // bit j is clear: set when the spring is over now
+                let again = self.test(from, j, ratio, w, pos);
+                self.over[j / 64] |= (again as u64) << (j % 64);
+                i = next_bit(&self.over[..words], j, true).min(springs);
             }
         }
     }
 
-    /// Whether spring `s` of the chain starting at `from` is over the limit (with a movable
-    /// end); records its direction and constraint value in the scratch.
+    /// Whether spring `s` of the chain starting at `from` is over the limit with a movable end,
+    /// without a branch; records its length in the scratch.
     #[inline]
-    fn stretch(&mut self, from: usize, s: usize, ratio: f64, w: &[f64], pos: &[DVec3]) -> bool {
+    fn test(&mut self, from: usize, s: usize, ratio: f64, w: &[f64], pos: &[DVec3]) -> bool {
         let (a, b) = (
             self.points[from + s] as usize,
             self.points[from + s + 1] as usize,
         );
-        if w[a] + w[b] == 0.0 {
-            return false;
-        }
-        let d = pos[b] - pos[a];
+        let len = (pos[b] - pos[a]).length();
+        self.len[s] = len;
         let most = ratio * self.rest[from + s];
-        // most springs are well within the limit: rejected without the square root (the
-        // margin keeps the exact test below the one that decides at the boundary)
-        if d.length_squared() < most * most * CERTAINLY_WITHIN {
-            return false;
-        }
-        let len = d.length();
-        if len <= most {
-            return false;
-        }
-        self.dir[s] = d / len;
-        self.c[s] = len - most;
-        true
+        // a NaN length counts as over, as it did when the test branched on `len <= most`
+        (w[a] + w[b] != 0.0) & ((len > most) | len.is_nan())
     }
 
     /// Solves `J W Jᵀ λ = C` over the springs `i..j` of the chain starting at `from` (their
@@ -269,6 +277,27 @@ impl Chains {
             let p = self.points[from + s] as usize;
             pos[p] += pull * w[p];
         }
+    }
+}
+
+/// The index of the first bit at or after `from` in `mask` that is `set` (or clear), or the
+/// mask's length in bits when there is none.
+fn next_bit(mask: &[u64], from: usize, set: bool) -> usize {
+    let flip = if set { 0 } else { !0u64 };
+    let mut word = from / 64;
+    if word >= mask.len() {
+        return mask.len() * 64;
+    }
+    let mut bits = (mask[word] ^ flip) & (!0u64 << (from % 64));
+    loop {
+        if bits != 0 {
+            return word * 64 + bits.trailing_zeros() as usize;
+        }
+        word += 1;
+        if word == mask.len() {
+            return mask.len() * 64;
+        }
+        bits = mask[word] ^ flip;
     }
 }
 
@@ -539,8 +568,8 @@ impl StrainLimit {
             let mut bits = 0u64;
             for (bit, s) in chunk.iter().enumerate() {
                 let k = (w * 64 + bit) as u32;
-                let m = marked(shortened_at[s.a as usize], k)
-                    || marked(shortened_at[s.b as usize], k);
+                let m =
+                    marked(shortened_at[s.a as usize], k) || marked(shortened_at[s.b as usize], k);
                 bits |= (m as u64) << bit;
             }
             *word = bits;
@@ -662,25 +691,25 @@ mod tests {
         assert!((pos[2].x - 2.2).abs() < 1e-12);
     }
 
-    /// A column of 20 springs of 0.1 m hanging from a pinned top, every spring 0.3 % long (as
-    /// gravity leaves a column under one iteration), bent by 17° halfway down.
-    fn stretched_column() -> (Cloth, Vec<f64>, Vec<DVec3>) {
+    /// A column of `springs` springs of 0.1 m hanging from a pinned top, every spring 0.3 % long
+    /// (as gravity leaves a column under one iteration), bent by 17° halfway down.
+    fn stretched_column(springs: u32) -> (Cloth, Vec<f64>, Vec<DVec3>) {
         let mut c = Cloth::new();
         let p = SpringParams {
             stiffness: 10.0,
             damping: 0.0,
         };
         let mut x = DVec3::ZERO;
-        for k in 0..21 {
+        for k in 0..=springs {
             c.add_point(x, 0.01);
-            let dir = if k < 10 {
+            let dir = if k < springs / 2 {
                 DVec3::NEG_Y
             } else {
                 DVec3::new(0.3, -1.0, 0.0).normalize()
             };
             x += dir * 0.1003;
         }
-        for k in 0..20 {
+        for k in 0..springs {
             c.add_spring_with_rest(k, k + 1, SpringKind::Structural, p, 0.1);
         }
         c.pin(0);
@@ -700,7 +729,7 @@ mod tests {
 
     #[test]
     fn a_column_is_one_chain_from_its_held_top() {
-        let (c, ..) = stretched_column();
+        let (c, ..) = stretched_column(20);
         let sl = StrainLimit::new(&c);
         assert_eq!(sl.chains.starts, vec![0, 21]);
         assert_eq!(sl.chains.points, (0..21).collect::<Vec<u32>>());
@@ -708,8 +737,21 @@ mod tests {
     }
 
     #[test]
+    fn next_bit_finds_the_first_set_or_clear_bit_across_words() {
+        // bit 63 of the first word, bits 64 and 66 of the second
+        let mask = [1u64 << 63, 0b101];
+        assert_eq!(next_bit(&mask, 0, true), 63);
+        assert_eq!(next_bit(&mask, 0, false), 0);
+        assert_eq!(next_bit(&mask, 63, false), 65);
+        assert_eq!(next_bit(&mask, 64, true), 64);
+        assert_eq!(next_bit(&mask, 65, true), 66);
+        assert_eq!(next_bit(&mask, 67, true), 128);
+        assert_eq!(next_bit(&[], 0, true), 0);
+    }
+
+    #[test]
     fn the_chain_solve_brings_a_stretched_column_near_the_limit_in_one_pass() {
-        let (c, w, start) = stretched_column();
+        let (c, w, start) = stretched_column(20);
         let mut sl = StrainLimit::new(&c);
         let limit = 0.001;
         // Gauss-Seidel alone: one pair of passes leaves the column over the limit
@@ -718,15 +760,27 @@ mod tests {
         let gs_worst = worst_strain(&c, &gs);
         assert!(gs_worst > 0.0025, "{gs_worst}");
         // the chain solve alone: exact on the straight parts; at the bend the linearised step
-        // moves the bend point sideways and leaves its two springs a little long
-        let mut chain = start.clone();
-        sl.chains.project(1.0 + limit, &w, &mut chain);
-        for (k, s) in c.springs().iter().enumerate() {
-            let e = (chain[s.a as usize] - chain[s.b as usize]).length() / s.rest_length - 1.0;
-            if k == 9 || k == 10 {
-                assert!(e < 0.006, "spring {k}: {e}");
-            } else {
-                assert!((e - limit).abs() < 1e-9, "spring {k}: {e}");
+        // moves the bend point sideways and leaves its two springs long (also on a column of
+        // more springs than a word of the mask of those over)
+        for springs in [20, 150] {
+            let (c, w, mut chain) = stretched_column(springs);
+            let mut sl = StrainLimit::new(&c);
+            sl.chains.project(1.0 + limit, &w, &mut chain);
+            let bend = springs as usize / 2;
+            for (k, s) in c.springs().iter().enumerate() {
+                let e = (chain[s.a as usize] - chain[s.b as usize]).length() / s.rest_length - 1.0;
+                if k == bend - 1 || k == bend {
+                    // the bend point's sideways step grows with the run: 20 % at 150 springs
+                    assert!(
+                        springs > 20 || e < 0.006,
+                        "{springs} springs, spring {k}: {e}"
+                    );
+                } else {
+                    assert!(
+                        (e - limit).abs() < 1e-9,
+                        "{springs} springs, spring {k}: {e}"
+                    );
+                }
             }
         }
         // with the Gauss-Seidel pair after it, the column is within a tenth of a per cent of
@@ -744,7 +798,7 @@ mod tests {
 
     #[test]
     fn more_pairs_of_passes_take_out_more_and_stop_when_nothing_is_over() {
-        let (c, w, start) = stretched_column();
+        let (c, w, start) = stretched_column(20);
         let mut sl = StrainLimit::new(&c);
         let mut one = start.clone();
         sl.project(0.001, 1, false, &w, &mut one);
@@ -844,7 +898,12 @@ mod tests {
         let back = (false, false);
         assert_full_pass_as_marked(&mut sl, &mut pos, back, StrainLimit::full_pass_back_marked);
         let down = (true, true);
-        assert_full_pass_as_marked(&mut sl, &mut pos, down, StrainLimit::full_follow_pass_marked);
+        assert_full_pass_as_marked(
+            &mut sl,
+            &mut pos,
+            down,
+            StrainLimit::full_follow_pass_marked,
+        );
     }
 
     #[test]
