@@ -501,26 +501,15 @@ impl Cloth {
     /// The tests' hanging sheet: a grid of `columns` x `rows` points in 0.1 m cells down from
     /// the origin (10 g each, every spring 10 N/m), its top row pinned.
     pub(crate) fn hanging_grid(columns: usize, rows: usize) -> Self {
-        let p = SpringParams {
-            stiffness: 10.0,
-            damping: 0.0,
+        let p = SpringParams::new(10.0);
+        let springs = GridSprings {
+            structural: p,
+            shear: p,
+            bending: p,
         };
-        let mut c = Cloth::grid(
-            columns,
-            rows,
-            DVec3::ZERO,
-            DVec3::X * 0.1,
-            DVec3::NEG_Y * 0.1,
-            0.01,
-            GridSprings {
-                structural: p,
-                shear: p,
-                bending: p,
-            },
-        );
-        for i in 0..columns {
-            c.pin(i as u32);
-        }
+        let (du, dv) = (DVec3::X * 0.1, DVec3::NEG_Y * 0.1);
+        let mut c = Cloth::grid(columns, rows, DVec3::ZERO, du, dv, 0.01, springs);
+        (0..columns as u32).for_each(|i| c.pin(i));
         c
     }
 }

@@ -539,17 +539,13 @@ impl StrainLimit {
     /// marked when `highest[a] > k` or `highest[b] > k`. Few springs are over the trigger:
     /// the branch is well guessed.
     fn full_follow_pass_marked(&mut self, pos: &mut [DVec3]) {
-        let Passes {
-            springs,
-            consts,
-            shortened_at: highest,
-            ..
-        } = &mut *self.gs;
-        highest.fill(0);
-        for (k, (s, c)) in springs.iter().zip(consts.iter()).enumerate() {
+        let gs = &mut *self.gs;
+        // highest[p]: gs.shortened_at[p]
+        gs.shortened_at.fill(0);
+        for (k, (s, c)) in gs.springs.iter().zip(&gs.consts).enumerate() {
             if limit_spring(*s, c, true, pos) {
-                highest[s.a as usize] = k as u32 + 1;
-                highest[s.b as usize] = k as u32 + 1;
+                gs.shortened_at[s.a as usize] = k as u32 + 1;
+                gs.shortened_at[s.b as usize] = k as u32 + 1;
             }
         }
         self.set_marks(|highest, k| highest > k);
