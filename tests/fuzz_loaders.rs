@@ -15,6 +15,7 @@
 use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
@@ -212,15 +213,11 @@ fn load_avatar(bytes: &[u8]) -> bool {
 }
 
 fn load_image(bytes: &[u8]) -> bool {
-    let dir = std::env::temp_dir().join(format!("hula-cad-fuzz-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let id = std::thread::current().id();
-    let file = dir.join(format!("{id:?}.img").replace(['(', ')'], ""));
-    std::fs::write(&file, bytes).unwrap();
-    let spec = pattern::PrintSpec::image(&file, [12.0, 12.0]);
-    let loaded = pattern::render_print_in(&spec, 2.0, Path::new(".")).is_ok();
-    let _ = std::fs::remove_file(&file);
-    loaded
+    // a file of its own a call, removed when `file` drops
+    let mut file = tempfile::Builder::new().suffix(".img").tempfile().unwrap();
+    file.write_all(bytes).unwrap();
+    let spec = pattern::PrintSpec::image(file.path(), [12.0, 12.0]);
+    pattern::render_print_in(&spec, 2.0, Path::new(".")).is_ok()
 }
 
 fn project_seeds() -> Vec<Vec<u8>> {

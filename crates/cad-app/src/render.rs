@@ -146,9 +146,8 @@ mod tests {
 
     #[test]
     fn a_project_that_goes_non_finite_is_an_error_not_an_empty_picture() {
-        let dir = std::env::temp_dir().join(format!("hula-cad-render-nan-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("explodes.ron");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("explodes.ron");
         exploding_project().save(&path).unwrap();
         let e = frame_at(Some(&path), 0.5, false).unwrap_err();
         assert!(matches!(e, RenderError::NonFinite { .. }), "{e}");

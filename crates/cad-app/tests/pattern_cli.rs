@@ -6,10 +6,14 @@ pub mod common;
 use common::{hula_cad as hula, stderr_of_failure, stdout_of};
 use std::path::PathBuf;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hula-pattern-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+/// A path named `name` in a fresh folder, removed when the returned guard drops.
+fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::Builder::new()
+        .prefix("hula-pattern-cli-")
+        .tempdir()
+        .unwrap();
+    let path = dir.path().join(name);
+    (dir, path)
 }
 
 fn json_of(args: &[&str]) -> serde_json::Value {
@@ -105,7 +109,7 @@ fn default_pau_json_has_exactly_the_contract_fields() {
 
 #[test]
 fn text_cut_list_and_svg_in_mm() {
-    let svg = tmp("default.svg");
+    let (_dir, svg) = tmp("default.svg");
     let text = String::from_utf8(stdout_of(hula().args(["pattern", "--svg"]).arg(&svg))).unwrap();
     assert!(
         text.contains("Main panel") && text.contains("elastic") && text.contains("yd"),
@@ -138,7 +142,7 @@ fn text_cut_list_and_svg_in_mm() {
 fn project_file_costume_is_used() {
     let mut p = project::Project::default();
     p.costume.pau.fabric_length_m = 5.0 * 0.9144;
-    let path = tmp("five-yards.ron");
+    let (_dir, path) = tmp("five-yards.ron");
     p.save(&path).unwrap();
     let v = json_of(&[path.to_str().unwrap()]);
     assert!((v["fabric_length_m"].as_f64().unwrap() - 4.572).abs() < 1e-9);
@@ -151,7 +155,7 @@ fn bad_designs_and_files_fail_clearly() {
     let mut p = project::Project::default();
     p.costume.pau.waistband.row_count = 0;
     p.costume.pau.waistband.elastic_rows.clear();
-    let path = tmp("no-rows.ron");
+    let (_dir, path) = tmp("no-rows.ron");
     p.save(&path).unwrap();
     let err = stderr_of_failure(hula().arg("pattern").arg(&path), Some(2));
     assert!(err.contains("waistband.row_count"), "{err}");
@@ -177,7 +181,7 @@ fn pattern_and_simulate_agree_on_the_default_projects_finished_length() {
         .unwrap_or_else(|| panic!("no length in cm in {line:?}"));
     let waist = json_of(&[])["waist_m"].as_f64().unwrap();
 
-    let report = tmp("default-report.json");
+    let (_dir, report) = tmp("default-report.json");
     stdout_of(
         hula()
             .args(["simulate", "--seconds", "0.05", "--report"])

@@ -8,12 +8,13 @@
 pub mod common;
 
 use common::hula_cad;
-use std::path::PathBuf;
 
-fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hula-cad-render-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh folder for a test's files, removed when the returned guard drops.
+fn out_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("hula-cad-render-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn have_display() -> bool {
@@ -41,7 +42,8 @@ fn render_shows_skirt_and_avatar() {
     if !have_display() {
         return;
     }
-    let out = out_dir("ok").join("view.png");
+    let folder = out_dir("ok");
+    let out = folder.path().join("view.png");
     let o = hula_cad()
         .args([
             "render", "--time", "1.0", "--view", "front", "--size", "320x400", "--out",
@@ -98,7 +100,8 @@ fn bad_arguments_exit_2() {
         );
         assert!(!o.stderr.is_empty());
     }
-    let missing = out_dir("missing").join("none.ron");
+    let folder = out_dir("missing");
+    let missing = folder.path().join("none.ron");
     let o = hula_cad()
         .arg("render")
         .arg(&missing)
@@ -154,7 +157,8 @@ fn render_draws_each_layer_in_its_own_print() {
             ..Default::default()
         },
     ];
-    let dir = out_dir("layers");
+    let folder = out_dir("layers");
+    let dir = folder.path();
     let ron = dir.join("bright-over-dark.ron");
     p.save(&ron).unwrap();
     let out = dir.join("view.png");

@@ -507,16 +507,18 @@ fn sync_folder(folder: &Path) -> io::Result<()> {
 mod tests {
     use super::*;
 
-    fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("project-file-{}-{name}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh folder for a test's files, removed when the returned guard drops.
+    fn scratch(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("project-file-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     #[test]
     fn a_writer_that_fails_leaves_the_old_file_and_no_temp() {
-        let dir = scratch("fail");
+        let scratch = scratch("fail");
+        let dir = scratch.path();
         let path = dir.join("p.ron");
         fs::write(&path, "old").unwrap();
         let e = write_atomic_with(&path, |f| {
@@ -532,7 +534,8 @@ mod tests {
 
     #[test]
     fn two_saves_use_different_temp_names() {
-        let dir = scratch("unique");
+        let scratch = scratch("unique");
+        let dir = scratch.path();
         let path = dir.join("p.ron");
         let mut names = Vec::new();
         for _ in 0..2 {
@@ -567,7 +570,8 @@ mod tests {
     #[test]
     fn saving_through_a_symlink_updates_the_target_and_keeps_the_link() {
         use std::os::unix::fs::{PermissionsExt, symlink};
-        let dir = scratch("symlink");
+        let scratch = scratch("symlink");
+        let dir = scratch.path();
         fs::create_dir_all(dir.join("real")).unwrap();
         let target = dir.join("real/p.ron");
         fs::write(&target, "old").unwrap();
@@ -607,7 +611,8 @@ mod tests {
     #[test]
     fn a_dangling_symlink_creates_its_target_and_a_loop_is_refused() {
         use std::os::unix::fs::symlink;
-        let dir = scratch("dangling");
+        let scratch = scratch("dangling");
+        let dir = scratch.path();
         let link = dir.join("p.ron");
         symlink(dir.join("new.ron"), &link).unwrap();
         write_atomic(&link, b"made").unwrap();
@@ -627,7 +632,8 @@ mod tests {
 
     #[test]
     fn left_over_temps_are_found_newest_first() {
-        let dir = scratch("leftover");
+        let scratch = scratch("leftover");
+        let dir = scratch.path();
         let path = dir.join("p.ron");
         fs::write(&path, "saved").unwrap();
         let old = dir.join(".p.ron.tmp");

@@ -183,10 +183,14 @@ impl Document {
 mod tests {
     use super::*;
 
-    fn tmp(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("hula-cad-doc-{}-{name}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir.join("p.ron")
+    /// A project path in a fresh folder that is removed with the returned guard.
+    fn tmp(name: &str) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("hula-cad-doc-{name}-"))
+            .tempdir()
+            .unwrap();
+        let path = dir.path().join("p.ron");
+        (dir, path)
     }
 
     #[test]
@@ -199,7 +203,7 @@ mod tests {
         assert!(d.apply_edit(p, false));
         assert!(d.is_dirty() && d.title().contains('*'));
         assert!(!d.save().unwrap(), "no path yet");
-        let path = tmp("save");
+        let (_dir, path) = tmp("save");
         d.save_as(&path).unwrap();
         assert!(!d.is_dirty());
         assert_eq!(d.title(), "p.ron — hula-cad");
@@ -243,7 +247,7 @@ mod tests {
 
     #[test]
     fn a_broken_file_is_refused() {
-        let path = tmp("broken");
+        let (_dir, path) = tmp("broken");
         std::fs::write(&path, "this is not ron (").unwrap();
         assert!(Document::open(&path).is_err());
     }

@@ -143,8 +143,8 @@ mod tests {
     /// the same project and seconds give the same bytes.
     #[test]
     fn the_window_and_simulate_write_the_same_glb() {
-        let dir = std::env::temp_dir().join(format!("hula-cad-glb-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let dir = scratch.path();
         let mut p = Project::default();
         p.simulation.mesh.spacing_m = 0.05;
         p.simulation.mesh.render_subdivisions = 1;
@@ -152,7 +152,7 @@ mod tests {
         p.save(&file).unwrap();
         let seconds = 0.5;
         let window = dir.join("window.glb");
-        export_glb_now(&p, &dir, &window, seconds).unwrap();
+        export_glb_now(&p, dir, &window, seconds).unwrap();
         let cli = dir.join("simulate.glb");
         run(SimulateArgs {
             project: Some(file),

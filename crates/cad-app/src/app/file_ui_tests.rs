@@ -49,7 +49,8 @@ fn rename(h: &mut egui_kittest::Harness<'static, HulaApp>, name: &str) {
 
 #[test]
 fn save_as_shows_the_built_in_dialog_in_the_window_and_cancel_says_so() {
-    let dir = tmp_dir("builtin-dialog");
+    let folder = tmp_dir("builtin-dialog");
+    let dir = folder.path();
     let mut h = builtin_harness(&dir);
     h.get_by_label("Save as…").click();
     h.run_steps(3);
@@ -69,7 +70,8 @@ fn save_as_shows_the_built_in_dialog_in_the_window_and_cancel_says_so() {
 
 #[test]
 fn ctrl_s_on_an_untitled_project_opens_the_built_in_dialog() {
-    let dir = tmp_dir("builtin-ctrl-s");
+    let folder = tmp_dir("builtin-ctrl-s");
+    let dir = folder.path();
     let mut h = builtin_harness(&dir);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
     h.run_steps(3);
@@ -84,7 +86,8 @@ fn ctrl_s_on_an_untitled_project_opens_the_built_in_dialog() {
 
 #[test]
 fn the_built_in_dialog_for_avatars_and_images_opens_from_the_panels() {
-    let dir = tmp_dir("builtin-open");
+    let folder = tmp_dir("builtin-open");
+    let dir = folder.path();
     let mut h = builtin_harness(&dir);
     h.state_mut().run_action(super::Action::LoadAvatar);
     h.run_steps(3);
@@ -96,7 +99,8 @@ fn the_built_in_dialog_for_avatars_and_images_opens_from_the_panels() {
 
 #[test]
 fn an_answer_on_a_later_frame_saves_and_the_waiting_new_follows() {
-    let dir = tmp_dir("deferred");
+    let folder = tmp_dir("deferred");
+    let dir = folder.path();
     let file = dir.join("later.ron");
     let _ = std::fs::remove_file(&file);
     let dialogs = Deferred::default();
@@ -124,7 +128,8 @@ fn an_answer_on_a_later_frame_saves_and_the_waiting_new_follows() {
 
 #[test]
 fn a_missing_avatar_file_is_reported_in_the_window() {
-    let dir = tmp_dir("missing-avatar");
+    let folder = tmp_dir("missing-avatar");
+    let dir = folder.path();
     let dialogs = Scripted::default();
     dialogs
         .answers
@@ -142,7 +147,7 @@ fn a_missing_avatar_file_is_reported_in_the_window() {
 
 #[test]
 fn the_next_start_offers_the_autosave_and_recover_brings_it_back() {
-    let store = recovery::scratch_store("ui-recover");
+    let (_scratch, store) = recovery::scratch_store("ui-recover");
     // A session that edited and was autosaved, then died.
     let mut doc = super::Document::new();
     let mut p = doc.project.clone();
@@ -170,7 +175,8 @@ fn the_next_start_offers_the_autosave_and_recover_brings_it_back() {
 
 #[test]
 fn discard_drops_the_autosave_and_keeps_the_fresh_project() {
-    let store = RecoveryStore::at(tmp_dir("ui-discard").join("store"));
+    let folder = tmp_dir("ui-discard");
+    let store = RecoveryStore::at(folder.path().join("store"));
     let mut doc = super::Document::new();
     let mut p = doc.project.clone();
     p.name = "dropped".into();

@@ -9,7 +9,8 @@ const STEP_CM: &str = include_str!("../../../anim/tests/fixtures/step_cm.bvh");
 
 #[test]
 fn import_motion_plays_a_bvh_clip_and_a_broken_file_is_refused() {
-    let dir = tmp_dir("import-motion");
+    let folder = tmp_dir("import-motion");
+    let dir = folder.path();
     let broken = dir.join("broken.bvh");
     std::fs::write(&broken, STEP_CM.replacen("Xrotation", "Wrotation", 1)).unwrap();
     let good = dir.join("step_cm.bvh");

@@ -251,12 +251,16 @@ impl Autosaver {
     }
 }
 
-/// A fresh store under the temp folder, for tests.
+/// A fresh store in a new temp folder, for tests; the folder is removed when the returned
+/// guard drops (the store's own folder inside it does not exist until the first write).
 #[cfg(test)]
-pub(crate) fn scratch_store(name: &str) -> RecoveryStore {
-    let dir = std::env::temp_dir().join(format!("hula-cad-recovery-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    RecoveryStore::at(dir)
+pub(crate) fn scratch_store(name: &str) -> (tempfile::TempDir, RecoveryStore) {
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("hula-cad-recovery-{name}-"))
+        .tempdir()
+        .unwrap();
+    let store = RecoveryStore::at(dir.path().join("store"));
+    (dir, store)
 }
 
 #[cfg(test)]
@@ -272,7 +276,7 @@ mod tests {
 
     #[test]
     fn autosave_waits_for_the_interval_writes_once_and_clears_when_saved() {
-        let store = scratch_store("cycle");
+        let (scratch, store) = scratch_store("cycle");
         let mut saver = Autosaver::new(Some(store.clone()));
         let mut doc = Document::new();
         let t0 = Instant::now();
@@ -289,7 +293,7 @@ mod tests {
         assert_eq!(c.belongs_to, None);
         assert_eq!(c.recover().unwrap().project.name, "Kahiko");
 
-        let file = std::env::temp_dir().join(format!("hula-cad-rec-{}.ron", std::process::id()));
+        let file = scratch.path().join("p.ron");
         doc.save_as(&file).unwrap();
         saver.tick(&doc, t0 + AUTOSAVE_INTERVAL * 2).unwrap();
         assert!(store.autosave().is_none(), "saved: nothing to recover");
@@ -297,8 +301,8 @@ mod tests {
 
     #[test]
     fn a_recovered_autosave_belongs_to_its_file_and_is_unsaved() {
-        let store = scratch_store("origin");
-        let file = std::env::temp_dir().join(format!("hula-cad-rec-o-{}.ron", std::process::id()));
+        let (scratch, store) = scratch_store("origin");
+        let file = scratch.path().join("p.ron");
         let mut doc = Document::new();
         doc.save_as(&file).unwrap();
         edited(&mut doc, "ʻAuana");
@@ -320,9 +324,11 @@ mod tests {
 
     #[test]
     fn a_left_over_temp_is_offered_for_its_project_and_discard_removes_it() {
-        let dir = std::env::temp_dir().join(format!("hula-cad-rec-t-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).unwrap();
+        let scratch = tempfile::Builder::new()
+            .prefix("hula-cad-rec-t-")
+            .tempdir()
+            .unwrap();
+        let dir = scratch.path();
         let file = dir.join("p.ron");
         Project::default().save(&file).unwrap();
         let p = Project {

@@ -57,10 +57,12 @@ fn open_fabric_menu(h: &mut Harness<'static, HulaApp>) {
         .click();
 }
 
-pub(super) fn tmp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hula-cad-ui-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh folder for a test's files, removed when the returned guard drops.
+pub(super) fn tmp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("hula-cad-ui-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 #[test]
@@ -214,7 +216,8 @@ fn fabric_choice_in_the_costume_panel_reaches_the_simulation_and_undo_restores_i
 
 #[test]
 fn save_as_and_open_go_through_the_buttons_and_ask_before_dropping_changes() {
-    let dir = tmp_dir("save-open");
+    let scratch = tmp_dir("save-open");
+    let dir = scratch.path();
     let file = dir.join("my pau.ron");
     let dialogs = Scripted::default();
     let mut h = harness(dialogs.clone());
@@ -258,7 +261,8 @@ fn save_as_and_open_go_through_the_buttons_and_ask_before_dropping_changes() {
 
 #[test]
 fn a_broken_file_leaves_the_open_project_untouched() {
-    let dir = tmp_dir("broken");
+    let scratch = tmp_dir("broken");
+    let dir = scratch.path();
     let bad = dir.join("bad.ron");
     std::fs::write(&bad, "(format_version: 999, name: \"x\")").unwrap();
     let dialogs = Scripted::default();
@@ -279,7 +283,8 @@ fn a_broken_file_leaves_the_open_project_untouched() {
 
 #[test]
 fn cut_plan_and_cut_list_export_through_the_buttons() {
-    let dir = tmp_dir("exports");
+    let scratch = tmp_dir("exports");
+    let dir = scratch.path();
     let svg = dir.join("plan.svg");
     let txt = dir.join("cut list.txt");
     let dialogs = Scripted::default();
@@ -676,7 +681,8 @@ fn a_refused_edit_is_taken_back_and_its_message_goes_after_an_edit_that_works() 
 
 #[test]
 fn a_file_with_an_out_of_range_speed_opens_clean_and_keeps_it() {
-    let dir = tmp_dir("fast");
+    let scratch = tmp_dir("fast");
+    let dir = scratch.path();
     let file = dir.join("fast.ron");
     let mut p = project::Project::default();
     p.motion.speed = 5.0;
@@ -704,7 +710,8 @@ fn shown_number(h: &Harness<'static, HulaApp>, label: &str) -> f64 {
 
 #[test]
 fn the_units_setting_shows_lengths_in_inches_and_yards_and_reaches_the_cut_list() {
-    let dir = tmp_dir("units");
+    let scratch = tmp_dir("units");
+    let dir = scratch.path();
     let (metric_txt, imperial_txt) = (dir.join("metric.txt"), dir.join("imperial.txt"));
     let dialogs = Scripted::default();
     let mut h = harness(dialogs.clone());
@@ -790,7 +797,8 @@ fn the_project_buttons_keep_their_labels_on_one_line() {
 
 #[test]
 fn opening_a_file_with_an_unknown_field_opens_it_and_names_the_field_and_line() {
-    let dir = tmp_dir("typo");
+    let scratch = tmp_dir("typo");
+    let dir = scratch.path();
     let file = dir.join("typo.ron");
     let text = project::Project::default().to_ron_string().unwrap();
     let (at, _) = text

@@ -55,9 +55,8 @@ mod tests {
 
     #[test]
     fn a_short_buffer_is_refused_and_a_full_one_written() {
-        let dir = std::env::temp_dir().join(format!("hula-cad-png-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("two.png");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("two.png");
         let e = write_png(&path, 2, 1, vec![0; 7]).unwrap_err();
         assert!(matches!(e, PngError::WrongSize { bytes: 7, .. }), "{e}");
         assert!(e.to_string().ends_with("pixel buffer has the wrong size"));
