@@ -6,9 +6,8 @@ use common::{hula_cad, json_of, stderr_of_failure};
 
 #[test]
 fn bench_run_prints_the_json_fields_and_writes_positions() {
-    let dir = std::env::temp_dir().join(format!("hula-cad-bench-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let csv = dir.join("pos.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("pos.csv");
     let v = json_of(
         hula_cad()
             .args([
@@ -66,15 +65,13 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     let last: Vec<f64> = rows[288].split(',').map(|f| f.parse().unwrap()).collect();
     assert_eq!(last[0], 288.0);
     assert!(last[2] < 0.0, "the sheet fell: y = {}", last[2]);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn two_threads_write_the_same_positions_as_one() {
-    let dir = std::env::temp_dir().join(format!("hula-cad-bench-threads-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tempfile::tempdir().unwrap();
     let run = |threads: &str| {
-        let csv = dir.join(format!("pos-{threads}.csv"));
+        let csv = dir.path().join(format!("pos-{threads}.csv"));
         let v = json_of(
             hula_cad()
                 .args([
@@ -102,7 +99,6 @@ fn two_threads_write_the_same_positions_as_one() {
     let (one, two) = (run("1"), run("2"));
     assert_eq!(one.lines().count(), 16 * 8 + 1);
     assert_eq!(one, two, "the same bits on two threads");
-    std::fs::remove_dir_all(&dir).ok();
     assert_usage_error(
         &[
             "bench",

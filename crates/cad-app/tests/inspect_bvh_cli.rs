@@ -32,8 +32,8 @@ fn a_bvh_file_reports_the_gltf_fields_plus_frames_rate_and_units() {
 
 #[test]
 fn a_broken_bvh_file_fails_naming_the_line() {
-    let dir = std::env::temp_dir().join(format!("hula-inspect-bvh-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let dir = folder.path();
     let text = std::fs::read_to_string(fixture("step_cm.bvh")).unwrap();
     let cut = dir.join("cut.bvh");
     let lines: Vec<&str> = text.lines().collect();
@@ -45,5 +45,4 @@ fn a_broken_bvh_file_fails_naming_the_line() {
         err.contains("cut.bvh") && err.contains("line") && err.contains("2 more frame line"),
         "{err}"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -119,8 +119,8 @@ fn text_report_by_default() {
 
 #[test]
 fn bad_files_fail_cleanly() {
-    let tmp = std::env::temp_dir().join(format!("hula-cad-inspect-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let tmp = folder.path();
     let mut files: Vec<PathBuf> = Vec::new();
     let mut put = |name: &str, bytes: &[u8]| {
         let p = tmp.join(name);
@@ -159,5 +159,4 @@ fn bad_files_fail_cleanly() {
             assert!(out.trim().is_empty(), "{}: printed {out}", f.display());
         }
     }
-    let _ = std::fs::remove_dir_all(&tmp);
 }
