@@ -203,7 +203,7 @@ unsafe fn add_avx2<const DAMPED: bool>(
 /// IEEE operations in its order (no fused multiply-add), so the forces are the baseline's bit
 /// for bit.
 #[cfg(target_arch = "x86_64")]
-mod avx2 {
+pub(crate) mod avx2 {
     use super::{AVX2, AddForces};
     use crate::cloth::Spring;
     use crate::spring_runs::{BLOCK, Run, RunLayout, SpringPass, spring_one};
@@ -214,7 +214,7 @@ mod avx2 {
     const _: () = assert!(BLOCK == 8 && std::mem::size_of::<DVec3>() == 24);
 
     /// Four interleaved points (x y z x, y z x y, z x y z).
-    type Four = [__m256d; 3];
+    pub(crate) type Four = [__m256d; 3];
 
     /// Eight interleaved points (a block's ends): six registers.
     type Eight = [__m256d; 6];
@@ -265,7 +265,7 @@ mod avx2 {
     /// `p` points at four readable `DVec3`.
     #[inline]
     #[target_feature(enable = "avx2")]
-    unsafe fn load(p: *const DVec3) -> Four {
+    pub(crate) unsafe fn load(p: *const DVec3) -> Four {
         let p = p.cast::<f64>();
         // SAFETY: the 12 f64 are the caller's four points (size asserted above).
         unsafe {
@@ -280,7 +280,7 @@ mod avx2 {
     /// `a - b`, register by register.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn sub3(a: Four, b: Four) -> Four {
+    pub(crate) fn sub3(a: Four, b: Four) -> Four {
         [
             _mm256_sub_pd(a[0], b[0]),
             _mm256_sub_pd(a[1], b[1]),
@@ -293,7 +293,7 @@ mod avx2 {
     /// one in-lane shuffle a coordinate.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn split(v: Four) -> Four {
+    pub(crate) fn split(v: Four) -> Four {
         let xy = _mm256_blend_pd::<0b1100>(v[0], v[1]);
         let zx = _mm256_permute2f128_pd::<0x21>(v[0], v[2]);
         let yz = _mm256_blend_pd::<0b1100>(v[1], v[2]);
@@ -307,7 +307,7 @@ mod avx2 {
     /// `(a.x b.x + a.y b.y) + a.z b.z` lane by lane (glam's `dot` order).
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn dot(a: Four, b: Four) -> __m256d {
+    pub(crate) fn dot(a: Four, b: Four) -> __m256d {
         _mm256_add_pd(
             _mm256_add_pd(_mm256_mul_pd(a[0], b[0]), _mm256_mul_pd(a[1], b[1])),
             _mm256_mul_pd(a[2], b[2]),
@@ -319,10 +319,14 @@ mod avx2 {
     /// stiffnesses, dashpots (the dashpots and `vel` read only when `DAMPED`) of the first
     /// `valid` of them (the lanes past `valid` read no constants and hold no use).
     ///
+    /// `#[inline(always)]` without `target_feature` (the two cannot go together), so that it
+    /// inlines into each AVX2 caller, its intrinsics with it: as a `target_feature` function
+    /// the padded tails called it out of line (7.5 % of a `drape-capsules` step, session 9).
+    ///
     /// # Safety
-    /// Points `a..a + 8` and `b..b + 8` are inside `pos` and, when damped, `vel`.
-    #[inline]
-    #[target_feature(enable = "avx2")]
+    /// The processor runs AVX2; points `a..a + 8` and `b..b + 8` are inside `pos` and, when
+    /// damped, `vel`.
+    #[inline(always)]
     unsafe fn coefficients<const DAMPED: bool>(
         pos: &[DVec3],
         vel: &[DVec3],
@@ -338,46 +342,61 @@ mod avx2 {
             rest.len() >= valid && k.len() >= valid && (!DAMPED || damping.len() >= valid),
             "constants out of range"
         );
-        let one = _mm256_set1_pd(1.0);
-        let mut coefs = [_mm256_setzero_pd(); 2];
-        for (g, coef) in coefs.iter_mut().enumerate() {
-            let (pa, pb, c) = (a + 4 * g, b + 4 * g, 4 * g);
-            // SAFETY (every load below): points `pa..pa + 4` and `pb..pb + 4` are inside `pos`
-            // and, when damped, `vel` (the caller's), and `c..valid` inside each constant slice
-            // (asserted; masked lanes are not read).
-            let get = |v: &[f64]| unsafe {
-                if valid >= c + 4 {
-                    _mm256_loadu_pd(v.as_ptr().add(c))
+        // SAFETY (every intrinsic and load below): the processor runs AVX2 (the caller's);
+        // points `pa..pa + 4` and `pb..pb + 4` are inside `pos` and, when damped, `vel` (the
+        // caller's), and `c..valid` inside each constant slice (asserted; masked lanes are not
+        // read).
+        unsafe {
+            let one = _mm256_set1_pd(1.0);
+            let mut coefs = [_mm256_setzero_pd(); 2];
+            for (g, coef) in coefs.iter_mut().enumerate() {
+                let (pa, pb, c) = (a + 4 * g, b + 4 * g, 4 * g);
+                let get = |v: &[f64]| {
+                    if valid >= c + 4 {
+                        _mm256_loadu_pd(v.as_ptr().add(c))
+                    } else {
+                        let m = _mm256_cmpgt_epi64(
+                            _mm256_set1_epi64x((valid.max(c) - c) as i64),
+                            _mm256_setr_epi64x(0, 1, 2, 3),
+                        );
+                        _mm256_maskload_pd(v.as_ptr().wrapping_add(c), m)
+                    }
+                };
+                let d = split(sub3(load(pos.as_ptr().add(pb)), load(pos.as_ptr().add(pa))));
+                let l2 = dot(d, d);
+                let (rest, k) = (get(rest), get(k));
+                let c = if DAMPED {
+                    let dv = sub3(load(vel.as_ptr().add(pb)), load(vel.as_ptr().add(pa)));
+                    let r = dot(split(dv), d);
+                    let inv = _mm256_div_pd(one, _mm256_sqrt_pd(l2));
+                    _mm256_add_pd(
+                        _mm256_mul_pd(k, _mm256_sub_pd(one, _mm256_mul_pd(rest, inv))),
+                        _mm256_mul_pd(get(damping), _mm256_mul_pd(_mm256_mul_pd(r, inv), inv)),
+                    )
                 } else {
-                    let m = _mm256_cmpgt_epi64(
-                        _mm256_set1_epi64x((valid.max(c) - c) as i64),
-                        _mm256_setr_epi64x(0, 1, 2, 3),
-                    );
-                    _mm256_maskload_pd(v.as_ptr().wrapping_add(c), m)
-                }
-            };
-            let d = unsafe { split(sub3(load(pos.as_ptr().add(pb)), load(pos.as_ptr().add(pa)))) };
-            let l2 = dot(d, d);
-            let (rest, k) = (get(rest), get(k));
-            let c = if DAMPED {
-                let dv = unsafe { sub3(load(vel.as_ptr().add(pb)), load(vel.as_ptr().add(pa))) };
-                let r = dot(split(dv), d);
-                let inv = _mm256_div_pd(one, _mm256_sqrt_pd(l2));
-                _mm256_add_pd(
-                    _mm256_mul_pd(k, _mm256_sub_pd(one, _mm256_mul_pd(rest, inv))),
-                    _mm256_mul_pd(get(damping), _mm256_mul_pd(_mm256_mul_pd(r, inv), inv)),
-                )
-            } else {
-                _mm256_mul_pd(
-                    k,
-                    _mm256_sub_pd(one, _mm256_div_pd(rest, _mm256_sqrt_pd(l2))),
-                )
-            };
-            // a spring of zero length (or a NaN one) exerts none, as `l2 > 0.0` in the scalar
-            // loop (the mask's zero lanes are +0.0)
-            *coef = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(l2, _mm256_setzero_pd()), c);
+                    _mm256_mul_pd(
+                        k,
+                        _mm256_sub_pd(one, _mm256_div_pd(rest, _mm256_sqrt_pd(l2))),
+                    )
+                };
+                // a spring of zero length (or a NaN one) exerts none, as `l2 > 0.0` in the
+                // scalar loop (the mask's zero lanes are +0.0)
+                *coef = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(l2, _mm256_setzero_pd()), c);
+            }
+            coefs
         }
-        coefs
+    }
+
+    /// Four values, one a point, spread over the interleaved form of four points (c0 c0 c0 c1,
+    /// c1 c1 c2 c2, c2 c3 c3 c3): one `vpermpd` a register.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn spread(c: __m256d) -> Four {
+        [
+            _mm256_permute4x64_pd::<0b01_00_00_00>(c),
+            _mm256_permute4x64_pd::<0b10_10_01_01>(c),
+            _mm256_permute4x64_pd::<0b11_11_11_10>(c),
+        ]
     }
 
     /// The forces `c d` on the `a` ends of the eight springs `(a + j, b + j)` with the
@@ -397,9 +416,10 @@ mod avx2 {
                     load(pos.as_ptr().add(a + 4 * g)),
                 )
             };
-            f[3 * g] = _mm256_mul_pd(d[0], _mm256_permute4x64_pd::<0b01_00_00_00>(c));
-            f[3 * g + 1] = _mm256_mul_pd(d[1], _mm256_permute4x64_pd::<0b10_10_01_01>(c));
-            f[3 * g + 2] = _mm256_mul_pd(d[2], _mm256_permute4x64_pd::<0b11_11_11_10>(c));
+            let c = spread(c);
+            f[3 * g] = _mm256_mul_pd(d[0], c[0]);
+            f[3 * g + 1] = _mm256_mul_pd(d[1], c[1]);
+            f[3 * g + 2] = _mm256_mul_pd(d[2], c[2]);
         }
         f
     }
