@@ -437,7 +437,7 @@ pub(super) struct BlockSweep {
 
 /// The springs of a short-offset block as `(a, b)` offsets from its first point: `BLOCK`
 /// springs from the even chunks of `O` springs each, within `2 BLOCK` points.
-const fn short_pairs<const O: usize>() -> [(usize, usize); BLOCK] {
+pub(super) const fn short_pairs<const O: usize>() -> [(usize, usize); BLOCK] {
     let mut out = [(0, 0); BLOCK];
     let mut e = 0;
     while e < BLOCK {
@@ -522,37 +522,56 @@ impl BlockSweep {
     /// then the single springs (inlined into the wide twins of `xpbd_sweep_wide`).
     #[inline(always)]
     pub(super) fn project_once(&self, w: &[f64], prev: &[DVec3], pos: &mut [DVec3], h: f64) {
-        self.layout.sweep(&mut ProjectOnce { w, prev, pos, h });
+        self.project_once_on::<BASELINE>(w, prev, pos, h);
+    }
+
+    /// [`BlockSweep::project_once`] with the blocks of the vector unit `W`: those of
+    /// `ProjectOnce<W>`'s [`SpringPass`] and [`ShortBlocks`] (the compiled
+    /// [`project_block`] and [`project_short_block`] for [`BASELINE`], `xpbd_sweep_wide`'s
+    /// own for AVX2); the same bits.
+    #[inline(always)]
+    pub(super) fn project_once_on<const W: u8>(
+        &self,
+        w: &[f64],
+        prev: &[DVec3],
+        pos: &mut [DVec3],
+        h: f64,
+    ) where
+        for<'a> ProjectOnce<'a, W>: SpringPass + ShortBlocks,
+    {
+        let mut pass = ProjectOnce::<W> { w, prev, pos, h };
+        self.layout.sweep(&mut pass);
         for &[first, offset, start] in &self.short_blocks {
             let (p0, c) = (first as usize, start as usize);
             let consts = self.layout.consts(c);
             match offset {
-                1 => project_short_block::<1>(pos, prev, w, p0, consts, h),
-                2 => project_short_block::<2>(pos, prev, w, p0, consts, h),
-                _ => project_short_block::<4>(pos, prev, w, p0, consts, h),
+                1 => pass.short_block::<1>(p0, consts),
+                2 => pass.short_block::<2>(p0, consts),
+                _ => pass.short_block::<4>(p0, consts),
             }
         }
-        project_springs_once(&self.single, w, prev, pos, h);
+        project_springs_once(&self.single, w, prev, pass.pos, h);
     }
 }
 
 /// The one-iteration projection as a pass over a [`RunLayout`]: inverse masses `w`, substep
-/// start positions `prev`, the positions `pos` being projected, substep `h` (s).
-struct ProjectOnce<'a> {
-    w: &'a [f64],
-    prev: &'a [DVec3],
-    pos: &'a mut [DVec3],
-    h: f64,
+/// start positions `prev`, the positions `pos` being projected, substep `h` (s); its blocks
+/// those of the vector unit `W` ([`BASELINE`] here, AVX2 in `xpbd_sweep_wide`).
+pub(super) struct ProjectOnce<'a, const W: u8> {
+    pub(super) w: &'a [f64],
+    pub(super) prev: &'a [DVec3],
+    pub(super) pos: &'a mut [DVec3],
+    pub(super) h: f64,
 }
 
-impl SpringPass for ProjectOnce<'_> {
-    #[inline(always)]
-    fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
-        project_block(self.pos, self.prev, self.w, a, b, consts, self.h);
-    }
+/// [`ProjectOnce`] with the compiled block [`project_block`] (vectorised for the width its
+/// caller enables).
+pub(super) const BASELINE: u8 = 0;
 
+impl<const W: u8> ProjectOnce<'_, W> {
+    /// One spring, as [`project_springs_once`].
     #[inline(always)]
-    fn one(&mut self, spring: &Spring) {
+    pub(super) fn one_spring(&mut self, spring: &Spring) {
         project_springs_once(
             std::slice::from_ref(spring),
             self.w,
@@ -560,6 +579,32 @@ impl SpringPass for ProjectOnce<'_> {
             self.pos,
             self.h,
         );
+    }
+}
+
+/// The blocks of a short-offset run ([`BlockSweep::add_short_run`]) on a vector unit.
+pub(super) trait ShortBlocks {
+    /// The [`BLOCK`] springs of offset `O` (1, 2 or 4) of the block at point `p0` ([`short_pairs`]),
+    /// with their constants (rest lengths, stiffnesses, dashpots).
+    fn short_block<const O: usize>(&mut self, p0: usize, consts: [&[f64; BLOCK]; 3]);
+}
+
+impl ShortBlocks for ProjectOnce<'_, BASELINE> {
+    #[inline(always)]
+    fn short_block<const O: usize>(&mut self, p0: usize, consts: [&[f64; BLOCK]; 3]) {
+        project_short_block::<O>(self.pos, self.prev, self.w, p0, consts, self.h);
+    }
+}
+
+impl SpringPass for ProjectOnce<'_, BASELINE> {
+    #[inline(always)]
+    fn block(&mut self, a: usize, b: usize, consts: [&[f64; BLOCK]; 3]) {
+        project_block(self.pos, self.prev, self.w, a, b, consts, self.h);
+    }
+
+    #[inline(always)]
+    fn one(&mut self, spring: &Spring) {
+        self.one_spring(spring);
     }
 }
 
