@@ -271,8 +271,8 @@ pub(crate) mod avx2 {
         unsafe {
             [
                 _mm256_loadu_pd(p),
-                _mm256_loadu_pd(p.add(4)),
-                _mm256_loadu_pd(p.add(8)),
+                _mm256_loadu_pd(p.wrapping_add(4)),
+                _mm256_loadu_pd(p.wrapping_add(8)),
             ]
         }
     }

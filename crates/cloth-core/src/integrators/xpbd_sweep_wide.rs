@@ -64,7 +64,9 @@ const AVX2: u8 = 2;
 /// lanes at a time. Each point is loaded and stored once (all loads of a block before its
 /// stores, as in the compiled blocks); no masked stores. Every lane does
 /// `xpbd::block_corrections`' IEEE operations in its order (no FMA), so the positions are
-/// the baseline's bit for bit.
+/// the baseline's bit for bit. Addresses are `wrapping_add` (inside the arrays, asserted): the
+/// same code as `add` in a release build, without `add`'s precondition checks in the dev
+/// profile's debug assertions (a quarter of the dev build's instructions here otherwise).
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::AVX2;
@@ -122,7 +124,7 @@ mod avx2 {
         let p = p.cast::<f64>();
         for (r, v) in v.into_iter().enumerate() {
             // SAFETY: the caller's (a point is three f64).
-            unsafe { _mm256_storeu_pd(p.add(4 * r), v) };
+            unsafe { _mm256_storeu_pd(p.wrapping_add(4 * r), v) };
         }
     }
 
@@ -233,13 +235,13 @@ mod avx2 {
             // `prev` and `w` (asserted), constants `4 g..4 g + 4` inside a block of eight.
             let (xa, xb, qa, qb, wa, wb, consts) = unsafe {
                 (
-                    load(x.add(pa)),
-                    load(x.add(pb)),
-                    load(prev.as_ptr().add(pa)),
-                    load(prev.as_ptr().add(pb)),
-                    _mm256_loadu_pd(w.as_ptr().add(pa)),
-                    _mm256_loadu_pd(w.as_ptr().add(pb)),
-                    consts.map(|c| _mm256_loadu_pd(c.as_ptr().add(4 * g))),
+                    load(x.wrapping_add(pa)),
+                    load(x.wrapping_add(pb)),
+                    load(prev.as_ptr().wrapping_add(pa)),
+                    load(prev.as_ptr().wrapping_add(pb)),
+                    _mm256_loadu_pd(w.as_ptr().wrapping_add(pa)),
+                    _mm256_loadu_pd(w.as_ptr().wrapping_add(pb)),
+                    consts.map(|c| _mm256_loadu_pd(c.as_ptr().wrapping_add(4 * g))),
                 )
             };
             let d_aos = sub3(xa, xb);
@@ -250,8 +252,8 @@ mod avx2 {
             // are apart from each other and from the other group's, so the two groups in turn
             // give what all loads before all stores give)
             unsafe {
-                store(x.add(pa), add3(xa, mul3(d_aos, spread(sa))));
-                store(x.add(pb), sub3(xb, mul3(d_aos, spread(sb))));
+                store(x.wrapping_add(pa), add3(xa, mul3(d_aos, spread(sa))));
+                store(x.wrapping_add(pb), sub3(xb, mul3(d_aos, spread(sb))));
             }
         }
     }
@@ -259,7 +261,8 @@ mod avx2 {
     /// The `a` and `b` ends of four springs of offset `O` among eight consecutive points
     /// `(lo, hi)` (four each, split or one value a point): offset 1 the even and the odd
     /// points by an in-lane unpack (lanes of springs 0, 2, 1, 3), offset 2 the first and the
-    /// last two of each four by a `vperm2f128`, offset 4 the two fours.
+    /// last two of each four by a `vperm2f128`, offset 4 the two fours. Each is its own
+    /// inverse: `ends` of the `a` and `b` ends gives the eight points back.
     #[inline]
     #[target_feature(enable = "avx2")]
     fn ends<const O: usize>(lo: __m256d, hi: __m256d) -> (__m256d, __m256d) {
@@ -270,20 +273,6 @@ mod avx2 {
                 _mm256_permute2f128_pd::<0x31>(lo, hi),
             ),
             _ => (lo, hi),
-        }
-    }
-
-    /// The inverse of [`ends`]: the eight points back from their `a` and `b` ends.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn unends<const O: usize>(a: __m256d, b: __m256d) -> (__m256d, __m256d) {
-        match O {
-            1 => (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b)),
-            2 => (
-                _mm256_permute2f128_pd::<0x20>(a, b),
-                _mm256_permute2f128_pd::<0x31>(a, b),
-            ),
-            _ => (a, b),
         }
     }
 
@@ -330,13 +319,13 @@ mod avx2 {
             // (asserted), constants `4 g..4 g + 4` inside a block of eight.
             let (x_lo, x_hi, q_lo, q_hi, w_lo, w_hi, consts) = unsafe {
                 (
-                    load(x.add(p)),
-                    load(x.add(p + 4)),
-                    load(prev.as_ptr().add(p)),
-                    load(prev.as_ptr().add(p + 4)),
-                    _mm256_loadu_pd(w.as_ptr().add(p)),
-                    _mm256_loadu_pd(w.as_ptr().add(p + 4)),
-                    consts.map(|c| in_lanes::<O>(_mm256_loadu_pd(c.as_ptr().add(4 * g)))),
+                    load(x.wrapping_add(p)),
+                    load(x.wrapping_add(p + 4)),
+                    load(prev.as_ptr().wrapping_add(p)),
+                    load(prev.as_ptr().wrapping_add(p + 4)),
+                    _mm256_loadu_pd(w.as_ptr().wrapping_add(p)),
+                    _mm256_loadu_pd(w.as_ptr().wrapping_add(p + 4)),
+                    consts.map(|c| in_lanes::<O>(_mm256_loadu_pd(c.as_ptr().wrapping_add(4 * g)))),
                 )
             };
             let (xa, xb) = ends3::<O>(split(x_lo), split(x_hi));
@@ -344,11 +333,11 @@ mod avx2 {
             let d = sub3(xa, xb);
             let (sa, sb) = factors(d, sub3(ua, ub), ends::<O>(w_lo, w_hi), consts, h);
             let (xa, xb) = (add3(xa, mul3(d, [sa; 3])), sub3(xb, mul3(d, [sb; 3])));
-            let [cx, cy, cz] = [0, 1, 2].map(|c| unends::<O>(xa[c], xb[c]));
+            let [cx, cy, cz] = [0, 1, 2].map(|c| ends::<O>(xa[c], xb[c]));
             // SAFETY: as for the loads (the group's own points, loaded above).
             unsafe {
-                store(x.add(p), merge([cx.0, cy.0, cz.0]));
-                store(x.add(p + 4), merge([cx.1, cy.1, cz.1]));
+                store(x.wrapping_add(p), merge([cx.0, cy.0, cz.0]));
+                store(x.wrapping_add(p + 4), merge([cx.1, cy.1, cz.1]));
             }
         }
     }
