@@ -61,8 +61,9 @@ const AVX2: u8 = 2;
 /// splits its 16 points and their moves `x - q`, picks the `a` and `b` ends with one
 /// in-lane unpack or `vperm2f128` a register, updates them split, and merges them back. The
 /// squared lengths, the square root, the two divisions and the factor are computed four
-/// lanes at a time. Each point is loaded and stored once (all loads of a block before its
-/// stores, as in the compiled blocks); no masked stores. Every lane does
+/// lanes at a time. Each point is loaded and stored once (the two groups of a block share no
+/// point, so one after the other is the compiled blocks' all loads before all stores); no
+/// masked stores. Every lane does
 /// `xpbd::block_corrections`' IEEE operations in its order (no FMA), so the positions are
 /// the baseline's bit for bit. Addresses are `wrapping_add` (inside the arrays, asserted): the
 /// same code as `add` in a release build, without `add`'s precondition checks in the dev
