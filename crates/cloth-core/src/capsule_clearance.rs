@@ -1,14 +1,17 @@
 //! Which cloth points are surely outside every capsule without testing them again: per point,
-//! where it was when a contact pass last found it outside and a lower bound of its distance
-//! then to every capsule (each grown by the contact margin), against a bound of how far any
-//! capsule surface has moved since (the capsules' travel, [`Travel`]). A point that has moved
-//! less than what is left of its clearance after that travel is still outside every capsule,
-//! so a contact pass may leave it out: projecting it (XPBD) or testing it for a force (the
-//! penalty contact) would do nothing, and the results are bit for bit those of testing it.
+//! where it was when a contact pass last found it outside and, for each group of capsules, a
+//! lower bound of its distance then to every capsule of the group (each grown by the contact
+//! margin), against a bound of how far any capsule surface of that group has moved since (the
+//! group's travel, [`Travel`]). A point that has moved less than what is left of its
+//! clearance to every group after that group's travel is still outside every capsule, so a
+//! contact pass may leave it out: projecting it (XPBD) or testing it for a force (the penalty
+//! contact) would do nothing, and the results are bit for bit those of testing it. The groups
+//! keep a skirt point hanging by the legs from being charged for the arms' swing: the arms'
+//! travel is charged only against its (larger) clearance to the arms.
 //!
 //! Book-keeping and geometry only; the contact passes that find the clearances and use them
-//! live in `contact` (the force-based integrators' penalty contact) and `integrators::xpbd`
-//! (XPBD's projection).
+//! live in `contact` (the force-based integrators' penalty contact, one group) and
+//! `integrators::xpbd` (XPBD's projection, the capsules grouped by how fast they move).
 
 use crate::capsule::Capsule;
 use glam::DVec3;
@@ -19,28 +22,42 @@ use rayon::prelude::*;
 /// clearance that saves a test.
 const CLEARANCE_SLACK: f64 = 1e-6;
 
-/// An upper bound of how far any point of any capsule's surface has moved, summed over the
-/// moves reported so far, m. Never decreases; each move is rounded up, so the sum stays a
-/// bound whatever its rounding.
+/// Groups of capsules whose travel is kept apart (four: one AVX2 register of budgets a point).
+pub(crate) const GROUPS: usize = 4;
+
+/// One figure per group of capsules, m.
+pub(crate) type PerGroup = [f64; GROUPS];
+
+/// A clearance to group 0 only (the other groups empty, so infinitely far), m.
+pub(crate) fn in_group_0(lower: f64) -> PerGroup {
+    let mut l = [f64::INFINITY; GROUPS];
+    l[0] = lower;
+    l
+}
+
+/// Per group of capsules, an upper bound of how far any point of any of its capsules'
+/// surfaces has moved, summed over the moves reported so far, m. Each move is rounded up, so
+/// each sum stays a bound whatever its rounding.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct Travel(f64);
+pub(crate) struct Travel(PerGroup);
 
 impl Travel {
-    /// The sum so far, m.
+    /// The sums so far, m.
     #[inline(always)]
-    pub(crate) fn get(self) -> f64 {
+    pub(crate) fn get(self) -> PerGroup {
         self.0
     }
 
-    /// Adds a move of at most `step` (m) of every capsule surface.
-    pub(crate) fn add(&mut self, step: f64) {
+    /// Adds a move of at most `step` (m) of every capsule surface of `group`.
+    pub(crate) fn add(&mut self, group: usize, step: f64) {
+        let sum = &mut self.0[group];
         if step > 0.0 {
             // rounded up: the sum is a bound (at least one unit in the last place more)
-            let t = self.0 + step * (1.0 + 1e-12);
-            self.0 = if t > self.0 {
+            let t = *sum + step * (1.0 + 1e-12);
+            *sum = if t > *sum {
                 t
             } else {
-                f64::from_bits(self.0.to_bits() + 1)
+                f64::from_bits(sum.to_bits() + 1)
             };
         }
     }
@@ -68,16 +85,17 @@ pub(crate) fn surface_speed(capsules: &[Capsule]) -> f64 {
 }
 
 /// Per point, what the contact passes last found of its distance to the capsules: where the
-/// point was and a lower bound of its clearance then, as a budget against the capsules'
-/// [`Travel`] (see the module doc). Most of a skirt hangs centimetres away from the legs, so
-/// most of its points are tested once in many contact passes.
+/// point was and, per group of capsules, a lower bound of its clearance then, as a budget
+/// against the group's [`Travel`] (see the module doc). Most of a skirt hangs centimetres away
+/// from the legs, so most of its points are tested once in many contact passes.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Clearances {
     /// The point's position when its clearance was found, m.
     at: Vec<DVec3>,
-    /// The clearance then (less [`CLEARANCE_SLACK`], at least 0) plus the capsules' travel
-    /// then, m; −∞ when nothing is known (a point never tested, or left inside a capsule).
-    budget: Vec<f64>,
+    /// Per group, the clearance then (less [`CLEARANCE_SLACK`], at least 0) plus the group's
+    /// travel then, m; −∞ when nothing is known (a point never tested, or left inside a
+    /// capsule).
+    budget: Vec<PerGroup>,
     /// What the clearances were found for ([`Clearances::renew`]).
     generation: u64,
 }
@@ -87,7 +105,7 @@ impl Clearances {
     pub(crate) fn new(points: usize) -> Self {
         Self {
             at: vec![DVec3::ZERO; points],
-            budget: vec![f64::NEG_INFINITY; points],
+            budget: vec![[f64::NEG_INFINITY; GROUPS]; points],
             generation: 0,
         }
     }
@@ -99,7 +117,7 @@ impl Clearances {
 
     /// Forgets every point's clearance (other capsules or points may come).
     pub(crate) fn forget(&mut self) {
-        self.budget.fill(f64::NEG_INFINITY);
+        self.budget.fill([f64::NEG_INFINITY; GROUPS]);
     }
 
     /// Forgets every point's clearance unless it was found for `generation` (a count the
@@ -109,6 +127,24 @@ impl Clearances {
             self.forget();
             self.generation = generation;
         }
+    }
+
+    /// The capsules were regrouped: new group `g` holds capsules of the old groups with a bit
+    /// in `sources[g]`. Each point's budget for `g` becomes the least that was left of its
+    /// clearances to those old groups after their travel (a lower bound of its clearance now,
+    /// from where it was found, to every capsule of `g`), and every group's travel restarts.
+    pub(crate) fn regroup(&mut self, travel: &mut Travel, sources: [u8; GROUPS]) {
+        let t = travel.get();
+        for b in &mut self.budget {
+            let left: PerGroup = std::array::from_fn(|h| b[h] - t[h]);
+            *b = std::array::from_fn(|g| {
+                (0..GROUPS)
+                    .filter(|h| sources[g] & (1 << h) != 0)
+                    .map(|h| left[h])
+                    .fold(f64::INFINITY, f64::min)
+            });
+        }
+        *travel = Travel::default();
     }
 
     /// Every point, against the capsules' travel `travel` so far.
@@ -139,34 +175,37 @@ impl Clearances {
 /// range's first point).
 pub(crate) struct ClearanceRange<'a> {
     at: &'a mut [DVec3],
-    budget: &'a mut [f64],
-    /// The capsules' travel so far, m.
-    travel: f64,
+    budget: &'a mut [PerGroup],
+    /// Each group's travel so far, m.
+    travel: PerGroup,
 }
 
 impl ClearanceRange<'_> {
     /// Whether point `i` of the range, now at `p`, is surely outside every capsule: it moved
-    /// less than what is left of its clearance after the capsules' travel, or (nothing left)
-    /// neither it nor any capsule moved since it was found outside.
+    /// less than what is left of its clearance to every group after the group's travel, or
+    /// (nothing left) neither it nor any capsule moved since it was found outside.
     #[inline(always)]
     pub(crate) fn surely_outside(&self, i: usize, p: DVec3) -> bool {
-        let left = self.budget[i] - self.travel;
+        let (b, t) = (&self.budget[i], &self.travel);
+        let left = (0..GROUPS).fold(f64::INFINITY, |l, g| l.min(b[g] - t[g]));
         let d2 = (p - self.at[i]).length_squared();
         left >= 0.0 && (d2 == 0.0 || d2 < left * left)
     }
 
-    /// Point `i`, at `p`, was found outside every capsule with clearance at least `lower`
-    /// (m; 0 when only its being outside is known, +∞ for a point no contact pass tests).
+    /// Point `i`, at `p`, was found outside every capsule with clearance at least `lower[g]`
+    /// to the capsules of group `g` (m; 0 when only its being outside is known, +∞ for a
+    /// point no contact pass tests or a group with no capsule).
     #[inline(always)]
-    pub(crate) fn found(&mut self, i: usize, p: DVec3, lower: f64) {
+    pub(crate) fn found(&mut self, i: usize, p: DVec3, lower: PerGroup) {
         self.at[i] = p;
-        self.budget[i] = self.travel + (lower - CLEARANCE_SLACK).max(0.0);
+        let t = &self.travel;
+        self.budget[i] = std::array::from_fn(|g| t[g] + (lower[g] - CLEARANCE_SLACK).max(0.0));
     }
 
     /// Point `i` may be inside a capsule: nothing is known.
     #[inline(always)]
     pub(crate) fn unknown(&mut self, i: usize) {
-        self.budget[i] = f64::NEG_INFINITY;
+        self.budget[i] = [f64::NEG_INFINITY; GROUPS];
     }
 }
 
@@ -184,13 +223,15 @@ mod tests {
     }
 
     /// Capsules that move and grow or shrink, points that drift, jump or stay; each round the
-    /// points not reported clear are tested and their clearance (exact, or half of it) kept.
-    /// `by_speed`: the capsules move by their end velocities and the travel is their speed ×
-    /// the time; else they are moved by hand and the travel is each one's [`surface_move`].
-    fn reported_clear_points_are_outside_every_grown_capsule(by_speed: bool) {
+    /// points not reported clear are tested and their clearance to each group (exact, or half
+    /// of it) kept. `by_speed`: the capsules move by their end velocities and a group's travel
+    /// is its capsules' speed × the time; else they are moved by hand and a group's travel is
+    /// the largest [`surface_move`] of its capsules. `grouped`: the eight capsules are in four
+    /// groups, regrouped every 40 rounds (each capsule to the next group); else all in group 0.
+    fn reported_clear_points_are_outside_every_grown_capsule(by_speed: bool, grouped: bool) {
         let margin = 0.01;
         let mut seed = 3;
-        let mut capsules: Vec<Capsule> = (0..6)
+        let mut capsules: Vec<Capsule> = (0..8)
             .map(|_| {
                 let a = DVec3::new(
                     test_noise(&mut seed),
@@ -203,6 +244,9 @@ mod tests {
                 c.vel_b = DVec3::new(0.0, test_noise(&mut seed), test_noise(&mut seed));
                 c
             })
+            .collect();
+        let mut group_of: Vec<usize> = (0..capsules.len())
+            .map(|k| if grouped { k % GROUPS } else { 0 })
             .collect();
         let n = 2000;
         let mut pos: Vec<DVec3> = (0..n)
@@ -219,6 +263,15 @@ mod tests {
         let (mut skipped, mut inside) = (0, 0);
         let dt = 1.0 / 600.0;
         for round in 0..200 {
+            if grouped && round % 40 == 39 {
+                let mut sources = [0u8; GROUPS];
+                for g in &mut group_of {
+                    let new = (*g + 1) % GROUPS;
+                    sources[new] |= 1 << *g;
+                    *g = new;
+                }
+                clear.regroup(&mut travel, sources);
+            }
             let grown: Vec<Capsule> = capsules
                 .iter()
                 .map(|c| Capsule {
@@ -237,10 +290,14 @@ mod tests {
                     );
                     continue;
                 }
-                let d = distance(&grown, p);
-                if d > 0.0 {
+                let mut d = [f64::INFINITY; GROUPS];
+                for (c, &g) in grown.iter().zip(&group_of) {
+                    d[g] = d[g].min(c.signed_distance(p).0);
+                }
+                if d.iter().all(|&d| d > 0.0) {
                     // a lower bound, sometimes the exact distance, sometimes less
-                    range.found(i, p, if i % 2 == 0 { d } else { 0.5 * d });
+                    let scale = if i % 2 == 0 { 1.0 } else { 0.5 };
+                    range.found(i, p, d.map(|d| d * scale));
                 } else {
                     inside += 1;
                     range.unknown(i);
@@ -248,24 +305,31 @@ mod tests {
             }
             // the capsules move (and breathe), the points drift; some stay, a few jump
             if by_speed {
-                let moved: Vec<Capsule> = capsules.iter().map(|c| c.advanced(dt)).collect();
-                travel.add(surface_speed(&capsules) * dt);
-                capsules = moved;
+                for g in 0..GROUPS {
+                    let mine: Vec<Capsule> = (0..capsules.len())
+                        .filter(|&k| group_of[k] == g)
+                        .map(|k| capsules[k])
+                        .collect();
+                    travel.add(g, surface_speed(&mine) * dt);
+                }
+                capsules = capsules.iter().map(|c| c.advanced(dt)).collect();
             } else {
-                let mut step = 0.0f64;
-                for c in &mut capsules {
+                let mut step = [0.0f64; GROUPS];
+                for (c, &g) in capsules.iter_mut().zip(&group_of) {
                     let before = *c;
                     c.a += DVec3::new(test_noise(&mut seed), 0.0, test_noise(&mut seed)) * 2e-3;
                     c.b += DVec3::new(0.0, test_noise(&mut seed), 0.0) * 2e-3;
                     c.radius += 1e-4 * test_noise(&mut seed);
-                    step = step.max(surface_move(&before, c));
+                    step[g] = step[g].max(surface_move(&before, c));
                 }
-                travel.add(step);
+                for (g, &s) in step.iter().enumerate() {
+                    travel.add(g, s);
+                }
             }
             for (i, p) in pos.iter_mut().enumerate() {
                 match i % 10 {
                     0 => {}
-                    1 => *p = capsules[i % 6].a + DVec3::splat(0.05 * test_noise(&mut seed)),
+                    1 => *p = capsules[i % 8].a + DVec3::splat(0.05 * test_noise(&mut seed)),
                     _ => *p += DVec3::splat(test_noise(&mut seed)) * 1e-3,
                 }
             }
@@ -277,12 +341,56 @@ mod tests {
 
     #[test]
     fn a_point_reported_clear_is_outside_every_capsule_moved_by_hand() {
-        reported_clear_points_are_outside_every_grown_capsule(false);
+        reported_clear_points_are_outside_every_grown_capsule(false, false);
     }
 
     #[test]
     fn a_point_reported_clear_is_outside_every_capsule_moved_by_its_velocities() {
-        reported_clear_points_are_outside_every_grown_capsule(true);
+        reported_clear_points_are_outside_every_grown_capsule(true, false);
+    }
+
+    #[test]
+    fn a_point_reported_clear_is_outside_every_capsule_of_every_group_moved_by_hand() {
+        reported_clear_points_are_outside_every_grown_capsule(false, true);
+    }
+
+    #[test]
+    fn a_point_reported_clear_is_outside_every_capsule_of_every_group_moved_by_its_velocities() {
+        reported_clear_points_are_outside_every_grown_capsule(true, true);
+    }
+
+    #[test]
+    fn a_point_is_charged_only_for_the_travel_of_each_group_against_its_clearance_to_it() {
+        // 5 cm from a resting capsule of group 0, 1 m from one of group 1 that moves 1 cm a
+        // round: kept clear by the groups, not by one group (all the travel against 5 cm)
+        let p = DVec3::ZERO;
+        let mut grouped = Clearances::new(1);
+        let mut one = Clearances::new(1);
+        let mut travel = Travel::default();
+        let mut travel_one = Travel::default();
+        grouped
+            .all(travel)
+            .found(0, p, [0.05, 1.0, f64::INFINITY, f64::INFINITY]);
+        one.all(travel_one).found(0, p, in_group_0(0.05));
+        for _ in 0..10 {
+            travel.add(1, 0.01);
+            travel_one.add(0, 0.01);
+        }
+        assert!(grouped.all(travel).surely_outside(0, p + DVec3::X * 0.04));
+        assert!(!one.all(travel_one).surely_outside(0, p));
+        // both capsules in group 0 from now on: the budget is the least left, 5 cm
+        grouped.regroup(&mut travel, [0b11, 0, 0, 0]);
+        assert_eq!(travel, Travel::default());
+        assert!(grouped.all(travel).surely_outside(0, p + DVec3::X * 0.049));
+        assert!(
+            !grouped
+                .all(travel)
+                .surely_outside(0, p + DVec3::X * 0.0499995)
+        );
+        for _ in 0..5 {
+            travel.add(0, 0.01);
+        }
+        assert!(!grouped.all(travel).surely_outside(0, p));
     }
 
     #[test]
@@ -291,18 +399,18 @@ mod tests {
         let mut travel = Travel::default();
         let p = DVec3::new(0.3, 0.0, 0.0);
         assert!(!clear.all(travel).surely_outside(0, p), "nothing known");
-        clear.all(travel).found(0, p, 0.0);
+        clear.all(travel).found(0, p, [0.0; GROUPS]);
         clear.all(travel).unknown(1);
         let range = clear.all(travel);
         assert!(range.surely_outside(0, p));
         assert!(!range.surely_outside(0, p + DVec3::X * 1e-9));
         assert!(!range.surely_outside(1, p));
         // the smallest move of a capsule uses up a budget of nothing
-        travel.add(1e-300);
-        assert!(travel.get() > 0.0);
+        travel.add(GROUPS - 1, 1e-300);
+        assert!(travel.get()[GROUPS - 1] > 0.0);
         assert!(!clear.all(travel).surely_outside(0, p));
         // a new generation forgets what was found
-        clear.all(travel).found(0, p, 1.0);
+        clear.all(travel).found(0, p, [1.0; GROUPS]);
         assert!(clear.all(travel).surely_outside(0, p));
         clear.renew(0);
         assert!(
@@ -324,7 +432,7 @@ mod tests {
             .enumerate()
             .for_each(|(k, mut r)| {
                 for j in 0..3.min(n - 3 * k) {
-                    r.found(j, pos[3 * k + j], 0.5);
+                    r.found(j, pos[3 * k + j], [0.5, 0.7, 0.5, 0.6]);
                 }
             });
         let all = clear.all(travel);

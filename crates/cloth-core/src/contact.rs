@@ -19,7 +19,7 @@
 //! point against every capsule's box was 13 box tests a point.)
 
 use crate::capsule::Capsule;
-use crate::capsule_clearance::{Clearances, Travel, surface_speed};
+use crate::capsule_clearance::{Clearances, GROUPS, Travel, in_group_0, surface_speed};
 use crate::cloth::PointState;
 use crate::settings::ContactSettings;
 use glam::DVec3;
@@ -217,7 +217,8 @@ pub(crate) struct ContactClearance {
     /// Per point, its clearance at its last test; +∞ for a point that is not free (never
     /// tested while the clearances hold).
     clear: Clearances,
-    /// A bound of how far any capsule surface moved since the clearances were forgotten, m.
+    /// A bound of how far any capsule surface moved since the clearances were forgotten, m
+    /// (every capsule in group 0).
     travel: Travel,
     /// The `tau` of the last evaluation, s.
     tau: f64,
@@ -262,8 +263,9 @@ impl ContactClearance {
         }
         let bins = CapsuleBins::new(capsules, tau, inputs.contact.margin);
         // a capsule's surface moves no faster than its faster end
+        // one group: every capsule's travel counts against every point
         self.travel
-            .add(surface_speed(capsules) * (tau - self.tau).abs());
+            .add(0, surface_speed(capsules) * (tau - self.tau).abs());
         self.tau = tau;
         // the bounds' rounding: the boxes, the union and the distances, each within a few
         // units in the last place of the coordinates, which the union's pad exceeds
@@ -279,7 +281,7 @@ impl ContactClearance {
                 continue;
             }
             if inputs.state[i] != PointState::Free {
-                clear.found(i, x, f64::INFINITY);
+                clear.found(i, x, [f64::INFINITY; GROUPS]);
                 continue;
             }
             #[cfg(test)]
@@ -288,7 +290,7 @@ impl ContactClearance {
             }
             let c = bins.point_and_clearance(inputs, i, &mut out[i]);
             if c > 0.0 {
-                clear.found(i, x, c - hair);
+                clear.found(i, x, in_group_0(c - hair));
             } else {
                 // touching a capsule, or a NaN point: tested every step
                 clear.unknown(i);

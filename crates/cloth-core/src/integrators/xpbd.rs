@@ -75,7 +75,9 @@
 use super::xpbd_team;
 use super::xpbd_tiles::TiledSweep;
 use crate::capsule::Capsule;
-use crate::capsule_clearance::{ClearanceRange, Clearances, Travel, surface_move};
+use crate::capsule_clearance::{
+    ClearanceRange, Clearances, GROUPS, PerGroup, Travel, surface_move,
+};
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::cloth_contact::ClothContact;
 use crate::contact::points_aabb;
@@ -923,11 +925,12 @@ fn project_springs(
     }
 }
 
-/// Projects one free point out of one capsule (with friction); returns the depth corrected (0
-/// if it was outside).
+/// Projects one free point out of one capsule (with friction): `Ok(the depth corrected)` (> 0)
+/// when it was inside, else `Err(its distance to the surface)` (m, as computed: within
+/// rounding of the exact distance).
 #[inline(always)]
-fn project_point(c: &Capsule, x: &mut DVec3, prev: DVec3, h: f64, mu: f64) -> f64 {
-    let Some(hit) = c.contact(*x) else { return 0.0 };
+fn project_point(c: &Capsule, x: &mut DVec3, prev: DVec3, h: f64, mu: f64) -> Result<f64, f64> {
+    let hit = c.contact_or_distance(*x)?;
     let n = hit.normal;
     let depth = hit.depth;
     *x += n * (depth + SKIN);
@@ -944,7 +947,7 @@ fn project_point(c: &Capsule, x: &mut DVec3, prev: DVec3, h: f64, mu: f64) -> f6
             }
         }
     }
-    depth
+    Ok(depth)
 }
 
 /// Points per block of the contact pass's culling: each block's bounding box is tested
@@ -974,10 +977,12 @@ pub(super) struct MovedCapsule {
     inv_axis2: f64,
     /// Squared radius, m².
     radius2: f64,
+    /// The group whose travel it counts in ([`ContactCapsules::regroup`]).
+    group: usize,
 }
 
 impl MovedCapsule {
-    fn new(capsule: Capsule) -> Self {
+    fn new(capsule: Capsule, group: usize) -> Self {
         let (lo, hi) = capsule.aabb(0.0);
         let axis = capsule.b - capsule.a;
         Self {
@@ -992,6 +997,7 @@ impl MovedCapsule {
                 1.0 / axis.length_squared()
             },
             radius2: capsule.radius * capsule.radius,
+            group,
         }
     }
 
@@ -1027,41 +1033,62 @@ impl MovedCapsule {
     }
 }
 
+/// Contact passes between two regroupings of the capsules ([`ContactCapsules::regroup`]):
+/// 120 substeps of the default project (0.2 s), about a beat of a hula step.
+const REGROUP_PASSES: u32 = 240;
+
 /// The capsules of one contact pass: every capsule moved to the substep end with the margin,
-/// and those whose box meets the cloth's; with how far the capsules have travelled over all
-/// passes so far ([`ContactCapsules::travel`], against which [`Clearances`] are kept).
+/// and those whose box meets the cloth's; with how far the capsules of each group have
+/// travelled over all passes so far ([`ContactCapsules::travel`], against which
+/// [`Clearances`] are kept).
 #[derive(Clone, Debug, Default)]
 pub(super) struct ContactCapsules {
     moved: Vec<MovedCapsule>,
     near: Vec<MovedCapsule>,
-    /// An upper bound of how far any point of any capsule's surface has moved, summed over
-    /// the passes so far (for each pass the largest [`surface_move`] of any capsule since the
-    /// pass before), m.
+    /// Per group, an upper bound of how far any point of any of its capsules' surfaces has
+    /// moved, summed over the passes so far (for each pass the largest [`surface_move`] of
+    /// its capsules since the pass before), m.
     travel: Travel,
-    /// A lower bound of the distance from the cloth's box to every capsule not in `near`, m
-    /// (infinite when every capsule is near).
-    far: f64,
+    /// Per group, a lower bound of the distance from the cloth's box to every capsule of the
+    /// group not in `near`, m (infinite when all of them are near).
+    far: PerGroup,
     /// Counts the passes whose capsules were not those of the pass before one for one (their
     /// number changed): a clearance found before such a pass does not hold.
     generation: u64,
+    /// Each capsule's group (capsule order).
+    group_of: Vec<usize>,
+    /// Each capsule's own moves summed since the last regrouping, m.
+    window: Vec<f64>,
+    /// Scratch: the capsules ordered by `window`.
+    order: Vec<usize>,
+    /// Contact passes with clearances since the last regrouping.
+    passes: u32,
 }
 
 impl ContactCapsules {
     /// The `capsules` moved to `tau_end` (s after the frame start) with the contact `margin`
     /// (m), and those whose box meets the cloth's box `cloth_box` (m): once per contact pass
     /// (not once per point and pass); the first pass takes those near, the later ones every
-    /// capsule.
+    /// capsule. With `clear` (the points' clearances, kept against this travel) the capsules
+    /// are regrouped every [`REGROUP_PASSES`] passes.
     pub(super) fn prepare(
         &mut self,
         capsules: &[Capsule],
         tau_end: f64,
         margin: f64,
         cloth_box: (DVec3, DVec3),
+        clear: Option<&mut Clearances>,
     ) {
-        let mut step = 0.0f64;
+        let mut step = [0.0f64; GROUPS];
         let renewed = self.moved.len() != capsules.len();
         if renewed {
+            // other capsules: every one in group 0 until the first regrouping
             self.generation += 1;
+            self.group_of.clear();
+            self.group_of.resize(capsules.len(), 0);
+            self.window.clear();
+            self.window.resize(capsules.len(), 0.0);
+            self.passes = 0;
         }
         for (k, cap) in capsules.iter().enumerate() {
             let mut c = if tau_end != 0.0 {
@@ -1070,9 +1097,12 @@ impl ContactCapsules {
                 *cap
             };
             c.radius += margin;
-            let c = MovedCapsule::new(c);
+            let g = self.group_of[k];
+            let c = MovedCapsule::new(c, g);
             if let Some(last) = self.moved.get(k).filter(|_| !renewed) {
-                step = step.max(surface_move(&last.capsule, &c.capsule));
+                let m = surface_move(&last.capsule, &c.capsule);
+                step[g] = step[g].max(m);
+                self.window[k] += m;
             }
             if k < self.moved.len() {
                 self.moved[k] = c;
@@ -1081,9 +1111,17 @@ impl ContactCapsules {
             }
         }
         self.moved.truncate(capsules.len());
-        self.travel.add(step);
+        for (g, &s) in step.iter().enumerate() {
+            self.travel.add(g, s);
+        }
+        if let Some(clear) = clear {
+            self.passes += 1;
+            if self.passes >= REGROUP_PASSES {
+                self.regroup(clear);
+            }
+        }
         self.near.clear();
-        self.far = f64::INFINITY;
+        self.far = [f64::INFINITY; GROUPS];
         for c in &self.moved {
             if cloth_box.0.cmple(c.hi).all() && c.lo.cmple(cloth_box.1).all() {
                 self.near.push(*c);
@@ -1091,8 +1129,37 @@ impl ContactCapsules {
                 let gap = (c.lo - cloth_box.1)
                     .max(cloth_box.0 - c.hi)
                     .max(DVec3::ZERO);
-                self.far = self.far.min(gap.length());
+                self.far[c.group] = self.far[c.group].min(gap.length());
             }
+        }
+    }
+
+    /// Sorts the capsules into [`GROUPS`] groups of about equal count by how far each moved
+    /// since the last regrouping, the slowest first, so that a point near the slow ones (a
+    /// skirt hanging by the legs) is charged the fast ones' travel (the arms') only against
+    /// its clearance to those; `clear` keeps what it knows ([`Clearances::regroup`]).
+    fn regroup(&mut self, clear: &mut Clearances) {
+        self.passes = 0;
+        let n = self.group_of.len();
+        self.order.clear();
+        self.order.extend(0..n);
+        let window = &self.window;
+        self.order
+            .sort_unstable_by(|&a, &b| window[a].total_cmp(&window[b]).then(a.cmp(&b)));
+        let mut sources = [0u8; GROUPS];
+        let mut changed = false;
+        for (rank, &k) in self.order.iter().enumerate() {
+            let g = rank * GROUPS / n;
+            sources[g] |= 1 << self.group_of[k];
+            if g != self.group_of[k] {
+                changed = true;
+                self.group_of[k] = g;
+                self.moved[k].group = g;
+            }
+        }
+        self.window.fill(0.0);
+        if changed {
+            clear.regroup(&mut self.travel, sources);
         }
     }
 
@@ -1113,8 +1180,9 @@ pub(super) struct PassCapsules<'a> {
     near: &'a [MovedCapsule],
     /// Every capsule (the later passes test these).
     all: &'a [MovedCapsule],
-    /// A lower bound of the distance from the cloth's box to every capsule not in `near`, m.
-    far: f64,
+    /// Per group, a lower bound of the distance from the cloth's box to every capsule of the
+    /// group not in `near`, m.
+    far: PerGroup,
 }
 
 /// Steps 3-4: projects the free points out of the capsules moved to `tau_end` (s after the
@@ -1135,8 +1203,14 @@ fn project_contacts(
     }
     let mu = settings.contact.friction;
     let cloth_box = points_aabb(&cloth.pos);
-    st.capsules
-        .prepare(capsules, tau_end, settings.contact.margin, cloth_box);
+    let margin = settings.contact.margin;
+    st.capsules.prepare(
+        capsules,
+        tau_end,
+        margin,
+        cloth_box,
+        Some(&mut st.clearance),
+    );
     st.clearance.renew(st.capsules.generation);
     let (caps, travel) = (st.capsules.pass(), st.capsules.travel);
     let Cloth { pos, state, .. } = cloth;
@@ -1189,6 +1263,11 @@ pub(super) fn contacts_in_range(
     let (state, prev) = given;
     let PassCapsules { near, all, far } = caps;
     touches.fill(0);
+    // per test point and group, lower bounds of its distances to the group's capsules passed
+    // so far (only with `clear`): squared from the point's box, m², and from the axes or the
+    // exact test, m (each reset when the point is taken for a test)
+    let mut gap2 = [[f64::INFINITY; GROUPS]; CONTACT_BLOCK];
+    let mut lower = [[f64::INFINITY; GROUPS]; CONTACT_BLOCK];
     for (b, xs) in x.chunks_mut(CONTACT_BLOCK).enumerate() {
         let first = b * CONTACT_BLOCK;
         // the block's free points not surely outside every capsule
@@ -1203,22 +1282,24 @@ pub(super) fn contacts_in_range(
             }
             test |= 1 << j;
             (lo, hi) = (lo.min(*p), hi.max(*p));
+            if clear.is_some() {
+                gap2[j] = [f64::INFINITY; GROUPS];
+                lower[j] = [f64::INFINITY; GROUPS];
+            }
         }
         if test == 0 {
             continue;
         }
-        // lower bounds of the test points' distances to the capsules passed so far (only with
-        // `clear`): squared from boxes (the block's, m², and each point's, m²), and from the
-        // axes (m)
-        let mut block_gap2 = f64::INFINITY;
-        let mut gap2 = [f64::INFINITY; CONTACT_BLOCK];
-        let mut lower = [f64::INFINITY; CONTACT_BLOCK];
+        // per group, a lower bound of the squared distance from the block's box to the
+        // capsules whose boxes it misses, m²
+        let mut block_gap2 = [f64::INFINITY; GROUPS];
         for c in near {
+            let g = c.group;
             if !(lo.cmple(c.hi).all() && c.lo.cmple(hi).all()) {
                 if clear.is_some() {
                     // the block's box misses the capsule's: so do its points, by the gap
                     let gap = (c.lo - hi).max(lo - c.hi).max(DVec3::ZERO);
-                    block_gap2 = block_gap2.min(gap.length_squared());
+                    block_gap2[g] = block_gap2[g].min(gap.length_squared());
                 }
                 continue;
             }
@@ -1230,21 +1311,22 @@ pub(super) fn contacts_in_range(
                 if !(p.cmpge(c.lo).all() && p.cmple(c.hi).all()) {
                     if clear.is_some() {
                         let gap = (c.lo - *p).max(*p - c.hi).max(DVec3::ZERO);
-                        gap2[j] = gap2[j].min(gap.length_squared());
+                        gap2[j][g] = gap2[j][g].min(gap.length_squared());
                     }
                     continue;
                 }
                 if !c.may_touch(*p) {
                     if clear.is_some() {
-                        lower[j] = lower[j].min(c.axis_clearance(*p));
+                        lower[j][g] = lower[j][g].min(c.axis_clearance(*p));
                     }
                     continue;
                 }
-                if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
-                    touches[i] += 1;
-                    (lo, hi) = (lo.min(*p), hi.max(*p));
-                } else {
-                    lower[j] = 0.0;
+                match project_point(&c.capsule, p, prev[i], h, mu) {
+                    Ok(_) => {
+                        touches[i] += 1;
+                        (lo, hi) = (lo.min(*p), hi.max(*p));
+                    }
+                    Err(d) => lower[j][g] = lower[j][g].min(d),
                 }
             }
         }
@@ -1256,8 +1338,11 @@ pub(super) fn contacts_in_range(
                 let i = first + j;
                 if touches[i] == 0 {
                     // outside every capsule near the cloth, and the others are `far`
-                    let boxes = gap2[j].min(block_gap2).sqrt();
-                    clear.found(i, xs[j], lower[j].min(boxes).min(far));
+                    let bound = std::array::from_fn(|g| {
+                        let boxes = gap2[j][g].min(block_gap2[g]).sqrt();
+                        lower[j][g].min(boxes).min(far[g])
+                    });
+                    clear.found(i, xs[j], bound);
                 }
             }
         }
@@ -1277,7 +1362,7 @@ pub(super) fn contacts_in_range(
                     if !(in_box && c.may_touch(p)) {
                         continue;
                     }
-                    if project_point(&c.capsule, &mut x[i], prev[i], h, mu) > 0.0 {
+                    if project_point(&c.capsule, &mut x[i], prev[i], h, mu).is_ok() {
                         any = true;
                     }
                 }
@@ -1290,7 +1375,7 @@ pub(super) fn contacts_in_range(
         }
         if let Some(clear) = clear.as_mut() {
             if outside {
-                clear.found(i, x[i], 0.0);
+                clear.found(i, x[i], [0.0; GROUPS]);
             } else {
                 clear.unknown(i);
             }
@@ -1477,7 +1562,7 @@ mod tests {
         let mut touches = vec![0u16; x.len()];
         for c in caps {
             for (i, p) in x.iter_mut().enumerate() {
-                if project_point(&c.capsule, p, prev[i], h, mu) > 0.0 {
+                if project_point(&c.capsule, p, prev[i], h, mu).is_ok() {
                     touches[i] += 1;
                 }
             }
@@ -1487,7 +1572,7 @@ mod tests {
                 let mut any = false;
                 for _ in 0..touches[i] {
                     for c in caps {
-                        any |= project_point(&c.capsule, p, prev[i], h, mu) > 0.0;
+                        any |= project_point(&c.capsule, p, prev[i], h, mu).is_ok();
                     }
                 }
                 if !any {
@@ -1506,7 +1591,7 @@ mod tests {
             Capsule::new(DVec3::new(0.0, 0.0, 0.3), DVec3::new(0.0, 0.0, 0.3), 0.12),
         ]
         .into_iter()
-        .map(MovedCapsule::new)
+        .map(|c| MovedCapsule::new(c, 0))
         .collect();
         let mut seed = 7u64;
         // in [-0.5, 0.5)
@@ -1528,7 +1613,7 @@ mod tests {
         let every = PassCapsules {
             near: &caps,
             all: &caps,
-            far: f64::INFINITY,
+            far: [f64::INFINITY; GROUPS],
         };
         contacts_in_range(
             every,
@@ -1550,12 +1635,24 @@ mod tests {
 
     #[test]
     fn passes_that_skip_the_points_surely_outside_move_every_point_as_the_plain_pass_does() {
-        // three capsules (two overlapping) that move, and points that drift through them: each
-        // round the pass with the kept clearances must give the plain pass's bits
+        // six capsules (some overlapping) that move, each at its own speed (so they are
+        // regrouped, [`REGROUP_PASSES`]), and points that drift through them: each round the
+        // pass with the kept clearances must give the plain pass's bits
         let base = [
             Capsule::new(DVec3::new(-0.2, 0.0, 0.0), DVec3::new(0.2, 0.1, 0.0), 0.15),
             Capsule::new(DVec3::new(0.1, -0.3, 0.05), DVec3::new(0.15, 0.2, 0.0), 0.1),
             Capsule::new(DVec3::new(0.6, 0.0, 0.3), DVec3::new(0.6, 0.0, 0.3), 0.12),
+            Capsule::new(
+                DVec3::new(-0.6, 0.3, 0.0),
+                DVec3::new(-0.5, -0.2, 0.1),
+                0.08,
+            ),
+            Capsule::new(DVec3::new(0.3, 0.4, -0.3), DVec3::new(0.5, 0.4, -0.2), 0.1),
+            Capsule::new(
+                DVec3::new(-0.1, -0.4, 0.3),
+                DVec3::new(0.1, -0.4, 0.3),
+                0.07,
+            ),
         ];
         let mut seed = 5u64;
         // in [-0.5, 0.5)
@@ -1568,32 +1665,36 @@ mod tests {
         state[3] = PointState::Pinned;
         let (h, mu) = (1.0 / 600.0, 0.3);
         let mut st = XpbdState::new(n, &SpringSet::new(&Cloth::new()));
+        let rounds = 2 * REGROUP_PASSES as usize + 60;
         let mut skipped = 0;
-        for round in 0..60 {
+        for round in 0..rounds {
             // the capsules swing, the points drift (some not at all)
-            let s = round as f64 * 0.02;
+            let s = round as f64 * 0.01;
             let caps: Vec<Capsule> = base
                 .iter()
-                .map(|c| {
+                .enumerate()
+                .map(|(k, c)| {
                     let d = DVec3::new(s.sin() * 0.1, (1.3 * s).cos() * 0.05, 0.0);
+                    let d = d * (k % 3 + 1) as f64;
                     Capsule::new(c.a + d, c.b - d * 0.5, c.radius)
                 })
                 .collect();
             let prev = x.clone();
             for (i, p) in x.iter_mut().enumerate() {
                 if i % 3 != 0 {
-                    *p += DVec3::new(unit(), unit(), unit()) * 0.004;
+                    *p += DVec3::new(unit(), unit(), unit()) * 0.002;
                 }
             }
             let mut want = x.clone();
-            let moved: Vec<MovedCapsule> = caps.iter().map(|c| MovedCapsule::new(*c)).collect();
+            let moved: Vec<MovedCapsule> = caps.iter().map(|c| MovedCapsule::new(*c, 0)).collect();
             contacts_plain(&moved, (h, mu), &mut want, &prev);
             for i in 0..n {
                 if state[i] != PointState::Free {
                     want[i] = x[i];
                 }
             }
-            st.capsules.prepare(&caps, 0.0, 0.0, points_aabb(&x));
+            let clear = Some(&mut *st.clearance);
+            st.capsules.prepare(&caps, 0.0, 0.0, points_aabb(&x), clear);
             st.clearance.renew(st.capsules.generation);
             let (pass, travel) = (st.capsules.pass(), st.capsules.travel);
             let clear = st.clearance.all(travel);
@@ -1602,9 +1703,14 @@ mod tests {
             contacts_in_range(pass, (h, mu), &mut x, given, &mut st.touches, Some(clear));
             assert!(x == want, "round {round}");
         }
+        let groups = &st.capsules.group_of;
         assert!(
-            skipped > 60 * n / 4,
-            "{skipped} points skipped in 60 rounds of {n}"
+            (0..GROUPS).all(|g| groups.contains(&g)),
+            "every group used: {groups:?}"
+        );
+        assert!(
+            skipped > rounds * n / 4,
+            "{skipped} points skipped in {rounds} rounds of {n}"
         );
     }
 
