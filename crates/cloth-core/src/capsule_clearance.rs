@@ -64,13 +64,14 @@ impl Travel {
 }
 
 /// A bound of how far any point's distance to a capsule changes from `before` to `after`
-/// (the same capsule moved), m: the larger move of the axis' ends (every axis point moves by a
-/// mix of the two) plus the radius' change.
+/// (the same capsule moved), beyond a common `shift` of the points' frame (m; see
+/// [`Clearances`]), m: the larger move of the axis' ends less the shift (every axis point
+/// moves by a mix of the two) plus the radius' change.
 #[inline]
-pub(crate) fn surface_move(before: &Capsule, after: &Capsule) -> f64 {
-    let ends = (after.a - before.a)
+pub(crate) fn surface_move(before: &Capsule, after: &Capsule, shift: DVec3) -> f64 {
+    let ends = (after.a - before.a - shift)
         .length()
-        .max((after.b - before.b).length());
+        .max((after.b - before.b - shift).length());
     ends + (after.radius - before.radius).abs()
 }
 
@@ -88,9 +89,15 @@ pub(crate) fn surface_speed(capsules: &[Capsule]) -> f64 {
 /// point was and, per group of capsules, a lower bound of its clearance then, as a budget
 /// against the group's [`Travel`] (see the module doc). Most of a skirt hangs centimetres away
 /// from the legs, so most of its points are tested once in many contact passes.
+///
+/// Where a point was is kept in a frame that the caller shifts with the cloth (XPBD: with its
+/// held points, the waist that the dancer's hips carry): a distance is the same in a shifted
+/// frame, so a point's own move is measured from where it was plus the frame's shift since,
+/// and the capsules' travel is their moves less the shift ([`surface_move`]). A skirt swaying
+/// with the hips then moves little in its frame, and so do the capsules carried with them.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Clearances {
-    /// The point's position when its clearance was found, m.
+    /// The point's position when its clearance was found, less the frame's shift then, m.
     at: Vec<DVec3>,
     /// Per group, the clearance then (less [`CLEARANCE_SLACK`], at least 0) plus the group's
     /// travel then, m; −∞ when nothing is known (a point never tested, or left inside a
@@ -147,27 +154,35 @@ impl Clearances {
         *travel = Travel::default();
     }
 
-    /// Every point, against the capsules' travel `travel` so far.
-    pub(crate) fn all(&mut self, travel: Travel) -> ClearanceRange<'_> {
+    /// Every point, against the capsules' travel `travel` so far and the frame's shift
+    /// `shift` (m) so far.
+    pub(crate) fn all(&mut self, travel: Travel, shift: DVec3) -> ClearanceRange<'_> {
         ClearanceRange {
             at: &mut self.at,
             budget: &mut self.budget,
             travel: travel.get(),
+            shift,
         }
     }
 
     /// The points in ranges of `chunk`, side by side (as `par_chunks_mut(chunk)` of the
-    /// points), against the capsules' travel `travel` so far.
+    /// points), against the capsules' travel `travel` so far and the frame's shift `shift`.
     pub(crate) fn par_ranges(
         &mut self,
         chunk: usize,
         travel: Travel,
+        shift: DVec3,
     ) -> impl IndexedParallelIterator<Item = ClearanceRange<'_>> {
         let travel = travel.get();
         self.at
             .par_chunks_mut(chunk)
             .zip(self.budget.par_chunks_mut(chunk))
-            .map(move |(at, budget)| ClearanceRange { at, budget, travel })
+            .map(move |(at, budget)| ClearanceRange {
+                at,
+                budget,
+                travel,
+                shift,
+            })
     }
 }
 
@@ -178,6 +193,8 @@ pub(crate) struct ClearanceRange<'a> {
     budget: &'a mut [PerGroup],
     /// Each group's travel so far, m.
     travel: PerGroup,
+    /// The frame's shift so far, m.
+    shift: DVec3,
 }
 
 impl ClearanceRange<'_> {
@@ -188,7 +205,7 @@ impl ClearanceRange<'_> {
     pub(crate) fn surely_outside(&self, i: usize, p: DVec3) -> bool {
         let (b, t) = (&self.budget[i], &self.travel);
         let left = (0..GROUPS).fold(f64::INFINITY, |l, g| l.min(b[g] - t[g]));
-        let d2 = (p - self.at[i]).length_squared();
+        let d2 = (p - self.shift - self.at[i]).length_squared();
         left >= 0.0 && (d2 == 0.0 || d2 < left * left)
     }
 
@@ -197,7 +214,7 @@ impl ClearanceRange<'_> {
     /// point no contact pass tests or a group with no capsule).
     #[inline(always)]
     pub(crate) fn found(&mut self, i: usize, p: DVec3, lower: PerGroup) {
-        self.at[i] = p;
+        self.at[i] = p - self.shift;
         let t = &self.travel;
         self.budget[i] = std::array::from_fn(|g| t[g] + (lower[g] - CLEARANCE_SLACK).max(0.0));
     }
@@ -227,7 +244,9 @@ mod tests {
     /// of it) kept. `by_speed`: the capsules move by their end velocities and a group's travel
     /// is its capsules' speed × the time; else they are moved by hand and a group's travel is
     /// the largest [`surface_move`] of its capsules. `grouped`: the eight capsules are in four
-    /// groups, regrouped every 40 rounds (each capsule to the next group); else all in group 0.
+    /// groups, regrouped every 40 rounds (each capsule to the next group), and moved by hand
+    /// they and the points are also carried by a common shift of the points' frame; else all
+    /// are in group 0 and the frame stays.
     fn reported_clear_points_are_outside_every_grown_capsule(by_speed: bool, grouped: bool) {
         let margin = 0.01;
         let mut seed = 3;
@@ -260,6 +279,7 @@ mod tests {
             .collect();
         let mut clear = Clearances::new(n);
         let mut travel = Travel::default();
+        let mut shift = DVec3::ZERO;
         let (mut skipped, mut inside) = (0, 0);
         let dt = 1.0 / 600.0;
         for round in 0..200 {
@@ -279,7 +299,7 @@ mod tests {
                     ..*c
                 })
                 .collect();
-            let mut range = clear.all(travel);
+            let mut range = clear.all(travel, shift);
             for (i, &p) in pos.iter().enumerate() {
                 if range.surely_outside(i, p) {
                     skipped += 1;
@@ -314,16 +334,26 @@ mod tests {
                 }
                 capsules = capsules.iter().map(|c| c.advanced(dt)).collect();
             } else {
+                let carry = if grouped {
+                    DVec3::new(test_noise(&mut seed), 0.5, test_noise(&mut seed)) * 6e-3
+                } else {
+                    DVec3::ZERO
+                };
                 let mut step = [0.0f64; GROUPS];
                 for (c, &g) in capsules.iter_mut().zip(&group_of) {
                     let before = *c;
                     c.a += DVec3::new(test_noise(&mut seed), 0.0, test_noise(&mut seed)) * 2e-3;
                     c.b += DVec3::new(0.0, test_noise(&mut seed), 0.0) * 2e-3;
+                    (c.a, c.b) = (c.a + carry, c.b + carry);
                     c.radius += 1e-4 * test_noise(&mut seed);
-                    step[g] = step[g].max(surface_move(&before, c));
+                    step[g] = step[g].max(surface_move(&before, c, carry));
                 }
                 for (g, &s) in step.iter().enumerate() {
                     travel.add(g, s);
+                }
+                shift += carry;
+                for p in &mut pos {
+                    *p += carry;
                 }
             }
             for (i, p) in pos.iter_mut().enumerate() {
@@ -369,28 +399,37 @@ mod tests {
         let mut travel = Travel::default();
         let mut travel_one = Travel::default();
         grouped
-            .all(travel)
+            .all(travel, DVec3::ZERO)
             .found(0, p, [0.05, 1.0, f64::INFINITY, f64::INFINITY]);
-        one.all(travel_one).found(0, p, in_group_0(0.05));
+        one.all(travel_one, DVec3::ZERO)
+            .found(0, p, in_group_0(0.05));
         for _ in 0..10 {
             travel.add(1, 0.01);
             travel_one.add(0, 0.01);
         }
-        assert!(grouped.all(travel).surely_outside(0, p + DVec3::X * 0.04));
-        assert!(!one.all(travel_one).surely_outside(0, p));
+        assert!(
+            grouped
+                .all(travel, DVec3::ZERO)
+                .surely_outside(0, p + DVec3::X * 0.04)
+        );
+        assert!(!one.all(travel_one, DVec3::ZERO).surely_outside(0, p));
         // both capsules in group 0 from now on: the budget is the least left, 5 cm
         grouped.regroup(&mut travel, [0b11, 0, 0, 0]);
         assert_eq!(travel, Travel::default());
-        assert!(grouped.all(travel).surely_outside(0, p + DVec3::X * 0.049));
+        assert!(
+            grouped
+                .all(travel, DVec3::ZERO)
+                .surely_outside(0, p + DVec3::X * 0.049)
+        );
         assert!(
             !grouped
-                .all(travel)
+                .all(travel, DVec3::ZERO)
                 .surely_outside(0, p + DVec3::X * 0.0499995)
         );
         for _ in 0..5 {
             travel.add(0, 0.01);
         }
-        assert!(!grouped.all(travel).surely_outside(0, p));
+        assert!(!grouped.all(travel, DVec3::ZERO).surely_outside(0, p));
     }
 
     #[test]
@@ -398,27 +437,30 @@ mod tests {
         let mut clear = Clearances::new(2);
         let mut travel = Travel::default();
         let p = DVec3::new(0.3, 0.0, 0.0);
-        assert!(!clear.all(travel).surely_outside(0, p), "nothing known");
-        clear.all(travel).found(0, p, [0.0; GROUPS]);
-        clear.all(travel).unknown(1);
-        let range = clear.all(travel);
+        assert!(
+            !clear.all(travel, DVec3::ZERO).surely_outside(0, p),
+            "nothing known"
+        );
+        clear.all(travel, DVec3::ZERO).found(0, p, [0.0; GROUPS]);
+        clear.all(travel, DVec3::ZERO).unknown(1);
+        let range = clear.all(travel, DVec3::ZERO);
         assert!(range.surely_outside(0, p));
         assert!(!range.surely_outside(0, p + DVec3::X * 1e-9));
         assert!(!range.surely_outside(1, p));
         // the smallest move of a capsule uses up a budget of nothing
         travel.add(GROUPS - 1, 1e-300);
         assert!(travel.get()[GROUPS - 1] > 0.0);
-        assert!(!clear.all(travel).surely_outside(0, p));
+        assert!(!clear.all(travel, DVec3::ZERO).surely_outside(0, p));
         // a new generation forgets what was found
-        clear.all(travel).found(0, p, [1.0; GROUPS]);
-        assert!(clear.all(travel).surely_outside(0, p));
+        clear.all(travel, DVec3::ZERO).found(0, p, [1.0; GROUPS]);
+        assert!(clear.all(travel, DVec3::ZERO).surely_outside(0, p));
         clear.renew(0);
         assert!(
-            clear.all(travel).surely_outside(0, p),
+            clear.all(travel, DVec3::ZERO).surely_outside(0, p),
             "the same generation"
         );
         clear.renew(1);
-        assert!(!clear.all(travel).surely_outside(0, p));
+        assert!(!clear.all(travel, DVec3::ZERO).surely_outside(0, p));
     }
 
     #[test]
@@ -428,14 +470,14 @@ mod tests {
         let travel = Travel::default();
         let pos: Vec<DVec3> = (0..n).map(|i| DVec3::splat(i as f64)).collect();
         clear
-            .par_ranges(3, travel)
+            .par_ranges(3, travel, DVec3::ZERO)
             .enumerate()
             .for_each(|(k, mut r)| {
                 for j in 0..3.min(n - 3 * k) {
                     r.found(j, pos[3 * k + j], [0.5, 0.7, 0.5, 0.6]);
                 }
             });
-        let all = clear.all(travel);
+        let all = clear.all(travel, DVec3::ZERO);
         assert!((0..n).all(|i| all.surely_outside(i, pos[i] + DVec3::X * 0.4)));
         assert!((0..n).all(|i| !all.surely_outside(i, pos[i] + DVec3::X * 0.6)));
     }

@@ -270,7 +270,8 @@ impl ContactClearance {
         // the bounds' rounding: the boxes, the union and the distances, each within a few
         // units in the last place of the coordinates, which the union's pad exceeds
         let hair = 4.0 * bins.pad;
-        let mut clear = self.clear.all(self.travel);
+        // the points' frame is never shifted
+        let mut clear = self.clear.all(self.travel, DVec3::ZERO);
         #[cfg(test)]
         {
             self.tested = 0;

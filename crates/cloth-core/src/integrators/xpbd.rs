@@ -80,7 +80,6 @@ use crate::capsule_clearance::{
 };
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::cloth_contact::ClothContact;
-use crate::contact::points_aabb;
 use crate::forces::{SpringSet, wind_force};
 use crate::parallel::Pool;
 use crate::settings::{SimSettings, XpbdSettings};
@@ -1063,6 +1062,11 @@ pub(super) struct ContactCapsules {
     order: Vec<usize>,
     /// Contact passes with clearances since the last regrouping.
     passes: u32,
+    /// The points' frame's shift summed over the passes ([`Clearances`]): each pass, how far
+    /// the cloth's held points moved on average, m.
+    shift: DVec3,
+    /// The held points' mean position at the last pass that gave one, m.
+    anchor: Option<DVec3>,
 }
 
 impl ContactCapsules {
@@ -1070,7 +1074,8 @@ impl ContactCapsules {
     /// (m), and those whose box meets the cloth's box `cloth_box` (m): once per contact pass
     /// (not once per point and pass); the first pass takes those near, the later ones every
     /// capsule. With `clear` (the points' clearances, kept against this travel) the capsules
-    /// are regrouped every [`REGROUP_PASSES`] passes.
+    /// are regrouped every [`REGROUP_PASSES`] passes, and with `held` (the cloth's held points'
+    /// mean position, m) the points' frame is shifted by its move since the last pass.
     pub(super) fn prepare(
         &mut self,
         capsules: &[Capsule],
@@ -1078,8 +1083,19 @@ impl ContactCapsules {
         margin: f64,
         cloth_box: (DVec3, DVec3),
         clear: Option<&mut Clearances>,
+        held: Option<DVec3>,
     ) {
         let mut step = [0.0f64; GROUPS];
+        // any shift keeps the bounds (a distance is the same in a shifted frame); the held
+        // points' is the one a skirt carried by the hips moves least in
+        let shift = match (held, self.anchor) {
+            (Some(now), Some(last)) => now - last,
+            _ => DVec3::ZERO,
+        };
+        if held.is_some() {
+            self.anchor = held;
+        }
+        self.shift += shift;
         let renewed = self.moved.len() != capsules.len();
         if renewed {
             // other capsules: every one in group 0 until the first regrouping
@@ -1100,7 +1116,7 @@ impl ContactCapsules {
             let g = self.group_of[k];
             let c = MovedCapsule::new(c, g);
             if let Some(last) = self.moved.get(k).filter(|_| !renewed) {
-                let m = surface_move(&last.capsule, &c.capsule);
+                let m = surface_move(&last.capsule, &c.capsule, shift);
                 step[g] = step[g].max(m);
                 self.window[k] += m;
             }
@@ -1202,17 +1218,13 @@ fn project_contacts(
         return;
     }
     let mu = settings.contact.friction;
-    let cloth_box = points_aabb(&cloth.pos);
+    let (cloth_box, held) = box_and_held_mean(&cloth.pos, &cloth.state);
     let margin = settings.contact.margin;
-    st.capsules.prepare(
-        capsules,
-        tau_end,
-        margin,
-        cloth_box,
-        Some(&mut st.clearance),
-    );
+    let clear = Some(&mut *st.clearance);
+    st.capsules
+        .prepare(capsules, tau_end, margin, cloth_box, clear, held);
     st.clearance.renew(st.capsules.generation);
-    let (caps, travel) = (st.capsules.pass(), st.capsules.travel);
+    let (caps, travel, shift) = (st.capsules.pass(), st.capsules.travel, st.capsules.shift);
     let Cloth { pos, state, .. } = cloth;
     let (prev, state) = (&st.prev[..], &state[..]);
     match pool {
@@ -1220,7 +1232,7 @@ fn project_contacts(
             let c = pool.chunk(pos.len(), 512);
             pos.par_chunks_mut(c)
                 .zip(st.touches.par_chunks_mut(c))
-                .zip(st.clearance.par_ranges(c, travel))
+                .zip(st.clearance.par_ranges(c, travel, shift))
                 .enumerate()
                 .for_each(|(k, ((x, touches), clear))| {
                     let r = k * c..k * c + x.len();
@@ -1229,11 +1241,26 @@ fn project_contacts(
                 });
         }),
         None => {
-            let clear = st.clearance.all(travel);
+            let clear = st.clearance.all(travel, shift);
             let given = (state, prev);
             contacts_in_range(caps, (h, mu), pos, given, &mut st.touches, Some(clear));
         }
     }
+}
+
+/// The points' box `pos` (m) and the mean position of the points of `state` that are not free
+/// (m; none without such points), in one pass.
+fn box_and_held_mean(pos: &[DVec3], state: &[PointState]) -> ((DVec3, DVec3), Option<DVec3>) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    let (mut sum, mut held) = (DVec3::ZERO, 0usize);
+    for (p, s) in pos.iter().zip(state) {
+        (lo, hi) = (lo.min(*p), hi.max(*p));
+        if *s != PointState::Free {
+            sum += *p;
+            held += 1;
+        }
+    }
+    ((lo, hi), (held > 0).then(|| sum / held as f64))
 }
 
 /// [`project_contacts`] on the points of one range (`x`, with `given` = their states and
@@ -1694,10 +1721,11 @@ mod tests {
                 }
             }
             let clear = Some(&mut *st.clearance);
-            st.capsules.prepare(&caps, 0.0, 0.0, points_aabb(&x), clear);
+            let (cloth_box, held) = box_and_held_mean(&x, &state);
+            st.capsules.prepare(&caps, 0.0, 0.0, cloth_box, clear, held);
             st.clearance.renew(st.capsules.generation);
             let (pass, travel) = (st.capsules.pass(), st.capsules.travel);
-            let clear = st.clearance.all(travel);
+            let clear = st.clearance.all(travel, st.capsules.shift);
             skipped += (0..n).filter(|&i| clear.surely_outside(i, x[i])).count();
             let given = (&state[..], &prev[..]);
             contacts_in_range(pass, (h, mu), &mut x, given, &mut st.touches, Some(clear));

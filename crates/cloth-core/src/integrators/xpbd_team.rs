@@ -573,7 +573,7 @@ impl Progress {
             };
             serial
                 .capsules
-                .prepare(given.ctx.capsules, tau_end, margin, cloth_box, None);
+                .prepare(given.ctx.capsules, tau_end, margin, cloth_box, None, None);
         }
     }
 }
