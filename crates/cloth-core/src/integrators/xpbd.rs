@@ -58,9 +58,9 @@
 //! root and one division each), and the contact pass (a box test of the cloth against each
 //! capsule, then of each block of 32 points against each capsule left, a box test per point of
 //! the blocks that overlap it and the exact test only inside the box; outside `xpbd_team`'s
-//! step a point whose kept clearance to the capsules, less their travel since, exceeds its own
-//! move is not tested at all, [`Clearances`]). No force evaluation, no
-//! linear solve.
+//! step a point whose kept clearance to each group of capsules, less that group's travel since,
+//! exceeds its own move is not tested at all, both measured in a frame that moves with the held
+//! points, [`Clearances`]). No force evaluation, no linear solve.
 //!
 //! Stability: positions are projected, never integrated from stiff forces, so no stiffness or
 //! step size makes it blow up (the constraint solve is a Gauss-Seidel sweep on a well-posed
