@@ -1032,9 +1032,11 @@ impl MovedCapsule {
     }
 }
 
-/// Contact passes between two regroupings of the capsules ([`ContactCapsules::regroup`]):
-/// 120 substeps of the default project (0.2 s), about a beat of a hula step.
-const REGROUP_PASSES: u32 = 240;
+/// Contact passes between two regroupings of the capsules ([`ContactCapsules::regroup`]): 30
+/// substeps of the default project (0.05 s). Counted on the default project (docs/integrators.md,
+/// session 10): the first pass tested 1,396 points at 240, 1,301 at 120, 1,274 at 60, 1,272 at
+/// 30; a regrouping costs a pass over the points' budgets.
+const REGROUP_PASSES: u32 = 60;
 
 /// The capsules of one contact pass: every capsule moved to the substep end with the margin,
 /// and those whose box meets the cloth's; with how far the capsules of each group have
