@@ -827,7 +827,8 @@ impl Pair {
     }
 
     /// Moves the points so that the pair's separation along `n` grows by `depth` (m), shared
-    /// by inverse mass `w` (1/kg), then reduces their relative tangential motion since `prev`
+    /// by inverse mass `w` (1/kg), no point by more than `depth` (the pair then opens less),
+    /// then reduces their relative tangential motion since `prev`
     /// by friction `mu · depth`: removed when smaller (sticking), shortened by it when larger.
     #[inline]
     fn solve(&self, pos: &mut [DVec3], prev: &[DVec3], w: &[f64], depth: f64, mu: f64) {
@@ -836,7 +837,17 @@ impl Pair {
         if denom <= 0.0 {
             return;
         }
+        // no point moves farther than the depth: a pair whose only free corners carry a small
+        // weight (a point held by its target near the held edge of a triangle) would fling
+        // them by the depth over that weight (the default with three layers: pairs pushed
+        // through each other up to 31.7 mm in the first pass)
         let lambda = depth / denom;
+        let most = (0..4).map(|k| w[ids[k]] * g[k].abs()).fold(0.0, f64::max) * lambda;
+        let lambda = if most > depth {
+            lambda * (depth / most)
+        } else {
+            lambda
+        };
         for k in 0..4 {
             pos[ids[k]] += n * (w[ids[k]] * g[k] * lambda);
         }
@@ -871,4 +882,44 @@ pub(crate) fn unique_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
     edges.sort_unstable();
     edges.dedup();
     edges
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A free corner of weight `b` of a triangle whose other corners are held, under a held
+    /// point `depth` too close: (the points' positions, inverse masses, the pair).
+    fn held_pair(b: f64) -> ([DVec3; 4], [f64; 4], Pair) {
+        let pos = [DVec3::ZERO; 4];
+        let w = [0.0, 0.0, 0.0, 100.0];
+        let pair = Pair {
+            ids: [0, 1, 2, 3],
+            g: [1.0, -(1.0 - b) / 2.0, -(1.0 - b) / 2.0, -b],
+            n: DVec3::Y,
+        };
+        (pos, w, pair)
+    }
+
+    #[test]
+    fn a_pair_moves_no_point_farther_than_its_depth() {
+        let depth = 0.002;
+        // the free corner carries 5 % of the foot: solved in full it would go 20 depths
+        let (mut pos, w, pair) = held_pair(0.05);
+        let prev = pos;
+        pair.solve(&mut pos, &prev, &w, depth, 0.0);
+        assert!((pos[3].y + depth).abs() < 1e-15, "{}", pos[3]);
+        assert_eq!(&pos[..3], &prev[..3], "held points stay");
+        // a pair that needs no more than its depth of any point is solved in full
+        let mut pos = [DVec3::ZERO; 4];
+        let w = [100.0; 4];
+        let pair = Pair {
+            ids: [0, 1, 2, 3],
+            g: [1.0, -0.2, -0.3, -0.5],
+            n: DVec3::Y,
+        };
+        pair.solve(&mut pos, &prev, &w, depth, 0.0);
+        let opened: f64 = (0..4).map(|k| pos[k].y * pair.g[k]).sum();
+        assert!((opened - depth).abs() < 1e-15, "{opened}");
+    }
 }
