@@ -330,13 +330,25 @@ impl XpbdState {
                 );
             }
             project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
-            if settings.xpbd.strain_limit_contact && settings.xpbd.strain_limit.is_some() {
-                // what the contact stretched, limited again, and contact once more
-                self.limits.project_strain_after_contact(
-                    &settings.xpbd,
-                    &self.inv_mass,
-                    &mut cloth.pos,
-                );
+            let strain_again = super::xpbd_team::strain_again(settings);
+            if strain_again || contact.is_some() {
+                // what the capsules pushed through the cloth taken back, what the contact
+                // stretched limited again, and the capsules once more
+                if let Some(contact) = contact.as_deref_mut() {
+                    contact.project_again(
+                        &mut cloth.pos,
+                        &self.prev,
+                        &self.inv_mass,
+                        &settings.self_contact,
+                    );
+                }
+                if strain_again {
+                    self.limits.project_strain_after_contact(
+                        &settings.xpbd,
+                        &self.inv_mass,
+                        &mut cloth.pos,
+                    );
+                }
                 project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
             }
         }

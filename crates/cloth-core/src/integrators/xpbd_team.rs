@@ -75,6 +75,11 @@ fn stripe_len(points: usize) -> usize {
         .max(CONTACT_STRIPE)
 }
 
+/// Whether the strain limit takes a round after the capsules' contact.
+pub(super) fn strain_again(settings: &crate::SimSettings) -> bool {
+    settings.xpbd.strain_limit_contact && settings.xpbd.strain_limit.is_some()
+}
+
 /// One solver step (`n` substeps of `h` s) on every thread of `pool` (see the module doc).
 /// `st.limits` are prepared for `cloth` by the caller.
 pub(super) fn step(
@@ -100,8 +105,7 @@ pub(super) fn step(
             0
         },
         stripe: stripe_len(points),
-        strain_after_contact: settings.xpbd.strain_limit_contact
-            && settings.xpbd.strain_limit.is_some(),
+        second_round: strain_again(settings) || contact.is_some(),
     };
     let cl = cloth.points_mut();
     let XpbdState {
@@ -214,7 +218,7 @@ struct Items {
     stripes: usize,
     /// Points per contact stripe.
     stripe: usize,
-    strain_after_contact: bool,
+    second_round: bool,
 }
 
 /// One work item.
@@ -224,7 +228,8 @@ enum Item {
     Tile { substep: usize, tile: usize },
     /// Phase 2 of a shifted tile.
     Shifted { substep: usize, tile: usize },
-    /// Step 3 (`after_contact`: the strain limit's round after contact instead).
+    /// Step 3 (`after_contact`: the round after the capsules' contact instead: the cloth-cloth
+    /// contact again, the strain limit after contact).
     Serial { substep: usize, after_contact: bool },
     /// Capsule contact on a stripe of points.
     Contact { substep: usize, stripe: usize },
@@ -234,9 +239,10 @@ enum Item {
 
 impl Items {
     /// Phases of one substep: tiles, shifted tiles, the serial item, the contact stripes (and
-    /// the second serial item and stripes with the strain limit after contact).
+    /// the second serial item and stripes with the cloth-cloth contact or the strain limit
+    /// after contact).
     fn phases_per_substep(&self) -> usize {
-        if self.strain_after_contact { 6 } else { 4 }
+        if self.second_round { 6 } else { 4 }
     }
 
     /// Phases of the step: every substep's, then the final velocities.
@@ -264,7 +270,7 @@ impl Items {
         let contact = 1 + self.stripes;
         self.tiles
             + self.shifted
-            + if self.strain_after_contact {
+            + if self.second_round {
                 2 * contact
             } else {
                 contact
@@ -526,7 +532,8 @@ impl Progress {
     }
 
     /// Step 3: the rest of the springs, the length limits and the cloth-cloth contact
-    /// (`after_contact`: the strain limit's round after capsule contact instead), then the
+    /// (`after_contact`: the round after the capsules' contact instead: the cloth-cloth
+    /// contact projected again, the strain limit after contact when set), then the
     /// capsules moved to `tau_end` (s) for the cloth's box.
     ///
     /// # Safety
@@ -548,9 +555,14 @@ impl Progress {
             )
         };
         if after_contact {
-            serial
-                .limits
-                .project_strain_after_contact(&settings.xpbd, w, pos);
+            if let Some(contact) = serial.contact.as_deref_mut() {
+                contact.project_again(pos, prev, w, &settings.self_contact);
+            }
+            if strain_again(settings) {
+                serial
+                    .limits
+                    .project_strain_after_contact(&settings.xpbd, w, pos);
+            }
         } else {
             given.sweep.sweep_rest(w, prev, pos, h);
             serial.limits.project(&settings.xpbd, w, pos);
@@ -737,7 +749,7 @@ mod tests {
 
     #[test]
     fn the_items_hold_each_phase_once_a_substep_and_wait_only_for_earlier_ones() {
-        for (tiles, shifted, stripes, strain_after_contact) in [
+        for (tiles, shifted, stripes, second_round) in [
             (4, 4, 22, false),
             (4, 3, 22, true),
             (16, 16, 0, false),
@@ -749,7 +761,7 @@ mod tests {
                 shifted,
                 stripes,
                 stripe: CONTACT_STRIPE,
-                strain_after_contact,
+                second_round,
             };
             let mut seen = Vec::new();
             for i in 0..items.total() {
@@ -757,7 +769,7 @@ mod tests {
                 assert!(after <= i, "{item:?} at {i} waits for {after}");
                 seen.push(item);
             }
-            let rounds = if strain_after_contact { 2 } else { 1 };
+            let rounds = if second_round { 2 } else { 1 };
             for substep in 0..3 {
                 let count = |f: &dyn Fn(&Item) -> bool| seen.iter().filter(|it| f(it)).count();
                 let tiles_of =
@@ -822,7 +834,7 @@ mod tests {
             shifted: 5,
             stripes: 7,
             stripe: CONTACT_STRIPE,
-            strain_after_contact: true,
+            second_round: true,
         };
         let progress = Progress {
             taking: Line(AtomicU64::new(pack(0, 0, items.phase(0).len()))),
