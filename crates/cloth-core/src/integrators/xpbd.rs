@@ -277,7 +277,7 @@ impl XpbdState {
     }
 
     /// One XPBD substep of `h` seconds starting at `ctx.time`, with the cloth-cloth `contact`
-    /// projected after the springs. With `pending` the velocities of the substep before are
+    /// projected after the springs and again after the capsules (then the capsules again). With `pending` the velocities of the substep before are
     /// still to be taken (in this one's predict); this substep leaves its own to the next one
     /// or to [`XpbdState::finish_velocities`].
     fn substep(
