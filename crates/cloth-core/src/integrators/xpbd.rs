@@ -278,7 +278,7 @@ impl XpbdState {
     }
 
     /// One XPBD substep of `h` seconds starting at `ctx.time`, with the cloth-cloth `contact`
-    /// projected after the springs. With `pending` the velocities of the substep before are
+    /// projected after the springs and again after the capsules (then the capsules again). With `pending` the velocities of the substep before are
     /// still to be taken (in this one's predict); this substep leaves its own to the next one
     /// or to [`XpbdState::finish_velocities`].
     fn substep(
@@ -331,13 +331,25 @@ impl XpbdState {
                 );
             }
             project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
-            if settings.xpbd.strain_limit_contact && settings.xpbd.strain_limit.is_some() {
-                // what the contact stretched, limited again, and contact once more
-                self.limits.project_strain_after_contact(
-                    &settings.xpbd,
-                    &self.inv_mass,
-                    &mut cloth.pos,
-                );
+            let strain_again = super::xpbd_team::strain_again(settings);
+            if strain_again || contact.is_some() {
+                // what the capsules pushed through the cloth taken back, what the contact
+                // stretched limited again, and the capsules once more
+                if let Some(contact) = contact.as_deref_mut() {
+                    contact.project_again(
+                        &mut cloth.pos,
+                        &self.prev,
+                        &self.inv_mass,
+                        &settings.self_contact,
+                    );
+                }
+                if strain_again {
+                    self.limits.project_strain_after_contact(
+                        &settings.xpbd,
+                        &self.inv_mass,
+                        &mut cloth.pos,
+                    );
+                }
                 project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
             }
         }
