@@ -192,10 +192,14 @@ impl Chains {
             let (from, to) = (self.starts[k] as usize, self.starts[k + 1] as usize);
             let springs = to - from - 1;
             let words = springs.div_ceil(64);
-            self.over[..words].fill(0);
-            for s in 0..springs {
-                let over = self.test(from, s, ratio, w, pos);
-                self.over[s / 64] |= (over as u64) << (s % 64);
+            for word in 0..words {
+                // the word's bits gathered in a register, not or-ed into memory spring after
+                // spring (a chain through the store of each)
+                let mut bits = 0u64;
+                for s in word * 64..springs.min(word * 64 + 64) {
+                    bits |= (self.test(from, s, ratio, w, pos) as u64) << (s % 64);
+                }
+                self.over[word] = bits;
             }
             let mut i = next_bit(&self.over[..words], 0, true).min(springs);
             while i < springs {
@@ -222,7 +226,7 @@ impl Chains {
 
     /// Whether spring `s` of the chain starting at `from` is over the limit with a movable end,
     /// without a branch; records its length in the scratch.
-    #[inline]
+    #[inline(always)]
     fn test(&mut self, from: usize, s: usize, ratio: f64, w: &[f64], pos: &[DVec3]) -> bool {
         let (a, b) = (
             self.points[from + s] as usize,
@@ -564,8 +568,9 @@ impl StrainLimit {
             let mut bits = 0u64;
             for (bit, s) in chunk.iter().enumerate() {
                 let k = (w * 64 + bit) as u32;
+                // both ends tested, without a branch between them
                 let m =
-                    marked(shortened_at[s.a as usize], k) || marked(shortened_at[s.b as usize], k);
+                    marked(shortened_at[s.a as usize], k) | marked(shortened_at[s.b as usize], k);
                 bits |= (m as u64) << bit;
             }
             *word = bits;
@@ -578,12 +583,24 @@ impl StrainLimit {
     /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
     /// pass moves every point as a pass over all springs does.
     fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
-        let words = self.gs.dirty.len();
+        let Passes {
+            springs,
+            consts,
+            incident_start,
+            incident,
+            dirty,
+            ..
+        } = &mut *self.gs;
+        let words = dirty.len();
         for step in 0..words {
             let word = if down { step } else { words - 1 - step };
+            // the word's marks in a register while none is added (most springs looked at are
+            // within the trigger): taken out of `dirty`, the marks a shortening sets in it
+            // taken in again, what is left (behind the pass) put back at the end
+            let mut marks = std::mem::take(&mut dirty[word]);
             let mut ahead = !0u64;
             loop {
-                let bits = self.gs.dirty[word] & ahead;
+                let bits = marks & ahead;
                 if bits == 0 {
                     break;
                 }
@@ -592,37 +609,43 @@ impl StrainLimit {
                 } else {
                     63 - bits.leading_zeros()
                 };
-                self.gs.dirty[word] &= !(1u64 << bit);
+                marks &= !(1u64 << bit);
                 ahead = if down {
                     (!0u64).checked_shl(bit + 1).unwrap_or(0)
                 } else {
                     (1u64 << bit) - 1
                 };
                 let k = word * 64 + bit as usize;
-                let s = self.gs.springs[k];
-                if limit_spring(s, &self.gs.consts[k], follow, pos) {
+                let s = springs[k];
+                if limit_spring(s, &consts[k], follow, pos) {
                     for p in [s.a as usize, s.b as usize] {
-                        let (from, to) = (self.gs.incident_start[p], self.gs.incident_start[p + 1]);
-                        for &k in &self.gs.incident[from as usize..to as usize] {
-                            self.gs.dirty[k as usize / 64] |= 1u64 << (k % 64);
+                        let (from, to) = (incident_start[p], incident_start[p + 1]);
+                        for &k in &incident[from as usize..to as usize] {
+                            dirty[k as usize / 64] |= 1u64 << (k % 64);
                         }
                     }
+                    marks |= std::mem::take(&mut dirty[word]);
                 }
             }
+            dirty[word] = marks;
         }
     }
 }
 
 /// Shortens spring `s` to `(1 + ε) L` when it is longer than that, as [`limit_spring`] does,
 /// without a branch: a spring within the limit gets a zero correction. Whether it was over.
-#[inline]
+///
+/// The correction is kept or zeroed by a bit mask: written as a choice, the compiler made it a
+/// branch (its bound is a load), which a pass of the first pair cannot guess (about half the
+/// springs are over). Always inlined: a call per spring was a fifth of its instructions.
+#[inline(always)]
 fn shorten_branchless(s: Spring, c: &LimitConsts, pos: &mut [DVec3]) -> bool {
     let (a, b) = (s.a as usize, s.b as usize);
     let d = pos[a] - pos[b];
     let len2 = d.length_squared();
-    let f = correction(len2, c);
     let over = len2 > c.over2;
-    let f = if over { f } else { 0.0 };
+    // +0.0 where not over, as `if over { f } else { 0.0 }`
+    let f = f64::from_bits(correction(len2, c).to_bits() & (over as u64).wrapping_neg());
     pos[a] += d * (c.share[0] * f);
     pos[b] -= d * (c.share[1] * f);
     over
