@@ -41,15 +41,18 @@ use glam::DVec3;
 /// max (1.14 % against 1.19 %) and p99 (0.31 %); 5x gives p99 0.41 %.
 const FOLLOW_UP_TRIGGER: f64 = 3.0;
 
-/// One spring's constants for a limit `ε` and the inverse masses of its ends.
+/// One spring's ends and its constants for a limit `ε` and the inverse masses of its ends:
+/// all a pass reads of a spring, in one array (40 bytes a spring, where the cloth's `Spring`
+/// and the constants were 80: 426 KB for the default skirt's 10,658 springs, within the
+/// core's 512 KB L2, against 853 KB).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct LimitConsts {
+    /// The spring's two points.
+    ends: [u32; 2],
     /// `1 / ((1 + ε) L)²`, 1/m².
     inv_most2: f64,
     /// `((1 + ε) L)²` where a pass may move an end, else infinite (never shortened), m².
     over2: f64,
-    /// `((1 + 3 ε) L)²`, the later pairs' trigger ([`FOLLOW_UP_TRIGGER`]), infinite as `over2`.
-    follow2: f64,
     /// The ends' shares of a correction, `w_a / (w_a + w_b)` and `w_b / (w_a + w_b)`.
     share: [f64; 2],
 }
@@ -64,9 +67,12 @@ const SERIES_BELOW: f64 = 0.02;
 struct Passes {
     /// The cloth's structural springs, in the passes' order ([`level_order`]).
     springs: Vec<Spring>,
-    /// Each spring's constants for the limit and the masses of the last projection, in the
-    /// order of `springs`.
+    /// Each spring's ends and constants for the limit and the masses of the last projection,
+    /// in the order of `springs` (the passes read these, not `springs`).
     consts: Vec<LimitConsts>,
+    /// Each spring's `((1 + 3 ε) L)²`, the later pairs' trigger ([`FOLLOW_UP_TRIGGER`]),
+    /// infinite as `over2`, m² (apart: only the later pairs read it).
+    follow2: Vec<f64>,
     /// The strain and inverse masses `consts` were computed for (recomputed when either
     /// changes: no division by the masses in the passes).
     consts_key: (f64, Vec<f64>),
@@ -369,6 +375,7 @@ impl StrainLimit {
         Self {
             gs: Box::new(Passes {
                 consts: vec![LimitConsts::default(); springs.len()],
+                follow2: vec![f64::INFINITY; springs.len()],
                 consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
                 springs,
                 incident_start,
@@ -465,25 +472,38 @@ impl StrainLimit {
         *key_strain = strain;
         key_w.clear();
         key_w.extend_from_slice(w);
-        for (c, s) in self.gs.consts.iter_mut().zip(&self.gs.springs) {
+        let Passes {
+            springs,
+            consts,
+            follow2,
+            ..
+        } = &mut *self.gs;
+        for ((c, f2), s) in consts
+            .iter_mut()
+            .zip(follow2.iter_mut())
+            .zip(springs.iter())
+        {
             let (wa, wb) = (w[s.a as usize], w[s.b as usize]);
             let wsum = wa + wb;
             let most = (1.0 + strain) * s.rest_length;
             let follow = (1.0 + FOLLOW_UP_TRIGGER * strain) * s.rest_length;
-            *c = if wsum == 0.0 {
-                LimitConsts {
+            let ends = [s.a, s.b];
+            (*c, *f2) = if wsum == 0.0 {
+                let c = LimitConsts {
+                    ends,
                     inv_most2: 0.0,
                     over2: f64::INFINITY,
-                    follow2: f64::INFINITY,
                     share: [0.0; 2],
-                }
+                };
+                (c, f64::INFINITY)
             } else {
-                LimitConsts {
+                let c = LimitConsts {
+                    ends,
                     inv_most2: 1.0 / (most * most),
                     over2: most * most,
-                    follow2: follow * follow,
                     share: [wa / wsum, wb / wsum],
-                }
+                };
+                (c, follow * follow)
             };
         }
     }
@@ -494,14 +514,14 @@ impl StrainLimit {
     /// them on a skirt, a branch the processor cannot guess): a spring within the limit gets a
     /// zero correction. The first pass, and the pass back of a single pair.
     fn full_pass(&self, pos: &mut [DVec3], down: bool) {
-        let (springs, consts) = (&self.gs.springs, &self.gs.consts);
+        let consts = &self.gs.consts;
         if down {
-            for (s, c) in springs.iter().zip(consts) {
-                shorten_branchless(*s, c, pos);
+            for c in consts {
+                shorten_branchless(c, pos);
             }
         } else {
-            for (s, c) in springs.iter().zip(consts).rev() {
-                shorten_branchless(*s, c, pos);
+            for c in consts.iter().rev() {
+                shorten_branchless(c, pos);
             }
         }
     }
@@ -515,16 +535,15 @@ impl StrainLimit {
     /// neighbours of each shortened spring, about half of them, cost more than this scan.)
     fn full_pass_back_marked(&mut self, pos: &mut [DVec3]) {
         let Passes {
-            springs,
             consts,
             shortened_at: lowest,
             ..
         } = &mut *self.gs;
         lowest.fill(u32::MAX);
-        for (k, (s, c)) in springs.iter().zip(consts.iter()).enumerate().rev() {
+        for (k, c) in consts.iter().enumerate().rev() {
             // without a branch: about half are shortened
-            let shortened = shorten_branchless(*s, c, pos);
-            for p in [s.a as usize, s.b as usize] {
+            let shortened = shorten_branchless(c, pos);
+            for p in c.ends.map(|e| e as usize) {
                 let was = lowest[p];
                 lowest[p] = if shortened { k as u32 } else { was };
             }
@@ -546,10 +565,11 @@ impl StrainLimit {
         let gs = &mut *self.gs;
         // highest[p]: gs.shortened_at[p]
         gs.shortened_at.fill(0);
-        for (k, (s, c)) in gs.springs.iter().zip(&gs.consts).enumerate() {
-            if limit_spring(*s, c, true, pos) {
-                gs.shortened_at[s.a as usize] = k as u32 + 1;
-                gs.shortened_at[s.b as usize] = k as u32 + 1;
+        for (k, (c, &f2)) in gs.consts.iter().zip(&gs.follow2).enumerate() {
+            if limit_spring(c, f2, pos) {
+                for p in c.ends {
+                    gs.shortened_at[p as usize] = k as u32 + 1;
+                }
             }
         }
         self.set_marks(|highest, k| highest > k);
@@ -559,18 +579,18 @@ impl StrainLimit {
     /// marked when `marked(shortened_at[end], k)` holds for either end.
     fn set_marks(&mut self, marked: impl Fn(u32, u32) -> bool) {
         let Passes {
-            springs,
+            consts,
             dirty,
             shortened_at,
             ..
         } = &mut *self.gs;
-        for (w, (word, chunk)) in dirty.iter_mut().zip(springs.chunks(64)).enumerate() {
+        for (w, (word, chunk)) in dirty.iter_mut().zip(consts.chunks(64)).enumerate() {
             let mut bits = 0u64;
-            for (bit, s) in chunk.iter().enumerate() {
+            for (bit, c) in chunk.iter().enumerate() {
                 let k = (w * 64 + bit) as u32;
+                let [a, b] = c.ends.map(|e| e as usize);
                 // both ends tested, without a branch between them
-                let m =
-                    marked(shortened_at[s.a as usize], k) | marked(shortened_at[s.b as usize], k);
+                let m = marked(shortened_at[a], k) | marked(shortened_at[b], k);
                 bits |= (m as u64) << bit;
             }
             *word = bits;
@@ -584,8 +604,8 @@ impl StrainLimit {
     /// pass moves every point as a pass over all springs does.
     fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
         let Passes {
-            springs,
             consts,
+            follow2,
             incident_start,
             incident,
             dirty,
@@ -616,9 +636,10 @@ impl StrainLimit {
                     (1u64 << bit) - 1
                 };
                 let k = word * 64 + bit as usize;
-                let s = springs[k];
-                if limit_spring(s, &consts[k], follow, pos) {
-                    for p in [s.a as usize, s.b as usize] {
+                let c = &consts[k];
+                let bound = if follow { follow2[k] } else { c.over2 };
+                if limit_spring(c, bound, pos) {
+                    for p in c.ends.map(|e| e as usize) {
                         let (from, to) = (incident_start[p], incident_start[p + 1]);
                         for &k in &incident[from as usize..to as usize] {
                             dirty[k as usize / 64] |= 1u64 << (k % 64);
@@ -639,8 +660,8 @@ impl StrainLimit {
 /// branch (its bound is a load), which a pass of the first pair cannot guess (about half the
 /// springs are over). Always inlined: a call per spring was a fifth of its instructions.
 #[inline(always)]
-fn shorten_branchless(s: Spring, c: &LimitConsts, pos: &mut [DVec3]) -> bool {
-    let (a, b) = (s.a as usize, s.b as usize);
+fn shorten_branchless(c: &LimitConsts, pos: &mut [DVec3]) -> bool {
+    let [a, b] = c.ends.map(|e| e as usize);
     let d = pos[a] - pos[b];
     let len2 = d.length_squared();
     let over = len2 > c.over2;
@@ -651,14 +672,15 @@ fn shorten_branchless(s: Spring, c: &LimitConsts, pos: &mut [DVec3]) -> bool {
     over
 }
 
-/// Shortens spring `s` to `(1 + ε) L` when it is longer than that (than `(1 + 3 ε) L` when
-/// `follow`), its ends moved by their shares of the correction (`c`); whether it did.
+/// Shortens the spring of `c` to `(1 + ε) L` when its squared length is over `bound` (its
+/// `over2`, or the later pairs' trigger), its ends moved by their shares of the correction;
+/// whether it did.
 #[inline]
-fn limit_spring(s: Spring, c: &LimitConsts, follow: bool, pos: &mut [DVec3]) -> bool {
-    let (a, b) = (s.a as usize, s.b as usize);
+fn limit_spring(c: &LimitConsts, bound: f64, pos: &mut [DVec3]) -> bool {
+    let [a, b] = c.ends.map(|e| e as usize);
     let d = pos[a] - pos[b];
     let len2 = d.length_squared();
-    if len2 <= if follow { c.follow2 } else { c.over2 } {
+    if len2 <= bound {
         return false;
     }
     let f = correction(len2, c);
@@ -836,11 +858,12 @@ mod tests {
         for pair in 0..passes {
             let follow = pair > 0;
             let mut any = false;
-            for (s, c) in sl.gs.springs.iter().zip(&sl.gs.consts) {
-                any |= limit_spring(*s, c, follow, pos);
+            let bound = |(c, f2): (&LimitConsts, &f64)| if follow { *f2 } else { c.over2 };
+            for c in sl.gs.consts.iter().zip(&sl.gs.follow2) {
+                any |= limit_spring(c.0, bound(c), pos);
             }
-            for (s, c) in sl.gs.springs.iter().zip(&sl.gs.consts).rev() {
-                any |= limit_spring(*s, c, follow, pos);
+            for c in sl.gs.consts.iter().zip(&sl.gs.follow2).rev() {
+                any |= limit_spring(c.0, bound(c), pos);
             }
             if !any {
                 break;
@@ -954,22 +977,16 @@ mod tests {
     #[test]
     fn near_the_limit_the_series_shortens_a_spring_to_it_within_a_millionth() {
         let c = LimitConsts {
+            ends: [0, 1],
             inv_most2: 1.0 / (1.001f64 * 1.001),
             over2: 1.001 * 1.001,
-            follow2: 1.003 * 1.003,
             share: [0.25, 0.75],
         };
-        let s = Spring {
-            a: 0,
-            b: 1,
-            rest_length: 1.0,
-            stiffness: 0.0,
-            damping: 0.0,
-        };
+        let follow2 = 1.003 * 1.003;
         // 0.2 % to 2.4 % over the rest length (the series up to e = 5 %), and 30 % (exact)
         for len in [1.002, 1.01, 1.024, 1.3] {
             let mut pos = [DVec3::ZERO, DVec3::new(len, 0.0, 0.0)];
-            assert!(limit_spring(s, &c, false, &mut pos));
+            assert!(limit_spring(&c, c.over2, &mut pos));
             let after = (pos[1] - pos[0]).length();
             assert!((after / 1.001 - 1.0).abs() < 1e-6, "{len}: {after}");
             // the ends moved by their shares: a quarter and three quarters of the correction
@@ -977,6 +994,6 @@ mod tests {
         }
         // between the limit and the later pairs' trigger: only the first pair shortens
         let mut pos = [DVec3::ZERO, DVec3::new(1.002, 0.0, 0.0)];
-        assert!(!limit_spring(s, &c, true, &mut pos));
+        assert!(!limit_spring(&c, follow2, &mut pos));
     }
 }
