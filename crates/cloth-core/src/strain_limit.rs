@@ -658,7 +658,7 @@ impl StrainLimit {
 ///
 /// The correction is kept or zeroed by a bit mask: written as a choice, the compiler made it a
 /// branch (its bound is a load), which a pass of the first pair cannot guess (about half the
-/// springs are over). Always inlined: a call per spring was a fifth of its instructions.
+/// springs are over). Always inlined: it was a call per spring.
 #[inline(always)]
 fn shorten_branchless(c: &LimitConsts, pos: &mut [DVec3]) -> bool {
     let [a, b] = c.ends.map(|e| e as usize);
