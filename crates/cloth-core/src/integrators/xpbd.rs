@@ -44,7 +44,11 @@
 //!    (the contact is hard); its margin and friction do. With
 //!    [`crate::XpbdSettings::strain_limit_contact`] the strain limit and this contact are
 //!    projected once more: a point pushed out of a capsule stretches its springs, and the
-//!    second round shortens them and again leaves no point inside.
+//!    second round shortens them and again leaves no point inside. With cloth-cloth contact on
+//!    (`cloth_contact::ClothContact`) it is projected after the length limits and once more
+//!    after the capsule contact, then the capsules once more: the capsules push an inner layer
+//!    outward, through the layer over it, unless the contact follows them (docs/self-contact.md,
+//!    "session 10"). Off, nothing of it runs.
 //! 4. **Friction**, position-level static/dynamic Coulomb friction (Macklin et al. 2014,
 //!    "Unified particle physics", §6.1) with `μ_s = μ_k = μ` ([`crate::ContactSettings::friction`]):
 //!    with `d` the depth just corrected and `Δx_t` the tangential part of the point's
@@ -278,9 +282,10 @@ impl XpbdState {
     }
 
     /// One XPBD substep of `h` seconds starting at `ctx.time`, with the cloth-cloth `contact`
-    /// projected after the springs and again after the capsules (then the capsules again). With `pending` the velocities of the substep before are
-    /// still to be taken (in this one's predict); this substep leaves its own to the next one
-    /// or to [`XpbdState::finish_velocities`].
+    /// projected after the springs and again after the capsules (then the capsules again).
+    /// With `pending` the velocities of the substep before are still to be taken (in this
+    /// one's predict); this substep leaves its own to the next one or to
+    /// [`XpbdState::finish_velocities`].
     fn substep(
         &mut self,
         ctx: &StepContext,
