@@ -168,6 +168,10 @@ fn column_count(lo: [u32; 2], hi: [u32; 2]) -> i64 {
 struct Columns {
     start: Vec<u32>,
     entries: Vec<Entry>,
+    /// Each entry's lower corner along the sweep axis, m, packed apart from the entries: a
+    /// query's binary search into a slot touches a few cache lines of these instead of one
+    /// 32-byte entry a probe.
+    keys: Vec<f32>,
     reach: Vec<f32>,
     /// The entries and their slots before the counting sort.
     staged: Vec<Entry>,
@@ -231,15 +235,66 @@ impl Columns {
             run.sort_unstable_by(|a, b| a.lo[0].total_cmp(&b.lo[0]).then(a.id.cmp(&b.id)));
             self.reach[s] = run.iter().map(|e| e.hi[0] - e.lo[0]).fold(0.0, f32::max);
         }
+        self.keys.clear();
+        self.keys.extend(self.entries.iter().map(|e| e.lo[0]));
     }
 
     /// Empties the columns (`slots` of them).
     fn clear(&mut self, slots: usize) {
         self.entries.clear();
+        self.keys.clear();
         self.start.clear();
         self.start.resize(slots + 1, 0);
         self.reach.clear();
         self.reach.resize(slots, 0.0);
+    }
+
+    /// Takes the boxes `changed` holds into these columns (the same grid), leaving out the
+    /// entries of boxes `stale` marks: each slot's run merged with its run in `changed`. The
+    /// runs come out as [`Columns::sort`] of the boxes now would give them, entry for entry (the
+    /// same order by corner and id), in one pass over the slots instead of a sort of all.
+    fn merge(&mut self, changed: &Columns, stale: &[bool]) {
+        let slots = self.start.len() - 1;
+        let by_corner = |a: &Entry, b: &Entry| a.lo[0].total_cmp(&b.lo[0]).then(a.id.cmp(&b.id));
+        let (mut out, mut out_start) = (
+            std::mem::take(&mut self.staged),
+            std::mem::take(&mut self.staged_slot),
+        );
+        out.clear();
+        out_start.clear();
+        for s in 0..slots {
+            out_start.push(out.len() as u32);
+            let (old, new) = (self.run(s), changed.run(s));
+            if old.is_empty() && new.is_empty() {
+                // (most slots: the skirt fills a few hundred of tens of thousands)
+                self.reach[s] = 0.0;
+                continue;
+            }
+            let from = out.len();
+            let (mut i, mut j) = (0, 0);
+            while i < old.len() && j < new.len() {
+                if stale[old[i].id as usize] {
+                    i += 1;
+                } else if by_corner(&old[i], &new[j]).is_lt() {
+                    out.push(old[i]);
+                    i += 1;
+                } else {
+                    out.push(new[j]);
+                    j += 1;
+                }
+            }
+            out.extend(old[i..].iter().filter(|e| !stale[e.id as usize]));
+            out.extend_from_slice(&new[j..]);
+            self.reach[s] = out[from..]
+                .iter()
+                .map(|e| e.hi[0] - e.lo[0])
+                .fold(0.0, f32::max);
+        }
+        out_start.push(out.len() as u32);
+        self.staged = std::mem::replace(&mut self.entries, out);
+        self.staged_slot = std::mem::replace(&mut self.start, out_start);
+        self.keys.clear();
+        self.keys.extend(self.entries.iter().map(|e| e.lo[0]));
     }
 
     /// The entries of slot `s`.
@@ -252,9 +307,10 @@ impl Columns {
     /// where `e` does or before it ends.
     #[inline]
     fn scan(&self, s: usize, e: &Entry, mut f: impl FnMut(&Entry)) {
-        let run = self.run(s);
+        let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
+        let run = &self.entries[a..b];
         let from = e.lo[0] - self.reach[s];
-        let first = run.partition_point(|o| o.lo[0] < from);
+        let first = self.keys[a..b].partition_point(|&k| k < from);
         for o in &run[first..] {
             if o.lo[0] > e.hi[0] {
                 break;
@@ -284,6 +340,9 @@ pub(crate) struct BroadPhase {
     /// Each kind's boxes as of the last sort, and the boxes changed since.
     sorted: [Columns; 3],
     changed: [Columns; 3],
+    /// Scratch of a refit: the boxes it renewed, of one kind, sorted before they are merged
+    /// into `changed`.
+    fresh: Columns,
     /// Whether a box changed since the last sort (its entry in `sorted` is out of date), and
     /// the list of those.
     stale: Vec<bool>,
@@ -454,17 +513,35 @@ impl BroadPhase {
         }
     }
 
+    /// Takes the boxes changed since the last sort (sorted into their columns) into the sorted
+    /// columns: the same columns as [`BroadPhase::sort_all`], by a merge; none is stale after.
+    fn merge_changed(&mut self) {
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let i = k.index();
+            self.sorted[i].merge(&self.changed[i], &self.stale);
+            self.changed[i].clear(self.grid(k).mask as usize + 1);
+        }
+        for &id in &self.stale_list {
+            self.stale[id as usize] = false;
+        }
+        self.stale_list.clear();
+    }
+
     /// Sorts the boxes changed since the last sort into their columns.
+    /// Only the boxes of the last refit are sorted (into `fresh`), then merged with those
+    /// changed before, whose old entries they replace: the columns a sort of every changed box
+    /// gives, for a sort of a few.
     fn sort_changed(&mut self) {
         for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
             let grid = *self.grid(k);
             let range = self.range(k);
             let slots = &self.slots;
             let ids =
-                self.stale_list.iter().copied().filter(|&id| {
+                self.renewed_list.iter().copied().filter(|&id| {
                     range.contains(&(id as usize)) && slots[id as usize] == Slot::Grid
                 });
-            self.changed[k.index()].sort(&grid, ids, &self.lo, &self.hi);
+            self.fresh.sort(&grid, ids, &self.lo, &self.hi);
+            self.changed[k.index()].merge(&self.fresh, &self.renewed);
         }
     }
 
@@ -572,7 +649,8 @@ impl BroadPhase {
         }
         self.renewed_list = renewed;
         if self.stale_list.len() as f64 > RESORT_FRACTION * self.len() as f64 {
-            self.sort_all();
+            self.sort_changed();
+            self.merge_changed();
         } else {
             self.sort_changed();
         }
@@ -598,6 +676,7 @@ impl BroadPhase {
         let columns = |c: &Columns| {
             of(&c.start)
                 + of(&c.entries)
+                + of(&c.keys)
                 + of(&c.reach)
                 + of(&c.staged)
                 + of(&c.staged_slot)
@@ -611,6 +690,7 @@ impl BroadPhase {
                 .sorted
                 .iter()
                 .chain(&self.changed)
+                .chain([&self.fresh])
                 .map(columns)
                 .sum::<usize>()
             + of(&self.stale)
@@ -1002,6 +1082,20 @@ mod tests {
             hi[p as usize] += DVec3::new(-0.01, 0.015, 0.02);
         }
         bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
+        // the changed columns, kept by merging each refit's boxes in: those of a sort of
+        // every box changed since the rebuild, entry for entry
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let mut all = Columns::default();
+            let ids = bp.stale_list.iter().copied().filter(|&id| {
+                bp.range(k).contains(&(id as usize)) && bp.slots[id as usize] == Slot::Grid
+            });
+            all.sort(bp.grid(k), ids, &bp.lo, &bp.hi);
+            let kept = &bp.changed[k.index()];
+            assert_eq!(kept.entries, all.entries);
+            assert_eq!(kept.start, all.start);
+            assert_eq!(kept.keys, all.keys);
+            assert_eq!(kept.reach, all.reach);
+        }
         let got = queried(&bp);
         fresh.rebuild(&lo, &hi, 0.01, &edges, &triangles);
         assert_eq!(got, brute(&fresh));
@@ -1013,6 +1107,16 @@ mod tests {
         }
         bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
         assert!(bp.stale_list.is_empty(), "all sorted again");
+        // by a merge of the changed boxes: the columns a sort of every box gives, entry for
+        // entry (so the queries report in the same order: the same bits)
+        let mut resorted = bp.clone();
+        resorted.sort_all();
+        for (merged, sorted) in bp.sorted.iter().zip(&resorted.sorted) {
+            assert_eq!(merged.entries, sorted.entries);
+            assert_eq!(merged.start, sorted.start);
+            assert_eq!(merged.keys, sorted.keys);
+            assert_eq!(merged.reach, sorted.reach);
+        }
         let got = queried(&bp);
         fresh.rebuild(&lo, &hi, 0.01, &edges, &triangles);
         assert_eq!(got, brute(&fresh));
