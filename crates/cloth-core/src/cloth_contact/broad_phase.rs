@@ -16,10 +16,11 @@
 //! A full collection sorts every box ([`BroadPhase::rebuild`]) and sweeps every slot
 //! ([`BroadPhase::point_triangle_pairs`], [`BroadPhase::edge_pairs`]). When some points get new
 //! windows ([`BroadPhase::refit`]), the boxes of those points and of the edges and triangles
-//! holding them change: they are marked stale in the sorted columns and sorted again into a
+//! holding them change: they are marked stale in the sorted columns, sorted and merged into a
 //! small second set of columns of every box changed since the sort, and only they are queried
 //! again ([`BroadPhase::query`], both sets); once more than [`RESORT_FRACTION`] of the boxes
-//! are stale, all are sorted again. A box covering more than [`MAX_CELLS`] columns
+//! are stale, the second set is merged into the first. Either merge gives the columns a sort
+//! of all would, entry for entry, so the pairs come in the same order. A box covering more than [`MAX_CELLS`] columns
 //! (stretched, blown up, a point flying off) stays out of the columns and is tested against
 //! every box instead. The buffers keep their capacity: once grown, nothing is allocated.
 
@@ -57,8 +58,9 @@ enum Slot {
     Oversized,
 }
 
-/// Above this fraction of the boxes changed since the last sort, all are sorted again (the
-/// second set of columns, sorted again at every refit, would cost more).
+/// Above this fraction of the boxes changed since the last sort, the changed boxes are merged
+/// into the sorted columns (the second set of columns, scanned by every query, would cost
+/// more).
 const RESORT_FRACTION: f64 = 0.2;
 
 /// How wide a column is, in mean boxes of its kind (the boxes' longest sides). Measured on the
