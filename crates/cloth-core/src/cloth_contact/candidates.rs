@@ -16,8 +16,6 @@ pub(super) struct VfList {
     pub(super) side: Vec<f64>,
     /// Deepest wrong-side distance still taken for a pass-through, m.
     pub(super) reach: Vec<f64>,
-    /// Scratch of [`VfList::sort_from`].
-    sorting: PairSort<VertexFace>,
 }
 
 impl VfList {
@@ -74,91 +72,10 @@ impl VfList {
                 n += 1;
             }
         }
-        self.truncate(n);
-    }
-
-    /// Keeps the first `n` candidates.
-    fn truncate(&mut self, n: usize) {
         self.point.truncate(n);
         self.triangle.truncate(n);
         self.side.truncate(n);
         self.reach.truncate(n);
-    }
-
-    /// Sorts candidates `from..` by their pair (point, then triangle): the order the
-    /// projection takes them in is then that of the pairs, whatever order the broad phase
-    /// found them in.
-    pub(super) fn sort_from(&mut self, from: usize) {
-        let mut sorting = std::mem::take(&mut self.sorting);
-        let sorted = sorting.sort((from..self.len()).map(|k| self.get(k)), |c| {
-            (c.point, c.triangle)
-        });
-        self.truncate(from);
-        sorted.iter().for_each(|c| self.push(*c));
-        self.sorting = sorting;
-    }
-}
-
-/// Scratch of a sort of candidates by their pair of ids: a counting sort by the first id, then
-/// each group (a few pairs) by the second; cheaper than a comparison sort of all (a full
-/// collection gives tens of thousands). Once grown, a sort allocates nothing.
-#[derive(Clone, Debug)]
-struct PairSort<C> {
-    gathered: Vec<C>,
-    grouped: Vec<C>,
-    /// Where each first id's group starts (then ends) in `grouped`.
-    at: Vec<u32>,
-}
-
-impl<C> Default for PairSort<C> {
-    fn default() -> Self {
-        Self {
-            gathered: Vec::new(),
-            grouped: Vec::new(),
-            at: Vec::new(),
-        }
-    }
-}
-
-impl<C: Copy> PairSort<C> {
-    /// `candidates` sorted by `pair` (each pair once, so the order is fully set).
-    fn sort(
-        &mut self,
-        candidates: impl Iterator<Item = C>,
-        pair: impl Fn(&C) -> (u32, u32),
-    ) -> &[C] {
-        self.gathered.clear();
-        self.gathered.extend(candidates);
-        self.grouped.clear();
-        let Some(&any) = self.gathered.first() else {
-            return &self.grouped;
-        };
-        let (lo, hi) = self.gathered.iter().fold((u32::MAX, 0), |(lo, hi), c| {
-            let first = pair(c).0;
-            (lo.min(first), hi.max(first))
-        });
-        let at = &mut self.at;
-        at.clear();
-        at.resize((hi - lo) as usize + 2, 0);
-        for c in &self.gathered {
-            at[(pair(c).0 - lo) as usize + 1] += 1;
-        }
-        for k in 1..at.len() {
-            at[k] += at[k - 1];
-        }
-        self.grouped.resize(self.gathered.len(), any);
-        for c in &self.gathered {
-            let slot = &mut at[(pair(c).0 - lo) as usize];
-            self.grouped[*slot as usize] = *c;
-            *slot += 1;
-        }
-        // at[k] is now where group k ends
-        let mut start = 0;
-        for &end in &at[..at.len() - 1] {
-            self.grouped[start..end as usize].sort_unstable_by_key(|c| pair(c).1);
-            start = end as usize;
-        }
-        &self.grouped
     }
 }
 
@@ -171,8 +88,6 @@ pub(super) struct EeList {
     pub(super) dir: [Vec<f64>; 3],
     /// Deepest wrong-side distance still taken for a pass-through, m.
     pub(super) reach: Vec<f64>,
-    /// Scratch of [`EeList::sort_from`].
-    sorting: PairSort<EdgeEdge>,
 }
 
 impl EeList {
@@ -233,24 +148,10 @@ impl EeList {
                 n += 1;
             }
         }
-        self.truncate(n);
-    }
-
-    /// Keeps the first `n` candidates.
-    fn truncate(&mut self, n: usize) {
         self.a.truncate(n);
         self.b.truncate(n);
         self.dir.iter_mut().for_each(|d| d.truncate(n));
         self.reach.truncate(n);
-    }
-
-    /// Sorts candidates `from..` by their pair (edge `a`, then `b`), as [`VfList::sort_from`].
-    pub(super) fn sort_from(&mut self, from: usize) {
-        let mut sorting = std::mem::take(&mut self.sorting);
-        let sorted = sorting.sort((from..self.len()).map(|k| self.get(k)), |c| (c.a, c.b));
-        self.truncate(from);
-        sorted.iter().for_each(|c| self.push(*c));
-        self.sorting = sorting;
     }
 }
 
@@ -288,23 +189,6 @@ mod tests {
         assert_eq!(kept.iter().map(|c| c.b).collect::<Vec<_>>(), [20, 23, 26]);
         assert_eq!(kept[2].dir, DVec3::new(6.0, -1.0, 0.5));
         assert_eq!(kept[1].reach, 0.02 * 3.0);
-        // sorted by pair from the second on: the first stays
-        vf.push(vf.get(0));
-        vf.triangle[4] = 1;
-        vf.sort_from(1);
-        let pairs: Vec<(u32, u32)> = vf.iter().map(|c| (c.point, c.triangle)).collect();
-        assert_eq!(pairs, [(1, 11), (1, 1), (2, 12), (4, 14), (5, 15)]);
-        assert_eq!(vf.get(1).reach, 0.01);
-        ee.push(EdgeEdge {
-            a: 0,
-            b: 2,
-            dir: DVec3::X,
-            reach: 0.5,
-        });
-        ee.sort_from(0);
-        let pairs: Vec<(u32, u32)> = ee.iter().map(|c| (c.a, c.b)).collect();
-        assert_eq!(pairs, [(0, 2), (0, 20), (3, 23), (6, 26)]);
-        assert_eq!(ee.get(0).dir, DVec3::X);
         vf.clear();
         ee.clear();
         assert_eq!((vf.len(), ee.len()), (0, 0));
