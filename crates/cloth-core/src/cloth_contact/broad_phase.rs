@@ -17,8 +17,9 @@
 //! ([`BroadPhase::point_triangle_pairs`], [`BroadPhase::edge_pairs`]). When some points get new
 //! windows ([`BroadPhase::refit`]), the boxes of those points and of the edges and triangles
 //! holding them change: they are marked stale in the sorted columns, sorted and merged into a
-//! small second set of columns of every box changed since the sort, and only they are queried
-//! again ([`BroadPhase::query`], both sets); once more than [`RESORT_FRACTION`] of the boxes
+//! small second set of columns of every box changed since the sort, and only they are paired
+//! again ([`BroadPhase::renewed_pairs`]: slot by slot, the renewed boxes walked along both
+//! sets' runs); once more than [`RESORT_FRACTION`] of the boxes
 //! are stale, the second set is merged into the first. Either merge gives the columns a sort
 //! of all would, entry for entry, so the pairs come in the same order. A box covering more than [`MAX_CELLS`] columns
 //! (stretched, blown up, a point flying off) stays out of the columns and is tested against
@@ -308,11 +309,17 @@ impl Columns {
     /// Calls `f(other)` for every entry of slot `s` that overlaps `e` (in `f32`) and may start
     /// where `e` does or before it ends.
     #[inline]
-    fn scan(&self, s: usize, e: &Entry, mut f: impl FnMut(&Entry)) {
+    fn scan(&self, s: usize, e: &Entry, f: impl FnMut(&Entry)) {
         let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
-        let run = &self.entries[a..b];
         let from = e.lo[0] - self.reach[s];
         let first = self.keys[a..b].partition_point(|&k| k < from);
+        self.scan_from(s, first, e, f);
+    }
+
+    /// [`Columns::scan`] from entry `first` of slot `s` on (the first that may reach `e`).
+    #[inline]
+    fn scan_from(&self, s: usize, first: usize, e: &Entry, mut f: impl FnMut(&Entry)) {
+        let run = &self.entries[self.start[s] as usize..self.start[s + 1] as usize];
         for o in &run[first..] {
             if o.lo[0] > e.hi[0] {
                 break;
@@ -320,6 +327,26 @@ impl Columns {
             if o.hi[0] >= e.lo[0] && e.overlap_across(o) {
                 f(o);
             }
+        }
+    }
+
+    /// [`Columns::scan`] for each of `boxes` in turn (sorted by lower corner along the sweep
+    /// axis, as a slot's run is), `f(box, other)`: where the scans start only moves on, so it
+    /// is found by galloping from the last start instead of a binary search of the whole slot.
+    fn walk(&self, s: usize, boxes: &[Entry], mut f: impl FnMut(&Entry, &Entry)) {
+        let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
+        let (keys, reach) = (&self.keys[a..b], self.reach[s]);
+        let mut first = 0;
+        for e in boxes {
+            let from = e.lo[0] - reach;
+            // the first key at or after `from` is past `first` by less than `step`
+            let mut step = 1;
+            while first + step <= keys.len() && keys[first + step - 1] < from {
+                step *= 2;
+            }
+            let end = (first + step).min(keys.len());
+            first += keys[first..end].partition_point(|&k| k < from);
+            self.scan_from(s, first, e, |o| f(e, o));
         }
     }
 }
@@ -342,9 +369,9 @@ pub(crate) struct BroadPhase {
     /// Each kind's boxes as of the last sort, and the boxes changed since.
     sorted: [Columns; 3],
     changed: [Columns; 3],
-    /// Scratch of a refit: the boxes it renewed, of one kind, sorted before they are merged
-    /// into `changed`.
-    fresh: Columns,
+    /// The boxes the last refit renewed, each kind sorted into its columns (merged into
+    /// `changed`, and walked by [`BroadPhase::renewed_pairs`]).
+    fresh: [Columns; 3],
     /// Whether a box changed since the last sort (its entry in `sorted` is out of date), and
     /// the list of those.
     stale: Vec<bool>,
@@ -542,8 +569,9 @@ impl BroadPhase {
                 self.renewed_list.iter().copied().filter(|&id| {
                     range.contains(&(id as usize)) && slots[id as usize] == Slot::Grid
                 });
-            self.fresh.sort(&grid, ids, &self.lo, &self.hi);
-            self.changed[k.index()].merge(&self.fresh, &self.renewed);
+            let fresh = &mut self.fresh[k.index()];
+            fresh.sort(&grid, ids, &self.lo, &self.hi);
+            self.changed[k.index()].merge(fresh, &self.renewed);
         }
     }
 
@@ -659,8 +687,8 @@ impl BroadPhase {
     }
 
     /// The boxes the last [`BroadPhase::refit`] renewed, each once.
-    #[inline]
-    pub(crate) fn renewed(&self) -> &[u32] {
+    #[cfg(test)]
+    fn renewed(&self) -> &[u32] {
         &self.renewed_list
     }
 
@@ -692,7 +720,7 @@ impl BroadPhase {
                 .sorted
                 .iter()
                 .chain(&self.changed)
-                .chain([&self.fresh])
+                .chain(&self.fresh)
                 .map(columns)
                 .sum::<usize>()
             + of(&self.stale)
@@ -884,10 +912,57 @@ impl BroadPhase {
                 changed.scan(s, &e, &mut hit);
             }
         }
+        self.oversized_partners(id, want, &mut f);
+    }
+
+    /// Calls `f(other)` for every oversized box of kind `want` overlapping box `id`.
+    #[inline]
+    fn oversized_partners(&self, id: usize, want: Kind, f: &mut impl FnMut(usize)) {
         for &o in &self.oversized {
             let o = o as usize;
             if self.kind(o) == want && self.overlap(id, o) {
                 f(o);
+            }
+        }
+    }
+
+    /// Calls `f(renewed, other)` for every box the last [`BroadPhase::refit`] renewed and every
+    /// box [`BroadPhase::query`] of it reports, the same pairs, in another order: slot by slot,
+    /// each slot's renewed boxes (sorted by lower corner) walked along the partner kind's runs
+    /// ([`Columns::walk`]), a pair taken in the slot of the column holding the lowest corner of
+    /// its overlap; then the pairs with oversized boxes.
+    pub(crate) fn renewed_pairs(&self, mut f: impl FnMut(usize, usize)) {
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let want = partner(k);
+            let grid = self.grid(want);
+            let mine = &self.fresh[k.index()];
+            let (sorted, changed) = (&self.sorted[want.index()], &self.changed[want.index()]);
+            for &s in &mine.touched {
+                let s = s as usize;
+                let boxes = mine.run(s);
+                let mut hit = |e: &Entry, o: &Entry| {
+                    let (id, other) = (e.id as usize, o.id as usize);
+                    let (ca, cb) = e.overlap_column(o);
+                    if other != id && grid.slot(ca, cb) == s && self.overlap(id, other) {
+                        f(id, other);
+                    }
+                };
+                sorted.walk(s, boxes, |e, o| {
+                    if !self.stale[o.id as usize] {
+                        hit(e, o);
+                    }
+                });
+                changed.walk(s, boxes, &mut hit);
+            }
+        }
+        for &id in &self.renewed_list {
+            let id = id as usize;
+            match self.slots[id] {
+                Slot::Skipped => {}
+                Slot::Oversized => self.query(id, |o| f(id, o)),
+                Slot::Grid => {
+                    self.oversized_partners(id, partner(self.kind(id)), &mut |o| f(id, o))
+                }
             }
         }
     }
@@ -963,6 +1038,36 @@ mod tests {
         got
     }
 
+    /// Every (renewed, other) pair the queries of the renewed boxes report, sorted.
+    fn renewed_queried(bp: &BroadPhase) -> Vec<(usize, usize)> {
+        let mut got = Vec::new();
+        for &a in bp.renewed() {
+            bp.query(a as usize, |b| got.push((a as usize, b)));
+        }
+        got.sort_unstable();
+        assert!(got.len() > 20, "{} pairs", got.len());
+        got
+    }
+
+    /// `got` sorted, checked to hold each pair once.
+    fn once_each(mut got: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
+        let n = got.len();
+        got.sort_unstable();
+        got.dedup();
+        assert_eq!(got.len(), n, "a pair reported twice");
+        got
+    }
+
+    /// Every pair the walk of the renewed boxes reports, sorted; each pair once.
+    fn walked(bp: &BroadPhase) -> Vec<(usize, usize)> {
+        let mut got = Vec::new();
+        bp.renewed_pairs(|a, b| {
+            assert!(bp.is_renewed(a));
+            got.push((a, b));
+        });
+        once_each(got)
+    }
+
     /// Every pair the sweeps of a full collection report, each as (smaller, larger), sorted;
     /// each pair is reported once and in its kinds' order.
     fn swept(bp: &BroadPhase) -> Vec<(usize, usize)> {
@@ -975,11 +1080,7 @@ mod tests {
             assert!(a < b && bp.kind(a) == Kind::Edge && bp.kind(b) == Kind::Edge);
             got.push((a, b));
         });
-        let n = got.len();
-        got.sort_unstable();
-        got.dedup();
-        assert_eq!(got.len(), n, "a pair reported twice");
-        got
+        once_each(got)
     }
 
     /// Points' boxes (lower and upper corners) with the mesh's edges and triangles.
@@ -1064,6 +1165,7 @@ mod tests {
             "their edges and triangles too"
         );
         assert!(bp.renewed().iter().all(|&id| bp.is_renewed(id as usize)));
+        assert_eq!(walked(&bp), renewed_queried(&bp));
         bp.end_refit();
         assert!(!bp.is_renewed(40));
         let got = queried(&bp);
@@ -1084,6 +1186,7 @@ mod tests {
             hi[p as usize] += DVec3::new(-0.01, 0.015, 0.02);
         }
         bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
+        assert_eq!(walked(&bp), renewed_queried(&bp));
         // the changed columns, kept by merging each refit's boxes in: those of a sort of
         // every box changed since the rebuild, entry for entry
         for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
@@ -1109,6 +1212,7 @@ mod tests {
         }
         bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
         assert!(bp.stale_list.is_empty(), "all sorted again");
+        assert_eq!(walked(&bp), renewed_queried(&bp));
         // by a merge of the changed boxes: the columns a sort of every box gives, entry for
         // entry (so the queries report in the same order: the same bits)
         let mut resorted = bp.clone();

@@ -380,8 +380,8 @@ impl ClothContact {
     /// Renews the candidates of the points [`ClothContact::refresh`] found out of their
     /// windows (`self.moved`), for a substep from `prev` (m) to `now` (m) with inverse masses
     /// `w` (1/kg): they get new windows, their boxes and those of their edges and triangles
-    /// are refitted in the grid, every candidate of a renewed box is given up and each renewed
-    /// box queried again. A pair found again keeps the side it had.
+    /// are refitted in the grid, every candidate of a renewed box is given up and the renewed
+    /// boxes paired again. A pair found again keeps the side it had.
     fn renew(
         &mut self,
         prev: &[DVec3],
@@ -487,28 +487,30 @@ impl ClothContact {
             edge0: broad.edge_base(),
             tri0: broad.triangle_base(),
         };
+        // the new candidates are sorted by pair, so the projection's order does not hang on
+        // the order the broad phase finds them in
+        let (vf_kept, ee_kept) = (vf.len(), ee.len());
         if reported == Reported::All {
             broad.point_triangle_pairs(|p, t| narrow.vertex_face(p, t, vf));
             broad.edge_pairs(|a, b| narrow.edge_edge(a, b, ee));
-            return;
-        }
-        for &id in broad.renewed() {
-            let id = id as usize;
-            match broad.kind(id) {
-                Kind::Point => broad.query(id, |t| narrow.vertex_face(id, t, vf)),
-                // a point renewed too was paired from its own query
-                Kind::Triangle => broad.query(id, |p| {
-                    if !broad.is_renewed(p) {
-                        narrow.vertex_face(p, id, vf);
+        } else {
+            broad.renewed_pairs(|id, other| match broad.kind(id) {
+                Kind::Point => narrow.vertex_face(id, other, vf),
+                // a point renewed too was paired from its own boxes
+                Kind::Triangle => {
+                    if !broad.is_renewed(other) {
+                        narrow.vertex_face(other, id, vf);
                     }
-                }),
-                Kind::Edge => broad.query(id, |f| {
-                    if !broad.is_renewed(f) || f > id {
-                        narrow.edge_edge(id.min(f), id.max(f), ee);
+                }
+                Kind::Edge => {
+                    if !broad.is_renewed(other) || other > id {
+                        narrow.edge_edge(id.min(other), id.max(other), ee);
                     }
-                }),
-            }
+                }
+            });
         }
+        vf.sort_from(vf_kept);
+        ee.sort_from(ee_kept);
     }
 
     /// Projects every candidate once (Gauss-Seidel, in collection order) on positions `pos`
