@@ -16,10 +16,12 @@
 //! A full collection sorts every box ([`BroadPhase::rebuild`]) and sweeps every slot
 //! ([`BroadPhase::point_triangle_pairs`], [`BroadPhase::edge_pairs`]). When some points get new
 //! windows ([`BroadPhase::refit`]), the boxes of those points and of the edges and triangles
-//! holding them change: they are marked stale in the sorted columns and sorted again into a
-//! small second set of columns of every box changed since the sort, and only they are queried
-//! again ([`BroadPhase::query`], both sets); once more than [`RESORT_FRACTION`] of the boxes
-//! are stale, all are sorted again. A box covering more than [`MAX_CELLS`] columns
+//! holding them change: they are marked stale in the sorted columns, sorted and merged into a
+//! small second set of columns of every box changed since the sort, and only they are paired
+//! again ([`BroadPhase::renewed_pairs`]: slot by slot, the renewed boxes walked along both
+//! sets' runs); once more than [`RESORT_FRACTION`] of the boxes
+//! are stale, the second set is merged into the first. Either merge gives the columns a sort
+//! of all would, entry for entry, so the pairs come in the same order. A box covering more than [`MAX_CELLS`] columns
 //! (stretched, blown up, a point flying off) stays out of the columns and is tested against
 //! every box instead. The buffers keep their capacity: once grown, nothing is allocated.
 
@@ -57,8 +59,9 @@ enum Slot {
     Oversized,
 }
 
-/// Above this fraction of the boxes changed since the last sort, all are sorted again (the
-/// second set of columns, sorted again at every refit, would cost more).
+/// Above this fraction of the boxes changed since the last sort, the changed boxes are merged
+/// into the sorted columns (the second set of columns, scanned by every query, would cost
+/// more).
 const RESORT_FRACTION: f64 = 0.2;
 
 /// How wide a column is, in mean boxes of its kind (the boxes' longest sides). Measured on the
@@ -168,6 +171,10 @@ fn column_count(lo: [u32; 2], hi: [u32; 2]) -> i64 {
 struct Columns {
     start: Vec<u32>,
     entries: Vec<Entry>,
+    /// Each entry's lower corner along the sweep axis, m, packed apart from the entries: a
+    /// query's binary search into a slot touches a few cache lines of these instead of one
+    /// 32-byte entry a probe.
+    keys: Vec<f32>,
     reach: Vec<f32>,
     /// The entries and their slots before the counting sort.
     staged: Vec<Entry>,
@@ -231,15 +238,66 @@ impl Columns {
             run.sort_unstable_by(|a, b| a.lo[0].total_cmp(&b.lo[0]).then(a.id.cmp(&b.id)));
             self.reach[s] = run.iter().map(|e| e.hi[0] - e.lo[0]).fold(0.0, f32::max);
         }
+        self.keys.clear();
+        self.keys.extend(self.entries.iter().map(|e| e.lo[0]));
     }
 
     /// Empties the columns (`slots` of them).
     fn clear(&mut self, slots: usize) {
         self.entries.clear();
+        self.keys.clear();
         self.start.clear();
         self.start.resize(slots + 1, 0);
         self.reach.clear();
         self.reach.resize(slots, 0.0);
+    }
+
+    /// Takes the boxes `changed` holds into these columns (the same grid), leaving out the
+    /// entries of boxes `stale` marks: each slot's run merged with its run in `changed`. The
+    /// runs come out as [`Columns::sort`] of the boxes now would give them, entry for entry (the
+    /// same order by corner and id), in one pass over the slots instead of a sort of all.
+    fn merge(&mut self, changed: &Columns, stale: &[bool]) {
+        let slots = self.start.len() - 1;
+        let by_corner = |a: &Entry, b: &Entry| a.lo[0].total_cmp(&b.lo[0]).then(a.id.cmp(&b.id));
+        let (mut out, mut out_start) = (
+            std::mem::take(&mut self.staged),
+            std::mem::take(&mut self.staged_slot),
+        );
+        out.clear();
+        out_start.clear();
+        for s in 0..slots {
+            out_start.push(out.len() as u32);
+            let (old, new) = (self.run(s), changed.run(s));
+            if old.is_empty() && new.is_empty() {
+                // (most slots: the skirt fills a few hundred of tens of thousands)
+                self.reach[s] = 0.0;
+                continue;
+            }
+            let from = out.len();
+            let (mut i, mut j) = (0, 0);
+            while i < old.len() && j < new.len() {
+                if stale[old[i].id as usize] {
+                    i += 1;
+                } else if by_corner(&old[i], &new[j]).is_lt() {
+                    out.push(old[i]);
+                    i += 1;
+                } else {
+                    out.push(new[j]);
+                    j += 1;
+                }
+            }
+            out.extend(old[i..].iter().filter(|e| !stale[e.id as usize]));
+            out.extend_from_slice(&new[j..]);
+            self.reach[s] = out[from..]
+                .iter()
+                .map(|e| e.hi[0] - e.lo[0])
+                .fold(0.0, f32::max);
+        }
+        out_start.push(out.len() as u32);
+        self.staged = std::mem::replace(&mut self.entries, out);
+        self.staged_slot = std::mem::replace(&mut self.start, out_start);
+        self.keys.clear();
+        self.keys.extend(self.entries.iter().map(|e| e.lo[0]));
     }
 
     /// The entries of slot `s`.
@@ -251,10 +309,17 @@ impl Columns {
     /// Calls `f(other)` for every entry of slot `s` that overlaps `e` (in `f32`) and may start
     /// where `e` does or before it ends.
     #[inline]
-    fn scan(&self, s: usize, e: &Entry, mut f: impl FnMut(&Entry)) {
-        let run = self.run(s);
+    fn scan(&self, s: usize, e: &Entry, f: impl FnMut(&Entry)) {
+        let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
         let from = e.lo[0] - self.reach[s];
-        let first = run.partition_point(|o| o.lo[0] < from);
+        let first = self.keys[a..b].partition_point(|&k| k < from);
+        self.scan_from(s, first, e, f);
+    }
+
+    /// [`Columns::scan`] from entry `first` of slot `s` on (the first that may reach `e`).
+    #[inline]
+    fn scan_from(&self, s: usize, first: usize, e: &Entry, mut f: impl FnMut(&Entry)) {
+        let run = &self.entries[self.start[s] as usize..self.start[s + 1] as usize];
         for o in &run[first..] {
             if o.lo[0] > e.hi[0] {
                 break;
@@ -262,6 +327,26 @@ impl Columns {
             if o.hi[0] >= e.lo[0] && e.overlap_across(o) {
                 f(o);
             }
+        }
+    }
+
+    /// [`Columns::scan`] for each of `boxes` in turn (sorted by lower corner along the sweep
+    /// axis, as a slot's run is), `f(box, other)`: where the scans start only moves on, so it
+    /// is found by galloping from the last start instead of a binary search of the whole slot.
+    fn walk(&self, s: usize, boxes: &[Entry], mut f: impl FnMut(&Entry, &Entry)) {
+        let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
+        let (keys, reach) = (&self.keys[a..b], self.reach[s]);
+        let mut first = 0;
+        for e in boxes {
+            let from = e.lo[0] - reach;
+            // the first key at or after `from` is past `first` by less than `step`
+            let mut step = 1;
+            while first + step <= keys.len() && keys[first + step - 1] < from {
+                step *= 2;
+            }
+            let end = (first + step).min(keys.len());
+            first += keys[first..end].partition_point(|&k| k < from);
+            self.scan_from(s, first, e, |o| f(e, o));
         }
     }
 }
@@ -284,6 +369,9 @@ pub(crate) struct BroadPhase {
     /// Each kind's boxes as of the last sort, and the boxes changed since.
     sorted: [Columns; 3],
     changed: [Columns; 3],
+    /// The boxes the last refit renewed, each kind sorted into its columns (merged into
+    /// `changed`, and walked by [`BroadPhase::renewed_pairs`]).
+    fresh: [Columns; 3],
     /// Whether a box changed since the last sort (its entry in `sorted` is out of date), and
     /// the list of those.
     stale: Vec<bool>,
@@ -454,17 +542,36 @@ impl BroadPhase {
         }
     }
 
+    /// Takes the boxes changed since the last sort (sorted into their columns) into the sorted
+    /// columns: the same columns as [`BroadPhase::sort_all`], by a merge; none is stale after.
+    fn merge_changed(&mut self) {
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let i = k.index();
+            self.sorted[i].merge(&self.changed[i], &self.stale);
+            self.changed[i].clear(self.grid(k).mask as usize + 1);
+        }
+        for &id in &self.stale_list {
+            self.stale[id as usize] = false;
+        }
+        self.stale_list.clear();
+    }
+
     /// Sorts the boxes changed since the last sort into their columns.
+    /// Only the boxes of the last refit are sorted (into `fresh`), then merged with those
+    /// changed before, whose old entries they replace: the columns a sort of every changed box
+    /// gives, for a sort of a few.
     fn sort_changed(&mut self) {
         for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
             let grid = *self.grid(k);
             let range = self.range(k);
             let slots = &self.slots;
             let ids =
-                self.stale_list.iter().copied().filter(|&id| {
+                self.renewed_list.iter().copied().filter(|&id| {
                     range.contains(&(id as usize)) && slots[id as usize] == Slot::Grid
                 });
-            self.changed[k.index()].sort(&grid, ids, &self.lo, &self.hi);
+            let fresh = &mut self.fresh[k.index()];
+            fresh.sort(&grid, ids, &self.lo, &self.hi);
+            self.changed[k.index()].merge(fresh, &self.renewed);
         }
     }
 
@@ -572,15 +679,16 @@ impl BroadPhase {
         }
         self.renewed_list = renewed;
         if self.stale_list.len() as f64 > RESORT_FRACTION * self.len() as f64 {
-            self.sort_all();
+            self.sort_changed();
+            self.merge_changed();
         } else {
             self.sort_changed();
         }
     }
 
     /// The boxes the last [`BroadPhase::refit`] renewed, each once.
-    #[inline]
-    pub(crate) fn renewed(&self) -> &[u32] {
+    #[cfg(test)]
+    fn renewed(&self) -> &[u32] {
         &self.renewed_list
     }
 
@@ -598,6 +706,7 @@ impl BroadPhase {
         let columns = |c: &Columns| {
             of(&c.start)
                 + of(&c.entries)
+                + of(&c.keys)
                 + of(&c.reach)
                 + of(&c.staged)
                 + of(&c.staged_slot)
@@ -611,6 +720,7 @@ impl BroadPhase {
                 .sorted
                 .iter()
                 .chain(&self.changed)
+                .chain(&self.fresh)
                 .map(columns)
                 .sum::<usize>()
             + of(&self.stale)
@@ -802,10 +912,57 @@ impl BroadPhase {
                 changed.scan(s, &e, &mut hit);
             }
         }
+        self.oversized_partners(id, want, &mut f);
+    }
+
+    /// Calls `f(other)` for every oversized box of kind `want` overlapping box `id`.
+    #[inline]
+    fn oversized_partners(&self, id: usize, want: Kind, f: &mut impl FnMut(usize)) {
         for &o in &self.oversized {
             let o = o as usize;
             if self.kind(o) == want && self.overlap(id, o) {
                 f(o);
+            }
+        }
+    }
+
+    /// Calls `f(renewed, other)` for every box the last [`BroadPhase::refit`] renewed and every
+    /// box [`BroadPhase::query`] of it reports, the same pairs, in another order: slot by slot,
+    /// each slot's renewed boxes (sorted by lower corner) walked along the partner kind's runs
+    /// ([`Columns::walk`]), a pair taken in the slot of the column holding the lowest corner of
+    /// its overlap; then the pairs with oversized boxes.
+    pub(crate) fn renewed_pairs(&self, mut f: impl FnMut(usize, usize)) {
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let want = partner(k);
+            let grid = self.grid(want);
+            let mine = &self.fresh[k.index()];
+            let (sorted, changed) = (&self.sorted[want.index()], &self.changed[want.index()]);
+            for &s in &mine.touched {
+                let s = s as usize;
+                let boxes = mine.run(s);
+                let mut hit = |e: &Entry, o: &Entry| {
+                    let (id, other) = (e.id as usize, o.id as usize);
+                    let (ca, cb) = e.overlap_column(o);
+                    if other != id && grid.slot(ca, cb) == s && self.overlap(id, other) {
+                        f(id, other);
+                    }
+                };
+                sorted.walk(s, boxes, |e, o| {
+                    if !self.stale[o.id as usize] {
+                        hit(e, o);
+                    }
+                });
+                changed.walk(s, boxes, &mut hit);
+            }
+        }
+        for &id in &self.renewed_list {
+            let id = id as usize;
+            match self.slots[id] {
+                Slot::Skipped => {}
+                Slot::Oversized => self.query(id, |o| f(id, o)),
+                Slot::Grid => {
+                    self.oversized_partners(id, partner(self.kind(id)), &mut |o| f(id, o))
+                }
             }
         }
     }
@@ -881,6 +1038,36 @@ mod tests {
         got
     }
 
+    /// Every (renewed, other) pair the queries of the renewed boxes report, sorted.
+    fn renewed_queried(bp: &BroadPhase) -> Vec<(usize, usize)> {
+        let mut got = Vec::new();
+        for &a in bp.renewed() {
+            bp.query(a as usize, |b| got.push((a as usize, b)));
+        }
+        got.sort_unstable();
+        assert!(got.len() > 20, "{} pairs", got.len());
+        got
+    }
+
+    /// `got` sorted, checked to hold each pair once.
+    fn once_each(mut got: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
+        let n = got.len();
+        got.sort_unstable();
+        got.dedup();
+        assert_eq!(got.len(), n, "a pair reported twice");
+        got
+    }
+
+    /// Every pair the walk of the renewed boxes reports, sorted; each pair once.
+    fn walked(bp: &BroadPhase) -> Vec<(usize, usize)> {
+        let mut got = Vec::new();
+        bp.renewed_pairs(|a, b| {
+            assert!(bp.is_renewed(a));
+            got.push((a, b));
+        });
+        once_each(got)
+    }
+
     /// Every pair the sweeps of a full collection report, each as (smaller, larger), sorted;
     /// each pair is reported once and in its kinds' order.
     fn swept(bp: &BroadPhase) -> Vec<(usize, usize)> {
@@ -893,11 +1080,7 @@ mod tests {
             assert!(a < b && bp.kind(a) == Kind::Edge && bp.kind(b) == Kind::Edge);
             got.push((a, b));
         });
-        let n = got.len();
-        got.sort_unstable();
-        got.dedup();
-        assert_eq!(got.len(), n, "a pair reported twice");
-        got
+        once_each(got)
     }
 
     /// Points' boxes (lower and upper corners) with the mesh's edges and triangles.
@@ -982,6 +1165,7 @@ mod tests {
             "their edges and triangles too"
         );
         assert!(bp.renewed().iter().all(|&id| bp.is_renewed(id as usize)));
+        assert_eq!(walked(&bp), renewed_queried(&bp));
         bp.end_refit();
         assert!(!bp.is_renewed(40));
         let got = queried(&bp);
@@ -1002,6 +1186,21 @@ mod tests {
             hi[p as usize] += DVec3::new(-0.01, 0.015, 0.02);
         }
         bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
+        assert_eq!(walked(&bp), renewed_queried(&bp));
+        // the changed columns, kept by merging each refit's boxes in: those of a sort of
+        // every box changed since the rebuild, entry for entry
+        for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
+            let mut all = Columns::default();
+            let ids = bp.stale_list.iter().copied().filter(|&id| {
+                bp.range(k).contains(&(id as usize)) && bp.slots[id as usize] == Slot::Grid
+            });
+            all.sort(bp.grid(k), ids, &bp.lo, &bp.hi);
+            let kept = &bp.changed[k.index()];
+            assert_eq!(kept.entries, all.entries);
+            assert_eq!(kept.start, all.start);
+            assert_eq!(kept.keys, all.keys);
+            assert_eq!(kept.reach, all.reach);
+        }
         let got = queried(&bp);
         fresh.rebuild(&lo, &hi, 0.01, &edges, &triangles);
         assert_eq!(got, brute(&fresh));
@@ -1013,6 +1212,17 @@ mod tests {
         }
         bp.refit(&moved, &lo, &hi, 0.01, &edges, &triangles);
         assert!(bp.stale_list.is_empty(), "all sorted again");
+        assert_eq!(walked(&bp), renewed_queried(&bp));
+        // by a merge of the changed boxes: the columns a sort of every box gives, entry for
+        // entry (so the queries report in the same order: the same bits)
+        let mut resorted = bp.clone();
+        resorted.sort_all();
+        for (merged, sorted) in bp.sorted.iter().zip(&resorted.sorted) {
+            assert_eq!(merged.entries, sorted.entries);
+            assert_eq!(merged.start, sorted.start);
+            assert_eq!(merged.keys, sorted.keys);
+            assert_eq!(merged.reach, sorted.reach);
+        }
         let got = queried(&bp);
         fresh.rebuild(&lo, &hi, 0.01, &edges, &triangles);
         assert_eq!(got, brute(&fresh));
