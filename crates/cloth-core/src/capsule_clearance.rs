@@ -209,6 +209,71 @@ impl ClearanceRange<'_> {
         left >= 0.0 && (d2 == 0.0 || d2 < left * left)
     }
 
+    /// [`ClearanceRange::surely_outside`] of the four points `i..i + 4` of the range, now at
+    /// `p[..4]`, one bit each (bit `j` for point `i + j`): the same comparisons of the same
+    /// values (the groups' minimum as the fold's `f64::min`, NaN kept out), four points at a
+    /// time in AVX2 registers. The one-point test, a branch a point, was about half of
+    /// `drape-capsules`' capsule contact (docs/integrators.md, session 11).
+    ///
+    /// `#[inline(always)]` without `target_feature`, to inline into its AVX2 caller.
+    ///
+    /// # Safety
+    /// The processor runs AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) unsafe fn surely_outside_four(&self, i: usize, p: &[DVec3]) -> u32 {
+        use crate::spring_runs_wide::avx2::{dot, load, split, sub3};
+        use std::arch::x86_64::*;
+        const _: () = assert!(GROUPS == 4);
+        assert!(i + 4 <= self.at.len().min(self.budget.len()) && p.len() >= 4);
+        let s = self.shift;
+        // SAFETY (every intrinsic and load below): the processor runs AVX2 (the caller's);
+        // the four budgets (16 f64), the four `at` and the four `p` (12 f64 each) are inside
+        // their slices (asserted).
+        unsafe {
+            let t = _mm256_loadu_pd(self.travel.as_ptr());
+            let b = self.budget.as_ptr().wrapping_add(i).cast::<f64>();
+            let r: [__m256d; 4] =
+                std::array::from_fn(|j| _mm256_sub_pd(_mm256_loadu_pd(b.wrapping_add(4 * j)), t));
+            // transposed: group g's `b - t` of the four points in register g
+            let (lo01, hi01) = (
+                _mm256_unpacklo_pd(r[0], r[1]),
+                _mm256_unpackhi_pd(r[0], r[1]),
+            );
+            let (lo23, hi23) = (
+                _mm256_unpacklo_pd(r[2], r[3]),
+                _mm256_unpackhi_pd(r[2], r[3]),
+            );
+            let groups = [
+                _mm256_permute2f128_pd::<0x20>(lo01, lo23),
+                _mm256_permute2f128_pd::<0x20>(hi01, hi23),
+                _mm256_permute2f128_pd::<0x31>(lo01, lo23),
+                _mm256_permute2f128_pd::<0x31>(hi01, hi23),
+            ];
+            // `vminpd` gives its second operand when either is NaN: `l.min(x)` keeps `l`
+            let left = groups
+                .into_iter()
+                .fold(_mm256_set1_pd(f64::INFINITY), |l, x| _mm256_min_pd(x, l));
+            let shift = [
+                _mm256_setr_pd(s.x, s.y, s.z, s.x),
+                _mm256_setr_pd(s.y, s.z, s.x, s.y),
+                _mm256_setr_pd(s.z, s.x, s.y, s.z),
+            ];
+            let d = split(sub3(
+                sub3(load(p.as_ptr()), shift),
+                load(self.at.as_ptr().wrapping_add(i)),
+            ));
+            let d2 = dot(d, d);
+            let zero = _mm256_setzero_pd();
+            let near = _mm256_or_pd(
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(d2, zero),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(left, left)),
+            );
+            let sure = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(left, zero), near);
+            _mm256_movemask_pd(sure) as u32
+        }
+    }
+
     /// Point `i`, at `p`, was found outside every capsule with clearance at least `lower[g]`
     /// to the capsules of group `g` (m; 0 when only its being outside is known, +∞ for a
     /// point no contact pass tests or a group with no capsule).
@@ -480,5 +545,86 @@ mod tests {
         let all = clear.all(travel, DVec3::ZERO);
         assert!((0..n).all(|i| all.surely_outside(i, pos[i] + DVec3::X * 0.4)));
         assert!((0..n).all(|i| !all.surely_outside(i, pos[i] + DVec3::X * 0.6)));
+    }
+
+    /// The four-point test gives the one-point test's answer for each point: budgets of
+    /// every kind (unknown, infinite, NaN, zero, either sign, small and large), travels with
+    /// an infinite or NaN group, points that did not move, moved a hair or far, in a shifted
+    /// frame and not.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn four_points_at_a_time_answer_as_one_at_a_time() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: no AVX2");
+            return;
+        }
+        let mut seed = 5;
+        let special = [
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NAN,
+            0.0,
+            -0.0,
+            1e-3,
+            -1e-3,
+            0.3,
+        ];
+        let n = 4096;
+        let mut clear = Clearances::new(n);
+        let mut pos = vec![DVec3::ZERO; n];
+        let pick = |seed: &mut u64, k: usize| {
+            let r = test_noise(seed);
+            if k.is_multiple_of(3) {
+                special[((r + 1.0) * 4.0) as usize % special.len()]
+            } else {
+                0.05 * (r + 1.0)
+            }
+        };
+        for i in 0..n {
+            clear.at[i] = DVec3::new(
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+                test_noise(&mut seed),
+            );
+            clear.budget[i] = std::array::from_fn(|g| pick(&mut seed, i + g));
+        }
+        let travels = [
+            [0.0; GROUPS],
+            [0.01, 0.0, 0.02, 0.0],
+            [0.0, f64::INFINITY, 0.0, 0.01],
+            [f64::NAN, 0.0, 0.0, 0.0],
+        ];
+        let (mut sure, mut all) = (0, 0);
+        for (t, travel) in travels.into_iter().enumerate() {
+            let shift = if t % 2 == 0 {
+                DVec3::ZERO
+            } else {
+                DVec3::new(0.1, -0.2, 0.05)
+            };
+            for (i, p) in pos.iter_mut().enumerate() {
+                let step = match i % 4 {
+                    0 => DVec3::ZERO,
+                    1 => DVec3::splat(1e-9),
+                    _ => DVec3::new(test_noise(&mut seed), 0.0, test_noise(&mut seed)) * 0.04,
+                };
+                *p = clear.at[i] + shift + step;
+            }
+            let range = clear.all(Travel(travel), shift);
+            for i in (0..n).step_by(4) {
+                // SAFETY: the processor runs AVX2 (checked above).
+                let four = unsafe { range.surely_outside_four(i, &pos[i..i + 4]) };
+                for j in 0..4 {
+                    let one = range.surely_outside(i + j, pos[i + j]);
+                    assert_eq!(four & (1 << j) != 0, one, "travel {t}, point {}", i + j);
+                    sure += usize::from(one);
+                    all += 1;
+                }
+            }
+        }
+        // both answers are common
+        assert!(
+            sure > all / 10 && sure < all * 9 / 10,
+            "{sure} of {all} sure"
+        );
     }
 }

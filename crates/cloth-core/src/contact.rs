@@ -19,9 +19,12 @@
 //! point against every capsule's box was 13 box tests a point.)
 
 use crate::capsule::Capsule;
-use crate::capsule_clearance::{Clearances, GROUPS, Travel, in_group_0, surface_speed};
+use crate::capsule_clearance::{
+    ClearanceRange, Clearances, GROUPS, Travel, in_group_0, surface_speed,
+};
 use crate::cloth::PointState;
 use crate::settings::ContactSettings;
+use crate::spring_runs_wide::Width;
 use glam::DVec3;
 
 /// Axis-aligned bounding box of points: (min, max). Empty input gives an inverted box.
@@ -50,6 +53,7 @@ const BINS: usize = 64;
 /// has a bit per capsule whose box (widened by one bin each side, so that rounding never drops
 /// one) reaches it. A point outside the union box meets no capsule; inside, it is tested only
 /// against the capsules of its bin.
+#[derive(Clone, Debug)]
 struct CapsuleBins {
     capsules: [Capsule; GROUP],
     boxes: [(DVec3, DVec3); GROUP],
@@ -69,18 +73,31 @@ struct CapsuleBins {
 impl CapsuleBins {
     /// `capsules` (at most [`GROUP`]) moved by `tau` (s) and grown by `margin` (m).
     fn new(capsules: &[Capsule], tau: f64, margin: f64) -> Self {
-        debug_assert!(capsules.len() <= GROUP);
         let rest = Capsule::new(DVec3::ZERO, DVec3::ZERO, 0.0);
         let mut bins = CapsuleBins {
             capsules: [rest; GROUP],
             boxes: [(DVec3::ZERO, DVec3::ZERO); GROUP],
-            union: (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            union: (DVec3::ZERO, DVec3::ZERO),
             axis: 0,
             scale: 0.0,
             bins: [0; BINS],
             pad: 0.0,
             beyond_bin: f64::INFINITY,
         };
+        bins.fill(capsules, tau, margin);
+        bins
+    }
+
+    /// These bins made again for `capsules` as [`CapsuleBins::new`], in place (the 10 kB of
+    /// a new set written and moved every step were 6.6 % of a `drape-capsules` step's
+    /// instructions): the entries past `capsules.len()` are left as they were and never read.
+    fn fill(&mut self, capsules: &[Capsule], tau: f64, margin: f64) {
+        debug_assert!(capsules.len() <= GROUP);
+        let bins = self;
+        bins.union = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        bins.scale = 0.0;
+        bins.bins = [0; BINS];
+        bins.beyond_bin = f64::INFINITY;
         for (k, cap) in capsules.iter().enumerate() {
             let mut c = if tau != 0.0 { cap.advanced(tau) } else { *cap };
             c.radius += margin;
@@ -125,7 +142,6 @@ impl CapsuleBins {
                 *bin |= 1 << k;
             }
         }
-        bins
     }
 
     /// The bin of coordinate `x` along the axis (clamped to the grid).
@@ -222,6 +238,10 @@ pub(crate) struct ContactClearance {
     travel: Travel,
     /// The `tau` of the last evaluation, s.
     tau: f64,
+    /// The capsules' bins of the last evaluation, made again in place by the next.
+    bins: Box<CapsuleBins>,
+    /// The vector unit of the points' remembered-clearance test (AVX2: four at a time).
+    width: Width,
     /// Points tested by the last evaluation.
     #[cfg(test)]
     tested: usize,
@@ -230,10 +250,18 @@ pub(crate) struct ContactClearance {
 impl ContactClearance {
     /// Clearances for `points` points, to be found by the first evaluation.
     pub(crate) fn new(points: usize) -> Self {
+        Self::with_width(points, Width::detect())
+    }
+
+    /// [`ContactClearance::new`] testing the clearances on the vector unit `width` (which the
+    /// processor runs: [`Width::detect`]).
+    fn with_width(points: usize, width: Width) -> Self {
         Self {
             clear: Clearances::new(points),
             travel: Travel::default(),
             tau: 0.0,
+            bins: Box::new(CapsuleBins::new(&[], 0.0, 0.0)),
+            width,
             #[cfg(test)]
             tested: 0,
         }
@@ -261,42 +289,101 @@ impl ContactClearance {
         if capsules.is_empty() {
             return;
         }
-        let bins = CapsuleBins::new(capsules, tau, inputs.contact.margin);
+        self.bins.fill(capsules, tau, inputs.contact.margin);
         // a capsule's surface moves no faster than its faster end
         // one group: every capsule's travel counts against every point
         self.travel
             .add(0, surface_speed(capsules) * (tau - self.tau).abs());
         self.tau = tau;
-        // the bounds' rounding: the boxes, the union and the distances, each within a few
-        // units in the last place of the coordinates, which the union's pad exceeds
-        let hair = 4.0 * bins.pad;
         // the points' frame is never shifted
-        let mut clear = self.clear.all(self.travel, DVec3::ZERO);
+        let mut sweep = Sweep {
+            bins: &self.bins,
+            inputs,
+            clear: self.clear.all(self.travel, DVec3::ZERO),
+            out,
+        };
+        let tested = match self.width {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `width` came from `Width::detect`: the processor runs AVX2 (AVX-512F
+            // includes it).
+            Width::Avx2 | Width::Avx512 => unsafe { sweep.all_avx2() },
+            _ => sweep.range(0..pos.len()),
+        };
         #[cfg(test)]
         {
-            self.tested = 0;
+            self.tested = tested;
         }
-        for i in 0..pos.len() {
-            let x = pos[i];
-            if clear.surely_outside(i, x) {
+        #[cfg(not(test))]
+        let _ = tested;
+    }
+}
+
+/// One evaluation of [`ContactClearance::add_forces`] over its points.
+struct Sweep<'a, 'b> {
+    bins: &'a CapsuleBins,
+    inputs: &'a ContactInputs<'b>,
+    clear: ClearanceRange<'a>,
+    out: &'a mut [DVec3],
+}
+
+impl Sweep<'_, '_> {
+    /// The points of `range` not surely outside every capsule, tested; returns how many were.
+    #[inline(always)]
+    fn range(&mut self, range: std::ops::Range<usize>) -> usize {
+        let pos = self.inputs.pos;
+        range
+            .filter(|&i| !self.clear.surely_outside(i, pos[i]) && self.test(i))
+            .count()
+    }
+
+    /// [`Sweep::range`] of every point, four at a time ([`ClearanceRange::surely_outside_four`]):
+    /// the same points tested in the same order.
+    ///
+    /// # Safety
+    /// The processor runs AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn all_avx2(&mut self) -> usize {
+        let pos = self.inputs.pos;
+        let full = pos.len() / 4 * 4;
+        let mut tested = 0;
+        for i in (0..full).step_by(4) {
+            // SAFETY: the processor runs AVX2 (the caller's).
+            let sure = unsafe { self.clear.surely_outside_four(i, &pos[i..i + 4]) };
+            if sure == 0b1111 {
                 continue;
             }
-            if inputs.state[i] != PointState::Free {
-                clear.found(i, x, [f64::INFINITY; GROUPS]);
-                continue;
-            }
-            #[cfg(test)]
-            {
-                self.tested += 1;
-            }
-            let c = bins.point_and_clearance(inputs, i, &mut out[i]);
-            if c > 0.0 {
-                clear.found(i, x, in_group_0(c - hair));
-            } else {
-                // touching a capsule, or a NaN point: tested every step
-                clear.unknown(i);
+            for j in 0..4 {
+                if sure & (1 << j) == 0 && self.test(i + j) {
+                    tested += 1;
+                }
             }
         }
+        tested + self.range(full..pos.len())
+    }
+
+    /// Point `i`, which may have reached a capsule: its forces (a free point) and its
+    /// clearance found; whether it was tested (a free point).
+    #[inline(always)]
+    fn test(&mut self, i: usize) -> bool {
+        let x = self.inputs.pos[i];
+        if self.inputs.state[i] != PointState::Free {
+            self.clear.found(i, x, [f64::INFINITY; GROUPS]);
+            return false;
+        }
+        let c = self
+            .bins
+            .point_and_clearance(self.inputs, i, &mut self.out[i]);
+        if c > 0.0 {
+            // the bounds' rounding: the boxes, the union and the distances, each within a
+            // few units in the last place of the coordinates, which the union's pad exceeds
+            let hair = 4.0 * self.bins.pad;
+            self.clear.found(i, x, in_group_0(c - hair));
+        } else {
+            // touching a capsule, or a NaN point: tested every step
+            self.clear.unknown(i);
+        }
+        true
     }
 }
 
@@ -523,6 +610,8 @@ mod tests {
         }
         let dt = 1.0 / 1920.0;
         let mut remembered = ContactClearance::new(n);
+        // the one-point clearance test, against the processor's (AVX2: four points at a time)
+        let mut one_by_one = ContactClearance::with_width(n, Width::Baseline);
         let (mut tested, mut touched) = (0, 0);
         for step in 0..300 {
             let tau = step as f64 * dt;
@@ -544,8 +633,15 @@ mod tests {
                 // forgotten: every point again
                 remembered.forget();
             }
+            if step == 150 {
+                one_by_one.forget();
+            }
             remembered.add_forces(&inputs, &mut out);
             assert_eq!(out, expect, "step {step}");
+            let mut out_one = start.clone();
+            one_by_one.add_forces(&inputs, &mut out_one);
+            assert_eq!(out_one, expect, "step {step}, one point at a time");
+            assert_eq!(one_by_one.tested, remembered.tested, "step {step}");
             touched += (0..n).filter(|&i| out[i] != start[i]).count();
             if step == 150 {
                 assert_eq!(remembered.tested, n - n.div_ceil(97));
