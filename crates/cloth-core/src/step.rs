@@ -156,26 +156,27 @@ pub(crate) fn drive_points(
     target_vel: &[DVec3],
     tau: f64,
 ) {
-    let n = pos.len();
-    let mut i = 0;
-    while i < n {
-        // eight free points passed at once (a cloth's points are nearly all free)
-        if state
-            .get(i..i + 8)
-            .is_some_and(|s| s.iter().all(|s| *s == PointState::Free))
+    // 32 free points passed at once (a cloth's points are nearly all free), their states
+    // compared side by side without an early exit (eight at a time with one, these two
+    // passes a step were 3 % of a `drape-capsules` step)
+    const CHUNK: usize = 32;
+    for (c, states) in state[..pos.len()].chunks(CHUNK).enumerate() {
+        if states
+            .iter()
+            .fold(true, |free, s| free & (*s == PointState::Free))
         {
-            i += 8;
             continue;
         }
-        match state[i] {
-            PointState::Free => {}
-            PointState::Pinned => vel[i] = DVec3::ZERO,
-            PointState::Attached => {
-                pos[i] = target_pos[i] + target_vel[i] * tau;
-                vel[i] = target_vel[i];
+        for (i, s) in (c * CHUNK..).zip(states) {
+            match s {
+                PointState::Free => {}
+                PointState::Pinned => vel[i] = DVec3::ZERO,
+                PointState::Attached => {
+                    pos[i] = target_pos[i] + target_vel[i] * tau;
+                    vel[i] = target_vel[i];
+                }
             }
         }
-        i += 1;
     }
 }
 
