@@ -554,8 +554,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn four_points_at_a_time_answer_as_one_at_a_time() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            eprintln!("skipped: no AVX2");
+        if !crate::spring_runs_wide::Width::Avx2.available() {
             return;
         }
         let mut seed = 5;

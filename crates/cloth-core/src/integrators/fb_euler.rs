@@ -14,6 +14,12 @@ use glam::DVec3;
 pub(crate) struct FbEuler {
     /// Force per point, N.
     force: LinePoints,
+    /// The next step's force per point, N, when the AVX2 update writes its external forces
+    /// (gravity alone) as it reads this step's ([`FbEuler::step_in_run`]); swapped with `force`.
+    next: LinePoints,
+    /// `force` holds this step's external forces already (the previous step's update wrote
+    /// them).
+    external_ready: bool,
     /// The vector unit of the one-thread point update.
     width: Width,
     /// The one-thread step's capsule contact tests, kept over the steps of an advance.
@@ -25,6 +31,8 @@ impl FbEuler {
     pub(crate) fn new(points: usize) -> Self {
         Self {
             force: LinePoints::new(points),
+            next: LinePoints::new(points),
+            external_ready: false,
             width: Width::detect(),
             clearance: ContactClearance::new(points),
         }
@@ -40,6 +48,7 @@ impl FbEuler {
             self.step_in_run(ctx, cloth);
             return;
         }
+        self.external_ready = false;
         one_evaluation_step(
             self.force.as_mut_slice(),
             ctx,
@@ -59,7 +68,7 @@ impl FbEuler {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `width` came from `Width::detect`: the processor runs AVX2.
             Width::Avx2 => |x, v, f, m, state, dt| unsafe {
-                update_avx2(UpdateArrays::new(x, v, f, m, state), dt)
+                update_avx2(UpdateArrays::new(x, v, f, m, state), dt, None)
             },
             _ => |x, v, f, m, state, dt| update_free(x, v, f, m, state, dt, advance_point),
         }
@@ -69,13 +78,18 @@ impl FbEuler {
     /// single-thread branch of `one_evaluation_step` (the forces of `StepContext::eval_forces`
     /// term by term in its order, then the update), its capsule contact testing only the points
     /// that may have reached a capsule since their last test ([`ContactClearance`]; the same
-    /// forces).
+    /// forces). When the external force is gravity alone (no air damping, no wind) and the
+    /// next step continues this one, the AVX2 update writes the next step's `g m` as it reads
+    /// this step's forces (its divisions leave the stores time; the separate pass was 2 % of a
+    /// `drape-capsules` step).
     fn step_in_run(&mut self, ctx: &StepContext, cloth: &mut Cloth) {
         let settings = ctx.settings;
         let dt = settings.dt;
         drive_kinematic(cloth, ctx.tau);
         let force = self.force.as_mut_slice();
-        set_external_forces(settings, &cloth.mass, &cloth.vel, ctx.time, force);
+        if !(ctx.continues && self.external_ready) {
+            set_external_forces(settings, &cloth.mass, &cloth.vel, ctx.time, force);
+        }
         add_spring_forces(ctx.springs, &cloth.pos, &cloth.vel, force);
         let inputs = ctx.contact_inputs(&cloth.pos, &cloth.vel, &cloth.mass, &cloth.state);
         self.clearance.add_forces(&inputs, force);
@@ -83,7 +97,22 @@ impl FbEuler {
             c.add_repulsion_forces(settings, &cloth.pos, &cloth.vel, force);
         }
         let (pos, vel, mass, state) = cloth.motion_mut();
-        Self::update(self.width)(pos, vel, force, mass, state, dt);
+        self.external_ready = cfg!(target_arch = "x86_64")
+            && ctx.continued
+            && self.width == Width::Avx2
+            && settings.air_damping == 0.0
+            && settings.wind.amplitude == 0.0;
+        if self.external_ready {
+            #[cfg(target_arch = "x86_64")]
+            {
+                let next = Some((self.next.as_mut_slice(), settings.gravity));
+                // SAFETY: `width` came from `Width::detect`: the processor runs AVX2.
+                unsafe { update_avx2(UpdateArrays::new(pos, vel, force, mass, state), dt, next) };
+                std::mem::swap(&mut self.force, &mut self.next);
+            }
+        } else {
+            Self::update(self.width)(pos, vel, force, mass, state, dt);
+        }
         drive_kinematic(cloth, ctx.tau + dt);
     }
 }
@@ -136,16 +165,34 @@ impl<'a> UpdateArrays<'a> {
 /// registers of interleaved x y z) at a time where all four are free, one at a time in a group
 /// with a driven point (no masked stores: microcoded on AMD): the scalar update's IEEE
 /// operations lane by lane, so the same bits (its three divisions a point, two lanes at a
-/// time in the compiled loop, were 7-8 % of a `drape-capsules` step on Zen 3).
+/// time in the compiled loop, were 7-8 % of a `drape-capsules` step on Zen 3). With `next`
+/// = `(out, g)` it also sets `out` (as long as the points) to `g m` on every point, as
+/// `set_external_forces` without air damping or wind (the same bits).
 ///
 /// # Safety
 /// The processor runs AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn update_avx2(p: UpdateArrays<'_>, dt: f64) {
+unsafe fn update_avx2(p: UpdateArrays<'_>, dt: f64, next: Option<(&mut [DVec3], DVec3)>) {
     use std::arch::x86_64::*;
     let h = _mm256_set1_pd(dt);
     let full = p.n / 4 * 4;
+    let g = next.as_ref().map_or(DVec3::ZERO, |(out, g)| {
+        assert!(out.len() == p.n, "next forces out of range");
+        *g
+    });
+    let mut next = next.map(|(out, _)| out);
+    // gravity over the interleaved x y z of four points
+    let g4 = [
+        _mm256_setr_pd(g.x, g.y, g.z, g.x),
+        _mm256_setr_pd(g.y, g.z, g.x, g.y),
+        _mm256_setr_pd(g.z, g.x, g.y, g.z),
+    ];
+    let gravity = |out: &mut [DVec3], from: usize, mass: &[f64]| {
+        for (o, &m) in out[from..from + mass.len()].iter_mut().zip(mass) {
+            *o = g * m;
+        }
+    };
     for i in (0..full).step_by(4) {
         let group = i..i + 4;
         if p.state[group.clone()]
@@ -155,6 +202,9 @@ unsafe fn update_avx2(p: UpdateArrays<'_>, dt: f64) {
             let (x, v) = (&mut p.pos[group.clone()], &mut p.vel[group.clone()]);
             let (f, m) = (&p.force[group.clone()], &p.mass[group.clone()]);
             update_free(x, v, f, m, &p.state[group], dt, advance_point);
+            if let Some(out) = next.as_deref_mut() {
+                gravity(out, i, m);
+            }
             continue;
         }
         // SAFETY: points `i..i + 4` are inside all five slices (`UpdateArrays::new`): 12 f64
@@ -177,11 +227,21 @@ unsafe fn update_avx2(p: UpdateArrays<'_>, dt: f64) {
                 let x1 = _mm256_add_pd(_mm256_loadu_pd(x.add(4 * r)), _mm256_mul_pd(v1, h));
                 _mm256_storeu_pd(x.add(4 * r), x1);
             }
+            if let Some(out) = next.as_deref_mut() {
+                // points `i..i + 4` are inside `out` (asserted: as long as the points)
+                let o = out.as_mut_ptr().add(i).cast::<f64>();
+                for (r, (g, m)) in g4.iter().zip(&spread).enumerate() {
+                    _mm256_storeu_pd(o.add(4 * r), _mm256_mul_pd(*g, *m));
+                }
+            }
         }
     }
     let (x, v) = (&mut p.pos[full..], &mut p.vel[full..]);
     let (f, m) = (&p.force[full..p.n], &p.mass[full..p.n]);
     update_free(x, v, f, m, &p.state[full..p.n], dt, advance_point);
+    if let Some(out) = next {
+        gravity(out, full, m);
+    }
 }
 
 /// The update of the free points, `a = f / m`, `v += a Δt`, `x += v Δt`, eight points (three
@@ -297,6 +357,24 @@ mod tests {
             let (mut x, mut v) = (pos.clone(), vel.clone());
             FbEuler::update(width)(&mut x, &mut v, &force, &mass, &state, dt);
             assert_eq!((x, v), (x0.clone(), v0.clone()), "{width:?}");
+        }
+        // the AVX2 update that also writes the next step's gravity: the same update, and
+        // `set_external_forces`' `g m` on every point (driven ones and the remainder too)
+        #[cfg(target_arch = "x86_64")]
+        if Width::Avx2.available() {
+            let settings = crate::SimSettings {
+                air_damping: 0.0,
+                wind: crate::WindSettings { amplitude: 0.0 },
+                ..Default::default()
+            };
+            let mut expect = vec![DVec3::NAN; n];
+            crate::forces::set_external_forces(&settings, &mass, &vel, 0.0, &mut expect);
+            let (mut x, mut v, mut next) = (pos.clone(), vel.clone(), vec![DVec3::NAN; n]);
+            let arrays = super::UpdateArrays::new(&mut x, &mut v, &force, &mass, &state);
+            // SAFETY: the processor runs AVX2 (checked).
+            unsafe { super::update_avx2(arrays, dt, Some((&mut next, settings.gravity))) };
+            assert_eq!((x, v), (x0, v0), "with the next gravity");
+            assert_eq!(next, expect);
         }
     }
 
