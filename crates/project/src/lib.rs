@@ -69,5 +69,5 @@ pub use scene::{
     Applied, BLOWN_UP_STRAIN, BuildProgress, BuildStage, DRAPE_S, Dancer, FrameMetrics,
     PRINT_PX_PER_CM, ROW_SEAT_GAP_M, RebuildReason, Scene, SceneBuilder, SceneCheckpoint,
     SceneError, WaistFit, body_measurements, face_front, fit_waist, hull_girth, make_avatar,
-    waist_fit,
+    seated_skirt, waist_fit,
 };

@@ -15,6 +15,7 @@ use crate::design::PauDesign;
 use crate::error::DesignError;
 use crate::fabric::Fabric;
 use cloth_core::{Cloth, PointState, SelfContactSettings};
+use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
@@ -137,6 +138,124 @@ impl SkirtMesh {
             }
         }
         out
+    }
+}
+
+/// Scratch of [`bridge_dips`], kept between frames so that it allocates nothing once its
+/// buffers have grown.
+#[derive(Clone, Debug, Default)]
+pub(super) struct HullScratch {
+    /// The inner points (by their index among the odd columns) in the hull's sweep order.
+    order: Vec<usize>,
+    /// The hull's chain of inner points as it is built.
+    chain: Vec<usize>,
+    /// Per inner point, whether it is a corner of the hull.
+    corner: Vec<bool>,
+    /// Per column, its move out to the hull (horizontal, m).
+    shift: Vec<DVec3>,
+}
+
+/// Moves a seated row of the innermost layer of a skirt of several layers (`ring`, world
+/// positions in column order, inner points at the odd columns; `up` the hips' up) out to the
+/// convex hull of its inner points in the horizontal plane, as an elastic in tension bridges a
+/// dip between the capsules (between the thighs) instead of following it: each inner point
+/// inside the hull straight out to the hull's edge across the dip, each outer point by the
+/// mean of its two inner neighbours' moves (the caller pleats the row again). The outer layers
+/// are stacked on this row along its normals (`stack_ring` in `seat.rs`); over a dip they
+/// closed in: on the default with three layers the outermost's pleat tips stand its offset
+/// (31 mm) and a pleat's depth (24 mm) out, as far as the dip's curvature radius (55–60 mm),
+/// and its seated rows folded (10 crossing triangle pairs within it). A row that is convex
+/// does not move.
+pub(super) fn bridge_dips(ring: &mut [DVec3], up: DVec3, scratch: &mut HullScratch) {
+    hull_shifts(ring, up, scratch);
+    for (p, d) in ring.iter_mut().zip(&scratch.shift) {
+        *p += *d;
+    }
+}
+
+/// Fills `scratch.shift` with each column's horizontal move (`up` the vertical) from `ring`
+/// (an even number of points, inner points at the odd columns) out to the convex hull of its
+/// inner points: an inner point inside the hull straight out to the hull's edge between the two
+/// corners either side of it in column order, an outer point by the mean of its two inner
+/// neighbours' moves; a corner does not move (every point, when the inner points are convex).
+fn hull_shifts(ring: &[DVec3], up: DVec3, scratch: &mut HullScratch) {
+    let n = ring.len();
+    let m = n / 2;
+    let HullScratch {
+        order,
+        chain,
+        corner,
+        shift,
+    } = scratch;
+    shift.clear();
+    shift.resize(n, DVec3::ZERO);
+    if m < 3 {
+        return;
+    }
+    let flat = |v: DVec3| v - up * up.dot(v);
+    let inner = |j: usize| ring[2 * j + 1];
+    let e1 = flat(inner(0) - inner(m / 2)).normalize_or_zero();
+    let e2 = up.cross(e1);
+    let uv = |j: usize| (e1.dot(inner(j)), e2.dot(inner(j)));
+    // Andrew's monotone chain: the lower hull left to right, then the upper back, collinear
+    // points left out
+    order.clear();
+    order.extend(0..m);
+    order.sort_unstable_by(|&a, &b| {
+        let (pa, pb) = (uv(a), uv(b));
+        pa.0.total_cmp(&pb.0).then(pa.1.total_cmp(&pb.1))
+    });
+    let turn = |o: usize, a: usize, b: usize| {
+        let (po, pa, pb) = (uv(o), uv(a), uv(b));
+        (pa.0 - po.0) * (pb.1 - po.1) - (pa.1 - po.1) * (pb.0 - po.0)
+    };
+    chain.clear();
+    for pass in 0..2 {
+        let base = chain.len();
+        for k in 0..m {
+            let j = if pass == 0 {
+                order[k]
+            } else {
+                order[m - 1 - k]
+            };
+            while chain.len() >= base + 2
+                && turn(chain[chain.len() - 2], chain[chain.len() - 1], j) <= 0.0
+            {
+                chain.pop();
+            }
+            chain.push(j);
+        }
+        // the last point of a half is the first of the other
+        chain.pop();
+    }
+    corner.clear();
+    corner.resize(m, false);
+    for &j in chain.iter() {
+        corner[j] = true;
+    }
+    let Some(first) = corner.iter().position(|&c| c) else {
+        return;
+    };
+    // walk the inner points in column order from a corner, moving each run between two
+    // corners out to the edge that joins them
+    let mut a = first;
+    for step in 1..=m {
+        let b = (first + step) % m;
+        if !corner[b] {
+            continue;
+        }
+        let (pa, pb) = (inner(a), inner(b));
+        let d = flat(pb - pa).normalize_or_zero();
+        let mut j = (a + 1) % m;
+        while j != b {
+            let w = flat(pa - inner(j));
+            shift[2 * j + 1] = w - d * w.dot(d);
+            j = (j + 1) % m;
+        }
+        a = b;
+    }
+    for i in (0..n).step_by(2) {
+        shift[i] = (shift[(i + n - 1) % n] + shift[i + 1]) * 0.5;
     }
 }
 
@@ -388,6 +507,75 @@ mod tests {
         let m = build_cloth(&d, &d.fabric, &body, MeshResolution::default()).unwrap();
         let n = cloth_core::SelfIntersections::new().count(m.cloth.positions(), &m.triangles);
         assert_eq!(n, 0, "crossing triangle pairs as built");
+    }
+
+    /// Two thighs side by side below the hips at `o`, fatter than the rows' rings there: a row
+    /// seated on them dips in between, front and back, as on the default avatar.
+    fn thighs(o: DVec3) -> [cloth_core::Capsule; 2] {
+        [-1.0, 1.0].map(|s: f64| {
+            let top = o + DVec3::new(s * 0.11, 0.1, 0.0);
+            cloth_core::Capsule::new(top, top - DVec3::Y * 0.5, 0.15)
+        })
+    }
+
+    /// How far the row's inner points (odd columns) dip in, m: the largest distance of an inner
+    /// point inside the chord of its two inner neighbours in the horizontal plane (0 or less
+    /// on a convex row).
+    fn deepest_dip(m: &SkirtMesh, row: &super::super::RowRing) -> f64 {
+        let flat = |i: u32| {
+            let p = m.cloth.positions()[i as usize];
+            DVec3::new(p.x, 0.0, p.z)
+        };
+        let inner: Vec<DVec3> = row
+            .points
+            .iter()
+            .skip(1)
+            .step_by(2)
+            .map(|&i| flat(i))
+            .collect();
+        let k = inner.len();
+        let centre = inner.iter().copied().sum::<DVec3>() / k as f64;
+        (0..k)
+            .map(|j| {
+                let (a, p, b) = (inner[(j + k - 1) % k], inner[j], inner[(j + 1) % k]);
+                let mut out = (b - a).cross(DVec3::Y).normalize();
+                if out.dot(a - centre) < 0.0 {
+                    out = -out;
+                }
+                -(p - a).dot(out)
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    #[test]
+    fn over_a_dip_between_the_thighs_three_layers_are_seated_on_the_hull_without_crossing() {
+        let body = WaistBody::default();
+        let o = body.hips_origin;
+        let hips = glam::DMat4::from_translation(o);
+        let seat = |layers: u32| {
+            let d = PauDesign {
+                layers,
+                ..PauDesign::default()
+            };
+            let mut m = build_cloth(&d, &d.fabric, &body, MeshResolution::default()).unwrap();
+            m.seat_rows(&thighs(o), hips, 0.006);
+            m
+        };
+        // one layer follows the thighs: its lowest row dips in between them
+        let one = seat(1);
+        let dips: Vec<f64> = one.rows.iter().map(|r| deepest_dip(&one, r)).collect();
+        println!("one layer, the rows' deepest dips: {dips:?} m");
+        assert!(dips.iter().any(|&d| d > 5e-4), "{dips:?}");
+        // three layers: the innermost's rows bridge the dip (convex), and no triangle pair of
+        // the three crosses
+        let three = seat(3);
+        for r in &three.rows[three.layers[0].rows.clone()] {
+            let dip = deepest_dip(&three, r);
+            assert!(dip < 1e-9, "row {} dips {dip} m", r.row);
+        }
+        let n =
+            cloth_core::SelfIntersections::new().count(three.cloth.positions(), &three.triangles);
+        assert_eq!(n, 0, "crossing triangle pairs after the seat");
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The stitched rows on the body: each frame their targets follow the hips and are seated
 //! outside the capsules, keeping their pleats.
 
+use super::layers::{HullScratch, bridge_dips};
 use super::{RowRing, SkirtMesh};
 use cloth_core::{Capsule, Cloth};
 use glam::{DMat4, DVec3};
@@ -47,13 +48,16 @@ impl SkirtMesh {
             start,
             end,
             push,
+            hull,
             seated_for,
         } = scratch;
         if !reuse {
-            self.seated_rows(hips_a, caps_a, clearance, end, push, !caps_a.is_empty());
+            let repleat = !caps_a.is_empty();
+            self.seated_rows(hips_a, caps_a, clearance, end, push, hull, repleat);
         }
         std::mem::swap(start, end);
-        self.seated_rows(hips_b, caps_b, clearance, end, push, !caps_b.is_empty());
+        let repleat = !caps_b.is_empty();
+        self.seated_rows(hips_b, caps_b, clearance, end, push, hull, repleat);
         seated_for.set(hips_b, caps_b, clearance, &self.rows);
         let points = self.rows.iter().flat_map(|r| &r.points);
         for ((&i, a), b) in points.zip(start.iter()).zip(end.iter()) {
@@ -67,12 +71,15 @@ impl SkirtMesh {
     }
 
     /// Every row's points, row after row, following `hips` and seated on `capsules` into
-    /// `out` (`push` is scratch): each row outside the capsules with its pleats carried out
+    /// `out` (`push` and `hull` are scratch): each row outside the capsules with its pleats carried out
     /// whole ([`seat_ring`]), then (when `repleat`; [`SkirtMesh::set_targets`] asks it only
     /// with capsules, so that without them the targets simply follow the hips) pleated again to its layer's fabric length
     /// ([`repleat_ring`]), hung at the fabric's distance below the row above it on its layer
     /// ([`hang_ring`]) and seated once more (twice over: the second seating moves a few points
-    /// again, the second round takes most of that out).
+    /// again, the second round takes most of that out). With several layers the innermost's
+    /// rows are moved out to their convex hull before each re-pleat ([`bridge_dips`]), so
+    /// that the outer layers stacked on them do not fold over a dip; one layer's rows follow
+    /// the capsules as before.
     ///
     /// Seating alone moves the rows out by different amounts (a row over the hips' bulge more
     /// than the one above it) and widens them: the fabric between two rows would be held longer
@@ -87,6 +94,7 @@ impl SkirtMesh {
         clearance: f64,
         out: &mut Vec<DVec3>,
         push: &mut Vec<DVec3>,
+        hull: &mut HullScratch,
         repleat: bool,
     ) {
         out.clear();
@@ -118,7 +126,11 @@ impl SkirtMesh {
             let du = rings.ring_circumference_m[row.mesh_ring] / columns as f64;
             if repleat && row.points.len() == columns && columns % 2 == 0 {
                 let (done, ring) = out.split_at_mut(from);
+                let bridge = self.layers.len() > 1;
                 for _ in 0..2 {
+                    if bridge {
+                        bridge_dips(ring, hips.transform_vector3(DVec3::Y), hull);
+                    }
                     repleat_ring(ring, du);
                     if let Some((prev, prev_v)) = above {
                         hang_ring(ring, &done[prev..prev + columns], v - prev_v);
@@ -160,7 +172,16 @@ impl SkirtMesh {
     pub fn seat_rows(&mut self, capsules: &[Capsule], hips: DMat4, clearance: f64) {
         let to_local = hips.inverse();
         let (mut seated, mut push) = (Vec::new(), Vec::new());
-        self.seated_rows(hips, capsules, clearance, &mut seated, &mut push, true);
+        let hull = &mut HullScratch::default();
+        self.seated_rows(
+            hips,
+            capsules,
+            clearance,
+            &mut seated,
+            &mut push,
+            hull,
+            true,
+        );
         for (row, w) in self.rows.iter_mut().zip(seated.chunks(self.columns.max(1))) {
             for ((&i, local), w) in row.points.iter().zip(row.local_targets.iter_mut()).zip(w) {
                 *local = to_local.transform_point3(*w);
@@ -316,13 +337,15 @@ fn hang_ring(ring: &mut [DVec3], above: &[DVec3], spacing: f64) {
 }
 
 /// Scratch of [`SkirtMesh::set_targets`]: the rows' seated positions at the frame's start and
-/// end (every row's points, row after row), the pushes that seat them, and what the end
-/// positions were seated for, so that the next frame can start from them.
+/// end (every row's points, row after row), the pushes that seat them, the hull of a row of
+/// several layers' innermost, and what the end positions were seated for, so that the next
+/// frame can start from them.
 #[derive(Clone, Debug, Default)]
 pub struct RowScratch {
     start: Vec<DVec3>,
     end: Vec<DVec3>,
     push: Vec<DVec3>,
+    hull: HullScratch,
     seated_for: SeatedFor,
 }
 

@@ -361,19 +361,12 @@ impl Scene {
                 Ok(())
             }
         };
-        check_settings(project)?;
-        progress(BuildStage::Avatar, 0.0);
-        let avatar = make_avatar(project, base_dir)?;
-        check_cancel()?;
-        progress(BuildStage::Capsules, 0.15);
-        let player = motion::make_player(project, &avatar, base_dir)?;
-        let mut dancer = Dancer::new(avatar, player, dance_heading(project))?;
-        check_cancel()?;
-        progress(BuildStage::Skirt, 0.35);
-        let fit = dancer.waist_fit(avatar_girths(project))?;
-        dancer.pose_at(0.0, 0.0);
-        let rest = RestBody::of(&dancer);
-        let mut skirt = build_skirt(project, &fit, &rest)?;
+        let Seated {
+            dancer,
+            fit,
+            rest,
+            mut skirt,
+        } = Seated::build(project, base_dir, progress, &check_cancel)?;
         check_cancel()?;
         let prints = LayerPrints::render(&project.costume.pau, PRINT_PX_PER_CM, base_dir)?;
         check_cancel()?;
@@ -936,6 +929,57 @@ impl Scene {
             }
         }
     }
+}
+
+/// What a scene is built from before its cloth moves: the dancer at rest, where the skirt sits
+/// on it, the rest body and the skirt as built and seated on it.
+struct Seated {
+    dancer: Dancer,
+    fit: WaistFit,
+    rest: RestBody,
+    skirt: SkirtMesh,
+}
+
+impl Seated {
+    /// The avatar, its dance and the seated skirt of `project` ([`Scene::build_with`]'s first
+    /// stages, reported to `progress`; `check_cancel` between them).
+    fn build(
+        project: &Project,
+        base_dir: &Path,
+        progress: &dyn Fn(BuildStage, f32),
+        check_cancel: &dyn Fn() -> Result<(), SceneError>,
+    ) -> Result<Seated, SceneError> {
+        check_settings(project)?;
+        progress(BuildStage::Avatar, 0.0);
+        let avatar = make_avatar(project, base_dir)?;
+        check_cancel()?;
+        progress(BuildStage::Capsules, 0.15);
+        let player = motion::make_player(project, &avatar, base_dir)?;
+        let mut dancer = Dancer::new(avatar, player, dance_heading(project))?;
+        check_cancel()?;
+        progress(BuildStage::Skirt, 0.35);
+        let fit = dancer.waist_fit(avatar_girths(project))?;
+        dancer.pose_at(0.0, 0.0);
+        let rest = RestBody::of(&dancer);
+        let skirt = build_skirt(project, &fit, &rest)?;
+        Ok(Seated {
+            dancer,
+            fit,
+            rest,
+            skirt,
+        })
+    }
+}
+
+/// The skirt of `project` as [`Scene::build`] builds it and seats it on the avatar's rest
+/// capsules before the drape (its rows seated, its free points pushed out and relaxed), with
+/// those capsules: the stage to check a seat at without simulating anything.
+pub fn seated_skirt(
+    project: &Project,
+    base_dir: &Path,
+) -> Result<(SkirtMesh, Vec<Capsule>), SceneError> {
+    let s = Seated::build(project, base_dir, &|_, _| {}, &|| Ok(()))?;
+    Ok((s.skirt, s.rest.capsules))
 }
 
 /// Whether an applied change gave the cloth new constants.
