@@ -1,6 +1,7 @@
 //! Real layers through the frame pipeline: a three-layer pa'u becomes one cloth of three
 //! sheets that the scene steps, and the .glb holds one morph-target mesh per layer.
 
+use cloth_core::SelfIntersections;
 use project::{GlbOptions, Project, Scene, SkirtRecorder, skirt_layers};
 use std::path::Path;
 
@@ -72,6 +73,57 @@ fn three_layers_step_as_one_cloth_and_export_as_three_meshes() {
         1 + 3,
         "the avatar and three skirt layers"
     );
+}
+
+/// Issue 12: the default pa'u with `layers: 3` and the cloth-cloth contact on keeps each layer
+/// outside the one beneath: no crossing triangle pair as seated on the avatar, at the drape's
+/// end or at the end of the first dance frames, and no free point in the capsules. On a 4 cm
+/// mesh instead of the default 2.5 cm (6,624 points instead of 16,206; its drape a sixth of
+/// the time), with the same seat of the rows (the innermost's rows on their hull, the outer
+/// ones stacked on them), the same seat of the free points and the same contact, untangling
+/// and substeps: at 2.5 cm the same run keeps 0 crossings through the drape and 12 dance frames
+/// (`cargo run -p project --example layer_crossings -- 3 0.2 on`, docs/self-contact.md).
+#[test]
+fn three_layers_with_the_contact_on_drape_and_dance_without_crossing_or_entering_the_capsules() {
+    let mut p = Project::default();
+    p.costume.pau.layers = 3;
+    p.simulation.solver.self_contact.enabled = true;
+    p.simulation.mesh.spacing_m = 0.04;
+    p.simulation.mesh.render_subdivisions = 1;
+    let mut counter = SelfIntersections::new();
+    let (seated, _) = project::seated_skirt(&p, Path::new(".")).unwrap();
+    let n = counter.count(seated.cloth.positions(), &seated.triangles);
+    assert_eq!(n, 0, "crossing triangle pairs as seated");
+    let mut scene = Scene::build(&p, Path::new(".")).unwrap();
+    assert_eq!(scene.skirt().layers.len(), 3);
+    let n = counter.count(scene.cloth().positions(), &scene.skirt().triangles);
+    assert_eq!(n, 0, "crossing triangle pairs at the drape's end");
+    let cloth = scene.cloth();
+    let inside = (cloth.positions().iter().zip(cloth.states()))
+        .filter(|(_, s)| **s == cloth_core::PointState::Free)
+        .filter(|(x, _)| {
+            scene
+                .capsules()
+                .iter()
+                .any(|c| c.signed_distance(**x).0 < 0.0)
+        })
+        .count();
+    assert_eq!(inside, 0, "free points in the capsules at the drape's end");
+    let dt = scene.frame_dt();
+    for frame in 1..=8 {
+        let m = scene.advance(dt);
+        assert!(m.finite, "frame {frame}");
+        assert_eq!(m.self_intersections, 0, "crossing pairs at frame {frame}");
+        assert_eq!(
+            m.points_inside, 0,
+            "points in the capsules at frame {frame}"
+        );
+        assert!(
+            m.max_penetration_m <= 0.0,
+            "frame {frame}: {}",
+            m.max_penetration_m
+        );
+    }
 }
 
 #[test]
