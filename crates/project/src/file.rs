@@ -529,7 +529,7 @@ mod tests {
         assert_eq!(e.to_string(), "disk full");
         assert_eq!(fs::read_to_string(&path).unwrap(), "old");
         assert!(left_over_temps(&path).is_empty());
-        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "only p.ron");
+        assert_eq!(fs::read_dir(dir).unwrap().count(), 1, "only p.ron");
     }
 
     #[test]
@@ -541,7 +541,7 @@ mod tests {
         for _ in 0..2 {
             write_atomic_with(&path, |f| {
                 names.push(
-                    fs::read_dir(&dir)
+                    fs::read_dir(dir)
                         .unwrap()
                         .flatten()
                         .map(|e| e.path())
@@ -600,7 +600,7 @@ mod tests {
         let mode = fs::metadata(&target).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode, 0o640, "the target keeps its permissions");
         assert_eq!(
-            fs::read_dir(&dir).unwrap().count(),
+            fs::read_dir(dir).unwrap().count(),
             3,
             "no temp left beside the links"
         );

@@ -47,17 +47,14 @@ impl SkirtMesh {
         let RowScratch {
             start,
             end,
-            push,
-            hull,
+            seat,
             seated_for,
         } = scratch;
         if !reuse {
-            let repleat = !caps_a.is_empty();
-            self.seated_rows(hips_a, caps_a, clearance, end, push, hull, repleat);
+            self.seated_rows(hips_a, caps_a, clearance, end, seat, !caps_a.is_empty());
         }
         std::mem::swap(start, end);
-        let repleat = !caps_b.is_empty();
-        self.seated_rows(hips_b, caps_b, clearance, end, push, hull, repleat);
+        self.seated_rows(hips_b, caps_b, clearance, end, seat, !caps_b.is_empty());
         seated_for.set(hips_b, caps_b, clearance, &self.rows);
         let points = self.rows.iter().flat_map(|r| &r.points);
         for ((&i, a), b) in points.zip(start.iter()).zip(end.iter()) {
@@ -71,7 +68,7 @@ impl SkirtMesh {
     }
 
     /// Every row's points, row after row, following `hips` and seated on `capsules` into
-    /// `out` (`push` and `hull` are scratch): each row outside the capsules with its pleats carried out
+    /// `out` (`scratch` holds the pushes and the hull): each row outside the capsules with its pleats carried out
     /// whole ([`seat_ring`]), then (when `repleat`; [`SkirtMesh::set_targets`] asks it only
     /// with capsules, so that without them the targets simply follow the hips) pleated again to its layer's fabric length
     /// ([`repleat_ring`]), hung at the fabric's distance below the row above it on its layer
@@ -93,10 +90,10 @@ impl SkirtMesh {
         capsules: &[Capsule],
         clearance: f64,
         out: &mut Vec<DVec3>,
-        push: &mut Vec<DVec3>,
-        hull: &mut HullScratch,
+        scratch: &mut SeatScratch,
         repleat: bool,
     ) {
+        let SeatScratch { push, hull } = scratch;
         out.clear();
         let columns = self.columns;
         // the row above on the same layer: (its first point in `out`, its ring's distance
@@ -171,24 +168,15 @@ impl SkirtMesh {
     /// the short springs between them.
     pub fn seat_rows(&mut self, capsules: &[Capsule], hips: DMat4, clearance: f64) {
         let to_local = hips.inverse();
-        let (mut seated, mut push) = (Vec::new(), Vec::new());
-        let hull = &mut HullScratch::default();
-        self.seated_rows(
-            hips,
-            capsules,
-            clearance,
-            &mut seated,
-            &mut push,
-            hull,
-            true,
-        );
+        let (mut seated, mut scratch) = (Vec::new(), SeatScratch::default());
+        self.seated_rows(hips, capsules, clearance, &mut seated, &mut scratch, true);
         for (row, w) in self.rows.iter_mut().zip(seated.chunks(self.columns.max(1))) {
             for ((&i, local), w) in row.points.iter().zip(row.local_targets.iter_mut()).zip(w) {
                 *local = to_local.transform_point3(*w);
                 self.cloth.place(i, *w);
             }
         }
-        self.seat_free_waistband(&seated, &mut push, capsules, clearance);
+        self.seat_free_waistband(&seated, &mut scratch.push, capsules, clearance);
     }
 
     /// Whether each cloth point is in a waistband, on or above its layer's last stitched row
@@ -337,16 +325,22 @@ fn hang_ring(ring: &mut [DVec3], above: &[DVec3], spacing: f64) {
 }
 
 /// Scratch of [`SkirtMesh::set_targets`]: the rows' seated positions at the frame's start and
-/// end (every row's points, row after row), the pushes that seat them, the hull of a row of
-/// several layers' innermost, and what the end positions were seated for, so that the next
-/// frame can start from them.
+/// end (every row's points, row after row), the seat's scratch, and what the end positions
+/// were seated for, so that the next frame can start from them.
 #[derive(Clone, Debug, Default)]
 pub struct RowScratch {
     start: Vec<DVec3>,
     end: Vec<DVec3>,
+    seat: SeatScratch,
+    seated_for: SeatedFor,
+}
+
+/// Scratch of [`SkirtMesh::seated_rows`]: the pushes that seat a row, and the hull a row of a
+/// skirt of several layers is seated on ([`bridge_dips`]).
+#[derive(Clone, Debug, Default)]
+struct SeatScratch {
     push: Vec<DVec3>,
     hull: HullScratch,
-    seated_for: SeatedFor,
 }
 
 /// The inputs the last seated positions came from: hips transform, capsule geometry (end
