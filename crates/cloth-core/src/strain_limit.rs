@@ -28,6 +28,7 @@
 //! springs at a bend a little long, since it moves the bend point sideways).
 
 use crate::cloth::{Cloth, Spring, SpringKind};
+use crate::spring_runs_wide::Width;
 use crate::tethers::FabricDistance;
 use glam::DVec3;
 
@@ -115,16 +116,19 @@ struct Chains {
     rest: Vec<f64>,
     /// Where each chain starts in `points`, and the end of the last.
     starts: Vec<u32>,
-    /// Scratch, one entry per spring of the longest chain: unit direction down the chain.
+    /// Scratch, one entry per spring of the longest chain (rounded up to a multiple of four:
+    /// the wide test stores four at a time): unit direction down the chain when the spring
+    /// was last tested.
     dir: Vec<DVec3>,
-    /// Scratch: constraint value `len − (1 + ε) L`, then the multiplier λ.
+    /// Scratch: constraint value `len − (1 + ε) L` when the spring was last tested, m, then
+    /// the multiplier λ.
     c: Vec<f64>,
     /// Scratch: the Thomas algorithm's modified upper diagonal.
     upper: Vec<f64>,
-    /// Scratch: the length of each spring of the chain when it was last tested, m.
-    len: Vec<f64>,
     /// Scratch: one bit per spring of the chain, whether it is over the limit.
     over: Vec<u64>,
+    /// The vector unit of the test ([`Width::detect`], at most AVX2: four springs at a time).
+    width: Width,
 }
 
 impl Chains {
@@ -155,7 +159,7 @@ impl Chains {
             }
         }
         let mut out = Chains::default();
-        let mut longest = 0;
+        let mut longest = 0usize;
         for top in 0..n {
             if parent[top] != u32::MAX || child[top] == u32::MAX {
                 continue;
@@ -177,11 +181,12 @@ impl Chains {
             longest = longest.max(len);
         }
         out.starts.push(out.points.len() as u32);
-        out.dir = vec![DVec3::ZERO; longest];
-        out.c = vec![0.0; longest];
+        let padded = longest.next_multiple_of(4);
+        out.dir = vec![DVec3::ZERO; padded];
+        out.c = vec![0.0; padded];
         out.upper = vec![0.0; longest];
-        out.len = vec![0.0; longest];
         out.over = vec![0; longest.div_ceil(64)];
+        out.width = Width::detect().min(Width::Avx2);
         out
     }
 
@@ -189,35 +194,22 @@ impl Chains {
     /// chain onto that length at once (linearised, solved exactly); `w` are inverse masses.
     ///
     /// A chain's springs are tested first without a branch (most are a hair over or under the
-    /// limit: a branch on it is one the processor cannot guess), and its runs read from the
-    /// mask of those over. A run's solve moves the upper end of the spring after it, which is
-    /// tested again; the springs further down are as they were tested, so the runs are those
-    /// of testing spring after spring.
+    /// limit: a branch on it is one the processor cannot guess), each with its direction and
+    /// constraint value (the square roots and divisions, the divider's throughput, four
+    /// springs at a time in AVX2), and its runs read from the mask of those over. A run's
+    /// solve moves the upper end of the spring after it, which is tested again; the springs
+    /// further down are as they were tested, so the runs are those of testing spring after
+    /// spring.
     fn project(&mut self, ratio: f64, w: &[f64], pos: &mut [DVec3]) {
         for k in 0..self.starts.len() - 1 {
             let (from, to) = (self.starts[k] as usize, self.starts[k + 1] as usize);
             let springs = to - from - 1;
             let words = springs.div_ceil(64);
-            for word in 0..words {
-                // the word's bits gathered in a register, not or-ed into memory spring after
-                // spring (a chain through the store of each)
-                let mut bits = 0u64;
-                for s in word * 64..springs.min(word * 64 + 64) {
-                    bits |= (self.test(from, s, ratio, w, pos) as u64) << (s % 64);
-                }
-                self.over[word] = bits;
-            }
+            self.test_chain(from, springs, ratio, w, pos);
             let mut i = next_bit(&self.over[..words], 0, true).min(springs);
             while i < springs {
                 // a run of stretched springs i..j of this chain
                 let j = next_bit(&self.over[..words], i, false).min(springs);
-                for s in i..j {
-                    let d = pos[self.points[from + s + 1] as usize]
-                        - pos[self.points[from + s] as usize];
-                    let len = self.len[s];
-                    self.dir[s] = d / len;
-                    self.c[s] = len - ratio * self.rest[from + s];
-                }
                 self.solve_run(from, i, j, w, pos);
                 if j == springs {
                     break;
@@ -230,17 +222,40 @@ impl Chains {
         }
     }
 
+    /// Tests the `springs` springs of the chain starting at `from` ([`Self::test`]) into the
+    /// mask `over`, on the vector unit `width`.
+    fn test_chain(&mut self, from: usize, springs: usize, ratio: f64, w: &[f64], pos: &[DVec3]) {
+        match self.width {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `width` came from `Width::detect`, so the processor runs AVX2.
+            Width::Avx2 => unsafe { avx2::test_chain(self, from, springs, ratio, w, pos) },
+            _ => {
+                for word in 0..springs.div_ceil(64) {
+                    // the word's bits gathered in a register, not or-ed into memory spring
+                    // after spring (a chain through the store of each)
+                    let mut bits = 0u64;
+                    for s in word * 64..springs.min(word * 64 + 64) {
+                        bits |= (self.test(from, s, ratio, w, pos) as u64) << (s % 64);
+                    }
+                    self.over[word] = bits;
+                }
+            }
+        }
+    }
+
     /// Whether spring `s` of the chain starting at `from` is over the limit with a movable end,
-    /// without a branch; records its length in the scratch.
+    /// without a branch; records its unit direction and constraint value in the scratch.
     #[inline(always)]
     fn test(&mut self, from: usize, s: usize, ratio: f64, w: &[f64], pos: &[DVec3]) -> bool {
         let (a, b) = (
             self.points[from + s] as usize,
             self.points[from + s + 1] as usize,
         );
-        let len = (pos[b] - pos[a]).length();
-        self.len[s] = len;
+        let d = pos[b] - pos[a];
+        let len = d.length();
         let most = ratio * self.rest[from + s];
+        self.dir[s] = d / len;
+        self.c[s] = len - most;
         // a NaN length counts as over, as it did when the test branched on `len <= most`
         (w[a] + w[b] != 0.0) & ((len > most) | len.is_nan())
     }
@@ -267,8 +282,7 @@ impl Chains {
             } else {
                 0.0
             };
-            self.upper[s] = upper / denom;
-            self.c[s] = (self.c[s] - lower * prev_c) / denom;
+            [self.upper[s], self.c[s]] = div2([upper, self.c[s] - lower * prev_c], denom);
             prev_upper = self.upper[s];
             prev_c = self.c[s];
         }
@@ -287,6 +301,113 @@ impl Chains {
             let p = self.points[from + s] as usize;
             pos[p] += pull * w[p];
         }
+    }
+}
+
+/// `[x / d, y / d]`, both in one division instruction where the processor has one (SSE2's
+/// `divpd`, as correctly rounded as two `divsd`): the Thomas sweep's two divisions a spring
+/// take one of the divider's slots.
+#[inline(always)]
+fn div2([x, y]: [f64; 2], d: f64) -> [f64; 2] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let mut out = [0.0; 2];
+        // SAFETY: SSE2 is in every x86_64 processor; `out` holds two f64.
+        unsafe {
+            let q = _mm_div_pd(_mm_set_pd(y, x), _mm_set1_pd(d));
+            _mm_storeu_pd(out.as_mut_ptr(), q);
+        }
+        out
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    [x / d, y / d]
+}
+
+/// The chain test four springs at a time in AVX2.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::Chains;
+    use glam::DVec3;
+    use std::arch::x86_64::*;
+
+    /// [`Chains::test`] of the `springs` springs of the chain starting at `from`, four at a
+    /// time, into the mask `over`. Every lane does the scalar test's IEEE operations in its
+    /// order (`vsqrtpd` and `vdivpd` are correctly rounded; no fused multiply-adds), so the
+    /// scratch and mask are the scalar's bit for bit. A group past the chain's end repeats its
+    /// last spring (within the arrays) and stores into the scratch's padding; its bits are
+    /// dropped.
+    ///
+    /// # Safety
+    /// The processor runs AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn test_chain(
+        chains: &mut Chains,
+        from: usize,
+        springs: usize,
+        ratio: f64,
+        w: &[f64],
+        pos: &[DVec3],
+    ) {
+        for word in 0..springs.div_ceil(64) {
+            let mut bits = 0u64;
+            for s in (word * 64..springs.min(word * 64 + 64)).step_by(4) {
+                bits |= test_four(chains, from, s, springs, ratio, w, pos) << (s % 64);
+            }
+            chains.over[word] = bits;
+        }
+    }
+
+    /// The test of springs `s..s + 4` (those before `springs`) as four lanes: their bits.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn test_four(
+        chains: &mut Chains,
+        from: usize,
+        s: usize,
+        springs: usize,
+        ratio: f64,
+        w: &[f64],
+        pos: &[DVec3],
+    ) -> u64 {
+        let last = springs - 1;
+        let spring = |l: usize| from + (s + l).min(last);
+        let a = |l: usize| chains.points[spring(l)] as usize;
+        let b = |l: usize| chains.points[spring(l) + 1] as usize;
+        let d: [DVec3; 4] = std::array::from_fn(|l| pos[b(l)] - pos[a(l)]);
+        let lanes = |f: [f64; 4]| _mm256_set_pd(f[3], f[2], f[1], f[0]);
+        let (dx, dy, dz) = (
+            lanes(d.map(|d| d.x)),
+            lanes(d.map(|d| d.y)),
+            lanes(d.map(|d| d.z)),
+        );
+        // `length_squared`: x x + y y, then + z z
+        let xy = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+        let len = _mm256_sqrt_pd(_mm256_add_pd(xy, _mm256_mul_pd(dz, dz)));
+        let rest = lanes(std::array::from_fn(|l| chains.rest[spring(l)]));
+        let most = _mm256_mul_pd(_mm256_set1_pd(ratio), rest);
+        let wa = lanes(std::array::from_fn(|l| w[a(l)]));
+        let wsum = _mm256_add_pd(wa, lanes(std::array::from_fn(|l| w[b(l)])));
+        let movable = _mm256_cmp_pd::<_CMP_NEQ_UQ>(wsum, _mm256_setzero_pd());
+        let over = _mm256_or_pd(
+            _mm256_cmp_pd::<_CMP_GT_OQ>(len, most),
+            _mm256_cmp_pd::<_CMP_UNORD_Q>(len, len),
+        );
+        let mut dir = [[0.0; 4]; 3];
+        let c = &mut chains.c[s..s + 4];
+        // SAFETY: each store is of four f64 into an array of four (the scratch is padded to
+        // a multiple of four springs).
+        unsafe {
+            _mm256_storeu_pd(c.as_mut_ptr(), _mm256_sub_pd(len, most));
+            for (out, v) in dir.iter_mut().zip([dx, dy, dz]) {
+                _mm256_storeu_pd(out.as_mut_ptr(), _mm256_div_pd(v, len));
+            }
+        }
+        for (l, out) in chains.dir[s..s + 4].iter_mut().enumerate() {
+            *out = DVec3::new(dir[0][l], dir[1][l], dir[2][l]);
+        }
+        let valid = (1u64 << (springs - s).min(4)) - 1;
+        _mm256_movemask_pd(_mm256_and_pd(movable, over)) as u64 & valid
     }
 }
 
@@ -775,6 +896,48 @@ mod tests {
         assert_eq!(sl.chains.starts, vec![0, 21]);
         assert_eq!(sl.chains.points, (0..21).collect::<Vec<u32>>());
         assert!(sl.chains.rest[..20].iter().all(|&r| r == 0.1));
+    }
+
+    #[test]
+    fn the_wide_chain_test_gives_the_scalar_bits_for_every_tail_length() {
+        use crate::spring_runs::test_noise;
+        // chains of 1..=70 springs: groups of four with tails of 0..=3, past a word of the mask
+        for springs in 1..=70 {
+            let (c, mut w, start) = stretched_column(springs);
+            // jittered by up to 0.5 mm a coordinate (the springs ±0.5 %: several runs), the
+            // second point held (the first spring, held at both ends, is never over)
+            let mut seed = u64::from(springs);
+            let pos: Vec<DVec3> = start
+                .iter()
+                .map(|&x| {
+                    let mut n = || test_noise(&mut seed);
+                    x + DVec3::new(n(), n(), n()) * 5e-4
+                })
+                .collect();
+            w[1] = 0.0;
+            let sl = StrainLimit::new(&c);
+            let bits_of = |x: &[DVec3]| -> Vec<u64> {
+                x.iter()
+                    .flat_map(|p| p.to_array().map(f64::to_bits))
+                    .collect()
+            };
+            let run = |width: Width| {
+                let mut chains = sl.chains.clone();
+                chains.width = width;
+                let mut x = pos.clone();
+                chains.project(1.001, &w, &mut x);
+                (bits_of(&x), chains.over)
+            };
+            let scalar = run(Width::Baseline);
+            if springs > 2 {
+                assert_ne!(scalar.0, bits_of(&pos), "{springs} springs: nothing moved");
+            }
+            if Width::Avx2.available() {
+                assert_eq!(run(Width::Avx2), scalar, "{springs} springs");
+            } else {
+                println!("AVX2: not on this processor, not compared");
+            }
+        }
     }
 
     #[test]
