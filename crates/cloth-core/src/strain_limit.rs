@@ -370,24 +370,26 @@ mod avx2 {
         w: &[f64],
         pos: &[DVec3],
     ) -> u64 {
+        // plain loops: a closure given to `array::from_fn` or `map` (compiled without AVX2)
+        // is called, not inlined
         let last = springs - 1;
-        let spring = |l: usize| from + (s + l).min(last);
-        let a = |l: usize| chains.points[spring(l)] as usize;
-        let b = |l: usize| chains.points[spring(l) + 1] as usize;
-        let d: [DVec3; 4] = std::array::from_fn(|l| pos[b(l)] - pos[a(l)]);
+        let (mut d, mut rest, mut wa, mut wb) = ([DVec3::ZERO; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+        for l in 0..4 {
+            let k = from + (s + l).min(last);
+            let (a, b) = (chains.points[k] as usize, chains.points[k + 1] as usize);
+            d[l] = pos[b] - pos[a];
+            rest[l] = chains.rest[k];
+            (wa[l], wb[l]) = (w[a], w[b]);
+        }
         let lanes = |f: [f64; 4]| _mm256_set_pd(f[3], f[2], f[1], f[0]);
-        let (dx, dy, dz) = (
-            lanes(d.map(|d| d.x)),
-            lanes(d.map(|d| d.y)),
-            lanes(d.map(|d| d.z)),
-        );
+        let dx = _mm256_set_pd(d[3].x, d[2].x, d[1].x, d[0].x);
+        let dy = _mm256_set_pd(d[3].y, d[2].y, d[1].y, d[0].y);
+        let dz = _mm256_set_pd(d[3].z, d[2].z, d[1].z, d[0].z);
         // `length_squared`: x x + y y, then + z z
         let xy = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
         let len = _mm256_sqrt_pd(_mm256_add_pd(xy, _mm256_mul_pd(dz, dz)));
-        let rest = lanes(std::array::from_fn(|l| chains.rest[spring(l)]));
-        let most = _mm256_mul_pd(_mm256_set1_pd(ratio), rest);
-        let wa = lanes(std::array::from_fn(|l| w[a(l)]));
-        let wsum = _mm256_add_pd(wa, lanes(std::array::from_fn(|l| w[b(l)])));
+        let most = _mm256_mul_pd(_mm256_set1_pd(ratio), lanes(rest));
+        let wsum = _mm256_add_pd(lanes(wa), lanes(wb));
         let movable = _mm256_cmp_pd::<_CMP_NEQ_UQ>(wsum, _mm256_setzero_pd());
         let over = _mm256_or_pd(
             _mm256_cmp_pd::<_CMP_GT_OQ>(len, most),
@@ -399,12 +401,13 @@ mod avx2 {
         // a multiple of four springs).
         unsafe {
             _mm256_storeu_pd(c.as_mut_ptr(), _mm256_sub_pd(len, most));
-            for (out, v) in dir.iter_mut().zip([dx, dy, dz]) {
-                _mm256_storeu_pd(out.as_mut_ptr(), _mm256_div_pd(v, len));
-            }
+            _mm256_storeu_pd(dir[0].as_mut_ptr(), _mm256_div_pd(dx, len));
+            _mm256_storeu_pd(dir[1].as_mut_ptr(), _mm256_div_pd(dy, len));
+            _mm256_storeu_pd(dir[2].as_mut_ptr(), _mm256_div_pd(dz, len));
         }
-        for (l, out) in chains.dir[s..s + 4].iter_mut().enumerate() {
-            *out = DVec3::new(dir[0][l], dir[1][l], dir[2][l]);
+        let out = &mut chains.dir[s..s + 4];
+        for l in 0..4 {
+            out[l] = DVec3::new(dir[0][l], dir[1][l], dir[2][l]);
         }
         let valid = (1u64 << (springs - s).min(4)) - 1;
         _mm256_movemask_pd(_mm256_and_pd(movable, over)) as u64 & valid
