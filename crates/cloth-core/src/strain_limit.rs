@@ -63,6 +63,19 @@ struct LimitConsts {
 /// bound); above, exactly.
 const SERIES_BELOW: f64 = 0.02;
 
+/// Which squared length a marked pass shortens a spring over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Trigger {
+    /// The limit (`LimitConsts::over2`): the first pair (its passes are the full ones but in
+    /// the tests that compare them with this).
+    #[cfg(test)]
+    Limit,
+    /// The later pairs' ([`FOLLOW_UP_TRIGGER`], `Passes::follow2`).
+    Follow,
+    /// The round after the contact's (`Passes::after2`).
+    AfterContact,
+}
+
 /// The structural springs of the Gauss-Seidel passes, their constants and marks.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Passes {
@@ -74,6 +87,10 @@ struct Passes {
     /// Each spring's `((1 + 3 ε) L)²`, the later pairs' trigger ([`FOLLOW_UP_TRIGGER`]),
     /// infinite as `over2`, m² (apart: only the later pairs read it).
     follow2: Vec<f64>,
+    /// Each spring's bound in the round after the contact
+    /// ([`StrainLimit::project_after_contact`]): its `over2` when the contact moved an end,
+    /// else its `follow2`, m².
+    after2: Vec<f64>,
     /// The strain and inverse masses `consts` were computed for (recomputed when either
     /// changes: no division by the masses in the passes).
     consts_key: (f64, Vec<f64>),
@@ -103,6 +120,8 @@ pub(crate) struct StrainLimit {
     chains: Box<Chains>,
     /// Number of held points the chains were built for (a change of point states rebuilds).
     held: usize,
+    /// The positions the last projection left ([`Self::remember`]; empty before it), m.
+    seen: Vec<DVec3>,
 }
 
 /// Disjoint chains of structural springs, each from a point down to the end of its column
@@ -500,6 +519,7 @@ impl StrainLimit {
             gs: Box::new(Passes {
                 consts: vec![LimitConsts::default(); springs.len()],
                 follow2: vec![f64::INFINITY; springs.len()],
+                after2: vec![f64::INFINITY; springs.len()],
                 consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
                 springs,
                 incident_start,
@@ -509,6 +529,7 @@ impl StrainLimit {
             }),
             chains,
             held,
+            seen: Vec::with_capacity(cloth.len()),
         }
     }
 
@@ -551,7 +572,7 @@ impl StrainLimit {
                 // pass without the marks' bookkeeping
                 self.full_follow_pass_marked(pos);
             } else if follow {
-                self.pass(true, follow, pos);
+                self.pass(true, Trigger::Follow, pos);
             } else {
                 // every spring is marked for the first pass: the same moves without the marks
                 // (all stay set for the pass back)
@@ -564,7 +585,7 @@ impl StrainLimit {
                 break;
             }
             if follow {
-                self.pass(false, follow, pos);
+                self.pass(false, Trigger::Follow, pos);
             } else {
                 self.full_pass_back_marked(pos);
             }
@@ -572,6 +593,74 @@ impl StrainLimit {
             if self.gs.dirty.iter().all(|&d| d == 0) {
                 break;
             }
+        }
+    }
+
+    /// Keeps the positions `pos` the projection left, for the round after the contact.
+    pub(crate) fn remember(&mut self, pos: &[DVec3]) {
+        self.seen.clear();
+        self.seen.extend_from_slice(pos);
+    }
+
+    /// The strain limit's round after the capsule contact, which moved a few points since
+    /// [`Self::project`] left [`Self::remember`]'s positions: the chains (with `chains`) as
+    /// there, then up to `passes` pairs of Gauss-Seidel passes over the springs the contact
+    /// moved an end of and over the limit, and those far over it (the later pairs' trigger,
+    /// [`FOLLOW_UP_TRIGGER`]; one scan), and those whose ends the passes move; a spring at a
+    /// point the contact moved is shortened to the limit, any other only when far over it.
+    /// Not a first pair that shortens every spring over the limit: the projection leaves many
+    /// a hair over it, which stay so until the next substep. Without remembered positions (or
+    /// for another point count), as [`Self::project`]. No allocation.
+    pub(crate) fn project_after_contact(
+        &mut self,
+        strain: f64,
+        passes: u32,
+        chains: bool,
+        w: &[f64],
+        pos: &mut [DVec3],
+    ) {
+        if self.seen.len() != pos.len() {
+            return self.project(strain, passes, chains, w, pos);
+        }
+        // the points the contact moved (before the chains move most of them a little)
+        for ((m, now), was) in self.gs.shortened_at.iter_mut().zip(&*pos).zip(&self.seen) {
+            *m = (now != was) as u32;
+        }
+        if chains {
+            self.chains.project(1.0 + strain, w, pos);
+        }
+        self.prepare(strain, w);
+        let Passes {
+            consts,
+            follow2,
+            after2,
+            dirty,
+            shortened_at: moved,
+            ..
+        } = &mut *self.gs;
+        let words = consts
+            .chunks(64)
+            .zip(follow2.chunks(64))
+            .zip(after2.chunks_mut(64));
+        for (word, ((cs, f2), a2)) in dirty.iter_mut().zip(words) {
+            let mut bits = 0u64;
+            for (bit, ((c, &f2), a2)) in cs.iter().zip(f2).zip(a2).enumerate() {
+                let [a, b] = c.ends.map(|e| e as usize);
+                *a2 = if moved[a] | moved[b] != 0 {
+                    c.over2
+                } else {
+                    f2
+                };
+                bits |= (((pos[a] - pos[b]).length_squared() > *a2) as u64) << bit;
+            }
+            *word = bits;
+        }
+        for _ in 0..passes.max(1) {
+            if self.gs.dirty.iter().all(|&d| d == 0) {
+                break;
+            }
+            self.pass(true, Trigger::AfterContact, pos);
+            self.pass(false, Trigger::AfterContact, pos);
         }
     }
 
@@ -722,14 +811,15 @@ impl StrainLimit {
     }
 
     /// One Gauss-Seidel pass of the limit over the springs marked in `dirty` (those over the
-    /// later pairs' trigger when `follow`), in the cloth's order (`down`) or back: each is
+    /// bound `trigger` names), in the cloth's order (`down`) or back: each is
     /// cleared as it is looked at, and when it is shortened the springs at its two ends are
     /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
     /// pass moves every point as a pass over all springs does.
-    fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
+    fn pass(&mut self, down: bool, trigger: Trigger, pos: &mut [DVec3]) {
         let Passes {
             consts,
             follow2,
+            after2,
             incident_start,
             incident,
             dirty,
@@ -761,7 +851,12 @@ impl StrainLimit {
                 };
                 let k = word * 64 + bit as usize;
                 let c = &consts[k];
-                let bound = if follow { follow2[k] } else { c.over2 };
+                let bound = match trigger {
+                    #[cfg(test)]
+                    Trigger::Limit => c.over2,
+                    Trigger::Follow => follow2[k],
+                    Trigger::AfterContact => after2[k],
+                };
                 if limit_spring(c, bound, pos) {
                     for p in c.ends.map(|e| e as usize) {
                         let (from, to) = (incident_start[p], incident_start[p + 1]);
@@ -1082,7 +1177,12 @@ mod tests {
         let mut scanned = marked.clone();
         let mut pos_scanned = pos.clone();
         let before = pos.clone();
-        marked.pass(down, follow, pos);
+        let trigger = if follow {
+            Trigger::Follow
+        } else {
+            Trigger::Limit
+        };
+        marked.pass(down, trigger, pos);
         full(&mut scanned, &mut pos_scanned);
         assert_ne!(*pos, before, "the pass moved points");
         assert_eq!(*pos, pos_scanned);

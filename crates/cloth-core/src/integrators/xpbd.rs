@@ -190,7 +190,9 @@ impl LengthLimits {
         let passes = settings
             .strain_limit_contact_passes
             .unwrap_or(settings.strain_limit_passes);
-        self.project_strain_pairs(settings, passes, w, pos);
+        if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
+            sl.project_after_contact(limit, passes, settings.strain_limit_chains, w, pos);
+        }
     }
 
     /// The strain limit with up to `passes` pairs of Gauss-Seidel passes.
@@ -203,6 +205,10 @@ impl LengthLimits {
     ) {
         if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
             sl.project(limit, passes, settings.strain_limit_chains, w, pos);
+            if settings.strain_limit_contact {
+                // for the round after the contact: what the contact moves
+                sl.remember(pos);
+            }
         }
     }
 }
