@@ -28,7 +28,6 @@
 //! springs at a bend a little long, since it moves the bend point sideways).
 
 use crate::cloth::{Cloth, Spring, SpringKind};
-use crate::spring_runs_wide::Width;
 use crate::tethers::FabricDistance;
 use glam::DVec3;
 
@@ -63,19 +62,6 @@ struct LimitConsts {
 /// bound); above, exactly.
 const SERIES_BELOW: f64 = 0.02;
 
-/// Which squared length a marked pass shortens a spring over.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Trigger {
-    /// The limit (`LimitConsts::over2`): the first pair (its passes are the full ones but in
-    /// the tests that compare them with this).
-    #[cfg(test)]
-    Limit,
-    /// The later pairs' ([`FOLLOW_UP_TRIGGER`], `Passes::follow2`).
-    Follow,
-    /// The round after the contact's (`Passes::after2`).
-    AfterContact,
-}
-
 /// The structural springs of the Gauss-Seidel passes, their constants and marks.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Passes {
@@ -87,10 +73,6 @@ struct Passes {
     /// Each spring's `((1 + 3 ε) L)²`, the later pairs' trigger ([`FOLLOW_UP_TRIGGER`]),
     /// infinite as `over2`, m² (apart: only the later pairs read it).
     follow2: Vec<f64>,
-    /// Each spring's bound in the round after the contact
-    /// ([`StrainLimit::project_after_contact`]): its `over2` when the contact moved an end,
-    /// else its `follow2`, m².
-    after2: Vec<f64>,
     /// The strain and inverse masses `consts` were computed for (recomputed when either
     /// changes: no division by the masses in the passes).
     consts_key: (f64, Vec<f64>),
@@ -120,8 +102,6 @@ pub(crate) struct StrainLimit {
     chains: Box<Chains>,
     /// Number of held points the chains were built for (a change of point states rebuilds).
     held: usize,
-    /// The positions the last projection left ([`Self::remember`]; empty before it), m.
-    seen: Vec<DVec3>,
 }
 
 /// Disjoint chains of structural springs, each from a point down to the end of its column
@@ -135,19 +115,16 @@ struct Chains {
     rest: Vec<f64>,
     /// Where each chain starts in `points`, and the end of the last.
     starts: Vec<u32>,
-    /// Scratch, one entry per spring of the longest chain (rounded up to a multiple of four:
-    /// the wide test stores four at a time): unit direction down the chain when the spring
-    /// was last tested.
+    /// Scratch, one entry per spring of the longest chain: unit direction down the chain.
     dir: Vec<DVec3>,
-    /// Scratch: constraint value `len − (1 + ε) L` when the spring was last tested, m, then
-    /// the multiplier λ.
+    /// Scratch: constraint value `len − (1 + ε) L`, then the multiplier λ.
     c: Vec<f64>,
     /// Scratch: the Thomas algorithm's modified upper diagonal.
     upper: Vec<f64>,
+    /// Scratch: the length of each spring of the chain when it was last tested, m.
+    len: Vec<f64>,
     /// Scratch: one bit per spring of the chain, whether it is over the limit.
     over: Vec<u64>,
-    /// The vector unit of the test ([`Width::detect`], at most AVX2: four springs at a time).
-    width: Width,
 }
 
 impl Chains {
@@ -178,7 +155,7 @@ impl Chains {
             }
         }
         let mut out = Chains::default();
-        let mut longest = 0usize;
+        let mut longest = 0;
         for top in 0..n {
             if parent[top] != u32::MAX || child[top] == u32::MAX {
                 continue;
@@ -200,12 +177,11 @@ impl Chains {
             longest = longest.max(len);
         }
         out.starts.push(out.points.len() as u32);
-        let padded = longest.next_multiple_of(4);
-        out.dir = vec![DVec3::ZERO; padded];
-        out.c = vec![0.0; padded];
+        out.dir = vec![DVec3::ZERO; longest];
+        out.c = vec![0.0; longest];
         out.upper = vec![0.0; longest];
+        out.len = vec![0.0; longest];
         out.over = vec![0; longest.div_ceil(64)];
-        out.width = Width::detect().min(Width::Avx2);
         out
     }
 
@@ -213,22 +189,35 @@ impl Chains {
     /// chain onto that length at once (linearised, solved exactly); `w` are inverse masses.
     ///
     /// A chain's springs are tested first without a branch (most are a hair over or under the
-    /// limit: a branch on it is one the processor cannot guess), each with its direction and
-    /// constraint value (the square roots and divisions, the divider's throughput, four
-    /// springs at a time in AVX2), and its runs read from the mask of those over. A run's
-    /// solve moves the upper end of the spring after it, which is tested again; the springs
-    /// further down are as they were tested, so the runs are those of testing spring after
-    /// spring.
+    /// limit: a branch on it is one the processor cannot guess), and its runs read from the
+    /// mask of those over. A run's solve moves the upper end of the spring after it, which is
+    /// tested again; the springs further down are as they were tested, so the runs are those
+    /// of testing spring after spring.
     fn project(&mut self, ratio: f64, w: &[f64], pos: &mut [DVec3]) {
         for k in 0..self.starts.len() - 1 {
             let (from, to) = (self.starts[k] as usize, self.starts[k + 1] as usize);
             let springs = to - from - 1;
             let words = springs.div_ceil(64);
-            self.test_chain(from, springs, ratio, w, pos);
+            for word in 0..words {
+                // the word's bits gathered in a register, not or-ed into memory spring after
+                // spring (a chain through the store of each)
+                let mut bits = 0u64;
+                for s in word * 64..springs.min(word * 64 + 64) {
+                    bits |= (self.test(from, s, ratio, w, pos) as u64) << (s % 64);
+                }
+                self.over[word] = bits;
+            }
             let mut i = next_bit(&self.over[..words], 0, true).min(springs);
             while i < springs {
                 // a run of stretched springs i..j of this chain
                 let j = next_bit(&self.over[..words], i, false).min(springs);
+                for s in i..j {
+                    let d = pos[self.points[from + s + 1] as usize]
+                        - pos[self.points[from + s] as usize];
+                    let len = self.len[s];
+                    self.dir[s] = d / len;
+                    self.c[s] = len - ratio * self.rest[from + s];
+                }
                 self.solve_run(from, i, j, w, pos);
                 if j == springs {
                     break;
@@ -241,40 +230,17 @@ impl Chains {
         }
     }
 
-    /// Tests the `springs` springs of the chain starting at `from` ([`Self::test`]) into the
-    /// mask `over`, on the vector unit `width`.
-    fn test_chain(&mut self, from: usize, springs: usize, ratio: f64, w: &[f64], pos: &[DVec3]) {
-        match self.width {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `width` came from `Width::detect`, so the processor runs AVX2.
-            Width::Avx2 => unsafe { avx2::test_chain(self, from, springs, ratio, w, pos) },
-            _ => {
-                for word in 0..springs.div_ceil(64) {
-                    // the word's bits gathered in a register, not or-ed into memory spring
-                    // after spring (a chain through the store of each)
-                    let mut bits = 0u64;
-                    for s in word * 64..springs.min(word * 64 + 64) {
-                        bits |= (self.test(from, s, ratio, w, pos) as u64) << (s % 64);
-                    }
-                    self.over[word] = bits;
-                }
-            }
-        }
-    }
-
     /// Whether spring `s` of the chain starting at `from` is over the limit with a movable end,
-    /// without a branch; records its unit direction and constraint value in the scratch.
+    /// without a branch; records its length in the scratch.
     #[inline(always)]
     fn test(&mut self, from: usize, s: usize, ratio: f64, w: &[f64], pos: &[DVec3]) -> bool {
         let (a, b) = (
             self.points[from + s] as usize,
             self.points[from + s + 1] as usize,
         );
-        let d = pos[b] - pos[a];
-        let len = d.length();
+        let len = (pos[b] - pos[a]).length();
+        self.len[s] = len;
         let most = ratio * self.rest[from + s];
-        self.dir[s] = d / len;
-        self.c[s] = len - most;
         // a NaN length counts as over, as it did when the test branched on `len <= most`
         (w[a] + w[b] != 0.0) & ((len > most) | len.is_nan())
     }
@@ -301,7 +267,8 @@ impl Chains {
             } else {
                 0.0
             };
-            [self.upper[s], self.c[s]] = div2([upper, self.c[s] - lower * prev_c], denom);
+            self.upper[s] = upper / denom;
+            self.c[s] = (self.c[s] - lower * prev_c) / denom;
             prev_upper = self.upper[s];
             prev_c = self.c[s];
         }
@@ -320,116 +287,6 @@ impl Chains {
             let p = self.points[from + s] as usize;
             pos[p] += pull * w[p];
         }
-    }
-}
-
-/// `[x / d, y / d]`, both in one division instruction where the processor has one (SSE2's
-/// `divpd`, as correctly rounded as two `divsd`): the Thomas sweep's two divisions a spring
-/// take one of the divider's slots.
-#[inline(always)]
-fn div2([x, y]: [f64; 2], d: f64) -> [f64; 2] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::*;
-        let mut out = [0.0; 2];
-        // SAFETY: SSE2 is in every x86_64 processor; `out` holds two f64.
-        unsafe {
-            let q = _mm_div_pd(_mm_set_pd(y, x), _mm_set1_pd(d));
-            _mm_storeu_pd(out.as_mut_ptr(), q);
-        }
-        out
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    [x / d, y / d]
-}
-
-/// The chain test four springs at a time in AVX2.
-#[cfg(target_arch = "x86_64")]
-mod avx2 {
-    use super::Chains;
-    use glam::DVec3;
-    use std::arch::x86_64::*;
-
-    /// [`Chains::test`] of the `springs` springs of the chain starting at `from`, four at a
-    /// time, into the mask `over`. Every lane does the scalar test's IEEE operations in its
-    /// order (`vsqrtpd` and `vdivpd` are correctly rounded; no fused multiply-adds), so the
-    /// scratch and mask are the scalar's bit for bit. A group past the chain's end repeats its
-    /// last spring (within the arrays) and stores into the scratch's padding; its bits are
-    /// dropped.
-    ///
-    /// # Safety
-    /// The processor runs AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn test_chain(
-        chains: &mut Chains,
-        from: usize,
-        springs: usize,
-        ratio: f64,
-        w: &[f64],
-        pos: &[DVec3],
-    ) {
-        for word in 0..springs.div_ceil(64) {
-            let mut bits = 0u64;
-            for s in (word * 64..springs.min(word * 64 + 64)).step_by(4) {
-                bits |= test_four(chains, from, s, springs, ratio, w, pos) << (s % 64);
-            }
-            chains.over[word] = bits;
-        }
-    }
-
-    /// The test of springs `s..s + 4` (those before `springs`) as four lanes: their bits.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn test_four(
-        chains: &mut Chains,
-        from: usize,
-        s: usize,
-        springs: usize,
-        ratio: f64,
-        w: &[f64],
-        pos: &[DVec3],
-    ) -> u64 {
-        // plain loops: a closure given to `array::from_fn` or `map` (compiled without AVX2)
-        // is called, not inlined
-        let last = springs - 1;
-        let (mut d, mut rest, mut wa, mut wb) = ([DVec3::ZERO; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
-        for l in 0..4 {
-            let k = from + (s + l).min(last);
-            let (a, b) = (chains.points[k] as usize, chains.points[k + 1] as usize);
-            d[l] = pos[b] - pos[a];
-            rest[l] = chains.rest[k];
-            (wa[l], wb[l]) = (w[a], w[b]);
-        }
-        let lanes = |f: [f64; 4]| _mm256_set_pd(f[3], f[2], f[1], f[0]);
-        let dx = _mm256_set_pd(d[3].x, d[2].x, d[1].x, d[0].x);
-        let dy = _mm256_set_pd(d[3].y, d[2].y, d[1].y, d[0].y);
-        let dz = _mm256_set_pd(d[3].z, d[2].z, d[1].z, d[0].z);
-        // `length_squared`: x x + y y, then + z z
-        let xy = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-        let len = _mm256_sqrt_pd(_mm256_add_pd(xy, _mm256_mul_pd(dz, dz)));
-        let most = _mm256_mul_pd(_mm256_set1_pd(ratio), lanes(rest));
-        let wsum = _mm256_add_pd(lanes(wa), lanes(wb));
-        let movable = _mm256_cmp_pd::<_CMP_NEQ_UQ>(wsum, _mm256_setzero_pd());
-        let over = _mm256_or_pd(
-            _mm256_cmp_pd::<_CMP_GT_OQ>(len, most),
-            _mm256_cmp_pd::<_CMP_UNORD_Q>(len, len),
-        );
-        let mut dir = [[0.0; 4]; 3];
-        let c = &mut chains.c[s..s + 4];
-        // SAFETY: each store is of four f64 into an array of four (the scratch is padded to
-        // a multiple of four springs).
-        unsafe {
-            _mm256_storeu_pd(c.as_mut_ptr(), _mm256_sub_pd(len, most));
-            _mm256_storeu_pd(dir[0].as_mut_ptr(), _mm256_div_pd(dx, len));
-            _mm256_storeu_pd(dir[1].as_mut_ptr(), _mm256_div_pd(dy, len));
-            _mm256_storeu_pd(dir[2].as_mut_ptr(), _mm256_div_pd(dz, len));
-        }
-        let out = &mut chains.dir[s..s + 4];
-        for l in 0..4 {
-            out[l] = DVec3::new(dir[0][l], dir[1][l], dir[2][l]);
-        }
-        let valid = (1u64 << (springs - s).min(4)) - 1;
-        _mm256_movemask_pd(_mm256_and_pd(movable, over)) as u64 & valid
     }
 }
 
@@ -519,7 +376,6 @@ impl StrainLimit {
             gs: Box::new(Passes {
                 consts: vec![LimitConsts::default(); springs.len()],
                 follow2: vec![f64::INFINITY; springs.len()],
-                after2: vec![f64::INFINITY; springs.len()],
                 consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
                 springs,
                 incident_start,
@@ -529,7 +385,6 @@ impl StrainLimit {
             }),
             chains,
             held,
-            seen: Vec::with_capacity(cloth.len()),
         }
     }
 
@@ -572,7 +427,7 @@ impl StrainLimit {
                 // pass without the marks' bookkeeping
                 self.full_follow_pass_marked(pos);
             } else if follow {
-                self.pass(true, Trigger::Follow, pos);
+                self.pass(true, follow, pos);
             } else {
                 // every spring is marked for the first pass: the same moves without the marks
                 // (all stay set for the pass back)
@@ -585,7 +440,7 @@ impl StrainLimit {
                 break;
             }
             if follow {
-                self.pass(false, Trigger::Follow, pos);
+                self.pass(false, follow, pos);
             } else {
                 self.full_pass_back_marked(pos);
             }
@@ -593,74 +448,6 @@ impl StrainLimit {
             if self.gs.dirty.iter().all(|&d| d == 0) {
                 break;
             }
-        }
-    }
-
-    /// Keeps the positions `pos` the projection left, for the round after the contact.
-    pub(crate) fn remember(&mut self, pos: &[DVec3]) {
-        self.seen.clear();
-        self.seen.extend_from_slice(pos);
-    }
-
-    /// The strain limit's round after the capsule contact, which moved a few points since
-    /// [`Self::project`] left [`Self::remember`]'s positions: the chains (with `chains`) as
-    /// there, then up to `passes` pairs of Gauss-Seidel passes over the springs the contact
-    /// moved an end of and over the limit, and those far over it (the later pairs' trigger,
-    /// [`FOLLOW_UP_TRIGGER`]; one scan), and those whose ends the passes move; a spring at a
-    /// point the contact moved is shortened to the limit, any other only when far over it.
-    /// Not a first pair that shortens every spring over the limit: the projection leaves many
-    /// a hair over it, which stay so until the next substep. Without remembered positions (or
-    /// for another point count), as [`Self::project`]. No allocation.
-    pub(crate) fn project_after_contact(
-        &mut self,
-        strain: f64,
-        passes: u32,
-        chains: bool,
-        w: &[f64],
-        pos: &mut [DVec3],
-    ) {
-        if self.seen.len() != pos.len() {
-            return self.project(strain, passes, chains, w, pos);
-        }
-        // the points the contact moved (before the chains move most of them a little)
-        for ((m, now), was) in self.gs.shortened_at.iter_mut().zip(&*pos).zip(&self.seen) {
-            *m = (now != was) as u32;
-        }
-        if chains {
-            self.chains.project(1.0 + strain, w, pos);
-        }
-        self.prepare(strain, w);
-        let Passes {
-            consts,
-            follow2,
-            after2,
-            dirty,
-            shortened_at: moved,
-            ..
-        } = &mut *self.gs;
-        let words = consts
-            .chunks(64)
-            .zip(follow2.chunks(64))
-            .zip(after2.chunks_mut(64));
-        for (word, ((cs, f2), a2)) in dirty.iter_mut().zip(words) {
-            let mut bits = 0u64;
-            for (bit, ((c, &f2), a2)) in cs.iter().zip(f2).zip(a2).enumerate() {
-                let [a, b] = c.ends.map(|e| e as usize);
-                *a2 = if moved[a] | moved[b] != 0 {
-                    c.over2
-                } else {
-                    f2
-                };
-                bits |= (((pos[a] - pos[b]).length_squared() > *a2) as u64) << bit;
-            }
-            *word = bits;
-        }
-        for _ in 0..passes.max(1) {
-            if self.gs.dirty.iter().all(|&d| d == 0) {
-                break;
-            }
-            self.pass(true, Trigger::AfterContact, pos);
-            self.pass(false, Trigger::AfterContact, pos);
         }
     }
 
@@ -811,15 +598,14 @@ impl StrainLimit {
     }
 
     /// One Gauss-Seidel pass of the limit over the springs marked in `dirty` (those over the
-    /// bound `trigger` names), in the cloth's order (`down`) or back: each is
+    /// later pairs' trigger when `follow`), in the cloth's order (`down`) or back: each is
     /// cleared as it is looked at, and when it is shortened the springs at its two ends are
     /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
     /// pass moves every point as a pass over all springs does.
-    fn pass(&mut self, down: bool, trigger: Trigger, pos: &mut [DVec3]) {
+    fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
         let Passes {
             consts,
             follow2,
-            after2,
             incident_start,
             incident,
             dirty,
@@ -851,12 +637,7 @@ impl StrainLimit {
                 };
                 let k = word * 64 + bit as usize;
                 let c = &consts[k];
-                let bound = match trigger {
-                    #[cfg(test)]
-                    Trigger::Limit => c.over2,
-                    Trigger::Follow => follow2[k],
-                    Trigger::AfterContact => after2[k],
-                };
+                let bound = if follow { follow2[k] } else { c.over2 };
                 if limit_spring(c, bound, pos) {
                     for p in c.ends.map(|e| e as usize) {
                         let (from, to) = (incident_start[p], incident_start[p + 1]);
@@ -994,48 +775,6 @@ mod tests {
         assert_eq!(sl.chains.starts, vec![0, 21]);
         assert_eq!(sl.chains.points, (0..21).collect::<Vec<u32>>());
         assert!(sl.chains.rest[..20].iter().all(|&r| r == 0.1));
-    }
-
-    #[test]
-    fn the_wide_chain_test_gives_the_scalar_bits_for_every_tail_length() {
-        use crate::spring_runs::test_noise;
-        // chains of 1..=70 springs: groups of four with tails of 0..=3, past a word of the mask
-        for springs in 1..=70 {
-            let (c, mut w, start) = stretched_column(springs);
-            // jittered by up to 0.5 mm a coordinate (the springs ±0.5 %: several runs), the
-            // second point held (the first spring, held at both ends, is never over)
-            let mut seed = u64::from(springs);
-            let pos: Vec<DVec3> = start
-                .iter()
-                .map(|&x| {
-                    let mut n = || test_noise(&mut seed);
-                    x + DVec3::new(n(), n(), n()) * 5e-4
-                })
-                .collect();
-            w[1] = 0.0;
-            let sl = StrainLimit::new(&c);
-            let bits_of = |x: &[DVec3]| -> Vec<u64> {
-                x.iter()
-                    .flat_map(|p| p.to_array().map(f64::to_bits))
-                    .collect()
-            };
-            let run = |width: Width| {
-                let mut chains = sl.chains.clone();
-                chains.width = width;
-                let mut x = pos.clone();
-                chains.project(1.001, &w, &mut x);
-                (bits_of(&x), chains.over)
-            };
-            let scalar = run(Width::Baseline);
-            if springs > 2 {
-                assert_ne!(scalar.0, bits_of(&pos), "{springs} springs: nothing moved");
-            }
-            if Width::Avx2.available() {
-                assert_eq!(run(Width::Avx2), scalar, "{springs} springs");
-            } else {
-                println!("AVX2: not on this processor, not compared");
-            }
-        }
     }
 
     #[test]
@@ -1177,12 +916,7 @@ mod tests {
         let mut scanned = marked.clone();
         let mut pos_scanned = pos.clone();
         let before = pos.clone();
-        let trigger = if follow {
-            Trigger::Follow
-        } else {
-            Trigger::Limit
-        };
-        marked.pass(down, trigger, pos);
+        marked.pass(down, follow, pos);
         full(&mut scanned, &mut pos_scanned);
         assert_ne!(*pos, before, "the pass moved points");
         assert_eq!(*pos, pos_scanned);

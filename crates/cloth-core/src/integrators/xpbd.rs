@@ -190,9 +190,7 @@ impl LengthLimits {
         let passes = settings
             .strain_limit_contact_passes
             .unwrap_or(settings.strain_limit_passes);
-        if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
-            sl.project_after_contact(limit, passes, settings.strain_limit_chains, w, pos);
-        }
+        self.project_strain_pairs(settings, passes, w, pos);
     }
 
     /// The strain limit with up to `passes` pairs of Gauss-Seidel passes.
@@ -205,10 +203,6 @@ impl LengthLimits {
     ) {
         if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
             sl.project(limit, passes, settings.strain_limit_chains, w, pos);
-            if settings.strain_limit_contact {
-                // for the round after the contact: what the contact moves
-                sl.remember(pos);
-            }
         }
     }
 }
