@@ -44,7 +44,9 @@
 //!    (the contact is hard); its margin and friction do. With
 //!    [`crate::XpbdSettings::strain_limit_contact`] the strain limit and this contact are
 //!    projected once more: a point pushed out of a capsule stretches its springs, and the
-//!    second round shortens them and again leaves no point inside. With cloth-cloth contact on
+//!    second round shortens them and again leaves no point inside (that second capsule
+//!    projection without friction, which would undo the round's shortening of springs pressed
+//!    on a capsule: [`contact_friction`]). With cloth-cloth contact on
 //!    (`cloth_contact::ClothContact`) it is projected after the length limits and once more
 //!    after the capsule contact, then the capsules once more: the capsules push an inner layer
 //!    outward, through the layer over it, unless the contact follows them (docs/self-contact.md,
@@ -53,7 +55,8 @@
 //!    "Unified particle physics", §6.1) with `μ_s = μ_k = μ` ([`crate::ContactSettings::friction`]):
 //!    with `d` the depth just corrected and `Δx_t` the tangential part of the point's
 //!    displacement relative to the capsule surface over the substep, the point keeps
-//!    `Δx_t` removed entirely when `|Δx_t| < μ d` (sticking), else reduced by `μ d`.
+//!    `Δx_t` removed entirely when `|Δx_t| < μ d` (sticking), else reduced by `μ d`; in the
+//!    substep's first capsule projection only.
 //! 5. **Velocity** `v = (x − x_prev) / h`; attached points take their target's velocity.
 //!
 //! ## Cost, stability, damping
@@ -335,7 +338,15 @@ impl XpbdState {
                     &settings.self_contact,
                 );
             }
-            project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
+            let first = contact_friction(settings, false);
+            project_contacts(
+                self,
+                settings,
+                ctx.capsules,
+                (tau + h, h, first),
+                cloth,
+                ctx.pool,
+            );
             let strain_again = super::xpbd_team::strain_again(settings);
             if strain_again || contact.is_some() {
                 // what the capsules pushed through the cloth taken back, what the contact
@@ -355,7 +366,15 @@ impl XpbdState {
                         &mut cloth.pos,
                     );
                 }
-                project_contacts(self, settings, ctx.capsules, tau + h, h, cloth, ctx.pool);
+                let again = contact_friction(settings, true);
+                project_contacts(
+                    self,
+                    settings,
+                    ctx.capsules,
+                    (tau + h, h, again),
+                    cloth,
+                    ctx.pool,
+                );
             }
         }
     }
@@ -1265,23 +1284,40 @@ pub(super) struct PassCapsules<'a> {
     far: PerGroup,
 }
 
+/// The friction coefficient of a substep's capsule contact: the settings' in the first
+/// projection, none in the one after the round that follows it (`after_contact`). The first
+/// sees the substep's whole motion and takes its friction; the round after it (the strain
+/// limit after contact, the cloth-cloth contact again) moves points along the capsules'
+/// surfaces by a little inward, so the second projection's friction (against the motion since
+/// the substep's start, within μ × that depth) put them back where the round took them from:
+/// the strain limit's shortening of a spring pressed on a hip or knee, about 0.15 of it into
+/// the capsule, is inside μ = 0.3's cone and was undone whole, every substep (the default's
+/// max strain at 7 substeps a frame 1.89 % with it, 1.12 % without; docs/integrators.md,
+/// "Fewer substeps a frame"). The second projection moves the points along the normal only.
+pub(super) fn contact_friction(settings: &SimSettings, after_contact: bool) -> f64 {
+    if after_contact {
+        0.0
+    } else {
+        settings.contact.friction
+    }
+}
+
 /// Steps 3-4: projects the free points out of the capsules moved to `tau_end` (s after the
-/// frame start), in up to [`CONTACT_PASSES`] passes, block by block of points on the pool's
-/// threads when there is one (the same bits: each point sees the same capsules in the same
-/// order, [`contacts_in_range`]).
+/// frame start) in a substep of `h` s with friction `mu` ([`contact_friction`]), in up to
+/// [`CONTACT_PASSES`] passes, block by block of points on the pool's threads when there is
+/// one (the same bits: each point sees the same capsules in the same order,
+/// [`contacts_in_range`]).
 fn project_contacts(
     st: &mut XpbdState,
     settings: &SimSettings,
     capsules: &[Capsule],
-    tau_end: f64,
-    h: f64,
+    (tau_end, h, mu): (f64, f64, f64),
     cloth: &mut Cloth,
     pool: Option<&Pool>,
 ) {
     if capsules.is_empty() || cloth.is_empty() {
         return;
     }
-    let mu = settings.contact.friction;
     let (cloth_box, held) = box_and_held_mean(&cloth.pos, &cloth.state);
     let margin = settings.contact.margin;
     let clear = Some(&mut *st.clearance);

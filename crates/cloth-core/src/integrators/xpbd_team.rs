@@ -36,7 +36,9 @@
 //! The waits run the pool's pending work (so that a parallel loop in step 3 is shared), spin,
 //! then yield the core; [`rayon::broadcast`] starts the loop once on each worker.
 
-use super::xpbd::{ContactCapsules, Predict, XpbdState, contacts_in_range, velocities};
+use super::xpbd::{
+    ContactCapsules, Predict, XpbdState, contact_friction, contacts_in_range, velocities,
+};
 use super::xpbd_tiles::{MAX_TILES, TiledSweep};
 use crate::cloth::{Cloth, PointState};
 use crate::cloth_contact::ClothContact;
@@ -231,8 +233,13 @@ enum Item {
     /// Step 3 (`after_contact`: the round after the capsules' contact instead: the cloth-cloth
     /// contact again, the strain limit after contact).
     Serial { substep: usize, after_contact: bool },
-    /// Capsule contact on a stripe of points.
-    Contact { substep: usize, stripe: usize },
+    /// Capsule contact on a stripe of points (`after_contact`: the projection after the round
+    /// after the first, without friction: [`contact_friction`]).
+    Contact {
+        substep: usize,
+        stripe: usize,
+        after_contact: bool,
+    },
     /// The velocities of the last substep on a tile's points.
     Velocity { tile: usize },
 }
@@ -314,7 +321,12 @@ impl Items {
             }
             if j <= self.stripes {
                 let stripe = j - 1;
-                return (Item::Contact { substep, stripe }, start + 1);
+                let item = Item::Contact {
+                    substep,
+                    stripe,
+                    after_contact,
+                };
+                return (item, start + 1);
             }
             j -= 1 + self.stripes;
             start += 1 + self.stripes;
@@ -469,7 +481,6 @@ impl Progress {
         let settings = ctx.settings;
         let points = shared.pos.len;
         let inv_h = 1.0 / h;
-        let mu = settings.contact.friction;
         // SAFETY (every `get` and `read` below): the caller's; each item uses the points of
         // its tile, shifted tile or stripe, the serial item all of them.
         unsafe {
@@ -513,7 +524,12 @@ impl Progress {
                     let tau_end = ctx.later(substep as f64 * h).tau + h;
                     self.serial_part(given, shared, tau_end, after_contact);
                 }
-                Item::Contact { stripe, .. } => {
+                Item::Contact {
+                    stripe,
+                    after_contact,
+                    ..
+                } => {
+                    let mu = contact_friction(settings, after_contact);
                     let first = stripe * items.stripe;
                     let r = first..(first + items.stripe).min(points);
                     let caps = shared.serial.read().capsules.pass();
