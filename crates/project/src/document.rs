@@ -187,8 +187,13 @@ pub const DEFAULT_STIFFNESS_CAP_N_PER_M: f64 = 30.0;
 /// inside a capsule), and it was the fastest of the five on the default skirt.
 pub const DEFAULT_INTEGRATOR: cloth_core::Integrator = cloth_core::Integrator::Xpbd;
 
-/// Longest XPBD substep of the default project, s.
-pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 600.0;
+/// Longest XPBD substep of the default project, s: 1/420 s, 7 substeps a 60 Hz frame (10 of
+/// 1/600 s before session 11). With the capsule contact after the strain limit's round after
+/// contact without friction (cloth-core's `contact_friction`) 7 substeps keep the default
+/// skirt's strain goal over 10 s (with [`DEFAULT_XPBD_CONTACT_PASSES`]: mean 0.093 %, p99
+/// 0.338 %, max 1.12 %; 6 substeps: mean 0.103 %, max 2.26 %), for 13 % less stepping time
+/// (docs/integrators.md, "Fewer substeps a frame").
+pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 420.0;
 
 /// Strain limit of the default project's structural springs (XPBD), 0.1 %: ten times the
 /// strain of the lightest preset under its own weight (chiffon, ρ g L / E ≈ 0.01 % over a
@@ -201,10 +206,13 @@ pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 600.0;
 pub const DEFAULT_XPBD_STRAIN_LIMIT: f64 = 0.001;
 
 /// Pairs of strain-limit passes in the default's round after the capsule contact: the later
-/// three take out what the contact leaves far over the limit where the last stitched row holds
-/// the fabric against the hips' capsules (the default skirt's max strain over 10 s 2.66 % with
-/// one pair, 1.42 % with four; docs/integrators.md, "The strain limit after contact").
-pub const DEFAULT_XPBD_CONTACT_PASSES: u32 = 4;
+/// ones (only for springs far over the limit) take out what the contact leaves far over it
+/// where the fabric lies on the hips' and knees' capsules (at 10 substeps a frame the default
+/// skirt's max strain over 10 s 2.66 % with one pair, 1.42 % with four; docs/integrators.md,
+/// "The strain limit after contact"). At the default's 7 substeps: 2.35 % with two, 1.32 % with
+/// four, 1.12 % with eight, and only eight keep `dance_heading`'s turned skirt within its
+/// bound (22 mm across with four; "Fewer substeps a frame").
+pub const DEFAULT_XPBD_CONTACT_PASSES: u32 = 8;
 
 impl Default for Simulation {
     fn default() -> Self {
@@ -237,7 +245,7 @@ impl Simulation {
     /// The substep this project uses for `integrator` at 60 Hz: 1/1920 s (32 per frame) for
     /// Euler, FB Euler and RK4; 1/240 s (4 per frame) for backward Euler, whose stability does
     /// not depend on the step; 1/60 s for XPBD, which splits each step into its own
-    /// `max_substep` (1/600 s: 10 per frame).
+    /// `max_substep` (the default's 1/420 s: 7 per frame).
     pub fn recommended_dt(integrator: cloth_core::Integrator) -> f64 {
         use cloth_core::Integrator::*;
         match integrator {
@@ -289,7 +297,7 @@ impl Simulation {
 
     /// Substeps the solver takes per frame (at least 1): frame time over the substep, and for
     /// XPBD each of those steps split into its own `xpbd.max_substep` pieces (the default
-    /// project: 1 step × 10 = 10 per 60 Hz frame).
+    /// project: 1 step × 7 = 7 per 60 Hz frame).
     pub fn substeps_per_frame(&self) -> u32 {
         let steps = ((1.0 / self.frame_rate_hz) / self.solver.dt)
             .round()
@@ -304,7 +312,7 @@ impl Simulation {
 }
 
 /// Most solver substeps one pipeline frame may take (XPBD's own substeps counted): the bound
-/// on the work of a frame. The default project takes 10; an explicit integrator at its
+/// on the work of a frame. The default project takes 7; an explicit integrator at its
 /// recommended step 32.
 pub const MAX_SUBSTEPS_PER_FRAME: f64 = 10_000.0;
 

@@ -66,7 +66,10 @@ fn a_dance_facing_sideways_turns_capsules_and_skirt() {
     // draped on the body already turned to the heading, so only rounding (amplified by contact
     // and the strain limit's chain solve over the drape and 15 frames) parts the two: measured
     // 0.2 mm forward, 5.0 mm across (0.9 mm and 0.1 mm without the chain solve; when the skirt
-    // was built facing the front and the drape turned the body under it: 1.0 cm and 0.9 cm).
+    // was built facing the front and the drape turned the body under it: 1.0 cm and 0.9 cm);
+    // with session 11's default (7 substeps a frame, 8 pairs after the contact) 2.7 mm and
+    // 3.6 mm (7 substeps with 4 pairs: 22.4 mm across; docs/integrators.md, "Fewer substeps a
+    // frame").
     let spread = |s: &Scene, c: DVec3, axis: DVec3| {
         let p = s.cloth().positions();
         (p.iter().map(|q| (q - c).dot(axis).powi(2)).sum::<f64>() / p.len() as f64).sqrt()

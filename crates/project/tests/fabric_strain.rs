@@ -13,7 +13,11 @@
 //! contact"; the max moves by a few tenths with the last bits of the step). With the stitched
 //! rows pleated again to the fabric's length and hung at the fabric's distance below the row
 //! above, at rest and every frame, and the waistband's free rings placed from them
-//! (`SkirtMesh::seat_rows`, issue 14 item 2): mean 0.084 %, p99 0.325 %, max 1.24 %.
+//! (`SkirtMesh::seat_rows`, issue 14 item 2): mean 0.084 %, p99 0.325 %, max 1.24 %. Session 11
+//! took the friction out of the capsule projection after the round after the contact (it undid
+//! the round's shortening of springs pressed on the hips and knees) and the default to 7
+//! substeps a frame with 8 pairs after the contact: mean 0.093 %, p99 0.338 %, max 1.120 %
+//! (docs/integrators.md, "Fewer substeps a frame").
 
 use project::{Project, Scene};
 use std::path::Path;
@@ -43,11 +47,11 @@ fn the_default_skirt_strain_over_ten_seconds_stays_within_its_bounds() {
     assert!(worst.max <= MAX_REACHED, "max {:.3} %", pc(worst.max));
 }
 
-/// The mean stretch the default reaches over 10 s (measured 0.085 %): the goal, 0.1 %.
+/// The mean stretch the default reaches over 10 s (measured 0.093 %): the goal, 0.1 %.
 const MEAN_REACHED: f64 = 0.001;
 
-/// The 99th percentile the default reaches over 10 s (measured 0.314 %): the goal, 0.5 %.
+/// The 99th percentile the default reaches over 10 s (measured 0.338 %): the goal, 0.5 %.
 const P99_REACHED: f64 = 0.005;
 
-/// The max the default reaches over 10 s (measured 1.42 %): the goal, 1.5 %.
+/// The max the default reaches over 10 s (measured 1.120 %): the goal, 1.5 %.
 const MAX_REACHED: f64 = 0.015;
