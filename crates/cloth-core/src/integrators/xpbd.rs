@@ -338,15 +338,8 @@ impl XpbdState {
                     &settings.self_contact,
                 );
             }
-            let first = contact_friction(settings, false);
-            project_contacts(
-                self,
-                settings,
-                ctx.capsules,
-                (tau + h, h, first),
-                cloth,
-                ctx.pool,
-            );
+            let first = (tau + h, h, contact_friction(settings, false));
+            project_contacts(self, settings, ctx.capsules, first, cloth, ctx.pool);
             let strain_again = super::xpbd_team::strain_again(settings);
             if strain_again || contact.is_some() {
                 // what the capsules pushed through the cloth taken back, what the contact
@@ -366,15 +359,8 @@ impl XpbdState {
                         &mut cloth.pos,
                     );
                 }
-                let again = contact_friction(settings, true);
-                project_contacts(
-                    self,
-                    settings,
-                    ctx.capsules,
-                    (tau + h, h, again),
-                    cloth,
-                    ctx.pool,
-                );
+                let again = (tau + h, h, contact_friction(settings, true));
+                project_contacts(self, settings, ctx.capsules, again, cloth, ctx.pool);
             }
         }
     }
