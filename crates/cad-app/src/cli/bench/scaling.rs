@@ -14,7 +14,8 @@ use serde::Serialize;
 use std::path::Path;
 
 /// The integrators measured and their substep Δt, s: FB Euler at the tube's 1/1920 s, XPBD at
-/// the default project's 1/60 s step (ten substeps of 1/600 s).
+/// the default project's 1/60 s step (split by cloth-core's default `max_substep` into ten
+/// substeps of 1/600 s; the default project's own is 1/420 s since session 11).
 pub const INTEGRATORS: [(Integrator, f64); 2] = [
     (Integrator::FbEuler, 1.0 / 1920.0),
     (Integrator::Xpbd, 1.0 / 60.0),
