@@ -52,6 +52,7 @@ impl ClothContact {
             untangle,
             timing,
             width: _,
+            again: _,
         } = self;
         SavedContact {
             triangles: triangles.len(),
@@ -102,6 +103,7 @@ impl ClothContact {
             untangle,
             timing,
             width: _,
+            again: _,
         } = &saved.state;
         self.broad.clone_from(broad);
         self.vf.clone_from(vf);
