@@ -163,64 +163,6 @@ fn column_count(lo: [u32; 2], hi: [u32; 2]) -> i64 {
     i64::from(hi[0] - lo[0] + 1) * i64::from(hi[1] - lo[1] + 1)
 }
 
-/// Entries a scan tests at once, without a branch each: in the upright runs of the default
-/// skirt a scan passes about 22 entries a box and slot, of which a quarter overlap across, so
-/// a test one at a time mispredicts often.
-const BLOCK: usize = 8;
-
-/// The corners of a run of entries, one array a coordinate and corner (along the sweep axis
-/// first, as in [`Entry`]), m.
-#[derive(Clone, Debug, Default, PartialEq)]
-struct Corners {
-    lo: [Vec<f32>; 3],
-    hi: [Vec<f32>; 3],
-}
-
-impl Corners {
-    /// The corners of `entries`, in their order.
-    fn set(&mut self, entries: &[Entry]) {
-        for k in 0..3 {
-            self.lo[k].clear();
-            self.lo[k].extend(entries.iter().map(|e| e.lo[k]));
-            self.hi[k].clear();
-            self.hi[k].extend(entries.iter().map(|e| e.hi[k]));
-        }
-    }
-
-    /// The lower corners along the sweep axis (the runs are sorted by them).
-    #[inline]
-    fn keys(&self) -> &[f32] {
-        &self.lo[0]
-    }
-
-    /// Heap bytes.
-    fn bytes(&self) -> usize {
-        self.lo.iter().chain(&self.hi).map(|v| 4 * v.len()).sum()
-    }
-
-    /// Of the [`BLOCK`] entries from `at` on, those that overlap `e` (touching counts), as bits
-    /// (bit `k` for entry `at + k`), and whether one starts after `e` ends along the sweep axis
-    /// (the run is sorted by that corner: the scan ends there).
-    #[inline(always)]
-    fn block(&self, at: usize, e: &Entry) -> (u32, bool) {
-        let lane =
-            |v: &Vec<f32>| -> [f32; BLOCK] { v[at..at + BLOCK].try_into().expect("a whole block") };
-        let (lo, hi) = (self.lo.each_ref().map(lane), self.hi.each_ref().map(lane));
-        let (mut hits, mut past) = (0u32, 0u32);
-        for k in 0..BLOCK {
-            let after = u32::from(lo[0][k] > e.hi[0]);
-            let meets = u32::from(hi[0][k] >= e.lo[0])
-                & u32::from(lo[1][k] <= e.hi[1])
-                & u32::from(hi[1][k] >= e.lo[1])
-                & u32::from(lo[2][k] <= e.hi[2])
-                & u32::from(hi[2][k] >= e.lo[2]);
-            hits |= (meets & (1 - after)) << k;
-            past |= after;
-        }
-        (hits, past != 0)
-    }
-}
-
 /// One kind's boxes sorted into the slots of its columns: slot `s` is
 /// `entries[start[s]..start[s + 1]]`, sorted by the lower corner along the sweep axis, each
 /// box once in each slot of its columns; `reach[s]` is the longest extent of a slot's boxes
@@ -229,9 +171,10 @@ impl Corners {
 struct Columns {
     start: Vec<u32>,
     entries: Vec<Entry>,
-    /// The entries' corners, one array a coordinate, beside the entries: a query's binary
-    /// search into a slot reads 4-byte keys, and a scan tests [`BLOCK`] entries at once.
-    corners: Corners,
+    /// Each entry's lower corner along the sweep axis, m, packed apart from the entries: a
+    /// query's binary search into a slot touches a few cache lines of these instead of one
+    /// 32-byte entry a probe.
+    keys: Vec<f32>,
     reach: Vec<f32>,
     /// The entries and their slots before the counting sort.
     staged: Vec<Entry>,
@@ -295,13 +238,14 @@ impl Columns {
             run.sort_unstable_by(|a, b| a.lo[0].total_cmp(&b.lo[0]).then(a.id.cmp(&b.id)));
             self.reach[s] = run.iter().map(|e| e.hi[0] - e.lo[0]).fold(0.0, f32::max);
         }
-        self.corners.set(&self.entries);
+        self.keys.clear();
+        self.keys.extend(self.entries.iter().map(|e| e.lo[0]));
     }
 
     /// Empties the columns (`slots` of them).
     fn clear(&mut self, slots: usize) {
         self.entries.clear();
-        self.corners.set(&[]);
+        self.keys.clear();
         self.start.clear();
         self.start.resize(slots + 1, 0);
         self.reach.clear();
@@ -352,7 +296,8 @@ impl Columns {
         out_start.push(out.len() as u32);
         self.staged = std::mem::replace(&mut self.entries, out);
         self.staged_slot = std::mem::replace(&mut self.start, out_start);
-        self.corners.set(&self.entries);
+        self.keys.clear();
+        self.keys.extend(self.entries.iter().map(|e| e.lo[0]));
     }
 
     /// The entries of slot `s`.
@@ -367,28 +312,15 @@ impl Columns {
     fn scan(&self, s: usize, e: &Entry, f: impl FnMut(&Entry)) {
         let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
         let from = e.lo[0] - self.reach[s];
-        let first = self.corners.keys()[a..b].partition_point(|&k| k < from);
+        let first = self.keys[a..b].partition_point(|&k| k < from);
         self.scan_from(s, first, e, f);
     }
 
-    /// [`Columns::scan`] from entry `first` of slot `s` on (the first that may reach `e`):
-    /// [`BLOCK`] entries tested at once while whole blocks are left, then one by one.
+    /// [`Columns::scan`] from entry `first` of slot `s` on (the first that may reach `e`).
     #[inline]
     fn scan_from(&self, s: usize, first: usize, e: &Entry, mut f: impl FnMut(&Entry)) {
-        let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
-        let mut at = a + first;
-        while at + BLOCK <= b {
-            let (mut hits, past) = self.corners.block(at, e);
-            while hits != 0 {
-                f(&self.entries[at + hits.trailing_zeros() as usize]);
-                hits &= hits - 1;
-            }
-            if past {
-                return;
-            }
-            at += BLOCK;
-        }
-        for o in &self.entries[at..b] {
+        let run = &self.entries[self.start[s] as usize..self.start[s + 1] as usize];
+        for o in &run[first..] {
             if o.lo[0] > e.hi[0] {
                 break;
             }
@@ -403,7 +335,7 @@ impl Columns {
     /// is found by galloping from the last start instead of a binary search of the whole slot.
     fn walk(&self, s: usize, boxes: &[Entry], mut f: impl FnMut(&Entry, &Entry)) {
         let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
-        let (keys, reach) = (&self.corners.keys()[a..b], self.reach[s]);
+        let (keys, reach) = (&self.keys[a..b], self.reach[s]);
         let mut first = 0;
         for e in boxes {
             let from = e.lo[0] - reach;
@@ -774,7 +706,7 @@ impl BroadPhase {
         let columns = |c: &Columns| {
             of(&c.start)
                 + of(&c.entries)
-                + c.corners.bytes()
+                + of(&c.keys)
                 + of(&c.reach)
                 + of(&c.staged)
                 + of(&c.staged_slot)
@@ -1266,7 +1198,7 @@ mod tests {
             let kept = &bp.changed[k.index()];
             assert_eq!(kept.entries, all.entries);
             assert_eq!(kept.start, all.start);
-            assert_eq!(kept.corners, all.corners);
+            assert_eq!(kept.keys, all.keys);
             assert_eq!(kept.reach, all.reach);
         }
         let got = queried(&bp);
@@ -1288,7 +1220,7 @@ mod tests {
         for (merged, sorted) in bp.sorted.iter().zip(&resorted.sorted) {
             assert_eq!(merged.entries, sorted.entries);
             assert_eq!(merged.start, sorted.start);
-            assert_eq!(merged.corners, sorted.corners);
+            assert_eq!(merged.keys, sorted.keys);
             assert_eq!(merged.reach, sorted.reach);
         }
         let got = queried(&bp);
