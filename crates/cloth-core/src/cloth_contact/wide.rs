@@ -537,30 +537,6 @@ mod tests {
         (contact, pos, h)
     }
 
-    /// [`crumpled`] of 600 pairs a kind as a substep to project: the contact, the positions
-    /// (m), those at the substep's start (m, 1 mm off), the inverse masses (1/kg), the settings.
-    fn crumpled_substep(
-        seed: u64,
-    ) -> (
-        ClothContact,
-        Vec<DVec3>,
-        Vec<DVec3>,
-        Vec<f64>,
-        SelfContactSettings,
-    ) {
-        let (contact, pos, h) = crumpled(seed, 12, 600);
-        let prev = pos
-            .iter()
-            .map(|x| *x + DVec3::new(0.0, 0.0, 1e-3))
-            .collect();
-        let w = contact.inv_mass.clone();
-        let settings = SelfContactSettings {
-            thickness: h,
-            ..SelfContactSettings::default()
-        };
-        (contact, pos, prev, w, settings)
-    }
-
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_wide_test_rejects_only_what_the_exact_test_rejects() {
@@ -612,7 +588,16 @@ mod tests {
     #[test]
     fn every_width_projects_the_same_positions_bit_for_bit() {
         for seed in 1..20 {
-            let (mut contact, pos, prev, w, settings) = crumpled_substep(seed);
+            let (mut contact, pos, h) = crumpled(seed, 12, 600);
+            let prev: Vec<DVec3> = pos
+                .iter()
+                .map(|x| *x + DVec3::new(0.0, 0.0, 1e-3))
+                .collect();
+            let w = contact.inv_mass.clone();
+            let settings = SelfContactSettings {
+                thickness: h,
+                ..SelfContactSettings::default()
+            };
             let mut projected = Vec::new();
             for width in [Width::Baseline, Width::detect()] {
                 contact.width = width;
@@ -628,7 +613,16 @@ mod tests {
     #[test]
     fn a_projection_again_gives_the_positions_of_projecting_every_candidate_again() {
         for seed in 1..20 {
-            let (contact, pos, prev, w, settings) = crumpled_substep(seed);
+            let (contact, pos, h) = crumpled(seed, 12, 600);
+            let prev: Vec<DVec3> = pos
+                .iter()
+                .map(|x| *x + DVec3::new(0.0, 0.0, 1e-3))
+                .collect();
+            let w = contact.inv_mass.clone();
+            let settings = SelfContactSettings {
+                thickness: h,
+                ..SelfContactSettings::default()
+            };
             for width in [Width::Baseline, Width::detect()] {
                 let mut skipping = contact.clone();
                 skipping.width = width;
