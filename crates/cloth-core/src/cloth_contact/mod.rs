@@ -185,30 +185,7 @@ pub(crate) struct ClothContact {
     timing: SelfContactTiming,
     /// The vector unit of the substep's first test of the candidates ([`wide`]).
     width: Width,
-    /// What the substep's projection leaves to [`ClothContact::project_again`].
-    again: Again,
 }
-
-/// What a substep's projection leaves to the projection again after the capsules, so that it
-/// tests only the candidates that may act: one whose points have not moved since the first
-/// projection tested it was found inactive then (an active one moved its points) and is
-/// inactive still, the same positions. Scratch of one substep.
-#[derive(Clone, Debug, Default)]
-struct Again {
-    /// Whether `after` and `last` are of the candidates' last projection (a substep's, not
-    /// yet projected again) for thickness `h`.
-    ready: bool,
-    h: f64,
-    /// The positions the projection left, m.
-    after: Vec<DVec3>,
-    /// For each point, 1 + the last candidate (in projection order) found active with it,
-    /// 0 when none, [`MOVED`] once moved by anything after the projection.
-    last: Vec<u32>,
-}
-
-/// [`Again::last`] of a point moved since the first projection: every candidate of it is
-/// tested again.
-const MOVED: u32 = u32::MAX;
 
 /// How far (m, along each axis) a point may move out of its window before its candidates are
 /// collected again. Two points within the thickness now had boxes (windows grown by half the
@@ -289,7 +266,6 @@ impl ClothContact {
         settings: &SelfContactSettings,
     ) {
         self.timing.checks += 1;
-        self.again.ready = false;
         if !self.collected || self.collected_thickness != settings.thickness {
             self.collect(prev, now, w, false, settings);
         } else {
@@ -335,43 +311,9 @@ impl ClothContact {
     ) {
         self.refresh(prev, pos, w, settings);
         let t0 = Instant::now();
-        self.timing.projections += self.project_first(pos, prev, w, settings);
+        self.timing.projections += self.project(pos, prev, w, settings);
         self.untangle.push(pos, w, &self.triangles);
         self.timing.response_s += t0.elapsed().as_secs_f64();
-    }
-
-    /// [`ClothContact::project`], noting for [`ClothContact::project_again`] the positions it
-    /// leaves and the last candidate found active with each point ([`Again`]).
-    fn project_first(
-        &mut self,
-        pos: &mut [DVec3],
-        prev: &[DVec3],
-        w: &[f64],
-        settings: &SelfContactSettings,
-    ) -> u64 {
-        let mut again = std::mem::take(&mut self.again);
-        again.last.clear();
-        again.last.resize(pos.len(), 0);
-        let (h, mu) = (settings.thickness, settings.friction);
-        let last = std::cell::Cell::from_mut(&mut again.last[..]).as_slice_of_cells();
-        let moved = self.project_some(
-            pos,
-            prev,
-            w,
-            h,
-            mu,
-            |_| true,
-            |k, ids| {
-                for &i in ids {
-                    last[i].set(k as u32 + 1);
-                }
-            },
-        );
-        again.after.clear();
-        again.after.extend_from_slice(pos);
-        (again.ready, again.h) = (true, h);
-        self.again = again;
-        moved
     }
 
     /// The projection of [`ClothContact::substep`] once more, on the candidates as they are
@@ -388,30 +330,7 @@ impl ClothContact {
         settings: &SelfContactSettings,
     ) {
         let t0 = Instant::now();
-        let mut again = std::mem::take(&mut self.again);
-        let (h, mu) = (settings.thickness, settings.friction);
-        if again.ready && again.h == h && again.after.len() == pos.len() {
-            // the points moved since (by the capsules, the untangling) are tested again
-            for ((x, a), l) in pos.iter().zip(&again.after).zip(&mut again.last) {
-                if x.to_array().map(f64::to_bits) != a.to_array().map(f64::to_bits) {
-                    *l = MOVED;
-                }
-            }
-            let last = std::cell::Cell::from_mut(&mut again.last[..]).as_slice_of_cells();
-            let tested = |k: usize| {
-                let ids = self.ids(k);
-                ids.iter().any(|&i| last[i].get() > k as u32)
-            };
-            self.timing.projections += self.project_some(pos, prev, w, h, mu, tested, |_, ids| {
-                for &i in ids {
-                    last[i].set(MOVED);
-                }
-            });
-        } else {
-            self.timing.projections += self.project(pos, prev, w, settings);
-        }
-        again.ready = false;
-        self.again = again;
+        self.timing.projections += self.project(pos, prev, w, settings);
         self.timing.response_s += t0.elapsed().as_secs_f64();
     }
 
@@ -623,56 +542,18 @@ impl ClothContact {
         settings: &SelfContactSettings,
     ) -> u64 {
         let (h, mu) = (settings.thickness, settings.friction);
-        self.project_some(pos, prev, w, h, mu, |_| true, |_, _| {})
-    }
-
-    /// [`ClothContact::project`] for thickness `h` (m) and friction `mu` of the candidates
-    /// `tested(k)` holds for (asked just before each is tested; the rest must be inactive),
-    /// telling `active(k, points)` of each found active before it is solved.
-    #[allow(clippy::too_many_arguments)]
-    fn project_some(
-        &self,
-        pos: &mut [DVec3],
-        prev: &[DVec3],
-        w: &[f64],
-        h: f64,
-        mu: f64,
-        tested: impl Fn(usize) -> bool,
-        mut active: impl FnMut(usize, &[usize; 4]),
-    ) -> u64 {
         // each pair is measured after the corrections of the pairs before it (Gauss-Seidel);
         // the wide test passes over those it shows inactive
-        self.sweep_may_act(pos, h, &tested, |k, pos| {
-            if !tested(k) {
-                return false;
-            }
+        self.sweep_may_act(pos, h, |k, pos| {
             let Some((pair, depth)) = self.active(k, pos, h) else {
                 return false;
             };
-            active(k, &pair.ids);
             // through the other: back by its motion in this substep and a few thicknesses
             let through = WRONG_SIDE_STEP * h + pair.normal_motion(pos, prev).abs();
             let depth = if depth > h { depth.min(through) } else { depth };
             pair.solve(pos, prev, w, depth, mu);
             true
         })
-    }
-
-    /// The points of candidate `k` (the point-triangle pairs first, then the edge-edge pairs):
-    /// the point and the triangle's corners, or the two edges' ends.
-    #[inline]
-    fn ids(&self, k: usize) -> [usize; 4] {
-        if k < self.vf.len() {
-            let t = self.triangles[self.vf.triangle[k] as usize];
-            [self.vf.point[k], t[0], t[1], t[2]].map(|i| i as usize)
-        } else {
-            let k = k - self.vf.len();
-            let (ea, eb) = (
-                self.edges[self.ee.a[k] as usize],
-                self.edges[self.ee.b[k] as usize],
-            );
-            [ea[0], ea[1], eb[0], eb[1]].map(|i| i as usize)
-        }
     }
 
     /// The inverse masses of `cloth`'s points, 1/kg (0 for pinned and attached points).

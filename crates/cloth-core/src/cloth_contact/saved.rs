@@ -52,7 +52,6 @@ impl ClothContact {
             untangle,
             timing,
             width: _,
-            again: _,
         } = self;
         SavedContact {
             triangles: triangles.len(),
@@ -103,7 +102,6 @@ impl ClothContact {
             untangle,
             timing,
             width: _,
-            again: _,
         } = &saved.state;
         self.broad.clone_from(broad);
         self.vf.clone_from(vf);

@@ -316,21 +316,18 @@ impl ClothContact {
     /// whether it moved points, after which the rest of the block of four already tested wide
     /// is tested again exactly (the wide test saw the positions before the move). Returns how
     /// many calls moved points: the same calls and moves as calling `test` on every candidate.
-    /// A block of four none of which `needed` holds for (at the block's start) is passed over
-    /// without the wide test (`test` is then the one to say such a candidate is inactive).
     pub(super) fn sweep_may_act(
         &self,
         pos: &mut [DVec3],
         h: f64,
-        needed: impl Fn(usize) -> bool,
         mut test: impl FnMut(usize, &mut [DVec3]) -> bool,
     ) -> u64 {
         #[cfg(target_arch = "x86_64")]
         if self.width >= Width::Avx2 && self.wide_fits(pos) {
             // SAFETY: the processor runs AVX2 (`Width::detect`); the indices fit (checked).
-            return unsafe { self.sweep_avx2(pos, h, &needed, &mut test) };
+            return unsafe { self.sweep_avx2(pos, h, &mut test) };
         }
-        let _ = (h, needed);
+        let _ = h;
         let mut moved = 0;
         for k in 0..self.vf.len() + self.ee.len() {
             moved += u64::from(test(k, pos));
@@ -372,18 +369,12 @@ impl ClothContact {
         &self,
         pos: &mut [DVec3],
         h: f64,
-        needed: &impl Fn(usize) -> bool,
         test: &mut F,
     ) -> u64 {
         let (nvf, nee) = (self.vf.len(), self.ee.len());
         let mut moved = 0;
         let mut k = 0;
-        let none = |k0: usize| !(k0..k0 + 4).any(needed);
         while k + 4 <= nvf {
-            if none(k) {
-                k += 4;
-                continue;
-            }
             // SAFETY: k + 4 <= the candidates; the indices are of `pos` (the caller's).
             let may = unsafe { avx2::vf_may_act(pos, &self.triangles, &self.vf, k, h) };
             if may != 0 {
@@ -397,10 +388,6 @@ impl ClothContact {
         }
         let mut k = 0;
         while k + 4 <= nee {
-            if none(nvf + k) {
-                k += 4;
-                continue;
-            }
             // SAFETY: as above.
             let may = unsafe { avx2::ee_may_act(pos, &self.edges, &self.ee, k, h) };
             if may != 0 {
@@ -607,42 +594,6 @@ mod tests {
                 projected.push((p, moved));
             }
             assert_eq!(projected[0], projected[1], "seed {seed}");
-        }
-    }
-
-    #[test]
-    fn a_projection_again_gives_the_positions_of_projecting_every_candidate_again() {
-        for seed in 1..20 {
-            let (contact, pos, h) = crumpled(seed, 12, 600);
-            let prev: Vec<DVec3> = pos
-                .iter()
-                .map(|x| *x + DVec3::new(0.0, 0.0, 1e-3))
-                .collect();
-            let w = contact.inv_mass.clone();
-            let settings = SelfContactSettings {
-                thickness: h,
-                ..SelfContactSettings::default()
-            };
-            for width in [Width::Baseline, Width::detect()] {
-                let mut skipping = contact.clone();
-                skipping.width = width;
-                let every = skipping.clone();
-                let (mut p, mut q) = (pos.clone(), pos.clone());
-                let first = skipping.project_first(&mut p, &prev, &w, &settings);
-                assert_eq!(first, every.project(&mut q, &prev, &w, &settings));
-                // a few points moved in between, as the capsules' contact does
-                for i in (0..p.len()).filter(|i| i % 17 == seed as usize % 17) {
-                    let push = DVec3::new(0.0, 0.0, 4e-4 * (i % 3) as f64);
-                    p[i] += push;
-                    q[i] += push;
-                }
-                let before = skipping.timing.projections;
-                skipping.project_again(&mut p, &prev, &w, &settings);
-                let again = every.project(&mut q, &prev, &w, &settings);
-                assert!(again > 0, "seed {seed}: some pairs are projected again");
-                assert_eq!(skipping.timing.projections - before, again, "seed {seed}");
-                assert_eq!(p, q, "seed {seed}");
-            }
         }
     }
 }
