@@ -8,9 +8,9 @@
 //! candidate pairs (the narrow phase) and projects them (the response). The method
 //! (docs/self-contact.md says why):
 //! 1. **Collect when needed** ([`ClothContact::refresh`], at every XPBD substep and after every
-//!    force-based step): each point has a window, the box of its motion over the substep at the
-//!    last collection. While every point, less the cloth's mean motion since, stays within
-//!    [`SKIN`] of its window the candidates are complete and are kept; when one leaves, every
+//!    force-based step): each point has a window, the box (in world coordinates) of its motion
+//!    over the substep at the last collection. While every point stays within [`SKIN`] of its
+//!    window the candidates are complete and are kept; when one leaves, every
 //!    point is paired with every triangle not holding it, and every edge with every edge
 //!    sharing no point, whose boxes (the windows grown by half the thickness and the skin)
 //!    overlap, kept when the distance at the substep's start is within the thickness plus
@@ -907,6 +907,113 @@ pub(crate) fn unique_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::spring_runs::test_noise;
+    use glam::DQuat;
+
+    /// Two flat 10 × 10 sheets of 1 cm cells jittered across by up to 1 mm, one `gap` (m)
+    /// over the other and turned by 0.4 rad about the vertical (no edge of one near parallel
+    /// to the other's), as one contact: its positions and the contact of their triangles.
+    fn two_sheets(gap: f64) -> (Vec<DVec3>, ClothContact) {
+        let n = 10;
+        let mut seed = 11u64;
+        let mut pos = Vec::new();
+        for (turn, z) in [(0.0, 0.0), (0.4, gap)] {
+            let q = DQuat::from_rotation_z(turn);
+            for j in 0..n {
+                for i in 0..n {
+                    let jitter = DVec3::new(test_noise(&mut seed), test_noise(&mut seed), 0.0);
+                    let at = DVec3::new(i as f64 * 0.01, j as f64 * 0.01, 0.0) + jitter * 0.001;
+                    pos.push(q * at + DVec3::new(0.0, 0.0, z));
+                }
+            }
+        }
+        let mut triangles = crate::grid_triangles(n, n);
+        let upper: Vec<[u32; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|i| i + (n * n) as u32))
+            .collect();
+        triangles.extend(upper);
+        let contact = ClothContact::new(pos.len(), &triangles).unwrap();
+        (pos, contact)
+    }
+
+    /// The brute force of the candidates' completeness (module doc, 1.): after every check of
+    /// the windows, every point over a triangle of the other sheet and every two edges of the
+    /// two sheets whose closest points are interior, within the thickness, are candidates.
+    /// The sheets stay flat and more than half the thickness apart, their edges far from
+    /// parallel: the narrow phase leaves out a point beside a triangle in its plane (a
+    /// neighbour on its surface) and edges parallel when collected (no closest points).
+    #[test]
+    fn renewals_keep_every_pair_within_the_thickness() {
+        let settings = SelfContactSettings::default();
+        let h = settings.thickness;
+        let (base, mut contact) = two_sheets(2.0 * h);
+        let w = vec![1.0; base.len()];
+        let half = base.len() / 2;
+        let edges = contact.edges.clone();
+        let mut seed = 3u64;
+        let (mut drift, mut prev) = (base.clone(), base.clone());
+        let mut found = 0;
+        // each point drifts by up to 0.25 mm a substep across, the upper sheet sinks by
+        // 0.0175 thicknesses a substep to 0.6 thicknesses over the lower, and the whole turns
+        // (by 0.015 rad a substep, about 1 mm at the sheets' corners) and moves
+        let axis = DVec3::new(0.3, 1.0, 0.2).normalize();
+        let centre = DVec3::new(0.05, 0.05, 0.0);
+        for k in 1..=80 {
+            for (i, x) in drift.iter_mut().enumerate() {
+                *x += DVec3::new(test_noise(&mut seed), test_noise(&mut seed), 0.0) * 0.00025;
+                if i >= half {
+                    x.z -= 0.0175 * h;
+                }
+            }
+            let q = DQuat::from_axis_angle(axis, 0.015 * k as f64);
+            let shift = DVec3::new(0.003, 0.001, -0.002) * k as f64;
+            let now: Vec<DVec3> = drift
+                .iter()
+                .map(|x| q * (*x - centre) + centre + shift)
+                .collect();
+            contact.refresh(&prev, &now, &w, &settings);
+            let vf: Vec<(u32, u32)> = contact.vf.iter().map(|c| (c.point, c.triangle)).collect();
+            let ee: Vec<(u32, u32)> = contact.ee.iter().map(|c| (c.a, c.b)).collect();
+            for p in 0..base.len() {
+                for (t, tri) in contact.triangles.iter().enumerate() {
+                    if (p < half) == ((tri[0] as usize) < half) {
+                        continue;
+                    }
+                    let [a, b, c] = tri.map(|i| now[i as usize]);
+                    let Some(pt) = point_triangle(now[p], a, b, c) else {
+                        continue;
+                    };
+                    if pt.inside(0.0) && pt.distance.abs() < h {
+                        found += 1;
+                        let pair = (p as u32, t as u32);
+                        assert!(vf.contains(&pair), "substep {k}: {pair:?}");
+                    }
+                }
+            }
+            for (a, ea) in edges.iter().enumerate() {
+                for (b, eb) in edges.iter().enumerate().skip(a + 1) {
+                    if ((ea[0] as usize) < half) == ((eb[0] as usize) < half) {
+                        continue;
+                    }
+                    let [p0, p1, q0, q1] = [ea[0], ea[1], eb[0], eb[1]].map(|i| now[i as usize]);
+                    let Some((s, t)) = edge_edge(p0, p1, q0, q1) else {
+                        continue;
+                    };
+                    let interior = s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0;
+                    if interior && (p0.lerp(p1, s) - q0.lerp(q1, t)).length() < h {
+                        found += 1;
+                        let pair = (a as u32, b as u32);
+                        assert!(ee.contains(&pair), "substep {k}: {pair:?}");
+                    }
+                }
+            }
+            prev = now;
+        }
+        let t = contact.timing();
+        assert!(t.renewals > 10, "the test renews: {t:?}");
+        assert!(found > 1000, "pairs within the thickness: {found}");
+    }
 
     /// A free corner of weight `b` of a triangle whose other corners are held, under a held
     /// point `depth` too close: (the points' positions, inverse masses, the pair).
