@@ -930,8 +930,15 @@ impl BroadPhase {
     /// box [`BroadPhase::query`] of it reports, the same pairs, in another order: slot by slot,
     /// each slot's renewed boxes (sorted by lower corner) walked along the partner kind's runs
     /// ([`Columns::walk`]), a pair taken in the slot of the column holding the lowest corner of
-    /// its overlap; then the pairs with oversized boxes.
+    /// its overlap; then the pairs with oversized boxes. A pair of two renewed boxes is
+    /// reported once: from its point (point-triangle) or its lower edge (edge-edge), before
+    /// any test of the pair.
     pub(crate) fn renewed_pairs(&self, mut f: impl FnMut(usize, usize)) {
+        let mut f = |id: usize, other: usize| {
+            if !self.reported_by_other(self.kind(id), id, other) {
+                f(id, other);
+            }
+        };
         for k in [Kind::Point, Kind::Edge, Kind::Triangle] {
             let want = partner(k);
             let grid = self.grid(want);
@@ -942,8 +949,11 @@ impl BroadPhase {
                 let boxes = mine.run(s);
                 let mut hit = |e: &Entry, o: &Entry| {
                     let (id, other) = (e.id as usize, o.id as usize);
+                    if other == id || self.reported_by_other(k, id, other) {
+                        return;
+                    }
                     let (ca, cb) = e.overlap_column(o);
-                    if other != id && grid.slot(ca, cb) == s && self.overlap(id, other) {
+                    if grid.slot(ca, cb) == s && self.overlap(id, other) {
                         f(id, other);
                     }
                 };
@@ -965,6 +975,19 @@ impl BroadPhase {
                 }
             }
         }
+    }
+
+    /// Whether the pair of renewed box `id` (of kind `k`) and box `other` is reported from
+    /// `other`: both renewed, and `other` the point of a point-triangle pair or the lower of
+    /// two edges.
+    #[inline]
+    fn reported_by_other(&self, k: Kind, id: usize, other: usize) -> bool {
+        self.renewed[other]
+            && match k {
+                Kind::Point => false,
+                Kind::Edge => other < id,
+                Kind::Triangle => true,
+            }
     }
 
     /// Whether boxes `a` and `b` overlap (touching counts).
@@ -1038,11 +1061,17 @@ mod tests {
         got
     }
 
-    /// Every (renewed, other) pair the queries of the renewed boxes report, sorted.
+    /// Every (renewed, other) pair the queries of the renewed boxes report, a pair of two
+    /// renewed boxes once (as the walk takes it), sorted.
     fn renewed_queried(bp: &BroadPhase) -> Vec<(usize, usize)> {
         let mut got = Vec::new();
         for &a in bp.renewed() {
-            bp.query(a as usize, |b| got.push((a as usize, b)));
+            let a = a as usize;
+            bp.query(a, |b| {
+                if !bp.reported_by_other(bp.kind(a), a, b) {
+                    got.push((a, b));
+                }
+            });
         }
         got.sort_unstable();
         assert!(got.len() > 20, "{} pairs", got.len());

@@ -512,19 +512,11 @@ impl ClothContact {
             broad.point_triangle_pairs(|p, t| narrow.vertex_face(p, t, vf));
             broad.edge_pairs(|a, b| narrow.edge_edge(a, b, ee));
         } else {
+            // (a pair of two renewed boxes comes once)
             broad.renewed_pairs(|id, other| match broad.kind(id) {
                 Kind::Point => narrow.vertex_face(id, other, vf),
-                // a point renewed too was paired from its own boxes
-                Kind::Triangle => {
-                    if !broad.is_renewed(other) {
-                        narrow.vertex_face(other, id, vf);
-                    }
-                }
-                Kind::Edge => {
-                    if !broad.is_renewed(other) || other > id {
-                        narrow.edge_edge(id.min(other), id.max(other), ee);
-                    }
-                }
+                Kind::Triangle => narrow.vertex_face(other, id, vf),
+                Kind::Edge => narrow.edge_edge(id.min(other), id.max(other), ee),
             });
         }
         vf.sort_from(vf_kept);
