@@ -70,6 +70,7 @@
 mod box_grid;
 mod capsule;
 mod capsule_clearance;
+mod capsule_wide;
 mod cloth;
 mod cloth_contact;
 mod contact;

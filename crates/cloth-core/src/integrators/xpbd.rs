@@ -82,6 +82,7 @@
 use super::xpbd_team;
 use super::xpbd_tiles::TiledSweep;
 use crate::capsule::Capsule;
+use crate::capsule_wide::{CapsuleBoxes, MASK_CAPSULES};
 use crate::capsule_clearance::{
     ClearanceRange, Clearances, GROUPS, PerGroup, Travel, surface_move,
 };
@@ -91,6 +92,7 @@ use crate::forces::{SpringSet, wind_force};
 use crate::parallel::Pool;
 use crate::settings::{SimSettings, XpbdSettings};
 use crate::spring_runs::{BLOCK, RunLayout, SpringPass, maximal_runs};
+use crate::spring_runs_wide::Width;
 use crate::step::StepContext;
 use crate::strain_limit::StrainLimit;
 use crate::tethers::Tethers;
@@ -218,7 +220,7 @@ impl XpbdState {
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
             touches: vec![0; points],
-            capsules: Box::default(),
+            capsules: Box::new(ContactCapsules::new(Width::detect())),
             clearance: Box::new(Clearances::new(points)),
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
@@ -1136,9 +1138,21 @@ pub(super) struct ContactCapsules {
     shift: DVec3,
     /// The held points' mean position at the last pass that gave one, m.
     anchor: Option<DVec3>,
+    /// The boxes of `moved`, four at a time for the later passes.
+    boxes: CapsuleBoxes,
+    /// The vector unit of the passes (which the processor runs: [`Width::detect`]).
+    width: Width,
 }
 
 impl ContactCapsules {
+    /// No capsules yet; the passes run on the vector unit `width` (which the processor runs).
+    pub(super) fn new(width: Width) -> Self {
+        Self {
+            width,
+            ..Self::default()
+        }
+    }
+
     /// The `capsules` moved to `tau_end` (s after the frame start) with the contact `margin`
     /// (m), and those whose box meets the cloth's box `cloth_box` (m): once per contact pass
     /// (not once per point and pass); the first pass takes those near, the later ones every
@@ -1196,6 +1210,7 @@ impl ContactCapsules {
             }
         }
         self.moved.truncate(capsules.len());
+        self.boxes.fill(self.moved.iter().map(|c| (c.lo, c.hi)));
         for (g, &s) in step.iter().enumerate() {
             self.travel.add(g, s);
         }
@@ -1253,7 +1268,9 @@ impl ContactCapsules {
         PassCapsules {
             near: &self.near,
             all: &self.moved,
+            boxes: &self.boxes,
             far: self.far,
+            width: self.width,
         }
     }
 }
@@ -1265,9 +1282,13 @@ pub(super) struct PassCapsules<'a> {
     near: &'a [MovedCapsule],
     /// Every capsule (the later passes test these).
     all: &'a [MovedCapsule],
+    /// The boxes of `all`.
+    boxes: &'a CapsuleBoxes,
     /// Per group, a lower bound of the distance from the cloth's box to every capsule of the
     /// group not in `near`, m.
     far: PerGroup,
+    /// The vector unit the pass runs on.
+    width: Width,
 }
 
 /// The friction coefficient of a substep's capsule contact: the settings' in the first
@@ -1334,6 +1355,39 @@ fn project_contacts(
     }
 }
 
+/// Bit `j` set for each point `j` of the block `xs` (points `first..`) that `clear` reports
+/// surely outside every capsule ([`ClearanceRange::surely_outside`]); with `WIDE` four at a
+/// time (the same answers).
+#[inline(always)]
+fn surely_outside_block<const WIDE: bool>(clear: &ClearanceRange, first: usize, xs: &[DVec3]) -> u32 {
+    let mut sure = 0;
+    let mut j = 0;
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        while j + 4 <= xs.len() {
+            // SAFETY: `WIDE` only where the processor runs AVX2 (`contacts_in_range`).
+            sure |= unsafe { clear.surely_outside_four(first + j, &xs[j..j + 4]) } << j;
+            j += 4;
+        }
+    }
+    for (j, p) in xs.iter().enumerate().skip(j) {
+        sure |= u32::from(clear.surely_outside(first + j, *p)) << j;
+    }
+    sure
+}
+
+/// [`CapsuleBoxes::holding`] of `boxes` with the later passes' slack, with `WIDE` four at a
+/// time (the same mask).
+#[inline(always)]
+fn boxes_holding<const WIDE: bool>(boxes: &CapsuleBoxes, p: DVec3, from: usize, end: usize) -> u64 {
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        // SAFETY: `WIDE` only where the processor runs AVX2 (`contacts_in_range`).
+        return unsafe { boxes.holding_avx2(p, LATER_PASS_BOX_SLACK, from, end) };
+    }
+    boxes.holding(p, LATER_PASS_BOX_SLACK, from, end)
+}
+
 /// The points' box `pos` (m) and the mean position of the points of `state` that are not free
 /// (m; none without such points), in one pass.
 fn box_and_held_mean(pos: &[DVec3], state: &[PointState]) -> ((DVec3, DVec3), Option<DVec3>) {
@@ -1365,7 +1419,48 @@ fn box_and_held_mean(pos: &[DVec3], state: &[PointState]) -> ((DVec3, DVec3), Op
 /// (a point is re-tested once per push; a point that no capsule moved in a pass stays where it
 /// is in every later pass, so it stops there), each against every capsule whose widened box
 /// holds it.
+///
+/// On AVX2 the points' clearances are tested four at a time and the later passes' boxes four
+/// at a time (the same points and capsules tested in the same order: the same bits).
 pub(super) fn contacts_in_range(
+    caps: PassCapsules,
+    hmu: (f64, f64),
+    x: &mut [DVec3],
+    given: (&[PointState], &[DVec3]),
+    touches: &mut [u16],
+    clear: Option<ClearanceRange>,
+) {
+    match caps.width {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `width` came from `Width::detect`: the processor runs AVX2 (AVX-512F
+        // includes it).
+        Width::Avx2 | Width::Avx512 => unsafe {
+            contacts_in_range_avx2(caps, hmu, x, given, touches, clear)
+        },
+        _ => contacts_in_range_on::<false>(caps, hmu, x, given, touches, clear),
+    }
+}
+
+/// [`contacts_in_range`] on AVX2.
+///
+/// # Safety
+/// The processor runs AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn contacts_in_range_avx2(
+    caps: PassCapsules,
+    hmu: (f64, f64),
+    x: &mut [DVec3],
+    given: (&[PointState], &[DVec3]),
+    touches: &mut [u16],
+    clear: Option<ClearanceRange>,
+) {
+    contacts_in_range_on::<true>(caps, hmu, x, given, touches, clear);
+}
+
+/// [`contacts_in_range`], with `WIDE` on AVX2 (which the processor then runs).
+#[inline(always)]
+fn contacts_in_range_on<const WIDE: bool>(
     caps: PassCapsules,
     (h, mu): (f64, f64),
     x: &mut [DVec3],
@@ -1374,7 +1469,14 @@ pub(super) fn contacts_in_range(
     mut clear: Option<ClearanceRange>,
 ) {
     let (state, prev) = given;
-    let PassCapsules { near, all, far } = caps;
+    let PassCapsules {
+        near,
+        all,
+        boxes,
+        far,
+        ..
+    } = caps;
+    debug_assert_eq!(boxes.len(), all.len());
     touches.fill(0);
     // per test point and group, lower bounds of its distances to the group's capsules passed
     // so far (only with `clear`): squared from the point's box, m², and from the axes or the
@@ -1386,11 +1488,10 @@ pub(super) fn contacts_in_range(
         // the block's free points not surely outside every capsule
         let mut test = 0u32;
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        let sure = clear.as_ref().map_or(0, |c| surely_outside_block::<WIDE>(c, first, xs));
         for (j, p) in xs.iter().enumerate() {
             let i = first + j;
-            if state[i] != PointState::Free
-                || clear.as_ref().is_some_and(|c| c.surely_outside(i, *p))
-            {
+            if state[i] != PointState::Free || sure & (1 << j) != 0 {
                 continue;
             }
             test |= 1 << j;
@@ -1460,7 +1561,6 @@ pub(super) fn contacts_in_range(
             }
         }
     }
-    let slack = DVec3::splat(LATER_PASS_BOX_SLACK);
     for i in 0..x.len() {
         if touches[i] == 0 {
             continue;
@@ -1469,14 +1569,27 @@ pub(super) fn contacts_in_range(
         for _ in 1..CONTACT_PASSES {
             let mut any = false;
             for _ in 0..touches[i] {
-                for c in all {
-                    let p = x[i];
-                    let in_box = (p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all();
-                    if !(in_box && c.may_touch(p)) {
-                        continue;
-                    }
-                    if project_point(&c.capsule, &mut x[i], prev[i], h, mu).is_ok() {
-                        any = true;
+                // every capsule in order whose widened box holds the point where it is when
+                // the capsule's turn comes (the boxes after a push taken again)
+                for from in (0..all.len()).step_by(MASK_CAPSULES) {
+                    let end = (from + MASK_CAPSULES).min(all.len());
+                    let mut m = boxes_holding::<WIDE>(boxes, x[i], from, end);
+                    while m != 0 {
+                        let k = from + m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        let c = &all[k];
+                        if !c.may_touch(x[i]) {
+                            continue;
+                        }
+                        if project_point(&c.capsule, &mut x[i], prev[i], h, mu).is_ok() {
+                            any = true;
+                            m = match k + 1 {
+                                next if next < end => {
+                                    boxes_holding::<WIDE>(boxes, x[i], next, end) << (next - from)
+                                }
+                                _ => 0,
+                            };
+                        }
                     }
                 }
             }
