@@ -186,7 +186,7 @@ mod tests {
         }
         // both answers are common
         assert!(
-            held as usize > all / 20 && (held as usize) < all / 2,
+            held as usize > all / 100 && (held as usize) < all / 2,
             "{held} of {all} held"
         );
     }

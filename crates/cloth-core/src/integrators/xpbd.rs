@@ -82,10 +82,10 @@
 use super::xpbd_team;
 use super::xpbd_tiles::TiledSweep;
 use crate::capsule::Capsule;
-use crate::capsule_wide::{CapsuleBoxes, MASK_CAPSULES};
 use crate::capsule_clearance::{
     ClearanceRange, Clearances, GROUPS, PerGroup, Travel, surface_move,
 };
+use crate::capsule_wide::{CapsuleBoxes, MASK_CAPSULES};
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::cloth_contact::ClothContact;
 use crate::forces::{SpringSet, wind_force};
@@ -1359,7 +1359,11 @@ fn project_contacts(
 /// surely outside every capsule ([`ClearanceRange::surely_outside`]); with `WIDE` four at a
 /// time (the same answers).
 #[inline(always)]
-fn surely_outside_block<const WIDE: bool>(clear: &ClearanceRange, first: usize, xs: &[DVec3]) -> u32 {
+fn surely_outside_block<const WIDE: bool>(
+    clear: &ClearanceRange,
+    first: usize,
+    xs: &[DVec3],
+) -> u32 {
     let mut sure = 0;
     let mut j = 0;
     #[cfg(target_arch = "x86_64")]
@@ -1488,7 +1492,9 @@ fn contacts_in_range_on<const WIDE: bool>(
         // the block's free points not surely outside every capsule
         let mut test = 0u32;
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        let sure = clear.as_ref().map_or(0, |c| surely_outside_block::<WIDE>(c, first, xs));
+        let sure = clear
+            .as_ref()
+            .map_or(0, |c| surely_outside_block::<WIDE>(c, first, xs));
         for (j, p) in xs.iter().enumerate() {
             let i = first + j;
             if state[i] != PointState::Free || sure & (1 << j) != 0 {
@@ -1833,30 +1839,36 @@ mod tests {
         let moved = want.iter().zip(&x0).filter(|(a, b)| a != b).count();
         assert!(moved > 50, "{moved} points moved");
         // the whole range at once and in ranges of 100 (the pool's chunks), the cloth's box
-        // meeting every capsule
-        let mut got = x0.clone();
-        let mut touches = vec![0; x0.len()];
-        let every = PassCapsules {
-            near: &caps,
-            all: &caps,
-            far: [f64::INFINITY; GROUPS],
-        };
-        contacts_in_range(
-            every,
-            (h, mu),
-            &mut got,
-            (&state, &prev),
-            &mut touches,
-            None,
-        );
-        assert!(got == want, "the whole range");
-        let mut got = x0.clone();
-        for (k, x) in got.chunks_mut(100).enumerate() {
-            let r = k * 100..k * 100 + x.len();
-            let given = (&state[r.clone()], &prev[r.clone()]);
-            contacts_in_range(every, (h, mu), x, given, &mut touches[r], None);
+        // meeting every capsule, one by one and on the widest vector unit
+        let mut boxes = CapsuleBoxes::default();
+        boxes.fill(caps.iter().map(|c| (c.lo, c.hi)));
+        for width in [Width::Baseline, Width::detect()] {
+            let mut got = x0.clone();
+            let mut touches = vec![0; x0.len()];
+            let every = PassCapsules {
+                near: &caps,
+                all: &caps,
+                boxes: &boxes,
+                far: [f64::INFINITY; GROUPS],
+                width,
+            };
+            contacts_in_range(
+                every,
+                (h, mu),
+                &mut got,
+                (&state, &prev),
+                &mut touches,
+                None,
+            );
+            assert!(got == want, "the whole range, {width:?}");
+            let mut got = x0.clone();
+            for (k, x) in got.chunks_mut(100).enumerate() {
+                let r = k * 100..k * 100 + x.len();
+                let given = (&state[r.clone()], &prev[r.clone()]);
+                contacts_in_range(every, (h, mu), x, given, &mut touches[r], None);
+            }
+            assert!(got == want, "in ranges, {width:?}");
         }
-        assert!(got == want, "in ranges");
     }
 
     #[test]
@@ -1880,6 +1892,15 @@ mod tests {
                 0.07,
             ),
         ];
+        // one by one and on the widest vector unit (the clearances four at a time)
+        for width in [Width::Baseline, Width::detect()] {
+            skipping_passes_move_every_point_as_the_plain_pass_does(&base, width);
+        }
+    }
+
+    /// [`passes_that_skip_the_points_surely_outside_move_every_point_as_the_plain_pass_does`]
+    /// with the capsules `base` on the vector unit `width`.
+    fn skipping_passes_move_every_point_as_the_plain_pass_does(base: &[Capsule], width: Width) {
         let mut seed = 5u64;
         // in [-0.5, 0.5)
         let mut unit = || 0.5 * crate::spring_runs::test_noise(&mut seed);
@@ -1891,6 +1912,7 @@ mod tests {
         state[3] = PointState::Pinned;
         let (h, mu) = (1.0 / 600.0, 0.3);
         let mut st = XpbdState::new(n, &SpringSet::new(&Cloth::new()));
+        st.capsules.width = width;
         let rounds = 2 * REGROUP_PASSES as usize + 60;
         let mut skipped = 0;
         for round in 0..rounds {
@@ -1928,7 +1950,7 @@ mod tests {
             skipped += (0..n).filter(|&i| clear.surely_outside(i, x[i])).count();
             let given = (&state[..], &prev[..]);
             contacts_in_range(pass, (h, mu), &mut x, given, &mut st.touches, Some(clear));
-            assert!(x == want, "round {round}");
+            assert!(x == want, "round {round}, {width:?}");
         }
         let groups = &st.capsules.group_of;
         assert!(
