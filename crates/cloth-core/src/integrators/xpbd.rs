@@ -119,9 +119,6 @@ pub(crate) struct XpbdState {
     pub(super) inv_mass: Vec<f64>,
     /// Accumulated Lagrange multipliers `λ k h²` per spring (used with more than one iteration).
     lambda: Vec<f64>,
-    /// How often the first contact pass pushed each point out (the later passes re-test it as
-    /// often).
-    pub(super) touches: Vec<u16>,
     /// The capsules of the current contact pass (kept to reuse the allocation).
     pub(super) capsules: Box<ContactCapsules>,
     /// What the contact passes know of each point's distance to the capsules, so that a point
@@ -219,7 +216,6 @@ impl XpbdState {
             prev: vec![DVec3::ZERO; points],
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
-            touches: vec![0; points],
             capsules: Box::new(ContactCapsules::new(Width::detect())),
             clearance: Box::new(Clearances::new(points)),
             springs: colour_order(&springs.springs, points),
@@ -1338,19 +1334,18 @@ fn project_contacts(
         Some(pool) => pool.install(|| {
             let c = pool.chunk(pos.len(), 512);
             pos.par_chunks_mut(c)
-                .zip(st.touches.par_chunks_mut(c))
                 .zip(st.clearance.par_ranges(c, travel, shift))
                 .enumerate()
-                .for_each(|(k, ((x, touches), clear))| {
+                .for_each(|(k, (x, clear))| {
                     let r = k * c..k * c + x.len();
                     let given = (&state[r.clone()], &prev[r]);
-                    contacts_in_range(caps, (h, mu), x, given, touches, Some(clear));
+                    contacts_in_range(caps, (h, mu), x, given, Some(clear));
                 });
         }),
         None => {
             let clear = st.clearance.all(travel, shift);
             let given = (state, prev);
-            contacts_in_range(caps, (h, mu), pos, given, &mut st.touches, Some(clear));
+            contacts_in_range(caps, (h, mu), pos, given, Some(clear));
         }
     }
 }
@@ -1419,8 +1414,8 @@ fn box_and_held_mean(pos: &[DVec3], state: &[PointState]) -> ((DVec3, DVec3), Op
 /// box of the block's points left to test is skipped for the whole block (the block's box
 /// grows with every point a capsule moves, so it always holds them and the skip is exact), the
 /// others test each point's box, then the capsule itself, in capsule order; `touches` counts
-/// how often a point is pushed out. The later passes go point by point over the touched points
-/// (a point is re-tested once per push; a point that no capsule moved in a pass stays where it
+/// how often a point is pushed out. The later passes go point by point over the block's touched
+/// points (a point is re-tested once per push; a point that no capsule moved in a pass stays where it
 /// is in every later pass, so it stops there), each against every capsule whose widened box
 /// holds it.
 ///
@@ -1431,7 +1426,6 @@ pub(super) fn contacts_in_range(
     hmu: (f64, f64),
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
-    touches: &mut [u16],
     clear: Option<ClearanceRange>,
 ) {
     match caps.width {
@@ -1439,9 +1433,9 @@ pub(super) fn contacts_in_range(
         // SAFETY: `width` came from `Width::detect`: the processor runs AVX2 (AVX-512F
         // includes it).
         Width::Avx2 | Width::Avx512 => unsafe {
-            contacts_in_range_avx2(caps, hmu, x, given, touches, clear)
+            contacts_in_range_avx2(caps, hmu, x, given, clear)
         },
-        _ => contacts_in_range_on::<false>(caps, hmu, x, given, touches, clear),
+        _ => contacts_in_range_on::<false>(caps, hmu, x, given, clear),
     }
 }
 
@@ -1456,10 +1450,9 @@ unsafe fn contacts_in_range_avx2(
     hmu: (f64, f64),
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
-    touches: &mut [u16],
     clear: Option<ClearanceRange>,
 ) {
-    contacts_in_range_on::<true>(caps, hmu, x, given, touches, clear);
+    contacts_in_range_on::<true>(caps, hmu, x, given, clear);
 }
 
 /// [`contacts_in_range`], with `WIDE` on AVX2 (which the processor then runs).
@@ -1469,7 +1462,6 @@ fn contacts_in_range_on<const WIDE: bool>(
     (h, mu): (f64, f64),
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
-    touches: &mut [u16],
     mut clear: Option<ClearanceRange>,
 ) {
     let (state, prev) = given;
@@ -1481,7 +1473,6 @@ fn contacts_in_range_on<const WIDE: bool>(
         ..
     } = caps;
     debug_assert_eq!(boxes.len(), all.len());
-    touches.fill(0);
     // per test point and group, lower bounds of its distances to the group's capsules passed
     // so far (only with `clear`): squared from the point's box, m², and from the axes or the
     // exact test, m (each reset when the point is taken for a test)
@@ -1489,12 +1480,17 @@ fn contacts_in_range_on<const WIDE: bool>(
     let mut lower = [[f64::INFINITY; GROUPS]; CONTACT_BLOCK];
     for (b, xs) in x.chunks_mut(CONTACT_BLOCK).enumerate() {
         let first = b * CONTACT_BLOCK;
+        // how often the first pass pushed each point of the block out (the later passes
+        // re-test it as often)
+        let mut touches = [0u16; CONTACT_BLOCK];
         // the block's free points not surely outside every capsule
         let mut test = 0u32;
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        let sure = clear
-            .as_ref()
-            .map_or(0, |c| surely_outside_block::<WIDE>(c, first, xs));
+        // (no closure: it would not inline into the AVX2 caller)
+        let sure = match &clear {
+            Some(c) => surely_outside_block::<WIDE>(c, first, xs),
+            None => 0,
+        };
         for (j, p) in xs.iter().enumerate() {
             let i = first + j;
             if state[i] != PointState::Free || sure & (1 << j) != 0 {
@@ -1543,7 +1539,7 @@ fn contacts_in_range_on<const WIDE: bool>(
                 }
                 match project_point(&c.capsule, p, prev[i], h, mu) {
                     Ok(_) => {
-                        touches[i] += 1;
+                        touches[j] += 1;
                         (lo, hi) = (lo.min(*p), hi.max(*p));
                     }
                     Err(d) => lower[j][g] = lower[j][g].min(d),
@@ -1556,7 +1552,7 @@ fn contacts_in_range_on<const WIDE: bool>(
                 let j = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let i = first + j;
-                if touches[i] == 0 {
+                if touches[j] == 0 {
                     // outside every capsule near the cloth, and the others are `far`
                     let bound = std::array::from_fn(|g| {
                         let boxes = gap2[j][g].min(block_gap2[g]).sqrt();
@@ -1566,53 +1562,69 @@ fn contacts_in_range_on<const WIDE: bool>(
                 }
             }
         }
-    }
-    for i in 0..x.len() {
-        if touches[i] == 0 {
-            continue;
-        }
-        let mut outside = false;
-        for _ in 1..CONTACT_PASSES {
-            let mut any = false;
-            for _ in 0..touches[i] {
-                // every capsule in order whose widened box holds the point where it is when
-                // the capsule's turn comes (the boxes after a push taken again)
-                for from in (0..all.len()).step_by(MASK_CAPSULES) {
-                    let end = (from + MASK_CAPSULES).min(all.len());
-                    let mut m = boxes_holding::<WIDE>(boxes, x[i], from, end);
-                    while m != 0 {
-                        let k = from + m.trailing_zeros() as usize;
-                        m &= m - 1;
-                        let c = &all[k];
-                        if !c.may_touch(x[i]) {
-                            continue;
-                        }
-                        if project_point(&c.capsule, &mut x[i], prev[i], h, mu).is_ok() {
-                            any = true;
-                            m = match k + 1 {
-                                next if next < end => {
-                                    boxes_holding::<WIDE>(boxes, x[i], next, end) << (next - from)
-                                }
-                                _ => 0,
-                            };
-                        }
+        // the later passes, point by point (each sees only its own position and the
+        // capsules: the same as after every block's first pass)
+        for (j, &touches) in touches.iter().enumerate() {
+            if touches != 0 {
+                let i = first + j;
+                let outside =
+                    later_passes::<WIDE>((all, boxes), (h, mu), &mut xs[j], prev[i], touches);
+                if let Some(clear) = clear.as_mut() {
+                    if outside {
+                        clear.found(i, xs[j], [0.0; GROUPS]);
+                    } else {
+                        clear.unknown(i);
                     }
                 }
             }
-            if !any {
-                // a pass over every capsule moved it no more: outside them all
-                outside = true;
-                break;
-            }
-        }
-        if let Some(clear) = clear.as_mut() {
-            if outside {
-                clear.found(i, x[i], [0.0; GROUPS]);
-            } else {
-                clear.unknown(i);
-            }
         }
     }
+}
+
+/// The later passes of [`contacts_in_range`] on one point `x` (substep start `prev`) pushed
+/// out `touches` times by the first: whether a pass over every capsule (`all`, their
+/// `boxes`) left it where it was (outside them all).
+#[inline(always)]
+fn later_passes<const WIDE: bool>(
+    (all, boxes): (&[MovedCapsule], &CapsuleBoxes),
+    (h, mu): (f64, f64),
+    x: &mut DVec3,
+    prev: DVec3,
+    touches: u16,
+) -> bool {
+    for _ in 1..CONTACT_PASSES {
+        let mut any = false;
+        for _ in 0..touches {
+            // every capsule in order whose widened box holds the point where it is when
+            // the capsule's turn comes (the boxes after a push taken again)
+            for from in (0..all.len()).step_by(MASK_CAPSULES) {
+                let end = (from + MASK_CAPSULES).min(all.len());
+                let mut m = boxes_holding::<WIDE>(boxes, *x, from, end);
+                while m != 0 {
+                    let k = from + m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let c = &all[k];
+                    if !c.may_touch(*x) {
+                        continue;
+                    }
+                    if project_point(&c.capsule, x, prev, h, mu).is_ok() {
+                        any = true;
+                        m = match k + 1 {
+                            next if next < end => {
+                                boxes_holding::<WIDE>(boxes, *x, next, end) << (next - from)
+                            }
+                            _ => 0,
+                        };
+                    }
+                }
+            }
+        }
+        if !any {
+            // a pass over every capsule moved it no more: outside them all
+            return true;
+        }
+    }
+    false
 }
 
 #[cfg(test)]
@@ -1844,7 +1856,6 @@ mod tests {
         boxes.fill(caps.iter().map(|c| (c.lo, c.hi)));
         for width in [Width::Baseline, Width::detect()] {
             let mut got = x0.clone();
-            let mut touches = vec![0; x0.len()];
             let every = PassCapsules {
                 near: &caps,
                 all: &caps,
@@ -1852,20 +1863,13 @@ mod tests {
                 far: [f64::INFINITY; GROUPS],
                 width,
             };
-            contacts_in_range(
-                every,
-                (h, mu),
-                &mut got,
-                (&state, &prev),
-                &mut touches,
-                None,
-            );
+            contacts_in_range(every, (h, mu), &mut got, (&state, &prev), None);
             assert!(got == want, "the whole range, {width:?}");
             let mut got = x0.clone();
             for (k, x) in got.chunks_mut(100).enumerate() {
                 let r = k * 100..k * 100 + x.len();
                 let given = (&state[r.clone()], &prev[r.clone()]);
-                contacts_in_range(every, (h, mu), x, given, &mut touches[r], None);
+                contacts_in_range(every, (h, mu), x, given, None);
             }
             assert!(got == want, "in ranges, {width:?}");
         }
@@ -1949,7 +1953,7 @@ mod tests {
             let clear = st.clearance.all(travel, st.capsules.shift);
             skipped += (0..n).filter(|&i| clear.surely_outside(i, x[i])).count();
             let given = (&state[..], &prev[..]);
-            contacts_in_range(pass, (h, mu), &mut x, given, &mut st.touches, Some(clear));
+            contacts_in_range(pass, (h, mu), &mut x, given, Some(clear));
             assert!(x == want, "round {round}, {width:?}");
         }
         let groups = &st.capsules.group_of;
