@@ -70,7 +70,6 @@
 mod box_grid;
 mod capsule;
 mod capsule_clearance;
-mod capsule_wide;
 mod cloth;
 mod cloth_contact;
 mod contact;

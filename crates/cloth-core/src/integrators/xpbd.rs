@@ -85,14 +85,12 @@ use crate::capsule::Capsule;
 use crate::capsule_clearance::{
     ClearanceRange, Clearances, GROUPS, PerGroup, Travel, surface_move,
 };
-use crate::capsule_wide::{CapsuleBoxes, MASK_CAPSULES};
 use crate::cloth::{Cloth, PointState, Spring};
 use crate::cloth_contact::ClothContact;
 use crate::forces::{SpringSet, wind_force};
 use crate::parallel::Pool;
 use crate::settings::{SimSettings, XpbdSettings};
 use crate::spring_runs::{BLOCK, RunLayout, SpringPass, maximal_runs};
-use crate::spring_runs_wide::Width;
 use crate::step::StepContext;
 use crate::strain_limit::StrainLimit;
 use crate::tethers::Tethers;
@@ -119,6 +117,9 @@ pub(crate) struct XpbdState {
     pub(super) inv_mass: Vec<f64>,
     /// Accumulated Lagrange multipliers `λ k h²` per spring (used with more than one iteration).
     lambda: Vec<f64>,
+    /// How often the first contact pass pushed each point out (the later passes re-test it as
+    /// often).
+    pub(super) touches: Vec<u16>,
     /// The capsules of the current contact pass (kept to reuse the allocation).
     pub(super) capsules: Box<ContactCapsules>,
     /// What the contact passes know of each point's distance to the capsules, so that a point
@@ -216,7 +217,8 @@ impl XpbdState {
             prev: vec![DVec3::ZERO; points],
             inv_mass: vec![0.0; points],
             lambda: vec![0.0; springs.springs.len()],
-            capsules: Box::new(ContactCapsules::new(Width::detect())),
+            touches: vec![0; points],
+            capsules: Box::default(),
             clearance: Box::new(Clearances::new(points)),
             springs: colour_order(&springs.springs, points),
             sweep: TiledSweep::new(springs, points),
@@ -1134,21 +1136,9 @@ pub(super) struct ContactCapsules {
     shift: DVec3,
     /// The held points' mean position at the last pass that gave one, m.
     anchor: Option<DVec3>,
-    /// The boxes of `moved`, four at a time for the later passes.
-    boxes: CapsuleBoxes,
-    /// The vector unit of the passes (which the processor runs: [`Width::detect`]).
-    width: Width,
 }
 
 impl ContactCapsules {
-    /// No capsules yet; the passes run on the vector unit `width` (which the processor runs).
-    pub(super) fn new(width: Width) -> Self {
-        Self {
-            width,
-            ..Self::default()
-        }
-    }
-
     /// The `capsules` moved to `tau_end` (s after the frame start) with the contact `margin`
     /// (m), and those whose box meets the cloth's box `cloth_box` (m): once per contact pass
     /// (not once per point and pass); the first pass takes those near, the later ones every
@@ -1206,7 +1196,6 @@ impl ContactCapsules {
             }
         }
         self.moved.truncate(capsules.len());
-        self.boxes.fill(self.moved.iter().map(|c| (c.lo, c.hi)));
         for (g, &s) in step.iter().enumerate() {
             self.travel.add(g, s);
         }
@@ -1264,9 +1253,7 @@ impl ContactCapsules {
         PassCapsules {
             near: &self.near,
             all: &self.moved,
-            boxes: &self.boxes,
             far: self.far,
-            width: self.width,
         }
     }
 }
@@ -1278,13 +1265,9 @@ pub(super) struct PassCapsules<'a> {
     near: &'a [MovedCapsule],
     /// Every capsule (the later passes test these).
     all: &'a [MovedCapsule],
-    /// The boxes of `all`.
-    boxes: &'a CapsuleBoxes,
     /// Per group, a lower bound of the distance from the cloth's box to every capsule of the
     /// group not in `near`, m.
     far: PerGroup,
-    /// The vector unit the pass runs on.
-    width: Width,
 }
 
 /// The friction coefficient of a substep's capsule contact: the settings' in the first
@@ -1334,57 +1317,21 @@ fn project_contacts(
         Some(pool) => pool.install(|| {
             let c = pool.chunk(pos.len(), 512);
             pos.par_chunks_mut(c)
+                .zip(st.touches.par_chunks_mut(c))
                 .zip(st.clearance.par_ranges(c, travel, shift))
                 .enumerate()
-                .for_each(|(k, (x, clear))| {
+                .for_each(|(k, ((x, touches), clear))| {
                     let r = k * c..k * c + x.len();
                     let given = (&state[r.clone()], &prev[r]);
-                    contacts_in_range(caps, (h, mu), x, given, Some(clear));
+                    contacts_in_range(caps, (h, mu), x, given, touches, Some(clear));
                 });
         }),
         None => {
             let clear = st.clearance.all(travel, shift);
             let given = (state, prev);
-            contacts_in_range(caps, (h, mu), pos, given, Some(clear));
+            contacts_in_range(caps, (h, mu), pos, given, &mut st.touches, Some(clear));
         }
     }
-}
-
-/// Bit `j` set for each point `j` of the block `xs` (points `first..`) that `clear` reports
-/// surely outside every capsule ([`ClearanceRange::surely_outside`]); with `WIDE` four at a
-/// time (the same answers).
-#[inline(always)]
-fn surely_outside_block<const WIDE: bool>(
-    clear: &ClearanceRange,
-    first: usize,
-    xs: &[DVec3],
-) -> u32 {
-    let mut sure = 0;
-    let mut j = 0;
-    #[cfg(target_arch = "x86_64")]
-    if WIDE {
-        while j + 4 <= xs.len() {
-            // SAFETY: `WIDE` only where the processor runs AVX2 (`contacts_in_range`).
-            sure |= unsafe { clear.surely_outside_four(first + j, &xs[j..j + 4]) } << j;
-            j += 4;
-        }
-    }
-    for (j, p) in xs.iter().enumerate().skip(j) {
-        sure |= u32::from(clear.surely_outside(first + j, *p)) << j;
-    }
-    sure
-}
-
-/// [`CapsuleBoxes::holding`] of `boxes` with the later passes' slack, with `WIDE` four at a
-/// time (the same mask).
-#[inline(always)]
-fn boxes_holding<const WIDE: bool>(boxes: &CapsuleBoxes, p: DVec3, from: usize, end: usize) -> u64 {
-    #[cfg(target_arch = "x86_64")]
-    if WIDE {
-        // SAFETY: `WIDE` only where the processor runs AVX2 (`contacts_in_range`).
-        return unsafe { boxes.holding_avx2(p, LATER_PASS_BOX_SLACK, from, end) };
-    }
-    boxes.holding(p, LATER_PASS_BOX_SLACK, from, end)
 }
 
 /// The points' box `pos` (m) and the mean position of the points of `state` that are not free
@@ -1414,65 +1361,21 @@ fn box_and_held_mean(pos: &[DVec3], state: &[PointState]) -> ((DVec3, DVec3), Op
 /// box of the block's points left to test is skipped for the whole block (the block's box
 /// grows with every point a capsule moves, so it always holds them and the skip is exact), the
 /// others test each point's box, then the capsule itself, in capsule order; `touches` counts
-/// how often a point is pushed out. The later passes go point by point over the block's touched
-/// points (a point is re-tested once per push; a point that no capsule moved in a pass stays where it
+/// how often a point is pushed out. The later passes go point by point over the touched points
+/// (a point is re-tested once per push; a point that no capsule moved in a pass stays where it
 /// is in every later pass, so it stops there), each against every capsule whose widened box
 /// holds it.
-///
-/// On AVX2 the points' clearances are tested four at a time and the later passes' boxes four
-/// at a time (the same points and capsules tested in the same order: the same bits).
 pub(super) fn contacts_in_range(
-    caps: PassCapsules,
-    hmu: (f64, f64),
-    x: &mut [DVec3],
-    given: (&[PointState], &[DVec3]),
-    clear: Option<ClearanceRange>,
-) {
-    match caps.width {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `width` came from `Width::detect`: the processor runs AVX2 (AVX-512F
-        // includes it).
-        Width::Avx2 | Width::Avx512 => unsafe {
-            contacts_in_range_avx2(caps, hmu, x, given, clear)
-        },
-        _ => contacts_in_range_on::<false>(caps, hmu, x, given, clear),
-    }
-}
-
-/// [`contacts_in_range`] on AVX2.
-///
-/// # Safety
-/// The processor runs AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn contacts_in_range_avx2(
-    caps: PassCapsules,
-    hmu: (f64, f64),
-    x: &mut [DVec3],
-    given: (&[PointState], &[DVec3]),
-    clear: Option<ClearanceRange>,
-) {
-    contacts_in_range_on::<true>(caps, hmu, x, given, clear);
-}
-
-/// [`contacts_in_range`], with `WIDE` on AVX2 (which the processor then runs).
-#[inline(always)]
-fn contacts_in_range_on<const WIDE: bool>(
     caps: PassCapsules,
     (h, mu): (f64, f64),
     x: &mut [DVec3],
     given: (&[PointState], &[DVec3]),
+    touches: &mut [u16],
     mut clear: Option<ClearanceRange>,
 ) {
     let (state, prev) = given;
-    let PassCapsules {
-        near,
-        all,
-        boxes,
-        far,
-        ..
-    } = caps;
-    debug_assert_eq!(boxes.len(), all.len());
+    let PassCapsules { near, all, far } = caps;
+    touches.fill(0);
     // per test point and group, lower bounds of its distances to the group's capsules passed
     // so far (only with `clear`): squared from the point's box, m², and from the axes or the
     // exact test, m (each reset when the point is taken for a test)
@@ -1480,20 +1383,14 @@ fn contacts_in_range_on<const WIDE: bool>(
     let mut lower = [[f64::INFINITY; GROUPS]; CONTACT_BLOCK];
     for (b, xs) in x.chunks_mut(CONTACT_BLOCK).enumerate() {
         let first = b * CONTACT_BLOCK;
-        // how often the first pass pushed each point of the block out (the later passes
-        // re-test it as often)
-        let mut touches = [0u16; CONTACT_BLOCK];
         // the block's free points not surely outside every capsule
         let mut test = 0u32;
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        // (no closure: it would not inline into the AVX2 caller)
-        let sure = match &clear {
-            Some(c) => surely_outside_block::<WIDE>(c, first, xs),
-            None => 0,
-        };
         for (j, p) in xs.iter().enumerate() {
             let i = first + j;
-            if state[i] != PointState::Free || sure & (1 << j) != 0 {
+            if state[i] != PointState::Free
+                || clear.as_ref().is_some_and(|c| c.surely_outside(i, *p))
+            {
                 continue;
             }
             test |= 1 << j;
@@ -1539,7 +1436,7 @@ fn contacts_in_range_on<const WIDE: bool>(
                 }
                 match project_point(&c.capsule, p, prev[i], h, mu) {
                     Ok(_) => {
-                        touches[j] += 1;
+                        touches[i] += 1;
                         (lo, hi) = (lo.min(*p), hi.max(*p));
                     }
                     Err(d) => lower[j][g] = lower[j][g].min(d),
@@ -1552,7 +1449,7 @@ fn contacts_in_range_on<const WIDE: bool>(
                 let j = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let i = first + j;
-                if touches[j] == 0 {
+                if touches[i] == 0 {
                     // outside every capsule near the cloth, and the others are `far`
                     let bound = std::array::from_fn(|g| {
                         let boxes = gap2[j][g].min(block_gap2[g]).sqrt();
@@ -1562,69 +1459,41 @@ fn contacts_in_range_on<const WIDE: bool>(
                 }
             }
         }
-        // the later passes, point by point (each sees only its own position and the
-        // capsules: the same as after every block's first pass)
-        for (j, &touches) in touches.iter().enumerate() {
-            if touches != 0 {
-                let i = first + j;
-                let outside =
-                    later_passes::<WIDE>((all, boxes), (h, mu), &mut xs[j], prev[i], touches);
-                if let Some(clear) = clear.as_mut() {
-                    if outside {
-                        clear.found(i, xs[j], [0.0; GROUPS]);
-                    } else {
-                        clear.unknown(i);
-                    }
-                }
-            }
-        }
     }
-}
-
-/// The later passes of [`contacts_in_range`] on one point `x` (substep start `prev`) pushed
-/// out `touches` times by the first: whether a pass over every capsule (`all`, their
-/// `boxes`) left it where it was (outside them all).
-#[inline(always)]
-fn later_passes<const WIDE: bool>(
-    (all, boxes): (&[MovedCapsule], &CapsuleBoxes),
-    (h, mu): (f64, f64),
-    x: &mut DVec3,
-    prev: DVec3,
-    touches: u16,
-) -> bool {
-    for _ in 1..CONTACT_PASSES {
-        let mut any = false;
-        for _ in 0..touches {
-            // every capsule in order whose widened box holds the point where it is when
-            // the capsule's turn comes (the boxes after a push taken again)
-            for from in (0..all.len()).step_by(MASK_CAPSULES) {
-                let end = (from + MASK_CAPSULES).min(all.len());
-                let mut m = boxes_holding::<WIDE>(boxes, *x, from, end);
-                while m != 0 {
-                    let k = from + m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    let c = &all[k];
-                    if !c.may_touch(*x) {
+    let slack = DVec3::splat(LATER_PASS_BOX_SLACK);
+    for i in 0..x.len() {
+        if touches[i] == 0 {
+            continue;
+        }
+        let mut outside = false;
+        for _ in 1..CONTACT_PASSES {
+            let mut any = false;
+            for _ in 0..touches[i] {
+                for c in all {
+                    let p = x[i];
+                    let in_box = (p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all();
+                    if !(in_box && c.may_touch(p)) {
                         continue;
                     }
-                    if project_point(&c.capsule, x, prev, h, mu).is_ok() {
+                    if project_point(&c.capsule, &mut x[i], prev[i], h, mu).is_ok() {
                         any = true;
-                        m = match k + 1 {
-                            next if next < end => {
-                                boxes_holding::<WIDE>(boxes, *x, next, end) << (next - from)
-                            }
-                            _ => 0,
-                        };
                     }
                 }
             }
+            if !any {
+                // a pass over every capsule moved it no more: outside them all
+                outside = true;
+                break;
+            }
         }
-        if !any {
-            // a pass over every capsule moved it no more: outside them all
-            return true;
+        if let Some(clear) = clear.as_mut() {
+            if outside {
+                clear.found(i, x[i], [0.0; GROUPS]);
+            } else {
+                clear.unknown(i);
+            }
         }
     }
-    false
 }
 
 #[cfg(test)]
@@ -1851,28 +1720,30 @@ mod tests {
         let moved = want.iter().zip(&x0).filter(|(a, b)| a != b).count();
         assert!(moved > 50, "{moved} points moved");
         // the whole range at once and in ranges of 100 (the pool's chunks), the cloth's box
-        // meeting every capsule, one by one and on the widest vector unit
-        let mut boxes = CapsuleBoxes::default();
-        boxes.fill(caps.iter().map(|c| (c.lo, c.hi)));
-        for width in [Width::Baseline, Width::detect()] {
-            let mut got = x0.clone();
-            let every = PassCapsules {
-                near: &caps,
-                all: &caps,
-                boxes: &boxes,
-                far: [f64::INFINITY; GROUPS],
-                width,
-            };
-            contacts_in_range(every, (h, mu), &mut got, (&state, &prev), None);
-            assert!(got == want, "the whole range, {width:?}");
-            let mut got = x0.clone();
-            for (k, x) in got.chunks_mut(100).enumerate() {
-                let r = k * 100..k * 100 + x.len();
-                let given = (&state[r.clone()], &prev[r.clone()]);
-                contacts_in_range(every, (h, mu), x, given, None);
-            }
-            assert!(got == want, "in ranges, {width:?}");
+        // meeting every capsule
+        let mut got = x0.clone();
+        let mut touches = vec![0; x0.len()];
+        let every = PassCapsules {
+            near: &caps,
+            all: &caps,
+            far: [f64::INFINITY; GROUPS],
+        };
+        contacts_in_range(
+            every,
+            (h, mu),
+            &mut got,
+            (&state, &prev),
+            &mut touches,
+            None,
+        );
+        assert!(got == want, "the whole range");
+        let mut got = x0.clone();
+        for (k, x) in got.chunks_mut(100).enumerate() {
+            let r = k * 100..k * 100 + x.len();
+            let given = (&state[r.clone()], &prev[r.clone()]);
+            contacts_in_range(every, (h, mu), x, given, &mut touches[r], None);
         }
+        assert!(got == want, "in ranges");
     }
 
     #[test]
@@ -1896,15 +1767,6 @@ mod tests {
                 0.07,
             ),
         ];
-        // one by one and on the widest vector unit (the clearances four at a time)
-        for width in [Width::Baseline, Width::detect()] {
-            skipping_passes_move_every_point_as_the_plain_pass_does(&base, width);
-        }
-    }
-
-    /// [`passes_that_skip_the_points_surely_outside_move_every_point_as_the_plain_pass_does`]
-    /// with the capsules `base` on the vector unit `width`.
-    fn skipping_passes_move_every_point_as_the_plain_pass_does(base: &[Capsule], width: Width) {
         let mut seed = 5u64;
         // in [-0.5, 0.5)
         let mut unit = || 0.5 * crate::spring_runs::test_noise(&mut seed);
@@ -1916,7 +1778,6 @@ mod tests {
         state[3] = PointState::Pinned;
         let (h, mu) = (1.0 / 600.0, 0.3);
         let mut st = XpbdState::new(n, &SpringSet::new(&Cloth::new()));
-        st.capsules.width = width;
         let rounds = 2 * REGROUP_PASSES as usize + 60;
         let mut skipped = 0;
         for round in 0..rounds {
@@ -1953,8 +1814,8 @@ mod tests {
             let clear = st.clearance.all(travel, st.capsules.shift);
             skipped += (0..n).filter(|&i| clear.surely_outside(i, x[i])).count();
             let given = (&state[..], &prev[..]);
-            contacts_in_range(pass, (h, mu), &mut x, given, Some(clear));
-            assert!(x == want, "round {round}, {width:?}");
+            contacts_in_range(pass, (h, mu), &mut x, given, &mut st.touches, Some(clear));
+            assert!(x == want, "round {round}");
         }
         let groups = &st.capsules.group_of;
         assert!(

@@ -113,6 +113,7 @@ pub(super) fn step(
     let XpbdState {
         prev,
         inv_mass,
+        touches,
         capsules,
         sweep,
         damp,
@@ -136,6 +137,7 @@ pub(super) fn step(
         vel: Slice::new(cl.vel),
         prev: Slice::new(prev),
         inv_mass: Slice::new(inv_mass),
+        touches: Slice::new(touches),
         boxes: Slice::new(&mut boxes),
         serial: One::new(&mut serial),
     };
@@ -191,6 +193,7 @@ struct Shared<'a, 'b> {
     vel: Slice<'a, DVec3>,
     prev: Slice<'a, DVec3>,
     inv_mass: Slice<'a, f64>,
+    touches: Slice<'a, u16>,
     /// Per shifted tile, then for the first half of tile 0: the box of the points it swept
     /// last, m.
     boxes: Slice<'a, (DVec3, DVec3)>,
@@ -532,7 +535,7 @@ impl Progress {
                     let caps = shared.serial.read().capsules.pass();
                     let x = shared.pos.get(r.clone());
                     let own = (&state[r.clone()], shared.prev.read(r.clone()));
-                    contacts_in_range(caps, (h, mu), x, own, None);
+                    contacts_in_range(caps, (h, mu), x, own, shared.touches.get(r), None);
                 }
                 Item::Velocity { tile } => {
                     let r = sweep.tile_range(tile, points);
