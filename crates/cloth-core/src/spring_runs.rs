@@ -525,14 +525,24 @@ fn block(v: &[f64], c: usize) -> &[f64; BLOCK] {
     v[c..c + BLOCK].try_into().expect("a block of constants")
 }
 
+/// `(1/|d|, 1/|d|²)` from `l2 = |d|²`, as `(sqrt(l2) q, q)` with `q = 1/l2`: the square root
+/// and the division side by side, not one waiting for the other (the vector blocks of
+/// `spring_runs_wide` wait on them: session 12). Within 1.5 ulp of `1/|d|` (three correctly
+/// rounded operations; tested), one rounding more than `1 / sqrt(l2)`.
+#[inline(always)]
+fn inverse_length(l2: f64) -> (f64, f64) {
+    let q = 1.0 / l2;
+    (l2.sqrt() * q, q)
+}
+
 /// The force coefficient `c` of a spring with `f_a = c d`, `f_b = -c d`, from `l2 = |d|²`,
 /// `r = Δv·d` and its constants: `k (1 - L/|d|)` undamped, `k (1 - L/|d|) + c_d r/|d|²` with a
-/// dashpot; 0 for a spring of zero length.
+/// dashpot (its `1/|d|` and `1/|d|²` from [`inverse_length`]); 0 for a spring of zero length.
 #[inline(always)]
 fn coefficient<const DAMPED: bool>(l2: f64, r: f64, rest: f64, k: f64, damping: f64) -> f64 {
     let c = if DAMPED {
-        let inv = 1.0 / l2.sqrt();
-        k * (1.0 - rest * inv) + damping * (r * inv * inv)
+        let (inv, q) = inverse_length(l2);
+        k * (1.0 - rest * inv) + damping * (r * q)
     } else {
         k * (1.0 - rest / l2.sqrt())
     };
@@ -714,6 +724,42 @@ mod tests {
             out[b] -= f;
         }
         out
+    }
+
+    /// The relative error of `y` as `1 / sqrt(l2)`, from the residual `y² l2 - 1` (twice the
+    /// error) taken with fused multiply-adds so that it is exact to far below an ulp.
+    fn inverse_root_error(y: f64, l2: f64) -> f64 {
+        let p = y * y;
+        let p_low = y.mul_add(y, -p);
+        0.5 * (p.mul_add(l2, -1.0) + p_low * l2)
+    }
+
+    /// `inverse_length` over spring lengths of 1 µm to 10 m (log-spaced and jittered): `1/|d|`
+    /// within 1.5 ε of the truth (three roundings of ε/2; ε = 2^-52), `1 / sqrt(l2)` within ε.
+    #[test]
+    fn the_inverse_length_is_within_a_few_ulp() {
+        let (mut worst, mut worst_reference) = (0.0_f64, 0.0_f64);
+        let mut seed = 3;
+        let n = 200_000;
+        for i in 0..n {
+            let t = (i as f64 + 0.5 * (test_noise(&mut seed) + 1.0)) / n as f64;
+            let len = 1e-6 * 1e7_f64.powf(t);
+            let l2 = len * len;
+            let (inv, _) = inverse_length(l2);
+            worst = worst.max(inverse_root_error(inv, l2).abs());
+            worst_reference = worst_reference.max(inverse_root_error(1.0 / l2.sqrt(), l2).abs());
+        }
+        assert!(worst <= 1.5 * f64::EPSILON, "{worst:e}");
+        assert!(worst_reference <= f64::EPSILON, "{worst_reference:e}");
+        // one rounding more than `1 / sqrt(l2)` shows
+        assert!(worst > worst_reference, "{worst:e} {worst_reference:e}");
+        println!(
+            "max relative error of 1/|d|: {:.3} ε (1 / sqrt(l2): {:.3} ε)",
+            worst / f64::EPSILON,
+            worst_reference / f64::EPSILON
+        );
+        // a zero length gives what the coefficient's `l2 > 0.0` masks
+        assert_eq!(coefficient::<true>(0.0, 0.0, 0.01, 10.0, 0.1), 0.0);
     }
 
     #[test]

@@ -188,10 +188,12 @@ unsafe fn add_avx2<const DAMPED: bool>(
 /// `vperm2f128` and three in-lane shuffles, the four square roots and divisions done in one
 /// 256-bit instruction each (the compiled loop did them two lanes at a time, at half the
 /// divider's throughput on Zen 3), and the coefficients spread back over the interleaved form
-/// by one `vpermpd` a register. Along a run each block's coefficients are computed before the
-/// previous block's forces are added: a block done whole, from loads to stores, is one chain
-/// of about 75 cycles (square root, division) that the processor could not overlap with the
-/// next, so the divider waited for the stores and the stores for the divider.
+/// by one `vpermpd` a register. Along a run the coefficients run ahead of the forces (the
+/// lengths two blocks ahead, the square roots and divisions one block ahead: `run_wide`): a
+/// block done whole, from loads to stores, is one chain of about 75 cycles (square root,
+/// division) that the processor could not overlap with the next, so the divider waited for
+/// the stores and the stores for the divider. Damped, `1/|d|` is `sqrt(l2) (1 / l2)` (the
+/// square root and the division side by side, not one after the other), as in the scalar loop.
 ///
 /// The row runs (offsets 1 and 2) do not store a block's `a` ends and load them back shifted
 /// as its `b` ends: on Zen 3 a load that overlaps part of a just-stored register cannot take
@@ -335,49 +337,142 @@ pub(crate) mod avx2 {
         consts: [&[f64]; 3],
         valid: usize,
     ) -> [__m256d; 2] {
+        // SAFETY: the caller's.
+        unsafe {
+            let lengths = lengths::<DAMPED>(pos, vel, a, b);
+            let roots = roots::<DAMPED>(&lengths, consts, valid);
+            finish::<DAMPED>(&lengths, &roots, consts, valid)
+        }
+    }
+
+    /// The squared lengths `l2` and (damped) `Δv·d` of the eight springs `(a + j, b + j)`,
+    /// four lanes a register: the first stage of [`coefficients`].
+    ///
+    /// # Safety
+    /// As [`coefficients`].
+    #[inline(always)]
+    unsafe fn lengths<const DAMPED: bool>(
+        pos: &[DVec3],
+        vel: &[DVec3],
+        a: usize,
+        b: usize,
+    ) -> Lengths {
+        debug_assert!(a.max(b) + BLOCK <= pos.len() && (!DAMPED || vel.len() >= pos.len()));
+        let mut out = Lengths::ZERO;
+        for g in 0..2 {
+            let (pa, pb) = (a + 4 * g, b + 4 * g);
+            // SAFETY: points `pa..pa + 4` and `pb..pb + 4` are inside `pos` and, when damped,
+            // `vel` (the caller's); the processor runs AVX2.
+            unsafe {
+                let d = split(sub3(load(pos.as_ptr().add(pb)), load(pos.as_ptr().add(pa))));
+                out.l2[g] = dot(d, d);
+                if DAMPED {
+                    let dv = sub3(load(vel.as_ptr().add(pb)), load(vel.as_ptr().add(pa)));
+                    out.r[g] = dot(split(dv), d);
+                }
+            }
+        }
+        out
+    }
+
+    /// The first `valid` of a block's constants from `c` (lanes past `valid` zero, not read).
+    ///
+    /// # Safety
+    /// The processor runs AVX2; `v` holds `valid.min(c + 4)` f64.
+    #[inline(always)]
+    unsafe fn get(v: &[f64], c: usize, valid: usize) -> __m256d {
+        // SAFETY: the caller's (masked lanes are not read).
+        unsafe {
+            if valid >= c + 4 {
+                _mm256_loadu_pd(v.as_ptr().add(c))
+            } else {
+                let m = _mm256_cmpgt_epi64(
+                    _mm256_set1_epi64x((valid.max(c) - c) as i64),
+                    _mm256_setr_epi64x(0, 1, 2, 3),
+                );
+                _mm256_maskload_pd(v.as_ptr().wrapping_add(c), m)
+            }
+        }
+    }
+
+    /// The divider's stage of [`coefficients`], as `inverse_length` in
+    /// [`crate::spring_runs`]: damped, the square root and the division `1 / l2` side by side
+    /// (`inv` = `sqrt(l2) (1 / l2)`, `rq` = `r (1 / l2)`); undamped, `inv` = `rest / sqrt(l2)`.
+    ///
+    /// # Safety
+    /// The processor runs AVX2; each constant slice holds the first `valid` springs' (asserted).
+    #[inline(always)]
+    unsafe fn roots<const DAMPED: bool>(
+        lengths: &Lengths,
+        consts: [&[f64]; 3],
+        valid: usize,
+    ) -> Roots {
+        let valid = valid.min(BLOCK);
+        assert!(consts[0].len() >= valid, "constants out of range");
+        // SAFETY: the caller's; `c..valid` is inside `rest` (asserted).
+        unsafe {
+            let mut out = Roots {
+                inv: [_mm256_setzero_pd(); 2],
+                rq: [_mm256_setzero_pd(); 2],
+            };
+            for g in 0..2 {
+                let l2 = lengths.l2[g];
+                if DAMPED {
+                    let q = _mm256_div_pd(_mm256_set1_pd(1.0), l2);
+                    out.inv[g] = _mm256_mul_pd(_mm256_sqrt_pd(l2), q);
+                    out.rq[g] = _mm256_mul_pd(lengths.r[g], q);
+                } else {
+                    out.inv[g] = _mm256_div_pd(get(consts[0], 4 * g, valid), _mm256_sqrt_pd(l2));
+                }
+            }
+            out
+        }
+    }
+
+    /// A block's results of [`roots`], four lanes a register.
+    struct Roots {
+        /// `1 / |d|` damped, `rest / |d|` undamped.
+        inv: [__m256d; 2],
+        /// `Δv·d / |d|²` (damped).
+        rq: [__m256d; 2],
+    }
+
+    /// The last stage of [`coefficients`]: the coefficients from the lengths and the roots
+    /// ([`roots`]).
+    ///
+    /// # Safety
+    /// As [`roots`].
+    #[inline(always)]
+    unsafe fn finish<const DAMPED: bool>(
+        lengths: &Lengths,
+        roots: &Roots,
+        consts: [&[f64]; 3],
+        valid: usize,
+    ) -> [__m256d; 2] {
         let [rest, k, damping] = consts;
         let valid = valid.min(BLOCK);
-        debug_assert!(a.max(b) + BLOCK <= pos.len() && (!DAMPED || vel.len() >= pos.len()));
         assert!(
             rest.len() >= valid && k.len() >= valid && (!DAMPED || damping.len() >= valid),
             "constants out of range"
         );
-        // SAFETY (every intrinsic and load below): the processor runs AVX2 (the caller's);
-        // points `pa..pa + 4` and `pb..pb + 4` are inside `pos` and, when damped, `vel` (the
-        // caller's), and `c..valid` inside each constant slice (asserted; masked lanes are not
-        // read).
+        // SAFETY (every intrinsic and load below): the processor runs AVX2 (the caller's),
+        // and `c..valid` is inside each constant slice (asserted; masked lanes are not read).
         unsafe {
             let one = _mm256_set1_pd(1.0);
             let mut coefs = [_mm256_setzero_pd(); 2];
             for (g, coef) in coefs.iter_mut().enumerate() {
-                let (pa, pb, c) = (a + 4 * g, b + 4 * g, 4 * g);
-                let get = |v: &[f64]| {
-                    if valid >= c + 4 {
-                        _mm256_loadu_pd(v.as_ptr().add(c))
-                    } else {
-                        let m = _mm256_cmpgt_epi64(
-                            _mm256_set1_epi64x((valid.max(c) - c) as i64),
-                            _mm256_setr_epi64x(0, 1, 2, 3),
-                        );
-                        _mm256_maskload_pd(v.as_ptr().wrapping_add(c), m)
-                    }
-                };
-                let d = split(sub3(load(pos.as_ptr().add(pb)), load(pos.as_ptr().add(pa))));
-                let l2 = dot(d, d);
-                let (rest, k) = (get(rest), get(k));
+                let (c, l2, inv) = (4 * g, lengths.l2[g], roots.inv[g]);
+                let k = get(k, c, valid);
                 let c = if DAMPED {
-                    let dv = sub3(load(vel.as_ptr().add(pb)), load(vel.as_ptr().add(pa)));
-                    let r = dot(split(dv), d);
-                    let inv = _mm256_div_pd(one, _mm256_sqrt_pd(l2));
                     _mm256_add_pd(
-                        _mm256_mul_pd(k, _mm256_sub_pd(one, _mm256_mul_pd(rest, inv))),
-                        _mm256_mul_pd(get(damping), _mm256_mul_pd(_mm256_mul_pd(r, inv), inv)),
+                        _mm256_mul_pd(
+                            k,
+                            _mm256_sub_pd(one, _mm256_mul_pd(get(rest, c, valid), inv)),
+                        ),
+                        _mm256_mul_pd(get(damping, c, valid), roots.rq[g]),
                     )
                 } else {
-                    _mm256_mul_pd(
-                        k,
-                        _mm256_sub_pd(one, _mm256_div_pd(rest, _mm256_sqrt_pd(l2))),
-                    )
+                    _mm256_mul_pd(k, _mm256_sub_pd(one, inv))
                 };
                 // a spring of zero length (or a NaN one) exerts none, as `l2 > 0.0` in the
                 // scalar loop (the mask's zero lanes are +0.0)
@@ -385,6 +480,19 @@ pub(crate) mod avx2 {
             }
             coefs
         }
+    }
+
+    /// A block's squared lengths and (damped) `Δv·d`, four lanes a register.
+    #[derive(Clone, Copy)]
+    struct Lengths {
+        l2: [__m256d; 2],
+        r: [__m256d; 2],
+    }
+
+    impl Lengths {
+        /// Zero lanes.
+        // SAFETY: all-zero bits are a valid `__m256d` (+0.0 lanes).
+        const ZERO: Self = unsafe { std::mem::zeroed() };
     }
 
     /// Four values, one a point, spread over the interleaved form of four points (c0 c0 c0 c1,
@@ -572,8 +680,12 @@ pub(crate) mod avx2 {
         *prev = f;
     }
 
-    /// One run, block by block with each block's coefficients computed before the previous
-    /// block's forces are added, then its tail. `CARRY` 0: any offset, each block's `a` ends then
+    /// One run, block by block, then its tail. The coefficients ([`coefficients`]' three
+    /// stages) run ahead of the forces: each step starts the next block's square roots and
+    /// divisions on lengths taken a step before (ready, so the divider starts at once), takes
+    /// the lengths of the block after it while they run, finishes the next block's
+    /// coefficients and adds this block's forces (session 12: a block's coefficients begun
+    /// from its loads had the divider wait on them, and the forces on the divider). `CARRY` 0: any offset, each block's `a` ends then
     /// its `b` ends ([`add_sub`]); 1 or 2: the run's offset, each block through [`carried`],
     /// the last block's updates of its last `CARRY` `b` ends made after it and the tail as a
     /// block of eight in the one-by-one order.
@@ -595,44 +707,53 @@ pub(crate) mod avx2 {
         let full = len / BLOCK * BLOCK;
         let mut prev = [_mm256_setzero_pd(); 6];
         let blocks = full / BLOCK;
-        let coefficients_of = |i: usize| {
-            let (p, [rest, k, damping]) = (first + BLOCK * i, layout.consts(start + BLOCK * i));
-            // SAFETY: the run's points `first..first + offset + len` are inside `pos`, `vel`
-            // and `out` (asserted), and so those of its full blocks.
-            unsafe {
-                coefficients::<DAMPED>(
-                    pos,
-                    vel,
-                    p,
-                    p + offset,
-                    [rest.as_slice(), k, damping],
-                    BLOCK,
-                )
-            }
+        let consts_of = |i: usize| {
+            let [rest, k, damping] = layout.consts(start + BLOCK * i);
+            [rest.as_slice(), k, damping]
+        };
+        // SAFETY: the run's points `first..first + offset + len` are inside `pos`, `vel` and
+        // `out` (asserted), and so those of its full blocks.
+        let lengths_of = |i: usize| unsafe {
+            let p = first + BLOCK * i;
+            lengths::<DAMPED>(pos, vel, p, p + offset)
         };
         let mut coef = [_mm256_setzero_pd(); 2];
+        let mut ahead = Lengths::ZERO;
         if blocks > 0 {
-            coef = coefficients_of(0);
+            ahead = lengths_of(0);
+            // SAFETY: as above.
+            unsafe {
+                let roots = roots::<DAMPED>(&ahead, consts_of(0), BLOCK);
+                coef = finish::<DAMPED>(&ahead, &roots, consts_of(0), BLOCK);
+            }
+            if blocks > 1 {
+                ahead = lengths_of(1);
+            }
         }
         for i in 0..blocks {
-            // the next block's coefficients before this block's forces: the divider works on
-            // one while the other ports add the other
-            let next = if i + 1 < blocks {
-                coefficients_of(i + 1)
-            } else {
-                coef
-            };
             let p = first + BLOCK * i;
             // SAFETY: as above.
             unsafe {
+                let next = if i + 1 < blocks {
+                    // the roots of the next block first (their lengths are ready), then the
+                    // lengths of the one after, while the divider works
+                    let roots = roots::<DAMPED>(&ahead, consts_of(i + 1), BLOCK);
+                    let now = ahead;
+                    if i + 2 < blocks {
+                        ahead = lengths_of(i + 2);
+                    }
+                    finish::<DAMPED>(&now, &roots, consts_of(i + 1), BLOCK)
+                } else {
+                    coef
+                };
                 let f = forces(pos, p, p + offset, coef);
                 if CARRY == 0 {
                     add_sub(pass.out, p, p + offset, &f, &f);
                 } else {
                     carried::<CARRY>(pass.out, p, &mut prev, f);
                 }
+                coef = next;
             }
-            coef = next;
         }
         let (a, m) = (first + full, len - full);
         if CARRY == 0 {
@@ -1021,10 +1142,12 @@ mod avx512 {
             let dv = unsafe { sub3(load(vel.as_ptr().add(b), m), load(vel.as_ptr().add(a), m)) };
             let dv = split(dv);
             let r = dot(dv, d);
-            let inv = _mm512_div_pd(one, _mm512_sqrt_pd(l2));
+            // the square root and the division side by side (`inverse_length`)
+            let q = _mm512_div_pd(one, l2);
+            let inv = _mm512_mul_pd(_mm512_sqrt_pd(l2), q);
             _mm512_add_pd(
                 _mm512_mul_pd(k, _mm512_sub_pd(one, _mm512_mul_pd(rest, inv))),
-                _mm512_mul_pd(damping, _mm512_mul_pd(_mm512_mul_pd(r, inv), inv)),
+                _mm512_mul_pd(damping, _mm512_mul_pd(r, q)),
             )
         } else {
             _mm512_mul_pd(
