@@ -71,7 +71,13 @@ struct Passes {
     /// in the order of `springs` (the passes read these, not `springs`).
     consts: Vec<LimitConsts>,
     /// Each spring's `((1 + 3 ε) L)²`, the later pairs' trigger ([`FOLLOW_UP_TRIGGER`]),
-    /// infinite as `over2`, m² (apart: only the later pairs read it).
+    /// infinite as `over2` and for a spring at a free point with two or more springs to held
+    /// points, m² (apart: only the later pairs read it). Such a point (on a skirt, a ring
+    /// between two stitched rows held farther apart than its two springs' limits) cannot bring
+    /// both springs to the limit: each later pass shortened one and stretched the other again
+    /// (on the default project one stayed ~1 % over the limit after eight pairs), and
+    /// on the default project those springs were 80 % of what the later pairs looked at,
+    /// for no change any figure sees; the first pair still shortens them.
     follow2: Vec<f64>,
     /// The strain and inverse masses `consts` were computed for (recomputed when either
     /// changes: no division by the masses in the passes).
@@ -88,7 +94,8 @@ struct Passes {
     /// Scratch of the full passes that leave marks, one entry per point: the lowest index of
     /// a spring at it shortened in the pass back ([`StrainLimit::full_pass_back_marked`],
     /// `u32::MAX`: none), or one more than the highest in the pass down
-    /// ([`StrainLimit::full_follow_pass_marked`], 0: none).
+    /// ([`StrainLimit::full_follow_pass_marked`], 0: none); in [`StrainLimit::prepare`], each
+    /// free point's number of springs to held points.
     shortened_at: Vec<u32>,
 }
 
@@ -476,8 +483,16 @@ impl StrainLimit {
             springs,
             consts,
             follow2,
+            shortened_at: held_next,
             ..
         } = &mut *self.gs;
+        // each free point's number of springs to a held point
+        held_next.fill(0);
+        for s in springs.iter() {
+            let (a, b) = (s.a as usize, s.b as usize);
+            held_next[a] += (w[a] != 0.0 && w[b] == 0.0) as u32;
+            held_next[b] += (w[b] != 0.0 && w[a] == 0.0) as u32;
+        }
         for ((c, f2), s) in consts
             .iter_mut()
             .zip(follow2.iter_mut())
@@ -488,6 +503,7 @@ impl StrainLimit {
             let most = (1.0 + strain) * s.rest_length;
             let follow = (1.0 + FOLLOW_UP_TRIGGER * strain) * s.rest_length;
             let ends = [s.a, s.b];
+            let between_held = held_next[s.a as usize] >= 2 || held_next[s.b as usize] >= 2;
             (*c, *f2) = if wsum == 0.0 {
                 let c = LimitConsts {
                     ends,
@@ -503,7 +519,12 @@ impl StrainLimit {
                     over2: most * most,
                     share: [wa / wsum, wb / wsum],
                 };
-                (c, follow * follow)
+                let f2 = if between_held {
+                    f64::INFINITY
+                } else {
+                    follow * follow
+                };
+                (c, f2)
             };
         }
     }
@@ -850,6 +871,34 @@ mod tests {
         let mut slack = start.clone();
         sl.project(0.05, 16, true, &w, &mut slack);
         assert_eq!(slack, start);
+    }
+
+    #[test]
+    fn the_later_pairs_leave_a_point_between_held_points_to_the_first() {
+        // 0 and 2 held 2.5 apart, 1 free between them on springs of rest 1: both springs cannot
+        // be within the limit; 3 hangs free from 2 on a spring 10 % long
+        let mut c = Cloth::new();
+        for x in [0.0, 1.25, 2.5, 3.6] {
+            c.add_point(DVec3::new(x, 0.0, 0.0), 1.0);
+        }
+        let p = SpringParams {
+            stiffness: 10.0,
+            damping: 0.0,
+        };
+        for k in 0..3 {
+            c.add_spring_with_rest(k, k + 1, SpringKind::Structural, p, 1.0);
+        }
+        let w = [0.0, 1.0, 0.0, 1.0];
+        let mut sl = StrainLimit::new(&c);
+        let mut one = c.positions().to_vec();
+        sl.project(0.001, 1, false, &w, &mut one);
+        let mut eight = c.positions().to_vec();
+        sl.project(0.001, 8, false, &w, &mut eight);
+        // the first pair moved the point between, the later ones left it there
+        assert_ne!(one[1], c.positions()[1]);
+        assert_eq!(eight[1], one[1]);
+        // the free end with one held neighbour is brought to the limit by the first pair
+        assert!((eight[3].x - 2.5 - 1.001).abs() < 1e-9, "{}", eight[3].x);
     }
 
     /// The Gauss-Seidel pairs over every spring in every pass, the later pairs with the
