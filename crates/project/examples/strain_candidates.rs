@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release -p project --example strain_candidates -- [SECONDS] [NAME...]`
 //! (from the repository root; the names are those printed by `--list`, or `default/N/P`: the
-//! default with N substeps a frame and P pairs of passes after the contact; all when none given).
+//! default with N substeps a frame and P pairs of passes after the contact, or
+//! `default/N/P/L`: that with the strain limit L per cent; all when none given).
 
 use project::{Project, Scene};
 use std::path::Path;
@@ -130,7 +131,8 @@ const CANDIDATES: [Candidate; 20] = [
 
 /// A candidate named `default/SUBSTEPS/CONTACT_PASSES` (e.g. `default/8/6`): the default
 /// project's settings with `SUBSTEPS` substeps a 60 Hz frame and that many pairs of strain-limit
-/// passes after the contact.
+/// passes after the contact; `default/SUBSTEPS/CONTACT_PASSES/LIMIT` (e.g. `default/6/4/0.08`)
+/// also with the strain limit `LIMIT` per cent.
 fn custom(name: &str) -> Option<(String, cloth_core::XpbdSettings)> {
     let mut parts = name.strip_prefix("default/")?.split('/');
     let substeps: f64 = parts.next()?.parse().ok()?;
@@ -138,6 +140,10 @@ fn custom(name: &str) -> Option<(String, cloth_core::XpbdSettings)> {
     let mut x = Project::default().simulation.solver.xpbd;
     x.max_substep = 1.0 / (60.0 * substeps);
     x.strain_limit_contact_passes = Some(contact_passes);
+    if let Some(limit) = parts.next() {
+        let percent: f64 = limit.parse().ok()?;
+        x.strain_limit = Some(percent / 100.0);
+    }
     Some((name.to_string(), x))
 }
 
