@@ -191,7 +191,7 @@ pub const DEFAULT_INTEGRATOR: cloth_core::Integrator = cloth_core::Integrator::X
 /// 1/600 s before session 11). With the capsule contact after the strain limit's round after
 /// contact without friction (cloth-core's `contact_friction`) 7 substeps keep the default
 /// skirt's strain goal over 10 s (with [`DEFAULT_XPBD_CONTACT_PASSES`]: mean 0.093 %, p99
-/// 0.338 %, max 1.12 %; 6 substeps: mean 0.103 %, max 2.26 %), for 13 % less stepping time
+/// 0.361 %, max 1.04 %; 6 substeps: mean 0.103 %, max 2.26 %), for 13 % less stepping time
 /// (docs/integrators.md, "Fewer substeps a frame").
 pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 420.0;
 
@@ -209,10 +209,14 @@ pub const DEFAULT_XPBD_STRAIN_LIMIT: f64 = 0.001;
 /// ones (only for springs far over the limit) take out what the contact leaves far over it
 /// where the fabric lies on the hips' and knees' capsules (at 10 substeps a frame the default
 /// skirt's max strain over 10 s 2.66 % with one pair, 1.42 % with four; docs/integrators.md,
-/// "The strain limit after contact"). At the default's 7 substeps: 2.35 % with two, 1.32 % with
-/// four, 1.12 % with eight, and only eight keep `dance_heading`'s turned skirt within its
-/// bound (22 mm across with four; "Fewer substeps a frame").
-pub const DEFAULT_XPBD_CONTACT_PASSES: u32 = 8;
+/// "The strain limit after contact"). At the default's 7 substeps, since the later pairs
+/// leave the points between two stitched rows to the first (session 12): 1.49 % with four,
+/// 1.04 % with six, 1.96 % with eight, 1.40 % with sixteen (the max is one spring's worst
+/// frame, moved by any change of rounding); four and sixteen part `dance_heading`'s turned
+/// skirt from the front one by 22 and 17 mm across (bound 10 mm), six by 1.8 mm
+/// (docs/integrators.md, "The strain limit's round after contact without the waistband's
+/// ping-pong").
+pub const DEFAULT_XPBD_CONTACT_PASSES: u32 = 6;
 
 impl Default for Simulation {
     fn default() -> Self {

@@ -69,7 +69,8 @@ fn a_dance_facing_sideways_turns_capsules_and_skirt() {
     // was built facing the front and the drape turned the body under it: 1.0 cm and 0.9 cm);
     // with session 11's default (7 substeps a frame, 8 pairs after the contact) 2.7 mm and
     // 3.6 mm (7 substeps with 4 pairs: 22.4 mm across; docs/integrators.md, "Fewer substeps a
-    // frame").
+    // frame"); with session 12's (7 substeps, 6 pairs) 6.4 mm and 1.8 mm (16 pairs: 17.4 mm
+    // across; "The strain limit's round after contact without the waistband's ping-pong").
     let spread = |s: &Scene, c: DVec3, axis: DVec3| {
         let p = s.cloth().positions();
         (p.iter().map(|q| (q - c).dot(axis).powi(2)).sum::<f64>() / p.len() as f64).sqrt()

@@ -17,7 +17,11 @@
 //! took the friction out of the capsule projection after the round after the contact (it undid
 //! the round's shortening of springs pressed on the hips and knees) and the default to 7
 //! substeps a frame with 8 pairs after the contact: mean 0.093 %, p99 0.338 %, max 1.120 %
-//! (docs/integrators.md, "Fewer substeps a frame").
+//! (docs/integrators.md, "Fewer substeps a frame"). Session 12 left the points between two
+//! stitched rows to the first pair of that round (they cannot bring both their springs to the
+//! limit) and the default to 6 pairs: mean 0.093 %, p99 0.361 %, max 1.042 %
+//! (docs/integrators.md, "The strain limit's round after contact without the waistband's
+//! ping-pong").
 
 use project::{Project, Scene};
 use std::path::Path;
@@ -50,8 +54,8 @@ fn the_default_skirt_strain_over_ten_seconds_stays_within_its_bounds() {
 /// The mean stretch the default reaches over 10 s (measured 0.093 %): the goal, 0.1 %.
 const MEAN_REACHED: f64 = 0.001;
 
-/// The 99th percentile the default reaches over 10 s (measured 0.338 %): the goal, 0.5 %.
+/// The 99th percentile the default reaches over 10 s (measured 0.361 %): the goal, 0.5 %.
 const P99_REACHED: f64 = 0.005;
 
-/// The max the default reaches over 10 s (measured 1.120 %): the goal, 1.5 %.
+/// The max the default reaches over 10 s (measured 1.042 %): the goal, 1.5 %.
 const MAX_REACHED: f64 = 0.015;
