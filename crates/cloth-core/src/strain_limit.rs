@@ -74,10 +74,10 @@ struct Passes {
     /// infinite as `over2` and for a spring at a free point with two or more springs to held
     /// points, m² (apart: only the later pairs read it). Such a point (on a skirt, a ring
     /// between two stitched rows held farther apart than its two springs' limits) cannot bring
-    /// both springs to the limit: each later pass shortened one and stretched the other again
-    /// (on the default project one stayed ~1 % over the limit after eight pairs), and
-    /// on the default project those springs were 80 % of what the later pairs looked at,
-    /// for no change any figure sees; the first pair still shortens them.
+    /// both springs to the limit: each later pass shortened one and stretched the other again.
+    /// On the default project they were ~1,000 of the 1,116 springs still marked after eight
+    /// pairs (one of each two ~1 % over the limit), for no change any figure sees; left to the
+    /// first pair (which still shortens them) the later pairs look at 64 % fewer springs.
     follow2: Vec<f64>,
     /// The strain and inverse masses `consts` were computed for (recomputed when either
     /// changes: no division by the masses in the passes).
