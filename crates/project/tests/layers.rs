@@ -83,15 +83,13 @@ fn three_layers_step_as_one_cloth_and_export_as_three_meshes() {
 /// ones stacked on them), the same seat of the free points and the same contact and
 /// untangling: at 2.5 cm the same run keeps 0 crossings through the drape and 12 dance frames
 /// (`cargo run -p project --example layer_crossings -- 3 0.2 on`, docs/self-contact.md).
-/// At XPBD's substeps of before session 11 (10 of 1/600 s a frame, 4 pairs of strain-limit
-/// passes after the capsule contact), where this was measured: at the default's 7 substeps a
-/// frame the 4 cm drape ends with 4 crossing pairs (CI of session 11), still to be mended.
+/// At the project's default substeps (7 a frame): the contact is projected again after the
+/// strain limit's round after the capsules (before it, that round's motion was left to the
+/// capsules' last projection and the 4 cm drape ended with 4 crossing pairs).
 #[test]
 fn three_layers_with_the_contact_on_drape_and_dance_without_crossing_or_entering_the_capsules() {
     let mut p = Project::default();
     p.costume.pau.layers = 3;
-    p.simulation.solver.xpbd.max_substep = 1.0 / 600.0;
-    p.simulation.solver.xpbd.strain_limit_contact_passes = Some(4);
     p.simulation.solver.self_contact.enabled = true;
     p.simulation.mesh.spacing_m = 0.04;
     p.simulation.mesh.render_subdivisions = 1;

@@ -319,9 +319,9 @@ impl ClothContact {
     /// The projection of [`ClothContact::substep`] once more, on the candidates as they are
     /// (positions `pos`, m, that were `prev`, m, at the substep's start; inverse masses `w`,
     /// 1/kg): XPBD's substep calls it after the capsules' contact, which pushes an inner layer
-    /// out through the layers over it, and then the capsules' again. (On the default with
-    /// `layers: 3`, the capsules' stage added 70 to 200 crossing pairs at every substep of the
-    /// drape.)
+    /// out through the layers over it, and after the strain limit's round that follows, then
+    /// the capsules' again. (On the default with `layers: 3`, the capsules' stage added 70 to
+    /// 200 crossing pairs at every substep of the drape.)
     pub(crate) fn project_again(
         &mut self,
         pos: &mut [DVec3],

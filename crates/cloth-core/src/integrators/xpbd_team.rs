@@ -571,13 +571,13 @@ impl Progress {
             )
         };
         if after_contact {
-            if let Some(contact) = serial.contact.as_deref_mut() {
-                contact.project_again(pos, prev, w, &settings.self_contact);
-            }
             if strain_again(settings) {
                 serial
                     .limits
                     .project_strain_after_contact(&settings.xpbd, w, pos);
+            }
+            if let Some(contact) = serial.contact.as_deref_mut() {
+                contact.project_again(pos, prev, w, &settings.self_contact);
             }
         } else {
             given.sweep.sweep_rest(w, prev, pos, h);
