@@ -47,9 +47,9 @@
 //!    second round shortens them and again leaves no point inside (that second capsule
 //!    projection without friction, which would undo the round's shortening of springs pressed
 //!    on a capsule: [`contact_friction`]). With cloth-cloth contact on
-//!    (`cloth_contact::ClothContact`) it is projected after the length limits and once more
-//!    after the capsule contact (after the strain limit's round there), then the capsules once
-//!    more: the capsules push an inner layer outward, through the layer over it, unless the
+//!    (`cloth_contact::ClothContact`) it is projected after the length limits and again
+//!    after the capsule contact (before and after the strain limit's round there), then the
+//!    capsules once more: the capsules push an inner layer outward, through the layer over it, unless the
 //!    contact follows them (docs/self-contact.md, "session 10" and "session 12"). Off, nothing
 //!    of it runs.
 //! 4. **Friction**, position-level static/dynamic Coulomb friction (Macklin et al. 2014,
@@ -343,10 +343,19 @@ impl XpbdState {
             project_contacts(self, settings, ctx.capsules, first, cloth, ctx.pool);
             let strain_again = super::xpbd_team::strain_again(settings);
             if strain_again || contact.is_some() {
-                // what the contact stretched limited again, what the capsules and that round
-                // pushed through the cloth taken back (last before the capsules: projected
-                // before the round, the round's motion went through a layer at 7 substeps a
-                // frame), and the capsules once more
+                // what the capsules pushed through the cloth taken back, what they and the
+                // contact stretched limited again, what that round pulled through taken back
+                // too (projected only before the round, the round's motion went through a
+                // layer at 7 substeps a frame; only after it, the contact's moves stretched
+                // one layer's max to 2.95 %), and the capsules once more
+                if let (true, Some(contact)) = (strain_again, contact.as_deref_mut()) {
+                    contact.project_again(
+                        &mut cloth.pos,
+                        &self.prev,
+                        &self.inv_mass,
+                        &settings.self_contact,
+                    );
+                }
                 if strain_again {
                     self.limits.project_strain_after_contact(
                         &settings.xpbd,

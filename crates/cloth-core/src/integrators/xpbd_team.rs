@@ -571,6 +571,9 @@ impl Progress {
             )
         };
         if after_contact {
+            if let (true, Some(contact)) = (strain_again(settings), serial.contact.as_deref_mut()) {
+                contact.project_again(pos, prev, w, &settings.self_contact);
+            }
             if strain_again(settings) {
                 serial
                     .limits
