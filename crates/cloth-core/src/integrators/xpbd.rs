@@ -348,29 +348,18 @@ impl XpbdState {
                 // too (projected only before the round, the round's motion went through a
                 // layer at 7 substeps a frame; only after it, the contact's moves stretched
                 // one layer's max to 2.95 %), and the capsules once more
-                if let (true, Some(contact)) = (strain_again, contact.as_deref_mut()) {
-                    contact.project_again(
-                        &mut cloth.pos,
-                        &self.prev,
-                        &self.inv_mass,
-                        &settings.self_contact,
-                    );
-                }
+                let (prev, w) = (&self.prev, &self.inv_mass);
+                let mut contact_again = |pos: &mut [DVec3]| {
+                    if let Some(contact) = contact.as_deref_mut() {
+                        contact.project_again(pos, prev, w, &settings.self_contact);
+                    }
+                };
                 if strain_again {
-                    self.limits.project_strain_after_contact(
-                        &settings.xpbd,
-                        &self.inv_mass,
-                        &mut cloth.pos,
-                    );
+                    contact_again(&mut cloth.pos);
+                    self.limits
+                        .project_strain_after_contact(&settings.xpbd, w, &mut cloth.pos);
                 }
-                if let Some(contact) = contact.as_deref_mut() {
-                    contact.project_again(
-                        &mut cloth.pos,
-                        &self.prev,
-                        &self.inv_mass,
-                        &settings.self_contact,
-                    );
-                }
+                contact_again(&mut cloth.pos);
                 let again = (tau + h, h, contact_friction(settings, true));
                 project_contacts(self, settings, ctx.capsules, again, cloth, ctx.pool);
             }

@@ -571,17 +571,19 @@ impl Progress {
             )
         };
         if after_contact {
-            if let (true, Some(contact)) = (strain_again(settings), serial.contact.as_deref_mut()) {
-                contact.project_again(pos, prev, w, &settings.self_contact);
-            }
+            // as the serial substep: contact, strain limit, contact (each when on)
+            let mut contact_again = |pos: &mut [DVec3]| {
+                if let Some(contact) = serial.contact.as_deref_mut() {
+                    contact.project_again(pos, prev, w, &settings.self_contact);
+                }
+            };
             if strain_again(settings) {
+                contact_again(pos);
                 serial
                     .limits
                     .project_strain_after_contact(&settings.xpbd, w, pos);
             }
-            if let Some(contact) = serial.contact.as_deref_mut() {
-                contact.project_again(pos, prev, w, &settings.self_contact);
-            }
+            contact_again(pos);
         } else {
             given.sweep.sweep_rest(w, prev, pos, h);
             serial.limits.project(&settings.xpbd, w, pos);
