@@ -685,10 +685,10 @@ pub(crate) mod avx2 {
     /// divisions on lengths taken a step before (ready, so the divider starts at once), takes
     /// the lengths of the block after it while they run, finishes the next block's
     /// coefficients and adds this block's forces (session 12: a block's coefficients begun
-    /// from its loads had the divider wait on them, and the forces on the divider). `CARRY` 0: any offset, each block's `a` ends then
-    /// its `b` ends ([`add_sub`]); 1 or 2: the run's offset, each block through [`carried`],
-    /// the last block's updates of its last `CARRY` `b` ends made after it and the tail as a
-    /// block of eight in the one-by-one order.
+    /// from its loads had the divider wait on them, and the forces on the divider). `CARRY`
+    /// 0: any offset, each block's `a` ends then its `b` ends ([`add_sub`]); 1 or 2: the run's
+    /// offset, each block through [`carried`], the last block's updates of its last `CARRY`
+    /// `b` ends made after it and the tail as a block of eight in the one-by-one order.
     #[inline]
     #[target_feature(enable = "avx2")]
     fn run_wide<const DAMPED: bool, const CARRY: usize>(
@@ -720,12 +720,10 @@ pub(crate) mod avx2 {
         let mut coef = [_mm256_setzero_pd(); 2];
         let mut ahead = Lengths::ZERO;
         if blocks > 0 {
-            ahead = lengths_of(0);
             // SAFETY: as above.
-            unsafe {
-                let roots = roots::<DAMPED>(&ahead, consts_of(0), BLOCK);
-                coef = finish::<DAMPED>(&ahead, &roots, consts_of(0), BLOCK);
-            }
+            coef = unsafe {
+                coefficients::<DAMPED>(pos, vel, first, first + offset, consts_of(0), BLOCK)
+            };
             if blocks > 1 {
                 ahead = lengths_of(1);
             }
