@@ -27,7 +27,7 @@
 //! (springs across the chains, and the linearisation: exact on a straight run, it leaves the two
 //! springs at a bend a little long, since it moves the bend point sideways).
 
-use crate::cloth::{Cloth, Spring, SpringKind};
+use crate::cloth::{Cloth, PointState, Spring, SpringKind};
 use crate::tethers::FabricDistance;
 use glam::DVec3;
 
@@ -109,6 +109,10 @@ pub(crate) struct StrainLimit {
     chains: Box<Chains>,
     /// Number of held points the chains were built for (a change of point states rebuilds).
     held: usize,
+    /// The structural springs with both ends held, left out of the passes: no pass can move
+    /// them (on the default skirt 1,168 of 10,658, the stitched rows' springs along them: 11 %
+    /// of every pass). Kept to tell when a change of point states frees one of their ends.
+    held_pairs: Vec<[u32; 2]>,
 }
 
 /// Disjoint chains of structural springs, each from a point down to the end of its column
@@ -355,13 +359,18 @@ impl StrainLimit {
             .map(|(s, _)| *s)
             .collect();
         let chains = Box::new(Chains::new(cloth, &springs));
+        let states = cloth.states();
+        let is_held = |i: u32| states[i as usize] != PointState::Free;
+        let held = states.iter().filter(|s| **s != PointState::Free).count();
+        // a spring between two held points gets a zero correction in every pass (its ends'
+        // inverse masses are 0): left out, every point is moved by the same springs in the
+        // same order, so the same bits
+        let (held_pairs, springs): (Vec<Spring>, Vec<Spring>) = springs
+            .into_iter()
+            .partition(|s| is_held(s.a) && is_held(s.b));
+        let held_pairs = held_pairs.iter().map(|s| [s.a, s.b]).collect();
         // the chains from the cloth's order (each point's parent is the first in it)
         let springs = level_order(springs, cloth.len());
-        let held = cloth
-            .states()
-            .iter()
-            .filter(|s| **s != crate::cloth::PointState::Free)
-            .count();
         let mut incident_start = vec![0u32; cloth.len() + 1];
         for s in &springs {
             incident_start[s.a as usize + 1] += 1;
@@ -392,12 +401,23 @@ impl StrainLimit {
             }),
             chains,
             held,
+            held_pairs,
         }
     }
 
-    /// Whether this limit was built for a cloth with `held` held points.
-    pub(crate) fn built_for(&self, held: usize) -> bool {
+    /// Whether this limit was built for a cloth with `held` held points and these point
+    /// `states` (the springs it leaves out still have both ends held).
+    pub(crate) fn built_for(&self, held: usize, states: &[PointState]) -> bool {
+        let is_held = |i: u32| {
+            states
+                .get(i as usize)
+                .is_some_and(|s| *s != PointState::Free)
+        };
         self.held == held
+            && self
+                .held_pairs
+                .iter()
+                .all(|&[a, b]| is_held(a) && is_held(b))
     }
 
     /// Shortens every structural spring longer than `(1 + strain) L` to that length, in up to
@@ -998,6 +1018,56 @@ mod tests {
     }
 
     #[test]
+    fn the_springs_between_held_points_are_left_out_of_the_passes() {
+        let (c, w, start) = stretched_grid();
+        let sl = StrainLimit::new(&c);
+        let structural = c
+            .spring_kinds()
+            .iter()
+            .filter(|k| **k == SpringKind::Structural)
+            .count();
+        // the pinned top row's 8 springs along it
+        assert_eq!(sl.gs.springs.len(), structural - 8);
+        assert!(
+            sl.gs
+                .springs
+                .iter()
+                .all(|s| w[s.a as usize] + w[s.b as usize] > 0.0)
+        );
+        let held = c
+            .states()
+            .iter()
+            .filter(|s| **s != PointState::Free)
+            .count();
+        assert!(sl.built_for(held, c.states()));
+        // passes with them too (each given a zero correction) move every point as without
+        let mut all = sl.clone();
+        all.gs.springs = level_order(
+            c.springs()
+                .iter()
+                .zip(c.spring_kinds())
+                .filter(|(_, k)| **k == SpringKind::Structural)
+                .map(|(s, _)| *s)
+                .collect(),
+            c.len(),
+        );
+        let n = all.gs.springs.len();
+        all.gs.consts = vec![LimitConsts::default(); n];
+        all.gs.follow2 = vec![f64::INFINITY; n];
+        all.prepare(0.001, &w);
+        let mut without = sl.clone();
+        without.prepare(0.001, &w);
+        // the branch-free passes (a zero correction added where not over), down and back
+        let (mut a, mut b) = (start.clone(), start.clone());
+        for down in [true, false, true] {
+            without.full_pass(&mut a, down);
+            all.full_pass(&mut b, down);
+        }
+        assert_eq!(a, b);
+        assert_ne!(a, start);
+    }
+
+    #[test]
     fn the_passes_order_gives_the_bits_of_the_cloths_order() {
         let (c, w, start) = stretched_grid();
         let sl = StrainLimit::new(&c);
@@ -1006,7 +1076,9 @@ mod tests {
             .springs()
             .iter()
             .zip(c.spring_kinds())
-            .filter(|(_, k)| **k == SpringKind::Structural)
+            .filter(|(s, k)| {
+                **k == SpringKind::Structural && (w[s.a as usize] + w[s.b as usize]) > 0.0
+            })
             .map(|(s, _)| *s)
             .collect();
         assert_ne!(cloth_order.gs.springs, sl.gs.springs, "the order changed");

@@ -164,7 +164,10 @@ impl LengthLimits {
             self.tethers = Some(Tethers::new(cloth));
         }
         if settings.strain_limit.is_some()
-            && !self.strain.as_ref().is_some_and(|s| s.built_for(held))
+            && !self
+                .strain
+                .as_ref()
+                .is_some_and(|s| s.built_for(held, cloth.states()))
         {
             self.strain = Some(StrainLimit::new(cloth));
         }
