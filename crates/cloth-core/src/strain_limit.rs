@@ -12,7 +12,9 @@
 //! shortening a spring stretched in the one before it is taken out in the second), as many
 //! pairs as [`crate::XpbdSettings::strain_limit_passes`] asks. The springs are stored in an
 //! order with the same bits that lets the processor overlap independent springs
-//! ([`level_order`]).
+//! ([`level_order`]). Left out: the springs with both ends held (no pass moves them) and
+//! those at a free point with two or more springs to held points ([`between_held`]: no place
+//! of it brings both within the limit).
 
 //!
 //! Shortening a spring moves both its ends, so it stretches its neighbours down a column again:
@@ -57,6 +59,31 @@ struct LimitConsts {
     share: [f64; 2],
 }
 
+impl LimitConsts {
+    /// The constants of spring `s` for the limit `strain` and inverse masses `w`.
+    fn new(s: &Spring, strain: f64, w: &[f64]) -> Self {
+        let (wa, wb) = (w[s.a as usize], w[s.b as usize]);
+        let wsum = wa + wb;
+        let most = (1.0 + strain) * s.rest_length;
+        let ends = [s.a, s.b];
+        if wsum == 0.0 {
+            LimitConsts {
+                ends,
+                inv_most2: 0.0,
+                over2: f64::INFINITY,
+                share: [0.0; 2],
+            }
+        } else {
+            LimitConsts {
+                ends,
+                inv_most2: 1.0 / (most * most),
+                over2: most * most,
+                share: [wa / wsum, wb / wsum],
+            }
+        }
+    }
+}
+
 /// Where `len² / most² − 1` is below this, `most / len` is taken from its series to the cubic
 /// term, without a square root or division (relative error under `35/128 e⁴`, 5e-8 at the
 /// bound); above, exactly.
@@ -65,8 +92,15 @@ const SERIES_BELOW: f64 = 0.02;
 /// The structural springs of the Gauss-Seidel passes, their constants and marks.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Passes {
-    /// The cloth's structural springs, in the passes' order ([`level_order`]).
+    /// The cloth's structural springs, in the passes' order ([`level_order`]), but for those
+    /// with both ends held and those in `between`.
     springs: Vec<Spring>,
+    /// The structural springs at a free point between held points ([`between_held`]), in
+    /// their passes' order: only the first pass of each round looks at them (the limit's
+    /// chains too).
+    between: Vec<Spring>,
+    /// The constants of `between`, as `consts`.
+    between_consts: Vec<LimitConsts>,
     /// Each spring's ends and constants for the limit and the masses of the last projection,
     /// in the order of `springs` (the passes read these, not `springs`).
     consts: Vec<LimitConsts>,
@@ -322,6 +356,27 @@ fn next_bit(mask: &[u64], from: usize, set: bool) -> usize {
     }
 }
 
+/// Whether each point of a cloth with point `states` is free with two or more of the
+/// structural `springs` to held points. Such a point (on a skirt, a ring between two stitched
+/// rows) hangs between held points whose span leaves its two springs no room: the rows are
+/// hung at the fabric's distance, so any sideways place the other springs and the contact give
+/// the point (on the default skirt 1-2 mm on average in the dance, up to 3.3 mm) stretches both
+/// springs, and each pass of the limit shortened one and stretched the other again (one of
+/// each two ~1 % over the limit after eight pairs, up to 6.6 % at frame ends). Their springs
+/// are in no strain figure (the free skirt starts below the last row) and share no free point
+/// with it, so only the first pass of each round shortens them (left out of the limit, they
+/// reached 55 % in the dance): on the default skirt 1,314 springs, 12 % of every later pass.
+fn between_held(states: &[PointState], springs: &[Spring]) -> Vec<bool> {
+    let held = |i: u32| states[i as usize] != PointState::Free;
+    let mut to_held = vec![0u32; states.len()];
+    for s in springs {
+        for (p, q) in [(s.a, s.b), (s.b, s.a)] {
+            to_held[p as usize] += (!held(p) && held(q)) as u32;
+        }
+    }
+    to_held.iter().map(|&k| k >= 2).collect()
+}
+
 /// `springs` (the cloth's order) in the order of the Gauss-Seidel passes, which gives the same
 /// bits as the cloth's order (and its reverse as the reverse): sorted by depth in the pass's
 /// dependencies (a spring is one deeper than the deepest spring before it at either of its
@@ -358,7 +413,6 @@ impl StrainLimit {
             .filter(|(s, k)| **k == SpringKind::Structural && s.rest_length > 0.0)
             .map(|(s, _)| *s)
             .collect();
-        let chains = Box::new(Chains::new(cloth, &springs));
         let states = cloth.states();
         let is_held = |i: u32| states[i as usize] != PointState::Free;
         let held = states.iter().filter(|s| **s != PointState::Free).count();
@@ -369,6 +423,12 @@ impl StrainLimit {
             .into_iter()
             .partition(|s| is_held(s.a) && is_held(s.b));
         let held_pairs = held_pairs.iter().map(|s| [s.a, s.b]).collect();
+        let chains = Box::new(Chains::new(cloth, &springs));
+        let between = between_held(states, &springs);
+        let (between, springs): (Vec<Spring>, Vec<Spring>) = springs
+            .into_iter()
+            .partition(|s| between[s.a as usize] || between[s.b as usize]);
+        let between = level_order(between, cloth.len());
         // the chains from the cloth's order (each point's parent is the first in it)
         let springs = level_order(springs, cloth.len());
         let mut incident_start = vec![0u32; cloth.len() + 1];
@@ -390,6 +450,8 @@ impl StrainLimit {
         let dirty = vec![0; springs.len().div_ceil(64)];
         Self {
             gs: Box::new(Passes {
+                between_consts: vec![LimitConsts::default(); between.len()],
+                between,
                 consts: vec![LimitConsts::default(); springs.len()],
                 follow2: vec![f64::INFINITY; springs.len()],
                 consts_key: (f64::NAN, Vec::with_capacity(cloth.len())),
@@ -457,7 +519,11 @@ impl StrainLimit {
                 self.pass(true, follow, pos);
             } else {
                 // every spring is marked for the first pass: the same moves without the marks
-                // (all stay set for the pass back)
+                // (all stay set for the pass back); the springs between held points (which share
+                // no free point with the rest) only in this pass
+                for c in &self.gs.between_consts {
+                    shorten_branchless(c, pos);
+                }
                 self.full_pass(pos, true);
             }
             if last && !follow {
@@ -518,34 +584,22 @@ impl StrainLimit {
             .zip(follow2.iter_mut())
             .zip(springs.iter())
         {
-            let (wa, wb) = (w[s.a as usize], w[s.b as usize]);
-            let wsum = wa + wb;
-            let most = (1.0 + strain) * s.rest_length;
             let follow = (1.0 + FOLLOW_UP_TRIGGER * strain) * s.rest_length;
-            let ends = [s.a, s.b];
             let between_held = held_next[s.a as usize] >= 2 || held_next[s.b as usize] >= 2;
-            (*c, *f2) = if wsum == 0.0 {
-                let c = LimitConsts {
-                    ends,
-                    inv_most2: 0.0,
-                    over2: f64::INFINITY,
-                    share: [0.0; 2],
-                };
-                (c, f64::INFINITY)
+            *c = LimitConsts::new(s, strain, w);
+            *f2 = if c.over2 == f64::INFINITY || between_held {
+                f64::INFINITY
             } else {
-                let c = LimitConsts {
-                    ends,
-                    inv_most2: 1.0 / (most * most),
-                    over2: most * most,
-                    share: [wa / wsum, wb / wsum],
-                };
-                let f2 = if between_held {
-                    f64::INFINITY
-                } else {
-                    follow * follow
-                };
-                (c, f2)
+                follow * follow
             };
+        }
+        let Passes {
+            between,
+            between_consts,
+            ..
+        } = &mut *self.gs;
+        for (c, s) in between_consts.iter_mut().zip(between.iter()) {
+            *c = LimitConsts::new(s, strain, w);
         }
     }
 
@@ -893,10 +947,10 @@ mod tests {
         assert_eq!(slack, start);
     }
 
-    #[test]
-    fn the_later_pairs_leave_a_point_between_held_points_to_the_first() {
-        // 0 and 2 held 2.5 apart, 1 free between them on springs of rest 1: both springs cannot
-        // be within the limit; 3 hangs free from 2 on a spring 10 % long
+    /// Four points on a line at x = 0, 1.25, 2.5, 3.6 joined by structural springs of rest 1:
+    /// with 0 and 2 held, no place of 1 brings both its springs within the limit, and 3 hangs
+    /// from 2 on a spring 10 % long.
+    fn point_between_two() -> Cloth {
         let mut c = Cloth::new();
         for x in [0.0, 1.25, 2.5, 3.6] {
             c.add_point(DVec3::new(x, 0.0, 0.0), 1.0);
@@ -908,17 +962,47 @@ mod tests {
         for k in 0..3 {
             c.add_spring_with_rest(k, k + 1, SpringKind::Structural, p, 1.0);
         }
+        c
+    }
+
+    #[test]
+    fn the_later_pairs_leave_a_point_between_held_points_to_the_first() {
+        // 0 and 2 held (by their inverse masses) 2.5 apart
+        let c = point_between_two();
         let w = [0.0, 1.0, 0.0, 1.0];
-        let mut sl = StrainLimit::new(&c);
+        // the first pair moved the point between, the later ones left it there; the free end
+        // with one held neighbour is brought to the limit by the first pair
+        first_and_later_pairs(&c, &w, 8, false);
+    }
+
+    /// Projects `c` from its positions with one pair and with `pairs`: the point between held
+    /// points 0 and 2 of [`point_between_two`] moved by the first and left there by the later,
+    /// the free end 3 brought to the limit.
+    fn first_and_later_pairs(c: &Cloth, w: &[f64], pairs: u32, chains: bool) {
+        let mut sl = StrainLimit::new(c);
         let mut one = c.positions().to_vec();
-        sl.project(0.001, 1, false, &w, &mut one);
-        let mut eight = c.positions().to_vec();
-        sl.project(0.001, 8, false, &w, &mut eight);
-        // the first pair moved the point between, the later ones left it there
+        sl.project(0.001, 1, chains, w, &mut one);
+        let mut more = c.positions().to_vec();
+        sl.project(0.001, pairs, chains, w, &mut more);
         assert_ne!(one[1], c.positions()[1]);
-        assert_eq!(eight[1], one[1]);
-        // the free end with one held neighbour is brought to the limit by the first pair
-        assert!((eight[3].x - 2.5 - 1.001).abs() < 1e-9, "{}", eight[3].x);
+        assert_eq!(more[1], one[1]);
+        assert!((more[3].x - 2.5 - 1.001).abs() < 1e-9, "{}", more[3].x);
+    }
+
+    #[test]
+    fn a_free_point_between_held_points_is_limited_in_the_first_pass_of_a_round_only() {
+        let mut c = point_between_two();
+        c.pin(0);
+        c.pin(2);
+        let sl = StrainLimit::new(&c);
+        assert_eq!(
+            sl.gs.springs.len(),
+            1,
+            "the spring from 2 to 3 in every pass"
+        );
+        assert_eq!(sl.gs.between.len(), 2);
+        // the chain and the first pass moved the point between, the later passes left it
+        first_and_later_pairs(&c, &[0.0, 1.0, 0.0, 1.0], 4, true);
     }
 
     /// The Gauss-Seidel pairs over every spring in every pass, the later pairs with the
