@@ -41,6 +41,10 @@ use glam::DVec3;
 /// max (1.14 % against 1.19 %) and p99 (0.31 %); 5x gives p99 0.41 %.
 const FOLLOW_UP_TRIGGER: f64 = 3.0;
 
+/// The value [`StrainLimit::touch_up`] leaves in its `moved` at a point it moved that the
+/// capsule projection had not pushed (above any count of pushes a contact pass gives).
+const TOUCHED_UP: u16 = u16::MAX;
+
 /// One spring's ends and its constants for a limit `ε` and the inverse masses of its ends:
 /// all a pass reads of a spring, in one array (40 bytes a spring, where the cloth's `Spring`
 /// and the constants were 80: 426 KB for the default skirt's 10,658 springs, within the
@@ -458,6 +462,32 @@ impl StrainLimit {
         }
     }
 
+    /// The touch-up after the last capsule projection of a substep: one pair of passes over
+    /// the springs at the points that projection moved (`moved[p] != 0`, its push counts) and
+    /// those their shortening marks, shortening only springs over the later pairs' trigger
+    /// ([`FOLLOW_UP_TRIGGER`]); `moved[p]` is set to [`TOUCHED_UP`] at every point not pushed that it moves, so the
+    /// points to test against the capsules again are those with `moved[p] != 0`. The projection pushes points on a hip or knee out along
+    /// the normal and re-stretches the springs the round before had brought to the limit: on
+    /// the default skirt at 6 substeps a frame, 1,209 of 3,600 substeps over 10 s ended with a
+    /// free spring over 1 %, the projection having added 0.55 points to it on average (the
+    /// max, 1.73 %, a ring spring over the knee at 0.31 % before it); 95 with the touch-up.
+    /// `strain` and `w` those of the round before. No allocation.
+    pub(crate) fn touch_up(
+        &mut self,
+        strain: f64,
+        w: &[f64],
+        pos: &mut [DVec3],
+        moved: &mut [u16],
+    ) {
+        self.prepare(strain, w);
+        for (at, &m) in self.gs.shortened_at.iter_mut().zip(moved.iter()) {
+            *at = (m != 0) as u32;
+        }
+        self.set_marks(|at, _| at != 0);
+        self.pass_recording(true, true, pos, Some(moved));
+        self.pass_recording(false, true, pos, Some(moved));
+    }
+
     /// Marks every spring for the next pass.
     fn mark_all(&mut self) {
         self.gs.dirty.fill(!0);
@@ -624,6 +654,19 @@ impl StrainLimit {
     /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
     /// pass moves every point as a pass over all springs does.
     fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
+        self.pass_recording(down, follow, pos, None);
+    }
+
+    /// [`Self::pass`], with `moved` ([`Self::touch_up`]) setting `moved[p]` to [`TOUCHED_UP`]
+    /// at every end not pushed of a spring it shortens.
+    #[inline(always)]
+    fn pass_recording(
+        &mut self,
+        down: bool,
+        follow: bool,
+        pos: &mut [DVec3],
+        mut moved: Option<&mut [u16]>,
+    ) {
         let Passes {
             consts,
             follow2,
@@ -661,6 +704,12 @@ impl StrainLimit {
                 let bound = if follow { follow2[k] } else { c.over2 };
                 if limit_spring(c, bound, pos) {
                     for p in c.ends.map(|e| e as usize) {
+                        if let Some(moved) = moved.as_deref_mut() {
+                            // a pushed point keeps its count
+                            if moved[p] == 0 {
+                                moved[p] = TOUCHED_UP;
+                            }
+                        }
                         let (from, to) = (incident_start[p], incident_start[p + 1]);
                         for &k in &incident[from as usize..to as usize] {
                             dirty[k as usize / 64] |= 1u64 << (k % 64);
@@ -871,6 +920,34 @@ mod tests {
         let mut slack = start.clone();
         sl.project(0.05, 16, true, &w, &mut slack);
         assert_eq!(slack, start);
+    }
+
+    #[test]
+    fn the_touch_up_shortens_the_springs_far_over_at_the_pushed_points() {
+        // a row 0-1-2-3 of springs of rest 1: 1 pushed (as a capsule projection would) so
+        // that 0-1 is 10 % long; 2-3 is 10 % long too, at no pushed point
+        let mut c = Cloth::new();
+        for x in [0.0, 1.1, 2.1, 3.2] {
+            c.add_point(DVec3::new(x, 0.0, 0.0), 1.0);
+        }
+        let p = SpringParams {
+            stiffness: 10.0,
+            damping: 0.0,
+        };
+        for k in 0..3 {
+            c.add_spring_with_rest(k, k + 1, SpringKind::Structural, p, 1.0);
+        }
+        let mut sl = StrainLimit::new(&c);
+        let w = [1.0; 4];
+        let mut pos = c.positions().to_vec();
+        let mut moved = [0, 1, 0, 0];
+        sl.touch_up(0.02, &w, &mut pos, &mut moved);
+        // 0-1 (over the trigger, 6 %) shortened to the limit 1.02 by equal shares
+        assert!((pos[0].x - 0.04).abs() < 1e-6, "{}", pos[0].x);
+        assert!((pos[1].x - 1.06).abs() < 1e-6, "{}", pos[1].x);
+        assert_eq!(moved, [TOUCHED_UP, 1, 0, 0]);
+        // 1-2, 1.04 long after it, within the trigger: kept, so 2-3 was never looked at
+        assert_eq!(pos[2..], c.positions()[2..]);
     }
 
     #[test]

@@ -46,7 +46,10 @@
 //!    projected once more: a point pushed out of a capsule stretches its springs, and the
 //!    second round shortens them and again leaves no point inside (that second capsule
 //!    projection without friction, which would undo the round's shortening of springs pressed
-//!    on a capsule: [`contact_friction`]). With cloth-cloth contact on
+//!    on a capsule: [`contact_friction`]); that projection re-stretches the springs at the
+//!    points it pushes, so a touch-up follows it: the springs far over the limit at those
+//!    points shortened, and those points and the ones it moved tested against the capsules
+//!    again ([`touch_up`]). With cloth-cloth contact on
 //!    (`cloth_contact::ClothContact`) it is projected after the length limits and again
 //!    after the capsule contact (before and after the strain limit's round there), then the
 //!    capsules once more: the capsules push an inner layer outward, through the layer over it, unless the
@@ -195,6 +198,20 @@ impl LengthLimits {
             .strain_limit_contact_passes
             .unwrap_or(settings.strain_limit_passes);
         self.project_strain_pairs(settings, passes, w, pos);
+    }
+
+    /// The strain limit's touch-up after the last capsule projection
+    /// ([`StrainLimit::touch_up`]; when `settings` asks for the limit).
+    pub(super) fn touch_up(
+        &mut self,
+        settings: &XpbdSettings,
+        w: &[f64],
+        pos: &mut [DVec3],
+        moved: &mut [u16],
+    ) {
+        if let (Some(limit), Some(sl)) = (settings.strain_limit, &mut self.strain) {
+            sl.touch_up(limit, w, pos, moved);
+        }
     }
 
     /// The strain limit with up to `passes` pairs of Gauss-Seidel passes.
@@ -362,6 +379,22 @@ impl XpbdState {
                 contact_again(&mut cloth.pos);
                 let again = (tau + h, h, contact_friction(settings, true));
                 project_contacts(self, settings, ctx.capsules, again, cloth, ctx.pool);
+                if strain_again && !ctx.capsules.is_empty() {
+                    let caps = self.capsules.pass();
+                    let given = (&cloth.state[..], &self.prev[..]);
+                    let limits = &mut self.limits;
+                    let (w, touches) = (&self.inv_mass[..], &mut self.touches[..]);
+                    touch_up(
+                        limits,
+                        &settings.xpbd,
+                        caps,
+                        h,
+                        w,
+                        given,
+                        touches,
+                        &mut cloth.pos,
+                    );
+                }
             }
         }
     }
@@ -1335,6 +1368,65 @@ fn project_contacts(
     }
 }
 
+/// The later contact passes on one point `x` (substep start `prev`) that a pass pushed
+/// `times` times: up to [`CONTACT_PASSES`] − 1 passes, each `times` over every capsule whose
+/// widened box holds it; whether a pass moved it no more (outside them all).
+#[inline(always)]
+fn contacts_again(
+    all: &[MovedCapsule],
+    (h, mu): (f64, f64),
+    x: &mut DVec3,
+    prev: DVec3,
+    times: u16,
+) -> bool {
+    let slack = DVec3::splat(LATER_PASS_BOX_SLACK);
+    for _ in 1..CONTACT_PASSES {
+        let mut any = false;
+        for _ in 0..times {
+            for c in all {
+                let p = *x;
+                let in_box = (p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all();
+                if !(in_box && c.may_touch(p)) {
+                    continue;
+                }
+                if project_point(&c.capsule, x, prev, h, mu).is_ok() {
+                    any = true;
+                }
+            }
+        }
+        if !any {
+            // a pass over every capsule moved it no more: outside them all
+            return true;
+        }
+    }
+    false
+}
+
+/// After the last capsule projection of a substep (its `touches` in `moved`), the strain
+/// limit's touch-up ([`crate::strain_limit::StrainLimit::touch_up`]) and the capsule test
+/// again of the free points it moved and of those the projection pushed (the touch-up moves a
+/// pushed point only when both ends of a spring were pushed), along the normal only as that projection
+/// ([`contact_friction`]), so none ends inside a capsule. `given` = the points' states and
+/// substep start positions, `w` their inverse masses.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn touch_up(
+    limits: &mut LengthLimits,
+    settings: &XpbdSettings,
+    caps: PassCapsules,
+    h: f64,
+    w: &[f64],
+    (state, prev): (&[PointState], &[DVec3]),
+    moved: &mut [u16],
+    pos: &mut [DVec3],
+) {
+    limits.touch_up(settings, w, pos, moved);
+    for (i, x) in pos.iter_mut().enumerate() {
+        if moved[i] != 0 && state[i] == PointState::Free {
+            contacts_again(caps.all, (h, 0.0), x, prev[i], 1);
+        }
+    }
+}
+
 /// The points' box `pos` (m) and the mean position of the points of `state` that are not free
 /// (m; none without such points), in one pass.
 fn box_and_held_mean(pos: &[DVec3], state: &[PointState]) -> ((DVec3, DVec3), Option<DVec3>) {
@@ -1461,32 +1553,11 @@ pub(super) fn contacts_in_range(
             }
         }
     }
-    let slack = DVec3::splat(LATER_PASS_BOX_SLACK);
     for i in 0..x.len() {
         if touches[i] == 0 {
             continue;
         }
-        let mut outside = false;
-        for _ in 1..CONTACT_PASSES {
-            let mut any = false;
-            for _ in 0..touches[i] {
-                for c in all {
-                    let p = x[i];
-                    let in_box = (p + slack).cmpge(c.lo).all() && (p - slack).cmple(c.hi).all();
-                    if !(in_box && c.may_touch(p)) {
-                        continue;
-                    }
-                    if project_point(&c.capsule, &mut x[i], prev[i], h, mu).is_ok() {
-                        any = true;
-                    }
-                }
-            }
-            if !any {
-                // a pass over every capsule moved it no more: outside them all
-                outside = true;
-                break;
-            }
-        }
+        let outside = contacts_again(all, (h, mu), &mut x[i], prev[i], touches[i]);
         if let Some(clear) = clear.as_mut() {
             if outside {
                 clear.found(i, x[i], [0.0; GROUPS]);

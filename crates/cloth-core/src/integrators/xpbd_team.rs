@@ -17,7 +17,7 @@
 //!    capsules moved for the cloth's box (after all the items before it);
 //! 4. per stripe of points (at most [`MAX_STRIPES`] a substep on large cloths): capsule
 //!    contact (the strain limit after contact and contact again as one more item and stripes,
-//!    when that setting is on);
+//!    when that setting is on, then one item for the strain limit's touch-up after them);
 //! 5. after the last substep, per tile: the velocities.
 //!
 //! "After" is a count of finished items: an item waits until as many items as precede its
@@ -37,7 +37,7 @@
 //! then yield the core; [`rayon::broadcast`] starts the loop once on each worker.
 
 use super::xpbd::{
-    ContactCapsules, Predict, XpbdState, contact_friction, contacts_in_range, velocities,
+    ContactCapsules, Predict, XpbdState, contact_friction, contacts_in_range, touch_up, velocities,
 };
 use super::xpbd_tiles::{MAX_TILES, TiledSweep};
 use crate::cloth::{Cloth, PointState};
@@ -108,6 +108,7 @@ pub(super) fn step(
         },
         stripe: stripe_len(points),
         second_round: strain_again(settings) || contact.is_some(),
+        touch_up: strain_again(settings) && has_capsules,
     };
     let cl = cloth.points_mut();
     let XpbdState {
@@ -221,6 +222,9 @@ struct Items {
     /// Points per contact stripe.
     stripe: usize,
     second_round: bool,
+    /// Whether the strain limit's touch-up follows the second stripes (with the strain limit
+    /// after contact and capsules: [`super::xpbd::touch_up`]).
+    touch_up: bool,
 }
 
 /// One work item.
@@ -240,6 +244,9 @@ enum Item {
         stripe: usize,
         after_contact: bool,
     },
+    /// The strain limit's touch-up after the second capsule projection and the capsule test
+    /// again of the points it moved ([`super::xpbd::touch_up`]).
+    TouchUp { substep: usize },
     /// The velocities of the last substep on a tile's points.
     Velocity { tile: usize },
 }
@@ -247,9 +254,13 @@ enum Item {
 impl Items {
     /// Phases of one substep: tiles, shifted tiles, the serial item, the contact stripes (and
     /// the second serial item and stripes with the cloth-cloth contact or the strain limit
-    /// after contact).
+    /// after contact, and the touch-up after them).
     fn phases_per_substep(&self) -> usize {
-        if self.second_round { 6 } else { 4 }
+        match (self.second_round, self.touch_up) {
+            (false, _) => 4,
+            (true, false) => 6,
+            (true, true) => 7,
+        }
     }
 
     /// Phases of the step: every substep's, then the final velocities.
@@ -267,7 +278,15 @@ impl Items {
         if substep == self.substeps {
             return base..base + self.tiles;
         }
-        let lens = [self.tiles, self.shifted, 1, self.stripes, 1, self.stripes];
+        let lens = [
+            self.tiles,
+            self.shifted,
+            1,
+            self.stripes,
+            1,
+            self.stripes,
+            1,
+        ];
         let start = base + lens[..k].iter().sum::<usize>();
         start..start + lens[k]
     }
@@ -278,7 +297,7 @@ impl Items {
         self.tiles
             + self.shifted
             + if self.second_round {
-                2 * contact
+                2 * contact + self.touch_up as usize
             } else {
                 contact
             }
@@ -330,6 +349,9 @@ impl Items {
             }
             j -= 1 + self.stripes;
             start += 1 + self.stripes;
+        }
+        if self.touch_up && j == 0 {
+            return (Item::TouchUp { substep }, start);
         }
         unreachable!("item {i} of {self:?}")
     }
@@ -537,6 +559,7 @@ impl Progress {
                     let own = (&state[r.clone()], shared.prev.read(r.clone()));
                     contacts_in_range(caps, (h, mu), x, own, shared.touches.get(r), None);
                 }
+                Item::TouchUp { .. } => self.touch_up_part(given, shared),
                 Item::Velocity { tile } => {
                     let r = sweep.tile_range(tile, points);
                     let x = shared.pos.read(r.clone());
@@ -608,6 +631,33 @@ impl Progress {
                 .capsules
                 .prepare(given.ctx.capsules, tau_end, margin, cloth_box, None, None);
         }
+    }
+}
+
+impl Progress {
+    /// The strain limit's touch-up after the second capsule projection, as the serial
+    /// substep makes it ([`touch_up`]).
+    ///
+    /// # Safety
+    /// No other item runs meanwhile.
+    unsafe fn touch_up_part(&self, given: &Given, shared: &Shared) {
+        // SAFETY: the caller's (no other item runs).
+        let (pos, serial, moved) =
+            unsafe { (shared.pos.all(), shared.serial.get(), shared.touches.all()) };
+        let n = pos.len();
+        let (w, prev) = unsafe { (shared.inv_mass.read(0..n), shared.prev.read(0..n)) };
+        let (settings, caps) = (&given.ctx.settings.xpbd, serial.capsules.pass());
+        let given_points = (given.state, prev);
+        touch_up(
+            serial.limits,
+            settings,
+            caps,
+            given.h,
+            w,
+            given_points,
+            moved,
+            pos,
+        );
     }
 }
 
@@ -770,11 +820,12 @@ mod tests {
 
     #[test]
     fn the_items_hold_each_phase_once_a_substep_and_wait_only_for_earlier_ones() {
-        for (tiles, shifted, stripes, second_round) in [
-            (4, 4, 22, false),
-            (4, 3, 22, true),
-            (16, 16, 0, false),
-            (2, 2, 1, true),
+        for (tiles, shifted, stripes, second_round, touch_up) in [
+            (4, 4, 22, false, false),
+            (4, 3, 22, true, false),
+            (4, 3, 22, true, true),
+            (16, 16, 0, false, false),
+            (2, 2, 1, true, true),
         ] {
             let items = Items {
                 substeps: 3,
@@ -783,6 +834,7 @@ mod tests {
                 stripes,
                 stripe: CONTACT_STRIPE,
                 second_round,
+                touch_up,
             };
             let mut seen = Vec::new();
             for i in 0..items.total() {
@@ -801,9 +853,11 @@ mod tests {
                     count(&|it| matches!(it, Item::Serial { substep: s, .. } if *s == substep));
                 let contact_of =
                     count(&|it| matches!(it, Item::Contact { substep: s, .. } if *s == substep));
+                let touch_up_of =
+                    count(&|it| matches!(it, Item::TouchUp { substep: s } if *s == substep));
                 assert_eq!(
-                    (tiles_of, shifted_of, serial_of, contact_of),
-                    (tiles, shifted, rounds, rounds * stripes)
+                    (tiles_of, shifted_of, serial_of, contact_of, touch_up_of),
+                    (tiles, shifted, rounds, rounds * stripes, touch_up as usize)
                 );
             }
             // the phases cut the items in order, each phase's items waiting for the same count
@@ -824,7 +878,7 @@ mod tests {
             // a contact stripe waits for its serial item, a serial item for all before it
             for i in 0..items.total() {
                 match items.get(i) {
-                    (Item::Serial { .. }, after) => assert_eq!(after, i),
+                    (Item::Serial { .. } | Item::TouchUp { .. }, after) => assert_eq!(after, i),
                     (Item::Contact { stripe, .. }, after) => assert_eq!(after, i - stripe),
                     _ => {}
                 }
@@ -856,6 +910,7 @@ mod tests {
             stripes: 7,
             stripe: CONTACT_STRIPE,
             second_round: true,
+            touch_up: true,
         };
         let progress = Progress {
             taking: Line(AtomicU64::new(pack(0, 0, items.phase(0).len()))),
