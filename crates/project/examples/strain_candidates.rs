@@ -194,7 +194,7 @@ fn main() {
         let rep = stats.finish(&scene, name, 0.0);
         let pc = 100.0;
         println!(
-            "{:<28} {:>9.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3}",
+            "{:<28} {:>9.3} {:>8.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3}",
             name,
             rep.cloth_wall_s / seconds,
             rep.strain.mean * pc,

@@ -187,13 +187,15 @@ pub const DEFAULT_STIFFNESS_CAP_N_PER_M: f64 = 30.0;
 /// inside a capsule), and it was the fastest of the five on the default skirt.
 pub const DEFAULT_INTEGRATOR: cloth_core::Integrator = cloth_core::Integrator::Xpbd;
 
-/// Longest XPBD substep of the default project, s: 1/420 s, 7 substeps a 60 Hz frame (10 of
-/// 1/600 s before session 11). With the capsule contact after the strain limit's round after
-/// contact without friction (cloth-core's `contact_friction`) 7 substeps keep the default
-/// skirt's strain goal over 10 s (with [`DEFAULT_XPBD_CONTACT_PASSES`]: mean 0.093 %, p99
-/// 0.361 %, max 1.04 %; 6 substeps: mean 0.103 %, max 2.26 %), for 13 % less stepping time
-/// (docs/integrators.md, "Fewer substeps a frame").
-pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 420.0;
+/// Longest XPBD substep of the default project, s: 1/360 s, 6 substeps a 60 Hz frame (10 of
+/// 1/600 s before session 11, 7 of 1/420 s before session 13). The last capsule projection of
+/// a substep re-stretched the springs pressed on a knee or hip by up to a point and a half of
+/// strain; with the strain limit's touch-up after it (cloth-core's `touch_up`) 6 substeps keep
+/// the default skirt's strain goal over 10 s (with [`DEFAULT_XPBD_CONTACT_PASSES`]: mean
+/// 0.0999 %, p99 0.420 %, max 1.343 %; without the touch-up 0.100 %, 0.447 %, 1.918 %)
+/// (docs/integrators.md, "Six substeps a frame: the strain limit's touch-up after the last
+/// capsule projection").
+pub const DEFAULT_XPBD_SUBSTEP_S: f64 = 1.0 / 360.0;
 
 /// Strain limit of the default project's structural springs (XPBD), 0.1 %: ten times the
 /// strain of the lightest preset under its own weight (chiffon, ρ g L / E ≈ 0.01 % over a
@@ -209,14 +211,16 @@ pub const DEFAULT_XPBD_STRAIN_LIMIT: f64 = 0.001;
 /// ones (only for springs far over the limit) take out what the contact leaves far over it
 /// where the fabric lies on the hips' and knees' capsules (at 10 substeps a frame the default
 /// skirt's max strain over 10 s 2.66 % with one pair, 1.42 % with four; docs/integrators.md,
-/// "The strain limit after contact"). At the default's 7 substeps, since the later pairs
+/// "The strain limit after contact"). At 7 substeps, since the later pairs
 /// leave the points between two stitched rows to the first (session 12): 1.49 % with four,
 /// 1.04 % with six, 1.96 % with eight, 1.40 % with sixteen (the max is one spring's worst
 /// frame, moved by any change of rounding); four and sixteen part `dance_heading`'s turned
 /// skirt from the front one by 22 and 17 mm across (bound 10 mm), six by 1.8 mm
 /// (docs/integrators.md, "The strain limit's round after contact without the waistband's
-/// ping-pong").
-pub const DEFAULT_XPBD_CONTACT_PASSES: u32 = 6;
+/// ping-pong"). At 6 substeps with the touch-up after the last capsule projection (session
+/// 13): four pairs, max 1.343 % (six: 1.585 %), `dance_heading`'s spread 7.6 mm forward and
+/// across.
+pub const DEFAULT_XPBD_CONTACT_PASSES: u32 = 4;
 
 impl Default for Simulation {
     fn default() -> Self {

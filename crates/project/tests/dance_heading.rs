@@ -70,7 +70,10 @@ fn a_dance_facing_sideways_turns_capsules_and_skirt() {
     // with session 11's default (7 substeps a frame, 8 pairs after the contact) 2.7 mm and
     // 3.6 mm (7 substeps with 4 pairs: 22.4 mm across; docs/integrators.md, "Fewer substeps a
     // frame"); with session 12's (7 substeps, 6 pairs) 6.4 mm and 1.8 mm (16 pairs: 17.4 mm
-    // across; "The strain limit's round after contact without the waistband's ping-pong").
+    // across; "The strain limit's round after contact without the waistband's ping-pong");
+    // with session 13's (6 substeps, 4 pairs, the touch-up after the last capsule projection)
+    // 7.7 mm and 7.6 mm (6 substeps, 4 pairs, limit 0.095 %: 11.6 mm across; "Six substeps a
+    // frame").
     let spread = |s: &Scene, c: DVec3, axis: DVec3| {
         let p = s.cloth().positions();
         (p.iter().map(|q| (q - c).dot(axis).powi(2)).sum::<f64>() / p.len() as f64).sqrt()

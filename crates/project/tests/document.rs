@@ -308,10 +308,11 @@ fn struct_names_in_a_hand_written_file_are_accepted() {
 #[test]
 fn substeps_per_frame_counts_what_the_solver_really_takes() {
     let mut sim = Project::default().simulation;
-    // XPBD: one 1/60 s step a frame, split into 1/420 s substeps (10 of 1/600 s before
-    // session 11, whose friction change let 7 keep the strain goal).
+    // XPBD: one 1/60 s step a frame, split into 1/360 s substeps (10 of 1/600 s before
+    // session 11, whose friction change let 7 keep the strain goal; 6 since session 13's
+    // touch-up after the last capsule projection).
     assert_eq!(sim.solver.integrator, cloth_core::Integrator::Xpbd);
-    assert_eq!(sim.substeps_per_frame(), 7);
+    assert_eq!(sim.substeps_per_frame(), 6);
     sim.use_integrator(cloth_core::Integrator::Euler);
     assert_eq!(sim.substeps_per_frame(), 32);
     sim.use_integrator(cloth_core::Integrator::ImplicitEuler);

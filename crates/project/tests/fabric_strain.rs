@@ -21,7 +21,10 @@
 //! stitched rows to the first pair of that round (they cannot bring both their springs to the
 //! limit) and the default to 6 pairs: mean 0.093 %, p99 0.361 %, max 1.042 %
 //! (docs/integrators.md, "The strain limit's round after contact without the waistband's
-//! ping-pong").
+//! ping-pong"). Session 13 added the strain limit's touch-up after the last capsule projection
+//! and took the default to 6 substeps a frame with 4 pairs: mean 0.0999 %, p99 0.420 %, max
+//! 1.343 % (docs/integrators.md, "Six substeps a frame: the strain limit's touch-up after the
+//! last capsule projection").
 
 use project::{Project, Scene};
 use std::path::Path;
@@ -51,11 +54,11 @@ fn the_default_skirt_strain_over_ten_seconds_stays_within_its_bounds() {
     assert!(worst.max <= MAX_REACHED, "max {:.3} %", pc(worst.max));
 }
 
-/// The mean stretch the default reaches over 10 s (measured 0.093 %): the goal, 0.1 %.
+/// The mean stretch the default reaches over 10 s (measured 0.0999 %): the goal, 0.1 %.
 const MEAN_REACHED: f64 = 0.001;
 
-/// The 99th percentile the default reaches over 10 s (measured 0.361 %): the goal, 0.5 %.
+/// The 99th percentile the default reaches over 10 s (measured 0.420 %): the goal, 0.5 %.
 const P99_REACHED: f64 = 0.005;
 
-/// The max the default reaches over 10 s (measured 1.042 %): the goal, 1.5 %.
+/// The max the default reaches over 10 s (measured 1.343 %): the goal, 1.5 %.
 const MAX_REACHED: f64 = 0.015;

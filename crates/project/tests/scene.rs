@@ -83,7 +83,7 @@ fn the_default_project_dances_one_second_finite_and_on_the_body() {
         }
         assert_eq!(
             m.substeps, 1,
-            "one XPBD step per 60 Hz frame (split into 7 substeps inside)"
+            "one XPBD step per 60 Hz frame (split into 6 substeps inside)"
         );
         deepest = deepest.max(m.max_penetration_m);
     }
