@@ -922,12 +922,11 @@ mod tests {
         assert_eq!(slack, start);
     }
 
-    #[test]
-    fn the_touch_up_shortens_the_springs_far_over_at_the_pushed_points() {
-        // a row 0-1-2-3 of springs of rest 1: 1 pushed (as a capsule projection would) so
-        // that 0-1 is 10 % long; 2-3 is 10 % long too, at no pushed point
+    /// Four points of 1 kg at `x` along the x axis, joined in a row by structural springs of
+    /// rest length 1 m.
+    fn row(x: [f64; 4]) -> Cloth {
         let mut c = Cloth::new();
-        for x in [0.0, 1.1, 2.1, 3.2] {
+        for x in x {
             c.add_point(DVec3::new(x, 0.0, 0.0), 1.0);
         }
         let p = SpringParams {
@@ -937,6 +936,14 @@ mod tests {
         for k in 0..3 {
             c.add_spring_with_rest(k, k + 1, SpringKind::Structural, p, 1.0);
         }
+        c
+    }
+
+    #[test]
+    fn the_touch_up_shortens_the_springs_far_over_at_the_pushed_points() {
+        // a row 0-1-2-3 of springs of rest 1: 1 pushed (as a capsule projection would) so
+        // that 0-1 is 10 % long; 2-3 is 10 % long too, at no pushed point
+        let c = row([0.0, 1.1, 2.1, 3.2]);
         let mut sl = StrainLimit::new(&c);
         let w = [1.0; 4];
         let mut pos = c.positions().to_vec();
@@ -954,17 +961,7 @@ mod tests {
     fn the_later_pairs_leave_a_point_between_held_points_to_the_first() {
         // 0 and 2 held 2.5 apart, 1 free between them on springs of rest 1: both springs cannot
         // be within the limit; 3 hangs free from 2 on a spring 10 % long
-        let mut c = Cloth::new();
-        for x in [0.0, 1.25, 2.5, 3.6] {
-            c.add_point(DVec3::new(x, 0.0, 0.0), 1.0);
-        }
-        let p = SpringParams {
-            stiffness: 10.0,
-            damping: 0.0,
-        };
-        for k in 0..3 {
-            c.add_spring_with_rest(k, k + 1, SpringKind::Structural, p, 1.0);
-        }
+        let c = row([0.0, 1.25, 2.5, 3.6]);
         let w = [0.0, 1.0, 0.0, 1.0];
         let mut sl = StrainLimit::new(&c);
         let mut one = c.positions().to_vec();
