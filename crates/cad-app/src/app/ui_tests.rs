@@ -410,7 +410,9 @@ fn switching_integrator_takes_its_stable_step_and_the_view_survives_with_a_finit
     let mut h = harness(Scripted::default());
     open_panel(&mut h, "Simulation");
     assert!(
-        h.query_by_label("6").is_some(),
+        // a label: another "6" is a check box's
+        h.query_by_role_and_label(egui::accesskit::Role::Label, "6")
+            .is_some(),
         "Substeps / frame shows XPBD's 6 substeps"
     );
     h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Integrator")
