@@ -43,6 +43,10 @@ use glam::DVec3;
 /// max (1.14 % against 1.19 %) and p99 (0.31 %); 5x gives p99 0.41 %.
 const FOLLOW_UP_TRIGGER: f64 = 3.0;
 
+/// The value [`StrainLimit::touch_up`] leaves in its `moved` at a point it moved that the
+/// capsule projection had not pushed (above any count of pushes a contact pass gives).
+const TOUCHED_UP: u16 = u16::MAX;
+
 /// One spring's ends and its constants for a limit `ε` and the inverse masses of its ends:
 /// all a pass reads of a spring, in one array (40 bytes a spring, where the cloth's `Spring`
 /// and the constants were 80: 426 KB for the default skirt's 10,658 springs, within the
@@ -111,7 +115,9 @@ struct Passes {
     /// both springs to the limit: each later pass shortened one and stretched the other again.
     /// On the default project they were ~1,000 of the 1,116 springs still marked after eight
     /// pairs (one of each two ~1 % over the limit), for no change any figure sees; left to the
-    /// first pair (which still shortens them) the later pairs look at 64 % fewer springs.
+    /// first pair the later pairs look at 64 % fewer springs. Since the held points' springs
+    /// went to `between` (pinned or attached points) only the first pass looks at them; this
+    /// trigger still serves points held by their inverse masses alone.
     follow2: Vec<f64>,
     /// The strain and inverse masses `consts` were computed for (recomputed when either
     /// changes: no division by the masses in the passes).
@@ -544,6 +550,32 @@ impl StrainLimit {
         }
     }
 
+    /// The touch-up after the last capsule projection of a substep: one pair of passes over
+    /// the springs at the points that projection moved (`moved[p] != 0`, its push counts) and
+    /// those their shortening marks, shortening only springs over the later pairs' trigger
+    /// ([`FOLLOW_UP_TRIGGER`]); `moved[p]` is set to [`TOUCHED_UP`] at every point not pushed that it moves, so the
+    /// points to test against the capsules again are those with `moved[p] != 0`. The projection pushes points on a hip or knee out along
+    /// the normal and re-stretches the springs the round before had brought to the limit: on
+    /// the default skirt at 6 substeps a frame, 1,209 of 3,600 substeps over 10 s ended with a
+    /// free spring over 1 %, the projection having added 0.55 points to it on average (the
+    /// max, 1.73 %, a ring spring over the knee at 0.31 % before it); 95 with the touch-up.
+    /// `strain` and `w` those of the round before. No allocation.
+    pub(crate) fn touch_up(
+        &mut self,
+        strain: f64,
+        w: &[f64],
+        pos: &mut [DVec3],
+        moved: &mut [u16],
+    ) {
+        self.prepare(strain, w);
+        for (at, &m) in self.gs.shortened_at.iter_mut().zip(moved.iter()) {
+            *at = (m != 0) as u32;
+        }
+        self.set_marks(|at, _| at != 0);
+        self.pass_recording(true, true, pos, Some(moved));
+        self.pass_recording(false, true, pos, Some(moved));
+    }
+
     /// Marks every spring for the next pass.
     fn mark_all(&mut self) {
         self.gs.dirty.fill(!0);
@@ -698,6 +730,19 @@ impl StrainLimit {
     /// marked (those ahead in this pass are looked at in it, those behind in the next), so the
     /// pass moves every point as a pass over all springs does.
     fn pass(&mut self, down: bool, follow: bool, pos: &mut [DVec3]) {
+        self.pass_recording(down, follow, pos, None);
+    }
+
+    /// [`Self::pass`], with `moved` ([`Self::touch_up`]) setting `moved[p]` to [`TOUCHED_UP`]
+    /// at every end not pushed of a spring it shortens.
+    #[inline(always)]
+    fn pass_recording(
+        &mut self,
+        down: bool,
+        follow: bool,
+        pos: &mut [DVec3],
+        mut moved: Option<&mut [u16]>,
+    ) {
         let Passes {
             consts,
             follow2,
@@ -735,6 +780,12 @@ impl StrainLimit {
                 let bound = if follow { follow2[k] } else { c.over2 };
                 if limit_spring(c, bound, pos) {
                     for p in c.ends.map(|e| e as usize) {
+                        if let Some(moved) = moved.as_deref_mut() {
+                            // a pushed point keeps its count
+                            if moved[p] == 0 {
+                                moved[p] = TOUCHED_UP;
+                            }
+                        }
                         let (from, to) = (incident_start[p], incident_start[p + 1]);
                         for &k in &incident[from as usize..to as usize] {
                             dirty[k as usize / 64] |= 1u64 << (k % 64);
@@ -947,12 +998,11 @@ mod tests {
         assert_eq!(slack, start);
     }
 
-    /// Four points on a line at x = 0, 1.25, 2.5, 3.6 joined by structural springs of rest 1:
-    /// with 0 and 2 held, no place of 1 brings both its springs within the limit, and 3 hangs
-    /// from 2 on a spring 10 % long.
-    fn point_between_two() -> Cloth {
+    /// Four points of 1 kg at `x` along the x axis, joined in a row by structural springs of
+    /// rest length 1 m.
+    fn row(x: [f64; 4]) -> Cloth {
         let mut c = Cloth::new();
-        for x in [0.0, 1.25, 2.5, 3.6] {
+        for x in x {
             c.add_point(DVec3::new(x, 0.0, 0.0), 1.0);
         }
         let p = SpringParams {
@@ -966,13 +1016,38 @@ mod tests {
     }
 
     #[test]
+    fn the_touch_up_shortens_the_springs_far_over_at_the_pushed_points() {
+        // a row 0-1-2-3 of springs of rest 1: 1 pushed (as a capsule projection would) so
+        // that 0-1 is 10 % long; 2-3 is 10 % long too, at no pushed point
+        let c = row([0.0, 1.1, 2.1, 3.2]);
+        let mut sl = StrainLimit::new(&c);
+        let w = [1.0; 4];
+        let mut pos = c.positions().to_vec();
+        let mut moved = [0, 1, 0, 0];
+        sl.touch_up(0.02, &w, &mut pos, &mut moved);
+        // 0-1 (over the trigger, 6 %) shortened to the limit 1.02 by equal shares
+        assert!((pos[0].x - 0.04).abs() < 1e-6, "{}", pos[0].x);
+        assert!((pos[1].x - 1.06).abs() < 1e-6, "{}", pos[1].x);
+        assert_eq!(moved, [TOUCHED_UP, 1, 0, 0]);
+        // 1-2, 1.04 long after it, within the trigger: kept, so 2-3 was never looked at
+        assert_eq!(pos[2..], c.positions()[2..]);
+    }
+
+    #[test]
     fn the_later_pairs_leave_a_point_between_held_points_to_the_first() {
-        // 0 and 2 held (by their inverse masses) 2.5 apart
+        // 0 and 2 held 2.5 apart, 1 free between them on springs of rest 1: both springs cannot
+        // be within the limit; 3 hangs free from 2 on a spring 10 % long
         let c = point_between_two();
         let w = [0.0, 1.0, 0.0, 1.0];
         // the first pair moved the point between, the later ones left it there; the free end
         // with one held neighbour is brought to the limit by the first pair
         first_and_later_pairs(&c, &w, 8, false);
+    }
+
+    /// Four points on a line at x = 0, 1.25, 2.5, 3.6 ([`row`]): with 0 and 2 held, no place
+    /// of 1 brings both its springs within the limit, and 3 hangs from 2 on a spring 10 % long.
+    fn point_between_two() -> Cloth {
+        row([0.0, 1.25, 2.5, 3.6])
     }
 
     /// Projects `c` from its positions with one pair and with `pairs`: the point between held
