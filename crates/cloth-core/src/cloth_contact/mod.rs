@@ -13,12 +13,13 @@
 //!    window the candidates are complete and are kept; when one leaves, every
 //!    point is paired with every triangle not holding it, and every edge with every edge
 //!    sharing no point, whose boxes (the windows grown by half the thickness and the skin)
-//!    overlap, kept when the distance at the substep's start is within the thickness plus
-//!    `2 √3` skins plus the pair's travel over the substep. A substep so costs the pairs within
-//!    reach of its own motion, not of a frame's. Each candidate has **a side**: a point above
-//!    or below the triangle's plane, the direction from one edge to the other; a pair already
-//!    a candidate keeps the side it had while its foot stays inside (its closest points
-//!    interior).
+//!    overlap, kept when the distance at the substep's start is within the thickness plus how
+//!    far each side may still get: from where it is to the farthest corner of its window
+//!    grown by the skin (a partner of a renewal that kept its window may be out of it
+//!    already). A substep so costs the pairs within reach of its own motion, not of a
+//!    frame's. Each candidate has **a side**: a point above or below the triangle's plane,
+//!    the direction from one edge to the other; a pair already a candidate keeps the side it
+//!    had while its foot stays inside (its closest points interior).
 //! 2. **Project** ([`ClothContact::project`]), as a zero-compliance inequality constraint (XPBD:
 //!    Macklin et al. 2016, 2019): `C = side · distance − thickness ≥ 0`, the distance from the
 //!    point to the triangle's plane (its foot inside the triangle), or between the two edges'
@@ -165,9 +166,10 @@ pub(crate) struct ClothContact {
     /// point stays within [`SKIN`] of its window.
     window_lo: Vec<DVec3>,
     window_hi: Vec<DVec3>,
-    /// How far each point may travel while it keeps its window, m: the window's diagonal, at
-    /// most [`MAX_TRAVEL`]. Scratch of the narrow phase, taken from the windows at its start
-    /// (once a point, not once for each of the hundreds of box pairs it is in).
+    /// How far each point may travel from where the narrow phase measures it while it keeps
+    /// its window, m: to the farthest corner of its window grown by [`SKIN`] (at most
+    /// [`MAX_TRAVEL`] and `√3` skins). Scratch of the narrow phase, taken from the windows at
+    /// its start (once a point, not once for each of the hundreds of box pairs it is in).
     travel: Vec<f64>,
     /// The points out of their windows at this check.
     moved: Vec<u32>,
@@ -201,8 +203,10 @@ fn box_pad(h: f64) -> f64 {
 }
 
 /// How many substeps ahead a point's window reaches along its motion: a point moving steadily
-/// keeps its window (and its candidates) for that many substeps.
-const LOOKAHEAD: f64 = 3.0;
+/// keeps its window (and its candidates) for that many substeps. One: a longer stretch keeps
+/// windows longer but goes into every pair's reach, and the candidates it adds cost the
+/// projection more than the renewals it spares (docs/self-contact.md, session 13).
+const LOOKAHEAD: f64 = 1.0;
 
 /// Longest stretch of a window ahead of its point, m: a fast point's window stays small.
 const MAX_AHEAD: f64 = 0.006;
@@ -486,12 +490,21 @@ impl ClothContact {
             travel,
             ..
         } = self;
+        // how far each point may get from where it is measured: to the farthest corner of
+        // its window grown by the skin (a partner of a renewal that kept its window may
+        // already be out of it)
+        let skin = DVec3::splat(SKIN);
         travel.clear();
         travel.extend(
             window_lo
                 .iter()
                 .zip(window_hi.iter())
-                .map(|(lo, hi)| (*hi - *lo).length().min(MAX_TRAVEL)),
+                .zip(prev)
+                .map(|((lo, hi), x)| {
+                    ((*x - *lo).max(*hi - *x) + skin)
+                        .length()
+                        .min(MAX_TRAVEL + 3f64.sqrt() * SKIN)
+                }),
         );
         let narrow = Narrow {
             triangles,
@@ -685,19 +698,18 @@ struct Narrow<'a> {
 }
 
 impl Narrow<'_> {
-    /// How far point `i` may travel while it keeps its window, m: the window's diagonal
-    /// (bounded by [`MAX_TRAVEL`]).
+    /// How far point `i` may travel while it keeps its window, m ([`ClothContact::travel`]).
     #[inline]
     fn travel(&self, i: u32) -> f64 {
         self.travel[i as usize]
     }
 
-    /// The reach of a pair: the thickness, the skins and the travel, m. Two points within the
-    /// thickness at some time the windows hold were within the reach of each other at the
-    /// substep's start.
+    /// The reach of a pair without its two sides' travels, m: the thickness. With them, two
+    /// primitives within the thickness at some time the windows hold were within the reach of
+    /// each other at the substep's start.
     #[inline]
     fn base(&self) -> f64 {
-        self.h + 2.0 * 3f64.sqrt() * SKIN
+        self.h
     }
 
     /// Whether one of `ids` can move.
@@ -948,7 +960,8 @@ mod tests {
         let mut found = 0;
         // each point drifts by up to 0.25 mm a substep across, the upper sheet sinks by
         // 0.0175 thicknesses a substep to 0.6 thicknesses over the lower, and the whole turns
-        // (by 0.015 rad a substep, about 1 mm at the sheets' corners) and moves
+        // (by 0.015 rad a substep, about 1 mm at the sheets' corners) and moves (by 0.75 mm a
+        // substep: faster, with windows one substep ahead, every point left at once)
         let axis = DVec3::new(0.3, 1.0, 0.2).normalize();
         let centre = DVec3::new(0.05, 0.05, 0.0);
         for k in 1..=80 {
@@ -959,7 +972,7 @@ mod tests {
                 }
             }
             let q = DQuat::from_axis_angle(axis, 0.015 * k as f64);
-            let shift = DVec3::new(0.003, 0.001, -0.002) * k as f64;
+            let shift = DVec3::new(0.0006, 0.0002, -0.0004) * k as f64;
             let now: Vec<DVec3> = drift
                 .iter()
                 .map(|x| q * (*x - centre) + centre + shift)
@@ -1005,6 +1018,56 @@ mod tests {
         let t = contact.timing();
         assert!(t.renewals > 10, "the test renews: {t:?}");
         assert!(found > 1000, "pairs within the thickness: {found}");
+    }
+
+    /// The reach of a renewal allows for a partner that kept its window while a skin out of
+    /// it: a triangle (normal along (1, 1, 1)) moves `0.99` skins along every axis out of its
+    /// window, away from a point over it; the point then leaves its window towards the
+    /// triangle (renewed, measured against the triangle where it is now), and at the next
+    /// check both have moved within their windows' skins to within the thickness of each
+    /// other. With the travels as the windows' diagonals and `2 √3` skins (as until session
+    /// 13) the pair was not a candidate (this test failed).
+    #[test]
+    fn a_renewal_reaches_partners_a_skin_out_of_their_windows() {
+        let settings = SelfContactSettings::default();
+        let h = settings.thickness;
+        let a = 0.1;
+        let corners = [DVec3::X * a, DVec3::Y * a, DVec3::Z * a];
+        let n = DVec3::ONE.normalize();
+        let away = DVec3::ONE * (0.99 * SKIN);
+        // the point's step at the renewal and its window ahead, as `set_window` makes them
+        let step = DVec3::ONE * -0.0021;
+        let ahead = step * LOOKAHEAD;
+        let ahead = ahead * (MAX_AHEAD / ahead.length()).min(1.0);
+        let diagonal = step.length() + ahead.length();
+        // over the triangle's centre; measured at the renewal `2.5 √3` skins and its window's
+        // diagonal beyond the thickness: out of the old reach (`2 √3`), within the sound one
+        let measured = h + 2.5 * 3f64.sqrt() * SKIN + diagonal;
+        let point = DVec3::splat(a / 3.0) + n * (measured - 0.99 * 3f64.sqrt() * SKIN);
+        let start = [corners[0], corners[1], corners[2], point];
+        let mut contact = ClothContact::new(4, &[[0, 1, 2]]).unwrap();
+        let w = [1.0; 4];
+        // 1. at rest: a full collection, every window a point; 2. the triangle a skin out
+        let mut checks = vec![start, start.map(|x| x - away)];
+        checks[1][3] = point;
+        // 3. the point out of its window (renewed alone)
+        let mut third = checks[1];
+        third[3] = point + step;
+        checks.push(third);
+        // 4. each within the skin of its window: the triangle back the other way, the point
+        // at its window's far corner and a skin beyond
+        let far = point + step + ahead - away;
+        checks.push([corners[0] + away, corners[1] + away, corners[2] + away, far]);
+        for k in 0..checks.len() {
+            let prev = checks[k.saturating_sub(1)];
+            contact.refresh(&prev, &checks[k], &w, &settings);
+        }
+        let t = contact.timing();
+        assert_eq!((t.collections, t.renewals), (1, 1), "{t:?}");
+        let [ta, tb, tc, x] = checks[3];
+        let pt = point_triangle(x, ta, tb, tc).unwrap();
+        assert!(pt.inside(0.0) && pt.distance.abs() < h, "{pt:?}");
+        assert!(contact.vf.iter().any(|c| (c.point, c.triangle) == (3, 0)));
     }
 
     /// A free corner of weight `b` of a triangle whose other corners are held, under a held
