@@ -203,10 +203,10 @@ fn box_pad(h: f64) -> f64 {
 }
 
 /// How many substeps ahead a point's window reaches along its motion: a point moving steadily
-/// keeps its window (and its candidates) for that many substeps. One: a longer stretch keeps
-/// windows longer but goes into every pair's reach, and the candidates it adds cost the
-/// projection more than the renewals it spares (docs/self-contact.md, session 13).
-const LOOKAHEAD: f64 = 1.0;
+/// keeps its window (and its candidates) for that many substeps. (One substep gives 41 % fewer
+/// candidates on the default but 60 % more departures and more full collections: no cheaper,
+/// measured in session 13, docs/self-contact.md; five crossed the default skirt.)
+const LOOKAHEAD: f64 = 3.0;
 
 /// Longest stretch of a window ahead of its point, m: a fast point's window stays small.
 const MAX_AHEAD: f64 = 0.006;
@@ -961,7 +961,8 @@ mod tests {
         // each point drifts by up to 0.25 mm a substep across, the upper sheet sinks by
         // 0.0175 thicknesses a substep to 0.6 thicknesses over the lower, and the whole turns
         // (by 0.015 rad a substep, about 1 mm at the sheets' corners) and moves (by 0.75 mm a
-        // substep: faster, with windows one substep ahead, every point left at once)
+        // substep: faster, with windows one substep ahead, every point left at once, and the
+        // test renewed nothing)
         let axis = DVec3::new(0.3, 1.0, 0.2).normalize();
         let centre = DVec3::new(0.05, 0.05, 0.0);
         for k in 1..=80 {
