@@ -95,6 +95,23 @@ pub(crate) fn add_spring_forces_in(
     set.damped_runs.add_in::<true>(pos, vel, lo, out);
 }
 
+/// [`add_spring_forces`] for the points `lo..hi`, into `out` as long as the cloth (a buffer of
+/// the caller's own): bit for bit the forces it adds to those points, in its order, through the
+/// whole loop's blocks of the springs that may reach them; `out`'s other entries get partial
+/// sums, not to be read. The one-thread loop's cost per spring, unlike
+/// [`add_spring_forces_in`]'s test of every end.
+pub(crate) fn add_spring_forces_around(
+    set: &SpringSet,
+    pos: &[DVec3],
+    vel: &[DVec3],
+    lo: usize,
+    hi: usize,
+    out: &mut [DVec3],
+) {
+    set.undamped_runs.add_around::<false>(pos, &[], lo, hi, out);
+    set.damped_runs.add_around::<true>(pos, vel, lo, hi, out);
+}
+
 /// The paper's wind scalar `w(t) = α (cos β + sin β) sin γ`, N, with `β = 10 t`, `γ = 100 t / 15`.
 pub fn wind_scalar(amplitude: f64, t: f64) -> f64 {
     let beta = 100.0 * t / 10.0;

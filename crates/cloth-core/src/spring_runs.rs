@@ -247,6 +247,39 @@ impl RunLayout {
         }
     }
 
+    /// [`RunLayout::sweep`] cut to the blocks that may reach the points `lo..hi`: of each run,
+    /// its blocks from the one holding the first spring whose `b` end reaches `lo` up to the
+    /// last whose `a` ends start below `hi` (with the tail if it gets there), as one shorter
+    /// run through [`SpringPass::run`]. Its blocks and tail are the run's own, and the blocks
+    /// left out touch no point of `lo..hi`, so those points get exactly the sweep's updates in
+    /// its order (for a pass whose runs give the one-by-one bits); the pass writes the other
+    /// ends too (into a buffer of the caller's own: their sums are partial).
+    #[inline(always)]
+    pub(crate) fn sweep_around(&self, lo: usize, hi: usize, pass: &mut impl SpringPass) {
+        for run in &self.runs {
+            let (first, offset, start, len) = run.unpack();
+            let full = len / BLOCK * BLOCK;
+            // springs before `from` have both ends below `lo`, those from `to` on both at or
+            // above `hi`
+            let from = lo.saturating_sub(first + offset) / BLOCK * BLOCK;
+            let to = hi.saturating_sub(first).next_multiple_of(BLOCK);
+            let to = if to > full { len } else { to };
+            if from >= to {
+                continue;
+            }
+            let cut = |i: usize| i as u32;
+            pass.run(
+                self,
+                Run {
+                    first: cut(first + from),
+                    offset: run.offset,
+                    start: cut(start + from),
+                    len: cut(to - from),
+                },
+            );
+        }
+    }
+
     /// The `n` constants from `c` on: rest lengths, stiffnesses and (`None` undamped) dashpots.
     #[inline(always)]
     pub(crate) fn consts_n(&self, c: usize, n: usize) -> TailConsts<'_> {
@@ -399,17 +432,20 @@ impl SpringRuns {
     }
 
     /// The force loop: blocks of [`BLOCK`] springs along each run, the run's tail and the loose
-    /// springs one at a time. `DAMPED` picks the formula at compile time (the undamped loop
-    /// reads no velocities and no dashpots). Compiled for the baseline vector unit here and
-    /// for wider ones in `spring_runs_wide`.
+    /// springs one at a time, of the springs that may reach the points `lo..hi`
+    /// ([`SpringRuns::sweep_around`]; `0..n`: every spring in the whole loop's order). `DAMPED`
+    /// picks the formula at compile time (the undamped loop reads no velocities and no
+    /// dashpots). Compiled for the baseline vector unit here and for wider ones in
+    /// `spring_runs_wide`.
     #[inline(always)]
     pub(crate) fn add_scalar<const DAMPED: bool>(
         &self,
         pos: &[DVec3],
         vel: &[DVec3],
+        (lo, hi): (usize, usize),
         out: &mut [DVec3],
     ) {
-        self.sweep(&mut AddForces::<DAMPED> { pos, vel, out });
+        self.sweep_around(lo, hi, &mut AddForces::<DAMPED> { pos, vel, out });
     }
 
     /// [`SpringRuns::add_scalar`] for the points `lo..lo + out.len()` alone (`out[k]` is point
@@ -441,11 +477,36 @@ impl SpringRuns {
         crate::spring_runs_wide::add_in::<DAMPED>(self.width, self, pos, vel, lo, out);
     }
 
-    /// [`SpringRuns::sweep`] for the points `lo..hi` alone ([`RunLayout::sweep_touching`]), the
+    /// Adds into `out` (as long as the cloth: a buffer of the caller's own) the forces of the
+    /// springs that may reach the points `lo..hi` ([`SpringRuns::sweep_around`]), on the widest
+    /// vector unit: the points `lo..hi` get bit for bit what [`SpringRuns::add_undamped`]
+    /// (`DAMPED` false) or [`SpringRuns::add_damped`] adds to them; the other entries partial
+    /// sums, not to be read. Unlike [`SpringRuns::add_in`] it runs the whole loop's own blocks
+    /// unmasked (AVX2: its row runs carried in registers), so a chunk of points costs what its
+    /// share of the loop costs.
+    #[inline(always)]
+    pub(crate) fn add_around<const DAMPED: bool>(
+        &self,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        lo: usize,
+        hi: usize,
+        out: &mut [DVec3],
+    ) {
+        crate::spring_runs_wide::add_around::<DAMPED>(self.width, self, pos, vel, lo, hi, out);
+    }
+
+    /// The force loop's sweep for the points `lo..hi` alone ([`RunLayout::sweep_touching`]), the
     /// loose springs through [`SpringPass::one`] when an end is in range.
     #[inline(always)]
     pub(crate) fn sweep_touching(&self, lo: usize, hi: usize, pass: &mut impl SpringPass) {
         self.layout.sweep_touching(lo, hi, pass);
+        self.loose_touching(lo, hi, pass);
+    }
+
+    /// The loose springs with an end in `lo..hi` through [`SpringPass::one`], in their order.
+    #[inline(always)]
+    fn loose_touching(&self, lo: usize, hi: usize, pass: &mut impl SpringPass) {
         for s in &self.loose {
             if (lo..hi).contains(&(s.a as usize)) || (lo..hi).contains(&(s.b as usize)) {
                 pass.one(s);
@@ -453,14 +514,14 @@ impl SpringRuns {
         }
     }
 
-    /// Every spring through `pass`: the runs ([`RunLayout::sweep`]), then the loose springs one
-    /// at a time (the force loop's order, whatever the pass's vector unit).
+    /// The force loop's sweep for a pass that writes into a buffer of its own: the runs cut to
+    /// what may reach the points `lo..hi` ([`RunLayout::sweep_around`]), then the loose springs
+    /// with an end in range, one at a time: those points get the whole loop's updates in its
+    /// order (`0..n`: every spring, the runs, then the loose springs).
     #[inline(always)]
-    pub(crate) fn sweep(&self, pass: &mut impl SpringPass) {
-        self.layout.sweep(pass);
-        for s in &self.loose {
-            pass.one(s);
-        }
+    pub(crate) fn sweep_around(&self, lo: usize, hi: usize, pass: &mut impl SpringPass) {
+        self.layout.sweep_around(lo, hi, pass);
+        self.loose_touching(lo, hi, pass);
     }
 }
 
@@ -898,7 +959,7 @@ mod tests {
 
     #[test]
     fn chunks_of_points_summed_apart_are_the_loop_bit_for_bit() {
-        use crate::forces::add_spring_forces_in;
+        use crate::forces::{add_spring_forces_around, add_spring_forces_in};
         use crate::spring_runs_wide::Width;
         let c = jittered_tube();
         let mut set = SpringSet::new(&c);
@@ -918,6 +979,14 @@ mod tests {
                     add_spring_forces_in(&set, &c.pos, &c.vel, k * chunk, o);
                 }
                 assert_eq!(out, expect, "{width:?}, chunk {chunk}");
+                // each chunk into a buffer of its own whose other points hold any values
+                for lo in (0..c.len()).step_by(chunk) {
+                    let r = lo..(lo + chunk).min(c.len());
+                    let mut own = vec![DVec3::splat(1e3); c.len()];
+                    own[r.clone()].fill(DVec3::ZERO);
+                    add_spring_forces_around(&set, &c.pos, &c.vel, r.start, r.end, &mut own);
+                    assert_eq!(own[r.clone()], expect[r], "{width:?}, chunk {chunk} around");
+                }
             }
         }
     }

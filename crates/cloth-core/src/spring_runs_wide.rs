@@ -85,15 +85,8 @@ pub(crate) fn add<const DAMPED: bool>(
     vel: &[DVec3],
     out: &mut [DVec3],
 ) {
-    match width {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `width` came from `Width::detect`, so the processor runs AVX-512F.
-        Width::Avx512 => unsafe { add_avx512::<DAMPED>(runs, pos, vel, out) },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `width` came from `Width::detect`, so the processor runs AVX2.
-        Width::Avx2 => unsafe { add_avx2::<DAMPED>(runs, pos, vel, out) },
-        _ => runs.add_scalar::<DAMPED>(pos, vel, out),
-    }
+    // the sweep around every point is the whole sweep: each run whole, every loose spring
+    add_around::<DAMPED>(width, runs, pos, vel, 0, pos.len(), out);
 }
 
 /// [`add`] for the points `lo..lo + out.len()` alone (`out[k]` is point `lo + k`,
@@ -115,6 +108,30 @@ pub(crate) fn add_in<const DAMPED: bool>(
         // SAFETY: `width` came from `Width::detect`, so the processor runs AVX2.
         Width::Avx2 => unsafe { add_in_avx2::<DAMPED>(runs, pos, vel, lo, out) },
         _ => runs.add_scalar_in::<DAMPED>(pos, vel, lo, out),
+    }
+}
+
+/// [`add`] of the springs that may reach the points `lo..hi`, into a buffer of the caller's own
+/// as long as the cloth ([`SpringRuns::add_around`]): those points get bit for bit what [`add`]
+/// gives them, through the same passes' runs.
+#[inline]
+pub(crate) fn add_around<const DAMPED: bool>(
+    width: Width,
+    runs: &SpringRuns,
+    pos: &[DVec3],
+    vel: &[DVec3],
+    lo: usize,
+    hi: usize,
+    out: &mut [DVec3],
+) {
+    match width {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `width` came from `Width::detect`, so the processor runs AVX-512F.
+        Width::Avx512 => unsafe { add_avx512::<DAMPED>(runs, pos, vel, (lo, hi), out) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `width` came from `Width::detect`, so the processor runs AVX2.
+        Width::Avx2 => unsafe { add_avx2::<DAMPED>(runs, pos, vel, (lo, hi), out) },
+        _ => runs.add_scalar::<DAMPED>(pos, vel, (lo, hi), out),
     }
 }
 
@@ -169,16 +186,21 @@ const AVX512: u8 = 5;
 
 /// The loop with AVX2 enabled: each full block of eight springs through [`avx2`] (explicit
 /// four-lane code on the points' interleaved coordinates), the row runs of offsets 1 and 2 with
-/// each block's forces carried to the next, the rest as in the baseline.
+/// each block's forces carried to the next, the rest as in the baseline; of the springs that
+/// may reach the points `lo..hi` ([`SpringRuns::sweep_around`]; `0..n`: every spring). Out of
+/// line: one copy for the whole loop and the chunks (inlined into both callers, the compiler
+/// kept `run_wide` apart and the one-thread pass took 2.8 % more instructions).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
+#[inline(never)]
 unsafe fn add_avx2<const DAMPED: bool>(
     runs: &SpringRuns,
     pos: &[DVec3],
     vel: &[DVec3],
+    (lo, hi): (usize, usize),
     out: &mut [DVec3],
 ) {
-    runs.sweep(&mut AddForces::<DAMPED, AVX2> { pos, vel, out });
+    runs.sweep_around(lo, hi, &mut AddForces::<DAMPED, AVX2> { pos, vel, out });
 }
 
 /// The force loop's blocks of eight springs written for AVX2, two groups of four lanes.
@@ -803,16 +825,19 @@ pub(crate) mod avx2 {
 
 /// The loop with AVX-512F enabled: each full block of eight springs through
 /// [`avx512::block`] (explicit eight-lane code on the points' interleaved coordinates), the
-/// rest as in the baseline.
+/// rest as in the baseline; of the springs that may reach `lo..hi`, out of line (as
+/// [`add_avx2`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
+#[inline(never)]
 unsafe fn add_avx512<const DAMPED: bool>(
     runs: &SpringRuns,
     pos: &[DVec3],
     vel: &[DVec3],
+    (lo, hi): (usize, usize),
     out: &mut [DVec3],
 ) {
-    runs.sweep(&mut AddForces::<DAMPED, AVX512> { pos, vel, out });
+    runs.sweep_around(lo, hi, &mut AddForces::<DAMPED, AVX512> { pos, vel, out });
 }
 
 /// The force loop's block of eight springs written for AVX-512F.

@@ -65,30 +65,36 @@ pub(super) fn one_evaluation_step(
         return;
     };
     let c = force_chunk(pool, cloth.len());
-    // each chunk of points `k * c..`: the update of its free points with `force` (when
-    // given), then its kinematic points driven to `tau`
-    let update_and_drive = |cloth: &mut Cloth, tau: f64, force: Option<&[DVec3]>| {
-        let p = cloth.points_mut();
-        p.pos
-            .par_chunks_mut(c)
-            .zip(p.vel.par_chunks_mut(c))
-            .enumerate()
-            .for_each(|(k, (x, v))| {
-                let r = k * c..k * c + x.len();
-                let state = &p.state[r.clone()];
-                if let Some(force) = force {
-                    update(x, v, &force[r.clone()], &p.mass[r.clone()], state, dt);
-                }
-                let (target_pos, target_vel) = (&p.targets.0[r.clone()], &p.targets.1[r]);
-                drive_points(x, v, state, target_pos, target_vel, tau);
-            });
-    };
     pool.install(|| {
-        update_and_drive(cloth, ctx.tau, None);
+        update_and_drive(cloth, c, ctx.tau, None);
         ctx.eval_forces(cloth, &cloth.pos, &cloth.vel, force);
         // the update and the drive to the step end touch disjoint points (free, kinematic)
-        update_and_drive(cloth, ctx.tau + dt, Some(force));
+        update_and_drive(cloth, c, ctx.tau + dt, Some((update, force, dt)));
     });
+}
+
+/// On the pool, each chunk of `c` points of `cloth` (`k * c..`): the update of its free points
+/// (when given: `(update, force, Δt)`), then its kinematic points driven to `tau`.
+pub(super) fn update_and_drive(
+    cloth: &mut Cloth,
+    c: usize,
+    tau: f64,
+    update: Option<(ChunkUpdate, &[DVec3], f64)>,
+) {
+    let p = cloth.points_mut();
+    p.pos
+        .par_chunks_mut(c)
+        .zip(p.vel.par_chunks_mut(c))
+        .enumerate()
+        .for_each(|(k, (x, v))| {
+            let r = k * c..k * c + x.len();
+            let state = &p.state[r.clone()];
+            if let Some((update, force, dt)) = update {
+                update(x, v, &force[r.clone()], &p.mass[r.clone()], state, dt);
+            }
+            let (target_pos, target_vel) = (&p.targets.0[r.clone()], &p.targets.1[r]);
+            drive_points(x, v, state, target_pos, target_vel, tau);
+        });
 }
 
 /// The scalar update of the free points of a chunk with `update(x, v, a, Δt)`.

@@ -1,13 +1,23 @@
 //! Forward-backward (semi-implicit, symplectic) Euler, eq. 9: the velocity first, then the
 //! position with the new velocity.
 
-use super::euler::{ChunkUpdate, POOL_MIN_POINTS, one_evaluation_step, update_free};
+use super::euler::{
+    ChunkUpdate, POOL_MIN_POINTS, one_evaluation_step, update_and_drive, update_free,
+};
 use crate::cloth::{Cloth, PointState};
 use crate::contact::ContactClearance;
-use crate::forces::{add_spring_forces, set_external_forces};
+use crate::forces::{add_spring_forces, add_spring_forces_around, set_external_forces};
+use crate::parallel::Pool;
 use crate::spring_runs_wide::Width;
-use crate::step::{LinePoints, StepContext, drive_kinematic};
+use crate::step::{LinePoints, StepContext, drive_kinematic, drive_points};
 use glam::DVec3;
+use rayon::prelude::*;
+
+/// Chunks of points of the step on the pool ([`FbEuler::step_on_pool`]): a count fixed by the
+/// cloth, so that their scratch is made with the solver (two a thread on two threads, as the
+/// force chunks of `parallel::force_chunk`; a pool of more than four threads leaves the rest
+/// idle in this step). The count never changes a bit.
+const CHUNKS: usize = 4;
 
 /// Scratch of forward-backward Euler: one force evaluation's output.
 #[derive(Clone, Debug)]
@@ -24,17 +34,54 @@ pub(crate) struct FbEuler {
     width: Width,
     /// The one-thread step's capsule contact tests, kept over the steps of an advance.
     clearance: ContactClearance,
+    /// Points per chunk of the step on the pool (a multiple of eight).
+    chunk: usize,
+    /// Per chunk of points, the step on the pool's scratch (none for a cloth under
+    /// [`POOL_MIN_POINTS`], which never steps on the pool).
+    chunks: Vec<Chunk>,
+}
+
+/// One chunk of points' scratch of [`FbEuler::step_on_pool`], what [`FbEuler`] keeps for the
+/// one-thread step but for the chunk alone, kept on the thread that takes the chunk.
+#[derive(Clone, Debug)]
+struct Chunk {
+    /// Force per point of the cloth, N: exact on the chunk's points, partial sums of the springs
+    /// that reach the chunk on the others (never read; a buffer of the chunk's own, so that
+    /// the spring loop's blocks write both their ends unmasked).
+    force: LinePoints,
+    /// The next step's `force` on the chunk's points when the AVX2 update writes their
+    /// gravity (as [`FbEuler::next`]); swapped with `force`.
+    next: LinePoints,
+    /// `force` holds this step's external forces on the chunk already.
+    external_ready: bool,
+    /// The chunk's capsule contact tests, kept over the steps of an advance.
+    clearance: ContactClearance,
 }
 
 impl FbEuler {
     /// Scratch for a cloth of `points` points.
     pub(crate) fn new(points: usize) -> Self {
+        let chunk = points.div_ceil(CHUNKS).next_multiple_of(8);
+        let chunks = if points < POOL_MIN_POINTS {
+            Vec::new()
+        } else {
+            (0..points.div_ceil(chunk))
+                .map(|k| Chunk {
+                    force: LinePoints::new(points),
+                    next: LinePoints::new(points),
+                    external_ready: false,
+                    clearance: ContactClearance::new(chunk.min(points - k * chunk)),
+                })
+                .collect()
+        };
         Self {
             force: LinePoints::new(points),
             next: LinePoints::new(points),
             external_ready: false,
             width: Width::detect(),
             clearance: ContactClearance::new(points),
+            chunk,
+            chunks,
         }
     }
 
@@ -49,6 +96,13 @@ impl FbEuler {
             return;
         }
         self.external_ready = false;
+        if let Some(pool) = ctx
+            .pool
+            .filter(|_| !one_thread && ctx.cloth_contact.is_none())
+        {
+            self.step_on_pool(pool, ctx, cloth);
+            return;
+        }
         one_evaluation_step(
             self.force.as_mut_slice(),
             ctx,
@@ -114,6 +168,80 @@ impl FbEuler {
             Self::update(self.width)(pos, vel, force, mass, state, dt);
         }
         drive_kinematic(cloth, ctx.tau + dt);
+    }
+}
+
+impl FbEuler {
+    /// A step on the pool by chunks of points (without cloth-cloth contact, whose repulsion
+    /// sums over the whole cloth): what [`FbEuler::step_in_run`] does, each chunk on one
+    /// thread with its own force buffer, in three passes over the chunks (the kinematic points
+    /// driven to the step start; the forces; the update and the drive to the step end), each
+    /// waiting for the one before (a chunk's springs read its neighbours' points). A chunk's
+    /// forces are its external forces (or the gravity its last update wrote), the whole spring
+    /// loop's blocks of the springs that reach it ([`add_spring_forces_around`]) and its capsule
+    /// contact testing only its points that may have reached a capsule ([`ContactClearance`],
+    /// kept over the steps of an advance): every point gets the one-thread step's operations in
+    /// its order, so the same bits on any count of threads.
+    fn step_on_pool(&mut self, pool: &Pool, ctx: &StepContext, cloth: &mut Cloth) {
+        let settings = ctx.settings;
+        let (dt, c, width) = (settings.dt, self.chunk, self.width);
+        if !ctx.continues {
+            for k in &mut self.chunks {
+                k.clearance.forget();
+                k.external_ready = false;
+            }
+        }
+        // the AVX2 update writes the next step's gravity (see `step_in_run`)
+        let gravity_next = cfg!(target_arch = "x86_64")
+            && ctx.continued
+            && width == Width::Avx2
+            && settings.air_damping == 0.0
+            && settings.wind.amplitude == 0.0;
+        let chunks = &mut self.chunks;
+        pool.install(|| {
+            update_and_drive(cloth, c, ctx.tau, None);
+            let cl = &*cloth;
+            chunks.par_iter_mut().enumerate().for_each(|(k, chunk)| {
+                let r = k * c..(k * c + c).min(cl.len());
+                let force = chunk.force.as_mut_slice();
+                if !(ctx.continues && chunk.external_ready) {
+                    let (m, v) = (&cl.mass[r.clone()], &cl.vel[r.clone()]);
+                    set_external_forces(settings, m, v, ctx.time, &mut force[r.clone()]);
+                }
+                add_spring_forces_around(ctx.springs, &cl.pos, &cl.vel, r.start, r.end, force);
+                let (x, v) = (&cl.pos[r.clone()], &cl.vel[r.clone()]);
+                let inputs = ctx.contact_inputs(x, v, &cl.mass[r.clone()], &cl.state[r.clone()]);
+                chunk.clearance.add_forces(&inputs, &mut force[r]);
+            });
+            let p = cloth.points_mut();
+            let (mass, state, targets) = (p.mass, p.state, &p.targets);
+            p.pos
+                .par_chunks_mut(c)
+                .zip(p.vel.par_chunks_mut(c))
+                .zip(chunks.par_iter_mut())
+                .enumerate()
+                .for_each(|(k, ((x, v), chunk))| {
+                    let r = k * c..k * c + x.len();
+                    let (m, s) = (&mass[r.clone()], &state[r.clone()]);
+                    let f = &chunk.force.as_mut_slice()[r.clone()];
+                    chunk.external_ready = gravity_next;
+                    if gravity_next {
+                        #[cfg(target_arch = "x86_64")]
+                        {
+                            let next = &mut chunk.next.as_mut_slice()[r.clone()];
+                            // SAFETY: `width` came from `Width::detect`: the processor runs
+                            // AVX2.
+                            let arrays = UpdateArrays::new(x, v, f, m, s);
+                            unsafe { update_avx2(arrays, dt, Some((next, settings.gravity))) };
+                            std::mem::swap(&mut chunk.force, &mut chunk.next);
+                        }
+                    } else {
+                        Self::update(width)(x, v, f, m, s, dt);
+                    }
+                    let (tp, tv) = (&targets.0[r.clone()], &targets.1[r]);
+                    drive_points(x, v, s, tp, tv, ctx.tau + dt);
+                });
+        });
     }
 }
 
@@ -375,6 +503,43 @@ mod tests {
             unsafe { super::update_avx2(arrays, dt, Some((&mut next, settings.gravity))) };
             assert_eq!((x, v), (x0, v0), "with the next gravity");
             assert_eq!(next, expect);
+        }
+    }
+
+    #[test]
+    fn a_16k_point_tube_gives_the_same_bits_on_one_and_two_threads() {
+        // the bench's 16k tube (the step on the pool by chunks of points), a capsule through
+        // its wall across a chunk's border and moving, with the scene's damping and wind and
+        // with gravity alone (the update then writes the next step's gravity)
+        let (cloth0, scene, _) = scenes::pau_tube(248, 66, 0.02);
+        let mut capsule = crate::Capsule::new(
+            DVec3::new(0.79, 0.5, 0.0),
+            DVec3::new(0.79, 0.85, 0.0),
+            0.06,
+        );
+        (capsule.vel_a, capsule.vel_b) = (DVec3::new(0.6, 0.0, 0.3), DVec3::new(0.3, 0.2, 0.6));
+        let capsules = [capsule];
+        let still = crate::SimSettings {
+            air_damping: 0.0,
+            wind: crate::WindSettings { amplitude: 0.0 },
+            ..scene
+        };
+        for settings in [scene, still] {
+            let runs = [1, 2].map(|threads| {
+                let mut cloth = cloth0.clone();
+                let mut solver = Solver::new(settings, &cloth);
+                solver.set_threads(threads);
+                let mut deepest = 0.0f64;
+                for _ in 0..3 {
+                    let report = solver.advance(&mut cloth, &capsules, 1.0 / 60.0);
+                    deepest = deepest.max(report.max_penetration_m);
+                }
+                (cloth, deepest)
+            });
+            assert!(runs[0].1 > 0.0, "in contact");
+            assert_ne!(runs[0].0.positions(), cloth0.positions());
+            assert_eq!(runs[1].0.positions(), runs[0].0.positions());
+            assert_eq!(runs[1].0.velocities(), runs[0].0.velocities());
         }
     }
 
