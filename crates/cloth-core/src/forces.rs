@@ -95,6 +95,23 @@ pub(crate) fn add_spring_forces_in(
     set.damped_runs.add_in::<true>(pos, vel, lo, out);
 }
 
+/// [`add_spring_forces`] for the points `lo..hi`, into `out` as long as the cloth (a buffer of
+/// the caller's own): bit for bit the forces it adds to those points, in its order, through the
+/// whole loop's blocks of the springs that may reach them; `out`'s other entries get partial
+/// sums, not to be read. The one-thread loop's cost per spring, unlike
+/// [`add_spring_forces_in`]'s test of every end.
+pub(crate) fn add_spring_forces_around(
+    set: &SpringSet,
+    pos: &[DVec3],
+    vel: &[DVec3],
+    lo: usize,
+    hi: usize,
+    out: &mut [DVec3],
+) {
+    set.undamped_runs.add_around::<false>(pos, &[], lo, hi, out);
+    set.damped_runs.add_around::<true>(pos, vel, lo, hi, out);
+}
+
 /// The paper's wind scalar `w(t) = α (cos β + sin β) sin γ`, N, with `β = 10 t`, `γ = 100 t / 15`.
 pub fn wind_scalar(amplitude: f64, t: f64) -> f64 {
     let beta = 100.0 * t / 10.0;
@@ -118,19 +135,32 @@ pub(crate) fn set_external_forces(
     out: &mut [DVec3],
 ) {
     let g = settings.gravity;
-    for (o, &m) in out.iter_mut().zip(mass) {
-        *o = g * m;
-    }
     let rho = settings.air_damping;
-    if rho != 0.0 {
-        for (o, v) in out.iter_mut().zip(vel) {
-            *o -= *v * rho;
+    let wind = settings.wind.amplitude;
+    // one pass for the terms present, each point's in the same order as three passes (those
+    // were 60.8 M instructions in 128 steps of the 16k bench tube, 15 % of its step)
+    match (rho != 0.0, wind != 0.0) {
+        (false, false) => {
+            for (o, &m) in out.iter_mut().zip(mass) {
+                *o = g * m;
+            }
         }
-    }
-    if settings.wind.amplitude != 0.0 {
-        let w = wind_force(settings.wind.amplitude, t);
-        for o in out.iter_mut() {
-            *o += w;
+        (true, false) => {
+            for ((o, &m), v) in out.iter_mut().zip(mass).zip(vel) {
+                *o = g * m - *v * rho;
+            }
+        }
+        (false, true) => {
+            let w = wind_force(wind, t);
+            for (o, &m) in out.iter_mut().zip(mass) {
+                *o = g * m + w;
+            }
+        }
+        (true, true) => {
+            let w = wind_force(wind, t);
+            for ((o, &m), v) in out.iter_mut().zip(mass).zip(vel) {
+                *o = g * m - *v * rho + w;
+            }
         }
     }
 }
