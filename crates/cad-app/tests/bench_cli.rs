@@ -29,12 +29,16 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     assert_eq!(
         keys,
         [
+            "best_cpu_s_per_sim_s",
+            "best_wall_s_per_sim_s",
+            "cpu_s_per_sim_s",
             "dt",
             "finite",
             "integrator",
             "max_penetration_m",
             "point_substeps_per_s",
             "points",
+            "repeats",
             "scene",
             "self_intersections",
             "strain_max",
@@ -42,6 +46,10 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
             "wall_s_per_sim_s"
         ]
     );
+    // one run: its own times are the median and the best
+    assert_eq!(v["repeats"], 1);
+    assert_eq!(v["best_wall_s_per_sim_s"], v["wall_s_per_sim_s"]);
+    assert_eq!(v["best_cpu_s_per_sim_s"], v["cpu_s_per_sim_s"]);
     assert_eq!(v["threads"], 1);
     assert_eq!(v["scene"], "sheet-swing");
     assert_eq!(v["integrator"], "xpbd");
@@ -65,6 +73,68 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
     let last: Vec<f64> = rows[288].split(',').map(|f| f.parse().unwrap()).collect();
     assert_eq!(last[0], 288.0);
     assert!(last[2] < 0.0, "the sheet fell: y = {}", last[2]);
+}
+
+#[test]
+fn repeated_runs_report_their_median_and_best_times_and_the_same_positions() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |repeat: &str| {
+        let csv = dir.path().join(format!("pos-{repeat}.csv"));
+        let v = json_of(
+            hula_cad()
+                .args([
+                    "bench",
+                    "run",
+                    "--scene",
+                    "sheet-swing",
+                    "--integrator",
+                    "rk4",
+                ])
+                .args([
+                    "--dt",
+                    "0.005",
+                    "--seconds",
+                    "0.1",
+                    "--json",
+                    "--repeat",
+                    repeat,
+                ])
+                .arg("--positions-csv")
+                .arg(&csv),
+        );
+        (v, std::fs::read_to_string(&csv).unwrap())
+    };
+    let (one, one_csv) = run("1");
+    let (three, three_csv) = run("3");
+    assert_eq!(three["repeats"], 3);
+    let f = |key: &str| three[key].as_f64().unwrap();
+    assert!(f("best_wall_s_per_sim_s") > 0.0);
+    assert!(f("best_wall_s_per_sim_s") <= f("wall_s_per_sim_s"));
+    if cfg!(target_os = "linux") {
+        // the CPU time of the loop, from the system's per-thread counters
+        assert!(f("best_cpu_s_per_sim_s") > 0.0);
+        assert!(f("best_cpu_s_per_sim_s") <= f("cpu_s_per_sim_s"));
+    }
+    // every run starts from a fresh scene: the same results, the same bits
+    assert_eq!(one_csv, three_csv);
+    for key in ["finite", "strain_max", "max_penetration_m", "points"] {
+        assert_eq!(one[key], three[key], "{key}");
+    }
+    assert_usage_error(
+        &[
+            "bench",
+            "run",
+            "--scene",
+            "sheet-swing",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "0.001",
+            "--repeat",
+            "0",
+        ],
+        "--repeat",
+    );
 }
 
 #[test]

@@ -101,6 +101,10 @@ enum BenchCommand {
         /// Threads the cloth step runs on (the results are the same bits for any count).
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
         threads: u16,
+        /// Runs of the configuration, each from a fresh scene (the same bits): the times
+        /// reported are their median, with the best beside it (`best_*` in the JSON).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=1000))]
+        repeat: u16,
     },
 }
 
@@ -150,6 +154,7 @@ pub fn run(args: BenchArgs) -> CliResult {
             json,
             self_contact,
             threads,
+            repeat,
         } => {
             let dt = positive("--dt", dt)?;
             let seconds = positive("--seconds", seconds)?;
@@ -172,6 +177,7 @@ pub fn run(args: BenchArgs) -> CliResult {
                 json,
                 self_contact: self_contact.is_on(),
                 threads: threads.into(),
+                repeat: repeat.into(),
             })
         }
     }

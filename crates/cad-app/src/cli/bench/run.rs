@@ -23,6 +23,8 @@ pub struct RunConfig {
     pub self_contact: bool,
     /// Threads the cloth step runs on.
     pub threads: usize,
+    /// Runs of the configuration (at least 1).
+    pub repeat: usize,
 }
 
 /// What `bench run --json` prints (field names are the command's contract).
@@ -36,7 +38,7 @@ pub struct RunReport {
     pub dt: f64,
     /// Mass points.
     pub points: usize,
-    /// Wall seconds per simulated second.
+    /// Wall seconds per simulated second (the median of the runs with `--repeat`).
     pub wall_s_per_sim_s: f64,
     /// Points times integrator substeps per wall second (XPBD counts its inner substeps).
     pub point_substeps_per_s: f64,
@@ -52,6 +54,53 @@ pub struct RunReport {
     pub strain_max: f64,
     /// Threads the cloth step ran on.
     pub threads: usize,
+    /// Runs of the configuration (`--repeat`; 1 by default), each from a fresh scene.
+    pub repeats: usize,
+    /// The fastest run's wall seconds per simulated second.
+    pub best_wall_s_per_sim_s: f64,
+    /// CPU seconds of the whole process (every thread) in the timed loop per simulated second,
+    /// the median of the runs: on a shared machine the waits for a core do not count, which
+    /// wall time counts (`null` where the system does not tell: not Linux).
+    pub cpu_s_per_sim_s: Option<f64>,
+    /// The least of the runs' CPU seconds per simulated second (`null` as above).
+    pub best_cpu_s_per_sim_s: Option<f64>,
+}
+
+/// The CPU time all threads of this process have run, s: the sum of each thread's
+/// `/proc/self/task/*/schedstat` (nanoseconds); `None` where it cannot be read (not Linux).
+fn process_cpu_s() -> Option<f64> {
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 * 1e-9)
+}
+
+/// The median of `v` (not empty): the middle value, or the mean of the two middle ones.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    0.5 * (v[(n - 1) / 2] + v[n / 2])
+}
+
+impl RunReport {
+    /// The report of `runs` (not empty) of one configuration: the first's results (every run
+    /// gives the same bits) with the runs' median and best times.
+    fn of_runs(runs: &[RunReport]) -> RunReport {
+        let walls = || runs.iter().map(|r| r.wall_s_per_sim_s);
+        let cpus: Option<Vec<f64>> = runs.iter().map(|r| r.cpu_s_per_sim_s).collect();
+        let wall = median(walls().collect());
+        RunReport {
+            wall_s_per_sim_s: wall,
+            point_substeps_per_s: runs[0].point_substeps_per_s * runs[0].wall_s_per_sim_s / wall,
+            repeats: runs.len(),
+            best_wall_s_per_sim_s: walls().fold(f64::INFINITY, f64::min),
+            cpu_s_per_sim_s: cpus.clone().map(median),
+            best_cpu_s_per_sim_s: cpus.map(|c| c.into_iter().fold(f64::INFINITY, f64::min)),
+            ..runs[0].clone()
+        }
+    }
 }
 
 /// Largest strain of the structural springs of `cloth` (every spring of
@@ -99,6 +148,7 @@ pub fn simulate(
     let mut done = 0usize;
     let mut deepest = 0.0f64;
     let mut finite = true;
+    let cpu_start = process_cpu_s();
     let start = Instant::now();
     while done < total_steps {
         let n = steps_per_frame.min(total_steps - done);
@@ -114,6 +164,9 @@ pub fn simulate(
         }
     }
     let wall = start.elapsed().as_secs_f64();
+    let cpu = process_cpu_s()
+        .zip(cpu_start)
+        .map(|(end, start)| end - start);
     let self_intersections =
         SelfIntersections::new().count(scene.cloth.positions(), &scene.triangles);
     let simulated = done as f64 * dt;
@@ -130,6 +183,10 @@ pub fn simulate(
         strain_max: structural_strain_max(&scene.cloth),
         self_intersections,
         threads: solver.threads(),
+        repeats: 1,
+        best_wall_s_per_sim_s: wall / simulated,
+        cpu_s_per_sim_s: cpu.map(|c| c / simulated),
+        best_cpu_s_per_sim_s: cpu.map(|c| c / simulated),
     };
     (report, scene.cloth)
 }
@@ -147,18 +204,26 @@ pub fn write_positions(path: &PathBuf, cloth: &Cloth) -> Result<(), CliError> {
     w.flush().map_err(fail)
 }
 
-/// Runs `hula-cad bench run`.
+/// Runs `hula-cad bench run`: the configuration `cfg.repeat` times, each from a fresh scene.
 pub fn run(cfg: RunConfig) -> CliResult {
-    let mut scene = cfg.scene.build(cfg.grid);
-    scene.settings.self_contact.enabled = cfg.self_contact;
-    let (report, cloth) = simulate(
-        scene,
-        cfg.integrator,
-        cfg.dt,
-        cfg.seconds,
-        cfg.scene,
-        cfg.threads,
-    );
+    let mut runs = Vec::with_capacity(cfg.repeat);
+    let mut cloth = None;
+    for _ in 0..cfg.repeat.max(1) {
+        let mut scene = cfg.scene.build(cfg.grid);
+        scene.settings.self_contact.enabled = cfg.self_contact;
+        let (report, last) = simulate(
+            scene,
+            cfg.integrator,
+            cfg.dt,
+            cfg.seconds,
+            cfg.scene,
+            cfg.threads,
+        );
+        runs.push(report);
+        cloth = Some(last);
+    }
+    let report = RunReport::of_runs(&runs);
+    let cloth = cloth.expect("at least one run");
     if let Some(path) = &cfg.positions_csv {
         write_positions(path, &cloth)?;
     }
@@ -168,6 +233,7 @@ pub fn run(cfg: RunConfig) -> CliResult {
     } else {
         println!(
             "{} with {} at dt = {:e} s on {} thread(s): {} points, {:.4} wall s per simulated s ({:.3}x real time), \
+             {} per simulated s{}, \
              {:.3e} point-substeps/s, deepest penetration {:.3} mm, finite: {}, \
              largest structural strain {:.3} %, crossing triangle pairs at the end: {}",
             report.scene,
@@ -177,6 +243,21 @@ pub fn run(cfg: RunConfig) -> CliResult {
             report.points,
             report.wall_s_per_sim_s,
             1.0 / report.wall_s_per_sim_s,
+            report
+                .cpu_s_per_sim_s
+                .map_or("CPU s unknown".into(), |c| format!("{c:.4} CPU s")),
+            if report.repeats > 1 {
+                format!(
+                    " (medians of {} runs; best {:.4} wall s, {} CPU s)",
+                    report.repeats,
+                    report.best_wall_s_per_sim_s,
+                    report
+                        .best_cpu_s_per_sim_s
+                        .map_or("unknown".into(), |c| format!("{c:.4}"))
+                )
+            } else {
+                String::new()
+            },
             report.point_substeps_per_s,
             report.max_penetration_m * 1e3,
             report.finite,
