@@ -79,30 +79,9 @@ fn bench_run_prints_the_json_fields_and_writes_positions() {
 fn repeated_runs_report_their_median_and_best_times_and_the_same_positions() {
     let dir = tempfile::tempdir().unwrap();
     let run = |repeat: &str| {
-        let csv = dir.path().join(format!("pos-{repeat}.csv"));
-        let v = json_of(
-            hula_cad()
-                .args([
-                    "bench",
-                    "run",
-                    "--scene",
-                    "sheet-swing",
-                    "--integrator",
-                    "rk4",
-                ])
-                .args([
-                    "--dt",
-                    "0.005",
-                    "--seconds",
-                    "0.1",
-                    "--json",
-                    "--repeat",
-                    repeat,
-                ])
-                .arg("--positions-csv")
-                .arg(&csv),
-        );
-        (v, std::fs::read_to_string(&csv).unwrap())
+        let args = "--scene sheet-swing --integrator rk4 --dt 0.005 --seconds 0.1 --repeat";
+        let args: Vec<&str> = args.split(' ').chain([repeat]).collect();
+        run_with_positions(dir.path(), &format!("pos-{repeat}"), &args)
     };
     let (one, one_csv) = run("1");
     let (three, three_csv) = run("3");
@@ -120,70 +99,26 @@ fn repeated_runs_report_their_median_and_best_times_and_the_same_positions() {
     for key in ["finite", "strain_max", "max_penetration_m", "points"] {
         assert_eq!(one[key], three[key], "{key}");
     }
-    assert_usage_error(
-        &[
-            "bench",
-            "run",
-            "--scene",
-            "sheet-swing",
-            "--integrator",
-            "rk4",
-            "--dt",
-            "0.001",
-            "--repeat",
-            "0",
-        ],
-        "--repeat",
-    );
+    assert_zero_is_a_usage_error("--repeat");
 }
 
 #[test]
 fn two_threads_write_the_same_positions_as_one() {
     let dir = tempfile::tempdir().unwrap();
     let run = |threads: &str| {
-        let csv = dir.path().join(format!("pos-{threads}.csv"));
-        let v = json_of(
-            hula_cad()
-                .args([
-                    "bench",
-                    "run",
-                    "--scene",
-                    "drape-capsules",
-                    "--grid",
-                    "16x8",
-                ])
-                .args([
-                    "--integrator",
-                    "fb-euler",
-                    "--dt",
-                    "0.0005",
-                    "--seconds",
-                    "0.05",
-                ])
-                .args(["--json", "--threads", threads, "--positions-csv"])
-                .arg(&csv),
-        );
+        let args = "--scene drape-capsules --grid 16x8 --integrator fb-euler --dt 0.0005";
+        let args: Vec<&str> = args
+            .split(' ')
+            .chain(["--seconds", "0.05", "--threads", threads])
+            .collect();
+        let (v, csv) = run_with_positions(dir.path(), &format!("pos-{threads}"), &args);
         assert_eq!(v["threads"].to_string(), threads);
-        std::fs::read_to_string(&csv).unwrap()
+        csv
     };
     let (one, two) = (run("1"), run("2"));
     assert_eq!(one.lines().count(), 16 * 8 + 1);
     assert_eq!(one, two, "the same bits on two threads");
-    assert_usage_error(
-        &[
-            "bench",
-            "run",
-            "--scene",
-            "sheet-swing",
-            "--integrator",
-            "rk4",
-            "--dt",
-            "0.001",
-            "--threads",
-            "0",
-        ],
-        "--threads",
-    );
+    assert_zero_is_a_usage_error("--threads");
 }
 
 #[test]
@@ -225,6 +160,36 @@ fn drape_capsules_takes_a_grid() {
             .args(["--dt", "0.001", "--seconds", "0.05", "--json"]),
     );
     assert_eq!(v["points"], 40);
+}
+
+/// `hula-cad bench run ARGS --json --positions-csv DIR/NAME.csv`: its JSON and the CSV's text.
+fn run_with_positions(
+    dir: &std::path::Path,
+    name: &str,
+    args: &[&str],
+) -> (serde_json::Value, String) {
+    let csv = dir.join(format!("{name}.csv"));
+    let v = json_of(
+        hula_cad()
+            .args(["bench", "run"])
+            .args(args)
+            .args(["--json", "--positions-csv"])
+            .arg(&csv),
+    );
+    (v, std::fs::read_to_string(&csv).unwrap())
+}
+
+/// A `bench run` with `flag 0` exits with code 2 naming the flag.
+fn assert_zero_is_a_usage_error(flag: &str) {
+    let args = [
+        "--scene",
+        "sheet-swing",
+        "--integrator",
+        "rk4",
+        "--dt",
+        "0.001",
+    ];
+    assert_usage_error(&[&["bench", "run"][..], &args, &[flag, "0"]].concat(), flag);
 }
 
 fn assert_usage_error(args: &[&str], needle: &str) {
