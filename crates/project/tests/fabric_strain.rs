@@ -24,7 +24,11 @@
 //! ping-pong"). Session 13 added the strain limit's touch-up after the last capsule projection
 //! and took the default to 6 substeps a frame with 4 pairs: mean 0.0999 %, p99 0.420 %, max
 //! 1.343 % (docs/integrators.md, "Six substeps a frame: the strain limit's touch-up after the
-//! last capsule projection").
+//! last capsule projection"); merged with the same session's change to the waistband's
+//! springs (the rings between the rows in the first pass of a round only): mean 0.099 %, p99
+//! 0.425 %, max 1.451 %. These are all the free structural springs together; counted by
+//! direction the vertical springs miss the mean and the p99 (0.143 % and 0.517 %, the
+//! horizontal 0.069 % and 0.270 %; `simulate --report` prints both).
 
 use project::{Project, Scene};
 use std::path::Path;

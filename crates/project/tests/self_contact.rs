@@ -1,6 +1,6 @@
 //! Cloth-cloth contact on the default project (issue 12, item 2): with it on, no two skirt
-//! triangles that share no vertex cross at any frame end of two seconds of dance (drape
-//! included before), where with it off every frame has thousands of crossing pairs
+//! triangles that share no vertex cross at any frame end of ten seconds of dance (drape
+//! included before), and no point enters the capsules or the skin, where with it off every frame has thousands of crossing pairs
 //! (docs/self-contact.md). A scene put back to a checkpoint taken with the contact on (its
 //! candidates, their sides and the untangling's state in the solver's snapshot) re-simulates
 //! the frames after it bit for bit, as the frame cache needs; so does a scene put back to the
@@ -21,7 +21,7 @@ fn bits(scene: &Scene) -> Vec<u64> {
 }
 
 #[test]
-fn the_default_skirt_dances_two_seconds_without_crossing_itself() {
+fn the_default_skirt_dances_ten_seconds_without_crossing_itself_or_entering_the_body() {
     let mut project = Project::default();
     project.simulation.solver.self_contact.enabled = true;
     let mut scene = Scene::build(&project, Path::new(".")).expect("the default scene");
@@ -35,7 +35,7 @@ fn the_default_skirt_dances_two_seconds_without_crossing_itself() {
         })
         .collect();
     drop(first);
-    let stats = project::simulate(&mut scene, 1.75, None);
+    let stats = project::simulate(&mut scene, 9.75, None);
     let checkpoint = scene.checkpoint();
     let tail = 15;
     let mut tail_frames = Vec::with_capacity(tail);
@@ -54,14 +54,16 @@ fn the_default_skirt_dances_two_seconds_without_crossing_itself() {
         rep.frames,
         rep.cloth_wall_s
     );
-    assert_eq!(rep.frames, 105);
+    assert_eq!(rep.frames, 585);
     assert_eq!(
         rep.self_intersections_max, 0,
         "{} frames crossed",
         rep.self_intersections_frames
     );
     assert_eq!(tail_max, 0, "the last {tail} frames");
-    // back to 1.75 s: the same frames again, bit for bit
+    assert_eq!(rep.max_penetration_mm, 0.0, "into the capsules");
+    assert_eq!(rep.skin_penetration_max_mm, 0.0, "into the skin");
+    // back to 9.75 s: the same frames again, bit for bit
     scene.restore(&checkpoint).expect("the same scene");
     for (k, (_, want)) in tail_frames.iter().enumerate() {
         scene.step_frame();
@@ -71,7 +73,7 @@ fn the_default_skirt_dances_two_seconds_without_crossing_itself() {
             k + 1
         );
     }
-    // back to the drape two seconds later (the contact's candidates are then those of 2 s):
+    // back to the drape ten seconds later (the contact's candidates are then those of 10 s):
     // the first frames again, bit for bit, after a reset and after a seek
     scene.reset_drape();
     for (k, want) in head_frames.iter().enumerate() {

@@ -51,7 +51,7 @@ fn rename(h: &mut egui_kittest::Harness<'static, HulaApp>, name: &str) {
 fn save_as_shows_the_built_in_dialog_in_the_window_and_cancel_says_so() {
     let folder = tmp_dir("builtin-dialog");
     let dir = folder.path();
-    let mut h = builtin_harness(&dir);
+    let mut h = builtin_harness(dir);
     h.get_by_label("Save as…").click();
     h.run_steps(3);
     assert!(h.state().awaiting_file.is_some(), "waits for the dialog");
@@ -72,7 +72,7 @@ fn save_as_shows_the_built_in_dialog_in_the_window_and_cancel_says_so() {
 fn ctrl_s_on_an_untitled_project_opens_the_built_in_dialog() {
     let folder = tmp_dir("builtin-ctrl-s");
     let dir = folder.path();
-    let mut h = builtin_harness(&dir);
+    let mut h = builtin_harness(dir);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
     h.run_steps(3);
     h.get_by_label_contains("Save hula-cad project");
@@ -88,7 +88,7 @@ fn ctrl_s_on_an_untitled_project_opens_the_built_in_dialog() {
 fn the_built_in_dialog_for_avatars_and_images_opens_from_the_panels() {
     let folder = tmp_dir("builtin-open");
     let dir = folder.path();
-    let mut h = builtin_harness(&dir);
+    let mut h = builtin_harness(dir);
     h.state_mut().run_action(super::Action::LoadAvatar);
     h.run_steps(3);
     h.get_by_label_contains("Open glTF avatar");

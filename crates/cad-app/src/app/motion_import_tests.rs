@@ -61,5 +61,5 @@ fn import_motion_plays_a_bvh_clip_and_a_broken_file_is_refused() {
     h.state_mut().commit_draft(p, false);
     h.run_steps(3);
     assert!(h.query_by_label_contains("A clip plays").is_none());
-    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_dir_all(dir).ok();
 }
