@@ -373,14 +373,21 @@ fn next_bit(mask: &[u64], from: usize, set: bool) -> usize {
 /// with it, so only the first pass of each round shortens them (left out of the limit, they
 /// reached 55 % in the dance): on the default skirt 1,314 springs, 12 % of every later pass.
 fn between_held(states: &[PointState], springs: &[Spring]) -> Vec<bool> {
-    let held = |i: u32| states[i as usize] != PointState::Free;
     let mut to_held = vec![0u32; states.len()];
-    for s in springs {
-        for (p, q) in [(s.a, s.b), (s.b, s.a)] {
-            to_held[p as usize] += (!held(p) && held(q)) as u32;
-        }
-    }
+    count_springs_to_held(springs, |i| states[i] != PointState::Free, &mut to_held);
     to_held.iter().map(|&k| k >= 2).collect()
+}
+
+/// Each free point's number of `springs` to a held point, into `counts` (one a point; `held`
+/// tells a held point by its index). [`between_held`] holds by the points' states, the later
+/// pairs' trigger ([`StrainLimit::prepare`]) by their inverse masses.
+fn count_springs_to_held(springs: &[Spring], held: impl Fn(usize) -> bool, counts: &mut [u32]) {
+    counts.fill(0);
+    for s in springs {
+        let (a, b) = (s.a as usize, s.b as usize);
+        counts[a] += (!held(a) && held(b)) as u32;
+        counts[b] += (!held(b) && held(a)) as u32;
+    }
 }
 
 /// `springs` (the cloth's order) in the order of the Gauss-Seidel passes, which gives the same
@@ -604,13 +611,7 @@ impl StrainLimit {
             shortened_at: held_next,
             ..
         } = &mut *self.gs;
-        // each free point's number of springs to a held point
-        held_next.fill(0);
-        for s in springs.iter() {
-            let (a, b) = (s.a as usize, s.b as usize);
-            held_next[a] += (w[a] != 0.0 && w[b] == 0.0) as u32;
-            held_next[b] += (w[b] != 0.0 && w[a] == 0.0) as u32;
-        }
+        count_springs_to_held(springs, |i| w[i] == 0.0, held_next);
         for ((c, f2), s) in consts
             .iter_mut()
             .zip(follow2.iter_mut())

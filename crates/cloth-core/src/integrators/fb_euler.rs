@@ -151,11 +151,7 @@ impl FbEuler {
             c.add_repulsion_forces(settings, &cloth.pos, &cloth.vel, force);
         }
         let (pos, vel, mass, state) = cloth.motion_mut();
-        self.external_ready = cfg!(target_arch = "x86_64")
-            && ctx.continued
-            && self.width == Width::Avx2
-            && settings.air_damping == 0.0
-            && settings.wind.amplitude == 0.0;
+        self.external_ready = gravity_by_update(ctx, self.width);
         if self.external_ready {
             #[cfg(target_arch = "x86_64")]
             {
@@ -192,11 +188,7 @@ impl FbEuler {
             }
         }
         // the AVX2 update writes the next step's gravity (see `step_in_run`)
-        let gravity_next = cfg!(target_arch = "x86_64")
-            && ctx.continued
-            && width == Width::Avx2
-            && settings.air_damping == 0.0
-            && settings.wind.amplitude == 0.0;
+        let gravity_next = gravity_by_update(ctx, width);
         let chunks = &mut self.chunks;
         pool.install(|| {
             update_and_drive(cloth, c, ctx.tau, None);
@@ -243,6 +235,17 @@ impl FbEuler {
                 });
         });
     }
+}
+
+/// Whether this step's AVX2 update (on `width`) writes the next step's external forces: it
+/// continues a run of steps and gravity is the only external force (no air damping, no wind).
+fn gravity_by_update(ctx: &StepContext, width: Width) -> bool {
+    let settings = ctx.settings;
+    cfg!(target_arch = "x86_64")
+        && ctx.continued
+        && width == Width::Avx2
+        && settings.air_damping == 0.0
+        && settings.wind.amplitude == 0.0
 }
 
 /// One free point's step: `v += a Δt`, then `x += v Δt` with the new velocity.
